@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.20)
+project(illum VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ILLUM_BUILD_TESTS "Build the test suite" ON)
+option(ILLUM_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Determinism (DESIGN.md §7): no fast-math, no FMA contraction, no native ISA, so the same
+# binary gives the same bits whatever the thread count, and builds agree across machines.
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
+
+include(cmake/Dependencies.cmake)
+
+add_subdirectory(src)
+
+if(ILLUM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ILLUM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

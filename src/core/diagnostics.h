@@ -1,0 +1,59 @@
+// Warnings and errors with file:line:col, collected during loading and rendering.
+// A bad line never aborts a load (DESIGN.md §3); the app prints a summary and --strict turns any
+// warning into a failing exit status.
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <map>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace illum {
+
+enum class Severity { Note, Warning, Error };
+
+struct Diagnostic {
+  Severity severity = Severity::Warning;
+  std::string file;  // empty when not tied to a file
+  int line = 0;      // 1-based, 0 = none
+  int column = 0;    // 1-based, 0 = none
+  std::string message;
+  std::string category;  // groups repeated warnings for summaries, e.g. "unknown-keyword:foo"
+};
+
+class Diagnostics {
+ public:
+  void warn(std::string_view file, int line, int column, std::string message,
+            std::string_view category = {});
+  void warn(std::string message, std::string_view category = {}) {
+    warn({}, 0, 0, std::move(message), category);
+  }
+  void error(std::string_view file, int line, int column, std::string message,
+             std::string_view category = {});
+  void error(std::string message, std::string_view category = {}) {
+    error({}, 0, 0, std::move(message), category);
+  }
+  void note(std::string message);
+  void add(Diagnostic d);
+  void merge(const Diagnostics& other);
+
+  std::vector<Diagnostic> all() const;
+  size_t warningCount() const;
+  size_t errorCount() const;
+  bool empty() const;
+
+  // Prints every diagnostic as "file:line:col: warning: message"; for any category seen more
+  // than `perCategory` times the rest are folded into one "... and N more" line.
+  void print(std::ostream& out, size_t perCategory = 5) const;
+
+  static std::string format(const Diagnostic& d);
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<Diagnostic> items_;
+};
+
+}  // namespace illum

@@ -1,0 +1,37 @@
+// EXR output and input through OpenEXR (DESIGN.md §8).
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "film/image.h"
+
+namespace illum {
+
+// Metadata written into the EXR header. Strings go in as string attributes under their own key
+// (we namespace ours as "illum/..."); the few standard/pbrt-compatible ones are typed:
+// renderTimeSeconds (float), samplesPerPixel (int), chromaticities (Rec.709/D65 primaries).
+struct ExrMetadata {
+  std::map<std::string, std::string> strings;
+  float renderTimeSeconds = 0.0f;
+  int samplesPerPixel = 0;
+  bool writeChromaticities = true;
+};
+
+struct ExrWriteOptions {
+  bool half = false;  // --half: 16-bit float channels; default 32-bit float
+};
+
+// Writes RGBA with lossless ZIP compression, atomically: a temporary file in the same directory
+// is written and renamed over `path`, so a failure never leaves a partial file. Returns an empty
+// string on success, else a message saying what failed.
+std::string writeExr(const std::filesystem::path& path, const ImageRGBA& image,
+                     const ExrMetadata& metadata, const ExrWriteOptions& options = {});
+
+// Reads the first part's R, G, B (and A if present; else A = 1) as float. Returns an empty
+// string on success, else a message. `metadata`, when given, receives every string attribute.
+std::string readExr(const std::filesystem::path& path, ImageRGBA& image,
+                    std::map<std::string, std::string>* metadata = nullptr);
+
+}  // namespace illum

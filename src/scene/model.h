@@ -1,0 +1,58 @@
+// The normalised model the renderer consumes: an OBJ with its MTL libraries loaded, materials
+// resolved, texture paths searched, and polygons triangulated with normals generated.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics.h"
+#include "core/math.h"
+#include "scene/mtl_data.h"
+#include "scene/obj_data.h"
+
+namespace illum {
+
+// Triangles over shared positions; OBJ's independent index streams are kept per corner
+// (DESIGN.md §11: no per-corner vertex copies).
+struct TriangleMesh {
+  std::vector<Vec3f> positions;        // = ObjData::positions
+  std::vector<Vec3f> normals;          // unit length: given `vn` first, then generated ones
+  std::vector<Vec3f> texcoords;        // = ObjData::texcoords (u, v, w), v up
+  std::vector<Vec3f> vertexColors;     // per position, linear RGB; empty when the file has none
+  std::vector<uint32_t> indices;       // 3 per triangle, into positions
+  std::vector<int32_t> normalIndices;  // 3 per triangle, into normals; -1 = faceted
+  std::vector<int32_t> texcoordIndices;// 3 per triangle, into texcoords; -1 = face has no vt
+  std::vector<uint32_t> materialIds;   // per triangle, into Model::materials
+  std::vector<uint32_t> faceIds;       // per triangle, into ObjData::faces
+
+  size_t triangleCount() const { return indices.size() / 3; }
+};
+
+struct LoadOptions {
+  std::vector<std::filesystem::path> searchPaths;  // --search-path, after MTL and OBJ dirs
+  int threads = 0;                                 // 0 = all cores; the result never depends on it
+};
+
+// Thrown only when the main OBJ itself cannot be read (exit code 2). Everything else (missing
+// MTL, texture, bad lines) is a warning in Diagnostics.
+struct LoadError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Model {
+  std::filesystem::path objPath;
+  ObjData obj;
+  std::vector<MtlLibrary> libraries;  // in mtllib order; a library that failed to load is absent
+  // Materials used by the mesh, index = TriangleMesh::materialIds. Index 0 is always the default
+  // white material (faces before any usemtl, unknown names), named "(default)".
+  std::vector<MtlMaterial> materials;
+  TriangleMesh mesh;
+  Bounds3f bounds;  // of the positions referenced by faces
+};
+
+Model loadModel(const std::filesystem::path& objPath, const LoadOptions& options,
+                Diagnostics& diagnostics);
+
+}  // namespace illum

@@ -1,0 +1,102 @@
+// Lossless record of what an OBJ file said (obj-mtl-spec.md §1). Nothing here is triangulated or
+// interpreted; src/scene/mesh_builder turns it into render geometry.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+
+namespace illum {
+
+// Where a statement came from. `file` indexes ObjData::files (the OBJ itself is 0).
+struct SourceLoc {
+  uint32_t file = 0;
+  uint32_t line = 0;  // 1-based physical line where the statement starts
+};
+
+// One corner of a face/line: 0-based indices into ObjData lists, -1 when absent.
+struct Corner {
+  int32_t v = -1;
+  int32_t vt = -1;
+  int32_t vn = -1;
+};
+
+// Per-element state captured from the state-setting statements (§1.9, §1.10).
+struct ElementState {
+  int32_t material = -1;        // index into ObjData::materialNames; -1 = no usemtl yet (white)
+  int32_t smoothingGroup = 0;   // 0 = off
+  int32_t groupSet = 0;         // index into ObjData::groupSets (set 0 = {"default"})
+  int32_t object = -1;          // index into ObjData::objectNames; -1 = none
+  int32_t mergingGroup = 0;     // mg, 0 = off
+  int32_t lod = 0;
+};
+
+struct Face {
+  uint32_t firstCorner = 0;  // into ObjData::corners
+  uint32_t cornerCount = 0;  // >= 3 for every face that was kept
+  bool hasTexcoords = false; // every corner has vt
+  bool hasNormals = false;   // every corner has vn
+  ElementState state;
+  SourceLoc loc;
+};
+
+struct Polyline {  // `l`
+  uint32_t firstCorner = 0;  // into ObjData::corners (vn always -1)
+  uint32_t cornerCount = 0;
+  ElementState state;
+  SourceLoc loc;
+};
+
+struct PointSet {  // `p`: each index is its own point element
+  uint32_t firstIndex = 0;  // into ObjData::pointIndices
+  uint32_t count = 0;
+  ElementState state;
+  SourceLoc loc;
+};
+
+// Statements kept verbatim (free-form geometry, display attributes, anything not rendered yet):
+// keyword plus its arguments after line continuation, with the place it was read.
+struct RawStatement {
+  std::string keyword;
+  std::vector<std::string> args;
+  SourceLoc loc;
+};
+
+struct ObjData {
+  std::vector<std::string> files;  // files[0] = the OBJ path as given; later entries: call'ed files
+
+  // Vertex data, numbered from 0 here (file numbering minus 1), in file order.
+  std::vector<Vec3f> positions;
+  std::vector<float> weights;          // `w` of `v x y z w`, one per position (default 1)
+  std::vector<Vec3f> vertexColors;     // `v x y z r g b`: one per position when any vertex had one
+  std::vector<uint8_t> hasVertexColor; // 1 per position, whether that `v` gave a colour
+  std::vector<Vec3f> texcoords;        // vt u [v [w]], missing components 0
+  std::vector<Vec3f> normals;          // vn as written (not normalised)
+  std::vector<Vec3f> paramVertices;    // vp u [v [w]]
+
+  std::vector<Corner> corners;
+  std::vector<Face> faces;
+  std::vector<Polyline> lines;
+  std::vector<int32_t> pointIndices;
+  std::vector<PointSet> points;
+
+  std::vector<std::string> materialNames;            // distinct usemtl names, first-use order
+  std::vector<std::vector<std::string>> groupSets;   // distinct `g` name sets; [0] = {"default"}
+  std::vector<std::string> objectNames;              // distinct `o` names
+
+  // mtllib entries in order of appearance, as written (after quote/escape handling), with loc.
+  struct LibraryRef {
+    std::string name;
+    SourceLoc loc;
+  };
+  std::vector<LibraryRef> materialLibraries;
+
+  // Free-form geometry (cstype, deg, bmat, step, curv, curv2, surf, parm, trim, hole, scrv, sp,
+  // end, con), display/render attributes (bevel, c_interp, d_interp, lod, shadow_obj, trace_obj,
+  // ctech, stech, maplib, usemap), `call`, `csh` (never executed) and superseded 2.11 statements.
+  std::vector<RawStatement> unrenderedStatements;
+};
+
+}  // namespace illum

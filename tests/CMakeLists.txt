@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder; every *.cpp in it is a GoogleTest file.
+function(illum_test_dir name dir)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+  if(NOT _srcs)
+    return()
+  endif()
+  add_executable(${name} ${_srcs})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ILLUM_BINARY="${PROJECT_BINARY_DIR}/bin/illum")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    PROPERTIES LABELS "${dir}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+illum_test_dir(illum_core_tests unit/core illum_core)
+illum_test_dir(illum_scene_tests unit/scene illum_scene)
+illum_test_dir(illum_film_tests unit/film illum_film)
+illum_test_dir(illum_shader_tests unit/shaders illum_shaders)
+illum_test_dir(illum_app_tests unit/app illum_app_lib)
+illum_test_dir(illum_statistical_tests statistical illum_app_lib)
+illum_test_dir(illum_golden_tests golden illum_app_lib)
+illum_test_dir(illum_cli_tests cli illum_app_lib)
