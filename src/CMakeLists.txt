@@ -29,7 +29,7 @@ illum_link(illum_core fmt::fmt TBB::tbb Threads::Threads)
 target_include_directories(illum_core PUBLIC ${FAST_FLOAT_INCLUDE_DIR})
 
 add_library(illum_shaders INTERFACE)
-target_include_directories(illum_shaders INTERFACE ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(illum_shaders INTERFACE ${PROJECT_SOURCE_DIR}/shaders ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(illum_shaders INTERFACE illum_core)
 
 illum_module(illum_scene scene)

@@ -12,10 +12,12 @@ namespace illum {
 // Metadata written into the EXR header. Strings go in as string attributes under their own key
 // (we namespace ours as "illum/..."); the few standard/pbrt-compatible ones are typed:
 // renderTimeSeconds (float), samplesPerPixel (int), chromaticities (Rec.709/D65 primaries).
+// A string key that clashes with an attribute illum writes itself (compression, channels,
+// renderTimeSeconds, chromaticities, ...) is an error rather than a silent overwrite.
 struct ExrMetadata {
   std::map<std::string, std::string> strings;
-  float renderTimeSeconds = 0.0f;
-  int samplesPerPixel = 0;
+  float renderTimeSeconds = 0.0f;  // written when > 0 (0 = unknown, e.g. a --diff image)
+  int samplesPerPixel = 0;         // written when > 0
   bool writeChromaticities = true;
 };
 
@@ -23,9 +25,10 @@ struct ExrWriteOptions {
   bool half = false;  // --half: 16-bit float channels; default 32-bit float
 };
 
-// Writes RGBA with lossless ZIP compression, atomically: a temporary file in the same directory
-// is written and renamed over `path`, so a failure never leaves a partial file. Returns an empty
-// string on success, else a message saying what failed.
+// Writes RGBA (data window = display window = the image, INCREASING_Y) with lossless ZIP
+// compression, atomically (missing parent directories are created): a temporary file in the same
+// directory is written and renamed over `path`, so a failure never leaves a partial file. Returns
+// an empty string on success, else a message saying what failed.
 std::string writeExr(const std::filesystem::path& path, const ImageRGBA& image,
                      const ExrMetadata& metadata, const ExrWriteOptions& options = {});
 

@@ -1,0 +1,46 @@
+// Ray queries. This is the only place that sees Embree types (DESIGN.md §1).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/math.h"
+
+namespace illum {
+
+struct RayHit {
+  float t = 0;
+  uint32_t geometry = 0;   // id returned by add*()
+  uint32_t primitive = 0;  // triangle or sphere index within that geometry
+  float u = 0, v = 0;      // barycentrics of vertices 1 and 2 (triangles)
+};
+
+class RayScene {
+ public:
+  RayScene();
+  ~RayScene();
+  RayScene(const RayScene&) = delete;
+  RayScene& operator=(const RayScene&) = delete;
+
+  // Copies the data into Embree buffers. Returns the geometry id.
+  uint32_t addTriangles(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& indices);
+  uint32_t addSpheres(const std::vector<Vec3f>& centers, const std::vector<float>& radii);
+  // highQuality: Embree's SAH builder with spatial splits for final renders.
+  void commit(bool highQuality);
+
+  bool intersect(const Vec3f& origin, const Vec3f& direction, float tMax, RayHit& hit) const;
+  bool occluded(const Vec3f& origin, const Vec3f& direction, float tMax) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Offsets a ray origin off a surface along the geometric normal (pointing to the side the ray
+// leaves towards) by a few ULPs of the position, so that it never re-hits its own surface at any
+// scene scale (Wächter & Binder, "A Fast and Robust Method for Avoiding Self-Intersection",
+// Ray Tracing Gems, 2019).
+Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& n);
+
+}  // namespace illum

@@ -1,0 +1,137 @@
+#include "app/cli.h"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "app/commands.h"
+#include "core/version.h"
+
+namespace illum {
+
+namespace {
+
+std::string joinCommandLine(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    bool quote = a.find_first_of(" \t\"'") != std::string::npos || a.empty();
+    s += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+  }
+  return s;
+}
+
+const char* kExitCodeHelp =
+    "Exit codes: 0 success, 1 usage error, 2 scene/asset load error (unreadable main input;\n"
+    "with --strict also any warning), 3 render failure, 4 output write error.";
+
+}  // namespace
+
+int runCli(int argc, char** argv) {
+  CLI::App app{fmt::format("illum {} - a physically based path tracer for Wavefront OBJ/MTL",
+                           ILLUM_VERSION),
+               "illum"};
+  app.require_subcommand(1);
+  app.footer(kExitCodeHelp);
+  app.set_version_flag("--version", std::string("illum ") + ILLUM_VERSION);
+
+  // render
+  RenderOptions render;
+  int spp = 0, threads = -1, maxDepth = 0;
+  int64_t seed = -1;
+  std::string res, progress = "auto";
+  auto* r = app.add_subcommand("render", "Render an OBJ or a scene file (.toml) to EXR");
+  r->add_option("scene", render.scene, "Scene file (.toml) or bare .obj")->required();
+  r->add_option("-o,--output", render.output, "Output EXR (default: the scene's output.file, "
+                                              "else <obj name>.exr)");
+  r->add_option("--preview", render.preview, "Also write a PNG/JPEG through the OCIO view");
+  r->add_option("--spp", spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 24));
+  r->add_option("--res", res, "Resolution WxH (render.width, render.height)");
+  r->add_option("--seed", seed, "Sampler seed (render.seed)")->check(CLI::Range(0LL, 0xffffffffLL));
+  r->add_option("--threads", threads, "Worker threads, 0 = all cores (never changes the image)")
+      ->check(CLI::Range(0, 4096));
+  r->add_option("--max-depth", maxDepth,
+                "Maximum path segments, camera ray included (render.max_depth)")
+      ->check(CLI::Range(1, 1024));
+  r->add_option("--set", render.sets, "Override a scene-file key: section.key=value (TOML value)")
+      ->take_all();
+  r->add_option("--search-path", render.searchPaths, "Extra directory to search for MTL/textures");
+  r->add_flag("--strict", render.strict, "Any warning makes the exit code 2");
+  r->add_flag("-q,--quiet", render.quiet, "No progress or summary on stderr");
+  r->add_flag("--half", render.half, "Write 16-bit half float channels instead of 32-bit float");
+  r->add_option("--progress", progress, "Progress display: auto, bar, lines, json, none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "json", "none"}));
+  r->footer(kExitCodeHelp);
+
+  // info
+  InfoOptions info;
+  auto* i = app.add_subcommand("info", "Report what was read and what each material became");
+  i->add_option("scene", info.scene, "Scene file (.toml) or bare .obj")->required();
+  i->add_option("--set", info.sets, "Override a scene-file key: section.key=value")->take_all();
+  i->add_option("--search-path", info.searchPaths, "Extra directory to search for MTL/textures");
+  i->add_flag("--strict", info.strict, "Any warning makes the exit code 2");
+  i->footer(kExitCodeHelp);
+
+  // compare
+  CompareOptions compare;
+  auto* c = app.add_subcommand("compare", "Compare two EXR images with idiff's thresholds");
+  c->add_option("reference", compare.reference, "Reference image")->required();
+  c->add_option("test", compare.test, "Image to test")->required();
+  c->add_option("--fail", compare.thresholds.fail, "Per-channel difference that fails a pixel");
+  c->add_option("--failpercent", compare.thresholds.failPercent,
+                "Percentage of pixels allowed to fail");
+  c->add_option("--hardfail", compare.thresholds.hardFail,
+                "Any pixel differing by more than this fails the comparison");
+  c->add_option("--warn", compare.thresholds.warn, "Per-channel difference that warns");
+  c->add_option("--warnpercent", compare.thresholds.warnPercent,
+                "Percentage of pixels allowed to warn");
+  c->add_option("--diff", compare.diff, "Write the absolute difference image (EXR)");
+  c->add_flag("-q,--quiet", compare.quiet, "Only the exit code");
+  c->footer("Exit codes: 0 pass, 1 warn, 2 fail, 3 not comparable (size), 4 unreadable input.");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+
+  try {
+    if (r->parsed()) {
+      render.commandLine = joinCommandLine(argc, argv);
+      parseProgressMode(progress, &render.progress);
+      if (spp) render.sets.push_back(fmt::format("render.spp={}", spp));
+      if (seed >= 0) render.sets.push_back(fmt::format("render.seed={}", seed));
+      if (threads >= 0) render.sets.push_back(fmt::format("render.threads={}", threads));
+      if (maxDepth) render.sets.push_back(fmt::format("render.max_depth={}", maxDepth));
+      if (!res.empty()) {
+        int w = 0, h = 0;
+        char x = 0, extra = 0;
+        if (std::sscanf(res.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 ||
+            (x != 'x' && x != 'X') || w <= 0 || h <= 0) {
+          std::cerr << "illum render: error: --res expects WxH, e.g. 640x480, not '" << res
+                    << "'\n";
+          return kExitUsage;
+        }
+        render.sets.push_back(fmt::format("render.width={}", w));
+        render.sets.push_back(fmt::format("render.height={}", h));
+      }
+      return runRender(render);
+    }
+    if (i->parsed()) return runInfo(info);
+    if (c->parsed()) return runCompare(compare);
+  } catch (const std::exception& e) {
+    std::cerr << "illum: error: " << e.what() << '\n';
+    return kExitRender;
+  }
+  return kExitUsage;
+}
+
+}  // namespace illum

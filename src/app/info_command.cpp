@@ -1,0 +1,151 @@
+#include <fmt/format.h>
+
+#include <iostream>
+#include <map>
+
+#include "app/cli.h"
+#include "app/commands.h"
+#include "app/scene_setup.h"
+#include "core/version.h"
+
+namespace illum {
+
+namespace {
+
+void printTexture(std::ostream& out, const char* slot, const std::optional<TextureMap>& map) {
+  if (!map) return;
+  out << fmt::format("      {} {} -> {}\n", slot, map->file,
+                     map->resolvedPath.empty() ? "(not found)" : map->resolvedPath);
+}
+
+}  // namespace
+
+int runInfo(const InfoOptions& opt) {
+  PreparedScene scene;
+  try {
+    scene.description = loadSceneDescription(opt.scene, opt.sets);
+  } catch (const OverrideError& e) {
+    std::cerr << "illum: error: " << e.what() << '\n';
+    return kExitUsage;
+  } catch (const SceneFileError& e) {
+    std::cerr << "illum: error: " << e.what() << '\n';
+    return kExitLoad;
+  }
+  Diagnostics diagnostics;
+  LoadOptions load;
+  for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
+  try {
+    loadPreparedScene(scene, load, diagnostics);
+  } catch (const LoadError& e) {
+    std::cerr << "illum: error: " << e.what() << '\n';
+    return kExitLoad;
+  }
+  const Model& model = scene.model;
+  const ObjData& obj = model.obj;
+  std::ostream& out = std::cout;
+
+  out << fmt::format("illum {} info\n", ILLUM_VERSION);
+  if (!scene.description.sceneFile.empty())
+    out << fmt::format("scene file  {}\n", scene.description.sceneFile.string());
+  out << fmt::format("obj         {}\n", model.objPath.string());
+  out << fmt::format("  vertices  {} v, {} vt, {} vn, {} vp{}\n", obj.positions.size(),
+                     obj.texcoords.size(), obj.normals.size(), obj.paramVertices.size(),
+                     obj.vertexColors.empty() ? "" : " (with vertex colours)");
+  out << fmt::format("  elements  {} faces -> {} triangles, {} lines, {} point statements\n",
+                     obj.faces.size(), model.mesh.triangleCount(), obj.lines.size(),
+                     obj.points.size());
+  if (!model.bounds.empty())
+    out << fmt::format("  bounds    ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n",
+                       model.bounds.lo.x, model.bounds.lo.y, model.bounds.lo.z, model.bounds.hi.x,
+                       model.bounds.hi.y, model.bounds.hi.z);
+  {
+    std::string groups;
+    size_t shown = 0;
+    for (const auto& set : obj.groupSets) {
+      if (shown++ == 12) {
+        groups += " ...";
+        break;
+      }
+      std::string names;
+      for (const auto& n : set) names += (names.empty() ? "" : " ") + n;
+      groups += (groups.empty() ? "" : ", ") + ("{" + names + "}");
+    }
+    out << fmt::format("  groups    {} sets: {}\n", obj.groupSets.size(), groups);
+    if (!obj.objectNames.empty()) {
+      std::string names;
+      for (size_t i = 0; i < obj.objectNames.size() && i < 12; ++i)
+        names += (i ? ", " : "") + obj.objectNames[i];
+      out << fmt::format("  objects   {}: {}{}\n", obj.objectNames.size(), names,
+                         obj.objectNames.size() > 12 ? " ..." : "");
+    }
+  }
+  for (const auto& lib : obj.materialLibraries) {
+    bool loaded = false;
+    std::string path;
+    for (const auto& l : model.libraries)
+      if (std::filesystem::path(l.path).filename() ==
+          std::filesystem::path(lib.name).filename()) {
+        loaded = true;
+        path = l.path;
+      }
+    out << fmt::format("  mtllib    {} (line {}) -> {}\n", lib.name, lib.loc.line,
+                       loaded ? path : "(not loaded)");
+  }
+  if (!obj.unrenderedStatements.empty()) {
+    std::map<std::string, std::vector<uint32_t>> byKeyword;
+    for (const auto& st : obj.unrenderedStatements) byKeyword[st.keyword].push_back(st.loc.line);
+    out << "  not rendered (kept):\n";
+    for (const auto& [kw, lines] : byKeyword) {
+      std::string where;
+      for (size_t i = 0; i < lines.size() && i < 8; ++i)
+        where += (i ? ", " : "") + std::to_string(lines[i]);
+      out << fmt::format("    {:<10} x{} (line {}{})\n", kw, lines.size(), where,
+                         lines.size() > 8 ? ", ..." : "");
+    }
+  }
+
+  out << fmt::format("materials   {} (policy '{}')\n", model.materials.size(), kPolicyName);
+  std::vector<size_t> triangles(model.materials.size(), 0);
+  for (uint32_t id : model.mesh.materialIds)
+    if (id < triangles.size()) ++triangles[id];
+  for (size_t i = 0; i < model.materials.size(); ++i) {
+    const MtlMaterial& m = model.materials[i];
+    const MaterialInterpretation& interp = scene.interpretations[i];
+    std::string src = materialSourceFile(model, m);
+    out << fmt::format("  [{}] {}{}  ({} triangles)\n", i, m.name,
+                       src.empty() ? "" : fmt::format("  {}:{}", src, m.loc.line), triangles[i]);
+    out << fmt::format("      illum {} -> {}\n",
+                       m.illum ? fmt::format("{:g}", *m.illum) : std::string("(none)"),
+                       interp.summary);
+    for (const auto& n : interp.notes) out << "      note: " << n << '\n';
+    for (const auto& w : interp.warnings) out << "      warning: " << w << '\n';
+    printTexture(out, "map_Ka", m.map_Ka);
+    printTexture(out, "map_Kd", m.map_Kd);
+    printTexture(out, "map_Ks", m.map_Ks);
+    printTexture(out, "map_Ke", m.map_Ke);
+    printTexture(out, "map_Ns", m.map_Ns);
+    printTexture(out, "map_d", m.map_d);
+    printTexture(out, "decal", m.decal);
+    printTexture(out, "disp", m.disp);
+    printTexture(out, "bump", m.bump);
+    printTexture(out, "norm", m.norm);
+    printTexture(out, "refl", m.reflSphere);
+    if (!m.otherStatements.empty()) {
+      std::string kws;
+      for (const auto& st : m.otherStatements) kws += " " + st.keyword;
+      out << "      kept, not shaded:" << kws << '\n';
+    }
+  }
+  size_t emissive = 0;
+  for (size_t t = 0; t < model.mesh.triangleCount(); ++t)
+    emissive += scene.interpretations[model.mesh.materialIds[t]].params.emissive();
+  out << fmt::format("lights      {} emissive triangles, {} scene-file lights\n", emissive,
+                     scene.description.lights.size());
+  auto all = diagnostics.all();
+  out << fmt::format("warnings    {}\n", diagnostics.warningCount());
+  diagnostics.print(out);
+  if (opt.strict && diagnostics.warningCount() > 0) return kExitLoad;
+  return kExitOk;
+}
+
+}  // namespace illum

@@ -1,0 +1,124 @@
+#include "app/scene_setup.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+namespace illum {
+
+namespace {
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+std::string materialSourceFile(const Model& model, const MtlMaterial& material) {
+  // The material used for a name is the first library's definition (obj-mtl-spec.md §1.10).
+  for (const auto& lib : model.libraries)
+    for (const auto& m : lib.materials)
+      if (m.name == material.name) return lib.path;
+  return {};
+}
+
+MtlInputs toMtlInputs(const MtlMaterial& m, bool isDefault) {
+  MtlInputs in;
+  in.isDefaultMaterial = isDefault;
+  auto color = [](const std::optional<ColorValue>& c, bool& has, Vec3f& out) {
+    if (c) {
+      has = true;
+      out = c->rgb;
+    }
+  };
+  color(m.Ka, in.hasKa, in.Ka);
+  color(m.Kd, in.hasKd, in.Kd);
+  color(m.Ks, in.hasKs, in.Ks);
+  color(m.Ke, in.hasKe, in.Ke);
+  color(m.Tf, in.hasTf, in.Tf);
+  if (m.illum) {
+    in.hasIllum = true;
+    in.illum = *m.illum;
+  }
+  if (m.Ns) {
+    in.hasNs = true;
+    in.Ns = *m.Ns;
+  }
+  if (m.Ni) {
+    in.hasNi = true;
+    in.Ni = *m.Ni;
+  }
+  if (m.d) {
+    in.hasD = true;
+    in.d = *m.d;
+  }
+  in.dHalo = m.dHalo;
+  if (m.Tr) {
+    in.hasTr = true;
+    in.Tr = *m.Tr;
+  }
+  in.hasMapKd = m.map_Kd.has_value();
+  return in;
+}
+
+void loadPreparedScene(PreparedScene& scene, const LoadOptions& options,
+                       Diagnostics& diagnostics) {
+  auto t0 = std::chrono::steady_clock::now();
+  scene.model = loadModel(scene.description.objPath, options, diagnostics);
+  scene.loadSeconds = secondsSince(t0);
+
+  scene.interpretations.clear();
+  for (size_t i = 0; i < scene.model.materials.size(); ++i) {
+    const MtlMaterial& m = scene.model.materials[i];
+    MaterialInterpretation interp = interpretMtl(toMtlInputs(m, i == 0));
+    for (const auto& w : interp.warnings)
+      diagnostics.warn(materialSourceFile(scene.model, m), int(m.loc.line), 0,
+                       fmt::format("material '{}': {}", m.name, w), "material-model");
+    scene.interpretations.push_back(std::move(interp));
+  }
+}
+
+void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
+  auto t0 = std::chrono::steady_clock::now();
+  const SceneDescription& d = scene.description;
+  std::vector<MaterialParams> params;
+  bool anyEmitter = !d.lights.empty();
+  for (const auto& interp : scene.interpretations) {
+    params.push_back(interp.params);
+    anyEmitter |= interp.params.emissive();
+  }
+
+  Environment env;
+  if (d.environment.given && !d.environment.map.empty()) {
+    std::string error;
+    env = Environment::fromMap(d.environment.map, d.environment.intensity, d.environment.rotation,
+                               &error);
+    if (!env.active()) {
+      diagnostics.warn(error + " (rendering with a black environment)", "environment");
+      scene.environmentSummary = "none (map unreadable)";
+    } else {
+      scene.environmentSummary =
+          fmt::format("map {} ({}x{}), intensity {}, rotation {} deg", d.environment.map.string(),
+                      env.mapWidth(), env.mapHeight(), d.environment.intensity,
+                      d.environment.rotation);
+    }
+  } else if (d.environment.given && d.environment.color) {
+    Vec3f c = *d.environment.color * d.environment.intensity;
+    env = Environment::uniform(c);
+    scene.environmentSummary = fmt::format("uniform radiance {}", formatColor(c));
+  } else if (!anyEmitter) {
+    env = Environment::uniform(Vec3f(1.0f));
+    diagnostics.warn(
+        "the scene has no emitters (no Ke, no [[light]], no [environment]): lighting it with a "
+        "uniform white environment of radiance 1",
+        "default-light");
+    scene.environmentSummary = "uniform radiance 1 (default: no emitters)";
+  } else {
+    scene.environmentSummary = "none (black)";
+  }
+  Camera camera =
+      makeCamera(d.camera, scene.model.bounds, d.render.width, d.render.height);
+  scene.renderScene = buildRenderScene(scene.model.mesh, std::move(params), scene.model.bounds,
+                                       d.lights, std::move(env), camera);
+  scene.buildSeconds = secondsSince(t0);
+}
+
+}  // namespace illum

@@ -1,0 +1,39 @@
+// From a scene description to something renderable: load the OBJ/MTL, interpret materials,
+// choose the environment and camera, build the ray scene and lights.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics.h"
+#include "integrators/render_scene.h"
+#include "mtl/illum_table.h"
+#include "scene/model.h"
+#include "scene/scene_description.h"
+
+namespace illum {
+
+// The MTL file a material of the model was read from ("" for the default material).
+std::string materialSourceFile(const Model& model, const MtlMaterial& material);
+
+MtlInputs toMtlInputs(const MtlMaterial& material, bool isDefault);
+
+struct PreparedScene {
+  SceneDescription description;
+  Model model;
+  std::vector<MaterialInterpretation> interpretations;  // index = Model::materials
+  std::string environmentSummary;
+  double loadSeconds = 0, buildSeconds = 0;
+  std::unique_ptr<RenderScene> renderScene;  // null until buildRender()
+};
+
+// Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
+// when the OBJ itself cannot be read.
+void loadPreparedScene(PreparedScene& scene, const LoadOptions& options,
+                       Diagnostics& diagnostics);
+
+// Environment, camera, lights and BVH. Warns (never fails) on a missing environment map.
+void buildRender(PreparedScene& scene, Diagnostics& diagnostics);
+
+}  // namespace illum

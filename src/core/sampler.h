@@ -1,0 +1,119 @@
+// Deterministic sample generator: every value is a pure function of (pixel, sample index,
+// dimension, seed), so images never depend on thread count or tile order (DESIGN.md §7).
+//
+// Dimensions are taken four at a time from an Owen-scrambled 4-D Sobol sequence; each group of
+// four gets its own index shuffle and scramble ("padding"), following Burley 2020, "Practical
+// Hash-based Owen Scrambling" (JCGT 9(4)). Direction numbers are generated from the primitive
+// polynomials and initial values of Joe & Kuo's table (dimensions 1-4).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "core/hash.h"
+#include "core/math.h"
+
+namespace illum {
+
+namespace sobol_detail {
+
+struct DirectionTable {
+  uint32_t v[4][32];
+};
+
+// Dimension 0 is the van der Corput sequence; dimensions 1-3 use (degree s, coefficients a,
+// initial m) = (1, 0, {1}), (2, 1, {1, 3}), (3, 1, {1, 3, 1}).
+constexpr DirectionTable makeDirections() {
+  DirectionTable t{};
+  for (int k = 0; k < 32; ++k) t.v[0][k] = 1u << (31 - k);
+  const int degree[3] = {1, 2, 3};
+  const uint32_t coeff[3] = {0, 1, 1};
+  const uint32_t m[3][3] = {{1, 0, 0}, {1, 3, 0}, {1, 3, 1}};
+  for (int d = 0; d < 3; ++d) {
+    const int s = degree[d];
+    uint32_t* v = t.v[d + 1];
+    for (int k = 0; k < s; ++k) v[k] = m[d][k] << (31 - k);
+    for (int k = s; k < 32; ++k) {
+      uint32_t x = v[k - s] ^ (v[k - s] >> s);
+      for (int j = 1; j < s; ++j)
+        if ((coeff[d] >> (s - 1 - j)) & 1u) x ^= v[k - j];
+      v[k] = x;
+    }
+  }
+  return t;
+}
+
+inline constexpr DirectionTable kDirections = makeDirections();
+
+constexpr uint32_t reverseBits(uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
+// Laine-Karras style hash permutation as improved in Burley 2020 (constants from the paper).
+constexpr uint32_t laineKarras(uint32_t x, uint32_t seed) {
+  x += seed;
+  x ^= x * 0x6c50b47cu;
+  x ^= x * 0xb82f1e52u;
+  x ^= x * 0xc7afe638u;
+  x ^= x * 0x8d22f6e6u;
+  return x;
+}
+
+constexpr uint32_t nestedUniformScramble(uint32_t x, uint32_t seed) {
+  return reverseBits(laineKarras(reverseBits(x), seed));
+}
+
+constexpr uint32_t sobol(uint32_t index, int dim) {
+  uint32_t x = 0;
+  for (int k = 0; index; index >>= 1, ++k)
+    if (index & 1u) x ^= kDirections.v[dim][k];
+  return x;
+}
+
+}  // namespace sobol_detail
+
+// Owen-scrambled Sobol value in [0, 1) for one (pixel seed, sample index, dimension).
+inline float sampleDimension(uint32_t pixelSeed, uint32_t index, uint32_t dim) {
+  using namespace sobol_detail;
+  const uint32_t group = dim >> 2;
+  const uint32_t groupSeed = hashValues(pixelSeed, group);
+  const uint32_t shuffled = nestedUniformScramble(index, groupSeed);
+  const uint32_t value =
+      nestedUniformScramble(sobol(shuffled, int(dim & 3u)), hashValues(groupSeed, dim & 3u));
+  // 2^-32, kept strictly below one.
+  return std::min(float(value) * 2.3283064365386963e-10f, 0x1.fffffep-1f);
+}
+
+// The samples of one path. Dimensions are laid out per path segment so that a given decision
+// (say, the light choice at the third bounce) always draws from the same dimension.
+class PathSampler {
+ public:
+  static constexpr uint32_t kCameraDims = 4;
+  static constexpr uint32_t kDimsPerBounce = 12;
+
+  PathSampler(uint32_t pixelSeed, uint32_t sampleIndex)
+      : pixelSeed_(pixelSeed), index_(sampleIndex) {}
+
+  void startCamera() { dim_ = 0; }
+  void startBounce(int bounce) { dim_ = kCameraDims + uint32_t(bounce) * kDimsPerBounce; }
+  float next1() { return sampleDimension(pixelSeed_, index_, dim_++); }
+  Vec2f next2() {
+    float a = next1();
+    return {a, next1()};
+  }
+
+ private:
+  uint32_t pixelSeed_;
+  uint32_t index_;
+  uint32_t dim_ = 0;
+};
+
+inline uint32_t pixelSeed(int x, int y, uint32_t seed) {
+  return hashValues(uint32_t(x), uint32_t(y), seed, 0x1111u);
+}
+
+}  // namespace illum

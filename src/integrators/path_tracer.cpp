@@ -1,0 +1,166 @@
+#include "integrators/path_tracer.h"
+
+#include "core/warp.h"
+
+namespace illum {
+
+namespace {
+
+// Russian roulette starts after this many segments (DESIGN.md §6).
+constexpr int kRouletteStart = 4;
+
+struct SurfacePoint {
+  Vec3f p;
+  Vec3f ng;  // geometric normal, flipped to the side the ray came from
+  Vec3f ns;  // shading normal, on the same side as ng
+  bool front = true;
+  uint32_t material = 0;
+  Vec3f kdScale{1.0f};
+};
+
+SurfacePoint meshSurface(const TriangleMesh& mesh, const RayHit& hit, const Vec3f& wo) {
+  SurfacePoint s;
+  const uint32_t t = hit.primitive;
+  const uint32_t i0 = mesh.indices[3 * t], i1 = mesh.indices[3 * t + 1],
+                 i2 = mesh.indices[3 * t + 2];
+  const Vec3f &p0 = mesh.positions[i0], &p1 = mesh.positions[i1], &p2 = mesh.positions[i2];
+  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
+  // Interpolating the vertices is more precise than origin + t * direction.
+  s.p = p0 * b0 + p1 * b1 + p2 * b2;
+  s.ng = normalize(cross(p1 - p0, p2 - p0));
+  s.ns = s.ng;
+  const int32_t n0 = mesh.normalIndices[3 * t], n1 = mesh.normalIndices[3 * t + 1],
+                n2 = mesh.normalIndices[3 * t + 2];
+  if (n0 >= 0 && n1 >= 0 && n2 >= 0) {
+    Vec3f n = normalize(mesh.normals[size_t(n0)] * b0 + mesh.normals[size_t(n1)] * b1 +
+                        mesh.normals[size_t(n2)] * b2);
+    if (lengthSquared(n) > 0) s.ns = n;
+  }
+  if (!mesh.vertexColors.empty())
+    s.kdScale = mesh.vertexColors[i0] * b0 + mesh.vertexColors[i1] * b1 +
+                mesh.vertexColors[i2] * b2;
+  s.material = mesh.materialIds[t];
+  s.front = dot(s.ng, wo) > 0;
+  if (!s.front) {
+    s.ng = -s.ng;
+    s.ns = -s.ns;
+  }
+  // A shading normal on the far side of the surface would make the BSDF see light from below.
+  if (dot(s.ns, s.ng) <= 0) s.ns = s.ng;
+  return s;
+}
+
+bool visible(const RenderScene& scene, const Vec3f& p, const Vec3f& ng, const LightSample& ls) {
+  Vec3f origin = offsetRayOrigin(p, dot(ls.wi, ng) > 0 ? ng : -ng);
+  if (!std::isfinite(ls.distance)) return !scene.rays.occluded(origin, ls.wi, INFINITY);
+  Vec3f target = ls.lightPoint;
+  if (!isBlack(ls.lightNormal))
+    target = offsetRayOrigin(ls.lightPoint,
+                             dot(ls.lightNormal, ls.wi) < 0 ? ls.lightNormal : -ls.lightNormal);
+  Vec3f d = target - origin;
+  float dist = length(d);
+  if (!(dist > 0)) return true;
+  return !scene.rays.occluded(origin, d / dist, dist * (1 - 1e-4f));
+}
+
+}  // namespace
+
+PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathSampler& sampler,
+                     int maxDepth) {
+  PathResult result;
+  Vec3f L(0.0f), beta(1.0f);
+  Vec3f origin = cameraRay.origin, dir = cameraRay.direction;
+  bool prevDelta = true;  // the camera ray sees emitters with full weight
+  float prevPdf = 0;
+  Vec3f prevP;
+  const LightSet& lights = scene.lights;
+
+  for (int segment = 1;; ++segment) {
+    RayHit hit;
+    if (!scene.rays.intersect(origin, dir, INFINITY, hit)) {
+      const Environment& env = lights.environment();
+      if (env.active()) {
+        Vec3f Le = env.radiance(dir);
+        float w = prevDelta ? 1.0f : powerHeuristic(prevPdf, lights.pdfEnvironment(dir));
+        L += beta * Le * w;
+      }
+      break;
+    }
+    if (segment == 1) result.alpha = 1;
+    const Vec3f wo = -dir;
+
+    if (hit.geometry == scene.quadLightGeometry || hit.geometry == scene.sphereLightGeometry) {
+      // Analytic area lights are emitters only: they absorb whatever reaches them.
+      const bool quad = hit.geometry == scene.quadLightGeometry;
+      int index = quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
+      if (index >= 0) {
+        Vec3f p = origin + dir * hit.t;
+        const Light& l = lights.light(size_t(index));
+        Vec3f n = quad ? l.normal : normalize(p - l.position);
+        Vec3f Le = lights.emitted(index, n, wo);
+        float w = prevDelta ? 1.0f : powerHeuristic(prevPdf, lights.pdfArea(index, prevP, p, n));
+        L += beta * Le * w;
+      }
+      break;
+    }
+
+    const SurfacePoint s = meshSurface(*scene.mesh, hit, wo);
+    const MaterialParams& m = scene.materials[s.material];
+
+    if (m.emissive() && s.front) {
+      int index = lights.meshTriangleLight(hit.primitive);
+      float w = (prevDelta || index < 0)
+                    ? 1.0f
+                    : powerHeuristic(prevPdf, lights.pdfArea(index, prevP, s.p, s.ng));
+      L += beta * m.ke * m.d * w;
+    }
+    if (m.unlit) {
+      // illum 0: constant radiance Kd, no scattering, not in the light list (so no MIS weight).
+      L += beta * m.kd * s.kdScale;
+      break;
+    }
+    if (segment >= maxDepth) break;
+
+    // Fixed dimension layout per bounce, whatever branches are taken.
+    sampler.startBounce(segment - 1);
+    const float uLight = sampler.next1();
+    const Vec2f uLightPos = sampler.next2();
+    const float uLobe = sampler.next1();
+    const Vec2f uDir = sampler.next2();
+    const float uRoulette = sampler.next1();
+
+    const Bsdf bsdf = buildBsdf(m, s.kdScale, s.ns, s.ng);
+
+    if (bsdf.hasNonDelta() && !lights.empty()) {
+      LightSample ls;
+      if (lights.sample(s.p, uLight, uLightPos, ls) && ls.pdf > 0) {
+        float bsdfPdf = 0;
+        Vec3f f = bsdf.eval(wo, ls.wi, &bsdfPdf);
+        if (!isBlack(f) && visible(scene, s.p, s.ng, ls)) {
+          float w = ls.delta ? 1.0f : powerHeuristic(ls.pdf, bsdfPdf);
+          L += beta * f * ls.Li * (w / ls.pdf);
+        }
+      }
+    }
+
+    BsdfSample bs;
+    if (!bsdf.sample(wo, uLobe, uDir, bs)) break;
+    beta *= bs.weight;
+    if (isBlack(beta) || !isFinite(beta)) break;
+    prevDelta = bs.delta;
+    prevPdf = bs.pdf;
+    prevP = s.p;
+
+    if (segment >= kRouletteStart) {
+      float survive = std::min(1.0f, maxComponent(beta));
+      if (uRoulette >= survive) break;
+      beta /= survive;
+    }
+    origin = offsetRayOrigin(s.p, dot(bs.wi, s.ng) > 0 ? s.ng : -s.ng);
+    dir = bs.wi;
+  }
+  result.radiance = L;
+  return result;
+}
+
+}  // namespace illum

@@ -1,0 +1,45 @@
+#include "integrators/render_scene.h"
+
+namespace illum {
+
+std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
+                                              std::vector<MaterialParams> materials,
+                                              const Bounds3f& bounds,
+                                              std::vector<LightDesc> sceneLights,
+                                              Environment environment, const Camera& camera) {
+  auto scene = std::make_unique<RenderScene>();
+  scene->mesh = &mesh;
+  scene->materials = std::move(materials);
+  scene->camera = camera;
+
+  LightSetInputs in;
+  in.positions = &mesh.positions;
+  in.indices = &mesh.indices;
+  const size_t triangles = mesh.triangleCount();
+  bool anyEmissive = false;
+  for (const auto& m : scene->materials) anyEmissive |= m.emissive();
+  if (anyEmissive) {
+    in.triangleEmission.resize(triangles);
+    for (size_t t = 0; t < triangles; ++t) {
+      const MaterialParams& m = scene->materials[mesh.materialIds[t]];
+      // Coverage d scales emission (obj-mtl-spec.md §4.1).
+      in.triangleEmission[t] = m.ke * m.d;
+    }
+  }
+  in.sceneLights = std::move(sceneLights);
+  in.environment = std::move(environment);
+  in.sceneBounds = bounds;
+  scene->lights = LightSet(std::move(in));
+
+  if (triangles > 0) scene->meshGeometry = scene->rays.addTriangles(mesh.positions, mesh.indices);
+  if (!scene->lights.quadIndices().empty())
+    scene->quadLightGeometry =
+        scene->rays.addTriangles(scene->lights.quadPositions(), scene->lights.quadIndices());
+  if (!scene->lights.sphereCenters().empty())
+    scene->sphereLightGeometry =
+        scene->rays.addSpheres(scene->lights.sphereCenters(), scene->lights.sphereRadii());
+  scene->rays.commit(true);
+  return scene;
+}
+
+}  // namespace illum

@@ -1,0 +1,36 @@
+// Everything the integrators read while rendering, built once per render.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "accel/ray_scene.h"
+#include "lights/light_set.h"
+#include "mtl/illum_table.h"
+#include "scene/camera.h"
+#include "scene/model.h"
+
+namespace illum {
+
+inline constexpr uint32_t kNoGeometry = 0xffffffffu;
+
+struct RenderScene {
+  const TriangleMesh* mesh = nullptr;
+  std::vector<MaterialParams> materials;  // index = TriangleMesh::materialIds
+  RayScene rays;
+  uint32_t meshGeometry = kNoGeometry;
+  uint32_t quadLightGeometry = kNoGeometry;
+  uint32_t sphereLightGeometry = kNoGeometry;
+  LightSet lights;
+  Camera camera;
+};
+
+// Builds the BVH (high quality) and the light set. `mesh` must outlive the RenderScene.
+std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
+                                              std::vector<MaterialParams> materials,
+                                              const Bounds3f& bounds,
+                                              std::vector<LightDesc> sceneLights,
+                                              Environment environment, const Camera& camera);
+
+}  // namespace illum

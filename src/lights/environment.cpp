@@ -1,0 +1,131 @@
+#include "lights/environment.h"
+
+#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+
+#include "core/warp.h"
+
+namespace illum {
+
+namespace {
+float srgbDecode(float v) {
+  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+}  // namespace
+
+Environment Environment::uniform(const Vec3f& radiance) {
+  Environment e;
+  e.active_ = true;
+  e.color_ = radiance;
+  e.averageLuminance_ = luminance(radiance);
+  return e;
+}
+
+Environment Environment::fromMap(const std::filesystem::path& path, float intensity,
+                                 float rotationDegrees, std::string* error) {
+  Environment e;
+  auto in = OIIO::ImageInput::open(path.string());
+  if (!in) {
+    *error = fmt::format("{}: cannot read environment map: {}", path.string(), OIIO::geterror());
+    return e;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
+      int64_t(spec.width) * spec.height > (int64_t(1) << 28)) {
+    *error = fmt::format("{}: unusable environment map size {}x{}", path.string(), spec.width,
+                         spec.height);
+    return e;
+  }
+  const int w = spec.width, h = spec.height, nc = spec.nchannels;
+  std::vector<float> pixels(size_t(w) * size_t(h) * size_t(nc));
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data())) {
+    *error = fmt::format("{}: cannot read environment map: {}", path.string(), in->geterror());
+    return e;
+  }
+  // Integer images are display-encoded sRGB, float images linear (DESIGN.md §5).
+  const bool encoded = !spec.format.is_floating_point();
+  e.width_ = w;
+  e.height_ = h;
+  e.texels_.resize(size_t(w) * size_t(h));
+  std::vector<float> weights(e.texels_.size());
+  double lumSum = 0;
+  for (int y = 0; y < h; ++y) {
+    float sinTheta = std::sin(kPi * (float(y) + 0.5f) / float(h));
+    for (int x = 0; x < w; ++x) {
+      const float* p = &pixels[(size_t(y) * size_t(w) + size_t(x)) * size_t(nc)];
+      Vec3f c = nc >= 3 ? Vec3f(p[0], p[1], p[2]) : Vec3f(p[0]);
+      if (encoded) c = Vec3f(srgbDecode(c.x), srgbDecode(c.y), srgbDecode(c.z));
+      if (!isFinite(c)) c = Vec3f(0.0f);
+      c = max(c, Vec3f(0.0f)) * intensity;
+      e.texels_[size_t(y) * size_t(w) + size_t(x)] = c;
+      float lum = luminance(c);
+      weights[size_t(y) * size_t(w) + size_t(x)] = lum * sinTheta;
+      lumSum += double(lum) * sinTheta;
+    }
+  }
+  e.distribution_ = Distribution2D(weights, w, h);
+  // Mean over the sphere: sum L sin(theta) dtheta dphi / (4 pi).
+  e.averageLuminance_ =
+      float(lumSum * (kPi / h) * (2 * kPi / w) / (4 * kPi));
+  float rot = rotationDegrees * kPi / 180.0f;
+  e.cosRot_ = std::cos(rot);
+  e.sinRot_ = std::sin(rot);
+  e.active_ = true;
+  return e;
+}
+
+Vec2f Environment::directionToUv(const Vec3f& d) const {
+  // Undo the rotation about +Y.
+  Vec3f m(cosRot_ * d.x - sinRot_ * d.z, d.y, sinRot_ * d.x + cosRot_ * d.z);
+  float phi = std::atan2(m.x, -m.z);
+  float theta = std::acos(std::clamp(m.y, -1.0f, 1.0f));
+  float u = 0.5f + phi * kInv2Pi;
+  u -= std::floor(u);
+  return {std::min(u, 0x1.fffffep-1f), std::min(theta * kInvPi, 0x1.fffffep-1f)};
+}
+
+Vec3f Environment::uvToDirection(Vec2f uv) const {
+  float phi = (uv.x - 0.5f) * 2 * kPi;
+  float theta = uv.y * kPi;
+  float st = std::sin(theta);
+  Vec3f m(st * std::sin(phi), std::cos(theta), -st * std::cos(phi));
+  return {cosRot_ * m.x + sinRot_ * m.z, m.y, -sinRot_ * m.x + cosRot_ * m.z};
+}
+
+Vec3f Environment::radiance(const Vec3f& direction) const {
+  if (!active_) return Vec3f(0.0f);
+  if (texels_.empty()) return color_;
+  Vec2f uv = directionToUv(direction);
+  int x = std::min(int(uv.x * float(width_)), width_ - 1);
+  int y = std::min(int(uv.y * float(height_)), height_ - 1);
+  return texels_[size_t(y) * size_t(width_) + size_t(x)];
+}
+
+float Environment::pdf(const Vec3f& direction) const {
+  if (!active_) return 0;
+  if (texels_.empty()) return kInv4Pi;
+  Vec2f uv = directionToUv(direction);
+  float sinTheta = std::sin(uv.y * kPi);
+  if (sinTheta <= 0) return 0;
+  return distribution_.pdf(uv) / (2 * kPi * kPi * sinTheta);
+}
+
+bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) const {
+  if (!active_) return false;
+  if (texels_.empty()) {
+    *direction = squareToUniformSphere(u);
+    *L = color_;
+    *pdfOut = kInv4Pi;
+    return true;
+  }
+  float mapPdf = 0;
+  Vec2f uv = distribution_.sample(u, &mapPdf);
+  float sinTheta = std::sin(uv.y * kPi);
+  if (!(mapPdf > 0) || sinTheta <= 0) return false;
+  *direction = uvToDirection(uv);
+  *L = radiance(*direction);
+  *pdfOut = mapPdf / (2 * kPi * kPi * sinTheta);
+  return true;
+}
+
+}  // namespace illum

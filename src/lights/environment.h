@@ -1,0 +1,49 @@
+// The environment: radiance arriving from infinitely far away, either uniform or a lat-long
+// (equirectangular) map, +Y up, whose centre column looks towards -Z; rotated about +Y.
+// Maps are importance sampled by luminance x sin(theta).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+#include "lights/distribution.h"
+
+namespace illum {
+
+class Environment {
+ public:
+  Environment() = default;
+  static Environment uniform(const Vec3f& radiance);
+  // Returns an inactive environment and sets *error when the image cannot be read.
+  static Environment fromMap(const std::filesystem::path& path, float intensity,
+                             float rotationDegrees, std::string* error);
+
+  bool active() const { return active_; }
+  bool isMap() const { return !texels_.empty(); }
+  int mapWidth() const { return width_; }
+  int mapHeight() const { return height_; }
+
+  Vec3f radiance(const Vec3f& direction) const;
+  // Solid-angle density of sample() for `direction`.
+  float pdf(const Vec3f& direction) const;
+  bool sample(Vec2f u, Vec3f* direction, Vec3f* radiance, float* pdf) const;
+  // Mean radiance luminance over the sphere (for light selection by power).
+  float averageLuminance() const { return averageLuminance_; }
+
+  // Map-space conversions, exposed for tests.
+  Vec2f directionToUv(const Vec3f& worldDirection) const;
+  Vec3f uvToDirection(Vec2f uv) const;
+
+ private:
+  bool active_ = false;
+  Vec3f color_{0.0f};
+  int width_ = 0, height_ = 0;
+  std::vector<Vec3f> texels_;
+  Distribution2D distribution_;
+  float cosRot_ = 1, sinRot_ = 0;
+  float averageLuminance_ = 0;
+};
+
+}  // namespace illum

@@ -1,0 +1,107 @@
+// Every light the path tracer can sample directly: emissive triangles (Ke), the scene file's
+// point/spot/directional/sphere/quad lights and the environment. Lights are chosen in proportion
+// to their power (DESIGN.md §6).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/math.h"
+#include "lights/distribution.h"
+#include "lights/environment.h"
+#include "scene/scene_description.h"
+
+namespace illum {
+
+enum class LightKind : uint8_t { Triangle, Point, Spot, Directional, Sphere, Environment };
+
+struct Light {
+  LightKind kind = LightKind::Point;
+  bool twoSided = false;
+  Vec3f radiance{0.0f};  // Le (area lights), I (point/spot), E (directional)
+  Vec3f p0, e1, e2;      // triangle: p0 + b1 e1 + b2 e2
+  Vec3f normal;          // triangle: unit, the emitting side
+  float area = 0;
+  Vec3f position;        // point, spot, sphere centre
+  float radius = 0;      // sphere
+  Vec3f direction;       // spot, directional: the way the light travels
+  float cosOuter = 0, cosInner = 1;  // spot cone
+};
+
+struct LightSample {
+  Vec3f wi;                 // unit, from the shading point towards the light
+  float distance = 0;       // to the sampled point; INFINITY for directional and environment
+  Vec3f Li{0.0f};           // incident radiance (or intensity / r^2 for delta lights)
+  float pdf = 0;            // solid angle, light choice included; for delta lights the choice
+  bool delta = false;
+  Vec3f lightPoint;         // sampled point (area lights), for offsetting the shadow ray end
+  Vec3f lightNormal{0.0f};  // its normal; zero for point-like lights
+};
+
+struct LightSetInputs {
+  // Emissive mesh triangles: positions/indices of the mesh and the per-triangle emission
+  // (zero = not a light).
+  const std::vector<Vec3f>* positions = nullptr;
+  const std::vector<uint32_t>* indices = nullptr;
+  std::vector<Vec3f> triangleEmission;  // one per mesh triangle (may be empty: none)
+  std::vector<LightDesc> sceneLights;
+  Environment environment;
+  Bounds3f sceneBounds;
+};
+
+class LightSet {
+ public:
+  LightSet() = default;
+  explicit LightSet(LightSetInputs inputs);
+
+  bool empty() const { return lights_.empty(); }
+  size_t size() const { return lights_.size(); }
+  const Light& light(size_t i) const { return lights_[i]; }
+  const Environment& environment() const { return environment_; }
+
+  bool sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out) const;
+
+  // Light index of mesh triangle `tri`, of quad-light triangle `tri` (geometry built from
+  // quadTriangles()), of sphere light `sphere`; -1 if not a light.
+  int meshTriangleLight(uint32_t tri) const {
+    return tri < meshTriangleLight_.size() ? meshTriangleLight_[tri] : -1;
+  }
+  int quadTriangleLight(uint32_t tri) const {
+    return tri < quadTriangleLight_.size() ? quadTriangleLight_[tri] : -1;
+  }
+  int sphereLight(uint32_t sphere) const {
+    return sphere < sphereLight_.size() ? sphereLight_[sphere] : -1;
+  }
+
+  // Geometry the ray scene must contain so that area lights are visible and can be hit.
+  const std::vector<Vec3f>& quadPositions() const { return quadPositions_; }
+  const std::vector<uint32_t>& quadIndices() const { return quadIndices_; }
+  const std::vector<Vec3f>& sphereCenters() const { return sphereCenters_; }
+  const std::vector<float>& sphereRadii() const { return sphereRadii_; }
+
+  // Radiance leaving an area light towards `wo` (unit, pointing away from the light).
+  Vec3f emitted(int lightIndex, const Vec3f& surfaceNormal, const Vec3f& wo) const;
+  // Density (solid angle, light choice included) with which sample() from `from` would have
+  // produced the point `hitPoint` (normal `hitNormal`) on area light `lightIndex`.
+  float pdfArea(int lightIndex, const Vec3f& from, const Vec3f& hitPoint,
+                const Vec3f& hitNormal) const;
+  float pdfEnvironment(const Vec3f& direction) const;
+  float selectionProbability(int lightIndex) const {
+    return float(distribution_.probability(size_t(lightIndex)));
+  }
+
+ private:
+  std::vector<Light> lights_;
+  Distribution1D distribution_;
+  Environment environment_;
+  int environmentLight_ = -1;
+  float sceneRadius_ = 1;
+  Vec3f sceneCenter_;
+  std::vector<int> meshTriangleLight_, quadTriangleLight_, sphereLight_;
+  std::vector<Vec3f> quadPositions_;
+  std::vector<uint32_t> quadIndices_;
+  std::vector<Vec3f> sphereCenters_;
+  std::vector<float> sphereRadii_;
+};
+
+}  // namespace illum

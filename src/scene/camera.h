@@ -1,0 +1,62 @@
+// Pinhole perspective and orthographic cameras. Image row 0 is the top.
+#pragma once
+
+#include <cmath>
+
+#include "core/math.h"
+#include "scene/scene_description.h"
+
+namespace illum {
+
+struct CameraRay {
+  Vec3f origin, direction;  // direction unit length
+};
+
+struct Camera {
+  bool orthographic = false;
+  Vec3f origin, forward, right, up;  // right/up unit length
+  float tanHalfFovY = 0.36397f;      // perspective
+  float halfHeight = 1.0f;           // orthographic
+  float aspect = 1.0f;
+  int width = 1, height = 1;
+
+  // (px, py) in pixel units: [0, width) x [0, height), y down.
+  CameraRay generate(float px, float py) const {
+    float sx = (2 * px / float(width) - 1) * aspect;
+    float sy = 1 - 2 * py / float(height);
+    if (orthographic) {
+      return {origin + right * (sx * halfHeight) + up * (sy * halfHeight), forward};
+    }
+    Vec3f d = forward + right * (sx * tanHalfFovY) + up * (sy * tanHalfFovY);
+    return {origin, normalize(d)};
+  }
+};
+
+// Fills in what the scene file left out: `to` defaults to the bounds' centre, `from` to a point
+// on +Z from it at a distance that fits the bounding sphere in the vertical field of view; the
+// orthographic height defaults to the bounding sphere's diameter.
+inline Camera makeCamera(const CameraDesc& desc, const Bounds3f& bounds, int width, int height) {
+  Camera cam;
+  cam.width = width;
+  cam.height = height;
+  cam.aspect = float(width) / float(height);
+  cam.orthographic = desc.type == "orthographic";
+  Vec3f center = bounds.empty() ? Vec3f(0.0f) : bounds.center();
+  float radius = bounds.empty() ? 1.0f : std::max(0.5f * length(bounds.diagonal()), 1e-6f);
+  float halfFov = 0.5f * desc.fov * kPi / 180.0f;
+  cam.tanHalfFovY = std::tan(halfFov);
+  Vec3f to = desc.to ? *desc.to : center;
+  float distance = cam.orthographic ? radius * 2.0f : radius / std::sin(halfFov) * 1.05f;
+  Vec3f from = desc.from ? *desc.from : to + Vec3f(0.0f, 0.0f, distance);
+  cam.origin = from;
+  cam.forward = normalize(to - from);
+  Vec3f up = normalize(desc.up);
+  if (length(cross(cam.forward, up)) < 1e-6f)  // looking along `up`: pick another
+    up = std::fabs(cam.forward.y) < 0.9f ? Vec3f(0, 1, 0) : Vec3f(0, 0, 1);
+  cam.right = normalize(cross(cam.forward, up));
+  cam.up = cross(cam.right, cam.forward);
+  cam.halfHeight = desc.height ? 0.5f * *desc.height : radius * 1.05f;
+  return cam;
+}
+
+}  // namespace illum

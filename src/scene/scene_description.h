@@ -1,0 +1,87 @@
+// The scene file (`*.toml`): which OBJ, camera, render settings, lights, environment, output.
+// Schema documented in docs/scene-file.md. Every key can be overridden with `--set k=v`.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics.h"
+#include "core/math.h"
+
+namespace illum {
+
+struct CameraDesc {
+  std::string type = "perspective";  // or "orthographic"
+  std::optional<Vec3f> from, to;     // absent: frame the scene's bounding box from +Z
+  Vec3f up{0.0f, 1.0f, 0.0f};
+  float fov = 40.0f;                 // vertical, degrees (perspective)
+  std::optional<float> height;       // visible height in scene units (orthographic)
+};
+
+struct RenderDesc {
+  int width = 512;
+  int height = 512;
+  int spp = 64;
+  int maxDepth = 16;  // path segments, camera ray included
+  uint32_t seed = 0;
+  int threads = 0;    // 0 = all cores; never changes the image
+};
+
+struct EnvironmentDesc {
+  bool given = false;               // an [environment] table was present
+  std::optional<Vec3f> color;       // uniform radiance
+  std::filesystem::path map;        // lat-long, +Y up; resolved against the scene file
+  float intensity = 1.0f;
+  float rotation = 0.0f;            // degrees about +Y
+};
+
+enum class LightType { Point, Spot, Directional, Sphere, Quad };
+
+struct LightDesc {
+  LightType type = LightType::Point;
+  Vec3f color{1.0f};
+  float intensity = 1.0f;  // point/spot: W/sr; directional: irradiance; sphere/quad: radiance
+  Vec3f position{0.0f};    // point, spot, sphere (centre)
+  Vec3f direction{0.0f, -1.0f, 0.0f};  // spot/directional: the direction the light travels
+  float coneAngle = 30.0f;  // spot: half-angle of the full cone, degrees
+  float coneFalloff = 5.0f; // spot: width of the soft edge inside the cone, degrees
+  float radius = 0.1f;      // sphere
+  Vec3f corner{0.0f}, edge1{1.0f, 0.0f, 0.0f}, edge2{0.0f, 0.0f, 1.0f};  // quad
+  bool twoSided = false;    // quad
+  int index = 0;            // position in the [[light]] array, for messages
+};
+
+struct OutputDesc {
+  std::filesystem::path file;     // resolved; empty = "<obj stem>.exr" in the current directory
+  std::filesystem::path preview;  // optional
+};
+
+struct SceneDescription {
+  std::filesystem::path sceneFile;  // empty for a bare .obj
+  std::filesystem::path objPath;
+  CameraDesc camera;
+  RenderDesc render;
+  EnvironmentDesc environment;
+  std::vector<LightDesc> lights;
+  OutputDesc output;
+};
+
+struct SceneFileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Usage errors in --set (malformed "key=value"): the app maps them to exit code 1.
+struct OverrideError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Reads a scene file or a bare .obj (by extension), applies `overrides` ("a.b=value", value in
+// TOML syntax, bare words taken as strings), validates every key and value. Throws
+// SceneFileError with "file:line: message" for unreadable files, unknown keys, bad values.
+SceneDescription loadSceneDescription(const std::filesystem::path& path,
+                                      const std::vector<std::string>& overrides);
+
+}  // namespace illum

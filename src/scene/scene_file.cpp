@@ -1,0 +1,312 @@
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "scene/scene_description.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Reader {
+  std::string file;  // for messages
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& message) const {
+    if (node && node->source().begin.line > 0)
+      throw SceneFileError(fmt::format("{}:{}: {}", file, node->source().begin.line, message));
+    throw SceneFileError(fmt::format("{}: {}", file, message));
+  }
+
+  void rejectUnknown(const toml::table& table, std::string_view section,
+                     std::initializer_list<std::string_view> known) const {
+    for (auto&& [key, node] : table) {
+      if (std::find(known.begin(), known.end(), key.str()) == known.end()) {
+        std::string list;
+        for (auto k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        fail(&node, fmt::format("unknown key '{}{}{}' (known: {})", section,
+                                section.empty() ? "" : ".", key.str(), list));
+      }
+    }
+  }
+
+  double number(const toml::node& node, std::string_view name) const {
+    if (auto v = node.value<double>()) {
+      if (!std::isfinite(*v)) fail(&node, fmt::format("'{}' must be a finite number", name));
+      return *v;
+    }
+    fail(&node, fmt::format("'{}' must be a number", name));
+  }
+
+  int integer(const toml::node& node, std::string_view name, int64_t lo, int64_t hi) const {
+    auto v = node.value<int64_t>();
+    if (!v || !node.is_integer()) fail(&node, fmt::format("'{}' must be an integer", name));
+    if (*v < lo || *v > hi)
+      fail(&node, fmt::format("'{}' = {} is out of range [{}, {}]", name, *v, lo, hi));
+    return int(*v);
+  }
+
+  std::string string(const toml::node& node, std::string_view name) const {
+    if (auto v = node.value<std::string>()) return *v;
+    fail(&node, fmt::format("'{}' must be a string", name));
+  }
+
+  bool boolean(const toml::node& node, std::string_view name) const {
+    if (auto v = node.value<bool>()) return *v;
+    fail(&node, fmt::format("'{}' must be true or false", name));
+  }
+
+  Vec3f vec3(const toml::node& node, std::string_view name) const {
+    const toml::array* a = node.as_array();
+    if (!a || a->size() != 3)
+      fail(&node, fmt::format("'{}' must be an array of three numbers", name));
+    Vec3f out;
+    for (int i = 0; i < 3; ++i) out[i] = float(number(*a->get(size_t(i)), name));
+    return out;
+  }
+
+  const toml::table& table(const toml::node& node, std::string_view name) const {
+    if (auto t = node.as_table()) return *t;
+    fail(&node, fmt::format("'{}' must be a table", name));
+  }
+};
+
+fs::path resolve(const fs::path& base, const std::string& p) {
+  fs::path path(p);
+  return path.is_absolute() || base.empty() ? path : base / path;
+}
+
+void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
+  r.rejectUnknown(t, "camera", {"type", "from", "to", "up", "fov", "height"});
+  if (auto n = t.get("type")) {
+    c.type = r.string(*n, "camera.type");
+    if (c.type != "perspective" && c.type != "orthographic")
+      r.fail(n, fmt::format("camera.type must be \"perspective\" or \"orthographic\", not \"{}\"",
+                            c.type));
+  }
+  if (auto n = t.get("from")) c.from = r.vec3(*n, "camera.from");
+  if (auto n = t.get("to")) c.to = r.vec3(*n, "camera.to");
+  if (auto n = t.get("up")) c.up = r.vec3(*n, "camera.up");
+  if (auto n = t.get("fov")) {
+    c.fov = float(r.number(*n, "camera.fov"));
+    if (!(c.fov > 0 && c.fov < 180)) r.fail(n, "camera.fov must be in (0, 180) degrees");
+  }
+  if (auto n = t.get("height")) {
+    c.height = float(r.number(*n, "camera.height"));
+    if (!(*c.height > 0)) r.fail(n, "camera.height must be > 0");
+  }
+  if (c.from && c.to && length(*c.to - *c.from) == 0)
+    r.fail(t.get("to"), "camera.from and camera.to must differ");
+  if (length(c.up) == 0) r.fail(t.get("up"), "camera.up must not be zero");
+}
+
+void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
+  r.rejectUnknown(t, "render", {"width", "height", "spp", "max_depth", "seed", "threads"});
+  // Limits keep a typo from asking for terabytes: 32768^2 RGBA float is 16 GiB.
+  if (auto n = t.get("width")) d.width = r.integer(*n, "render.width", 1, 32768);
+  if (auto n = t.get("height")) d.height = r.integer(*n, "render.height", 1, 32768);
+  if (auto n = t.get("spp")) d.spp = r.integer(*n, "render.spp", 1, 1 << 24);
+  if (auto n = t.get("max_depth")) d.maxDepth = r.integer(*n, "render.max_depth", 1, 1024);
+  if (auto n = t.get("seed")) d.seed = uint32_t(r.integer(*n, "render.seed", 0, 0xffffffffll));
+  if (auto n = t.get("threads")) d.threads = r.integer(*n, "render.threads", 0, 4096);
+}
+
+void readEnvironment(const Reader& r, const toml::table& t, const fs::path& base,
+                     EnvironmentDesc& e) {
+  r.rejectUnknown(t, "environment", {"color", "map", "intensity", "rotation"});
+  e.given = true;
+  if (auto n = t.get("color")) {
+    e.color = r.vec3(*n, "environment.color");
+    if (minComponent(*e.color) < 0) r.fail(n, "environment.color must not be negative");
+  }
+  if (auto n = t.get("map")) e.map = resolve(base, r.string(*n, "environment.map"));
+  if (auto n = t.get("intensity")) {
+    e.intensity = float(r.number(*n, "environment.intensity"));
+    if (e.intensity < 0) r.fail(n, "environment.intensity must be >= 0");
+  }
+  if (auto n = t.get("rotation")) e.rotation = float(r.number(*n, "environment.rotation"));
+  if (e.color && !e.map.empty())
+    r.fail(&t, "environment: give either 'color' or 'map', not both");
+}
+
+LightDesc readLight(const Reader& r, const toml::table& t, int index) {
+  LightDesc l;
+  l.index = index;
+  const std::string prefix = fmt::format("light[{}]", index);
+  auto typeNode = t.get("type");
+  if (!typeNode) r.fail(&t, prefix + ": missing 'type' (point, spot, directional, sphere, quad)");
+  std::string type = r.string(*typeNode, prefix + ".type");
+  if (type == "point") {
+    l.type = LightType::Point;
+    r.rejectUnknown(t, prefix, {"type", "position", "color", "intensity"});
+  } else if (type == "spot") {
+    l.type = LightType::Spot;
+    r.rejectUnknown(t, prefix, {"type", "position", "direction", "to", "cone_angle",
+                                "cone_falloff", "color", "intensity"});
+  } else if (type == "directional") {
+    l.type = LightType::Directional;
+    r.rejectUnknown(t, prefix, {"type", "direction", "color", "intensity"});
+  } else if (type == "sphere") {
+    l.type = LightType::Sphere;
+    r.rejectUnknown(t, prefix, {"type", "position", "radius", "color", "intensity"});
+  } else if (type == "quad") {
+    l.type = LightType::Quad;
+    r.rejectUnknown(t, prefix,
+                    {"type", "corner", "edge1", "edge2", "two_sided", "color", "intensity"});
+  } else {
+    r.fail(typeNode, fmt::format("{}.type \"{}\" is not one of point, spot, directional, "
+                                 "sphere, quad",
+                                 prefix, type));
+  }
+  if (auto n = t.get("color")) l.color = r.vec3(*n, prefix + ".color");
+  if (minComponent(l.color) < 0) r.fail(t.get("color"), prefix + ".color must not be negative");
+  if (auto n = t.get("intensity")) l.intensity = float(r.number(*n, prefix + ".intensity"));
+  if (l.intensity < 0) r.fail(t.get("intensity"), prefix + ".intensity must be >= 0");
+  if (auto n = t.get("position")) l.position = r.vec3(*n, prefix + ".position");
+  if (auto n = t.get("direction")) l.direction = r.vec3(*n, prefix + ".direction");
+  if (auto n = t.get("to")) l.direction = r.vec3(*n, prefix + ".to") - l.position;
+  if ((l.type == LightType::Spot || l.type == LightType::Directional) && length(l.direction) == 0)
+    r.fail(&t, prefix + ": direction must not be zero");
+  l.direction = normalize(l.direction);
+  if (auto n = t.get("cone_angle")) {
+    l.coneAngle = float(r.number(*n, prefix + ".cone_angle"));
+    if (!(l.coneAngle > 0 && l.coneAngle <= 180))
+      r.fail(n, prefix + ".cone_angle must be in (0, 180] degrees");
+  }
+  if (auto n = t.get("cone_falloff")) {
+    l.coneFalloff = float(r.number(*n, prefix + ".cone_falloff"));
+    if (l.coneFalloff < 0) r.fail(n, prefix + ".cone_falloff must be >= 0");
+  }
+  l.coneFalloff = std::min(l.coneFalloff, l.coneAngle);
+  if (auto n = t.get("radius")) {
+    l.radius = float(r.number(*n, prefix + ".radius"));
+    if (!(l.radius > 0)) r.fail(n, prefix + ".radius must be > 0");
+  }
+  if (auto n = t.get("corner")) l.corner = r.vec3(*n, prefix + ".corner");
+  if (auto n = t.get("edge1")) l.edge1 = r.vec3(*n, prefix + ".edge1");
+  if (auto n = t.get("edge2")) l.edge2 = r.vec3(*n, prefix + ".edge2");
+  if (l.type == LightType::Quad && length(cross(l.edge1, l.edge2)) == 0)
+    r.fail(&t, prefix + ": edge1 and edge2 must span a non-zero area");
+  if (auto n = t.get("two_sided")) l.twoSided = r.boolean(*n, prefix + ".two_sided");
+  return l;
+}
+
+// Applies "a.b.c=value". Array elements are addressed by number: "light.0.intensity=5".
+void applyOverride(toml::table& root, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw OverrideError(fmt::format("--set '{}': expected key=value", assignment));
+  std::string key = assignment.substr(0, eq);
+  std::string text = assignment.substr(eq + 1);
+
+  toml::node_view<toml::node> parsedValue;
+  toml::table holder;
+  try {
+    holder = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    holder = toml::table{};
+    holder.insert("v", text);  // bare words are strings: --set output.file=out.exr
+  }
+
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw OverrideError(fmt::format("--set '{}': empty key part", assignment));
+    parts.push_back(part);
+  }
+
+  toml::node* current = &root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    const std::string& part = parts[i];
+    if (auto* table = current->as_table()) {
+      toml::node* next = table->get(part);
+      if (!next) {
+        // [[light]] is an array of tables; anything else new becomes a table.
+        bool nextIsIndex = std::all_of(parts[i + 1].begin(), parts[i + 1].end(), ::isdigit);
+        if (nextIsIndex)
+          table->insert(part, toml::array{});
+        else
+          table->insert(part, toml::table{});
+        next = table->get(part);
+      }
+      current = next;
+    } else if (auto* array = current->as_array()) {
+      if (!std::all_of(part.begin(), part.end(), ::isdigit))
+        throw OverrideError(fmt::format("--set '{}': '{}' must be an array index", assignment, part));
+      size_t index = std::stoul(part);
+      if (index > array->size())
+        throw OverrideError(fmt::format("--set '{}': index {} is past the end ({} entries)",
+                                        assignment, index, array->size()));
+      if (index == array->size()) array->push_back(toml::table{});
+      current = array->get(index);
+    } else {
+      throw OverrideError(fmt::format("--set '{}': '{}' is not a table", assignment, part));
+    }
+  }
+  auto* target = current->as_table();
+  if (!target)
+    throw OverrideError(fmt::format("--set '{}': parent of '{}' is not a table", assignment,
+                                    parts.back()));
+  target->insert_or_assign(parts.back(), *holder.get("v"));
+}
+
+}  // namespace
+
+SceneDescription loadSceneDescription(const fs::path& path,
+                                      const std::vector<std::string>& overrides) {
+  SceneDescription desc;
+  toml::table root;
+  fs::path base;
+  Reader reader;
+  reader.file = path.string();
+
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  if (ext == ".obj") {
+    root.insert("obj", path.string());
+  } else {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec))
+      throw SceneFileError(fmt::format("{}: cannot open scene file", path.string()));
+    try {
+      root = toml::parse_file(path.string());
+    } catch (const toml::parse_error& e) {
+      throw SceneFileError(fmt::format("{}:{}:{}: {}", path.string(), e.source().begin.line,
+                                       e.source().begin.column, e.description()));
+    }
+    desc.sceneFile = path;
+    base = path.parent_path();
+  }
+  for (const auto& o : overrides) applyOverride(root, o);
+
+  reader.rejectUnknown(root, "", {"obj", "camera", "render", "environment", "light", "output"});
+  auto objNode = root.get("obj");
+  if (!objNode) reader.fail(nullptr, "missing 'obj' (the OBJ file to render)");
+  desc.objPath = resolve(base, reader.string(*objNode, "obj"));
+
+  if (auto n = root.get("camera")) readCamera(reader, reader.table(*n, "camera"), desc.camera);
+  if (auto n = root.get("render")) readRender(reader, reader.table(*n, "render"), desc.render);
+  if (auto n = root.get("environment"))
+    readEnvironment(reader, reader.table(*n, "environment"), base, desc.environment);
+  if (auto n = root.get("light")) {
+    const toml::array* lights = n->as_array();
+    if (!lights) reader.fail(n, "'light' must be an array of tables ([[light]])");
+    for (size_t i = 0; i < lights->size(); ++i)
+      desc.lights.push_back(
+          readLight(reader, reader.table(*lights->get(i), "light"), int(i)));
+  }
+  if (auto n = root.get("output")) {
+    const toml::table& t = reader.table(*n, "output");
+    reader.rejectUnknown(t, "output", {"file", "preview"});
+    if (auto f = t.get("file")) desc.output.file = resolve(base, reader.string(*f, "output.file"));
+    if (auto f = t.get("preview"))
+      desc.output.preview = resolve(base, reader.string(*f, "output.preview"));
+  }
+  return desc;
+}
+
+}  // namespace illum

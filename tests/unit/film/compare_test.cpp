@@ -1,0 +1,161 @@
+#include "film/compare.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace illum {
+namespace {
+
+ImageRGBA constant(int w, int h, float v, float a = 1.0f) {
+  ImageRGBA im(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* p = im.at(x, y);
+      p[0] = p[1] = p[2] = v;
+      p[3] = a;
+    }
+  return im;
+}
+
+CompareThresholds thresholds(double fail, double failPercent, double warn = 1e-6,
+                             double warnPercent = 0) {
+  CompareThresholds t;
+  t.fail = fail;
+  t.failPercent = failPercent;
+  t.warn = warn;
+  t.warnPercent = warnPercent;
+  return t;
+}
+
+TEST(Compare, IdenticalImagesPassWithZeroError) {
+  ImageRGBA a = constant(8, 4, 0.3f);
+  CompareResult r = compareImages(a, a, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::Pass);
+  EXPECT_EQ(r.maxError, 0.0);
+  EXPECT_EQ(r.meanError, 0.0);
+  EXPECT_EQ(r.rmsError, 0.0);
+  EXPECT_TRUE(std::isinf(r.psnr));
+  EXPECT_EQ(r.failedPixels, 0u);
+  EXPECT_EQ(r.warnedPixels, 0u);
+  EXPECT_EQ(r.totalPixels, 32u);
+  EXPECT_NE(r.message.find("PASS"), std::string::npos) << r.message;
+}
+
+TEST(Compare, OnePixelOffFailsWithZeroFailPercent) {
+  ImageRGBA a = constant(2, 2, 0.5f), b = a;
+  b.at(1, 0)[1] = 0.6f;  // G off by 0.1
+  CompareResult r = compareImages(a, b, thresholds(0.05, 0));
+  EXPECT_EQ(r.outcome, CompareOutcome::Fail);
+  EXPECT_EQ(r.failedPixels, 1u);
+  EXPECT_NEAR(r.maxError, 0.1, 1e-6);
+  EXPECT_EQ(r.maxX, 1);
+  EXPECT_EQ(r.maxY, 0);
+  EXPECT_EQ(r.maxChannel, 1);
+  EXPECT_FLOAT_EQ(r.maxReference, 0.5f);
+  EXPECT_FLOAT_EQ(r.maxTest, 0.6f);
+  // 16 channel values, one off by 0.1.
+  EXPECT_NEAR(r.meanError, 0.1 / 16, 1e-7);
+  EXPECT_NEAR(r.rmsError, std::sqrt(0.01 / 16), 1e-7);
+  EXPECT_NEAR(r.psnr, 20 * std::log10(1 / std::sqrt(0.01 / 16)), 1e-4);
+  EXPECT_NE(r.message.find("FAILURE"), std::string::npos) << r.message;
+}
+
+TEST(Compare, FailPercentAllowsSomeFailingPixels) {
+  ImageRGBA a = constant(2, 2, 0.5f), b = a;
+  b.at(0, 1)[0] = 0.6f;  // 1 of 4 pixels = 25 %
+  // warn as large as fail, warnpercent 50 too: a pass.
+  CompareResult r = compareImages(a, b, thresholds(0.05, 50, 0.05, 50));
+  EXPECT_EQ(r.outcome, CompareOutcome::Pass);
+  EXPECT_EQ(r.failedPixels, 1u);
+  // Default warn (1e-6, 0 %): the failing pixel still counts as warned -> Warn.
+  r = compareImages(a, b, thresholds(0.05, 50));
+  EXPECT_EQ(r.outcome, CompareOutcome::Warn);
+  EXPECT_EQ(r.warnedPixels, 1u);
+  // Exactly at the percentage is not over it; 2 of 4 = 50 % with failpercent 25 fails.
+  EXPECT_EQ(compareImages(a, b, thresholds(0.05, 25, 0.05, 25)).outcome, CompareOutcome::Pass);
+  b.at(1, 1)[2] = 0.7f;
+  EXPECT_EQ(compareImages(a, b, thresholds(0.05, 25, 0.05, 25)).outcome, CompareOutcome::Fail);
+}
+
+TEST(Compare, WarnThresholds) {
+  ImageRGBA a = constant(2, 2, 0.5f), b = a;
+  b.at(0, 0)[2] = 0.52f;  // 0.02: over warn 0.01, under fail 0.05
+  CompareResult r = compareImages(a, b, thresholds(0.05, 0, 0.01, 0));
+  EXPECT_EQ(r.outcome, CompareOutcome::Warn);
+  EXPECT_EQ(r.failedPixels, 0u);
+  EXPECT_EQ(r.warnedPixels, 1u);
+  EXPECT_EQ(compareImages(a, b, thresholds(0.05, 0, 0.01, 30)).outcome, CompareOutcome::Pass);
+  CompareThresholds t = thresholds(0.05, 0, 0.01, 30);
+  t.hardWarn = 0.015;
+  EXPECT_EQ(compareImages(a, b, t).outcome, CompareOutcome::Warn);
+}
+
+TEST(Compare, HardFailOverridesFailPercent) {
+  ImageRGBA a = constant(4, 4, 0.5f), b = a;
+  b.at(2, 3)[0] = 0.9f;  // 0.4 off, 1 of 16 pixels
+  CompareThresholds t = thresholds(0.05, 10, 1, 100);
+  EXPECT_EQ(compareImages(a, b, t).outcome, CompareOutcome::Pass);
+  t.hardFail = 0.3;
+  EXPECT_EQ(compareImages(a, b, t).outcome, CompareOutcome::Fail);
+}
+
+TEST(Compare, AlphaIsCompared) {
+  ImageRGBA a = constant(2, 2, 0.5f, 1.0f), b = constant(2, 2, 0.5f, 1.0f);
+  b.at(1, 1)[3] = 0.0f;
+  CompareResult r = compareImages(a, b, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::Fail);
+  EXPECT_EQ(r.maxChannel, 3);
+  EXPECT_EQ(r.maxError, 1.0);
+}
+
+TEST(Compare, SizeMismatchIsNotComparable) {
+  CompareResult r = compareImages(constant(2, 2, 0), constant(2, 3, 0), {});
+  EXPECT_EQ(r.outcome, CompareOutcome::NotComparable);
+  EXPECT_NE(r.message.find("2x3"), std::string::npos) << r.message;
+  EXPECT_EQ(static_cast<int>(r.outcome), 3);  // idiff exit code
+  EXPECT_TRUE(differenceImage(constant(2, 2, 0), constant(3, 2, 0)).pixels.empty());
+}
+
+TEST(Compare, NanFailsThePixelWhateverTheThresholds) {
+  ImageRGBA a = constant(2, 2, 0.5f), b = a;
+  b.at(1, 0)[0] = std::numeric_limits<float>::quiet_NaN();
+  CompareThresholds lenient = thresholds(10, 100, 10, 100);
+  CompareResult r = compareImages(a, b, lenient);
+  EXPECT_EQ(r.failedPixels, 1u);
+  EXPECT_TRUE(std::isinf(r.maxError));
+  EXPECT_EQ(r.maxX, 1);
+  EXPECT_EQ(r.maxY, 0);
+  EXPECT_EQ(r.maxChannel, 0);
+  EXPECT_EQ(r.meanError, 0.0);  // the finite channels agree
+  // 25 % of pixels is within failpercent 100, but maxError inf > any finite hardfail.
+  lenient.hardFail = 1e30;
+  EXPECT_EQ(compareImages(a, b, lenient).outcome, CompareOutcome::Fail);
+  // NaN in both images still fails (a NaN in a render is a bug), in either argument order.
+  EXPECT_EQ(compareImages(b, b, {}).outcome, CompareOutcome::Fail);
+  EXPECT_EQ(compareImages(b, a, {}).outcome, CompareOutcome::Fail);
+  // Equal infinities are equal.
+  ImageRGBA c = a;
+  c.at(0, 0)[1] = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(compareImages(c, c, {}).outcome, CompareOutcome::Pass);
+  EXPECT_EQ(compareImages(a, c, {}).outcome, CompareOutcome::Fail);
+}
+
+TEST(Compare, DifferenceImageIsAbsolutePerChannel) {
+  ImageRGBA a = constant(2, 1, 0.5f), b = a;
+  b.at(0, 0)[0] = 0.25f;
+  b.at(1, 0)[3] = 0.75f;
+  b.at(1, 0)[2] = std::numeric_limits<float>::quiet_NaN();
+  ImageRGBA d = differenceImage(a, b);
+  ASSERT_EQ(d.width, 2);
+  ASSERT_EQ(d.height, 1);
+  EXPECT_EQ(d.at(0, 0)[0], 0.25f);
+  EXPECT_EQ(d.at(0, 0)[1], 0.0f);
+  EXPECT_EQ(d.at(1, 0)[3], 0.25f);
+  EXPECT_TRUE(std::isinf(d.at(1, 0)[2]));
+  EXPECT_EQ(differenceImage(b, a).at(0, 0)[0], 0.25f);
+}
+
+}  // namespace
+}  // namespace illum
