@@ -67,3 +67,9 @@ illum_link(illum_app_lib illum_integrators illum_film illum_color illum_scene
 add_executable(illum ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(illum PRIVATE illum_app_lib)
 set_target_properties(illum PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+include(GNUInstallDirs)
+install(TARGETS illum RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The OCIO config the binary looks for at <prefix>/share/illum/ocio/config.ocio.
+install(FILES ${PROJECT_SOURCE_DIR}/config/ocio/config.ocio
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/illum/ocio)

@@ -9,6 +9,7 @@ function(illum_test_dir name dir)
   endif()
   add_executable(${name} ${_srcs})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ILLUM_BINARY="${PROJECT_BINARY_DIR}/bin/illum")
@@ -24,3 +25,7 @@ illum_test_dir(illum_app_tests unit/app illum_app_lib)
 illum_test_dir(illum_statistical_tests statistical illum_app_lib)
 illum_test_dir(illum_golden_tests golden illum_app_lib)
 illum_test_dir(illum_cli_tests cli illum_app_lib)
+
+if(TARGET illum_cli_tests)
+  add_dependencies(illum_cli_tests illum)
+endif()

@@ -26,9 +26,9 @@ struct Lobe {
 inline constexpr float kMirrorAlpha = 1e-3f;
 
 struct BsdfSample {
-  Vec3f wi;          // world space
-  Vec3f weight;      // f * |cos| / pdf, all lobes and selection included
-  float pdf = 0;     // combined solid-angle pdf (selection included); for delta: selection prob
+  Vec3f wi;       // world space
+  Vec3f weight;   // f * |cos| / pdf, all lobes and selection included
+  float pdf = 0;  // combined solid-angle pdf (selection included); for delta: selection prob
   bool delta = false;
 };
 
@@ -112,11 +112,15 @@ class Bsdf {
     LobeSample s;
     bool ok = false;
     switch (l.kind) {
-      case LobeKind::Lambert: ok = lambert::sample(wo, u, s); break;
+      case LobeKind::Lambert:
+        ok = lambert::sample(wo, u, s);
+        break;
       case LobeKind::Microfacet:
         ok = microfacet_reflection::sample(wo, u, l.alpha, l.fresnel, l.f0, s);
         break;
-      case LobeKind::Mirror: ok = mirror::sample(wo, l.fresnel, l.f0, s); break;
+      case LobeKind::Mirror:
+        ok = mirror::sample(wo, l.fresnel, l.f0, s);
+        break;
     }
     if (!ok) return false;
     out.wi = frame_.toWorld(s.wi);

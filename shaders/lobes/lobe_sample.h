@@ -7,8 +7,8 @@ namespace illum {
 
 struct LobeSample {
   Vec3f wi;
-  Vec3f weight;     // f * |cos theta_i| / pdf (the lobe's own weight not included)
-  float pdf = 0;    // solid-angle density; for delta lobes 1 (a discrete choice)
+  Vec3f weight;   // f * |cos theta_i| / pdf (the lobe's own weight not included)
+  float pdf = 0;  // solid-angle density; for delta lobes 1 (a discrete choice)
   bool delta = false;
 };
 

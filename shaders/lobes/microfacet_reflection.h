@@ -16,8 +16,7 @@ inline Vec3f fresnel(Fresnel kind, const Vec3f& f0, float cosOM) {
 }
 
 // f * cos.
-inline Vec3f evalCos(const Vec3f& wo, const Vec3f& wi, float alpha, Fresnel kind,
-                     const Vec3f& f0) {
+inline Vec3f evalCos(const Vec3f& wo, const Vec3f& wi, float alpha, Fresnel kind, const Vec3f& f0) {
   if (wo.z <= 0 || wi.z <= 0) return Vec3f(0.0f);
   Vec3f wm = normalize(wo + wi);
   if (wm.z <= 0) return Vec3f(0.0f);

@@ -22,7 +22,7 @@ struct MaterialParams {
   Vec3f kd{kDefaultKd};   // after the energy rule
   Vec3f ks{0.0f};
   Vec3f ke{0.0f};
-  float alpha = 1.0f;     // GGX roughness from Ns
+  float alpha = 1.0f;  // GGX roughness from Ns
   float ni = 1.0f;
   float d = 1.0f;
   bool emissive() const { return maxComponent(ke) > 0; }
@@ -30,8 +30,8 @@ struct MaterialParams {
 
 struct MaterialInterpretation {
   MaterialParams params;
-  std::string summary;              // e.g. "Lambert(Kd 0.8 0.8 0.8) + GGX(Ks 0.2, alpha 0.14)"
-  std::vector<std::string> notes;   // why: defaults taken, clamps, substitutions
+  std::string summary;             // e.g. "Lambert(Kd 0.8 0.8 0.8) + GGX(Ks 0.2, alpha 0.14)"
+  std::vector<std::string> notes;  // why: defaults taken, clamps, substitutions
   std::vector<std::string> warnings;
 };
 

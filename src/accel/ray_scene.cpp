@@ -78,8 +78,8 @@ uint32_t RayScene::addSpheres(const std::vector<Vec3f>& centers, const std::vect
 }
 
 void RayScene::commit(bool highQuality) {
-  rtcSetSceneBuildQuality(impl_->scene, highQuality ? RTC_BUILD_QUALITY_HIGH
-                                                    : RTC_BUILD_QUALITY_MEDIUM);
+  rtcSetSceneBuildQuality(impl_->scene,
+                          highQuality ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   rtcCommitScene(impl_->scene);
   throwIfEmbreeFailed();

@@ -1,8 +1,8 @@
 #include "app/cli.h"
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "app/commands.h"
@@ -29,9 +29,9 @@ const char* kExitCodeHelp =
 }  // namespace
 
 int runCli(int argc, char** argv) {
-  CLI::App app{fmt::format("illum {} - a physically based path tracer for Wavefront OBJ/MTL",
-                           ILLUM_VERSION),
-               "illum"};
+  CLI::App app{
+      fmt::format("illum {} - a physically based path tracer for Wavefront OBJ/MTL", ILLUM_VERSION),
+      "illum"};
   app.require_subcommand(1);
   app.footer(kExitCodeHelp);
   app.set_version_flag("--version", std::string("illum ") + ILLUM_VERSION);
@@ -43,8 +43,9 @@ int runCli(int argc, char** argv) {
   std::string res, progress = "auto";
   auto* r = app.add_subcommand("render", "Render an OBJ or a scene file (.toml) to EXR");
   r->add_option("scene", render.scene, "Scene file (.toml) or bare .obj")->required();
-  r->add_option("-o,--output", render.output, "Output EXR (default: the scene's output.file, "
-                                              "else <obj name>.exr)");
+  r->add_option("-o,--output", render.output,
+                "Output EXR (default: the scene's output.file, "
+                "else <obj name>.exr)");
   r->add_option("--preview", render.preview, "Also write a PNG/JPEG through the OCIO view");
   r->add_option("--spp", spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 24));
   r->add_option("--res", res, "Resolution WxH (render.width, render.height)");

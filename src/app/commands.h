@@ -12,8 +12,8 @@ namespace illum {
 
 struct RenderOptions {
   std::string scene;
-  std::string output;   // -o
-  std::string preview;  // --preview
+  std::string output;             // -o
+  std::string preview;            // --preview
   std::vector<std::string> sets;  // --set, then the shorthands appended in order
   std::vector<std::string> searchPaths;
   bool strict = false;

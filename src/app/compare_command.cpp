@@ -26,14 +26,16 @@ int runCompare(const CompareOptions& opt) {
     } else {
       std::cout << fmt::format("  Mean error = {:.6g}\n  RMS error = {:.6g}\n  Peak SNR = {:.6g}\n",
                                r.meanError, r.rmsError, r.psnr);
-      std::cout << fmt::format("  Max error  = {:.6g} @ ({}, {}, {})\n", r.maxError, r.maxX,
-                               r.maxY, "RGBA"[r.maxChannel & 3]);
-      std::cout << fmt::format("  {} pixels ({:.3g}%) over {}\n", r.failedPixels,
-                               r.totalPixels ? 100.0 * double(r.failedPixels) / double(r.totalPixels) : 0.0,
-                               opt.thresholds.fail);
-      std::cout << fmt::format("  {} pixels ({:.3g}%) over {}\n", r.warnedPixels,
-                               r.totalPixels ? 100.0 * double(r.warnedPixels) / double(r.totalPixels) : 0.0,
-                               opt.thresholds.warn);
+      std::cout << fmt::format("  Max error  = {:.6g} @ ({}, {}, {})\n", r.maxError, r.maxX, r.maxY,
+                               "RGBA"[r.maxChannel & 3]);
+      std::cout << fmt::format(
+          "  {} pixels ({:.3g}%) over {}\n", r.failedPixels,
+          r.totalPixels ? 100.0 * double(r.failedPixels) / double(r.totalPixels) : 0.0,
+          opt.thresholds.fail);
+      std::cout << fmt::format(
+          "  {} pixels ({:.3g}%) over {}\n", r.warnedPixels,
+          r.totalPixels ? 100.0 * double(r.warnedPixels) / double(r.totalPixels) : 0.0,
+          opt.thresholds.warn);
       const char* verdict = r.outcome == CompareOutcome::Pass   ? "PASS"
                             : r.outcome == CompareOutcome::Warn ? "WARNING"
                                                                 : "FAILURE";

@@ -83,8 +83,7 @@ int runInfo(const InfoOptions& opt) {
     bool loaded = false;
     std::string path;
     for (const auto& l : model.libraries)
-      if (std::filesystem::path(l.path).filename() ==
-          std::filesystem::path(lib.name).filename()) {
+      if (std::filesystem::path(l.path).filename() == std::filesystem::path(lib.name).filename()) {
         loaded = true;
         path = l.path;
       }

@@ -10,18 +10,23 @@ namespace illum {
 
 namespace {
 double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
 bool parseProgressMode(const std::string& text, ProgressMode* mode) {
-  if (text == "auto") *mode = ProgressMode::Auto;
-  else if (text == "bar") *mode = ProgressMode::Bar;
-  else if (text == "lines") *mode = ProgressMode::Lines;
-  else if (text == "json") *mode = ProgressMode::Json;
-  else if (text == "none") *mode = ProgressMode::None;
-  else return false;
+  if (text == "auto")
+    *mode = ProgressMode::Auto;
+  else if (text == "bar")
+    *mode = ProgressMode::Bar;
+  else if (text == "lines")
+    *mode = ProgressMode::Lines;
+  else if (text == "json")
+    *mode = ProgressMode::Json;
+  else if (text == "none")
+    *mode = ProgressMode::None;
+  else
+    return false;
   return true;
 }
 
@@ -35,7 +40,8 @@ std::string ProgressReporter::formatDuration(double s) {
 ProgressReporter::ProgressReporter(ProgressMode mode, const std::atomic<uint64_t>* done,
                                    uint64_t total)
     : mode_(mode), done_(done), total_(total) {
-  if (mode_ == ProgressMode::Auto) mode_ = isatty(STDERR_FILENO) ? ProgressMode::Bar : ProgressMode::Lines;
+  if (mode_ == ProgressMode::Auto)
+    mode_ = isatty(STDERR_FILENO) ? ProgressMode::Bar : ProgressMode::Lines;
   startTime_ = now();
   if (mode_ != ProgressMode::None) thread_ = std::thread([this] { run(); });
 }
@@ -77,8 +83,8 @@ void ProgressReporter::print(bool final) {
       std::string bar(size_t(filled), '=');
       if (filled < kWidth) bar += '>' + std::string(size_t(kWidth - filled - 1), ' ');
       std::fprintf(stderr, "\rRendering [%s] %5.1f%%  elapsed %s  ETA %s  %s ", bar.c_str(),
-                   fraction * 100, formatDuration(elapsed).c_str(),
-                   formatDuration(eta).c_str(), rateText.c_str());
+                   fraction * 100, formatDuration(elapsed).c_str(), formatDuration(eta).c_str(),
+                   rateText.c_str());
       if (final) std::fputc('\n', stderr);
       std::fflush(stderr);
       break;
@@ -91,8 +97,7 @@ void ProgressReporter::print(bool final) {
       lastDecile_ = decile;
       lastLine_ = elapsed;
       std::fprintf(stderr, "render: %5.1f%%  elapsed %s  ETA %s  %s\n", fraction * 100,
-                   formatDuration(elapsed).c_str(), formatDuration(eta).c_str(),
-                   rateText.c_str());
+                   formatDuration(elapsed).c_str(), formatDuration(eta).c_str(), rateText.c_str());
       std::fflush(stderr);
       break;
     }

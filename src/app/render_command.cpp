@@ -7,6 +7,7 @@
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/scene_setup.h"
+#include "color/ocio_config.h"
 #include "core/version.h"
 #include "film/exr_io.h"
 #include "film/preview.h"
@@ -50,11 +51,12 @@ int runRender(const RenderOptions& opt) {
   if (int rc = describe(opt.scene, opt.sets, scene.description)) return rc;
   SceneDescription& d = scene.description;
 
-  std::filesystem::path output = !opt.output.empty()        ? std::filesystem::path(opt.output)
-                                 : !d.output.file.empty()   ? d.output.file
-                                                            : std::filesystem::path(d.objPath.stem().string() + ".exr");
-  std::filesystem::path preview = !opt.preview.empty() ? std::filesystem::path(opt.preview)
-                                                       : d.output.preview;
+  std::filesystem::path output = !opt.output.empty() ? std::filesystem::path(opt.output)
+                                 : !d.output.file.empty()
+                                     ? d.output.file
+                                     : std::filesystem::path(d.objPath.stem().string() + ".exr");
+  std::filesystem::path preview =
+      !opt.preview.empty() ? std::filesystem::path(opt.preview) : d.output.preview;
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
@@ -103,8 +105,8 @@ int runRender(const RenderOptions& opt) {
   RenderStats stats;
   ImageRGBA image;
   try {
-    ProgressReporter reporter(opt.quiet ? ProgressMode::None : opt.progress,
-                              &progress.samplesDone, progress.samplesTotal);
+    ProgressReporter reporter(opt.quiet ? ProgressMode::None : opt.progress, &progress.samplesDone,
+                              progress.samplesTotal);
     image = renderImage(*scene.renderScene, settings, &progress, &stats);
     reporter.finish();
   } catch (const std::exception& e) {
@@ -112,9 +114,9 @@ int runRender(const RenderOptions& opt) {
     return kExitRender;
   }
   if (stats.invalidSamples)
-    diagnostics.warn(fmt::format("{} samples had NaN/Inf radiance and were dropped",
-                                 stats.invalidSamples),
-                     "invalid-samples");
+    diagnostics.warn(
+        fmt::format("{} samples had NaN/Inf radiance and were dropped", stats.invalidSamples),
+        "invalid-samples");
 
   ExrMetadata meta;
   meta.renderTimeSeconds = float(stats.seconds);
@@ -130,7 +132,14 @@ int runRender(const RenderOptions& opt) {
   meta.strings["illum/maxDepth"] = std::to_string(r.maxDepth);
   meta.strings["illum/threads"] = std::to_string(stats.threads);
   meta.strings["illum/policy"] = kPolicyName;
-  meta.strings["illum/workingColorSpace"] = "linear Rec.709 (sRGB primaries, D65)";
+  try {
+    const ColorConfig& cc = colorConfig();
+    meta.strings["illum/workingColorSpace"] = cc.workingSpace;
+    meta.strings["illum/ocioConfig"] = cc.source;
+  } catch (const std::exception& e) {
+    std::cerr << "illum: error: " << e.what() << '\n';
+    return kExitWrite;
+  }
   meta.strings["illum/environment"] = scene.environmentSummary;
   meta.strings["illum/complete"] = "true";
   meta.strings["illum/renderSeconds"] = fmt::format("{:.3f}", stats.seconds);
@@ -147,11 +156,10 @@ int runRender(const RenderOptions& opt) {
     }
   }
   if (!opt.quiet) {
-    std::cerr << fmt::format("wrote {}{}; render {:.2f} s, {:.2f} Msamples/s on {} threads\n",
-                             output.string(),
-                             preview.empty() ? "" : " and " + preview.string(), stats.seconds,
-                             stats.seconds > 0 ? double(stats.samples) / stats.seconds * 1e-6 : 0,
-                             stats.threads);
+    std::cerr << fmt::format(
+        "wrote {}{}; render {:.2f} s, {:.2f} Msamples/s on {} threads\n", output.string(),
+        preview.empty() ? "" : " and " + preview.string(), stats.seconds,
+        stats.seconds > 0 ? double(stats.samples) / stats.seconds * 1e-6 : 0, stats.threads);
   }
   if (diagnostics.warningCount() > loadWarnings) {
     auto all = diagnostics.all();

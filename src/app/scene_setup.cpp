@@ -59,8 +59,7 @@ MtlInputs toMtlInputs(const MtlMaterial& m, bool isDefault) {
   return in;
 }
 
-void loadPreparedScene(PreparedScene& scene, const LoadOptions& options,
-                       Diagnostics& diagnostics) {
+void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics) {
   auto t0 = std::chrono::steady_clock::now();
   scene.model = loadModel(scene.description.objPath, options, diagnostics);
   scene.loadSeconds = secondsSince(t0);
@@ -95,10 +94,9 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
       diagnostics.warn(error + " (rendering with a black environment)", "environment");
       scene.environmentSummary = "none (map unreadable)";
     } else {
-      scene.environmentSummary =
-          fmt::format("map {} ({}x{}), intensity {}, rotation {} deg", d.environment.map.string(),
-                      env.mapWidth(), env.mapHeight(), d.environment.intensity,
-                      d.environment.rotation);
+      scene.environmentSummary = fmt::format(
+          "map {} ({}x{}), intensity {}, rotation {} deg", d.environment.map.string(),
+          env.mapWidth(), env.mapHeight(), d.environment.intensity, d.environment.rotation);
     }
   } else if (d.environment.given && d.environment.color) {
     Vec3f c = *d.environment.color * d.environment.intensity;
@@ -114,8 +112,7 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   } else {
     scene.environmentSummary = "none (black)";
   }
-  Camera camera =
-      makeCamera(d.camera, scene.model.bounds, d.render.width, d.render.height);
+  Camera camera = makeCamera(d.camera, scene.model.bounds, d.render.width, d.render.height);
   scene.renderScene = buildRenderScene(scene.model.mesh, std::move(params), scene.model.bounds,
                                        d.lights, std::move(env), camera);
   scene.buildSeconds = secondsSince(t0);

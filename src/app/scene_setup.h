@@ -30,8 +30,7 @@ struct PreparedScene {
 
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
 // when the OBJ itself cannot be read.
-void loadPreparedScene(PreparedScene& scene, const LoadOptions& options,
-                       Diagnostics& diagnostics);
+void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);
 
 // Environment, camera, lights and BVH. Warns (never fails) on a missing environment map.
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics);

@@ -26,6 +26,17 @@ struct Diagnostic {
 
 class Diagnostics {
  public:
+  Diagnostics() = default;
+  Diagnostics(const Diagnostics& other) : items_(other.all()) {}
+  Diagnostics& operator=(const Diagnostics& other) {
+    if (this != &other) {
+      auto items = other.all();
+      std::lock_guard lock(mutex_);
+      items_ = std::move(items);
+    }
+    return *this;
+  }
+
   void warn(std::string_view file, int line, int column, std::string message,
             std::string_view category = {});
   void warn(std::string message, std::string_view category = {}) {

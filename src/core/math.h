@@ -27,10 +27,30 @@ struct Vec3f {
   constexpr float operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
   constexpr float& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
   constexpr Vec3f operator-() const { return {-x, -y, -z}; }
-  constexpr Vec3f& operator+=(const Vec3f& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3f& operator-=(const Vec3f& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr Vec3f& operator*=(const Vec3f& o) { x *= o.x; y *= o.y; z *= o.z; return *this; }
-  constexpr Vec3f& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3f& operator+=(const Vec3f& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr Vec3f& operator-=(const Vec3f& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  constexpr Vec3f& operator*=(const Vec3f& o) {
+    x *= o.x;
+    y *= o.y;
+    z *= o.z;
+    return *this;
+  }
+  constexpr Vec3f& operator*=(float s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   constexpr Vec3f& operator/=(float s) { return *this *= (1.0f / s); }
   constexpr bool operator==(const Vec3f&) const = default;
 };
@@ -46,7 +66,9 @@ constexpr Vec3f operator*(Vec3f a, const Vec3f& b) { return a *= b; }
 constexpr Vec3f operator*(Vec3f a, float s) { return a *= s; }
 constexpr Vec3f operator*(float s, Vec3f a) { return a *= s; }
 constexpr Vec3f operator/(Vec3f a, float s) { return a /= s; }
-constexpr Vec3f operator/(const Vec3f& a, const Vec3f& b) { return {a.x / b.x, a.y / b.y, a.z / b.z}; }
+constexpr Vec3f operator/(const Vec3f& a, const Vec3f& b) {
+  return {a.x / b.x, a.y / b.y, a.z / b.z};
+}
 
 constexpr float dot(const Vec3f& a, const Vec3f& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 constexpr Vec3f cross(const Vec3f& a, const Vec3f& b) {
@@ -82,8 +104,14 @@ constexpr float sqr(float v) { return v * v; }
 struct Bounds3f {
   Vec3f lo{INFINITY, INFINITY, INFINITY};
   Vec3f hi{-INFINITY, -INFINITY, -INFINITY};
-  void extend(const Vec3f& p) { lo = min(lo, p); hi = max(hi, p); }
-  void extend(const Bounds3f& b) { lo = min(lo, b.lo); hi = max(hi, b.hi); }
+  void extend(const Vec3f& p) {
+    lo = min(lo, p);
+    hi = max(hi, p);
+  }
+  void extend(const Bounds3f& b) {
+    lo = min(lo, b.lo);
+    hi = max(hi, b.hi);
+  }
   bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
   Vec3f center() const { return (lo + hi) * 0.5f; }
   Vec3f diagonal() const { return hi - lo; }

@@ -67,29 +67,69 @@ constexpr uint32_t nestedUniformScramble(uint32_t x, uint32_t seed) {
   return reverseBits(laineKarras(reverseBits(x), seed));
 }
 
-constexpr uint32_t sobol(uint32_t index, int dim) {
+// The generator matrix applied one byte of the index at a time: table[dim][b][value] is the XOR
+// of the direction numbers selected by `value` in byte b. Four lookups per point instead of a
+// loop over 32 bits (the shuffled indices use all of them).
+struct ByteTables {
+  uint32_t t[4][4][256];
+};
+
+constexpr ByteTables makeByteTables() {
+  ByteTables tables{};
+  for (int d = 0; d < 4; ++d)
+    for (int b = 0; b < 4; ++b)
+      for (uint32_t value = 0; value < 256; ++value) {
+        uint32_t x = 0;
+        for (int bit = 0; bit < 8; ++bit)
+          if (value & (1u << bit)) x ^= kDirections.v[d][b * 8 + bit];
+        tables.t[d][b][value] = x;
+      }
+  return tables;
+}
+
+inline constexpr ByteTables kByteTables = makeByteTables();
+
+constexpr uint32_t sobolReference(uint32_t index, int dim) {
   uint32_t x = 0;
   for (int k = 0; index; index >>= 1, ++k)
     if (index & 1u) x ^= kDirections.v[dim][k];
   return x;
 }
 
+constexpr uint32_t sobol(uint32_t index, int dim) {
+  if (dim == 0) return reverseBits(index);  // van der Corput
+  const auto& t = kByteTables.t[dim];
+  return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^
+         t[3][index >> 24];
+}
+
+}  // namespace sobol_detail
+
+namespace sobol_detail {
+inline float toUnitFloat(uint32_t value) {
+  // 2^-32, kept strictly below one.
+  return std::min(float(value) * 2.3283064365386963e-10f, 0x1.fffffep-1f);
+}
+inline uint32_t groupSeed(uint32_t pixelSeed, uint32_t group) {
+  return hashValues(pixelSeed, group);
+}
+inline float groupSample(uint32_t seedOfGroup, uint32_t shuffledIndex, uint32_t component) {
+  return toUnitFloat(nestedUniformScramble(sobol(shuffledIndex, int(component)),
+                                           hashValues(seedOfGroup, component)));
+}
 }  // namespace sobol_detail
 
 // Owen-scrambled Sobol value in [0, 1) for one (pixel seed, sample index, dimension).
 inline float sampleDimension(uint32_t pixelSeed, uint32_t index, uint32_t dim) {
   using namespace sobol_detail;
-  const uint32_t group = dim >> 2;
-  const uint32_t groupSeed = hashValues(pixelSeed, group);
-  const uint32_t shuffled = nestedUniformScramble(index, groupSeed);
-  const uint32_t value =
-      nestedUniformScramble(sobol(shuffled, int(dim & 3u)), hashValues(groupSeed, dim & 3u));
-  // 2^-32, kept strictly below one.
-  return std::min(float(value) * 2.3283064365386963e-10f, 0x1.fffffep-1f);
+  const uint32_t seed = groupSeed(pixelSeed, dim >> 2);
+  return groupSample(seed, nestedUniformScramble(index, seed), dim & 3u);
 }
 
 // The samples of one path. Dimensions are laid out per path segment so that a given decision
-// (say, the light choice at the third bounce) always draws from the same dimension.
+// (say, the light choice at the third bounce) always draws from the same dimension. The
+// per-group index shuffle is computed once per group of four dimensions; values are identical
+// to sampleDimension().
 class PathSampler {
  public:
   static constexpr uint32_t kCameraDims = 4;
@@ -100,7 +140,16 @@ class PathSampler {
 
   void startCamera() { dim_ = 0; }
   void startBounce(int bounce) { dim_ = kCameraDims + uint32_t(bounce) * kDimsPerBounce; }
-  float next1() { return sampleDimension(pixelSeed_, index_, dim_++); }
+  float next1() {
+    using namespace sobol_detail;
+    const uint32_t group = dim_ >> 2;
+    if (group != cachedGroup_) {
+      cachedGroup_ = group;
+      groupSeed_ = groupSeed(pixelSeed_, group);
+      shuffled_ = nestedUniformScramble(index_, groupSeed_);
+    }
+    return groupSample(groupSeed_, shuffled_, dim_++ & 3u);
+  }
   Vec2f next2() {
     float a = next1();
     return {a, next1()};
@@ -110,6 +159,8 @@ class PathSampler {
   uint32_t pixelSeed_;
   uint32_t index_;
   uint32_t dim_ = 0;
+  uint32_t cachedGroup_ = 0xffffffffu;
+  uint32_t groupSeed_ = 0, shuffled_ = 0;
 };
 
 inline uint32_t pixelSeed(int x, int y, uint32_t seed) {

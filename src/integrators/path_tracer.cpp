@@ -37,8 +37,8 @@ SurfacePoint meshSurface(const TriangleMesh& mesh, const RayHit& hit, const Vec3
     if (lengthSquared(n) > 0) s.ns = n;
   }
   if (!mesh.vertexColors.empty())
-    s.kdScale = mesh.vertexColors[i0] * b0 + mesh.vertexColors[i1] * b1 +
-                mesh.vertexColors[i2] * b2;
+    s.kdScale =
+        mesh.vertexColors[i0] * b0 + mesh.vertexColors[i1] * b1 + mesh.vertexColors[i2] * b2;
   s.material = mesh.materialIds[t];
   s.front = dot(s.ng, wo) > 0;
   if (!s.front) {
@@ -92,7 +92,8 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     if (hit.geometry == scene.quadLightGeometry || hit.geometry == scene.sphereLightGeometry) {
       // Analytic area lights are emitters only: they absorb whatever reaches them.
       const bool quad = hit.geometry == scene.quadLightGeometry;
-      int index = quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
+      int index =
+          quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
       if (index >= 0) {
         Vec3f p = origin + dir * hit.t;
         const Light& l = lights.light(size_t(index));

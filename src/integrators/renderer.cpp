@@ -22,8 +22,8 @@ ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
   const int tilesY = (settings.height + kTileSize - 1) / kTileSize;
   const int tiles = tilesX * tilesY;
   if (progress)
-    progress->samplesTotal = uint64_t(settings.width) * uint64_t(settings.height) *
-                             uint64_t(settings.spp);
+    progress->samplesTotal =
+        uint64_t(settings.width) * uint64_t(settings.height) * uint64_t(settings.spp);
   std::atomic<uint64_t> invalid{0};
   const auto start = std::chrono::steady_clock::now();
 

@@ -65,8 +65,7 @@ Environment Environment::fromMap(const std::filesystem::path& path, float intens
   }
   e.distribution_ = Distribution2D(weights, w, h);
   // Mean over the sphere: sum L sin(theta) dtheta dphi / (4 pi).
-  e.averageLuminance_ =
-      float(lumSum * (kPi / h) * (2 * kPi / w) / (4 * kPi));
+  e.averageLuminance_ = float(lumSum * (kPi / h) * (2 * kPi / w) / (4 * kPi));
   float rot = rotationDegrees * kPi / 180.0f;
   e.cosRot_ = std::cos(rot);
   e.sinRot_ = std::sin(rot);

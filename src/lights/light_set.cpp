@@ -6,8 +6,7 @@ namespace illum {
 
 namespace {
 
-Light makeTriangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& Le,
-                   bool twoSided) {
+Light makeTriangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& Le, bool twoSided) {
   Light l;
   l.kind = LightKind::Triangle;
   l.p0 = a;

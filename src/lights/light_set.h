@@ -22,17 +22,17 @@ struct Light {
   Vec3f p0, e1, e2;      // triangle: p0 + b1 e1 + b2 e2
   Vec3f normal;          // triangle: unit, the emitting side
   float area = 0;
-  Vec3f position;        // point, spot, sphere centre
-  float radius = 0;      // sphere
-  Vec3f direction;       // spot, directional: the way the light travels
+  Vec3f position;                    // point, spot, sphere centre
+  float radius = 0;                  // sphere
+  Vec3f direction;                   // spot, directional: the way the light travels
   float cosOuter = 0, cosInner = 1;  // spot cone
 };
 
 struct LightSample {
-  Vec3f wi;                 // unit, from the shading point towards the light
-  float distance = 0;       // to the sampled point; INFINITY for directional and environment
-  Vec3f Li{0.0f};           // incident radiance (or intensity / r^2 for delta lights)
-  float pdf = 0;            // solid angle, light choice included; for delta lights the choice
+  Vec3f wi;            // unit, from the shading point towards the light
+  float distance = 0;  // to the sampled point; INFINITY for directional and environment
+  Vec3f Li{0.0f};      // incident radiance (or intensity / r^2 for delta lights)
+  float pdf = 0;       // solid angle, light choice included; for delta lights the choice
   bool delta = false;
   Vec3f lightPoint;         // sampled point (area lights), for offsetting the shadow ray end
   Vec3f lightNormal{0.0f};  // its normal; zero for point-like lights

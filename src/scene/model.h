@@ -17,15 +17,15 @@ namespace illum {
 // Triangles over shared positions; OBJ's independent index streams are kept per corner
 // (DESIGN.md §11: no per-corner vertex copies).
 struct TriangleMesh {
-  std::vector<Vec3f> positions;        // = ObjData::positions
-  std::vector<Vec3f> normals;          // unit length: given `vn` first, then generated ones
-  std::vector<Vec3f> texcoords;        // = ObjData::texcoords (u, v, w), v up
-  std::vector<Vec3f> vertexColors;     // per position, linear RGB; empty when the file has none
-  std::vector<uint32_t> indices;       // 3 per triangle, into positions
-  std::vector<int32_t> normalIndices;  // 3 per triangle, into normals; -1 = faceted
-  std::vector<int32_t> texcoordIndices;// 3 per triangle, into texcoords; -1 = face has no vt
-  std::vector<uint32_t> materialIds;   // per triangle, into Model::materials
-  std::vector<uint32_t> faceIds;       // per triangle, into ObjData::faces
+  std::vector<Vec3f> positions;          // = ObjData::positions
+  std::vector<Vec3f> normals;            // unit length: given `vn` first, then generated ones
+  std::vector<Vec3f> texcoords;          // = ObjData::texcoords (u, v, w), v up
+  std::vector<Vec3f> vertexColors;       // per position, linear RGB; empty when the file has none
+  std::vector<uint32_t> indices;         // 3 per triangle, into positions
+  std::vector<int32_t> normalIndices;    // 3 per triangle, into normals; -1 = faceted
+  std::vector<int32_t> texcoordIndices;  // 3 per triangle, into texcoords; -1 = face has no vt
+  std::vector<uint32_t> materialIds;     // per triangle, into Model::materials
+  std::vector<uint32_t> faceIds;         // per triangle, into ObjData::faces
 
   size_t triangleCount() const { return indices.size() / 3; }
 };

@@ -69,8 +69,7 @@ struct MtlMaterial {
   bool mapAat = false;
 
   // Classic maps (§2.6-2.10). Aliases land in the canonical slot (last statement wins).
-  std::optional<TextureMap> map_Ka, map_Kd, map_Ks, map_Ke, map_Ns, map_d, decal, disp, bump,
-      norm;
+  std::optional<TextureMap> map_Ka, map_Kd, map_Ks, map_Ke, map_Ns, map_d, decal, disp, bump, norm;
   std::optional<TextureMap> reflSphere;
   // cube faces in the order top, bottom, front, back, left, right
   std::array<std::optional<TextureMap>, 6> reflCube;
@@ -78,6 +77,9 @@ struct MtlMaterial {
   // PBR extension (§4.5)
   std::optional<float> Pr, Pm, Ps, Pc, Pcr, aniso, anisor;
   std::optional<TextureMap> map_Pr, map_Pm, map_Ps, map_RMA, map_ORM;
+  // `map_Tr` (added, §4.8): stored as written; the interpretation layer decides whether it is
+  // inverted like Tr (default) and only uses it when there is no map_d.
+  std::optional<TextureMap> map_Tr;
 
   // Statements recognised but not used for shading (kept for `illum info`), and unknown ones.
   std::vector<RawStatement> otherStatements;

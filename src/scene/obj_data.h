@@ -25,31 +25,31 @@ struct Corner {
 
 // Per-element state captured from the state-setting statements (§1.9, §1.10).
 struct ElementState {
-  int32_t material = -1;        // index into ObjData::materialNames; -1 = no usemtl yet (white)
-  int32_t smoothingGroup = 0;   // 0 = off
-  int32_t groupSet = 0;         // index into ObjData::groupSets (set 0 = {"default"})
-  int32_t object = -1;          // index into ObjData::objectNames; -1 = none
-  int32_t mergingGroup = 0;     // mg, 0 = off
+  int32_t material = -1;       // index into ObjData::materialNames; -1 = no usemtl yet (white)
+  int32_t smoothingGroup = 0;  // 0 = off
+  int32_t groupSet = 0;        // index into ObjData::groupSets (set 0 = {"default"})
+  int32_t object = -1;         // index into ObjData::objectNames; -1 = none
+  int32_t mergingGroup = 0;    // mg, 0 = off
   int32_t lod = 0;
 };
 
 struct Face {
-  uint32_t firstCorner = 0;  // into ObjData::corners
-  uint32_t cornerCount = 0;  // >= 3 for every face that was kept
-  bool hasTexcoords = false; // every corner has vt
-  bool hasNormals = false;   // every corner has vn
+  uint32_t firstCorner = 0;   // into ObjData::corners
+  uint32_t cornerCount = 0;   // >= 3 for every face that was kept
+  bool hasTexcoords = false;  // every corner has vt
+  bool hasNormals = false;    // every corner has vn
   ElementState state;
   SourceLoc loc;
 };
 
-struct Polyline {  // `l`
+struct Polyline {            // `l`
   uint32_t firstCorner = 0;  // into ObjData::corners (vn always -1)
   uint32_t cornerCount = 0;
   ElementState state;
   SourceLoc loc;
 };
 
-struct PointSet {  // `p`: each index is its own point element
+struct PointSet {           // `p`: each index is its own point element
   uint32_t firstIndex = 0;  // into ObjData::pointIndices
   uint32_t count = 0;
   ElementState state;
@@ -69,12 +69,12 @@ struct ObjData {
 
   // Vertex data, numbered from 0 here (file numbering minus 1), in file order.
   std::vector<Vec3f> positions;
-  std::vector<float> weights;          // `w` of `v x y z w`, one per position (default 1)
-  std::vector<Vec3f> vertexColors;     // `v x y z r g b`: one per position when any vertex had one
-  std::vector<uint8_t> hasVertexColor; // 1 per position, whether that `v` gave a colour
-  std::vector<Vec3f> texcoords;        // vt u [v [w]], missing components 0
-  std::vector<Vec3f> normals;          // vn as written (not normalised)
-  std::vector<Vec3f> paramVertices;    // vp u [v [w]]
+  std::vector<float> weights;           // `w` of `v x y z w`, one per position (default 1)
+  std::vector<Vec3f> vertexColors;      // `v x y z r g b`: one per position when any vertex had one
+  std::vector<uint8_t> hasVertexColor;  // 1 per position, whether that `v` gave a colour
+  std::vector<Vec3f> texcoords;         // vt u [v [w]], missing components 0
+  std::vector<Vec3f> normals;           // vn as written (not normalised)
+  std::vector<Vec3f> paramVertices;     // vp u [v [w]]
 
   std::vector<Corner> corners;
   std::vector<Face> faces;
@@ -82,14 +82,20 @@ struct ObjData {
   std::vector<int32_t> pointIndices;
   std::vector<PointSet> points;
 
-  std::vector<std::string> materialNames;            // distinct usemtl names, first-use order
-  std::vector<std::vector<std::string>> groupSets;   // distinct `g` name sets; [0] = {"default"}
-  std::vector<std::string> objectNames;              // distinct `o` names
+  std::vector<std::string> materialNames;           // distinct usemtl names, first-use order
+  std::vector<SourceLoc> materialNameLocs;          // first `usemtl` of each name (added)
+  std::vector<std::vector<std::string>> groupSets;  // distinct `g` name sets; [0] = {"default"}
+  std::vector<std::string> objectNames;             // distinct `o` names
 
   // mtllib entries in order of appearance, as written (after quote/escape handling), with loc.
   struct LibraryRef {
     std::string name;
     SourceLoc loc;
+    // Added for §4.10: entries of one `mtllib` statement share `statement` (0-based count of
+    // mtllib statements) and `wholeRemainder` (the statement's arguments as written, trimmed),
+    // so the loader can first test whether the whole remainder names one existing file.
+    uint32_t statement = 0;
+    std::string wholeRemainder;
   };
   std::vector<LibraryRef> materialLibraries;
 

@@ -17,8 +17,8 @@ struct CameraDesc {
   std::string type = "perspective";  // or "orthographic"
   std::optional<Vec3f> from, to;     // absent: frame the scene's bounding box from +Z
   Vec3f up{0.0f, 1.0f, 0.0f};
-  float fov = 40.0f;                 // vertical, degrees (perspective)
-  std::optional<float> height;       // visible height in scene units (orthographic)
+  float fov = 40.0f;            // vertical, degrees (perspective)
+  std::optional<float> height;  // visible height in scene units (orthographic)
 };
 
 struct RenderDesc {
@@ -27,15 +27,15 @@ struct RenderDesc {
   int spp = 64;
   int maxDepth = 16;  // path segments, camera ray included
   uint32_t seed = 0;
-  int threads = 0;    // 0 = all cores; never changes the image
+  int threads = 0;  // 0 = all cores; never changes the image
 };
 
 struct EnvironmentDesc {
-  bool given = false;               // an [environment] table was present
-  std::optional<Vec3f> color;       // uniform radiance
-  std::filesystem::path map;        // lat-long, +Y up; resolved against the scene file
+  bool given = false;          // an [environment] table was present
+  std::optional<Vec3f> color;  // uniform radiance
+  std::filesystem::path map;   // lat-long, +Y up; resolved against the scene file
   float intensity = 1.0f;
-  float rotation = 0.0f;            // degrees about +Y
+  float rotation = 0.0f;  // degrees about +Y
 };
 
 enum class LightType { Point, Spot, Directional, Sphere, Quad };
@@ -46,12 +46,12 @@ struct LightDesc {
   float intensity = 1.0f;  // point/spot: W/sr; directional: irradiance; sphere/quad: radiance
   Vec3f position{0.0f};    // point, spot, sphere (centre)
   Vec3f direction{0.0f, -1.0f, 0.0f};  // spot/directional: the direction the light travels
-  float coneAngle = 30.0f;  // spot: half-angle of the full cone, degrees
-  float coneFalloff = 5.0f; // spot: width of the soft edge inside the cone, degrees
-  float radius = 0.1f;      // sphere
+  float coneAngle = 30.0f;             // spot: half-angle of the full cone, degrees
+  float coneFalloff = 5.0f;            // spot: width of the soft edge inside the cone, degrees
+  float radius = 0.1f;                 // sphere
   Vec3f corner{0.0f}, edge1{1.0f, 0.0f, 0.0f}, edge2{0.0f, 0.0f, 1.0f};  // quad
-  bool twoSided = false;    // quad
-  int index = 0;            // position in the [[light]] array, for messages
+  bool twoSided = false;                                                 // quad
+  int index = 0;  // position in the [[light]] array, for messages
 };
 
 struct OutputDesc {

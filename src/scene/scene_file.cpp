@@ -1,10 +1,10 @@
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "scene/scene_description.h"
 
@@ -129,8 +129,7 @@ void readEnvironment(const Reader& r, const toml::table& t, const fs::path& base
     if (e.intensity < 0) r.fail(n, "environment.intensity must be >= 0");
   }
   if (auto n = t.get("rotation")) e.rotation = float(r.number(*n, "environment.rotation"));
-  if (e.color && !e.map.empty())
-    r.fail(&t, "environment: give either 'color' or 'map', not both");
+  if (e.color && !e.map.empty()) r.fail(&t, "environment: give either 'color' or 'map', not both");
 }
 
 LightDesc readLight(const Reader& r, const toml::table& t, int index) {
@@ -145,8 +144,9 @@ LightDesc readLight(const Reader& r, const toml::table& t, int index) {
     r.rejectUnknown(t, prefix, {"type", "position", "color", "intensity"});
   } else if (type == "spot") {
     l.type = LightType::Spot;
-    r.rejectUnknown(t, prefix, {"type", "position", "direction", "to", "cone_angle",
-                                "cone_falloff", "color", "intensity"});
+    r.rejectUnknown(t, prefix,
+                    {"type", "position", "direction", "to", "cone_angle", "cone_falloff", "color",
+                     "intensity"});
   } else if (type == "directional") {
     l.type = LightType::Directional;
     r.rejectUnknown(t, prefix, {"type", "direction", "color", "intensity"});
@@ -236,7 +236,8 @@ void applyOverride(toml::table& root, const std::string& assignment) {
       current = next;
     } else if (auto* array = current->as_array()) {
       if (!std::all_of(part.begin(), part.end(), ::isdigit))
-        throw OverrideError(fmt::format("--set '{}': '{}' must be an array index", assignment, part));
+        throw OverrideError(
+            fmt::format("--set '{}': '{}' must be an array index", assignment, part));
       size_t index = std::stoul(part);
       if (index > array->size())
         throw OverrideError(fmt::format("--set '{}': index {} is past the end ({} entries)",
@@ -249,8 +250,8 @@ void applyOverride(toml::table& root, const std::string& assignment) {
   }
   auto* target = current->as_table();
   if (!target)
-    throw OverrideError(fmt::format("--set '{}': parent of '{}' is not a table", assignment,
-                                    parts.back()));
+    throw OverrideError(
+        fmt::format("--set '{}': parent of '{}' is not a table", assignment, parts.back()));
   target->insert_or_assign(parts.back(), *holder.get("v"));
 }
 
@@ -296,8 +297,7 @@ SceneDescription loadSceneDescription(const fs::path& path,
     const toml::array* lights = n->as_array();
     if (!lights) reader.fail(n, "'light' must be an array of tables ([[light]])");
     for (size_t i = 0; i < lights->size(); ++i)
-      desc.lights.push_back(
-          readLight(reader, reader.table(*lights->get(i), "light"), int(i)));
+      desc.lights.push_back(readLight(reader, reader.table(*lights->get(i), "light"), int(i)));
   }
   if (auto n = root.get("output")) {
     const toml::table& t = reader.table(*n, "output");

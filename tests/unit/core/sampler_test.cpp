@@ -19,6 +19,23 @@ TEST(Sampler, IsAPureFunctionOfItsInputs) {
   for (int i = 0; i < 8; ++i) EXPECT_EQ(a.next1(), b.next1());
 }
 
+TEST(Sampler, TableDrivenSobolMatchesTheBitLoop) {
+  for (uint32_t i : {0u, 1u, 2u, 3u, 255u, 256u, 65535u, 123456789u, 0xffffffffu})
+    for (int dim = 0; dim < 4; ++dim)
+      EXPECT_EQ(sobol_detail::sobol(i, dim), sobol_detail::sobolReference(i, dim))
+          << "index " << i << " dim " << dim;
+}
+
+TEST(Sampler, PathSamplerEqualsSampleDimension) {
+  const uint32_t seed = pixelSeed(5, 6, 1);
+  PathSampler p(seed, 42);
+  p.startBounce(3);
+  uint32_t first = PathSampler::kCameraDims + 3 * PathSampler::kDimsPerBounce;
+  for (uint32_t d = 0; d < 10; ++d) EXPECT_EQ(p.next1(), sampleDimension(seed, 42, first + d));
+  p.startCamera();
+  EXPECT_EQ(p.next1(), sampleDimension(seed, 42, 0));
+}
+
 TEST(Sampler, ValuesLieInUnitInterval) {
   for (uint32_t i = 0; i < 4096; ++i)
     for (uint32_t dim = 0; dim < 12; ++dim) {

@@ -46,8 +46,8 @@ struct Chi2Result {
   double pValue = 0;
   double statistic = 0;
   int dof = 0;
-  double sampledFraction = 0;    // fraction of sample() calls that produced a direction
-  double integratedPdf = 0;      // integral of pdf over the sphere (should equal it)
+  double sampledFraction = 0;  // fraction of sample() calls that produced a direction
+  double integratedPdf = 0;    // integral of pdf over the sphere (should equal it)
 };
 
 // sample(u1, u2, &wi) -> bool; pdf(wi) -> float. Directions are local (+Z up, full sphere).

@@ -20,6 +20,32 @@ Vec3f direction(float thetaDegrees) {
   return {std::sin(t), 0.0f, std::cos(t)};
 }
 
+// The harness itself must be able to fail: cosine-distributed samples against a uniform
+// hemisphere pdf, and a GGX sampler checked against the pdf of another roughness.
+TEST(Chi2Harness, RejectsAMismatchedPdf) {
+  Vec3f wo = direction(30);
+  auto uniform = chi2Test(
+      [&](Vec2f u, Vec3f* wi) {
+        LobeSample s;
+        if (!lambert::sample(wo, u, s)) return false;
+        *wi = s.wi;
+        return true;
+      },
+      [&](const Vec3f& wi) { return wi.z > 0 ? kInv2Pi : 0.0f; });
+  EXPECT_LT(uniform.pValue, 1e-6);
+  auto rough = chi2Test(
+      [&](Vec2f u, Vec3f* wi) {
+        LobeSample s;
+        if (!microfacet_reflection::sample(wo, u, 0.3f, microfacet_reflection::Fresnel::One,
+                                           Vec3f(1), s))
+          return false;
+        *wi = s.wi;
+        return true;
+      },
+      [&](const Vec3f& wi) { return microfacet_reflection::pdf(wo, wi, 0.33f); });
+  EXPECT_LT(rough.pValue, 1e-6);
+}
+
 TEST(LambertLobe, SamplingMatchesPdf) {
   for (float theta : {0.0f, 45.0f, 85.0f}) {
     Vec3f wo = direction(theta);
@@ -43,8 +69,8 @@ TEST(MicrofacetLobe, SamplingMatchesPdfOverRoughnessAndAngles) {
       auto r = chi2Test(
           [&](Vec2f u, Vec3f* wi) {
             LobeSample s;
-            if (!microfacet_reflection::sample(wo, u, alpha,
-                                               microfacet_reflection::Fresnel::One, Vec3f(1), s))
+            if (!microfacet_reflection::sample(wo, u, alpha, microfacet_reflection::Fresnel::One,
+                                               Vec3f(1), s))
               return false;
             *wi = s.wi;
             return true;
@@ -52,8 +78,7 @@ TEST(MicrofacetLobe, SamplingMatchesPdfOverRoughnessAndAngles) {
           [&](const Vec3f& wi) { return microfacet_reflection::pdf(wo, wi, alpha); }, 200000,
           alpha < 0.1f ? 40 : 10, alpha < 0.1f ? 40 : 20);
       EXPECT_GT(r.pValue, kSignificance)
-          << "alpha " << alpha << " theta " << theta << " chi2 " << r.statistic << " dof "
-          << r.dof;
+          << "alpha " << alpha << " theta " << theta << " chi2 " << r.statistic << " dof " << r.dof;
       // The pdf integrates to the probability that sample() succeeds (directions below the
       // horizon are rejected).
       EXPECT_NEAR(r.integratedPdf, r.sampledFraction, 0.02)
@@ -71,9 +96,8 @@ TEST(MicrofacetLobe, SampleWeightIsEvalOverPdf) {
       if (!microfacet_reflection::sample(wo, u, alpha, microfacet_reflection::Fresnel::Schlick,
                                          Vec3f(0.5f), s))
         continue;
-      Vec3f f = microfacet_reflection::evalCos(wo, s.wi, alpha,
-                                               microfacet_reflection::Fresnel::Schlick,
-                                               Vec3f(0.5f));
+      Vec3f f = microfacet_reflection::evalCos(
+          wo, s.wi, alpha, microfacet_reflection::Fresnel::Schlick, Vec3f(0.5f));
       float p = microfacet_reflection::pdf(wo, s.wi, alpha);
       EXPECT_NEAR(s.weight.x, f.x / p, 1e-4f * std::max(1.0f, f.x / p));
     }
@@ -83,12 +107,12 @@ TEST(MicrofacetLobe, SampleWeightIsEvalOverPdf) {
 TEST(MicrofacetLobe, IsReciprocal) {
   for (float alpha : {0.1f, 0.5f}) {
     Vec3f a = normalize(Vec3f(0.4f, 0.2f, 0.7f)), b = normalize(Vec3f(-0.5f, 0.1f, 0.6f));
-    Vec3f fab = microfacet_reflection::evalCos(a, b, alpha, microfacet_reflection::Fresnel::One,
-                                               Vec3f(1)) /
-                b.z;
-    Vec3f fba = microfacet_reflection::evalCos(b, a, alpha, microfacet_reflection::Fresnel::One,
-                                               Vec3f(1)) /
-                a.z;
+    Vec3f fab =
+        microfacet_reflection::evalCos(a, b, alpha, microfacet_reflection::Fresnel::One, Vec3f(1)) /
+        b.z;
+    Vec3f fba =
+        microfacet_reflection::evalCos(b, a, alpha, microfacet_reflection::Fresnel::One, Vec3f(1)) /
+        a.z;
     EXPECT_NEAR(fab.x, fba.x, 1e-5f * fab.x);
   }
 }
@@ -108,8 +132,8 @@ TEST(Bsdf, NeverReflectsMoreThanItReceives) {
     for (float theta : {0.0f, 45.0f, 80.0f}) {
       Bsdf bsdf(n, n);
       bsdf.add({LobeKind::Lambert, microfacet_reflection::Fresnel::One, c.kd, Vec3f(0), 1});
-      bsdf.add({LobeKind::Microfacet, microfacet_reflection::Fresnel::One, c.ks, Vec3f(0),
-                c.alpha});
+      bsdf.add(
+          {LobeKind::Microfacet, microfacet_reflection::Fresnel::One, c.ks, Vec3f(0), c.alpha});
       bsdf.finalize();
       Vec3f wo = direction(theta);
       const int N = 100000;

@@ -1,0 +1,112 @@
+#include "scene/asset_search.h"
+
+#include <algorithm>
+#include <system_error>
+
+#include "scene/text_lexer.h"
+
+namespace illum {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool isFile(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+std::string normalized(std::string_view name) {
+  std::string s(name);
+  std::replace(s.begin(), s.end(), '\\', '/');
+  return s;
+}
+
+std::string baseName(const std::string& s) {
+  size_t slash = s.find_last_of('/');
+  std::string b = slash == std::string::npos ? s : s.substr(slash + 1);
+  // "C:foo.png"
+  if (b.size() > 2 && b[1] == ':') b = b.substr(2);
+  return b;
+}
+
+std::string extensionLower(std::string_view name) {
+  size_t dot = name.find_last_of('.');
+  size_t slash = name.find_last_of("/\\");
+  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) return {};
+  return lex::toLower(name.substr(dot + 1));
+}
+
+}  // namespace
+
+bool isWavefrontTextureName(std::string_view name) {
+  std::string ext = extensionLower(name);
+  return ext == "mpc" || ext == "mps" || ext == "mpb";
+}
+
+const std::vector<std::string>& AssetResolver::list(const fs::path& dir) {
+  auto it = listings_.find(dir);
+  if (it != listings_.end()) return it->second;
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (fs::directory_iterator d(dir, ec), end; !ec && d != end; d.increment(ec))
+    names.push_back(d->path().filename().string());
+  std::sort(names.begin(), names.end());
+  return listings_.emplace(dir, std::move(names)).first->second;
+}
+
+std::optional<fs::path> AssetResolver::matchInsensitive(const fs::path& dir,
+                                                        std::string_view component) {
+  std::string want = lex::toLower(component);
+  for (const std::string& n : list(dir))
+    if (lex::toLower(n) == want) return dir / n;
+  return std::nullopt;
+}
+
+std::optional<fs::path> AssetResolver::find(std::string_view rawName,
+                                            const std::vector<fs::path>& dirs) {
+  std::string name = normalized(rawName);
+  if (name.empty()) return std::nullopt;
+  fs::path asGiven(name);
+  if (asGiven.is_absolute() && isFile(asGiven)) return asGiven;
+  // 1. relative to each directory (an absolute name makes `dir / name` the name itself)
+  if (!asGiven.is_absolute())
+    for (const fs::path& d : dirs)
+      if (isFile(d / asGiven)) return d / asGiven;
+  // 2. base name (foreign absolute paths, C:\..., /Users/...)
+  std::string base = baseName(name);
+  if (!base.empty())
+    for (const fs::path& d : dirs)
+      if (isFile(d / base)) return d / base;
+  // 3. case-insensitive: the relative path component by component, then the base name
+  for (const fs::path& d : dirs) {
+    if (!asGiven.is_absolute()) {
+      std::optional<fs::path> cur = d;
+      for (const auto& comp : asGiven) {
+        if (comp == ".") continue;
+        if (comp == "..") {
+          cur = *cur / "..";
+          continue;
+        }
+        cur = matchInsensitive(*cur, comp.string());
+        if (!cur) break;
+      }
+      if (cur && isFile(*cur)) return cur;
+    }
+    if (!base.empty())
+      if (auto m = matchInsensitive(d, base); m && isFile(*m)) return m;
+  }
+  return std::nullopt;
+}
+
+std::optional<fs::path> AssetResolver::findTexture(std::string_view rawName,
+                                                   const std::vector<fs::path>& dirs) {
+  if (!isWavefrontTextureName(rawName)) return find(rawName, dirs);
+  // OIIO cannot read .mp? files: try an image with the same base name (§2.6 RI).
+  std::string name = normalized(rawName);
+  std::string stem = name.substr(0, name.find_last_of('.'));
+  for (const char* ext : {"png", "jpg", "jpeg", "tga", "exr", "hdr", "tif", "tiff"})
+    if (auto p = find(stem + "." + ext, dirs)) return p;
+  return std::nullopt;
+}
+
+}  // namespace illum

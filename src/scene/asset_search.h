@@ -1,0 +1,35 @@
+// Asset search (DESIGN.md §3, obj-mtl-spec.md §4.10): a name is tried relative to each base
+// directory in order, then its base name in each, then case-insensitively (path components,
+// then base name). Absolute names are tried as they are first.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace illum {
+
+class AssetResolver {
+ public:
+  // Returns the first existing regular file, or nullopt.
+  std::optional<std::filesystem::path> find(std::string_view name,
+                                            const std::vector<std::filesystem::path>& dirs);
+
+  // Like find, but for Wavefront-only texture files (.mpc/.mps/.mpb, §2.6) it looks for an
+  // image with the same base name and a common extension instead.
+  std::optional<std::filesystem::path> findTexture(std::string_view name,
+                                                   const std::vector<std::filesystem::path>& dirs);
+
+ private:
+  std::map<std::filesystem::path, std::vector<std::string>> listings_;  // directory cache
+  const std::vector<std::string>& list(const std::filesystem::path& dir);
+  std::optional<std::filesystem::path> matchInsensitive(const std::filesystem::path& dir,
+                                                        std::string_view component);
+};
+
+bool isWavefrontTextureName(std::string_view name);
+
+}  // namespace illum

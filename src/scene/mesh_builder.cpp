@@ -1,0 +1,155 @@
+#include "scene/mesh_builder.h"
+
+#include <cmath>
+#include <unordered_map>
+
+#include "scene/triangulate.h"
+
+namespace illum {
+
+float srgbDecodeVertexColor(float v) {
+  if (v <= 0.04045f) return std::max(v, 0.0f) / 12.92f;
+  return std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+namespace {
+
+// Accumulators for generated normals: one per (position, smoothing group). Most positions see
+// a single group, so the first one lives in flat arrays and only extra groups go to a map.
+class SmoothNormals {
+ public:
+  explicit SmoothNormals(size_t positions) : group_(positions, 0), slot_(positions, -1) {}
+
+  int32_t slot(uint32_t position, int32_t group) {
+    if (group_[position] == group) return slot_[position];
+    if (group_[position] == 0) {
+      group_[position] = group;
+      slot_[position] = newSlot();
+      return slot_[position];
+    }
+    uint64_t key = (uint64_t(position) << 32) | uint32_t(group);
+    auto [it, inserted] = extra_.try_emplace(key, 0);
+    if (inserted) it->second = newSlot();
+    return it->second;
+  }
+  std::vector<Vec3f> sums;
+
+ private:
+  std::vector<int32_t> group_;
+  std::vector<int32_t> slot_;
+  std::unordered_map<uint64_t, int32_t> extra_;
+  int32_t newSlot() {
+    sums.emplace_back(0.0f);
+    return int32_t(sums.size() - 1);
+  }
+};
+
+}  // namespace
+
+TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& options,
+                               Bounds3f* boundsOut) {
+  TriangleMesh mesh;
+  mesh.positions = obj.positions;
+  mesh.texcoords = obj.texcoords;
+  // Given normals first, normalised; zero-length ones are unusable (-1 at the corners).
+  mesh.normals.reserve(obj.normals.size());
+  std::vector<uint8_t> normalUsable(obj.normals.size());
+  for (size_t i = 0; i < obj.normals.size(); ++i) {
+    float l = length(obj.normals[i]);
+    normalUsable[i] = l > 0 && std::isfinite(l);
+    mesh.normals.push_back(normalUsable[i] ? obj.normals[i] / l : Vec3f(0.0f));
+  }
+
+  size_t triangleEstimate = 0;
+  for (const Face& f : obj.faces) triangleEstimate += f.cornerCount - 2;
+  mesh.indices.reserve(triangleEstimate * 3);
+  mesh.normalIndices.reserve(triangleEstimate * 3);
+  mesh.texcoordIndices.reserve(triangleEstimate * 3);
+  mesh.materialIds.reserve(triangleEstimate);
+  mesh.faceIds.reserve(triangleEstimate);
+
+  SmoothNormals smooth(obj.positions.size());
+  std::vector<int32_t> cornerSlot;  // per emitted corner: smoothing slot or -1
+  cornerSlot.reserve(triangleEstimate * 3);
+  std::vector<Vec3f> poly;
+  std::vector<std::array<uint32_t, 3>> tris;
+  std::vector<int32_t> faceSlots;
+  Bounds3f bounds;
+
+  for (size_t fi = 0; fi < obj.faces.size(); ++fi) {
+    const Face& f = obj.faces[fi];
+    const Corner* c = obj.corners.data() + f.firstCorner;
+    const uint32_t n = f.cornerCount;
+    poly.resize(n);
+    for (uint32_t k = 0; k < n; ++k) {
+      poly[k] = obj.positions[size_t(c[k].v)];
+      bounds.extend(poly[k]);
+    }
+    tris.clear();
+    triangulatePolygon(poly, tris);
+
+    uint32_t material = 0;
+    if (f.state.material >= 0 && size_t(f.state.material) < options.materialMap.size())
+      material = options.materialMap[size_t(f.state.material)];
+
+    // Smoothing (§1.9): without vn, corners of faces in group g > 0 get the angle-weighted
+    // average of the facet normals of the faces sharing the position in the same group.
+    const bool smoothFace = !f.hasNormals && f.state.smoothingGroup != 0;
+    int32_t slots[3] = {-1, -1, -1};
+    if (smoothFace) {
+      Vec3f fn = normalize(newellNormal(poly));
+      faceSlots.resize(n);
+      for (uint32_t k = 0; k < n; ++k) {
+        int32_t s = smooth.slot(uint32_t(c[k].v), f.state.smoothingGroup);
+        faceSlots[k] = s;
+        Vec3f e0 = normalize(poly[(k + n - 1) % n] - poly[k]);
+        Vec3f e1 = normalize(poly[(k + 1) % n] - poly[k]);
+        float angle = std::acos(std::clamp(dot(e0, e1), -1.0f, 1.0f));
+        if (std::isfinite(angle)) smooth.sums[size_t(s)] += fn * angle;
+      }
+    }
+    for (const auto& t : tris) {
+      for (int j = 0; j < 3; ++j) {
+        const Corner& k = c[t[size_t(j)]];
+        mesh.indices.push_back(uint32_t(k.v));
+        mesh.texcoordIndices.push_back(f.hasTexcoords ? k.vt : -1);
+        int32_t ni = -1;
+        if (f.hasNormals && normalUsable[size_t(k.vn)]) ni = k.vn;
+        mesh.normalIndices.push_back(ni);
+        slots[j] = smoothFace ? faceSlots[t[size_t(j)]] : -1;
+        cornerSlot.push_back(slots[j]);
+      }
+      mesh.materialIds.push_back(material);
+      mesh.faceIds.push_back(uint32_t(fi));
+    }
+  }
+
+  // Generated normals are appended after the given ones; a zero sum stays faceted (-1).
+  std::vector<int32_t> slotIndex(smooth.sums.size(), -1);
+  for (size_t s = 0; s < smooth.sums.size(); ++s) {
+    float l = length(smooth.sums[s]);
+    if (l > 0 && std::isfinite(l)) {
+      slotIndex[s] = int32_t(mesh.normals.size());
+      mesh.normals.push_back(smooth.sums[s] / l);
+    }
+  }
+  for (size_t i = 0; i < cornerSlot.size(); ++i)
+    if (cornerSlot[i] >= 0) mesh.normalIndices[i] = slotIndex[size_t(cornerSlot[i])];
+
+  if (!obj.vertexColors.empty()) {
+    mesh.vertexColors.resize(obj.positions.size(), Vec3f(1.0f));
+    for (size_t i = 0; i < obj.positions.size(); ++i) {
+      bool has = i < obj.hasVertexColor.size() && obj.hasVertexColor[i];
+      if (!has) continue;
+      Vec3f c = obj.vertexColors[i];
+      mesh.vertexColors[i] = options.srgbVertexColors
+                                 ? Vec3f(srgbDecodeVertexColor(c.x), srgbDecodeVertexColor(c.y),
+                                         srgbDecodeVertexColor(c.z))
+                                 : max(c, Vec3f(0.0f));
+    }
+  }
+  if (boundsOut) *boundsOut = bounds;
+  return mesh;
+}
+
+}  // namespace illum

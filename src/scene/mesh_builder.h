@@ -1,0 +1,28 @@
+// ObjData -> TriangleMesh (scene/model.h): triangulation, smoothing-group normals, vertex
+// colours (obj-mtl-spec.md §1.5, §1.9, §4.7; DESIGN.md §11).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/math.h"
+#include "scene/model.h"
+#include "scene/obj_data.h"
+
+namespace illum {
+
+struct MeshBuildOptions {
+  // ObjData::materialNames index -> Model::materials index; faces with no material (-1) or an
+  // index beyond this table get material 0.
+  std::vector<uint32_t> materialMap;
+  bool srgbVertexColors = true;  // §4.7: 0..1 colours are sRGB-encoded by default
+};
+
+// Faces (not points or lines) become triangles. `bounds` receives the bounds of the positions
+// referenced by faces.
+TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& options,
+                               Bounds3f* bounds = nullptr);
+
+float srgbDecodeVertexColor(float v);
+
+}  // namespace illum

@@ -1,0 +1,476 @@
+#include "scene/mtl_parser.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <unordered_set>
+
+#include "scene/model.h"
+#include "scene/spectral.h"
+#include "scene/text_lexer.h"
+
+namespace illum {
+namespace {
+
+bool isNumber(std::string_view t) {
+  float v;
+  return lex::parseFloat(t, v);
+}
+
+// Strips one pair of surrounding double quotes and turns '\' into '/' (§4.10).
+std::string cleanFileName(std::string name) {
+  if (name.size() >= 2 && name.front() == '"' && name.back() == '"')
+    name = name.substr(1, name.size() - 2);
+  std::replace(name.begin(), name.end(), '\\', '/');
+  return name;
+}
+
+int cubeFace(std::string_view type) {
+  static const char* const kFaces[] = {"cube_top",  "cube_bottom", "cube_front",
+                                       "cube_back", "cube_left",   "cube_right"};
+  for (int i = 0; i < 6; ++i)
+    if (type == kFaces[i]) return i;
+  return -1;
+}
+
+class MtlParser {
+ public:
+  MtlParser(std::string_view text, std::string_view file, Diagnostics& d)
+      : text_(lex::stripBom(text)), file_(file), diags_(d) {}
+
+  MtlLibrary run() {
+    lib_.path = file_;
+    const char* p = text_.data();
+    const char* e = p + text_.size();
+    uint32_t line = 1;
+    while (p < e) {
+      uint32_t physical;
+      bool unterminated;
+      const char* le = lex::logicalLineEnd(p, e, physical, unterminated);
+      stmt_ = p;
+      line_ = line;
+      if (unterminated) warnAt(le, "line continuation '\\' at end of file", "mtl-syntax");
+      const char* q = p;
+      std::string_view kw = lex::nextToken(q, le);
+      if (!kw.empty()) {
+        lex::tokenize(q, le, args_);
+        statement(kw);
+      }
+      line += physical;
+      p = le < e ? le + 1 : e;
+    }
+    return std::move(lib_);
+  }
+
+ private:
+  std::string_view text_;
+  std::string file_;
+  Diagnostics& diags_;
+  MtlLibrary lib_;
+  std::vector<std::string_view> args_;
+  const char* stmt_ = nullptr;
+  uint32_t line_ = 0;
+  MtlMaterial* cur_ = nullptr;
+  MtlMaterial discard_;  // body of a duplicate/unnamed material: parsed, then dropped
+  std::unordered_set<std::string> names_;
+
+  void warnAt(const char* at, std::string msg, std::string_view category = "mtl-syntax") {
+    auto pos = lex::locate(text_.data(), stmt_, line_, at ? at : stmt_);
+    diags_.warn(file_, int(pos.line), int(pos.column), std::move(msg), category);
+  }
+  const char* argPtr(size_t i) const { return i < args_.size() ? args_[i].data() : stmt_; }
+  SourceLoc loc() const { return {0, line_}; }
+
+  void statement(std::string_view kwRaw) {
+    std::string kw = lex::toLower(kwRaw);  // §5.56: MTL keywords are case-insensitive
+    if (kw == "newmtl") return newmtl();
+    if (!cur_) {
+      return warnAt(stmt_, fmt::format("'{}' before the first newmtl ignored", kwRaw),
+                    "mtl-before-newmtl");
+    }
+    MtlMaterial& m = *cur_;
+    if (kw == "ka") return color(m.Ka);
+    if (kw == "kd") return color(m.Kd);
+    if (kw == "ks") return color(m.Ks);
+    if (kw == "tf" || kw == "kt") return color(m.Tf);
+    if (kw == "ke") return color(m.Ke);
+    if (kw == "illum") return scalar(m.illum, kwRaw);
+    if (kw == "d") return dissolve(m);
+    if (kw == "tr") return scalar(m.Tr, kwRaw);
+    if (kw == "ns") return scalar(m.Ns, kwRaw);
+    if (kw == "ni") return scalar(m.Ni, kwRaw);
+    if (kw == "sharpness") return scalar(m.sharpness, kwRaw);
+    if (kw == "pr" || kw == "roughness") return scalar(m.Pr, kwRaw);
+    if (kw == "pm" || kw == "metallic") return scalar(m.Pm, kwRaw);
+    if (kw == "ps") return scalar(m.Ps, kwRaw);
+    if (kw == "pc") return scalar(m.Pc, kwRaw);
+    if (kw == "pcr") return scalar(m.Pcr, kwRaw);
+    if (kw == "aniso") return scalar(m.aniso, kwRaw);
+    if (kw == "anisor") return scalar(m.anisor, kwRaw);
+    if (kw == "map_aat") {
+      std::string v = args_.empty() ? std::string() : lex::toLower(args_[0]);
+      if (v == "on" || v == "off")
+        m.mapAat = v == "on";
+      else
+        warnAt(argPtr(0), "'map_aat' expects 'on'");
+      return;
+    }
+    if (std::optional<TextureMap>* slot = mapSlot(m, kw)) return texture(*slot, kwRaw);
+    if (kw == "refl" || kw == "map_refl") return reflection(m, kwRaw, kw == "refl");
+    if (kw == "map_ao") {
+      warnAt(stmt_, "'map_ao' (ambient occlusion) ignored (§4.8)", "mtl-ignored:map_ao");
+      return keepRaw(m, kwRaw);
+    }
+    warnAt(stmt_, fmt::format("unknown statement '{}' kept, not used", kwRaw),
+           "mtl-unknown:" + std::string(kwRaw));
+    keepRaw(m, kwRaw);
+  }
+
+  void keepRaw(MtlMaterial& m, std::string_view kw) {
+    RawStatement r;
+    r.keyword = std::string(kw);
+    for (auto a : args_) r.args.emplace_back(a);
+    r.loc = loc();
+    m.otherStatements.push_back(std::move(r));
+  }
+
+  static std::optional<TextureMap>* mapSlot(MtlMaterial& m, const std::string& kw) {
+    if (kw == "map_ka") return &m.map_Ka;
+    if (kw == "map_kd") return &m.map_Kd;
+    if (kw == "map_ks") return &m.map_Ks;
+    if (kw == "map_ke") return &m.map_Ke;
+    if (kw == "map_ns") return &m.map_Ns;
+    if (kw == "map_d" || kw == "map_opacity") return &m.map_d;
+    if (kw == "decal") return &m.decal;
+    if (kw == "disp" || kw == "map_disp") return &m.disp;
+    if (kw == "bump" || kw == "map_bump") return &m.bump;
+    if (kw == "norm" || kw == "map_kn" || kw == "map_normal" || kw == "map_tangentspacenormal")
+      return &m.norm;
+    if (kw == "map_tr") return &m.map_Tr;
+    if (kw == "map_pr" || kw == "map_roughness") return &m.map_Pr;
+    if (kw == "map_pm" || kw == "map_metallic") return &m.map_Pm;
+    if (kw == "map_ps") return &m.map_Ps;
+    if (kw == "map_rma") return &m.map_RMA;
+    if (kw == "map_orm") return &m.map_ORM;
+    return nullptr;
+  }
+
+  void newmtl() {
+    std::string name = lex::join(args_, 0, args_.size());  // trimmed rest of the line (§2.1)
+    if (name.empty()) {
+      warnAt(stmt_, "'newmtl' without a name: material ignored");
+      discard_ = {};
+      cur_ = &discard_;
+      return;
+    }
+    if (!names_.insert(name).second) {
+      warnAt(argPtr(0), fmt::format("duplicate material '{}': the first definition wins", name),
+             "mtl-duplicate");
+      discard_ = {};
+      cur_ = &discard_;
+      return;
+    }
+    MtlMaterial m;
+    m.name = std::move(name);
+    m.loc = loc();
+    lib_.materials.push_back(std::move(m));
+    cur_ = &lib_.materials.back();
+  }
+
+  void scalar(std::optional<float>& out, std::string_view kw) {
+    float v = 0;
+    if (args_.empty() || !lex::parseFloat(args_[0], v) || !std::isfinite(v))
+      return warnAt(argPtr(0), fmt::format("'{}' expects a number; ignored", kw));
+    if (args_.size() > 1)
+      warnAt(args_[1].data(), fmt::format("extra arguments to '{}' ignored", kw));
+    out = v;
+  }
+
+  void dissolve(MtlMaterial& m) {
+    size_t i = 0;
+    bool halo = false;
+    if (!args_.empty() && lex::toLower(args_[0]) == "-halo") halo = true, i = 1;
+    float v = 0;
+    if (i >= args_.size() || !lex::parseFloat(args_[i], v) || !std::isfinite(v))
+      return warnAt(argPtr(i), "'d' expects [-halo] factor; ignored");
+    m.d = v;
+    m.dHalo = halo;
+  }
+
+  // K r [g b] | K spectral file.rfl [factor] | K xyz x [y z] (§2.2)
+  void color(std::optional<ColorValue>& out) {
+    if (args_.empty()) return warnAt(stmt_, "colour statement without values; ignored");
+    ColorValue c;
+    c.loc = loc();
+    std::string form = lex::toLower(args_[0]);
+    if (form == "spectral") {
+      size_t last = args_.size();
+      float factor = 1.0f;
+      if (last >= 3 && lex::parseFloat(args_[last - 1], factor))
+        --last;
+      else
+        factor = 1.0f;
+      if (last < 2) return warnAt(stmt_, "'spectral' without a file name; ignored");
+      c.form = ColorValue::Form::Spectral;
+      c.spectralFile = cleanFileName(lex::join(args_, 1, last));
+      c.factor = factor;
+      out = std::move(c);
+      return;
+    }
+    size_t first = 0;
+    if (form == "xyz") {
+      c.form = ColorValue::Form::Xyz;
+      first = 1;
+    }
+    size_t n = args_.size() - first;
+    float v[3] = {0, 0, 0};
+    if (n != 1 && n != 3) {
+      if (n < 3 ||
+          !(isNumber(args_[first]) && isNumber(args_[first + 1]) && isNumber(args_[first + 2])))
+        return warnAt(argPtr(first), "colour expects 1 or 3 numbers; ignored");
+      warnAt(args_[first + 3].data(), "extra colour values ignored");
+      n = 3;
+    }
+    for (size_t k = 0; k < n; ++k) {
+      if (!lex::parseFloat(args_[first + k], v[k]) || !std::isfinite(v[k]))
+        return warnAt(args_[first + k].data(),
+                      fmt::format("bad number '{}' in colour; ignored", args_[first + k]));
+    }
+    if (n == 1) v[1] = v[2] = v[0];
+    c.written = {v[0], v[1], v[2]};
+    Vec3f in = c.written;
+    if (in.x < 0 || in.y < 0 || in.z < 0) {
+      warnAt(argPtr(first), "negative colour component clamped to 0");
+      in = max(in, Vec3f(0.0f));
+    }
+    if (c.form == ColorValue::Form::Xyz) {
+      Vec3f rgb = xyzToLinearRec709(in);
+      if (rgb.x < 0 || rgb.y < 0 || rgb.z < 0) {
+        warnAt(argPtr(first), "xyz colour outside the Rec.709 gamut: negative RGB clamped to 0");
+        rgb = max(rgb, Vec3f(0.0f));
+      }
+      c.rgb = rgb;
+    } else {
+      c.rgb = in;
+    }
+    out = std::move(c);
+  }
+
+  bool mapArgs(TextureMap& map, std::string_view kw) {
+    map.keyword = std::string(kw);
+    map.loc = loc();
+    return parseTextureArgs(args_, map, [&](std::string_view at, std::string msg) {
+      warnAt(at.empty() ? stmt_ : at.data(), fmt::format("{}: {}", kw, msg), "mtl-texture");
+    });
+  }
+
+  void texture(std::optional<TextureMap>& slot, std::string_view kw) {
+    TextureMap map;
+    if (!mapArgs(map, kw)) return;
+    if (!map.options.type.empty())
+      warnAt(stmt_, fmt::format("'-type' only applies to refl; ignored for '{}'", kw),
+             "mtl-texture");
+    slot = std::move(map);  // aliases share the slot, last statement wins (§4.3)
+  }
+
+  void reflection(MtlMaterial& m, std::string_view kw, bool requireType) {
+    TextureMap map;
+    if (!mapArgs(map, kw)) return;
+    const std::string& type = map.options.type;
+    if (type.empty() || type == "sphere") {
+      if (type.empty() && requireType)
+        warnAt(stmt_, "'refl' without -type: sphere assumed (§2.10)", "mtl-texture");
+      m.reflSphere = std::move(map);
+    } else {
+      m.reflCube[size_t(cubeFace(type))] = std::move(map);
+    }
+  }
+};
+
+}  // namespace
+
+bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map,
+                      const std::function<void(std::string_view at, std::string msg)>& warn) {
+  TextureOptions& o = map.options;
+  std::vector<std::string_view> name;
+  size_t n = args.size();
+  auto number = [&](size_t i, float& v) {
+    return i < n && lex::parseFloat(args[i], v) && std::isfinite(v);
+  };
+  for (size_t i = 0; i < n;) {
+    std::string_view t = args[i];
+    if (t.size() < 2 || t[0] != '-' || isNumber(t)) {
+      name.push_back(t);
+      ++i;
+      continue;
+    }
+    std::string opt = lex::toLower(t);
+    ++i;
+    auto given = [&] { o.given.emplace_back(t); };
+    if (opt == "-blendu" || opt == "-blendv" || opt == "-cc" || opt == "-clamp") {
+      std::string v = i < n ? lex::toLower(args[i]) : std::string();
+      if (v != "on" && v != "off") {
+        warn(t, fmt::format("option {} expects on|off; ignored", t));
+        continue;
+      }
+      bool on = v == "on";
+      ++i;
+      (opt == "-blendu"   ? o.blendu
+       : opt == "-blendv" ? o.blendv
+       : opt == "-cc"     ? o.colorCorrection
+                          : o.clamp) = on;
+      given();
+    } else if (opt == "-bm" || opt == "-boost" || opt == "-texres") {
+      float v;
+      if (!number(i, v)) {
+        warn(t, fmt::format("option {} expects a number; ignored", t));
+        continue;
+      }
+      ++i;
+      if (opt == "-bm")
+        o.bumpMultiplier = v;
+      else if (opt == "-boost")
+        o.boost = v;
+      else if (v >= 1 && v == std::floor(v))
+        o.texres = int(v);
+      else {
+        warn(t, "option -texres expects a positive integer; ignored");
+        continue;
+      }
+      given();
+    } else if (opt == "-mm") {
+      float base, gain;
+      if (!number(i, base)) {
+        warn(t, "option -mm expects base gain; ignored");
+        continue;
+      }
+      ++i;
+      if (!number(i, gain)) {
+        warn(t, "option -mm expects base gain; ignored");
+        continue;
+      }
+      ++i;
+      o.mmBase = base;
+      o.mmGain = gain;
+      given();
+    } else if (opt == "-o" || opt == "-s" || opt == "-t") {
+      // 1-3 numbers, consumed while they parse; missing ones take the default (§2.7, §5.42)
+      Vec3f v = opt == "-s" ? Vec3f(1.0f) : Vec3f(0.0f);
+      int k = 0;
+      float x;
+      while (k < 3 && number(i, x)) v[k++] = x, ++i;
+      if (k == 0) {
+        warn(t, fmt::format("option {} expects 1 to 3 numbers; ignored", t));
+        continue;
+      }
+      (opt == "-o" ? o.offset : opt == "-s" ? o.scale : o.turbulence) = v;
+      given();
+    } else if (opt == "-imfchan") {
+      std::string_view v = i < n ? args[i] : std::string_view();
+      if (v.size() != 1 || std::string_view("rgbmlz").find(v[0]) == std::string_view::npos) {
+        warn(i < n ? args[i] : t, "option -imfchan expects r|g|b|m|l|z; ignored");
+        if (v.size() == 1) ++i;
+        continue;
+      }
+      o.imfchan = v[0];
+      ++i;
+      given();
+    } else if (opt == "-type") {
+      std::string v = i < n ? lex::toLower(args[i]) : std::string();
+      if (v != "sphere" && cubeFace(v) < 0) {
+        warn(i < n ? args[i] : t,
+             "option -type expects sphere|cube_top|cube_bottom|cube_front|"
+             "cube_back|cube_left|cube_right; ignored");
+        continue;
+      }
+      o.type = v;
+      ++i;
+      given();
+    } else if (opt == "-colorspace") {
+      if (i >= n) {
+        warn(t, "option -colorspace expects a name; ignored");
+        continue;
+      }
+      o.colorspace = std::string(args[i++]);
+      given();
+    } else {
+      warn(t, fmt::format("unknown texture option '{}' ignored", t));
+    }
+  }
+  map.file = cleanFileName(lex::join(name, 0, name.size()));
+  if (map.file.empty()) {
+    warn({}, "texture statement without a file name; ignored");
+    return false;
+  }
+  return true;
+}
+
+MtlLibrary parseMtlText(std::string_view text, std::string_view fileName,
+                        Diagnostics& diagnostics) {
+  return MtlParser(text, fileName, diagnostics).run();
+}
+
+MtlLibrary parseMtlFile(const std::filesystem::path& path, Diagnostics& diagnostics) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path))
+    throw LoadError(fmt::format("cannot read MTL file '{}'", path.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  MtlLibrary lib = parseMtlText(ss.str(), path.string(), diagnostics);
+  auto dir = path.parent_path();
+  resolveSpectralColors(
+      lib,
+      [&](const std::string& f) {
+        std::filesystem::path p = dir / f;
+        return std::filesystem::is_regular_file(p) ? p.string() : std::string();
+      },
+      diagnostics);
+  return lib;
+}
+
+void forEachTextureMap(MtlMaterial& m, const std::function<void(TextureMap&)>& f) {
+  for (std::optional<TextureMap>* t :
+       {&m.map_Ka, &m.map_Kd, &m.map_Ks, &m.map_Ke, &m.map_Ns, &m.map_d, &m.decal, &m.disp, &m.bump,
+        &m.norm, &m.reflSphere, &m.map_Pr, &m.map_Pm, &m.map_Ps, &m.map_RMA, &m.map_ORM, &m.map_Tr})
+    if (*t) f(**t);
+  for (auto& t : m.reflCube)
+    if (t) f(*t);
+}
+
+void resolveSpectralColors(MtlLibrary& library,
+                           const std::function<std::string(const std::string&)>& find,
+                           Diagnostics& diagnostics) {
+  for (MtlMaterial& m : library.materials) {
+    for (std::optional<ColorValue>* c : {&m.Ka, &m.Kd, &m.Ks, &m.Tf, &m.Ke}) {
+      if (!*c || (*c)->form != ColorValue::Form::Spectral) continue;
+      ColorValue& v = **c;
+      v.spectralPath = find(v.spectralFile);
+      SpectralCurve curve;
+      if (!v.spectralPath.empty()) curve = parseRflFile(v.spectralPath, diagnostics);
+      if (curve.empty()) {
+        diagnostics.warn(library.path, int(v.loc.line), 0,
+                         fmt::format("spectral file '{}' not found or empty: grey {} used",
+                                     v.spectralFile, v.factor),
+                         "mtl-spectral-missing");
+        v.rgb = Vec3f(std::max(v.factor, 0.0f));
+        continue;
+      }
+      Vec3f xyz = spectrumToXyz(curve, v.factor);
+      Vec3f rgb = xyzToLinearRec709(xyz);
+      if (rgb.x < 0 || rgb.y < 0 || rgb.z < 0) {
+        diagnostics.warn(library.path, int(v.loc.line), 0,
+                         fmt::format("spectrum '{}' is outside the Rec.709 gamut: negative RGB "
+                                     "clamped to 0",
+                                     v.spectralFile),
+                         "mtl-gamut");
+        rgb = max(rgb, Vec3f(0.0f));
+      }
+      v.rgb = rgb;
+    }
+  }
+}
+
+}  // namespace illum

@@ -1,0 +1,38 @@
+// MTL reader (obj-mtl-spec.md §2, §4, §5): lossless into MtlLibrary, warnings with
+// file:line:col, never aborts on a bad line.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "core/diagnostics.h"
+#include "scene/mtl_data.h"
+
+namespace illum {
+
+// Parses MTL text. Spectral colours are recorded (file, factor) with rgb left at 0; call
+// resolveSpectralColors to read the .rfl files and fill rgb.
+MtlLibrary parseMtlText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics);
+
+// Reads and parses a file, then resolves spectral files next to it. Throws LoadError
+// (scene/model.h) if the file cannot be read.
+MtlLibrary parseMtlFile(const std::filesystem::path& path, Diagnostics& diagnostics);
+
+// For every `spectral` colour: find(file as written) returns the path to read (empty = not
+// found). Sets spectralPath and rgb (linear Rec.709, §3; negatives clamped with a warning).
+// A missing file gives grey = factor and a warning.
+void resolveSpectralColors(MtlLibrary& library,
+                           const std::function<std::string(const std::string&)>& find,
+                           Diagnostics& diagnostics);
+
+// Calls f for every texture map present in the material (classic, PBR, refl sphere and cube).
+void forEachTextureMap(MtlMaterial& material, const std::function<void(TextureMap&)>& f);
+
+// Parses the arguments of a texture statement (options before or after the file name, §2.7,
+// §4.3). Exposed for tests; `args` are the tokens after the keyword.
+bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map,
+                      const std::function<void(std::string_view at, std::string msg)>& warn);
+
+}  // namespace illum

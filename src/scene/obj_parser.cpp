@@ -1,0 +1,1167 @@
+// OBJ reader. Design (DESIGN.md §11): the buffer is cut into chunks at statement boundaries;
+// every chunk is parsed independently into its own lists with chunk-local numbering (relative
+// indices are kept relative to the chunk's own vertex counts, state the chunk did not set is
+// "inherit"), then a merge step resolves everything with prefix sums. A single chunk goes
+// through exactly the same code, so the result cannot depend on the thread count.
+#include "scene/obj_parser.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <unordered_map>
+
+#include "scene/model.h"
+#include "scene/text_lexer.h"
+
+namespace illum {
+namespace {
+
+constexpr int32_t kInherit = INT32_MIN;   // state not set inside this chunk
+constexpr int32_t kBadIndex = INT32_MIN;  // relative index that reached before the first entry
+
+size_t gChunkSize = size_t(1) << 20;
+
+struct LocalDiag {
+  uint32_t line = 0;  // chunk-relative, 1-based
+  uint32_t column = 0;
+  std::string message;
+  std::string category;
+};
+
+// Distinct strings in first-use order.
+struct NameTable {
+  std::vector<std::string> names;
+  std::vector<SourceLoc> locs;  // first use, chunk-relative line
+  std::unordered_map<std::string, int32_t> index;
+  int32_t intern(const std::string& name, SourceLoc loc = {}) {
+    auto [it, inserted] = index.try_emplace(name, int32_t(names.size()));
+    if (inserted) {
+      names.push_back(name);
+      locs.push_back(loc);
+    }
+    return it->second;
+  }
+};
+
+struct GroupTable {
+  std::vector<std::vector<std::string>> sets;
+  std::map<std::vector<std::string>, int32_t> index;
+  int32_t intern(const std::vector<std::string>& set) {
+    auto [it, inserted] = index.try_emplace(set, int32_t(sets.size()));
+    if (inserted) sets.push_back(set);
+    return it->second;
+  }
+};
+
+// Everything one chunk produced, numbered locally.
+struct Chunk {
+  const char* begin = nullptr;
+  const char* end = nullptr;
+  uint32_t lineCount = 0;
+
+  std::vector<Vec3f> positions;
+  std::vector<float> weights;
+  std::vector<Vec3f> colors;  // filled only once a coloured vertex was seen
+  std::vector<uint8_t> hasColor;
+  bool anyColor = false;
+  std::vector<Vec3f> texcoords, normals, params;
+
+  std::vector<Corner> corners;
+  std::vector<Face> faces;
+  std::vector<Polyline> lines;
+  std::vector<int32_t> pointIndices;
+  std::vector<PointSet> points;
+  // Components holding a chunk-relative index: corner * 3 + (0 v, 1 vt, 2 vn).
+  std::vector<uint32_t> cornerFixups;
+  std::vector<uint32_t> pointFixups;
+
+  NameTable materials, objects;
+  GroupTable groups;
+  std::vector<ObjData::LibraryRef> libraries;
+  uint32_t mtllibStatements = 0;
+  std::vector<RawStatement> raws;
+  std::vector<LocalDiag> diags;
+  std::vector<LocalDiag> mergeDiags;  // index validation, filled in the merge step
+  ElementState state;                 // state at the end of the chunk (local encoding)
+
+  // merge bookkeeping
+  std::vector<uint8_t> faceKeep, lineKeep, pointKeep;
+  size_t keptFaces = 0, keptLines = 0, keptPoints = 0;
+  std::vector<std::pair<uint32_t, uint32_t>> droppedCorners;  // (first, count), sorted
+  size_t droppedCornerCount = 0, droppedPointIndexCount = 0;
+};
+
+ElementState inheritState() {
+  ElementState s;
+  s.material = s.smoothingGroup = s.groupSet = s.object = s.mergingGroup = s.lod = kInherit;
+  return s;
+}
+
+bool isFreeForm(std::string_view k) {
+  static const char* const kw[] = {"cstype", "deg",   "bmat", "step", "curv", "curv2", "surf",
+                                   "parm",   "trim",  "hole", "scrv", "sp",   "end",   "con",
+                                   "ctech",  "stech", "bsp",  "bzp",  "cdc",  "cdp",   "res"};
+  for (const char* s : kw)
+    if (k == s) return true;
+  return false;
+}
+
+class ChunkParser {
+ public:
+  ChunkParser(const char* textBegin, Chunk& c) : textBegin_(textBegin), c_(c) {}
+
+  void run() {
+    c_.state = inheritState();
+    reserveFromSample();
+    const char* p = c_.begin;
+    uint32_t line = 1;
+    while (p < c_.end) {
+      uint32_t physical = 1;
+      bool unterminated = false;
+      const char* le = lex::logicalLineEnd(p, c_.end, physical, unterminated);
+      if (unterminated) {
+        auto pos = lex::locate(textBegin_, p, line, le);
+        warn(pos.line, pos.column, "line continuation '\\' at end of file", "obj-syntax");
+      }
+      statement(p, le, line);
+      line += physical;
+      p = le < c_.end ? le + 1 : c_.end;
+    }
+    c_.lineCount = line - 1;
+  }
+
+ private:
+  const char* textBegin_;
+  Chunk& c_;
+
+  // Reserves the large lists from statement counts in a few sampled windows, so growth does
+  // not copy (reserve only takes address space; pages are touched when written).
+  void reserveFromSample() {
+    size_t bytes = size_t(c_.end - c_.begin);
+    if (bytes < 4096) return;
+    const size_t kWindows = 16, kWindow = 4096;
+    size_t sampled = 0, nv = 0, nvt = 0, nvn = 0, nf = 0, nc = 0;
+    for (size_t w = 0; w < kWindows; ++w) {
+      const char* p = c_.begin + (bytes - std::min(bytes, kWindow)) * w / (kWindows - 1);
+      const char* e = std::min(c_.end, p + kWindow);
+      while (p < e && p > c_.begin && p[-1] != '\n') ++p;
+      sampled += size_t(e - p);
+      while (p < e) {
+        const char* nl = static_cast<const char*>(std::memchr(p, '\n', size_t(e - p)));
+        const char* le = nl ? nl : e;
+        if (le - p > 2 && p[0] == 'v' && p[1] == ' ')
+          ++nv;
+        else if (le - p > 2 && p[0] == 'v' && p[1] == 't')
+          ++nvt;
+        else if (le - p > 2 && p[0] == 'v' && p[1] == 'n')
+          ++nvn;
+        else if (le - p > 2 && p[0] == 'f' && p[1] == ' ') {
+          ++nf;
+          for (const char* q = p + 1; q < le; ++q) nc += q[-1] == ' ' && q[0] != ' ';
+        }
+        p = le + 1;
+      }
+    }
+    if (!sampled) return;
+    auto scale = [&](size_t n) {
+      return size_t(double(n) * double(bytes) / double(sampled) * 1.25) + 64;
+    };
+    c_.positions.reserve(scale(nv));
+    c_.weights.reserve(scale(nv));
+    c_.hasColor.reserve(scale(nv));
+    c_.texcoords.reserve(scale(nvt));
+    c_.normals.reserve(scale(nvn));
+    c_.faces.reserve(scale(nf));
+    c_.corners.reserve(scale(nc));
+  }
+  std::vector<std::string_view> toks_;
+  std::vector<uint8_t> rel_;
+  // rel_ bits: 1/2/4 = v/vt/vn index is chunk-relative; kHasVt/kHasVn = component present
+  static constexpr uint8_t kHasVt = 8, kHasVn = 16;
+  size_t withVt_ = 0, withVn_ = 0;  // of the corners just read
+  uint8_t anyRel_ = 0;
+
+  void warn(uint32_t line, uint32_t col, std::string msg, std::string category) {
+    c_.diags.push_back({line, col, std::move(msg), std::move(category)});
+  }
+  void warnAt(const char* stmt, uint32_t line, const char* ptr, std::string msg,
+              std::string category = "obj-syntax") {
+    auto pos = lex::locate(textBegin_, stmt, line, ptr);
+    warn(pos.line, pos.column, std::move(msg), std::move(category));
+  }
+
+  void statement(const char* b, const char* e, uint32_t line) {
+    const char* p = b;
+    std::string_view kw = lex::nextToken(p, e);
+    if (kw.empty()) return;
+    const char* stmt = kw.data();
+    if (kw.size() == 1) {
+      switch (kw[0]) {
+        case 'v':
+          return vertex(p, e, stmt, line);
+        case 'f':
+          return face(p, e, stmt, line);
+        case 'l':
+          return polyline(p, e, stmt, line);
+        case 'p':
+          return point(p, e, stmt, line);
+        default:
+          break;
+      }
+    } else if (kw.size() == 2 && kw[0] == 'v') {
+      switch (kw[1]) {
+        case 't':
+          return vector3(p, e, stmt, line, c_.texcoords, 1, 0.0f, "vt");
+        case 'n':
+          return vector3(p, e, stmt, line, c_.normals, 3, 0.0f, "vn");
+        case 'p':
+          return vector3(p, e, stmt, line, c_.params, 1, 1.0f, "vp");
+        default:
+          break;
+      }
+    } else if (kw == "fo") {
+      return face(p, e, stmt, line);
+    }
+    lex::tokenize(p, e, toks_);
+    if (kw == "g") return group(line);
+    if (kw == "s") return smoothing(stmt, line);
+    if (kw == "usemtl") return usemtl(stmt, line);
+    if (kw == "o") {
+      if (toks_.empty()) return warnAt(stmt, line, stmt, "'o' without a name ignored");
+      c_.state.object = c_.objects.intern(lex::join(toks_, 0, toks_.size()));
+      return;
+    }
+    if (kw == "mtllib") return mtllib(stmt, line);
+    if (kw == "mg") {
+      int64_t v = 0;
+      if (!toks_.empty() && toks_[0] == "off") {
+        c_.state.mergingGroup = 0;
+      } else if (!toks_.empty() && lex::parseInt(toks_[0], v) && v >= 0) {
+        c_.state.mergingGroup = int32_t(v);
+      } else {
+        warnAt(stmt, line, toks_.empty() ? stmt : toks_[0].data(),
+               "'mg' expects a group number or 'off'");
+      }
+      return keepRaw(kw, line);
+    }
+    if (kw == "lod") {
+      int64_t v = 0;
+      if (toks_.size() == 1 && lex::parseInt(toks_[0], v) && v >= 0 && v <= 100) {
+        c_.state.lod = int32_t(v);
+      } else {
+        warnAt(stmt, line, toks_.empty() ? stmt : toks_[0].data(), "'lod' expects a level 0..100");
+      }
+      return keepRaw(kw, line);
+    }
+    std::string k(kw);
+    if (isFreeForm(kw)) {
+      warnAt(stmt, line, stmt, fmt::format("free-form statement '{}' kept, not rendered yet", k),
+             "obj-unrendered:" + k);
+      return keepRaw(kw, line);
+    }
+    if (kw == "bevel" || kw == "c_interp" || kw == "d_interp" || kw == "maplib" || kw == "usemap" ||
+        kw == "shadow_obj" || kw == "trace_obj") {
+      warnAt(stmt, line, stmt, fmt::format("'{}' accepted and ignored (§1.10)", k),
+             "obj-ignored:" + k);
+      return keepRaw(kw, line);
+    }
+    if (kw == "call") {
+      warnAt(stmt, line, stmt, "'call' is not supported yet; statement kept, file not read",
+             "obj-call");
+      return keepRaw(kw, line);
+    }
+    if (kw == "csh") {
+      warnAt(stmt, line, stmt, "'csh' is never executed (it would run a shell command)", "obj-csh");
+      return keepRaw(kw, line);
+    }
+    warnAt(stmt, line, stmt, fmt::format("unknown statement '{}' skipped", k), "obj-unknown:" + k);
+  }
+
+  void keepRaw(std::string_view kw, uint32_t line) {
+    RawStatement r;
+    r.keyword = std::string(kw);
+    r.args.reserve(toks_.size());
+    for (auto t : toks_) r.args.emplace_back(t);
+    r.loc.line = line;
+    c_.raws.push_back(std::move(r));
+  }
+
+  // ---- vertex data -------------------------------------------------------------------------
+
+  // Reads up to `cap` numbers; returns the count of tokens. `bad` points at the first token
+  // that is not a finite number.
+  int numbers(const char*& p, const char* e, float* out, int cap, const char*& bad,
+              bool& nonFinite) {
+    int n = 0;
+    bad = nullptr;
+    nonFinite = false;
+    for (;;) {
+      std::string_view t = lex::nextToken(p, e);
+      if (t.empty()) break;
+      if (n < cap) {
+        float v = 0;
+        bool ok = lex::parseFloat(t, v);
+        if (ok && !std::isfinite(v)) {
+          if (!bad) nonFinite = true;
+          ok = false;
+        }
+        if (!ok && !bad) bad = t.data();
+        out[n] = ok ? v : 0.0f;
+      }
+      ++n;
+    }
+    return n;
+  }
+
+  void vertex(const char* p, const char* e, const char* stmt, uint32_t line) {
+    float v[7] = {0, 0, 0, 0, 0, 0, 0};
+    const char* bad;
+    bool nonFinite;
+    int n = numbers(p, e, v, 7, bad, nonFinite);
+    Vec3f pos{v[0], v[1], v[2]};
+    float w = 1.0f;
+    bool colored = false;
+    if (bad) {
+      // Replacing keeps the numbering of every later vertex intact (§1.1 numbers).
+      const char* scan = bad;
+      std::string_view token = lex::nextToken(scan, e);
+      warnAt(stmt, line, bad,
+             nonFinite ? "NaN/Inf coordinate: vertex replaced by (0,0,0)"
+                       : fmt::format("bad number '{}': vertex replaced by (0,0,0)", token),
+             nonFinite ? "obj-nan" : "obj-syntax");
+      pos = Vec3f(0.0f);
+    } else if (n < 3) {
+      warnAt(stmt, line, stmt, fmt::format("'v' with {} coordinates (needs 3); missing = 0", n));
+    } else if (n == 4 || n == 5) {
+      w = v[3];
+      if (n == 5) warnAt(stmt, line, stmt, "'v' with 5 values: the 5th is ignored");
+    } else if (n >= 6) {
+      colored = true;
+      if (n > 6)
+        warnAt(stmt, line, stmt,
+               fmt::format("'v' with {} values: read as x y z r g b, the rest ignored (§4.7)", n));
+    }
+    c_.positions.push_back(pos);
+    c_.weights.push_back(w);
+    c_.hasColor.push_back(colored);
+    if (colored && !c_.anyColor) {
+      c_.anyColor = true;
+      c_.colors.assign(c_.positions.size() - 1, Vec3f(1.0f));
+    }
+    if (c_.anyColor) c_.colors.push_back(colored ? Vec3f(v[3], v[4], v[5]) : Vec3f(1.0f));
+  }
+
+  void vector3(const char* p, const char* e, const char* stmt, uint32_t line,
+               std::vector<Vec3f>& out, int required, float lastDefault, const char* kw) {
+    float v[3] = {0, 0, lastDefault};
+    const char* bad;
+    bool nonFinite;
+    int n = numbers(p, e, v, 3, bad, nonFinite);
+    if (bad) {
+      warnAt(
+          stmt, line, bad,
+          fmt::format("{} in '{}': replaced by 0", nonFinite ? "NaN/Inf value" : "bad number", kw),
+          nonFinite ? "obj-nan" : "obj-syntax");
+      v[0] = v[1] = 0;
+      v[2] = lastDefault;
+    } else if (n < required || n == 0) {
+      warnAt(
+          stmt, line, stmt,
+          fmt::format("'{}' with {} values (needs {}); missing = 0", kw, n, std::max(required, 1)));
+    } else if (n > 3) {
+      warnAt(stmt, line, stmt, fmt::format("'{}' with {} values: extra values ignored", kw, n));
+    }
+    out.push_back({v[0], v[1], v[2]});
+  }
+
+  // ---- elements ----------------------------------------------------------------------------
+
+  enum class IndexError { None, Syntax, Zero };
+
+  // One index at q (stops at '/' or the token end). Relative indices are stored as
+  // localCount + ref (may be negative) and flagged for the merge step.
+  static IndexError index(const char*& q, const char* te, size_t localCount, int32_t& out,
+                          bool& relative) {
+    bool neg = false;
+    if (q < te && (*q == '-' || *q == '+')) neg = *q++ == '-';
+    const char* d = q;
+    int64_t v = 0;
+    while (q < te && unsigned(*q - '0') <= 9) {
+      v = v * 10 + (*q - '0');
+      if (v > INT32_MAX) return IndexError::Syntax;
+      ++q;
+    }
+    if (q == d || (q < te && *q != '/')) return IndexError::Syntax;
+    if (v == 0) return IndexError::Zero;
+    relative = neg;
+    out = neg ? int32_t(int64_t(localCount) - v) : int32_t(v - 1);
+    return IndexError::None;
+  }
+
+  // Hot path: a corner of positive indices followed by a blank or the end of the statement.
+  // Anything else (negative, malformed, glued `\`) returns false and takes the general path.
+  [[gnu::always_inline]] bool fastCorner(const char*& p, const char* e) {
+    const char* q = p;
+    auto num = [&](int32_t& out) {
+      const char* d = q;
+      uint32_t v = 0;
+      while (q < e && unsigned(*q - '0') <= 9 && q - d < 9) v = v * 10 + uint32_t(*q++ - '0');
+      if (q == d || v == 0 || (q < e && unsigned(*q - '0') <= 9)) return false;
+      out = int32_t(v - 1);
+      return true;
+    };
+    Corner c;
+    if (!num(c.v)) return false;
+    if (q < e && *q == '/') {
+      ++q;
+      if (q < e && *q != '/' && !num(c.vt)) return false;
+      if (q < e && *q == '/') {
+        ++q;
+        if (!num(c.vn)) return false;
+      }
+    }
+    if (q < e && !lex::isBlank(*q)) return false;
+    withVt_ += c.vt != -1;
+    withVn_ += c.vn != -1;
+    c_.corners.push_back(c);
+    rel_.push_back(uint8_t((c.vt != -1 ? kHasVt : 0) | (c.vn != -1 ? kHasVn : 0)));
+    p = q;
+    return true;
+  }
+
+  // Parses corners of f/l into c_.corners; returns false (statement dropped, warning given) on
+  // a syntax error. rel_ receives per-corner relative flags (bit 0 v, 1 vt, 2 vn).
+  bool corners(const char*& p, const char* e, const char* stmt, uint32_t line, const char* kw) {
+    rel_.clear();
+    withVt_ = withVn_ = 0;
+    anyRel_ = 0;
+    size_t first = c_.corners.size();
+    for (;;) {
+      p = lex::skipBlank(p, e);
+      if (p < e && unsigned(*p - '0') <= 9 && fastCorner(p, e)) continue;
+      std::string_view t = lex::nextToken(p, e);
+      if (t.empty()) return true;
+      const char* q = t.data();
+      const char* te = q + t.size();
+      Corner c;
+      uint8_t rel = 0;
+      bool r = false;
+      const char* at = q;
+      IndexError err = index(q, te, c_.positions.size(), c.v, r);
+      rel |= r ? 1 : 0;
+      if (err == IndexError::None && q < te) {  // at the first '/'
+        ++q;
+        if (q == te) {
+          err = IndexError::Syntax;  // "1/"
+        } else if (*q != '/') {
+          at = q;
+          err = index(q, te, c_.texcoords.size(), c.vt, r);
+          rel |= r ? 2 | kHasVt : kHasVt;
+        }
+        if (err == IndexError::None && q < te) {  // at the second '/'
+          at = ++q;
+          if (q == te) {
+            err = IndexError::Syntax;  // "1//" or "1/2/"
+          } else {
+            err = index(q, te, c_.normals.size(), c.vn, r);
+            rel |= r ? 4 | kHasVn : kHasVn;
+            if (err == IndexError::None && q < te) err = IndexError::Syntax;
+          }
+        }
+      }
+      if (err != IndexError::None) {
+        c_.corners.resize(first);
+        warnAt(stmt, line, err == IndexError::Zero ? at : t.data(),
+               err == IndexError::Zero
+                   ? fmt::format("index 0 in '{}' is invalid (indices start at 1); element skipped",
+                                 kw)
+                   : fmt::format("malformed corner '{}' in '{}'; element skipped", t, kw),
+               "obj-index");
+        return false;
+      }
+      // presence from the flags: a chunk-relative index may legitimately be -1 here
+      withVt_ += (rel & kHasVt) != 0;
+      withVn_ += (rel & kHasVn) != 0;
+      anyRel_ |= rel & 7;
+      c_.corners.push_back(c);
+      rel_.push_back(rel);
+    }
+  }
+
+  // Mixed corner forms (§1.5 RI): a component missing on any corner is absent for the whole
+  // element. Then records the fixups of the relative components that remain.
+  void finishCorners(size_t first, const char* stmt, uint32_t line, const char* kw, bool& hasVt,
+                     bool& hasVn) {
+    size_t n = c_.corners.size() - first;
+    size_t withVt = withVt_, withVn = withVn_;
+    hasVt = withVt == n;
+    hasVn = withVn == n;
+    if ((withVt == 0 || hasVt) && (withVn == 0 || hasVn) && !anyRel_) return;  // common case
+    if ((withVt && !hasVt) || (withVn && !hasVn)) {
+      warnAt(stmt, line, stmt,
+             fmt::format("mixed corner forms in '{}' (spec-illegal): {} ignored for the whole "
+                         "element",
+                         kw,
+                         (withVt && !hasVt) && (withVn && !hasVn) ? "texture and normal indices"
+                         : (withVt && !hasVt)                     ? "texture indices"
+                                                                  : "normal indices"),
+             "obj-mixed");
+    }
+    for (size_t i = 0; i < n; ++i) {
+      Corner& c = c_.corners[first + i];
+      if (!hasVt) c.vt = -1;
+      if (!hasVn) c.vn = -1;
+      uint8_t rel = rel_[i];
+      if (!rel) continue;
+      uint32_t base = uint32_t((first + i) * 3);
+      if (rel & 1) c_.cornerFixups.push_back(base);
+      if ((rel & 2) && hasVt) c_.cornerFixups.push_back(base + 1);
+      if ((rel & 4) && hasVn) c_.cornerFixups.push_back(base + 2);
+    }
+  }
+
+  void face(const char* p, const char* e, const char* stmt, uint32_t line) {
+    size_t first = c_.corners.size();
+    if (!corners(p, e, stmt, line, "f")) return;
+    size_t n = c_.corners.size() - first;
+    if (n < 3) {
+      c_.corners.resize(first);
+      return warnAt(stmt, line, stmt,
+                    fmt::format("face with {} corner{} (needs 3); skipped", n, n == 1 ? "" : "s"),
+                    "obj-index");
+    }
+    Face f;
+    finishCorners(first, stmt, line, "f", f.hasTexcoords, f.hasNormals);
+    f.firstCorner = uint32_t(first);
+    f.cornerCount = uint32_t(n);
+    f.state = c_.state;
+    f.loc.line = line;
+    c_.faces.push_back(f);
+  }
+
+  void polyline(const char* p, const char* e, const char* stmt, uint32_t line) {
+    size_t first = c_.corners.size();
+    if (!corners(p, e, stmt, line, "l")) return;
+    bool hadVn = false;
+    for (size_t i = first; i < c_.corners.size(); ++i) {
+      hadVn |= (rel_[i - first] & kHasVn) != 0;
+      c_.corners[i].vn = -1;
+      rel_[i - first] &= uint8_t(~(4 | kHasVn));
+    }
+    withVn_ = 0;
+    // §1.5 RI: `l v//vn` is not spec; be lenient and drop the normals.
+    if (hadVn) warnAt(stmt, line, stmt, "'l' has no normal form: vertex normals ignored");
+    size_t n = c_.corners.size() - first;
+    if (n < 2) {
+      c_.corners.resize(first);
+      return warnAt(stmt, line, stmt, fmt::format("line with {} vertex (needs 2); skipped", n),
+                    "obj-index");
+    }
+    bool hasVt, hasVn;
+    finishCorners(first, stmt, line, "l", hasVt, hasVn);
+    Polyline l;
+    l.firstCorner = uint32_t(first);
+    l.cornerCount = uint32_t(n);
+    l.state = c_.state;
+    l.loc.line = line;
+    c_.lines.push_back(l);
+  }
+
+  void point(const char* p, const char* e, const char* stmt, uint32_t line) {
+    size_t first = c_.pointIndices.size();
+    size_t fixFirst = c_.pointFixups.size();
+    for (;;) {
+      std::string_view t = lex::nextToken(p, e);
+      if (t.empty()) break;
+      const char* q = t.data();
+      int32_t v = -1;
+      bool rel = false;
+      IndexError err = index(q, q + t.size(), c_.positions.size(), v, rel);
+      if (err == IndexError::None && q != t.data() + t.size()) err = IndexError::Syntax;
+      if (err != IndexError::None) {
+        c_.pointIndices.resize(first);
+        c_.pointFixups.resize(fixFirst);
+        return warnAt(stmt, line, t.data(),
+                      err == IndexError::Zero
+                          ? std::string("index 0 in 'p' is invalid; element skipped")
+                          : fmt::format("malformed index '{}' in 'p'; element skipped", t),
+                      "obj-index");
+      }
+      if (rel) c_.pointFixups.push_back(uint32_t(c_.pointIndices.size()));
+      c_.pointIndices.push_back(v);
+    }
+    size_t n = c_.pointIndices.size() - first;
+    if (n == 0) return warnAt(stmt, line, stmt, "'p' without vertices; skipped", "obj-index");
+    PointSet s;
+    s.firstIndex = uint32_t(first);
+    s.count = uint32_t(n);
+    s.state = c_.state;
+    s.loc.line = line;
+    c_.points.push_back(s);
+  }
+
+  // ---- state -------------------------------------------------------------------------------
+
+  void group(uint32_t line) {
+    std::vector<std::string> names;
+    for (auto t : toks_) {
+      std::string s(t);
+      if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(std::move(s));
+    }
+    if (names.empty()) names.push_back("default");  // §1.9
+    c_.state.groupSet = c_.groups.intern(names);
+  }
+
+  void smoothing(const char* stmt, uint32_t line) {
+    int64_t v = 0;
+    if (toks_.size() >= 1 && (toks_[0] == "off" || toks_[0] == "OFF")) {
+      c_.state.smoothingGroup = 0;
+    } else if (toks_.size() >= 1 && lex::parseInt(toks_[0], v) && v >= 0 && v <= INT32_MAX) {
+      c_.state.smoothingGroup = int32_t(v);
+    } else {
+      return warnAt(stmt, line, toks_.empty() ? stmt : toks_[0].data(),
+                    "'s' expects a group number or 'off'; ignored");
+    }
+    if (toks_.size() > 1) warnAt(stmt, line, toks_[1].data(), "extra arguments to 's' ignored");
+  }
+
+  void usemtl(const char* stmt, uint32_t line) {
+    if (toks_.empty()) return warnAt(stmt, line, stmt, "'usemtl' without a name ignored");
+    // Names are the trimmed rest of the line, like newmtl (§2.1 de facto).
+    std::string name = lex::join(toks_, 0, toks_.size());
+    if (name == "(null)") {  // some exporters: "no material" (§4.11)
+      c_.state.material = -1;
+      return;
+    }
+    c_.state.material = c_.materials.intern(name, SourceLoc{0, line});
+  }
+
+  void mtllib(const char* stmt, uint32_t line) {
+    if (toks_.empty()) return warnAt(stmt, line, stmt, "'mtllib' without a file name ignored");
+    std::string_view whole(toks_.front().data(), size_t(toks_.back().data() + toks_.back().size() -
+                                                        toks_.front().data()));
+    std::string remainder = whole.find('\n') == std::string_view::npos
+                                ? std::string(whole)
+                                : lex::join(toks_, 0, toks_.size());
+    // §4.10: `\ ` escapes and double quotes group words; otherwise blanks separate files.
+    std::vector<std::string> names;
+    std::string cur;
+    bool quoted = false, have = false;
+    for (size_t i = 0; i < remainder.size(); ++i) {
+      char ch = remainder[i];
+      if (ch == '\\' && i + 1 < remainder.size() &&
+          (remainder[i + 1] == ' ' || remainder[i + 1] == '\t')) {
+        cur += remainder[++i];
+        have = true;
+      } else if (ch == '"') {
+        quoted = !quoted;
+        have = true;
+      } else if (!quoted && lex::isBlank(ch)) {
+        if (have && cur != "\\") names.push_back(cur);
+        cur.clear();
+        have = false;
+      } else {
+        cur += ch;
+        have = true;
+      }
+    }
+    if (have && cur != "\\") names.push_back(cur);
+    uint32_t statement = c_.mtllibStatements++;
+    for (auto& n : names) {
+      std::replace(n.begin(), n.end(), '\\', '/');
+      if (n.empty()) continue;
+      c_.libraries.push_back({n, SourceLoc{0, line}, statement, remainder});
+    }
+  }
+};
+
+// ---- merge ---------------------------------------------------------------------------------
+
+struct Bases {
+  size_t pos = 0, vt = 0, vn = 0, vp = 0;
+  uint32_t line = 0;
+};
+
+// An index found invalid at merge time; located in the text afterwards.
+struct BadRef {
+  uint32_t line;    // chunk-relative statement line
+  uint32_t corner;  // token number after the keyword
+  int comp;         // 0 v, 1 vt, 2 vn
+  const char* kw;
+  size_t count;
+};
+
+// Re-reads the statement starting at `stmt` to point the message at the bad component.
+LocalDiag badIndexDiag(const char* textBegin, const char* stmt, const char* e, const BadRef& r) {
+  const char* p = stmt;
+  lex::nextToken(p, e);  // keyword
+  std::string_view t;
+  for (uint32_t i = 0; i <= r.corner; ++i) t = lex::nextToken(p, e);
+  const char* q = t.data();
+  const char* te = q + t.size();
+  for (int c = 0; c < r.comp; ++c) {
+    while (q < te && *q != '/') ++q;
+    if (q < te) ++q;
+  }
+  const char* ce = q;
+  while (ce < te && *ce != '/') ++ce;
+  std::string_view tok(q, size_t(ce - q));
+  static const char* const kind[] = {"v", "vt", "vn"};
+  auto pos = lex::locate(textBegin, stmt, r.line, q);
+  LocalDiag d;
+  d.line = pos.line;
+  d.column = pos.column;
+  if (!tok.empty() && tok[0] == '-')
+    d.message = fmt::format(
+        "relative index {} in '{}' reaches before the first {}; element "
+        "skipped",
+        tok, r.kw, kind[r.comp]);
+  else
+    d.message = fmt::format("index {} in '{}' is out of range ({} {} defined); element skipped",
+                            tok, r.kw, r.count, kind[r.comp]);
+  d.category = "obj-index";
+  return d;
+}
+
+// Applies the chunk's vertex bases to its relative indices and validates every index against
+// the final counts (absolute indices may point forward, to vertices defined later).
+void resolveChunk(Chunk& c, const Bases& b, const size_t counts[3], const char* textBegin) {
+  const size_t base[3] = {b.pos, b.vt, b.vn};
+  int32_t* comp = reinterpret_cast<int32_t*>(c.corners.data());
+  static_assert(sizeof(Corner) == 3 * sizeof(int32_t));
+  for (uint32_t f : c.cornerFixups) {
+    int64_t v = int64_t(comp[f]) + int64_t(base[f % 3]);
+    comp[f] = v < 0 ? kBadIndex : int32_t(v);
+  }
+  for (uint32_t f : c.pointFixups) {
+    int64_t v = int64_t(c.pointIndices[f]) + int64_t(b.pos);
+    c.pointIndices[f] = v < 0 ? kBadIndex : int32_t(v);
+  }
+  std::vector<BadRef> bad;
+  const uint32_t nv = uint32_t(std::min<size_t>(counts[0], INT32_MAX));
+  const int32_t nvt = int32_t(std::min<size_t>(counts[1], INT32_MAX));
+  const int32_t nvn = int32_t(std::min<size_t>(counts[2], INT32_MAX));
+  auto check = [&](uint32_t first, uint32_t n, uint32_t line, const char* kw) {
+    const Corner* k = c.corners.data() + first;
+    for (uint32_t i = 0; i < n; ++i) {
+      // -1 = absent is fine for vt/vn; kBadIndex and anything >= count is not
+      int j = uint32_t(k[i].v) >= nv             ? 0
+              : (k[i].vt < -1 || k[i].vt >= nvt) ? 1
+              : (k[i].vn < -1 || k[i].vn >= nvn) ? 2
+                                                 : -1;
+      if (j >= 0) {
+        bad.push_back({line, i, j, kw, counts[j]});
+        return false;
+      }
+    }
+    return true;
+  };
+  c.faceKeep.resize(c.faces.size());
+  for (size_t i = 0; i < c.faces.size(); ++i) {
+    const Face& f = c.faces[i];
+    bool ok = check(f.firstCorner, f.cornerCount, f.loc.line, "f");
+    c.faceKeep[i] = ok;
+    if (ok) {
+      ++c.keptFaces;
+    } else {
+      c.droppedCorners.emplace_back(f.firstCorner, f.cornerCount);
+      c.droppedCornerCount += f.cornerCount;
+    }
+  }
+  c.lineKeep.resize(c.lines.size());
+  for (size_t i = 0; i < c.lines.size(); ++i) {
+    const Polyline& l = c.lines[i];
+    bool ok = check(l.firstCorner, l.cornerCount, l.loc.line, "l");
+    c.lineKeep[i] = ok;
+    if (ok) {
+      ++c.keptLines;
+    } else {
+      c.droppedCorners.emplace_back(l.firstCorner, l.cornerCount);
+      c.droppedCornerCount += l.cornerCount;
+    }
+  }
+  c.pointKeep.resize(c.points.size());
+  for (size_t i = 0; i < c.points.size(); ++i) {
+    const PointSet& s = c.points[i];
+    bool ok = true;
+    for (uint32_t k = 0; k < s.count && ok; ++k) {
+      if (uint32_t(c.pointIndices[s.firstIndex + k]) >= nv) {
+        ok = false;
+        bad.push_back({s.loc.line, k, 0, "p", counts[0]});
+      }
+    }
+    c.pointKeep[i] = ok;
+    if (ok)
+      ++c.keptPoints;
+    else
+      c.droppedPointIndexCount += s.count;
+  }
+  std::sort(c.droppedCorners.begin(), c.droppedCorners.end());
+  if (bad.empty()) return;
+  // One pass over the chunk's statements finds the lines of all bad references.
+  std::stable_sort(bad.begin(), bad.end(),
+                   [](const BadRef& x, const BadRef& y) { return x.line < y.line; });
+  const char* p = c.begin;
+  uint32_t line = 1;
+  size_t j = 0;
+  while (p < c.end && j < bad.size()) {
+    uint32_t physical;
+    bool unterminated;
+    const char* le = lex::logicalLineEnd(p, c.end, physical, unterminated);
+    for (; j < bad.size() && bad[j].line == line; ++j)
+      c.mergeDiags.push_back(badIndexDiag(textBegin, p, le, bad[j]));
+    line += physical;
+    p = le < c.end ? le + 1 : c.end;
+  }
+}
+
+struct Remap {
+  std::vector<int32_t> material, group, object;
+  ElementState inherited;
+};
+
+ElementState resolveState(const ElementState& s, const Remap& r) {
+  ElementState o;
+  const ElementState& in = r.inherited;
+  o.material = s.material == kInherit ? in.material
+               : s.material < 0       ? s.material
+                                      : r.material[size_t(s.material)];
+  o.groupSet = s.groupSet == kInherit ? in.groupSet : r.group[size_t(s.groupSet)];
+  o.object = s.object == kInherit ? in.object : r.object[size_t(s.object)];
+  o.smoothingGroup = s.smoothingGroup == kInherit ? in.smoothingGroup : s.smoothingGroup;
+  o.mergingGroup = s.mergingGroup == kInherit ? in.mergingGroup : s.mergingGroup;
+  o.lod = s.lod == kInherit ? in.lod : s.lod;
+  return o;
+}
+
+template <class F>
+void forChunks(size_t n, int threads, F&& f) {
+  if (n == 1 || threads == 1) {
+    for (size_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+  // Never ask TBB for more threads than the machine has (the chunking stays as requested).
+  int cores = tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads > 0 ? std::min(threads, cores) : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(
+        size_t(0), n, [&](size_t i) { f(i); }, tbb::simple_partitioner());
+  });
+}
+
+// Statement boundaries: just after a newline that ends a non-continued line.
+const char* nextBoundary(const char* target, const char* begin, const char* end) {
+  if (target <= begin) return begin;
+  const char* p = target;
+  while (p < end) {
+    const char* nl = static_cast<const char*>(std::memchr(p, '\n', size_t(end - p)));
+    if (!nl) return end;
+    const char* q = nl;
+    while (q > begin && (q[-1] == ' ' || q[-1] == '\t' || q[-1] == '\r')) --q;
+    if (q > begin && q[-1] == '\\' && q[-1] != '\n') {
+      p = nl + 1;
+      continue;
+    }
+    return nl + 1;
+  }
+  return end;
+}
+
+}  // namespace
+
+void setObjChunkSizeForTesting(size_t bytes) { gChunkSize = std::max<size_t>(bytes, 1); }
+
+ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
+                     int threads) {
+  std::string_view text = lex::stripBom(input);
+  const char* tb = text.data();
+  const char* te = tb + text.size();
+  if (threads <= 0) threads = tbb::this_task_arena::max_concurrency();
+
+  size_t nChunks = 1;
+  if (threads > 1 && text.size() >= 2 * gChunkSize)
+    nChunks = std::min<size_t>(size_t(threads) * 4, text.size() / gChunkSize);
+  std::vector<Chunk> chunks(nChunks);
+  {
+    const char* prev = tb;
+    for (size_t i = 0; i < nChunks; ++i) {
+      const char* b = prev;
+      const char* e =
+          i + 1 == nChunks ? te : nextBoundary(tb + text.size() * (i + 1) / nChunks, tb, te);
+      e = std::max(e, b);
+      chunks[i].begin = b;
+      chunks[i].end = e;
+      prev = e;
+    }
+  }
+  forChunks(nChunks, threads, [&](size_t i) { ChunkParser(tb, chunks[i]).run(); });
+
+  // Prefix sums of the per-chunk counts.
+  std::vector<Bases> bases(nChunks + 1);
+  for (size_t i = 0; i < nChunks; ++i) {
+    const Chunk& c = chunks[i];
+    bases[i + 1] = {bases[i].pos + c.positions.size(), bases[i].vt + c.texcoords.size(),
+                    bases[i].vn + c.normals.size(), bases[i].vp + c.params.size(),
+                    bases[i].line + c.lineCount};
+  }
+  const Bases& tot = bases[nChunks];
+  const size_t counts[3] = {tot.pos, tot.vt, tot.vn};
+  forChunks(nChunks, threads, [&](size_t i) { resolveChunk(chunks[i], bases[i], counts, tb); });
+
+  ObjData obj;
+  obj.files.emplace_back(fileName);
+  obj.groupSets.push_back({"default"});
+
+  // Name tables and state inheritance, in chunk order (first-use order as for one chunk).
+  std::unordered_map<std::string, int32_t> matIndex, objIndex;
+  std::map<std::vector<std::string>, int32_t> groupIndex{{{"default"}, 0}};
+  std::vector<Remap> remaps(nChunks);
+  ElementState state;  // file start: no material, s off, group default, no object
+  uint32_t mtllibBase = 0;
+  for (size_t i = 0; i < nChunks; ++i) {
+    Chunk& c = chunks[i];
+    Remap& r = remaps[i];
+    for (size_t k = 0; k < c.materials.names.size(); ++k) {
+      auto [it, ins] =
+          matIndex.try_emplace(c.materials.names[k], int32_t(obj.materialNames.size()));
+      if (ins) {
+        obj.materialNames.push_back(c.materials.names[k]);
+        obj.materialNameLocs.push_back({0, c.materials.locs[k].line + bases[i].line});
+      }
+      r.material.push_back(it->second);
+    }
+    for (auto& name : c.objects.names) {
+      auto [it, ins] = objIndex.try_emplace(name, int32_t(obj.objectNames.size()));
+      if (ins) obj.objectNames.push_back(name);
+      r.object.push_back(it->second);
+    }
+    for (auto& set : c.groups.sets) {
+      auto [it, ins] = groupIndex.try_emplace(set, int32_t(obj.groupSets.size()));
+      if (ins) obj.groupSets.push_back(set);
+      r.group.push_back(it->second);
+    }
+    r.inherited = state;
+    state = resolveState(c.state, r);
+    for (auto& lib : c.libraries) {
+      obj.materialLibraries.push_back(lib);
+      obj.materialLibraries.back().loc.line += bases[i].line;
+      obj.materialLibraries.back().statement += mtllibBase;
+    }
+    mtllibBase += c.mtllibStatements;
+    for (auto& raw : c.raws) {
+      obj.unrenderedStatements.push_back(std::move(raw));
+      obj.unrenderedStatements.back().loc.line += bases[i].line;
+    }
+  }
+
+  // Output offsets of the kept elements. Corners keep file order (faces and lines interleaved).
+  struct Out {
+    size_t face = 0, line = 0, corner = 0, point = 0, pointIndex = 0;
+  };
+  std::vector<Out> outs(nChunks + 1);
+  bool anyColor = false;
+  for (size_t i = 0; i < nChunks; ++i) {
+    const Chunk& c = chunks[i];
+    const Out& o = outs[i];
+    outs[i + 1] = {o.face + c.keptFaces, o.line + c.keptLines,
+                   o.corner + c.corners.size() - c.droppedCornerCount, o.point + c.keptPoints,
+                   o.pointIndex + c.pointIndices.size() - c.droppedPointIndexCount};
+    anyColor |= c.anyColor;
+  }
+  const Out& otot = outs[nChunks];
+  // One chunk: its lists become the result (no second copy of a large mesh); several: each
+  // chunk is copied to its offset in parallel.
+  const bool inPlace = nChunks == 1;
+  if (inPlace) {
+    Chunk& c = chunks[0];
+    obj.positions = std::move(c.positions);
+    obj.weights = std::move(c.weights);
+    obj.hasVertexColor = std::move(c.hasColor);
+    if (anyColor) obj.vertexColors = std::move(c.colors);
+    obj.texcoords = std::move(c.texcoords);
+    obj.normals = std::move(c.normals);
+    obj.paramVertices = std::move(c.params);
+    obj.corners = std::move(c.corners);
+    obj.faces = std::move(c.faces);
+    obj.lines = std::move(c.lines);
+    obj.points = std::move(c.points);
+    obj.pointIndices = std::move(c.pointIndices);
+  } else {
+    obj.positions.resize(tot.pos);
+    obj.weights.resize(tot.pos);
+    obj.hasVertexColor.resize(tot.pos);
+    if (anyColor) obj.vertexColors.resize(tot.pos);
+    obj.texcoords.resize(tot.vt);
+    obj.normals.resize(tot.vn);
+    obj.paramVertices.resize(tot.vp);
+    obj.faces.resize(otot.face);
+    obj.lines.resize(otot.line);
+    obj.corners.resize(otot.corner);
+    obj.points.resize(otot.point);
+    obj.pointIndices.resize(otot.pointIndex);
+  }
+
+  forChunks(nChunks, threads, [&](size_t i) {
+    Chunk& c = chunks[i];
+    const Bases& b = bases[i];
+    const Remap& r = remaps[i];
+    const Out& o = outs[i];
+    if (!inPlace) {
+      std::copy(c.positions.begin(), c.positions.end(), obj.positions.begin() + b.pos);
+      std::copy(c.weights.begin(), c.weights.end(), obj.weights.begin() + b.pos);
+      std::copy(c.hasColor.begin(), c.hasColor.end(), obj.hasVertexColor.begin() + b.pos);
+      if (anyColor) {
+        if (c.anyColor)
+          std::copy(c.colors.begin(), c.colors.end(), obj.vertexColors.begin() + b.pos);
+        else
+          std::fill_n(obj.vertexColors.begin() + b.pos, c.positions.size(), Vec3f(1.0f));
+      }
+      std::copy(c.texcoords.begin(), c.texcoords.end(), obj.texcoords.begin() + b.vt);
+      std::copy(c.normals.begin(), c.normals.end(), obj.normals.begin() + b.vn);
+      std::copy(c.params.begin(), c.params.end(), obj.paramVertices.begin() + b.vp);
+    }
+    // Corners: drop the ranges of invalid elements (memmove: in place the ranges overlap).
+    {
+      const Corner* src = inPlace ? obj.corners.data() : c.corners.data();
+      size_t n = inPlace ? obj.corners.size() : c.corners.size();
+      Corner* dst = obj.corners.data() + o.corner;
+      size_t w = 0, rd = 0;
+      auto keep = [&](size_t from, size_t to) {
+        if (to > from && dst + w != src + from)
+          std::memmove(dst + w, src + from, (to - from) * sizeof(Corner));
+        w += to - from;
+      };
+      for (auto [first, count] : c.droppedCorners) {
+        keep(rd, first);
+        rd = first + count;
+      }
+      keep(rd, n);
+    }
+    // New first corner = old - corners dropped before it (dropped ranges are sorted).
+    auto remapper = [&c, &o]() {
+      return [&c, &o, di = size_t(0), dropped = size_t(0)](uint32_t old) mutable {
+        while (di < c.droppedCorners.size() && c.droppedCorners[di].first < old)
+          dropped += c.droppedCorners[di++].second;
+        return uint32_t(o.corner + old - dropped);
+      };
+    };
+    {
+      const Face* src = inPlace ? obj.faces.data() : c.faces.data();
+      size_t n = inPlace ? obj.faces.size() : c.faces.size();
+      Face* dst = obj.faces.data() + o.face;
+      auto first = remapper();
+      size_t w = 0;
+      for (size_t k = 0; k < n; ++k) {
+        if (!c.faceKeep[k]) continue;
+        Face f = src[k];
+        f.firstCorner = first(f.firstCorner);
+        f.state = resolveState(f.state, r);
+        f.loc.line += b.line;
+        dst[w++] = f;
+      }
+      if (inPlace) obj.faces.resize(w);
+    }
+    {
+      const Polyline* src = inPlace ? obj.lines.data() : c.lines.data();
+      size_t n = inPlace ? obj.lines.size() : c.lines.size();
+      Polyline* dst = obj.lines.data() + o.line;
+      auto first = remapper();
+      size_t w = 0;
+      for (size_t k = 0; k < n; ++k) {
+        if (!c.lineKeep[k]) continue;
+        Polyline l = src[k];
+        l.firstCorner = first(l.firstCorner);
+        l.state = resolveState(l.state, r);
+        l.loc.line += b.line;
+        dst[w++] = l;
+      }
+      if (inPlace) obj.lines.resize(w);
+    }
+    {
+      const PointSet* src = inPlace ? obj.points.data() : c.points.data();
+      const int32_t* isrc = inPlace ? obj.pointIndices.data() : c.pointIndices.data();
+      size_t n = inPlace ? obj.points.size() : c.points.size();
+      PointSet* dst = obj.points.data() + o.point;
+      int32_t* idst = obj.pointIndices.data() + o.pointIndex;
+      size_t w = 0, wi = 0;
+      for (size_t k = 0; k < n; ++k) {
+        if (!c.pointKeep[k]) continue;
+        PointSet s = src[k];
+        std::memmove(idst + wi, isrc + s.firstIndex, s.count * sizeof(int32_t));
+        s.firstIndex = uint32_t(o.pointIndex + wi);
+        wi += s.count;
+        s.state = resolveState(s.state, r);
+        s.loc.line += b.line;
+        dst[w++] = s;
+      }
+      if (inPlace) {
+        obj.points.resize(w);
+        obj.pointIndices.resize(wi);
+      }
+    }
+    if (inPlace) obj.corners.resize(otot.corner);
+    // free chunk memory early
+    Chunk done;
+    done.diags = std::move(c.diags);
+    done.mergeDiags = std::move(c.mergeDiags);
+    c = std::move(done);
+  });
+
+  // Parse warnings of all chunks, then index warnings (same order for any chunk count).
+  std::string file(fileName);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t i = 0; i < nChunks; ++i) {
+      for (auto& d : pass == 0 ? chunks[i].diags : chunks[i].mergeDiags)
+        diagnostics.warn(file, int(d.line + bases[i].line), int(d.column), std::move(d.message),
+                         d.category);
+    }
+  }
+  return obj;
+}
+
+ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics, int threads) {
+  int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw LoadError(fmt::format("cannot open OBJ file '{}'", path.string()));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+    ::close(fd);
+    throw LoadError(fmt::format("cannot read OBJ file '{}'", path.string()));
+  }
+  size_t size = size_t(st.st_size);
+  if (size == 0) {
+    ::close(fd);
+    return parseObjText({}, path.string(), diagnostics, threads);
+  }
+  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  if (map == MAP_FAILED) {
+    // not mappable (pipe, special file): read it
+    std::string buf;
+    char tmp[1 << 16];
+    ssize_t n;
+    while ((n = ::read(fd, tmp, sizeof tmp)) > 0) buf.append(tmp, size_t(n));
+    ::close(fd);
+    if (n < 0) throw LoadError(fmt::format("cannot read OBJ file '{}'", path.string()));
+    return parseObjText(buf, path.string(), diagnostics, threads);
+  }
+  ::close(fd);
+  ::madvise(map, size, MADV_SEQUENTIAL);
+  ObjData obj;
+  try {
+    obj = parseObjText({static_cast<const char*>(map), size}, path.string(), diagnostics, threads);
+  } catch (...) {
+    ::munmap(map, size);
+    throw;
+  }
+  ::munmap(map, size);
+  return obj;
+}
+
+}  // namespace illum

@@ -1,0 +1,172 @@
+// The commands of README run as a user would: exit codes, messages, files written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <string>
+
+#include "film/exr_io.h"
+#include "test_scene.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+struct CommandResult {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult run(const std::string& args, const fs::path& cwd = {}) {
+  std::string cmd = (cwd.empty() ? "" : "cd '" + cwd.string() + "' && ") + "'" +
+                    std::string(ILLUM_BINARY) + "' " + args + " 2>&1 </dev/null";
+  CommandResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const char* kBox =
+    "mtllib box.mtl\nusemtl red\n"
+    "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+    "f 1 4 3 2\nf 5 6 7 8\nf 1 5 8 4\nf 2 3 7 6\nf 4 8 7 3\nf 1 2 6 5\n";
+
+TEST(Cli, HelpDocumentsEveryFlagAndExitCodes) {
+  CommandResult top = run("--help");
+  EXPECT_EQ(top.code, 0);
+  for (const char* s : {"render", "info", "compare", "Exit codes"})
+    EXPECT_NE(top.output.find(s), std::string::npos) << s;
+  CommandResult r = run("render --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* flag :
+       {"--output", "--spp", "--res", "--seed", "--threads", "--max-depth", "--set", "--preview",
+        "--strict", "--quiet", "--progress", "--search-path", "--half"})
+    EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
+  EXPECT_EQ(run("--version").code, 0);
+}
+
+TEST(Cli, UsageErrorsExitWithOne) {
+  EXPECT_EQ(run("").code, 1);
+  EXPECT_EQ(run("render").code, 1);
+  EXPECT_EQ(run("render x.obj --no-such-flag").code, 1);
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  CommandResult res = run("render box.obj --res 12by3", dir.path());
+  EXPECT_EQ(res.code, 1);
+  EXPECT_NE(res.output.find("WxH"), std::string::npos);
+  CommandResult set = run("render box.obj --set render.bogus=3", dir.path());
+  EXPECT_EQ(set.code, 1);
+  EXPECT_NE(set.output.find("render.bogus"), std::string::npos) << set.output;
+  EXPECT_EQ(run("render box.obj --set noequals", dir.path()).code, 1);
+}
+
+TEST(Cli, BareObjRendersWithDefaultsAndWarnings) {
+  TempDir dir;
+  dir.write("box.obj", kBox);  // its box.mtl is missing: a warning, not an error
+  CommandResult r =
+      run("render box.obj -o out.exr --spp 2 --res 32x24 --preview out.png", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("box.mtl"), std::string::npos) << "missing MTL is reported";
+  EXPECT_NE(r.output.find("uniform white environment"), std::string::npos) << r.output;
+  ImageRGBA img;
+  std::map<std::string, std::string> meta;
+  ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
+  EXPECT_EQ(img.width, 32);
+  EXPECT_EQ(img.height, 24);
+  EXPECT_EQ(meta["illum/spp"], "2");
+  EXPECT_EQ(meta["illum/policy"], "physical");
+  EXPECT_NE(meta["illum/commandLine"].find("--spp 2"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir.path() / "out.png"));
+  // The box is in view: some pixels are covered.
+  EXPECT_GT(img.at(16, 12)[3], 0.5f);
+  // Without -o the output is <obj name>.exr in the current directory.
+  ASSERT_EQ(run("render box.obj --spp 1 --res 8x8 --quiet", dir.path()).code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "box.exr"));
+}
+
+TEST(Cli, StrictTurnsWarningsIntoExitTwo) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  CommandResult r = run("render box.obj -o s.exr --spp 1 --res 8x8 --strict", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+}
+
+TEST(Cli, UnreadableInputExitsWithTwo) {
+  TempDir dir;
+  CommandResult r = run("render missing.obj -o x.exr", dir.path());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("missing.obj"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "x.exr"));
+  dir.write("bad.toml", "obj = \"box.obj\"\n[render]\nspp = 4\nfrobnicate = 1\n");
+  CommandResult bad = run("render bad.toml", dir.path());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("bad.toml:4"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("frobnicate"), std::string::npos) << bad.output;
+  dir.write("syntax.toml", "obj = \"box.obj\"\n[render\n");
+  EXPECT_EQ(run("render syntax.toml", dir.path()).code, 2);
+}
+
+TEST(Cli, UnwritableOutputExitsWithFour) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  CommandResult r =
+      run("render box.obj -o /proc/illum-cannot-write.exr --spp 1 --res 8x8 --quiet", dir.path());
+  EXPECT_EQ(r.code, 4) << r.output;
+}
+
+TEST(Cli, BadObjLinesAreReportedWithFileAndLine) {
+  TempDir dir;
+  dir.write("b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\nv 1 nonsense 2\n");
+  CommandResult r = run("info b.obj", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("b.obj:5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("b.obj:6"), std::string::npos) << r.output;
+  EXPECT_EQ(run("info b.obj --strict", dir.path()).code, 2);
+}
+
+TEST(Cli, InfoSaysWhatEachMaterialBecame) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  dir.write("box.mtl", "newmtl red\nKd 0.8 0.1 0.1\nKs 0.2 0.2 0.2\nNs 100\nillum 2\n");
+  CommandResult r = run("info box.obj", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("red"), std::string::npos);
+  EXPECT_NE(r.output.find("GGX"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Lambert"), std::string::npos);
+  EXPECT_NE(r.output.find("12 triangles"), std::string::npos) << r.output;
+}
+
+TEST(Cli, CompareFollowsIdiffExitCodes) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  ASSERT_EQ(run("render box.obj -o a.exr --spp 2 --res 16x16 --quiet", dir.path()).code, 0);
+  ASSERT_EQ(run("render box.obj -o b.exr --spp 2 --res 16x16 --quiet", dir.path()).code, 0);
+  ASSERT_EQ(run("render box.obj -o c.exr --spp 2 --res 16x16 --seed 9 --quiet", dir.path()).code,
+            0);
+  ASSERT_EQ(run("render box.obj -o d.exr --spp 2 --res 8x8 --quiet", dir.path()).code, 0);
+  EXPECT_EQ(run("compare a.exr b.exr", dir.path()).code, 0);
+  CommandResult diff = run("compare a.exr c.exr --fail 1e-6 --diff diff.exr", dir.path());
+  EXPECT_EQ(diff.code, 2) << diff.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "diff.exr"));
+  EXPECT_EQ(run("compare a.exr c.exr --fail 100 --warn 100", dir.path()).code, 0);
+  EXPECT_EQ(run("compare a.exr d.exr", dir.path()).code, 3);
+  EXPECT_EQ(run("compare a.exr nothere.exr", dir.path()).code, 4);
+}
+
+TEST(Cli, ThreadCountNeverChangesTheImage) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  ASSERT_EQ(run("render box.obj -o t1.exr --spp 4 --res 24x24 --threads 1 -q", dir.path()).code, 0);
+  ASSERT_EQ(run("render box.obj -o t2.exr --spp 4 --res 24x24 --threads 2 -q", dir.path()).code, 0);
+  EXPECT_EQ(run("compare t1.exr t2.exr --fail 0 --warn 0", dir.path()).code, 0);
+}
+
+}  // namespace
+}  // namespace illum

@@ -1,0 +1,33 @@
+// The image is a pure function of scene, seed and spp: never of the thread count.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "test_scene.h"
+
+namespace illum {
+namespace {
+
+TEST(Determinism, OneAndTwoThreadsGiveIdenticalPixels) {
+  const std::string scene = std::string(ILLUM_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.toml";
+  const std::vector<std::string> common = {"render.width=48", "render.height=40", "render.spp=8",
+                                           "render.seed=7"};
+  auto with = [&](int threads) {
+    auto o = common;
+    o.push_back("render.threads=" + std::to_string(threads));
+    return testing::renderScene(scene, o);
+  };
+  auto one = with(1), two = with(2);
+  ASSERT_EQ(one.image.pixels.size(), two.image.pixels.size());
+  EXPECT_EQ(0, std::memcmp(one.image.pixels.data(), two.image.pixels.data(),
+                           one.image.pixels.size() * sizeof(float)));
+  // And the seed matters: another seed gives another image.
+  auto o = common;
+  o.back() = "render.seed=8";
+  auto other = testing::renderScene(scene, o);
+  EXPECT_NE(0, std::memcmp(one.image.pixels.data(), other.image.pixels.data(),
+                           one.image.pixels.size() * sizeof(float)));
+}
+
+}  // namespace
+}  // namespace illum

@@ -1,0 +1,113 @@
+// Helpers for tests that render: write small OBJ/MTL/TOML files into a fresh temporary
+// directory and render them in-process through the same pipeline as `illum render`.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/scene_setup.h"
+#include "integrators/renderer.h"
+
+namespace illum::testing {
+
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            ("illum-test-" + std::to_string(rd()) + "-" + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path write(const std::string& name, const std::string& text) const {
+    auto p = path_ / name;
+    std::filesystem::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A UV sphere as OBJ text (positions, faces; smoothing group 1 unless faceted).
+inline std::string uvSphereObj(float radius, int segments, int rings, bool faceted,
+                               const std::string& material) {
+  std::ostringstream o;
+  o << "usemtl " << material << "\n" << (faceted ? "s off\n" : "s 1\n");
+  o << "v 0 " << radius << " 0\n";
+  for (int r = 1; r < rings; ++r) {
+    float theta = kPi * float(r) / float(rings);
+    for (int s = 0; s < segments; ++s) {
+      float phi = 2 * kPi * float(s) / float(segments);
+      o << "v " << radius * std::sin(theta) * std::cos(phi) << " " << radius * std::cos(theta)
+        << " " << -radius * std::sin(theta) * std::sin(phi) << "\n";
+    }
+  }
+  o << "v 0 " << -radius << " 0\n";
+  auto ring = [&](int r, int s) { return 2 + (r - 1) * segments + (s % segments); };
+  const int bottom = 2 + (rings - 1) * segments;
+  for (int s = 0; s < segments; ++s) o << "f 1 " << ring(1, s) << " " << ring(1, s + 1) << "\n";
+  for (int r = 1; r < rings - 1; ++r)
+    for (int s = 0; s < segments; ++s)
+      o << "f " << ring(r, s) << " " << ring(r + 1, s) << " " << ring(r + 1, s + 1) << " "
+        << ring(r, s + 1) << "\n";
+  for (int s = 0; s < segments; ++s)
+    o << "f " << ring(rings - 1, s) << " " << bottom << " " << ring(rings - 1, s + 1) << "\n";
+  return o.str();
+}
+
+struct RenderOutput {
+  ImageRGBA image;
+  Diagnostics diagnostics;
+  RenderStats stats;
+};
+
+// Renders a scene file or OBJ with optional `--set` overrides.
+inline RenderOutput renderScene(const std::filesystem::path& scene,
+                                const std::vector<std::string>& overrides = {}) {
+  RenderOutput out;
+  PreparedScene prepared;
+  prepared.description = loadSceneDescription(scene, overrides);
+  loadPreparedScene(prepared, {}, out.diagnostics);
+  buildRender(prepared, out.diagnostics);
+  const RenderDesc& r = prepared.description.render;
+  RenderSettings s;
+  s.width = r.width;
+  s.height = r.height;
+  s.spp = r.spp;
+  s.maxDepth = r.maxDepth;
+  s.seed = r.seed;
+  s.threads = r.threads;
+  out.image = renderImage(*prepared.renderScene, s, nullptr, &out.stats);
+  return out;
+}
+
+// Mean of channel c over the pixels whose alpha is 1 and that lie inside the central
+// `fraction` of the image (in each axis).
+inline double meanChannel(const ImageRGBA& img, int c, float fraction = 1.0f) {
+  double sum = 0;
+  size_t n = 0;
+  const int x0 = int(img.width * (1 - fraction) / 2), x1 = img.width - x0;
+  const int y0 = int(img.height * (1 - fraction) / 2), y1 = img.height - y0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const float* p = img.at(x, y);
+      if (p[3] < 1) continue;
+      sum += p[c];
+      ++n;
+    }
+  return n ? sum / double(n) : 0.0;
+}
+
+}  // namespace illum::testing

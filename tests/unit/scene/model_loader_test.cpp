@@ -1,0 +1,92 @@
+#include <gtest/gtest.h>
+
+#include "scene/model.h"
+#include "scene_test_util.h"
+
+namespace illum {
+namespace {
+
+using test::hasWarning;
+
+const char* kTri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+TEST(ModelLoader, LibrarySearchOrderFirstDefinitionWins) {
+  test::TempDir dir("lib-order");
+  dir.write("a.mtl", "newmtl red\nKd 1 0 0\n");
+  dir.write("b.mtl", "newmtl red\nKd 0 0 1\nnewmtl green\nKd 0 1 0\n");
+  auto obj = dir.write("s.obj", std::string("mtllib a.mtl\nmtllib b.mtl\n") + kTri +
+                                    "f 1 2 3\nusemtl red\nf 1 2 3\nusemtl green\nf 1 2 3\n"
+                                    "usemtl nothere\nf 1 2 3\n");
+  Diagnostics d;
+  Model m = loadModel(obj, {}, d);
+  ASSERT_EQ(m.libraries.size(), 2u);
+  ASSERT_EQ(m.materials.size(), 3u);
+  EXPECT_EQ(m.materials[0].name, "(default)");
+  EXPECT_FALSE(m.materials[0].Kd.has_value());
+  EXPECT_EQ(m.materials[1].name, "red");
+  EXPECT_EQ(m.materials[1].Kd->rgb, Vec3f(1, 0, 0));
+  EXPECT_EQ(m.materials[2].name, "green");
+  EXPECT_EQ(m.mesh.materialIds, (std::vector<uint32_t>{0, 1, 2, 0}));
+  EXPECT_TRUE(hasWarning(d, 11, "'nothere' is not defined"));
+  EXPECT_TRUE(hasWarning(d, 0, "also defined"));
+  EXPECT_EQ(m.mesh.triangleCount(), 4u);
+  EXPECT_EQ(m.bounds.hi, Vec3f(1, 1, 0));
+}
+
+TEST(ModelLoader, MissingLibraryWarnsAndRenderGoesOn) {
+  test::TempDir dir("lib-missing");
+  auto obj = dir.write("s.obj", std::string("mtllib gone.mtl\nusemtl x\n") + kTri + "f 1 2 3\n");
+  Diagnostics d;
+  Model m = loadModel(obj, {}, d);
+  EXPECT_TRUE(m.libraries.empty());
+  EXPECT_TRUE(hasWarning(d, 1, "'gone.mtl' not found"));
+  EXPECT_TRUE(hasWarning(d, 2, "'x' is not defined"));
+  EXPECT_EQ(m.mesh.materialIds, (std::vector<uint32_t>{0}));
+}
+
+TEST(ModelLoader, MissingObjThrows) {
+  Diagnostics d;
+  EXPECT_THROW(loadModel("/nonexistent/dir/none.obj", {}, d), LoadError);
+}
+
+TEST(ModelLoader, LibraryNamesWithSpacesSearchPathsAndCase) {
+  test::TempDir dir("lib-names");
+  dir.write("my lib.mtl", "newmtl a\nKd 1 1 1\n");
+  dir.write("sub/Other.MTL", "newmtl b\nKd 1 1 1\n");
+  dir.write("extra/third.mtl", "newmtl c\nKd 1 1 1\n");
+  auto obj =
+      dir.write("s.obj", std::string("mtllib my lib.mtl\nmtllib SUB/other.mtl\n"
+                                     "mtllib C:\\work\\third.mtl\n") +
+                             kTri + "usemtl a\nf 1 2 3\nusemtl b\nf 1 2 3\nusemtl c\nf 1 2 3\n");
+  Diagnostics d;
+  LoadOptions opt;
+  opt.searchPaths = {dir.path() / "extra"};
+  Model m = loadModel(obj, opt, d);
+  ASSERT_EQ(m.libraries.size(), 3u);
+  EXPECT_EQ(m.mesh.materialIds, (std::vector<uint32_t>{1, 2, 3}));
+  EXPECT_EQ(d.warningCount(), 0u) << d.all().front().message;
+}
+
+TEST(ModelLoader, TexturePathsResolved) {
+  test::TempDir dir("tex");
+  dir.write("mtl/tex#1.png", "x");
+  dir.write("mtl/wood.png", "x");
+  dir.write("objdir.png", "x");
+  dir.write("mtl/m.mtl",
+            "newmtl m\nmap_Kd tex#1.png\nmap_Ka wood.mpc\nmap_Ks objdir.png\n"
+            "bump /Users/someone/Textures/WOOD.png\nmap_d none.png\nmap_Ns none.png\n");
+  auto obj = dir.write("s.obj", std::string("mtllib mtl/m.mtl\nusemtl m\n") + kTri + "f 1 2 3\n");
+  Diagnostics d;
+  Model m = loadModel(obj, {}, d);
+  ASSERT_EQ(m.materials.size(), 2u);
+  const MtlMaterial& mat = m.materials[1];
+  EXPECT_EQ(mat.map_Kd->resolvedPath, (dir.path() / "mtl/tex#1.png").string());
+  EXPECT_EQ(mat.map_Ka->resolvedPath, (dir.path() / "mtl/wood.png").string());
+  EXPECT_EQ(mat.map_Ks->resolvedPath, (dir.path() / "objdir.png").string());
+  EXPECT_EQ(mat.bump->resolvedPath, (dir.path() / "mtl/wood.png").string());
+  EXPECT_TRUE(mat.map_d->resolvedPath.empty());
+  EXPECT_EQ(test::countWarnings(d, 0, "'none.png'"), 1);  // one warning per file
+}
+
+}  // namespace
+}  // namespace illum

@@ -1,0 +1,279 @@
+#include "scene/mtl_parser.h"
+
+#include <gtest/gtest.h>
+
+#include "scene_test_util.h"
+
+namespace illum {
+namespace {
+
+using test::hasWarning;
+
+MtlLibrary parse(std::string_view text, Diagnostics& d) { return parseMtlText(text, "t.mtl", d); }
+
+const MtlMaterial& only(const MtlLibrary& lib) {
+  EXPECT_EQ(lib.materials.size(), 1u);
+  return lib.materials.front();
+}
+
+TEST(MtlParser, ColourForms) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "Ka 0.5\n"
+      "Kd 0.1 0.2 0.3\n"
+      "Ks xyz 0.5\n"
+      "Tf spectral ident.rfl 2\n"
+      "Ke 17 12 4\n"
+      "Kd 0.4 0.5 0.6\n",  // later statement of the same kind wins
+      d);
+  const MtlMaterial& m = only(lib);
+  ASSERT_TRUE(m.Ka && m.Kd && m.Ks && m.Tf && m.Ke);
+  EXPECT_EQ(m.Ka->rgb, Vec3f(0.5f));
+  EXPECT_EQ(m.Kd->rgb, Vec3f(0.4f, 0.5f, 0.6f));
+  EXPECT_EQ(m.Kd->loc.line, 7u);
+  EXPECT_EQ(m.Ks->form, ColorValue::Form::Xyz);
+  EXPECT_NEAR(m.Ks->rgb.x, 0.5f, 1e-5);
+  EXPECT_NEAR(m.Ks->rgb.y, 0.5f, 1e-5);
+  EXPECT_NEAR(m.Ks->rgb.z, 0.5f, 1e-5);
+  EXPECT_EQ(m.Ks->written, Vec3f(0.5f));
+  EXPECT_EQ(m.Tf->form, ColorValue::Form::Spectral);
+  EXPECT_EQ(m.Tf->spectralFile, "ident.rfl");
+  EXPECT_EQ(m.Tf->factor, 2.0f);
+  EXPECT_EQ(m.Ke->rgb, Vec3f(17, 12, 4));
+  EXPECT_TRUE(d.empty());
+}
+
+TEST(MtlParser, XyzOneIsWhiteAndNegativesClamp) {
+  Diagnostics d;
+  MtlLibrary lib = parse("newmtl m\nKd xyz 1\nKs -0.5 0.5 1\nKa 1 2\n", d);
+  const MtlMaterial& m = only(lib);
+  EXPECT_NEAR(m.Kd->rgb.x, 1.0f, 1e-3);
+  EXPECT_NEAR(m.Kd->rgb.y, 1.0f, 1e-3);
+  EXPECT_NEAR(m.Kd->rgb.z, 1.0f, 1e-3);
+  EXPECT_EQ(m.Ks->rgb, Vec3f(0, 0.5f, 1));
+  EXPECT_EQ(m.Ks->written, Vec3f(-0.5f, 0.5f, 1));
+  EXPECT_TRUE(hasWarning(d, 3, "negative"));
+  EXPECT_FALSE(m.Ka.has_value());
+  EXPECT_TRUE(hasWarning(d, 4, "1 or 3 numbers"));
+}
+
+TEST(MtlParser, XyzOutOfGamutClamps) {
+  Diagnostics d;
+  MtlLibrary lib = parse("newmtl m\nKd xyz 0 1 0\n", d);
+  const Vec3f c = only(lib).Kd->rgb;
+  EXPECT_GE(minComponent(c), 0.0f);
+  EXPECT_GT(c.y, 1.0f);  // pure Y is far outside Rec.709: R and B clamped
+  EXPECT_TRUE(hasWarning(d, 2, "gamut"));
+}
+
+TEST(MtlParser, ScalarsAndDissolve) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl a\nillum 2.000000\nd -halo 0.25\nTr 0.3\nNs 200\nNi 1.5\nsharpness 80\n"
+      "map_aat on\nPr 0.4\nPm 0.9\nPs 0.1\nPc 0.2\nPcr 0.3\naniso 0.5\nanisor 0.6\n"
+      "newmtl b\nd 0.5\nroughness 0.7\nmetallic 0.8\nNs abc\n",
+      d);
+  ASSERT_EQ(lib.materials.size(), 2u);
+  const MtlMaterial& a = lib.materials[0];
+  EXPECT_EQ(*a.illum, 2.0f);
+  EXPECT_EQ(*a.d, 0.25f);
+  EXPECT_TRUE(a.dHalo);
+  EXPECT_EQ(*a.Tr, 0.3f);
+  EXPECT_EQ(*a.Ns, 200.0f);
+  EXPECT_EQ(*a.Ni, 1.5f);
+  EXPECT_EQ(*a.sharpness, 80.0f);
+  EXPECT_TRUE(a.mapAat);
+  EXPECT_EQ(*a.Pr, 0.4f);
+  EXPECT_EQ(*a.Pm, 0.9f);
+  EXPECT_EQ(*a.Ps, 0.1f);
+  EXPECT_EQ(*a.Pc, 0.2f);
+  EXPECT_EQ(*a.Pcr, 0.3f);
+  EXPECT_EQ(*a.aniso, 0.5f);
+  EXPECT_EQ(*a.anisor, 0.6f);
+  const MtlMaterial& b = lib.materials[1];
+  EXPECT_EQ(*b.d, 0.5f);
+  EXPECT_FALSE(b.dHalo);
+  EXPECT_EQ(*b.Pr, 0.7f);
+  EXPECT_EQ(*b.Pm, 0.8f);
+  EXPECT_FALSE(b.Ns.has_value());
+  EXPECT_TRUE(hasWarning(d, 20, "expects a number"));
+  EXPECT_EQ(d.warningCount(), 1u);
+}
+
+TEST(MtlParser, CaseInsensitiveKeywordsNamesAndPlacement) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "Kd 1 0 0\n"  // before newmtl
+      "newmtl chrome  material  \n"
+      "ka 0 0 0\nkd 0 0 0\nKS 0.7 0.7 0.7\nILLUM 1\n"
+      "newmtl chrome material\n"  // duplicate: first wins
+      "Kd 1 1 1\n"
+      "newmtl other\n"
+      "Kd 0.2\n",
+      d);
+  ASSERT_EQ(lib.materials.size(), 2u);
+  EXPECT_EQ(lib.materials[0].name, "chrome material");
+  EXPECT_EQ(lib.materials[0].loc.line, 2u);
+  EXPECT_EQ(lib.materials[0].Kd->rgb, Vec3f(0.0f));
+  EXPECT_EQ(lib.materials[0].Ks->rgb, Vec3f(0.7f));
+  EXPECT_EQ(*lib.materials[0].illum, 1.0f);
+  EXPECT_EQ(lib.materials[1].name, "other");
+  EXPECT_TRUE(hasWarning(d, 1, "before the first newmtl"));
+  EXPECT_TRUE(hasWarning(d, 7, "duplicate material"));
+  EXPECT_EQ(d.warningCount(), 2u);
+}
+
+TEST(MtlParser, TextureOptionsBeforeTheFileName) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "map_Kd -o 0.5 -s 2 -clamp on -mm 0.1 0.9 -t 0.1 0.2 -blendu off -blendv off -texres 512 "
+      "-boost 1 -cc on -colorspace linear tex.png\n"
+      "map_Ka -o 1 2 3 -s 4 5 a.png\n"
+      "decal -imfchan m d.png\n"
+      "bump -bm 2 -imfchan z bump.tga\n",
+      d);
+  const MtlMaterial& m = only(lib);
+  ASSERT_TRUE(m.map_Kd);
+  const TextureOptions& o = m.map_Kd->options;
+  EXPECT_EQ(m.map_Kd->file, "tex.png");
+  EXPECT_EQ(m.map_Kd->keyword, "map_Kd");
+  EXPECT_EQ(m.map_Kd->loc.line, 2u);
+  EXPECT_EQ(o.offset, Vec3f(0.5f, 0, 0));
+  EXPECT_EQ(o.scale, Vec3f(2, 1, 1));
+  EXPECT_EQ(o.turbulence, Vec3f(0.1f, 0.2f, 0));
+  EXPECT_TRUE(o.clamp);
+  EXPECT_FLOAT_EQ(o.mmBase, 0.1f);
+  EXPECT_FLOAT_EQ(o.mmGain, 0.9f);
+  EXPECT_FALSE(o.blendu);
+  EXPECT_FALSE(o.blendv);
+  EXPECT_EQ(o.texres, 512);
+  EXPECT_EQ(o.boost, 1.0f);
+  EXPECT_TRUE(o.colorCorrection);
+  EXPECT_EQ(o.colorspace, "linear");
+  EXPECT_EQ(o.given,
+            (std::vector<std::string>{"-o", "-s", "-clamp", "-mm", "-t", "-blendu", "-blendv",
+                                      "-texres", "-boost", "-cc", "-colorspace"}));
+  EXPECT_EQ(m.map_Ka->options.offset, Vec3f(1, 2, 3));
+  EXPECT_EQ(m.map_Ka->options.scale, Vec3f(4, 5, 1));
+  EXPECT_EQ(m.decal->options.imfchan, 'm');
+  EXPECT_EQ(m.bump->options.bumpMultiplier, 2.0f);
+  EXPECT_EQ(m.bump->options.imfchan, 'z');
+  EXPECT_TRUE(d.empty());
+}
+
+TEST(MtlParser, OptionsAfterTheFileNameSpacesQuotesBackslashes) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "bump tex.png -bm 0.2\n"
+      "map_Kd my texture.png\n"
+      "map_Ks \"quoted name.png\" -o -0.5\n"
+      "map_Ke C:\\textures\\glow.png\n"
+      "map_d tex#1.png # a comment\n",
+      d);
+  const MtlMaterial& m = only(lib);
+  EXPECT_EQ(m.bump->file, "tex.png");
+  EXPECT_FLOAT_EQ(m.bump->options.bumpMultiplier, 0.2f);
+  EXPECT_EQ(m.map_Kd->file, "my texture.png");
+  EXPECT_EQ(m.map_Ks->file, "quoted name.png");
+  EXPECT_EQ(m.map_Ks->options.offset, Vec3f(-0.5f, 0, 0));
+  EXPECT_EQ(m.map_Ke->file, "C:/textures/glow.png");
+  EXPECT_EQ(m.map_d->file, "tex#1.png");
+  EXPECT_TRUE(d.empty());
+}
+
+TEST(MtlParser, BadOptionArgumentsWarnAndKeepTheMap) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "map_Kd -clamp maybe tex.png\n"
+      "map_Ka -o -imfchan q a.png\n"
+      "map_Ks -bm x -frob s.png\n"
+      "map_Ns\n",
+      d);
+  const MtlMaterial& m = only(lib);
+  EXPECT_EQ(m.map_Kd->file, "maybe tex.png");  // the bad argument is not consumed
+  EXPECT_FALSE(m.map_Kd->options.clamp);
+  EXPECT_EQ(m.map_Ka->file, "a.png");
+  EXPECT_EQ(m.map_Ka->options.imfchan, 0);
+  EXPECT_EQ(m.map_Ks->file, "x s.png");
+  EXPECT_FALSE(m.map_Ns.has_value());
+  EXPECT_TRUE(hasWarning(d, 2, "-clamp expects on|off"));
+  EXPECT_TRUE(hasWarning(d, 3, "-o expects 1 to 3 numbers"));
+  EXPECT_TRUE(hasWarning(d, 3, "-imfchan"));
+  EXPECT_TRUE(hasWarning(d, 4, "-bm expects a number"));
+  EXPECT_TRUE(hasWarning(d, 4, "unknown texture option '-frob'"));
+  EXPECT_TRUE(hasWarning(d, 5, "without a file name"));
+  for (const auto& w : d.all())
+    if (w.line == 2) {
+      EXPECT_EQ(w.column, 8);
+    }
+}
+
+TEST(MtlParser, AliasesLandInCanonicalSlots) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "map_Bump b1.png\nmap_bump b2.png\n"
+      "map_disp d.png\nmap_Disp d2.png\n"
+      "map_opacity o.png\n"
+      "map_Kn n1.png\nmap_normal n2.png\nmap_tangentSpaceNormal n3.png\n"
+      "map_roughness r.png\nmap_metallic me.png\nmap_Ps s.png\nmap_RMA rma.png\nmap_ORM orm.png\n"
+      "map_Tr tr.png\nKt 0 1 0\nmap_Ke e.png\nmap_Ns ns.png\n"
+      "refl -type sphere sky.png\n"
+      "refl -type cube_top top.png\nrefl -type cube_left left.png\n"
+      "map_ao ao.png\n"
+      "specularTint 0.5\n",
+      d);
+  const MtlMaterial& m = only(lib);
+  EXPECT_EQ(m.bump->file, "b2.png");
+  EXPECT_EQ(m.bump->keyword, "map_bump");
+  EXPECT_EQ(m.disp->file, "d2.png");
+  EXPECT_EQ(m.map_d->file, "o.png");
+  EXPECT_EQ(m.norm->file, "n3.png");
+  EXPECT_EQ(m.map_Pr->file, "r.png");
+  EXPECT_EQ(m.map_Pm->file, "me.png");
+  EXPECT_EQ(m.map_Ps->file, "s.png");
+  EXPECT_EQ(m.map_RMA->file, "rma.png");
+  EXPECT_EQ(m.map_ORM->file, "orm.png");
+  EXPECT_EQ(m.map_Tr->file, "tr.png");
+  EXPECT_EQ(m.Tf->rgb, Vec3f(0, 1, 0));
+  EXPECT_EQ(m.map_Ke->file, "e.png");
+  EXPECT_EQ(m.map_Ns->file, "ns.png");
+  EXPECT_EQ(m.reflSphere->file, "sky.png");
+  EXPECT_EQ(m.reflCube[0]->file, "top.png");
+  EXPECT_EQ(m.reflCube[4]->file, "left.png");
+  EXPECT_FALSE(m.reflCube[1].has_value());
+  ASSERT_EQ(m.otherStatements.size(), 2u);
+  EXPECT_EQ(m.otherStatements[1].keyword, "specularTint");
+  EXPECT_EQ(m.otherStatements[1].args, (std::vector<std::string>{"0.5"}));
+  EXPECT_TRUE(hasWarning(d, 23, "unknown statement 'specularTint'"));
+  EXPECT_EQ(d.all().back().category, "mtl-unknown:specularTint");
+}
+
+TEST(MtlParser, MapReflWithoutTypeIsSphere) {
+  Diagnostics d;
+  MtlLibrary lib = parse("newmtl m\nmap_refl metal.png\nrefl env.png\n", d);
+  EXPECT_EQ(only(lib).reflSphere->file, "env.png");
+  EXPECT_TRUE(hasWarning(d, 3, "without -type"));
+  EXPECT_EQ(d.warningCount(), 1u);
+}
+
+TEST(MtlParser, PcAndPcrAreDistinct) {
+  Diagnostics d;
+  MtlLibrary lib = parse("newmtl m\nPcr 0.25\n", d);
+  EXPECT_FALSE(only(lib).Pc.has_value());
+  EXPECT_EQ(*only(lib).Pcr, 0.25f);
+}
+
+TEST(MtlParser, LexicalRulesShared) {
+  Diagnostics d;
+  MtlLibrary lib = parse("\xEF\xBB\xBFnewmtl m\r\n\tKd 0.1 \\\r\n 0.2 0.3 # c\r\n", d);
+  EXPECT_EQ(only(lib).Kd->rgb, Vec3f(0.1f, 0.2f, 0.3f));
+  EXPECT_TRUE(d.empty());
+}
+
+}  // namespace
+}  // namespace illum
