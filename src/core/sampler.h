@@ -46,11 +46,10 @@ constexpr DirectionTable makeDirections() {
 inline constexpr DirectionTable kDirections = makeDirections();
 
 constexpr uint32_t reverseBits(uint32_t x) {
-  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
-  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = __builtin_bswap32(x);  // bytes first, then bits within each byte
   x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
-  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
-  return (x >> 16) | (x << 16);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
 }
 
 // Laine-Karras style hash permutation as improved in Burley 2020 (constants from the paper).
@@ -82,7 +81,9 @@ constexpr ByteTables makeByteTables() {
         uint32_t x = 0;
         for (int bit = 0; bit < 8; ++bit)
           if (value & (1u << bit)) x ^= kDirections.v[d][b * 8 + bit];
-        tables.t[d][b][value] = x;
+        // Stored bit-reversed: the Owen scramble works on reversed values, and reversal
+        // commutes with XOR, so reversing the tables saves a reversal per sample.
+        tables.t[d][b][value] = reverseBits(x);
       }
   return tables;
 }
@@ -96,12 +97,15 @@ constexpr uint32_t sobolReference(uint32_t index, int dim) {
   return x;
 }
 
-constexpr uint32_t sobol(uint32_t index, int dim) {
-  if (dim == 0) return reverseBits(index);  // van der Corput
+// reverseBits(sobol(index, dim)).
+constexpr uint32_t sobolReversed(uint32_t index, int dim) {
+  if (dim == 0) return index;  // van der Corput is the bit reversal of the index
   const auto& t = kByteTables.t[dim];
   return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^
          t[3][index >> 24];
 }
+
+constexpr uint32_t sobol(uint32_t index, int dim) { return reverseBits(sobolReversed(index, dim)); }
 
 }  // namespace sobol_detail
 
@@ -113,9 +117,11 @@ inline float toUnitFloat(uint32_t value) {
 inline uint32_t groupSeed(uint32_t pixelSeed, uint32_t group) {
   return hashValues(pixelSeed, group);
 }
+// Owen scramble of one component: nestedUniformScramble(sobol(...)) without the redundant
+// reversal pair. Each component gets its own scramble seed.
 inline float groupSample(uint32_t seedOfGroup, uint32_t shuffledIndex, uint32_t component) {
-  return toUnitFloat(nestedUniformScramble(sobol(shuffledIndex, int(component)),
-                                           hashValues(seedOfGroup, component)));
+  const uint32_t seed = mixBits32(seedOfGroup ^ ((component + 1) * 0x9e3779b9u));
+  return toUnitFloat(reverseBits(laineKarras(sobolReversed(shuffledIndex, int(component)), seed)));
 }
 }  // namespace sobol_detail
 
