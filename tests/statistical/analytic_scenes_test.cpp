@@ -45,6 +45,35 @@ color = [1, 1, 1]
   }
 }
 
+// Ray offsets must avoid self-intersection at every scale: a furnace sphere far from the origin
+// (where a float's spacing is ~0.01) and a tiny one still reflect exactly their albedo.
+TEST(WhiteFurnace, HoldsForHugeAndTinyScenes) {
+  struct Case {
+    float radius;
+    Vec3f center;
+  };
+  for (const Case& c : {Case{1.0f, Vec3f(1e5f, -2e5f, 5e4f)}, Case{1e-4f, Vec3f(3e-4f, 0, 0)},
+                        Case{1e4f, Vec3f(0.0f)}}) {
+    TempDir dir;
+    dir.write("m.mtl", "newmtl grey\nKd 0.8 0.8 0.8\nillum 1\n");
+    dir.write("s.obj", "mtllib m.mtl\n" + uvSphereObj(c.radius, 48, 24, true, "grey", c.center));
+    auto scene = dir.write("s.toml", R"(obj = "s.obj"
+[camera]
+type = "orthographic"
+[render]
+width = 32
+height = 32
+spp = 64
+max_depth = 64
+[environment]
+color = [1, 1, 1]
+)");
+    auto out = renderScene(scene);
+    EXPECT_NEAR(meanChannel(out.image, 1, 0.5f), 0.8, 0.01)
+        << "radius " << c.radius << " centre " << c.center.x;
+  }
+}
+
 // illum 0 is unlit: radiance Kd whatever lights the scene.
 TEST(Illum0, RendersExactlyItsKd) {
   TempDir dir;

@@ -42,19 +42,23 @@ class TempDir {
 
 // A UV sphere as OBJ text (positions, faces; smoothing group 1 unless faceted).
 inline std::string uvSphereObj(float radius, int segments, int rings, bool faceted,
-                               const std::string& material) {
+                               const std::string& material, Vec3f center = Vec3f(0.0f)) {
   std::ostringstream o;
+  o.precision(9);
   o << "usemtl " << material << "\n" << (faceted ? "s off\n" : "s 1\n");
-  o << "v 0 " << radius << " 0\n";
+  auto vertex = [&](float x, float y, float z) {
+    o << "v " << center.x + x << " " << center.y + y << " " << center.z + z << "\n";
+  };
+  vertex(0, radius, 0);
   for (int r = 1; r < rings; ++r) {
     float theta = kPi * float(r) / float(rings);
     for (int s = 0; s < segments; ++s) {
       float phi = 2 * kPi * float(s) / float(segments);
-      o << "v " << radius * std::sin(theta) * std::cos(phi) << " " << radius * std::cos(theta)
-        << " " << -radius * std::sin(theta) * std::sin(phi) << "\n";
+      vertex(radius * std::sin(theta) * std::cos(phi), radius * std::cos(theta),
+             -radius * std::sin(theta) * std::sin(phi));
     }
   }
-  o << "v 0 " << -radius << " 0\n";
+  vertex(0, -radius, 0);
   auto ring = [&](int r, int s) { return 2 + (r - 1) * segments + (s % segments); };
   const int bottom = 2 + (rings - 1) * segments;
   for (int s = 0; s < segments; ++s) o << "f 1 " << ring(1, s) << " " << ring(1, s + 1) << "\n";
