@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Whole-render benchmarks (not part of ctest). Usage: bash bench/render_bench.sh [repeats]
-# Needs a Release build in build/ (bash tools/setup.sh) and, for the load benchmark, the large
-# Armadillo made outside the repository:
+# Needs a Release build in build/ (bash tools/setup.sh; for the load benchmark configure with
+# -DILLUM_BUILD_BENCH=ON) and, for the large-mesh figures, the Armadillo made outside the
+# repository:
 #   python3 ../shared/corpus/tools/make_large_mesh.py ../shared/corpus/meshes/Armadillo.ply \
 #     /tmp/armadillo-1m.obj 1
 set -euo pipefail
@@ -11,21 +12,33 @@ BIN=build/bin/illum
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 
-median() { sort -n | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
-echo "== Cornell box 512x512, 64 spp, max_depth 8 (scenes/cornell-box) =="
-for i in $(seq "$REPEATS"); do
-  /usr/bin/time -f "%e %M" "$BIN" render scenes/cornell-box/cornell-box.toml -o "$OUT/c.exr" \
-    --spp 64 --res 512x512 --max-depth 8 --progress none 2>&1 >/dev/null |
-    awk '/render [0-9.]+ s/ {for (i=1;i<=NF;i++) if ($i=="render") r=$(i+1); for (i=1;i<=NF;i++) if ($i ~ /Msamples/) m=$(i-1)} END {}
-         /^[0-9.]+ [0-9]+$/ {print r, m, $1, $2}'
-done | tee "$OUT/runs.txt"
-echo "median render seconds: $(cut -d' ' -f1 "$OUT/runs.txt" | median)"
-echo "median Msamples/s:     $(cut -d' ' -f2 "$OUT/runs.txt" | median)"
-echo "median wall seconds:   $(cut -d' ' -f3 "$OUT/runs.txt" | median)"
-echo "peak RSS (KiB):        $(cut -d' ' -f4 "$OUT/runs.txt" | median)"
+# Runs one render REPEATS times; prints the median render seconds, Msamples/s and wall seconds.
+bench_render() {
+  local label=$1
+  shift
+  : >"$OUT/runs"
+  for _ in $(seq "$REPEATS"); do
+    local start end line
+    start=$(date +%s.%N)
+    line=$("$BIN" render "$@" -o "$OUT/x.exr" --progress none 2>&1 | grep '^wrote ')
+    end=$(date +%s.%N)
+    echo "$line" | sed -E 's/.*render ([0-9.]+) s, ([0-9.]+) Msamples.*/\1 \2/' |
+      awk -v w="$(echo "$end - $start" | bc)" '{print $1, $2, w}' >>"$OUT/runs"
+  done
+  printf '%-58s render %6.2f s  %6.2f Msamples/s  wall %6.2f s\n' "$label" \
+    "$(cut -d' ' -f1 "$OUT/runs" | median)" "$(cut -d' ' -f2 "$OUT/runs" | median)" \
+    "$(cut -d' ' -f3 "$OUT/runs" | median)"
+}
 
-if [ -f /tmp/armadillo-1m.obj ] && [ -x build/bin/illum_bench_load ]; then
-  echo "== Armadillo 1.38 M triangles: parse / mesh / BVH =="
-  build/bin/illum_bench_load /tmp/armadillo-1m.obj "$REPEATS"
+bench_render "Cornell box 512x512, 64 spp, max_depth 8" \
+  scenes/cornell-box/cornell-box.toml --spp 64 --res 512x512 --max-depth 8
+if [ -f /tmp/armadillo-1m.obj ]; then
+  bench_render "Armadillo 1.38 M tris 512x512, 16 spp, white sky, Kd 0.8" \
+    /tmp/armadillo-1m.obj --spp 16 --res 512x512
+  if [ -x build/bin/illum_bench_load ]; then
+    echo "== Armadillo 1.38 M triangles: parse / mesh / BVH (median of $REPEATS) =="
+    build/bin/illum_bench_load /tmp/armadillo-1m.obj "$REPEATS"
+  fi
 fi

@@ -9,27 +9,45 @@
 #include "lobes/lambert.h"
 #include "lobes/microfacet_reflection.h"
 #include "lobes/mirror.h"
+#include "lobes/smooth_dielectric.h"
+#include "lobes/thin_dielectric.h"
 
 namespace illum {
 
-enum class LobeKind : uint8_t { Lambert, Microfacet, Mirror };
+enum class LobeKind : uint8_t {
+  Lambert,      // diffuse reflection
+  Microfacet,   // GGX reflection (becomes Mirror below kMirrorAlpha)
+  Mirror,       // delta reflection
+  Dielectric,   // delta reflection + Snell refraction, Fresnel or constant split
+  PassThrough,  // delta straight-through transmission (thin glass)
+};
+
+enum class DielectricSplit : uint8_t { Fresnel, Constant };
 
 struct Lobe {
   LobeKind kind = LobeKind::Lambert;
   microfacet_reflection::Fresnel fresnel = microfacet_reflection::Fresnel::One;
-  Vec3f weight{0.0f};  // albedo-like scale (Kd, Ks, ...)
+  Vec3f weight{0.0f};  // albedo-like scale (Kd, Ks, ...); for Dielectric the reflection tint
   Vec3f f0{0.0f};      // Schlick normal-incidence reflectance
   float alpha = 1.0f;  // GGX roughness
+  // Dielectric only.
+  DielectricSplit split = DielectricSplit::Fresnel;
+  float eta = 1.0f;        // n(far side) / n(wo side)
+  Vec3f transmit{1.0f};    // transmission tint (Tf on entry, 1 on exit)
+  // Rays sampled from this lobe see only the reflection map / environment (illum 8, 9).
+  bool traceOff = false;
 };
 
 // Below this GGX alpha the lobe is treated as an exact mirror (DESIGN.md §4).
 inline constexpr float kMirrorAlpha = 1e-3f;
 
 struct BsdfSample {
-  Vec3f wi;       // world space
-  Vec3f weight;   // f * |cos| / pdf, all lobes and selection included
-  float pdf = 0;  // combined solid-angle pdf (selection included); for delta: selection prob
+  Vec3f wi;           // world space
+  Vec3f weight;       // f * |cos| / pdf, all lobes and selection included
+  float pdf = 0;      // combined solid-angle pdf (selection included); for delta: selection prob
   bool delta = false;
+  bool transmitted = false;  // wi is on the other side of the surface
+  bool traceOff = false;     // the ray sees only the reflection map / environment
 };
 
 class Bsdf {
@@ -37,26 +55,27 @@ class Bsdf {
   static constexpr int kMaxLobes = 4;
 
   Bsdf() = default;
-  // `shadingNormal` and `geometricNormal` must both face the outgoing direction's side.
-  Bsdf(const Vec3f& shadingNormal, const Vec3f& geometricNormal)
-      : frame_(shadingNormal), ng_(geometricNormal) {}
+  // `shadingNormal` and `geometricNormal` must both face the outgoing direction `wo`'s side.
+  Bsdf(const Vec3f& shadingNormal, const Vec3f& geometricNormal, const Vec3f& wo)
+      : frame_(shadingNormal), ng_(geometricNormal), woLocal_(frame_.toLocal(wo)) {}
 
   void add(const Lobe& lobe) {
-    if (count_ >= kMaxLobes || maxComponent(lobe.weight) <= 0) return;
+    if (count_ >= kMaxLobes) return;
+    if (lobe.kind == LobeKind::Dielectric) {
+      if (maxComponent(lobe.weight) <= 0 && maxComponent(lobe.transmit) <= 0) return;
+    } else if (maxComponent(lobe.weight) <= 0) {
+      return;
+    }
     Lobe l = lobe;
     if (l.kind == LobeKind::Microfacet && l.alpha < kMirrorAlpha) l.kind = LobeKind::Mirror;
     lobes_[count_++] = l;
   }
 
-  // Lobe selection probabilities proportional to each lobe's mean weight (times f0 mean for
-  // Schlick lobes, which reflect at least f0).
+  // Lobe selection probabilities proportional to each lobe's mean weight at this wo.
   void finalize() {
     float total = 0;
     for (int i = 0; i < count_; ++i) {
-      float w = average(lobes_[i].weight);
-      if (lobes_[i].fresnel == microfacet_reflection::Fresnel::Schlick)
-        w *= std::max(average(lobes_[i].f0), 0.1f);
-      pick_[i] = std::max(w, 0.0f);
+      pick_[i] = std::max(0.0f, meanWeight(lobes_[i]));
       total += pick_[i];
     }
     for (int i = 0; i < count_; ++i) pick_[i] = total > 0 ? pick_[i] / total : 0;
@@ -66,33 +85,40 @@ class Bsdf {
   const Lobe& lobe(int i) const { return lobes_[i]; }
   bool hasNonDelta() const {
     for (int i = 0; i < count_; ++i)
-      if (lobes_[i].kind != LobeKind::Mirror) return true;
+      if (isSmooth(lobes_[i].kind)) return true;
     return false;
   }
 
-  // f * |cos(wi, shading normal)| summed over the non-delta lobes, and the combined pdf.
-  Vec3f eval(const Vec3f& woWorld, const Vec3f& wiWorld, float* pdfOut) const {
+  // f * |cos(wi, shading normal)| summed over the non-delta lobes; *pdfOut the combined pdf
+  // of sampling wi; *pdfTracedOut the part of it from lobes whose rays see scene geometry.
+  Vec3f eval(const Vec3f& woWorld, const Vec3f& wiWorld, float* pdfOut,
+             float* pdfTracedOut = nullptr) const {
     if (pdfOut) *pdfOut = 0;
+    if (pdfTracedOut) *pdfTracedOut = 0;
     if (dot(wiWorld, ng_) <= 0 || dot(woWorld, ng_) <= 0) return Vec3f(0.0f);
     Vec3f wo = frame_.toLocal(woWorld), wi = frame_.toLocal(wiWorld);
     Vec3f f(0.0f);
-    float pdf = 0;
+    float pdf = 0, traced = 0;
     for (int i = 0; i < count_; ++i) {
       const Lobe& l = lobes_[i];
+      float p = 0;
       switch (l.kind) {
         case LobeKind::Lambert:
           f += l.weight * lambert::evalCos(wo, wi);
-          pdf += pick_[i] * lambert::pdf(wo, wi);
+          p = pick_[i] * lambert::pdf(wo, wi);
           break;
         case LobeKind::Microfacet:
           f += l.weight * microfacet_reflection::evalCos(wo, wi, l.alpha, l.fresnel, l.f0);
-          pdf += pick_[i] * microfacet_reflection::pdf(wo, wi, l.alpha);
+          p = pick_[i] * microfacet_reflection::pdf(wo, wi, l.alpha);
           break;
-        case LobeKind::Mirror:
+        default:
           break;
       }
+      pdf += p;
+      if (!l.traceOff) traced += p;
     }
     if (pdfOut) *pdfOut = pdf;
+    if (pdfTracedOut) *pdfTracedOut = traced;
     return f;
   }
 
@@ -110,25 +136,36 @@ class Bsdf {
     const Lobe& l = lobes_[chosen];
     Vec3f wo = frame_.toLocal(woWorld);
     LobeSample s;
-    bool ok = false;
+    bool ok = false, transmitted = false;
     switch (l.kind) {
-      case LobeKind::Lambert:
-        ok = lambert::sample(wo, u, s);
-        break;
+      case LobeKind::Lambert: ok = lambert::sample(wo, u, s); break;
       case LobeKind::Microfacet:
         ok = microfacet_reflection::sample(wo, u, l.alpha, l.fresnel, l.f0, s);
         break;
-      case LobeKind::Mirror:
-        ok = mirror::sample(wo, l.fresnel, l.f0, s);
+      case LobeKind::Mirror: ok = mirror::sample(wo, l.fresnel, l.f0, s); break;
+      case LobeKind::Dielectric: {
+        // The remapped lobe-choice sample makes the reflect/refract choice.
+        float uChoice = std::min(uLobe / pick_[chosen], 0x1.fffffep-1f);
+        ok = dielectric::sample(wo, l.eta, split(l, wo), uChoice, s, &transmitted);
+        break;
+      }
+      case LobeKind::PassThrough:
+        ok = thin_dielectric::sample(wo, s);
+        transmitted = true;
         break;
     }
     if (!ok) return false;
     out.wi = frame_.toWorld(s.wi);
-    if (dot(out.wi, ng_) <= 0) return false;
+    out.transmitted = transmitted;
+    out.traceOff = l.traceOff;
+    if (l.kind == LobeKind::PassThrough) out.wi = -woWorld;  // exactly straight on
+    // The sampled side must agree with the geometric normal, or light would leak.
+    if ((dot(out.wi, ng_) > 0) == transmitted) return false;
     if (s.delta) {
       out.delta = true;
       out.pdf = pick_[chosen];
-      out.weight = l.weight * s.weight / pick_[chosen];
+      Vec3f w = l.kind == LobeKind::Dielectric ? s.weight : l.weight * s.weight;
+      out.weight = w / pick_[chosen];
       return true;
     }
     out.delta = false;
@@ -140,12 +177,38 @@ class Bsdf {
     return true;
   }
 
+  // Mean over channels of what the lobe reflects/transmits from wo (for lobe selection and
+  // energy checks).
+  float meanWeight(const Lobe& l) const {
+    switch (l.kind) {
+      case LobeKind::Dielectric: {
+        dielectric::Split s = split(l, woLocal_);
+        return average(s.reflectWeight) + average(s.transmitWeight);
+      }
+      case LobeKind::Microfacet:
+      case LobeKind::Mirror:
+        if (l.fresnel == microfacet_reflection::Fresnel::Schlick)
+          return average(l.weight * fresnelSchlick(l.f0, std::max(woLocal_.z, 0.0f)));
+        return average(l.weight);
+      default:
+        return average(l.weight);
+    }
+  }
+
  private:
+  static bool isSmooth(LobeKind k) { return k == LobeKind::Lambert || k == LobeKind::Microfacet; }
+  static dielectric::Split split(const Lobe& l, const Vec3f& wo) {
+    return l.split == DielectricSplit::Fresnel
+               ? dielectric::fresnelSplit(wo, l.eta, l.weight, l.transmit)
+               : dielectric::constantSplit(wo, l.eta, l.weight, l.transmit);
+  }
+
   Lobe lobes_[kMaxLobes];
   float pick_[kMaxLobes] = {};
   int count_ = 0;
   Frame frame_;
   Vec3f ng_;
+  Vec3f woLocal_;
 };
 
 }  // namespace illum

@@ -1,8 +1,27 @@
-// The MTL interpretation ("physical" policy, DESIGN.md §4): how each illum model becomes lobes.
-// This file is the one place that maps illum values to shading; later models add rows here.
+// The MTL interpretation ("physical" policy, DESIGN.md §4; obj-mtl-spec.md §2.3.4): how each
+// illum model becomes lobes. This file is the one place that maps illum values to shading.
+//
+// | illum | lobes                                                                  | coverage d |
+// |-------|------------------------------------------------------------------------|------------|
+// | 0     | unlit: radiance Kd, no scattering, not a light                         | yes        |
+// | 1     | Lambert(Kd)                                                            | yes        |
+// | 2     | Lambert(Kd) + GGX(Ks, alpha(Ns))                                       | yes        |
+// | 3     | as 2; escaping specular rays see `refl` (else the environment)         | yes        |
+// | 4     | Lambert(Kd d) + GGX(Ks) + straight pass-through (1 - d)                | inside     |
+// | 5     | Lambert(Kd (1 - F)) + GGX with Schlick F, F0 = Ks                      | yes        |
+// | 6     | Lambert(Kd) + reflect Ks / refract (1 - Ks) Tf, sharp, no Fresnel      | yes        |
+// | 7     | Lambert(Kd) + dielectric from Ni: reflect F Ks, refract (1 - F) Tf     | yes        |
+// | 8     | as 3, specular rays see only `refl` / environment (ray trace off)      | yes        |
+// | 9     | as 4, its reflection rays see only `refl` / environment                | inside     |
+// | 10    | shadow matte: invisible; alpha = 1 - shadowed / unshadowed light       | -          |
+//
+// Energy rule: at every hit the per-channel sum of the lobes' albedos from wo may not exceed 1;
+// when it does, every lobe of that channel is scaled down by the same factor. Tf tints refracted
+// light once, on entry (from the front side); on exit the tint is 1.
 #pragma once
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -14,23 +33,40 @@ namespace illum {
 inline constexpr const char* kPolicyName = "physical";
 // Kd when a material gives none (obj-mtl-spec.md §2.1); also the default material's albedo.
 inline constexpr float kDefaultKd = 0.8f;
+// Ni written as 0 means "unset" (§2.5); refractive models then use glass.
+inline constexpr float kDefaultRefractiveNi = 1.5f;
 
 struct MaterialParams {
   int illumWritten = -1;  // the rounded illum value as written, -1 if absent
-  int model = 1;          // the model actually rendered
-  bool unlit = false;     // illum 0: radiance Kd, no scattering, not a light
-  Vec3f kd{kDefaultKd};   // after the energy rule
+  int model = 1;          // the model rendered (0-10)
+  bool unlit = false;     // illum 0
+  bool matte = false;     // illum 10
+  bool thinGlass = false; // illum 4, 9: d is the glass's opacity, not coverage
+  bool traceOff = false;  // illum 8, 9
+  Vec3f kd{kDefaultKd};
   Vec3f ks{0.0f};
   Vec3f ke{0.0f};
-  float alpha = 1.0f;  // GGX roughness from Ns
+  Vec3f tf{1.0f};
+  float alpha = 1.0f;     // GGX roughness from Ns
   float ni = 1.0f;
   float d = 1.0f;
+  bool halo = false;      // d -halo: d = 1 - |N.V| (1 - d)
+  int reflectionMap = -1; // `refl` environment for escaping specular rays (none yet)
+
   bool emissive() const { return maxComponent(ke) > 0; }
+  // The dissolve value seen along a direction making cosine `cosNV` with the normal.
+  float dissolve(float cosNV) const {
+    return halo ? 1 - std::fabs(cosNV) * (1 - d) : d;
+  }
+  // Whether d acts as stochastic coverage at hits (every model but 4, 9, 10).
+  bool hasCoverage() const { return !thinGlass && !matte && (halo || d < 1); }
+  // Whether shadow rays can pass (partly) through it: coverage, thin glass, the matte.
+  bool shadowTransparent() const { return matte || hasCoverage() || thinGlass; }
 };
 
 struct MaterialInterpretation {
   MaterialParams params;
-  std::string summary;             // e.g. "Lambert(Kd 0.8 0.8 0.8) + GGX(Ks 0.2, alpha 0.14)"
+  std::string summary;             // e.g. "Lambert(Kd 0.8) + GGX reflection(Ks 0.2, alpha 0.14)"
   std::vector<std::string> notes;  // why: defaults taken, clamps, substitutions
   std::vector<std::string> warnings;
 };
@@ -45,6 +81,12 @@ inline std::string formatColor(const Vec3f& c) {
     std::snprintf(buf, sizeof buf, "%g", double(c.x));
   else
     std::snprintf(buf, sizeof buf, "%g %g %g", double(c.x), double(c.y), double(c.z));
+  return buf;
+}
+
+inline std::string formatFloat(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", double(v));
   return buf;
 }
 
@@ -65,9 +107,12 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
                                     : "no Kd: default 0.8");
   p.ks = in.hasKs ? clampColor(in.Ks, "Ks") : Vec3f(0.0f);
   p.ke = in.hasKe ? clampColor(in.Ke, "Ke") : Vec3f(0.0f);
+  p.tf = in.hasTf ? clampColor(in.Tf, "Tf") : Vec3f(1.0f);
   p.alpha = alphaFromNs(in.hasNs ? in.Ns : 0.0f);
-  p.ni = (in.hasNi && in.Ni > 0) ? std::min(std::max(in.Ni, 1e-3f), 10.0f) : 1.0f;
   p.d = in.hasD ? clamp01(in.d) : (in.hasTr ? clamp01(1 - in.Tr) : 1.0f);
+  p.halo = in.dHalo;
+  if (in.hasD && in.hasTr) out.notes.push_back("both d and Tr given: d wins");
+  if (!in.hasD && in.hasTr) out.notes.push_back("d = 1 - Tr = " + formatFloat(p.d));
 
   // Which model: missing -> 2 if Ks > 0 else 1; floats rounded; out of range -> 2 (spec §5.33).
   if (in.hasIllum) {
@@ -82,58 +127,172 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
     p.model = maxComponent(p.ks) > 0 ? 2 : 1;
     out.notes.push_back(std::string("no illum: ") + (p.model == 2 ? "2 (Ks > 0)" : "1 (Ks = 0)"));
   }
-  if (p.model >= 3) {
-    out.warnings.push_back("illum " + std::to_string(p.model) +
-                           " is not implemented yet; rendered as illum 2");
-    p.model = 2;
-  }
+  const int m = p.model;
+  p.unlit = m == 0;
+  p.matte = m == 10;
+  p.thinGlass = m == 4 || m == 9;
+  p.traceOff = m == 8 || m == 9;
 
-  switch (p.model) {
-    case 0:
-      p.unlit = true;
-      out.summary = "unlit: radiance Kd " + formatColor(p.kd);
-      break;
-    case 1:
-      p.ks = Vec3f(0.0f);
-      out.summary = "Lambert(Kd " + formatColor(p.kd) + ")";
-      break;
-    default: {
-      // Energy rule: the lobe weights of a channel may not sum above 1.
-      Vec3f sum = p.kd + p.ks;
-      for (int c = 0; c < 3; ++c) {
-        if (sum[c] > 1) {
-          p.kd[c] /= sum[c];
-          p.ks[c] /= sum[c];
-        }
-      }
-      if (maxComponent(sum) > 1) out.notes.push_back("Kd + Ks > 1: both scaled down together");
-      char buf[64];
-      std::snprintf(buf, sizeof buf, ", alpha %.4g", double(p.alpha));
-      out.summary = "Lambert(Kd " + formatColor(p.kd) + ") + GGX reflection(Ks " +
-                    formatColor(p.ks) + buf + (p.alpha < kMirrorAlpha ? ", mirror)" : ")");
-      break;
-    }
+  const bool refractive = m == 6 || m == 7;
+  if (in.hasNi && in.Ni > 0) {
+    p.ni = std::min(std::max(in.Ni, 1e-3f), 10.0f);
+  } else {
+    p.ni = refractive ? kDefaultRefractiveNi : 1.0f;
+    if (refractive)
+      out.notes.push_back(std::string(in.hasNi ? "Ni 0 means unset" : "no Ni") +
+                          ": glass, Ni 1.5");
   }
+  if (refractive && p.ni < 1) out.notes.push_back("Ni < 1: the inside is optically thinner");
+
+  const std::string kd = "Kd " + formatColor(p.kd);
+  const std::string spec = "Ks " + formatColor(p.ks) + ", alpha " + formatFloat(p.alpha) +
+                           (p.alpha < kMirrorAlpha ? ", mirror" : "");
+  switch (m) {
+    case 0: out.summary = "unlit: radiance " + kd; break;
+    case 1: out.summary = "Lambert(" + kd + ")"; break;
+    case 2: out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec + ")"; break;
+    case 3:
+      out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec +
+                    "); escaping reflections see refl, else the environment";
+      break;
+    case 4:
+      out.summary = "thin glass: Lambert(" + kd + " x d) + GGX reflection(" + spec +
+                    ", not dissolved) + straight pass-through(1 - d)";
+      break;
+    case 5:
+      out.summary = "Lambert(" + kd + " x (1 - F)) + GGX reflection(Schlick F, F0 = " + spec + ")";
+      break;
+    case 6:
+      out.summary = "Lambert(" + kd + ") + sharp reflection(Ks " + formatColor(p.ks) +
+                    ") + sharp refraction((1 - Ks) x Tf " + formatColor(p.tf) + ", Ni " +
+                    formatFloat(p.ni) + "), constant split";
+      break;
+    case 7:
+      out.summary = "Lambert(" + kd + ") + smooth dielectric(Ni " + formatFloat(p.ni) +
+                    "): reflection F x Ks " + formatColor(p.ks) + ", refraction (1 - F) x Tf " +
+                    formatColor(p.tf);
+      break;
+    case 8:
+      out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec +
+                    "), ray trace off: reflections see only refl / the environment";
+      break;
+    case 9:
+      out.summary = "thin glass: Lambert(" + kd + " x d) + GGX reflection(" + spec +
+                    ", ray trace off) + straight pass-through(1 - d)";
+      break;
+    case 10:
+      out.summary = "shadow matte: invisible; alpha = 1 - shadowed/unshadowed light";
+      break;
+  }
+  if (m == 1 && maxComponent(p.ks) > 0) out.notes.push_back("illum 1 has no specular: Ks unused");
+  if (p.hasCoverage())
+    out.summary += p.halo ? ", coverage d = 1 - |N.V|(1 - " + formatFloat(p.d) + ")"
+                          : ", coverage d " + formatFloat(p.d);
+  if (p.thinGlass) out.summary += p.halo ? ", d from -halo" : ", d " + formatFloat(p.d);
   if (p.emissive()) out.summary += " + emission(Ke " + formatColor(p.ke) + ", one-sided)";
+  out.notes.push_back("energy rule: lobe albedos summing above 1 in a channel are scaled down");
   return out;
 }
 
-// Builds the BSDF for a hit. `kdScale` multiplies Kd (vertex colours now, textures later).
-inline Bsdf buildBsdf(const MaterialParams& p, const Vec3f& kdScale, const Vec3f& shadingNormal,
-                      const Vec3f& geometricNormal) {
-  Bsdf bsdf(shadingNormal, geometricNormal);
-  if (p.unlit) return bsdf;
+// Scales every lobe so that the per-channel sum of albedos from wo is at most 1.
+inline void applyEnergyRule(Lobe* lobes, int count, const Vec3f* albedos) {
+  Vec3f sum(0.0f);
+  for (int i = 0; i < count; ++i) sum += albedos[i];
+  Vec3f scale(1.0f);
+  for (int c = 0; c < 3; ++c)
+    if (sum[c] > 1) scale[c] = 1 / sum[c];
+  if (scale == Vec3f(1.0f)) return;
+  for (int i = 0; i < count; ++i) {
+    lobes[i].weight *= scale;
+    lobes[i].transmit *= scale;
+  }
+}
+
+struct ShadingContext {
+  Vec3f ns, ng;       // shading and geometric normal, both on wo's side
+  Vec3f wo;           // unit, towards the previous vertex
+  bool front = true;  // wo is on the front (counter-clockwise) side: entering the object
+  Vec3f kdScale{1.0f};
+};
+
+// Builds the BSDF for a hit of a material that scatters (not unlit, not matte).
+inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
+  Bsdf bsdf(c.ns, c.ng, c.wo);
+  const float cosO = std::max(0.0f, dot(c.ns, c.wo));
+  Lobe lobes[Bsdf::kMaxLobes];
+  Vec3f albedo[Bsdf::kMaxLobes];
+  int n = 0;
+  auto push = [&](const Lobe& l, const Vec3f& a) {
+    lobes[n] = l;
+    albedo[n] = a;
+    ++n;
+  };
+  const Vec3f kd = p.kd * c.kdScale;
   Lobe diffuse;
   diffuse.kind = LobeKind::Lambert;
-  diffuse.weight = p.kd * kdScale;
-  bsdf.add(diffuse);
-  if (p.model >= 2) {
-    Lobe spec;
-    spec.kind = LobeKind::Microfacet;
-    spec.weight = p.ks;
-    spec.alpha = p.alpha;
-    bsdf.add(spec);
+  Lobe gloss;
+  gloss.kind = LobeKind::Microfacet;
+  gloss.alpha = p.alpha;
+  gloss.weight = p.ks;
+  gloss.traceOff = p.traceOff;
+
+  switch (p.model) {
+    case 1:
+      diffuse.weight = kd;
+      push(diffuse, kd);
+      break;
+    case 4:
+    case 9: {
+      const float d = clamp01(p.dissolve(cosO));
+      diffuse.weight = kd * d;
+      push(diffuse, diffuse.weight);
+      push(gloss, gloss.weight);
+      Lobe through;
+      through.kind = LobeKind::PassThrough;
+      through.weight = Vec3f(1 - d);
+      push(through, through.weight);
+      break;
+    }
+    case 5: {
+      // Fresnel-weighted reflection: what the specular lobe takes at this angle the diffuse
+      // lobe cannot also reflect.
+      const Vec3f F = fresnelSchlick(p.ks, cosO);
+      diffuse.weight = kd * (Vec3f(1.0f) - F);
+      push(diffuse, diffuse.weight);
+      gloss.fresnel = microfacet_reflection::Fresnel::Schlick;
+      gloss.f0 = p.ks;
+      gloss.weight = Vec3f(1.0f);
+      push(gloss, F);
+      break;
+    }
+    case 6:
+    case 7: {
+      diffuse.weight = kd;
+      push(diffuse, kd);
+      Lobe glass;
+      glass.kind = LobeKind::Dielectric;
+      glass.split = p.model == 6 ? DielectricSplit::Constant : DielectricSplit::Fresnel;
+      glass.eta = c.front ? p.ni : 1 / p.ni;
+      glass.weight = p.ks;
+      glass.transmit = c.front ? p.tf : Vec3f(1.0f);
+      const Vec3f wo(0, 0, cosO);
+      dielectric::Split s = p.model == 6
+                                ? dielectric::constantSplit(wo, glass.eta, glass.weight,
+                                                            glass.transmit)
+                                : dielectric::fresnelSplit(wo, glass.eta, glass.weight,
+                                                           glass.transmit);
+      // Energy counts what crosses, not the radiance compression 1/eta^2.
+      push(glass, s.reflectWeight + s.transmitWeight * (glass.eta * glass.eta));
+      break;
+    }
+    default:  // 2, 3, 8
+      diffuse.weight = kd;
+      push(diffuse, kd);
+      push(gloss, gloss.weight);
+      break;
   }
+  applyEnergyRule(lobes, n, albedo);
+  for (int i = 0; i < n; ++i) bsdf.add(lobes[i]);
   bsdf.finalize();
   return bsdf;
 }

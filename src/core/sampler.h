@@ -138,7 +138,7 @@ inline float sampleDimension(uint32_t pixelSeed, uint32_t index, uint32_t dim) {
 // to sampleDimension().
 class PathSampler {
  public:
-  static constexpr uint32_t kCameraDims = 4;
+  static constexpr uint32_t kCameraDims = 8;
   static constexpr uint32_t kDimsPerBounce = 12;
 
   PathSampler(uint32_t pixelSeed, uint32_t sampleIndex)
@@ -159,6 +159,11 @@ class PathSampler {
   Vec2f next2() {
     float a = next1();
     return {a, next1()};
+  }
+  // A uniform value for decisions whose number per path is not fixed (passing through partly
+  // covered surfaces): hashed from the path's identity and (a, b), still a pure function.
+  float hashed(uint32_t a, uint32_t b) const {
+    return sobol_detail::toUnitFloat(hashValues(pixelSeed_, index_, a, b, 0x5bd1e995u));
   }
 
  private:

@@ -17,13 +17,16 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
   in.indices = &mesh.indices;
   const size_t triangles = mesh.triangleCount();
   bool anyEmissive = false;
-  for (const auto& m : scene->materials) anyEmissive |= m.emissive();
+  for (const auto& m : scene->materials) {
+    anyEmissive |= m.emissive();
+    scene->anyShadowTransparent |= m.shadowTransparent();
+  }
   if (anyEmissive) {
     in.triangleEmission.resize(triangles);
     for (size_t t = 0; t < triangles; ++t) {
       const MaterialParams& m = scene->materials[mesh.materialIds[t]];
-      // Coverage d scales emission (obj-mtl-spec.md §4.1).
-      in.triangleEmission[t] = m.ke * m.d;
+      // Coverage d scales emission (obj-mtl-spec.md §4.1); a matte emits nothing.
+      in.triangleEmission[t] = m.matte ? Vec3f(0.0f) : m.ke * m.d;
     }
   }
   in.sceneLights = std::move(sceneLights);

@@ -24,6 +24,9 @@ struct RenderScene {
   uint32_t sphereLightGeometry = kNoGeometry;
   LightSet lights;
   Camera camera;
+  // Some material lets shadow rays through (dissolve, thin glass, matte): shadow rays then walk
+  // through surfaces instead of a plain occlusion query.
+  bool anyShadowTransparent = false;
 };
 
 // Builds the BVH (high quality) and the light set. `mesh` must outlive the RenderScene.

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/sampler.h"
@@ -36,13 +37,21 @@ ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
       for (int x = x0; x < x1; ++x) {
         const uint32_t seed = pixelSeed(x, y, settings.seed);
         double r = 0, g = 0, b = 0, a = 0;
+        double matteUnshadowed = 0, matteShadowed = 0;
+        int matteSamples = 0;
         for (int s = 0; s < settings.spp; ++s) {
           PathSampler sampler(seed, uint32_t(s));
           sampler.startCamera();
-          Vec2f jitter = sampler.next2();  // box filter over the pixel
+          Vec2f jitter = sampler.next2();  // box filter over the pixel (dimensions 0, 1)
           CameraRay ray = scene.camera.generate(float(x) + jitter.x, float(y) + jitter.y);
           PathResult result = tracePath(scene, ray, sampler, settings.maxDepth);
-          a += result.alpha;
+          if (result.matte) {
+            ++matteSamples;
+            matteUnshadowed += result.matteUnshadowed;
+            matteShadowed += result.matteShadowed;
+          } else {
+            a += result.alpha;
+          }
           if (!isFinite(result.radiance)) {
             ++tileInvalid;
             continue;
@@ -56,6 +65,10 @@ ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
         px[0] = float(r * inv);
         px[1] = float(g * inv);
         px[2] = float(b * inv);
+        // Shadow matte (illum 10): alpha = 1 - shadowed / unshadowed light, as a ratio of the
+        // sums over the pixel's samples (obj-mtl-spec.md §2.3.5).
+        if (matteSamples > 0 && matteUnshadowed > 0)
+          a += matteSamples * std::clamp(1.0 - matteShadowed / matteUnshadowed, 0.0, 1.0);
         px[3] = float(a * inv);
       }
       if (progress)

@@ -141,6 +141,7 @@ bool LightSet::sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out) 
   size_t index = distribution_.sampleDiscrete(uSelect, &pmf);
   if (!(pmf > 0)) return false;
   const Light& l = lights_[index];
+  out.environment = l.kind == LightKind::Environment;
   switch (l.kind) {
     case LightKind::Triangle: {
       Vec2f b = squareToTriangle(u);

@@ -100,6 +100,9 @@ void updateNote(const GoldenCase& c, const RenderStats& stats) {
   std::ofstream(c.note) << text;
 }
 
+// Keeps ctest's test names short: the scene name instead of a byte dump.
+void PrintTo(const GoldenCase& c, std::ostream* os) { *os << c.name; }
+
 class Golden : public ::testing::TestWithParam<GoldenCase> {};
 
 TEST_P(Golden, MatchesReference) {

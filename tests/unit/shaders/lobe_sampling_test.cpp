@@ -130,12 +130,12 @@ TEST(Bsdf, NeverReflectsMoreThanItReceives) {
   for (const Case& c : {Case{Vec3f(1), Vec3f(0), 1.0f}, Case{Vec3f(0.5f), Vec3f(0.5f), 0.3f},
                         Case{Vec3f(0), Vec3f(1), 0.05f}, Case{Vec3f(0), Vec3f(1), 0.0f}}) {
     for (float theta : {0.0f, 45.0f, 80.0f}) {
-      Bsdf bsdf(n, n);
+      Vec3f wo = direction(theta);
+      Bsdf bsdf(n, n, wo);
       bsdf.add({LobeKind::Lambert, microfacet_reflection::Fresnel::One, c.kd, Vec3f(0), 1});
       bsdf.add(
           {LobeKind::Microfacet, microfacet_reflection::Fresnel::One, c.ks, Vec3f(0), c.alpha});
       bsdf.finalize();
-      Vec3f wo = direction(theta);
       const int N = 100000;
       double sum = 0;
       for (int i = 0; i < N; ++i) {
