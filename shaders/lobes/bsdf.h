@@ -34,6 +34,7 @@ struct Lobe {
   DielectricSplit split = DielectricSplit::Fresnel;
   float eta = 1.0f;        // n(far side) / n(wo side)
   Vec3f transmit{1.0f};    // transmission tint (Tf on entry, 1 on exit)
+  Vec3f energyScale{1.0f}; // energy rule factor applied to both branches of the split
   // Rays sampled from this lobe see only the reflection map / environment (illum 8, 9).
   bool traceOff = false;
 };
@@ -47,6 +48,7 @@ struct BsdfSample {
   float pdf = 0;      // combined solid-angle pdf (selection included); for delta: selection prob
   bool delta = false;
   bool transmitted = false;  // wi is on the other side of the surface
+  bool straightOn = false;   // the thin-glass pass-through: direction unchanged
   bool traceOff = false;     // the ray sees only the reflection map / environment
 };
 
@@ -158,6 +160,7 @@ class Bsdf {
     out.wi = frame_.toWorld(s.wi);
     out.transmitted = transmitted;
     out.traceOff = l.traceOff;
+    out.straightOn = l.kind == LobeKind::PassThrough;
     if (l.kind == LobeKind::PassThrough) out.wi = -woWorld;  // exactly straight on
     // The sampled side must agree with the geometric normal, or light would leak.
     if ((dot(out.wi, ng_) > 0) == transmitted) return false;
@@ -198,9 +201,12 @@ class Bsdf {
  private:
   static bool isSmooth(LobeKind k) { return k == LobeKind::Lambert || k == LobeKind::Microfacet; }
   static dielectric::Split split(const Lobe& l, const Vec3f& wo) {
-    return l.split == DielectricSplit::Fresnel
-               ? dielectric::fresnelSplit(wo, l.eta, l.weight, l.transmit)
-               : dielectric::constantSplit(wo, l.eta, l.weight, l.transmit);
+    dielectric::Split s = l.split == DielectricSplit::Fresnel
+                              ? dielectric::fresnelSplit(wo, l.eta, l.weight, l.transmit)
+                              : dielectric::constantSplit(wo, l.eta, l.weight, l.transmit);
+    s.reflectWeight *= l.energyScale;
+    s.transmitWeight *= l.energyScale;
+    return s;
   }
 
   Lobe lobes_[kMaxLobes];

@@ -27,14 +27,17 @@ struct Split {
   bool totalInternal = false;
 };
 
-// Fresnel split (illum 7): reflection F * ks, transmission (1 - F) * tf / eta^2. The 1/eta^2
-// is the radiance compression across the interface; it cancels over a closed object.
+// Fresnel split (illum 7): reflection F * ks, transmission (1 - F) * tf.
+//
+// No 1/eta^2 radiance compression is applied on refraction: it cancels for closed objects seen
+// from outside, and MTL objects are often open or dissolved (coverage lets a path leave the
+// medium without crossing an interface), where the factor would create energy.
 inline Split fresnelSplit(const Vec3f& wo, float eta, const Vec3f& ks, const Vec3f& tf) {
   Split s;
   float F = fresnelDielectric(wo.z, eta);
   s.totalInternal = F >= 1;
   s.reflectWeight = ks * F;
-  s.transmitWeight = s.totalInternal ? Vec3f(0.0f) : tf * ((1 - F) / (eta * eta));
+  s.transmitWeight = s.totalInternal ? Vec3f(0.0f) : tf * (1 - F);
   return s;
 }
 
@@ -50,13 +53,14 @@ inline Split constantSplit(const Vec3f& wo, float eta, const Vec3f& ks, const Ve
     s.transmitWeight = Vec3f(0.0f);
   } else {
     s.reflectWeight = ks;
-    s.transmitWeight = transmit / (eta * eta);
+    s.transmitWeight = transmit;
   }
   return s;
 }
 
-// Chooses reflection or refraction in proportion to the mean weights; the returned weight is
-// the chosen branch's weight divided by its probability.
+// Chooses reflection or refraction in proportion to the energy each carries, so that for white
+// Ks and Tf the choice is exactly Fresnel's F; the returned weight is the branch's weight over
+// its probability.
 inline bool sample(const Vec3f& wo, float eta, const Split& split, float u, LobeSample& s,
                    bool* transmitted) {
   if (wo.z <= 0) return false;

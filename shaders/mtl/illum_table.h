@@ -203,8 +203,12 @@ inline void applyEnergyRule(Lobe* lobes, int count, const Vec3f* albedos) {
     if (sum[c] > 1) scale[c] = 1 / sum[c];
   if (scale == Vec3f(1.0f)) return;
   for (int i = 0; i < count; ++i) {
-    lobes[i].weight *= scale;
-    lobes[i].transmit *= scale;
+    // A dielectric's split is computed from the unscaled Ks (the constant split's 1 - Ks would
+    // grow if Ks shrank), then scaled as a whole.
+    if (lobes[i].kind == LobeKind::Dielectric)
+      lobes[i].energyScale *= scale;
+    else
+      lobes[i].weight *= scale;
   }
 }
 
@@ -281,8 +285,7 @@ inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
                                                             glass.transmit)
                                 : dielectric::fresnelSplit(wo, glass.eta, glass.weight,
                                                            glass.transmit);
-      // Energy counts what crosses, not the radiance compression 1/eta^2.
-      push(glass, s.reflectWeight + s.transmitWeight * (glass.eta * glass.eta));
+      push(glass, s.reflectWeight + s.transmitWeight);
       break;
     }
     default:  // 2, 3, 8

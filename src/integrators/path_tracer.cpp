@@ -221,6 +221,13 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     if (!bsdf.sample(wo, uLobe, uDir, bs)) break;
     beta *= bs.weight;
     if (isBlack(beta) || !isFinite(beta)) break;
+    if (bs.straightOn) {
+      // Thin glass lets the ray go on unchanged: like coverage, the MIS state of the previous
+      // scattering vertex still describes how this direction was chosen.
+      origin = offsetRayOrigin(s.p, -s.ng);
+      ++segment;
+      continue;
+    }
     prevDelta = bs.delta;
     prevPdf = bs.pdf;
     prevPdfTraced = bs.traceOff ? 0.0f : bs.pdf;
