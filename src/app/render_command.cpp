@@ -150,7 +150,12 @@ int runRender(const RenderOptions& opt) {
     return kExitWrite;
   }
   if (!preview.empty()) {
-    if (std::string err = writePreview(preview, image); !err.empty()) {
+    // The preview shows the render as it is, environment included: its RGB is not premultiplied
+    // over black (dissolve lets the environment through; the matte's alpha is a shadow), so
+    // writing alpha would make viewers cut or un-premultiply it.
+    PreviewOptions previewOptions;
+    previewOptions.alpha = false;
+    if (std::string err = writePreview(preview, image, previewOptions); !err.empty()) {
       std::cerr << "illum: error: " << err << '\n';
       return kExitWrite;
     }
