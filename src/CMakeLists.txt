@@ -45,6 +45,9 @@ if(TARGET illum_color)
   endif()
 endif()
 
+illum_module(illum_texture texture)
+illum_link(illum_texture illum_core illum_color illum_scene PkgConfig::OIIO)
+
 illum_module(illum_film film)
 illum_link(illum_film illum_core illum_color OpenEXR::OpenEXR Imath::Imath
   PkgConfig::OIIO)

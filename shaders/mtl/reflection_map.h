@@ -46,12 +46,18 @@ struct CubeAxes {
 
 inline CubeAxes cubeFaceAxes(CubeFace f) {
   switch (f) {
-    case CubeFace::Top: return {{0, 1, 0}, {1, 0, 0}, {0, 0, 1}};
-    case CubeFace::Bottom: return {{0, -1, 0}, {1, 0, 0}, {0, 0, -1}};
-    case CubeFace::Front: return {{0, 0, -1}, {1, 0, 0}, {0, 1, 0}};
-    case CubeFace::Back: return {{0, 0, 1}, {-1, 0, 0}, {0, 1, 0}};
-    case CubeFace::Left: return {{-1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
-    default: return {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}};
+    case CubeFace::Top:
+      return {{0, 1, 0}, {1, 0, 0}, {0, 0, 1}};
+    case CubeFace::Bottom:
+      return {{0, -1, 0}, {1, 0, 0}, {0, 0, -1}};
+    case CubeFace::Front:
+      return {{0, 0, -1}, {1, 0, 0}, {0, 1, 0}};
+    case CubeFace::Back:
+      return {{0, 0, 1}, {-1, 0, 0}, {0, 1, 0}};
+    case CubeFace::Left:
+      return {{-1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
+    default:
+      return {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}};
   }
 }
 

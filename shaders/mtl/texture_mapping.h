@@ -50,18 +50,30 @@ inline float fade(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f)
 // Dot product of the hashed cube-edge gradient with the offset (x, y, z).
 inline float gradDot(uint32_t h, float x, float y, float z) {
   switch (h % 12u) {
-    case 0: return x + y;
-    case 1: return -x + y;
-    case 2: return x - y;
-    case 3: return -x - y;
-    case 4: return x + z;
-    case 5: return -x + z;
-    case 6: return x - z;
-    case 7: return -x - z;
-    case 8: return y + z;
-    case 9: return -y + z;
-    case 10: return y - z;
-    default: return -y - z;
+    case 0:
+      return x + y;
+    case 1:
+      return -x + y;
+    case 2:
+      return x - y;
+    case 3:
+      return -x - y;
+    case 4:
+      return x + z;
+    case 5:
+      return -x + z;
+    case 6:
+      return x - z;
+    case 7:
+      return -x - z;
+    case 8:
+      return y + z;
+    case 9:
+      return -y + z;
+    case 10:
+      return y - z;
+    default:
+      return -y - z;
   }
 }
 
@@ -131,9 +143,7 @@ inline bool insideClampRegion(const Vec3f& uvw) {
 
 // `-mm base gain`: v' = base + gain·v (spec §5 item 40).
 inline float remapValue(float v, float base, float gain) { return base + gain * v; }
-inline Vec3f remapValue(const Vec3f& v, float base, float gain) {
-  return Vec3f(base) + v * gain;
-}
+inline Vec3f remapValue(const Vec3f& v, float base, float gain) { return Vec3f(base) + v * gain; }
 
 // Decal (spec §2.8): K = map·δ + K·(1 − δ), δ clamped to [0,1] (§5 item 50).
 inline Vec3f decalBlend(const Vec3f& mapColor, const Vec3f& K, float delta) {

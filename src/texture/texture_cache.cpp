@@ -1,0 +1,278 @@
+#include "texture/texture_cache.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <stdexcept>
+
+#include "color/ocio_config.h"
+
+namespace illum {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr uint64_t kMul = 0x9e3779b97f4a7c15ull;
+
+uint64_t mix64(uint64_t x) {  // splitmix64 finaliser
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ull;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebull;
+  x ^= x >> 31;
+  return x;
+}
+
+uint64_t hashString(const std::string& s) {
+  uint64_t h = 0x51ed270b27e1c3a5ull ^ s.size();
+  for (unsigned char c : s) h = mix64(h ^ c) * kMul;
+  return mix64(h);
+}
+
+std::string envOrEmpty(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? std::string(v) : std::string();
+}
+
+bool directoryWritable(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) return false;
+  fs::path probe = dir / fmt::format(".probe-{}-{}", ::getpid(), std::random_device{}());
+  {
+    std::ofstream f(probe);
+    if (!f || !(f << "x")) return false;
+  }
+  fs::remove(probe, ec);
+  return true;
+}
+
+std::string sanitizedStem(const std::string& path) {
+  std::string stem = fs::path(path).stem().string();
+  for (char& c : stem)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  if (stem.size() > 48) stem.resize(48);
+  return stem.empty() ? std::string("tex") : stem;
+}
+
+// The colour space a name resolves to in the config (aliases and roles allowed), or throws.
+std::string canonicalColorSpace(const std::string& name) {
+  const ColorConfig& cfg = colorConfig();
+  auto cs = cfg.config->getColorSpace(name.c_str());
+  if (!cs) throw std::runtime_error(fmt::format("unknown colour space '{}'", name));
+  return cs->getName();
+}
+
+std::string srgbTextureSpace() {
+  const ColorConfig& cfg = colorConfig();
+  for (const char* n : {"sRGB - Texture", "srgb_tx", "sRGB", "texture_paint"})
+    if (auto cs = cfg.config->getColorSpace(n)) return cs->getName();
+  throw std::runtime_error("the OCIO config has no sRGB texture colour space");
+}
+
+}  // namespace
+
+std::string chooseSourceColorSpace(const TextureRequest& request, bool floatPixels) {
+  const ColorConfig& cfg = colorConfig();
+  if (!request.colorspace.empty()) {
+    std::string cs = canonicalColorSpace(request.colorspace);
+    return isDataColorSpace(cfg, cs) ? std::string() : cs;
+  }
+  if (!request.colorData) return {};
+  if (request.forceSrgb || !floatPixels) return srgbTextureSpace();
+  return cfg.workingSpace;
+}
+
+std::optional<uint64_t> hashFileContent(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::vector<char> buf(size_t(1) << 20);  // a multiple of 8, so chunking never changes the hash
+  uint64_t h = 0x2545f4914f6cdd1dull, total = 0;
+  while (in) {
+    in.read(buf.data(), std::streamsize(buf.size()));
+    size_t n = size_t(in.gcount());
+    if (n == 0) break;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, buf.data() + i, 8);
+      h = (h ^ mix64(w + total + i)) * kMul;
+      h = (h << 29) | (h >> 35);
+    }
+    for (; i < n; ++i) h = (h ^ uint64_t(static_cast<unsigned char>(buf[i]))) * kMul;
+    total += n;
+  }
+  if (in.bad()) return std::nullopt;
+  return mix64(h ^ total);
+}
+
+TextureCache::TextureCache(fs::path directory) {
+  dir_ = directory.empty() ? defaultDirectory() : std::move(directory);
+  if (!directoryWritable(dir_)) {
+    // Unwritable cache (read-only home, sandbox): a per-user temp directory still works.
+    dir_ = fs::temp_directory_path() / fmt::format("illum-tx-{}", ::getuid());
+    directoryWritable(dir_);
+  }
+}
+
+fs::path TextureCache::defaultDirectory() {
+  if (std::string v = envOrEmpty("ILLUM_TEXTURE_CACHE"); !v.empty()) return v;
+  if (std::string v = envOrEmpty("XDG_CACHE_HOME"); !v.empty()) return fs::path(v) / "illum/tx";
+  if (std::string v = envOrEmpty("HOME"); !v.empty()) return fs::path(v) / ".cache/illum/tx";
+  return fs::temp_directory_path() / fmt::format("illum-tx-{}", ::getuid());
+}
+
+std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
+                                               const TextureRequest& request, std::string* error) {
+  auto fail = [&](std::string msg) -> std::optional<CachedTexture> {
+    if (error) *error = std::move(msg);
+    return std::nullopt;
+  };
+  std::error_code ec;
+  if (sourcePath.empty()) return fail("no file");
+  if (!fs::is_regular_file(sourcePath, ec)) return fail(fmt::format("{}: not found", sourcePath));
+  const auto size = fs::file_size(sourcePath, ec);
+  const auto mtime = fs::last_write_time(sourcePath, ec).time_since_epoch().count();
+
+  // Header first: it decides the colour space and rejects absurd sizes before any pixel is read.
+  OIIO::ImageSpec readConfig;
+  readConfig.attribute("oiio:UnassociatedAlpha", 1);  // keep raw colour under alpha (no premult)
+  auto in = OIIO::ImageInput::open(sourcePath, &readConfig);
+  if (!in) return fail(fmt::format("{}: cannot read image: {}", sourcePath, OIIO::geterror()));
+  const OIIO::ImageSpec spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1 || spec.nchannels <= 0 ||
+      spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || spec.nchannels > 16 ||
+      int64_t(spec.width) * spec.height * spec.nchannels > kMaxTexturePixels) {
+    return fail(fmt::format("{}: unusable image size {}x{}x{} ({} channels)", sourcePath,
+                            spec.width, spec.height, spec.depth, spec.nchannels));
+  }
+  const bool floatPixels = spec.format.is_floating_point();
+
+  CachedTexture result;
+  result.sourcePath = sourcePath;
+  result.width = spec.width;
+  result.height = spec.height;
+  result.channels = spec.nchannels;
+  result.floatPixels = floatPixels;
+  for (int c = 0; c < spec.nchannels; ++c) result.channelNames.push_back(spec.channel_name(c));
+  try {
+    result.colorspace = chooseSourceColorSpace(request, floatPixels);
+  } catch (const std::exception& e) {
+    return fail(fmt::format("{}: {}", sourcePath, e.what()));
+  }
+  const bool convert =
+      !result.colorspace.empty() && result.colorspace != colorConfig().workingSpace;
+  // Converted integer images are stored as half (linear light needs more than 8 bits); raw data
+  // keeps the source format so e.g. 8-bit 128 stays exactly 128/255.
+  const OIIO::TypeDesc outFormat =
+      convert ? (floatPixels ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF) : spec.format;
+
+  const std::string settings = fmt::format(
+      "v{}|{}|cs={}|fmt={}", kTextureCacheFormatVersion, request.colorData ? "color" : "data",
+      result.colorspace.empty() ? "raw" : result.colorspace, outFormat.c_str());
+  const std::string memoKey = fmt::format("{}|{}|{}|{}", sourcePath, size, mtime, settings);
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = memo_.find(memoKey); it != memo_.end() && fs::exists(it->second.txPath, ec)) {
+      ++reuses_;
+      CachedTexture r = it->second;
+      r.reused = true;
+      return r;
+    }
+  }
+
+  auto contentHash = hashFileContent(sourcePath);
+  if (!contentHash) return fail(fmt::format("{}: cannot read file", sourcePath));
+  const fs::path txPath = dir_ / fmt::format("{}-{:016x}-{:016x}.tx", sanitizedStem(sourcePath),
+                                             *contentHash, hashString(settings));
+  result.txPath = txPath;
+
+  if (fs::is_regular_file(txPath, ec) && fs::file_size(txPath, ec) > 0) {
+    ++reuses_;
+    result.reused = true;
+  } else {
+    // Read all channels as float, sanitise, convert colour, then mip-map.
+    const size_t npix = size_t(spec.width) * size_t(spec.height);
+    const int nc = spec.nchannels;
+    std::vector<float> pixels;
+    try {
+      pixels.resize(npix * size_t(nc));
+    } catch (const std::bad_alloc&) {
+      return fail(fmt::format("{}: image too large", sourcePath));
+    }
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
+      return fail(fmt::format("{}: cannot read image: {}", sourcePath, in->geterror()));
+    in->close();
+    for (float& v : pixels)
+      if (!std::isfinite(v)) v = 0.0f;
+
+    if (convert) {
+      ColorProcessor proc;
+      try {
+        proc = getProcessor(result.colorspace, colorConfig().workingSpace);
+      } catch (const std::exception& e) {
+        return fail(fmt::format("{}: {}", sourcePath, e.what()));
+      }
+      if (!proc.isNoOp()) {
+        // RGB = the first three channels; a grey (or grey + alpha) image converts its grey.
+        std::vector<float> rgb(npix * 3);
+        for (size_t i = 0; i < npix; ++i)
+          for (int c = 0; c < 3; ++c)
+            rgb[i * 3 + c] = pixels[i * size_t(nc) + size_t(nc >= 3 ? c : 0)];
+        proc.apply(rgb.data(), npix, 3);
+        for (size_t i = 0; i < npix; ++i)
+          for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
+            pixels[i * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
+      }
+    }
+
+    OIIO::ImageSpec bufSpec(spec.width, spec.height, nc, OIIO::TypeDesc::FLOAT);
+    bufSpec.channelnames = result.channelNames;
+    bufSpec.alpha_channel = -1;  // alpha is data to us: never (un)premultiplied
+    bufSpec.z_channel = -1;
+    OIIO::ImageBuf buf(bufSpec, pixels.data());
+
+    OIIO::ImageSpec config;
+    config.set_format(outFormat);
+    config.tile_width = 64;
+    config.tile_height = 64;
+    config.tile_depth = 1;
+    config.attribute("maketx:fileformatname", "tiff");
+    config.attribute("compression", "zip");
+    config.attribute("wrapmodes", "periodic,periodic");
+    config.attribute("maketx:constant_color_detect", 0);
+    config.attribute("maketx:monochrome_detect", 0);
+    config.attribute("maketx:opaque_detect", 0);
+
+    // Atomic publish: a unique temporary name in the same directory, then rename. Two renders
+    // converting the same image at once both succeed; the last rename wins with identical bytes.
+    const fs::path tmp = dir_ / fmt::format(".{}.{}-{}.tmp.tx", txPath.filename().string(),
+                                            ::getpid(), std::random_device{}());
+    if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, tmp.string(),
+                                          config)) {
+      fs::remove(tmp, ec);
+      return fail(fmt::format("{}: cannot build texture: {}", sourcePath, OIIO::geterror()));
+    }
+    fs::rename(tmp, txPath, ec);
+    if (ec) {
+      fs::remove(tmp, ec);
+      if (!fs::is_regular_file(txPath, ec))
+        return fail(fmt::format("{}: cannot write {}", sourcePath, txPath.string()));
+    }
+    ++conversions_;
+  }
+  std::lock_guard lock(mutex_);
+  memo_[memoKey] = result;
+  return result;
+}
+
+}  // namespace illum

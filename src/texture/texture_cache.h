@@ -1,0 +1,83 @@
+// The .tx texture cache (DESIGN.md §5, ux-conventions.md §3): every source image is turned once
+// into a tiled, mip-mapped TIFF (.tx, OIIO make_texture), converted to the working colour space
+// with our OCIO processor BEFORE the mip levels are built (so filtering happens in linear light),
+// stored under a name keyed by the image content and the conversion settings, and reused by later
+// renders. Writes are atomic (temporary file + rename), so concurrent renders are safe.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace illum {
+
+// Bumped whenever the .tx layout or conversion changes, so old cache entries are ignored.
+inline constexpr int kTextureCacheFormatVersion = 1;
+
+// Largest image accepted (either side / total pixels): bigger headers are rejected, never read.
+inline constexpr int kMaxTextureSide = 1 << 15;
+inline constexpr int64_t kMaxTexturePixels = int64_t(1) << 28;
+
+struct TextureRequest {
+  bool colorData = true;   // colour map (map_Ka/Kd/Ks/Ke, refl) vs data map (raw by default)
+  std::string colorspace;  // `-colorspace NAME` (empty = rules below)
+  bool forceSrgb = false;  // `-cc on` on a colour map
+};
+
+// How a source colour space is chosen (DESIGN.md §5):
+//   1. `-colorspace NAME` wins (any OCIO name/alias/role; a data space means "no conversion");
+//   2. data maps: raw;
+//   3. colour maps with `-cc on`: the sRGB texture space;
+//   4. colour maps: floating-point files are linear (the working space), integer files (8/16-bit)
+//      are sRGB-encoded.
+// Returns the OCIO colour-space name, or "" for raw (no conversion).
+std::string chooseSourceColorSpace(const TextureRequest& request, bool floatPixels);
+
+struct CachedTexture {
+  std::filesystem::path txPath;  // the cached .tx (what TextureSystem opens)
+  std::string sourcePath;
+  std::string colorspace;  // source colour space converted from; "" = raw data (no conversion)
+  int width = 0, height = 0, channels = 0;
+  std::vector<std::string> channelNames;  // as in the source (R, G, B, A, Z, Y, ...)
+  bool floatPixels = false;               // source pixels were floating point
+  bool reused = false;                    // found in the cache (no conversion this time)
+};
+
+class TextureCache {
+ public:
+  // Empty `directory` = defaultDirectory(). If the directory cannot be created or written, a
+  // per-user directory under the system temp dir is used instead (see directory()).
+  explicit TextureCache(std::filesystem::path directory = {});
+
+  // $ILLUM_TEXTURE_CACHE, else $XDG_CACHE_HOME/illum/tx, else ~/.cache/illum/tx.
+  static std::filesystem::path defaultDirectory();
+
+  // The cached texture for `sourcePath` with these settings: reused if present, converted
+  // otherwise. Returns nullopt with `*error` set when the image is missing, unreadable, has an
+  // unusable size, or the colour space is unknown. Thread-safe.
+  std::optional<CachedTexture> get(const std::string& sourcePath, const TextureRequest& request,
+                                   std::string* error);
+
+  const std::filesystem::path& directory() const { return dir_; }
+  size_t conversions() const { return conversions_.load(); }  // .tx files written by this cache
+  size_t reuses() const { return reuses_.load(); }            // lookups served without writing
+
+ private:
+  std::filesystem::path dir_;
+  std::atomic<size_t> conversions_{0}, reuses_{0};
+  std::mutex mutex_;
+  // In-process memo keyed by path + size + mtime + settings, so a file used by several maps is
+  // hashed once per process.
+  std::map<std::string, CachedTexture> memo_;
+};
+
+// 64-bit content hash of a file (our own multiply-xorshift mix over 8-byte words; a cache key,
+// not a cryptographic hash). nullopt when the file cannot be read.
+std::optional<uint64_t> hashFileContent(const std::filesystem::path& path);
+
+}  // namespace illum

@@ -1,0 +1,309 @@
+#include "texture/textures.h"
+
+#include <OpenImageIO/ustring.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+
+namespace illum {
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+int findChannel(const std::vector<std::string>& names, std::initializer_list<const char*> want) {
+  for (const char* w : want)
+    for (size_t i = 0; i < names.size(); ++i)
+      if (lower(names[i]) == w) return int(i);
+  return -1;
+}
+
+inline float finiteOr0(float v) { return std::isfinite(v) ? v : 0.0f; }
+
+}  // namespace
+
+Textures::Textures(TextureCache* cache) {
+  if (!cache) {
+    ownedCache_ = std::make_unique<TextureCache>();
+    cache = ownedCache_.get();
+  }
+  cache_ = cache;
+  // A private TextureSystem (not OIIO's process-wide one), so independent scenes/tests never
+  // share handles or stale file state.
+  ts_ = OIIO::TextureSystem::create(false);
+  ts_->attribute("automip", 0);   // every file is our mip-mapped .tx
+  ts_->attribute("autotile", 0);  // and tiled
+  ts_->attribute("max_memory_MB", 2048.0f);
+  ts_->attribute("gray_to_rgb", 0);  // channels are mapped by us (Entry::ch*)
+}
+
+Textures::~Textures() {
+  if (ts_) OIIO::TextureSystem::destroy(ts_, true);
+}
+
+Textures::Perthread* Textures::threadInfo() const { return ts_->get_perthread_info(); }
+
+int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnostics,
+                  const TextureAddOptions& addOptions) {
+  const std::string& path = map.resolvedPath;
+  auto warnOnce = [&](const std::string& key, const std::string& msg) {
+    if (!warnedFiles_.insert(key).second) return;
+    if (!addOptions.mtlFile.empty() && map.loc.line > 0)
+      diagnostics.warn(addOptions.mtlFile, int(map.loc.line), 0, msg, "texture");
+    else
+      diagnostics.warn(msg, "texture");
+  };
+  if (path.empty()) {
+    warnOnce("missing:" + map.file,
+             fmt::format("{} '{}': texture not found; the map is ignored", map.keyword, map.file));
+    return -1;
+  }
+
+  const TextureOptions& o = map.options;
+  TextureRequest request;
+  request.colorData = mtl::isColorRole(role);
+  request.colorspace = o.colorspace;
+  request.forceSrgb = request.colorData && o.colorCorrection;
+  std::string error;
+  auto cached = cache_->get(path, request, &error);
+  if (!cached) {
+    warnOnce("bad:" + path,
+             fmt::format("{} '{}': {}; the map is ignored", map.keyword, map.file, error));
+    return -1;
+  }
+
+  Entry e;
+  e.info.keyword = map.keyword;
+  e.info.file = map.file;
+  e.info.resolvedPath = path;
+  e.info.txPath = cached->txPath.string();
+  e.info.colorspace = cached->colorspace.empty() ? std::string("Raw") : cached->colorspace;
+  e.info.role = role;
+  e.info.width = cached->width;
+  e.info.height = cached->height;
+  e.info.channels = cached->channels;
+  e.info.options = o;
+
+  e.handle = ts_->get_texture_handle(OIIO::ustring(e.info.txPath));
+  if (!e.handle || !ts_->good(e.handle)) {
+    warnOnce("bad:" + path, fmt::format("{} '{}': cannot open cached texture {}: {}", map.keyword,
+                                        map.file, e.info.txPath, ts_->geterror()));
+    return -1;
+  }
+
+  // Channel layout from the source names: grey images feed R = G = B.
+  const auto& names = cached->channelNames;
+  e.nch = cached->channels;
+  if (e.nch >= 3) {
+    e.chR = std::max(0, findChannel(names, {"r", "red"}));
+    e.chG = findChannel(names, {"g", "green"});
+    e.chB = findChannel(names, {"b", "blue"});
+    if (e.chG < 0) e.chG = 1;
+    if (e.chB < 0) e.chB = 2;
+    e.chA = findChannel(names, {"a", "alpha"});
+    if (e.chA < 0 && e.nch == 4) e.chA = 3;
+  } else {
+    e.chR = e.chG = e.chB = 0;
+    e.chA = e.nch == 2 ? 1 : -1;
+  }
+
+  // -imfchan (spec §2.7): defaults per role; m or z absent → l with one warning.
+  char ch = 0;
+  if (!mtl::isColorRole(role) && role != TextureRole::Normal) {
+    ch = map.options.imfchan ? map.options.imfchan : mtl::defaultImfchan(role);
+    if (!ch) ch = 'l';
+  }
+  int zCh = findChannel(names, {"z", "depth"});
+  if (ch == 'm' && e.chA < 0) {
+    diagnostics.warn(fmt::format("{} '{}': -imfchan m but the image has no alpha; using l",
+                                 map.keyword, map.file),
+                     "texture-imfchan");
+    ch = 'l';
+  }
+  if (ch == 'z' && zCh < 0) {
+    diagnostics.warn(fmt::format("{} '{}': -imfchan z but the image has no Z channel; using l",
+                                 map.keyword, map.file),
+                     "texture-imfchan");
+    ch = 'l';
+  }
+  switch (ch) {
+    case 'r':
+      e.scalarCh = e.chR;
+      break;
+    case 'g':
+      e.scalarCh = e.chG;
+      break;
+    case 'b':
+      e.scalarCh = e.chB;
+      break;
+    case 'm':
+      e.scalarCh = e.chA;
+      break;
+    case 'z':
+      e.scalarCh = zCh;
+      break;
+    default:
+      e.scalarCh = (e.nch >= 3) ? -1 : 0;
+      break;  // l; grey: its only colour channel
+  }
+  e.info.imfchan = ch;
+
+  e.scale = o.scale;
+  e.offset = o.offset;
+  e.turb = o.turbulence;
+  e.clamp = o.clamp;
+  e.mmBase = o.mmBase;
+  e.mmGain = o.mmGain;
+  e.bm = role == TextureRole::Bump ? o.bumpMultiplier : 1.0f;
+  e.notApplied = (role == TextureRole::Decal || role == TextureRole::Bump) ? 0.0f : 1.0f;
+
+  // Per-map filter options (DESIGN.md §5, spec §2.7 option table).
+  OIIO::TextureOpt& t = e.opt;
+  // -clamp on: black outside (so the filter never wraps around the edge) plus our coverage test
+  // in mapCoords; off: periodic tiling.
+  t.swrap = t.twrap = o.clamp ? OIIO::TextureOpt::WrapBlack : OIIO::TextureOpt::WrapPeriodic;
+  t.mipmode = OIIO::TextureOpt::MipModeAniso;
+  // map_aat on → the higher-quality filter: bicubic magnification and more anisotropic probes.
+  t.interpmode = addOptions.highQuality ? OIIO::TextureOpt::InterpSmartBicubic
+                                        : OIIO::TextureOpt::InterpBilinear;
+  t.anisotropic = addOptions.highQuality ? 32 : 8;
+  // -boost b: filter width × 1/(1+b) (like a negative LOD bias). -blendu/-blendv off: no
+  // filtering along that axis (width 0 → point sampled in s or t).
+  const float boost = 1.0f / (1.0f + std::max(o.boost, 0.0f));
+  t.swidth = o.blendu ? boost : 0.0f;
+  t.twidth = o.blendv ? boost : 0.0f;
+  // -texres R: the finest level used is capped at about R texels across, by a blur of one
+  // R-texel (1/R of the image) on each axis where R is below the image resolution.
+  if (o.texres > 0) {
+    if (o.texres < cached->width) t.sblur = 1.0f / float(o.texres);
+    if (o.texres < cached->height) t.tblur = 1.0f / float(o.texres);
+  }
+  t.fill = 0.0f;
+
+  entries_.push_back(std::move(e));
+  return int(entries_.size() - 1);
+}
+
+bool Textures::mapCoords(const Entry& e, const TexCoord& tc, float st[6]) const {
+  Vec3f uv = mtl::mapTexcoord(tc.uvw, e.scale, e.offset, e.turb, tc.objectP);
+  if (e.clamp && !mtl::insideClampRegion(uv)) return false;
+  // OIIO's t runs top to bottom: (s, t) = (u', 1 − v'); the derivatives follow the chain rule
+  // (turbulence is ignored in the footprint).
+  st[0] = uv.x;
+  st[1] = 1.0f - uv.y;
+  st[2] = e.scale.x * tc.dudx;   // ds/dx
+  st[3] = -e.scale.y * tc.dvdx;  // dt/dx
+  st[4] = e.scale.x * tc.dudy;   // ds/dy
+  st[5] = -e.scale.y * tc.dvdy;  // dt/dy
+  return true;
+}
+
+bool Textures::fetch(const Entry& e, Perthread* thread, OIIO::TextureOpt& opt, const float st[6],
+                     int first, int n, float* out, float* dds, float* ddt) const {
+  opt.firstchannel = first;
+  float d[4] = {st[2], st[3], st[4], st[5]};
+  // OIIO point-samples when all derivatives are 0 and then ignores the blur; a vanishing
+  // footprint keeps the blur (sharpness, -texres) effective.
+  if ((opt.sblur > 0 || opt.tblur > 0) && d[0] == 0 && d[1] == 0 && d[2] == 0 && d[3] == 0)
+    d[0] = d[3] = 1e-8f;
+  bool ok =
+      ts_->texture(e.handle, thread, opt, st[0], st[1], d[0], d[1], d[2], d[3], n, out, dds, ddt);
+  if (!ok) (void)ts_->geterror();  // clear the per-thread error; the caller returns "not applied"
+  return ok;
+}
+
+TexColor Textures::lookup(Perthread* thread, int id, const TexCoord& tc) const {
+  TexColor r;
+  if (id < 0 || size_t(id) >= entries_.size()) return r;
+  const Entry& e = entries_[size_t(id)];
+  float st[6];
+  if (!mapCoords(e, tc, st)) return r;
+  OIIO::TextureOpt opt = e.opt;
+  int hi = std::max({e.chR, e.chG, e.chB, e.chA});
+  float px[16] = {};
+  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
+  r.rgb = mtl::remapValue(Vec3f(px[e.chR], px[e.chG], px[e.chB]), e.mmBase, e.mmGain);
+  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
+  r.applied = true;
+  return r;
+}
+
+TexColor Textures::lookupImage(Perthread* thread, int id, float s, float t, float dsdx, float dtdx,
+                               float dsdy, float dtdy, float sblur, float tblur) const {
+  TexColor r;
+  if (id < 0 || size_t(id) >= entries_.size()) return r;
+  const Entry& e = entries_[size_t(id)];
+  OIIO::TextureOpt opt = e.opt;
+  opt.sblur = std::max(opt.sblur, sblur);
+  opt.tblur = std::max(opt.tblur, tblur);
+  const float st[6] = {s, t, dsdx, dtdx, dsdy, dtdy};
+  int hi = std::max({e.chR, e.chG, e.chB, e.chA});
+  float px[16] = {};
+  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
+  r.rgb = Vec3f(px[e.chR], px[e.chG], px[e.chB]);
+  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
+  r.applied = true;
+  return r;
+}
+
+TexScalar Textures::lookupScalar(Perthread* thread, int id, const TexCoord& tc,
+                                 bool wantDerivatives) const {
+  TexScalar r;
+  if (id < 0 || size_t(id) >= entries_.size()) return r;
+  const Entry& e = entries_[size_t(id)];
+  r.value = e.notApplied;
+  float st[6];
+  if (!mapCoords(e, tc, st)) return r;
+  OIIO::TextureOpt opt = e.opt;
+  float px[16] = {}, ds[16] = {}, dt[16] = {};
+  float v, dvds = 0, dvdt = 0;
+  if (e.scalarCh >= 0) {
+    if (!fetch(e, thread, opt, st, e.scalarCh, 1, px, wantDerivatives ? ds : nullptr,
+               wantDerivatives ? dt : nullptr))
+      return r;
+    v = px[0];
+    dvds = ds[0];
+    dvdt = dt[0];
+  } else {
+    const int lo = std::min({e.chR, e.chG, e.chB}), hi = std::max({e.chR, e.chG, e.chB});
+    if (!fetch(e, thread, opt, st, lo, hi - lo + 1, px, wantDerivatives ? ds : nullptr,
+               wantDerivatives ? dt : nullptr))
+      return r;
+    auto lum = [&](const float* p) {
+      return mtl::rawLuminance(p[e.chR - lo], p[e.chG - lo], p[e.chB - lo]);
+    };
+    v = lum(px);
+    dvds = lum(ds);
+    dvdt = lum(dt);
+  }
+  r.value = mtl::remapValue(v, e.mmBase, e.mmGain);
+  if (wantDerivatives) {
+    // value(u, v) = base + gain·tex(s(u), t(v)), s = sx·u + ox, t = 1 − (sy·v + oy).
+    r.ddu = finiteOr0(e.mmGain * dvds * e.scale.x);
+    r.ddv = finiteOr0(-e.mmGain * dvdt * e.scale.y);
+  }
+  r.applied = true;
+  return r;
+}
+
+TexScalar Textures::lookupHeight(Perthread* thread, int id, const TexCoord& tc) const {
+  TexScalar r;
+  if (id < 0 || size_t(id) >= entries_.size()) return r;
+  const Entry& e = entries_[size_t(id)];
+  if (e.bm == 0.0f) {  // -bm 0: exactly no bump, and no lookup at all
+    r.applied = true;
+    return r;
+  }
+  r = lookupScalar(thread, id, tc, true);
+  if (!r.applied) return TexScalar{};
+  r.value *= e.bm;
+  r.ddu *= e.bm;
+  r.ddv *= e.bm;
+  return r;
+}
+
+}  // namespace illum

@@ -1,0 +1,494 @@
+// Texture cache + lookups through OIIO (src/texture): colour spaces, cache reuse, every option
+// with an analytic expectation, channel selection, failure handling.
+#include "texture/textures.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <thread>
+
+#include "color/ocio_config.h"
+#include "texture_test_util.h"
+
+namespace illum {
+namespace {
+
+using testing::TexTempDir;
+
+TextureMap makeMap(const std::string& path, const std::string& keyword = "map_Kd") {
+  TextureMap m;
+  m.keyword = keyword;
+  m.file = std::filesystem::path(path).filename().string();
+  m.resolvedPath = path;
+  m.loc.line = 7;
+  return m;
+}
+
+TexCoord at(float u, float v) {
+  TexCoord tc;
+  tc.uvw = {u, v, 0};
+  return tc;
+}
+
+struct Fixture : ::testing::Test {
+  TexTempDir dir;
+  std::filesystem::path cacheDir = dir.path() / "cache";
+  TextureCache cache{cacheDir};
+  Textures tex{&cache};
+  Diagnostics diag;
+  Textures::Perthread* thread() { return tex.threadInfo(); }
+};
+
+void expectRgb(const TexColor& c, Vec3f want, float tol = 1e-3f) {
+  EXPECT_TRUE(c.applied);
+  EXPECT_NEAR(c.rgb.x, want.x, tol);
+  EXPECT_NEAR(c.rgb.y, want.y, tol);
+  EXPECT_NEAR(c.rgb.z, want.z, tol);
+}
+
+TEST_F(Fixture, Srgb8BitMidGreyBecomesLinear) {
+  std::string f = dir.file("grey128.png");
+  testing::writeGrey8(f, 128);
+  int id = tex.add(makeMap(f), TextureRole::Color, diag);
+  ASSERT_GE(id, 0) << Diagnostics::format(diag.all().at(0));
+  EXPECT_EQ(tex.info(id).colorspace, "sRGB - Texture");
+  TexColor c = tex.lookup(thread(), id, at(0.5f, 0.5f));
+  expectRgb(c, Vec3f(0.2158f));
+  EXPECT_NEAR(c.rgb.x, srgbToLinear(128.0f / 255.0f), 1e-3f);
+  // A single-channel grey PNG converts its grey the same way.
+  std::string g = dir.file("grey1.png");
+  testing::writeGrey8(g, 128, 1);
+  int gid = tex.add(makeMap(g), TextureRole::Color, diag);
+  ASSERT_GE(gid, 0);
+  expectRgb(tex.lookup(thread(), gid, at(0.3f, 0.6f)), Vec3f(0.2158f));
+}
+
+TEST_F(Fixture, FloatImageStaysLinear) {
+  std::string f = dir.file("lin.exr");
+  testing::writeImage(f, 8, 8, 3, OIIO::TypeDesc::FLOAT,
+                      [](int, int, int c) { return c == 0 ? 0.3f : (c == 1 ? 2.5f : 0.01f); });
+  int id = tex.add(makeMap(f), TextureRole::Color, diag);
+  ASSERT_GE(id, 0);
+  EXPECT_EQ(tex.info(id).colorspace, colorConfig().workingSpace);
+  expectRgb(tex.lookup(thread(), id, at(0.5f, 0.5f)), {0.3f, 2.5f, 0.01f}, 1e-5f);
+  // -cc on forces the sRGB input transform even on a float file.
+  TextureMap cc = makeMap(f);
+  cc.options.colorCorrection = true;
+  int ccid = tex.add(cc, TextureRole::Color, diag);
+  ASSERT_GE(ccid, 0);
+  EXPECT_NEAR(tex.lookup(thread(), ccid, at(0.5f, 0.5f)).rgb.x, srgbToLinear(0.3f), 1e-5f);
+}
+
+TEST_F(Fixture, DataMapsStayRaw) {
+  std::string f = dir.file("grey128.png");
+  testing::writeGrey8(f, 128);
+  for (TextureRole role : {TextureRole::Scalar, TextureRole::Bump, TextureRole::Normal}) {
+    int id = tex.add(makeMap(f, "map_d"), role, diag);
+    ASSERT_GE(id, 0);
+    EXPECT_EQ(tex.info(id).colorspace, "Raw");
+    EXPECT_NEAR(tex.lookupScalar(thread(), id, at(0.5f, 0.5f)).value, 128.0f / 255.0f, 1e-6f);
+    EXPECT_NEAR(tex.lookup(thread(), id, at(0.5f, 0.5f)).rgb.y, 128.0f / 255.0f, 1e-6f);
+  }
+  // -colorspace overrides: a colour map tagged Raw is not converted, a data map tagged sRGB is.
+  TextureMap raw = makeMap(f);
+  raw.options.colorspace = "raw";
+  int rid = tex.add(raw, TextureRole::Color, diag);
+  ASSERT_GE(rid, 0);
+  EXPECT_NEAR(tex.lookup(thread(), rid, at(0.5f, 0.5f)).rgb.x, 128.0f / 255.0f, 1e-6f);
+  TextureMap srgb = makeMap(f, "map_d");
+  srgb.options.colorspace = "srgb_tx";
+  int sid = tex.add(srgb, TextureRole::Scalar, diag);
+  ASSERT_GE(sid, 0);
+  EXPECT_NEAR(tex.lookupScalar(thread(), sid, at(0.5f, 0.5f)).value, 0.2158f, 1e-3f);
+  EXPECT_EQ(diag.warningCount(), 0u);
+}
+
+TEST_F(Fixture, UnknownColorspaceWarnsAndMapIsAbsent) {
+  std::string f = dir.file("grey128.png");
+  testing::writeGrey8(f, 128);
+  TextureMap m = makeMap(f);
+  m.options.colorspace = "no-such-space";
+  EXPECT_EQ(tex.add(m, TextureRole::Color, diag, {"scene.mtl"}), -1);
+  ASSERT_EQ(diag.warningCount(), 1u);
+  EXPECT_EQ(diag.all()[0].file, "scene.mtl");
+  EXPECT_EQ(diag.all()[0].line, 7);
+}
+
+TEST(TextureCacheTest, SecondRenderReusesAndChangesReconvert) {
+  TexTempDir dir;
+  std::string f = dir.file("img.png");
+  testing::writeGrey8(f, 100);
+  auto cacheDir = dir.path() / "cache";
+  Diagnostics diag;
+  std::string firstTx;
+  {
+    TextureCache cache(cacheDir);
+    Textures tex(&cache);
+    int id = tex.add(makeMap(f), TextureRole::Color, diag);
+    ASSERT_GE(id, 0);
+    EXPECT_EQ(cache.conversions(), 1u);
+    EXPECT_EQ(cache.reuses(), 0u);
+    firstTx = tex.info(id).txPath;
+    EXPECT_TRUE(std::filesystem::exists(firstTx));
+    EXPECT_EQ(std::filesystem::path(firstTx).parent_path(), cacheDir);
+    // The same file again in the same process: no new conversion.
+    ASSERT_GE(tex.add(makeMap(f), TextureRole::Color, diag), 0);
+    EXPECT_EQ(cache.conversions(), 1u);
+    EXPECT_EQ(cache.reuses(), 1u);
+  }
+  {
+    // "Second render": a fresh cache object on the same directory finds the .tx on disk.
+    TextureCache cache(cacheDir);
+    Textures tex(&cache);
+    int id = tex.add(makeMap(f), TextureRole::Color, diag);
+    ASSERT_GE(id, 0);
+    EXPECT_EQ(cache.conversions(), 0u);
+    EXPECT_EQ(cache.reuses(), 1u);
+    EXPECT_EQ(tex.info(id).txPath, firstTx);
+    // A different setting (data instead of colour) is a different cache entry.
+    int did = tex.add(makeMap(f, "map_d"), TextureRole::Scalar, diag);
+    ASSERT_GE(did, 0);
+    EXPECT_EQ(cache.conversions(), 1u);
+    EXPECT_NE(tex.info(did).txPath, firstTx);
+    TextureMap over = makeMap(f);
+    over.options.colorspace = "Raw";
+    ASSERT_GE(tex.add(over, TextureRole::Color, diag), 0);
+    EXPECT_EQ(cache.conversions(), 2u);
+  }
+  // Changed content under the same name: new conversion, new value.
+  testing::writeGrey8(f, 200);
+  {
+    TextureCache cache(cacheDir);
+    Textures tex(&cache);
+    int id = tex.add(makeMap(f), TextureRole::Color, diag);
+    ASSERT_GE(id, 0);
+    EXPECT_EQ(cache.conversions(), 1u);
+    EXPECT_NE(tex.info(id).txPath, firstTx);
+    EXPECT_NEAR(tex.lookup(tex.threadInfo(), id, at(0.5f, 0.5f)).rgb.x,
+                srgbToLinear(200.0f / 255.0f), 2e-3f);
+  }
+  EXPECT_EQ(diag.warningCount(), 0u);
+  // No temporary files are left behind.
+  for (auto& e : std::filesystem::directory_iterator(cacheDir))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(TextureCacheTest, ConcurrentConversionsAreSafe) {
+  // Several "renders" (independent caches) convert the same image at once: all succeed and one
+  // complete .tx remains, with no temporary files left.
+  TexTempDir dir;
+  std::string f = dir.file("img.png");
+  testing::writeQuadrants(f);
+  auto cacheDir = dir.path() / "cache";
+  std::vector<std::thread> threads;
+  std::vector<int> ok(4, 0);
+  for (int i = 0; i < 4; ++i)
+    threads.emplace_back([&, i] {
+      TextureCache cache(cacheDir);
+      std::string error;
+      ok[size_t(i)] = cache.get(f, TextureRequest{}, &error).has_value();
+    });
+  for (auto& t : threads) t.join();
+  for (int v : ok) EXPECT_TRUE(v);
+  int files = 0;
+  for (auto& e : std::filesystem::directory_iterator(cacheDir)) {
+    ++files;
+    EXPECT_EQ(e.path().extension(), ".tx");
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos);
+  }
+  EXPECT_EQ(files, 1);
+}
+
+TEST(TextureCacheTest, DirectorySelectionAndFallback) {
+  TexTempDir dir;
+  setenv("ILLUM_TEXTURE_CACHE", dir.file("env-cache").c_str(), 1);
+  EXPECT_EQ(TextureCache::defaultDirectory(), dir.path() / "env-cache");
+  unsetenv("ILLUM_TEXTURE_CACHE");
+  setenv("XDG_CACHE_HOME", dir.file("xdg").c_str(), 1);
+  EXPECT_EQ(TextureCache::defaultDirectory(), dir.path() / "xdg" / "illum/tx");
+  unsetenv("XDG_CACHE_HOME");
+  // An unwritable directory falls back to a temp directory that works.
+  TextureCache cache("/proc/illum-cannot-write-here");
+  EXPECT_NE(cache.directory(), std::filesystem::path("/proc/illum-cannot-write-here"));
+  EXPECT_TRUE(std::filesystem::is_directory(cache.directory()));
+}
+
+TEST(TextureCacheTest, ContentHash) {
+  TexTempDir dir;
+  testing::writeBytes(dir.file("a"), "hello world, this is a file");
+  testing::writeBytes(dir.file("b"), "hello world, this is a filf");
+  testing::writeBytes(dir.file("c"), "hello world, this is a file");
+  EXPECT_EQ(hashFileContent(dir.file("a")), hashFileContent(dir.file("c")));
+  EXPECT_NE(hashFileContent(dir.file("a")), hashFileContent(dir.file("b")));
+  EXPECT_FALSE(hashFileContent(dir.file("missing")).has_value());
+}
+
+TEST_F(Fixture, QuadrantsOffsetAndScale) {
+  std::string f = dir.file("quad.png");
+  testing::writeQuadrants(f);
+  int id = tex.add(makeMap(f), TextureRole::Color, diag);
+  ASSERT_GE(id, 0);
+  const Vec3f red(1, 0, 0), green(0, 1, 0), blue(0, 0, 1), white(1, 1, 1);
+  expectRgb(tex.lookup(thread(), id, at(0.25f, 0.25f)), red);
+  expectRgb(tex.lookup(thread(), id, at(0.75f, 0.25f)), green);
+  expectRgb(tex.lookup(thread(), id, at(0.25f, 0.75f)), blue);
+  expectRgb(tex.lookup(thread(), id, at(0.75f, 0.75f)), white);
+
+  TextureMap o = makeMap(f);
+  o.options.offset = {0.5f, 0.5f, 0.0f};
+  int oid = tex.add(o, TextureRole::Color, diag);
+  expectRgb(tex.lookup(thread(), oid, at(0.25f, 0.25f)), white);
+  expectRgb(tex.lookup(thread(), oid, at(0.75f, 0.25f)), blue);
+  expectRgb(tex.lookup(thread(), oid, at(0.25f, 0.75f)), green);
+  expectRgb(tex.lookup(thread(), oid, at(0.75f, 0.75f)), red);
+
+  TextureMap s = makeMap(f);
+  s.options.scale = {2.0f, 2.0f, 1.0f};
+  int sid = tex.add(s, TextureRole::Color, diag);
+  for (float base : {0.0f, 0.5f}) {  // the pattern repeats in each half
+    expectRgb(tex.lookup(thread(), sid, at(base + 0.125f, 0.125f)), red);
+    expectRgb(tex.lookup(thread(), sid, at(base + 0.375f, 0.125f)), green);
+    expectRgb(tex.lookup(thread(), sid, at(base + 0.125f, 0.875f)), blue);
+    expectRgb(tex.lookup(thread(), sid, at(base + 0.375f, 0.875f)), white);
+  }
+
+  // -s 2 2 -clamp on: only the lower-left quarter of the surface shows the map.
+  TextureMap c = s;
+  c.options.clamp = true;
+  int cid = tex.add(c, TextureRole::Color, diag);
+  expectRgb(tex.lookup(thread(), cid, at(0.125f, 0.125f)), red);
+  expectRgb(tex.lookup(thread(), cid, at(0.375f, 0.375f)), white);
+  EXPECT_FALSE(tex.lookup(thread(), cid, at(0.625f, 0.125f)).applied);
+  EXPECT_FALSE(tex.lookup(thread(), cid, at(0.125f, 0.625f)).applied);
+  EXPECT_FALSE(tex.lookupScalar(thread(), cid, at(0.7f, 0.7f)).applied);
+  // The "not applied" results are neutral.
+  EXPECT_EQ(tex.lookup(thread(), cid, at(0.9f, 0.9f)).rgb, Vec3f(1.0f));
+}
+
+TEST_F(Fixture, BlendOffStopsFilteringAlongThatAxisAndBoostNarrows) {
+  std::string f = dir.file("quad.png");
+  testing::writeQuadrants(f);
+  TexCoord wide = at(0.4f, 0.25f);
+  wide.dudx = 0.5f;  // a footprint half the texture wide along u: reaches the green half
+  int id = tex.add(makeMap(f), TextureRole::Color, diag);
+  TexColor blended = tex.lookup(thread(), id, wide);
+  EXPECT_GT(blended.rgb.y, 0.1f);  // green from the right half leaks in
+  TextureMap off = makeMap(f);
+  off.options.blendu = false;
+  int oid = tex.add(off, TextureRole::Color, diag);
+  expectRgb(tex.lookup(thread(), oid, wide), {1, 0, 0});
+  TextureMap boost = makeMap(f);
+  boost.options.boost = 3.0f;
+  int bid = tex.add(boost, TextureRole::Color, diag);
+  TexColor boosted = tex.lookup(thread(), bid, wide);
+  EXPECT_LT(boosted.rgb.y, blended.rgb.y);  // narrower filter, less leakage
+}
+
+TEST_F(Fixture, ImfchanPicksEachChannel) {
+  std::string f = dir.file("chan.png");
+  testing::writeImage(f, 8, 8, 4, OIIO::TypeDesc::UINT8, [](int, int, int c) {
+    const float v[4] = {200, 100, 50, 150};
+    return v[c];
+  });
+  auto scalar = [&](char ch, TextureRole role = TextureRole::Scalar) {
+    TextureMap m = makeMap(f, "map_Ns");
+    m.options.imfchan = ch;
+    int id = tex.add(m, role, diag);
+    EXPECT_GE(id, 0);
+    return tex.lookupScalar(thread(), id, at(0.5f, 0.5f)).value;
+  };
+  EXPECT_NEAR(scalar('r'), 200 / 255.0f, 1e-6f);
+  EXPECT_NEAR(scalar('g'), 100 / 255.0f, 1e-6f);
+  EXPECT_NEAR(scalar('b'), 50 / 255.0f, 1e-6f);
+  EXPECT_NEAR(scalar('m'), 150 / 255.0f, 1e-6f);
+  const float lum = (0.2126f * 200 + 0.7152f * 100 + 0.0722f * 50) / 255.0f;
+  EXPECT_NEAR(scalar('l'), lum, 1e-5f);
+  EXPECT_NEAR(scalar(0), lum, 1e-5f);                               // default for scalar maps: l
+  EXPECT_NEAR(scalar(0, TextureRole::Decal), 150 / 255.0f, 1e-6f);  // default for decal: m
+  EXPECT_EQ(diag.warningCount(), 0u);
+  // The RGBA lookup of the same image keeps colour and alpha raw under alpha (no premultiply).
+  TextureMap raw = makeMap(f);
+  raw.options.colorspace = "Raw";
+  int rid = tex.add(raw, TextureRole::Color, diag);
+  TexColor c = tex.lookup(thread(), rid, at(0.5f, 0.5f));
+  EXPECT_NEAR(c.rgb.x, 200 / 255.0f, 1e-6f);
+  EXPECT_NEAR(c.alpha, 150 / 255.0f, 1e-6f);
+}
+
+TEST_F(Fixture, ImfchanZAndMissingAlphaFallBackToLuminance) {
+  std::string z = dir.file("depth.exr");
+  testing::writeImage(z, 4, 4, 4, OIIO::TypeDesc::FLOAT,
+                      [](int, int, int c) { return c == 3 ? 7.5f : 0.5f; }, {"R", "G", "B", "Z"});
+  TextureMap zm = makeMap(z, "disp");
+  zm.options.imfchan = 'z';
+  int zid = tex.add(zm, TextureRole::Scalar, diag);
+  ASSERT_GE(zid, 0);
+  EXPECT_FLOAT_EQ(tex.lookupScalar(thread(), zid, at(0.5f, 0.5f)).value, 7.5f);
+
+  std::string f = dir.file("rgb.png");
+  testing::writeImage(f, 4, 4, 3, OIIO::TypeDesc::UINT8,
+                      [](int, int, int c) { return c == 0 ? 255.0f : 0.0f; });
+  TextureMap m = makeMap(f, "decal");
+  int id = tex.add(m, TextureRole::Decal, diag);  // default m, but there is no alpha
+  ASSERT_GE(id, 0);
+  EXPECT_EQ(tex.info(id).imfchan, 'l');
+  EXPECT_EQ(diag.warningCount(), 1u);
+  EXPECT_NEAR(tex.lookupScalar(thread(), id, at(0.5f, 0.5f)).value, 0.2126f, 1e-5f);
+}
+
+TEST_F(Fixture, MmOnBlackMapDGivesBase) {
+  std::string f = dir.file("black.png");
+  testing::writeGrey8(f, 0);
+  TextureMap m = makeMap(f, "map_d");
+  m.options.mmBase = 0.2f;
+  m.options.mmGain = 0.8f;
+  int id = tex.add(m, TextureRole::Scalar, diag);
+  ASSERT_GE(id, 0);
+  EXPECT_FLOAT_EQ(tex.lookupScalar(thread(), id, at(0.3f, 0.3f)).value, 0.2f);
+}
+
+TEST_F(Fixture, DecalWithHalfAlphaMixesExactly) {
+  std::string f = dir.file("decal.png");
+  testing::writeImage(f, 8, 8, 4, OIIO::TypeDesc::UINT8, [](int, int, int c) {
+    const float v[4] = {255, 255, 255, 128};
+    return v[c];
+  });
+  int did = tex.add(makeMap(f, "decal"), TextureRole::Decal, diag);
+  ASSERT_GE(did, 0);
+  TexScalar delta = tex.lookupScalar(thread(), did, at(0.5f, 0.5f));
+  EXPECT_NEAR(delta.value, 128.0f / 255.0f, 1e-6f);
+  const Vec3f mapColor(1.0f, 0.5f, 0.0f), K(0.0f, 0.0f, 1.0f);
+  Vec3f mixed = mtl::decalBlend(mapColor, K, delta.value);
+  const float d = 128.0f / 255.0f;
+  EXPECT_NEAR(mixed.x, d, 1e-6f);
+  EXPECT_NEAR(mixed.y, 0.5f * d, 1e-6f);
+  EXPECT_NEAR(mixed.z, 1.0f - d, 1e-6f);
+  // Outside a clamped decal δ = 0 (K unchanged).
+  TextureMap c = makeMap(f, "decal");
+  c.options.clamp = true;
+  int cid = tex.add(c, TextureRole::Decal, diag);
+  TexScalar out = tex.lookupScalar(thread(), cid, at(1.5f, 0.5f));
+  EXPECT_FALSE(out.applied);
+  EXPECT_EQ(out.value, 0.0f);
+}
+
+TEST_F(Fixture, ZeroTurbulenceEqualsNoTurbulence) {
+  std::string f = dir.file("ramp.png");
+  testing::writeImage(f, 64, 64, 3, OIIO::TypeDesc::UINT8,
+                      [](int x, int y, int c) { return float(c == 0 ? 4 * x : 4 * y); });
+  int plain = tex.add(makeMap(f), TextureRole::Color, diag);
+  TextureMap t0 = makeMap(f);
+  t0.options.given.push_back("t");
+  t0.options.turbulence = Vec3f(0.0f);
+  int zero = tex.add(t0, TextureRole::Color, diag);
+  TextureMap t1 = makeMap(f);
+  t1.options.turbulence = Vec3f(0.5f, 0.5f, 0.0f);
+  int turb = tex.add(t1, TextureRole::Color, diag);
+  int moved = 0;
+  for (int i = 0; i < 64; ++i) {
+    TexCoord tc = at(0.23f + 0.007f * i, 0.27f);
+    tc.objectP = {0.37f * i, 1.3f, -0.21f * i};
+    TexColor a = tex.lookup(thread(), plain, tc), b = tex.lookup(thread(), zero, tc);
+    EXPECT_EQ(a.rgb, b.rgb);
+    if (!(tex.lookup(thread(), turb, tc).rgb == a.rgb)) ++moved;
+  }
+  EXPECT_GT(moved, 48);
+}
+
+TEST_F(Fixture, BumpHeightDerivativesAndBmZero) {
+  // A horizontal ramp: value = 4x/255 rising with u (exact 8-bit steps).
+  std::string f = dir.file("ramp.png");
+  testing::writeImage(f, 64, 64, 1, OIIO::TypeDesc::UINT8,
+                      [](int x, int, int) { return float(4 * x); });
+  const float slope = 4.0f * 64.0f / 255.0f;  // d value / du
+  TextureMap m = makeMap(f, "bump");
+  m.options.bumpMultiplier = 0.5f;
+  int id = tex.add(m, TextureRole::Bump, diag);
+  ASSERT_GE(id, 0);
+  TexScalar h = tex.lookupHeight(thread(), id, at(0.5f, 0.5f));
+  EXPECT_TRUE(h.applied);
+  EXPECT_NEAR(h.value, 0.5f * (124.0f + 128.0f) / 2.0f / 255.0f, 1e-3f);
+  EXPECT_NEAR(h.ddu, 0.5f * slope, 1e-3f);  // times bm
+  EXPECT_NEAR(h.ddv, 0.0f, 1e-4f);
+  m.options.bumpMultiplier = 0.0f;
+  int zid = tex.add(m, TextureRole::Bump, diag);
+  TexScalar z = tex.lookupHeight(thread(), zid, at(0.5f, 0.5f));
+  EXPECT_EQ(z.value, 0.0f);
+  EXPECT_EQ(z.ddu, 0.0f);
+  EXPECT_EQ(z.ddv, 0.0f);
+  // Under -s 2 2 the height changes twice as fast along u.
+  m.options.bumpMultiplier = 0.5f;
+  m.options.scale = {2, 2, 1};
+  int sid = tex.add(m, TextureRole::Bump, diag);
+  EXPECT_NEAR(tex.lookupHeight(thread(), sid, at(0.2f, 0.2f)).ddu, 2.0f * 0.5f * slope, 1e-3f);
+}
+
+TEST_F(Fixture, MissingFileWarnsOnceAndMapIsAbsent) {
+  TextureMap m = makeMap(dir.file("nope.png"));
+  m.resolvedPath.clear();  // the loader did not find it
+  EXPECT_EQ(tex.add(m, TextureRole::Color, diag, {"a.mtl"}), -1);
+  EXPECT_EQ(tex.add(m, TextureRole::Color, diag, {"a.mtl"}), -1);
+  EXPECT_EQ(diag.warningCount(), 1u);
+  EXPECT_EQ(diag.all()[0].line, 7);
+  // Resolved but deleted since: also one warning.
+  TextureMap gone = makeMap(dir.file("gone.png"));
+  EXPECT_EQ(tex.add(gone, TextureRole::Color, diag), -1);
+  EXPECT_EQ(tex.add(gone, TextureRole::Scalar, diag), -1);
+  EXPECT_EQ(diag.warningCount(), 2u);
+  // Lookups on an absent id are harmless and neutral.
+  EXPECT_FALSE(tex.lookup(thread(), -1, at(0.5f, 0.5f)).applied);
+  EXPECT_FALSE(tex.lookupScalar(thread(), -1, at(0.5f, 0.5f)).applied);
+}
+
+// CRC-32 (IEEE) for hand-made PNG chunks.
+uint32_t crc32(const std::string& s) {
+  uint32_t c = 0xffffffffu;
+  for (unsigned char b : s) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+std::string be32(uint32_t v) { return {char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; }
+
+TEST_F(Fixture, UnreadableAndAbsurdImagesNeverCrash) {
+  testing::writeBytes(dir.file("garbage.png"), "this is not a png at all");
+  testing::writeBytes(dir.file("empty.jpg"), "");
+  // A valid PNG header claiming 200000 x 200000 pixels (and no pixel data).
+  std::string ihdr = "IHDR" + be32(200000) + be32(200000) + std::string("\x08\x02\x00\x00\x00", 5);
+  std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + be32(13) + ihdr + be32(crc32(ihdr));
+  testing::writeBytes(dir.file("huge.png"), png);
+  // A truncated real image.
+  testing::writeQuadrants(dir.file("full.png"));
+  {
+    std::ifstream in(dir.file("full.png"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    testing::writeBytes(dir.file("truncated.png"), bytes.substr(0, bytes.size() / 2));
+  }
+  for (const char* name : {"garbage.png", "empty.jpg", "huge.png", "truncated.png"}) {
+    size_t before = diag.warningCount();
+    EXPECT_EQ(tex.add(makeMap(dir.file(name)), TextureRole::Color, diag), -1) << name;
+    EXPECT_EQ(diag.warningCount(), before + 1) << name;
+  }
+  EXPECT_EQ(tex.size(), 0u);
+}
+
+TEST_F(Fixture, ReflectionImageLookupUsesImageCoordinates) {
+  // Image lookups take OIIO (s, t) directly: t = 0.25 is the UPPER half (blue/white).
+  std::string f = dir.file("quad.png");
+  testing::writeQuadrants(f);
+  int id = tex.add(makeMap(f, "refl"), TextureRole::Reflection, diag);
+  ASSERT_GE(id, 0);
+  expectRgb(tex.lookupImage(thread(), id, 0.25f, 0.25f, 0, 0, 0, 0), {0, 0, 1});
+  expectRgb(tex.lookupImage(thread(), id, 0.75f, 0.75f, 0, 0, 0, 0), {0, 1, 0});
+  // A blur mixes neighbours.
+  TexColor sharp = tex.lookupImage(thread(), id, 0.25f, 0.4f, 0, 0, 0, 0);
+  EXPECT_EQ(sharp.rgb.x, 0.0f);
+  TexColor blurred = tex.lookupImage(thread(), id, 0.25f, 0.4f, 0, 0, 0, 0, 0.5f, 0.5f);
+  EXPECT_GT(blurred.rgb.x, 0.05f);
+}
+
+}  // namespace
+}  // namespace illum
