@@ -59,7 +59,7 @@ illum_module(illum_lights lights)
 illum_link(illum_lights illum_core illum_scene illum_shaders illum_film)
 
 illum_module(illum_integrators integrators)
-illum_link(illum_integrators illum_core illum_scene illum_accel illum_lights
+illum_link(illum_integrators illum_core illum_scene illum_accel illum_lights illum_texture
   illum_shaders illum_film)
 
 illum_module(illum_app_lib app)

@@ -37,6 +37,19 @@ struct Lobe {
   Vec3f energyScale{1.0f}; // energy rule factor applied to both branches of the split
   // Rays sampled from this lobe see only the reflection map / environment (illum 8, 9).
   bool traceOff = false;
+  // Rays sampled from this lobe that leave the scene see the material's `refl` map instead of
+  // the environment (obj-mtl-spec.md §2.10).
+  bool reflectionMapped = false;
+};
+
+// eval() of every non-delta lobe at once, split by what the lobes' rays can reach: the
+// multiple-importance weights of a light must only count the lobes whose rays can hit it.
+struct BsdfEval {
+  Vec3f f{0.0f};     // f * |cos| of all non-delta lobes
+  Vec3f fEnv{0.0f};  // ... of the lobes whose escaping rays see the environment
+  float pdf = 0;        // combined pdf of sampling wi
+  float pdfTraced = 0;  // part from lobes whose rays see scene geometry
+  float pdfEnv = 0;     // part from lobes whose escaping rays see the environment
 };
 
 // Below this GGX alpha the lobe is treated as an exact mirror (DESIGN.md §4).
@@ -50,6 +63,8 @@ struct BsdfSample {
   bool transmitted = false;  // wi is on the other side of the surface
   bool straightOn = false;   // the thin-glass pass-through: direction unchanged
   bool traceOff = false;     // the ray sees only the reflection map / environment
+  bool reflectionMapped = false;  // if it leaves the scene it sees the material's `refl`
+  float pdfTraced = 0, pdfEnv = 0;  // as in BsdfEval (non-delta samples)
 };
 
 class Bsdf {
@@ -91,37 +106,46 @@ class Bsdf {
     return false;
   }
 
+  // f * |cos(wi, shading normal)| summed over the non-delta lobes, with the pdfs of BsdfEval.
+  BsdfEval evalAll(const Vec3f& woWorld, const Vec3f& wiWorld) const {
+    BsdfEval e;
+    if (dot(wiWorld, ng_) <= 0 || dot(woWorld, ng_) <= 0) return e;
+    Vec3f wo = frame_.toLocal(woWorld), wi = frame_.toLocal(wiWorld);
+    for (int i = 0; i < count_; ++i) {
+      const Lobe& l = lobes_[i];
+      Vec3f f(0.0f);
+      float p = 0;
+      switch (l.kind) {
+        case LobeKind::Lambert:
+          f = l.weight * lambert::evalCos(wo, wi);
+          p = pick_[i] * lambert::pdf(wo, wi);
+          break;
+        case LobeKind::Microfacet:
+          f = l.weight * microfacet_reflection::evalCos(wo, wi, l.alpha, l.fresnel, l.f0);
+          p = pick_[i] * microfacet_reflection::pdf(wo, wi, l.alpha);
+          break;
+        default:
+          continue;
+      }
+      e.f += f;
+      e.pdf += p;
+      if (!l.traceOff) e.pdfTraced += p;
+      if (!l.reflectionMapped) {
+        e.fEnv += f;
+        e.pdfEnv += p;
+      }
+    }
+    return e;
+  }
+
   // f * |cos(wi, shading normal)| summed over the non-delta lobes; *pdfOut the combined pdf
   // of sampling wi; *pdfTracedOut the part of it from lobes whose rays see scene geometry.
   Vec3f eval(const Vec3f& woWorld, const Vec3f& wiWorld, float* pdfOut,
              float* pdfTracedOut = nullptr) const {
-    if (pdfOut) *pdfOut = 0;
-    if (pdfTracedOut) *pdfTracedOut = 0;
-    if (dot(wiWorld, ng_) <= 0 || dot(woWorld, ng_) <= 0) return Vec3f(0.0f);
-    Vec3f wo = frame_.toLocal(woWorld), wi = frame_.toLocal(wiWorld);
-    Vec3f f(0.0f);
-    float pdf = 0, traced = 0;
-    for (int i = 0; i < count_; ++i) {
-      const Lobe& l = lobes_[i];
-      float p = 0;
-      switch (l.kind) {
-        case LobeKind::Lambert:
-          f += l.weight * lambert::evalCos(wo, wi);
-          p = pick_[i] * lambert::pdf(wo, wi);
-          break;
-        case LobeKind::Microfacet:
-          f += l.weight * microfacet_reflection::evalCos(wo, wi, l.alpha, l.fresnel, l.f0);
-          p = pick_[i] * microfacet_reflection::pdf(wo, wi, l.alpha);
-          break;
-        default:
-          break;
-      }
-      pdf += p;
-      if (!l.traceOff) traced += p;
-    }
-    if (pdfOut) *pdfOut = pdf;
-    if (pdfTracedOut) *pdfTracedOut = traced;
-    return f;
+    BsdfEval e = evalAll(woWorld, wiWorld);
+    if (pdfOut) *pdfOut = e.pdf;
+    if (pdfTracedOut) *pdfTracedOut = e.pdfTraced;
+    return e.f;
   }
 
   bool sample(const Vec3f& woWorld, float uLobe, Vec2f u, BsdfSample& out) const {
@@ -160,6 +184,7 @@ class Bsdf {
     out.wi = frame_.toWorld(s.wi);
     out.transmitted = transmitted;
     out.traceOff = l.traceOff;
+    out.reflectionMapped = l.reflectionMapped;
     out.straightOn = l.kind == LobeKind::PassThrough;
     if (l.kind == LobeKind::PassThrough) out.wi = -woWorld;  // exactly straight on
     // The sampled side must agree with the geometric normal, or light would leak.
@@ -167,16 +192,19 @@ class Bsdf {
     if (s.delta) {
       out.delta = true;
       out.pdf = pick_[chosen];
+      out.pdfTraced = l.traceOff ? 0 : out.pdf;
+      out.pdfEnv = l.reflectionMapped ? 0 : out.pdf;
       Vec3f w = l.kind == LobeKind::Dielectric ? s.weight : l.weight * s.weight;
       out.weight = w / pick_[chosen];
       return true;
     }
     out.delta = false;
-    float pdf = 0;
-    out.weight = eval(woWorld, out.wi, &pdf);
-    if (!(pdf > 0)) return false;
-    out.pdf = pdf;
-    out.weight = out.weight / pdf;
+    BsdfEval e = evalAll(woWorld, out.wi);
+    if (!(e.pdf > 0)) return false;
+    out.pdf = e.pdf;
+    out.pdfTraced = e.pdfTraced;
+    out.pdfEnv = e.pdfEnv;
+    out.weight = e.f / e.pdf;
     return true;
   }
 

@@ -48,10 +48,12 @@ struct MaterialParams {
   Vec3f ke{0.0f};
   Vec3f tf{1.0f};
   float alpha = 1.0f;     // GGX roughness from Ns
+  float ns = 0.0f;        // Ns as written (map_Ns multiplies it before the roughness mapping)
   float ni = 1.0f;
   float d = 1.0f;
   bool halo = false;      // d -halo: d = 1 - |N.V| (1 - d)
-  int reflectionMap = -1; // `refl` environment for escaping specular rays (none yet)
+  bool dissolveMapped = false;  // map_d varies d over the surface
+  int reflectionMap = -1; // `refl` environment for escaping specular rays; -1 = none
 
   bool emissive() const { return maxComponent(ke) > 0; }
   // The dissolve value seen along a direction making cosine `cosNV` with the normal.
@@ -59,7 +61,7 @@ struct MaterialParams {
     return halo ? 1 - std::fabs(cosNV) * (1 - d) : d;
   }
   // Whether d acts as stochastic coverage at hits (every model but 4, 9, 10).
-  bool hasCoverage() const { return !thinGlass && !matte && (halo || d < 1); }
+  bool hasCoverage() const { return !thinGlass && !matte && (halo || d < 1 || dissolveMapped); }
   // Whether shadow rays can pass (partly) through it: coverage, thin glass, the matte.
   bool shadowTransparent() const { return matte || hasCoverage() || thinGlass; }
 };
@@ -108,7 +110,8 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
   p.ks = in.hasKs ? clampColor(in.Ks, "Ks") : Vec3f(0.0f);
   p.ke = in.hasKe ? clampColor(in.Ke, "Ke") : Vec3f(0.0f);
   p.tf = in.hasTf ? clampColor(in.Tf, "Tf") : Vec3f(1.0f);
-  p.alpha = alphaFromNs(in.hasNs ? in.Ns : 0.0f);
+  p.ns = in.hasNs ? std::max(in.Ns, 0.0f) : 0.0f;
+  p.alpha = alphaFromNs(p.ns);
   p.d = in.hasD ? clamp01(in.d) : (in.hasTr ? clamp01(1 - in.Tr) : 1.0f);
   p.halo = in.dHalo;
   if (in.hasD && in.hasTr) out.notes.push_back("both d and Tr given: d wins");
@@ -239,6 +242,7 @@ inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
   gloss.alpha = p.alpha;
   gloss.weight = p.ks;
   gloss.traceOff = p.traceOff;
+  gloss.reflectionMapped = p.reflectionMap >= 0;
 
   switch (p.model) {
     case 1:
@@ -279,6 +283,7 @@ inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
       glass.eta = c.front ? p.ni : 1 / p.ni;
       glass.weight = p.ks;
       glass.transmit = c.front ? p.tf : Vec3f(1.0f);
+      glass.reflectionMapped = p.reflectionMap >= 0;
       const Vec3f wo(0, 0, cosO);
       dielectric::Split s = p.model == 6
                                 ? dielectric::constantSplit(wo, glass.eta, glass.weight,

@@ -12,10 +12,37 @@ namespace illum {
 
 namespace {
 
-void printTexture(std::ostream& out, const char* slot, const std::optional<TextureMap>& map) {
+std::string optionsText(const TextureOptions& o) {
+  std::string s;
+  for (const auto& g : o.given) s += (s.empty() ? "" : " ") + g;
+  return s.empty() ? "defaults" : s;
+}
+
+void printTexture(std::ostream& out, const char* slot, const std::optional<TextureMap>& map,
+                  const SceneTextures* textures) {
   if (!map) return;
-  out << fmt::format("      {} {} -> {}\n", slot, map->file,
-                     map->resolvedPath.empty() ? "(not found)" : map->resolvedPath);
+  if (map->resolvedPath.empty()) {
+    out << fmt::format("      {} {} -> (not found)\n", slot, map->file);
+    return;
+  }
+  // Find its registration to report the colour space and the cached .tx.
+  const TextureInfo* info = nullptr;
+  if (textures)
+    for (size_t i = 0; i < textures->textures().size(); ++i) {
+      const TextureInfo& ti = textures->textures().info(int(i));
+      if (ti.resolvedPath == map->resolvedPath && ti.keyword == map->keyword) info = &ti;
+    }
+  out << fmt::format("      {} {} -> {}\n", slot, map->file, map->resolvedPath);
+  if (info) {
+    out << fmt::format("          {}x{}, {} channels, colour space {}{}, options: {}\n",
+                       info->width, info->height, info->channels,
+                       info->colorspace.empty() ? "raw (data)" : info->colorspace,
+                       info->imfchan ? fmt::format(", channel {}", info->imfchan) : "",
+                       optionsText(map->options));
+    out << fmt::format("          cached as {}\n", info->txPath);
+  } else {
+    out << fmt::format("          options: {} (not loaded)\n", optionsText(map->options));
+  }
 }
 
 }  // namespace
@@ -36,6 +63,7 @@ int runInfo(const InfoOptions& opt) {
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
   try {
     loadPreparedScene(scene, load, diagnostics);
+    loadTextures(scene, diagnostics);
   } catch (const LoadError& e) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitLoad;
@@ -118,17 +146,23 @@ int runInfo(const InfoOptions& opt) {
                        interp.summary);
     for (const auto& n : interp.notes) out << "      note: " << n << '\n';
     for (const auto& w : interp.warnings) out << "      warning: " << w << '\n';
-    printTexture(out, "map_Ka", m.map_Ka);
-    printTexture(out, "map_Kd", m.map_Kd);
-    printTexture(out, "map_Ks", m.map_Ks);
-    printTexture(out, "map_Ke", m.map_Ke);
-    printTexture(out, "map_Ns", m.map_Ns);
-    printTexture(out, "map_d", m.map_d);
-    printTexture(out, "decal", m.decal);
-    printTexture(out, "disp", m.disp);
-    printTexture(out, "bump", m.bump);
-    printTexture(out, "norm", m.norm);
-    printTexture(out, "refl", m.reflSphere);
+    printTexture(out, "map_Ka", m.map_Ka, scene.textures.get());
+    printTexture(out, "map_Kd", m.map_Kd, scene.textures.get());
+    printTexture(out, "map_Ks", m.map_Ks, scene.textures.get());
+    printTexture(out, "map_Ke", m.map_Ke, scene.textures.get());
+    printTexture(out, "map_Ns", m.map_Ns, scene.textures.get());
+    printTexture(out, "map_d", m.map_d, scene.textures.get());
+    printTexture(out, "decal", m.decal, scene.textures.get());
+    printTexture(out, "disp", m.disp, scene.textures.get());
+    printTexture(out, "bump", m.bump, scene.textures.get());
+    printTexture(out, "norm", m.norm, scene.textures.get());
+    printTexture(out, "refl -type sphere", m.reflSphere, scene.textures.get());
+    static const char* kFaces[6] = {"refl -type cube_top",  "refl -type cube_bottom",
+                                    "refl -type cube_front", "refl -type cube_back",
+                                    "refl -type cube_left",  "refl -type cube_right"};
+    for (size_t f = 0; f < 6; ++f) printTexture(out, kFaces[f], m.reflCube[f], scene.textures.get());
+    printTexture(out, "map_Pr", m.map_Pr, scene.textures.get());
+    printTexture(out, "map_Pm", m.map_Pm, scene.textures.get());
     if (!m.otherStatements.empty()) {
       std::string kws;
       for (const auto& st : m.otherStatements) kws += " " + st.keyword;

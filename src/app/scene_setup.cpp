@@ -75,7 +75,20 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   }
 }
 
+void loadTextures(PreparedScene& scene, Diagnostics& diagnostics) {
+  if (scene.textures) return;
+  auto t0 = std::chrono::steady_clock::now();
+  scene.textures = std::make_unique<SceneTextures>();
+  scene.textures->load(scene.model, diagnostics);
+  if (scene.textures->anyDisplacement()) {
+    scene.displacedMesh = scene.textures->displace(scene.model.mesh, diagnostics);
+    scene.displaced = true;
+  }
+  scene.textureSeconds = secondsSince(t0);
+}
+
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
+  loadTextures(scene, diagnostics);
   auto t0 = std::chrono::steady_clock::now();
   const SceneDescription& d = scene.description;
   std::vector<MaterialParams> params;
@@ -112,9 +125,12 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   } else {
     scene.environmentSummary = "none (black)";
   }
-  Camera camera = makeCamera(d.camera, scene.model.bounds, d.render.width, d.render.height);
-  scene.renderScene = buildRenderScene(scene.model.mesh, std::move(params), scene.model.bounds,
-                                       d.lights, std::move(env), camera);
+  Bounds3f bounds = scene.model.bounds;
+  if (scene.displaced)
+    for (const Vec3f& p : scene.displacedMesh.positions) bounds.extend(p);
+  Camera camera = makeCamera(d.camera, bounds, d.render.width, d.render.height);
+  scene.renderScene = buildRenderScene(scene.renderMesh(), std::move(params), bounds, d.lights,
+                                       std::move(env), camera, scene.textures.get());
   scene.buildSeconds = secondsSince(t0);
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "integrators/material_textures.h"
 #include "integrators/render_scene.h"
 #include "mtl/illum_table.h"
 #include "scene/model.h"
@@ -24,15 +25,23 @@ struct PreparedScene {
   Model model;
   std::vector<MaterialInterpretation> interpretations;  // index = Model::materials
   std::string environmentSummary;
-  double loadSeconds = 0, buildSeconds = 0;
+  double loadSeconds = 0, buildSeconds = 0, textureSeconds = 0;
+  std::unique_ptr<SceneTextures> textures;   // null until loadTextures()
+  TriangleMesh displacedMesh;                // the mesh rendered when `disp` maps exist
+  bool displaced = false;
   std::unique_ptr<RenderScene> renderScene;  // null until buildRender()
+  const TriangleMesh& renderMesh() const { return displaced ? displacedMesh : model.mesh; }
 };
 
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
 // when the OBJ itself cannot be read.
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);
 
-// Environment, camera, lights and BVH. Warns (never fails) on a missing environment map.
+// Registers the texture maps (converting new images into the .tx cache) and applies `disp`.
+void loadTextures(PreparedScene& scene, Diagnostics& diagnostics);
+
+// Textures (if not loaded yet), environment, camera, lights and BVH. Warns (never fails) on a
+// missing environment map.
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics);
 
 }  // namespace illum

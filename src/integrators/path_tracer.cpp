@@ -73,6 +73,18 @@ float lightSampleTransmittance(const RenderScene& scene, const Vec3f& p, const V
   return shadowTransmittance(scene, origin, d / dist, dist * (1 - 1e-4f));
 }
 
+// Radiance seen by a ray leaving the scene: the `refl` map of the specular lobe that sent it
+// (no MIS: light sampling never covers it), else the environment, MIS-weighted against
+// environment light sampling with the pdf of the lobes that see the environment.
+Vec3f escaped(const RenderScene& scene, Textures::Perthread* thread, const Vec3f& dir,
+              int reflectionMap, bool prevDelta, float prevPdfEnv) {
+  if (reflectionMap >= 0) return scene.textures->reflectionRadiance(thread, reflectionMap, dir);
+  const Environment& env = scene.lights.environment();
+  if (!env.active()) return Vec3f(0.0f);
+  float w = prevDelta ? 1.0f : powerHeuristic(prevPdfEnv, scene.lights.pdfEnvironment(dir));
+  return env.radiance(dir) * w;
+}
+
 }  // namespace
 
 float shadowTransmittance(const RenderScene& scene, const Vec3f& origin, const Vec3f& dir,
@@ -85,9 +97,12 @@ float shadowTransmittance(const RenderScene& scene, const Vec3f& origin, const V
     RayHit hit;
     if (!scene.rays.intersect(o, dir, remaining, hit)) return T;
     if (isLightGeometry(scene, hit.geometry)) return 0;
-    const SurfacePoint s = meshSurface(*scene.mesh, hit, -dir);
-    const MaterialParams& m = scene.materials[s.material];
+    SurfacePoint s = meshSurface(*scene.mesh, hit, -dir);
+    MaterialParams m = scene.materials[s.material];
     if (!m.shadowTransparent()) return 0;
+    if (m.dissolveMapped)  // map_d: the coverage varies over the surface
+      applyMaterialMaps(*scene.textures, scene.textures->textures().threadInfo(), *scene.mesh,
+                        hit.primitive, hit.u, hit.v, s.p, dir, 0.0f, m, s.ns, s.ng);
     if (!m.matte) T *= 1 - clamp01(m.dissolve(dot(s.ns, dir)));
     if (T <= 0) return 0;
     Vec3f next = offsetRayOrigin(s.p, -s.ng);
@@ -108,6 +123,12 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
   Vec3f prevP;
   const LightSet& lights = scene.lights;
   int passes = 0;
+  const SceneTextures* textures = scene.textures;
+  Textures::Perthread* texThread = textures ? textures->textures().threadInfo() : nullptr;
+  const bool anyMaps = textures && textures->anyMaps();
+  // Ray cone for texture footprints (an approximation of ray differentials).
+  float coneWidth = scene.cameraFootprint, coneSpread = scene.cameraSpread;
+  int reflectionMap = -1;  // the `refl` an escaping ray would see (set by specular lobes)
 
   sampler.startCamera();
   sampler.next2();  // the pixel jitter, drawn by the caller
@@ -117,11 +138,7 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
   for (int segment = 1;;) {
     RayHit hit;
     if (!scene.rays.intersect(origin, dir, INFINITY, hit)) {
-      const Environment& env = lights.environment();
-      if (env.active()) {
-        float w = prevDelta ? 1.0f : powerHeuristic(prevPdf, lights.pdfEnvironment(dir));
-        L += beta * env.radiance(dir) * w;
-      }
+      L += beta * escaped(scene, texThread, dir, reflectionMap, prevDelta, prevPdf);
       break;
     }
     const Vec3f wo = -dir;
@@ -142,8 +159,12 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
       break;
     }
 
-    const SurfacePoint s = meshSurface(*scene.mesh, hit, wo);
-    const MaterialParams& m = scene.materials[s.material];
+    SurfacePoint s = meshSurface(*scene.mesh, hit, wo);
+    MaterialParams m = scene.materials[s.material];
+    const float footprint = coneWidth + coneSpread * hit.t;
+    if (anyMaps)
+      applyMaterialMaps(*textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p, dir,
+                        footprint, m, s.ns, s.ng);
 
     // Pass straight through: the shadow matte always, dissolved surfaces with probability 1 - d.
     bool passThrough = m.matte;
@@ -164,6 +185,7 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     if (passThrough) {
       if (++passes > kMaxPassThroughs) break;
       origin = offsetRayOrigin(s.p, -s.ng);
+      coneWidth = footprint;
       continue;  // same direction, same segment, MIS state unchanged
     }
     if (segment == 1) result.alpha = 1;
@@ -203,14 +225,16 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     if (bsdf.hasNonDelta() && !lights.empty()) {
       LightSample ls;
       if (lights.sample(s.p, uLight, uLightPos, ls) && ls.pdf > 0) {
-        float bsdfPdf = 0, bsdfPdfTraced = 0;
-        Vec3f f = bsdf.eval(wo, ls.wi, &bsdfPdf, &bsdfPdfTraced);
+        // Only the lobes whose rays could have reached this light share its MIS weight:
+        // trace-off lobes never reach geometry, refl-mapped lobes never the environment (and
+        // do not see it at all: their escaping rays see the refl map).
+        const BsdfEval e = bsdf.evalAll(wo, ls.wi);
+        const Vec3f f = ls.environment ? e.fEnv : e.f;
         if (!isBlack(f)) {
           float T = lightSampleTransmittance(scene, s.p, s.ng, ls);
           if (T > 0) {
-            // Rays of trace-off lobes never reach geometry lights, only the environment.
             float w = ls.delta ? 1.0f
-                               : powerHeuristic(ls.pdf, ls.environment ? bsdfPdf : bsdfPdfTraced);
+                               : powerHeuristic(ls.pdf, ls.environment ? e.pdfEnv : e.pdfTraced);
             L += beta * f * ls.Li * (T * w / ls.pdf);
           }
         }
@@ -221,6 +245,7 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     if (!bsdf.sample(wo, uLobe, uDir, bs)) break;
     beta *= bs.weight;
     if (isBlack(beta) || !isFinite(beta)) break;
+    coneWidth = footprint;
     if (bs.straightOn) {
       // Thin glass lets the ray go on unchanged: like coverage, the MIS state of the previous
       // scattering vertex still describes how this direction was chosen.
@@ -229,22 +254,16 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
       continue;
     }
     prevDelta = bs.delta;
-    prevPdf = bs.pdf;
-    prevPdfTraced = bs.traceOff ? 0.0f : bs.pdf;
-    if (!bs.delta && !bs.traceOff) {
-      float total = 0, traced = 0;
-      bsdf.eval(wo, bs.wi, &total, &traced);
-      prevPdfTraced = traced;
-    }
+    prevPdf = bs.pdfEnv;  // what an escaping ray's MIS weight against the environment needs
+    prevPdfTraced = bs.pdfTraced;
     prevP = s.p;
+    reflectionMap = bs.reflectionMapped ? m.reflectionMap : -1;
+    // Rough bounces widen the footprint (filtering matters little after them).
+    if (!bs.delta) coneSpread += 0.1f;
 
     if (bs.traceOff) {
-      // Ray trace off (illum 8, 9): the reflection sees the environment only, never geometry.
-      const Environment& env = lights.environment();
-      if (env.active()) {
-        float w = prevDelta ? 1.0f : powerHeuristic(prevPdf, lights.pdfEnvironment(bs.wi));
-        L += beta * env.radiance(bs.wi) * w;
-      }
+      // Ray trace off (illum 8, 9): the reflection sees only `refl` or the environment.
+      L += beta * escaped(scene, texThread, bs.wi, reflectionMap, prevDelta, prevPdf);
       break;
     }
 

@@ -6,11 +6,25 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
                                               std::vector<MaterialParams> materials,
                                               const Bounds3f& bounds,
                                               std::vector<LightDesc> sceneLights,
-                                              Environment environment, const Camera& camera) {
+                                              Environment environment, const Camera& camera,
+                                              const SceneTextures* textures) {
   auto scene = std::make_unique<RenderScene>();
   scene->mesh = &mesh;
   scene->materials = std::move(materials);
   scene->camera = camera;
+  scene->textures = textures;
+  if (textures) {
+    for (size_t i = 0; i < scene->materials.size(); ++i) {
+      scene->materials[i].reflectionMap = textures->reflectionOf(uint32_t(i));
+      scene->materials[i].dissolveMapped = textures->maps(uint32_t(i)).d >= 0;
+    }
+  }
+  // One pixel's footprint: constant for orthographic cameras, growing with distance for
+  // perspective ones (the angle one pixel subtends).
+  if (camera.orthographic)
+    scene->cameraFootprint = 2 * camera.halfHeight / float(camera.height);
+  else
+    scene->cameraSpread = 2 * camera.tanHalfFovY / float(camera.height);
 
   LightSetInputs in;
   in.positions = &mesh.positions;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "accel/ray_scene.h"
+#include "integrators/material_textures.h"
 #include "lights/light_set.h"
 #include "mtl/illum_table.h"
 #include "scene/camera.h"
@@ -27,6 +28,9 @@ struct RenderScene {
   // Some material lets shadow rays through (dissolve, thin glass, matte): shadow rays then walk
   // through surfaces instead of a plain occlusion query.
   bool anyShadowTransparent = false;
+  const SceneTextures* textures = nullptr;  // null: no maps of any kind
+  // The camera's ray cone: footprint width at the camera and growth per unit distance.
+  float cameraFootprint = 0, cameraSpread = 0;
 };
 
 // Builds the BVH (high quality) and the light set. `mesh` must outlive the RenderScene.
@@ -34,6 +38,7 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
                                               std::vector<MaterialParams> materials,
                                               const Bounds3f& bounds,
                                               std::vector<LightDesc> sceneLights,
-                                              Environment environment, const Camera& camera);
+                                              Environment environment, const Camera& camera,
+                                              const SceneTextures* textures = nullptr);
 
 }  // namespace illum
