@@ -1,0 +1,270 @@
+// Texture maps and their options rendered as a user would meet them (obj-mtl-spec.md §2.6-2.10):
+// an orthographic camera looking at a unit quad whose texture coordinates equal its positions,
+// unlit (illum 0: the pixel is K exactly) or lit, reading back pixels.
+#include <OpenImageIO/imageio.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "test_scene.h"
+
+namespace illum {
+namespace {
+
+using testing::renderScene;
+using testing::TempDir;
+
+// Writes an 8-bit image; `pixel(x, y, c)` gives channel c of the texel at column x, row y (row 0
+// at the top of the image, i.e. v = 1).
+template <typename F>
+void writePng(const std::filesystem::path& path, int w, int h, int channels, F pixel) {
+  std::vector<unsigned char> data(size_t(w) * size_t(h) * size_t(channels));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < channels; ++c)
+        data[(size_t(y) * size_t(w) + size_t(x)) * size_t(channels) + size_t(c)] =
+            (unsigned char)pixel(x, y, c);
+  auto out = OIIO::ImageOutput::create(path.string());
+  ASSERT_TRUE(out);
+  OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:UnassociatedAlpha", 1);  // store the values as given
+  ASSERT_TRUE(out->open(path.string(), spec));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, data.data()));
+  out->close();
+}
+
+// 64x64: lower-left red, lower-right green, upper-left blue, upper-right white ("lower" = the
+// bottom rows of the image = v < 0.5).
+void writeQuadrants(const std::filesystem::path& path) {
+  writePng(path, 64, 64, 3, [](int x, int y, int c) {
+    bool right = x >= 32, upper = y < 32;
+    static const int colors[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 255}};
+    const int* col = colors[(upper ? 2 : 0) + (right ? 1 : 0)];
+    return col[c];
+  });
+}
+
+class TextureScene : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // A private texture cache per test, so tests neither share nor pollute the user's cache.
+    cache_ = dir_.path() / "tx-cache";
+    setenv("ILLUM_TEXTURE_CACHE", cache_.c_str(), 1);
+    writeQuadrants(dir_.path() / "quadrants.png");
+    writePng(dir_.path() / "white.png", 4, 4, 3, [](int, int, int) { return 255; });
+    writePng(dir_.path() / "black.png", 4, 4, 3, [](int, int, int) { return 0; });
+    writePng(dir_.path() / "grey128.png", 4, 4, 3, [](int, int, int) { return 128; });
+    // Distinct channels: r 51 (0.2), g 102 (0.4), b 153 (0.6), a 204 (0.8).
+    writePng(dir_.path() / "channels.png", 4, 4, 4,
+             [](int, int, int c) { return 51 * (c + 1); });
+    writePng(dir_.path() / "halfmask.png", 4, 4, 4,
+             [](int, int, int c) { return c == 3 ? 128 : 255; });
+    // A height field with structure everywhere (for bump).
+    writePng(dir_.path() / "bumps.png", 32, 32, 1, [](int x, int y, int) {
+      return int(127.5 + 127.5 * std::sin(x * 0.6) * std::cos(y * 0.45));
+    });
+  }
+  void TearDown() override { unsetenv("ILLUM_TEXTURE_CACHE"); }
+
+  // Renders the unit quad with material body `mtl` (newmtl m is added); `vt` false: the face
+  // has no texture coordinates.
+  testing::RenderOutput render(const std::string& mtl, bool vt = true, int spp = 4,
+                               const std::string& extra = "") {
+    dir_.write("q.mtl", "newmtl m\n" + mtl + "\n");
+    std::string obj = "mtllib q.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+    obj += vt ? "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n" : "f 1 2 3 4\n";
+    dir_.write("q.obj", obj);
+    auto scene = dir_.write(
+        "q.toml", "obj = \"q.obj\"\n[camera]\ntype = \"orthographic\"\nfrom = [0.5, 0.5, 5]\n"
+                  "to = [0.5, 0.5, 0]\nheight = 1\n[render]\nwidth = 16\nheight = 16\nspp = " +
+                      std::to_string(spp) + "\nmax_depth = 4\n" + extra);
+    return renderScene(scene);
+  }
+
+  // Pixel at texture coordinates (u, v) of the quad.
+  static const float* at(const ImageRGBA& img, float u, float v) {
+    return img.at(int(u * 16), int((1 - v) * 16));
+  }
+  static void expectColor(const float* p, Vec3f c, const char* what, float tol = 1e-5f) {
+    EXPECT_NEAR(p[0], c.x, tol) << what;
+    EXPECT_NEAR(p[1], c.y, tol) << what;
+    EXPECT_NEAR(p[2], c.z, tol) << what;
+  }
+
+  TempDir dir_;
+  std::filesystem::path cache_;
+};
+
+const Vec3f kRed(1, 0, 0), kGreen(0, 1, 0), kBlue(0, 0, 1), kWhite(1, 1, 1);
+
+TEST_F(TextureScene, MapKdShowsTheTextureUprightWithVUp) {
+  auto out = render("Kd 1 1 1\nillum 0\nmap_Kd quadrants.png");
+  expectColor(at(out.image, 0.2f, 0.2f), kRed, "lower left");
+  expectColor(at(out.image, 0.8f, 0.2f), kGreen, "lower right");
+  expectColor(at(out.image, 0.2f, 0.8f), kBlue, "upper left");
+  expectColor(at(out.image, 0.8f, 0.8f), kWhite, "upper right");
+}
+
+TEST_F(TextureScene, OffsetHalfSwapsTheQuadrants) {
+  auto out = render("Kd 1 1 1\nillum 0\nmap_Kd -o 0.5 0.5 quadrants.png");
+  expectColor(at(out.image, 0.2f, 0.2f), kWhite, "lower left shows upper right");
+  expectColor(at(out.image, 0.8f, 0.2f), kBlue, "lower right shows upper left");
+  expectColor(at(out.image, 0.2f, 0.8f), kGreen, "upper left shows lower right");
+  expectColor(at(out.image, 0.8f, 0.8f), kRed, "upper right shows lower left");
+}
+
+TEST_F(TextureScene, ScaleTwoRepeatsTwice) {
+  auto out = render("Kd 1 1 1\nillum 0\nmap_Kd -s 2 2 quadrants.png");
+  for (float u0 : {0.0f, 0.5f})
+    for (float v0 : {0.0f, 0.5f}) {
+      expectColor(at(out.image, u0 + 0.1f, v0 + 0.1f), kRed, "tile lower left");
+      expectColor(at(out.image, u0 + 0.4f, v0 + 0.1f), kGreen, "tile lower right");
+      expectColor(at(out.image, u0 + 0.1f, v0 + 0.4f), kBlue, "tile upper left");
+      expectColor(at(out.image, u0 + 0.4f, v0 + 0.4f), kWhite, "tile upper right");
+    }
+}
+
+TEST_F(TextureScene, ClampShowsOneCopyAndThePlainMaterialElsewhere) {
+  auto out = render("Kd 0.25 0.5 0.75\nillum 0\nmap_Kd -s 2 2 -clamp on quadrants.png");
+  expectColor(at(out.image, 0.1f, 0.1f), Vec3f(0.25f, 0, 0), "the copy, lower left: Kd x red");
+  expectColor(at(out.image, 0.4f, 0.4f), Vec3f(0.25f, 0.5f, 0.75f) * kWhite, "copy upper right");
+  expectColor(at(out.image, 0.8f, 0.2f), Vec3f(0.25f, 0.5f, 0.75f), "outside: plain Kd");
+  expectColor(at(out.image, 0.2f, 0.8f), Vec3f(0.25f, 0.5f, 0.75f), "outside: plain Kd");
+  expectColor(at(out.image, 0.8f, 0.8f), Vec3f(0.25f, 0.5f, 0.75f), "outside: plain Kd");
+}
+
+TEST_F(TextureScene, Srgb128BecomesLinear0_2158) {
+  auto out = render("Kd 1 1 1\nillum 0\nmap_Kd grey128.png");
+  // sRGB decode of 128/255: ((0.50196 + 0.055) / 1.055)^2.4 = 0.21586.
+  expectColor(at(out.image, 0.5f, 0.5f), Vec3f(0.21586f), "grey 128", 1e-3f);
+}
+
+TEST_F(TextureScene, MmOnABlackDissolveMapGivesAlphaBase) {
+  auto out = render("Kd 0.5 0.5 0.5\nillum 1\nmap_d -mm 0.2 0.8 black.png", true, 256,
+                    "[environment]\ncolor = [1, 1, 1]\n");
+  double sum = 0, sum2 = 0;
+  const size_t n = size_t(16 * 16);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      sum += out.image.at(x, y)[3];
+      sum2 += double(out.image.at(x, y)[3]) * out.image.at(x, y)[3];
+    }
+  double mean = sum / double(n), var = sum2 / double(n) - mean * mean;
+  EXPECT_NEAR(mean, 0.2, 4 * std::sqrt(var / double(n)) + 1e-4);
+}
+
+// `-imfchan` picks each channel; read through a decal so the pixel is the channel value exactly
+// (K = white map x delta + black Kd x (1 - delta) = delta).
+TEST_F(TextureScene, ImfchanPicksEachChannel) {
+  struct Case {
+    const char* channel;
+    float expected;
+  };
+  const float lum = 0.2126f * 0.2f + 0.7152f * 0.4f + 0.0722f * 0.6f;
+  for (const Case& c : {Case{"r", 0.2f}, Case{"g", 0.4f}, Case{"b", 0.6f}, Case{"m", 0.8f},
+                        Case{"l", lum}}) {
+    auto out = render(std::string("Kd 0 0 0\nillum 0\nmap_Kd white.png\ndecal -imfchan ") +
+                      c.channel + " channels.png");
+    expectColor(at(out.image, 0.5f, 0.5f), Vec3f(c.expected), c.channel, 1e-5f);
+  }
+  // The decal's default channel is the matte (alpha).
+  auto def = render("Kd 0 0 0\nillum 0\nmap_Kd white.png\ndecal channels.png");
+  expectColor(at(def.image, 0.5f, 0.5f), Vec3f(0.8f), "decal default m", 1e-5f);
+}
+
+TEST_F(TextureScene, DecalWithAHalfTransparentMaskMixesExactly) {
+  writePng(dir_.path() / "red.png", 4, 4, 3, [](int, int, int c) { return c == 0 ? 255 : 0; });
+  auto out = render("Kd 0 0 1\nillum 0\nmap_Kd red.png\ndecal halfmask.png");
+  const float delta = 128.0f / 255.0f;  // data map: raw
+  expectColor(at(out.image, 0.5f, 0.5f), Vec3f(delta, 0, 1 - delta), "K = map d + K (1 - d)");
+}
+
+TEST_F(TextureScene, BumpMultiplierZeroEqualsNoBump) {
+  const std::string lit = "[[light]]\ntype = \"point\"\nposition = [0.3, 0.7, 0.6]\n"
+                          "intensity = 1\n";
+  auto plain = render("Kd 0.8 0.8 0.8\nillum 1", true, 4, lit);
+  auto zero = render("Kd 0.8 0.8 0.8\nillum 1\nbump -bm 0 bumps.png", true, 4, lit);
+  auto one = render("Kd 0.8 0.8 0.8\nillum 1\nbump -bm 0.05 bumps.png", true, 4, lit);
+  EXPECT_EQ(0, std::memcmp(plain.image.pixels.data(), zero.image.pixels.data(),
+                           plain.image.pixels.size() * sizeof(float)));
+  EXPECT_NE(0, std::memcmp(plain.image.pixels.data(), one.image.pixels.data(),
+                           plain.image.pixels.size() * sizeof(float)))
+      << "a real bump changes the shading";
+}
+
+TEST_F(TextureScene, ZeroTurbulenceEqualsNoTurbulence) {
+  auto plain = render("Kd 1 1 1\nillum 0\nmap_Kd quadrants.png");
+  auto zero = render("Kd 1 1 1\nillum 0\nmap_Kd -t 0 0 0 quadrants.png");
+  auto some = render("Kd 1 1 1\nillum 0\nmap_Kd -t 0.3 0.3 quadrants.png");
+  EXPECT_EQ(0, std::memcmp(plain.image.pixels.data(), zero.image.pixels.data(),
+                           plain.image.pixels.size() * sizeof(float)));
+  EXPECT_NE(0, std::memcmp(plain.image.pixels.data(), some.image.pixels.data(),
+                           plain.image.pixels.size() * sizeof(float)));
+}
+
+TEST_F(TextureScene, FacesWithoutTexcoordsSkipTheMapsWithAWarning) {
+  auto out = render("Kd 0.3 0.6 0.9\nillum 0\nmap_Kd quadrants.png", false);
+  expectColor(at(out.image, 0.2f, 0.2f), Vec3f(0.3f, 0.6f, 0.9f), "plain Kd, not texel (0,0)");
+  bool warned = false;
+  for (const auto& d : out.diagnostics.all())
+    warned |= d.message.find("no texture coordinates") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST_F(TextureScene, MissingTextureWarnsAndRendersThePlainMaterial) {
+  auto out = render("Kd 0.3 0.6 0.9\nillum 0\nmap_Kd nothere.png");
+  expectColor(at(out.image, 0.5f, 0.5f), Vec3f(0.3f, 0.6f, 0.9f), "plain Kd");
+  bool warned = false;
+  for (const auto& d : out.diagnostics.all())
+    warned |= d.message.find("nothere.png") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST_F(TextureScene, TheCacheIsReusedOnASecondRender) {
+  render("Kd 1 1 1\nillum 0\nmap_Kd quadrants.png");
+  size_t before = 0;
+  for (const auto& e : std::filesystem::directory_iterator(cache_)) before += e.path().extension() == ".tx";
+  EXPECT_EQ(before, 1u);
+  auto stamp = std::filesystem::last_write_time(*std::filesystem::directory_iterator(cache_));
+  // A second, independent render (new texture system, new cache object).
+  PreparedScene second;
+  second.description = loadSceneDescription(dir_.path() / "q.toml", {});
+  Diagnostics d;
+  loadPreparedScene(second, {}, d);
+  loadTextures(second, d);
+  EXPECT_EQ(second.textures->textures().cache().conversions(), 0u);
+  EXPECT_GE(second.textures->textures().cache().reuses(), 1u);
+  EXPECT_EQ(stamp, std::filesystem::last_write_time(*std::filesystem::directory_iterator(cache_)));
+}
+
+// Reflection maps: a mirror facing the camera reflects straight back (+Z); its escaping rays
+// see the material's `refl` instead of the environment.
+TEST_F(TextureScene, ReflectionMapsReplaceTheEnvironmentForSpecularRays) {
+  // Sphere map: a uniform colour, so the lookup direction does not matter.
+  writePng(dir_.path() / "sky.png", 16, 8, 3, [](int, int, int c) { return c == 1 ? 255 : 0; });
+  const std::string env = "[environment]\ncolor = [0, 0, 1]\n";
+  auto sphere = render("Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\nrefl -type sphere sky.png", true, 4,
+                       env);
+  expectColor(at(sphere.image, 0.5f, 0.5f), kGreen, "refl sphere map");
+  auto none = render("Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3", true, 4, env);
+  expectColor(at(none.image, 0.5f, 0.5f), kBlue, "no refl: the environment");
+  // Cube map: six faces of distinct colours; straight back is +Z, the "back" face.
+  const char* faces[6] = {"top", "bottom", "front", "back", "left", "right"};
+  std::string mtl = "Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 8\n";
+  for (int f = 0; f < 6; ++f) {
+    writePng(dir_.path() / (std::string(faces[f]) + ".png"), 8, 8, 3,
+             [f](int, int, int c) { return c == 0 ? 40 * f : (c == 1 ? 255 - 40 * f : 128); });
+    mtl += std::string("refl -type cube_") + faces[f] + " " + faces[f] + ".png\n";
+  }
+  auto cube = render(mtl, true, 4, env);
+  auto decode = [](int v) {
+    float c = v / 255.0f;
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+  };
+  expectColor(at(cube.image, 0.5f, 0.5f), Vec3f(decode(120), decode(135), decode(128)),
+              "cube back face (+Z)", 2e-3f);
+}
+
+}  // namespace
+}  // namespace illum
