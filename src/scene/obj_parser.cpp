@@ -3,6 +3,9 @@
 // indices are kept relative to the chunk's own vertex counts, state the chunk did not set is
 // "inherit"), then a merge step resolves everything with prefix sums. A single chunk goes
 // through exactly the same code, so the result cannot depend on the thread count.
+// Speed: plain `v`/`vt`/`vn`/`vp`/`f` lines take a fast path that declines to the general one
+// on anything unusual; there is one chunk per thread, the first chunk's lists become the result
+// and later chunks are appended (one task per kind of list); the big lists ask for huge pages.
 #include "scene/obj_parser.h"
 
 #include <fcntl.h>
@@ -15,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <unordered_map>
 
@@ -51,9 +55,11 @@ struct NameTable {
   }
 };
 
+// Seeded with set 0 = {"default"} like ObjData::groupSets, so the first chunk's numbering is
+// already the final one.
 struct GroupTable {
-  std::vector<std::vector<std::string>> sets;
-  std::map<std::vector<std::string>, int32_t> index;
+  std::vector<std::vector<std::string>> sets{{"default"}};
+  std::map<std::vector<std::string>, int32_t> index{{{"default"}, 0}};
   int32_t intern(const std::vector<std::string>& set) {
     auto [it, inserted] = index.try_emplace(set, int32_t(sets.size()));
     if (inserted) sets.push_back(set);
@@ -82,6 +88,9 @@ struct Chunk {
   // Components holding a chunk-relative index: corner * 3 + (0 v, 1 vt, 2 vn).
   std::vector<uint32_t> cornerFixups;
   std::vector<uint32_t> pointFixups;
+  // 1 + the largest absolute index per component (v, vt, vn): when these fit the final counts
+  // and no relative index underflowed, the merge can skip checking every corner.
+  uint32_t indexLimit[3] = {0, 0, 0};
 
   NameTable materials, objects;
   GroupTable groups;
@@ -92,12 +101,28 @@ struct Chunk {
   std::vector<LocalDiag> mergeDiags;  // index validation, filled in the merge step
   ElementState state;                 // state at the end of the chunk (local encoding)
 
-  // merge bookkeeping
+  // merge bookkeeping (keep lists empty = every element kept)
   std::vector<uint8_t> faceKeep, lineKeep, pointKeep;
   size_t keptFaces = 0, keptLines = 0, keptPoints = 0;
   std::vector<std::pair<uint32_t, uint32_t>> droppedCorners;  // (first, count), sorted
   size_t droppedCornerCount = 0, droppedPointIndexCount = 0;
 };
+
+// The big lists are written once, front to back. Transparent huge pages turn that into one page
+// fault per 2 MiB instead of one per 4 KiB (only a hint: ignored where THP is off).
+void adviseHugePages(const void* data, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  if (bytes < 2 * kHuge) return;
+  uintptr_t b = (uintptr_t(data) + kHuge - 1) & ~(kHuge - 1);
+  uintptr_t e = (uintptr_t(data) + bytes) & ~(kHuge - 1);
+  if (e > b) ::madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+}
+
+template <class T>
+void reserveHuge(std::vector<T>& v, size_t n) {
+  v.reserve(n);
+  adviseHugePages(v.data(), v.capacity() * sizeof(T));
+}
 
 ElementState inheritState() {
   ElementState s;
@@ -116,14 +141,23 @@ bool isFreeForm(std::string_view k) {
 
 class ChunkParser {
  public:
-  ChunkParser(const char* textBegin, Chunk& c) : textBegin_(textBegin), c_(c) {}
+  ChunkParser(const char* textBegin, const char* textEnd, Chunk& c)
+      : textBegin_(textBegin), textEnd_(textEnd), c_(c) {}
 
   void run() {
-    c_.state = inheritState();
-    reserveFromSample();
+    // The first chunk knows the file-start state; later ones leave unset state to the merge.
+    const bool firstChunk = c_.begin == textBegin_;
+    c_.state = firstChunk ? ElementState{} : inheritState();
+    // The first chunk's lists become the result, so they are sized for the whole file.
+    reserveFromSample(c_.begin, firstChunk ? textEnd_ : c_.end);
     const char* p = c_.begin;
     uint32_t line = 1;
     while (p < c_.end) {
+      if (const char* next = fastStatement(p, line)) {
+        p = next;
+        ++line;
+        continue;
+      }
       uint32_t physical = 1;
       bool unterminated = false;
       const char* le = lex::logicalLineEnd(p, c_.end, physical, unterminated);
@@ -140,19 +174,20 @@ class ChunkParser {
 
  private:
   const char* textBegin_;
+  const char* textEnd_;
   Chunk& c_;
 
   // Reserves the large lists from statement counts in a few sampled windows, so growth does
   // not copy (reserve only takes address space; pages are touched when written).
-  void reserveFromSample() {
-    size_t bytes = size_t(c_.end - c_.begin);
+  void reserveFromSample(const char* begin, const char* end) {
+    size_t bytes = size_t(end - begin);
     if (bytes < 4096) return;
     const size_t kWindows = 16, kWindow = 4096;
     size_t sampled = 0, nv = 0, nvt = 0, nvn = 0, nf = 0, nc = 0;
     for (size_t w = 0; w < kWindows; ++w) {
-      const char* p = c_.begin + (bytes - std::min(bytes, kWindow)) * w / (kWindows - 1);
-      const char* e = std::min(c_.end, p + kWindow);
-      while (p < e && p > c_.begin && p[-1] != '\n') ++p;
+      const char* p = begin + (bytes - std::min(bytes, kWindow)) * w / (kWindows - 1);
+      const char* e = std::min(end, p + kWindow);
+      while (p < e && p > begin && p[-1] != '\n') ++p;
       sampled += size_t(e - p);
       while (p < e) {
         const char* nl = static_cast<const char*>(std::memchr(p, '\n', size_t(e - p)));
@@ -174,14 +209,132 @@ class ChunkParser {
     auto scale = [&](size_t n) {
       return size_t(double(n) * double(bytes) / double(sampled) * 1.25) + 64;
     };
-    c_.positions.reserve(scale(nv));
-    c_.weights.reserve(scale(nv));
-    c_.hasColor.reserve(scale(nv));
-    c_.texcoords.reserve(scale(nvt));
-    c_.normals.reserve(scale(nvn));
-    c_.faces.reserve(scale(nf));
-    c_.corners.reserve(scale(nc));
+    reserveHuge(c_.positions, scale(nv));
+    reserveHuge(c_.weights, scale(nv));
+    reserveHuge(c_.hasColor, scale(nv));
+    reserveHuge(c_.texcoords, scale(nvt));
+    reserveHuge(c_.normals, scale(nvn));
+    reserveHuge(c_.faces, scale(nf));
+    reserveHuge(c_.corners, scale(nc));
   }
+  // ---- fast paths ----------------------------------------------------------------------------
+  // `v`, `vt`, `vn`, `vp` and `f` in their plain form (keyword at the line start, plain values,
+  // nothing else on the line) are read straight from the buffer. Anything unusual -- comments,
+  // continuations, signs, NaN, relative or zero indices, wrong counts, mixed corner forms --
+  // declines without side effects, and the general path below re-reads the statement and gives
+  // the diagnostics. Returns the start of the next line, or nullptr to decline.
+  const char* fastStatement(const char* p, uint32_t line) {
+    const char* e = c_.end;
+    if (e - p < 3) return nullptr;
+    const bool blank1 = lex::isInlineSpace(p[1]);
+    if (p[0] == 'f' && blank1) return fastFace(p + 2, e, line);
+    if (p[0] != 'v') return nullptr;
+    if (blank1) return fastVertex(p + 2, e);
+    if (!lex::isInlineSpace(p[2])) return nullptr;
+    switch (p[1]) {
+      case 't':
+        return fastVector(p + 3, e, c_.texcoords, 1, 0.0f);
+      case 'n':
+        return fastVector(p + 3, e, c_.normals, 3, 0.0f);
+      case 'p':
+        return fastVector(p + 3, e, c_.params, 1, 1.0f);
+      default:
+        return nullptr;
+    }
+  }
+
+  const char* fastVertex(const char* p, const char* e) {
+    float v[3];
+    int n;
+    const char* next = lex::plainFloats(p, e, v, 3, n);
+    if (!next || n != 3) return nullptr;
+    addVertex({v[0], v[1], v[2]}, 1.0f, nullptr);
+    return next;
+  }
+
+  // Same defaults as vector3(); only counts that need no warning are taken.
+  const char* fastVector(const char* p, const char* e, std::vector<Vec3f>& out, int required,
+                         float lastDefault) {
+    float v[3] = {0, 0, lastDefault};
+    int n;
+    const char* next = lex::plainFloats(p, e, v, 3, n);
+    if (!next || n < required || n == 0) return nullptr;
+    out.push_back({v[0], v[1], v[2]});
+    return next;
+  }
+
+  // A positive index of at most 9 digits (so it cannot overflow), stored 0-based.
+  [[gnu::always_inline]] static bool plainIndex(const char*& q, const char* e, int32_t& out) {
+    uint32_t value;
+    if (e - q >= 8) {
+      if (int n = lex::leadingDigits8(q, value); n < 8) {
+        if (n == 0 || value == 0) return false;
+        q += n;
+        out = int32_t(value - 1);
+        return true;
+      }
+    }
+    const char* d = q;
+    uint32_t v = 0;
+    while (q < e && unsigned(*q - '0') <= 9 && q - d < 9) v = v * 10 + uint32_t(*q++ - '0');
+    if (q == d || v == 0 || (q < e && unsigned(*q - '0') <= 9)) return false;
+    out = int32_t(v - 1);
+    return true;
+  }
+
+  // `f` with at least 3 corners that all have the same form (v, v/vt, v//vn, v/vt/vn).
+  const char* fastFace(const char* q, const char* e, uint32_t line) {
+    const size_t first = c_.corners.size();
+    uint32_t limit[3] = {0, 0, 0};
+    int form = -1;  // bit 0: vt present, bit 1: vn present
+    auto decline = [&] {
+      c_.corners.resize(first);
+      return nullptr;
+    };
+    for (;;) {
+      q = lex::skipInlineSpace(q, e);
+      if (q == e || *q == '\r' || *q == '\n') break;
+      Corner c;
+      int f = 0;
+      if (!plainIndex(q, e, c.v)) return decline();
+      if (q < e && *q == '/') {
+        ++q;
+        if (q < e && *q != '/') {
+          if (!plainIndex(q, e, c.vt)) return decline();
+          f |= 1;
+        }
+        if (q < e && *q == '/') {
+          ++q;
+          if (!plainIndex(q, e, c.vn)) return decline();
+          f |= 2;
+        }
+      }
+      if (!lex::atValueEnd(q, e) || (form >= 0 && f != form)) return decline();
+      form = f;
+      limit[0] = std::max(limit[0], uint32_t(c.v) + 1);
+      limit[1] = std::max(limit[1], uint32_t(c.vt + 1));
+      limit[2] = std::max(limit[2], uint32_t(c.vn + 1));
+      c_.corners.push_back(c);
+    }
+    const char* next = lex::plainLineEnd(q, e);
+    const size_t n = c_.corners.size() - first;
+    if (!next || n < 3) return decline();
+    for (int k = 0; k < 3; ++k) c_.indexLimit[k] = std::max(c_.indexLimit[k], limit[k]);
+    // Filled in place: a Face assembled on the stack and copied stalls on store forwarding.
+    Face& face = c_.faces.emplace_back();
+    face.firstCorner = uint32_t(first);
+    face.cornerCount = uint32_t(n);
+    face.hasTexcoords = form & 1;
+    face.hasNormals = (form & 2) != 0;
+    face.state = c_.state;
+    face.loc.line = line;
+    return next;
+  }
+
+  void noteAbsolute(int comp, int32_t index) {
+    c_.indexLimit[comp] = std::max(c_.indexLimit[comp], uint32_t(index) + 1);
+  }
+
   std::vector<std::string_view> toks_;
   std::vector<uint8_t> rel_;
   // rel_ bits: 1/2/4 = v/vt/vn index is chunk-relative; kHasVt/kHasVn = component present
@@ -349,14 +502,19 @@ class ChunkParser {
         warnAt(stmt, line, stmt,
                fmt::format("'v' with {} values: read as x y z r g b, the rest ignored (§4.7)", n));
     }
+    Vec3f color{v[3], v[4], v[5]};
+    addVertex(pos, w, colored ? &color : nullptr);
+  }
+
+  void addVertex(const Vec3f& pos, float w, const Vec3f* color) {
     c_.positions.push_back(pos);
     c_.weights.push_back(w);
-    c_.hasColor.push_back(colored);
-    if (colored && !c_.anyColor) {
+    c_.hasColor.push_back(color != nullptr);
+    if (color && !c_.anyColor) {
       c_.anyColor = true;
       c_.colors.assign(c_.positions.size() - 1, Vec3f(1.0f));
     }
-    if (c_.anyColor) c_.colors.push_back(colored ? Vec3f(v[3], v[4], v[5]) : Vec3f(1.0f));
+    if (c_.anyColor) c_.colors.push_back(color ? *color : Vec3f(1.0f));
   }
 
   void vector3(const char* p, const char* e, const char* stmt, uint32_t line,
@@ -431,6 +589,9 @@ class ChunkParser {
     if (q < e && !lex::isBlank(*q)) return false;
     withVt_ += c.vt != -1;
     withVn_ += c.vn != -1;
+    noteAbsolute(0, c.v);
+    noteAbsolute(1, c.vt);
+    noteAbsolute(2, c.vn);
     c_.corners.push_back(c);
     rel_.push_back(uint8_t((c.vt != -1 ? kHasVt : 0) | (c.vn != -1 ? kHasVn : 0)));
     p = q;
@@ -491,6 +652,9 @@ class ChunkParser {
       withVt_ += (rel & kHasVt) != 0;
       withVn_ += (rel & kHasVn) != 0;
       anyRel_ |= rel & 7;
+      if (!(rel & 1)) noteAbsolute(0, c.v);
+      if (!(rel & 2)) noteAbsolute(1, c.vt);
+      if (!(rel & 4)) noteAbsolute(2, c.vn);
       c_.corners.push_back(c);
       rel_.push_back(rel);
     }
@@ -595,7 +759,10 @@ class ChunkParser {
                           : fmt::format("malformed index '{}' in 'p'; element skipped", t),
                       "obj-index");
       }
-      if (rel) c_.pointFixups.push_back(uint32_t(c_.pointIndices.size()));
+      if (rel)
+        c_.pointFixups.push_back(uint32_t(c_.pointIndices.size()));
+      else
+        noteAbsolute(0, v);
       c_.pointIndices.push_back(v);
     }
     size_t n = c_.pointIndices.size() - first;
@@ -737,13 +904,25 @@ void resolveChunk(Chunk& c, const Bases& b, const size_t counts[3], const char* 
   const size_t base[3] = {b.pos, b.vt, b.vn};
   int32_t* comp = reinterpret_cast<int32_t*>(c.corners.data());
   static_assert(sizeof(Corner) == 3 * sizeof(int32_t));
+  // A resolved relative index is below its base + the chunk's own count, so below the final
+  // count: it can only be bad by reaching before the first entry.
+  bool underflow = false;
   for (uint32_t f : c.cornerFixups) {
     int64_t v = int64_t(comp[f]) + int64_t(base[f % 3]);
+    underflow |= v < 0;
     comp[f] = v < 0 ? kBadIndex : int32_t(v);
   }
   for (uint32_t f : c.pointFixups) {
     int64_t v = int64_t(c.pointIndices[f]) + int64_t(b.pos);
+    underflow |= v < 0;
     c.pointIndices[f] = v < 0 ? kBadIndex : int32_t(v);
+  }
+  if (!underflow && c.indexLimit[0] <= counts[0] && c.indexLimit[1] <= counts[1] &&
+      c.indexLimit[2] <= counts[2]) {
+    c.keptFaces = c.faces.size();  // keep lists stay empty: everything is kept
+    c.keptLines = c.lines.size();
+    c.keptPoints = c.points.size();
+    return;
   }
   std::vector<BadRef> bad;
   const uint32_t nv = uint32_t(std::min<size_t>(counts[0], INT32_MAX));
@@ -823,10 +1002,22 @@ void resolveChunk(Chunk& c, const Bases& b, const size_t counts[3], const char* 
   }
 }
 
+bool kept(const std::vector<uint8_t>& keep, size_t k) { return keep.empty() || keep[k]; }
+
+bool isIdentity(const std::vector<int32_t>& map) {
+  for (size_t k = 0; k < map.size(); ++k)
+    if (map[k] != int32_t(k)) return false;
+  return true;
+}
+
 struct Remap {
   std::vector<int32_t> material, group, object;
   ElementState inherited;
 };
+
+bool isIdentity(const Remap& r) {
+  return isIdentity(r.material) && isIdentity(r.group) && isIdentity(r.object);
+}
 
 ElementState resolveState(const ElementState& s, const Remap& r) {
   ElementState o;
@@ -835,11 +1026,211 @@ ElementState resolveState(const ElementState& s, const Remap& r) {
                : s.material < 0       ? s.material
                                       : r.material[size_t(s.material)];
   o.groupSet = s.groupSet == kInherit ? in.groupSet : r.group[size_t(s.groupSet)];
-  o.object = s.object == kInherit ? in.object : r.object[size_t(s.object)];
+  o.object = s.object == kInherit ? in.object
+             : s.object < 0       ? s.object  // -1 (no object) in the first chunk's state
+                                  : r.object[size_t(s.object)];
   o.smoothingGroup = s.smoothingGroup == kInherit ? in.smoothingGroup : s.smoothingGroup;
   o.mergingGroup = s.mergingGroup == kInherit ? in.mergingGroup : s.mergingGroup;
   o.lod = s.lod == kInherit ? in.lod : s.lod;
   return o;
+}
+
+// resolveState for runs of elements with the same state (the usual case): remembers the last.
+class StateResolver {
+ public:
+  explicit StateResolver(const Remap& r) : r_(r) {}
+  const ElementState& operator()(const ElementState& s) {
+    static_assert(sizeof(ElementState) == 6 * sizeof(int32_t));  // no padding to compare
+    if (!valid_ || std::memcmp(&s, &in_, sizeof s) != 0) {
+      in_ = s;
+      out_ = resolveState(s, r_);
+      valid_ = true;
+    }
+    return out_;
+  }
+
+ private:
+  const Remap& r_;
+  ElementState in_, out_;
+  bool valid_ = false;
+};
+
+// Output offsets of a chunk's kept elements.
+struct Out {
+  size_t face = 0, line = 0, corner = 0, point = 0, pointIndex = 0;
+};
+
+struct MergeContext {
+  std::vector<Chunk>& chunks;
+  const std::vector<Bases>& bases;
+  const std::vector<Remap>& remaps;
+  const std::vector<Out>& outs;  // nChunks + 1 entries: the last one holds the totals
+};
+
+// The first chunk already uses the final numbering, state encoding and lines (ChunkParser::run);
+// with nothing dropped its elements stay as they are. (Every dropped element has corners or
+// point indices, so "nothing dropped" is this test.)
+bool firstChunkFinal(const MergeContext& m) {
+  const Chunk& c = m.chunks[0];
+  return isIdentity(m.remaps[0]) && c.droppedCorners.empty() && c.droppedPointIndexCount == 0;
+}
+
+template <class T>
+void append(std::vector<T>& out, std::vector<T>& from) {
+  out.insert(out.end(), from.begin(), from.end());
+  from = {};  // free the chunk's copy early
+}
+
+void mergeVertices(ObjData& obj, const MergeContext& m, bool anyColor) {
+  const Bases& tot = m.bases.back();
+  reserveHuge(obj.positions, tot.pos);
+  reserveHuge(obj.weights, tot.pos);
+  reserveHuge(obj.hasVertexColor, tot.pos);
+  reserveHuge(obj.texcoords, tot.vt);
+  reserveHuge(obj.normals, tot.vn);
+  reserveHuge(obj.paramVertices, tot.vp);
+  if (anyColor) {
+    reserveHuge(obj.vertexColors, tot.pos);
+    obj.vertexColors.resize(obj.positions.size(), Vec3f(1.0f));  // first chunk had none
+  }
+  for (size_t i = 1; i < m.chunks.size(); ++i) {
+    Chunk& c = m.chunks[i];
+    if (anyColor) obj.vertexColors.resize(obj.positions.size(), Vec3f(1.0f));
+    if (c.anyColor) append(obj.vertexColors, c.colors);
+    append(obj.positions, c.positions);
+    append(obj.weights, c.weights);
+    append(obj.hasVertexColor, c.hasColor);
+    append(obj.texcoords, c.texcoords);
+    append(obj.normals, c.normals);
+    append(obj.paramVertices, c.params);
+  }
+  if (anyColor) obj.vertexColors.resize(obj.positions.size(), Vec3f(1.0f));
+}
+
+// Corners of the kept elements, without the ranges of dropped ones.
+void mergeCorners(std::vector<Corner>& out, const MergeContext& m) {
+  reserveHuge(out, m.outs.back().corner);
+  for (size_t i = 0; i < m.chunks.size(); ++i) {
+    Chunk& c = m.chunks[i];
+    const bool inPlace = i == 0;  // the first chunk's corners are `out` itself
+    const size_t n = inPlace ? out.size() : c.corners.size();
+    size_t w = 0, rd = 0;
+    auto keep = [&](size_t from, size_t to) {
+      if (inPlace) {
+        if (w != from)
+          std::memmove(out.data() + w, out.data() + from, (to - from) * sizeof(Corner));
+        w += to - from;
+      } else {
+        out.insert(out.end(), c.corners.begin() + ptrdiff_t(from),
+                   c.corners.begin() + ptrdiff_t(to));
+      }
+    };
+    for (auto [first, count] : c.droppedCorners) {
+      keep(rd, first);
+      rd = first + count;
+    }
+    keep(rd, n);
+    if (inPlace) out.resize(w);
+    c.corners = {};
+  }
+}
+
+// Remaps a chunk's first-corner numbers: new = offset + old - corners dropped before it.
+// Call with increasing `old` (dropped ranges are sorted).
+class CornerRemapper {
+ public:
+  CornerRemapper(const Chunk& c, size_t offset) : c_(c), offset_(offset) {}
+  uint32_t operator()(uint32_t old) {
+    while (next_ < c_.droppedCorners.size() && c_.droppedCorners[next_].first < old)
+      dropped_ += c_.droppedCorners[next_++].second;
+    return uint32_t(offset_ + old - dropped_);
+  }
+
+ private:
+  const Chunk& c_;
+  size_t offset_, next_ = 0, dropped_ = 0;
+};
+
+// Faces or polylines: kept ones, with final first corner, state and line.
+template <class E>
+void mergeElements(std::vector<E>& out, std::vector<E> Chunk::*list,
+                   std::vector<uint8_t> Chunk::*keepList, size_t Out::*outField,
+                   const MergeContext& m) {
+  reserveHuge(out, m.outs.back().*outField);
+  for (size_t i = 0; i < m.chunks.size(); ++i) {
+    Chunk& c = m.chunks[i];
+    const std::vector<uint8_t>& keep = c.*keepList;
+    const Remap& r = m.remaps[i];
+    const uint32_t lineBase = m.bases[i].line;
+    CornerRemapper first(c, m.outs[i].corner);
+    StateResolver state(r);
+    auto finish = [&](E& e) {
+      e.firstCorner = first(e.firstCorner);
+      e.state = state(e.state);
+      e.loc.line += lineBase;
+    };
+    if (i == 0) {  // in place
+      if (firstChunkFinal(m)) continue;
+      size_t w = 0;
+      for (size_t k = 0; k < out.size(); ++k) {
+        if (!kept(keep, k)) continue;
+        out[w] = out[k];
+        finish(out[w++]);
+      }
+      out.resize(w);
+      continue;
+    }
+    std::vector<E>& src = c.*list;
+    if (keep.empty()) {  // all kept: a bulk copy, then the fields are fixed where they landed
+      const size_t at = out.size();
+      out.insert(out.end(), src.begin(), src.end());
+      for (size_t k = at; k < out.size(); ++k) finish(out[k]);
+    } else {
+      for (size_t k = 0; k < src.size(); ++k)
+        if (keep[k]) finish(out.emplace_back(src[k]));
+    }
+    src = {};
+  }
+}
+
+void mergePoints(ObjData& obj, const MergeContext& m) {
+  reserveHuge(obj.points, m.outs.back().point);
+  reserveHuge(obj.pointIndices, m.outs.back().pointIndex);
+  for (size_t i = 0; i < m.chunks.size(); ++i) {
+    Chunk& c = m.chunks[i];
+    auto finish = [&](PointSet& s) {
+      s.state = resolveState(s.state, m.remaps[i]);
+      s.loc.line += m.bases[i].line;
+    };
+    if (i == 0) {  // in place
+      if (firstChunkFinal(m)) continue;
+      size_t w = 0, wi = 0;
+      for (size_t k = 0; k < obj.points.size(); ++k) {
+        if (!kept(c.pointKeep, k)) continue;
+        PointSet s = obj.points[k];
+        std::memmove(obj.pointIndices.data() + wi, obj.pointIndices.data() + s.firstIndex,
+                     s.count * sizeof(int32_t));
+        s.firstIndex = uint32_t(wi);
+        wi += s.count;
+        finish(s);
+        obj.points[w++] = s;
+      }
+      obj.points.resize(w);
+      obj.pointIndices.resize(wi);
+      continue;
+    }
+    for (size_t k = 0; k < c.points.size(); ++k) {
+      if (!kept(c.pointKeep, k)) continue;
+      PointSet s = c.points[k];
+      const int32_t* from = c.pointIndices.data() + s.firstIndex;
+      s.firstIndex = uint32_t(obj.pointIndices.size());
+      obj.pointIndices.insert(obj.pointIndices.end(), from, from + s.count);
+      finish(s);
+      obj.points.push_back(s);
+    }
+    c.points = {};
+    c.pointIndices = {};
+  }
 }
 
 template <class F>
@@ -888,7 +1279,7 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
 
   size_t nChunks = 1;
   if (threads > 1 && text.size() >= 2 * gChunkSize)
-    nChunks = std::min<size_t>(size_t(threads) * 4, text.size() / gChunkSize);
+    nChunks = std::min<size_t>(size_t(threads), text.size() / gChunkSize);
   std::vector<Chunk> chunks(nChunks);
   {
     const char* prev = tb;
@@ -902,7 +1293,7 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
       prev = e;
     }
   }
-  forChunks(nChunks, threads, [&](size_t i) { ChunkParser(tb, chunks[i]).run(); });
+  forChunks(nChunks, threads, [&](size_t i) { ChunkParser(tb, te, chunks[i]).run(); });
 
   // Prefix sums of the per-chunk counts.
   std::vector<Bases> bases(nChunks + 1);
@@ -963,9 +1354,6 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
   }
 
   // Output offsets of the kept elements. Corners keep file order (faces and lines interleaved).
-  struct Out {
-    size_t face = 0, line = 0, corner = 0, point = 0, pointIndex = 0;
-  };
   std::vector<Out> outs(nChunks + 1);
   bool anyColor = false;
   for (size_t i = 0; i < nChunks; ++i) {
@@ -976,16 +1364,15 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
                    o.pointIndex + c.pointIndices.size() - c.droppedPointIndexCount};
     anyColor |= c.anyColor;
   }
-  const Out& otot = outs[nChunks];
-  // One chunk: its lists become the result (no second copy of a large mesh); several: each
-  // chunk is copied to its offset in parallel.
-  const bool inPlace = nChunks == 1;
-  if (inPlace) {
+  // The first chunk's lists become the result (it reserved room for the whole file); later
+  // chunks are appended in order. Each kind of list is one task, so the copies run in parallel
+  // without ever value-initialising (touching) memory twice.
+  {
     Chunk& c = chunks[0];
     obj.positions = std::move(c.positions);
     obj.weights = std::move(c.weights);
     obj.hasVertexColor = std::move(c.hasColor);
-    if (anyColor) obj.vertexColors = std::move(c.colors);
+    obj.vertexColors = std::move(c.colors);
     obj.texcoords = std::move(c.texcoords);
     obj.normals = std::move(c.normals);
     obj.paramVertices = std::move(c.params);
@@ -994,126 +1381,16 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
     obj.lines = std::move(c.lines);
     obj.points = std::move(c.points);
     obj.pointIndices = std::move(c.pointIndices);
-  } else {
-    obj.positions.resize(tot.pos);
-    obj.weights.resize(tot.pos);
-    obj.hasVertexColor.resize(tot.pos);
-    if (anyColor) obj.vertexColors.resize(tot.pos);
-    obj.texcoords.resize(tot.vt);
-    obj.normals.resize(tot.vn);
-    obj.paramVertices.resize(tot.vp);
-    obj.faces.resize(otot.face);
-    obj.lines.resize(otot.line);
-    obj.corners.resize(otot.corner);
-    obj.points.resize(otot.point);
-    obj.pointIndices.resize(otot.pointIndex);
   }
-
-  forChunks(nChunks, threads, [&](size_t i) {
-    Chunk& c = chunks[i];
-    const Bases& b = bases[i];
-    const Remap& r = remaps[i];
-    const Out& o = outs[i];
-    if (!inPlace) {
-      std::copy(c.positions.begin(), c.positions.end(), obj.positions.begin() + b.pos);
-      std::copy(c.weights.begin(), c.weights.end(), obj.weights.begin() + b.pos);
-      std::copy(c.hasColor.begin(), c.hasColor.end(), obj.hasVertexColor.begin() + b.pos);
-      if (anyColor) {
-        if (c.anyColor)
-          std::copy(c.colors.begin(), c.colors.end(), obj.vertexColors.begin() + b.pos);
-        else
-          std::fill_n(obj.vertexColors.begin() + b.pos, c.positions.size(), Vec3f(1.0f));
-      }
-      std::copy(c.texcoords.begin(), c.texcoords.end(), obj.texcoords.begin() + b.vt);
-      std::copy(c.normals.begin(), c.normals.end(), obj.normals.begin() + b.vn);
-      std::copy(c.params.begin(), c.params.end(), obj.paramVertices.begin() + b.vp);
-    }
-    // Corners: drop the ranges of invalid elements (memmove: in place the ranges overlap).
-    {
-      const Corner* src = inPlace ? obj.corners.data() : c.corners.data();
-      size_t n = inPlace ? obj.corners.size() : c.corners.size();
-      Corner* dst = obj.corners.data() + o.corner;
-      size_t w = 0, rd = 0;
-      auto keep = [&](size_t from, size_t to) {
-        if (to > from && dst + w != src + from)
-          std::memmove(dst + w, src + from, (to - from) * sizeof(Corner));
-        w += to - from;
-      };
-      for (auto [first, count] : c.droppedCorners) {
-        keep(rd, first);
-        rd = first + count;
-      }
-      keep(rd, n);
-    }
-    // New first corner = old - corners dropped before it (dropped ranges are sorted).
-    auto remapper = [&c, &o]() {
-      return [&c, &o, di = size_t(0), dropped = size_t(0)](uint32_t old) mutable {
-        while (di < c.droppedCorners.size() && c.droppedCorners[di].first < old)
-          dropped += c.droppedCorners[di++].second;
-        return uint32_t(o.corner + old - dropped);
-      };
-    };
-    {
-      const Face* src = inPlace ? obj.faces.data() : c.faces.data();
-      size_t n = inPlace ? obj.faces.size() : c.faces.size();
-      Face* dst = obj.faces.data() + o.face;
-      auto first = remapper();
-      size_t w = 0;
-      for (size_t k = 0; k < n; ++k) {
-        if (!c.faceKeep[k]) continue;
-        Face f = src[k];
-        f.firstCorner = first(f.firstCorner);
-        f.state = resolveState(f.state, r);
-        f.loc.line += b.line;
-        dst[w++] = f;
-      }
-      if (inPlace) obj.faces.resize(w);
-    }
-    {
-      const Polyline* src = inPlace ? obj.lines.data() : c.lines.data();
-      size_t n = inPlace ? obj.lines.size() : c.lines.size();
-      Polyline* dst = obj.lines.data() + o.line;
-      auto first = remapper();
-      size_t w = 0;
-      for (size_t k = 0; k < n; ++k) {
-        if (!c.lineKeep[k]) continue;
-        Polyline l = src[k];
-        l.firstCorner = first(l.firstCorner);
-        l.state = resolveState(l.state, r);
-        l.loc.line += b.line;
-        dst[w++] = l;
-      }
-      if (inPlace) obj.lines.resize(w);
-    }
-    {
-      const PointSet* src = inPlace ? obj.points.data() : c.points.data();
-      const int32_t* isrc = inPlace ? obj.pointIndices.data() : c.pointIndices.data();
-      size_t n = inPlace ? obj.points.size() : c.points.size();
-      PointSet* dst = obj.points.data() + o.point;
-      int32_t* idst = obj.pointIndices.data() + o.pointIndex;
-      size_t w = 0, wi = 0;
-      for (size_t k = 0; k < n; ++k) {
-        if (!c.pointKeep[k]) continue;
-        PointSet s = src[k];
-        std::memmove(idst + wi, isrc + s.firstIndex, s.count * sizeof(int32_t));
-        s.firstIndex = uint32_t(o.pointIndex + wi);
-        wi += s.count;
-        s.state = resolveState(s.state, r);
-        s.loc.line += b.line;
-        dst[w++] = s;
-      }
-      if (inPlace) {
-        obj.points.resize(w);
-        obj.pointIndices.resize(wi);
-      }
-    }
-    if (inPlace) obj.corners.resize(otot.corner);
-    // free chunk memory early
-    Chunk done;
-    done.diags = std::move(c.diags);
-    done.mergeDiags = std::move(c.mergeDiags);
-    c = std::move(done);
-  });
+  const MergeContext m{chunks, bases, remaps, outs};
+  const std::function<void()> tasks[] = {
+      [&] { mergeVertices(obj, m, anyColor); }, [&] { mergeCorners(obj.corners, m); },
+      [&] { mergeElements(obj.faces, &Chunk::faces, &Chunk::faceKeep, &Out::face, m); },
+      [&] {
+        mergeElements(obj.lines, &Chunk::lines, &Chunk::lineKeep, &Out::line, m);
+        mergePoints(obj, m);
+      }};
+  forChunks(std::size(tasks), nChunks == 1 ? 1 : threads, [&](size_t k) { tasks[k](); });
 
   // Parse warnings of all chunks, then index warnings (same order for any chunk count).
   std::string file(fileName);
@@ -1140,7 +1417,7 @@ ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics
     ::close(fd);
     return parseObjText({}, path.string(), diagnostics, threads);
   }
-  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   if (map == MAP_FAILED) {
     // not mappable (pipe, special file): read it
     std::string buf;

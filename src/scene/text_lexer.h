@@ -5,6 +5,8 @@
 
 #include <fast_float/fast_float.h>
 
+#include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -111,6 +113,106 @@ inline bool parseInt(std::string_view t, int64_t& out) {
   }
   out = neg ? -v : v;
   return true;
+}
+
+// ---- plain-line fast paths ---------------------------------------------------------------
+// Readers may try the common, simple form of a statement first and fall back to the token
+// rules above when these helpers decline (return false / nullptr). They accept only text the
+// token rules read the same way: spaces/tabs between values, no comments or continuations.
+
+inline bool isInlineSpace(char c) { return c == ' ' || c == '\t'; }
+
+// Leading decimal digits of the 8 bytes at `p` (little-endian word, first char lowest): returns
+// their count (8 = all digits) and their value in `value` (for fewer than 8).
+[[gnu::always_inline]] inline int leadingDigits8(const char* p, uint32_t& value) {
+  static_assert(std::endian::native == std::endian::little);
+  uint64_t w;
+  std::memcpy(&w, p, 8);
+  uint64_t x = w ^ 0x3030303030303030ull;  // digit bytes become 0..9
+  // A byte is no digit when its high nibble is set or it exceeds 9 (then +6 sets the nibble).
+  // Carries out of such a byte only disturb later bytes, past the first non-digit.
+  uint64_t nonDigit = (x | (x + 0x0606060606060606ull)) & 0xF0F0F0F0F0F0F0F0ull;
+  if (!nonDigit) return 8;
+  int n = std::countr_zero(nonDigit) >> 3;
+  if (n == 0) return 0;
+  x <<= 64 - 8 * n;  // only the digits remain, as leading zeros before them
+  // Combine neighbours: 8 x 1 digit -> 4 x 2 -> 2 x 4 -> one 8-digit value.
+  x = (x * 10 + (x >> 8)) & 0x00FF00FF00FF00FFull;
+  x = (x * 100 + (x >> 16)) & 0x0000FFFF0000FFFFull;
+  x = (x * 10000 + (x >> 32)) & 0xFFFFFFFFull;
+  value = uint32_t(x);
+  return n;
+}
+
+// `[-]digits.digits` (at most 15 digits, no exponent) without a library call. The value is
+// the exactly rounded quotient m / 10^k in double, then rounded to float; that double rounding
+// equals direct rounding unless the double lies exactly halfway between two floats: then
+// `halfway` is set and `out` must not be used (a flag, not a branch, keeps the division off the
+// critical path). Returns the end of the number, or nullptr (the caller uses fast_float).
+[[gnu::always_inline]] inline const char* shortDecimal(const char* p, const char* e, float& out,
+                                                       bool& halfway) {
+  if (e - p < 20) return nullptr;  // room for the 8-byte reads below
+  bool neg = *p == '-';
+  p += neg;
+  uint32_t whole, frac = 0;
+  int nw = leadingDigits8(p, whole);
+  if (nw == 0 || nw == 8) return nullptr;
+  p += nw;
+  int nf = 0;
+  if (*p == '.') {
+    nf = leadingDigits8(p + 1, frac);
+    if (nf == 0 || nf == 8) return nullptr;
+    p += 1 + nf;
+  }
+  static constexpr double kPow10[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7};
+  uint64_t m = uint64_t(whole) * uint64_t(kPow10[nf]) + frac;  // < 10^15: exact in double
+  double d = double(m) / kPow10[nf];
+  uint64_t bits;
+  std::memcpy(&bits, &d, 8);
+  halfway |= (bits & 0x1FFFFFFFull) == 0x10000000ull;  // low 29 of 52 bits: half a float ulp
+  out = float(neg ? -d : d);
+  return p;
+}
+
+// Skips spaces and tabs only.
+[[gnu::always_inline]] inline const char* skipInlineSpace(const char* p, const char* e) {
+  while (p < e && isInlineSpace(*p)) ++p;
+  return p;
+}
+
+// True when `p` ends a plain value: a blank that is not a continuation, or the end.
+[[gnu::always_inline]] inline bool atValueEnd(const char* p, const char* e) {
+  return p == e || isInlineSpace(*p) || *p == '\r' || *p == '\n';
+}
+
+// When only blanks remain on the physical line at `p`, returns the start of the next line (or
+// `e`); otherwise nullptr (more text, a comment, or a `\` continuation).
+[[gnu::always_inline]] inline const char* plainLineEnd(const char* p, const char* e) {
+  while (p < e && (isInlineSpace(*p) || *p == '\r')) ++p;
+  if (p == e) return e;
+  return *p == '\n' ? p + 1 : nullptr;
+}
+
+// Up to `cap` finite numbers, parsed in place, up to the end of a plain line. Returns the start
+// of the next line and sets `count`, or nullptr when the line is not that simple.
+[[gnu::always_inline]] inline const char* plainFloats(const char* p, const char* e, float* out,
+                                                      int cap, int& count) {
+  count = 0;
+  bool halfway = false;
+  for (;;) {
+    p = skipInlineSpace(p, e);
+    if (p == e || *p == '\r' || *p == '\n') return halfway ? nullptr : plainLineEnd(p, e);
+    if (count == cap) return nullptr;
+    float v;
+    const char* end = shortDecimal(p, e, v, halfway);
+    if (!end || !atValueEnd(end, e)) {
+      auto r = fast_float::from_chars(p, e, v);  // no leading '+': the token path handles it
+      if (r.ec != std::errc() || !atValueEnd(r.ptr, e) || !std::isfinite(v)) return nullptr;
+      end = r.ptr;
+    }
+    out[count++] = v;
+    p = end;
+  }
 }
 
 inline std::string toLower(std::string_view s) {
