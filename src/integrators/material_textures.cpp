@@ -211,8 +211,11 @@ void applyMaterialMaps(const SceneTextures& st, Textures::Perthread* thread,
   if (mm.bump >= 0) {
     TexScalar h = tex.lookupHeight(thread, mm.bump, tc);
     if (h.applied) {
-      // dP/du, dP/dv oriented like the (possibly flipped) shading normal.
-      Vec3f dPdu = frame.dPdu, dPdv = frame.dPdv;
+      // Shading derivatives: the triangle's dP/du, dP/dv projected onto the plane of the
+      // interpolated normal, so that the bumped normal stays smooth across triangles (their
+      // cross product would otherwise be the facet normal).
+      Vec3f dPdu = frame.dPdu - ns * dot(ns, frame.dPdu);
+      Vec3f dPdv = frame.dPdv - ns * dot(ns, frame.dPdv);
       ns = mtl::clampToHemisphere(mtl::bumpedNormal(ns, dPdu, dPdv, h.ddu, h.ddv), ng);
     }
   }

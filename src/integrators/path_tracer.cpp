@@ -162,9 +162,14 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     SurfacePoint s = meshSurface(*scene.mesh, hit, wo);
     MaterialParams m = scene.materials[s.material];
     const float footprint = coneWidth + coneSpread * hit.t;
-    if (anyMaps)
+    if (anyMaps) {
       applyMaterialMaps(*textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p, dir,
                         footprint, m, s.ns, s.ng);
+      // A perturbed normal facing away from the viewer would make the surface black there:
+      // tilt it back until the viewer is just above its horizon.
+      const float c = dot(s.ns, wo);
+      if (c < 0.02f) s.ns = normalize(s.ns + wo * (0.02f - c));
+    }
 
     // Pass straight through: the shadow matte always, dissolved surfaces with probability 1 - d.
     bool passThrough = m.matte;

@@ -168,8 +168,11 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   t.swrap = t.twrap = o.clamp ? OIIO::TextureOpt::WrapBlack : OIIO::TextureOpt::WrapPeriodic;
   t.mipmode = OIIO::TextureOpt::MipModeAniso;
   // map_aat on → the higher-quality filter: bicubic magnification and more anisotropic probes.
-  t.interpmode = addOptions.highQuality ? OIIO::TextureOpt::InterpSmartBicubic
-                                        : OIIO::TextureOpt::InterpBilinear;
+  // Height maps are always bicubic: bilinear gives a piecewise-constant slope, which bump
+  // mapping turns into visible facets at every texel.
+  t.interpmode = (addOptions.highQuality || role == TextureRole::Bump)
+                     ? OIIO::TextureOpt::InterpSmartBicubic
+                     : OIIO::TextureOpt::InterpBilinear;
   t.anisotropic = addOptions.highQuality ? 32 : 8;
   // -boost b: filter width × 1/(1+b) (like a negative LOD bias). -blendu/-blendv off: no
   // filtering along that axis (width 0 → point sampled in s or t).
