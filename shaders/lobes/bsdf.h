@@ -32,9 +32,9 @@ struct Lobe {
   float alpha = 1.0f;  // GGX roughness
   // Dielectric only.
   DielectricSplit split = DielectricSplit::Fresnel;
-  float eta = 1.0f;        // n(far side) / n(wo side)
-  Vec3f transmit{1.0f};    // transmission tint (Tf on entry, 1 on exit)
-  Vec3f energyScale{1.0f}; // energy rule factor applied to both branches of the split
+  float eta = 1.0f;         // n(far side) / n(wo side)
+  Vec3f transmit{1.0f};     // transmission tint (Tf on entry, 1 on exit)
+  Vec3f energyScale{1.0f};  // energy rule factor applied to both branches of the split
   // Rays sampled from this lobe see only the reflection map / environment (illum 8, 9).
   bool traceOff = false;
   // Rays sampled from this lobe that leave the scene see the material's `refl` map instead of
@@ -45,8 +45,8 @@ struct Lobe {
 // eval() of every non-delta lobe at once, split by what the lobes' rays can reach: the
 // multiple-importance weights of a light must only count the lobes whose rays can hit it.
 struct BsdfEval {
-  Vec3f f{0.0f};     // f * |cos| of all non-delta lobes
-  Vec3f fEnv{0.0f};  // ... of the lobes whose escaping rays see the environment
+  Vec3f f{0.0f};        // f * |cos| of all non-delta lobes
+  Vec3f fEnv{0.0f};     // ... of the lobes whose escaping rays see the environment
   float pdf = 0;        // combined pdf of sampling wi
   float pdfTraced = 0;  // part from lobes whose rays see scene geometry
   float pdfEnv = 0;     // part from lobes whose escaping rays see the environment
@@ -56,14 +56,14 @@ struct BsdfEval {
 inline constexpr float kMirrorAlpha = 1e-3f;
 
 struct BsdfSample {
-  Vec3f wi;           // world space
-  Vec3f weight;       // f * |cos| / pdf, all lobes and selection included
-  float pdf = 0;      // combined solid-angle pdf (selection included); for delta: selection prob
+  Vec3f wi;       // world space
+  Vec3f weight;   // f * |cos| / pdf, all lobes and selection included
+  float pdf = 0;  // combined solid-angle pdf (selection included); for delta: selection prob
   bool delta = false;
-  bool transmitted = false;  // wi is on the other side of the surface
-  bool straightOn = false;   // the thin-glass pass-through: direction unchanged
-  bool traceOff = false;     // the ray sees only the reflection map / environment
-  bool reflectionMapped = false;  // if it leaves the scene it sees the material's `refl`
+  bool transmitted = false;         // wi is on the other side of the surface
+  bool straightOn = false;          // the thin-glass pass-through: direction unchanged
+  bool traceOff = false;            // the ray sees only the reflection map / environment
+  bool reflectionMapped = false;    // if it leaves the scene it sees the material's `refl`
   float pdfTraced = 0, pdfEnv = 0;  // as in BsdfEval (non-delta samples)
 };
 
@@ -164,11 +164,15 @@ class Bsdf {
     LobeSample s;
     bool ok = false, transmitted = false;
     switch (l.kind) {
-      case LobeKind::Lambert: ok = lambert::sample(wo, u, s); break;
+      case LobeKind::Lambert:
+        ok = lambert::sample(wo, u, s);
+        break;
       case LobeKind::Microfacet:
         ok = microfacet_reflection::sample(wo, u, l.alpha, l.fresnel, l.f0, s);
         break;
-      case LobeKind::Mirror: ok = mirror::sample(wo, l.fresnel, l.f0, s); break;
+      case LobeKind::Mirror:
+        ok = mirror::sample(wo, l.fresnel, l.f0, s);
+        break;
       case LobeKind::Dielectric: {
         // The remapped lobe-choice sample makes the reflect/refract choice.
         float uChoice = std::min(uLobe / pick_[chosen], 0x1.fffffep-1f);

@@ -37,29 +37,27 @@ inline constexpr float kDefaultKd = 0.8f;
 inline constexpr float kDefaultRefractiveNi = 1.5f;
 
 struct MaterialParams {
-  int illumWritten = -1;  // the rounded illum value as written, -1 if absent
-  int model = 1;          // the model rendered (0-10)
-  bool unlit = false;     // illum 0
-  bool matte = false;     // illum 10
-  bool thinGlass = false; // illum 4, 9: d is the glass's opacity, not coverage
-  bool traceOff = false;  // illum 8, 9
+  int illumWritten = -1;   // the rounded illum value as written, -1 if absent
+  int model = 1;           // the model rendered (0-10)
+  bool unlit = false;      // illum 0
+  bool matte = false;      // illum 10
+  bool thinGlass = false;  // illum 4, 9: d is the glass's opacity, not coverage
+  bool traceOff = false;   // illum 8, 9
   Vec3f kd{kDefaultKd};
   Vec3f ks{0.0f};
   Vec3f ke{0.0f};
   Vec3f tf{1.0f};
-  float alpha = 1.0f;     // GGX roughness from Ns
-  float ns = 0.0f;        // Ns as written (map_Ns multiplies it before the roughness mapping)
+  float alpha = 1.0f;  // GGX roughness from Ns
+  float ns = 0.0f;     // Ns as written (map_Ns multiplies it before the roughness mapping)
   float ni = 1.0f;
   float d = 1.0f;
-  bool halo = false;      // d -halo: d = 1 - |N.V| (1 - d)
+  bool halo = false;            // d -halo: d = 1 - |N.V| (1 - d)
   bool dissolveMapped = false;  // map_d varies d over the surface
-  int reflectionMap = -1; // `refl` environment for escaping specular rays; -1 = none
+  int reflectionMap = -1;       // `refl` environment for escaping specular rays; -1 = none
 
   bool emissive() const { return maxComponent(ke) > 0; }
   // The dissolve value seen along a direction making cosine `cosNV` with the normal.
-  float dissolve(float cosNV) const {
-    return halo ? 1 - std::fabs(cosNV) * (1 - d) : d;
-  }
+  float dissolve(float cosNV) const { return halo ? 1 - std::fabs(cosNV) * (1 - d) : d; }
   // Whether d acts as stochastic coverage at hits (every model but 4, 9, 10).
   bool hasCoverage() const { return !thinGlass && !matte && (halo || d < 1 || dissolveMapped); }
   // Whether shadow rays can pass (partly) through it: coverage, thin glass, the matte.
@@ -142,8 +140,7 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
   } else {
     p.ni = refractive ? kDefaultRefractiveNi : 1.0f;
     if (refractive)
-      out.notes.push_back(std::string(in.hasNi ? "Ni 0 means unset" : "no Ni") +
-                          ": glass, Ni 1.5");
+      out.notes.push_back(std::string(in.hasNi ? "Ni 0 means unset" : "no Ni") + ": glass, Ni 1.5");
   }
   if (refractive && p.ni < 1) out.notes.push_back("Ni < 1: the inside is optically thinner");
 
@@ -151,9 +148,15 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
   const std::string spec = "Ks " + formatColor(p.ks) + ", alpha " + formatFloat(p.alpha) +
                            (p.alpha < kMirrorAlpha ? ", mirror" : "");
   switch (m) {
-    case 0: out.summary = "unlit: radiance " + kd; break;
-    case 1: out.summary = "Lambert(" + kd + ")"; break;
-    case 2: out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec + ")"; break;
+    case 0:
+      out.summary = "unlit: radiance " + kd;
+      break;
+    case 1:
+      out.summary = "Lambert(" + kd + ")";
+      break;
+    case 2:
+      out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec + ")";
+      break;
     case 3:
       out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec +
                     "); escaping reflections see refl, else the environment";
@@ -193,7 +196,14 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
                           : ", coverage d " + formatFloat(p.d);
   if (p.thinGlass) out.summary += p.halo ? ", d from -halo" : ", d " + formatFloat(p.d);
   if (p.emissive()) out.summary += " + emission(Ke " + formatColor(p.ke) + ", one-sided)";
-  out.notes.push_back("energy rule: lobe albedos summing above 1 in a channel are scaled down");
+  // Can the lobe weights exceed 1 in some channel? Then the energy rule will scale them.
+  Vec3f most = p.kd;
+  if (m == 2 || m == 3 || m == 8 || m == 4 || m == 9) most += p.ks;
+  if (m == 6 || m == 7) most += max(p.ks, p.tf);
+  if (m != 0 && m != 10 && maxComponent(most) > 1)
+    out.notes.push_back(
+        "lobe weights can sum above 1: scaled down together at each hit "
+        "(energy rule)");
   return out;
 }
 
@@ -285,11 +295,9 @@ inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
       glass.transmit = c.front ? p.tf : Vec3f(1.0f);
       glass.reflectionMapped = p.reflectionMap >= 0;
       const Vec3f wo(0, 0, cosO);
-      dielectric::Split s = p.model == 6
-                                ? dielectric::constantSplit(wo, glass.eta, glass.weight,
-                                                            glass.transmit)
-                                : dielectric::fresnelSplit(wo, glass.eta, glass.weight,
-                                                           glass.transmit);
+      dielectric::Split s =
+          p.model == 6 ? dielectric::constantSplit(wo, glass.eta, glass.weight, glass.transmit)
+                       : dielectric::fresnelSplit(wo, glass.eta, glass.weight, glass.transmit);
       push(glass, s.reflectWeight + s.transmitWeight);
       break;
     }

@@ -13,8 +13,41 @@ namespace illum {
 namespace {
 
 std::string optionsText(const TextureOptions& o) {
+  auto v3 = [](const Vec3f& v) { return fmt::format("{:g} {:g} {:g}", v.x, v.y, v.z); };
+  auto onOff = [](bool b) { return b ? "on" : "off"; };
   std::string s;
-  for (const auto& g : o.given) s += (s.empty() ? "" : " ") + g;
+  for (const auto& g : o.given) {
+    std::string item = g;
+    if (g == "-o")
+      item += " " + v3(o.offset);
+    else if (g == "-s")
+      item += " " + v3(o.scale);
+    else if (g == "-t")
+      item += " " + v3(o.turbulence);
+    else if (g == "-mm")
+      item += fmt::format(" {:g} {:g}", o.mmBase, o.mmGain);
+    else if (g == "-bm")
+      item += fmt::format(" {:g}", o.bumpMultiplier);
+    else if (g == "-boost")
+      item += fmt::format(" {:g}", o.boost);
+    else if (g == "-clamp")
+      item += std::string(" ") + onOff(o.clamp);
+    else if (g == "-blendu")
+      item += std::string(" ") + onOff(o.blendu);
+    else if (g == "-blendv")
+      item += std::string(" ") + onOff(o.blendv);
+    else if (g == "-cc")
+      item += std::string(" ") + onOff(o.colorCorrection);
+    else if (g == "-imfchan" && o.imfchan)
+      item += std::string(" ") + o.imfchan;
+    else if (g == "-texres")
+      item += fmt::format(" {}", o.texres);
+    else if (g == "-type")
+      item += " " + o.type;
+    else if (g == "-colorspace")
+      item += " " + o.colorspace;
+    s += (s.empty() ? "" : " ") + item;
+  }
   return s.empty() ? "defaults" : s;
 }
 
@@ -34,11 +67,10 @@ void printTexture(std::ostream& out, const char* slot, const std::optional<Textu
     }
   out << fmt::format("      {} {} -> {}\n", slot, map->file, map->resolvedPath);
   if (info) {
-    out << fmt::format("          {}x{}, {} channels, colour space {}{}, options: {}\n",
-                       info->width, info->height, info->channels,
-                       info->colorspace.empty() ? "raw (data)" : info->colorspace,
-                       info->imfchan ? fmt::format(", channel {}", info->imfchan) : "",
-                       optionsText(map->options));
+    out << fmt::format(
+        "          {}x{}, {} channels, colour space {}{}, options: {}\n", info->width, info->height,
+        info->channels, info->colorspace.empty() ? "raw (data)" : info->colorspace,
+        info->imfchan ? fmt::format(", channel {}", info->imfchan) : "", optionsText(map->options));
     out << fmt::format("          cached as {}\n", info->txPath);
   } else {
     out << fmt::format("          options: {} (not loaded)\n", optionsText(map->options));
@@ -157,10 +189,11 @@ int runInfo(const InfoOptions& opt) {
     printTexture(out, "bump", m.bump, scene.textures.get());
     printTexture(out, "norm", m.norm, scene.textures.get());
     printTexture(out, "refl -type sphere", m.reflSphere, scene.textures.get());
-    static const char* kFaces[6] = {"refl -type cube_top",  "refl -type cube_bottom",
+    static const char* kFaces[6] = {"refl -type cube_top",   "refl -type cube_bottom",
                                     "refl -type cube_front", "refl -type cube_back",
                                     "refl -type cube_left",  "refl -type cube_right"};
-    for (size_t f = 0; f < 6; ++f) printTexture(out, kFaces[f], m.reflCube[f], scene.textures.get());
+    for (size_t f = 0; f < 6; ++f)
+      printTexture(out, kFaces[f], m.reflCube[f], scene.textures.get());
     printTexture(out, "map_Pr", m.map_Pr, scene.textures.get());
     printTexture(out, "map_Pm", m.map_Pm, scene.textures.get());
     if (!m.otherStatements.empty()) {

@@ -26,8 +26,8 @@ struct PreparedScene {
   std::vector<MaterialInterpretation> interpretations;  // index = Model::materials
   std::string environmentSummary;
   double loadSeconds = 0, buildSeconds = 0, textureSeconds = 0;
-  std::unique_ptr<SceneTextures> textures;   // null until loadTextures()
-  TriangleMesh displacedMesh;                // the mesh rendered when `disp` maps exist
+  std::unique_ptr<SceneTextures> textures;  // null until loadTextures()
+  TriangleMesh displacedMesh;               // the mesh rendered when `disp` maps exist
   bool displaced = false;
   std::unique_ptr<RenderScene> renderScene;  // null until buildRender()
   const TriangleMesh& renderMesh() const { return displaced ? displacedMesh : model.mesh; }

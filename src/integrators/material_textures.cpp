@@ -158,8 +158,8 @@ void applyMaterialMaps(const SceneTextures& st, Textures::Perthread* thread,
   const Vec3f &p0 = mesh.positions[mesh.indices[3 * tri]],
               &p1 = mesh.positions[mesh.indices[3 * tri + 1]],
               &p2 = mesh.positions[mesh.indices[3 * tri + 2]];
-  const mtl::TangentFrame frame = mtl::triangleTangentFrame(
-      p0, p1, p2, {uv0.x, uv0.y}, {uv1.x, uv1.y}, {uv2.x, uv2.y});
+  const mtl::TangentFrame frame =
+      mtl::triangleTangentFrame(p0, p1, p2, {uv0.x, uv0.y}, {uv1.x, uv1.y}, {uv2.x, uv2.y});
 
   TexCoord tc;
   tc.uvw = uv0 * b0 + uv1 * b1 + uv2 * b2;

@@ -78,7 +78,7 @@ class SceneTextures {
 // texture coordinates are left untouched.
 void applyMaterialMaps(const SceneTextures& textures, Textures::Perthread* thread,
                        const TriangleMesh& mesh, uint32_t tri, float b1, float b2, const Vec3f& p,
-                       const Vec3f& rayDir, float footprintWidth, MaterialParams& params,
-                       Vec3f& ns, const Vec3f& ng);
+                       const Vec3f& rayDir, float footprintWidth, MaterialParams& params, Vec3f& ns,
+                       const Vec3f& ng);
 
 }  // namespace illum

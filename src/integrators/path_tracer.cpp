@@ -147,13 +147,14 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
       // Analytic area lights are emitters only: they absorb whatever reaches them.
       if (segment == 1) result.alpha = 1;
       const bool quad = hit.geometry == scene.quadLightGeometry;
-      int index = quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
+      int index =
+          quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
       if (index >= 0) {
         Vec3f p = origin + dir * hit.t;
         const Light& l = lights.light(size_t(index));
         Vec3f n = quad ? l.normal : normalize(p - l.position);
-        float w = prevDelta ? 1.0f
-                            : powerHeuristic(prevPdfTraced, lights.pdfArea(index, prevP, p, n));
+        float w =
+            prevDelta ? 1.0f : powerHeuristic(prevPdfTraced, lights.pdfArea(index, prevP, p, n));
         L += beta * lights.emitted(index, n, wo) * w;
       }
       break;
@@ -185,8 +186,8 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
       }
     }
     if (!passThrough && m.hasCoverage())
-      passThrough = sampler.hashed(uint32_t(segment), uint32_t(passes)) >=
-                    clamp01(m.dissolve(dot(s.ns, wo)));
+      passThrough =
+          sampler.hashed(uint32_t(segment), uint32_t(passes)) >= clamp01(m.dissolve(dot(s.ns, wo)));
     if (passThrough) {
       if (++passes > kMaxPassThroughs) break;
       origin = offsetRayOrigin(s.p, -s.ng);
@@ -238,8 +239,8 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
         if (!isBlack(f)) {
           float T = lightSampleTransmittance(scene, s.p, s.ng, ls);
           if (T > 0) {
-            float w = ls.delta ? 1.0f
-                               : powerHeuristic(ls.pdf, ls.environment ? e.pdfEnv : e.pdfTraced);
+            float w =
+                ls.delta ? 1.0f : powerHeuristic(ls.pdf, ls.environment ? e.pdfEnv : e.pdfTraced);
             L += beta * f * ls.Li * (T * w / ls.pdf);
           }
         }

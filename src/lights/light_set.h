@@ -34,9 +34,9 @@ struct LightSample {
   Vec3f Li{0.0f};      // incident radiance (or intensity / r^2 for delta lights)
   float pdf = 0;       // solid angle, light choice included; for delta lights the choice
   bool delta = false;
-  bool environment = false; // from the environment (reachable by every BSDF lobe's rays)
-  Vec3f lightPoint;         // sampled point (area lights), for offsetting the shadow ray end
-  Vec3f lightNormal{0.0f};  // its normal; zero for point-like lights
+  bool environment = false;  // from the environment (reachable by every BSDF lobe's rays)
+  Vec3f lightPoint;          // sampled point (area lights), for offsetting the shadow ray end
+  Vec3f lightNormal{0.0f};   // its normal; zero for point-like lights
 };
 
 struct LightSetInputs {

@@ -45,11 +45,12 @@ ImageRGBA furnace(const std::string& mtl, int spp = 64) {
   TempDir dir;
   dir.write("m.mtl", "newmtl m\n" + mtl);
   dir.write("s.obj", "mtllib m.mtl\n" + uvSphereObj(1.0f, 48, 24, true, "m"));
-  auto scene = dir.write("s.toml", "obj = \"s.obj\"\n[camera]\ntype = \"orthographic\"\n"
-                                   "from = [0, 0, 5]\nto = [0, 0, 0]\nheight = 2.2\n[render]\n"
-                                   "width = 32\nheight = 32\nspp = " +
-                                       std::to_string(spp) +
-                                       "\nmax_depth = 128\n[environment]\ncolor = [1, 1, 1]\n");
+  auto scene =
+      dir.write("s.toml",
+                "obj = \"s.obj\"\n[camera]\ntype = \"orthographic\"\n"
+                "from = [0, 0, 5]\nto = [0, 0, 0]\nheight = 2.2\n[render]\n"
+                "width = 32\nheight = 32\nspp = " +
+                    std::to_string(spp) + "\nmax_depth = 128\n[environment]\ncolor = [1, 1, 1]\n");
   return renderScene(scene).image;
 }
 
@@ -65,8 +66,9 @@ TEST(WhiteFurnace, EachConservingModelReturnsOne) {
            Case{"illum 5, Ks 1 (mirror)", "illum 5\nKd 0 0 0\nKs 1 1 1\nNs 1e7\n"},
            Case{"illum 7, Ks 1, Tf 1, Ni 1.5", "illum 7\nKd 0 0 0\nKs 1 1 1\nTf 1 1 1\nNi 1.5\n"},
            Case{"illum 4, Kd 1, Ks 0, d 0.3", "illum 4\nKd 1 1 1\nKs 0 0 0\nd 0.3\n"},
-           Case{"illum 6, Ks 0.3, Tf 1, Ni 1.33", "illum 6\nKd 0 0 0\nKs 0.3 0.3 0.3\nTf 1 1 1\n"
-                                                  "Ni 1.33\n"},
+           Case{"illum 6, Ks 0.3, Tf 1, Ni 1.33",
+                "illum 6\nKd 0 0 0\nKs 0.3 0.3 0.3\nTf 1 1 1\n"
+                "Ni 1.33\n"},
            Case{"illum 1, Kd 1, d 0.4", "illum 1\nKd 1 1 1\nd 0.4\n"},
        }) {
     ImageRGBA img = furnace(c.mtl);
@@ -102,8 +104,8 @@ TEST(WhiteFurnace, GgxLosesButNeverGainsEnergy) {
     std::snprintf(mtl, sizeof mtl, "illum 5\nKd 0 0 0\nKs 1 1 1\nNs %g\n", double(ns));
     ImageRGBA img = furnace(mtl);
     PixelStats s = centralStats(img, 1, 0.5f);
-    std::printf("[ furnace ] GGX alpha %.4f (Ns %g): %.4f +- %.4f\n",
-                double(alphaFromNs(ns)), double(ns), s.mean, s.standardError);
+    std::printf("[ furnace ] GGX alpha %.4f (Ns %g): %.4f +- %.4f\n", double(alphaFromNs(ns)),
+                double(ns), s.mean, s.standardError);
     EXPECT_LE(s.mean, 1.0 + kSigmas * s.standardError + 1e-5) << "Ns " << ns;
     EXPECT_GT(s.mean, 0.2) << "Ns " << ns;  // sanity: a lobe that reflects at all
   }
@@ -231,8 +233,7 @@ TEST(Refraction, GlassSlabShiftsTheBackgroundAsSnellSays) {
   // this tilt, so the edge at x = 0 is seen at x = +shift.
   const float pixel = 2.0f / W;
   const float edgeX = -1 + (float(edge) + 0.5f) * pixel;
-  EXPECT_NEAR(edgeX, shift, 2 * pixel) << "edge at column " << edge << ", expected shift "
-                                       << shift;
+  EXPECT_NEAR(edgeX, shift, 2 * pixel) << "edge at column " << edge << ", expected shift " << shift;
 }
 
 // `d -halo 0` on a sphere: coverage 0 at the centre, rising to 1 at the rim. Seen along V, the
@@ -307,13 +308,14 @@ TEST(RayTraceOff, Illum8MirrorDoesNotReflectNearbyObjects) {
   dir.write("s.obj",
             "mtllib m.mtl\nusemtl mirror\nv -1 -1 1\nv 1 -1 1\nv 1 1 -1\nv -1 1 -1\nf 1 2 3 4\n"
             "usemtl red\nv -3 3 -3\nv -3 3 3\nv 3 3 3\nv 3 3 -3\nf 5 6 7 8\n");
-  auto scene = dir.write("s.toml", "obj = \"s.obj\"\n[camera]\ntype = \"orthographic\"\n"
-                                   "from = [0, 0, 5]\nto = [0, 0, 0]\nheight = 0.5\n[render]\n"
-                                   "width = 8\nheight = 8\nspp = 4\n[environment]\n"
-                                   "color = [0, 0, 1]\n");
+  auto scene = dir.write("s.toml",
+                         "obj = \"s.obj\"\n[camera]\ntype = \"orthographic\"\n"
+                         "from = [0, 0, 5]\nto = [0, 0, 0]\nheight = 0.5\n[render]\n"
+                         "width = 8\nheight = 8\nspp = 4\n[environment]\n"
+                         "color = [0, 0, 1]\n");
   for (int model : {3, 8}) {
-    dir.write("m.mtl", "newmtl mirror\nKd 0 0 0\nKs 1 1 1\nNs 1e8\nillum " +
-                           std::to_string(model) + "\nnewmtl red\nKd 1 0 0\nillum 0\n");
+    dir.write("m.mtl", "newmtl mirror\nKd 0 0 0\nKs 1 1 1\nNs 1e8\nillum " + std::to_string(model) +
+                           "\nnewmtl red\nKd 1 0 0\nillum 0\n");
     ImageRGBA img = renderScene(scene).image;
     const float* p = img.at(4, 4);
     if (model == 3) {

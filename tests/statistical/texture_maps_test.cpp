@@ -56,8 +56,7 @@ class TextureScene : public ::testing::Test {
     writePng(dir_.path() / "black.png", 4, 4, 3, [](int, int, int) { return 0; });
     writePng(dir_.path() / "grey128.png", 4, 4, 3, [](int, int, int) { return 128; });
     // Distinct channels: r 51 (0.2), g 102 (0.4), b 153 (0.6), a 204 (0.8).
-    writePng(dir_.path() / "channels.png", 4, 4, 4,
-             [](int, int, int c) { return 51 * (c + 1); });
+    writePng(dir_.path() / "channels.png", 4, 4, 4, [](int, int, int c) { return 51 * (c + 1); });
     writePng(dir_.path() / "halfmask.png", 4, 4, 4,
              [](int, int, int c) { return c == 3 ? 128 : 255; });
     // A height field with structure everywhere (for bump).
@@ -75,10 +74,11 @@ class TextureScene : public ::testing::Test {
     std::string obj = "mtllib q.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
     obj += vt ? "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n" : "f 1 2 3 4\n";
     dir_.write("q.obj", obj);
-    auto scene = dir_.write(
-        "q.toml", "obj = \"q.obj\"\n[camera]\ntype = \"orthographic\"\nfrom = [0.5, 0.5, 5]\n"
-                  "to = [0.5, 0.5, 0]\nheight = 1\n[render]\nwidth = 16\nheight = 16\nspp = " +
-                      std::to_string(spp) + "\nmax_depth = 4\n" + extra);
+    auto scene =
+        dir_.write("q.toml",
+                   "obj = \"q.obj\"\n[camera]\ntype = \"orthographic\"\nfrom = [0.5, 0.5, 5]\n"
+                   "to = [0.5, 0.5, 0]\nheight = 1\n[render]\nwidth = 16\nheight = 16\nspp = " +
+                       std::to_string(spp) + "\nmax_depth = 4\n" + extra);
     return renderScene(scene);
   }
 
@@ -162,8 +162,8 @@ TEST_F(TextureScene, ImfchanPicksEachChannel) {
     float expected;
   };
   const float lum = 0.2126f * 0.2f + 0.7152f * 0.4f + 0.0722f * 0.6f;
-  for (const Case& c : {Case{"r", 0.2f}, Case{"g", 0.4f}, Case{"b", 0.6f}, Case{"m", 0.8f},
-                        Case{"l", lum}}) {
+  for (const Case& c :
+       {Case{"r", 0.2f}, Case{"g", 0.4f}, Case{"b", 0.6f}, Case{"m", 0.8f}, Case{"l", lum}}) {
     auto out = render(std::string("Kd 0 0 0\nillum 0\nmap_Kd white.png\ndecal -imfchan ") +
                       c.channel + " channels.png");
     expectColor(at(out.image, 0.5f, 0.5f), Vec3f(c.expected), c.channel, 1e-5f);
@@ -181,8 +181,9 @@ TEST_F(TextureScene, DecalWithAHalfTransparentMaskMixesExactly) {
 }
 
 TEST_F(TextureScene, BumpMultiplierZeroEqualsNoBump) {
-  const std::string lit = "[[light]]\ntype = \"point\"\nposition = [0.3, 0.7, 0.6]\n"
-                          "intensity = 1\n";
+  const std::string lit =
+      "[[light]]\ntype = \"point\"\nposition = [0.3, 0.7, 0.6]\n"
+      "intensity = 1\n";
   auto plain = render("Kd 0.8 0.8 0.8\nillum 1", true, 4, lit);
   auto zero = render("Kd 0.8 0.8 0.8\nillum 1\nbump -bm 0 bumps.png", true, 4, lit);
   auto one = render("Kd 0.8 0.8 0.8\nillum 1\nbump -bm 0.05 bumps.png", true, 4, lit);
@@ -224,7 +225,8 @@ TEST_F(TextureScene, MissingTextureWarnsAndRendersThePlainMaterial) {
 TEST_F(TextureScene, TheCacheIsReusedOnASecondRender) {
   render("Kd 1 1 1\nillum 0\nmap_Kd quadrants.png");
   size_t before = 0;
-  for (const auto& e : std::filesystem::directory_iterator(cache_)) before += e.path().extension() == ".tx";
+  for (const auto& e : std::filesystem::directory_iterator(cache_))
+    before += e.path().extension() == ".tx";
   EXPECT_EQ(before, 1u);
   auto stamp = std::filesystem::last_write_time(*std::filesystem::directory_iterator(cache_));
   // A second, independent render (new texture system, new cache object).
@@ -244,8 +246,8 @@ TEST_F(TextureScene, ReflectionMapsReplaceTheEnvironmentForSpecularRays) {
   // Sphere map: a uniform colour, so the lookup direction does not matter.
   writePng(dir_.path() / "sky.png", 16, 8, 3, [](int, int, int c) { return c == 1 ? 255 : 0; });
   const std::string env = "[environment]\ncolor = [0, 0, 1]\n";
-  auto sphere = render("Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\nrefl -type sphere sky.png", true, 4,
-                       env);
+  auto sphere =
+      render("Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\nrefl -type sphere sky.png", true, 4, env);
   expectColor(at(sphere.image, 0.5f, 0.5f), kGreen, "refl sphere map");
   auto none = render("Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3", true, 4, env);
   expectColor(at(none.image, 0.5f, 0.5f), kBlue, "no refl: the environment");

@@ -162,11 +162,10 @@ TEST_F(SceneFile, RejectsBadValues) {
             std::string::npos);
   EXPECT_NE(errorOf("obj = \"m\"\n[camera]\nfrom = [nan, 0, 0]\n").find("finite"),
             std::string::npos);
-  EXPECT_NE(errorOf("obj = \"m\"\n[environment]\ncolor = [1,1,1]\nmap = \"a.exr\"\n")
-                .find("not both"),
-            std::string::npos);
-  EXPECT_NE(errorOf("obj = \"m\"\n[[light]]\ntype = \"laser\"\n").find("laser"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("obj = \"m\"\n[environment]\ncolor = [1,1,1]\nmap = \"a.exr\"\n").find("not both"),
+      std::string::npos);
+  EXPECT_NE(errorOf("obj = \"m\"\n[[light]]\ntype = \"laser\"\n").find("laser"), std::string::npos);
   EXPECT_NE(errorOf("obj = \"m\"\n[[light]]\nposition = [0, 0, 0]\n").find("missing 'type'"),
             std::string::npos);
   EXPECT_NE(errorOf("obj = \"m\"\n[[light]]\ntype = \"quad\"\nedge1 = [1, 0, 0]\nedge2 = [2, 0, "

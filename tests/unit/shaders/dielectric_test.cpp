@@ -154,9 +154,9 @@ TEST(ConstantSplitLobe, ReflectsKsAndRefractsTheRest) {
   }
   const float eta2 = 1.0f;  // no radiance compression (see smooth_dielectric.h)
   EXPECT_NEAR(reflected.x / N, 0.25, 0.01);
-  EXPECT_NEAR(transmitted.x / N * eta2, 0.75 * 1.0, 0.01);   // (1 - Ks) Tf, red
-  EXPECT_NEAR(transmitted.y / N * eta2, 0.75 * 0.5, 0.01);   // green
-  EXPECT_NEAR(transmitted.z / N, 0.0, 1e-6);                  // blue filtered out
+  EXPECT_NEAR(transmitted.x / N * eta2, 0.75 * 1.0, 0.01);  // (1 - Ks) Tf, red
+  EXPECT_NEAR(transmitted.y / N * eta2, 0.75 * 0.5, 0.01);  // green
+  EXPECT_NEAR(transmitted.z / N, 0.0, 1e-6);                // blue filtered out
   // Leaving (Tf applies only on entry) and beyond the critical angle: all reflected.
   c.front = false;
   c.wo = direction(60);
