@@ -11,6 +11,8 @@ Every face is wound counter-clockwise as seen from where it is meant to be seen:
 the inside of the box, blocks face outwards, the light faces down.
 """
 import os
+
+from scene_geometry import uv_sphere
 import sys
 
 S = 1.0 / 278.0
@@ -52,30 +54,6 @@ def block(top, height):
         mz = (a[2] + b[2]) / 2 - cz
         faces.append(oriented(side, (mx, 0, mz)))
     return faces
-
-
-def sphere(center, radius, segments=48, rings=24):
-    """UV sphere: (positions, faces as 1-based index lists relative to the first vertex)."""
-    import math
-    cx, cy, cz = center
-    verts = [(cx, cy + radius, cz)]
-    for r in range(1, rings):
-        th = math.pi * r / rings
-        for s in range(segments):
-            ph = 2 * math.pi * s / segments
-            verts.append((cx + radius * math.sin(th) * math.cos(ph), cy + radius * math.cos(th),
-                          cz - radius * math.sin(th) * math.sin(ph)))
-    verts.append((cx, cy - radius, cz))
-
-    def ring(r, s):
-        return 2 + (r - 1) * segments + (s % segments)
-    bottom = 2 + (rings - 1) * segments
-    faces = [[1, ring(1, s), ring(1, s + 1)] for s in range(segments)]
-    for r in range(1, rings - 1):
-        for s in range(segments):
-            faces.append([ring(r, s), ring(r + 1, s), ring(r + 1, s + 1), ring(r, s + 1)])
-    faces += [[ring(rings - 1, s), bottom, ring(rings - 1, s + 1)] for s in range(segments)]
-    return verts, faces
 
 
 def main(out_dir, variant="cornell-box"):
@@ -120,7 +98,7 @@ def main(out_dir, variant="cornell-box"):
         # Smooth spheres in the scene's own units: mirror at the back left, glass front right.
         for name, material, center in (("mirror_sphere", "mirror", (-0.42, 0.33, -0.3)),
                                        ("glass_sphere", "glass", (0.45, 0.33, 0.3))):
-            verts, faces = sphere(center, 0.33)
+            verts, faces = uv_sphere(center, 0.33)
             lines += [f"o {name}", f"g {name}", f"usemtl {material}", "s 1"]
             lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for (x, y, z) in verts]
             lines += ["f " + " ".join(str(i - len(verts) - 1) for i in face) for face in faces]

@@ -7,6 +7,8 @@ The materials echo the Wavefront spec's own examples (obj-mtl-spec.md §2.11) wh
 import math
 import os
 
+from scene_geometry import uv_sphere
+
 MATERIALS = {
     0: ("neon green, unlit", "Kd 0.1 0.9 0.1"),
     1: ("flat green", "Kd 0.1 0.6 0.1"),
@@ -20,28 +22,6 @@ MATERIALS = {
     9: ("fake windshield, ray trace off", "Kd 0 0 0\nKs 0.9 0.9 0.9\nNs 200\nd 0.2"),
     10: ("shadow matte", ""),
 }
-
-
-def sphere(center, radius, segments=48, rings=24):
-    cx, cy, cz = center
-    verts = [(cx, cy + radius, cz)]
-    for r in range(1, rings):
-        th = math.pi * r / rings
-        for s in range(segments):
-            ph = 2 * math.pi * s / segments
-            verts.append((cx + radius * math.sin(th) * math.cos(ph), cy + radius * math.cos(th),
-                          cz - radius * math.sin(th) * math.sin(ph)))
-    verts.append((cx, cy - radius, cz))
-
-    def ring(r, s):
-        return 2 + (r - 1) * segments + (s % segments)
-    bottom = 2 + (rings - 1) * segments
-    faces = [[1, ring(1, s), ring(1, s + 1)] for s in range(segments)]
-    for r in range(1, rings - 1):
-        for s in range(segments):
-            faces.append([ring(r, s), ring(r + 1, s), ring(r + 1, s + 1), ring(r, s + 1)])
-    faces += [[ring(rings - 1, s), bottom, ring(rings - 1, s + 1)] for s in range(segments)]
-    return verts, faces
 
 
 def main():
@@ -66,7 +46,7 @@ def main():
         row, col = (0, model) if model < 6 else (1, model - 6)
         x = -2.5 + col * 1.0 + (0.5 if row == 1 else 0.0)
         z = -0.6 + row * 1.3
-        verts, faces = sphere((x, 0.4, z), 0.4)
+        verts, faces = uv_sphere((x, 0.4, z), 0.4)
         lines += [f"o illum{model}", f"g illum{model}", f"usemtl illum{model}", "s 1"]
         lines += [f"v {a:.6f} {b:.6f} {c:.6f}" for (a, b, c) in verts]
         lines += ["f " + " ".join(str(i - len(verts) - 1) for i in f) for f in faces]

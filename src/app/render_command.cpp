@@ -93,13 +93,7 @@ int runRender(const RenderOptions& opt) {
         scene.renderScene->lights.size(), r.width, r.height, r.spp, r.maxDepth, r.seed,
         scene.loadSeconds, scene.buildSeconds);
 
-  RenderSettings settings;
-  settings.width = r.width;
-  settings.height = r.height;
-  settings.spp = r.spp;
-  settings.maxDepth = r.maxDepth;
-  settings.seed = r.seed;
-  settings.threads = r.threads;
+  const RenderSettings settings = renderSettings(r);
   RenderProgress progress;
   progress.samplesTotal = uint64_t(r.width) * uint64_t(r.height) * uint64_t(r.spp);
   RenderStats stats;

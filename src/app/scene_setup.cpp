@@ -75,6 +75,17 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   }
 }
 
+RenderSettings renderSettings(const RenderDesc& r) {
+  RenderSettings s;
+  s.width = r.width;
+  s.height = r.height;
+  s.spp = r.spp;
+  s.maxDepth = r.maxDepth;
+  s.seed = r.seed;
+  s.threads = r.threads;
+  return s;
+}
+
 void loadTextures(PreparedScene& scene, Diagnostics& diagnostics) {
   if (scene.textures) return;
   auto t0 = std::chrono::steady_clock::now();

@@ -9,6 +9,7 @@
 #include "core/diagnostics.h"
 #include "integrators/material_textures.h"
 #include "integrators/render_scene.h"
+#include "integrators/renderer.h"
 #include "mtl/illum_table.h"
 #include "scene/model.h"
 #include "scene/scene_description.h"
@@ -36,6 +37,9 @@ struct PreparedScene {
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
 // when the OBJ itself cannot be read.
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);
+
+// The renderer's settings from the scene description's [render] section.
+RenderSettings renderSettings(const RenderDesc& render);
 
 // Registers the texture maps (converting new images into the .tx cache) and applies `disp`.
 void loadTextures(PreparedScene& scene, Diagnostics& diagnostics);

@@ -108,6 +108,18 @@ intensity = 50
     }
 }
 
+// Radiance of a Lambertian plane (Kd) straight below the centre of a parallel square light of
+// side a at height h and radiance L: E from four corner-aligned rectangles of the form factor
+// F = 1/(2 pi) [x/sqrt(1+x^2) atan(y/sqrt(1+x^2)) + y/sqrt(1+y^2) atan(x/sqrt(1+y^2))],
+// x = y = a / (2h) (Howell's catalogue, C-11), E = pi L 4 F.
+double belowSquareLight(double kd, double side, double height, double L) {
+  const double x = side / (2 * height), y = x;
+  const double quarter = 0.5 / kPi *
+                         (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
+                          y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y)));
+  return kd / kPi * (kPi * L * 4 * quarter);
+}
+
 constexpr const char* kFarTriangle = "v 100 100 100\nv 101 100 100\nv 100 101 100\nf 1 2 3\n";
 
 // A quad light seen directly shows its radiance, exactly, and nothing from behind.
@@ -260,16 +272,7 @@ edge2 = [0, 0, 1]
 intensity = 1
 )");
   auto out = renderScene(scene);
-  // Irradiance at the centre below a square of side a = 1 at height h = 1, radiance 1:
-  // E = 4 * atan-form of the rectangle form factor (Howell, C-11): for a point on the axis,
-  // E/L = 4 * [ x / sqrt(1+x^2) * atan(y / sqrt(1+x^2)) + y / sqrt(1+y^2) * atan(x / sqrt(1+y^2)) ]
-  // / 2 with x = y = a / (2h) for each quarter.
-  const double x = 0.5, y = 0.5;
-  const double quarter = 0.5 / kPi *
-                         (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
-                          y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y)));
-  const double E = kPi * 4 * quarter;  // L = 1
-  const double expected = 0.5 / kPi * E;
+  const double expected = belowSquareLight(0.5, 1, 1, 1);
   EXPECT_NEAR(meanChannel(out.image, 0), expected, 0.01 * expected);
 }
 
@@ -296,11 +299,7 @@ spp = 1024
 max_depth = 2
 )");
   auto out = renderScene(scene);
-  const double x = 0.5, y = 0.5;
-  const double quarter = 0.5 / kPi *
-                         (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
-                          y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y)));
-  const double expected = 0.5 / kPi * (kPi * 4 * quarter);
+  const double expected = belowSquareLight(0.5, 1, 1, 1);
   EXPECT_NEAR(meanChannel(out.image, 0), expected, 0.01 * expected);
 }
 

@@ -85,15 +85,8 @@ inline RenderOutput renderScene(const std::filesystem::path& scene,
   prepared.description = loadSceneDescription(scene, overrides);
   loadPreparedScene(prepared, {}, out.diagnostics);
   buildRender(prepared, out.diagnostics);
-  const RenderDesc& r = prepared.description.render;
-  RenderSettings s;
-  s.width = r.width;
-  s.height = r.height;
-  s.spp = r.spp;
-  s.maxDepth = r.maxDepth;
-  s.seed = r.seed;
-  s.threads = r.threads;
-  out.image = renderImage(*prepared.renderScene, s, nullptr, &out.stats);
+  out.image = renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
+                          nullptr, &out.stats);
   return out;
 }
 
