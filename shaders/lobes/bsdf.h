@@ -76,20 +76,34 @@ class Bsdf {
   Bsdf(const Vec3f& shadingNormal, const Vec3f& geometricNormal, const Vec3f& wo)
       : frame_(shadingNormal), ng_(geometricNormal), woLocal_(frame_.toLocal(wo)) {}
 
+  // Adds a lobe (copied); lobes that reflect nothing are dropped by finalize().
   void add(const Lobe& lobe) {
-    if (count_ >= kMaxLobes) return;
-    if (lobe.kind == LobeKind::Dielectric) {
-      if (maxComponent(lobe.weight) <= 0 && maxComponent(lobe.transmit) <= 0) return;
-    } else if (maxComponent(lobe.weight) <= 0) {
-      return;
-    }
-    Lobe l = lobe;
-    if (l.kind == LobeKind::Microfacet && l.alpha < kMirrorAlpha) l.kind = LobeKind::Mirror;
-    lobes_[count_++] = l;
+    if (count_ < kMaxLobes) lobes_[count_++] = lobe;
   }
+  // Appends a lobe in place (no copy) and returns it for filling in.
+  Lobe& append(LobeKind kind) {
+    Lobe& l = lobes_[count_ < kMaxLobes - 1 ? count_++ : kMaxLobes - 1];
+    l = Lobe{};
+    l.kind = kind;
+    return l;
+  }
+  Lobe* lobes() { return lobes_; }
 
-  // Lobe selection probabilities proportional to each lobe's mean weight at this wo.
+  // Drops lobes that reflect nothing, turns near-zero-roughness microfacet lobes into mirrors,
+  // and sets the lobe selection probabilities proportional to each lobe's mean weight at wo.
   void finalize() {
+    int kept = 0;
+    for (int i = 0; i < count_; ++i) {
+      Lobe& l = lobes_[i];
+      bool empty = l.kind == LobeKind::Dielectric
+                       ? maxComponent(l.weight) <= 0 && maxComponent(l.transmit) <= 0
+                       : maxComponent(l.weight) <= 0;
+      if (empty) continue;
+      if (l.kind == LobeKind::Microfacet && l.alpha < kMirrorAlpha) l.kind = LobeKind::Mirror;
+      if (kept != i) lobes_[kept] = l;
+      ++kept;
+    }
+    count_ = kept;
     float total = 0;
     for (int i = 0; i < count_; ++i) {
       pick_[i] = std::max(0.0f, meanWeight(lobes_[i]));

@@ -211,10 +211,10 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
 inline void applyEnergyRule(Lobe* lobes, int count, const Vec3f* albedos) {
   Vec3f sum(0.0f);
   for (int i = 0; i < count; ++i) sum += albedos[i];
+  if (maxComponent(sum) <= 1) return;
   Vec3f scale(1.0f);
   for (int c = 0; c < 3; ++c)
     if (sum[c] > 1) scale[c] = 1 / sum[c];
-  if (scale == Vec3f(1.0f)) return;
   for (int i = 0; i < count; ++i) {
     // A dielectric's split is computed from the unscaled Ks (the constant split's 1 - Ks would
     // grow if Ks shrank), then scaled as a whole.
@@ -232,63 +232,51 @@ struct ShadingContext {
   Vec3f kdScale{1.0f};
 };
 
-// Builds the BSDF for a hit of a material that scatters (not unlit, not matte).
+// Builds the BSDF for a hit of a material that scatters (not unlit, not matte). Lobes are
+// written in place into the Bsdf (no copies on the hot path).
 inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
   Bsdf bsdf(c.ns, c.ng, c.wo);
   const float cosO = std::max(0.0f, dot(c.ns, c.wo));
-  Lobe lobes[Bsdf::kMaxLobes];
   Vec3f albedo[Bsdf::kMaxLobes];
   int n = 0;
-  auto push = [&](const Lobe& l, const Vec3f& a) {
-    lobes[n] = l;
-    albedo[n] = a;
-    ++n;
-  };
   const Vec3f kd = p.kd * c.kdScale;
-  Lobe diffuse;
-  diffuse.kind = LobeKind::Lambert;
-  Lobe gloss;
-  gloss.kind = LobeKind::Microfacet;
-  gloss.alpha = p.alpha;
-  gloss.weight = p.ks;
-  gloss.traceOff = p.traceOff;
-  gloss.reflectionMapped = p.reflectionMap >= 0;
-
+  auto gloss = [&]() -> Lobe& {
+    Lobe& l = bsdf.append(LobeKind::Microfacet);
+    l.alpha = p.alpha;
+    l.weight = p.ks;
+    l.traceOff = p.traceOff;
+    l.reflectionMapped = p.reflectionMap >= 0;
+    return l;
+  };
   switch (p.model) {
     case 1:
-      diffuse.weight = kd;
-      push(diffuse, kd);
+      bsdf.append(LobeKind::Lambert).weight = kd;
+      albedo[n++] = kd;
       break;
     case 4:
     case 9: {
       const float d = clamp01(p.dissolve(cosO));
-      diffuse.weight = kd * d;
-      push(diffuse, diffuse.weight);
-      push(gloss, gloss.weight);
-      Lobe through;
-      through.kind = LobeKind::PassThrough;
-      through.weight = Vec3f(1 - d);
-      push(through, through.weight);
+      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd * d;
+      albedo[n++] = gloss().weight;
+      albedo[n++] = bsdf.append(LobeKind::PassThrough).weight = Vec3f(1 - d);
       break;
     }
     case 5: {
       // Fresnel-weighted reflection: what the specular lobe takes at this angle the diffuse
       // lobe cannot also reflect.
       const Vec3f F = fresnelSchlick(p.ks, cosO);
-      diffuse.weight = kd * (Vec3f(1.0f) - F);
-      push(diffuse, diffuse.weight);
-      gloss.fresnel = microfacet_reflection::Fresnel::Schlick;
-      gloss.f0 = p.ks;
-      gloss.weight = Vec3f(1.0f);
-      push(gloss, F);
+      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd * (Vec3f(1.0f) - F);
+      Lobe& g = gloss();
+      g.fresnel = microfacet_reflection::Fresnel::Schlick;
+      g.f0 = p.ks;
+      g.weight = Vec3f(1.0f);
+      albedo[n++] = F;
       break;
     }
     case 6:
     case 7: {
-      diffuse.weight = kd;
-      push(diffuse, kd);
-      Lobe glass;
-      glass.kind = LobeKind::Dielectric;
+      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd;
+      Lobe& glass = bsdf.append(LobeKind::Dielectric);
       glass.split = p.model == 6 ? DielectricSplit::Constant : DielectricSplit::Fresnel;
       glass.eta = c.front ? p.ni : 1 / p.ni;
       glass.weight = p.ks;
@@ -298,17 +286,15 @@ inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
       dielectric::Split s =
           p.model == 6 ? dielectric::constantSplit(wo, glass.eta, glass.weight, glass.transmit)
                        : dielectric::fresnelSplit(wo, glass.eta, glass.weight, glass.transmit);
-      push(glass, s.reflectWeight + s.transmitWeight);
+      albedo[n++] = s.reflectWeight + s.transmitWeight;
       break;
     }
     default:  // 2, 3, 8
-      diffuse.weight = kd;
-      push(diffuse, kd);
-      push(gloss, gloss.weight);
+      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd;
+      albedo[n++] = gloss().weight;
       break;
   }
-  applyEnergyRule(lobes, n, albedo);
-  for (int i = 0; i < n; ++i) bsdf.add(lobes[i]);
+  applyEnergyRule(bsdf.lobes(), n, albedo);
   bsdf.finalize();
   return bsdf;
 }
