@@ -109,32 +109,39 @@ def gallery():
         ("grey128", "map_Kd textures/grey128.png"),
         ("blendu", "map_Kd -blendu off -s 4 4 textures/checker.png"),
         ("boost", "map_Kd -boost 2 -s 4 4 textures/checker.png"),
+        ("texres", "map_Kd -texres 8 textures/quadrants.png"),
+        ("colorspace", "map_Kd -colorspace Raw textures/grey128.png"),
+        ("specular", "map_Ks textures/quadrants.png\nKs 0.5 0.5 0.5\nNs 20\nillum 2"),
+        ("emission", "map_Ke textures/quadrants.png\nKe 0.5 0.5 0.5"),
     ]
     obj = Obj("texture-gallery.mtl")
     mtl = ["# One material per texture option (obj-mtl-spec.md §2.7)", ""]
     for k, (name, maps) in enumerate(cells):
         col, row = k % 4, k // 4
-        x0, y0 = -2.2 + col * 1.1, 0.6 - row * 1.1
+        x0, y0 = -2.2 + col * 1.1, 1.15 - row * 1.1
         obj.quad(name, name, [(x0, y0, 0), (x0 + 1, y0, 0), (x0 + 1, y0 + 1, 0), (x0, y0 + 1, 0)])
         # Dissolve cells are dark so that the white sky showing through them is visible.
-        kd = "Kd 0.1 0.1 0.1" if "map_d" in maps else "Kd 1 1 1"
-        mtl += [f"newmtl {name}", kd, "illum 1"] + maps.split("\n") + [""]
+        kd = "Kd 0.1 0.1 0.1" if "map_d" in maps or "map_K" in maps and "map_Kd" not in maps \
+            else "Kd 1 1 1"
+        illum = [] if "illum" in maps else ["illum 1"]
+        mtl += [f"newmtl {name}", kd] + illum + maps.split("\n") + [""]
     write(os.path.join(d, "texture-gallery.obj"), obj.text())
     write(os.path.join(d, "texture-gallery.mtl"), "\n".join(mtl))
     write(os.path.join(d, "texture-gallery.toml"), """# One quad per texture option, rows left to right:
 #   plain, -o 0.5 0.5, -s 2 2, -s 2 2 -clamp on
 #   -t 0.15 0.15, -mm 0.3 0.5, decal, map_d -mm 0.2 0.8
 #   map_d -imfchan g, sRGB grey 128, -blendu off, -boost 2
+#   -texres 8, -colorspace Raw (grey 128 not decoded), map_Ks, map_Ke
 # Under a uniform white sky a flat Lambert quad shows Kd x map exactly.
 obj = "texture-gallery.obj"
 [camera]
 type = "orthographic"
 from = [0.0, 0.0, 5.0]
 to = [0.0, 0.0, 0.0]
-height = 3.4
+height = 4.5
 [render]
 width = 512
-height = 384
+height = 512
 spp = 32
 max_depth = 4
 [environment]
