@@ -113,6 +113,11 @@ void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
   if (auto n = t.get("max_depth")) d.maxDepth = r.integer(*n, "render.max_depth", 1, 1024);
   if (auto n = t.get("seed")) d.seed = uint32_t(r.integer(*n, "render.seed", 0, 0xffffffffll));
   if (auto n = t.get("threads")) d.threads = r.integer(*n, "render.threads", 0, 4096);
+  // The film holds four floats per pixel: 2^27 pixels is 2 GiB, far above any real frame.
+  if (int64_t(d.width) * d.height > (int64_t(1) << 27))
+    r.fail(&t, fmt::format("render.width x render.height = {} x {} is too many pixels (at most "
+                           "134217728)",
+                           d.width, d.height));
 }
 
 void readEnvironment(const Reader& r, const toml::table& t, const fs::path& base,

@@ -29,5 +29,23 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalPixels) {
                            one.image.pixels.size() * sizeof(float)));
 }
 
+// Textured scenes too: texture lookups, bump and normal maps, reflection maps, displacement.
+TEST(Determinism, TexturedScenesDoNotDependOnTheThreadCount) {
+  for (const char* name :
+       {"bump-spheres", "chrome-spheres", "displaced-plane", "texture-gallery"}) {
+    const std::string scene =
+        std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml";
+    auto with = [&](int threads) {
+      return testing::renderScene(scene, {"render.width=40", "render.height=32", "render.spp=4",
+                                          "render.threads=" + std::to_string(threads)});
+    };
+    auto one = with(1), two = with(2);
+    ASSERT_EQ(one.image.pixels.size(), two.image.pixels.size());
+    EXPECT_EQ(0, std::memcmp(one.image.pixels.data(), two.image.pixels.data(),
+                             one.image.pixels.size() * sizeof(float)))
+        << name;
+  }
+}
+
 }  // namespace
 }  // namespace illum

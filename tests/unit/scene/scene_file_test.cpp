@@ -155,6 +155,8 @@ TEST_F(SceneFile, RejectsBadValues) {
             std::string::npos);
   EXPECT_NE(errorOf("obj = \"m\"\n[render]\nwidth = 0\n").find("out of range"), std::string::npos);
   EXPECT_NE(errorOf("obj = \"m\"\n[render]\nspp = 2.5\n").find("integer"), std::string::npos);
+  EXPECT_NE(errorOf("obj = \"m\"\n[render]\nwidth = 30000\nheight = 30000\n").find("too many"),
+            std::string::npos);
   EXPECT_NE(errorOf("obj = \"m\"\n[camera]\nfov = 200\n").find("camera.fov"), std::string::npos);
   EXPECT_NE(errorOf("obj = \"m\"\n[camera]\ntype = \"fisheye\"\n").find("fisheye"),
             std::string::npos);
