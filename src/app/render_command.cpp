@@ -68,6 +68,9 @@ int runRender(const RenderOptions& opt) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitLoad;
   }
+  // Rendering needs only the triangle mesh: drop the OBJ's own copies of the bulk data (the
+  // per-face and per-corner records and the vertex lists) before the BVH is built.
+  releaseObjBulkData(scene.model.obj);
   try {
     buildRender(scene, diagnostics);
   } catch (const std::exception& e) {
