@@ -55,8 +55,12 @@ int runRender(const RenderOptions& opt) {
                                  : !d.output.file.empty()
                                      ? d.output.file
                                      : std::filesystem::path(d.objPath.stem().string() + ".exr");
+  // --preview wins; else the scene's output.preview, moved next to -o's file (same name as the
+  // EXR, the preview's extension) when -o redirected the output.
   std::filesystem::path preview =
       !opt.preview.empty() ? std::filesystem::path(opt.preview) : d.output.preview;
+  if (opt.preview.empty() && !opt.output.empty() && !d.output.preview.empty())
+    preview = std::filesystem::path(opt.output).replace_extension(d.output.preview.extension());
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);

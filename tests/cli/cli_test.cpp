@@ -91,6 +91,22 @@ TEST(Cli, BareObjRendersWithDefaultsAndWarnings) {
   EXPECT_TRUE(fs::exists(dir.path() / "box.exr"));
 }
 
+TEST(Cli, SceneOutputAndPreviewFollowMinusO) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  dir.write("box.mtl", "newmtl red\nKd 0.8 0.1 0.1\n");
+  dir.write("s/scene.toml", "obj = \"../box.obj\"\n[render]\nwidth = 8\nheight = 8\nspp = 1\n"
+                            "[output]\nfile = \"frame.exr\"\npreview = \"frame.png\"\n");
+  // Without -o: the scene's own outputs, relative to the scene file.
+  ASSERT_EQ(run("render s/scene.toml -q", dir.path()).code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "s/frame.exr"));
+  EXPECT_TRUE(fs::exists(dir.path() / "s/frame.png"));
+  // With -o: the EXR goes there and the preview next to it, named after it.
+  ASSERT_EQ(run("render s/scene.toml -o out/x.exr -q", dir.path()).code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "out/x.exr"));
+  EXPECT_TRUE(fs::exists(dir.path() / "out/x.png"));
+}
+
 TEST(Cli, StrictTurnsWarningsIntoExitTwo) {
   TempDir dir;
   dir.write("box.obj", kBox);
