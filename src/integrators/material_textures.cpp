@@ -144,8 +144,8 @@ TriangleMesh SceneTextures::displace(const TriangleMesh& mesh, Diagnostics& diag
 
 void applyMaterialMaps(const SceneTextures& st, Textures::Perthread* thread,
                        const TriangleMesh& mesh, uint32_t tri, float b1, float b2, const Vec3f& p,
-                       const Vec3f& rayDir, float footprintWidth, MaterialParams& m, Vec3f& ns,
-                       const Vec3f& ng) {
+                       const Vec3f& rayDir, float footprintWidth, const CameraRay* differentials,
+                       MaterialParams& m, Vec3f& ns, const Vec3f& ng) {
   const MaterialMaps& mm = st.maps(mesh.materialIds[tri]);
   if (!mm.any) return;
   const int32_t t0 = mesh.texcoordIndices[3 * tri], t1 = mesh.texcoordIndices[3 * tri + 1],
@@ -164,9 +164,24 @@ void applyMaterialMaps(const SceneTextures& st, Textures::Perthread* thread,
   TexCoord tc;
   tc.uvw = uv0 * b0 + uv1 * b1 + uv2 * b2;
   tc.objectP = p;
-  // Footprint: the pixel's cone width on the surface, stretched along the projected view
-  // direction by 1/cos (ray differentials approximated by a cone).
-  if (footprintWidth > 0) {
+  // Where an offset ray meets the tangent plane of the hit.
+  auto onPlane = [&](const Vec3f& o, const Vec3f& d, Vec3f* q) {
+    float denom = dot(ng, d);
+    if (std::fabs(denom) < 1e-8f) return false;
+    *q = o + d * (dot(ng, p - o) / denom);
+    return isFinite(*q);
+  };
+  Vec3f px, py;
+  if (differentials && onPlane(differentials->dxOrigin, differentials->dxDirection, &px) &&
+      onPlane(differentials->dyOrigin, differentials->dyDirection, &py)) {
+    Vec2f dx = uvStep(frame.dPdu, frame.dPdv, px - p);
+    Vec2f dy = uvStep(frame.dPdu, frame.dPdv, py - p);
+    tc.dudx = dx.x;
+    tc.dvdx = dx.y;
+    tc.dudy = dy.x;
+    tc.dvdy = dy.y;
+  } else if (footprintWidth > 0) {
+    // The pixel's cone width on the surface, stretched along the projected view direction.
     float cosTheta = std::max(std::fabs(dot(rayDir, ng)), 0.05f);
     Vec3f along = rayDir - ng * dot(rayDir, ng);
     along = lengthSquared(along) > 1e-12f ? normalize(along) : Frame(ng).s;

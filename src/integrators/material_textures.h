@@ -9,6 +9,7 @@
 
 #include "core/diagnostics.h"
 #include "mtl/illum_table.h"
+#include "scene/camera.h"
 #include "scene/model.h"
 #include "texture/textures.h"
 
@@ -76,9 +77,13 @@ class SceneTextures {
 // multiply (or blend under `decal`), map_Ns scales Ns before the roughness mapping, map_d scales
 // d, bump/norm perturb the shading normal `ns` (kept in the hemisphere of `ng`). Faces without
 // texture coordinates are left untouched.
+//
+// Filter footprint: with `differentials` (camera rays before any scattering) the offset rays are
+// intersected with the hit's tangent plane (pbrt's approach); otherwise a ray cone of width
+// `footprintWidth`, stretched by 1/cos along the projected ray direction.
 void applyMaterialMaps(const SceneTextures& textures, Textures::Perthread* thread,
                        const TriangleMesh& mesh, uint32_t tri, float b1, float b2, const Vec3f& p,
-                       const Vec3f& rayDir, float footprintWidth, MaterialParams& params, Vec3f& ns,
-                       const Vec3f& ng);
+                       const Vec3f& rayDir, float footprintWidth, const CameraRay* differentials,
+                       MaterialParams& params, Vec3f& ns, const Vec3f& ng);
 
 }  // namespace illum

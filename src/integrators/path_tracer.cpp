@@ -102,7 +102,7 @@ float shadowTransmittance(const RenderScene& scene, const Vec3f& origin, const V
     if (!m.shadowTransparent()) return 0;
     if (m.dissolveMapped)  // map_d: the coverage varies over the surface
       applyMaterialMaps(*scene.textures, scene.textures->textures().threadInfo(), *scene.mesh,
-                        hit.primitive, hit.u, hit.v, s.p, dir, 0.0f, m, s.ns, s.ng);
+                        hit.primitive, hit.u, hit.v, s.p, dir, 0.0f, nullptr, m, s.ns, s.ng);
     if (!m.matte) T *= 1 - clamp01(m.dissolve(dot(s.ns, dir)));
     if (T <= 0) return 0;
     Vec3f next = offsetRayOrigin(s.p, -s.ng);
@@ -164,8 +164,9 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     MaterialParams m = scene.materials[s.material];
     const float footprint = coneWidth + coneSpread * hit.t;
     if (anyMaps) {
+      // Exact differentials until the camera ray first scatters (pass-throughs keep it straight).
       applyMaterialMaps(*textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p, dir,
-                        footprint, m, s.ns, s.ng);
+                        footprint, segment == 1 ? &cameraRay : nullptr, m, s.ns, s.ng);
       // A perturbed normal facing away from the viewer would make the surface black there:
       // tilt it back until the viewer is just above its horizon.
       const float c = dot(s.ns, wo);

@@ -10,6 +10,9 @@ namespace illum {
 
 struct CameraRay {
   Vec3f origin, direction;  // direction unit length
+  // Ray differentials: the rays through the pixel one step right (x) and one step down (y),
+  // for texture filter footprints at the first hit (Igehy 1999).
+  Vec3f dxOrigin, dxDirection, dyOrigin, dyDirection;
 };
 
 struct Camera {
@@ -22,13 +25,23 @@ struct Camera {
 
   // (px, py) in pixel units: [0, width) x [0, height), y down.
   CameraRay generate(float px, float py) const {
+    CameraRay r;
+    primary(px, py, &r.origin, &r.direction);
+    primary(px + 1, py, &r.dxOrigin, &r.dxDirection);
+    primary(px, py + 1, &r.dyOrigin, &r.dyDirection);
+    return r;
+  }
+
+  void primary(float px, float py, Vec3f* o, Vec3f* d) const {
     float sx = (2 * px / float(width) - 1) * aspect;
     float sy = 1 - 2 * py / float(height);
     if (orthographic) {
-      return {origin + right * (sx * halfHeight) + up * (sy * halfHeight), forward};
+      *o = origin + right * (sx * halfHeight) + up * (sy * halfHeight);
+      *d = forward;
+      return;
     }
-    Vec3f d = forward + right * (sx * tanHalfFovY) + up * (sy * tanHalfFovY);
-    return {origin, normalize(d)};
+    *o = origin;
+    *d = normalize(forward + right * (sx * tanHalfFovY) + up * (sy * tanHalfFovY));
   }
 };
 
