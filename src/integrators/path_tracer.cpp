@@ -130,11 +130,6 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
   float coneWidth = scene.cameraFootprint, coneSpread = scene.cameraSpread;
   int reflectionMap = -1;  // the `refl` an escaping ray would see (set by specular lobes)
 
-  sampler.startCamera();
-  sampler.next2();  // the pixel jitter, drawn by the caller
-  const float uMatteLight = sampler.next1();
-  const Vec2f uMattePos = sampler.next2();
-
   for (int segment = 1;;) {
     RayHit hit;
     if (!scene.rays.intersect(origin, dir, INFINITY, hit)) {
@@ -177,6 +172,11 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
     bool passThrough = m.matte;
     if (m.matte && segment == 1 && !result.matte) {
       result.matte = true;
+      // Camera dimensions 2-4 (0, 1 are the pixel jitter drawn by the caller).
+      sampler.startCamera();
+      sampler.next2();
+      const float uMatteLight = sampler.next1();
+      const Vec2f uMattePos = sampler.next2();
       LightSample ls;
       if (!lights.empty() && lights.sample(s.p, uMatteLight, uMattePos, ls) && ls.pdf > 0) {
         float c = luminance(ls.Li) * std::max(0.0f, dot(s.ng, ls.wi)) / ls.pdf;

@@ -28,6 +28,7 @@ ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
   std::atomic<uint64_t> invalid{0};
   const auto start = std::chrono::steady_clock::now();
 
+  const bool needDifferentials = scene.textures && scene.textures->anyMaps();
   auto renderTile = [&](int tile) {
     const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
     const int x1 = std::min(x0 + kTileSize, settings.width);
@@ -43,7 +44,8 @@ ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
           PathSampler sampler(seed, uint32_t(s));
           sampler.startCamera();
           Vec2f jitter = sampler.next2();  // box filter over the pixel (dimensions 0, 1)
-          CameraRay ray = scene.camera.generate(float(x) + jitter.x, float(y) + jitter.y);
+          CameraRay ray =
+              scene.camera.generate(float(x) + jitter.x, float(y) + jitter.y, needDifferentials);
           PathResult result = tracePath(scene, ray, sampler, settings.maxDepth);
           if (result.matte) {
             ++matteSamples;

@@ -24,11 +24,14 @@ struct Camera {
   int width = 1, height = 1;
 
   // (px, py) in pixel units: [0, width) x [0, height), y down.
-  CameraRay generate(float px, float py) const {
+  // `differentials`: also the offset rays (only texture filtering needs them).
+  CameraRay generate(float px, float py, bool differentials = true) const {
     CameraRay r;
     primary(px, py, &r.origin, &r.direction);
-    primary(px + 1, py, &r.dxOrigin, &r.dxDirection);
-    primary(px, py + 1, &r.dyOrigin, &r.dyDirection);
+    if (differentials) {
+      primary(px + 1, py, &r.dxOrigin, &r.dxDirection);
+      primary(px, py + 1, &r.dyOrigin, &r.dyDirection);
+    }
     return r;
   }
 
