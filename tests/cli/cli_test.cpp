@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 
 #include "film/exr_io.h"
@@ -95,8 +96,9 @@ TEST(Cli, SceneOutputAndPreviewFollowMinusO) {
   TempDir dir;
   dir.write("box.obj", kBox);
   dir.write("box.mtl", "newmtl red\nKd 0.8 0.1 0.1\n");
-  dir.write("s/scene.toml", "obj = \"../box.obj\"\n[render]\nwidth = 8\nheight = 8\nspp = 1\n"
-                            "[output]\nfile = \"frame.exr\"\npreview = \"frame.png\"\n");
+  dir.write("s/scene.toml",
+            "obj = \"../box.obj\"\n[render]\nwidth = 8\nheight = 8\nspp = 1\n"
+            "[output]\nfile = \"frame.exr\"\npreview = \"frame.png\"\n");
   // Without -o: the scene's own outputs, relative to the scene file.
   ASSERT_EQ(run("render s/scene.toml -q", dir.path()).code, 0);
   EXPECT_TRUE(fs::exists(dir.path() / "s/frame.exr"));
@@ -182,6 +184,31 @@ TEST(Cli, ThreadCountNeverChangesTheImage) {
   ASSERT_EQ(run("render box.obj -o t1.exr --spp 4 --res 24x24 --threads 1 -q", dir.path()).code, 0);
   ASSERT_EQ(run("render box.obj -o t2.exr --spp 4 --res 24x24 --threads 2 -q", dir.path()).code, 0);
   EXPECT_EQ(run("compare t1.exr t2.exr --fail 0 --warn 0", dir.path()).code, 0);
+}
+
+}  // namespace
+}  // namespace illum
+
+namespace illum {
+namespace {
+
+// Every `build/bin/illum ...` command that README.md shows works exactly as written, from the
+// repository root (outputs go to out/, which git ignores).
+TEST(Cli, ReadmeCommandsWork) {
+  std::ifstream readme(std::string(ILLUM_SOURCE_DIR) + "/README.md");
+  ASSERT_TRUE(readme) << "README.md";
+  std::string line;
+  int commands = 0;
+  while (std::getline(readme, line)) {
+    const std::string prefix = "build/bin/illum";
+    if (line.rfind(prefix, 0) != 0) continue;
+    std::string args = line.substr(prefix.size());
+    if (auto hash = args.find("  #"); hash != std::string::npos) args = args.substr(0, hash);
+    CommandResult r = run(args, ILLUM_SOURCE_DIR);
+    EXPECT_EQ(r.code, 0) << line << "\n" << r.output;
+    ++commands;
+  }
+  EXPECT_GE(commands, 5);
 }
 
 }  // namespace
