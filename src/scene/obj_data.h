@@ -66,6 +66,7 @@ struct RawStatement {
 
 struct ObjData {
   std::vector<std::string> files;  // files[0] = the OBJ path as given; later entries: call'ed files
+                                   // (each once, in first-call order, path as opened)
 
   // Vertex data, numbered from 0 here (file numbering minus 1), in file order.
   std::vector<Vec3f> positions;
@@ -102,6 +103,7 @@ struct ObjData {
   // Free-form geometry (cstype, deg, bmat, step, curv, curv2, surf, parm, trim, hole, scrv, sp,
   // end, con), display/render attributes (bevel, c_interp, d_interp, lod, shadow_obj, trace_obj,
   // ctech, stech, maplib, usemap), `call`, `csh` (never executed) and superseded 2.11 statements.
+  // `call` is executed (the called file's statements follow it, §1.3); its record stays here.
   std::vector<RawStatement> unrenderedStatements;
 };
 

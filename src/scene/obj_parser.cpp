@@ -18,8 +18,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
+#include <sstream>
 #include <unordered_map>
 
 #include "scene/model.h"
@@ -100,6 +103,7 @@ struct Chunk {
   std::vector<LocalDiag> diags;
   std::vector<LocalDiag> mergeDiags;  // index validation, filled in the merge step
   ElementState state;                 // state at the end of the chunk (local encoding)
+  bool sawCall = false;               // a `call` statement that was not expanded yet (§1.3)
 
   // merge bookkeeping (keep lists empty = every element kept)
   std::vector<uint8_t> faceKeep, lineKeep, pointKeep;
@@ -141,8 +145,9 @@ bool isFreeForm(std::string_view k) {
 
 class ChunkParser {
  public:
-  ChunkParser(const char* textBegin, const char* textEnd, Chunk& c)
-      : textBegin_(textBegin), textEnd_(textEnd), c_(c) {}
+  // callsExpanded: the text went through CallExpander, so `call` statements were executed.
+  ChunkParser(const char* textBegin, const char* textEnd, Chunk& c, bool callsExpanded)
+      : textBegin_(textBegin), textEnd_(textEnd), c_(c), callsExpanded_(callsExpanded) {}
 
   void run() {
     // The first chunk knows the file-start state; later ones leave unset state to the merge.
@@ -176,6 +181,7 @@ class ChunkParser {
   const char* textBegin_;
   const char* textEnd_;
   Chunk& c_;
+  bool callsExpanded_;
 
   // Reserves the large lists from statement counts in a few sampled windows, so growth does
   // not copy (reserve only takes address space; pages are touched when written).
@@ -427,8 +433,10 @@ class ChunkParser {
       return keepRaw(kw, line);
     }
     if (kw == "call") {
-      warnAt(stmt, line, stmt, "'call' is not supported yet; statement kept, file not read",
-             "obj-call");
+      // §1.3: executed by CallExpander before chunking (the called file's text follows this
+      // line); the statement itself is kept as a record, without a warning. Unexpanded text
+      // only notes it, and parseObjText expands and parses again.
+      if (!callsExpanded_) c_.sawCall = true;
       return keepRaw(kw, line);
     }
     if (kw == "csh") {
@@ -1266,13 +1274,260 @@ const char* nextBoundary(const char* target, const char* begin, const char* end)
   return end;
 }
 
+// ---- call (§1.3, §5 item 19) -----------------------------------------------------------------
+// `call file.obj [args]` is textual inclusion: before chunking, every executed call statement is
+// followed in one expanded buffer by the called file's text (with `$n` substituted, its own calls
+// expanded recursively). Numbering and state then continue into and out of the called file by
+// construction, and the chunked parse stays independent of the thread count. `segments` maps the
+// expanded buffer's lines back to (file, line) for SourceLocs and diagnostics. Text without any
+// `call` never gets here (the parse notes `call` and only then expands and parses again).
+
+constexpr int kMaxCallDepth = 16;  // called files nested below the OBJ itself
+
+struct CallSegment {
+  uint32_t outLine;   // first expanded line of the segment (1-based)
+  uint32_t file;      // ObjData::files index
+  uint32_t fileLine;  // its line in that file
+};
+
+struct CallExpansion {
+  std::string text;
+  std::vector<CallSegment> segments;  // sorted by outLine
+  std::vector<std::string> files;     // becomes ObjData::files
+  struct Diag {
+    uint32_t file, line, column;
+    std::string message;
+    std::string category = "obj-call";
+  };
+  std::vector<Diag> diags;
+};
+
+// Expanded line -> place in its file. Queries in increasing order hit the cached segment.
+class LineMapper {
+ public:
+  explicit LineMapper(const std::vector<CallSegment>& s) : s_(s) {}
+  SourceLoc operator()(uint32_t line) {
+    if (s_.empty()) return {0, line};
+    if (s_[cur_].outLine > line || (cur_ + 1 < s_.size() && s_[cur_ + 1].outLine <= line)) {
+      auto it = std::upper_bound(s_.begin(), s_.end(), line,
+                                 [](uint32_t l, const CallSegment& g) { return l < g.outLine; });
+      cur_ = it == s_.begin() ? 0 : size_t(it - s_.begin()) - 1;
+    }
+    const CallSegment& g = s_[cur_];
+    return {g.file, line >= g.outLine ? g.fileLine + (line - g.outLine) : line};
+  }
+
+ private:
+  const std::vector<CallSegment>& s_;
+  size_t cur_ = 0;
+};
+
+class CallExpander {
+ public:
+  explicit CallExpander(CallExpansion& x) : x_(x) {}
+
+  void run(std::string_view text, std::string_view fileName) {
+    namespace fs = std::filesystem;
+    x_.files.emplace_back(fileName);
+    fs::path top(fileName);
+    std::string id = identity(top);
+    fileIndex_.emplace(id, 0);
+    chain_.push_back(id);
+    expand(text, 0, top.parent_path(), 0);
+  }
+
+ private:
+  CallExpansion& x_;
+  uint32_t outLine_ = 1;            // expanded line of the next appended text
+  std::vector<std::string> chain_;  // files being read, outermost first (recursion guard)
+  std::unordered_map<std::string, uint32_t> fileIndex_;
+
+  static std::string identity(const std::filesystem::path& p) {
+    std::error_code ec;
+    std::filesystem::path c = std::filesystem::weakly_canonical(p, ec);
+    return (ec ? p.lexically_normal() : c).string();
+  }
+
+  // Appends text that starts at `fileLine` of `file` (always at the start of a line).
+  void append(std::string_view s, uint32_t file, uint32_t fileLine) {
+    if (s.empty()) return;
+    if (!x_.segments.empty() && x_.segments.back().outLine == outLine_)
+      x_.segments.back() = {outLine_, file, fileLine};
+    else
+      x_.segments.push_back({outLine_, file, fileLine});
+    x_.text.append(s);
+    outLine_ += uint32_t(std::count(s.begin(), s.end(), '\n'));
+  }
+  void newline() {
+    x_.text.push_back('\n');
+    ++outLine_;
+  }
+
+  void warn(uint32_t file, std::string_view text, const char* stmt, uint32_t line, const char* at,
+            std::string message, std::string category = "obj-call") {
+    auto pos = lex::locate(text.data(), stmt, line, at);
+    x_.diags.push_back({file, pos.line, pos.column, std::move(message), std::move(category)});
+  }
+
+  void expand(std::string_view text, uint32_t file, const std::filesystem::path& dir, int depth) {
+    const char* b = text.data();
+    const char* e = b + text.size();
+    const char* p = b;
+    const char* piece = b;  // start of the text not appended yet
+    uint32_t line = 1, pieceLine = 1;
+    while (p < e) {
+      uint32_t physical = 1;
+      bool unterminated = false;
+      const char* le = lex::logicalLineEnd(p, e, physical, unterminated);
+      const char* next = le < e ? le + 1 : e;
+      const char* q = p;
+      std::string_view kw = lex::nextToken(q, le);
+      if (unterminated && (kw == "call" || depth > 0)) {
+        // The file's end closes the statement (the parser would join the next file's text).
+        warn(file, text, p, line, le, "line continuation '\\' at end of file", "obj-syntax");
+      }
+      if (kw == "call") {
+        append({piece, size_t(next - piece)}, file, pieceLine);
+        if (next == e && (e == b || e[-1] != '\n')) newline();
+        if (unterminated) newline();  // an empty line ends the continuation
+        call(text, file, kw.data(), q, le, line, dir, depth);
+        piece = next;
+        pieceLine = line + physical;
+      } else if (unterminated && depth > 0) {
+        append({piece, size_t(next - piece)}, file, pieceLine);
+        if (e[-1] != '\n') newline();
+        newline();
+        piece = next;
+        pieceLine = line + physical;
+      }
+      line += physical;
+      p = next;
+    }
+    append({piece, size_t(e - piece)}, file, pieceLine);
+    if (depth > 0 && piece < e && e[-1] != '\n') newline();
+  }
+
+  // Executes the call statement starting at `stmt` (arguments in [args, le)).
+  void call(std::string_view text, uint32_t file, const char* stmt, const char* args,
+            const char* le, uint32_t line, const std::filesystem::path& dir, int depth) {
+    namespace fs = std::filesystem;
+    std::vector<std::string_view> toks;
+    lex::tokenize(args, le, toks);
+    auto fail = [&](const char* at, std::string message) {
+      warn(file, text, stmt, line, at, std::move(message));
+    };
+    if (toks.empty()) return fail(stmt, "'call' without a file name ignored");
+    // §4.10: one pair of double quotes may group a name with blanks; `\` -> `/`.
+    size_t nameToks = 1;
+    std::string name(toks[0]);
+    if (name.size() > 1 && name.front() == '"' && name.back() == '"') {
+      name = name.substr(1, name.size() - 2);
+    } else if (name.front() == '"') {
+      while (nameToks < toks.size() && toks[nameToks - 1].back() != '"') ++nameToks;
+      name = lex::join(toks, 0, nameToks);
+      name.erase(0, 1);
+      if (!name.empty() && name.back() == '"') name.pop_back();
+    }
+    std::replace(name.begin(), name.end(), '\\', '/');
+    const char* at = toks[0].data();
+    std::string ext = lex::toLower(fs::path(name).extension().string());
+    if (ext == ".mod")
+      return fail(at, fmt::format("'call {}': .mod files (binary, undocumented) cannot be read; "
+                                  "skipped (§1.3)",
+                                  name));
+    if (ext != ".obj")
+      return fail(at, fmt::format("'call {}': the called file must be a .obj file (the extension "
+                                  "is mandatory, §1.3); skipped",
+                                  name));
+    if (depth >= kMaxCallDepth)
+      return fail(at, fmt::format("'call {}': calls nested deeper than {} files; skipped", name,
+                                  kMaxCallDepth));
+    // Relative to the calling file's directory, then its base name there (§4.10).
+    fs::path written(name), found;
+    std::error_code ec;
+    for (const fs::path& cand :
+         {written.is_absolute() ? written : dir / written, dir / written.filename()}) {
+      if (fs::is_regular_file(cand, ec)) {
+        found = cand.lexically_normal();
+        break;
+      }
+    }
+    if (found.empty())
+      return fail(at, fmt::format("called file '{}' not found; statement skipped", name));
+    std::string id = identity(found);
+    if (std::find(chain_.begin(), chain_.end(), id) != chain_.end())
+      return fail(at, fmt::format("'call {}': file is already being read (recursive call); "
+                                  "skipped",
+                                  name));
+    std::string body;
+    {
+      std::ifstream in(found, std::ios::binary);
+      std::ostringstream s;
+      s << in.rdbuf();
+      if (!in && !in.eof())
+        return fail(at, fmt::format("cannot read called file '{}'; skipped", found.string()));
+      body = s.str();
+    }
+    auto [it, inserted] = fileIndex_.try_emplace(id, uint32_t(x_.files.size()));
+    if (inserted) x_.files.push_back(found.string());
+    const uint32_t callee = it->second;
+    std::vector<std::string_view> argv(toks.begin() + ptrdiff_t(nameToks), toks.end());
+    body =
+        substitute(lex::stripBom(body), argv, callee, fmt::format("{}:{}", x_.files[file], line));
+    chain_.push_back(id);
+    expand(body, callee, found.parent_path(), depth + 1);
+    chain_.pop_back();
+  }
+
+  // Shell-style `$n` (n = 1, 2, ... a run of digits) -> the call's n-th argument, or nothing
+  // (warned once per call); `$0`, `$` before anything else stay as written (§1.3).
+  std::string substitute(std::string_view body, const std::vector<std::string_view>& argv,
+                         uint32_t file, const std::string& site) {
+    std::string out;
+    out.reserve(body.size());
+    bool warned = false;
+    size_t i = 0;
+    while (i < body.size()) {
+      size_t dollar = body.find('$', i);
+      if (dollar == std::string_view::npos) break;
+      size_t d = dollar + 1, n = 0;
+      while (d < body.size() && d - dollar <= 9 && unsigned(body[d] - '0') <= 9)
+        n = n * 10 + size_t(body[d++] - '0');
+      if (d == dollar + 1 || n == 0) {
+        out.append(body.substr(i, d - i));
+        i = d;
+        continue;
+      }
+      out.append(body.substr(i, dollar - i));
+      if (n <= argv.size()) {
+        out.append(argv[n - 1]);
+      } else if (!warned) {
+        warned = true;
+        const char* b = body.data();
+        auto pos = lex::locate(b, b, 1, b + dollar);
+        x_.diags.push_back({file, pos.line, pos.column,
+                            fmt::format("'{}' has no argument in the call at {} ({} given); "
+                                        "replaced by nothing",
+                                        body.substr(dollar, d - dollar), site, argv.size())});
+      }
+      i = d;
+    }
+    out.append(body.substr(i));
+    return out;
+  }
+};
+
 }  // namespace
 
 void setObjChunkSizeForTesting(size_t bytes) { gChunkSize = std::max<size_t>(bytes, 1); }
 
-ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
-                     int threads) {
-  std::string_view text = lex::stripBom(input);
+namespace {
+
+// Parses `text` (BOM stripped). Without `calls`, a `call` statement stops after the chunk parse
+// with *needCalls set and nothing reported; with `calls` (the expanded text), lines and
+// diagnostics are mapped back to the files they came from.
+ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
+                    int threads, const CallExpansion* calls, bool* needCalls) {
   const char* tb = text.data();
   const char* te = tb + text.size();
   if (threads <= 0) threads = tbb::this_task_arena::max_concurrency();
@@ -1293,7 +1548,16 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
       prev = e;
     }
   }
-  forChunks(nChunks, threads, [&](size_t i) { ChunkParser(tb, te, chunks[i]).run(); });
+  forChunks(nChunks, threads,
+            [&](size_t i) { ChunkParser(tb, te, chunks[i], calls != nullptr).run(); });
+  if (!calls) {
+    for (const Chunk& c : chunks) {
+      if (c.sawCall) {
+        *needCalls = true;
+        return {};
+      }
+    }
+  }
 
   // Prefix sums of the per-chunk counts.
   std::vector<Bases> bases(nChunks + 1);
@@ -1392,16 +1656,56 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
       }};
   forChunks(std::size(tasks), nChunks == 1 ? 1 : threads, [&](size_t k) { tasks[k](); });
 
+  if (calls) {
+    // Expanded lines -> (file, line) of the file each element came from (§1.3).
+    obj.files = calls->files;
+    LineMapper map(calls->segments);
+    auto fix = [&](SourceLoc& loc) { loc = map(loc.line); };
+    for (Face& f : obj.faces) fix(f.loc);
+    for (Polyline& l : obj.lines) fix(l.loc);
+    for (PointSet& pt : obj.points) fix(pt.loc);
+    for (SourceLoc& loc : obj.materialNameLocs) fix(loc);
+    for (auto& lib : obj.materialLibraries) fix(lib.loc);
+    for (RawStatement& r : obj.unrenderedStatements) fix(r.loc);
+  }
+
   // Parse warnings of all chunks, then index warnings (same order for any chunk count).
   std::string file(fileName);
+  std::optional<LineMapper> map;
+  if (calls) map.emplace(calls->segments);
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t i = 0; i < nChunks; ++i) {
-      for (auto& d : pass == 0 ? chunks[i].diags : chunks[i].mergeDiags)
-        diagnostics.warn(file, int(d.line + bases[i].line), int(d.column), std::move(d.message),
-                         d.category);
+      for (auto& d : pass == 0 ? chunks[i].diags : chunks[i].mergeDiags) {
+        const uint32_t line = d.line + bases[i].line;
+        if (map) {
+          SourceLoc loc = (*map)(line);
+          diagnostics.warn(calls->files[loc.file], int(loc.line), int(d.column),
+                           std::move(d.message), d.category);
+        } else {
+          diagnostics.warn(file, int(line), int(d.column), std::move(d.message), d.category);
+        }
+      }
     }
   }
   return obj;
+}
+
+}  // namespace
+
+ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
+                     int threads) {
+  std::string_view text = lex::stripBom(input);
+  bool needCalls = false;
+  ObjData obj = parseBuffer(text, fileName, diagnostics, threads, nullptr, &needCalls);
+  if (!needCalls) return obj;
+  // §1.3: the text has `call` statements: expand them (single-threaded, files are read here)
+  // and parse the expanded text. Warnings of the expansion come first.
+  CallExpansion calls;
+  CallExpander(calls).run(text, fileName);
+  for (auto& d : calls.diags)
+    diagnostics.warn(calls.files[d.file], int(d.line), int(d.column), std::move(d.message),
+                     d.category);
+  return parseBuffer(calls.text, fileName, diagnostics, threads, &calls, nullptr);
 }
 
 ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics, int threads) {

@@ -12,6 +12,10 @@ namespace illum {
 
 // Parses OBJ text. `fileName` is used in messages and stored as ObjData::files[0].
 // threads: 0 = all cores, 1 = single-threaded. Small inputs are always parsed on one thread.
+// `call file.obj [args]` (§1.3) reads the file relative to fileName's directory as textual
+// inclusion (numbering and state continue; `$n` = n-th argument); each called file is appended
+// once to ObjData::files and its elements' SourceLoc::file and diagnostics name it. The call
+// statement itself stays in unrenderedStatements (keyword "call", no warning). `csh` never runs.
 ObjData parseObjText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
                      int threads = 0);
 

@@ -304,7 +304,7 @@ TEST(ObjParser, RawAndUnsupportedStatements) {
   EXPECT_EQ(o.unrenderedStatements[3].keyword, "call");
   EXPECT_EQ(o.unrenderedStatements[3].loc.line, 4u);
   EXPECT_EQ(o.unrenderedStatements[4].keyword, "csh");
-  EXPECT_TRUE(hasWarning(d, 4, "not supported yet"));
+  EXPECT_TRUE(hasWarning(d, 4, "'part.obj' not found"));  // call is executed now (§1.3)
   EXPECT_TRUE(hasWarning(d, 5, "never executed"));
   EXPECT_TRUE(hasWarning(d, 6, "unknown statement 'frobnicate'"));
   EXPECT_TRUE(hasWarning(d, 7, "unknown statement 'frobnicate'"));
