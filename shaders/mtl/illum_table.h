@@ -191,6 +191,15 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
       break;
   }
   if (m == 1 && maxComponent(p.ks) > 0) out.notes.push_back("illum 1 has no specular: Ks unused");
+  // refl serves the specular lobes (obj-mtl-spec.md §5 item 31); models without one ignore it.
+  if (in.hasRefl) {
+    if (m == 0 || m == 1 || m == 10)
+      out.warnings.push_back("refl is unused: illum " + std::to_string(m) +
+                             " has no specular lobe");
+    else
+      out.notes.push_back(p.traceOff ? "its reflections see only the refl map"
+                                     : "reflections that leave the scene see the refl map");
+  }
   if (p.hasCoverage())
     out.summary += p.halo ? ", coverage d = 1 - |N.V|(1 - " + formatFloat(p.d) + ")"
                           : ", coverage d " + formatFloat(p.d);

@@ -16,6 +16,7 @@ struct MtlInputs {
   float Ns = 0, Ni = 1, d = 1, Tr = 0;
   bool dHalo = false;
   bool hasMapKd = false;
+  bool hasRefl = false;  // a `refl` sphere map or cube face
 };
 
 }  // namespace illum

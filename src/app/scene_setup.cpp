@@ -56,6 +56,8 @@ MtlInputs toMtlInputs(const MtlMaterial& m, bool isDefault) {
     in.Tr = *m.Tr;
   }
   in.hasMapKd = m.map_Kd.has_value();
+  in.hasRefl = m.reflSphere.has_value();
+  for (const auto& face : m.reflCube) in.hasRefl |= face.has_value();
   return in;
 }
 
