@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 namespace illum {
@@ -129,6 +131,43 @@ TEST(Triangulate, CollinearPointsOnAnEdge) {
   // square with extra points along the bottom edge
   checkTriangulation(
       {{0, 0, 0}, {0.5f, 0, 0}, {1, 0, 0}, {1.5f, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}});
+}
+
+}  // namespace
+}  // namespace illum
+
+namespace illum {
+namespace {
+
+// Faces with very many corners (a single 10^5-corner concave star here) must triangulate
+// correctly and without quadratic blow-up (the ear search avoids fans around one pivot and
+// tests only reflex corners through a grid); the figure for 10^6 corners is in bench/.
+TEST(Triangulate, HugeConcavePolygon) {
+  const int n = 100000;
+  std::vector<Vec3f> poly;
+  for (int i = 0; i < n; ++i) {
+    double a = 2 * 3.14159265358979 * i / n;
+    double radius = i % 2 ? 1.3 : 1.0;
+    poly.push_back({float(radius * std::cos(a)), float(radius * std::sin(a)), 0});
+  }
+  Tris tris;
+  triangulatePolygon(poly, tris);
+  ASSERT_EQ(tris.size(), size_t(n - 2));
+  double total = 0;
+  for (const auto& t : tris) {
+    const Vec3f &a = poly[t[0]], &b = poly[t[1]], &c = poly[t[2]];
+    // In double. At 10^5 corners neighbouring corners turn by less than the float rounding of
+    // the input coordinates (2^-24 x 1.3 here), so the float polygon itself zigzags: slivers
+    // of either sign within that rounding (area error <= rounding x longest edge) are the
+    // input's own noise; anything larger must keep the orientation.
+    double signedArea = 0.5 * ((double(b.x) - a.x) * (double(c.y) - a.y) -
+                               (double(b.y) - a.y) * (double(c.x) - a.x));
+    double longest = std::max({length(b - a), length(c - b), length(a - c)});
+    double rounding = 4 * std::ldexp(1.3, -24) * longest;
+    ASSERT_GE(signedArea, -rounding) << "orientation kept";
+    total += signedArea;
+  }
+  EXPECT_NEAR(total, area2(poly), 1e-4 * area2(poly));
 }
 
 }  // namespace
