@@ -72,6 +72,15 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
 
   // Libraries in mtllib order; each file once (§1.10, §5.20).
   std::set<fs::path> loaded;
+  // The file an mtllib statement was written in (the OBJ, or a file it `call`s): its directory
+  // is searched first, and it is the file named in warnings.
+  auto sourceFile = [&](const ObjData::LibraryRef& ref) {
+    return ref.loc.file < model.obj.files.size() ? model.obj.files[ref.loc.file] : objName;
+  };
+  auto dirsFor = [&](const ObjData::LibraryRef& ref) {
+    if (ref.loc.file == 0 || ref.loc.file >= model.obj.files.size()) return mtlDirs;
+    return withSearchPaths({directoryOf(model.obj.files[ref.loc.file]), objDir}, options);
+  };
   auto load = [&](const fs::path& path, const ObjData::LibraryRef& ref) {
     fs::path key = fs::weakly_canonical(path, ec);
     if (ec) key = path;
@@ -81,7 +90,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       resolveLibraryAssets(lib, objDir, options, resolver, diagnostics);
       model.libraries.push_back(std::move(lib));
     } catch (const LoadError& e) {
-      diagnostics.warn(objName, int(ref.loc.line), 0, e.what(), "mtl-missing");
+      diagnostics.warn(sourceFile(ref), int(ref.loc.line), 0, e.what(), "mtl-missing");
     }
   };
   const auto& refs = model.obj.materialLibraries;
@@ -91,17 +100,17 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
     // §4.10: (1) the whole remainder naming one existing file wins over splitting it.
     const std::string& whole = refs[i].wholeRemainder;
     if (j - i > 1 || whole != refs[i].name) {
-      if (auto p = resolver.find(whole, mtlDirs)) {
+      if (auto p = resolver.find(whole, dirsFor(refs[i]))) {
         load(*p, refs[i]);
         i = j;
         continue;
       }
     }
     for (; i < j; ++i) {
-      if (auto p = resolver.find(refs[i].name, mtlDirs))
+      if (auto p = resolver.find(refs[i].name, dirsFor(refs[i])))
         load(*p, refs[i]);
       else
-        diagnostics.warn(objName, int(refs[i].loc.line), 0,
+        diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
                          fmt::format("material library '{}' not found; its materials fall back "
                                      "to the default",
                                      refs[i].name),
