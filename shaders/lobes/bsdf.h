@@ -112,8 +112,6 @@ class Bsdf {
     for (int i = 0; i < count_; ++i) pick_[i] = total > 0 ? pick_[i] / total : 0;
   }
 
-  int lobeCount() const { return count_; }
-  const Lobe& lobe(int i) const { return lobes_[i]; }
   bool hasNonDelta() const {
     for (int i = 0; i < count_; ++i)
       if (isSmooth(lobes_[i].kind)) return true;

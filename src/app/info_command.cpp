@@ -170,7 +170,7 @@ int runInfo(const InfoOptions& opt) {
   for (size_t i = 0; i < model.materials.size(); ++i) {
     const MtlMaterial& m = model.materials[i];
     const MaterialInterpretation& interp = scene.interpretations[i];
-    std::string src = materialSourceFile(model, m);
+    std::string src = libraryPathOf(model, m);
     out << fmt::format("  [{}] {}{}  ({} triangles)\n", i, m.name,
                        src.empty() ? "" : fmt::format("  {}:{}", src, m.loc.line), triangles[i]);
     out << fmt::format("      illum {} -> {}\n",

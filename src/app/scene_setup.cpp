@@ -12,14 +12,6 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-std::string materialSourceFile(const Model& model, const MtlMaterial& material) {
-  // The material used for a name is the first library's definition (obj-mtl-spec.md §1.10).
-  for (const auto& lib : model.libraries)
-    for (const auto& m : lib.materials)
-      if (m.name == material.name) return lib.path;
-  return {};
-}
-
 MtlInputs toMtlInputs(const MtlMaterial& m, bool isDefault) {
   MtlInputs in;
   in.isDefaultMaterial = isDefault;
@@ -71,7 +63,7 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
     const MtlMaterial& m = scene.model.materials[i];
     MaterialInterpretation interp = interpretMtl(toMtlInputs(m, i == 0));
     for (const auto& w : interp.warnings)
-      diagnostics.warn(materialSourceFile(scene.model, m), int(m.loc.line), 0,
+      diagnostics.warn(libraryPathOf(scene.model, m), int(m.loc.line), 0,
                        fmt::format("material '{}': {}", m.name, w), "material-model");
     scene.interpretations.push_back(std::move(interp));
   }

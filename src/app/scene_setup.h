@@ -16,9 +16,6 @@
 
 namespace illum {
 
-// The MTL file a material of the model was read from ("" for the default material).
-std::string materialSourceFile(const Model& model, const MtlMaterial& material);
-
 MtlInputs toMtlInputs(const MtlMaterial& material, bool isDefault);
 
 struct PreparedScene {

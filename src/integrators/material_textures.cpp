@@ -11,13 +11,6 @@ namespace illum {
 
 namespace {
 
-std::string libraryOf(const Model& model, const MtlMaterial& material) {
-  for (const auto& lib : model.libraries)
-    for (const auto& m : lib.materials)
-      if (m.name == material.name) return lib.path;
-  return {};
-}
-
 // Solves dPdu du + dPdv dv = d in the least-squares sense (the uv change of a surface step).
 Vec2f uvStep(const Vec3f& dPdu, const Vec3f& dPdv, const Vec3f& d) {
   float a = dot(dPdu, dPdu), b = dot(dPdu, dPdv), c = dot(dPdv, dPdv);
@@ -37,7 +30,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics) {
   reflectionOf_.assign(model.materials.size(), -1);
   for (size_t i = 0; i < model.materials.size(); ++i) {
     const MtlMaterial& m = model.materials[i];
-    const std::string lib = libraryOf(model, m);
+    const std::string lib = libraryPathOf(model, m);
     TextureAddOptions opt;
     opt.mtlFile = lib;
     opt.highQuality = m.mapAat;
@@ -86,24 +79,21 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics) {
   }
 
   // Faces without vt whose material has maps: the spec renders them without the maps.
-  size_t untextured = 0;
   std::vector<bool> warned(model.materials.size(), false);
   for (size_t t = 0; t < model.mesh.triangleCount(); ++t) {
     uint32_t mat = model.mesh.materialIds[t];
     if (!maps_[mat].any && maps_[mat].disp < 0) continue;
     if (model.mesh.texcoordIndices[3 * t] >= 0) continue;
-    ++untextured;
     if (!warned[mat]) {
       warned[mat] = true;
       const MtlMaterial& m = model.materials[mat];
-      diagnostics.warn(libraryOf(model, m), int(m.loc.line), 0,
+      diagnostics.warn(libraryPathOf(model, m), int(m.loc.line), 0,
                        fmt::format("material '{}' has texture maps but some of its faces have no "
                                    "texture coordinates (vt): the maps are skipped there",
                                    m.name),
                        "maps-without-vt");
     }
   }
-  (void)untextured;
 }
 
 Vec3f SceneTextures::reflectionRadiance(Textures::Perthread* thread, int index,

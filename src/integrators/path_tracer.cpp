@@ -118,8 +118,8 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
   PathResult result;
   Vec3f L(0.0f), beta(1.0f);
   Vec3f origin = cameraRay.origin, dir = cameraRay.direction;
-  bool prevDelta = true;  // the camera ray sees emitters with full weight
-  float prevPdf = 0, prevPdfTraced = 0;
+  bool prevDelta = true;                    // the camera ray sees emitters with full weight
+  float prevPdfEnv = 0, prevPdfTraced = 0;  // BSDF pdfs of the last scattering direction
   Vec3f prevP;
   const LightSet& lights = scene.lights;
   int passes = 0;
@@ -133,7 +133,7 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
   for (int segment = 1;;) {
     RayHit hit;
     if (!scene.rays.intersect(origin, dir, INFINITY, hit)) {
-      L += beta * escaped(scene, texThread, dir, reflectionMap, prevDelta, prevPdf);
+      L += beta * escaped(scene, texThread, dir, reflectionMap, prevDelta, prevPdfEnv);
       break;
     }
     const Vec3f wo = -dir;
@@ -261,7 +261,7 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
       continue;
     }
     prevDelta = bs.delta;
-    prevPdf = bs.pdfEnv;  // what an escaping ray's MIS weight against the environment needs
+    prevPdfEnv = bs.pdfEnv;
     prevPdfTraced = bs.pdfTraced;
     prevP = s.p;
     reflectionMap = bs.reflectionMapped ? m.reflectionMap : -1;
@@ -270,7 +270,7 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
 
     if (bs.traceOff) {
       // Ray trace off (illum 8, 9): the reflection sees only `refl` or the environment.
-      L += beta * escaped(scene, texThread, bs.wi, reflectionMap, prevDelta, prevPdf);
+      L += beta * escaped(scene, texThread, bs.wi, reflectionMap, prevDelta, prevPdfEnv);
       break;
     }
 

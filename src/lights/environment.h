@@ -21,7 +21,6 @@ class Environment {
                              float rotationDegrees, std::string* error);
 
   bool active() const { return active_; }
-  bool isMap() const { return !texels_.empty(); }
   int mapWidth() const { return width_; }
   int mapHeight() const { return height_; }
 

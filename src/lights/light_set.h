@@ -87,9 +87,6 @@ class LightSet {
   float pdfArea(int lightIndex, const Vec3f& from, const Vec3f& hitPoint,
                 const Vec3f& hitNormal) const;
   float pdfEnvironment(const Vec3f& direction) const;
-  float selectionProbability(int lightIndex) const {
-    return float(distribution_.probability(size_t(lightIndex)));
-  }
 
  private:
   std::vector<Light> lights_;

@@ -52,6 +52,10 @@ struct Model {
   Bounds3f bounds;  // of the positions referenced by faces
 };
 
+// The MTL file a material of the model was read from: the first library that defines its name
+// (the one used, obj-mtl-spec.md §1.10); "" for the default material.
+std::string libraryPathOf(const Model& model, const MtlMaterial& material);
+
 Model loadModel(const std::filesystem::path& objPath, const LoadOptions& options,
                 Diagnostics& diagnostics);
 

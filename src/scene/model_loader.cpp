@@ -163,4 +163,11 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   return model;
 }
 
+std::string libraryPathOf(const Model& model, const MtlMaterial& material) {
+  for (const auto& lib : model.libraries)
+    for (const auto& m : lib.materials)
+      if (m.name == material.name) return lib.path;
+  return {};
+}
+
 }  // namespace illum

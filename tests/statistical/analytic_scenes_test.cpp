@@ -182,31 +182,32 @@ spp = 8
   EXPECT_EQ(back.image.at(4, 4)[0], 0.0f);
 }
 
+// A 20 x 20 Lambertian plane (Kd 0.5) at y = 0 seen straight down by an orthographic camera at
+// height `cameraY` whose view is `viewHeight` wide; `extraObj` is appended to the OBJ (after
+// the plane's 4 vertices), `extraMtl` to its MTL, `lights` to the scene file.
+std::filesystem::path greyPlaneScene(const TempDir& dir, float cameraY, float viewHeight, int spp,
+                                     const std::string& lights, const std::string& extraObj = "",
+                                     const std::string& extraMtl = "") {
+  dir.write("m.mtl", "newmtl grey\nKd 0.5 0.5 0.5\nillum 1\n" + extraMtl);
+  dir.write("p.obj",
+            "mtllib m.mtl\nusemtl grey\nv -10 0 10\nv 10 0 10\nv 10 0 -10\nv -10 0 -10\n"
+            "f 1 2 3 4\n" +
+                extraObj);
+  return dir.write(
+      "p.toml",
+      "obj = \"p.obj\"\n[camera]\ntype = \"orthographic\"\nfrom = [0, " + std::to_string(cameraY) +
+          ", 0]\nto = [0, 0, 0]\nup = [0, 0, -1]\nheight = " + std::to_string(viewHeight) +
+          "\n[render]\nwidth = 4\nheight = 4\nspp = " + std::to_string(spp) + "\nmax_depth = 2\n" +
+          lights);
+}
+
 // Direct lighting from a point light of intensity I at height h above a Lambertian plane:
 // L = Kd / pi * I / h^2 straight below it.
 TEST(PointLight, LambertPlaneBelowItHasTheInverseSquareRadiance) {
   TempDir dir;
-  dir.write("m.mtl", "newmtl grey\nKd 0.5 0.5 0.5\nillum 1\n");
-  dir.write("p.obj",
-            "mtllib m.mtl\nusemtl grey\nv -10 0 10\nv 10 0 10\nv 10 0 -10\nv -10 0 -10\n"
-            "f 1 2 3 4\n");
-  auto scene = dir.write("p.toml", R"(obj = "p.obj"
-[camera]
-type = "orthographic"
-from = [0, 5, 0]
-to = [0, 0, 0]
-up = [0, 0, -1]
-height = 0.01
-[render]
-width = 4
-height = 4
-spp = 4
-max_depth = 2
-[[light]]
-type = "point"
-position = [0, 2, 0]
-intensity = 10
-)");
+  auto scene = greyPlaneScene(dir, 5, 0.01f, 4,
+                              "[[light]]\ntype = \"point\"\nposition = [0, 2, 0]\n"
+                              "intensity = 10\n");
   auto out = renderScene(scene);
   const double expected = 0.5 / kPi * 10 / 4;
   EXPECT_NEAR(meanChannel(out.image, 0), expected, 1e-4 * expected);
@@ -218,27 +219,9 @@ intensity = 10
 // A directional light of irradiance E on a Lambertian plane: L = Kd / pi * E * cos.
 TEST(DirectionalLight, LambertPlaneReflectsKdEOverPi) {
   TempDir dir;
-  dir.write("m.mtl", "newmtl grey\nKd 0.5 0.5 0.5\n");
-  dir.write("p.obj",
-            "mtllib m.mtl\nusemtl grey\nv -10 0 10\nv 10 0 10\nv 10 0 -10\nv -10 0 -10\n"
-            "f 1 2 3 4\n");
-  auto scene = dir.write("p.toml", R"(obj = "p.obj"
-[camera]
-type = "orthographic"
-from = [0, 5, 0]
-to = [0, 0, 0]
-up = [0, 0, -1]
-height = 1
-[render]
-width = 4
-height = 4
-spp = 4
-max_depth = 2
-[[light]]
-type = "directional"
-direction = [0, -1, -1]
-intensity = 3
-)");
+  auto scene = greyPlaneScene(dir, 5, 1, 4,
+                              "[[light]]\ntype = \"directional\"\ndirection = [0, -1, -1]\n"
+                              "intensity = 3\n");
   auto out = renderScene(scene);
   const double expected = 0.5 / kPi * 3 * std::cos(kPi / 4);
   EXPECT_NEAR(meanChannel(out.image, 0), expected, 1e-4 * expected);
@@ -248,29 +231,9 @@ intensity = 3
 // analytic irradiance below a parallel square light of radiance 1.
 TEST(QuadLight, IlluminatesAPlaneAsTheFormFactorSays) {
   TempDir dir;
-  dir.write("m.mtl", "newmtl grey\nKd 0.5 0.5 0.5\n");
-  dir.write("p.obj",
-            "mtllib m.mtl\nusemtl grey\nv -10 0 10\nv 10 0 10\nv 10 0 -10\nv -10 0 -10\n"
-            "f 1 2 3 4\n");
-  auto scene = dir.write("p.toml", R"(obj = "p.obj"
-[camera]
-type = "orthographic"
-from = [0, 0.5, 0]
-to = [0, 0, 0]
-up = [0, 0, -1]
-height = 0.001
-[render]
-width = 4
-height = 4
-spp = 1024
-max_depth = 2
-[[light]]
-type = "quad"
-corner = [-0.5, 1, -0.5]
-edge1 = [1, 0, 0]
-edge2 = [0, 0, 1]
-intensity = 1
-)");
+  auto scene = greyPlaneScene(dir, 0.5f, 0.001f, 1024,
+                              "[[light]]\ntype = \"quad\"\ncorner = [-0.5, 1, -0.5]\n"
+                              "edge1 = [1, 0, 0]\nedge2 = [0, 0, 1]\nintensity = 1\n");
   auto out = renderScene(scene);
   const double expected = belowSquareLight(0.5, 1, 1, 1);
   EXPECT_NEAR(meanChannel(out.image, 0), expected, 0.01 * expected);
@@ -280,24 +243,10 @@ intensity = 1
 // and combined by MIS with BSDF sampling) gives the same irradiance.
 TEST(KeEmitter, IlluminatesAPlaneAsTheFormFactorSays) {
   TempDir dir;
-  dir.write("m.mtl", "newmtl grey\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
-  dir.write("p.obj",
-            "mtllib m.mtl\nusemtl grey\nv -10 0 10\nv 10 0 10\nv 10 0 -10\nv -10 0 -10\n"
-            "f 1 2 3 4\nusemtl lamp\nv -0.5 1 -0.5\nv 0.5 1 -0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\n"
-            "f 5 6 7 8\n");
-  auto scene = dir.write("p.toml", R"(obj = "p.obj"
-[camera]
-type = "orthographic"
-from = [0, 0.5, 0]
-to = [0, 0, 0]
-up = [0, 0, -1]
-height = 0.001
-[render]
-width = 4
-height = 4
-spp = 1024
-max_depth = 2
-)");
+  auto scene = greyPlaneScene(
+      dir, 0.5f, 0.001f, 1024, "",
+      "usemtl lamp\nv -0.5 1 -0.5\nv 0.5 1 -0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\nf 5 6 7 8\n",
+      "newmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
   auto out = renderScene(scene);
   const double expected = belowSquareLight(0.5, 1, 1, 1);
   EXPECT_NEAR(meanChannel(out.image, 0), expected, 0.01 * expected);
