@@ -951,30 +951,23 @@ void resolveChunk(Chunk& c, const Bases& b, const size_t counts[3], const char* 
     }
     return true;
   };
-  c.faceKeep.resize(c.faces.size());
-  for (size_t i = 0; i < c.faces.size(); ++i) {
-    const Face& f = c.faces[i];
-    bool ok = check(f.firstCorner, f.cornerCount, f.loc.line, "f");
-    c.faceKeep[i] = ok;
-    if (ok) {
-      ++c.keptFaces;
-    } else {
-      c.droppedCorners.emplace_back(f.firstCorner, f.cornerCount);
-      c.droppedCornerCount += f.cornerCount;
+  // Faces and polylines: keep the valid ones, remember the corner runs of the others.
+  auto checkElements = [&](const auto& elements, auto& keep, auto& kept, const char* keyword) {
+    keep.resize(elements.size());
+    for (size_t i = 0; i < elements.size(); ++i) {
+      const auto& el = elements[i];
+      bool ok = check(el.firstCorner, el.cornerCount, el.loc.line, keyword);
+      keep[i] = ok;
+      if (ok) {
+        ++kept;
+      } else {
+        c.droppedCorners.emplace_back(el.firstCorner, el.cornerCount);
+        c.droppedCornerCount += el.cornerCount;
+      }
     }
-  }
-  c.lineKeep.resize(c.lines.size());
-  for (size_t i = 0; i < c.lines.size(); ++i) {
-    const Polyline& l = c.lines[i];
-    bool ok = check(l.firstCorner, l.cornerCount, l.loc.line, "l");
-    c.lineKeep[i] = ok;
-    if (ok) {
-      ++c.keptLines;
-    } else {
-      c.droppedCorners.emplace_back(l.firstCorner, l.cornerCount);
-      c.droppedCornerCount += l.cornerCount;
-    }
-  }
+  };
+  checkElements(c.faces, c.faceKeep, c.keptFaces, "f");
+  checkElements(c.lines, c.lineKeep, c.keptLines, "l");
   c.pointKeep.resize(c.points.size());
   for (size_t i = 0; i < c.points.size(); ++i) {
     const PointSet& s = c.points[i];
