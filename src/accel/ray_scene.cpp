@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -85,7 +86,15 @@ void RayScene::commit(bool highQuality) {
   throwIfEmbreeFailed();
 }
 
+bool rayIsTraceable(const Vec3f& o, const Vec3f& d, float tMax) {
+  constexpr float kEmbreeLimit = 1.844e18f;  // Embree's FLT_LARGE
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(o[i]) <= kEmbreeLimit) || !(std::fabs(d[i]) <= kEmbreeLimit)) return false;
+  return !std::isnan(tMax) && tMax >= 0;
+}
+
 bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit) const {
+  if (!rayIsTraceable(o, d, tMax)) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
@@ -114,6 +123,7 @@ bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit
 }
 
 bool RayScene::occluded(const Vec3f& o, const Vec3f& d, float tMax) const {
+  if (!rayIsTraceable(o, d, tMax)) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRay ray;

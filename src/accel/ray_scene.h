@@ -16,6 +16,12 @@ struct RayHit {
   float u = 0, v = 0;      // barycentrics of vertices 1 and 2 (triangles)
 };
 
+// Whether Embree accepts the ray: finite origin and direction with components within its limit
+// (about 1.8e18), and a tMax that is not NaN. Embree asserts (and aborts, even in Release) on
+// anything else, so every query checks this first and treats an untraceable ray as a miss;
+// integrators end such paths (scene/supported_range.h keeps valid scenes well inside).
+bool rayIsTraceable(const Vec3f& origin, const Vec3f& direction, float tMax);
+
 class RayScene {
  public:
   RayScene();
@@ -29,6 +35,7 @@ class RayScene {
   // highQuality: Embree's SAH builder with spatial splits for final renders.
   void commit(bool highQuality);
 
+  // Both return false (no hit, not occluded) for a ray that fails rayIsTraceable().
   bool intersect(const Vec3f& origin, const Vec3f& direction, float tMax, RayHit& hit) const;
   bool occluded(const Vec3f& origin, const Vec3f& direction, float tMax) const;
 

@@ -77,6 +77,10 @@ int runRender(const RenderOptions& opt) {
   releaseObjBulkData(scene.model.obj);
   try {
     buildRender(scene, diagnostics);
+  } catch (const LoadError& e) {
+    diagnostics.print(std::cerr);
+    std::cerr << "illum: error: " << e.what() << '\n';
+    return kExitLoad;
   } catch (const std::exception& e) {
     diagnostics.print(std::cerr);
     std::cerr << "illum: error: cannot build the scene: " << e.what() << '\n';

@@ -4,6 +4,8 @@
 
 #include <chrono>
 
+#include "scene/supported_range.h"
+
 namespace illum {
 
 namespace {
@@ -143,10 +145,14 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   } else {
     scene.environmentSummary = "none (black)";
   }
+  if (auto problem = checkGeometryRange(scene.renderMesh().positions))
+    throw LoadError(d.objPath.string() + ": " + *problem);
   Bounds3f bounds = scene.model.bounds;
   if (scene.displaced)
     for (const Vec3f& p : scene.displacedMesh.positions) bounds.extend(p);
   Camera camera = makeCamera(d.camera, bounds, d.render.width, d.render.height);
+  if (auto problem = checkPlacementRange(camera.origin, d.lights))
+    throw LoadError((d.sceneFile.empty() ? d.objPath : d.sceneFile).string() + ": " + *problem);
   scene.renderScene = buildRenderScene(scene.renderMesh(), std::move(params), bounds, d.lights,
                                        std::move(env), camera, scene.textures.get());
   scene.buildSeconds = secondsSince(t0);

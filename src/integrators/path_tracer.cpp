@@ -132,6 +132,7 @@ PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathS
 
   for (int segment = 1;;) {
     RayHit hit;
+    if (!rayIsTraceable(origin, dir, INFINITY)) break;  // a bug upstream: end, never abort
     if (!scene.rays.intersect(origin, dir, INFINITY, hit)) {
       L += beta * escaped(scene, texThread, dir, reflectionMap, prevDelta, prevPdfEnv);
       break;

@@ -131,6 +131,48 @@ TEST(Cli, UnreadableInputExitsWithTwo) {
   EXPECT_EQ(run("render syntax.toml", dir.path()).code, 2);
 }
 
+// Regression (reliability issue, defect 1): vertices between 1e18 and FLT_MAX, or a camera at
+// 1e30, made Embree abort inside rtcIntersect1. They are load errors now, naming the culprit.
+TEST(Cli, CoordinatesOutsideTheSupportedRangeAreLoadErrors) {
+  TempDir dir;
+  for (const char* big : {"1e18", "1e13", "3.4e38"}) {
+    dir.write("far.obj", std::string("v 0 0 0\nv ") + big + " 0 0\nv 0 " + big + " 0\nf 1 2 3\n");
+    CommandResult r = run("render far.obj -o far.exr --res 8x8 --spp 1", dir.path());
+    EXPECT_EQ(r.code, 2) << big << ": " << r.output;
+    EXPECT_NE(r.output.find("far.obj: vertex 2"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir.path() / "far.exr"));
+  }
+  dir.write("box.obj", kBox);
+  CommandResult cam = run(
+      "render box.obj -o cam.exr --res 8x8 --spp 1 --set 'camera.from=[1e30,0.0,0.0]'", dir.path());
+  EXPECT_EQ(cam.code, 2) << cam.output;
+  EXPECT_NE(cam.output.find("camera position"), std::string::npos) << cam.output;
+  CommandResult light =
+      run("render box.obj -o l.exr --res 8x8 --spp 1 --set 'light=[{type=\"point\",position=[0.0,"
+          "1e20,0.0]}]'",
+          dir.path());
+  EXPECT_EQ(light.code, 2) << light.output;
+  EXPECT_NE(light.output.find("light 0"), std::string::npos) << light.output;
+}
+
+// Large scenes inside the range render with finite pixels and the model in view.
+TEST(Cli, LargeCoordinatesInsideTheRangeRender) {
+  TempDir dir;
+  dir.write("big.obj", "v -1e11 -1e11 5e11\nv 1e11 -1e11 5e11\nv 0 1e11 5e11\nf 1 2 3\n");
+  CommandResult r = run("render big.obj -o big.exr --res 16x16 --spp 2", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ImageRGBA img;
+  ASSERT_EQ(readExr(dir.path() / "big.exr", img), "");
+  bool covered = false;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      for (int c = 0; c < 4; ++c) ASSERT_TRUE(std::isfinite(img.at(x, y)[c]));
+      covered |= img.at(x, y)[3] > 0.5f;
+    }
+  EXPECT_TRUE(covered);
+}
+
 TEST(Cli, UnwritableOutputExitsWithFour) {
   TempDir dir;
   dir.write("box.obj", kBox);

@@ -1,0 +1,38 @@
+#include "scene/supported_range.h"
+
+#include <fmt/format.h>
+
+namespace illum {
+
+namespace {
+std::string point(const Vec3f& p) {
+  return fmt::format("({:g}, {:g}, {:g})", double(p.x), double(p.y), double(p.z));
+}
+const char* kRange = "illum supports coordinates within ±1e12 scene units";
+}  // namespace
+
+std::optional<std::string> checkGeometryRange(const std::vector<Vec3f>& positions) {
+  for (size_t i = 0; i < positions.size(); ++i)
+    if (!withinSupportedRange(positions[i]))
+      return fmt::format("vertex {} at {} is out of range: {}; rescale the model", i + 1,
+                         point(positions[i]), kRange);
+  return std::nullopt;
+}
+
+std::optional<std::string> checkPlacementRange(const Vec3f& cameraOrigin,
+                                               const std::vector<LightDesc>& lights) {
+  if (!withinSupportedRange(cameraOrigin))
+    return fmt::format("the camera position {} is out of range: {}", point(cameraOrigin), kRange);
+  for (const LightDesc& l : lights) {
+    const bool quad = l.type == LightType::Quad;
+    const Vec3f where = quad ? l.corner : l.position;
+    bool ok = l.type == LightType::Directional || withinSupportedRange(where);
+    if (quad) ok = ok && withinSupportedRange(l.corner + l.edge1 + l.edge2);
+    if (l.type == LightType::Sphere) ok = ok && std::fabs(l.radius) <= kMaxSceneCoordinate;
+    if (!ok)
+      return fmt::format("light {} at {} is out of range: {}", l.index, point(where), kRange);
+  }
+  return std::nullopt;
+}
+
+}  // namespace illum

@@ -1,0 +1,35 @@
+// The coordinate range illum renders (issue: huge but finite coordinates crashed Embree).
+//
+// Embree rejects rays whose origin or direction components exceed about 1.8e18, and its
+// triangle test forms triple products of coordinates relative to the ray origin, which overflow
+// single precision (3.4e38) once differences reach about 7e12. Everything placed in the scene,
+// vertices (after displacement), the camera and analytic lights, must therefore lie within
+// ±kMaxSceneCoordinate; anything outside is a load error naming what is out of range, never a
+// silent rescale.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+#include "scene/scene_description.h"
+
+namespace illum {
+
+inline constexpr float kMaxSceneCoordinate = 1e12f;
+
+inline bool withinSupportedRange(const Vec3f& p) {
+  // NaN compares false, so non-finite points are outside too.
+  return std::fabs(p.x) <= kMaxSceneCoordinate && std::fabs(p.y) <= kMaxSceneCoordinate &&
+         std::fabs(p.z) <= kMaxSceneCoordinate;
+}
+
+// The first vertex out of range, as a sentence for an error message; nullopt when all are in
+// range. Vertex numbers count from 1, as OBJ `v` statements do.
+std::optional<std::string> checkGeometryRange(const std::vector<Vec3f>& positions);
+// The same for the camera position and the scene file's lights.
+std::optional<std::string> checkPlacementRange(const Vec3f& cameraOrigin,
+                                               const std::vector<LightDesc>& lights);
+
+}  // namespace illum
