@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -114,6 +115,7 @@ bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit.status = RayHit::Status::Hit;
   hit.t = rh.ray.tfar;
   hit.geometry = rh.hit.geomID;
   hit.primitive = rh.hit.primID;
@@ -141,6 +143,93 @@ bool RayScene::occluded(const Vec3f& o, const Vec3f& d, float tMax) const {
   ray.flags = 0;
   rtcOccluded1(impl_->scene, &context, &ray);
   return ray.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
+}
+
+namespace {
+constexpr int kPacket = 16;
+
+// Fills lanes [0, n) of a packet from rays ids[0, n); lanes whose ray Embree would reject are
+// left invalid (valid[lane] = 0). Returns whether any lane is valid.
+template <typename Packet>
+bool fillPacket(Packet& r, int* valid, const RayArrays& rays, const uint32_t* ids, int n) {
+  bool any = false;
+  for (int k = 0; k < kPacket; ++k) {
+    valid[k] = 0;
+    if (k >= n) continue;
+    const uint32_t i = ids[k];
+    const Vec3f o(rays.ox[i], rays.oy[i], rays.oz[i]), d(rays.dx[i], rays.dy[i], rays.dz[i]);
+    if (!rayIsTraceable(o, d, rays.tMax[i])) continue;
+    valid[k] = -1;
+    any = true;
+    r.org_x[k] = o.x;
+    r.org_y[k] = o.y;
+    r.org_z[k] = o.z;
+    r.dir_x[k] = d.x;
+    r.dir_y[k] = d.y;
+    r.dir_z[k] = d.z;
+    r.tnear[k] = 0.0f;
+    r.tfar[k] = rays.tMax[i];
+    r.time[k] = 0.0f;
+    r.mask[k] = 0xffffffffu;
+    r.id[k] = 0;
+    r.flags[k] = 0;
+  }
+  return any;
+}
+}  // namespace
+
+void RayScene::intersect(const RayArrays& rays, const uint32_t* ids, int count, RayHit* hits,
+                         bool coherent) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags =
+      coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kPacket];
+  for (int start = 0; start < count; start += kPacket) {
+    const int n = std::min(kPacket, count - start);
+    const uint32_t* chunk = ids + start;
+    const bool any = fillPacket(rh.ray, valid, rays, chunk, n);
+    if (any) {
+      for (int k = 0; k < kPacket; ++k) {
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, impl_->scene, &context, &rh);
+    }
+    for (int k = 0; k < n; ++k) {
+      RayHit& hit = hits[chunk[k]];
+      if (!valid[k]) {
+        hit.status = RayHit::Status::Untraceable;
+      } else if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+        hit.status = RayHit::Status::Miss;
+      } else {
+        hit.status = RayHit::Status::Hit;
+        hit.t = rh.ray.tfar[k];
+        hit.geometry = rh.hit.geomID[k];
+        hit.primitive = rh.hit.primID[k];
+        hit.u = rh.hit.u[k];
+        hit.v = rh.hit.v[k];
+      }
+    }
+  }
+}
+
+void RayScene::occluded(const RayArrays& rays, const uint32_t* ids, int count,
+                        uint8_t* blocked) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  alignas(64) RTCRay16 r;
+  alignas(64) int valid[kPacket];
+  for (int start = 0; start < count; start += kPacket) {
+    const int n = std::min(kPacket, count - start);
+    const uint32_t* chunk = ids + start;
+    if (fillPacket(r, valid, rays, chunk, n)) rtcOccluded16(valid, impl_->scene, &context, &r);
+    // Embree sets tfar = -inf on a hit; an untraceable ray carries no light, so it counts as
+    // blocked.
+    for (int k = 0; k < n; ++k) blocked[chunk[k]] = !valid[k] || r.tfar[k] < 0.0f;
+  }
 }
 
 Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& n) {

@@ -10,6 +10,8 @@
 namespace illum {
 
 struct RayHit {
+  enum class Status : uint8_t { Miss, Hit, Untraceable };
+  Status status = Status::Miss;
   float t = 0;
   uint32_t geometry = 0;   // id returned by add*()
   uint32_t primitive = 0;  // triangle or sphere index within that geometry
@@ -21,6 +23,14 @@ struct RayHit {
 // anything else, so every query checks this first and treats an untraceable ray as a miss;
 // integrators end such paths (scene/supported_range.h keeps valid scenes well inside).
 bool rayIsTraceable(const Vec3f& origin, const Vec3f& direction, float tMax);
+
+// Rays of a batch in structure-of-arrays form (the wavefront integrator's layout): element i of
+// each array belongs to ray i. Queries take a list of ray ids, so inactive rays need no copy.
+struct RayArrays {
+  float *ox, *oy, *oz;  // origins
+  float *dx, *dy, *dz;  // unit directions
+  float* tMax;
+};
 
 class RayScene {
  public:
@@ -38,6 +48,15 @@ class RayScene {
   // Both return false (no hit, not occluded) for a ray that fails rayIsTraceable().
   bool intersect(const Vec3f& origin, const Vec3f& direction, float tMax, RayHit& hit) const;
   bool occluded(const Vec3f& origin, const Vec3f& direction, float tMax) const;
+
+  // Batched queries in packets of 16 (Embree's hybrid packet traversal): for each id in
+  // ids[0, count) the nearest hit of ray `id` goes to hits[id] (status Untraceable when the ray
+  // fails rayIsTraceable), or whether anything blocks it to blocked[id] (an untraceable
+  // shadow ray counts as blocked). `coherent`: the rays
+  // start close together with similar directions (camera rays).
+  void intersect(const RayArrays& rays, const uint32_t* ids, int count, RayHit* hits,
+                 bool coherent) const;
+  void occluded(const RayArrays& rays, const uint32_t* ids, int count, uint8_t* blocked) const;
 
  private:
   struct Impl;

@@ -57,20 +57,43 @@ bool isLightGeometry(const RenderScene& scene, uint32_t geometry) {
   return geometry == scene.quadLightGeometry || geometry == scene.sphereLightGeometry;
 }
 
-// Transmittance of a shadow ray through the light sample's path, with the ray end pulled off
-// area lights so it never hits the light it aims at.
-float lightSampleTransmittance(const RenderScene& scene, const Vec3f& p, const Vec3f& ng,
-                               const LightSample& ls) {
-  Vec3f origin = offsetRayOrigin(p, dot(ls.wi, ng) > 0 ? ng : -ng);
-  if (!std::isfinite(ls.distance)) return shadowTransmittance(scene, origin, ls.wi, INFINITY);
+// The shadow ray towards a light sample: from just off the surface on the light's side to just
+// off area lights (so it never hits the light it aims at). tMax INFINITY: to the environment.
+struct ShadowRay {
+  Vec3f origin, dir;
+  float tMax = 0;
+  bool empty = false;  // the light point coincides with the origin: nothing can block it
+};
+
+ShadowRay shadowRayTo(const Vec3f& p, const Vec3f& ng, const LightSample& ls) {
+  ShadowRay r;
+  r.origin = offsetRayOrigin(p, dot(ls.wi, ng) > 0 ? ng : -ng);
+  if (!std::isfinite(ls.distance)) {
+    r.dir = ls.wi;
+    r.tMax = INFINITY;
+    return r;
+  }
   Vec3f target = ls.lightPoint;
   if (!isBlack(ls.lightNormal))
     target = offsetRayOrigin(ls.lightPoint,
                              dot(ls.lightNormal, ls.wi) < 0 ? ls.lightNormal : -ls.lightNormal);
-  Vec3f d = target - origin;
+  Vec3f d = target - r.origin;
   float dist = length(d);
-  if (!(dist > 0)) return 1;
-  return shadowTransmittance(scene, origin, d / dist, dist * (1 - 1e-4f));
+  if (!(dist > 0)) {
+    r.empty = true;
+    return r;
+  }
+  r.dir = d / dist;
+  r.tMax = dist * (1 - 1e-4f);
+  return r;
+}
+
+// Transmittance of the shadow ray to a light sample (walking through dissolved surfaces).
+float lightSampleTransmittance(const RenderScene& scene, Textures::Perthread* texThread,
+                               const Vec3f& p, const Vec3f& ng, const LightSample& ls) {
+  ShadowRay r = shadowRayTo(p, ng, ls);
+  if (r.empty) return 1;
+  return shadowTransmittance(scene, texThread, r.origin, r.dir, r.tMax);
 }
 
 // Radiance seen by a ray leaving the scene: the `refl` map of the specular lobe that sent it
@@ -87,8 +110,8 @@ Vec3f escaped(const RenderScene& scene, Textures::Perthread* thread, const Vec3f
 
 }  // namespace
 
-float shadowTransmittance(const RenderScene& scene, const Vec3f& origin, const Vec3f& dir,
-                          float distance) {
+float shadowTransmittance(const RenderScene& scene, Textures::Perthread* texThread,
+                          const Vec3f& origin, const Vec3f& dir, float distance) {
   if (!scene.anyShadowTransparent) return scene.rays.occluded(origin, dir, distance) ? 0.0f : 1.0f;
   float T = 1;
   Vec3f o = origin;
@@ -101,8 +124,8 @@ float shadowTransmittance(const RenderScene& scene, const Vec3f& origin, const V
     MaterialParams m = scene.materials[s.material];
     if (!m.shadowTransparent()) return 0;
     if (m.dissolveMapped)  // map_d: the coverage varies over the surface
-      applyMaterialMaps(*scene.textures, scene.textures->textures().threadInfo(), *scene.mesh,
-                        hit.primitive, hit.u, hit.v, s.p, dir, 0.0f, nullptr, m, s.ns, s.ng);
+      applyMaterialMaps(*scene.textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p,
+                        dir, 0.0f, nullptr, m, s.ns, s.ng);
     if (!m.matte) T *= 1 - clamp01(m.dissolve(dot(s.ns, dir)));
     if (T <= 0) return 0;
     Vec3f next = offsetRayOrigin(s.p, -s.ng);
@@ -113,179 +136,284 @@ float shadowTransmittance(const RenderScene& scene, const Vec3f& origin, const V
   return 0;  // too many layers: treat as blocked
 }
 
-PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathSampler& sampler,
-                     int maxDepth) {
-  PathResult result;
-  Vec3f L(0.0f), beta(1.0f);
-  Vec3f origin = cameraRay.origin, dir = cameraRay.direction;
-  bool prevDelta = true;                    // the camera ray sees emitters with full weight
-  float prevPdfEnv = 0, prevPdfTraced = 0;  // BSDF pdfs of the last scattering direction
-  Vec3f prevP;
+namespace {
+
+// One segment of path i, whose ray has just been intersected: emission, coverage, light
+// sampling (the shadow ray is queued when it needs only an occlusion test) and the next
+// direction. Returns whether the path goes on. The arithmetic is the scalar path tracer's,
+// step for step, so batching changes no bits.
+bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDepth,
+                  Textures::Perthread* texThread) {
+  const RayHit& hit = b.hits[i];
   const LightSet& lights = scene.lights;
-  int passes = 0;
   const SceneTextures* textures = scene.textures;
-  Textures::Perthread* texThread = textures ? textures->textures().threadInfo() : nullptr;
   const bool anyMaps = textures && textures->anyMaps();
-  // Ray cone for texture footprints (an approximation of ray differentials).
-  float coneWidth = scene.cameraFootprint, coneSpread = scene.cameraSpread;
-  int reflectionMap = -1;  // the `refl` an escaping ray would see (set by specular lobes)
+  const Vec3f dir = b.direction(i);
+  Vec3f L = b.radiance(i), beta = b.beta(i);
+  int segment = b.segment[i];
+  auto finish = [&] {
+    b.setRadiance(i, L);
+    return false;
+  };
+  if (hit.status == RayHit::Status::Untraceable) return finish();  // a bug upstream: end it
+  if (hit.status == RayHit::Status::Miss) {
+    L += beta * escaped(scene, texThread, dir, b.reflectionMap[i], b.prevDelta[i], b.prevPdfEnv[i]);
+    return finish();
+  }
+  const Vec3f wo = -dir;
 
-  for (int segment = 1;;) {
-    RayHit hit;
-    if (!rayIsTraceable(origin, dir, INFINITY)) break;  // a bug upstream: end, never abort
-    if (!scene.rays.intersect(origin, dir, INFINITY, hit)) {
-      L += beta * escaped(scene, texThread, dir, reflectionMap, prevDelta, prevPdfEnv);
-      break;
-    }
-    const Vec3f wo = -dir;
-
-    if (isLightGeometry(scene, hit.geometry)) {
-      // Analytic area lights are emitters only: they absorb whatever reaches them.
-      if (segment == 1) result.alpha = 1;
-      const bool quad = hit.geometry == scene.quadLightGeometry;
-      int index =
-          quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
-      if (index >= 0) {
-        Vec3f p = origin + dir * hit.t;
-        const Light& l = lights.light(size_t(index));
-        Vec3f n = quad ? l.normal : normalize(p - l.position);
-        float w =
-            prevDelta ? 1.0f : powerHeuristic(prevPdfTraced, lights.pdfArea(index, prevP, p, n));
-        L += beta * lights.emitted(index, n, wo) * w;
-      }
-      break;
-    }
-
-    SurfacePoint s = meshSurface(*scene.mesh, hit, wo);
-    MaterialParams m = scene.materials[s.material];
-    const float footprint = coneWidth + coneSpread * hit.t;
-    if (anyMaps) {
-      // Exact differentials until the camera ray first scatters (pass-throughs keep it straight).
-      applyMaterialMaps(*textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p, dir,
-                        footprint, segment == 1 ? &cameraRay : nullptr, m, s.ns, s.ng);
-      // A perturbed normal facing away from the viewer would make the surface black there:
-      // tilt it back until the viewer is just above its horizon.
-      const float c = dot(s.ns, wo);
-      if (c < 0.02f) s.ns = normalize(s.ns + wo * (0.02f - c));
-    }
-
-    // Pass straight through: the shadow matte always, dissolved surfaces with probability 1 - d.
-    bool passThrough = m.matte;
-    if (m.matte && segment == 1 && !result.matte) {
-      result.matte = true;
-      // Camera dimensions 2-4 (0, 1 are the pixel jitter drawn by the caller).
-      sampler.startCamera();
-      sampler.next2();
-      const float uMatteLight = sampler.next1();
-      const Vec2f uMattePos = sampler.next2();
-      LightSample ls;
-      if (!lights.empty() && lights.sample(s.p, uMatteLight, uMattePos, ls) && ls.pdf > 0) {
-        float c = luminance(ls.Li) * std::max(0.0f, dot(s.ng, ls.wi)) / ls.pdf;
-        if (c > 0 && std::isfinite(c)) {
-          result.matteUnshadowed += c;
-          result.matteShadowed += c * lightSampleTransmittance(scene, s.p, s.ng, ls);
-        }
-      }
-    }
-    if (!passThrough && m.hasCoverage())
-      passThrough =
-          sampler.hashed(uint32_t(segment), uint32_t(passes)) >= clamp01(m.dissolve(dot(s.ns, wo)));
-    if (passThrough) {
-      if (++passes > kMaxPassThroughs) break;
-      origin = offsetRayOrigin(s.p, -s.ng);
-      coneWidth = footprint;
-      continue;  // same direction, same segment, MIS state unchanged
-    }
-    if (segment == 1) result.alpha = 1;
-
-    if (m.emissive() && s.front) {
-      int index = lights.meshTriangleLight(hit.primitive);
-      float w = (prevDelta || index < 0)
+  if (isLightGeometry(scene, hit.geometry)) {
+    // Analytic area lights are emitters only: they absorb whatever reaches them.
+    if (segment == 1) b.alpha[i] = 1;
+    const bool quad = hit.geometry == scene.quadLightGeometry;
+    int index = quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
+    if (index >= 0) {
+      Vec3f p = b.origin(i) + dir * hit.t;
+      const Light& l = lights.light(size_t(index));
+      Vec3f n = quad ? l.normal : normalize(p - l.position);
+      float w = b.prevDelta[i]
                     ? 1.0f
-                    : powerHeuristic(prevPdfTraced, lights.pdfArea(index, prevP, s.p, s.ng));
-      // Coverage already chose this surface with probability d; thin glass has no coverage,
-      // so its emission is scaled by d directly (obj-mtl-spec.md §4.1).
-      L += beta * m.ke * (m.thinGlass ? m.d : 1.0f) * w;
+                    : powerHeuristic(b.prevPdfTraced[i], lights.pdfArea(index, b.prevP(i), p, n));
+      L += beta * lights.emitted(index, n, wo) * w;
     }
-    if (m.unlit) {
-      // illum 0: constant radiance Kd, no scattering, not in the light list (so no MIS weight).
-      L += beta * m.kd * s.kdScale;
-      break;
+    return finish();
+  }
+
+  SurfacePoint s = meshSurface(*scene.mesh, hit, wo);
+  MaterialParams m = scene.materials[s.material];
+  const float footprint = b.coneWidth[i] + b.coneSpread[i] * hit.t;
+  PathSampler sampler(b.seed[i], b.sample[i]);
+  if (anyMaps) {
+    // Exact differentials until the camera ray first scatters (pass-throughs keep it straight).
+    CameraRay cameraRay;
+    if (segment == 1) {
+      sampler.startCamera();
+      const Vec2f jitter = sampler.next2();
+      cameraRay = scene.camera.generate(float(b.px[i]) + jitter.x, float(b.py[i]) + jitter.y);
     }
-    if (segment >= maxDepth) break;
+    applyMaterialMaps(*textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p, dir,
+                      footprint, segment == 1 ? &cameraRay : nullptr, m, s.ns, s.ng);
+    // A perturbed normal facing away from the viewer would make the surface black there:
+    // tilt it back until the viewer is just above its horizon.
+    const float c = dot(s.ns, wo);
+    if (c < 0.02f) s.ns = normalize(s.ns + wo * (0.02f - c));
+  }
 
-    // Fixed dimension layout per bounce, whatever branches are taken.
-    sampler.startBounce(segment - 1);
-    const float uLight = sampler.next1();
-    const Vec2f uLightPos = sampler.next2();
-    const float uLobe = sampler.next1();
-    const Vec2f uDir = sampler.next2();
-    const float uRoulette = sampler.next1();
+  // Pass straight through: the shadow matte always, dissolved surfaces with probability 1 - d.
+  bool passThrough = m.matte;
+  if (m.matte && segment == 1 && !b.matte[i]) {
+    b.matte[i] = 1;
+    // Camera dimensions 2-4 (0, 1 are the pixel jitter).
+    sampler.startCamera();
+    sampler.next2();
+    const float uMatteLight = sampler.next1();
+    const Vec2f uMattePos = sampler.next2();
+    LightSample ls;
+    if (!lights.empty() && lights.sample(s.p, uMatteLight, uMattePos, ls) && ls.pdf > 0) {
+      float c = luminance(ls.Li) * std::max(0.0f, dot(s.ng, ls.wi)) / ls.pdf;
+      if (c > 0 && std::isfinite(c)) {
+        b.matteUnshadowed[i] += c;
+        b.matteShadowed[i] += c * lightSampleTransmittance(scene, texThread, s.p, s.ng, ls);
+      }
+    }
+  }
+  if (!passThrough && m.hasCoverage())
+    passThrough = sampler.hashed(uint32_t(segment), uint32_t(b.passes[i])) >=
+                  clamp01(m.dissolve(dot(s.ns, wo)));
+  if (passThrough) {
+    if (++b.passes[i] > kMaxPassThroughs) return finish();
+    b.setRay(i, offsetRayOrigin(s.p, -s.ng), dir);
+    b.coneWidth[i] = footprint;
+    b.setRadiance(i, L);
+    return true;  // same direction, same segment, MIS state unchanged
+  }
+  if (segment == 1) b.alpha[i] = 1;
 
-    ShadingContext ctx;
-    ctx.ns = s.ns;
-    ctx.ng = s.ng;
-    ctx.wo = wo;
-    ctx.front = s.front;
-    ctx.kdScale = s.kdScale;
-    const Bsdf bsdf = buildBsdf(m, ctx);
+  if (m.emissive() && s.front) {
+    int index = lights.meshTriangleLight(hit.primitive);
+    float w =
+        (b.prevDelta[i] || index < 0)
+            ? 1.0f
+            : powerHeuristic(b.prevPdfTraced[i], lights.pdfArea(index, b.prevP(i), s.p, s.ng));
+    // Coverage already chose this surface with probability d; thin glass has no coverage,
+    // so its emission is scaled by d directly (obj-mtl-spec.md §4.1).
+    L += beta * m.ke * (m.thinGlass ? m.d : 1.0f) * w;
+  }
+  if (m.unlit) {
+    // illum 0: constant radiance Kd, no scattering, not in the light list (so no MIS weight).
+    L += beta * m.kd * s.kdScale;
+    return finish();
+  }
+  if (segment >= maxDepth) return finish();
 
-    if (bsdf.hasNonDelta() && !lights.empty()) {
-      LightSample ls;
-      if (lights.sample(s.p, uLight, uLightPos, ls) && ls.pdf > 0) {
-        // Only the lobes whose rays could have reached this light share its MIS weight:
-        // trace-off lobes never reach geometry, refl-mapped lobes never the environment (and
-        // do not see it at all: their escaping rays see the refl map).
-        const BsdfEval e = bsdf.evalAll(wo, ls.wi);
-        const Vec3f f = ls.environment ? e.fEnv : e.f;
-        if (!isBlack(f)) {
-          float T = lightSampleTransmittance(scene, s.p, s.ng, ls);
-          if (T > 0) {
-            float w =
-                ls.delta ? 1.0f : powerHeuristic(ls.pdf, ls.environment ? e.pdfEnv : e.pdfTraced);
-            L += beta * f * ls.Li * (T * w / ls.pdf);
+  // Fixed dimension layout per bounce, whatever branches are taken.
+  sampler.startBounce(segment - 1);
+  const float uLight = sampler.next1();
+  const Vec2f uLightPos = sampler.next2();
+  const float uLobe = sampler.next1();
+  const Vec2f uDir = sampler.next2();
+  const float uRoulette = sampler.next1();
+
+  ShadingContext ctx;
+  ctx.ns = s.ns;
+  ctx.ng = s.ng;
+  ctx.wo = wo;
+  ctx.front = s.front;
+  ctx.kdScale = s.kdScale;
+  const Bsdf bsdf = buildBsdf(m, ctx);
+
+  if (bsdf.hasNonDelta() && !lights.empty()) {
+    LightSample ls;
+    if (lights.sample(s.p, uLight, uLightPos, ls) && ls.pdf > 0) {
+      // Only the lobes whose rays could have reached this light share its MIS weight:
+      // trace-off lobes never reach geometry, refl-mapped lobes never the environment (and
+      // do not see it at all: their escaping rays see the refl map).
+      const BsdfEval e = bsdf.evalAll(wo, ls.wi);
+      const Vec3f f = ls.environment ? e.fEnv : e.f;
+      if (!isBlack(f)) {
+        float w = ls.delta ? 1.0f : powerHeuristic(ls.pdf, ls.environment ? e.pdfEnv : e.pdfTraced);
+        if (scene.anyShadowTransparent) {
+          float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ls);
+          if (T > 0) L += beta * f * ls.Li * (T * w / ls.pdf);
+        } else {
+          // Opaque scene: a plain occlusion test, queued for the batch's packets. T is 1 when
+          // unblocked, and 1 * w is exact, so the contribution is the same bits as above.
+          const Vec3f contribution = beta * f * ls.Li * (w / ls.pdf);
+          ShadowRay r = shadowRayTo(s.p, s.ng, ls);
+          if (r.empty) {
+            L += contribution;
+          } else {
+            b.sox[i] = r.origin.x, b.soy[i] = r.origin.y, b.soz[i] = r.origin.z;
+            b.sdx[i] = r.dir.x, b.sdy[i] = r.dir.y, b.sdz[i] = r.dir.z;
+            b.sMax[i] = r.tMax;
+            b.shR[i] = contribution.x, b.shG[i] = contribution.y, b.shB[i] = contribution.z;
+            b.shadowIds.push_back(i);
           }
         }
       }
     }
-
-    BsdfSample bs;
-    if (!bsdf.sample(wo, uLobe, uDir, bs)) break;
-    beta *= bs.weight;
-    if (isBlack(beta) || !isFinite(beta)) break;
-    coneWidth = footprint;
-    if (bs.straightOn) {
-      // Thin glass lets the ray go on unchanged: like coverage, the MIS state of the previous
-      // scattering vertex still describes how this direction was chosen.
-      origin = offsetRayOrigin(s.p, -s.ng);
-      ++segment;
-      continue;
-    }
-    prevDelta = bs.delta;
-    prevPdfEnv = bs.pdfEnv;
-    prevPdfTraced = bs.pdfTraced;
-    prevP = s.p;
-    reflectionMap = bs.reflectionMapped ? m.reflectionMap : -1;
-    // Rough bounces widen the footprint (filtering matters little after them).
-    if (!bs.delta) coneSpread += 0.1f;
-
-    if (bs.traceOff) {
-      // Ray trace off (illum 8, 9): the reflection sees only `refl` or the environment.
-      L += beta * escaped(scene, texThread, bs.wi, reflectionMap, prevDelta, prevPdfEnv);
-      break;
-    }
-
-    if (segment >= kRouletteStart) {
-      float survive = std::min(1.0f, maxComponent(beta));
-      if (uRoulette >= survive) break;
-      beta /= survive;
-    }
-    origin = offsetRayOrigin(s.p, dot(bs.wi, s.ng) > 0 ? s.ng : -s.ng);
-    dir = bs.wi;
-    ++segment;
   }
-  result.radiance = L;
-  return result;
+  b.setRadiance(i, L);
+
+  BsdfSample bs;
+  if (!bsdf.sample(wo, uLobe, uDir, bs)) return false;
+  beta *= bs.weight;
+  if (isBlack(beta) || !isFinite(beta)) return false;
+  b.coneWidth[i] = footprint;
+  if (bs.straightOn) {
+    // Thin glass lets the ray go on unchanged: like coverage, the MIS state of the previous
+    // scattering vertex still describes how this direction was chosen.
+    b.setRay(i, offsetRayOrigin(s.p, -s.ng), dir);
+    b.setBeta(i, beta);
+    b.segment[i] = segment + 1;
+    return true;
+  }
+  b.prevDelta[i] = bs.delta;
+  b.prevPdfEnv[i] = bs.pdfEnv;
+  b.prevPdfTraced[i] = bs.pdfTraced;
+  b.prevPx[i] = s.p.x, b.prevPy[i] = s.p.y, b.prevPz[i] = s.p.z;
+  b.reflectionMap[i] = bs.reflectionMapped ? m.reflectionMap : -1;
+  // Rough bounces widen the footprint (filtering matters little after them).
+  if (!bs.delta) b.coneSpread[i] += 0.1f;
+
+  if (bs.traceOff) {
+    // Ray trace off (illum 8, 9): the reflection sees only `refl` or the environment. The
+    // shadow ray queued above is added first, as the scalar tracer did.
+    b.setBeta(i, beta);
+    b.segment[i] = -segment;  // marks "add the escaped radiance after the shadow rays"
+    b.setRay(i, s.p, bs.wi);
+    return true;
+  }
+
+  if (segment >= kRouletteStart) {
+    float survive = std::min(1.0f, maxComponent(beta));
+    if (uRoulette >= survive) return false;
+    beta /= survive;
+  }
+  b.setRay(i, offsetRayOrigin(s.p, dot(bs.wi, s.ng) > 0 ? s.ng : -s.ng), bs.wi);
+  b.setBeta(i, beta);
+  b.segment[i] = segment + 1;
+  return true;
+}
+
+}  // namespace
+
+void startCameraPath(const RenderScene& scene, PathBatch& b, uint32_t i, uint32_t x, uint32_t y,
+                     uint32_t seed, uint32_t sampleIndex) {
+  b.px[i] = x;
+  b.py[i] = y;
+  b.sample[i] = sampleIndex;
+  b.seed[i] = seed;
+  PathSampler sampler(seed, sampleIndex);
+  sampler.startCamera();
+  const Vec2f jitter = sampler.next2();  // box filter over the pixel (dimensions 0, 1)
+  CameraRay ray = scene.camera.generate(float(x) + jitter.x, float(y) + jitter.y, false);
+  b.setRay(i, ray.origin, ray.direction);
+  b.setBeta(i, Vec3f(1.0f));
+  b.setRadiance(i, Vec3f(0.0f));
+  b.segment[i] = 1;
+  b.passes[i] = 0;
+  b.prevDelta[i] = 1;  // the camera ray sees emitters with full weight
+  b.prevPdfEnv[i] = b.prevPdfTraced[i] = 0;
+  b.prevPx[i] = b.prevPy[i] = b.prevPz[i] = 0;
+  b.coneWidth[i] = scene.cameraFootprint;
+  b.coneSpread[i] = scene.cameraSpread;
+  b.reflectionMap[i] = -1;
+  b.alpha[i] = 0;
+  b.matte[i] = 0;
+  b.matteUnshadowed[i] = b.matteShadowed[i] = 0;
+}
+
+void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth,
+                Textures::Perthread* texThread) {
+  b.live.clear();
+  for (uint32_t i = 0; i < uint32_t(b.count); ++i) b.live.push_back(i);
+  const size_t materials = std::max<size_t>(1, scene.materials.size());
+  std::vector<uint32_t>& counts = b.materialCounts;
+  bool coherent = true;  // camera rays
+  while (!b.live.empty()) {
+    const int n = int(b.live.size());
+    scene.rays.intersect(b.rays(), b.live.data(), n, b.hits.data(), coherent);
+    coherent = false;
+
+    // Shade grouped by material (a counting sort on the hit's material; misses and light
+    // geometry first): the same material's data stays in cache.
+    counts.assign(materials + 2, 0);
+    auto key = [&](uint32_t i) -> size_t {
+      const RayHit& h = b.hits[i];
+      if (h.status != RayHit::Status::Hit || h.geometry != scene.meshGeometry) return 0;
+      return 1 + scene.mesh->materialIds[h.primitive];
+    };
+    for (uint32_t i : b.live) ++counts[key(i) + 1];
+    for (size_t k = 1; k < counts.size(); ++k) counts[k] += counts[k - 1];
+    b.order.resize(size_t(n));
+    for (uint32_t i : b.live) b.order[counts[key(i)]++] = i;
+
+    b.shadowIds.clear();
+    size_t kept = 0;
+    for (uint32_t i : b.order)
+      if (shadeSegment(scene, b, i, maxDepth, texThread)) b.live[kept++] = i;
+    b.live.resize(kept);
+
+    if (!b.shadowIds.empty()) {
+      scene.rays.occluded(b.shadowRays(), b.shadowIds.data(), int(b.shadowIds.size()),
+                          b.blocked.data());
+      for (uint32_t i : b.shadowIds)
+        if (!b.blocked[i]) b.setRadiance(i, b.radiance(i) + Vec3f(b.shR[i], b.shG[i], b.shB[i]));
+    }
+    // Ray trace off: the escaped radiance follows the shadow ray's, as in the scalar order.
+    kept = 0;
+    for (uint32_t i : b.live) {
+      if (b.segment[i] < 0) {
+        b.setRadiance(i, b.radiance(i) + b.beta(i) * escaped(scene, texThread, b.direction(i),
+                                                             b.reflectionMap[i], b.prevDelta[i],
+                                                             b.prevPdfEnv[i]));
+        continue;
+      }
+      b.live[kept++] = i;
+    }
+    b.live.resize(kept);
+  }
 }
 
 }  // namespace illum

@@ -4,28 +4,30 @@
 #pragma once
 
 #include "core/sampler.h"
+#include "integrators/path_batch.h"
 #include "integrators/render_scene.h"
 
 namespace illum {
 
-struct PathResult {
-  Vec3f radiance{0.0f};
-  float alpha = 0;  // coverage seen by the camera ray (0 or 1 per sample)
-  // The camera ray met a shadow matte (illum 10): its alpha comes from these light sums
-  // (obj-mtl-spec.md §2.3.5): unshadowed and shadowed luminance of the same light samples.
-  bool matte = false;
-  float matteUnshadowed = 0, matteShadowed = 0;
-};
+// Starts path i of the batch as sample `sampleIndex` of pixel (x, y) (`seed` = pixelSeed()):
+// the camera ray through the jittered pixel position, unit throughput.
+void startCameraPath(const RenderScene& scene, PathBatch& batch, uint32_t i, uint32_t x, uint32_t y,
+                     uint32_t seed, uint32_t sampleIndex);
 
-// maxDepth counts path segments, the camera ray included: 1 sees emitters only, 2 adds direct
-// lighting, and so on. Passing through dissolved surfaces or a matte does not count.
-PathResult tracePath(const RenderScene& scene, const CameraRay& cameraRay, PathSampler& sampler,
-                     int maxDepth);
+// Traces paths [0, batch.count) to the end, segment by segment over all live paths at once:
+// batched intersection, shading grouped by material, batched shadow rays. Each path's result
+// is left in the batch (radiance, alpha, matte sums) and is the same bits whatever the batch
+// holds besides it. maxDepth counts path segments, the camera ray included: 1 sees emitters
+// only, 2 adds direct lighting, and so on. Passing through dissolved surfaces or a matte does
+// not count.
+// `texThread`: this thread's texture lookup state (null when the scene has no maps).
+void tracePaths(const RenderScene& scene, PathBatch& batch, int maxDepth,
+                Textures::Perthread* texThread);
 
 // Fraction of light that gets from `origin` along unit `dir` over `distance` (INFINITY: to the
 // environment) through dissolved surfaces, thin glass and mattes; 0 when anything opaque is in
 // the way.
-float shadowTransmittance(const RenderScene& scene, const Vec3f& origin, const Vec3f& dir,
-                          float distance);
+float shadowTransmittance(const RenderScene& scene, Textures::Perthread* texThread,
+                          const Vec3f& origin, const Vec3f& dir, float distance);
 
 }  // namespace illum

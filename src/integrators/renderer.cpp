@@ -1,6 +1,7 @@
 #include "integrators/renderer.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -27,55 +28,84 @@ ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
         uint64_t(settings.width) * uint64_t(settings.height) * uint64_t(settings.spp);
   std::atomic<uint64_t> invalid{0};
   const auto start = std::chrono::steady_clock::now();
+  const int batchSize = std::max(1, settings.batchSize);
+  // What each thread keeps from tile to tile: its batch and its texture lookup state.
+  struct ThreadState {
+    PathBatch batch;
+    std::unique_ptr<Textures::Perthread, Textures::ThreadInfoDeleter> texture;
+  };
+  tbb::enumerable_thread_specific<ThreadState> threadStates([&] {
+    ThreadState t{PathBatch(batchSize), {nullptr, {nullptr}}};
+    if (scene.textures) t.texture = scene.textures->textures().newThreadInfo();
+    return t;
+  });
 
-  const bool needDifferentials = scene.textures && scene.textures->anyMaps();
+  // Per-pixel sums over its samples, added in sample order (the determinism contract).
+  struct PixelSums {
+    double r = 0, g = 0, b = 0, a = 0;
+    double matteUnshadowed = 0, matteShadowed = 0;
+    int matteSamples = 0;
+  };
+
   auto renderTile = [&](int tile) {
     const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
     const int x1 = std::min(x0 + kTileSize, settings.width);
     const int y1 = std::min(y0 + kTileSize, settings.height);
+    const int w = x1 - x0, pixels = w * (y1 - y0);
+    PixelSums sums[kTileSize * kTileSize];
+    uint32_t seeds[kTileSize * kTileSize];
+    for (int p = 0; p < pixels; ++p) seeds[p] = pixelSeed(x0 + p % w, y0 + p / w, settings.seed);
+    ThreadState& state = threadStates.local();
+    PathBatch& batch = state.batch;
+    // As many whole samples of every pixel of the tile as fit in one batch.
+    const int perBatch = std::max(1, std::min(settings.spp, batchSize / pixels));
     uint64_t tileInvalid = 0;
-    for (int y = y0; y < y1; ++y) {
-      for (int x = x0; x < x1; ++x) {
-        const uint32_t seed = pixelSeed(x, y, settings.seed);
-        double r = 0, g = 0, b = 0, a = 0;
-        double matteUnshadowed = 0, matteShadowed = 0;
-        int matteSamples = 0;
-        for (int s = 0; s < settings.spp; ++s) {
-          PathSampler sampler(seed, uint32_t(s));
-          sampler.startCamera();
-          Vec2f jitter = sampler.next2();  // box filter over the pixel (dimensions 0, 1)
-          CameraRay ray =
-              scene.camera.generate(float(x) + jitter.x, float(y) + jitter.y, needDifferentials);
-          PathResult result = tracePath(scene, ray, sampler, settings.maxDepth);
-          if (result.matte) {
-            ++matteSamples;
-            matteUnshadowed += result.matteUnshadowed;
-            matteShadowed += result.matteShadowed;
+    for (int s0 = 0; s0 < settings.spp; s0 += perBatch) {
+      const int n = std::min(perBatch, settings.spp - s0);
+      if (batch.capacity < pixels * n) batch.resize(pixels * n);
+      batch.count = pixels * n;
+      for (int p = 0; p < pixels; ++p)
+        for (int k = 0; k < n; ++k)
+          startCameraPath(scene, batch, uint32_t(p * n + k), uint32_t(x0 + p % w),
+                          uint32_t(y0 + p / w), seeds[p], uint32_t(s0 + k));
+      tracePaths(scene, batch, settings.maxDepth, state.texture.get());
+      for (int p = 0; p < pixels; ++p) {
+        PixelSums& sum = sums[p];
+        for (int k = 0; k < n; ++k) {
+          const uint32_t i = uint32_t(p * n + k);
+          if (batch.matte[i]) {
+            ++sum.matteSamples;
+            sum.matteUnshadowed += batch.matteUnshadowed[i];
+            sum.matteShadowed += batch.matteShadowed[i];
           } else {
-            a += result.alpha;
+            sum.a += batch.alpha[i];
           }
-          if (!isFinite(result.radiance)) {
+          const Vec3f radiance = batch.radiance(i);
+          if (!isFinite(radiance)) {
             ++tileInvalid;
             continue;
           }
-          r += result.radiance.x;
-          g += result.radiance.y;
-          b += result.radiance.z;
+          sum.r += radiance.x;
+          sum.g += radiance.y;
+          sum.b += radiance.z;
         }
-        float* px = image.at(x, y);
-        const double inv = 1.0 / settings.spp;
-        px[0] = float(r * inv);
-        px[1] = float(g * inv);
-        px[2] = float(b * inv);
-        // Shadow matte (illum 10): alpha = 1 - shadowed / unshadowed light, as a ratio of the
-        // sums over the pixel's samples (obj-mtl-spec.md §2.3.5).
-        if (matteSamples > 0 && matteUnshadowed > 0)
-          a += matteSamples * std::clamp(1.0 - matteShadowed / matteUnshadowed, 0.0, 1.0);
-        px[3] = float(a * inv);
       }
       if (progress)
-        progress->samplesDone.fetch_add(uint64_t(x1 - x0) * uint64_t(settings.spp),
-                                        std::memory_order_relaxed);
+        progress->samplesDone.fetch_add(uint64_t(pixels) * uint64_t(n), std::memory_order_relaxed);
+    }
+    const double inv = 1.0 / settings.spp;
+    for (int p = 0; p < pixels; ++p) {
+      const PixelSums& sum = sums[p];
+      float* px = image.at(x0 + p % w, y0 + p / w);
+      px[0] = float(sum.r * inv);
+      px[1] = float(sum.g * inv);
+      px[2] = float(sum.b * inv);
+      // Shadow matte (illum 10): alpha = 1 - shadowed / unshadowed light, as a ratio of the
+      // sums over the pixel's samples (obj-mtl-spec.md §2.3.5).
+      double a = sum.a;
+      if (sum.matteSamples > 0 && sum.matteUnshadowed > 0)
+        a += sum.matteSamples * std::clamp(1.0 - sum.matteShadowed / sum.matteUnshadowed, 0.0, 1.0);
+      px[3] = float(a * inv);
     }
     if (tileInvalid) invalid.fetch_add(tileInvalid, std::memory_order_relaxed);
   };

@@ -16,6 +16,8 @@ struct RenderSettings {
   int maxDepth = 16;
   uint32_t seed = 0;
   int threads = 0;  // 0 = all cores
+  // Paths each thread traces together (wavefront batch); never changes the image.
+  int batchSize = 1024;
 };
 
 struct RenderProgress {

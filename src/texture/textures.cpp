@@ -47,6 +47,14 @@ Textures::~Textures() {
 
 Textures::Perthread* Textures::threadInfo() const { return ts_->get_perthread_info(); }
 
+Textures::OwnedThreadInfo Textures::newThreadInfo() const {
+  return OwnedThreadInfo(ts_->create_thread_info(), ThreadInfoDeleter{this});
+}
+
+void Textures::destroyThreadInfo(Perthread* p) const {
+  if (p) ts_->destroy_thread_info(p);
+}
+
 int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnostics,
                   const TextureAddOptions& addOptions) {
   const std::string& path = map.resolvedPath;

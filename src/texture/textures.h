@@ -82,6 +82,17 @@ class Textures {
 
   // This thread's lookup state; fetch once per thread (or tile) and pass it to lookups.
   Perthread* threadInfo() const;
+  // Lookup state owned by the caller instead of OIIO's thread-local slot. Render threads use
+  // these: OIIO 2.4 keys its thread-local slot by the cache's address, so a worker thread that
+  // outlives one TextureSystem could be handed its stale state by the next one created at the
+  // same address (an ImageCache memory-accounting assertion in test processes).
+  struct ThreadInfoDeleter {
+    const Textures* owner;
+    void operator()(Perthread* p) const { owner->destroyThreadInfo(p); }
+  };
+  using OwnedThreadInfo = std::unique_ptr<Perthread, ThreadInfoDeleter>;
+  OwnedThreadInfo newThreadInfo() const;
+  void destroyThreadInfo(Perthread* p) const;
 
   // RGBA for colour, reflection and normal maps: applies -o -s -t, -clamp, the t flip,
   // -blendu/-blendv, -boost, -texres, map_aat, then -mm on the RGB.

@@ -47,5 +47,29 @@ TEST(Determinism, TexturedScenesDoNotDependOnTheThreadCount) {
   }
 }
 
+// The wavefront integrator traces many paths together: neither the number of threads nor how
+// many paths share a batch (one sample of a few pixels, or several samples of a whole tile)
+// may change a bit. Scenes with glass, mirrors, dissolve, thin glass, the matte and textures.
+TEST(Determinism, ThreadCountAndBatchSizeNeverChangeTheImage) {
+  for (const char* name : {"cornell-spheres", "illum-models", "texture-gallery"}) {
+    const std::string scene =
+        std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml";
+    auto with = [&](int threads, int batchSize) {
+      return testing::renderScene(scene,
+                                  {"render.width=40", "render.height=36", "render.spp=6",
+                                   "render.threads=" + std::to_string(threads)},
+                                  [&](RenderSettings& s) { s.batchSize = batchSize; });
+    };
+    const auto reference = with(1, 1024);
+    for (auto [threads, batch] : {std::pair{2, 1024}, {3, 1024}, {1, 37}, {2, 5000}, {3, 1}}) {
+      const auto other = with(threads, batch);
+      ASSERT_EQ(reference.image.pixels.size(), other.image.pixels.size());
+      EXPECT_EQ(0, std::memcmp(reference.image.pixels.data(), other.image.pixels.data(),
+                               reference.image.pixels.size() * sizeof(float)))
+          << name << ": " << threads << " threads, batches of " << batch << " paths";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace illum

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -77,16 +78,19 @@ struct RenderOutput {
   RenderStats stats;
 };
 
-// Renders a scene file or OBJ with optional `--set` overrides.
+// Renders a scene file or OBJ with optional `--set` overrides; `tweak` may change settings
+// that have no scene-file key (the batch size).
 inline RenderOutput renderScene(const std::filesystem::path& scene,
-                                const std::vector<std::string>& overrides = {}) {
+                                const std::vector<std::string>& overrides = {},
+                                const std::function<void(RenderSettings&)>& tweak = {}) {
   RenderOutput out;
   PreparedScene prepared;
   prepared.description = loadSceneDescription(scene, overrides);
   loadPreparedScene(prepared, {}, out.diagnostics);
   buildRender(prepared, out.diagnostics);
-  out.image = renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
-                          nullptr, &out.stats);
+  RenderSettings settings = renderSettings(prepared.description.render);
+  if (tweak) tweak(settings);
+  out.image = renderImage(*prepared.renderScene, settings, nullptr, &out.stats);
   return out;
 }
 

@@ -1,0 +1,110 @@
+// The paths one thread traces together (wavefront path tracing): the state of up to `capacity`
+// paths in structure-of-arrays form, so that each stage (intersection, shading, shadow rays)
+// runs over all live paths at once and Embree gets whole packets. Allocated once per thread,
+// never per ray.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "accel/ray_scene.h"
+#include "core/math.h"
+
+namespace illum {
+
+struct PathBatch {
+  explicit PathBatch(int capacity = 0) { resize(capacity); }
+
+  void resize(int n) {
+    capacity = n;
+    for (auto* v : {&ox,
+                    &oy,
+                    &oz,
+                    &dx,
+                    &dy,
+                    &dz,
+                    &tMax,
+                    &sox,
+                    &soy,
+                    &soz,
+                    &sdx,
+                    &sdy,
+                    &sdz,
+                    &sMax,
+                    &betaR,
+                    &betaG,
+                    &betaB,
+                    &lR,
+                    &lG,
+                    &lB,
+                    &shR,
+                    &shG,
+                    &shB,
+                    &prevPdfEnv,
+                    &prevPdfTraced,
+                    &prevPx,
+                    &prevPy,
+                    &prevPz,
+                    &coneWidth,
+                    &coneSpread,
+                    &alpha,
+                    &matteUnshadowed,
+                    &matteShadowed})
+      v->assign(size_t(n), 0.0f);
+    for (auto* v : {&px, &py, &sample, &seed, &live, &shadowIds, &order}) v->assign(size_t(n), 0);
+    for (auto* v : {&segment, &passes, &reflectionMap}) v->assign(size_t(n), 0);
+    for (auto* v : {&prevDelta, &matte, &blocked}) v->assign(size_t(n), 0);
+    hits.assign(size_t(n), RayHit{});
+  }
+
+  RayArrays rays() {
+    return {ox.data(), oy.data(), oz.data(), dx.data(), dy.data(), dz.data(), tMax.data()};
+  }
+  RayArrays shadowRays() {
+    return {sox.data(), soy.data(), soz.data(), sdx.data(), sdy.data(), sdz.data(), sMax.data()};
+  }
+  Vec3f origin(uint32_t i) const { return {ox[i], oy[i], oz[i]}; }
+  Vec3f direction(uint32_t i) const { return {dx[i], dy[i], dz[i]}; }
+  void setRay(uint32_t i, const Vec3f& o, const Vec3f& d) {
+    ox[i] = o.x, oy[i] = o.y, oz[i] = o.z;
+    dx[i] = d.x, dy[i] = d.y, dz[i] = d.z;
+    tMax[i] = INFINITY;
+  }
+  Vec3f beta(uint32_t i) const { return {betaR[i], betaG[i], betaB[i]}; }
+  void setBeta(uint32_t i, const Vec3f& b) { betaR[i] = b.x, betaG[i] = b.y, betaB[i] = b.z; }
+  Vec3f radiance(uint32_t i) const { return {lR[i], lG[i], lB[i]}; }
+  void setRadiance(uint32_t i, const Vec3f& l) { lR[i] = l.x, lG[i] = l.y, lB[i] = l.z; }
+  Vec3f prevP(uint32_t i) const { return {prevPx[i], prevPy[i], prevPz[i]}; }
+
+  int capacity = 0;
+  int count = 0;  // paths in use, [0, count)
+
+  // Identity: the pixel, the sample index and the pixel's sampler seed of each path.
+  std::vector<uint32_t> px, py, sample, seed;
+  // The ray each live path traces next, and its hit.
+  std::vector<float> ox, oy, oz, dx, dy, dz, tMax;
+  std::vector<RayHit> hits;
+  // Throughput and radiance gathered so far.
+  std::vector<float> betaR, betaG, betaB, lR, lG, lB;
+  // Segment (camera ray = 1) and surfaces passed straight through.
+  std::vector<int32_t> segment, passes;
+  // MIS state of the last scattering vertex: delta, the BSDF pdfs of the direction it chose
+  // (lobes seeing the environment / scene geometry) and its position.
+  std::vector<uint8_t> prevDelta;
+  std::vector<float> prevPdfEnv, prevPdfTraced, prevPx, prevPy, prevPz;
+  // Ray cone for texture footprints; the `refl` map an escaping ray would see (-1: none).
+  std::vector<float> coneWidth, coneSpread;
+  std::vector<int32_t> reflectionMap;
+  // Camera-ray coverage and the illum 10 matte's light sums (obj-mtl-spec.md §2.3.5).
+  std::vector<float> alpha, matteUnshadowed, matteShadowed;
+  std::vector<uint8_t> matte;
+  // The shadow ray queued by this segment's light sample and the radiance it carries if
+  // unblocked.
+  std::vector<float> sox, soy, soz, sdx, sdy, sdz, sMax, shR, shG, shB;
+  std::vector<uint8_t> blocked;
+  // Work lists: live paths, paths with a queued shadow ray, shading order (by material).
+  std::vector<uint32_t> live, shadowIds, order;
+  std::vector<uint32_t> materialCounts;  // counting-sort buckets for `order`
+};
+
+}  // namespace illum
