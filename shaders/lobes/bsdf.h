@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "lobes/lambert.h"
+#include "lobes/lobe_flags.h"
 #include "lobes/microfacet_reflection.h"
 #include "lobes/mirror.h"
 #include "lobes/smooth_dielectric.h"
@@ -35,12 +36,28 @@ struct Lobe {
   float eta = 1.0f;         // n(far side) / n(wo side)
   Vec3f transmit{1.0f};     // transmission tint (Tf on entry, 1 on exit)
   Vec3f energyScale{1.0f};  // energy rule factor applied to both branches of the split
-  // Rays sampled from this lobe see only the reflection map / environment (illum 8, 9).
-  bool traceOff = false;
-  // Rays sampled from this lobe that leave the scene see the material's `refl` map instead of
-  // the environment (obj-mtl-spec.md §2.10).
-  bool reflectionMapped = false;
+  // What the lobe does (set from `kind` by Bsdf::finalize()) and what its rays see: the
+  // builder may set TraceOff and ReflectionMapped.
+  LobeFlags flags = LobeFlags::None;
+  uint8_t tag = 0;  // the builder's own label (the MTL lobe role); lobes ignore it
 };
+
+// The scattering flags of each kind of lobe.
+constexpr LobeFlags kindFlags(LobeKind kind) {
+  switch (kind) {
+    case LobeKind::Lambert:
+      return LobeFlags::Reflection | LobeFlags::Diffuse;
+    case LobeKind::Microfacet:
+      return LobeFlags::Reflection | LobeFlags::Glossy;
+    case LobeKind::Mirror:
+      return LobeFlags::Reflection | LobeFlags::Specular;
+    case LobeKind::Dielectric:
+      return LobeFlags::Reflection | LobeFlags::Transmission | LobeFlags::Specular;
+    case LobeKind::PassThrough:
+      return LobeFlags::Transmission | LobeFlags::Specular | LobeFlags::StraightOn;
+  }
+  return LobeFlags::None;
+}
 
 // eval() of every non-delta lobe at once, split by what the lobes' rays can reach: the
 // multiple-importance weights of a light must only count the lobes whose rays can hit it.
@@ -59,12 +76,15 @@ struct BsdfSample {
   Vec3f wi;       // world space
   Vec3f weight;   // f * |cos| / pdf, all lobes and selection included
   float pdf = 0;  // combined solid-angle pdf (selection included); for delta: selection prob
-  bool delta = false;
-  bool transmitted = false;         // wi is on the other side of the surface
-  bool straightOn = false;          // the thin-glass pass-through: direction unchanged
-  bool traceOff = false;            // the ray sees only the reflection map / environment
-  bool reflectionMapped = false;    // if it leaves the scene it sees the material's `refl`
+  // The sampled lobe's flags, with exactly one of Reflection / Transmission: the side wi is on.
+  LobeFlags flags = LobeFlags::None;
   float pdfTraced = 0, pdfEnv = 0;  // as in BsdfEval (non-delta samples)
+
+  bool isDelta() const { return has(flags, LobeFlags::Specular); }
+  bool isTransmission() const { return has(flags, LobeFlags::Transmission); }
+  bool isStraightOn() const { return has(flags, LobeFlags::StraightOn); }
+  bool isTraceOff() const { return has(flags, LobeFlags::TraceOff); }
+  bool isReflectionMapped() const { return has(flags, LobeFlags::ReflectionMapped); }
 };
 
 class Bsdf {
@@ -88,6 +108,8 @@ class Bsdf {
     return l;
   }
   Lobe* lobes() { return lobes_; }
+  const Lobe* lobes() const { return lobes_; }
+  int lobeCount() const { return count_; }
 
   // Drops lobes that reflect nothing, turns near-zero-roughness microfacet lobes into mirrors,
   // and sets the lobe selection probabilities proportional to each lobe's mean weight at wo.
@@ -100,6 +122,9 @@ class Bsdf {
                        : maxComponent(l.weight) <= 0;
       if (empty) continue;
       if (l.kind == LobeKind::Microfacet && l.alpha < kMirrorAlpha) l.kind = LobeKind::Mirror;
+      const LobeFlags visibility = l.flags & (LobeFlags::TraceOff | LobeFlags::ReflectionMapped);
+      l.flags = kindFlags(l.kind) | visibility;
+      flags_ |= l.flags;
       if (kept != i) lobes_[kept] = l;
       ++kept;
     }
@@ -112,11 +137,9 @@ class Bsdf {
     for (int i = 0; i < count_; ++i) pick_[i] = total > 0 ? pick_[i] / total : 0;
   }
 
-  bool hasNonDelta() const {
-    for (int i = 0; i < count_; ++i)
-      if (isSmooth(lobes_[i].kind)) return true;
-    return false;
-  }
+  // Union of the lobes' flags (after finalize()).
+  LobeFlags flags() const { return flags_; }
+  bool hasNonDelta() const { return isSmooth(flags_); }
 
   // f * |cos(wi, shading normal)| summed over the non-delta lobes, with the pdfs of BsdfEval.
   BsdfEval evalAll(const Vec3f& woWorld, const Vec3f& wiWorld) const {
@@ -141,8 +164,8 @@ class Bsdf {
       }
       e.f += f;
       e.pdf += p;
-      if (!l.traceOff) e.pdfTraced += p;
-      if (!l.reflectionMapped) {
+      if (!has(l.flags, LobeFlags::TraceOff)) e.pdfTraced += p;
+      if (!has(l.flags, LobeFlags::ReflectionMapped)) {
         e.fEnv += f;
         e.pdfEnv += p;
       }
@@ -198,23 +221,20 @@ class Bsdf {
     }
     if (!ok) return false;
     out.wi = frame_.toWorld(s.wi);
-    out.transmitted = transmitted;
-    out.traceOff = l.traceOff;
-    out.reflectionMapped = l.reflectionMapped;
-    out.straightOn = l.kind == LobeKind::PassThrough;
+    // The lobe's flags with the side actually sampled (a dielectric does either).
+    const LobeFlags side = transmitted ? LobeFlags::Transmission : LobeFlags::Reflection;
+    out.flags = (l.flags & ~(LobeFlags::Reflection | LobeFlags::Transmission)) | side;
     if (l.kind == LobeKind::PassThrough) out.wi = -woWorld;  // exactly straight on
     // The sampled side must agree with the geometric normal, or light would leak.
     if ((dot(out.wi, ng_) > 0) == transmitted) return false;
     if (s.delta) {
-      out.delta = true;
       out.pdf = pick_[chosen];
-      out.pdfTraced = l.traceOff ? 0 : out.pdf;
-      out.pdfEnv = l.reflectionMapped ? 0 : out.pdf;
+      out.pdfTraced = has(l.flags, LobeFlags::TraceOff) ? 0 : out.pdf;
+      out.pdfEnv = has(l.flags, LobeFlags::ReflectionMapped) ? 0 : out.pdf;
       Vec3f w = l.kind == LobeKind::Dielectric ? s.weight : l.weight * s.weight;
       out.weight = w / pick_[chosen];
       return true;
     }
-    out.delta = false;
     BsdfEval e = evalAll(woWorld, out.wi);
     if (!(e.pdf > 0)) return false;
     out.pdf = e.pdf;
@@ -243,7 +263,6 @@ class Bsdf {
   }
 
  private:
-  static bool isSmooth(LobeKind k) { return k == LobeKind::Lambert || k == LobeKind::Microfacet; }
   static dielectric::Split split(const Lobe& l, const Vec3f& wo) {
     dielectric::Split s = l.split == DielectricSplit::Fresnel
                               ? dielectric::fresnelSplit(wo, l.eta, l.weight, l.transmit)
@@ -256,6 +275,7 @@ class Bsdf {
   Lobe lobes_[kMaxLobes];
   float pick_[kMaxLobes] = {};
   int count_ = 0;
+  LobeFlags flags_ = LobeFlags::None;
   Frame frame_;
   Vec3f ng_;
   Vec3f woLocal_;

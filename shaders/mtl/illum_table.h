@@ -31,6 +31,42 @@
 namespace illum {
 
 inline constexpr const char* kPolicyName = "physical";
+
+// What one lobe of an illum model is made of: its kind of scattering and where its weight comes
+// from. Each model's list below is the only statement of its lobes: buildBsdf() builds from it,
+// the summary `illum info` prints is written from the lobes built, and the energy note from
+// their bounds.
+enum class LobeRole : uint8_t {
+  Diffuse,              // Lambert(Kd)
+  DiffuseDissolved,     // Lambert(Kd d): thin glass, d is the glass's opacity
+  DiffuseUnderFresnel,  // Lambert(Kd (1 - F)), F = Schlick(Ks, cos)
+  Gloss,                // GGX reflection(Ks, alpha(Ns)), a mirror below kMirrorAlpha
+  GlossSchlick,         // GGX reflection with Schlick Fresnel, F0 = Ks
+  ConstantGlass,        // sharp reflection Ks + sharp refraction (1 - Ks) Tf through Ni
+  FresnelGlass,         // smooth dielectric from Ni: reflection F Ks, refraction (1 - F) Tf
+  PassThrough,          // straight on, unbent, weight 1 - d
+};
+
+struct IllumModel {
+  int lobeCount;
+  LobeRole lobes[3];
+};
+
+// The physical policy's illum table (obj-mtl-spec.md §2.3.4, DESIGN.md §4). Models 0 (unlit)
+// and 10 (shadow matte) scatter nothing.
+inline constexpr IllumModel kIllumModels[11] = {
+    {0, {}},                                                                    // 0
+    {1, {LobeRole::Diffuse}},                                                   // 1
+    {2, {LobeRole::Diffuse, LobeRole::Gloss}},                                  // 2
+    {2, {LobeRole::Diffuse, LobeRole::Gloss}},                                  // 3
+    {3, {LobeRole::DiffuseDissolved, LobeRole::Gloss, LobeRole::PassThrough}},  // 4
+    {2, {LobeRole::DiffuseUnderFresnel, LobeRole::GlossSchlick}},               // 5
+    {2, {LobeRole::Diffuse, LobeRole::ConstantGlass}},                          // 6
+    {2, {LobeRole::Diffuse, LobeRole::FresnelGlass}},                           // 7
+    {2, {LobeRole::Diffuse, LobeRole::Gloss}},                                  // 8
+    {3, {LobeRole::DiffuseDissolved, LobeRole::Gloss, LobeRole::PassThrough}},  // 9
+    {0, {}},                                                                    // 10
+};
 // Kd when a material gives none (obj-mtl-spec.md §2.1); also the default material's albedo.
 inline constexpr float kDefaultKd = 0.8f;
 // Ni written as 0 means "unset" (§2.5); refractive models then use glass.
@@ -90,6 +126,188 @@ inline std::string formatFloat(float v) {
   return buf;
 }
 
+// Scales every lobe so that the per-channel sum of albedos from wo is at most 1.
+inline void applyEnergyRule(Lobe* lobes, int count, const Vec3f* albedos) {
+  Vec3f sum(0.0f);
+  for (int i = 0; i < count; ++i) sum += albedos[i];
+  if (maxComponent(sum) <= 1) return;
+  Vec3f scale(1.0f);
+  for (int c = 0; c < 3; ++c)
+    if (sum[c] > 1) scale[c] = 1 / sum[c];
+  for (int i = 0; i < count; ++i) {
+    // A dielectric's split is computed from the unscaled Ks (the constant split's 1 - Ks would
+    // grow if Ks shrank), then scaled as a whole.
+    if (lobes[i].kind == LobeKind::Dielectric)
+      lobes[i].energyScale *= scale;
+    else
+      lobes[i].weight *= scale;
+  }
+}
+
+struct ShadingContext {
+  Vec3f ns, ng;       // shading and geometric normal, both on wo's side
+  Vec3f wo;           // unit, towards the previous vertex
+  bool front = true;  // wo is on the front (counter-clockwise) side: entering the object
+  Vec3f kdScale{1.0f};
+};
+
+// Appends the lobes of the material's illum model (kIllumModels) at this shading point, with
+// each lobe's directional albedo from wo in `albedo` (for the energy rule). Returns the count.
+inline int appendModelLobes(const MaterialParams& p, const ShadingContext& c, Bsdf& bsdf,
+                            Vec3f* albedo) {
+  const float cosO = std::max(0.0f, dot(c.ns, c.wo));
+  const Vec3f kd = p.kd * c.kdScale;
+  int n = 0;
+  auto append = [&](LobeKind kind, LobeRole role) -> Lobe& {
+    Lobe& l = bsdf.append(kind);
+    l.tag = uint8_t(role);
+    return l;
+  };
+  auto gloss = [&](LobeRole role) -> Lobe& {
+    Lobe& l = append(LobeKind::Microfacet, role);
+    l.alpha = p.alpha;
+    l.weight = p.ks;
+    if (p.traceOff) l.flags |= LobeFlags::TraceOff;
+    if (p.reflectionMap >= 0) l.flags |= LobeFlags::ReflectionMapped;
+    return l;
+  };
+  const IllumModel& model = kIllumModels[p.model];
+  for (int k = 0; k < model.lobeCount; ++k) {
+    const LobeRole role = model.lobes[k];
+    switch (role) {
+      case LobeRole::Diffuse:
+        albedo[n++] = append(LobeKind::Lambert, role).weight = kd;
+        break;
+      case LobeRole::DiffuseDissolved:
+        albedo[n++] = append(LobeKind::Lambert, role).weight = kd * clamp01(p.dissolve(cosO));
+        break;
+      case LobeRole::DiffuseUnderFresnel:
+        // What the Fresnel-weighted specular lobe takes at this angle the diffuse lobe cannot
+        // also reflect.
+        albedo[n++] = append(LobeKind::Lambert, role).weight =
+            kd * (Vec3f(1.0f) - fresnelSchlick(p.ks, cosO));
+        break;
+      case LobeRole::Gloss:
+        albedo[n++] = gloss(role).weight;
+        break;
+      case LobeRole::GlossSchlick: {
+        Lobe& g = gloss(role);
+        g.fresnel = microfacet_reflection::Fresnel::Schlick;
+        g.f0 = p.ks;
+        g.weight = Vec3f(1.0f);
+        albedo[n++] = fresnelSchlick(p.ks, cosO);
+        break;
+      }
+      case LobeRole::ConstantGlass:
+      case LobeRole::FresnelGlass: {
+        Lobe& glass = append(LobeKind::Dielectric, role);
+        const bool constant = role == LobeRole::ConstantGlass;
+        glass.split = constant ? DielectricSplit::Constant : DielectricSplit::Fresnel;
+        glass.eta = c.front ? p.ni : 1 / p.ni;
+        glass.weight = p.ks;
+        glass.transmit = c.front ? p.tf : Vec3f(1.0f);
+        if (p.reflectionMap >= 0) glass.flags |= LobeFlags::ReflectionMapped;
+        const Vec3f wo(0, 0, cosO);
+        dielectric::Split s =
+            constant ? dielectric::constantSplit(wo, glass.eta, glass.weight, glass.transmit)
+                     : dielectric::fresnelSplit(wo, glass.eta, glass.weight, glass.transmit);
+        albedo[n++] = s.reflectWeight + s.transmitWeight;
+        break;
+      }
+      case LobeRole::PassThrough:
+        albedo[n++] = append(LobeKind::PassThrough, role).weight =
+            Vec3f(1 - clamp01(p.dissolve(cosO)));
+        break;
+    }
+  }
+  return n;
+}
+
+// Builds the BSDF for a hit of a material that scatters (not unlit, not matte): the model's
+// lobes, the energy rule, then finalize(). Lobes are written in place into the Bsdf (no copies
+// on the hot path).
+inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
+  Bsdf bsdf(c.ns, c.ng, c.wo);
+  Vec3f albedo[Bsdf::kMaxLobes];
+  const int n = appendModelLobes(p, c, bsdf, albedo);
+  applyEnergyRule(bsdf.lobes(), n, albedo);
+  bsdf.finalize();
+  return bsdf;
+}
+
+// A shading context at incidence cos(theta) = cosO on the front side, for describing and
+// bounding a material away from any hit.
+inline ShadingContext referenceContext(float cosO) {
+  ShadingContext c;
+  c.ns = c.ng = Vec3f(0, 0, 1);
+  c.wo = Vec3f(std::sqrt(std::max(0.0f, 1 - cosO * cosO)), 0, cosO);
+  return c;
+}
+
+// Whether the lobes' albedos can sum above 1 in a channel (the energy rule then scales them):
+// checked at normal, oblique and grazing incidence.
+inline bool lobeWeightsCanExceedOne(const MaterialParams& p) {
+  if (p.unlit || p.matte) return false;
+  for (float cosO : {1.0f, 0.5f, 0.05f}) {
+    Bsdf bsdf;
+    Vec3f albedo[Bsdf::kMaxLobes];
+    const int n = appendModelLobes(p, referenceContext(cosO), bsdf, albedo);
+    Vec3f sum(0.0f);
+    for (int i = 0; i < n; ++i) sum += albedo[i];
+    if (maxComponent(sum) > 1) return true;
+  }
+  return false;
+}
+
+// The summary `illum info` prints: the lobes built for the material at normal incidence (lobes
+// that reflect nothing are absent), in the table's words, with the material's values.
+inline std::string describeModel(const MaterialParams& p) {
+  if (p.unlit) return "unlit: radiance Kd " + formatColor(p.kd);
+  if (p.matte) return "shadow matte: invisible; alpha = 1 - shadowed/unshadowed light";
+  const std::string kd = "Kd " + formatColor(p.kd);
+  const std::string spec = "Ks " + formatColor(p.ks) + ", alpha " + formatFloat(p.alpha) +
+                           (p.alpha < kMirrorAlpha ? ", mirror" : "");
+  const std::string trace = p.traceOff ? ", ray trace off" : "";
+  const Bsdf bsdf = buildBsdf(p, referenceContext(1.0f));
+  std::string out = p.thinGlass ? "thin glass: " : "";
+  for (int i = 0; i < bsdf.lobeCount(); ++i) {
+    if (i > 0) out += " + ";
+    switch (LobeRole(bsdf.lobes()[i].tag)) {
+      case LobeRole::Diffuse:
+        out += "Lambert(" + kd + ")";
+        break;
+      case LobeRole::DiffuseDissolved:
+        out += "Lambert(" + kd + " x d)";
+        break;
+      case LobeRole::DiffuseUnderFresnel:
+        out += "Lambert(" + kd + " x (1 - F))";
+        break;
+      case LobeRole::Gloss:
+        out += "GGX reflection(" + spec + (p.thinGlass ? ", not dissolved" : "") + trace + ")";
+        break;
+      case LobeRole::GlossSchlick:
+        out += "GGX reflection(Schlick F, F0 = " + spec + trace + ")";
+        break;
+      case LobeRole::ConstantGlass:
+        out += "sharp reflection(Ks " + formatColor(p.ks) + ") + sharp refraction((1 - Ks) x Tf " +
+               formatColor(p.tf) + ", Ni " + formatFloat(p.ni) + "), constant split";
+        break;
+      case LobeRole::FresnelGlass:
+        out += "smooth dielectric(Ni " + formatFloat(p.ni) + "): reflection F x Ks " +
+               formatColor(p.ks) + ", refraction (1 - F) x Tf " + formatColor(p.tf);
+        break;
+      case LobeRole::PassThrough:
+        out += "straight pass-through(1 - d)";
+        break;
+    }
+  }
+  if (bsdf.lobeCount() == 0) out += "black: no lobe reflects or transmits anything";
+  if (p.model == 3 || p.model == 8)
+    out += p.traceOff ? "; reflections see only refl / the environment"
+                      : "; escaping reflections see refl, else the environment";
+  return out;
+}
+
 inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
   MaterialInterpretation out;
   MaterialParams& p = out.params;
@@ -144,52 +362,7 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
   }
   if (refractive && p.ni < 1) out.notes.push_back("Ni < 1: the inside is optically thinner");
 
-  const std::string kd = "Kd " + formatColor(p.kd);
-  const std::string spec = "Ks " + formatColor(p.ks) + ", alpha " + formatFloat(p.alpha) +
-                           (p.alpha < kMirrorAlpha ? ", mirror" : "");
-  switch (m) {
-    case 0:
-      out.summary = "unlit: radiance " + kd;
-      break;
-    case 1:
-      out.summary = "Lambert(" + kd + ")";
-      break;
-    case 2:
-      out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec + ")";
-      break;
-    case 3:
-      out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec +
-                    "); escaping reflections see refl, else the environment";
-      break;
-    case 4:
-      out.summary = "thin glass: Lambert(" + kd + " x d) + GGX reflection(" + spec +
-                    ", not dissolved) + straight pass-through(1 - d)";
-      break;
-    case 5:
-      out.summary = "Lambert(" + kd + " x (1 - F)) + GGX reflection(Schlick F, F0 = " + spec + ")";
-      break;
-    case 6:
-      out.summary = "Lambert(" + kd + ") + sharp reflection(Ks " + formatColor(p.ks) +
-                    ") + sharp refraction((1 - Ks) x Tf " + formatColor(p.tf) + ", Ni " +
-                    formatFloat(p.ni) + "), constant split";
-      break;
-    case 7:
-      out.summary = "Lambert(" + kd + ") + smooth dielectric(Ni " + formatFloat(p.ni) +
-                    "): reflection F x Ks " + formatColor(p.ks) + ", refraction (1 - F) x Tf " +
-                    formatColor(p.tf);
-      break;
-    case 8:
-      out.summary = "Lambert(" + kd + ") + GGX reflection(" + spec +
-                    "), ray trace off: reflections see only refl / the environment";
-      break;
-    case 9:
-      out.summary = "thin glass: Lambert(" + kd + " x d) + GGX reflection(" + spec +
-                    ", ray trace off) + straight pass-through(1 - d)";
-      break;
-    case 10:
-      out.summary = "shadow matte: invisible; alpha = 1 - shadowed/unshadowed light";
-      break;
-  }
+  out.summary = describeModel(p);
   if (m == 1 && maxComponent(p.ks) > 0) out.notes.push_back("illum 1 has no specular: Ks unused");
   // refl serves the specular lobes (obj-mtl-spec.md §5 item 31); models without one ignore it.
   if (in.hasRefl) {
@@ -206,106 +379,11 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
   if (p.thinGlass) out.summary += p.halo ? ", d from -halo" : ", d " + formatFloat(p.d);
   if (p.emissive()) out.summary += " + emission(Ke " + formatColor(p.ke) + ", one-sided)";
   // Can the lobe weights exceed 1 in some channel? Then the energy rule will scale them.
-  Vec3f most = p.kd;
-  if (m == 2 || m == 3 || m == 8 || m == 4 || m == 9) most += p.ks;
-  if (m == 6 || m == 7) most += max(p.ks, p.tf);
-  if (m != 0 && m != 10 && maxComponent(most) > 1)
+  if (lobeWeightsCanExceedOne(p))
     out.notes.push_back(
         "lobe weights can sum above 1: scaled down together at each hit "
         "(energy rule)");
   return out;
-}
-
-// Scales every lobe so that the per-channel sum of albedos from wo is at most 1.
-inline void applyEnergyRule(Lobe* lobes, int count, const Vec3f* albedos) {
-  Vec3f sum(0.0f);
-  for (int i = 0; i < count; ++i) sum += albedos[i];
-  if (maxComponent(sum) <= 1) return;
-  Vec3f scale(1.0f);
-  for (int c = 0; c < 3; ++c)
-    if (sum[c] > 1) scale[c] = 1 / sum[c];
-  for (int i = 0; i < count; ++i) {
-    // A dielectric's split is computed from the unscaled Ks (the constant split's 1 - Ks would
-    // grow if Ks shrank), then scaled as a whole.
-    if (lobes[i].kind == LobeKind::Dielectric)
-      lobes[i].energyScale *= scale;
-    else
-      lobes[i].weight *= scale;
-  }
-}
-
-struct ShadingContext {
-  Vec3f ns, ng;       // shading and geometric normal, both on wo's side
-  Vec3f wo;           // unit, towards the previous vertex
-  bool front = true;  // wo is on the front (counter-clockwise) side: entering the object
-  Vec3f kdScale{1.0f};
-};
-
-// Builds the BSDF for a hit of a material that scatters (not unlit, not matte). Lobes are
-// written in place into the Bsdf (no copies on the hot path).
-inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
-  Bsdf bsdf(c.ns, c.ng, c.wo);
-  const float cosO = std::max(0.0f, dot(c.ns, c.wo));
-  Vec3f albedo[Bsdf::kMaxLobes];
-  int n = 0;
-  const Vec3f kd = p.kd * c.kdScale;
-  auto gloss = [&]() -> Lobe& {
-    Lobe& l = bsdf.append(LobeKind::Microfacet);
-    l.alpha = p.alpha;
-    l.weight = p.ks;
-    l.traceOff = p.traceOff;
-    l.reflectionMapped = p.reflectionMap >= 0;
-    return l;
-  };
-  switch (p.model) {
-    case 1:
-      bsdf.append(LobeKind::Lambert).weight = kd;
-      albedo[n++] = kd;
-      break;
-    case 4:
-    case 9: {
-      const float d = clamp01(p.dissolve(cosO));
-      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd * d;
-      albedo[n++] = gloss().weight;
-      albedo[n++] = bsdf.append(LobeKind::PassThrough).weight = Vec3f(1 - d);
-      break;
-    }
-    case 5: {
-      // Fresnel-weighted reflection: what the specular lobe takes at this angle the diffuse
-      // lobe cannot also reflect.
-      const Vec3f F = fresnelSchlick(p.ks, cosO);
-      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd * (Vec3f(1.0f) - F);
-      Lobe& g = gloss();
-      g.fresnel = microfacet_reflection::Fresnel::Schlick;
-      g.f0 = p.ks;
-      g.weight = Vec3f(1.0f);
-      albedo[n++] = F;
-      break;
-    }
-    case 6:
-    case 7: {
-      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd;
-      Lobe& glass = bsdf.append(LobeKind::Dielectric);
-      glass.split = p.model == 6 ? DielectricSplit::Constant : DielectricSplit::Fresnel;
-      glass.eta = c.front ? p.ni : 1 / p.ni;
-      glass.weight = p.ks;
-      glass.transmit = c.front ? p.tf : Vec3f(1.0f);
-      glass.reflectionMapped = p.reflectionMap >= 0;
-      const Vec3f wo(0, 0, cosO);
-      dielectric::Split s =
-          p.model == 6 ? dielectric::constantSplit(wo, glass.eta, glass.weight, glass.transmit)
-                       : dielectric::fresnelSplit(wo, glass.eta, glass.weight, glass.transmit);
-      albedo[n++] = s.reflectWeight + s.transmitWeight;
-      break;
-    }
-    default:  // 2, 3, 8
-      albedo[n++] = bsdf.append(LobeKind::Lambert).weight = kd;
-      albedo[n++] = gloss().weight;
-      break;
-  }
-  applyEnergyRule(bsdf.lobes(), n, albedo);
-  bsdf.finalize();
-  return bsdf;
 }
 
 }  // namespace illum

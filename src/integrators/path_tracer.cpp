@@ -300,7 +300,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
   beta *= bs.weight;
   if (isBlack(beta) || !isFinite(beta)) return false;
   b.coneWidth[i] = footprint;
-  if (bs.straightOn) {
+  if (bs.isStraightOn()) {
     // Thin glass lets the ray go on unchanged: like coverage, the MIS state of the previous
     // scattering vertex still describes how this direction was chosen.
     b.setRay(i, offsetRayOrigin(s.p, -s.ng), dir);
@@ -308,15 +308,15 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
     b.segment[i] = segment + 1;
     return true;
   }
-  b.prevDelta[i] = bs.delta;
+  b.prevDelta[i] = bs.isDelta();
   b.prevPdfEnv[i] = bs.pdfEnv;
   b.prevPdfTraced[i] = bs.pdfTraced;
   b.prevPx[i] = s.p.x, b.prevPy[i] = s.p.y, b.prevPz[i] = s.p.z;
-  b.reflectionMap[i] = bs.reflectionMapped ? m.reflectionMap : -1;
+  b.reflectionMap[i] = bs.isReflectionMapped() ? m.reflectionMap : -1;
   // Rough bounces widen the footprint (filtering matters little after them).
-  if (!bs.delta) b.coneSpread[i] += 0.1f;
+  if (!bs.isDelta()) b.coneSpread[i] += 0.1f;
 
-  if (bs.traceOff) {
+  if (bs.isTraceOff()) {
     // Ray trace off (illum 8, 9): the reflection sees only `refl` or the environment. The
     // shadow ray queued above is added first, as the scalar tracer did.
     b.setBeta(i, beta);

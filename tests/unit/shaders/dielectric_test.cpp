@@ -79,8 +79,8 @@ TEST(DielectricLobe, ChoosesReflectionWithProbabilityF) {
       for (int i = 0; i < N; ++i) {
         BsdfSample s;
         ASSERT_TRUE(bsdf.sample(c.wo, U(rng), {U(rng), U(rng)}, s));
-        EXPECT_TRUE(s.delta);
-        if (!s.transmitted) {
+        EXPECT_TRUE(s.isDelta());
+        if (!s.isTransmission()) {
           ++reflected;
           EXPECT_NEAR(s.wi.x, -c.wo.x, 1e-5f);
           EXPECT_NEAR(s.wi.z, c.wo.z, 1e-5f);
@@ -116,7 +116,7 @@ TEST(ThinGlassLobe, PassesStraightThroughWithWeightOneMinusD) {
     BsdfSample s;
     if (!bsdf.sample(c.wo, U(rng), {U(rng), U(rng)}, s)) continue;
     total += s.weight.x;
-    if (s.transmitted) {
+    if (s.isTransmission()) {
       EXPECT_NEAR(length(s.wi + c.wo), 0.0f, 1e-6f);  // exactly straight on
       through += s.weight.x;
     }
@@ -150,7 +150,7 @@ TEST(ConstantSplitLobe, ReflectsKsAndRefractsTheRest) {
   for (int i = 0; i < N; ++i) {
     BsdfSample s;
     if (!bsdf.sample(c.wo, U(rng), {U(rng), U(rng)}, s)) continue;
-    (s.transmitted ? transmitted : reflected) += s.weight;
+    (s.isTransmission() ? transmitted : reflected) += s.weight;
   }
   const float eta2 = 1.0f;  // no radiance compression (see smooth_dielectric.h)
   EXPECT_NEAR(reflected.x / N, 0.25, 0.01);
@@ -164,7 +164,7 @@ TEST(ConstantSplitLobe, ReflectsKsAndRefractsTheRest) {
   for (int i = 0; i < 100; ++i) {
     BsdfSample s;
     ASSERT_TRUE(inside.sample(c.wo, U(rng), {U(rng), U(rng)}, s));
-    EXPECT_FALSE(s.transmitted);
+    EXPECT_FALSE(s.isTransmission());
     EXPECT_NEAR(s.weight.x, 1.0f, 1e-5f);
   }
 }
