@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "common/surface_interaction.h"
 #include "lobes/bsdf.h"
 #include "mtl/mtl_inputs.h"
 
@@ -144,16 +145,9 @@ inline void applyEnergyRule(Lobe* lobes, int count, const Vec3f* albedos) {
   }
 }
 
-struct ShadingContext {
-  Vec3f ns, ng;       // shading and geometric normal, both on wo's side
-  Vec3f wo;           // unit, towards the previous vertex
-  bool front = true;  // wo is on the front (counter-clockwise) side: entering the object
-  Vec3f kdScale{1.0f};
-};
-
 // Appends the lobes of the material's illum model (kIllumModels) at this shading point, with
 // each lobe's directional albedo from wo in `albedo` (for the energy rule). Returns the count.
-inline int appendModelLobes(const MaterialParams& p, const ShadingContext& c, Bsdf& bsdf,
+inline int appendModelLobes(const MaterialParams& p, const SurfaceInteraction& c, Bsdf& bsdf,
                             Vec3f* albedo) {
   const float cosO = std::max(0.0f, dot(c.ns, c.wo));
   const Vec3f kd = p.kd * c.kdScale;
@@ -226,7 +220,7 @@ inline int appendModelLobes(const MaterialParams& p, const ShadingContext& c, Bs
 // Builds the BSDF for a hit of a material that scatters (not unlit, not matte): the model's
 // lobes, the energy rule, then finalize(). Lobes are written in place into the Bsdf (no copies
 // on the hot path).
-inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
+inline Bsdf buildBsdf(const MaterialParams& p, const SurfaceInteraction& c) {
   Bsdf bsdf(c.ns, c.ng, c.wo);
   Vec3f albedo[Bsdf::kMaxLobes];
   const int n = appendModelLobes(p, c, bsdf, albedo);
@@ -237,8 +231,8 @@ inline Bsdf buildBsdf(const MaterialParams& p, const ShadingContext& c) {
 
 // A shading context at incidence cos(theta) = cosO on the front side, for describing and
 // bounding a material away from any hit.
-inline ShadingContext referenceContext(float cosO) {
-  ShadingContext c;
+inline SurfaceInteraction referenceContext(float cosO) {
+  SurfaceInteraction c;
   c.ns = c.ng = Vec3f(0, 0, 1);
   c.wo = Vec3f(std::sqrt(std::max(0.0f, 1 - cosO * cosO)), 0, cosO);
   return c;

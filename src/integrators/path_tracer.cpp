@@ -12,18 +12,14 @@ constexpr int kRouletteStart = 4;
 // dissolved sheets cannot loop forever.
 constexpr int kMaxPassThroughs = 256;
 
-struct SurfacePoint {
-  Vec3f p;
-  Vec3f ng;  // geometric normal, flipped to the side the ray came from
-  Vec3f ns;  // shading normal, on the same side as ng
-  bool front = true;
-  uint32_t material = 0;
-  Vec3f kdScale{1.0f};
-};
-
-SurfacePoint meshSurface(const TriangleMesh& mesh, const RayHit& hit, const Vec3f& wo) {
-  SurfacePoint s;
+// The surface interaction of a mesh hit seen from direction wo (before texture maps).
+SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const Vec3f& wo) {
+  SurfaceInteraction s;
   const uint32_t t = hit.primitive;
+  s.primitive = t;
+  s.b1 = hit.u;
+  s.b2 = hit.v;
+  s.wo = wo;
   const uint32_t i0 = mesh.indices[3 * t], i1 = mesh.indices[3 * t + 1],
                  i2 = mesh.indices[3 * t + 2];
   const Vec3f &p0 = mesh.positions[i0], &p1 = mesh.positions[i1], &p2 = mesh.positions[i2];
@@ -51,6 +47,21 @@ SurfacePoint meshSurface(const TriangleMesh& mesh, const RayHit& hit, const Vec3
   // A shading normal on the far side of the surface would make the BSDF see light from below.
   if (dot(s.ns, s.ng) <= 0) s.ns = s.ng;
   return s;
+}
+
+// The material at a surface interaction: the material's own parameters, or, when it has maps,
+// a copy with them applied (and `si.ns` perturbed by bump and normal maps). `rayDir` and
+// `footprint` size the texture filter; `cameraRay` gives exact differentials before the first
+// scattering.
+const MaterialParams& materialAt(const RenderScene& scene, Textures::Perthread* texThread,
+                                 SurfaceInteraction& si, const Vec3f& rayDir, float footprint,
+                                 const CameraRay* cameraRay, MaterialParams& mapped) {
+  const MaterialParams& own = scene.materials[si.material];
+  if (!scene.textures || !scene.textures->maps(si.material).any) return own;
+  mapped = own;
+  applyMaterialMaps(*scene.textures, texThread, *scene.mesh, si.primitive, si.b1, si.b2, si.p,
+                    rayDir, footprint, cameraRay, mapped, si.ns, si.ng);
+  return mapped;
 }
 
 bool isLightGeometry(const RenderScene& scene, uint32_t geometry) {
@@ -96,6 +107,29 @@ float lightSampleTransmittance(const RenderScene& scene, Textures::Perthread* te
   return shadowTransmittance(scene, texThread, r.origin, r.dir, r.tMax);
 }
 
+// One light sample for next-event estimation (pbrt-v4's SampleLd): the light sample, the BSDF
+// value towards it and its multiple-importance weight against BSDF sampling. Only the lobes
+// whose rays could have reached this light share the weight: trace-off lobes never reach
+// geometry, refl-mapped lobes never the environment (and do not see it at all: their escaping
+// rays see the refl map). False when the sample carries nothing.
+struct LdSample {
+  LightSample light;
+  Vec3f f{0.0f};  // f * |cos| of the lobes that see this light
+  float misWeight = 1;
+};
+
+bool sampleLd(const LightSet& lights, const SurfaceInteraction& si, const Bsdf& bsdf, float uLight,
+              const Vec2f& uPosition, LdSample& out) {
+  if (lights.empty()) return false;
+  LightSample& ls = out.light;
+  if (!lights.sample(si.p, uLight, uPosition, ls) || !(ls.pdf > 0)) return false;
+  const BsdfEval e = bsdf.evalAll(si.wo, ls.wi);
+  out.f = ls.environment ? e.fEnv : e.f;
+  if (isBlack(out.f)) return false;
+  out.misWeight = ls.delta ? 1.0f : powerHeuristic(ls.pdf, ls.environment ? e.pdfEnv : e.pdfTraced);
+  return true;
+}
+
 // Radiance seen by a ray leaving the scene: the `refl` map of the specular lobe that sent it
 // (no MIS: light sampling never covers it), else the environment, MIS-weighted against
 // environment light sampling with the pdf of the lobes that see the environment.
@@ -120,12 +154,13 @@ float shadowTransmittance(const RenderScene& scene, Textures::Perthread* texThre
     RayHit hit;
     if (!scene.rays.intersect(o, dir, remaining, hit)) return T;
     if (isLightGeometry(scene, hit.geometry)) return 0;
-    SurfacePoint s = meshSurface(*scene.mesh, hit, -dir);
-    MaterialParams m = scene.materials[s.material];
-    if (!m.shadowTransparent()) return 0;
-    if (m.dissolveMapped)  // map_d: the coverage varies over the surface
-      applyMaterialMaps(*scene.textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p,
-                        dir, 0.0f, nullptr, m, s.ns, s.ng);
+    SurfaceInteraction s = surfaceAt(*scene.mesh, hit, -dir);
+    const MaterialParams& own = scene.materials[s.material];
+    if (!own.shadowTransparent()) return 0;
+    // map_d: the coverage varies over the surface.
+    MaterialParams mapped;
+    const MaterialParams& m =
+        own.dissolveMapped ? materialAt(scene, texThread, s, dir, 0.0f, nullptr, mapped) : own;
     if (!m.matte) T *= 1 - clamp01(m.dissolve(dot(s.ns, dir)));
     if (T <= 0) return 0;
     Vec3f next = offsetRayOrigin(s.p, -s.ng);
@@ -179,10 +214,11 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
     return finish();
   }
 
-  SurfacePoint s = meshSurface(*scene.mesh, hit, wo);
-  MaterialParams m = scene.materials[s.material];
+  SurfaceInteraction s = surfaceAt(*scene.mesh, hit, wo);
   const float footprint = b.coneWidth[i] + b.coneSpread[i] * hit.t;
   PathSampler sampler(b.seed[i], b.sample[i]);
+  MaterialParams mapped;
+  const MaterialParams* material = &scene.materials[s.material];
   if (anyMaps) {
     // Exact differentials until the camera ray first scatters (pass-throughs keep it straight).
     CameraRay cameraRay;
@@ -191,13 +227,15 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
       const Vec2f jitter = sampler.next2();
       cameraRay = scene.camera.generate(float(b.px[i]) + jitter.x, float(b.py[i]) + jitter.y);
     }
-    applyMaterialMaps(*textures, texThread, *scene.mesh, hit.primitive, hit.u, hit.v, s.p, dir,
-                      footprint, segment == 1 ? &cameraRay : nullptr, m, s.ns, s.ng);
+    material = &materialAt(scene, texThread, s, dir, footprint, segment == 1 ? &cameraRay : nullptr,
+                           mapped);
     // A perturbed normal facing away from the viewer would make the surface black there:
     // tilt it back until the viewer is just above its horizon.
     const float c = dot(s.ns, wo);
     if (c < 0.02f) s.ns = normalize(s.ns + wo * (0.02f - c));
   }
+
+  const MaterialParams& m = *material;
 
   // Pass straight through: the shadow matte always, dissolved surfaces with probability 1 - d.
   bool passThrough = m.matte;
@@ -254,42 +292,26 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
   const Vec2f uDir = sampler.next2();
   const float uRoulette = sampler.next1();
 
-  ShadingContext ctx;
-  ctx.ns = s.ns;
-  ctx.ng = s.ng;
-  ctx.wo = wo;
-  ctx.front = s.front;
-  ctx.kdScale = s.kdScale;
-  const Bsdf bsdf = buildBsdf(m, ctx);
+  const Bsdf bsdf = buildBsdf(m, s);
 
-  if (bsdf.hasNonDelta() && !lights.empty()) {
-    LightSample ls;
-    if (lights.sample(s.p, uLight, uLightPos, ls) && ls.pdf > 0) {
-      // Only the lobes whose rays could have reached this light share its MIS weight:
-      // trace-off lobes never reach geometry, refl-mapped lobes never the environment (and
-      // do not see it at all: their escaping rays see the refl map).
-      const BsdfEval e = bsdf.evalAll(wo, ls.wi);
-      const Vec3f f = ls.environment ? e.fEnv : e.f;
-      if (!isBlack(f)) {
-        float w = ls.delta ? 1.0f : powerHeuristic(ls.pdf, ls.environment ? e.pdfEnv : e.pdfTraced);
-        if (scene.anyShadowTransparent) {
-          float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ls);
-          if (T > 0) L += beta * f * ls.Li * (T * w / ls.pdf);
-        } else {
-          // Opaque scene: a plain occlusion test, queued for the batch's packets. T is 1 when
-          // unblocked, and 1 * w is exact, so the contribution is the same bits as above.
-          const Vec3f contribution = beta * f * ls.Li * (w / ls.pdf);
-          ShadowRay r = shadowRayTo(s.p, s.ng, ls);
-          if (r.empty) {
-            L += contribution;
-          } else {
-            b.sox[i] = r.origin.x, b.soy[i] = r.origin.y, b.soz[i] = r.origin.z;
-            b.sdx[i] = r.dir.x, b.sdy[i] = r.dir.y, b.sdz[i] = r.dir.z;
-            b.sMax[i] = r.tMax;
-            b.shR[i] = contribution.x, b.shG[i] = contribution.y, b.shB[i] = contribution.z;
-            b.shadowIds.push_back(i);
-          }
-        }
+  LdSample ld;
+  if (bsdf.hasNonDelta() && sampleLd(lights, s, bsdf, uLight, uLightPos, ld)) {
+    if (scene.anyShadowTransparent) {
+      float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ld.light);
+      if (T > 0) L += beta * ld.f * ld.light.Li * (T * ld.misWeight / ld.light.pdf);
+    } else {
+      // Opaque scene: a plain occlusion test, queued for the batch's packets. T is 1 when
+      // unblocked, and 1 * w is exact, so the contribution is the same bits as above.
+      const Vec3f contribution = beta * ld.f * ld.light.Li * (ld.misWeight / ld.light.pdf);
+      ShadowRay r = shadowRayTo(s.p, s.ng, ld.light);
+      if (r.empty) {
+        L += contribution;
+      } else {
+        b.sox[i] = r.origin.x, b.soy[i] = r.origin.y, b.soz[i] = r.origin.z;
+        b.sdx[i] = r.dir.x, b.sdy[i] = r.dir.y, b.sdz[i] = r.dir.z;
+        b.sMax[i] = r.tMax;
+        b.shR[i] = contribution.x, b.shG[i] = contribution.y, b.shB[i] = contribution.z;
+        b.shadowIds.push_back(i);
       }
     }
   }

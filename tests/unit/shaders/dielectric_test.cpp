@@ -67,7 +67,7 @@ TEST(DielectricLobe, ChoosesReflectionWithProbabilityF) {
   std::uniform_real_distribution<float> U(0.0f, 0x1.fffffep-1f);
   for (bool front : {true, false}) {
     for (float theta : {0.0f, 30.0f, 60.0f, 85.0f}) {
-      ShadingContext c;
+      SurfaceInteraction c;
       c.ns = c.ng = Vec3f(0, 0, 1);
       c.wo = direction(theta);
       c.front = front;
@@ -104,7 +104,7 @@ TEST(ThinGlassLobe, PassesStraightThroughWithWeightOneMinusD) {
   in.hasD = true;
   in.d = 0.3f;
   const MaterialParams p = interpretMtl(in).params;
-  ShadingContext c;
+  SurfaceInteraction c;
   c.ns = c.ng = Vec3f(0, 0, 1);
   c.wo = normalize(Vec3f(0.3f, -0.2f, 0.9f));
   Bsdf bsdf = buildBsdf(p, c);
@@ -138,7 +138,7 @@ TEST(ConstantSplitLobe, ReflectsKsAndRefractsTheRest) {
   in.hasTf = true;
   in.Tf = Vec3f(1.0f, 0.5f, 0.0f);
   const MaterialParams p = interpretMtl(in).params;
-  ShadingContext c;
+  SurfaceInteraction c;
   c.ns = c.ng = Vec3f(0, 0, 1);
   c.wo = direction(50);
   c.front = true;
@@ -185,7 +185,7 @@ TEST(Bsdf, MixtureSamplingMatchesCombinedPdf) {
       in.Ns = ns;
       const MaterialParams p = interpretMtl(in).params;
       for (float theta : {10.0f, 60.0f}) {
-        ShadingContext c;
+        SurfaceInteraction c;
         c.ns = c.ng = Vec3f(0, 0, 1);
         c.wo = direction(theta);
         Bsdf bsdf = buildBsdf(p, c);
