@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <iostream>
 
 #include "app/commands.h"
@@ -113,12 +114,20 @@ int runCli(int argc, char** argv) {
       if (threads >= 0) render.sets.push_back(fmt::format("render.threads={}", threads));
       if (maxDepth) render.sets.push_back(fmt::format("render.max_depth={}", maxDepth));
       if (!res.empty()) {
+        // Digits only, each part checked for range (sscanf's %d overflowed silently: a width of
+        // 99999999999 became 1215752191).
         int w = 0, h = 0;
-        char x = 0, extra = 0;
-        if (std::sscanf(res.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 ||
-            (x != 'x' && x != 'X') || w <= 0 || h <= 0) {
-          std::cerr << "illum render: error: --res expects WxH, e.g. 640x480, not '" << res
-                    << "'\n";
+        const size_t x = res.find_first_of("xX");
+        auto number = [&](size_t from, size_t to, int& out) {
+          const char* first = res.data() + from;
+          const char* last = res.data() + to;
+          auto [end, ec] = std::from_chars(first, last, out);
+          return first != last && ec == std::errc() && end == last && out >= 1 && out <= 32768;
+        };
+        if (x == std::string::npos || !number(0, x, w) || !number(x + 1, res.size(), h)) {
+          std::cerr << "illum render: error: --res expects WxH with W and H in 1-32768, e.g. "
+                       "640x480, not '"
+                    << res << "'\n";
           return kExitUsage;
         }
         render.sets.push_back(fmt::format("render.width={}", w));

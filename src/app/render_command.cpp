@@ -6,6 +6,7 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/output_checks.h"
 #include "app/scene_setup.h"
 #include "color/ocio_config.h"
 #include "core/version.h"
@@ -61,6 +62,13 @@ int runRender(const RenderOptions& opt) {
       !opt.preview.empty() ? std::filesystem::path(opt.preview) : d.output.preview;
   if (opt.preview.empty() && !opt.output.empty() && !d.output.preview.empty())
     preview = std::filesystem::path(opt.output).replace_extension(d.output.preview.extension());
+  // Output problems are found before any work is done (exit 4).
+  for (const std::string& problem : {outputsConflict(output, preview), outputNotWritable(output),
+                                     preview.empty() ? std::string() : outputNotWritable(preview)})
+    if (!problem.empty()) {
+      std::cerr << "illum: error: " << problem << '\n';
+      return kExitWrite;
+    }
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);

@@ -181,6 +181,71 @@ TEST(Cli, UnwritableOutputExitsWithFour) {
   EXPECT_EQ(r.code, 4) << r.output;
 }
 
+// Regression (reliability issue, defect 8): an unwritable output was found only after the
+// render. Now it is refused before loading: no render banner, no progress.
+TEST(Cli, UnwritableOutputsAreRefusedBeforeRendering) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  for (const char* args : {"-o /proc/illum-cannot-write.exr", "-o missing-dir/out.exr",
+                           "-o out.exr --preview /proc/illum-cannot-write.png",
+                           "-o out.exr --preview no/such/dir/p.png"}) {
+    CommandResult r = run(
+        std::string("render box.obj ") + args + " --spp 1 --res 8x8 --progress lines", dir.path());
+    EXPECT_EQ(r.code, 4) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("cannot write"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("triangles"), std::string::npos) << "rendered first: " << r.output;
+    EXPECT_EQ(r.output.find("render:"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "out.exr"));
+}
+
+// Regression (defect 8): --preview equal to -o silently replaced the EXR with a PNG.
+TEST(Cli, PreviewOverTheExrIsRefused) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  ASSERT_EQ(run("render box.obj -o out.exr --spp 1 --res 8x8 --quiet", dir.path()).code, 0);
+  const auto before = fs::last_write_time(dir.path() / "out.exr");
+  for (const char* preview : {"out.exr", "./out.exr", "../"}) {
+    std::string p = preview;
+    if (p == "../") p = "../" + dir.path().filename().string() + "/out.exr";
+    CommandResult r =
+        run("render box.obj -o out.exr --preview " + p + " --spp 1 --res 8x8", dir.path());
+    EXPECT_EQ(r.code, 4) << p << ": " << r.output;
+    EXPECT_NE(r.output.find("is the EXR output itself"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(before, fs::last_write_time(dir.path() / "out.exr"));
+  ImageRGBA img;
+  EXPECT_EQ(readExr(dir.path() / "out.exr", img), "") << "the EXR is still an EXR";
+}
+
+// Regression (defect 8): --res 99999999999x2 overflowed to 1215752191.
+TEST(Cli, ResolutionOverflowIsAUsageError) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  for (const char* res :
+       {"99999999999x2", "2x99999999999", "32769x2", "0x8", "-8x8", "8x", "x8", "8x8x8", "8 x8"}) {
+    CommandResult r = run(std::string("render box.obj -o o.exr --res '") + res + "'", dir.path());
+    EXPECT_EQ(r.code, 1) << res << ": " << r.output;
+    EXPECT_NE(r.output.find("1-32768"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(run("render box.obj -o o.exr --res 7X5 --spp 1 --quiet", dir.path()).code, 0);
+}
+
+// Regression (defect 7): when the reader of stderr goes away the render goes on and finishes.
+TEST(Cli, ClosedStderrPipeDoesNotKillTheRender) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  const std::string cmd = "cd '" + dir.path().string() + "' && bash -c \"'" +
+                          std::string(ILLUM_BINARY) +
+                          "' render box.obj -o out.exr --spp 64 --res 64x64 --progress lines 2>&1 "
+                          "| head -c 1 >/dev/null; exit \\${PIPESTATUS[0]}\"";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal";
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  ImageRGBA img;
+  EXPECT_EQ(readExr(dir.path() / "out.exr", img), "");
+}
+
 TEST(Cli, BadObjLinesAreReportedWithFileAndLine) {
   TempDir dir;
   dir.write("b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\nv 1 nonsense 2\n");

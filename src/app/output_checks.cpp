@@ -1,0 +1,41 @@
+#include "app/output_checks.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace illum {
+
+namespace fs = std::filesystem;
+
+std::string outputNotWritable(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return path.string() + " is a directory";
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec))
+    return "cannot write " + path.string() + ": the directory " + dir.string() + " does not exist";
+  const fs::path probe = dir / (".illum-write-test-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0)
+    return "cannot write " + path.string() + ": " + std::strerror(errno) + " (in " + dir.string() +
+           ")";
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return "";
+}
+
+std::string outputsConflict(const fs::path& exr, const fs::path& preview) {
+  if (preview.empty()) return "";
+  std::error_code ec1, ec2;
+  const fs::path a = fs::weakly_canonical(fs::absolute(exr), ec1);
+  const fs::path b = fs::weakly_canonical(fs::absolute(preview), ec2);
+  if (!ec1 && !ec2 && a == b)
+    return "--preview " + preview.string() +
+           " is the EXR output itself: the display image would replace the render; choose "
+           "another name";
+  return "";
+}
+
+}  // namespace illum

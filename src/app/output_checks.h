@@ -1,0 +1,18 @@
+// Checks on the output paths made before any work is done, so that a render is never wasted on
+// a file it cannot write (reliability issue, defect 8).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace illum {
+
+// Why `path` cannot be written by the atomic writer (a temporary file in its directory, then a
+// rename), or "" when it can. Probes by creating and removing a temporary file there.
+std::string outputNotWritable(const std::filesystem::path& path);
+
+// Why the EXR output and the preview cannot be these two paths ("" when they can): a preview
+// written over the EXR would silently replace the render with a display image.
+std::string outputsConflict(const std::filesystem::path& exr, const std::filesystem::path& preview);
+
+}  // namespace illum
