@@ -12,10 +12,12 @@ namespace fs = std::filesystem;
 
 std::string outputNotWritable(const fs::path& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) return path.string() + " is a directory";
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  if (fs::is_directory(path, ec)) return "cannot write " + path.string() + ": it is a directory";
+  // The writer creates missing directories: probe the nearest one that exists.
+  fs::path dir = fs::absolute(path, ec).parent_path();
+  while (!dir.empty() && !fs::exists(dir, ec) && dir != dir.parent_path()) dir = dir.parent_path();
   if (!fs::is_directory(dir, ec))
-    return "cannot write " + path.string() + ": the directory " + dir.string() + " does not exist";
+    return "cannot write " + path.string() + ": " + dir.string() + " is not a directory";
   const fs::path probe = dir / (".illum-write-test-" + std::to_string(::getpid()));
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0)

@@ -8,7 +8,8 @@
 namespace illum {
 
 // Why `path` cannot be written by the atomic writer (a temporary file in its directory, then a
-// rename), or "" when it can. Probes by creating and removing a temporary file there.
+// rename, missing directories created), or "" when it can. Probes by creating and removing a
+// temporary file in the nearest existing directory.
 std::string outputNotWritable(const std::filesystem::path& path);
 
 // Why the EXR output and the preview cannot be these two paths ("" when they can): a preview

@@ -186,9 +186,9 @@ TEST(Cli, UnwritableOutputExitsWithFour) {
 TEST(Cli, UnwritableOutputsAreRefusedBeforeRendering) {
   TempDir dir;
   dir.write("box.obj", kBox);
-  for (const char* args : {"-o /proc/illum-cannot-write.exr", "-o missing-dir/out.exr",
+  for (const char* args : {"-o /proc/illum-cannot-write.exr", "-o box.obj/out.exr",
                            "-o out.exr --preview /proc/illum-cannot-write.png",
-                           "-o out.exr --preview no/such/dir/p.png"}) {
+                           "-o out.exr --preview box.obj/sub/p.png", "-o ."}) {
     CommandResult r = run(
         std::string("render box.obj ") + args + " --spp 1 --res 8x8 --progress lines", dir.path());
     EXPECT_EQ(r.code, 4) << args << ": " << r.output;
