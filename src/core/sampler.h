@@ -147,14 +147,9 @@ class PathSampler {
   void startCamera() { dim_ = 0; }
   void startBounce(int bounce) { dim_ = kCameraDims + uint32_t(bounce) * kDimsPerBounce; }
   float next1() {
-    using namespace sobol_detail;
     const uint32_t group = dim_ >> 2;
-    if (group != cachedGroup_) {
-      cachedGroup_ = group;
-      groupSeed_ = groupSeed(pixelSeed_, group);
-      shuffled_ = nestedUniformScramble(index_, groupSeed_);
-    }
-    return groupSample(groupSeed_, shuffled_, dim_++ & 3u);
+    if (group != cachedGroup_) fillGroup(group);
+    return values_[dim_++ & 3u];
   }
   Vec2f next2() {
     float a = next1();
@@ -167,11 +162,21 @@ class PathSampler {
   }
 
  private:
+  // The four values of a group at once: they share the group's seed and shuffled index, and
+  // the loop over components vectorises. Values are those of sampleDimension().
+  void fillGroup(uint32_t group) {
+    using namespace sobol_detail;
+    cachedGroup_ = group;
+    const uint32_t seed = groupSeed(pixelSeed_, group);
+    const uint32_t shuffled = nestedUniformScramble(index_, seed);
+    for (uint32_t c = 0; c < 4; ++c) values_[c] = groupSample(seed, shuffled, c);
+  }
+
   uint32_t pixelSeed_;
   uint32_t index_;
   uint32_t dim_ = 0;
   uint32_t cachedGroup_ = 0xffffffffu;
-  uint32_t groupSeed_ = 0, shuffled_ = 0;
+  float values_[4] = {};
 };
 
 inline uint32_t pixelSeed(int x, int y, uint32_t seed) {
