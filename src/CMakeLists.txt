@@ -21,12 +21,26 @@ function(illum_link name)
   endif()
 endfunction()
 
+# Start-up (issue #7): the illum executable links neither OpenImageIO nor OpenColorIO (whose
+# Debian builds map ~250 libraries and take ~0.2 s to relocate). Everything that needs them is
+# built into the imaging module, libillum_imaging.so, which the executable dlopen()s when a
+# texture, a non-EXR image, a preview or the OCIO config is needed (src/imaging/imaging_api.h).
+# Libraries marked "module" below are linked only into the module (and into tests); they are
+# position-independent for that. Test executables may link OIIO directly.
+include(GNUInstallDirs)
+set(ILLUM_IMAGING_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/illum)
+# Where the module is, relative to the executable's directory; the build tree uses the same
+# layout (build/bin/illum, build/<libdir>/illum/libillum_imaging.so) as an installation.
+file(RELATIVE_PATH ILLUM_IMAGING_RELATIVE_DIR ${CMAKE_INSTALL_FULL_BINDIR}
+  ${CMAKE_INSTALL_FULL_LIBDIR}/illum)
+
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
   ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 illum_module(illum_core core)
 target_include_directories(illum_core PUBLIC ${PROJECT_BINARY_DIR}/generated)
 illum_link(illum_core fmt::fmt TBB::tbb Threads::Threads)
 target_include_directories(illum_core PUBLIC ${FAST_FLOAT_INCLUDE_DIR})
+set_target_properties(illum_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(illum_shaders INTERFACE)
 target_include_directories(illum_shaders INTERFACE ${PROJECT_SOURCE_DIR}/shaders ${CMAKE_CURRENT_SOURCE_DIR})
@@ -35,44 +49,70 @@ target_link_libraries(illum_shaders INTERFACE illum_core)
 illum_module(illum_scene scene)
 illum_link(illum_scene illum_core tomlplusplus::tomlplusplus)
 
-illum_module(illum_color color)
-illum_link(illum_color illum_core PkgConfig::OCIO)
-if(TARGET illum_color)
-  get_target_property(_t illum_color TYPE)
-  if(NOT _t STREQUAL "INTERFACE_LIBRARY")
-    target_compile_definitions(illum_color PRIVATE
-      ILLUM_SOURCE_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/config/ocio/config.ocio")
-  endif()
-endif()
+# color: which config file (no OCIO; executable and module) and the OCIO side (module).
+function(illum_library name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+illum_library(illum_color_file color/config_file.cpp)
+target_link_libraries(illum_color_file PUBLIC illum_core)
+target_compile_definitions(illum_color_file PRIVATE
+  ILLUM_SOURCE_OCIO_CONFIG="${PROJECT_SOURCE_DIR}/config/ocio/config.ocio")
+illum_library(illum_color color/ocio_config.cpp)  # module
+target_link_libraries(illum_color PUBLIC illum_color_file PkgConfig::OCIO)
 
-illum_module(illum_texture texture)
-illum_link(illum_texture illum_core illum_color illum_scene PkgConfig::OIIO)
+# film: EXR (OpenEXR; executable and module), previews (OIIO + OCIO; module).
+illum_library(illum_film film/exr_io.cpp film/atomic_file.cpp film/compare.cpp)
+target_link_libraries(illum_film PUBLIC illum_core OpenEXR::OpenEXR Imath::Imath)
+illum_library(illum_preview film/preview.cpp)  # module
+target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OIIO)
 
-illum_module(illum_film film)
-illum_link(illum_film illum_core illum_color OpenEXR::OpenEXR Imath::Imath
-  PkgConfig::OIIO)
+illum_module(illum_texture texture)  # module
+illum_link(illum_texture illum_core illum_color illum_shaders PkgConfig::OIIO)
+set_target_properties(illum_texture PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The imaging module and the executable's loader for it.
+add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp)
+target_link_libraries(illum_imaging PRIVATE illum_texture illum_preview illum_shaders)
+set_target_properties(illum_imaging PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${ILLUM_IMAGING_MODULE_DIR}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
+target_link_options(illum_imaging PRIVATE -Wl,--as-needed -Wl,-z,defs
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
+
+illum_module(illum_imaging_client imaging)
+illum_link(illum_imaging_client illum_core illum_film illum_color_file illum_scene illum_shaders
+  ${CMAKE_DL_LIBS})
+target_compile_definitions(illum_imaging_client PRIVATE
+  ILLUM_IMAGING_RELATIVE_PATH="${ILLUM_IMAGING_RELATIVE_DIR}/libillum_imaging.so"
+  ILLUM_IMAGING_BUILD_PATH="$<TARGET_FILE:illum_imaging>")
 
 illum_module(illum_accel accel)
 illum_link(illum_accel illum_core illum_scene embree)
 
 illum_module(illum_lights lights)
-illum_link(illum_lights illum_core illum_scene illum_shaders illum_film)
+illum_link(illum_lights illum_core illum_scene illum_shaders illum_film illum_imaging_client)
 
 illum_module(illum_integrators integrators)
-illum_link(illum_integrators illum_core illum_scene illum_accel illum_lights illum_texture
+illum_link(illum_integrators illum_core illum_scene illum_accel illum_lights illum_imaging_client
   illum_shaders illum_film)
 
 illum_module(illum_app_lib app)
-illum_link(illum_app_lib illum_integrators illum_film illum_color illum_scene
+illum_link(illum_app_lib illum_integrators illum_film illum_imaging_client illum_scene
   CLI11::CLI11)
 
 
 add_executable(illum ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(illum PRIVATE illum_app_lib)
+# --as-needed: no DT_NEEDED for a library nothing in the executable uses.
+target_link_options(illum PRIVATE -Wl,--as-needed)
 set_target_properties(illum PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+add_dependencies(illum illum_imaging)  # building illum builds what it loads
 
-include(GNUInstallDirs)
 install(TARGETS illum RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS illum_imaging LIBRARY DESTINATION ${ILLUM_IMAGING_MODULE_DIR})
 # The OCIO config the binary looks for at <prefix>/share/illum/ocio/config.ocio.
 install(FILES ${PROJECT_SOURCE_DIR}/config/ocio/config.ocio
   DESTINATION ${CMAKE_INSTALL_DATADIR}/illum/ocio)

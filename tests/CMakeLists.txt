@@ -13,17 +13,19 @@ function(illum_test_dir name dir)
   target_compile_definitions(${name} PRIVATE
     ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ILLUM_BINARY="${PROJECT_BINARY_DIR}/bin/illum")
+  # Executables that render through illum_app_lib load the imaging module from the build tree.
+  add_dependencies(${name} illum_imaging)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     PROPERTIES LABELS "${dir}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
 illum_test_dir(illum_core_tests unit/core illum_core)
 illum_test_dir(illum_scene_tests unit/scene illum_scene)
-illum_test_dir(illum_film_tests unit/film illum_film)
+illum_test_dir(illum_film_tests unit/film illum_film illum_preview illum_color)
 illum_test_dir(illum_texture_tests unit/texture illum_texture)
 illum_test_dir(illum_shader_tests unit/shaders illum_shaders)
 illum_test_dir(illum_app_tests unit/app illum_app_lib)
-illum_test_dir(illum_statistical_tests statistical illum_app_lib)
+illum_test_dir(illum_statistical_tests statistical illum_app_lib PkgConfig::OIIO)
 illum_test_dir(illum_golden_tests golden illum_app_lib)
 illum_test_dir(illum_cli_tests cli illum_app_lib)
 

@@ -76,7 +76,8 @@ int runCli(int argc, char** argv) {
 
   // compare
   CompareOptions compare;
-  auto* c = app.add_subcommand("compare", "Compare two EXR images with idiff's thresholds");
+  auto* c =
+      app.add_subcommand("compare", "Compare two images (EXR, PNG, ...) with idiff's thresholds");
   c->add_option("reference", compare.reference, "Reference image")->required();
   c->add_option("test", compare.test, "Image to test")->required();
   c->add_option("--fail", compare.thresholds.fail, "Per-channel difference that fails a pixel");

@@ -4,17 +4,20 @@
 
 #include "app/commands.h"
 #include "film/exr_io.h"
+#include "imaging/imaging.h"
 
 namespace illum {
 
 // Exit codes follow idiff: 0 pass, 1 warn, 2 fail, 3 not comparable, 4 unreadable.
+// EXRs are read with OpenEXR; other formats (PNG, JPEG, ...) through the imaging module, as
+// stored (no colour conversion).
 int runCompare(const CompareOptions& opt) {
   ImageRGBA ref, test;
-  if (std::string err = readExr(opt.reference, ref); !err.empty()) {
+  if (std::string err = readImage(opt.reference, ref); !err.empty()) {
     std::cerr << "illum compare: error: " << err << '\n';
     return 4;
   }
-  if (std::string err = readExr(opt.test, test); !err.empty()) {
+  if (std::string err = readImage(opt.test, test); !err.empty()) {
     std::cerr << "illum compare: error: " << err << '\n';
     return 4;
   }

@@ -7,10 +7,9 @@
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/scene_setup.h"
-#include "color/ocio_config.h"
 #include "core/version.h"
 #include "film/exr_io.h"
-#include "film/preview.h"
+#include "imaging/imaging.h"
 #include "integrators/renderer.h"
 
 namespace illum {
@@ -138,7 +137,8 @@ int runRender(const RenderOptions& opt) {
   meta.strings["illum/threads"] = std::to_string(stats.threads);
   meta.strings["illum/policy"] = kPolicyName;
   try {
-    const ColorConfig& cc = colorConfig();
+    // Named without loading OpenColorIO when the config states it plainly (imaging/imaging.h).
+    const ColorConfigIdentity& cc = colorConfigIdentity();
     meta.strings["illum/workingColorSpace"] = cc.workingSpace;
     meta.strings["illum/ocioConfig"] = cc.source;
   } catch (const std::exception& e) {
@@ -158,9 +158,9 @@ int runRender(const RenderOptions& opt) {
     // The preview shows the render as it is, environment included: its RGB is not premultiplied
     // over black (dissolve lets the environment through; the matte's alpha is a shadow), so
     // writing alpha would make viewers cut or un-premultiply it.
-    PreviewOptions previewOptions;
-    previewOptions.alpha = false;
-    if (std::string err = writePreview(preview, image, previewOptions); !err.empty()) {
+    PreviewRequest previewRequest;
+    previewRequest.alpha = false;
+    if (std::string err = writePreviewImage(preview, image, previewRequest); !err.empty()) {
       std::cerr << "illum: error: " << err << '\n';
       return kExitWrite;
     }

@@ -52,12 +52,6 @@ void requireColorSpace(const ColorConfig& cfg, const std::string& name) {
                                          name, cfg.source, colorSpaceList(cfg.config)));
 }
 
-fs::path executableDir() {
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path() : exe.parent_path();
-}
-
 }  // namespace
 
 ColorConfig loadColorConfig(const fs::path& path, std::string source) {
@@ -83,32 +77,9 @@ ColorConfig loadColorConfig(const fs::path& path, std::string source) {
   return result;
 }
 
-std::vector<fs::path> defaultColorConfigPaths() {
-  std::vector<fs::path> paths;
-  fs::path exeDir = executableDir();
-  if (!exeDir.empty())
-    paths.push_back(
-        (exeDir / ".." / "share" / "illum" / "ocio" / "config.ocio").lexically_normal());
-#ifdef ILLUM_SOURCE_OCIO_CONFIG
-  paths.emplace_back(ILLUM_SOURCE_OCIO_CONFIG);
-#endif
-  return paths;
-}
-
 ColorConfig selectColorConfig() {
-  const char* env = std::getenv("OCIO");
-  if (env && *env) {
-    // The user asked for this config explicitly: failing over to ours would hide their mistake.
-    return loadColorConfig(env, fmt::format("$OCIO={}", env));
-  }
-  std::string tried;
-  for (const fs::path& p : defaultColorConfigPaths()) {
-    std::error_code ec;
-    if (fs::is_regular_file(p, ec)) return loadColorConfig(p);
-    tried += (tried.empty() ? "" : ", ") + p.string();
-  }
-  throw std::runtime_error(fmt::format(
-      "no OpenColorIO config found (looked in: {}); set $OCIO to a config file", tried));
+  ColorConfigFile file = selectColorConfigFile();
+  return loadColorConfig(file.path, file.source);
 }
 
 const ColorConfig& colorConfig() {

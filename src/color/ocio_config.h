@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "color/config_file.h"  // selectColorConfigFile(), defaultColorConfigPaths()
+
 namespace illum {
 
 struct ColorConfig {
@@ -31,8 +33,6 @@ const ColorConfig& colorConfig();
 ColorConfig loadColorConfig(const std::filesystem::path& path, std::string source = {});
 // Runs the selection order above right now (reads $OCIO each call).
 ColorConfig selectColorConfig();
-// The candidate paths after $OCIO, in order (installed, then source tree).
-std::vector<std::filesystem::path> defaultColorConfigPaths();
 
 // A ready-to-run CPU transform. Copyable and cheap (shared OCIO processor); apply() is const and
 // thread-safe, so one processor may be shared by all render threads.

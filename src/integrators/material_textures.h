@@ -1,34 +1,25 @@
 // Texture maps of the materials (obj-mtl-spec.md §2.6-2.10, DESIGN.md §5): registered once at
 // load, applied at every hit to the material's values and the shading normal, and the `refl`
 // environments seen by escaping specular rays.
+//
+// The lookups live in the imaging module (src/imaging/imaging_api.h), loaded when the first map
+// is registered: a scene without maps never loads it. What is decided per hit before any
+// texture work (does the material have maps, does the face have vt) stays here, so untextured
+// hits cost no call into the module and textured ones one call for all of their maps.
 #pragma once
 
-#include <array>
 #include <memory>
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "imaging/imaging_api.h"
 #include "mtl/illum_table.h"
 #include "scene/camera.h"
 #include "scene/model.h"
-#include "texture/textures.h"
+#include "texture/material_maps.h"
+#include "texture/texture_info.h"
 
 namespace illum {
-
-// Texture ids of one material's maps (-1: none).
-struct MaterialMaps {
-  int ka = -1, kd = -1, ks = -1, ke = -1, ns = -1, d = -1, decal = -1, bump = -1, norm = -1,
-      disp = -1;
-  float normalStrength = 1;  // `-bm` on a normal map (obj-mtl-spec.md §4.4)
-  bool any = false;          // any map that changes shading at hits
-};
-
-// A material's `refl`: one lat-long sphere map or six cube faces.
-struct ReflectionMap {
-  int sphere = -1;
-  std::array<int, 6> cube{-1, -1, -1, -1, -1, -1};  // MtlMaterial::reflCube order
-  float sharpness = 60;
-};
 
 // How much of the surface one pixel covers at a hit: a ray cone (width at the origin and growth
 // per unit distance). Texture filter footprints come from it.
@@ -37,14 +28,32 @@ struct RayFootprint {
   float spread = 0;
 };
 
+// The registered maps (what `illum info` lists) and the .tx cache's counters.
+class TextureList {
+ public:
+  size_t size() const { return infos_.size(); }
+  const TextureInfo& info(int id) const { return infos_[size_t(id)]; }
+  size_t cacheConversions() const;  // .tx files written while loading this scene
+  size_t cacheReuses() const;       // maps served from the cache
+
+ private:
+  friend class SceneTextures;
+  std::vector<TextureInfo> infos_;
+  const ImagingApi* api_ = nullptr;
+  const TextureSet* set_ = nullptr;
+};
+
 class SceneTextures {
  public:
   SceneTextures();
   ~SceneTextures();
+  SceneTextures(const SceneTextures&) = delete;
+  SceneTextures& operator=(const SceneTextures&) = delete;
 
   // Registers every map of every material (one warning per unreadable file) and warns once
   // about faces whose material has maps but which have no texture coordinates (the spec skips
-  // the maps there).
+  // the maps there). Loads the imaging module if there is any map to register (throws
+  // std::runtime_error if it cannot be loaded).
   void load(const Model& model, Diagnostics& diagnostics);
 
   bool anyMaps() const { return anyMaps_; }
@@ -54,18 +63,33 @@ class SceneTextures {
     return material < reflectionOf_.size() ? reflectionOf_[material] : -1;
   }
   bool anyDisplacement() const { return anyDisplacement_; }
-  Textures& textures() { return *textures_; }
-  const Textures& textures() const { return *textures_; }
+  const TextureList& textures() const { return list_; }
+
+  // One render thread's lookup state (null when no map was registered).
+  struct ThreadDeleter {
+    const SceneTextures* owner;
+    void operator()(TextureThread* t) const;
+  };
+  using OwnedThread = std::unique_ptr<TextureThread, ThreadDeleter>;
+  OwnedThread newThread() const;
 
   // Radiance of reflection map `index` in direction `dir`, blurred by its sharpness.
-  Vec3f reflectionRadiance(Textures::Perthread* thread, int index, const Vec3f& dir) const;
+  Vec3f reflectionRadiance(TextureThread* thread, int index, const Vec3f& dir) const {
+    return api_->reflectionRadiance(set_, thread, reflections_[size_t(index)], dir);
+  }
 
   // Displaces the mesh for materials with `disp` (src/texture/displacement.h): height = map
   // value after -mm, in object-space units; tessellation rate from `-s`'s w.
   TriangleMesh displace(const TriangleMesh& mesh, Diagnostics& diagnostics) const;
 
+  // For applyMaterialMaps.
+  const ImagingApi* api() const { return api_; }
+  const TextureSet* set() const { return set_; }
+
  private:
-  std::unique_ptr<Textures> textures_;
+  const ImagingApi* api_ = nullptr;  // null until the first map is registered
+  TextureSet* set_ = nullptr;
+  TextureList list_;
   std::vector<MaterialMaps> maps_;
   std::vector<int> reflectionOf_;
   std::vector<ReflectionMap> reflections_;
@@ -81,7 +105,7 @@ class SceneTextures {
 // Filter footprint: with `differentials` (camera rays before any scattering) the offset rays are
 // intersected with the hit's tangent plane (pbrt's approach); otherwise a ray cone of width
 // `footprintWidth`, stretched by 1/cos along the projected ray direction.
-void applyMaterialMaps(const SceneTextures& textures, Textures::Perthread* thread,
+void applyMaterialMaps(const SceneTextures& textures, TextureThread* thread,
                        const TriangleMesh& mesh, uint32_t tri, float b1, float b2, const Vec3f& p,
                        const Vec3f& rayDir, float footprintWidth, const CameraRay* differentials,
                        MaterialParams& params, Vec3f& ns, const Vec3f& ng);

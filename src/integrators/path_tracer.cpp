@@ -89,8 +89,8 @@ ShadowRay shadowRayTo(const Vec3f& p, const Vec3f& ng, const LightSample& ls) {
 }
 
 // Transmittance of the shadow ray to a light sample (walking through dissolved surfaces).
-float lightSampleTransmittance(const RenderScene& scene, Textures::Perthread* texThread,
-                               const Vec3f& p, const Vec3f& ng, const LightSample& ls) {
+float lightSampleTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& p,
+                               const Vec3f& ng, const LightSample& ls) {
   ShadowRay r = shadowRayTo(p, ng, ls);
   if (r.empty) return 1;
   return shadowTransmittance(scene, texThread, r.origin, r.dir, r.tMax);
@@ -99,8 +99,8 @@ float lightSampleTransmittance(const RenderScene& scene, Textures::Perthread* te
 // Radiance seen by a ray leaving the scene: the `refl` map of the specular lobe that sent it
 // (no MIS: light sampling never covers it), else the environment, MIS-weighted against
 // environment light sampling with the pdf of the lobes that see the environment.
-Vec3f escaped(const RenderScene& scene, Textures::Perthread* thread, const Vec3f& dir,
-              int reflectionMap, bool prevDelta, float prevPdfEnv) {
+Vec3f escaped(const RenderScene& scene, TextureThread* thread, const Vec3f& dir, int reflectionMap,
+              bool prevDelta, float prevPdfEnv) {
   if (reflectionMap >= 0) return scene.textures->reflectionRadiance(thread, reflectionMap, dir);
   const Environment& env = scene.lights.environment();
   if (!env.active()) return Vec3f(0.0f);
@@ -110,8 +110,8 @@ Vec3f escaped(const RenderScene& scene, Textures::Perthread* thread, const Vec3f
 
 }  // namespace
 
-float shadowTransmittance(const RenderScene& scene, Textures::Perthread* texThread,
-                          const Vec3f& origin, const Vec3f& dir, float distance) {
+float shadowTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& origin,
+                          const Vec3f& dir, float distance) {
   if (!scene.anyShadowTransparent) return scene.rays.occluded(origin, dir, distance) ? 0.0f : 1.0f;
   float T = 1;
   Vec3f o = origin;
@@ -143,7 +143,7 @@ namespace {
 // direction. Returns whether the path goes on. The arithmetic is the scalar path tracer's,
 // step for step, so batching changes no bits.
 bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDepth,
-                  Textures::Perthread* texThread) {
+                  TextureThread* texThread) {
   const RayHit& hit = b.hits[i];
   const LightSet& lights = scene.lights;
   const SceneTextures* textures = scene.textures;
@@ -364,8 +364,7 @@ void startCameraPath(const RenderScene& scene, PathBatch& b, uint32_t i, uint32_
   b.matteUnshadowed[i] = b.matteShadowed[i] = 0;
 }
 
-void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth,
-                Textures::Perthread* texThread) {
+void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThread* texThread) {
   b.live.clear();
   for (uint32_t i = 0; i < uint32_t(b.count); ++i) b.live.push_back(i);
   const size_t materials = std::max<size_t>(1, scene.materials.size());

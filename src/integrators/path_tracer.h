@@ -21,13 +21,12 @@ void startCameraPath(const RenderScene& scene, PathBatch& batch, uint32_t i, uin
 // only, 2 adds direct lighting, and so on. Passing through dissolved surfaces or a matte does
 // not count.
 // `texThread`: this thread's texture lookup state (null when the scene has no maps).
-void tracePaths(const RenderScene& scene, PathBatch& batch, int maxDepth,
-                Textures::Perthread* texThread);
+void tracePaths(const RenderScene& scene, PathBatch& batch, int maxDepth, TextureThread* texThread);
 
 // Fraction of light that gets from `origin` along unit `dir` over `distance` (INFINITY: to the
 // environment) through dissolved surfaces, thin glass and mattes; 0 when anything opaque is in
 // the way.
-float shadowTransmittance(const RenderScene& scene, Textures::Perthread* texThread,
-                          const Vec3f& origin, const Vec3f& dir, float distance);
+float shadowTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& origin,
+                          const Vec3f& dir, float distance);
 
 }  // namespace illum

@@ -32,11 +32,11 @@ ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
   // What each thread keeps from tile to tile: its batch and its texture lookup state.
   struct ThreadState {
     PathBatch batch;
-    std::unique_ptr<Textures::Perthread, Textures::ThreadInfoDeleter> texture;
+    SceneTextures::OwnedThread texture;
   };
   tbb::enumerable_thread_specific<ThreadState> threadStates([&] {
     ThreadState t{PathBatch(batchSize), {nullptr, {nullptr}}};
-    if (scene.textures) t.texture = scene.textures->textures().newThreadInfo();
+    if (scene.textures) t.texture = scene.textures->newThread();
     return t;
   });
 

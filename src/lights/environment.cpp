@@ -1,9 +1,9 @@
 #include "lights/environment.h"
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "core/warp.h"
+#include "imaging/imaging.h"
 
 namespace illum {
 
@@ -24,26 +24,21 @@ Environment Environment::uniform(const Vec3f& radiance) {
 Environment Environment::fromMap(const std::filesystem::path& path, float intensity,
                                  float rotationDegrees, std::string* error) {
   Environment e;
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) {
-    *error = fmt::format("{}: cannot read environment map: {}", path.string(), OIIO::geterror());
+  // EXR through OpenEXR; other formats (and unusual EXRs) through the imaging module.
+  ImageRGBA image;
+  ImageFileInfo info;
+  if (std::string err = readImage(path, image, &info); !err.empty()) {
+    *error = fmt::format("cannot read environment map {}", err);
     return e;
   }
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
-      int64_t(spec.width) * spec.height > (int64_t(1) << 28)) {
-    *error = fmt::format("{}: unusable environment map size {}x{}", path.string(), spec.width,
-                         spec.height);
+  if (int64_t(image.width) * image.height > (int64_t(1) << 28)) {
+    *error = fmt::format("{}: unusable environment map size {}x{}", path.string(), image.width,
+                         image.height);
     return e;
   }
-  const int w = spec.width, h = spec.height, nc = spec.nchannels;
-  std::vector<float> pixels(size_t(w) * size_t(h) * size_t(nc));
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data())) {
-    *error = fmt::format("{}: cannot read environment map: {}", path.string(), in->geterror());
-    return e;
-  }
+  const int w = image.width, h = image.height;
   // Integer images are display-encoded sRGB, float images linear (DESIGN.md §5).
-  const bool encoded = !spec.format.is_floating_point();
+  const bool encoded = !info.floatPixels;
   e.width_ = w;
   e.height_ = h;
   e.texels_.resize(size_t(w) * size_t(h));
@@ -52,8 +47,8 @@ Environment Environment::fromMap(const std::filesystem::path& path, float intens
   for (int y = 0; y < h; ++y) {
     float sinTheta = std::sin(kPi * (float(y) + 0.5f) / float(h));
     for (int x = 0; x < w; ++x) {
-      const float* p = &pixels[(size_t(y) * size_t(w) + size_t(x)) * size_t(nc)];
-      Vec3f c = nc >= 3 ? Vec3f(p[0], p[1], p[2]) : Vec3f(p[0]);
+      const float* p = image.at(x, y);
+      Vec3f c(p[0], p[1], p[2]);  // grey images: R = G = B
       if (encoded) c = Vec3f(srgbDecode(c.x), srgbDecode(c.y), srgbDecode(c.z));
       if (!isFinite(c)) c = Vec3f(0.0f);
       c = max(c, Vec3f(0.0f)) * intensity;

@@ -19,10 +19,9 @@
 #include "scene/mtl_data.h"
 #include "shaders/mtl/texture_mapping.h"
 #include "texture/texture_cache.h"
+#include "texture/texture_info.h"
 
 namespace illum {
-
-using mtl::TextureRole;
 
 // Where a map is looked up: the mesh texcoords (OBJ convention, v up), their screen-space
 // derivatives from ray differentials, and the object-space position (only used by `-t`).
@@ -47,22 +46,6 @@ struct TexScalar {
   float value = 0;
   float ddu = 0, ddv = 0;
   bool applied = false;
-};
-
-struct TextureAddOptions {
-  std::string_view mtlFile;  // for "file:line: warning" messages (TextureMap::loc.line)
-  bool highQuality = false;  // the material's `map_aat on`
-};
-
-// What `illum info` prints about a registered map.
-struct TextureInfo {
-  std::string keyword, file, resolvedPath;
-  std::string txPath;
-  std::string colorspace;  // source colour space converted from, "Raw" for data
-  TextureRole role = TextureRole::Color;
-  char imfchan = 0;  // effective channel for scalar roles (after fallbacks), 0 for RGB roles
-  int width = 0, height = 0, channels = 0;
-  TextureOptions options;
 };
 
 class Textures {

@@ -235,8 +235,8 @@ TEST_F(TextureScene, TheCacheIsReusedOnASecondRender) {
   Diagnostics d;
   loadPreparedScene(second, {}, d);
   loadTextures(second, d);
-  EXPECT_EQ(second.textures->textures().cache().conversions(), 0u);
-  EXPECT_GE(second.textures->textures().cache().reuses(), 1u);
+  EXPECT_EQ(second.textures->textures().cacheConversions(), 0u);
+  EXPECT_GE(second.textures->textures().cacheReuses(), 1u);
   EXPECT_EQ(stamp, std::filesystem::last_write_time(*std::filesystem::directory_iterator(cache_)));
 }
 

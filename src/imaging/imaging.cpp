@@ -1,0 +1,143 @@
+#include "imaging/imaging.h"
+
+#include <ImfTestFile.h>
+#include <dlfcn.h>
+#include <fmt/format.h>
+
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "color/config_file.h"
+#include "film/exr_io.h"
+
+namespace fs = std::filesystem;
+
+namespace illum {
+namespace {
+
+const ImagingApi* gModule = nullptr;
+std::once_flag gOnce;
+std::string gLoadError;
+
+// dlopen with RTLD_LOCAL: the module's symbols (one exported) never join the global scope.
+// RTLD_NOW: a missing symbol fails here, with the loader's message, not mid-render.
+const ImagingApi* loadModule(std::string* error) {
+  std::string tried;
+  for (const fs::path& p : imagingModulePaths()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) {
+      tried += fmt::format("\n  {}: no such file", p.string());
+      continue;
+    }
+    void* handle = ::dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!handle) {
+      const char* why = ::dlerror();
+      tried += fmt::format("\n  {}: {}", p.string(), why ? why : "cannot be loaded");
+      continue;
+    }
+    auto entry = reinterpret_cast<ImagingEntryFunction>(::dlsym(handle, kImagingEntryPoint));
+    const ImagingApi* api = entry ? entry(kImagingAbiVersion, imagingFingerprint()) : nullptr;
+    if (api) return api;  // never dlclose()d: OIIO keeps threads and caches until exit
+    tried += fmt::format("\n  {}: {}", p.string(),
+                         entry ? "built by another illum build (ABI or layout mismatch)"
+                               : "not an illum imaging module");
+    ::dlclose(handle);
+  }
+  *error = fmt::format(
+      "cannot load the imaging module (textures, non-EXR images, previews, OpenColorIO); "
+      "tried:{}",
+      tried);
+  return nullptr;
+}
+
+}  // namespace
+
+std::vector<fs::path> imagingModulePaths() {
+  std::vector<fs::path> paths;
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) paths.push_back((exe.parent_path() / ILLUM_IMAGING_RELATIVE_PATH).lexically_normal());
+#ifdef ILLUM_IMAGING_BUILD_PATH
+  if (fs::path build = ILLUM_IMAGING_BUILD_PATH; paths.empty() || paths.front() != build)
+    paths.push_back(build);
+#endif
+  return paths;
+}
+
+const ImagingApi& imagingModule() {
+  std::call_once(gOnce, [] { gModule = loadModule(&gLoadError); });
+  if (!gModule) throw std::runtime_error(gLoadError);
+  return *gModule;
+}
+
+bool imagingModuleLoaded() { return gModule != nullptr; }
+
+std::string readImage(const fs::path& path, ImageRGBA& image, ImageFileInfo* info) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return fmt::format("cannot read {}: no such file", path.string());
+  if (!fs::is_regular_file(path, ec))
+    return fmt::format("cannot read {}: not a regular file", path.string());
+  std::string exrError;
+  if (Imf::isOpenExrFile(path.c_str())) {
+    // Most EXRs are RGB(A): OpenEXR alone reads them. Others (luminance-only, no R/G/B) go to
+    // OIIO below, as every image did before; if it fails too, OpenEXR's reason is reported.
+    ImageRGBA exr;
+    exrError = readExr(path, exr);
+    if (exrError.empty()) {
+      image = std::move(exr);
+      if (info) *info = ImageFileInfo{4, true};
+      return {};
+    }
+  }
+  std::string error;
+  try {
+    ImageFileInfo local;
+    error = imagingModule().readImage(path, image, info ? info : &local);
+  } catch (const std::exception& e) {
+    error = fmt::format("cannot read {}: {}", path.string(), e.what());
+  }
+  return error.empty() || exrError.empty() ? error : exrError;
+}
+
+std::string writePreviewImage(const fs::path& path, const ImageRGBA& image,
+                              const PreviewRequest& request) {
+  try {
+    return imagingModule().writePreview(path, image, request);
+  } catch (const std::exception& e) {
+    return fmt::format("cannot write preview {}: {}", path.string(), e.what());
+  }
+}
+
+namespace {
+
+ColorConfigIdentity findColorConfigIdentity() {
+  const ColorConfigFile file = selectColorConfigFile();
+  std::error_code ec;
+  if (!fs::is_regular_file(file.path, ec))
+    throw std::runtime_error(
+        fmt::format("OCIO config {} does not exist or is not a file", file.source));
+  std::ifstream in(file.path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in && !in.bad())
+    if (auto linear = sceneLinearFromConfigText(text.str())) return {file.source, *linear};
+  // Not plain enough to read without OCIO (or unreadable): OCIO decides, and reports errors.
+  ColorConfigIdentity id;
+  if (std::string err = imagingModule().colorConfigIdentity(&id.source, &id.workingSpace);
+      !err.empty())
+    throw std::runtime_error(err);
+  return id;
+}
+
+}  // namespace
+
+const ColorConfigIdentity& colorConfigIdentity() {
+  // Magic static: thread-safe, and a throwing initialiser is retried on the next call.
+  static const ColorConfigIdentity identity = findColorConfigIdentity();
+  return identity;
+}
+
+}  // namespace illum

@@ -1,0 +1,48 @@
+// The executable's side of the imaging module (imaging_api.h): finds and loads
+// libillum_imaging.so on first use, and the image and colour entry points that need it only
+// for some inputs.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "film/image.h"
+#include "imaging/imaging_api.h"
+
+namespace illum {
+
+// The module's table; loaded (dlopen) on the first call, thread-safe. Throws
+// std::runtime_error naming every path tried and the loader's reason when the module cannot be
+// loaded or is from another build. Search order: <directory of the executable>/
+// ILLUM_IMAGING_RELATIVE_PATH (the installed and the build-tree layout, e.g.
+// bin/../lib/illum/libillum_imaging.so), then the module of the build tree this code was
+// compiled in (test executables live elsewhere).
+const ImagingApi& imagingModule();
+// Whether imagingModule() has loaded the module in this process.
+bool imagingModuleLoaded();
+// Candidate paths of the module, in search order.
+std::vector<std::filesystem::path> imagingModulePaths();
+
+// Reads an image: OpenEXR files through OpenEXR (film/exr_io.h, no module), anything else (and
+// EXRs OpenEXR alone cannot map to RGBA, e.g. luminance-only) through the module. "" on
+// success, else a message. `info` (optional) gets the channel count and pixel type.
+std::string readImage(const std::filesystem::path& path, ImageRGBA& image,
+                      ImageFileInfo* info = nullptr);
+
+// film/preview.h writePreview through the module. "" on success, else a message.
+std::string writePreviewImage(const std::filesystem::path& path, const ImageRGBA& image,
+                              const PreviewRequest& request = {});
+
+// The colour config a render names in its EXR metadata (illum/ocioConfig,
+// illum/workingColorSpace): the same selection as color/ocio_config.h colorConfig(), read
+// without OpenColorIO when the config file states its scene_linear colour space plainly
+// (color/config_file.h), else through the module. Cached per process; throws
+// std::runtime_error like colorConfig().
+struct ColorConfigIdentity {
+  std::string source;        // path of the config, or "$OCIO=<path>"
+  std::string workingSpace;  // the scene_linear role's colour space
+};
+const ColorConfigIdentity& colorConfigIdentity();
+
+}  // namespace illum

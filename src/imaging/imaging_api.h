@@ -1,0 +1,125 @@
+// The boundary between the illum executable and its imaging module, libillum_imaging.so
+// (issue #7, start-up). Everything that needs OpenImageIO or OpenColorIO lives in the module:
+// the texture system and its .tx cache, the lookups at hits, non-EXR image reading, PNG/JPEG
+// previews and the OCIO transforms. The executable links neither library; it dlopen()s the
+// module the first time a texture map, a non-EXR image, a preview or the OCIO config is
+// needed (src/imaging/imaging.h), so `illum --help` or an untextured EXR render never maps
+// OIIO's ~250 dependencies. EXR reading and writing stay in the executable, on OpenEXR.
+//
+// Why a table of functions: the module exports exactly one C-linkage symbol
+// (kImagingEntryPoint), which returns this table after checking the caller's ABI version and
+// layout fingerprint; nothing else is exported (version script), so the module's own copies of
+// illum code can never bind to the executable's or vice versa. The module is built from the
+// same sources by the same compiler in the same build, so the table may pass C++ types
+// (std::string, TriangleMesh, ...); the fingerprint catches a stale module left from another
+// build.
+//
+// Hot path: a texture lookup is never a call across this boundary. The executable calls
+// applyMaps once per hit whose material has maps (the module then does every lookup of every
+// map of that hit with direct calls into OIIO), reflectionRadiance once per ray that escapes
+// into a `refl` map; untextured hits cost no call at all (integrators/material_textures.h).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics.h"
+#include "core/math.h"
+#include "film/image.h"
+#include "mtl/illum_table.h"
+#include "scene/camera.h"
+#include "scene/model.h"
+#include "scene/mtl_data.h"
+#include "texture/material_maps.h"
+#include "texture/texture_info.h"
+
+namespace illum {
+
+// Opaque to the executable, defined by the module.
+struct TextureSet;     // the registered maps of one scene (an OIIO TextureSystem + .tx cache)
+struct TextureThread;  // one render thread's lookup state
+
+// A hit whose material has maps: mesh triangle `tri` at barycentrics (b1, b2), position p,
+// geometric normal ng, reached along rayDir. Footprint: `differentials` (camera rays before any
+// scattering) or else a ray cone of width footprintWidth (see applyMaterialMaps).
+struct MapHit {
+  const TriangleMesh* mesh = nullptr;
+  uint32_t tri = 0;
+  float b1 = 0, b2 = 0;
+  Vec3f p{0.0f}, rayDir{0.0f}, ng{0.0f};
+  float footprintWidth = 0;
+  const CameraRay* differentials = nullptr;
+};
+
+// What readImage learnt about the file besides its pixels.
+struct ImageFileInfo {
+  int channels = 0;
+  bool floatPixels = false;  // stored as floating point (else integer: display-encoded)
+};
+
+struct PreviewRequest {
+  std::string display;  // empty = the config's default display
+  std::string view;     // empty = the display's default view
+  bool alpha = true;    // see film/preview.h
+};
+
+inline constexpr uint32_t kImagingAbiVersion = 1;
+inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
+
+struct ImagingApi {
+  uint32_t abiVersion;
+  uint64_t fingerprint;  // imagingFingerprint() of the module's build
+
+  // --- Textures. A TextureSet is used by one scene; add() must not run during lookups.
+  TextureSet* (*createTextureSet)();
+  void (*destroyTextureSet)(TextureSet*);
+  // As Textures::add: the id, or -1 (with one warning per unreadable file).
+  int (*addTexture)(TextureSet*, const TextureMap&, TextureRole, Diagnostics&,
+                    const TextureAddOptions&);
+  const TextureInfo& (*textureInfo)(const TextureSet*, int id);
+  size_t (*textureConversions)(const TextureSet*);  // .tx files written for this set
+  size_t (*textureReuses)(const TextureSet*);       // lookups served from the cache
+  TextureThread* (*createThread)(const TextureSet*);
+  void (*destroyThread)(const TextureSet*, TextureThread*);
+  // Every map of `maps` at one hit (see applyMaterialMaps in integrators/material_textures.h).
+  void (*applyMaps)(const TextureSet*, TextureThread*, const MaterialMaps& maps, const MapHit& hit,
+                    MaterialParams& params, Vec3f& ns);
+  // Radiance of a material's `refl` map in direction `dir`, blurred by its sharpness.
+  Vec3f (*reflectionRadiance)(const TextureSet*, TextureThread*, const ReflectionMap&,
+                              const Vec3f& dir);
+  // The mesh with every material's `disp` applied (perMaterial[i].disp;
+  // src/texture/displacement.h).
+  TriangleMesh (*displace)(const TextureSet*, const TriangleMesh&,
+                           const std::vector<MaterialMaps>& perMaterial, Diagnostics&);
+
+  // --- Images (any format OIIO reads; "" on success, else a message naming the file). RGBA as
+  // stored (no colour conversion); grey is copied to R, G, B; a missing alpha is 1.
+  std::string (*readImage)(const std::filesystem::path&, ImageRGBA&, ImageFileInfo*);
+  // film/preview.h writePreview with the process-wide OCIO config.
+  std::string (*writePreview)(const std::filesystem::path&, const ImageRGBA&,
+                              const PreviewRequest&);
+
+  // --- Colour: the process-wide OCIO config (color/ocio_config.h colorConfig()). "" on success.
+  std::string (*colorConfigIdentity)(std::string* source, std::string* workingSpace);
+};
+
+// A fingerprint of the layouts the table passes, so a module from another build is refused.
+constexpr uint64_t imagingFingerprint() {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (uint64_t v :
+       {uint64_t(kImagingAbiVersion), uint64_t(sizeof(ImagingApi)), uint64_t(sizeof(MapHit)),
+        uint64_t(sizeof(MaterialParams)), uint64_t(sizeof(MaterialMaps)),
+        uint64_t(sizeof(ReflectionMap)), uint64_t(sizeof(TextureInfo)),
+        uint64_t(sizeof(TextureMap)), uint64_t(sizeof(TextureOptions)),
+        uint64_t(sizeof(TriangleMesh)), uint64_t(sizeof(Diagnostics)), uint64_t(sizeof(ImageRGBA)),
+        uint64_t(sizeof(CameraRay)), uint64_t(sizeof(std::string))})
+    h = (h ^ v) * 0x100000001b3ull;
+  return h;
+}
+
+using ImagingEntryFunction = const ImagingApi* (*)(uint32_t abiVersion, uint64_t fingerprint);
+
+}  // namespace illum

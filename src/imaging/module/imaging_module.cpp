@@ -1,0 +1,281 @@
+// The imaging module (src/imaging/imaging_api.h): the OpenImageIO and OpenColorIO side of
+// illum, loaded by the executable on demand. Built as libillum_imaging.so; the only exported
+// symbol is illum_imaging_module (see imaging_module.map).
+#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+
+#include <exception>
+
+#include "color/ocio_config.h"
+#include "film/preview.h"
+#include "imaging/imaging_api.h"
+#include "mtl/bump_mapping.h"
+#include "mtl/reflection_map.h"
+#include "mtl/texture_mapping.h"
+#include "texture/displacement.h"
+#include "texture/textures.h"
+
+namespace illum {
+
+// The opaque types of imaging_api.h. A TextureThread* is an OIIO Perthread*.
+struct TextureSet {
+  Textures textures;
+};
+
+namespace {
+
+Textures::Perthread* perthread(TextureThread* t) {
+  return reinterpret_cast<Textures::Perthread*>(t);
+}
+
+// Solves dPdu du + dPdv dv = d in the least-squares sense (the uv change of a surface step).
+Vec2f uvStep(const Vec3f& dPdu, const Vec3f& dPdv, const Vec3f& d) {
+  float a = dot(dPdu, dPdu), b = dot(dPdu, dPdv), c = dot(dPdv, dPdv);
+  float det = a * c - b * b;
+  if (!(std::fabs(det) > 1e-30f)) return {0, 0};
+  float r0 = dot(dPdu, d), r1 = dot(dPdv, d);
+  return {(c * r0 - b * r1) / det, (a * r1 - b * r0) / det};
+}
+
+TextureSet* createTextureSet() { return new TextureSet(); }
+void destroyTextureSet(TextureSet* set) { delete set; }
+
+int addTexture(TextureSet* set, const TextureMap& map, TextureRole role, Diagnostics& diagnostics,
+               const TextureAddOptions& options) {
+  return set->textures.add(map, role, diagnostics, options);
+}
+
+const TextureInfo& textureInfo(const TextureSet* set, int id) { return set->textures.info(id); }
+size_t textureConversions(const TextureSet* set) {
+  return const_cast<TextureSet*>(set)->textures.cache().conversions();
+}
+size_t textureReuses(const TextureSet* set) {
+  return const_cast<TextureSet*>(set)->textures.cache().reuses();
+}
+
+TextureThread* createThread(const TextureSet* set) {
+  return reinterpret_cast<TextureThread*>(set->textures.newThreadInfo().release());
+}
+void destroyThread(const TextureSet* set, TextureThread* t) {
+  set->textures.destroyThreadInfo(perthread(t));
+}
+
+// The body of integrators/material_textures.cpp applyMaterialMaps (the executable has already
+// checked that the material has maps).
+void applyMaps(const TextureSet* set, TextureThread* texThread, const MaterialMaps& mm,
+               const MapHit& hit, MaterialParams& m, Vec3f& ns) {
+  const TriangleMesh& mesh = *hit.mesh;
+  const uint32_t tri = hit.tri;
+  const float b1 = hit.b1, b2 = hit.b2;
+  const Vec3f &p = hit.p, &rayDir = hit.rayDir, &ng = hit.ng;
+  const float footprintWidth = hit.footprintWidth;
+  const CameraRay* differentials = hit.differentials;
+  Textures::Perthread* thread = perthread(texThread);
+  const int32_t t0 = mesh.texcoordIndices[3 * tri], t1 = mesh.texcoordIndices[3 * tri + 1],
+                t2 = mesh.texcoordIndices[3 * tri + 2];
+  if (t0 < 0 || t1 < 0 || t2 < 0) return;  // no vt: maps skipped (spec §1.5)
+  const Textures& tex = set->textures;
+  const float b0 = 1 - b1 - b2;
+  const Vec3f &uv0 = mesh.texcoords[size_t(t0)], &uv1 = mesh.texcoords[size_t(t1)],
+              &uv2 = mesh.texcoords[size_t(t2)];
+  const Vec3f &p0 = mesh.positions[mesh.indices[3 * tri]],
+              &p1 = mesh.positions[mesh.indices[3 * tri + 1]],
+              &p2 = mesh.positions[mesh.indices[3 * tri + 2]];
+  const mtl::TangentFrame frame =
+      mtl::triangleTangentFrame(p0, p1, p2, {uv0.x, uv0.y}, {uv1.x, uv1.y}, {uv2.x, uv2.y});
+
+  TexCoord tc;
+  tc.uvw = uv0 * b0 + uv1 * b1 + uv2 * b2;
+  tc.objectP = p;
+  // Where an offset ray meets the tangent plane of the hit.
+  auto onPlane = [&](const Vec3f& o, const Vec3f& d, Vec3f* q) {
+    float denom = dot(ng, d);
+    if (std::fabs(denom) < 1e-8f) return false;
+    *q = o + d * (dot(ng, p - o) / denom);
+    return isFinite(*q);
+  };
+  Vec3f px, py;
+  if (differentials && onPlane(differentials->dxOrigin, differentials->dxDirection, &px) &&
+      onPlane(differentials->dyOrigin, differentials->dyDirection, &py)) {
+    Vec2f dx = uvStep(frame.dPdu, frame.dPdv, px - p);
+    Vec2f dy = uvStep(frame.dPdu, frame.dPdv, py - p);
+    tc.dudx = dx.x;
+    tc.dvdx = dx.y;
+    tc.dudy = dy.x;
+    tc.dvdy = dy.y;
+  } else if (footprintWidth > 0) {
+    // The pixel's cone width on the surface, stretched along the projected view direction.
+    float cosTheta = std::max(std::fabs(dot(rayDir, ng)), 0.05f);
+    Vec3f along = rayDir - ng * dot(rayDir, ng);
+    along = lengthSquared(along) > 1e-12f ? normalize(along) : Frame(ng).s;
+    Vec3f across = cross(ng, along);
+    Vec2f dx = uvStep(frame.dPdu, frame.dPdv, along * (footprintWidth / cosTheta));
+    Vec2f dy = uvStep(frame.dPdu, frame.dPdv, across * footprintWidth);
+    tc.dudx = dx.x;
+    tc.dvdx = dx.y;
+    tc.dudy = dy.x;
+    tc.dvdy = dy.y;
+  }
+
+  // Colour maps multiply K; under a decal they blend: K = map·δ + K·(1 - δ) (spec §2.8).
+  float delta = 0;
+  if (mm.decal >= 0) {
+    TexScalar s = tex.lookupScalar(thread, mm.decal, tc);
+    delta = s.applied ? clamp01(s.value) : 0.0f;
+  }
+  auto colorMap = [&](int id, Vec3f& K) {
+    if (id < 0) return;
+    TexColor c = tex.lookup(thread, id, tc);
+    if (!c.applied) return;  // -clamp on, outside [0,1]: the base material shows through
+    K = mm.decal >= 0 ? mtl::decalBlend(c.rgb, K, delta) : K * c.rgb;
+  };
+  colorMap(mm.kd, m.kd);
+  colorMap(mm.ks, m.ks);
+  if (mm.ke >= 0) {
+    TexColor c = tex.lookup(thread, mm.ke, tc);
+    if (c.applied) m.ke = m.ke * c.rgb;
+  }
+  if (mm.ns >= 0) {
+    TexScalar s = tex.lookupScalar(thread, mm.ns, tc);
+    if (s.applied) {
+      m.ns = std::max(0.0f, m.ns * s.value);
+      m.alpha = alphaFromNs(m.ns);
+    }
+  }
+  if (mm.d >= 0) {
+    TexScalar s = tex.lookupScalar(thread, mm.d, tc);
+    if (s.applied) m.d = clamp01(m.d * s.value);
+  }
+  if (mm.bump >= 0) {
+    TexScalar h = tex.lookupHeight(thread, mm.bump, tc);
+    if (h.applied) {
+      // Shading derivatives: the triangle's dP/du, dP/dv projected onto the plane of the
+      // interpolated normal, so that the bumped normal stays smooth across triangles (their
+      // cross product would otherwise be the facet normal).
+      Vec3f dPdu = frame.dPdu - ns * dot(ns, frame.dPdu);
+      Vec3f dPdv = frame.dPdv - ns * dot(ns, frame.dPdv);
+      ns = mtl::clampToHemisphere(mtl::bumpedNormal(ns, dPdu, dPdv, h.ddu, h.ddv), ng);
+    }
+  }
+  if (mm.norm >= 0) {
+    TexColor c = tex.lookup(thread, mm.norm, tc);
+    if (c.applied) {
+      Vec3f n = mtl::normalMapStrength(mtl::decodeNormalTexel(c.rgb), mm.normalStrength);
+      ns = mtl::clampToHemisphere(mtl::applyNormalMap(ns, frame.dPdu, frame.dPdv, n), ng);
+    }
+  }
+}
+
+Vec3f reflectionRadiance(const TextureSet* set, TextureThread* texThread, const ReflectionMap& r,
+                         const Vec3f& dir) {
+  const Textures& textures = set->textures;
+  Textures::Perthread* thread = perthread(texThread);
+  if (r.sphere >= 0) {
+    Vec2f st = mtl::latLongUv(dir);
+    mtl::BlurST blur = mtl::latLongBlur(r.sharpness);
+    TexColor c = textures.lookupImage(thread, r.sphere, st.x, st.y, 0, 0, 0, 0, blur.s, blur.t);
+    return c.applied ? c.rgb : Vec3f(0.0f);
+  }
+  mtl::CubeLookup cl = mtl::cubeLookup(dir);
+  int id = r.cube[size_t(cl.face)];
+  if (id < 0) return Vec3f(0.0f);
+  mtl::BlurST blur = mtl::cubeFaceBlur(r.sharpness);
+  TexColor c = textures.lookupImage(thread, id, cl.uv.x, cl.uv.y, 0, 0, 0, 0, blur.s, blur.t);
+  return c.applied ? c.rgb : Vec3f(0.0f);
+}
+
+TriangleMesh displace(const TextureSet* set, const TriangleMesh& mesh,
+                      const std::vector<MaterialMaps>& maps, Diagnostics& diagnostics) {
+  const Textures& tex = set->textures;
+  std::vector<MaterialDisplacement> per(maps.size());
+  for (size_t i = 0; i < maps.size(); ++i) {
+    if (maps[i].disp < 0) continue;
+    per[i].enabled = true;
+    per[i].scale = 1.0f;
+    per[i].rate = tex.info(maps[i].disp).options.scale.z;
+  }
+  auto height = [&](uint32_t material, const Vec3f& uvw, const Vec3f& P, const Vec3f&) {
+    TexCoord tc;
+    tc.uvw = uvw;
+    tc.objectP = P;
+    TexScalar s = tex.lookupScalar(tex.threadInfo(), maps[material].disp, tc);
+    return s.applied ? s.value : 0.0f;  // outside a -clamp region: not displaced
+  };
+  return displaceMesh(mesh, per, height, diagnostics);
+}
+
+std::string readImage(const std::filesystem::path& path, ImageRGBA& image, ImageFileInfo* info) {
+  auto in = OIIO::ImageInput::open(path.string());
+  if (!in) return fmt::format("{}: cannot read image: {}", path.string(), OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
+      int64_t(spec.width) * spec.height > (int64_t(1) << 28))
+    return fmt::format("{}: unusable image size {}x{}", path.string(), spec.width, spec.height);
+  const int w = spec.width, h = spec.height, nc = spec.nchannels;
+  std::vector<float> pixels;
+  try {
+    pixels.resize(size_t(w) * size_t(h) * size_t(nc));
+  } catch (const std::bad_alloc&) {
+    return fmt::format("{}: image too large", path.string());
+  }
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
+    return fmt::format("{}: cannot read image: {}", path.string(), in->geterror());
+  // RGB = the first three channels (grey: the first), alpha = the spec's alpha channel, or the
+  // second of a two-channel (grey + alpha) image.
+  const int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : nc == 2 ? 1 : -1;
+  ImageRGBA result(w, h);
+  for (size_t i = 0, n = size_t(w) * size_t(h); i < n; ++i) {
+    const float* p = &pixels[i * size_t(nc)];
+    float* q = &result.pixels[i * 4];
+    for (int c = 0; c < 3; ++c) q[c] = p[nc >= 3 ? c : 0];
+    q[3] = alpha >= 0 ? p[alpha] : 1.0f;
+  }
+  image = std::move(result);
+  if (info) {
+    info->channels = nc;
+    info->floatPixels = spec.format.is_floating_point();
+  }
+  return {};
+}
+
+std::string writePreviewFile(const std::filesystem::path& path, const ImageRGBA& image,
+                             const PreviewRequest& request) {
+  PreviewOptions options;
+  options.display = request.display;
+  options.view = request.view;
+  options.alpha = request.alpha;
+  return writePreview(path, image, options);
+}
+
+std::string colorConfigIdentity(std::string* source, std::string* workingSpace) {
+  try {
+    const ColorConfig& cfg = colorConfig();
+    *source = cfg.source;
+    *workingSpace = cfg.workingSpace;
+    return {};
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+const ImagingApi kApi = {
+    kImagingAbiVersion, imagingFingerprint(),
+    createTextureSet,   destroyTextureSet,
+    addTexture,         textureInfo,
+    textureConversions, textureReuses,
+    createThread,       destroyThread,
+    applyMaps,          reflectionRadiance,
+    displace,           readImage,
+    writePreviewFile,   colorConfigIdentity,
+};
+
+}  // namespace
+}  // namespace illum
+
+// The module's one export: the table, if the caller was built with the same ABI and layouts.
+extern "C" __attribute__((visibility("default"))) const illum::ImagingApi* illum_imaging_module(
+    uint32_t abiVersion, uint64_t fingerprint) {
+  if (abiVersion != illum::kImagingAbiVersion || fingerprint != illum::imagingFingerprint())
+    return nullptr;
+  return &illum::kApi;
+}

@@ -1,0 +1,32 @@
+// What the renderer and `illum info` know about a registered texture map. OpenImageIO-free: the
+// illum executable sees these while the lookups themselves live in the imaging module
+// (src/imaging/imaging_api.h).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "scene/mtl_data.h"
+#include "shaders/mtl/texture_mapping.h"
+
+namespace illum {
+
+using mtl::TextureRole;
+
+struct TextureAddOptions {
+  std::string_view mtlFile;  // for "file:line: warning" messages (TextureMap::loc.line)
+  bool highQuality = false;  // the material's `map_aat on`
+};
+
+// What `illum info` prints about a registered map.
+struct TextureInfo {
+  std::string keyword, file, resolvedPath;
+  std::string txPath;
+  std::string colorspace;  // source colour space converted from, "Raw" for data
+  TextureRole role = TextureRole::Color;
+  char imfchan = 0;  // effective channel for scalar roles (after fallbacks), 0 for RGB roles
+  int width = 0, height = 0, channels = 0;
+  TextureOptions options;
+};
+
+}  // namespace illum
