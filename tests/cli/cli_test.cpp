@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "film/exr_io.h"
@@ -20,8 +21,9 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-CommandResult run(const std::string& args, const fs::path& cwd = {}) {
-  std::string cmd = (cwd.empty() ? "" : "cd '" + cwd.string() + "' && ") + "'" +
+// `env`: variable assignments for the command, e.g. "LD_DEBUG=files".
+CommandResult runWith(const std::string& env, const std::string& args, const fs::path& cwd = {}) {
+  std::string cmd = (cwd.empty() ? "" : "cd '" + cwd.string() + "' && ") + env + " '" +
                     std::string(ILLUM_BINARY) + "' " + args + " 2>&1 </dev/null";
   CommandResult r;
   FILE* p = popen(cmd.c_str(), "r");
@@ -32,6 +34,10 @@ CommandResult run(const std::string& args, const fs::path& cwd = {}) {
   int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+CommandResult run(const std::string& args, const fs::path& cwd = {}) {
+  return runWith("", args, cwd);
 }
 
 const char* kBox =
@@ -226,6 +232,143 @@ TEST(Cli, ThreadCountNeverChangesTheImage) {
   ASSERT_EQ(run("render box.obj -o t1.exr --spp 4 --res 24x24 --threads 1 -q", dir.path()).code, 0);
   ASSERT_EQ(run("render box.obj -o t2.exr --spp 4 --res 24x24 --threads 2 -q", dir.path()).code, 0);
   EXPECT_EQ(run("compare t1.exr t2.exr --fail 0 --warn 0", dir.path()).code, 0);
+}
+
+// Start-up (issue #7): OpenImageIO and OpenColorIO (and the imaging module that links them) are
+// loaded only for textures, non-EXR images, previews and the OCIO transforms. The dynamic
+// loader's own record (LD_DEBUG=files: one "file=<library>" line for every object it loads, at
+// start-up or by dlopen) tells what a command loaded, whatever our code believes it did.
+struct Loaded {
+  bool oiio = false, ocio = false, module = false;
+};
+
+Loaded loadedBy(const CommandResult& r) {
+  Loaded l;
+  l.oiio = r.output.find("file=libOpenImageIO") != std::string::npos;
+  l.ocio = r.output.find("file=libOpenColorIO") != std::string::npos;
+  l.module = r.output.find("libillum_imaging.so") != std::string::npos;
+  return l;
+}
+
+CommandResult runTraced(const std::string& args, const fs::path& cwd) {
+  return runWith("LD_DEBUG=files ILLUM_TEXTURE_CACHE='" + (cwd / "tx").string() + "'", args, cwd);
+}
+
+void writeSky(const fs::path& path) {
+  ImageRGBA sky(8, 4);
+  for (size_t i = 0; i < sky.pixels.size(); ++i) sky.pixels[i] = (i % 4 == 3) ? 1.0f : 0.5f;
+  ASSERT_EQ(writeExr(path, sky, {}), "");
+}
+
+TEST(Cli, UntexturedExrWorkLoadsNeitherOpenImageIONorOpenColorIO) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  dir.write("box.mtl", "newmtl red\nKd 0.8 0.1 0.1\n");
+  writeSky(dir.path() / "sky.exr");
+  dir.write("scene.toml",
+            "obj = \"box.obj\"\n[render]\nwidth = 16\nheight = 16\nspp = 1\n"
+            "[environment]\nmap = \"sky.exr\"\n");
+
+  // The loader sees every library: make sure this check can see one at all.
+  CommandResult help = runTraced("--help", dir.path());
+  ASSERT_EQ(help.code, 0) << help.output;
+  ASSERT_NE(help.output.find("file=libembree3"), std::string::npos) << help.output;
+  Loaded l = loadedBy(help);
+  EXPECT_FALSE(l.oiio || l.ocio || l.module) << help.output;
+
+  CommandResult render = runTraced("render scene.toml -o out.exr -q", dir.path());
+  ASSERT_EQ(render.code, 0) << render.output;
+  l = loadedBy(render);
+  EXPECT_FALSE(l.oiio) << render.output;
+  EXPECT_FALSE(l.ocio) << render.output;
+  EXPECT_FALSE(l.module) << render.output;
+  // The metadata still names the OCIO config and its working space (read without OCIO).
+  ImageRGBA img;
+  std::map<std::string, std::string> meta;
+  ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
+  EXPECT_EQ(meta["illum/ocioConfig"], std::string(ILLUM_SOURCE_DIR) + "/config/ocio/config.ocio");
+  EXPECT_EQ(meta["illum/workingColorSpace"], "Linear Rec.709 (sRGB)");
+  EXPECT_NE(meta["illum/environment"].find("sky.exr (8x4)"), std::string::npos)
+      << meta["illum/environment"];
+
+  for (const char* args : {"info scene.toml", "compare out.exr out.exr"}) {
+    CommandResult r = runTraced(args, dir.path());
+    EXPECT_EQ(r.code, 0) << args << "\n" << r.output;
+    l = loadedBy(r);
+    EXPECT_FALSE(l.oiio || l.ocio || l.module) << args << "\n" << r.output;
+  }
+}
+
+TEST(Cli, OcioConfigIsNamedAsOpenColorIOWouldName) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  std::ifstream in(std::string(ILLUM_SOURCE_DIR) + "/config/ocio/config.ocio");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string config = text.str();
+  dir.write("plain.ocio", config);
+  // scene_linear named by an alias: only OCIO knows the canonical name, so it is asked.
+  std::string aliased = config;
+  const std::string role = "scene_linear: Linear Rec.709 (sRGB)";
+  ASSERT_NE(aliased.find(role), std::string::npos);
+  aliased.replace(aliased.find(role), role.size(), "scene_linear: lin_rec709");
+  dir.write("aliased.ocio", aliased);
+
+  for (const char* name : {"plain.ocio", "aliased.ocio"}) {
+    const fs::path path = dir.path() / name;
+    CommandResult r = runWith("LD_DEBUG=files OCIO='" + path.string() + "'",
+                              "render box.obj -o out.exr --res 8x8 --spp 1 -q", dir.path());
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(loadedBy(r).ocio, std::string(name) == "aliased.ocio") << name;
+    ImageRGBA img;
+    std::map<std::string, std::string> meta;
+    ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
+    EXPECT_EQ(meta["illum/ocioConfig"], "$OCIO=" + path.string());
+    EXPECT_EQ(meta["illum/workingColorSpace"], "Linear Rec.709 (sRGB)") << name;
+  }
+  // A missing $OCIO config is still an output error naming it.
+  CommandResult missing = runWith("OCIO=/nonexistent/config.ocio",
+                                  "render box.obj -o out.exr --res 8x8 --spp 1 -q", dir.path());
+  EXPECT_EQ(missing.code, 4) << missing.output;
+  EXPECT_NE(missing.output.find("/nonexistent/config.ocio"), std::string::npos) << missing.output;
+}
+
+TEST(Cli, TexturesPreviewsAndOtherImagesLoadTheImagingModule) {
+  TempDir dir;
+  dir.write("quad.obj",
+            "mtllib quad.mtl\nusemtl checker\n"
+            "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+            "f 1/1 2/2 3/3 4/4\n");
+  dir.write("quad.mtl", "newmtl checker\nKd 1 1 1\nmap_Kd checker.ppm\n");
+  // A 2x2 red/blue checker as plain PPM: readable by OIIO, written without it.
+  dir.write("checker.ppm", "P3\n2 2\n255\n255 0 0  0 0 255\n0 0 255  255 0 0\n");
+  dir.write("scene.toml",
+            "obj = \"quad.obj\"\n[camera]\nfrom = [0.0, 0.0, 3.0]\nto = [0.0, 0.0, 0.0]\n"
+            "fov = 40.0\n[render]\nwidth = 16\nheight = 16\nspp = 4\n"
+            "[environment]\ncolor = [1.0, 1.0, 1.0]\n");
+
+  CommandResult textured = runTraced("render scene.toml -o tex.exr -q", dir.path());
+  ASSERT_EQ(textured.code, 0) << textured.output;
+  Loaded l = loadedBy(textured);
+  EXPECT_TRUE(l.module && l.oiio) << textured.output;
+  ImageRGBA img;
+  ASSERT_EQ(readExr(dir.path() / "tex.exr", img), "");
+  // The map is applied: the centre of the quad sees both red and blue texels, never green.
+  const float* c = img.at(8, 8);
+  EXPECT_GT(c[0] + c[2], 0.05f);
+  EXPECT_LT(c[1], 0.01f);
+
+  CommandResult preview = runTraced("render scene.toml -o p.exr --preview p.png -q", dir.path());
+  ASSERT_EQ(preview.code, 0) << preview.output;
+  l = loadedBy(preview);
+  EXPECT_TRUE(l.module && l.oiio && l.ocio) << preview.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "p.png"));
+
+  // compare reads other formats through the module.
+  CommandResult compare = runTraced("compare p.png p.png", dir.path());
+  EXPECT_EQ(compare.code, 0) << compare.output;
+  EXPECT_TRUE(loadedBy(compare).oiio) << compare.output;
+  EXPECT_EQ(run("compare p.png p.exr", dir.path()).code, 2);
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 #include "color/ocio_config.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <fstream>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include "film_test_util.h"
@@ -187,6 +189,32 @@ TEST(ConfigSelection, ProcessConfigIsCachedAndUsable) {
   ASSERT_TRUE(a.config);
   EXPECT_FALSE(a.workingSpace.empty());
   EXPECT_TRUE(getProcessor("scene_linear", "scene_linear").isNoOp());
+}
+
+// The executable names the working space without OCIO (color/config_file.h): it must agree with
+// OCIO whenever it answers, and leave anything unusual to OCIO.
+TEST(ConfigText, SceneLinearAgreesWithOcio) {
+  std::ifstream in(kShippedConfig);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(sceneLinearFromConfigText(text.str()), loadColorConfig(kShippedConfig).workingSpace);
+
+  const std::string base =
+      "ocio_profile_version: 2.1\nroles:\n  # the working space\n  scene_linear: {}\n"
+      "  data: Raw\ncolorspaces:\n  - !<ColorSpace>\n    name: {}\n  - !<ColorSpace>\n"
+      "    name: Raw\n";
+  auto config = [&](const std::string& role, const std::string& name) {
+    return fmt::format(fmt::runtime(base), role, name);
+  };
+  EXPECT_EQ(sceneLinearFromConfigText(config("lin # comment", "lin")), "lin");
+  EXPECT_EQ(sceneLinearFromConfigText(config("\"ACES - ACEScg\"", "ACES - ACEScg")),
+            "ACES - ACEScg");
+  EXPECT_EQ(sceneLinearFromConfigText(config("'lin'", "\"lin\"")), "lin");
+  // An alias, a name no colour space has, or no profile line: ask OCIO.
+  EXPECT_EQ(sceneLinearFromConfigText(config("lin_alias", "lin")), std::nullopt);
+  EXPECT_EQ(sceneLinearFromConfigText(config("\"esc\\\"aped\"", "esc\"aped")), std::nullopt);
+  EXPECT_EQ(sceneLinearFromConfigText("roles:\n  scene_linear: lin\n"), std::nullopt);
+  EXPECT_EQ(sceneLinearFromConfigText(""), std::nullopt);
 }
 
 }  // namespace
