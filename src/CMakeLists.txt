@@ -22,7 +22,7 @@ function(illum_link name)
 endfunction()
 
 # Start-up (issue #7): the illum executable links neither OpenImageIO nor OpenColorIO (whose
-# Debian builds map ~250 libraries and take ~0.2 s to relocate). Everything that needs them is
+# Debian builds pull in ~250 libraries: --help took 0.2-0.4 s and 134 MiB with them). Everything that needs them is
 # built into the imaging module, libillum_imaging.so, which the executable dlopen()s when a
 # texture, a non-EXR image, a preview or the OCIO config is needed (src/imaging/imaging_api.h).
 # Libraries marked "module" below are linked only into the module (and into tests); they are
@@ -34,13 +34,26 @@ set(ILLUM_IMAGING_MODULE_DIR ${CMAKE_INSTALL_LIBDIR}/illum)
 file(RELATIVE_PATH ILLUM_IMAGING_RELATIVE_DIR ${CMAKE_INSTALL_FULL_BINDIR}
   ${CMAKE_INSTALL_FULL_LIBDIR}/illum)
 
+# Position-independent for the module; hidden visibility so that -fPIC code may still inline
+# and bind its own functions directly (nothing here is exported from the module or the
+# executable anyway).
+function(illum_pic name)
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+endfunction()
+function(illum_library name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+  illum_pic(${name})
+endfunction()
+
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
   ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
 illum_module(illum_core core)
 target_include_directories(illum_core PUBLIC ${PROJECT_BINARY_DIR}/generated)
 illum_link(illum_core fmt::fmt TBB::tbb Threads::Threads)
 target_include_directories(illum_core PUBLIC ${FAST_FLOAT_INCLUDE_DIR})
-set_target_properties(illum_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+illum_pic(illum_core)
 
 add_library(illum_shaders INTERFACE)
 target_include_directories(illum_shaders INTERFACE ${PROJECT_SOURCE_DIR}/shaders ${CMAKE_CURRENT_SOURCE_DIR})
@@ -50,11 +63,6 @@ illum_module(illum_scene scene)
 illum_link(illum_scene illum_core tomlplusplus::tomlplusplus)
 
 # color: which config file (no OCIO; executable and module) and the OCIO side (module).
-function(illum_library name)
-  add_library(${name} STATIC ${ARGN})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
-  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
-endfunction()
 illum_library(illum_color_file color/config_file.cpp)
 target_link_libraries(illum_color_file PUBLIC illum_core)
 target_compile_definitions(illum_color_file PRIVATE
@@ -70,7 +78,7 @@ target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OII
 
 illum_module(illum_texture texture)  # module
 illum_link(illum_texture illum_core illum_color illum_shaders PkgConfig::OIIO)
-set_target_properties(illum_texture PROPERTIES POSITION_INDEPENDENT_CODE ON)
+illum_pic(illum_texture)
 
 # The imaging module and the executable's loader for it.
 add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp)
