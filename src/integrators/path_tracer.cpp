@@ -53,7 +53,7 @@ SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const 
 // a copy with them applied (and `si.ns` perturbed by bump and normal maps). `rayDir` and
 // `footprint` size the texture filter; `cameraRay` gives exact differentials before the first
 // scattering.
-const MaterialParams& materialAt(const RenderScene& scene, Textures::Perthread* texThread,
+const MaterialParams& materialAt(const RenderScene& scene, TextureThread* texThread,
                                  SurfaceInteraction& si, const Vec3f& rayDir, float footprint,
                                  const CameraRay* cameraRay, MaterialParams& mapped) {
   const MaterialParams& own = scene.materials[si.material];
