@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "accel/ray_recorder.h"
+
 namespace illum {
 
 struct RayScene::Impl {
@@ -213,6 +215,7 @@ void RayScene::intersect(const RayArrays& rays, const uint32_t* ids, int count, 
       }
     }
   }
+  if (RayRecorder* r = RayRecorder::active()) r->recordIntersect(rays, ids, count, hits, coherent);
 }
 
 void RayScene::occluded(const RayArrays& rays, const uint32_t* ids, int count,
@@ -230,6 +233,7 @@ void RayScene::occluded(const RayArrays& rays, const uint32_t* ids, int count,
     // blocked.
     for (int k = 0; k < n; ++k) blocked[chunk[k]] = !valid[k] || r.tfar[k] < 0.0f;
   }
+  if (RayRecorder* rec = RayRecorder::active()) rec->recordOccluded(rays, ids, count, blocked);
 }
 
 Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& n) {
