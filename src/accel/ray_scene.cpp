@@ -81,6 +81,8 @@ uint32_t RayScene::addSpheres(const std::vector<Vec3f>& centers, const std::vect
   return id;
 }
 
+void* RayScene::embreeScene() const { return impl_->scene; }
+
 void RayScene::commit(bool highQuality) {
   rtcSetSceneBuildQuality(impl_->scene,
                           highQuality ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);

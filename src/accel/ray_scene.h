@@ -44,6 +44,8 @@ class RayScene {
   uint32_t addSpheres(const std::vector<Vec3f>& centers, const std::vector<float>& radii);
   // highQuality: Embree's SAH builder with spatial splits for final renders.
   void commit(bool highQuality);
+  // The RTCScene, for bench/ray_replay.cpp only (recorded rays replayed through bare Embree).
+  void* embreeScene() const;
 
   // Both return false (no hit, not occluded) for a ray that fails rayIsTraceable().
   bool intersect(const Vec3f& origin, const Vec3f& direction, float tMax, RayHit& hit) const;

@@ -1,0 +1,243 @@
+// Replays a ray file recorded with ILLUM_RECORD_RAYS (src/accel/ray_recorder.h) through the
+// scene's Embree BVH on all threads, three ways: bare Embree one ray at a time, bare Embree in
+// the recorded packets of 16, and illum's RayScene batched queries (what the path tracer calls).
+// The scene is loaded and built as `illum render` does, so the BVH is the one the rays came from.
+// Usage: illum_ray_replay SCENE RAYS.bin [repeats]
+#include <embree3/rtcore.h>
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <functional>
+#include <numeric>
+#include <vector>
+
+#include "accel/ray_recorder.h"
+#include "app/scene_setup.h"
+
+using namespace illum;
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+constexpr int kPacket = 16;
+
+struct Replay {
+  RTCScene scene;
+  const RayScene* rayScene;
+  RecordedRays& rec;
+  std::vector<uint8_t> traceable;  // rayIsTraceable, decided once before timing
+  std::vector<uint32_t> iota;      // ray ids 0 ... largest batch
+  std::vector<RayHit> hits;        // results of the last replay
+  std::vector<uint8_t> blocked;
+
+  void single(const RecordedRays::Batch& b) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (uint64_t i = b.first; i < b.first + b.count; ++i) {
+      if (!traceable[i]) {
+        hits[i].status = RayHit::Status::Untraceable;
+        blocked[i] = 1;
+        continue;
+      }
+      RTCRayHit rh;
+      rh.ray.org_x = rec.ox[i], rh.ray.org_y = rec.oy[i], rh.ray.org_z = rec.oz[i];
+      rh.ray.dir_x = rec.dx[i], rh.ray.dir_y = rec.dy[i], rh.ray.dir_z = rec.dz[i];
+      rh.ray.tnear = 0.0f;
+      rh.ray.tfar = rec.tMax[i];
+      rh.ray.time = 0.0f;
+      rh.ray.mask = 0xffffffffu;
+      rh.ray.id = 0;
+      rh.ray.flags = 0;
+      if (b.flags & kBatchOcclusion) {
+        rtcOccluded1(scene, &context, &rh.ray);
+        blocked[i] = rh.ray.tfar < 0.0f;
+        continue;
+      }
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &context, &rh);
+      storeHit(hits[i], rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v);
+    }
+  }
+
+  void packets(const RecordedRays::Batch& b) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = (b.flags & kBatchCoherent) ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                               : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[kPacket];
+    for (uint64_t start = b.first; start < b.first + b.count; start += kPacket) {
+      const int n = int(std::min<uint64_t>(kPacket, b.first + b.count - start));
+      for (int k = 0; k < kPacket; ++k) {
+        const uint64_t i = start + uint64_t(k);
+        valid[k] = k < n && traceable[i] ? -1 : 0;
+        if (!valid[k]) continue;
+        rh.ray.org_x[k] = rec.ox[i], rh.ray.org_y[k] = rec.oy[i], rh.ray.org_z[k] = rec.oz[i];
+        rh.ray.dir_x[k] = rec.dx[i], rh.ray.dir_y[k] = rec.dy[i], rh.ray.dir_z[k] = rec.dz[i];
+        rh.ray.tnear[k] = 0.0f;
+        rh.ray.tfar[k] = rec.tMax[i];
+        rh.ray.time[k] = 0.0f;
+        rh.ray.mask[k] = 0xffffffffu;
+        rh.ray.id[k] = 0;
+        rh.ray.flags[k] = 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      if (b.flags & kBatchOcclusion) {
+        rtcOccluded16(valid, scene, &context, &rh.ray);
+        for (int k = 0; k < n; ++k) blocked[start + uint64_t(k)] = !valid[k] || rh.ray.tfar[k] < 0;
+        continue;
+      }
+      rtcIntersect16(valid, scene, &context, &rh);
+      for (int k = 0; k < n; ++k) {
+        RayHit& h = hits[start + uint64_t(k)];
+        if (!valid[k])
+          h.status = RayHit::Status::Untraceable;
+        else
+          storeHit(h, rh.hit.geomID[k], rh.hit.primID[k], rh.ray.tfar[k], rh.hit.u[k], rh.hit.v[k]);
+      }
+    }
+  }
+
+  void rayScenePackets(const RecordedRays::Batch& b) {
+    const RayArrays rays = rec.arrays(b.first);
+    if (b.flags & kBatchOcclusion)
+      rayScene->occluded(rays, iota.data(), int(b.count), blocked.data() + b.first);
+    else
+      rayScene->intersect(rays, iota.data(), int(b.count), hits.data() + b.first,
+                          (b.flags & kBatchCoherent) != 0);
+  }
+
+  static void storeHit(RayHit& h, uint32_t geometry, uint32_t primitive, float t, float u,
+                       float v) {
+    if (geometry == RTC_INVALID_GEOMETRY_ID) {
+      h.status = RayHit::Status::Miss;
+      return;
+    }
+    h.status = RayHit::Status::Hit;
+    h.geometry = geometry;
+    h.primitive = primitive;
+    h.t = t;
+    h.u = u;
+    h.v = v;
+  }
+
+  // Rays whose result differs from the recorded one.
+  uint64_t mismatches() const {
+    uint64_t bad = 0;
+    for (const RecordedRays::Batch& b : rec.batches)
+      for (uint64_t i = b.first; i < b.first + b.count; ++i) {
+        if (b.flags & kBatchOcclusion) {
+          bad += blocked[i] != rec.geometry[i];
+          continue;
+        }
+        const RayHit& h = hits[i];
+        const uint32_t g = h.status == RayHit::Status::Hit    ? h.geometry
+                           : h.status == RayHit::Status::Miss ? kNoHit
+                                                              : kUntraceable;
+        bad += g != rec.geometry[i] || (g < kUntraceable && h.primitive != rec.primitive[i]);
+      }
+    return bad;
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    fmt::print(stderr, "usage: {} SCENE RAYS.bin [repeats]\n", argv[0]);
+    return 1;
+  }
+  const int repeats = argc > 3 ? std::max(1, std::atoi(argv[3])) : 5;
+  RayRecorder::stop();  // never record the replay (ILLUM_RECORD_RAYS left set)
+  try {
+    PreparedScene prepared;
+    Diagnostics diagnostics;
+    prepared.description = loadSceneDescription(argv[1], {});
+    loadPreparedScene(prepared, {}, diagnostics);
+    buildRender(prepared, diagnostics);
+    const RayScene& rayScene = prepared.renderScene->rays;
+
+    double t0 = now();
+    RecordedRays rec = readRecordedRays(argv[2]);
+    const double readSeconds = now() - t0;
+    const uint64_t n = rec.size();
+    if (n == 0) throw std::runtime_error("the ray file holds no rays");
+
+    Replay replay{static_cast<RTCScene>(rayScene.embreeScene()), &rayScene, rec};
+    replay.traceable.resize(n);
+    for (uint64_t i = 0; i < n; ++i)
+      replay.traceable[i] = rayIsTraceable({rec.ox[i], rec.oy[i], rec.oz[i]},
+                                           {rec.dx[i], rec.dy[i], rec.dz[i]}, rec.tMax[i]);
+    uint64_t camera = 0, bounce = 0, shadow = 0, shadowBatches = 0, maxBatch = 0;
+    for (const RecordedRays::Batch& b : rec.batches) {
+      maxBatch = std::max<uint64_t>(maxBatch, b.count);
+      if (b.flags & kBatchOcclusion)
+        shadow += b.count, ++shadowBatches;
+      else if (b.flags & kBatchCoherent)
+        camera += b.count;
+      else
+        bounce += b.count;
+    }
+    replay.iota.resize(maxBatch);
+    std::iota(replay.iota.begin(), replay.iota.end(), 0u);
+    replay.hits.resize(n);
+    replay.blocked.resize(n);
+
+    const int threads = tbb::info::default_concurrency();
+    fmt::print("scene {}: {} triangles; {} threads\n", argv[1],
+               prepared.renderMesh().triangleCount(), threads);
+    fmt::print("rays {} in {} batches (read {:.2f} s), mean batch {:.0f} rays\n", n,
+               rec.batches.size(), readSeconds, double(n) / double(rec.batches.size()));
+    auto pct = [&](uint64_t k) { return 100.0 * double(k) / double(n); };
+    fmt::print(
+        "mix: intersect camera {} ({:.1f}%), intersect bounce {} ({:.1f}%), occlusion {} "
+        "({:.1f}%, mean batch {:.0f})\n",
+        camera, pct(camera), bounce, pct(bounce), shadow, pct(shadow),
+        shadowBatches ? double(shadow) / double(shadowBatches) : 0.0);
+
+    struct Mode {
+      const char* name;
+      const char* what;
+      void (Replay::*run)(const RecordedRays::Batch&);
+    };
+    const Mode modes[] = {
+        {"single", "rtcIntersect1/rtcOccluded1 per ray", &Replay::single},
+        {"packet16", "rtcIntersect16/rtcOccluded16, recorded packets", &Replay::packets},
+        {"rayscene", "RayScene batched queries (as the path tracer)", &Replay::rayScenePackets},
+    };
+    for (const Mode& mode : modes) {
+      std::vector<double> seconds;
+      for (int r = 0; r <= repeats; ++r) {  // the first run warms up
+        const double start = now();
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, rec.batches.size(), 4),
+                          [&](const tbb::blocked_range<size_t>& range) {
+                            for (size_t b = range.begin(); b != range.end(); ++b)
+                              (replay.*mode.run)(rec.batches[b]);
+                          });
+        if (r > 0) seconds.push_back(now() - start);
+      }
+      const double s = median(seconds);
+      fmt::print("mode {:<9} {:8.2f} Mrays/s  {:.3f} s median of {}  mismatches {}  ({})\n",
+                 mode.name, double(n) / s * 1e-6, s, repeats, replay.mismatches(), mode.what);
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "illum_ray_replay: {}\n", e.what());
+    return 2;
+  }
+  return 0;
+}

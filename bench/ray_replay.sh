@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Ray throughput of the path tracer against bare Embree on the same rays (not part of ctest).
+# Usage: bash bench/ray_replay.sh [repeats]
+# Renders each scene once with ILLUM_RECORD_RAYS set, replays the file with illum_ray_replay
+# (needs -DILLUM_BUILD_BENCH=ON), and divides the rays recorded by the render seconds of
+# unrecorded runs at the same settings (median of `repeats`). Both scenes at 16 spp: for the
+# Cornell box that is a quarter of render_bench.sh's, to keep the file under 1 GB (40 bytes a
+# ray). CORNELL_SPP / ARMADILLO_SPP change it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+REPEATS=${1:-5}
+BIN=build/bin/illum
+REPLAY=build/bin/illum_ray_replay
+CORPUS=${CORPUS:-$(cd .. && pwd)/shared/corpus}
+ARMADILLO=${ARMADILLO:-/tmp/armadillo-1m.obj}
+CORNELL_SPP=${CORNELL_SPP:-16}
+ARMADILLO_SPP=${ARMADILLO_SPP:-16}
+OUT=$(mktemp -d)
+trap 'rm -rf "$OUT"' EXIT
+
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+
+# replay_bench LABEL SCENE [render args...]
+replay_bench() {
+  local label=$1 scene=$2
+  shift 2
+  echo "== $label =="
+  ILLUM_RECORD_RAYS="$OUT/rays.bin" "$BIN" render "$scene" "$@" -o "$OUT/x.exr" \
+    --progress none 2>/dev/null >/dev/null
+  : >"$OUT/seconds"
+  for _ in $(seq "$REPEATS"); do
+    "$BIN" render "$scene" "$@" -o "$OUT/x.exr" --progress none 2>&1 | grep '^wrote ' |
+      sed -E 's/.*render ([0-9.]+) s.*/\1/' >>"$OUT/seconds"
+  done
+  local seconds
+  seconds=$(median <"$OUT/seconds")
+  "$REPLAY" "$scene" "$OUT/rays.bin" "$REPEATS" | tee "$OUT/replay" | grep -E '^(rays|mix|mode)'
+  rm -f "$OUT/rays.bin"
+  awk -v s="$seconds" '
+    /^rays / { n = $2 }
+    /^mode / { m[$2] = $3 }
+    END {
+      pt = n / s * 1e-6
+      best = m["single"] > m["packet16"] ? m["single"] : m["packet16"]
+      printf "path tracer: %d rays / %.3f s render = %.2f Mrays/s\n", n, s, pt
+      printf "ratio: path tracer / bare Embree single %.2f, packets %.2f, best %.2f (target >= 0.70)\n",
+        pt / m["single"], pt / m["packet16"], pt / best
+    }' "$OUT/replay"
+}
+
+if [ ! -f "$ARMADILLO" ]; then
+  python3 "$CORPUS/tools/make_large_mesh.py" "$CORPUS/meshes/Armadillo.ply" "$ARMADILLO" 1
+fi
+
+cat >"$OUT/cornell.toml" <<TOML
+obj = "$CORPUS/cornell/CornellBox-Original.obj"
+[camera]
+from = [0.0, 1.0, 3.9]
+to = [0.0, 1.0, 0.0]
+fov = 39.3
+[render]
+width = 512
+height = 512
+spp = 64
+max_depth = 8
+TOML
+replay_bench "CornellBox-Original 512x512, max_depth 8, rays of $CORNELL_SPP spp" \
+  "$OUT/cornell.toml" --spp "$CORNELL_SPP"
+replay_bench "Armadillo 1.38 M tris 512x512, rays of $ARMADILLO_SPP spp" \
+  "$ARMADILLO" --spp "$ARMADILLO_SPP" --res 512x512
