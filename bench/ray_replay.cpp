@@ -13,6 +13,7 @@
 #include <chrono>
 #include <exception>
 #include <functional>
+#include <iterator>
 #include <numeric>
 #include <vector>
 
@@ -136,20 +137,27 @@ struct Replay {
     h.v = v;
   }
 
-  // Rays whose result differs from the recorded one.
-  uint64_t mismatches() const {
-    uint64_t bad = 0;
+  // Rays whose result differs from the recorded one: intersections whose hit differs in
+  // geometry or primitive, of which those whose t differs too; occlusion queries.
+  struct Mismatches {
+    uint64_t hits = 0, hitsT = 0, occlusion = 0;
+  };
+  Mismatches mismatches() const {
+    Mismatches bad;
     for (const RecordedRays::Batch& b : rec.batches)
       for (uint64_t i = b.first; i < b.first + b.count; ++i) {
         if (b.flags & kBatchOcclusion) {
-          bad += blocked[i] != rec.geometry[i];
+          bad.occlusion += blocked[i] != rec.geometry[i];
           continue;
         }
         const RayHit& h = hits[i];
         const uint32_t g = h.status == RayHit::Status::Hit    ? h.geometry
                            : h.status == RayHit::Status::Miss ? kNoHit
                                                               : kUntraceable;
-        bad += g != rec.geometry[i] || (g < kUntraceable && h.primitive != rec.primitive[i]);
+        if (g != rec.geometry[i] || (g < kUntraceable && h.primitive != rec.primitive[i])) {
+          ++bad.hits;
+          bad.hitsT += g != rec.geometry[i] || g >= kUntraceable || h.t != rec.hitT[i];
+        }
       }
     return bad;
   }
@@ -178,7 +186,7 @@ int main(int argc, char** argv) {
     const uint64_t n = rec.size();
     if (n == 0) throw std::runtime_error("the ray file holds no rays");
 
-    Replay replay{static_cast<RTCScene>(rayScene.embreeScene()), &rayScene, rec};
+    Replay replay{static_cast<RTCScene>(rayScene.embreeScene()), &rayScene, rec, {}, {}, {}, {}};
     replay.traceable.resize(n);
     for (uint64_t i = 0; i < n; ++i)
       replay.traceable[i] = rayIsTraceable({rec.ox[i], rec.oy[i], rec.oz[i]},
@@ -218,22 +226,36 @@ int main(int argc, char** argv) {
     const Mode modes[] = {
         {"single", "rtcIntersect1/rtcOccluded1 per ray", &Replay::single},
         {"packet16", "rtcIntersect16/rtcOccluded16, recorded packets", &Replay::packets},
-        {"rayscene", "RayScene batched queries (as the path tracer)", &Replay::rayScenePackets},
+        {"rayscene", "RayScene batched queries, as the path tracer calls them",
+         &Replay::rayScenePackets},
     };
-    for (const Mode& mode : modes) {
-      std::vector<double> seconds;
-      for (int r = 0; r <= repeats; ++r) {  // the first run warms up
-        const double start = now();
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, rec.batches.size(), 4),
-                          [&](const tbb::blocked_range<size_t>& range) {
-                            for (size_t b = range.begin(); b != range.end(); ++b)
-                              (replay.*mode.run)(rec.batches[b]);
-                          });
-        if (r > 0) seconds.push_back(now() - start);
-      }
-      const double s = median(seconds);
-      fmt::print("mode {:<9} {:8.2f} Mrays/s  {:.3f} s median of {}  mismatches {}  ({})\n",
-                 mode.name, double(n) / s * 1e-6, s, repeats, replay.mismatches(), mode.what);
+    // Each mode's results are checked after its warm-up run; the timed runs go round the modes,
+    // so that a change in the machine's load affects them alike.
+    auto run = [&](const Mode& mode) {
+      const double start = now();
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, rec.batches.size(), 4),
+                        [&](const tbb::blocked_range<size_t>& range) {
+                          for (size_t b = range.begin(); b != range.end(); ++b)
+                            (replay.*mode.run)(rec.batches[b]);
+                        });
+      return now() - start;
+    };
+    constexpr int kModes = int(std::size(modes));
+    Replay::Mismatches bad[kModes];
+    for (int m = 0; m < kModes; ++m) {
+      run(modes[m]);
+      bad[m] = replay.mismatches();
+    }
+    std::vector<double> seconds[kModes];
+    for (int r = 0; r < repeats; ++r)
+      for (int m = 0; m < kModes; ++m) seconds[m].push_back(run(modes[m]));
+    for (int m = 0; m < kModes; ++m) {
+      const double s = median(seconds[m]);
+      fmt::print(
+          "mode {:<9} {:8.2f} Mrays/s  {:.3f} s median of {}  ({}); differs from the recording: "
+          "{} hits ({} with another t), {} occlusion results\n",
+          modes[m].name, double(n) / s * 1e-6, s, repeats, modes[m].what, bad[m].hits, bad[m].hitsT,
+          bad[m].occlusion);
     }
   } catch (const std::exception& e) {
     fmt::print(stderr, "illum_ray_replay: {}\n", e.what());

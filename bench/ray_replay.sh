@@ -20,7 +20,8 @@ trap 'rm -rf "$OUT"' EXIT
 
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
-# replay_bench LABEL SCENE [render args...]
+# replay_bench LABEL SCENE [render args...]. The unrecorded renders and the replays alternate,
+# so that a change in the machine's load affects both alike (this machine is shared).
 replay_bench() {
   local label=$1 scene=$2
   shift 2
@@ -28,23 +29,30 @@ replay_bench() {
   ILLUM_RECORD_RAYS="$OUT/rays.bin" "$BIN" render "$scene" "$@" -o "$OUT/x.exr" \
     --progress none 2>/dev/null >/dev/null
   : >"$OUT/seconds"
+  : >"$OUT/modes"
   for _ in $(seq "$REPEATS"); do
     "$BIN" render "$scene" "$@" -o "$OUT/x.exr" --progress none 2>&1 | grep '^wrote ' |
       sed -E 's/.*render ([0-9.]+) s.*/\1/' >>"$OUT/seconds"
+    "$REPLAY" "$scene" "$OUT/rays.bin" 1 >"$OUT/replay"
+    grep '^mode ' "$OUT/replay" | awk '{print $2, $3}' >>"$OUT/modes"
   done
-  local seconds
-  seconds=$(median <"$OUT/seconds")
-  "$REPLAY" "$scene" "$OUT/rays.bin" "$REPEATS" | tee "$OUT/replay" | grep -E '^(rays|mix|mode)'
   rm -f "$OUT/rays.bin"
-  awk -v s="$seconds" '
+  grep -E '^(rays|mix)' "$OUT/replay"
+  local seconds single packet rayscene
+  seconds=$(median <"$OUT/seconds")
+  single=$(awk '$1 == "single" {print $2}' "$OUT/modes" | median)
+  packet=$(awk '$1 == "packet16" {print $2}' "$OUT/modes" | median)
+  rayscene=$(awk '$1 == "rayscene" {print $2}' "$OUT/modes" | median)
+  grep '^mode ' "$OUT/replay" | sed -E 's/^mode +([a-z0-9]+) .*\(([^;]*)\); (.*)/\1: \2; last run \3/'
+  awk -v s="$seconds" -v a="$single" -v b="$packet" -v c="$rayscene" -v r="$REPEATS" '
     /^rays / { n = $2 }
-    /^mode / { m[$2] = $3 }
     END {
       pt = n / s * 1e-6
-      best = m["single"] > m["packet16"] ? m["single"] : m["packet16"]
+      best = a > b ? a : b
+      printf "bare Embree single %.2f Mrays/s, packets %.2f Mrays/s; RayScene %.2f Mrays/s (medians of %d)\n", a, b, c, r
       printf "path tracer: %d rays / %.3f s render = %.2f Mrays/s\n", n, s, pt
       printf "ratio: path tracer / bare Embree single %.2f, packets %.2f, best %.2f (target >= 0.70)\n",
-        pt / m["single"], pt / m["packet16"], pt / best
+        pt / a, pt / b, pt / best
     }' "$OUT/replay"
 }
 
