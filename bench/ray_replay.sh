@@ -18,8 +18,6 @@ ARMADILLO_SPP=${ARMADILLO_SPP:-16}
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 
-median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-
 # replay_bench LABEL SCENE [render args...]. The unrecorded renders and the replays alternate,
 # so that a change in the machine's load affects both alike (this machine is shared).
 replay_bench() {
@@ -38,22 +36,33 @@ replay_bench() {
   done
   rm -f "$OUT/rays.bin"
   grep -E '^(rays|mix)' "$OUT/replay"
-  local seconds single packet rayscene
-  seconds=$(median <"$OUT/seconds")
-  single=$(awk '$1 == "single" {print $2}' "$OUT/modes" | median)
-  packet=$(awk '$1 == "packet16" {print $2}' "$OUT/modes" | median)
-  rayscene=$(awk '$1 == "rayscene" {print $2}' "$OUT/modes" | median)
   grep '^mode ' "$OUT/replay" | sed -E 's/^mode +([a-z0-9]+) .*\(([^;]*)\); (.*)/\1: \2; last run \3/'
-  awk -v s="$seconds" -v a="$single" -v b="$packet" -v c="$rayscene" -v r="$REPEATS" '
-    /^rays / { n = $2 }
-    END {
-      pt = n / s * 1e-6
-      best = a > b ? a : b
-      printf "bare Embree single %.2f Mrays/s, packets %.2f Mrays/s; RayScene %.2f Mrays/s (medians of %d)\n", a, b, c, r
-      printf "path tracer: %d rays / %.3f s render = %.2f Mrays/s\n", n, s, pt
-      printf "ratio: path tracer / bare Embree single %.2f, packets %.2f, best %.2f (target >= 0.70)\n",
-        pt / a, pt / b, pt / best
-    }' "$OUT/replay"
+  # Medians, and the best run of each (the least disturbed by other processes).
+  local stat
+  for stat in median best; do
+    awk -v stat=$stat -v r="$REPEATS" '
+      FILENAME ~ /seconds$/ { s[++ns] = $1; next }
+      FILENAME ~ /modes$/ { v[$1, ++nm[$1]] = $2; next }
+      /^rays / { n = $2 }
+      function pick(a, k, lowest,   i, j, t, x) {
+        for (i = 1; i <= k; ++i) x[i] = a[i]
+        for (i = 1; i <= k; ++i) for (j = i + 1; j <= k; ++j)
+          if (x[j] < x[i]) { t = x[i]; x[i] = x[j]; x[j] = t }
+        return stat == "median" ? x[int((k + 1) / 2)] : (lowest ? x[1] : x[k])
+      }
+      function mode(name,   i, a) {
+        for (i = 1; i <= nm[name]; ++i) a[i] = v[name, i]
+        return pick(a, nm[name], 0)
+      }
+      END {
+        sec = pick(s, ns, 1)
+        a = mode("single"); b = mode("packet16"); c = mode("rayscene")
+        pt = n / sec * 1e-6
+        best = a > b ? a : b
+        printf "%s of %d: bare Embree single %.2f, packets %.2f, RayScene %.2f Mrays/s; path tracer %d rays / %.3f s = %.2f Mrays/s; ratio to single %.2f, packets %.2f, best %.2f (target >= 0.70)\n",
+          stat, r, a, b, c, n, sec, pt, pt / a, pt / b, pt / best
+      }' "$OUT/seconds" "$OUT/modes" "$OUT/replay"
+  done
 }
 
 if [ ! -f "$ARMADILLO" ]; then
