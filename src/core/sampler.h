@@ -45,15 +45,26 @@ constexpr DirectionTable makeDirections() {
 
 inline constexpr DirectionTable kDirections = makeDirections();
 
-constexpr uint32_t reverseBits(uint32_t x) {
-  x = __builtin_bswap32(x);  // bytes first, then bits within each byte
+constexpr uint32_t byteSwap(uint32_t x) { return __builtin_bswap32(x); }
+template <typename U>
+[[gnu::always_inline]] constexpr U byteSwap(U x) {  // vector lanes
+  return (x >> 24) | ((x >> 8) & 0xff00u) | ((x << 8) & 0xff0000u) | (x << 24);
+}
+
+// Templates on the integer type (uint32_t or simd::vu): the SIMD kernels scramble eight lanes
+// with the same code.
+template <typename U>
+[[gnu::always_inline]] constexpr U reverseBitsOf(U x) {
+  x = byteSwap(x);  // bytes first, then bits within each byte
   x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
   x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
   return ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
 }
+constexpr uint32_t reverseBits(uint32_t x) { return reverseBitsOf(x); }
 
 // Laine-Karras style hash permutation as improved in Burley 2020 (constants from the paper).
-constexpr uint32_t laineKarras(uint32_t x, uint32_t seed) {
+template <typename U>
+[[gnu::always_inline]] constexpr U laineKarrasOf(U x, U seed) {
   x += seed;
   x ^= x * 0x6c50b47cu;
   x ^= x * 0xb82f1e52u;
@@ -61,6 +72,7 @@ constexpr uint32_t laineKarras(uint32_t x, uint32_t seed) {
   x ^= x * 0x8d22f6e6u;
   return x;
 }
+constexpr uint32_t laineKarras(uint32_t x, uint32_t seed) { return laineKarrasOf(x, seed); }
 
 constexpr uint32_t nestedUniformScramble(uint32_t x, uint32_t seed) {
   return reverseBits(laineKarras(reverseBits(x), seed));

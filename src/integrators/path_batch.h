@@ -51,7 +51,8 @@ struct PathBatch {
                     &matteUnshadowed,
                     &matteShadowed})
       v->assign(size_t(n), 0.0f);
-    for (auto* v : {&px, &py, &sample, &seed, &live, &shadowIds, &order}) v->assign(size_t(n), 0);
+    for (auto* v : {&px, &py, &sample, &seed, &live, &next, &shadowIds, &order})
+      v->assign(size_t(n), 0);
     for (auto* v : {&segment, &passes, &reflectionMap}) v->assign(size_t(n), 0);
     for (auto* v : {&prevDelta, &matte, &blocked}) v->assign(size_t(n), 0);
     hits.assign(size_t(n), RayHit{});
@@ -103,7 +104,7 @@ struct PathBatch {
   std::vector<float> sox, soy, soz, sdx, sdy, sdz, sMax, shR, shG, shB;
   std::vector<uint8_t> blocked;
   // Work lists: live paths, paths with a queued shadow ray, shading order (by material).
-  std::vector<uint32_t> live, shadowIds, order;
+  std::vector<uint32_t> live, next, shadowIds, order;
   std::vector<uint32_t> materialCounts;  // counting-sort buckets for `order`
 };
 

@@ -1,6 +1,7 @@
 #include "integrators/path_tracer.h"
 
 #include "core/warp.h"
+#include "integrators/diffuse_kernel.h"
 
 namespace illum {
 
@@ -411,10 +412,21 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
     for (uint32_t i : b.live) b.order[counts[key(i)]++] = i;
 
     b.shadowIds.clear();
+    // Bucket k (material k - 1; 0: misses and lights) is order[end(k - 1), end(k)). Buckets of
+    // materials the SIMD kernel handles go to it whole; the rest are shaded path by path.
+    b.next.clear();
+    for (size_t k = 0, begin = 0; k < materials + 1; begin = counts[k], ++k) {
+      const size_t end = counts[k];
+      if (end == begin) continue;
+      if (k > 0 && k - 1 < scene.diffuseKernel.size() && scene.diffuseKernel[k - 1]) {
+        shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), maxDepth, b.next);
+        continue;
+      }
+      for (size_t j = begin; j < end; ++j)
+        if (shadeSegment(scene, b, b.order[j], maxDepth, texThread)) b.next.push_back(b.order[j]);
+    }
+    b.live.swap(b.next);
     size_t kept = 0;
-    for (uint32_t i : b.order)
-      if (shadeSegment(scene, b, i, maxDepth, texThread)) b.live[kept++] = i;
-    b.live.resize(kept);
 
     if (!b.shadowIds.empty()) {
       scene.rays.occluded(b.shadowRays(), b.shadowIds.data(), int(b.shadowIds.size()),
@@ -423,7 +435,6 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
         if (!b.blocked[i]) b.setRadiance(i, b.radiance(i) + Vec3f(b.shR[i], b.shG[i], b.shB[i]));
     }
     // Ray trace off: the escaped radiance follows the shadow ray's, as in the scalar order.
-    kept = 0;
     for (uint32_t i : b.live) {
       if (b.segment[i] < 0) {
         b.setRadiance(i, b.radiance(i) + b.beta(i) * escaped(scene, texThread, b.direction(i),

@@ -1,5 +1,7 @@
 #include "integrators/render_scene.h"
 
+#include "integrators/diffuse_kernel.h"
+
 namespace illum {
 
 std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
@@ -56,6 +58,7 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
     scene->sphereLightGeometry =
         scene->rays.addSpheres(scene->lights.sphereCenters(), scene->lights.sphereRadii());
   scene->rays.commit(true);
+  scene->diffuseKernel = diffuseKernelMaterials(*scene);
   return scene;
 }
 

@@ -29,6 +29,8 @@ struct RenderScene {
   // through surfaces instead of a plain occlusion query.
   bool anyShadowTransparent = false;
   const SceneTextures* textures = nullptr;  // null: no maps of any kind
+  // Per material: its hits take the SIMD diffuse kernel (integrators/diffuse_kernel.h).
+  std::vector<uint8_t> diffuseKernel;
   // The camera's ray cone: footprint width at the camera and growth per unit distance.
   float cameraFootprint = 0, cameraSpread = 0;
 };

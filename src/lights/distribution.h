@@ -39,6 +39,10 @@ class Distribution1D {
   }
 
   size_t size() const { return func_.size(); }
+  // The normalised cumulative table (size() + 1 entries, 0 ... 1) and the weights, for batched
+  // samplers that search it themselves.
+  const std::vector<float>& cdf() const { return cdf_; }
+  const std::vector<float>& weights() const { return func_; }
   float total() const { return total_; }
   float probability(size_t i) const { return total_ > 0 ? func_[i] / total_ : 0; }
 

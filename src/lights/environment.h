@@ -21,6 +21,9 @@ class Environment {
                              float rotationDegrees, std::string* error);
 
   bool active() const { return active_; }
+  // A uniform radiance (no map): sampled uniformly over the sphere.
+  bool isUniform() const { return active_ && texels_.empty(); }
+  const Vec3f& uniformRadiance() const { return color_; }
   int mapWidth() const { return width_; }
   int mapHeight() const { return height_; }
 

@@ -59,6 +59,9 @@ class LightSet {
   size_t size() const { return lights_.size(); }
   const Light& light(size_t i) const { return lights_[i]; }
   const Environment& environment() const { return environment_; }
+  // The light-choice distribution (index = light index) and the environment's light index.
+  const Distribution1D& distribution() const { return distribution_; }
+  int environmentLight() const { return environmentLight_; }
 
   bool sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out) const;
 

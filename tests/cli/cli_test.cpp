@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -444,6 +445,30 @@ namespace {
 
 // Every `build/bin/illum ...` command that README.md shows works exactly as written, from the
 // repository root (outputs go to out/, which git ignores).
+// The SIMD diffuse kernel runs as AVX2 where the CPU has it and as baseline SSE2 code elsewhere;
+// both must give the same bits (lane-wise IEEE operations, no FMA contraction). ILLUM_SIMD=
+// baseline forces the baseline version on this machine. Scenes: the Cornell box (emissive
+// triangles) and a bare OBJ under the default white sky.
+TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  const std::string cornell =
+      std::string(ILLUM_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.toml";
+  for (const std::string& scene : {cornell, std::string("box.obj")}) {
+    const std::string args = "render '" + scene + "' --res 48x40 --spp 8 --seed 3 -q -o ";
+    ASSERT_EQ(run(args + "native.exr", dir.path()).code, 0);
+    const std::string cmd = "cd '" + dir.path().string() + "' && ILLUM_SIMD=baseline '" +
+                            std::string(ILLUM_BINARY) + "' " + args + "baseline.exr";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    ImageRGBA a, b;
+    ASSERT_EQ(readExr(dir.path() / "native.exr", a), "");
+    ASSERT_EQ(readExr(dir.path() / "baseline.exr", b), "");
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
+        << scene;
+  }
+}
+
 TEST(Cli, ReadmeCommandsWork) {
   std::ifstream readme(std::string(ILLUM_SOURCE_DIR) + "/README.md");
   ASSERT_TRUE(readme) << "README.md";

@@ -1,0 +1,66 @@
+// Eight-lane SIMD types on GCC/Clang vector extensions, and the few functions the shading
+// kernels need. Every operation is an IEEE-exact lane-wise add, multiply, divide, square root,
+// compare or select (no FMA contraction, no approximations), so the baseline SSE2 build, an
+// AVX2 or AVX-512 clone and a scalar loop give the same bits. The one transcendental, sincos,
+// is our own polynomial for the same reason.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+namespace illum::simd {
+
+inline constexpr int kWidth = 8;
+
+// Every function taking or returning vectors is forced inline: kernels are cloned per ISA
+// (target_clones), and a call across clones would pass vectors under two different ABIs.
+#define ILLUM_SIMD_INLINE inline __attribute__((always_inline))
+
+typedef float vf __attribute__((vector_size(4 * kWidth)));
+typedef int32_t vi __attribute__((vector_size(4 * kWidth)));
+typedef uint32_t vu __attribute__((vector_size(4 * kWidth)));
+
+ILLUM_SIMD_INLINE vf splat(float x) { return vf{} + x; }
+ILLUM_SIMD_INLINE vi splati(int32_t x) { return vi{} + x; }
+ILLUM_SIMD_INLINE vf select(vi mask, vf a, vf b) { return mask ? a : b; }
+ILLUM_SIMD_INLINE vi select(vi mask, vi a, vi b) { return mask ? a : b; }
+ILLUM_SIMD_INLINE vf min(vf a, vf b) { return a < b ? a : b; }
+ILLUM_SIMD_INLINE vf max(vf a, vf b) { return a > b ? a : b; }
+ILLUM_SIMD_INLINE vf abs(vf a) { return (vf)((vu)a & 0x7fffffffu); }
+ILLUM_SIMD_INLINE vf sqrt(vf a) {
+  vf r;
+  for (int k = 0; k < kWidth; ++k) r[k] = __builtin_sqrtf(a[k]);
+  return r;
+}
+// sqrt(max(a, 0)).
+ILLUM_SIMD_INLINE vf safeSqrt(vf a) { return sqrt(max(a, splat(0.0f))); }
+ILLUM_SIMD_INLINE bool anyTrue(vi m) {
+  int32_t r = 0;
+  for (int k = 0; k < kWidth; ++k) r |= m[k];
+  return r != 0;
+}
+
+// sin and cos of x for |x| < 400: the argument is brought to [-pi/4, pi/4] by the nearest
+// multiple of pi/2, then Taylor polynomials to degree 11/10 (error below 1e-7 there) in Horner
+// form. (Accurate to a few ulps near 0 and for the moderate arguments sampling uses.)
+ILLUM_SIMD_INLINE void sincos(vf x, vf* s, vf* c) {
+  constexpr float kHalfPi = 1.57079632679489662f;
+  // Quadrant q in {-1, 0, 1, 2}: x = q pi/2 + r with |r| <= pi/4.
+  const vf q = (vf) __builtin_convertvector(
+      __builtin_convertvector(x * (2.0f / 3.14159265358979324f) + 256.5f, vi) - 256, vf);
+  const vf r = x - q * kHalfPi;
+  const vf r2 = r * r;
+  const vf sr =
+      r * (1.0f + r2 * (-1.0f / 6 +
+                        r2 * (1.0f / 120 + r2 * (-1.0f / 5040 +
+                                                 r2 * (1.0f / 362880 + r2 * (-1.0f / 39916800))))));
+  const vf cr =
+      1.0f + r2 * (-0.5f + r2 * (1.0f / 24 + r2 * (-1.0f / 720 +
+                                                   r2 * (1.0f / 40320 + r2 * (-1.0f / 3628800)))));
+  const vi qi = __builtin_convertvector(q, vi) & 3;
+  // q mod 4: 0 -> (s, c), 1 -> (c, -s), 2 -> (-s, -c), 3 -> (-c, s).
+  *s = select(qi == 0, sr, select(qi == 1, cr, select(qi == 2, -sr, -cr)));
+  *c = select(qi == 0, cr, select(qi == 1, -sr, select(qi == 2, -cr, sr)));
+}
+
+}  // namespace illum::simd

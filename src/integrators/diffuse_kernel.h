@@ -1,0 +1,29 @@
+// The SIMD shading kernel for the commonest hit: an opaque, untextured Lambert material (illum
+// 1, or 2/3/8 without Ks) in a scene whose lights are emissive triangles, point and directional
+// lights and a uniform environment. Eight paths at a time run the same steps as the general
+// shading code (emission with MIS, next-event estimation with MIS, cosine-weighted BSDF
+// sampling, Russian roulette), on SIMD lanes: the sampler's dimension groups, light selection,
+// light sampling and the Lambert lobe are evaluated lane-parallel (src/core/simd.h).
+//
+// Which hits take the kernel is fixed by the material and the scene, never by the batch, so
+// images do not depend on batch size or thread count.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "integrators/path_batch.h"
+#include "integrators/render_scene.h"
+
+namespace illum {
+
+// Per material: whether its hits may take the kernel in this scene (empty when the scene's
+// lights rule the kernel out).
+std::vector<uint8_t> diffuseKernelMaterials(const RenderScene& scene);
+
+// Shades paths ids[0, n) (all hits on mesh triangles of kernel materials). Paths that go on
+// are appended to `live`; queued shadow rays to b.shadowIds.
+void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
+                  std::vector<uint32_t>& live);
+
+}  // namespace illum
