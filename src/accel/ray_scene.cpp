@@ -47,14 +47,25 @@ RayScene::~RayScene() {
 uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
                                 const std::vector<uint32_t>& indices) {
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  // Embree-owned buffers are padded as its SIMD loads require.
   if (!geom) throwIfEmbreeFailed();
-  void* vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                     sizeof(Vec3f), positions.size());
-  std::memcpy(vb, positions.data(), positions.size() * sizeof(Vec3f));
-  void* ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                     3 * sizeof(uint32_t), indices.size() / 3);
-  std::memcpy(ib, indices.data(), indices.size() * sizeof(uint32_t));
+  const size_t triangles = indices.size() / 3;
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float));
+  if (positions.capacity() > positions.size()) {
+    // Shared: Embree's 16-byte vertex loads stay inside the allocation (the spare element), so
+    // a large mesh is not held twice.
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions.data(),
+                               0, sizeof(Vec3f), positions.size());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices.data(), 0,
+                               3 * sizeof(uint32_t), triangles);
+  } else {
+    // Embree-owned buffers are padded as its SIMD loads require.
+    void* vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                       sizeof(Vec3f), positions.size());
+    if (vb) std::memcpy(vb, positions.data(), positions.size() * sizeof(Vec3f));
+    void* ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                       3 * sizeof(uint32_t), triangles);
+    if (ib) std::memcpy(ib, indices.data(), triangles * 3 * sizeof(uint32_t));
+  }
   rtcCommitGeometry(geom);
   uint32_t id = rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);

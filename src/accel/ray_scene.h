@@ -39,7 +39,10 @@ class RayScene {
   RayScene(const RayScene&) = delete;
   RayScene& operator=(const RayScene&) = delete;
 
-  // Copies the data into Embree buffers. Returns the geometry id.
+  // Returns the geometry id. Embree reads the vectors in place (no copy) when `positions` has
+  // spare capacity (capacity() > size(): Embree's SIMD loads read up to 4 bytes past the last
+  // vertex), so both vectors must then stay alive and unchanged while this RayScene exists;
+  // without spare capacity the data is copied into Embree-owned buffers.
   uint32_t addTriangles(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& indices);
   uint32_t addSpheres(const std::vector<Vec3f>& centers, const std::vector<float>& radii);
   // highQuality: Embree's SAH builder with spatial splits for final renders.
