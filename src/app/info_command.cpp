@@ -7,6 +7,7 @@
 #include "app/commands.h"
 #include "app/scene_setup.h"
 #include "core/version.h"
+#include "scene/mtl_parser.h"
 
 namespace illum {
 
@@ -77,6 +78,12 @@ void printTexture(std::ostream& out, const char* slot, const std::optional<Textu
   }
 }
 
+bool anyTextureMap(const Model& model) {
+  bool any = false;
+  for (MtlMaterial m : model.materials) forEachTextureMap(m, [&](TextureMap&) { any = true; });
+  return any;
+}
+
 }  // namespace
 
 int runInfo(const InfoOptions& opt) {
@@ -94,7 +101,16 @@ int runInfo(const InfoOptions& opt) {
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
   try {
+    // info reports counts and bounds: the OBJ's faces are counted, no mesh is built. Texture
+    // maps need the mesh (their checks look at each triangle's vt; `disp` displaces it), so a
+    // model with any map is loaded again in full.
+    load.buildMesh = false;
     loadPreparedScene(scene, load, diagnostics);
+    if (anyTextureMap(scene.model)) {
+      diagnostics = Diagnostics();
+      load.buildMesh = true;
+      loadPreparedScene(scene, load, diagnostics);
+    }
     loadTextures(scene, diagnostics);
   } catch (const LoadError& e) {
     std::cerr << "illum: error: " << e.what() << '\n';
@@ -112,8 +128,7 @@ int runInfo(const InfoOptions& opt) {
                      obj.texcoords.size(), obj.normals.size(), obj.paramVertices.size(),
                      obj.vertexColors.empty() ? "" : " (with vertex colours)");
   out << fmt::format("  elements  {} faces -> {} triangles, {} lines, {} point statements\n",
-                     obj.faces.size(), model.mesh.triangleCount(), obj.lines.size(),
-                     obj.points.size());
+                     model.faceCount, model.triangleCount, obj.lines.size(), obj.points.size());
   if (!model.bounds.empty())
     out << fmt::format("  bounds    ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n",
                        model.bounds.lo.x, model.bounds.lo.y, model.bounds.lo.z, model.bounds.hi.x,
@@ -164,9 +179,7 @@ int runInfo(const InfoOptions& opt) {
   }
 
   out << fmt::format("materials   {} (policy '{}')\n", model.materials.size(), kPolicyName);
-  std::vector<size_t> triangles(model.materials.size(), 0);
-  for (uint32_t id : model.mesh.materialIds)
-    if (id < triangles.size()) ++triangles[id];
+  const std::vector<size_t>& triangles = model.trianglesPerMaterial;
   for (size_t i = 0; i < model.materials.size(); ++i) {
     const MtlMaterial& m = model.materials[i];
     const MaterialInterpretation& interp = scene.interpretations[i];
@@ -203,8 +216,8 @@ int runInfo(const InfoOptions& opt) {
     }
   }
   size_t emissive = 0;
-  for (size_t t = 0; t < model.mesh.triangleCount(); ++t)
-    emissive += scene.interpretations[model.mesh.materialIds[t]].params.emissive();
+  for (size_t i = 0; i < model.materials.size(); ++i)
+    if (scene.interpretations[i].params.emissive()) emissive += triangles[i];
   out << fmt::format("lights      {} emissive triangles, {} scene-file lights\n", emissive,
                      scene.description.lights.size());
   auto all = diagnostics.all();

@@ -1,5 +1,6 @@
 #include "scene/mesh_builder.h"
 
+#include <bit>
 #include <cmath>
 #include <unordered_map>
 
@@ -16,11 +17,17 @@ namespace {
 
 // Accumulators for generated normals: one per (position, smoothing group). Most positions see
 // a single group, so the first one lives in flat arrays and only extra groups go to a map.
+// The per-position arrays are allocated on first use: meshes without smoothing never pay for
+// them.
 class SmoothNormals {
  public:
-  explicit SmoothNormals(size_t positions) : group_(positions, 0), slot_(positions, -1) {}
+  explicit SmoothNormals(size_t positions) : positions_(positions) {}
 
   int32_t slot(uint32_t position, int32_t group) {
+    if (group_.empty()) {
+      group_.assign(positions_, 0);
+      slot_.assign(positions_, -1);
+    }
     if (group_[position] == group) return slot_[position];
     if (group_[position] == 0) {
       group_[position] = group;
@@ -35,6 +42,7 @@ class SmoothNormals {
   std::vector<Vec3f> sums;
 
  private:
+  size_t positions_;
   std::vector<int32_t> group_;
   std::vector<int32_t> slot_;
   std::unordered_map<uint64_t, int32_t> extra_;
@@ -49,7 +57,9 @@ class SmoothNormals {
 TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& options,
                                Bounds3f* boundsOut) {
   TriangleMesh mesh;
-  mesh.positions = obj.positions;
+  // One spare element: Embree may then read the positions in place (RayScene::addTriangles).
+  mesh.positions.reserve(obj.positions.size() + 1);
+  mesh.positions.assign(obj.positions.begin(), obj.positions.end());
   mesh.texcoords = obj.texcoords;
   // Given normals first, normalised; zero-length ones are unusable (-1 at the corners).
   mesh.normals.reserve(obj.normals.size());
@@ -69,8 +79,9 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
   mesh.faceIds.reserve(triangleEstimate);
 
   SmoothNormals smooth(obj.positions.size());
-  std::vector<int32_t> cornerSlot;  // per emitted corner: smoothing slot or -1
-  cornerSlot.reserve(triangleEstimate * 3);
+  // Per emitted corner: smoothing slot or -1; allocated at the first smoothed face.
+  std::vector<int32_t> cornerSlot;
+  bool anySmooth = false;
   std::vector<Vec3f> poly;
   std::vector<std::array<uint32_t, 3>> tris;
   std::vector<int32_t> faceSlots;
@@ -95,7 +106,11 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
     // Smoothing (§1.9): without vn, corners of faces in group g > 0 get the angle-weighted
     // average of the facet normals of the faces sharing the position in the same group.
     const bool smoothFace = !f.hasNormals && f.state.smoothingGroup != 0;
-    int32_t slots[3] = {-1, -1, -1};
+    if (smoothFace && !anySmooth) {
+      anySmooth = true;
+      cornerSlot.reserve(triangleEstimate * 3);
+      cornerSlot.assign(mesh.indices.size(), -1);
+    }
     if (smoothFace) {
       Vec3f fn = normalize(newellNormal(poly));
       faceSlots.resize(n);
@@ -116,8 +131,7 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
         int32_t ni = -1;
         if (f.hasNormals && normalUsable[size_t(k.vn)]) ni = k.vn;
         mesh.normalIndices.push_back(ni);
-        slots[j] = smoothFace ? faceSlots[t[size_t(j)]] : -1;
-        cornerSlot.push_back(slots[j]);
+        if (anySmooth) cornerSlot.push_back(smoothFace ? faceSlots[t[size_t(j)]] : -1);
       }
       mesh.materialIds.push_back(material);
       mesh.faceIds.push_back(uint32_t(fi));
@@ -150,6 +164,44 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
   }
   if (boundsOut) *boundsOut = bounds;
   return mesh;
+}
+
+FaceTotals countFaces(const ObjData& obj, const MeshBuildOptions& options, size_t materialCount,
+                      Bounds3f* boundsOut) {
+  FaceTotals t;
+  t.trianglesPerMaterial.assign(materialCount, 0);
+  t.untexturedTrianglesPerMaterial.assign(materialCount, 0);
+  auto slot = [&](int32_t material) -> size_t {
+    size_t m = 0;
+    if (material >= 0 && size_t(material) < options.materialMap.size())
+      m = options.materialMap[size_t(material)];
+    return m < materialCount ? m : 0;
+  };
+  Bounds3f bounds;
+  for (const Face& f : obj.faces) {
+    const size_t n = f.cornerCount - 2, m = slot(f.state.material);
+    t.trianglesPerMaterial[m] += n;
+    if (!f.hasTexcoords) t.untexturedTrianglesPerMaterial[m] += n;
+    t.triangles += n;
+    if (boundsOut)
+      for (uint32_t k = 0; k < f.cornerCount; ++k)
+        bounds.extend(obj.positions[size_t(obj.corners[f.firstCorner + k].v)]);
+  }
+  const ObjData::CountedFaces& c = obj.counted;
+  t.faces = obj.faces.size() + c.faces;
+  for (size_t i = 0; i < c.triangles.size(); ++i) {
+    const size_t m = slot(int32_t(i) - 1);
+    t.trianglesPerMaterial[m] += c.triangles[i];
+    t.untexturedTrianglesPerMaterial[m] += c.trianglesWithoutTexcoords[i];
+    t.triangles += c.triangles[i];
+  }
+  if (boundsOut) {
+    for (size_t w = 0; w < c.positionsUsed.size(); ++w)
+      for (uint64_t bits = c.positionsUsed[w]; bits; bits &= bits - 1)
+        bounds.extend(obj.positions[w * 64 + size_t(std::countr_zero(bits))]);
+    *boundsOut = bounds;
+  }
+  return t;
 }
 
 }  // namespace illum

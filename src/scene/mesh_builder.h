@@ -23,6 +23,18 @@ struct MeshBuildOptions {
 TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& options,
                                Bounds3f* bounds = nullptr);
 
+// What buildTriangleMesh would make of the faces, without making it: faces and triangles in all,
+// triangles per material (index = MeshBuildOptions::materialMap's values, `materialCount`
+// entries; the same fallback to 0) and those without texture coordinates. Covers the stored
+// faces and the counted ones (ObjData::counted). `bounds` as buildTriangleMesh's.
+struct FaceTotals {
+  size_t faces = 0, triangles = 0;
+  std::vector<size_t> trianglesPerMaterial;
+  std::vector<size_t> untexturedTrianglesPerMaterial;
+};
+FaceTotals countFaces(const ObjData& obj, const MeshBuildOptions& options, size_t materialCount,
+                      Bounds3f* bounds = nullptr);
+
 float srgbDecodeVertexColor(float v);
 
 }  // namespace illum

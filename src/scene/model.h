@@ -33,6 +33,9 @@ struct TriangleMesh {
 struct LoadOptions {
   std::vector<std::filesystem::path> searchPaths;  // --search-path, after MTL and OBJ dirs
   int threads = 0;                                 // 0 = all cores; the result never depends on it
+  // false: no TriangleMesh (Model::mesh stays empty) and the OBJ's plain faces are only counted
+  // (ObjParseOptions::storeFaces): for reports that need counts and bounds, not geometry.
+  bool buildMesh = true;
 };
 
 // Thrown only when the main OBJ itself cannot be read (exit code 2). Everything else (missing
@@ -48,8 +51,12 @@ struct Model {
   // Materials used by the mesh, index = TriangleMesh::materialIds. Index 0 is always the default
   // white material (faces before any usemtl, unknown names), named "(default)".
   std::vector<MtlMaterial> materials;
-  TriangleMesh mesh;
-  Bounds3f bounds;  // of the positions referenced by faces
+  TriangleMesh mesh;  // empty when loaded with LoadOptions::buildMesh = false
+  Bounds3f bounds;    // of the positions referenced by faces
+  // Faces and the triangles they become, in all and per Model::materials index (those without
+  // vt too), whether or not the mesh was built.
+  size_t faceCount = 0, triangleCount = 0;
+  std::vector<size_t> trianglesPerMaterial, untexturedTrianglesPerMaterial;
 };
 
 // The MTL file a material of the model was read from: the first library that defines its name

@@ -64,7 +64,10 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
 
   Model model;
   model.objPath = objPath;
-  model.obj = parseObjFile(objPath, diagnostics, options.threads);
+  ObjParseOptions parse;
+  parse.threads = options.threads;
+  parse.storeFaces = options.buildMesh;
+  model.obj = parseObjFile(objPath, diagnostics, parse);
   const std::string objName = objPath.string();
   const fs::path objDir = directoryOf(objPath);
   const std::vector<fs::path> mtlDirs = withSearchPaths({objDir}, options);
@@ -159,7 +162,13 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
     model.materials.push_back(*found);
   }
 
-  model.mesh = buildTriangleMesh(model.obj, build, &model.bounds);
+  FaceTotals totals = countFaces(model.obj, build, model.materials.size(),
+                                 options.buildMesh ? nullptr : &model.bounds);
+  model.faceCount = totals.faces;
+  model.triangleCount = totals.triangles;
+  model.trianglesPerMaterial = std::move(totals.trianglesPerMaterial);
+  model.untexturedTrianglesPerMaterial = std::move(totals.untexturedTrianglesPerMaterial);
+  if (options.buildMesh) model.mesh = buildTriangleMesh(model.obj, build, &model.bounds);
   return model;
 }
 

@@ -100,6 +100,19 @@ struct ObjData {
   };
   std::vector<LibraryRef> materialLibraries;
 
+  // Faces that were read but not stored in `faces`/`corners` (ObjParseOptions::storeFaces =
+  // false; all zero/empty otherwise): plain `f` statements with absolute indices, every one of
+  // them valid (when any index is out of range the parser stores all faces instead).
+  struct CountedFaces {
+    uint64_t faces = 0;
+    // Index = material + 1 (0: faces before any usemtl); size = materialNames.size() + 1 when
+    // any face was counted. Triangles are cornerCount - 2 per face.
+    std::vector<uint64_t> triangles;
+    std::vector<uint64_t> trianglesWithoutTexcoords;  // same index: faces without vt
+    std::vector<uint64_t> positionsUsed;  // bit i (word i / 64): position i is a corner of one
+  };
+  CountedFaces counted;
+
   // Free-form geometry (cstype, deg, bmat, step, curv, curv2, surf, parm, trim, hole, scrv, sp,
   // end, con), display/render attributes (bevel, c_interp, d_interp, lod, shadow_obj, trace_obj,
   // ctech, stech, maplib, usemap), `call`, `csh` (never executed) and superseded 2.11 statements.

@@ -105,6 +105,17 @@ struct Chunk {
   ElementState state;                 // state at the end of the chunk (local encoding)
   bool sawCall = false;               // a `call` statement that was not expanded yet (§1.3)
 
+  // Modes (ObjParseOptions): count fast-path faces instead of storing them; drop parsed pages of
+  // the text (a file mapping) from the process as the parse moves on.
+  bool countFaces = false;
+  bool releaseText = false;
+  // Counted faces. Triangles by material slot: 0 = inherited state, m + 2 = local material m
+  // (so 1 = no usemtl yet); the merge maps the slots to final material indices.
+  uint64_t countedFaces = 0;
+  std::vector<uint64_t> countedTriangles, countedWithoutVt;
+  std::vector<uint64_t> countedUsed;  // bitmap of absolute position indices
+  uint32_t countedLimit[3] = {0, 0, 0};
+
   // merge bookkeeping (keep lists empty = every element kept)
   std::vector<uint8_t> faceKeep, lineKeep, pointKeep;
   size_t keptFaces = 0, keptLines = 0, keptPoints = 0;
@@ -157,7 +168,10 @@ class ChunkParser {
     reserveFromSample(c_.begin, firstChunk ? textEnd_ : c_.end);
     const char* p = c_.begin;
     uint32_t line = 1;
+    const char* released = c_.begin;  // text before this was dropped (releaseText)
     while (p < c_.end) {
+      if (c_.releaseText && size_t(p - released) >= kReleaseStep)
+        released = releaseText(released, p);
       if (const char* next = fastStatement(p, line)) {
         p = next;
         ++line;
@@ -175,9 +189,23 @@ class ChunkParser {
       p = le < c_.end ? le + 1 : c_.end;
     }
     c_.lineCount = line - 1;
+    if (c_.releaseText) releaseText(released, c_.end);
   }
 
  private:
+  static constexpr size_t kReleaseStep = size_t(4) << 20;
+
+  // Drops the whole pages of [from, to) from the process's memory: they are the file's own
+  // pages of a private read-only mapping, so the kernel reads them back from the page cache if
+  // anything (a diagnostic, a neighbouring chunk) touches them again. Returns where it stopped.
+  static const char* releaseText(const char* from, const char* to) {
+    const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
+    const uintptr_t b = (uintptr_t(from) + page - 1) & ~(page - 1);
+    const uintptr_t e = uintptr_t(to) & ~(page - 1);
+    if (e <= b) return from;
+    ::madvise(reinterpret_cast<void*>(b), e - b, MADV_DONTNEED);
+    return reinterpret_cast<const char*>(e);
+  }
   const char* textBegin_;
   const char* textEnd_;
   Chunk& c_;
@@ -220,6 +248,10 @@ class ChunkParser {
     reserveHuge(c_.hasColor, scale(nv));
     reserveHuge(c_.texcoords, scale(nvt));
     reserveHuge(c_.normals, scale(nvn));
+    if (c_.countFaces) {  // faces are counted: only the bitmap of used positions grows
+      c_.countedUsed.reserve(scale(nv) / 64 + 1);
+      return;
+    }
     reserveHuge(c_.faces, scale(nf));
     reserveHuge(c_.corners, scale(nc));
   }
@@ -325,6 +357,11 @@ class ChunkParser {
     const char* next = lex::plainLineEnd(q, e);
     const size_t n = c_.corners.size() - first;
     if (!next || n < 3) return decline();
+    if (c_.countFaces) {
+      countFace(first, n, (form & 1) != 0, limit);
+      c_.corners.resize(first);
+      return next;
+    }
     for (int k = 0; k < 3; ++k) c_.indexLimit[k] = std::max(c_.indexLimit[k], limit[k]);
     // Filled in place: a Face assembled on the stack and copied stalls on store forwarding.
     Face& face = c_.faces.emplace_back();
@@ -335,6 +372,27 @@ class ChunkParser {
     face.state = c_.state;
     face.loc.line = line;
     return next;
+  }
+
+  // Count mode: the face at corners [first, first + n) is tallied, not kept.
+  void countFace(size_t first, size_t n, bool hasVt, const uint32_t limit[3]) {
+    for (int k = 0; k < 3; ++k) c_.countedLimit[k] = std::max(c_.countedLimit[k], limit[k]);
+    const int32_t m = c_.state.material;
+    const size_t slot = m == kInherit ? 0 : size_t(m + 2);
+    if (slot >= c_.countedTriangles.size()) {
+      c_.countedTriangles.resize(slot + 1, 0);
+      c_.countedWithoutVt.resize(slot + 1, 0);
+    }
+    c_.countedTriangles[slot] += n - 2;
+    if (!hasVt) c_.countedWithoutVt[slot] += n - 2;
+    ++c_.countedFaces;
+    std::vector<uint64_t>& used = c_.countedUsed;
+    const size_t words = (size_t(limit[0]) + 63) / 64;
+    if (words > used.size()) used.resize(std::max(words, used.size() * 2), 0);
+    for (size_t k = 0; k < n; ++k) {
+      const uint32_t v = uint32_t(c_.corners[first + k].v);
+      used[v >> 6] |= uint64_t(1) << (v & 63);
+    }
   }
 
   void noteAbsolute(int comp, int32_t index) {
@@ -1234,6 +1292,33 @@ void mergePoints(ObjData& obj, const MergeContext& m) {
   }
 }
 
+// Counted faces of all chunks, by final material, and their used positions.
+void mergeCounted(ObjData& obj, std::vector<Chunk>& chunks, const std::vector<Remap>& remaps,
+                  size_t positions) {
+  ObjData::CountedFaces& out = obj.counted;
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    Chunk& c = chunks[i];
+    if (!c.countedFaces) continue;
+    if (out.triangles.empty()) {
+      out.triangles.assign(obj.materialNames.size() + 1, 0);
+      out.trianglesWithoutTexcoords.assign(obj.materialNames.size() + 1, 0);
+      out.positionsUsed.assign((positions + 63) / 64, 0);
+    }
+    out.faces += c.countedFaces;
+    for (size_t slot = 0; slot < c.countedTriangles.size(); ++slot) {
+      const int32_t m = slot == 0   ? remaps[i].inherited.material
+                        : slot == 1 ? -1
+                                    : remaps[i].material[slot - 2];
+      out.triangles[size_t(m + 1)] += c.countedTriangles[slot];
+      out.trianglesWithoutTexcoords[size_t(m + 1)] += c.countedWithoutVt[slot];
+    }
+    // Every counted index is below `positions` (checked before the merge).
+    const size_t words = std::min(c.countedUsed.size(), out.positionsUsed.size());
+    for (size_t w = 0; w < words; ++w) out.positionsUsed[w] |= c.countedUsed[w];
+    c.countedUsed = {};
+  }
+}
+
 template <class F>
 void forChunks(size_t n, int threads, F&& f) {
   if (n == 1 || threads == 1) {
@@ -1518,11 +1603,15 @@ namespace {
 
 // Parses `text` (BOM stripped). Without `calls`, a `call` statement stops after the chunk parse
 // with *needCalls set and nothing reported; with `calls` (the expanded text), lines and
-// diagnostics are mapped back to the files they came from.
+// diagnostics are mapped back to the files they came from. In count mode
+// (!options.storeFaces), a counted face with an index beyond the final counts stops the parse
+// the same way with *needStore set: only stored faces can be validated and dropped.
 ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
-                    int threads, const CallExpansion* calls, bool* needCalls) {
+                    const ObjParseOptions& options, const CallExpansion* calls, bool* needCalls,
+                    bool* needStore) {
   const char* tb = text.data();
   const char* te = tb + text.size();
+  int threads = options.threads;
   if (threads <= 0) threads = tbb::this_task_arena::max_concurrency();
 
   size_t nChunks = 1;
@@ -1538,6 +1627,8 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
       e = std::max(e, b);
       chunks[i].begin = b;
       chunks[i].end = e;
+      chunks[i].countFaces = !options.storeFaces;
+      chunks[i].releaseText = options.textIsFileMapping;
       prev = e;
     }
   }
@@ -1562,6 +1653,13 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
   }
   const Bases& tot = bases[nChunks];
   const size_t counts[3] = {tot.pos, tot.vt, tot.vn};
+  for (const Chunk& c : chunks) {
+    if (c.countedLimit[0] > counts[0] || c.countedLimit[1] > counts[1] ||
+        c.countedLimit[2] > counts[2]) {
+      *needStore = true;
+      return {};
+    }
+  }
   forChunks(nChunks, threads, [&](size_t i) { resolveChunk(chunks[i], bases[i], counts, tb); });
 
   ObjData obj;
@@ -1609,6 +1707,7 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
       obj.unrenderedStatements.back().loc.line += bases[i].line;
     }
   }
+  mergeCounted(obj, chunks, remaps, tot.pos);
 
   // Output offsets of the kept elements. Corners keep file order (faces and lines interleaved).
   std::vector<Out> outs(nChunks + 1);
@@ -1687,9 +1786,20 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
 
 ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
                      int threads) {
+  ObjParseOptions options;
+  options.threads = threads;
+  return parseObjText(input, fileName, diagnostics, options);
+}
+
+ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
+                     const ObjParseOptions& options) {
   std::string_view text = lex::stripBom(input);
-  bool needCalls = false;
-  ObjData obj = parseBuffer(text, fileName, diagnostics, threads, nullptr, &needCalls);
+  ObjParseOptions storing = options;
+  storing.storeFaces = true;
+  bool needCalls = false, needStore = false;
+  ObjData obj = parseBuffer(text, fileName, diagnostics, options, nullptr, &needCalls, &needStore);
+  if (needStore)
+    obj = parseBuffer(text, fileName, diagnostics, storing, nullptr, &needCalls, &needStore);
   if (!needCalls) return obj;
   // §1.3: the text has `call` statements: expand them (single-threaded, files are read here)
   // and parse the expanded text. Warnings of the expansion come first.
@@ -1698,10 +1808,25 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
   for (auto& d : calls.diags)
     diagnostics.warn(calls.files[d.file], int(d.line), int(d.column), std::move(d.message),
                      d.category);
-  return parseBuffer(calls.text, fileName, diagnostics, threads, &calls, nullptr);
+  ObjParseOptions expanded = options;
+  expanded.textIsFileMapping = false;  // the expanded text is ordinary memory
+  storing.textIsFileMapping = false;
+  needStore = false;
+  obj = parseBuffer(calls.text, fileName, diagnostics, expanded, &calls, nullptr, &needStore);
+  if (needStore)
+    obj = parseBuffer(calls.text, fileName, diagnostics, storing, &calls, nullptr, &needStore);
+  return obj;
 }
 
 ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics, int threads) {
+  ObjParseOptions options;
+  options.threads = threads;
+  return parseObjFile(path, diagnostics, options);
+}
+
+ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics,
+                     ObjParseOptions options) {
+  options.textIsFileMapping = false;
   int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) throw LoadError(fmt::format("cannot open OBJ file '{}'", path.string()));
   struct stat st {};
@@ -1712,7 +1837,7 @@ ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics
   size_t size = size_t(st.st_size);
   if (size == 0) {
     ::close(fd);
-    return parseObjText({}, path.string(), diagnostics, threads);
+    return parseObjText({}, path.string(), diagnostics, options);
   }
   void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
   if (map == MAP_FAILED) {
@@ -1723,13 +1848,14 @@ ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics
     while ((n = ::read(fd, tmp, sizeof tmp)) > 0) buf.append(tmp, size_t(n));
     ::close(fd);
     if (n < 0) throw LoadError(fmt::format("cannot read OBJ file '{}'", path.string()));
-    return parseObjText(buf, path.string(), diagnostics, threads);
+    return parseObjText(buf, path.string(), diagnostics, options);
   }
   ::close(fd);
   ::madvise(map, size, MADV_SEQUENTIAL);
   ObjData obj;
   try {
-    obj = parseObjText({static_cast<const char*>(map), size}, path.string(), diagnostics, threads);
+    options.textIsFileMapping = true;
+    obj = parseObjText({static_cast<const char*>(map), size}, path.string(), diagnostics, options);
   } catch (...) {
     ::munmap(map, size);
     throw;

@@ -10,6 +10,18 @@
 
 namespace illum {
 
+struct ObjParseOptions {
+  int threads = 0;  // 0 = all cores, 1 = single-threaded
+  // false: plain faces (the fast path's `f` lines) are counted in ObjData::counted instead of
+  // being stored in ObjData::faces/corners, which then hold only the other faces. For callers
+  // that need counts and bounds but no mesh (illum info); the memory is most of the parse's.
+  bool storeFaces = true;
+  // The text is a private read-only file mapping: pages already parsed may be dropped from the
+  // process (MADV_DONTNEED; they read back from the file if touched again). Internal to
+  // parseObjFile; never set it for text in ordinary memory.
+  bool textIsFileMapping = false;
+};
+
 // Parses OBJ text. `fileName` is used in messages and stored as ObjData::files[0].
 // threads: 0 = all cores, 1 = single-threaded. Small inputs are always parsed on one thread.
 // `call file.obj [args]` (§1.3) reads the file relative to fileName's directory as textual
@@ -18,10 +30,14 @@ namespace illum {
 // statement itself stays in unrenderedStatements (keyword "call", no warning). `csh` never runs.
 ObjData parseObjText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
                      int threads = 0);
+ObjData parseObjText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
+                     const ObjParseOptions& options);
 
 // Reads (memory-maps) and parses a file. Throws LoadError (scene/model.h) only when the file
 // cannot be opened or read.
 ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics, int threads = 0);
+ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics,
+                     ObjParseOptions options);
 
 // Tuning knob for tests: inputs smaller than this many bytes are parsed as one chunk, and no
 // chunk is smaller than it (default 1 MiB). Setting it small forces many chunks.
