@@ -109,6 +109,15 @@ void loadTextures(PreparedScene& scene, Diagnostics& diagnostics) {
 
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   loadTextures(scene, diagnostics);
+  // Once the maps are registered, only maps applied at hits read texture coordinates, and
+  // nothing in a render reads the face ids: without such maps both go before the BVH build,
+  // which is the render's memory peak (12 + 4 bytes per triangle).
+  if (!scene.textures->anyMaps() && !scene.displaced) {
+    TriangleMesh& mesh = scene.model.mesh;
+    std::vector<int32_t>().swap(mesh.texcoordIndices);
+    std::vector<Vec3f>().swap(mesh.texcoords);
+    std::vector<uint32_t>().swap(mesh.faceIds);
+  }
   auto t0 = std::chrono::steady_clock::now();
   const SceneDescription& d = scene.description;
   std::vector<MaterialParams> params;
