@@ -18,21 +18,17 @@
 #include <vector>
 
 #include "accel/ray_scene.h"
+#include "bench_timing.h"
 #include "scene/mesh_builder.h"
 #include "scene/obj_parser.h"
 
 extern char** environ;
 
 using namespace illum;
+using bench::median;
+using bench::now;
 
 namespace {
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 struct Run {
   double wall = 0, cpu = 0, peakMiB = 0;

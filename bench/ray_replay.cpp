@@ -19,19 +19,13 @@
 
 #include "accel/ray_recorder.h"
 #include "app/scene_setup.h"
+#include "bench_timing.h"
 
 using namespace illum;
+using bench::median;
+using bench::now;
 
 namespace {
-
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 constexpr int kPacket = 16;
 
