@@ -152,13 +152,15 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
     vi active = splati(0);
     for (int k = 0; k < count; ++k) active[k] = -1;
 
-    // Gather: the hit, the path, the triangle.
-    V3 p0{}, p1{}, p2{}, dir{}, beta{}, L{}, kd{}, ke{}, prevP{}, ns{};
-    vf bu{}, bv{}, prevPdf{};
-    vi segment{}, prevDelta{}, emissive{}, lightIndex{}, hasN{};
-    vu seed{}, sampleIndex{};
-    for (int k = 0; k < count; ++k) {
-      const uint32_t i = lanes[k];
+    // Gather: the hit, the path, the triangle. Lanes past `count` repeat the last path (their
+    // results are dropped), so they hold ordinary values rather than garbage or denormals.
+    V3 p0, p1, p2, dir, beta, L, kd, ke, prevP, ns{};
+    vf bu, bv, prevPdf;
+    vi segment, prevDelta, emissive, lightIndex, hasN;
+    vu seed, sampleIndex;
+    for (int k = 0; k < kWidth; ++k) {
+      const uint32_t i = lanes[std::min(k, count - 1)];
+      hasN[k] = 0;
       const RayHit& hit = b.hits[i];
       const uint32_t t = hit.primitive;
       setLane(p0, k, mesh.positions[mesh.indices[3 * t]]);
