@@ -1,10 +1,14 @@
-// Renders an image: tiles in parallel, each pixel's samples accumulated by one thread in sample
-// order, so the result is the same bits for any thread count (DESIGN.md §7).
+// Renders an image in passes of whole samples per pixel: tiles in parallel, each pixel's samples
+// accumulated by one thread in sample order into a Film, so the result is the same bits for
+// any thread count, batch size or pass schedule (DESIGN.md §7).
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
+#include <vector>
 
+#include "film/film.h"
 #include "film/image.h"
 #include "integrators/render_scene.h"
 
@@ -18,7 +22,16 @@ struct RenderSettings {
   int threads = 0;  // 0 = all cores
   // Paths each thread traces together (wavefront batch); never changes the image.
   int batchSize = 1024;
+  // Samples per pixel of each pass: 0 = progressive (1, 2, 4, ... up to kMaxPassSpp, then
+  // kMaxPassSpp at a time), N = N at a time. Never changes the image.
+  int passSpp = 0;
 };
+
+inline constexpr int kMaxPassSpp = 32;
+
+// The sample counts at which the passes of a render end: e.g. spp 20 progressive gives
+// 1, 3, 7, 15, 20 (passes of 1, 2, 4, 8, 5 samples).
+std::vector<int> passEnds(int spp, int passSpp);
 
 struct RenderProgress {
   std::atomic<uint64_t> samplesDone{0};
@@ -32,6 +45,25 @@ struct RenderStats {
   int threads = 0;
 };
 
+// Renders passes: keeps its threads, their path batches and texture state from pass to pass.
+class Renderer {
+ public:
+  Renderer(const RenderScene& scene, const RenderSettings& settings);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Adds samples [film.samples(), end) of every pixel to the film. Returns the NaN/Inf samples
+  // dropped.
+  uint64_t renderPass(Film& film, int end, RenderProgress* progress);
+  int threads() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The whole render, pass by pass (settings.passSpp), resolved.
 ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
                       RenderProgress* progress, RenderStats* stats);
 

@@ -71,5 +71,38 @@ TEST(Determinism, ThreadCountAndBatchSizeNeverChangeTheImage) {
   }
 }
 
+// Progressive passes: the image after N samples is the same bits however the samples were cut
+// into passes (one pass, the doubling schedule, passes of 1 or 5), and a Film carried from pass
+// to pass by hand resolves to the same image.
+TEST(Determinism, PassScheduleNeverChangesTheImage) {
+  for (const char* name : {"cornell-spheres", "illum-models", "texture-gallery"}) {
+    const std::string scene =
+        std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml";
+    auto with = [&](int passSpp) {
+      return testing::renderScene(scene, {"render.width=36", "render.height=30", "render.spp=11"},
+                                  [&](RenderSettings& s) { s.passSpp = passSpp; });
+    };
+    const auto reference = with(11);  // one pass
+    for (int passSpp : {0, 1, 5}) {
+      const auto other = with(passSpp);
+      EXPECT_EQ(0, std::memcmp(reference.image.pixels.data(), other.image.pixels.data(),
+                               reference.image.pixels.size() * sizeof(float)))
+          << name << ": passes of " << passSpp;
+    }
+  }
+}
+
+TEST(Determinism, PassEndsCoverTheSamplesInOrder) {
+  EXPECT_EQ(passEnds(20, 0), (std::vector<int>{1, 3, 7, 15, 20}));
+  EXPECT_EQ(passEnds(1, 0), (std::vector<int>{1}));
+  EXPECT_EQ(passEnds(7, 3), (std::vector<int>{3, 6, 7}));
+  // Progressive passes stop growing at kMaxPassSpp samples.
+  const std::vector<int> ends = passEnds(200, 0);
+  for (size_t i = 1; i < ends.size(); ++i) EXPECT_LE(ends[i] - ends[i - 1], kMaxPassSpp);
+  EXPECT_EQ(ends.back(), 200);
+  // Long renders (more passes than doublings fit in an int) end too.
+  EXPECT_EQ(passEnds(1 << 20, 0).back(), 1 << 20);
+}
+
 }  // namespace
 }  // namespace illum
