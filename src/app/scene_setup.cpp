@@ -14,47 +14,6 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-MtlInputs toMtlInputs(const MtlMaterial& m, bool isDefault) {
-  MtlInputs in;
-  in.isDefaultMaterial = isDefault;
-  auto color = [](const std::optional<ColorValue>& c, bool& has, Vec3f& out) {
-    if (c) {
-      has = true;
-      out = c->rgb;
-    }
-  };
-  color(m.Ka, in.hasKa, in.Ka);
-  color(m.Kd, in.hasKd, in.Kd);
-  color(m.Ks, in.hasKs, in.Ks);
-  color(m.Ke, in.hasKe, in.Ke);
-  color(m.Tf, in.hasTf, in.Tf);
-  if (m.illum) {
-    in.hasIllum = true;
-    in.illum = *m.illum;
-  }
-  if (m.Ns) {
-    in.hasNs = true;
-    in.Ns = *m.Ns;
-  }
-  if (m.Ni) {
-    in.hasNi = true;
-    in.Ni = *m.Ni;
-  }
-  if (m.d) {
-    in.hasD = true;
-    in.d = *m.d;
-  }
-  in.dHalo = m.dHalo;
-  if (m.Tr) {
-    in.hasTr = true;
-    in.Tr = *m.Tr;
-  }
-  in.hasMapKd = m.map_Kd.has_value();
-  in.hasRefl = m.reflSphere.has_value();
-  for (const auto& face : m.reflCube) in.hasRefl |= face.has_value();
-  return in;
-}
-
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics) {
   auto t0 = std::chrono::steady_clock::now();
   scene.model = loadModel(scene.description.objPath, options, diagnostics);
@@ -63,7 +22,7 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   scene.interpretations.clear();
   for (size_t i = 0; i < scene.model.materials.size(); ++i) {
     const MtlMaterial& m = scene.model.materials[i];
-    MaterialInterpretation interp = interpretMtl(toMtlInputs(m, i == 0));
+    MaterialInterpretation interp = interpretMtl(mtlInputsOf(m, i == 0));
     for (const auto& w : interp.warnings)
       diagnostics.warn(libraryPathOf(scene.model, m), int(m.loc.line), 0,
                        fmt::format("material '{}': {}", m.name, w), "material-model");
@@ -120,12 +79,10 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   }
   auto t0 = std::chrono::steady_clock::now();
   const SceneDescription& d = scene.description;
-  std::vector<MaterialParams> params;
+  std::vector<MaterialParams> params =
+      shadingMaterials(scene.interpretations, scene.textures.get());
   bool anyEmitter = !d.lights.empty();
-  for (const auto& interp : scene.interpretations) {
-    params.push_back(interp.params);
-    anyEmitter |= interp.params.emissive();
-  }
+  for (const MaterialParams& p : params) anyEmitter |= p.emissive();
 
   Environment env;
   if (d.environment.given && !d.environment.map.empty()) {

@@ -8,6 +8,7 @@
 
 #include "core/diagnostics.h"
 #include "integrators/material_textures.h"
+#include "integrators/materials.h"
 #include "integrators/render_scene.h"
 #include "integrators/renderer.h"
 #include "mtl/illum_table.h"
@@ -15,8 +16,6 @@
 #include "scene/scene_description.h"
 
 namespace illum {
-
-MtlInputs toMtlInputs(const MtlMaterial& material, bool isDefault);
 
 struct PreparedScene {
   SceneDescription description;

@@ -15,12 +15,6 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
   scene->materials = std::move(materials);
   scene->camera = camera;
   scene->textures = textures;
-  if (textures) {
-    for (size_t i = 0; i < scene->materials.size(); ++i) {
-      scene->materials[i].reflectionMap = textures->reflectionOf(uint32_t(i));
-      scene->materials[i].dissolveMapped = textures->maps(uint32_t(i)).d >= 0;
-    }
-  }
   // One pixel's footprint: constant for orthographic cameras, growing with distance for
   // perspective ones (the angle one pixel subtends).
   if (camera.orthographic)

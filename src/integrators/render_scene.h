@@ -35,7 +35,8 @@ struct RenderScene {
   float cameraFootprint = 0, cameraSpread = 0;
 };
 
-// Builds the BVH (high quality) and the light set. `mesh` must outlive the RenderScene.
+// Builds the BVH (high quality) and the light set from the shading materials (materials.h).
+// `mesh` must outlive the RenderScene.
 std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
                                               std::vector<MaterialParams> materials,
                                               const Bounds3f& bounds,

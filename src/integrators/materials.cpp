@@ -1,0 +1,61 @@
+#include "integrators/materials.h"
+
+namespace illum {
+
+MtlInputs mtlInputsOf(const MtlMaterial& m, bool isDefault) {
+  MtlInputs in;
+  in.isDefaultMaterial = isDefault;
+  auto color = [](const std::optional<ColorValue>& c, bool& has, Vec3f& out) {
+    if (c) {
+      has = true;
+      out = c->rgb;
+    }
+  };
+  color(m.Ka, in.hasKa, in.Ka);
+  color(m.Kd, in.hasKd, in.Kd);
+  color(m.Ks, in.hasKs, in.Ks);
+  color(m.Ke, in.hasKe, in.Ke);
+  color(m.Tf, in.hasTf, in.Tf);
+  if (m.illum) {
+    in.hasIllum = true;
+    in.illum = *m.illum;
+  }
+  if (m.Ns) {
+    in.hasNs = true;
+    in.Ns = *m.Ns;
+  }
+  if (m.Ni) {
+    in.hasNi = true;
+    in.Ni = *m.Ni;
+  }
+  if (m.d) {
+    in.hasD = true;
+    in.d = *m.d;
+  }
+  in.dHalo = m.dHalo;
+  if (m.Tr) {
+    in.hasTr = true;
+    in.Tr = *m.Tr;
+  }
+  in.hasMapKd = m.map_Kd.has_value();
+  in.hasRefl = m.reflSphere.has_value();
+  for (const auto& face : m.reflCube) in.hasRefl |= face.has_value();
+  return in;
+}
+
+std::vector<MaterialParams> shadingMaterials(
+    const std::vector<MaterialInterpretation>& interpretations, const SceneTextures* textures) {
+  std::vector<MaterialParams> params;
+  params.reserve(interpretations.size());
+  for (size_t i = 0; i < interpretations.size(); ++i) {
+    MaterialParams p = interpretations[i].params;
+    if (textures) {
+      p.reflectionMap = textures->reflectionOf(uint32_t(i));
+      p.dissolveMapped = textures->maps(uint32_t(i)).d >= 0;
+    }
+    params.push_back(p);
+  }
+  return params;
+}
+
+}  // namespace illum
