@@ -414,9 +414,14 @@ MtlLibrary parseMtlText(std::string_view text, std::string_view fileName,
 }
 
 MtlLibrary parseMtlFile(const std::filesystem::path& path, Diagnostics& diagnostics) {
+  // Only regular files: opening a FIFO would block until someone writes to it.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw LoadError(
+        fmt::format("cannot read MTL file '{}': {}", path.string(),
+                    std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path))
-    throw LoadError(fmt::format("cannot read MTL file '{}'", path.string()));
+  if (!in) throw LoadError(fmt::format("cannot read MTL file '{}'", path.string()));
   std::stringstream ss;
   ss << in.rdbuf();
   MtlLibrary lib = parseMtlText(ss.str(), path.string(), diagnostics);

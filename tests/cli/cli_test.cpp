@@ -1,5 +1,6 @@
 // The commands of README run as a user would: exit codes, messages, files written.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -467,6 +468,21 @@ TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
     EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
         << scene;
   }
+}
+
+// Regression (reliability issue, defect 8): a FIFO given as a file blocked the load forever.
+// Non-regular files are refused: an MTL one is not found (a warning; the render goes on), a
+// scene file one is a load error.
+TEST(Cli, FifosAreRefusedNotWaitedOn) {
+  TempDir dir;
+  dir.write("box.obj", kBox);  // mtllib box.mtl
+  ASSERT_EQ(::mkfifo((dir.path() / "box.mtl").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo((dir.path() / "scene.toml").c_str(), 0600), 0);
+  CommandResult r = run("render box.obj -o out.exr --spp 1 --res 8x8 --progress none", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("'box.mtl' not found"), std::string::npos) << r.output;
+  CommandResult s = run("render scene.toml -o s.exr --spp 1 --res 8x8", dir.path());
+  EXPECT_EQ(s.code, 2) << s.output;
 }
 
 TEST(Cli, ReadmeCommandsWork) {
