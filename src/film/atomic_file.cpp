@@ -8,6 +8,8 @@
 #include <exception>
 #include <system_error>
 
+#include "core/temp_files.h"
+
 namespace fs = std::filesystem;
 
 namespace illum::detail {
@@ -46,6 +48,7 @@ std::string writeAtomically(const fs::path& target, const char* what,
   }
 
   const fs::path tmp = temporarySibling(target);
+  const TemporaryFileGuard guard(tmp);  // a termination signal removes it too
   std::string error;
   try {
     error = write(tmp);

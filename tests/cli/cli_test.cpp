@@ -1,8 +1,11 @@
 // The commands of README run as a user would: exit codes, messages, files written.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -483,6 +486,49 @@ TEST(Cli, FifosAreRefusedNotWaitedOn) {
   EXPECT_NE(r.output.find("'box.mtl' not found"), std::string::npos) << r.output;
   CommandResult s = run("render scene.toml -o s.exr --spp 1 --res 8x8", dir.path());
   EXPECT_EQ(s.code, 2) << s.output;
+}
+
+// Regression (reliability issue, defect 6): SIGTERM, SIGINT or SIGHUP while the EXR is being
+// written left the hidden temporary file behind. The test waits for the temporary to appear,
+// signals the render and checks that nothing but the inputs is left.
+TEST(Cli, TerminationSignalsDuringTheWriteLeaveNoTemporaries) {
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    TempDir dir;
+    dir.write("box.obj", kBox);
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::chdir(dir.path().c_str());
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, 2);
+      ::execl(ILLUM_BINARY, ILLUM_BINARY, "render", "box.obj", "-o", "out.exr", "--res",
+              "2500x2500", "--spp", "1", "--max-depth", "1", "--progress", "none",
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    auto temporaries = [&] {
+      int n = 0;
+      for (const auto& e : fs::directory_iterator(dir.path()))
+        if (e.path().filename().string().find(".tmp-") != std::string::npos) ++n;
+      return n;
+    };
+    bool seen = false;
+    for (int i = 0; i < 60000 && !seen; ++i) {  // up to a minute, in steps of 1 ms
+      seen = temporaries() > 0;
+      if (!seen) ::usleep(1000);
+      int status = 0;
+      if (!seen && ::waitpid(pid, &status, WNOHANG) == pid) break;  // finished first
+    }
+    if (seen) ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(seen) << "the render ended before its temporary file was seen";
+    if (seen) {
+      EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << sig;
+      EXPECT_EQ(temporaries(), 0) << "signal " << sig;
+      EXPECT_FALSE(fs::exists(dir.path() / "out.exr"));
+    }
+  }
 }
 
 TEST(Cli, ReadmeCommandsWork) {
