@@ -25,6 +25,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "core/page_release.h"
 #include "scene/model.h"
 #include "scene/text_lexer.h"
 
@@ -1135,9 +1136,57 @@ bool firstChunkFinal(const MergeContext& m) {
 }
 
 template <class T>
+void freeList(std::vector<T>& v) {
+  std::vector<T>().swap(v);  // (`v = {}` would only clear it and keep the memory)
+}
+
+// Moves a later chunk's list to the end of a result list that has room for it, a block at a
+// time, returning the pages of each block it has passed (copied or skipped) to the kernel as it
+// goes, and frees the list at the end: a list is never held twice, whole. (The release is what
+// makes that true: a list freed only after its copy may be in a heap that keeps the memory.)
+template <class T>
+class ListDrain {
+ public:
+  static constexpr size_t kBlock = (size_t(1) << 20) / sizeof(T) + 1;  // elements per block
+
+  explicit ListDrain(std::vector<T>& from)
+      : from_(from), released_(reinterpret_cast<const char*>(from.data())) {}
+  ~ListDrain() { freeList(from_); }
+  ListDrain(const ListDrain&) = delete;
+  ListDrain& operator=(const ListDrain&) = delete;
+
+  // Appends from[first, last) to `out` (no reallocation: its capacity was reserved), then calls
+  // fix(element) on every appended element.
+  template <class F>
+  void append(std::vector<T>& out, size_t first, size_t last, F&& fix) {
+    while (first < last) {
+      const size_t n = std::min(kBlock, last - first);
+      const size_t at = out.size();
+      out.insert(out.end(), from_.begin() + ptrdiff_t(first), from_.begin() + ptrdiff_t(first + n));
+      for (size_t k = at; k < out.size(); ++k) fix(out[k]);
+      first += n;
+      passed(first);
+    }
+  }
+  void append(std::vector<T>& out, size_t first, size_t last) {
+    append(out, first, last, [](T&) {});
+  }
+  // Everything before element `end` will not be read again.
+  void passed(size_t end) {
+    released_ = releaseConsumedPrefix(released_, reinterpret_cast<const char*>(from_.data() + end),
+                                      kReleaseStep);
+  }
+  const std::vector<T>& list() const { return from_; }
+
+ private:
+  static constexpr size_t kReleaseStep = size_t(1) << 20;
+  std::vector<T>& from_;
+  const char* released_;
+};
+
+template <class T>
 void append(std::vector<T>& out, std::vector<T>& from) {
-  out.insert(out.end(), from.begin(), from.end());
-  from = {};  // free the chunk's copy early
+  ListDrain<T>(from).append(out, 0, from.size());
 }
 
 void mergeVertices(ObjData& obj, const MergeContext& m, bool anyColor) {
@@ -1174,14 +1223,15 @@ void mergeCorners(std::vector<Corner>& out, const MergeContext& m) {
     const bool inPlace = i == 0;  // the first chunk's corners are `out` itself
     const size_t n = inPlace ? out.size() : c.corners.size();
     size_t w = 0, rd = 0;
+    std::optional<ListDrain<Corner>> drain;  // later chunks: copied, then freed
+    if (!inPlace) drain.emplace(c.corners);
     auto keep = [&](size_t from, size_t to) {
       if (inPlace) {
         if (w != from)
           std::memmove(out.data() + w, out.data() + from, (to - from) * sizeof(Corner));
         w += to - from;
       } else {
-        out.insert(out.end(), c.corners.begin() + ptrdiff_t(from),
-                   c.corners.begin() + ptrdiff_t(to));
+        drain->append(out, from, to);
       }
     };
     for (auto [first, count] : c.droppedCorners) {
@@ -1190,7 +1240,6 @@ void mergeCorners(std::vector<Corner>& out, const MergeContext& m) {
     }
     keep(rd, n);
     if (inPlace) out.resize(w);
-    c.corners = {};
   }
 }
 
@@ -1239,16 +1288,16 @@ void mergeElements(std::vector<E>& out, std::vector<E> Chunk::*list,
       out.resize(w);
       continue;
     }
-    std::vector<E>& src = c.*list;
-    if (keep.empty()) {  // all kept: a bulk copy, then the fields are fixed where they landed
-      const size_t at = out.size();
-      out.insert(out.end(), src.begin(), src.end());
-      for (size_t k = at; k < out.size(); ++k) finish(out[k]);
+    ListDrain<E> src(c.*list);
+    const size_t n = src.list().size();
+    if (keep.empty()) {  // all kept: block copies, then the fields are fixed where they landed
+      src.append(out, 0, n, finish);
     } else {
-      for (size_t k = 0; k < src.size(); ++k)
-        if (keep[k]) finish(out.emplace_back(src[k]));
+      for (size_t k = 0; k < n; ++k) {
+        if (keep[k]) finish(out.emplace_back(src.list()[k]));
+        if ((k + 1) % ListDrain<E>::kBlock == 0) src.passed(k + 1);
+      }
     }
-    src = {};
   }
 }
 
@@ -1287,8 +1336,8 @@ void mergePoints(ObjData& obj, const MergeContext& m) {
       finish(s);
       obj.points.push_back(s);
     }
-    c.points = {};
-    c.pointIndices = {};
+    freeList(c.points);
+    freeList(c.pointIndices);
   }
 }
 
@@ -1315,7 +1364,7 @@ void mergeCounted(ObjData& obj, std::vector<Chunk>& chunks, const std::vector<Re
     // Every counted index is below `positions` (checked before the merge).
     const size_t words = std::min(c.countedUsed.size(), out.positionsUsed.size());
     for (size_t w = 0; w < words; ++w) out.positionsUsed[w] |= c.countedUsed[w];
-    c.countedUsed = {};
+    freeList(c.countedUsed);
   }
 }
 
