@@ -72,6 +72,9 @@ int runRender(const RenderOptions& opt) {
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
   load.threads = d.render.threads;
+  // Rendering needs only the triangle mesh: the OBJ's own copies of the bulk data (the per-face
+  // and per-corner records and the vertex lists) go while the mesh is built, before the BVH.
+  load.releaseObjBulkData = true;
   try {
     loadPreparedScene(scene, load, diagnostics);
   } catch (const LoadError& e) {
@@ -79,9 +82,6 @@ int runRender(const RenderOptions& opt) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitLoad;
   }
-  // Rendering needs only the triangle mesh: drop the OBJ's own copies of the bulk data (the
-  // per-face and per-corner records and the vertex lists) before the BVH is built.
-  releaseObjBulkData(scene.model.obj);
   try {
     buildRender(scene, diagnostics);
   } catch (const LoadError& e) {

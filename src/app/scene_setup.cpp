@@ -71,19 +71,6 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   }
 }
 
-void releaseObjBulkData(ObjData& obj) {
-  auto release = [](auto& v) { std::decay_t<decltype(v)>().swap(v); };
-  release(obj.positions);
-  release(obj.weights);
-  release(obj.vertexColors);
-  release(obj.hasVertexColor);
-  release(obj.texcoords);
-  release(obj.normals);
-  release(obj.corners);
-  release(obj.faces);
-  release(obj.pointIndices);
-}
-
 RenderSettings renderSettings(const RenderDesc& r) {
   RenderSettings s;
   s.width = r.width;

@@ -35,10 +35,6 @@ struct PreparedScene {
 // when the OBJ itself cannot be read.
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);
 
-// Frees the vertex, face and corner lists of an ObjData (everything the triangle mesh has
-// copied or consumed); names, groups, libraries and kept statements stay.
-void releaseObjBulkData(ObjData& obj);
-
 // The renderer's settings from the scene description's [render] section.
 RenderSettings renderSettings(const RenderDesc& render);
 

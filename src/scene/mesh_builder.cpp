@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "core/page_release.h"
 #include "scene/triangulate.h"
 
 namespace illum {
@@ -54,13 +55,64 @@ class SmoothNormals {
 
 }  // namespace
 
-TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& options,
-                               Bounds3f* boundsOut) {
+void releaseObjBulkData(ObjData& obj) {
+  auto release = [](auto& v) { std::decay_t<decltype(v)>().swap(v); };
+  release(obj.positions);
+  release(obj.weights);
+  release(obj.vertexColors);
+  release(obj.hasVertexColor);
+  release(obj.texcoords);
+  release(obj.normals);
+  release(obj.corners);
+  release(obj.faces);
+  release(obj.pointIndices);
+}
+
+namespace {
+
+// The faces and corners already triangulated, returned to the kernel a few MiB at a time
+// (buildTriangleMeshReleasing). Corners are released only when the faces use them in order
+// (as parsed), so that no later face reads a released one.
+class ConsumedFaces {
+ public:
+  ConsumedFaces(ObjData* obj, bool cornersInOrder) : obj_(obj), cornersInOrder_(cornersInOrder) {
+    if (obj_) {
+      faces_ = reinterpret_cast<const char*>(obj_->faces.data());
+      corners_ = reinterpret_cast<const char*>(obj_->corners.data());
+    }
+  }
+  // Faces before `face` are done.
+  void passed(size_t face) {
+    if (!obj_ || face % kFaces != 0) return;
+    faces_ =
+        releaseConsumedPrefix(faces_, reinterpret_cast<const char*>(obj_->faces.data() + face), 0);
+    if (cornersInOrder_ && face < obj_->faces.size()) {
+      const Corner* next = obj_->corners.data() + obj_->faces[face].firstCorner;
+      corners_ = releaseConsumedPrefix(corners_, reinterpret_cast<const char*>(next), 0);
+    }
+  }
+
+ private:
+  static constexpr size_t kFaces = size_t(1) << 14;  // about 700 KiB of faces, 500 of corners
+  ObjData* obj_;
+  bool cornersInOrder_;
+  const char* faces_ = nullptr;
+  const char* corners_ = nullptr;
+};
+
+// buildTriangleMesh; with `consume` (= &obj), obj's bulk data is released on the way.
+TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Bounds3f* boundsOut,
+                       ObjData* consume) {
   TriangleMesh mesh;
   // One spare element: Embree may then read the positions in place (RayScene::addTriangles).
-  mesh.positions.reserve(obj.positions.size() + 1);
-  mesh.positions.assign(obj.positions.begin(), obj.positions.end());
-  mesh.texcoords = obj.texcoords;
+  // Consuming, the OBJ's positions are taken over at the end when they have that spare room.
+  const size_t positionCount = obj.positions.size();
+  const bool takePositions = consume && obj.positions.capacity() > positionCount;
+  if (!takePositions) {
+    mesh.positions.reserve(positionCount + 1);
+    mesh.positions.assign(obj.positions.begin(), obj.positions.end());
+  }
+  if (!consume) mesh.texcoords = obj.texcoords;
   // Given normals first, normalised; zero-length ones are unusable (-1 at the corners).
   mesh.normals.reserve(obj.normals.size());
   std::vector<uint8_t> normalUsable(obj.normals.size());
@@ -71,7 +123,14 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
   }
 
   size_t triangleEstimate = 0;
-  for (const Face& f : obj.faces) triangleEstimate += f.cornerCount - 2;
+  bool cornersInOrder = true;
+  for (size_t fi = 0; fi < obj.faces.size(); ++fi) {
+    const Face& f = obj.faces[fi];
+    triangleEstimate += f.cornerCount - 2;
+    if (fi > 0 && f.firstCorner < obj.faces[fi - 1].firstCorner + obj.faces[fi - 1].cornerCount)
+      cornersInOrder = false;
+  }
+  ConsumedFaces consumed(consume, cornersInOrder);
   mesh.indices.reserve(triangleEstimate * 3);
   mesh.normalIndices.reserve(triangleEstimate * 3);
   mesh.texcoordIndices.reserve(triangleEstimate * 3);
@@ -88,6 +147,7 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
   Bounds3f bounds;
 
   for (size_t fi = 0; fi < obj.faces.size(); ++fi) {
+    consumed.passed(fi);
     const Face& f = obj.faces[fi];
     const Corner* c = obj.corners.data() + f.firstCorner;
     const uint32_t n = f.cornerCount;
@@ -151,8 +211,8 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
     if (cornerSlot[i] >= 0) mesh.normalIndices[i] = slotIndex[size_t(cornerSlot[i])];
 
   if (!obj.vertexColors.empty()) {
-    mesh.vertexColors.resize(obj.positions.size(), Vec3f(1.0f));
-    for (size_t i = 0; i < obj.positions.size(); ++i) {
+    mesh.vertexColors.resize(positionCount, Vec3f(1.0f));
+    for (size_t i = 0; i < positionCount; ++i) {
       bool has = i < obj.hasVertexColor.size() && obj.hasVertexColor[i];
       if (!has) continue;
       Vec3f c = obj.vertexColors[i];
@@ -163,7 +223,24 @@ TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& optio
     }
   }
   if (boundsOut) *boundsOut = bounds;
+  if (consume) {
+    if (takePositions) mesh.positions = std::move(consume->positions);
+    mesh.texcoords = std::move(consume->texcoords);
+    releaseObjBulkData(*consume);
+  }
   return mesh;
+}
+
+}  // namespace
+
+TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& options,
+                               Bounds3f* bounds) {
+  return buildMesh(obj, options, bounds, nullptr);
+}
+
+TriangleMesh buildTriangleMeshReleasing(ObjData& obj, const MeshBuildOptions& options,
+                                        Bounds3f* bounds) {
+  return buildMesh(obj, options, bounds, &obj);
 }
 
 FaceTotals countFaces(const ObjData& obj, const MeshBuildOptions& options, size_t materialCount,

@@ -23,6 +23,17 @@ struct MeshBuildOptions {
 TriangleMesh buildTriangleMesh(const ObjData& obj, const MeshBuildOptions& options,
                                Bounds3f* bounds = nullptr);
 
+// Frees the vertex, face and corner lists of an ObjData (everything the triangle mesh has
+// copied or consumed); names, groups, libraries and kept statements stay.
+void releaseObjBulkData(ObjData& obj);
+
+// The same mesh as buildTriangleMesh, leaving `obj` as releaseObjBulkData does; on the way the
+// memory of the faces and corners already triangulated goes back to the kernel and the
+// positions and texture coordinates move into the mesh, so the build never holds the OBJ's
+// bulk data and the mesh both in full.
+TriangleMesh buildTriangleMeshReleasing(ObjData& obj, const MeshBuildOptions& options,
+                                        Bounds3f* bounds = nullptr);
+
 // What buildTriangleMesh would make of the faces, without making it: faces and triangles in all,
 // triangles per material (index = MeshBuildOptions::materialMap's values, `materialCount`
 // entries; the same fallback to 0) and those without texture coordinates. Covers the stored

@@ -36,6 +36,10 @@ struct LoadOptions {
   // false: no TriangleMesh (Model::mesh stays empty) and the OBJ's plain faces are only counted
   // (ObjParseOptions::storeFaces): for reports that need counts and bounds, not geometry.
   bool buildMesh = true;
+  // true: Model::obj keeps no vertex, face or corner lists (releaseObjBulkData in
+  // scene/mesh_builder.h); they are released while the mesh is built, which then never holds
+  // them and the mesh both in full. For callers that need only the mesh (a render).
+  bool releaseObjBulkData = false;
 };
 
 // Thrown only when the main OBJ itself cannot be read (exit code 2). Everything else (missing

@@ -168,7 +168,10 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   model.triangleCount = totals.triangles;
   model.trianglesPerMaterial = std::move(totals.trianglesPerMaterial);
   model.untexturedTrianglesPerMaterial = std::move(totals.untexturedTrianglesPerMaterial);
-  if (options.buildMesh) model.mesh = buildTriangleMesh(model.obj, build, &model.bounds);
+  if (options.buildMesh && options.releaseObjBulkData)
+    model.mesh = buildTriangleMeshReleasing(model.obj, build, &model.bounds);
+  else if (options.buildMesh)
+    model.mesh = buildTriangleMesh(model.obj, build, &model.bounds);
   return model;
 }
 

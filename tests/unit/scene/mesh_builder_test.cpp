@@ -1,6 +1,10 @@
 #include "scene/mesh_builder.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
 
 #include "scene/obj_parser.h"
 
@@ -94,6 +98,83 @@ TEST(MeshBuilder, VertexColoursDecodedFromSrgb) {
   EXPECT_EQ(m.vertexColors[1], Vec3f(1.0f));  // missing = white
   EXPECT_EQ(m.vertexColors[2], Vec3f(0, 1, 0));
   EXPECT_TRUE(build("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").vertexColors.empty());
+}
+
+void expectSameMesh(const TriangleMesh& a, const TriangleMesh& b) {
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.normals, b.normals);
+  EXPECT_EQ(a.texcoords, b.texcoords);
+  EXPECT_EQ(a.vertexColors, b.vertexColors);
+  EXPECT_EQ(a.indices, b.indices);
+  EXPECT_EQ(a.normalIndices, b.normalIndices);
+  EXPECT_EQ(a.texcoordIndices, b.texcoordIndices);
+  EXPECT_EQ(a.materialIds, b.materialIds);
+  EXPECT_EQ(a.faceIds, b.faceIds);
+}
+
+void expectReleased(const ObjData& o) {
+  EXPECT_TRUE(o.positions.empty() && o.weights.empty() && o.vertexColors.empty() &&
+              o.hasVertexColor.empty() && o.texcoords.empty() && o.normals.empty());
+  EXPECT_TRUE(o.corners.empty() && o.faces.empty() && o.pointIndices.empty());
+}
+
+// A grid of quads and triangles with several blocks' worth of faces (the releasing build
+// returns memory 16384 faces at a time): smoothing groups, vt/vn on some faces, vertex
+// colours, materials and polylines between the faces.
+std::string bigGrid() {
+  const int n = 260;
+  std::string t;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      t += (x + y) % 7 == 0 ? fmt::format("v {} {} {} 0.5 0.25 1\n", x, y, (x * y) % 5)
+                            : fmt::format("v {} {} {}\n", x, y, (x * y) % 5);
+  t += "vt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\nvn 0 0 0\nvn 1 0 0\n";
+  for (int y = 0; y + 1 < n; ++y) {
+    t += y % 3 == 0 ? "s 1\nusemtl a\n" : y % 3 == 1 ? "s off\n" : "s 2\nusemtl b\n";
+    for (int x = 0; x + 1 < n; ++x) {
+      const int a = y * n + x + 1, b = a + 1, c = a + n + 1, d = a + n;
+      if (x % 5 == 0)
+        t += fmt::format("f {}/1/1 {}/2/2 {}/3/3\nf {}/1/3 {}/3/1 {}/2/1\n", a, b, c, a, c, d);
+      else if (x % 5 == 1)
+        t += fmt::format("f {} {} {}\nf {} {} {}\n", a, b, c, a, c, d);
+      else
+        t += fmt::format("f {} {} {} {}\n", a, b, c, d);
+      if (x % 97 == 0) t += fmt::format("l {} {} {}\n", a, b, c);
+    }
+  }
+  return t;
+}
+
+TEST(MeshBuilder, ReleasingBuildMakesTheSameMeshAndReleasesTheObj) {
+  Diagnostics d;
+  const ObjData parsed = parseObjText(bigGrid(), "t.obj", d, 1);
+  ASSERT_GT(parsed.faces.size(), 4u << 14);
+  MeshBuildOptions opt;
+  opt.materialMap = {1, 2};
+  Bounds3f b1, b2;
+  const TriangleMesh kept = buildTriangleMesh(parsed, opt, &b1);
+  ObjData o = parsed;
+  const TriangleMesh released = buildTriangleMeshReleasing(o, opt, &b2);
+  expectSameMesh(kept, released);
+  EXPECT_EQ(b1.lo, b2.lo);
+  EXPECT_EQ(b1.hi, b2.hi);
+  expectReleased(o);
+  EXPECT_EQ(o.materialNames, parsed.materialNames);
+  EXPECT_EQ(o.lines.size(), parsed.lines.size());
+  EXPECT_GE(released.positions.capacity(), released.positions.size() + 1);  // Embree's spare
+}
+
+TEST(MeshBuilder, ReleasingBuildWithFacesOutOfCornerOrder) {
+  Diagnostics d;
+  ObjData o = parseObjText(bigGrid(), "t.obj", d, 1);
+  // Later faces first: the corners cannot be released as the faces go.
+  std::reverse(o.faces.begin(), o.faces.end());
+  o.positions.shrink_to_fit();  // no spare element: the positions are copied
+  const TriangleMesh kept = buildTriangleMesh(o, {});
+  const TriangleMesh released = buildTriangleMeshReleasing(o, {});
+  expectSameMesh(kept, released);
+  expectReleased(o);
+  EXPECT_GE(released.positions.capacity(), released.positions.size() + 1);
 }
 
 }  // namespace
