@@ -170,9 +170,13 @@ class ChunkParser {
     const char* p = c_.begin;
     uint32_t line = 1;
     const char* released = c_.begin;  // text before this was dropped (releaseText)
+    const char* mapped = c_.begin;    // text before this was mapped in (releaseText)
+    if (c_.releaseText) mapped = mapText(mapped);
     while (p < c_.end) {
-      if (c_.releaseText && size_t(p - released) >= kReleaseStep)
+      if (c_.releaseText && size_t(p - released) >= kReleaseStep) {
         released = releaseText(released, p);
+        mapped = mapText(mapped);
+      }
       if (const char* next = fastStatement(p, line)) {
         p = next;
         ++line;
@@ -195,6 +199,19 @@ class ChunkParser {
 
  private:
   static constexpr size_t kReleaseStep = size_t(4) << 20;
+
+  // A file mapping's text is mapped in a stretch ahead of the parse (one system call instead of
+  // a page fault per few pages), so that only about two steps of it are resident at a time, not
+  // the whole file. Returns the end of what is mapped: kReleaseStep past `from`, at most the
+  // chunk's end. (Only a hint: where MADV_POPULATE_READ is unknown the pages fault in as read.)
+  const char* mapText(const char* from) const {
+    if (from >= c_.end) return from;
+    const char* to = size_t(c_.end - from) > kReleaseStep ? from + kReleaseStep : c_.end;
+    const uintptr_t page = uintptr_t(::sysconf(_SC_PAGESIZE));
+    const uintptr_t b = uintptr_t(from) & ~(page - 1);
+    ::madvise(reinterpret_cast<void*>(b), uintptr_t(to) - b, MADV_POPULATE_READ);
+    return to;
+  }
 
   // Drops the whole pages of [from, to) from the process's memory: they are the file's own
   // pages of a private read-only mapping, so the kernel reads them back from the page cache if
@@ -1888,7 +1905,9 @@ ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics
     ::close(fd);
     return parseObjText({}, path.string(), diagnostics, options);
   }
-  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  // Not MAP_POPULATE: the parse maps the text in stretch by stretch (ChunkParser::mapText) and
+  // drops what it has read, so that the whole file is never resident at once.
+  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
   if (map == MAP_FAILED) {
     // not mappable (pipe, special file): read it
     std::string buf;
