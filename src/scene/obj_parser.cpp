@@ -1893,12 +1893,16 @@ ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics
 ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics,
                      ObjParseOptions options) {
   options.textIsFileMapping = false;
-  int fd = ::open(path.c_str(), O_RDONLY);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; anything but a regular file is
+  // refused (a FIFO or device would block or never end).
+  int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) throw LoadError(fmt::format("cannot open OBJ file '{}'", path.string()));
   struct stat st {};
-  if (::fstat(fd, &st) != 0 || S_ISDIR(st.st_mode)) {
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    throw LoadError(fmt::format("cannot read OBJ file '{}'", path.string()));
+    throw LoadError(
+        fmt::format("cannot read OBJ file '{}'{}", path.string(),
+                    S_ISDIR(st.st_mode) ? ": it is a directory" : ": not a regular file"));
   }
   size_t size = size_t(st.st_size);
   if (size == 0) {

@@ -475,7 +475,7 @@ TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
 
 // Regression (reliability issue, defect 8): a FIFO given as a file blocked the load forever.
 // Non-regular files are refused: an MTL one is not found (a warning; the render goes on), a
-// scene file one is a load error.
+// scene file or OBJ one is a load error.
 TEST(Cli, FifosAreRefusedNotWaitedOn) {
   TempDir dir;
   dir.write("box.obj", kBox);  // mtllib box.mtl
@@ -486,6 +486,12 @@ TEST(Cli, FifosAreRefusedNotWaitedOn) {
   EXPECT_NE(r.output.find("'box.mtl' not found"), std::string::npos) << r.output;
   CommandResult s = run("render scene.toml -o s.exr --spp 1 --res 8x8", dir.path());
   EXPECT_EQ(s.code, 2) << s.output;
+  ASSERT_EQ(::mkfifo((dir.path() / "pipe.obj").c_str(), 0600), 0);
+  for (const char* command : {"render pipe.obj -o p.exr --spp 1 --res 8x8", "info pipe.obj"}) {
+    CommandResult o = run(command, dir.path());
+    EXPECT_EQ(o.code, 2) << command << ": " << o.output;
+    EXPECT_NE(o.output.find("not a regular file"), std::string::npos) << o.output;
+  }
 }
 
 // Regression (reliability issue, defect 6): SIGTERM, SIGINT or SIGHUP while the EXR is being
