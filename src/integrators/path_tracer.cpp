@@ -398,13 +398,17 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
     scene.rays.intersect(b.rays(), b.live.data(), n, b.hits.data(), coherent);
     coherent = false;
 
-    // Shade grouped by material (a counting sort on the hit's material; misses and light
-    // geometry first): the same material's data stays in cache.
-    counts.assign(materials + 2, 0);
+    // Shade grouped by material (a counting sort on the hit: bucket 0 misses and light
+    // geometry, bucket 1 every hit the SIMD kernel shades, whatever its material, so that its
+    // lanes stay full; then one bucket per other material, whose data then stays in cache).
+    constexpr size_t kMisses = 0, kKernel = 1, kFirstMaterial = 2;
+    counts.assign(materials + kFirstMaterial + 1, 0);
     auto key = [&](uint32_t i) -> size_t {
       const RayHit& h = b.hits[i];
-      if (h.status != RayHit::Status::Hit || h.geometry != scene.meshGeometry) return 0;
-      return 1 + scene.mesh->materialIds[h.primitive];
+      if (h.status != RayHit::Status::Hit || h.geometry != scene.meshGeometry) return kMisses;
+      const uint32_t m = scene.mesh->materialIds[h.primitive];
+      if (m < scene.diffuseKernel.size() && scene.diffuseKernel[m]) return kKernel;
+      return kFirstMaterial + m;
     };
     for (uint32_t i : b.live) ++counts[key(i) + 1];
     for (size_t k = 1; k < counts.size(); ++k) counts[k] += counts[k - 1];
@@ -412,13 +416,12 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
     for (uint32_t i : b.live) b.order[counts[key(i)]++] = i;
 
     b.shadowIds.clear();
-    // Bucket k (material k - 1; 0: misses and lights) is order[end(k - 1), end(k)). Buckets of
-    // materials the SIMD kernel handles go to it whole; the rest are shaded path by path.
+    // Bucket k is order[end(k - 1), end(k)).
     b.next.clear();
-    for (size_t k = 0, begin = 0; k < materials + 1; begin = counts[k], ++k) {
+    for (size_t k = 0, begin = 0; k + 1 < counts.size(); begin = counts[k], ++k) {
       const size_t end = counts[k];
       if (end == begin) continue;
-      if (k > 0 && k - 1 < scene.diffuseKernel.size() && scene.diffuseKernel[k - 1]) {
+      if (k == kKernel) {
         shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), maxDepth, b.next);
         continue;
       }
