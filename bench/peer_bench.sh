@@ -141,21 +141,16 @@ if [ "$HAVE_MITSUBA" = 1 ]; then
     "llvm_ad_rgb, sampler independent, DRJIT_LIBLLVM_PATH=$DRJIT_LIBLLVM_PATH"
 fi
 
+# scene_toml OBJ FROM TO FOV SPP DEPTH [EXTRA]: an illum scene file with the same camera and
+# settings as the Mitsuba side, on stdout.
+scene_toml() {
+  printf 'obj = "%s"\n\n[camera]\nfrom = %s\nto = %s\nfov = %s\n\n' \
+    "$(realpath "$1")" "$(toml_vec "$2")" "$(toml_vec "$3")" "$4"
+  printf '[render]\nwidth = 512\nheight = 512\nspp = %s\nmax_depth = %s\n%s' "$5" "$6" "${7:-}"
+}
+
 if [ -f "$CORNELL_OBJ" ]; then
-  cat >"$TMP/cornell.toml" <<EOF
-obj = "$(realpath "$CORNELL_OBJ")"
-
-[camera]
-from = $(toml_vec "${CORNELL_CAM[0]}")
-to = $(toml_vec "${CORNELL_CAM[1]}")
-fov = ${CORNELL_CAM[2]}
-
-[render]
-width = 512
-height = 512
-spp = 64
-max_depth = 8
-EOF
+  scene_toml "$CORNELL_OBJ" "${CORNELL_CAM[@]}" 64 8 >"$TMP/cornell.toml"
   bench_item "Cornell 512x512 64 spp depth 8" "$TMP/cornell.toml" cornell --obj "$CORNELL_OBJ" \
     --from "${CORNELL_CAM[0]}" --to "${CORNELL_CAM[1]}" --fov "${CORNELL_CAM[2]}" \
     --res 512x512 --spp 64 --max-depth 8
@@ -164,23 +159,8 @@ else
 fi
 
 if [ -f "$ARMADILLO_OBJ" ]; then
-  cat >"$TMP/armadillo.toml" <<EOF
-obj = "$(realpath "$ARMADILLO_OBJ")"
-
-[camera]
-from = $(toml_vec "${ARMADILLO_CAM[0]}")
-to = $(toml_vec "${ARMADILLO_CAM[1]}")
-fov = ${ARMADILLO_CAM[2]}
-
-[render]
-width = 512
-height = 512
-spp = 16
-max_depth = 16
-
-[environment]
-color = [1.0, 1.0, 1.0]
-EOF
+  scene_toml "$ARMADILLO_OBJ" "${ARMADILLO_CAM[@]}" 16 16 \
+    $'\n[environment]\ncolor = [1.0, 1.0, 1.0]\n' >"$TMP/armadillo.toml"
   bench_item "Armadillo 1.38M tris 512x512 16 spp" "$TMP/armadillo.toml" armadillo \
     --obj "$ARMADILLO_OBJ" --from "${ARMADILLO_CAM[0]}" --to "${ARMADILLO_CAM[1]}" \
     --fov "${ARMADILLO_CAM[2]}" --res 512x512 --spp 16 --max-depth 16
