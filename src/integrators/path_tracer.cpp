@@ -12,6 +12,8 @@ constexpr int kRouletteStart = 4;
 // Bound on surfaces a path (or shadow ray) may pass straight through, so that stacks of
 // dissolved sheets cannot loop forever.
 constexpr int kMaxPassThroughs = 256;
+// Meshes above this many triangles (1.5 MB of indices) get their hit triangles prefetched.
+constexpr size_t kPrefetchTriangles = 1 << 17;
 
 // The surface interaction of a mesh hit seen from direction wo (before texture maps).
 SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const Vec3f& wo) {
@@ -410,10 +412,23 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
       if (m < scene.diffuseKernel.size() && scene.diffuseKernel[m]) return kKernel;
       return kFirstMaterial + m;
     };
+    // On large meshes the hit triangles are cache misses at shading: fetch their indices now
+    // and, once the sort below has run, the vertices they name.
+    const bool prefetch = scene.mesh && scene.mesh->triangleCount() > kPrefetchTriangles;
+    if (prefetch)
+      for (uint32_t i : b.live)
+        if (b.hits[i].status == RayHit::Status::Hit && b.hits[i].geometry == scene.meshGeometry)
+          __builtin_prefetch(&scene.mesh->indices[3 * b.hits[i].primitive]);
     for (uint32_t i : b.live) ++counts[key(i) + 1];
     for (size_t k = 1; k < counts.size(); ++k) counts[k] += counts[k - 1];
     b.order.resize(size_t(n));
     for (uint32_t i : b.live) b.order[counts[key(i)]++] = i;
+    if (prefetch)
+      for (uint32_t i : b.live)
+        if (b.hits[i].status == RayHit::Status::Hit && b.hits[i].geometry == scene.meshGeometry)
+          for (int k = 0; k < 3; ++k)
+            __builtin_prefetch(
+                &scene.mesh->positions[scene.mesh->indices[3 * b.hits[i].primitive + k]]);
 
     b.shadowIds.clear();
     // Bucket k is order[end(k - 1), end(k)).
