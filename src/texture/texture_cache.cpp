@@ -155,6 +155,13 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
     return fail(fmt::format("{}: unusable image size {}x{}x{} ({} channels)", sourcePath,
                             spec.width, spec.height, spec.depth, spec.nchannels));
   }
+  if (const int64_t need = textureWorkingBytes(spec.width, spec.height, spec.nchannels);
+      need > kMaxTextureWorkingBytes)
+    return fail(fmt::format(
+        "{}: {}x{} with {} channel(s) is too large to convert: it would need about {:.1f} GiB "
+        "of working memory (the limit is {} GiB); downscale the image",
+        sourcePath, spec.width, spec.height, spec.nchannels, double(need) / double(1 << 30),
+        kMaxTextureWorkingBytes >> 30));
   const bool floatPixels = spec.format.is_floating_point();
 
   CachedTexture result;
@@ -224,14 +231,19 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
       }
       if (!proc.isNoOp()) {
         // RGB = the first three channels; a grey (or grey + alpha) image converts its grey.
-        std::vector<float> rgb(npix * 3);
-        for (size_t i = 0; i < npix; ++i)
-          for (int c = 0; c < 3; ++c)
-            rgb[i * 3 + c] = pixels[i * size_t(nc) + size_t(nc >= 3 ? c : 0)];
-        proc.apply(rgb.data(), npix, 3);
-        for (size_t i = 0; i < npix; ++i)
-          for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
-            pixels[i * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
+        // Block by block through a small RGB buffer, so the conversion adds no image-sized copy.
+        constexpr size_t kBlock = size_t(1) << 16;
+        std::vector<float> rgb(std::min(npix, kBlock) * 3);
+        for (size_t start = 0; start < npix; start += kBlock) {
+          const size_t n = std::min(kBlock, npix - start);
+          for (size_t i = 0; i < n; ++i)
+            for (int c = 0; c < 3; ++c)
+              rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
+          proc.apply(rgb.data(), n, 3);
+          for (size_t i = 0; i < n; ++i)
+            for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
+              pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
+        }
       }
     }
 

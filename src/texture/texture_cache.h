@@ -22,6 +22,15 @@ inline constexpr int kTextureCacheFormatVersion = 1;
 // Largest image accepted (either side / total pixels): bigger headers are rejected, never read.
 inline constexpr int kMaxTextureSide = 1 << 15;
 inline constexpr int64_t kMaxTexturePixels = int64_t(1) << 28;
+// Working memory a conversion may need: the image as float (all its channels) plus OIIO's
+// make_texture copy and mip chain, estimated as 2.5 times that float image. An image whose
+// conversion would need more is refused with a message, never half-converted: 2 GiB allows a
+// 16k x 8k grey or an 8k x 8k RGBA source.
+inline constexpr int64_t kMaxTextureWorkingBytes = int64_t(2) << 30;
+// The estimate above for a source of width x height x channels.
+inline int64_t textureWorkingBytes(int width, int height, int channels) {
+  return int64_t(width) * height * channels * int64_t(sizeof(float)) * 5 / 2;
+}
 
 struct TextureRequest {
   bool colorData = true;   // colour map (map_Ka/Kd/Ks/Ke, refl) vs data map (raw by default)

@@ -3,6 +3,7 @@
 #include "texture/textures.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <cstdint>
 #include <cstdlib>
@@ -488,6 +489,47 @@ TEST_F(Fixture, ReflectionImageLookupUsesImageCoordinates) {
   EXPECT_EQ(sharp.rgb.x, 0.0f);
   TexColor blurred = tex.lookupImage(thread(), id, 0.25f, 0.4f, 0, 0, 0, 0, 0.5f, 0.5f);
   EXPECT_GT(blurred.rgb.x, 0.05f);
+}
+
+// Regression (reliability issue, defect 3): a 16000 x 16000 grey PNG of a few hundred KB took
+// 16 GB of memory to convert (a float copy, then a 3-channel copy, then make_texture's). Its
+// conversion would need more than the working-memory cap, so it is refused from its header,
+// with a message, and the process's peak memory barely moves.
+TEST(TextureCacheTest, TextureBombIsRefusedWithinAMemoryBound) {
+  TexTempDir dir;
+  const std::string f = dir.file("bomb.png");
+  {
+    // Written scanline by scanline: the test itself never holds the image.
+    constexpr int kSide = 16000;
+    auto out = OIIO::ImageOutput::create(f);
+    ASSERT_TRUE(out);
+    ASSERT_TRUE(out->open(f, OIIO::ImageSpec(kSide, kSide, 1, OIIO::TypeDesc::UINT8)));
+    std::vector<unsigned char> row(kSide, 128);
+    for (int y = 0; y < kSide; ++y)
+      ASSERT_TRUE(out->write_scanline(y, 0, OIIO::TypeDesc::UINT8, row.data()));
+    ASSERT_TRUE(out->close());
+  }
+  EXPECT_LT(std::filesystem::file_size(f), 2u << 20) << "a small file";
+  EXPECT_GT(textureWorkingBytes(16000, 16000, 1), kMaxTextureWorkingBytes);
+  struct rusage before {};
+  ::getrusage(RUSAGE_SELF, &before);
+  TextureCache cache(dir.path() / "cache");
+  Textures tex(&cache);
+  Diagnostics diag;
+  EXPECT_EQ(tex.add(makeMap(f), TextureRole::Color, diag), -1);
+  ASSERT_EQ(diag.warningCount(), 1u);
+  EXPECT_NE(diag.all()[0].message.find("too large to convert"), std::string::npos)
+      << diag.all()[0].message;
+  EXPECT_NE(diag.all()[0].message.find("GiB"), std::string::npos);
+  EXPECT_EQ(cache.conversions(), 0u);
+  struct rusage after {};
+  ::getrusage(RUSAGE_SELF, &after);
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 200 * 1024) << "KiB of peak memory added";
+  // A large texture under the cap still converts (4096 x 2048 RGB).
+  const std::string ok = dir.file("large.png");
+  testing::writeImage(ok, 4096, 2048, 3, OIIO::TypeDesc::UINT8,
+                      [](int x, int, int c) { return float((x + c) & 255); });
+  EXPECT_GE(tex.add(makeMap(ok), TextureRole::Color, diag), 0);
 }
 
 }  // namespace
