@@ -4,8 +4,10 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -43,17 +45,63 @@ std::string envOrEmpty(const char* name) {
   return v ? std::string(v) : std::string();
 }
 
-bool directoryWritable(const fs::path& dir) {
+// Why `dir` cannot be our cache ("" when it can). It is created (0700) if missing, must then be
+// a directory owned by us that neither group nor others may write (stat follows symlinks, so a
+// link is judged by what it points to): anyone else able to write there could plant a .tx
+// that our renders would use (reliability issue, defect 4). Finally it must be writable.
+std::string cacheDirectoryProblem(const fs::path& dir) {
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir, ec)) return false;
+  if (!fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    ::chmod(dir.c_str(), 0700);
+  }
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return "not a directory";
+  if (st.st_uid != ::getuid()) return "owned by another user";
+  if (st.st_mode & (S_IWGRP | S_IWOTH)) return "writable by other users";
   fs::path probe = dir / fmt::format(".probe-{}-{}", ::getpid(), std::random_device{}());
   {
     std::ofstream f(probe);
-    if (!f || !(f << "x")) return false;
+    if (!f || !(f << "x")) return "not writable";
   }
   fs::remove(probe, ec);
-  return true;
+  return "";
+}
+
+// The record written next to each .tx when it is made: its size and content hash. A cached
+// .tx is reused only if it still matches (a truncated or replaced file is converted again).
+fs::path sumPathOf(const fs::path& tx) { return fs::path(tx.string() + ".sum"); }
+
+bool writeSum(const fs::path& tx) {
+  std::error_code ec;
+  const auto size = fs::file_size(tx, ec);
+  const auto hash = hashFileContent(tx);
+  if (ec || !hash) return false;
+  const fs::path sum = sumPathOf(tx);
+  const fs::path tmp = fs::path(sum.string() + fmt::format(".{}.tmp", ::getpid()));
+  {
+    std::ofstream f(tmp);
+    if (!f ||
+        !(f << fmt::format("illum-tx {} {} {:016x}\n", kTextureCacheFormatVersion, size, *hash)))
+      return false;
+  }
+  fs::rename(tmp, sum, ec);
+  return !ec;
+}
+
+bool matchesSum(const fs::path& tx) {
+  std::ifstream f(sumPathOf(tx));
+  std::string magic;
+  int version = 0;
+  uintmax_t size = 0;
+  std::string hash;
+  if (!(f >> magic >> version >> size >> hash) || magic != "illum-tx" ||
+      version != kTextureCacheFormatVersion)
+    return false;
+  std::error_code ec;
+  if (fs::file_size(tx, ec) != size || ec) return false;
+  const auto actual = hashFileContent(tx);
+  return actual && fmt::format("{:016x}", *actual) == hash;
 }
 
 std::string sanitizedStem(const std::string& path) {
@@ -115,12 +163,44 @@ std::optional<uint64_t> hashFileContent(const fs::path& path) {
   return mix64(h ^ total);
 }
 
+// Temporaries that a killed conversion left behind (".<name>.<pid>-<n>.tmp.tx", ".sum.<pid>.tmp")
+// are removed once they are a day old: by then no live conversion can own them.
+void sweepStaleTemporaries(const fs::path& dir) {
+  std::error_code ec;
+  const auto dayAgo = fs::file_time_type::clock::now() - std::chrono::hours(24);
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const bool temporary = name.size() > 7 && (name.ends_with(".tmp.tx") || name.ends_with(".tmp"));
+    std::error_code timeError;
+    if (temporary && it->is_regular_file(timeError) &&
+        fs::last_write_time(it->path(), timeError) < dayAgo && !timeError)
+      fs::remove(it->path(), timeError);
+  }
+}
+
 TextureCache::TextureCache(fs::path directory) {
   dir_ = directory.empty() ? defaultDirectory() : std::move(directory);
-  if (!directoryWritable(dir_)) {
-    // Unwritable cache (read-only home, sandbox): a per-user temp directory still works.
-    dir_ = fs::temp_directory_path() / fmt::format("illum-tx-{}", ::getuid());
-    directoryWritable(dir_);
+  std::string problem = cacheDirectoryProblem(dir_);
+  if (problem.empty()) {
+    sweepStaleTemporaries(dir_);
+    return;
+  }
+  // An unusable cache (read-only home, sandbox, someone else's directory): a per-user
+  // directory under the system temp dir, if that one is ours; else a fresh private one.
+  warning_ = fmt::format("texture cache {} is {}", dir_.string(), problem);
+  dir_ = fs::temp_directory_path() / fmt::format("illum-tx-{}", ::getuid());
+  problem = cacheDirectoryProblem(dir_);
+  if (problem.empty()) {
+    warning_ += fmt::format("; using {}", dir_.string());
+    return;
+  }
+  warning_ += fmt::format(", and so is {} ({})", dir_.string(), problem);
+  std::string pattern = (fs::temp_directory_path() / "illum-tx-private-XXXXXX").string();
+  if (::mkdtemp(pattern.data())) {
+    dir_ = pattern;
+    warning_ += fmt::format("; using the private directory {} for this run", dir_.string());
+  } else {
+    warning_ += "; textures cannot be converted";
   }
 }
 
@@ -203,7 +283,7 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
                                              *contentHash, hashString(settings));
   result.txPath = txPath;
 
-  if (fs::is_regular_file(txPath, ec) && fs::file_size(txPath, ec) > 0) {
+  if (fs::is_regular_file(txPath, ec) && matchesSum(txPath)) {
     ++reuses_;
     result.reused = true;
   } else {
@@ -280,6 +360,8 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
       if (!fs::is_regular_file(txPath, ec))
         return fail(fmt::format("{}: cannot write {}", sourcePath, txPath.string()));
     }
+    if (!writeSum(txPath))
+      return fail(fmt::format("{}: cannot write {}", sourcePath, sumPathOf(txPath).string()));
     ++conversions_;
   }
   std::lock_guard lock(mutex_);

@@ -17,7 +17,7 @@
 namespace illum {
 
 // Bumped whenever the .tx layout or conversion changes, so old cache entries are ignored.
-inline constexpr int kTextureCacheFormatVersion = 1;
+inline constexpr int kTextureCacheFormatVersion = 2;  // 2: a .sum record beside each .tx
 
 // Largest image accepted (either side / total pixels): bigger headers are rejected, never read.
 inline constexpr int kMaxTextureSide = 1 << 15;
@@ -73,11 +73,14 @@ class TextureCache {
                                    std::string* error);
 
   const std::filesystem::path& directory() const { return dir_; }
+  // Why the requested directory was not used, and what was used instead ("" when it was).
+  const std::string& directoryWarning() const { return warning_; }
   size_t conversions() const { return conversions_.load(); }  // .tx files written by this cache
   size_t reuses() const { return reuses_.load(); }            // lookups served without writing
 
  private:
   std::filesystem::path dir_;
+  std::string warning_;
   std::atomic<size_t> conversions_{0}, reuses_{0};
   std::mutex mutex_;
   // In-process memo keyed by path + size + mtime + settings, so a file used by several maps is

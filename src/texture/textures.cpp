@@ -76,6 +76,9 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   request.colorData = mtl::isColorRole(role);
   request.colorspace = o.colorspace;
   request.forceSrgb = request.colorData && o.colorCorrection;
+  // An unusable cache directory is said once, not hidden (textures still convert elsewhere).
+  if (!cache_->directoryWarning().empty() && warnedFiles_.insert("cache-directory").second)
+    diagnostics.warn(cache_->directoryWarning(), "texture-cache");
   std::string error;
   auto cached = cache_->get(path, request, &error);
   if (!cached) {

@@ -4,9 +4,13 @@
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <thread>
 
 #include "color/ocio_config.h"
@@ -177,7 +181,7 @@ TEST(TextureCacheTest, SecondRenderReusesAndChangesReconvert) {
 
 TEST(TextureCacheTest, ConcurrentConversionsAreSafe) {
   // Several "renders" (independent caches) convert the same image at once: all succeed and one
-  // complete .tx remains, with no temporary files left.
+  // complete .tx remains with its .sum record, with no temporary files left.
   TexTempDir dir;
   std::string f = dir.file("img.png");
   testing::writeQuadrants(f);
@@ -192,13 +196,77 @@ TEST(TextureCacheTest, ConcurrentConversionsAreSafe) {
     });
   for (auto& t : threads) t.join();
   for (int v : ok) EXPECT_TRUE(v);
-  int files = 0;
+  int tx = 0, sums = 0, other = 0;
   for (auto& e : std::filesystem::directory_iterator(cacheDir)) {
-    ++files;
-    EXPECT_EQ(e.path().extension(), ".tx");
+    const auto ext = e.path().extension();
+    (ext == ".tx" ? tx : ext == ".sum" ? sums : other)++;
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos);
   }
-  EXPECT_EQ(files, 1);
+  EXPECT_EQ(tx, 1);
+  EXPECT_EQ(sums, 1);
+  EXPECT_EQ(other, 0);
+}
+
+// Regression (reliability issue, defect 4): a .tx truncated to 100 bytes, or another image's
+// .tx planted under the expected name, was reused silently. Both now fail the size and content
+// check recorded at conversion and are converted again; lookups see the real image.
+TEST(TextureCacheTest, TruncatedOrPlantedCacheEntriesAreConvertedAgain) {
+  TexTempDir dir;
+  const std::string f = dir.file("quad.png"), other = dir.file("grey.png");
+  testing::writeQuadrants(f);
+  testing::writeGrey8(other, 200);
+  const auto cacheDir = dir.path() / "cache";
+  std::filesystem::path tx, otherTx;
+  {
+    TextureCache cache(cacheDir);
+    std::string error;
+    tx = cache.get(f, TextureRequest{}, &error)->txPath;
+    otherTx = cache.get(other, TextureRequest{}, &error)->txPath;
+  }
+  auto quadrantRed = [&](size_t expectedConversions) {
+    TextureCache cache(cacheDir);
+    Textures tex(&cache);
+    Diagnostics diag;
+    const int id = tex.add(makeMap(f), TextureRole::Color, diag);
+    EXPECT_EQ(cache.conversions(), expectedConversions);
+    TexColor c = tex.lookup(tex.threadInfo(), id, at(0.25f, 0.25f));  // lower left: red
+    return c.rgb.x > 0.9f && c.rgb.y < 0.1f;
+  };
+  EXPECT_TRUE(quadrantRed(0)) << "an intact entry is reused";
+  std::filesystem::resize_file(tx, 100);
+  EXPECT_TRUE(quadrantRed(1)) << "a truncated entry is converted again";
+  std::filesystem::copy_file(otherTx, tx, std::filesystem::copy_options::overwrite_existing);
+  EXPECT_TRUE(quadrantRed(1)) << "a planted entry is converted again";
+  EXPECT_TRUE(quadrantRed(0));
+}
+
+// Regression (defect 4): a cache directory that others can write, or that another user owns, is
+// not used (someone could plant textures there); the warning says so and where textures went.
+TEST(TextureCacheTest, DirectoriesOthersCanWriteAreNotUsed) {
+  TexTempDir dir;
+  const auto open = dir.path() / "open-cache";
+  std::filesystem::create_directories(open);
+  std::filesystem::permissions(open, std::filesystem::perms::all);  // 0777
+  TextureCache cache(open);
+  EXPECT_NE(cache.directory(), open);
+  EXPECT_NE(cache.directoryWarning().find("writable by other users"), std::string::npos)
+      << cache.directoryWarning();
+  // A directory the cache creates itself is private.
+  const auto fresh = dir.path() / "fresh" / "tx";
+  TextureCache created(fresh);
+  EXPECT_EQ(created.directory(), fresh);
+  EXPECT_EQ(created.directoryWarning(), "");
+  EXPECT_EQ(std::filesystem::status(fresh).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_all);
+  if (::getuid() == 0) {  // root can hand a directory to another user
+    const auto foreign = dir.path() / "foreign";
+    std::filesystem::create_directories(foreign);
+    ASSERT_EQ(::chown(foreign.c_str(), 65534, 65534), 0);
+    ::chmod(foreign.c_str(), 0755);
+    TextureCache c(foreign);
+    EXPECT_NE(c.directory(), foreign);
+    EXPECT_NE(c.directoryWarning().find("owned by another user"), std::string::npos);
+  }
 }
 
 TEST(TextureCacheTest, DirectorySelectionAndFallback) {
@@ -530,6 +598,25 @@ TEST(TextureCacheTest, TextureBombIsRefusedWithinAMemoryBound) {
   testing::writeImage(ok, 4096, 2048, 3, OIIO::TypeDesc::UINT8,
                       [](int x, int, int c) { return float((x + c) & 255); });
   EXPECT_GE(tex.add(makeMap(ok), TextureRole::Color, diag), 0);
+}
+
+// Regression (defect 6): a conversion killed by a signal leaves its temporary .tx; temporaries
+// more than a day old are swept when a cache opens the directory, younger ones (a conversion
+// may be running) are kept.
+TEST(TextureCacheTest, StaleTemporariesAreSwept) {
+  TexTempDir dir;
+  const auto cacheDir = dir.path() / "cache";
+  { TextureCache create(cacheDir); }
+  const auto stale = cacheDir / ".img.tx.123-456.tmp.tx", fresh = cacheDir / ".img2.tx.9-9.tmp.tx";
+  const auto keep = cacheDir / "img-0-0.tx";
+  for (const auto& p : {stale, fresh, keep}) std::ofstream(p) << "x";
+  const auto twoDaysAgo = std::filesystem::file_time_type::clock::now() - std::chrono::hours(48);
+  std::filesystem::last_write_time(stale, twoDaysAgo);
+  std::filesystem::last_write_time(keep, twoDaysAgo);
+  TextureCache cache(cacheDir);
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  EXPECT_TRUE(std::filesystem::exists(fresh));
+  EXPECT_TRUE(std::filesystem::exists(keep)) << "cache entries are not temporaries";
 }
 
 }  // namespace
