@@ -86,7 +86,16 @@ std::string writePreview(const fs::path& path, const ImageRGBA& image,
     bool ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     std::string error = ok ? std::string() : oiioError(out.get());
     if (!out->close() && error.empty()) error = oiioError(out.get());
-    return error;
+    if (!error.empty()) return error;
+    // OIIO's writers can report success for a file the disk had no room for (the final flush's
+    // error is dropped): read the whole file back before it may replace the target.
+    auto in = OIIO::ImageInput::open(tmp.string());
+    std::vector<uint8_t> back(bytes.size());
+    if (!in || in->spec().width != image.width || in->spec().height != image.height ||
+        in->spec().nchannels != channels ||
+        !in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, back.data()))
+      return "the file written is incomplete or unreadable (disk full?)";
+    return std::string();
   });
 }
 

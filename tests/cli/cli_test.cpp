@@ -537,6 +537,35 @@ TEST(Cli, TerminationSignalsDuringTheWriteLeaveNoTemporaries) {
   }
 }
 
+// Regression (reliability issue, defect 2): on a full disk the EXR fitted, the PNG did not, and
+// the render said "wrote" and exited 0. The preview is now read back before it is published:
+// exit 4, the EXR intact, no temporary left. Needs root for a small tmpfs; skipped otherwise.
+TEST(Cli, PreviewOnAFullDiskIsAWriteError) {
+  if (::getuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  const std::string args = "render box.obj --res 48x48 --spp 4 -q -o ";
+  ASSERT_EQ(run(args + "probe.exr", dir.path()).code, 0);
+  const auto exrSize = fs::file_size(dir.path() / "probe.exr");
+  const fs::path disk = dir.path() / "disk";
+  fs::create_directories(disk);
+  // Room for the EXR (and its temporary, renamed in place) but not for the PNG as well.
+  const size_t pages = (exrSize + 4095) / 4096;
+  const std::string mount = "mount -t tmpfs -o size=" + std::to_string(pages * 4096) +
+                            " illum-test '" + disk.string() + "' 2>/dev/null";
+  if (std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
+  CommandResult r = run(args + "disk/out.exr --preview disk/out.png", dir.path());
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(disk)) left.push_back(e.path().filename().string());
+  ImageRGBA img;
+  const std::string exrError = readExr(disk / "out.exr", img);
+  std::system(("umount '" + disk.string() + "'").c_str());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("preview"), std::string::npos) << r.output;
+  EXPECT_EQ(exrError, "") << "the EXR was written completely";
+  EXPECT_EQ(left, std::vector<std::string>{"out.exr"}) << "no PNG and no temporary";
+}
+
 TEST(Cli, ReadmeCommandsWork) {
   std::ifstream readme(std::string(ILLUM_SOURCE_DIR) + "/README.md");
   ASSERT_TRUE(readme) << "README.md";
