@@ -62,6 +62,9 @@ int runCli(int argc, char** argv) {
   r->add_flag("--strict", render.strict, "Any warning makes the exit code 2");
   r->add_flag("-q,--quiet", render.quiet, "No progress or summary on stderr");
   r->add_flag("--half", render.half, "Write 16-bit half float channels instead of 32-bit float");
+  r->add_flag("--allow-outside", render.allowOutside,
+              "Let a scene file's [output] paths point outside its folder and the current "
+              "directory (see SECURITY in README)");
   r->add_option("--progress", progress, "Progress display: auto, bar, lines, json, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "json", "none"}));
   r->footer(kExitCodeHelp);

@@ -19,6 +19,7 @@ struct RenderOptions {
   bool strict = false;
   bool quiet = false;
   bool half = false;
+  bool allowOutside = false;  // --allow-outside: scene-file outputs may leave the safe folders
   ProgressMode progress = ProgressMode::Auto;
   std::string commandLine;
 };

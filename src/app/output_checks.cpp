@@ -1,6 +1,7 @@
 #include "app/output_checks.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -38,6 +39,30 @@ std::string outputsConflict(const fs::path& exr, const fs::path& preview) {
            " is the EXR output itself: the display image would replace the render; choose "
            "another name";
   return "";
+}
+
+bool pathInside(const fs::path& path, const fs::path& dir) {
+  std::error_code ec1, ec2;
+  const fs::path p = fs::weakly_canonical(fs::absolute(path), ec1);
+  const fs::path d = fs::weakly_canonical(fs::absolute(dir), ec2);
+  if (ec1 || ec2) return false;
+  auto pi = p.begin();
+  for (auto di = d.begin(); di != d.end(); ++di, ++pi) {
+    if (di->empty()) continue;  // a trailing separator
+    if (pi == p.end() || *pi != *di) return false;
+  }
+  return true;
+}
+
+std::string sceneOutputOutside(const fs::path& output, const fs::path& sceneDir, const char* key) {
+  if (output.empty()) return "";
+  if (pathInside(output, sceneDir.empty() ? fs::path(".") : sceneDir) ||
+      pathInside(output, fs::current_path()))
+    return "";
+  return fmt::format(
+      "the scene file's [output] {} is {}, outside the scene's folder and the current "
+      "directory: refused (name the file with -o/--preview, or pass --allow-outside)",
+      key, output.string());
 }
 
 }  // namespace illum

@@ -16,4 +16,14 @@ std::string outputNotWritable(const std::filesystem::path& path);
 // written over the EXR would silently replace the render with a display image.
 std::string outputsConflict(const std::filesystem::path& exr, const std::filesystem::path& preview);
 
+// Whether `path` (symlinks resolved, as far as it exists) lies inside `dir`.
+bool pathInside(const std::filesystem::path& path, const std::filesystem::path& dir);
+
+// Why an output path named by a scene file may not be written ("" when it may): it must
+// resolve inside the scene file's folder or the current directory, so that a scene from an
+// untrusted asset pack cannot overwrite ~/.bashrc. `-o`, `--preview` and `--allow-outside`
+// are the user's own word and are not checked.
+std::string sceneOutputOutside(const std::filesystem::path& output,
+                               const std::filesystem::path& sceneDir, const char* key);
+
 }  // namespace illum

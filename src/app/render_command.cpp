@@ -61,6 +61,18 @@ int runRender(const RenderOptions& opt) {
       !opt.preview.empty() ? std::filesystem::path(opt.preview) : d.output.preview;
   if (opt.preview.empty() && !opt.output.empty() && !d.output.preview.empty())
     preview = std::filesystem::path(opt.output).replace_extension(d.output.preview.extension());
+  // Outputs a scene file names stay inside its folder or the current directory (SECURITY).
+  if (!opt.allowOutside && !d.sceneFile.empty()) {
+    const auto sceneDir = d.sceneFile.parent_path();
+    const bool previewFromScene = opt.preview.empty() && opt.output.empty();
+    for (const std::string& problem :
+         {opt.output.empty() ? sceneOutputOutside(output, sceneDir, "file") : std::string(),
+          previewFromScene ? sceneOutputOutside(preview, sceneDir, "preview") : std::string()})
+      if (!problem.empty()) {
+        std::cerr << "illum: error: " << problem << '\n';
+        return kExitWrite;
+      }
+  }
   // Output problems are found before any work is done (exit 4).
   for (const std::string& problem : {outputsConflict(output, preview), outputNotWritable(output),
                                      preview.empty() ? std::string() : outputNotWritable(preview)})

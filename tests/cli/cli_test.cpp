@@ -566,6 +566,43 @@ TEST(Cli, PreviewOnAFullDiskIsAWriteError) {
   EXPECT_EQ(left, std::vector<std::string>{"out.exr"}) << "no PNG and no temporary";
 }
 
+// Regression (reliability issue, defect 5): a scene file's [output] could overwrite any file the
+// user can write. Outputs it names must resolve (symlinks followed) inside its folder or the
+// current directory; -o/--preview or --allow-outside are the user's own word.
+TEST(Cli, SceneFileOutputsStayInsideTheirFolders) {
+  TempDir dir, elsewhere;
+  dir.write("box.obj", kBox);
+  fs::create_directories(dir.path() / "s");
+  fs::create_symlink(elsewhere.path(), dir.path() / "s" / "link");
+  auto scene = [&](const std::string& file, const std::string& preview) {
+    dir.write("s/scene.toml",
+              "obj = \"../box.obj\"\n[render]\nwidth = 8\nheight = 8\nspp = 1\n"
+              "[output]\nfile = \"" +
+                  file + "\"\n" + (preview.empty() ? "" : "preview = \"" + preview + "\"\n"));
+  };
+  const std::string outside = (elsewhere.path() / "victim.exr").string();
+  for (const std::string& file :
+       {outside, std::string("link/victim.exr"), std::string("../../victim.exr")}) {
+    scene(file, "");
+    CommandResult r = run("render s/scene.toml", dir.path());
+    EXPECT_EQ(r.code, 4) << file << ": " << r.output;
+    EXPECT_NE(r.output.find("outside the scene's folder"), std::string::npos) << r.output;
+  }
+  scene("ok.exr", outside + ".png");
+  EXPECT_EQ(run("render s/scene.toml", dir.path()).code, 4) << "a preview outside";
+  EXPECT_FALSE(fs::exists(elsewhere.path() / "victim.exr"));
+  EXPECT_FALSE(fs::exists(outside + ".png"));
+  // Inside the scene's folder or the current directory: fine.
+  scene("frame.exr", "frame.png");
+  EXPECT_EQ(run("render s/scene.toml -q", dir.path()).code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "s" / "frame.exr"));
+  // The user's own -o, or --allow-outside, may write anywhere.
+  scene(outside, "");
+  EXPECT_EQ(run("render s/scene.toml -q -o mine.exr", dir.path()).code, 0);
+  EXPECT_EQ(run("render s/scene.toml -q --allow-outside", dir.path()).code, 0);
+  EXPECT_TRUE(fs::exists(elsewhere.path() / "victim.exr"));
+}
+
 TEST(Cli, ReadmeCommandsWork) {
   std::ifstream readme(std::string(ILLUM_SOURCE_DIR) + "/README.md");
   ASSERT_TRUE(readme) << "README.md";
