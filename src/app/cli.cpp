@@ -63,8 +63,8 @@ int runCli(int argc, char** argv) {
   r->add_flag("-q,--quiet", render.quiet, "No progress or summary on stderr");
   r->add_flag("--half", render.half, "Write 16-bit half float channels instead of 32-bit float");
   r->add_flag("--allow-outside", render.allowOutside,
-              "Let a scene file's [output] paths point outside its folder and the current "
-              "directory (see SECURITY in README)");
+              "Let the scene read files outside its folders, and a scene file's [output] write "
+              "outside its folder and the current directory (see Security in README)");
   r->add_option("--progress", progress, "Progress display: auto, bar, lines, json, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "json", "none"}));
   r->footer(kExitCodeHelp);
@@ -76,6 +76,8 @@ int runCli(int argc, char** argv) {
   i->add_option("--set", info.sets, "Override a scene-file key: section.key=value")->take_all();
   i->add_option("--search-path", info.searchPaths, "Extra directory to search for MTL/textures");
   i->add_flag("--strict", info.strict, "Any warning makes the exit code 2");
+  i->add_flag("--allow-outside", info.allowOutside,
+              "Let the scene read files outside its folders (see Security in README)");
   i->footer(kExitCodeHelp);
 
   // compare

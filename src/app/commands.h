@@ -19,7 +19,8 @@ struct RenderOptions {
   bool strict = false;
   bool quiet = false;
   bool half = false;
-  bool allowOutside = false;  // --allow-outside: scene-file outputs may leave the safe folders
+  bool allowOutside = false;  // --allow-outside: reads and scene-file outputs may leave the
+                              // scene's folders
   ProgressMode progress = ProgressMode::Auto;
   std::string commandLine;
 };
@@ -29,6 +30,7 @@ struct InfoOptions {
   std::vector<std::string> sets;
   std::vector<std::string> searchPaths;
   bool strict = false;
+  bool allowOutside = false;  // --allow-outside: reads may leave the scene's folders
 };
 
 struct CompareOptions {

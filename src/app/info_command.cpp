@@ -5,6 +5,7 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/read_roots.h"
 #include "app/scene_setup.h"
 #include "core/version.h"
 #include "scene/mtl_parser.h"
@@ -100,6 +101,15 @@ int runInfo(const InfoOptions& opt) {
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
+  // Reads stay inside the scene's folders unless the user says otherwise (README, Security).
+  if (!opt.allowOutside) {
+    if (std::string problem = sceneObjOutside(scene.description, opt.searchPaths);
+        !problem.empty()) {
+      std::cerr << "illum: error: " << problem << '\n';
+      return kExitLoad;
+    }
+    load.allowedRoots = sceneReadRoots(scene.description, opt.searchPaths);
+  }
   try {
     // info reports counts and bounds: the OBJ's faces are counted, no mesh is built. Texture
     // maps need the mesh (their checks look at each triangle's vt; `disp` displaces it), so a

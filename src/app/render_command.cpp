@@ -7,6 +7,7 @@
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/output_checks.h"
+#include "app/read_roots.h"
 #include "app/scene_setup.h"
 #include "core/version.h"
 #include "film/exr_io.h"
@@ -83,6 +84,14 @@ int runRender(const RenderOptions& opt) {
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
+  // Reads stay inside the scene's folders unless the user says otherwise (README, Security).
+  if (!opt.allowOutside) {
+    if (std::string problem = sceneObjOutside(d, opt.searchPaths); !problem.empty()) {
+      std::cerr << "illum: error: " << problem << '\n';
+      return kExitLoad;
+    }
+    load.allowedRoots = sceneReadRoots(d, opt.searchPaths);
+  }
   load.threads = d.render.threads;
   // Rendering needs only the triangle mesh: the OBJ's own copies of the bulk data (the per-face
   // and per-corner records and the vertex lists) go while the mesh is built, before the BVH.

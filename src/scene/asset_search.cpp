@@ -62,21 +62,51 @@ std::optional<fs::path> AssetResolver::matchInsensitive(const fs::path& dir,
   return std::nullopt;
 }
 
+void AssetResolver::confineTo(std::vector<fs::path> roots) {
+  roots_.clear();
+  std::error_code ec;
+  for (const fs::path& r : roots) {
+    fs::path canonical = fs::weakly_canonical(fs::absolute(r), ec);
+    if (!ec) roots_.push_back(canonical);
+  }
+}
+
+bool AssetResolver::accept(const fs::path& p) {
+  if (!isFile(p)) return false;
+  if (roots_.empty()) return true;
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(fs::absolute(p), ec);
+  if (!ec)
+    for (const fs::path& root : roots_) {
+      auto pi = canonical.begin();
+      bool inside = true;
+      for (auto ri = root.begin(); ri != root.end(); ++ri, ++pi)
+        if (!ri->empty() && (pi == canonical.end() || *pi != *ri)) {
+          inside = false;
+          break;
+        }
+      if (inside) return true;
+    }
+  if (lastOutside_.empty()) lastOutside_ = p.string();
+  return false;
+}
+
 std::optional<fs::path> AssetResolver::find(std::string_view rawName,
                                             const std::vector<fs::path>& dirs) {
+  lastOutside_.clear();
   std::string name = normalized(rawName);
   if (name.empty()) return std::nullopt;
   fs::path asGiven(name);
-  if (asGiven.is_absolute() && isFile(asGiven)) return asGiven;
+  if (asGiven.is_absolute() && accept(asGiven)) return asGiven;
   // 1. relative to each directory (an absolute name makes `dir / name` the name itself)
   if (!asGiven.is_absolute())
     for (const fs::path& d : dirs)
-      if (isFile(d / asGiven)) return d / asGiven;
+      if (accept(d / asGiven)) return d / asGiven;
   // 2. base name (foreign absolute paths, C:\..., /Users/...)
   std::string base = baseName(name);
   if (!base.empty())
     for (const fs::path& d : dirs)
-      if (isFile(d / base)) return d / base;
+      if (accept(d / base)) return d / base;
   // 3. case-insensitive: the relative path component by component, then the base name
   for (const fs::path& d : dirs) {
     if (!asGiven.is_absolute()) {
@@ -90,10 +120,10 @@ std::optional<fs::path> AssetResolver::find(std::string_view rawName,
         cur = matchInsensitive(*cur, comp.string());
         if (!cur) break;
       }
-      if (cur && isFile(*cur)) return cur;
+      if (cur && accept(*cur)) return cur;
     }
     if (!base.empty())
-      if (auto m = matchInsensitive(d, base); m && isFile(*m)) return m;
+      if (auto m = matchInsensitive(d, base); m && accept(*m)) return m;
   }
   return std::nullopt;
 }

@@ -23,7 +23,16 @@ class AssetResolver {
   std::optional<std::filesystem::path> findTexture(std::string_view name,
                                                    const std::vector<std::filesystem::path>& dirs);
 
+  // Confines every answer to these folder trees, symlinks resolved (empty: anywhere). A file
+  // that exists outside them is not returned; lastOutside() then names it, so that the warning
+  // can say why (the SECURITY section of README).
+  void confineTo(std::vector<std::filesystem::path> roots);
+  const std::string& lastOutside() const { return lastOutside_; }
+
  private:
+  bool accept(const std::filesystem::path& p);
+  std::vector<std::filesystem::path> roots_;
+  std::string lastOutside_;
   std::map<std::filesystem::path, std::vector<std::string>> listings_;  // directory cache
   const std::vector<std::string>& list(const std::filesystem::path& dir);
   std::optional<std::filesystem::path> matchInsensitive(const std::filesystem::path& dir,

@@ -32,7 +32,10 @@ struct TriangleMesh {
 
 struct LoadOptions {
   std::vector<std::filesystem::path> searchPaths;  // --search-path, after MTL and OBJ dirs
-  int threads = 0;                                 // 0 = all cores; the result never depends on it
+  // MTL, texture and spectral files are read only inside these folder trees (empty: anywhere;
+  // the commands fill it unless --allow-outside, see README's Security).
+  std::vector<std::filesystem::path> allowedRoots;
+  int threads = 0;  // 0 = all cores; the result never depends on it
   // false: no TriangleMesh (Model::mesh stays empty) and the OBJ's plain faces are only counted
   // (ObjParseOptions::storeFaces): for reports that need counts and bounds, not geometry.
   bool buildMesh = true;

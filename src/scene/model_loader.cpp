@@ -26,6 +26,11 @@ fs::path directoryOf(const fs::path& file) {
   return d.empty() ? fs::path(".") : d;
 }
 
+// Why a file that exists is not read (README, Security).
+constexpr const char* kOutsideWhy =
+    "lies outside the folders this scene may read (the scene file's, the OBJ's, the current "
+    "directory and --search-path directories; --allow-outside lifts this)";
+
 // Texture and spectral paths: MTL directory, OBJ directory, search paths (DESIGN.md §3).
 void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOptions& options,
                           AssetResolver& resolver, Diagnostics& diagnostics) {
@@ -36,7 +41,8 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
       auto found = resolver.findTexture(t.file, dirs);
       t.resolvedPath = found ? found->string() : std::string();
       if (found || !reported.insert(t.file).second) return;
-      std::string why = isWavefrontTextureName(t.file)
+      std::string why = !resolver.lastOutside().empty() ? kOutsideWhy
+                        : isWavefrontTextureName(t.file)
                             ? "Wavefront texture files cannot be read and no image with the same "
                               "base name was found"
                             : "not found";
@@ -72,6 +78,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   const fs::path objDir = directoryOf(objPath);
   const std::vector<fs::path> mtlDirs = withSearchPaths({objDir}, options);
   AssetResolver resolver;
+  resolver.confineTo(options.allowedRoots);
 
   // Libraries in mtllib order; each file once (§1.10, §5.20).
   std::set<fs::path> loaded;
@@ -113,11 +120,12 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       if (auto p = resolver.find(refs[i].name, dirsFor(refs[i])))
         load(*p, refs[i]);
       else
-        diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
-                         fmt::format("material library '{}' not found; its materials fall back "
-                                     "to the default",
-                                     refs[i].name),
-                         "mtl-missing");
+        diagnostics.warn(
+            sourceFile(refs[i]), int(refs[i].loc.line), 0,
+            fmt::format("material library '{}' {}; its materials fall back "
+                        "to the default",
+                        refs[i].name, resolver.lastOutside().empty() ? "not found" : kOutsideWhy),
+            "mtl-missing");
     }
   }
 

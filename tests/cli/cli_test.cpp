@@ -603,6 +603,38 @@ TEST(Cli, SceneFileOutputsStayInsideTheirFolders) {
   EXPECT_TRUE(fs::exists(elsewhere.path() / "victim.exr"));
 }
 
+// Regression (reliability issue, defect 5): mtllib and map paths could read any file (lines of
+// /etc/passwd were echoed in warnings). Reads stay inside the scene file's folder, the OBJ's,
+// the current directory and --search-path directories, symlinks resolved.
+TEST(Cli, ScenesReadOnlyInsideTheirFolders) {
+  TempDir dir, elsewhere;
+  elsewhere.write("secret.mtl", "newmtl red\nKd 1 0 0\nmap_Kd secret.png\n");
+  elsewhere.write("secret.obj", kBox);
+  dir.write("a/box.obj", std::string("mtllib /etc/passwd\nmtllib ") +
+                             (elsewhere.path() / "secret.mtl").string() +
+                             "\nmtllib link/secret.mtl\n" + kBox);
+  fs::create_symlink(elsewhere.path(), dir.path() / "a" / "link");
+  CommandResult r = run("info a/box.obj", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("root:"), std::string::npos) << "no line of /etc/passwd: " << r.output;
+  EXPECT_NE(r.output.find("outside the folders this scene may read"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("Kd 1 0 0"), std::string::npos);
+  // --allow-outside reads them (and then the red material is found).
+  CommandResult allowed = run("info a/box.obj --allow-outside", dir.path());
+  EXPECT_EQ(allowed.code, 0) << allowed.output;
+  EXPECT_EQ(allowed.output.find("outside the folders"), std::string::npos) << allowed.output;
+  // A scene file's obj outside its folder and the current directory is a load error.
+  dir.write("s/scene.toml", "obj = \"" + (elsewhere.path() / "secret.obj").string() + "\"\n");
+  for (const char* command : {"info s/scene.toml", "render s/scene.toml -o o.exr --spp 1"}) {
+    CommandResult s = run(command, dir.path());
+    EXPECT_EQ(s.code, 2) << command << ": " << s.output;
+    EXPECT_NE(s.output.find("lies outside"), std::string::npos) << s.output;
+  }
+  EXPECT_EQ(
+      run("render s/scene.toml -o o.exr --spp 1 --res 8x8 -q --allow-outside", dir.path()).code, 0);
+}
+
 TEST(Cli, ReadmeCommandsWork) {
   std::ifstream readme(std::string(ILLUM_SOURCE_DIR) + "/README.md");
   ASSERT_TRUE(readme) << "README.md";
