@@ -30,8 +30,28 @@ std::string oiioError(const OIIO::ImageOutput* out) {
 
 }  // namespace
 
+namespace {
+std::string writePreviewUnguarded(const fs::path& path, const ImageRGBA& image,
+                                  const PreviewOptions& options);
+}  // namespace
+
+// Every failure is an output error with a message, an allocation that fails included (it was an
+// exception that ended the render command with exit 3 and no context).
 std::string writePreview(const fs::path& path, const ImageRGBA& image,
                          const PreviewOptions& options) {
+  try {
+    return writePreviewUnguarded(path, image, options);
+  } catch (const std::bad_alloc&) {
+    return fmt::format("cannot write preview {}: not enough memory for a {}x{} preview",
+                       path.string(), image.width, image.height);
+  } catch (const std::exception& e) {
+    return fmt::format("cannot write preview {}: {}", path.string(), e.what());
+  }
+}
+
+namespace {
+std::string writePreviewUnguarded(const fs::path& path, const ImageRGBA& image,
+                                  const PreviewOptions& options) {
   if (image.width <= 0 || image.height <= 0)
     return fmt::format("cannot write preview {}: image is empty ({}x{})", path.string(),
                        image.width, image.height);
@@ -98,5 +118,7 @@ std::string writePreview(const fs::path& path, const ImageRGBA& image,
     return std::string();
   });
 }
+
+}  // namespace
 
 }  // namespace illum

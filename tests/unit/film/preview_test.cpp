@@ -2,8 +2,12 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdint>
+#include <fstream>
 #include <vector>
 
 #include "color/ocio_config.h"
@@ -169,6 +173,40 @@ TEST_F(Preview, UsesAnExplicitConfig) {
   fs::path p = dir() / "c.png";
   ASSERT_EQ(writePreview(p, row({0.5f}), o), "");
   EXPECT_EQ(int(readBytes(p).at(0, 0)[0]), 188);
+}
+
+// Regression (reliability issue, defect 8): a preview whose working copy cannot be allocated
+// ended the render with exit 3 and no context. It is an output error with a message. The child
+// process gets an address-space limit just above what it already uses, so the preview's copy
+// of a 4096 x 4096 image (256 MB) cannot be allocated.
+TEST_F(Preview, AllocationFailureIsAMessageNotACrash) {
+  const fs::path out = dir() / "big.png";
+  ImageRGBA image(4096, 4096);
+  writePreview(dir() / "warm.png", row({0.5f}), {});  // OCIO and OIIO loaded before the limit
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::ifstream statm("/proc/self/statm");
+    size_t pages = 0;
+    statm >> pages;
+    const rlim_t limit = rlim_t(pages) * rlim_t(::sysconf(_SC_PAGESIZE)) + (64u << 20);
+    struct rlimit rl {
+      limit, limit
+    };
+    ::setrlimit(RLIMIT_AS, &rl);
+    try {
+      const std::string err = writePreview(out, image, {});
+      ::_exit(err.find("not enough memory") != std::string::npos ? 0 : err.empty() ? 2 : 3);
+    } catch (...) {
+      ::_exit(4);  // the exception escaped
+    }
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child crashed (signal " << WTERMSIG(status) << ")";
+  EXPECT_EQ(WEXITSTATUS(status), 0)
+      << "2: it succeeded, 3: another error, 4: the exception escaped";
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
