@@ -72,13 +72,17 @@ std::string cacheDirectoryProblem(const fs::path& dir) {
 // .tx is reused only if it still matches (a truncated or replaced file is converted again).
 fs::path sumPathOf(const fs::path& tx) { return fs::path(tx.string() + ".sum"); }
 
+bool matchesSum(const fs::path& tx);
+
 bool writeSum(const fs::path& tx) {
   std::error_code ec;
   const auto size = fs::file_size(tx, ec);
   const auto hash = hashFileContent(tx);
   if (ec || !hash) return false;
   const fs::path sum = sumPathOf(tx);
-  const fs::path tmp = fs::path(sum.string() + fmt::format(".{}.tmp", ::getpid()));
+  // Unique per writer: threads and processes converting the same image race here.
+  const fs::path tmp =
+      fs::path(sum.string() + fmt::format(".{}-{}.tmp", ::getpid(), std::random_device{}()));
   {
     std::ofstream f(tmp);
     if (!f ||
@@ -86,7 +90,10 @@ bool writeSum(const fs::path& tx) {
       return false;
   }
   fs::rename(tmp, sum, ec);
-  return !ec;
+  if (!ec) return true;
+  std::error_code ignored;
+  fs::remove(tmp, ignored);
+  return matchesSum(tx);  // a concurrent writer's identical record is as good
 }
 
 bool matchesSum(const fs::path& tx) {
