@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -63,6 +64,18 @@ std::string sceneOutputOutside(const fs::path& output, const fs::path& sceneDir,
       "the scene file's [output] {} is {}, outside the scene's folder and the current "
       "directory: refused (name the file with -o/--preview, or pass --allow-outside)",
       key, output.string());
+}
+
+OutputLock::OutputLock(const fs::path& output) {
+  std::error_code ec;
+  fs::path dir = fs::absolute(output, ec).parent_path();
+  fs::create_directories(dir, ec);
+  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd_ >= 0) ::flock(fd_, LOCK_EX);  // waits for another render's write phase
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the lock
 }
 
 }  // namespace illum

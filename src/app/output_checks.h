@@ -26,4 +26,18 @@ bool pathInside(const std::filesystem::path& path, const std::filesystem::path& 
 std::string sceneOutputOutside(const std::filesystem::path& output,
                                const std::filesystem::path& sceneDir, const char* key);
 
+// An advisory lock (flock) on the output's directory, held while the EXR and its preview are
+// written, so that concurrent renders to one path leave a pair from the same run (reliability
+// issue, defect 8). Renders to other directories never wait for each other.
+class OutputLock {
+ public:
+  explicit OutputLock(const std::filesystem::path& output);
+  ~OutputLock();
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace illum

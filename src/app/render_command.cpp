@@ -179,6 +179,7 @@ int runRender(const RenderOptions& opt) {
   meta.strings["illum/renderSeconds"] = fmt::format("{:.3f}", stats.seconds);
   ExrWriteOptions wopt;
   wopt.half = opt.half;
+  const OutputLock lock(output);  // the EXR and its preview are written as a pair
   if (std::string err = writeExr(output, image, meta, wopt); !err.empty()) {
     std::cerr << "illum: error: " << err << '\n';
     return kExitWrite;

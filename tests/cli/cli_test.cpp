@@ -1,6 +1,7 @@
 // The commands of README run as a user would: exit codes, messages, files written.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -633,6 +634,39 @@ TEST(Cli, ScenesReadOnlyInsideTheirFolders) {
   }
   EXPECT_EQ(
       run("render s/scene.toml -o o.exr --spp 1 --res 8x8 -q --allow-outside", dir.path()).code, 0);
+}
+
+// Regression (reliability issue, defect 8): concurrent renders to one path could leave an EXR
+// and a PNG from different runs. The write phase holds an advisory lock on the output's
+// directory: while another process holds it, the render writes nothing; once released, it
+// writes its pair.
+TEST(Cli, OutputsAreWrittenUnderADirectoryLock) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  fs::create_directories(dir.path() / "out");
+  const int held = ::open((dir.path() / "out").c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::chdir(dir.path().c_str());
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 2);
+    ::execl(ILLUM_BINARY, ILLUM_BINARY, "render", "box.obj", "-o", "out/x.exr", "--preview",
+            "out/x.png", "--res", "16x16", "--spp", "1", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // The render itself takes well under a second; give it two, then check it is still waiting.
+  ::usleep(2000000);
+  int status = 0;
+  EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "it finished while the lock was held";
+  EXPECT_FALSE(fs::exists(dir.path() / "out" / "x.exr"));
+  ::close(held);
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "out" / "x.exr"));
+  EXPECT_TRUE(fs::exists(dir.path() / "out" / "x.png"));
 }
 
 TEST(Cli, ReadmeCommandsWork) {
