@@ -17,7 +17,7 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
-# Determinism (DESIGN.md §7): no fast-math, no FMA contraction, no native ISA, so the same
+# Determinism (docs/DESIGN.md §7): no fast-math, no FMA contraction, no native ISA, so the same
 # binary gives the same bits whatever the thread count, and builds agree across machines.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
 

@@ -54,7 +54,7 @@ def main():
     with open(os.path.join(out, "illum-models.obj"), "w") as f:
         f.write("\n".join(lines))
 
-    mtl = ["# Materials, one per illum model (obj-mtl-spec.md §2.3, §2.11)", "",
+    mtl = ["# Materials, one per illum model (docs/obj-mtl-spec.md §2.3, §2.11)", "",
            "newmtl stripe_light", "Kd 0.75 0.75 0.75", "illum 1", "",
            "newmtl stripe_dark", "Kd 0.08 0.08 0.08", "illum 1", ""]
     for model in range(11):

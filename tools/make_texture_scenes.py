@@ -115,7 +115,7 @@ def gallery():
         ("emission", "map_Ke textures/quadrants.png\nKe 0.5 0.5 0.5"),
     ]
     obj = Obj("texture-gallery.mtl")
-    mtl = ["# One material per texture option (obj-mtl-spec.md §2.7)", ""]
+    mtl = ["# One material per texture option (docs/obj-mtl-spec.md §2.7)", ""]
     for k, (name, maps) in enumerate(cells):
         col, row = k % 4, k // 4
         x0, y0 = -2.2 + col * 1.1, 1.15 - row * 1.1
@@ -244,7 +244,7 @@ def chrome_spheres():
     faces = "\n".join(f"refl -type cube_{f} textures/cube_{f}.png"
                       for f in ("top", "bottom", "front", "back", "left", "right"))
     write(os.path.join(d, "chrome-spheres.obj"), obj.text())
-    write(os.path.join(d, "chrome-spheres.mtl"), f"""# Chrome with local reflection maps (obj-mtl-spec.md §2.10)
+    write(os.path.join(d, "chrome-spheres.mtl"), f"""# Chrome with local reflection maps (docs/obj-mtl-spec.md §2.10)
 newmtl chrome_sphere_map
 Kd 0 0 0
 Ks 0.9 0.9 0.9
