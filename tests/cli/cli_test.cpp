@@ -46,6 +46,21 @@ CommandResult run(const std::string& args, const fs::path& cwd = {}) {
   return runWith("", args, cwd);
 }
 
+// Starts `illum ARGS...` in `cwd` as a child process (stderr discarded) and returns its pid,
+// for tests that signal or race a running render.
+template <typename... Args>
+pid_t spawnIllum(const fs::path& cwd, Args... args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(cwd.c_str()) != 0) ::_exit(126);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 2);
+    ::execl(ILLUM_BINARY, ILLUM_BINARY, args..., static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
 const char* kBox =
     "mtllib box.mtl\nusemtl red\n"
     "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
@@ -502,17 +517,10 @@ TEST(Cli, TerminationSignalsDuringTheWriteLeaveNoTemporaries) {
   for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
     TempDir dir;
     dir.write("box.obj", kBox);
-    const pid_t pid = ::fork();
+    const pid_t pid =
+        spawnIllum(dir.path(), "render", "box.obj", "-o", "out.exr", "--res", "2500x2500", "--spp",
+                   "1", "--max-depth", "1", "--progress", "none");
     ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      ::chdir(dir.path().c_str());
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(null, 2);
-      ::execl(ILLUM_BINARY, ILLUM_BINARY, "render", "box.obj", "-o", "out.exr", "--res",
-              "2500x2500", "--spp", "1", "--max-depth", "1", "--progress", "none",
-              static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
     auto temporaries = [&] {
       int n = 0;
       for (const auto& e : fs::directory_iterator(dir.path()))
@@ -647,16 +655,9 @@ TEST(Cli, OutputsAreWrittenUnderADirectoryLock) {
   const int held = ::open((dir.path() / "out").c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   ASSERT_GE(held, 0);
   ASSERT_EQ(::flock(held, LOCK_EX), 0);
-  const pid_t pid = ::fork();
+  const pid_t pid = spawnIllum(dir.path(), "render", "box.obj", "-o", "out/x.exr", "--preview",
+                               "out/x.png", "--res", "16x16", "--spp", "1");
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::chdir(dir.path().c_str());
-    const int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(null, 2);
-    ::execl(ILLUM_BINARY, ILLUM_BINARY, "render", "box.obj", "-o", "out/x.exr", "--preview",
-            "out/x.png", "--res", "16x16", "--spp", "1", static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   // The render itself takes well under a second; give it two, then check it is still waiting.
   ::usleep(2000000);
   int status = 0;
