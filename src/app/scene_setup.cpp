@@ -64,6 +64,10 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
     std::vector<Vec3f>().swap(mesh.texcoords);
     std::vector<uint32_t>().swap(mesh.faceIds);
   }
+  if (!scene.keepObjectIds) {
+    std::vector<uint32_t>().swap(scene.model.mesh.objectIds);
+    std::vector<uint32_t>().swap(scene.displacedMesh.objectIds);
+  }
   auto t0 = std::chrono::steady_clock::now();
   const SceneDescription& d = scene.description;
   std::vector<MaterialParams> params =

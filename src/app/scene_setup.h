@@ -26,6 +26,7 @@ struct PreparedScene {
   std::unique_ptr<SceneTextures> textures;  // null until loadTextures()
   TriangleMesh displacedMesh;               // the mesh rendered when `disp` maps exist
   bool displaced = false;
+  bool keepObjectIds = false;                // the objectid AOV reads TriangleMesh::objectIds
   std::unique_ptr<RenderScene> renderScene;  // null until buildRender()
   const TriangleMesh& renderMesh() const { return displaced ? displacedMesh : model.mesh; }
 };

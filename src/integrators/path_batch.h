@@ -49,12 +49,15 @@ struct PathBatch {
                     &coneSpread,
                     &alpha,
                     &matteUnshadowed,
-                    &matteShadowed})
+                    &matteShadowed,
+                    &aovDepth})
       v->assign(size_t(n), 0.0f);
     for (auto* v : {&px, &py, &sample, &seed, &live, &next, &shadowIds, &order})
       v->assign(size_t(n), 0);
     for (auto* v : {&segment, &passes, &reflectionMap}) v->assign(size_t(n), 0);
-    for (auto* v : {&prevDelta, &matte, &blocked}) v->assign(size_t(n), 0);
+    for (auto* v : {&prevDelta, &matte, &blocked, &aovPending, &aovHas}) v->assign(size_t(n), 0);
+    for (auto* v : {&aovAlbedo, &aovNormal, &aovPosition}) v->assign(size_t(n), Vec3f(0.0f));
+    for (auto* v : {&aovObject, &aovMaterial}) v->assign(size_t(n), 0);
     hits.assign(size_t(n), RayHit{});
   }
 
@@ -103,6 +106,14 @@ struct PathBatch {
   // unblocked.
   std::vector<float> sox, soy, soz, sdx, sdy, sdz, sMax, shR, shG, shB;
   std::vector<uint8_t> blocked;
+  // AOVs (film.h's SampleRecord): what each path still has to record (kAov* bits) and what it
+  // has recorded: shading (albedo, normal) at the first non-delta hit, the surface (depth,
+  // position, ids) where the camera ray stopped.
+  static constexpr uint8_t kAovShading = 1, kAovSurface = 2;
+  std::vector<uint8_t> aovPending, aovHas;
+  std::vector<Vec3f> aovAlbedo, aovNormal, aovPosition;
+  std::vector<float> aovDepth;
+  std::vector<uint32_t> aovObject, aovMaterial;
   // Work lists: live paths, paths with a queued shadow ray, shading order (by material).
   std::vector<uint32_t> live, next, shadowIds, order;
   std::vector<uint32_t> materialCounts;  // counting-sort buckets for `order`

@@ -145,6 +145,47 @@ Vec3f escaped(const RenderScene& scene, TextureThread* thread, const Vec3f& dir,
   return env.radiance(dir) * w;
 }
 
+// --clamp-indirect: a contribution carried by a path of `segments` segments, scaled down to
+// `limit` (maximum component) when the light bounced at least twice. limit 0: unchanged.
+Vec3f clampIndirect(const Vec3f& c, int segments, float limit) {
+  if (limit <= 0 || segments < 3) return c;
+  const float m = maxComponent(c);
+  return m > limit ? c * (limit / m) : c;
+}
+
+// Camera-space distance of p: from the eye (perspective) or the image plane (orthographic).
+float cameraDistance(const Camera& camera, const Vec3f& p) {
+  return camera.orthographic ? dot(p - camera.origin, camera.forward) : length(p - camera.origin);
+}
+
+// The AOVs of the surface where path i's camera ray stopped (PathBatch::kAovSurface).
+void recordSurface(const RenderScene& scene, PathBatch& b, uint32_t i, const Vec3f& p,
+                   uint32_t triangle, bool meshHit) {
+  b.aovPending[i] &= uint8_t(~PathBatch::kAovSurface);
+  b.aovHas[i] |= PathBatch::kAovSurface;
+  b.aovPosition[i] = p;
+  b.aovDepth[i] = cameraDistance(scene.camera, p);
+  const TriangleMesh& mesh = *scene.mesh;
+  b.aovMaterial[i] = meshHit ? mesh.materialIds[triangle] + 1 : 0;
+  b.aovObject[i] = meshHit && triangle < mesh.objectIds.size() ? mesh.objectIds[triangle] : 0;
+}
+
+// The shading AOVs of path i's first non-delta hit (PathBatch::kAovShading): the sum of its
+// non-delta lobes' weights as albedo (each channel at most 1), and the shading normal.
+void recordShading(PathBatch& b, uint32_t i, const Vec3f& albedo, const Vec3f& normal) {
+  b.aovPending[i] &= uint8_t(~PathBatch::kAovShading);
+  b.aovHas[i] |= PathBatch::kAovShading;
+  b.aovAlbedo[i] = min(albedo, Vec3f(1.0f));
+  b.aovNormal[i] = normal;
+}
+
+Vec3f nonDeltaAlbedo(const Bsdf& bsdf) {
+  Vec3f sum(0.0f);
+  for (int k = 0; k < bsdf.lobeCount(); ++k)
+    if (isSmooth(bsdf.lobes()[k].flags)) sum += bsdf.lobes()[k].weight;
+  return sum;
+}
+
 }  // namespace
 
 float shadowTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& origin,
@@ -180,8 +221,9 @@ namespace {
 // sampling (the shadow ray is queued when it needs only an occlusion test) and the next
 // direction. Returns whether the path goes on. The arithmetic is the scalar path tracer's,
 // step for step, so batching changes no bits.
-bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDepth,
+bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const TraceSettings& t,
                   TextureThread* texThread) {
+  const int maxDepth = t.maxDepth;
   const RayHit& hit = b.hits[i];
   const LightSet& lights = scene.lights;
   const SceneTextures* textures = scene.textures;
@@ -195,7 +237,9 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
   };
   if (hit.status == RayHit::Status::Untraceable) return finish();  // a bug upstream: end it
   if (hit.status == RayHit::Status::Miss) {
-    L += beta * escaped(scene, texThread, dir, b.reflectionMap[i], b.prevDelta[i], b.prevPdfEnv[i]);
+    L += clampIndirect(
+        beta * escaped(scene, texThread, dir, b.reflectionMap[i], b.prevDelta[i], b.prevPdfEnv[i]),
+        segment, t.clampIndirect);
     return finish();
   }
   const Vec3f wo = -dir;
@@ -203,6 +247,8 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
   if (isLightGeometry(scene, hit.geometry)) {
     // Analytic area lights are emitters only: they absorb whatever reaches them.
     if (segment == 1) b.alpha[i] = 1;
+    if (b.aovPending[i] & PathBatch::kAovSurface)
+      recordSurface(scene, b, i, b.origin(i) + dir * hit.t, 0, false);
     const bool quad = hit.geometry == scene.quadLightGeometry;
     int index = quad ? lights.quadTriangleLight(hit.primitive) : lights.sphereLight(hit.primitive);
     if (index >= 0) {
@@ -212,7 +258,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
       float w = b.prevDelta[i]
                     ? 1.0f
                     : powerHeuristic(b.prevPdfTraced[i], lights.pdfArea(index, b.prevP(i), p, n));
-      L += beta * lights.emitted(index, n, wo) * w;
+      L += clampIndirect(beta * lights.emitted(index, n, wo) * w, segment, t.clampIndirect);
     }
     return finish();
   }
@@ -269,6 +315,15 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
     return true;  // same direction, same segment, MIS state unchanged
   }
   if (segment == 1) b.alpha[i] = 1;
+  if (b.aovPending[i] & PathBatch::kAovSurface) recordSurface(scene, b, i, s.p, s.primitive, true);
+  if (b.aovPending[i] & PathBatch::kAovShading) {
+    if (m.unlit) {
+      recordShading(b, i, m.kd * s.kdScale, s.ns);
+    } else {
+      const Bsdf first = buildBsdf(m, s);
+      if (first.hasNonDelta()) recordShading(b, i, nonDeltaAlbedo(first), s.ns);
+    }
+  }
 
   if (m.emissive() && s.front) {
     int index = lights.meshTriangleLight(hit.primitive);
@@ -278,11 +333,11 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
             : powerHeuristic(b.prevPdfTraced[i], lights.pdfArea(index, b.prevP(i), s.p, s.ng));
     // Coverage already chose this surface with probability d; thin glass has no coverage,
     // so its emission is scaled by d directly (obj-mtl-spec.md §4.1).
-    L += beta * m.ke * (m.thinGlass ? m.d : 1.0f) * w;
+    L += clampIndirect(beta * m.ke * (m.thinGlass ? m.d : 1.0f) * w, segment, t.clampIndirect);
   }
   if (m.unlit) {
     // illum 0: constant radiance Kd, no scattering, not in the light list (so no MIS weight).
-    L += beta * m.kd * s.kdScale;
+    L += clampIndirect(beta * m.kd * s.kdScale, segment, t.clampIndirect);
     return finish();
   }
   if (segment >= maxDepth) return finish();
@@ -301,11 +356,14 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
   if (bsdf.hasNonDelta() && sampleLd(lights, s, bsdf, uLight, uLightPos, ld)) {
     if (scene.anyShadowTransparent) {
       float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ld.light);
-      if (T > 0) L += beta * ld.f * ld.light.Li * (T * ld.misWeight / ld.light.pdf);
+      if (T > 0)
+        L += clampIndirect(beta * ld.f * ld.light.Li * (T * ld.misWeight / ld.light.pdf),
+                           segment + 1, t.clampIndirect);
     } else {
       // Opaque scene: a plain occlusion test, queued for the batch's packets. T is 1 when
       // unblocked, and 1 * w is exact, so the contribution is the same bits as above.
-      const Vec3f contribution = beta * ld.f * ld.light.Li * (ld.misWeight / ld.light.pdf);
+      const Vec3f contribution = clampIndirect(
+          beta * ld.f * ld.light.Li * (ld.misWeight / ld.light.pdf), segment + 1, t.clampIndirect);
       ShadowRay r = shadowRayTo(s.p, s.ng, ld.light);
       if (r.empty) {
         L += contribution;
@@ -364,7 +422,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, int maxDep
 }  // namespace
 
 void startCameraPath(const RenderScene& scene, PathBatch& b, uint32_t i, uint32_t x, uint32_t y,
-                     uint32_t seed, uint32_t sampleIndex) {
+                     uint32_t seed, uint32_t sampleIndex, uint8_t aovs) {
   b.px[i] = x;
   b.py[i] = y;
   b.sample[i] = sampleIndex;
@@ -387,9 +445,12 @@ void startCameraPath(const RenderScene& scene, PathBatch& b, uint32_t i, uint32_
   b.alpha[i] = 0;
   b.matte[i] = 0;
   b.matteUnshadowed[i] = b.matteShadowed[i] = 0;
+  b.aovPending[i] = aovs;
+  b.aovHas[i] = 0;
 }
 
-void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThread* texThread) {
+void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
+                TextureThread* texThread) {
   b.live.clear();
   for (uint32_t i = 0; i < uint32_t(b.count); ++i) b.live.push_back(i);
   const size_t materials = std::max<size_t>(1, scene.materials.size());
@@ -409,7 +470,9 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
       const RayHit& h = b.hits[i];
       if (h.status != RayHit::Status::Hit || h.geometry != scene.meshGeometry) return kMisses;
       const uint32_t m = scene.mesh->materialIds[h.primitive];
-      if (m < scene.diffuseKernel.size() && scene.diffuseKernel[m]) return kKernel;
+      // (The kernel has no firefly clamp: clamped renders shade every hit here.)
+      if (m < scene.diffuseKernel.size() && scene.diffuseKernel[m] && t.clampIndirect <= 0)
+        return kKernel;
       return kFirstMaterial + m;
     };
     // On large meshes the hit triangles are cache misses at shading: fetch their indices now
@@ -437,11 +500,22 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
       const size_t end = counts[k];
       if (end == begin) continue;
       if (k == kKernel) {
-        shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), maxDepth, b.next);
+        // Kernel materials are opaque Lambert without maps: the AOVs are the hit's own.
+        if (t.aovs)
+          for (size_t j = begin; j < end; ++j) {
+            const uint32_t i = b.order[j];
+            if (!b.aovPending[i]) continue;
+            const SurfaceInteraction si = surfaceAt(*scene.mesh, b.hits[i], -b.direction(i));
+            if (b.aovPending[i] & PathBatch::kAovSurface)
+              recordSurface(scene, b, i, si.p, si.primitive, true);
+            if (b.aovPending[i] & PathBatch::kAovShading)
+              recordShading(b, i, scene.materials[si.material].kd, si.ns);
+          }
+        shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), t.maxDepth, b.next);
         continue;
       }
       for (size_t j = begin; j < end; ++j)
-        if (shadeSegment(scene, b, b.order[j], maxDepth, texThread)) b.next.push_back(b.order[j]);
+        if (shadeSegment(scene, b, b.order[j], t, texThread)) b.next.push_back(b.order[j]);
     }
     b.live.swap(b.next);
     size_t kept = 0;
@@ -455,9 +529,11 @@ void tracePaths(const RenderScene& scene, PathBatch& b, int maxDepth, TextureThr
     // Ray trace off: the escaped radiance follows the shadow ray's, as in the scalar order.
     for (uint32_t i : b.live) {
       if (b.segment[i] < 0) {
-        b.setRadiance(i, b.radiance(i) + b.beta(i) * escaped(scene, texThread, b.direction(i),
-                                                             b.reflectionMap[i], b.prevDelta[i],
-                                                             b.prevPdfEnv[i]));
+        b.setRadiance(
+            i, b.radiance(i) + clampIndirect(b.beta(i) * escaped(scene, texThread, b.direction(i),
+                                                                 b.reflectionMap[i], b.prevDelta[i],
+                                                                 b.prevPdfEnv[i]),
+                                             1 - b.segment[i], t.clampIndirect));
         continue;
       }
       b.live[kept++] = i;

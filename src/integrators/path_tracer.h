@@ -9,19 +9,28 @@
 
 namespace illum {
 
+// What tracePaths does besides tracing: the depth limit, the firefly clamp and the AOVs.
+struct TraceSettings {
+  // Path segments, the camera ray included: 1 sees emitters only, 2 adds direct lighting, ...
+  int maxDepth = 16;
+  // > 0: each contribution of light that bounced at least twice (three or more segments) is
+  // scaled down to at most this maximum component, like Cycles' indirect sample clamp.
+  float clampIndirect = 0;
+  uint8_t aovs = 0;  // PathBatch::kAovShading | kAovSurface: what the paths record
+};
+
 // Starts path i of the batch as sample `sampleIndex` of pixel (x, y) (`seed` = pixelSeed()):
 // the camera ray through the jittered pixel position, unit throughput.
 void startCameraPath(const RenderScene& scene, PathBatch& batch, uint32_t i, uint32_t x, uint32_t y,
-                     uint32_t seed, uint32_t sampleIndex);
+                     uint32_t seed, uint32_t sampleIndex, uint8_t aovs = 0);
 
 // Traces paths [0, batch.count) to the end, segment by segment over all live paths at once:
 // batched intersection, shading grouped by material, batched shadow rays. Each path's result
 // is left in the batch (radiance, alpha, matte sums) and is the same bits whatever the batch
-// holds besides it. maxDepth counts path segments, the camera ray included: 1 sees emitters
-// only, 2 adds direct lighting, and so on. Passing through dissolved surfaces or a matte does
-// not count.
+// holds besides it. Passing through dissolved surfaces or a matte does not count as a segment.
 // `texThread`: this thread's texture lookup state (null when the scene has no maps).
-void tracePaths(const RenderScene& scene, PathBatch& batch, int maxDepth, TextureThread* texThread);
+void tracePaths(const RenderScene& scene, PathBatch& batch, const TraceSettings& settings,
+                TextureThread* texThread);
 
 // Fraction of light that gets from `origin` along unit `dir` over `distance` (INFINITY: to the
 // environment) through dissolved surfaces, thin glass and mattes; 0 when anything opaque is in

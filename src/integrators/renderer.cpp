@@ -28,16 +28,34 @@ std::vector<int> passEnds(int spp, int passSpp) {
   return ends;
 }
 
-// What each thread keeps from tile to tile and pass to pass: its batch and its texture lookup
-// state.
+std::vector<int> passEnds(const RenderSettings& s) {
+  const int total = s.spp - int(s.sampleBegin);
+  std::vector<int> ends = passEnds(total, s.passSpp);
+  if (s.adaptive()) {
+    // Pixels may stop only at multiples of adaptiveMinSpp, whatever the pass schedule, so the
+    // decisions (and the image) do not depend on it.
+    const int step = std::max(1, s.adaptiveMinSpp);
+    for (int c = step; c < total; c += step) ends.push_back(c);
+    std::sort(ends.begin(), ends.end());
+    ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+  }
+  return ends;
+}
+
+// What each thread keeps from tile to tile and pass to pass: its batch, the film pixel of each
+// path in it and its texture lookup state.
 struct ThreadState {
   PathBatch batch;
+  std::vector<uint32_t> pixelOf;
   SceneTextures::OwnedThread texture;
 };
 
 struct Renderer::Impl {
   const RenderScene& scene;
   RenderSettings settings;
+  PixelRegion region;
+  TraceSettings trace;
+  bool matte = false;
   int threads;
   tbb::task_arena arena;
   tbb::enumerable_thread_specific<ThreadState> states;
@@ -45,62 +63,92 @@ struct Renderer::Impl {
   Impl(const RenderScene& s, const RenderSettings& r)
       : scene(s),
         settings(r),
+        region(r.fullRegion()),
         threads(r.threads > 0 ? r.threads : tbb::info::default_concurrency()),
         arena(threads),
         states([this] {
-          ThreadState t{PathBatch(std::max(1, settings.batchSize)), {nullptr, {nullptr}}};
+          const int capacity = std::max(1, settings.batchSize);
+          ThreadState t{
+              PathBatch(capacity), std::vector<uint32_t>(size_t(capacity)), {nullptr, {nullptr}}};
           if (scene.textures) t.texture = scene.textures->newThread();
           return t;
-        }) {}
+        }) {
+    trace.maxDepth = r.maxDepth;
+    trace.clampIndirect = r.clampIndirect;
+    const FilmChannels c = FilmChannels::forAovs(r.aovMask, false, false);
+    if (c.albedo || c.normal) trace.aovs |= PathBatch::kAovShading;
+    if (c.surface || c.ids) trace.aovs |= PathBatch::kAovSurface;
+    for (const MaterialParams& m : scene.materials) matte |= m.matte;
+  }
 
-  // Adds samples [begin, end) of the pixels of one tile; returns the NaN/Inf samples dropped.
-  uint64_t renderTile(Film& film, int tile, int begin, int end, RenderProgress* progress) {
-    const int tilesX = (film.width() + kTileSize - 1) / kTileSize;
-    const int x0 = (tile % tilesX) * kTileSize, y0 = (tile / tilesX) * kTileSize;
-    const int x1 = std::min(x0 + kTileSize, film.width());
-    const int y1 = std::min(y0 + kTileSize, film.height());
-    const int w = x1 - x0, pixels = w * (y1 - y0);
-    uint32_t seeds[kTileSize * kTileSize];
-    for (int p = 0; p < pixels; ++p) seeds[p] = pixelSeed(x0 + p % w, y0 + p / w, settings.seed);
+  bool converged(const Film& film, size_t pixel) const {
+    if (!settings.adaptive()) return false;
+    const uint32_t n = film.count(pixel);
+    const uint32_t step = uint32_t(std::max(1, settings.adaptiveMinSpp));
+    if (n < step || n % step != 0) return false;
+    return film.relativeError(pixel, kAdaptiveFloor) < settings.noiseThreshold;
+  }
+
+  // Traces the batch's paths and adds them to the film.
+  void flush(Film& film, ThreadState& state, int count, PassResult& result,
+             RenderProgress* progress) {
+    PathBatch& b = state.batch;
+    b.count = count;
+    tracePaths(scene, b, trace, state.texture.get());
+    for (int k = 0; k < count; ++k) {
+      const uint32_t i = uint32_t(k);
+      SampleRecord r;
+      r.radiance = b.radiance(i);
+      r.alpha = b.alpha[i];
+      r.matte = b.matte[i];
+      r.matteUnshadowed = b.matteUnshadowed[i];
+      r.matteShadowed = b.matteShadowed[i];
+      if (trace.aovs) {
+        r.hasShading = b.aovHas[i] & PathBatch::kAovShading;
+        r.hasSurface = b.aovHas[i] & PathBatch::kAovSurface;
+        r.albedo = b.aovAlbedo[i];
+        r.normal = b.aovNormal[i];
+        r.position = b.aovPosition[i];
+        r.depth = b.aovDepth[i];
+        r.objectId = b.aovObject[i];
+        r.materialId = b.aovMaterial[i];
+      }
+      if (!film.add(state.pixelOf[i], b.sample[i], r)) ++result.invalidSamples;
+    }
+    result.samples += uint64_t(count);
+    if (progress) progress->samplesDone.fetch_add(uint64_t(count), std::memory_order_relaxed);
+  }
+
+  // Adds samples up to count `end` to the pixels of one tile.
+  void renderTile(Film& film, int tile, int end, PassResult& result, RenderProgress* progress,
+                  const std::atomic<bool>* stop) {
+    const int tilesX = (region.width() + kTileSize - 1) / kTileSize;
+    const int x0 = region.x0 + (tile % tilesX) * kTileSize;
+    const int y0 = region.y0 + (tile / tilesX) * kTileSize;
+    const int x1 = std::min(x0 + kTileSize, region.x1), y1 = std::min(y0 + kTileSize, region.y1);
     ThreadState& state = states.local();
-    PathBatch& batch = state.batch;
-    // As many whole samples of every pixel of the tile as fit in one batch.
-    const int perBatch = std::max(1, std::min(end - begin, settings.batchSize / pixels));
-    uint64_t invalid = 0;
-    for (int s0 = begin; s0 < end; s0 += perBatch) {
-      const int n = std::min(perBatch, end - s0);
-      if (batch.capacity < pixels * n) batch.resize(pixels * n);
-      batch.count = pixels * n;
-      for (int p = 0; p < pixels; ++p)
-        for (int k = 0; k < n; ++k)
-          startCameraPath(scene, batch, uint32_t(p * n + k), uint32_t(x0 + p % w),
-                          uint32_t(y0 + p / w), seeds[p], uint32_t(s0 + k));
-      tracePaths(scene, batch, settings.maxDepth, state.texture.get());
-      for (int p = 0; p < pixels; ++p) {
-        PixelSums& sum = film.at(x0 + p % w, y0 + p / w);
-        for (int k = 0; k < n; ++k) {
-          const uint32_t i = uint32_t(p * n + k);
-          if (batch.matte[i]) {
-            ++sum.matteSamples;
-            sum.matteUnshadowed += batch.matteUnshadowed[i];
-            sum.matteShadowed += batch.matteShadowed[i];
-          } else {
-            sum.a += batch.alpha[i];
+    const int capacity = state.batch.capacity;
+    int n = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const size_t pixel = film.index(x, y);
+        if (converged(film, pixel)) continue;
+        const uint32_t seed = pixelSeed(x, y, settings.seed);
+        for (uint32_t s = film.count(pixel); s < uint32_t(end); ++s) {
+          startCameraPath(scene, state.batch, uint32_t(n), uint32_t(x), uint32_t(y), seed,
+                          settings.sampleBegin + s, trace.aovs);
+          state.pixelOf[size_t(n)] = uint32_t(pixel);
+          if (++n == capacity) {
+            flush(film, state, n, result, progress);
+            n = 0;
+            if (stop && stop->load(std::memory_order_relaxed)) {
+              result.interrupted = true;
+              return;
+            }
           }
-          const Vec3f radiance = batch.radiance(i);
-          if (!isFinite(radiance)) {
-            ++invalid;
-            continue;
-          }
-          sum.r += radiance.x;
-          sum.g += radiance.y;
-          sum.b += radiance.z;
         }
       }
-      if (progress)
-        progress->samplesDone.fetch_add(uint64_t(pixels) * uint64_t(n), std::memory_order_relaxed);
-    }
-    return invalid;
+    if (n) flush(film, state, n, result, progress);
   }
 };
 
@@ -109,42 +157,70 @@ Renderer::Renderer(const RenderScene& scene, const RenderSettings& settings)
 Renderer::~Renderer() = default;
 int Renderer::threads() const { return impl_->threads; }
 
-uint64_t Renderer::renderPass(Film& film, int end, RenderProgress* progress) {
-  const int begin = film.samples();
-  if (end <= begin) return 0;
-  const int tiles =
-      ((film.width() + kTileSize - 1) / kTileSize) * ((film.height() + kTileSize - 1) / kTileSize);
-  std::atomic<uint64_t> invalid{0};
+Film Renderer::makeFilm() const {
+  const RenderSettings& s = impl_->settings;
+  return Film(impl_->region, FilmChannels::forAovs(s.aovMask, impl_->matte, s.adaptive()),
+              s.sampleBegin);
+}
+
+bool Renderer::converged(const Film& film, size_t pixel) const {
+  return impl_->converged(film, pixel);
+}
+
+PassResult Renderer::renderPass(Film& film, int end, RenderProgress* progress,
+                                const std::atomic<bool>* stop) {
+  const PixelRegion& region = impl_->region;
+  const int tiles = ((region.width() + kTileSize - 1) / kTileSize) *
+                    ((region.height() + kTileSize - 1) / kTileSize);
+  tbb::enumerable_thread_specific<PassResult> results;
   impl_->arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int t = r.begin(); t != r.end(); ++t)
-        if (uint64_t n = impl_->renderTile(film, t, begin, end, progress))
-          invalid.fetch_add(n, std::memory_order_relaxed);
+      PassResult& result = results.local();
+      for (int t = r.begin(); t != r.end(); ++t) {
+        if (stop && stop->load(std::memory_order_relaxed)) {
+          result.interrupted = true;
+          return;
+        }
+        impl_->renderTile(film, t, end, result, progress, stop);
+      }
     });
   });
-  film.setSamples(end);
-  return invalid.load();
+  PassResult total;
+  for (const PassResult& r : results) {
+    total.invalidSamples += r.invalidSamples;
+    total.samples += r.samples;
+    total.interrupted |= r.interrupted;
+  }
+  return total;
+}
+
+Film renderFilm(const RenderScene& scene, const RenderSettings& settings, RenderProgress* progress,
+                RenderStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  Renderer renderer(scene, settings);
+  Film film = renderer.makeFilm();
+  if (progress)
+    progress->samplesTotal =
+        uint64_t(film.pixels()) * uint64_t(settings.spp - settings.sampleBegin);
+  PassResult total;
+  for (int end : passEnds(settings)) {
+    const PassResult r = renderer.renderPass(film, end, progress);
+    total.invalidSamples += r.invalidSamples;
+    total.samples += r.samples;
+  }
+  if (stats) {
+    stats->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats->samples = total.samples;
+    stats->invalidSamples = total.invalidSamples;
+    stats->threads = renderer.threads();
+  }
+  return film;
 }
 
 ImageRGBA renderImage(const RenderScene& scene, const RenderSettings& settings,
                       RenderProgress* progress, RenderStats* stats) {
-  if (progress)
-    progress->samplesTotal =
-        uint64_t(settings.width) * uint64_t(settings.height) * uint64_t(settings.spp);
-  const auto start = std::chrono::steady_clock::now();
-  Renderer renderer(scene, settings);
-  Film film(settings.width, settings.height);
-  uint64_t invalid = 0;
-  for (int end : passEnds(settings.spp, settings.passSpp))
-    invalid += renderer.renderPass(film, end, progress);
-  if (stats) {
-    stats->seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    stats->samples = uint64_t(settings.width) * uint64_t(settings.height) * uint64_t(settings.spp);
-    stats->invalidSamples = invalid;
-    stats->threads = renderer.threads();
-  }
-  return film.resolve();
+  return renderFilm(scene, settings, progress, stats).resolve(0).rgba;
 }
 
 }  // namespace illum

@@ -136,6 +136,31 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
   mesh.texcoordIndices.reserve(triangleEstimate * 3);
   mesh.materialIds.reserve(triangleEstimate);
   mesh.faceIds.reserve(triangleEstimate);
+  mesh.objectIds.reserve(triangleEstimate);
+  // Object ids (model.h): `o` names first-come, then `g` sets, numbered from 1 in the order
+  // the faces first use them.
+  mesh.objectNames = {"(none)"};
+  std::vector<uint32_t> idOfObject(obj.objectNames.size(), 0), idOfGroups(obj.groupSets.size(), 0);
+  auto objectIdOf = [&](const ElementState& st) -> uint32_t {
+    if (st.object >= 0 && size_t(st.object) < idOfObject.size()) {
+      uint32_t& id = idOfObject[size_t(st.object)];
+      if (!id) {
+        id = uint32_t(mesh.objectNames.size());
+        mesh.objectNames.push_back(obj.objectNames[size_t(st.object)]);
+      }
+      return id;
+    }
+    if (st.groupSet <= 0 || size_t(st.groupSet) >= idOfGroups.size()) return 0;
+    uint32_t& id = idOfGroups[size_t(st.groupSet)];
+    if (!id) {
+      std::string name;
+      for (const std::string& g : obj.groupSets[size_t(st.groupSet)])
+        name += (name.empty() ? "" : " ") + g;
+      id = uint32_t(mesh.objectNames.size());
+      mesh.objectNames.push_back(name);
+    }
+    return id;
+  };
 
   SmoothNormals smooth(obj.positions.size());
   // Per emitted corner: smoothing slot or -1; allocated at the first smoothed face.
@@ -159,6 +184,7 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
     tris.clear();
     triangulatePolygon(poly, tris);
 
+    const uint32_t object = objectIdOf(f.state);
     uint32_t material = 0;
     if (f.state.material >= 0 && size_t(f.state.material) < options.materialMap.size())
       material = options.materialMap[size_t(f.state.material)];
@@ -195,6 +221,7 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
       }
       mesh.materialIds.push_back(material);
       mesh.faceIds.push_back(uint32_t(fi));
+      mesh.objectIds.push_back(object);
     }
   }
 

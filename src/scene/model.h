@@ -26,6 +26,9 @@ struct TriangleMesh {
   std::vector<int32_t> texcoordIndices;  // 3 per triangle, into texcoords; -1 = face has no vt
   std::vector<uint32_t> materialIds;     // per triangle, into Model::materials
   std::vector<uint32_t> faceIds;         // per triangle, into ObjData::faces
+  // Per triangle, into objectNames: the face's `o` name, else its `g` names (the objectid AOV).
+  std::vector<uint32_t> objectIds;
+  std::vector<std::string> objectNames;  // [0] = "(none)": no `o` and only the default group
 
   size_t triangleCount() const { return indices.size() / 3; }
 };

@@ -89,6 +89,9 @@ TriangleMesh displaceMesh(const TriangleMesh& mesh,
   out.texcoordIndices.reserve(outTris * 3);
   out.materialIds.reserve(outTris);
   out.faceIds.reserve(outTris);
+  out.objectNames = mesh.objectNames;
+  if (!mesh.objectIds.empty()) out.objectIds.reserve(outTris);
+  auto objectOf = [&](size_t t) { return t < mesh.objectIds.size() ? mesh.objectIds[t] : 0u; };
 
   std::vector<char> moved(mesh.positions.size(), 0);
   std::unordered_map<uint64_t, uint32_t> posEdges, texEdges;  // edge → first of its N−1 points
@@ -108,6 +111,7 @@ TriangleMesh displaceMesh(const TriangleMesh& mesh,
       }
       out.materialIds.push_back(materialOf(t));
       out.faceIds.push_back(t < mesh.faceIds.size() ? mesh.faceIds[t] : 0u);
+      if (!mesh.objectIds.empty()) out.objectIds.push_back(objectOf(t));
       displacedTri.push_back(0);
       continue;
     }
@@ -226,6 +230,7 @@ TriangleMesh displaceMesh(const TriangleMesh& mesh,
       for (int k = 0; k < 3; ++k) out.normalIndices.push_back(-1);  // filled below
       out.materialIds.push_back(mat);
       out.faceIds.push_back(t < mesh.faceIds.size() ? mesh.faceIds[t] : 0u);
+      if (!mesh.objectIds.empty()) out.objectIds.push_back(objectOf(t));
       displacedTri.push_back(1);
     };
     for (int j = 0; j < N; ++j)

@@ -1,0 +1,46 @@
+// Exact sums of samples: each sample is rounded once to a multiple of 2^-frac and the multiples
+// are added as 128-bit integers. Integer addition is associative, so a pixel's sum is the same
+// bits however its samples were split: passes, tiles, threads, an interrupted and resumed
+// render, or sample ranges rendered on different machines and merged (issue #8; DESIGN.md §7).
+// Floating-point sums would differ in their last bits between ((a + b) + c) and (a + (b + c)).
+#pragma once
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+namespace illum {
+
+using ExactSum = __int128;
+
+// Fraction bits of each kind of sum. A channel's per-sample magnitude limit m (2^k) and the
+// most samples a pixel may take (2^24, --spp's limit) must keep k + frac + 24 below 127.
+//   radiance, alpha, albedo, normal: samples below 2^40 (1.1e12), resolution 2^-56 (1.4e-17);
+//   squared radiance (variance): values clamped to 2^31 before squaring, resolution 2^-40;
+//   depth and position: the supported scene range, below 2^40, resolution 2^-32 (2.3e-10).
+inline constexpr int kRadianceFrac = 56;
+inline constexpr int kSquareFrac = 40;
+inline constexpr int kDistanceFrac = 32;
+inline constexpr double kRadianceLimit = 1099511627776.0;  // 2^40
+inline constexpr double kSquareInputLimit = 2147483648.0;  // 2^31
+
+// x rounded to the nearest multiple of 2^-frac (ties away from zero). x must be finite with
+// |x| * 2^frac below 2^126; values below 2^-1022 are 0.
+inline ExactSum toExact(double x, int frac) {
+  const uint64_t bits = std::bit_cast<uint64_t>(x);
+  const int exponent = int((bits >> 52) & 0x7ff);
+  if (exponent == 0) return 0;
+  const uint64_t mantissa = (bits & ((uint64_t(1) << 52) - 1)) | (uint64_t(1) << 52);
+  const int shift = exponent - 1075 + frac;  // x = mantissa * 2^(exponent - 1075)
+  ExactSum v = 0;
+  if (shift >= 0)
+    v = ExactSum(mantissa) << shift;
+  else if (shift > -54)  // mantissa < 2^53: a shift of 54 or more rounds to 0
+    v = ExactSum((mantissa + (uint64_t(1) << (-shift - 1))) >> -shift);
+  return (bits >> 63) ? -v : v;
+}
+
+// The sum as a double (rounded to 53 bits once).
+inline double fromExact(ExactSum s, int frac) { return std::ldexp(double(s), -frac); }
+
+}  // namespace illum
