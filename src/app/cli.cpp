@@ -67,7 +67,63 @@ int runCli(int argc, char** argv) {
               "outside its folder and the current directory (see Security in README)");
   r->add_option("--progress", progress, "Progress display: auto, bar, lines, json, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "json", "none"}));
+  // Long renders (README): parts, checkpoints, limits, AOVs.
+  r->add_option("--crop", render.crop,
+                "Render pixels X0 <= x < X1, Y0 <= y < Y1 (y from the top) of the image; the EXR "
+                "keeps the full display window")
+      ->expected(4)
+      ->type_name("X0 Y0 X1 Y1");
+  r->add_option("--tile", render.tile,
+                "Render tile K of N (K from 0, row by row from the top left; see README)")
+      ->type_name("K/N");
+  r->add_option("--samples", render.samples,
+                "Render sample indices A <= s < B only (a part for illum merge)")
+      ->type_name("A:B");
+  r->add_option("--aov", render.aovs,
+                "Extra EXR channels: albedo,normal,depth,position,variance,spp,objectid,"
+                "materialid (output.aovs)");
+  r->add_option("--write-every", render.writeEvery,
+                "Rewrite the EXR (marked incomplete) and its checkpoint every SECONDS")
+      ->type_name("SECONDS");
+  r->add_option("--time-limit", render.timeLimit,
+                "Stop after the last pass that fits in SECONDS of rendering (the image is "
+                "complete at the spp reached)")
+      ->type_name("SECONDS");
+  r->add_option("--noise-threshold", render.noiseThreshold,
+                "Adaptive sampling: a pixel stops once the relative standard error of its mean "
+                "is below T (e.g. 0.01)")
+      ->type_name("T");
+  r->add_option("--adaptive-min-spp", render.adaptiveMinSpp,
+                "With --noise-threshold: samples before a pixel may stop, and the interval of the "
+                "checks (default 16)")
+      ->check(CLI::Range(1, 1 << 24));
+  r->add_option("--clamp-indirect", render.clampIndirect,
+                "Clamp each contribution of light that bounced twice or more to at most L "
+                "(firefly clamp; off by default)")
+      ->type_name("L");
+  r->add_option(
+       "--pass-spp", render.passSpp,
+       "Samples per pixel of each pass (default: 1, 2, 4, ... 32); never changes the image")
+      ->check(CLI::Range(1, 1 << 24));
+  r->add_flag("--resume", render.resume,
+              "Continue from OUTPUT.checkpoint (left by an interrupted, time-limited or partial "
+              "render) to the requested spp");
+  r->add_flag("--keep-checkpoint", render.keepCheckpoint,
+              "Keep OUTPUT.checkpoint after a complete render (to continue it to more spp later)");
   r->footer(kExitCodeHelp);
+
+  // merge
+  MergeOptions merge;
+  auto* m = app.add_subcommand(
+      "merge", "Merge parts (--tile/--crop regions, --samples ranges) into the full image");
+  m->add_option("parts", merge.parts, "Part EXRs (each with its .checkpoint beside it)")
+      ->required();
+  m->add_option("-o,--output", merge.output, "Merged EXR")->required();
+  m->add_flag("--half", merge.half, "Write 16-bit half float RGBA");
+  m->add_flag("-q,--quiet", merge.quiet, "No summary on stderr");
+  m->footer(
+      "Exit codes: 0 success, 1 usage error, 2 parts missing, unreadable or not from one "
+      "render, 4 output write error.");
 
   // info
   InfoOptions info;
@@ -142,6 +198,10 @@ int runCli(int argc, char** argv) {
       return runRender(render);
     }
     if (i->parsed()) return runInfo(info);
+    if (m->parsed()) {
+      merge.commandLine = joinCommandLine(argc, argv);
+      return runMerge(merge);
+    }
     if (c->parsed()) return runCompare(compare);
   } catch (const std::exception& e) {
     std::cerr << "illum: error: " << e.what() << '\n';

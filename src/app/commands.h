@@ -23,6 +23,27 @@ struct RenderOptions {
                               // scene's folders
   ProgressMode progress = ProgressMode::Auto;
   std::string commandLine;
+  // Long renders (README): parts, limits, AOVs, checkpoints.
+  std::vector<int> crop;      // --crop X0 Y0 X1 Y1
+  std::string tile;           // --tile K/N
+  std::string samples;        // --samples A:B
+  std::string aovs;           // --aov a,b,c (empty: the scene file's output.aovs)
+  double writeEvery = 0;      // --write-every SECONDS
+  double timeLimit = 0;       // --time-limit SECONDS
+  double noiseThreshold = 0;  // --noise-threshold T
+  int adaptiveMinSpp = 0;     // --adaptive-min-spp N (0: 16, at most spp)
+  float clampIndirect = 0;    // --clamp-indirect L
+  int passSpp = 0;            // --pass-spp N (0: progressive 1, 2, 4, ... 32)
+  bool resume = false;
+  bool keepCheckpoint = false;
+};
+
+struct MergeOptions {
+  std::vector<std::string> parts;
+  std::string output;
+  bool half = false;
+  bool quiet = false;
+  std::string commandLine;
 };
 
 struct InfoOptions {
@@ -42,5 +63,6 @@ struct CompareOptions {
 int runRender(const RenderOptions& options);
 int runInfo(const InfoOptions& options);
 int runCompare(const CompareOptions& options);
+int runMerge(const MergeOptions& options);
 
 }  // namespace illum

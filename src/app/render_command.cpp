@@ -1,15 +1,21 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <csignal>
 #include <ctime>
 #include <iostream>
+#include <optional>
+#include <thread>
 
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/output_checks.h"
 #include "app/read_roots.h"
+#include "app/render_parts.h"
 #include "app/scene_setup.h"
+#include "core/temp_files.h"
 #include "core/version.h"
+#include "film/checkpoint.h"
 #include "film/exr_io.h"
 #include "imaging/imaging.h"
 #include "integrators/renderer.h"
@@ -36,6 +42,74 @@ int describe(const std::string& scene, const std::vector<std::string>& sets,
     return kExitUsage;
   }
   return kExitOk;
+}
+
+// The render settings of the scene plus the command line's long-render options; usage errors
+// go to `error`.
+bool longRenderSettings(const RenderOptions& opt, const SceneDescription& d, RenderSettings& s,
+                        std::string& error) {
+  s = renderSettings(d.render);
+  s.passSpp = opt.passSpp;
+  if (!opt.crop.empty() && !opt.tile.empty()) {
+    error = "--crop and --tile both choose the region: give one";
+    return false;
+  }
+  if (!opt.crop.empty()) {
+    if (opt.crop.size() != 4) {
+      error = "--crop expects four numbers: X0 Y0 X1 Y1";
+      return false;
+    }
+    const int b[4] = {opt.crop[0], opt.crop[1], opt.crop[2], opt.crop[3]};
+    error = cropRegion(b, s.width, s.height, s.region);
+  } else if (!opt.tile.empty()) {
+    error = tileRegion(opt.tile, s.width, s.height, s.region);
+  }
+  if (!error.empty()) return false;
+  if (!opt.samples.empty()) {
+    uint32_t a = 0, b = 0;
+    if (error = sampleRange(opt.samples, a, b); !error.empty()) return false;
+    s.sampleBegin = a;
+    s.spp = int(b);
+  }
+  s.clampIndirect = opt.clampIndirect;
+  s.noiseThreshold = opt.noiseThreshold;
+  if (s.adaptive()) {
+    if (!opt.samples.empty()) {
+      error =
+          "--noise-threshold cannot be combined with --samples (pixels stop at different "
+          "counts, so sample ranges would not add up)";
+      return false;
+    }
+    s.adaptiveMinSpp = std::min(opt.adaptiveMinSpp > 0 ? opt.adaptiveMinSpp : 16, s.spp);
+  }
+  std::string aovs = opt.aovs;
+  if (aovs.empty())
+    for (const std::string& a : d.output.aovs) aovs += (aovs.empty() ? "" : ",") + a;
+  if (std::string e = parseAovList(aovs, s.aovMask); !e.empty()) {
+    error = (opt.aovs.empty() ? "output.aovs: " : "--aov: ") + e;
+    return false;
+  }
+  return true;
+}
+
+std::string idTable(const std::vector<std::string>& names, size_t first) {
+  std::string s;
+  for (size_t i = first; i < names.size(); ++i)
+    s += fmt::format("{}{}={}", s.empty() ? "" : "; ", i - first + 1, names[i]);
+  return s.empty() ? "(none)" : s;
+}
+
+const char* signalName(int sig) {
+  switch (sig) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    default:
+      return "a signal";
+  }
 }
 
 std::string isoTime() {
@@ -81,6 +155,17 @@ int runRender(const RenderOptions& opt) {
       std::cerr << "illum: error: " << problem << '\n';
       return kExitWrite;
     }
+  RenderSettings settings;
+  if (std::string error; !longRenderSettings(opt, d, settings, error)) {
+    std::cerr << "illum: error: " << error << '\n';
+    return opt.aovs.empty() && error.rfind("output.aovs", 0) == 0 ? kExitLoad : kExitUsage;
+  }
+  if (opt.writeEvery < 0 || opt.timeLimit < 0 || opt.noiseThreshold < 0 || opt.clampIndirect < 0) {
+    std::cerr << "illum: error: --write-every, --time-limit, --noise-threshold and "
+                 "--clamp-indirect take values >= 0\n";
+    return kExitUsage;
+  }
+  scene.keepObjectIds = settings.aovMask & aovBit(Aov::ObjectId);
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
@@ -124,82 +209,253 @@ int runRender(const RenderOptions& opt) {
   }
 
   const RenderDesc& r = d.render;
-  if (!opt.quiet)
+  const PixelRegion region = settings.fullRegion();
+  const bool part = !settings.region.empty() || !opt.samples.empty();
+  const int total = settings.spp - int(settings.sampleBegin);  // samples per pixel to take
+  if (!opt.quiet) {
+    std::string parts;
+    if (!settings.region.empty())
+      parts +=
+          fmt::format(", region [{}, {}) x [{}, {})", region.x0, region.x1, region.y0, region.y1);
+    if (!opt.samples.empty())
+      parts += fmt::format(", samples [{}, {})", settings.sampleBegin, settings.spp);
     std::cerr << fmt::format(
-        "illum {}: {} triangles, {} materials, {} lights; {}x{}, {} spp, max depth {}, seed {}; "
+        "illum {}: {} triangles, {} materials, {} lights; {}x{}{}, {} spp, max depth {}, seed {}; "
         "load {:.2f} s, build {:.2f} s\n",
         ILLUM_VERSION, scene.model.mesh.triangleCount(), scene.model.materials.size(),
-        scene.renderScene->lights.size(), r.width, r.height, r.spp, r.maxDepth, r.seed,
+        scene.renderScene->lights.size(), r.width, r.height, parts, total, r.maxDepth, r.seed,
         scene.loadSeconds, scene.buildSeconds);
+  }
 
-  const RenderSettings settings = renderSettings(r);
-  RenderProgress progress;
-  progress.samplesTotal = uint64_t(r.width) * uint64_t(r.height) * uint64_t(r.spp);
-  RenderStats stats;
-  ImageRGBA image;
-  try {
-    ProgressReporter reporter(opt.quiet ? ProgressMode::None : opt.progress, &progress.samplesDone,
-                              progress.samplesTotal);
-    image = renderImage(*scene.renderScene, settings, &progress, &stats);
-    reporter.finish();
-  } catch (const std::exception& e) {
-    std::cerr << "illum: error: render failed: " << e.what() << '\n';
-    return kExitRender;
+  Renderer renderer(*scene.renderScene, settings);
+  Film film = renderer.makeFilm();
+  const CheckpointFields identity = renderIdentity(scene, settings);
+  const std::filesystem::path checkpoint = checkpointPath(output);
+  std::error_code ec;
+  if (opt.resume) {
+    if (std::filesystem::exists(checkpoint, ec)) {
+      Film stored;
+      CheckpointFields fields;
+      std::string problem = readCheckpoint(checkpoint, stored, fields);
+      if (problem.empty()) problem = identityMismatch(fields, identity, true);
+      if (problem.empty() && !(stored.channels() == film.channels()))
+        problem = "its channels differ from this render's";
+      if (problem.empty() && stored.maxCount() > uint32_t(total))
+        problem =
+            fmt::format("it holds {} spp, more than the {} asked for", stored.maxCount(), total);
+      if (!problem.empty()) {
+        std::cerr << fmt::format("illum: error: cannot resume from {}: {}\n", checkpoint.string(),
+                                 problem);
+        return kExitLoad;
+      }
+      film = std::move(stored);
+      if (!opt.quiet)
+        std::cerr << fmt::format("resuming from {}: {} of {} spp done\n", checkpoint.string(),
+                                 film.minCount(), total);
+    } else if (!opt.quiet) {
+      std::cerr << fmt::format("no checkpoint {}: rendering from the first sample\n",
+                               checkpoint.string());
+    }
   }
-  if (stats.invalidSamples)
-    diagnostics.warn(
-        fmt::format("{} samples had NaN/Inf radiance and were dropped", stats.invalidSamples),
-        "invalid-samples");
 
-  ExrMetadata meta;
-  meta.renderTimeSeconds = float(stats.seconds);
-  meta.samplesPerPixel = r.spp;
-  meta.strings["software"] = std::string("illum ") + ILLUM_VERSION;
-  meta.strings["capDate"] = isoTime();
-  meta.strings["illum/version"] = ILLUM_VERSION;
-  meta.strings["illum/commandLine"] = opt.commandLine;
-  meta.strings["illum/scene"] = d.sceneFile.empty() ? d.objPath.string() : d.sceneFile.string();
-  meta.strings["illum/obj"] = d.objPath.string();
-  meta.strings["illum/seed"] = std::to_string(r.seed);
-  meta.strings["illum/spp"] = std::to_string(r.spp);
-  meta.strings["illum/maxDepth"] = std::to_string(r.maxDepth);
-  meta.strings["illum/threads"] = std::to_string(stats.threads);
-  meta.strings["illum/policy"] = kPolicyName;
-  try {
-    // Named without loading OpenColorIO when the config states it plainly (imaging/imaging.h).
-    const ColorConfigIdentity& cc = colorConfigIdentity();
-    meta.strings["illum/workingColorSpace"] = cc.workingSpace;
-    meta.strings["illum/ocioConfig"] = cc.source;
-  } catch (const std::exception& e) {
-    std::cerr << "illum: error: " << e.what() << '\n';
-    return kExitWrite;
-  }
-  meta.strings["illum/environment"] = scene.environmentSummary;
-  meta.strings["illum/complete"] = "true";
-  meta.strings["illum/renderSeconds"] = fmt::format("{:.3f}", stats.seconds);
-  ExrWriteOptions wopt;
-  wopt.half = opt.half;
-  const OutputLock lock(output);  // the EXR and its preview are written as a pair
-  if (std::string err = writeExr(output, image, meta, wopt); !err.empty()) {
-    std::cerr << "illum: error: " << err << '\n';
-    return kExitWrite;
-  }
-  if (!preview.empty()) {
-    // The preview shows the render as it is, environment included: its RGB is not premultiplied
-    // over black (dissolve lets the environment through; the matte's alpha is a shadow), so
-    // writing alpha would make viewers cut or un-premultiply it.
-    PreviewRequest previewRequest;
-    previewRequest.alpha = false;
-    if (std::string err = writePreviewImage(preview, image, previewRequest); !err.empty()) {
+  // What is written: the EXR (and preview) with the film as it is, and, when asked, its
+  // checkpoint. `complete`: every pixel has its samples (or a limit stopped the render).
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  uint64_t invalid = 0, samplesThisRun = 0;
+  uint32_t reached = 0;  // the last pass end every pixel got to (from sampleBegin)
+  std::string stoppedBy;
+  auto writeOutputs = [&](bool complete, bool withCheckpoint) -> int {
+    const uint32_t done = film.minCount();
+    ExrMetadata meta;
+    meta.renderTimeSeconds = float(elapsed());
+    meta.samplesPerPixel = int(complete ? film.maxCount() : done);
+    meta.strings["software"] = std::string("illum ") + ILLUM_VERSION;
+    meta.strings["capDate"] = isoTime();
+    meta.strings["illum/version"] = ILLUM_VERSION;
+    meta.strings["illum/commandLine"] = opt.commandLine;
+    meta.strings["illum/scene"] = d.sceneFile.empty() ? d.objPath.string() : d.sceneFile.string();
+    meta.strings["illum/obj"] = d.objPath.string();
+    meta.strings["illum/seed"] = std::to_string(r.seed);
+    meta.strings["illum/spp"] = std::to_string(complete ? film.maxCount() : done);
+    meta.strings["illum/sppRequested"] = std::to_string(total);
+    meta.strings["illum/samplesDone"] = std::to_string(done);
+    meta.strings["illum/samplesTotal"] = std::to_string(film.totalSamples());
+    meta.strings["illum/maxDepth"] = std::to_string(r.maxDepth);
+    meta.strings["illum/threads"] = std::to_string(renderer.threads());
+    meta.strings["illum/policy"] = kPolicyName;
+    meta.strings["illum/sceneHash"] = identity.at("sceneHash");
+    meta.strings["illum/region"] = identity.at("region");
+    meta.strings["illum/samples"] = identity.at("samples");
+    meta.strings["illum/clampIndirect"] =
+        settings.clampIndirect > 0 ? fmt::format("{}", settings.clampIndirect) : "off";
+    meta.strings["illum/noiseThreshold"] = identity.at("noiseThreshold");
+    if (settings.adaptive()) meta.strings["illum/adaptiveMinSpp"] = identity.at("adaptiveMinSpp");
+    meta.strings["illum/aovs"] = identity.at("aovs");
+    if (settings.aovMask & aovBit(Aov::ObjectId))
+      meta.strings["illum/objectIds"] = idTable(scene.renderMesh().objectNames, 1);
+    if (settings.aovMask & aovBit(Aov::MaterialId)) {
+      std::vector<std::string> names;
+      for (const auto& m : scene.model.materials) names.push_back(m.name);
+      meta.strings["illum/materialIds"] = idTable(names, 0);
+    }
+    if (!stoppedBy.empty()) meta.strings["illum/stoppedBy"] = stoppedBy;
+    try {
+      // Named without loading OpenColorIO when the config states it plainly (imaging/imaging.h).
+      const ColorConfigIdentity& cc = colorConfigIdentity();
+      meta.strings["illum/workingColorSpace"] = cc.workingSpace;
+      meta.strings["illum/ocioConfig"] = cc.source;
+    } catch (const std::exception& e) {
+      std::cerr << "illum: error: " << e.what() << '\n';
+      return kExitWrite;
+    }
+    meta.strings["illum/environment"] = scene.environmentSummary;
+    meta.strings["illum/complete"] = complete ? "true" : "false";
+    meta.strings["illum/renderSeconds"] = fmt::format("{:.3f}", elapsed());
+    ExrWriteOptions wopt;
+    wopt.half = opt.half;
+    const FilmImage image = film.resolve(settings.aovMask);
+    const OutputLock lock(output);  // the EXR, its preview and checkpoint are written together
+    if (withCheckpoint) {
+      CheckpointFields fields = identity;
+      fields["complete"] = complete ? "true" : "false";
+      fields["sppRequested"] = std::to_string(total);
+      // The sample index every pixel has reached (adaptive pixels that stopped count as there).
+      fields["reached"] = std::to_string(settings.sampleBegin + reached);
+      if (std::string err = writeCheckpoint(checkpoint, film, fields); !err.empty()) {
+        std::cerr << "illum: error: " << err << '\n';
+        return kExitWrite;
+      }
+    }
+    if (std::string err = writeExr(output, image, r.width, r.height, meta, wopt); !err.empty()) {
       std::cerr << "illum: error: " << err << '\n';
       return kExitWrite;
     }
+    if (!preview.empty()) {
+      // The preview shows the render as it is, environment included: its RGB is not
+      // premultiplied over black (dissolve lets the environment through; the matte's alpha is a
+      // shadow), so writing alpha would make viewers cut or un-premultiply it.
+      PreviewRequest previewRequest;
+      previewRequest.alpha = false;
+      if (std::string err = writePreviewImage(preview, image.rgba, previewRequest); !err.empty()) {
+        std::cerr << "illum: error: " << err << '\n';
+        return kExitWrite;
+      }
+    }
+    if (complete && !withCheckpoint && std::filesystem::exists(checkpoint, ec))
+      std::filesystem::remove(checkpoint, ec);  // the finished image supersedes it
+    return kExitOk;
+  };
+
+  // The samples a pass to count `end` would add.
+  auto passSamples = [&](int end) {
+    uint64_t n = 0;
+    for (size_t p = 0; p < film.pixels(); ++p)
+      if (film.count(p) < uint32_t(end) && !renderer.converged(film, p))
+        n += uint64_t(end) - film.count(p);
+    return n;
+  };
+
+  RenderProgress progress;
+  progress.samplesTotal = passSamples(total);
+  // Signals during the passes stop them gracefully; once they end (and while the outputs are
+  // written) a signal kills at once, as before, leaving the previous outputs untouched.
+  std::optional<GracefulInterrupt> interrupt(std::in_place);
+  int interruptSignal = 0;
+  // The renderer stops at `pause`: a signal, or the next --write-every deadline.
+  std::atomic<bool> pause{false}, watching{true};
+  std::atomic<double> nextWrite{opt.writeEvery > 0 ? opt.writeEvery : INFINITY};
+  std::thread watcher([&] {
+    while (watching.load()) {
+      if (interrupt->requested().load() || elapsed() >= nextWrite.load()) pause.store(true);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  bool interrupted = false;
+  int rc = kExitOk;
+  try {
+    ProgressReporter reporter(opt.quiet ? ProgressMode::None : opt.progress, &progress.samplesDone,
+                              progress.samplesTotal);
+    bool first = true;
+    for (int end : passEnds(settings)) {
+      if (passSamples(end) == 0) {
+        reached = uint32_t(end);
+        continue;
+      }
+      // --time-limit: a pass starts only if, at this run's rate so far, it ends in time.
+      if (opt.timeLimit > 0 && !first && samplesThisRun > 0) {
+        const double perSample = elapsed() / double(samplesThisRun);
+        if (elapsed() + perSample * double(passSamples(end)) > opt.timeLimit) {
+          stoppedBy = "time-limit";
+          break;
+        }
+      }
+      first = false;
+      while (passSamples(end) > 0) {
+        const PassResult pr = renderer.renderPass(film, end, &progress, &pause);
+        invalid += pr.invalidSamples;
+        samplesThisRun += pr.samples;
+        if (!pr.interrupted) break;
+        if (interrupt->requested().load()) {
+          interrupted = true;
+          break;
+        }
+        // A --write-every deadline: the image so far, then on with the same pass.
+        pause.store(false);
+        nextWrite.store(elapsed() + opt.writeEvery);
+        if ((rc = writeOutputs(false, true)) != kExitOk) break;
+      }
+      if (interrupted || rc != kExitOk) break;
+      reached = uint32_t(end);
+    }
+    reporter.finish();
+  } catch (const std::exception& e) {
+    watching.store(false);
+    watcher.join();
+    std::cerr << "illum: error: render failed: " << e.what() << '\n';
+    return kExitRender;
   }
-  if (!opt.quiet) {
+  watching.store(false);
+  watcher.join();
+  interruptSignal = interrupt->signal();
+  interrupt.reset();
+  if (rc != kExitOk) return rc;
+  if (invalid)
+    diagnostics.warn(
+        fmt::format("{} samples had NaN/Inf (or above 1e12) radiance and were dropped", invalid),
+        "invalid-samples");
+
+  if (interrupted) {
+    const int sig = interruptSignal;
+    if ((rc = writeOutputs(false, true)) != kExitOk) return rc;
+    const double share = double(film.totalSamples()) / double(film.pixels() * uint64_t(total));
+    std::string again = opt.commandLine;
+    if (again.find("--resume") == std::string::npos) again += " --resume";
     std::cerr << fmt::format(
-        "wrote {}{}; render {:.2f} s, {:.2f} Msamples/s on {} threads\n", output.string(),
-        preview.empty() ? "" : " and " + preview.string(), stats.seconds,
-        stats.seconds > 0 ? double(stats.samples) / stats.seconds * 1e-6 : 0, stats.threads);
+        "illum: interrupted by {}: kept {} spp ({:.0f}% of the samples) in {} and its checkpoint "
+        "{}\n  continue with: {}\n",
+        signalName(sig), film.minCount(), 100 * share, output.string(), checkpoint.string(), again);
+    return 128 + sig;
+  }
+
+  const bool keep = part || opt.keepCheckpoint || !stoppedBy.empty();
+  if ((rc = writeOutputs(true, keep)) != kExitOk) return rc;
+  if (!opt.quiet) {
+    const double seconds = elapsed();
+    std::string limits;
+    if (stoppedBy == "time-limit")
+      limits = fmt::format("; time limit: stopped at {} of {} spp (resume with --resume)",
+                           film.maxCount(), total);
+    if (settings.adaptive())
+      limits += fmt::format("; noise threshold: {:.1f} spp per pixel on average",
+                            double(film.totalSamples()) / double(film.pixels()));
+    std::cerr << fmt::format("wrote {}{}{}; render {:.2f} s, {:.2f} Msamples/s on {} threads{}\n",
+                             output.string(), preview.empty() ? "" : " and " + preview.string(),
+                             keep ? " and " + checkpoint.string() : "", seconds,
+                             seconds > 0 ? double(samplesThisRun) / seconds * 1e-6 : 0,
+                             renderer.threads(), limits);
   }
   if (diagnostics.warningCount() > loadWarnings) {
     auto all = diagnostics.all();

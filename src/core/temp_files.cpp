@@ -27,13 +27,36 @@ void removeTemporariesAndDie(int signal) {
   std::raise(signal);
 }
 
+std::atomic<GracefulInterrupt*> graceful{nullptr};
+
+void onTerminationSignal(int signal) {
+  if (signal != SIGQUIT && gracefulSignal(signal)) return;
+  removeTemporariesAndDie(signal);
+}
+
 }  // namespace
+
+// True (the process lives on) only for the first signal while a GracefulInterrupt lives.
+// Lock-free atomics only: async-signal-safe.
+bool gracefulSignal(int signal) {
+  GracefulInterrupt* g = graceful.load();
+  if (!g || g->requested_.exchange(true)) return false;
+  g->signal_.store(signal);
+  return true;
+}
+
+GracefulInterrupt::GracefulInterrupt() {
+  installTemporaryFileCleanup();
+  graceful.store(this);
+}
+
+GracefulInterrupt::~GracefulInterrupt() { graceful.store(nullptr); }
 
 void installTemporaryFileCleanup() {
   static std::atomic<bool> installed{false};
   if (installed.exchange(true)) return;
   struct sigaction action {};
-  action.sa_handler = removeTemporariesAndDie;
+  action.sa_handler = onTerminationSignal;
   sigemptyset(&action.sa_mask);
   for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaddset(&action.sa_mask, s);
   for (int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) ::sigaction(s, &action, nullptr);

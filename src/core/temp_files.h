@@ -5,6 +5,7 @@
 // the handler calls only unlink(), so it is async-signal-safe.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 
 namespace illum {
@@ -23,6 +24,27 @@ class TemporaryFileGuard {
 
  private:
   int slot_ = -1;
+};
+
+bool gracefulSignal(int signal);
+
+// While one is alive, the first SIGINT, SIGTERM or SIGHUP only raises its flag (a render then
+// finishes the work in flight and writes what it has); a second one, or SIGQUIT, removes the
+// registered temporaries and dies as before. One at a time per process.
+class GracefulInterrupt {
+ public:
+  GracefulInterrupt();
+  ~GracefulInterrupt();
+  GracefulInterrupt(const GracefulInterrupt&) = delete;
+  GracefulInterrupt& operator=(const GracefulInterrupt&) = delete;
+
+  const std::atomic<bool>& requested() const { return requested_; }
+  int signal() const { return signal_.load(); }  // the signal that raised it, 0 = none
+
+ private:
+  std::atomic<bool> requested_{false};
+  std::atomic<int> signal_{0};
+  friend bool gracefulSignal(int);
 };
 
 }  // namespace illum

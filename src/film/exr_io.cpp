@@ -27,14 +27,27 @@ namespace {
 
 constexpr const char* kChannels[4] = {"R", "G", "B", "A"};
 
-std::string writeExrFile(const fs::path& file, const ImageRGBA& image, const ExrMetadata& metadata,
+std::string writeExrFile(const fs::path& file, const ImageRGBA& image,
+                         const std::vector<FilmImage::Plane>& planes, const PixelRegion& window,
+                         int fullWidth, int fullHeight, const ExrMetadata& metadata,
                          const ExrWriteOptions& options) {
   const int w = image.width, h = image.height;
-  Imf::Header header(w, h);
+  const Imath::Box2i display(Imath::V2i(0, 0), Imath::V2i(fullWidth - 1, fullHeight - 1));
+  const Imath::Box2i data(Imath::V2i(window.x0, window.y0),
+                          Imath::V2i(window.x0 + w - 1, window.y0 + h - 1));
+  Imf::Header header(display, data);
   header.compression() = Imf::ZIP_COMPRESSION;  // lossless: references for CI must be exact
   header.lineOrder() = Imf::INCREASING_Y;
   const Imf::PixelType type = options.half ? Imf::HALF : Imf::FLOAT;
   for (const char* c : kChannels) header.channels().insert(c, Imf::Channel(type));
+  // Data layers stay 32-bit float (depth and ids must be exact) and are never colour managed.
+  for (const auto& p : planes) {
+    if (p.values.size() != size_t(w) * size_t(h))
+      return fmt::format("channel {} holds {} values, expected {}x{}", p.name, p.values.size(), w,
+                         h);
+    if (header.channels().findChannel(p.name)) return "duplicate channel " + p.name;
+    header.channels().insert(p.name, Imf::Channel(Imf::FLOAT));
+  }
 
   // Typed attributes first (pbrt-v4 names), so a string key cannot silently take their place.
   if (metadata.renderTimeSeconds > 0)
@@ -50,7 +63,8 @@ std::string writeExrFile(const fs::path& file, const ImageRGBA& image, const Exr
     header.insert(key, Imf::StringAttribute(value));
   }
 
-  // Scanlines are 4 interleaved channels; half needs its own converted copy.
+  // Scanlines are 4 interleaved channels; half needs its own converted copy. Slices are
+  // addressed in data-window coordinates (OpenEXR subtracts nothing for us).
   std::vector<Imath::half> halves;
   const char* base = reinterpret_cast<const char*>(image.pixels.data());
   size_t elem = sizeof(float);
@@ -59,10 +73,16 @@ std::string writeExrFile(const fs::path& file, const ImageRGBA& image, const Exr
     base = reinterpret_cast<const char*>(halves.data());
     elem = sizeof(Imath::half);
   }
+  const ptrdiff_t origin = ptrdiff_t(window.y0) * ptrdiff_t(w) + ptrdiff_t(window.x0);
   Imf::FrameBuffer fb;
   for (int c = 0; c < 4; ++c)
-    fb.insert(kChannels[c],
-              Imf::Slice(type, const_cast<char*>(base + c * elem), 4 * elem, 4 * elem * size_t(w)));
+    fb.insert(kChannels[c], Imf::Slice(type, const_cast<char*>(base + c * elem - origin * 4 * elem),
+                                       4 * elem, 4 * elem * size_t(w)));
+  for (const auto& p : planes)
+    fb.insert(p.name, Imf::Slice(Imf::FLOAT,
+                                 const_cast<char*>(reinterpret_cast<const char*>(p.values.data()) -
+                                                   origin * ptrdiff_t(sizeof(float))),
+                                 sizeof(float), sizeof(float) * size_t(w)));
   {
     Imf::OutputFile out(file.c_str(), header);
     out.setFrameBuffer(fb);
@@ -76,19 +96,68 @@ std::string writeExrFile(const fs::path& file, const ImageRGBA& image, const Exr
   return {};
 }
 
-}  // namespace
-
-std::string writeExr(const fs::path& path, const ImageRGBA& image, const ExrMetadata& metadata,
-                     const ExrWriteOptions& options) {
+std::string checkImage(const fs::path& path, const ImageRGBA& image) {
   if (image.width <= 0 || image.height <= 0)
     return fmt::format("cannot write EXR {}: image is empty ({}x{})", path.string(), image.width,
                        image.height);
   if (image.pixels.size() != size_t(image.width) * size_t(image.height) * 4)
     return fmt::format("cannot write EXR {}: pixel buffer holds {} floats, expected {}x{}x4",
                        path.string(), image.pixels.size(), image.width, image.height);
+  return {};
+}
+
+}  // namespace
+
+std::string writeExr(const fs::path& path, const ImageRGBA& image, const ExrMetadata& metadata,
+                     const ExrWriteOptions& options) {
+  if (std::string err = checkImage(path, image); !err.empty()) return err;
   return detail::writeAtomically(path, "EXR", [&](const fs::path& tmp) {
-    return writeExrFile(tmp, image, metadata, options);
+    return writeExrFile(tmp, image, {}, PixelRegion{0, 0, image.width, image.height}, image.width,
+                        image.height, metadata, options);
   });
+}
+
+std::string writeExr(const fs::path& path, const FilmImage& image, int fullWidth, int fullHeight,
+                     const ExrMetadata& metadata, const ExrWriteOptions& options) {
+  if (std::string err = checkImage(path, image.rgba); !err.empty()) return err;
+  const PixelRegion& r = image.region;
+  if (r.width() != image.rgba.width || r.height() != image.rgba.height || r.x0 < 0 || r.y0 < 0 ||
+      r.x1 > fullWidth || r.y1 > fullHeight)
+    return fmt::format("cannot write EXR {}: region [{}, {}) x [{}, {}) is not inside {}x{}",
+                       path.string(), r.x0, r.x1, r.y0, r.y1, fullWidth, fullHeight);
+  return detail::writeAtomically(path, "EXR", [&](const fs::path& tmp) {
+    return writeExrFile(tmp, image.rgba, image.planes, r, fullWidth, fullHeight, metadata, options);
+  });
+}
+
+std::string readExrContents(const fs::path& path, ExrContents& out) {
+  if (std::string err = readExr(path, out.rgba, &out.metadata); !err.empty()) return err;
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+    const Imath::Box2i dw = header.dataWindow(), disp = header.displayWindow();
+    out.dataWindow = {dw.min.x, dw.min.y, dw.max.x + 1, dw.max.y + 1};
+    out.displayWidth = disp.max.x - disp.min.x + 1;
+    out.displayHeight = disp.max.y - disp.min.y + 1;
+    const size_t w = size_t(out.rgba.width), h = size_t(out.rgba.height);
+    out.planes.clear();
+    const Imf::ChannelList& channels = header.channels();
+    for (auto it = channels.begin(); it != channels.end(); ++it) {
+      const std::string name = it.name();
+      if (name == "R" || name == "G" || name == "B" || name == "A") continue;
+      if (it.channel().xSampling != 1 || it.channel().ySampling != 1) continue;
+      out.planes.push_back({name, std::vector<float>(w * h, 0.0f)});
+    }
+    Imf::FrameBuffer fb;
+    for (auto& p : out.planes)
+      fb.insert(p.name, Imf::Slice::Make(Imf::FLOAT, p.values.data(), dw, sizeof(float),
+                                         sizeof(float) * w));
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+  } catch (const std::exception& e) {
+    return fmt::format("cannot read EXR {}: {}", path.string(), e.what());
+  }
+  return {};
 }
 
 std::string readExr(const fs::path& path, ImageRGBA& image,

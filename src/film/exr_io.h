@@ -5,6 +5,7 @@
 #include <map>
 #include <string>
 
+#include "film/film.h"
 #include "film/image.h"
 
 namespace illum {
@@ -31,6 +32,24 @@ struct ExrWriteOptions {
 // an empty string on success, else a message saying what failed.
 std::string writeExr(const std::filesystem::path& path, const ImageRGBA& image,
                      const ExrMetadata& metadata, const ExrWriteOptions& options = {});
+
+// Writes a film's resolved image: RGBA and the AOV planes as channels of one part (planes
+// always 32-bit float, whatever options.half), with the full image (fullWidth x fullHeight) as
+// the display window and the film's region as the data window (a crop or tile).
+std::string writeExr(const std::filesystem::path& path, const FilmImage& image, int fullWidth,
+                     int fullHeight, const ExrMetadata& metadata,
+                     const ExrWriteOptions& options = {});
+
+// Everything readExrContents() gives: the data window's RGBA, where it lies in the display
+// window, every other channel as a float plane, and the string attributes.
+struct ExrContents {
+  ImageRGBA rgba;
+  PixelRegion dataWindow;
+  int displayWidth = 0, displayHeight = 0;
+  std::vector<FilmImage::Plane> planes;  // channels other than R, G, B, A, in file order
+  std::map<std::string, std::string> metadata;
+};
+std::string readExrContents(const std::filesystem::path& path, ExrContents& out);
 
 // Reads the first part's R, G, B (and A if present; else A = 1) as float. Returns an empty
 // string on success, else a message. `metadata`, when given, receives every string attribute.

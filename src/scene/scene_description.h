@@ -57,6 +57,7 @@ struct LightDesc {
 struct OutputDesc {
   std::filesystem::path file;     // resolved; empty = "<obj stem>.exr" in the current directory
   std::filesystem::path preview;  // optional
+  std::vector<std::string> aovs;  // AOV names (film.h's aovName), checked by the render command
 };
 
 struct SceneDescription {

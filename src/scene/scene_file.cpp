@@ -113,7 +113,7 @@ void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
   if (auto n = t.get("max_depth")) d.maxDepth = r.integer(*n, "render.max_depth", 1, 1024);
   if (auto n = t.get("seed")) d.seed = uint32_t(r.integer(*n, "render.seed", 0, 0xffffffffll));
   if (auto n = t.get("threads")) d.threads = r.integer(*n, "render.threads", 0, 4096);
-  // The film holds four floats per pixel: 2^27 pixels is 2 GiB, far above any real frame.
+  // The film holds 68 bytes or more per pixel: 2^27 pixels is 9 GiB, far above any real frame.
   if (int64_t(d.width) * d.height > (int64_t(1) << 27))
     r.fail(&t, fmt::format("render.width x render.height = {} x {} is too many pixels (at most "
                            "134217728)",
@@ -306,10 +306,17 @@ SceneDescription loadSceneDescription(const fs::path& path,
   }
   if (auto n = root.get("output")) {
     const toml::table& t = reader.table(*n, "output");
-    reader.rejectUnknown(t, "output", {"file", "preview"});
+    reader.rejectUnknown(t, "output", {"file", "preview", "aovs"});
     if (auto f = t.get("file")) desc.output.file = resolve(base, reader.string(*f, "output.file"));
     if (auto f = t.get("preview"))
       desc.output.preview = resolve(base, reader.string(*f, "output.preview"));
+    if (auto f = t.get("aovs")) {
+      const toml::array* a = f->as_array();
+      if (!a)
+        reader.fail(f, "'output.aovs' must be an array of strings, e.g. [\"albedo\", \"normal\"]");
+      for (size_t i = 0; i < a->size(); ++i)
+        desc.output.aovs.push_back(reader.string(*a->get(i), "output.aovs"));
+    }
   }
   return desc;
 }

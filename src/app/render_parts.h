@@ -1,0 +1,43 @@
+// The parts of a render that `--crop`, `--tile` and `--samples` select, and the identity that
+// decides whether a checkpoint may be resumed or parts merged (issue #8; README, Long renders).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "app/scene_setup.h"
+#include "film/checkpoint.h"
+#include "integrators/renderer.h"
+
+namespace illum {
+
+// "--tile K/N": the image as a grid of `columns` x `rows` tiles, columns the largest divisor of
+// N not above sqrt(N) (so 2 tiles are a top and a bottom half, 6 are 2 x 3), numbered from 0
+// row by row from the top left; tile edges at floor(i * size / count). Returns "" or a message.
+std::string tileRegion(const std::string& spec, int width, int height, PixelRegion& out);
+// "--crop X0 Y0 X1 Y1": half-open, y from the top; must be non-empty and inside the image.
+std::string cropRegion(const int (&bounds)[4], int width, int height, PixelRegion& out);
+// "--samples A:B": sample indices A <= s < B, 0 <= A < B <= 2^24.
+std::string sampleRange(const std::string& spec, uint32_t& begin, uint32_t& end);
+
+// Hash of what the image depends on besides the render settings: the OBJ's and the MTL
+// libraries' bytes, the camera, lights and environment, the material policy.
+std::string sceneHash(const PreparedScene& scene);
+
+// The checkpoint fields that must match for a resume (all of them) or a merge (all but
+// region and samples): version, scene hash, seed, resolution, depth, clamp, adaptive settings,
+// channels and AOVs; then region ("x0 y0 x1 y1") and samples ("A B").
+CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings& settings);
+// Keys that describe the part rather than the render: renderIdentity's region and samples,
+// and the state a checkpoint adds (complete, reached, sppRequested).
+inline bool isPartKey(const std::string& key) {
+  return key == "region" || key == "samples" || key == "complete" || key == "reached" ||
+         key == "sppRequested";
+}
+
+// "" when `stored` (a checkpoint's fields) may be continued by a render of `wanted`; else why
+// not, naming the first field that differs.
+std::string identityMismatch(const CheckpointFields& stored, const CheckpointFields& wanted,
+                             bool includeParts);
+
+}  // namespace illum
