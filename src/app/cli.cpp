@@ -41,7 +41,7 @@ int runCli(int argc, char** argv) {
   RenderOptions render;
   int spp = 0, threads = -1, maxDepth = 0;
   int64_t seed = -1;
-  std::string res, progress = "auto";
+  std::string res, progress = "auto", sampler;
   auto* r = app.add_subcommand("render", "Render an OBJ or a scene file (.toml) to EXR");
   r->add_option("scene", render.scene, "Scene file (.toml) or bare .obj")->required();
   r->add_option("-o,--output", render.output,
@@ -101,6 +101,10 @@ int runCli(int argc, char** argv) {
                 "Clamp each contribution of light that bounced twice or more to at most L "
                 "(firefly clamp; off by default)")
       ->type_name("L");
+  r->add_option("--sampler", sampler,
+                "sobol (stratified, default) or independent (render.sampler; see README, Long "
+                "renders)")
+      ->check(CLI::IsMember({"sobol", "independent"}));
   r->add_option(
        "--pass-spp", render.passSpp,
        "Samples per pixel of each pass (default: 1, 2, 4, ... 32); never changes the image")
@@ -175,6 +179,7 @@ int runCli(int argc, char** argv) {
       if (seed >= 0) render.sets.push_back(fmt::format("render.seed={}", seed));
       if (threads >= 0) render.sets.push_back(fmt::format("render.threads={}", threads));
       if (maxDepth) render.sets.push_back(fmt::format("render.max_depth={}", maxDepth));
+      if (!sampler.empty()) render.sets.push_back("render.sampler=" + sampler);
       if (!res.empty()) {
         // Digits only, each part checked for range (sscanf's %d overflowed silently: a width of
         // 99999999999 became 1215752191).

@@ -133,6 +133,7 @@ CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings
   f["seed"] = std::to_string(s.seed);
   f["resolution"] = fmt::format("{}x{}", s.width, s.height);
   f["maxDepth"] = std::to_string(s.maxDepth);
+  f["sampler"] = s.independentSamples ? "independent" : "sobol";
   f["clampIndirect"] = fmt::format("{}", s.clampIndirect);
   f["noiseThreshold"] = s.adaptive() ? fmt::format("{}", s.noiseThreshold) : "off";
   f["adaptiveMinSpp"] = s.adaptive() ? std::to_string(s.adaptiveMinSpp) : "off";

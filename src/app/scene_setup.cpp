@@ -38,6 +38,7 @@ RenderSettings renderSettings(const RenderDesc& r) {
   s.maxDepth = r.maxDepth;
   s.seed = r.seed;
   s.threads = r.threads;
+  s.independentSamples = r.sampler == "independent";
   return s;
 }
 

@@ -46,7 +46,7 @@ std::vector<int> passEnds(const RenderSettings& s) {
 // path in it and its texture lookup state.
 struct ThreadState {
   PathBatch batch;
-  std::vector<uint32_t> pixelOf;
+  std::vector<uint32_t> pixelOf, sampleOf;
   SceneTextures::OwnedThread texture;
 };
 
@@ -68,8 +68,10 @@ struct Renderer::Impl {
         arena(threads),
         states([this] {
           const int capacity = std::max(1, settings.batchSize);
-          ThreadState t{
-              PathBatch(capacity), std::vector<uint32_t>(size_t(capacity)), {nullptr, {nullptr}}};
+          ThreadState t{PathBatch(capacity),
+                        std::vector<uint32_t>(size_t(capacity)),
+                        std::vector<uint32_t>(size_t(capacity)),
+                        {nullptr, {nullptr}}};
           if (scene.textures) t.texture = scene.textures->newThread();
           return t;
         }) {
@@ -113,7 +115,7 @@ struct Renderer::Impl {
         r.objectId = b.aovObject[i];
         r.materialId = b.aovMaterial[i];
       }
-      if (!film.add(state.pixelOf[i], b.sample[i], r)) ++result.invalidSamples;
+      if (!film.add(state.pixelOf[i], state.sampleOf[i], r)) ++result.invalidSamples;
     }
     result.samples += uint64_t(count);
     if (progress) progress->samplesDone.fetch_add(uint64_t(count), std::memory_order_relaxed);
@@ -135,9 +137,15 @@ struct Renderer::Impl {
         if (converged(film, pixel)) continue;
         const uint32_t seed = pixelSeed(x, y, settings.seed);
         for (uint32_t s = film.count(pixel); s < uint32_t(end); ++s) {
-          startCameraPath(scene, state.batch, uint32_t(n), uint32_t(x), uint32_t(y), seed,
-                          settings.sampleBegin + s, trace.aovs);
+          const uint32_t index = settings.sampleBegin + s;
+          if (settings.independentSamples)
+            startCameraPath(scene, state.batch, uint32_t(n), uint32_t(x), uint32_t(y),
+                            hashValues(seed, index, 0x1d5eedu), 0, trace.aovs);
+          else
+            startCameraPath(scene, state.batch, uint32_t(n), uint32_t(x), uint32_t(y), seed, index,
+                            trace.aovs);
           state.pixelOf[size_t(n)] = uint32_t(pixel);
+          state.sampleOf[size_t(n)] = index;
           if (++n == capacity) {
             flush(film, state, n, result, progress);
             n = 0;

@@ -35,6 +35,9 @@ struct RenderSettings {
   // mean is below it, checked every adaptiveMinSpp samples from adaptiveMinSpp on. 0 = off.
   double noiseThreshold = 0;
   int adaptiveMinSpp = 16;
+  // render.sampler = "independent": sample s of a pixel is point 0 of its own scrambled
+  // sequence (seeded by the pixel and s), so samples are independent and uniform.
+  bool independentSamples = false;
 
   PixelRegion fullRegion() const {
     return region.empty() ? PixelRegion{0, 0, width, height} : region;

@@ -28,6 +28,9 @@ struct RenderDesc {
   int maxDepth = 16;  // path segments, camera ray included
   uint32_t seed = 0;
   int threads = 0;  // 0 = all cores; never changes the image
+  // "sobol" (Owen-scrambled, stratified: the default) or "independent" (every sample its own
+  // random point: noisier, but the variance AOV is then an unbiased estimate).
+  std::string sampler = "sobol";
 };
 
 struct EnvironmentDesc {

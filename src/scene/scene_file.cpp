@@ -105,7 +105,8 @@ void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
 }
 
 void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
-  r.rejectUnknown(t, "render", {"width", "height", "spp", "max_depth", "seed", "threads"});
+  r.rejectUnknown(t, "render",
+                  {"width", "height", "spp", "max_depth", "seed", "threads", "sampler"});
   // Limits keep a typo from asking for terabytes: 32768^2 RGBA float is 16 GiB.
   if (auto n = t.get("width")) d.width = r.integer(*n, "render.width", 1, 32768);
   if (auto n = t.get("height")) d.height = r.integer(*n, "render.height", 1, 32768);
@@ -113,6 +114,12 @@ void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
   if (auto n = t.get("max_depth")) d.maxDepth = r.integer(*n, "render.max_depth", 1, 1024);
   if (auto n = t.get("seed")) d.seed = uint32_t(r.integer(*n, "render.seed", 0, 0xffffffffll));
   if (auto n = t.get("threads")) d.threads = r.integer(*n, "render.threads", 0, 4096);
+  if (auto n = t.get("sampler")) {
+    d.sampler = r.string(*n, "render.sampler");
+    if (d.sampler != "sobol" && d.sampler != "independent")
+      r.fail(n, fmt::format("render.sampler = \"{}\": expected \"sobol\" or \"independent\"",
+                            d.sampler));
+  }
   // The film holds 68 bytes or more per pixel: 2^27 pixels is 9 GiB, far above any real frame.
   if (int64_t(d.width) * d.height > (int64_t(1) << 27))
     r.fail(&t, fmt::format("render.width x render.height = {} x {} is too many pixels (at most "

@@ -270,3 +270,42 @@ TEST_F(TextureScene, ReflectionMapsReplaceTheEnvironmentForSpecularRays) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+// The albedo AOV of a textured quad is Kd times the texel, quadrant by quadrant (the texture's
+// top left is at v = 1); the normal AOV is the quad's.
+TEST_F(TextureScene, AlbedoAovIsKdTimesTheTexture) {
+  dir_.write("q.mtl", "newmtl m\nKd 0.5 0.5 0.5\nmap_Kd quadrants.png\n");
+  dir_.write("q.obj",
+             "mtllib q.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+             "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
+  const auto scene =
+      dir_.write("q.toml",
+                 "obj = \"q.obj\"\n[camera]\ntype = \"orthographic\"\nfrom = [0.5, 0.5, 5]\n"
+                 "to = [0.5, 0.5, 0]\nheight = 1\n[render]\nwidth = 16\nheight = 16\nspp = 4\n");
+  const auto out = testing::renderSceneFilm(
+      scene, {}, [](RenderSettings& s) { s.aovMask = aovBit(Aov::Albedo) | aovBit(Aov::Normal); });
+  const auto& r = testing::planeOf(out.image, "albedo.R");
+  const auto& g = testing::planeOf(out.image, "albedo.G");
+  const auto& b = testing::planeOf(out.image, "albedo.B");
+  const auto& nz = testing::planeOf(out.image, "N.Z");
+  auto albedo = [&](float u, float v) {
+    const size_t i = size_t((1 - v) * 16) * 16 + size_t(u * 16);
+    return Vec3f(r[i], g[i], b[i]);
+  };
+  const struct {
+    float u, v;
+    Vec3f texel;
+  } quadrants[] = {
+      {0.2f, 0.2f, kRed}, {0.8f, 0.2f, kGreen}, {0.2f, 0.8f, kBlue}, {0.8f, 0.8f, kWhite}};
+  for (const auto& q : quadrants) {
+    const Vec3f a = albedo(q.u, q.v);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], 0.5f * q.texel[c], 1e-4f) << q.u << " " << q.v;
+  }
+  for (float n : nz) EXPECT_NEAR(n, 1.0f, 1e-6f);
+}
+
+}  // namespace
+}  // namespace illum

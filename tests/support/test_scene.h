@@ -94,6 +94,38 @@ inline RenderOutput renderScene(const std::filesystem::path& scene,
   return out;
 }
 
+struct FilmOutput {
+  Film film;
+  FilmImage image;  // resolved with the settings' AOVs
+  PreparedScene scene;
+};
+
+// Renders like renderScene, keeping the film and its AOVs (`tweak` sets aovMask, region, ...).
+inline FilmOutput renderSceneFilm(const std::filesystem::path& scene,
+                                  const std::vector<std::string>& overrides,
+                                  const std::function<void(RenderSettings&)>& tweak) {
+  FilmOutput out;
+  Diagnostics diagnostics;
+  out.scene.description = loadSceneDescription(scene, overrides);
+  RenderSettings settings = renderSettings(out.scene.description.render);
+  if (tweak) tweak(settings);
+  out.scene.keepObjectIds = settings.aovMask & aovBit(Aov::ObjectId);
+  loadPreparedScene(out.scene, {}, diagnostics);
+  buildRender(out.scene, diagnostics);
+  out.film = renderFilm(*out.scene.renderScene, settings, nullptr, nullptr);
+  out.image = out.film.resolve(settings.aovMask);
+  return out;
+}
+
+// The plane named `name` of a resolved film (fails the test when absent).
+inline const std::vector<float>& planeOf(const FilmImage& image, const std::string& name) {
+  for (const auto& p : image.planes)
+    if (p.name == name) return p.values;
+  ADD_FAILURE() << "no plane " << name;
+  static const std::vector<float> none;
+  return none;
+}
+
 // Mean of channel c over the pixels whose alpha is 1 and that lie inside the central
 // `fraction` of the image (in each axis).
 inline double meanChannel(const ImageRGBA& img, int c, float fraction = 1.0f) {

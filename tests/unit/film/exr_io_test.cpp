@@ -79,6 +79,41 @@ TEST_F(ExrIo, FloatRoundTripIsBitExact) {
   }
 }
 
+// A crop or tile: the full image as display window, the region as data window, and the AOV
+// planes as float channels (even with --half), every value back as written.
+TEST_F(ExrIo, RegionAndAovPlanesRoundTrip) {
+  FilmImage image;
+  image.region = {3, 5, 7, 8};
+  image.rgba = ImageRGBA(4, 3);
+  for (size_t i = 0; i < image.rgba.pixels.size(); ++i) image.rgba.pixels[i] = 0.25f * float(i);
+  image.planes.push_back({"Z", {}});
+  image.planes.push_back({"N.X", {}});
+  for (auto& p : image.planes)
+    for (int i = 0; i < 12; ++i)
+      p.values.push_back(1e6f + 0.125f * float(i) + float(p.name.size()));
+  const fs::path path = dir() / "tile.exr";
+  ExrWriteOptions half;
+  half.half = true;
+  ASSERT_EQ(writeExr(path, image, 10, 9, ExrMetadata{}, half), "");
+  ExrContents back;
+  ASSERT_EQ(readExrContents(path, back), "");
+  EXPECT_EQ(back.dataWindow, image.region);
+  EXPECT_EQ(back.displayWidth, 10);
+  EXPECT_EQ(back.displayHeight, 9);
+  ASSERT_EQ(back.rgba.width, 4);
+  ASSERT_EQ(back.rgba.height, 3);
+  EXPECT_EQ(back.rgba.at(1, 0)[0], 1.0f);  // 0.25 * 4, exact in half
+  ASSERT_EQ(back.planes.size(), 2u);
+  for (const auto& p : back.planes) {
+    const auto& written = p.name == "Z" ? image.planes[0].values : image.planes[1].values;
+    EXPECT_EQ(p.values, written) << p.name << " stays 32-bit float";
+  }
+  // A region outside the display window is refused before anything is written.
+  image.region = {8, 5, 12, 8};
+  EXPECT_NE(writeExr(dir() / "bad.exr", image, 10, 9, ExrMetadata{}), "");
+  EXPECT_FALSE(fs::exists(dir() / "bad.exr"));
+}
+
 TEST_F(ExrIo, HalfRoundTripWithinHalfPrecision) {
   ImageRGBA im = gradient(16, 9, 50.0f);
   fs::path p = dir() / "half.exr";
