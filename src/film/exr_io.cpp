@@ -152,8 +152,10 @@ std::string readExrContents(const fs::path& path, ExrContents& out) {
     for (auto& p : out.planes)
       fb.insert(p.name, Imf::Slice::Make(Imf::FLOAT, p.values.data(), dw, sizeof(float),
                                          sizeof(float) * w));
-    file.setFrameBuffer(fb);
-    file.readPixels(dw.min.y, dw.max.y);
+    if (!out.planes.empty()) {
+      file.setFrameBuffer(fb);
+      file.readPixels(dw.min.y, dw.max.y);
+    }
   } catch (const std::exception& e) {
     return fmt::format("cannot read EXR {}: {}", path.string(), e.what());
   }

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.h"
 #include "film/exr_io.h"
 #include "test_scene.h"
 
@@ -21,45 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::TempDir;
-
-struct CommandResult {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-// `env`: variable assignments for the command, e.g. "LD_DEBUG=files".
-CommandResult runWith(const std::string& env, const std::string& args, const fs::path& cwd = {}) {
-  std::string cmd = (cwd.empty() ? "" : "cd '" + cwd.string() + "' && ") + env + " '" +
-                    std::string(ILLUM_BINARY) + "' " + args + " 2>&1 </dev/null";
-  CommandResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-CommandResult run(const std::string& args, const fs::path& cwd = {}) {
-  return runWith("", args, cwd);
-}
-
-// Starts `illum ARGS...` in `cwd` as a child process (stderr discarded) and returns its pid,
-// for tests that signal or race a running render.
-template <typename... Args>
-pid_t spawnIllum(const fs::path& cwd, Args... args) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    if (::chdir(cwd.c_str()) != 0) ::_exit(126);
-    const int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(null, 2);
-    ::execl(ILLUM_BINARY, ILLUM_BINARY, args..., static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  return pid;
-}
+using namespace cli_support;
 
 const char* kBox =
     "mtllib box.mtl\nusemtl red\n"
@@ -69,13 +32,36 @@ const char* kBox =
 TEST(Cli, HelpDocumentsEveryFlagAndExitCodes) {
   CommandResult top = run("--help");
   EXPECT_EQ(top.code, 0);
-  for (const char* s : {"render", "info", "compare", "Exit codes"})
+  for (const char* s : {"render", "info", "compare", "merge", "Exit codes"})
     EXPECT_NE(top.output.find(s), std::string::npos) << s;
   CommandResult r = run("render --help");
   EXPECT_EQ(r.code, 0);
-  for (const char* flag :
-       {"--output", "--spp", "--res", "--seed", "--threads", "--max-depth", "--set", "--preview",
-        "--strict", "--quiet", "--progress", "--search-path", "--half"})
+  for (const char* flag : {"--output",
+                           "--spp",
+                           "--res",
+                           "--seed",
+                           "--threads",
+                           "--max-depth",
+                           "--set",
+                           "--preview",
+                           "--strict",
+                           "--quiet",
+                           "--progress",
+                           "--search-path",
+                           "--half",
+                           "--crop",
+                           "--tile",
+                           "--samples",
+                           "--aov",
+                           "--write-every",
+                           "--time-limit",
+                           "--noise-threshold",
+                           "--adaptive-min-spp",
+                           "--clamp-indirect",
+                           "--pass-spp",
+                           "--sampler",
+                           "--resume",
+                           "--keep-checkpoint"})
     EXPECT_NE(r.output.find(flag), std::string::npos) << flag;
   EXPECT_EQ(run("--version").code, 0);
 }

@@ -1,0 +1,474 @@
+// Long renders as a user drives them (README, Long renders): interrupts that keep the work,
+// resume, --write-every, time and noise limits, crops, tiles, sample ranges and their merge,
+// and every refusal of merge and resume.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <thread>
+
+#include "cli_support.h"
+#include "film/checkpoint.h"
+#include "film/exr_io.h"
+#include "test_scene.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace cli_support;
+using testing::TempDir;
+
+// A box open towards the camera, lit by a lamp under its ceiling: every pixel sees diffuse
+// interreflection, so renders take long enough to interrupt.
+void writeRoom(const TempDir& dir, const std::string& wallKd = "0.7 0.7 0.7") {
+  dir.write("room.mtl", "newmtl wall\nKd " + wallKd +
+                            "\nnewmtl red\nKd 0.7 0.1 0.1\nnewmtl lamp\nKd 0 0 0\nKe 20 20 20\n");
+  dir.write("room.obj",
+            "mtllib room.mtl\nv -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\n"
+            "v 1 1 1\nv -1 1 1\nv -0.3 0.99 -0.3\nv 0.3 0.99 -0.3\nv 0.3 0.99 0.3\n"
+            "v -0.3 0.99 0.3\no room\nusemtl wall\nf 1 2 3 4\nf 1 5 6 2\nf 4 3 7 8\nf 2 6 7 3\n"
+            "o leftwall\nusemtl red\nf 1 4 8 5\no lamp\nusemtl lamp\nf 9 10 11 12\n");
+  dir.write("room.toml",
+            "obj = \"room.obj\"\n[camera]\nfrom = [0, 0, 3.2]\nto = [0, 0, 0]\nfov = 45\n"
+            "[render]\nwidth = 48\nheight = 40\nspp = 16\n");
+}
+
+ExrContents readContents(const fs::path& path) {
+  ExrContents c;
+  EXPECT_EQ(readExrContents(path, c), "") << path;
+  return c;
+}
+
+// Same pixels, same AOV planes, bit for bit.
+void expectIdentical(const ExrContents& a, const ExrContents& b, const std::string& what) {
+  EXPECT_EQ(a.dataWindow, b.dataWindow) << what;
+  EXPECT_TRUE(a.rgba.pixels == b.rgba.pixels) << what;
+  ASSERT_EQ(a.planes.size(), b.planes.size()) << what;
+  for (size_t i = 0; i < a.planes.size(); ++i) {
+    EXPECT_EQ(a.planes[i].name, b.planes[i].name) << what;
+    EXPECT_TRUE(a.planes[i].values == b.planes[i].values) << what << " " << a.planes[i].name;
+  }
+}
+
+double meanOf(const ImageRGBA& img, int c) {
+  double s = 0;
+  for (size_t i = 0; i < img.pixels.size() / 4; ++i) s += img.pixels[i * 4 + size_t(c)];
+  return s / double(img.pixels.size() / 4);
+}
+
+// Waits for `pid`; returns its exit code, or 128 + signal when a signal killed it (as a shell
+// reports it), with `killedBy` set.
+int waitFor(pid_t pid, int* killedBy = nullptr) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (WIFSIGNALED(status)) {
+    if (killedBy) *killedBy = WTERMSIG(status);
+    return 128 + WTERMSIG(status);
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void sleepSeconds(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+int countTemporaries(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos) ++n;
+  return n;
+}
+
+const std::string kAllAovs = "albedo,normal,depth,position,variance,spp,objectid,materialid";
+
+TEST(RenderControl, InterruptKeepsAValidPartialImageAndResumeIsBitIdentical) {
+  TempDir dir;
+  writeRoom(dir);
+  const std::string args = "render room.toml --spp 2048 --progress none --aov " + kAllAovs;
+  ASSERT_EQ(run(args + " -o full.exr", dir.path()).code, 0);
+  const ExrContents full = readContents(dir.path() / "full.exr");
+
+  const pid_t pid = spawnIllum(dir.path(), "render", "room.toml", "--spp", "2048", "--progress",
+                               "none", "--aov", kAllAovs.c_str(), "-o", "part.exr");
+  sleepSeconds(0.8);
+  const auto signalled = std::chrono::steady_clock::now();
+  ::kill(pid, SIGINT);
+  EXPECT_EQ(waitFor(pid), 130);
+  const double exitDelay =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - signalled).count();
+  EXPECT_LT(exitDelay, 1.5) << "the rows in flight finish within about a second";
+  const ExrContents part = readContents(dir.path() / "part.exr");
+  EXPECT_EQ(part.metadata.at("illum/complete"), "false");
+  const int done = std::stoi(part.metadata.at("illum/samplesDone"));
+  EXPECT_LT(done, 2048) << "interrupted before the end";
+  EXPECT_TRUE(fs::exists(dir.path() / "part.exr.checkpoint"));
+  EXPECT_EQ(countTemporaries(dir.path()), 0);
+  // A valid estimate: its mean is the full render's within the noise of a few spp over
+  // 1920 pixels.
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(meanOf(part.rgba, c), meanOf(full.rgba, c), 0.03 * meanOf(full.rgba, c));
+
+  const CommandResult resumed = run(args + " -o part.exr --resume", dir.path());
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming from"), std::string::npos) << resumed.output;
+  const ExrContents finished = readContents(dir.path() / "part.exr");
+  EXPECT_EQ(finished.metadata.at("illum/complete"), "true");
+  expectIdentical(finished, full, "resumed vs uninterrupted");
+  EXPECT_FALSE(fs::exists(dir.path() / "part.exr.checkpoint")) << "the finished image replaces it";
+}
+
+TEST(RenderControl, TermAndHupAlsoKeepThePartialImage) {
+  for (int sig : {SIGTERM, SIGHUP}) {
+    TempDir dir;
+    writeRoom(dir);
+    const pid_t pid = spawnIllum(dir.path(), "render", "room.toml", "--spp", "100000", "--progress",
+                                 "none", "-o", "out.exr");
+    sleepSeconds(0.5);
+    ::kill(pid, sig);
+    EXPECT_EQ(waitFor(pid), 128 + sig);
+    ImageRGBA img;
+    std::map<std::string, std::string> meta;
+    ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "") << sig;
+    EXPECT_EQ(meta["illum/complete"], "false");
+    EXPECT_TRUE(fs::exists(dir.path() / "out.exr.checkpoint"));
+  }
+}
+
+TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
+  TempDir dir;
+  writeRoom(dir);
+  // Through a shell so that stderr is captured: the render is signalled from a background job.
+  const std::string cmd = "cd '" + dir.path().string() + "' && ('" + ILLUM_BINARY +
+                          "' render room.toml --spp 100000 --progress none -o out.exr 2>err.txt & "
+                          "pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > code.txt)";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream err(dir.path() / "err.txt"), code(dir.path() / "code.txt");
+  const std::string text((std::istreambuf_iterator<char>(err)), {});
+  int exitCode = 0;
+  code >> exitCode;
+  EXPECT_EQ(exitCode, 130);
+  EXPECT_NE(text.find("interrupted by SIGINT"), std::string::npos) << text;
+  EXPECT_NE(text.find("spp"), std::string::npos) << text;
+  EXPECT_NE(text.find("--resume"), std::string::npos) << text;
+}
+
+TEST(RenderControl, SecondInterruptExitsAtOnceLeavingThePreviousOutput) {
+  TempDir dir;
+  writeRoom(dir);
+  ASSERT_EQ(run("render room.toml -q -o out.exr", dir.path()).code, 0);
+  std::ifstream in(dir.path() / "out.exr", std::ios::binary);
+  const std::string before((std::istreambuf_iterator<char>(in)), {});
+  // A large frame, so that writing its partial image and checkpoint (150 MB) takes a while:
+  // the second Ctrl-C, 30 ms after the first, comes while the first one is being handled.
+  const pid_t pid = spawnIllum(dir.path(), "render", "room.toml", "--res", "1500x1500", "--spp",
+                               "100000", "--progress", "none", "-o", "out.exr");
+  sleepSeconds(1.0);
+  ::kill(pid, SIGINT);
+  sleepSeconds(0.03);
+  ::kill(pid, SIGINT);
+  int killedBy = 0;
+  waitFor(pid, &killedBy);
+  EXPECT_EQ(killedBy, SIGINT) << "the second Ctrl-C ends the process at once";
+  std::ifstream again(dir.path() / "out.exr", std::ios::binary);
+  const std::string after((std::istreambuf_iterator<char>(again)), {});
+  EXPECT_TRUE(before == after) << "the previous complete output is untouched";
+  EXPECT_EQ(countTemporaries(dir.path()), 0);
+}
+
+TEST(RenderControl, WriteEveryRewritesAnIncompleteImageUntilTheEnd) {
+  TempDir dir;
+  writeRoom(dir);
+  const pid_t pid = spawnIllum(dir.path(), "render", "room.toml", "--spp", "100000", "--progress",
+                               "none", "--write-every", "0.3", "-o", "out.exr");
+  bool seen = false;
+  for (int i = 0; i < 200 && !seen; ++i) {
+    sleepSeconds(0.05);
+    seen = fs::exists(dir.path() / "out.exr");
+  }
+  ASSERT_TRUE(seen) << "a partial image appears while the render runs";
+  int status = 0;
+  EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "still running";
+  ImageRGBA img;
+  std::map<std::string, std::string> meta;
+  ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
+  EXPECT_EQ(meta["illum/complete"], "false");
+  EXPECT_TRUE(fs::exists(dir.path() / "out.exr.checkpoint"));
+  ::kill(pid, SIGINT);
+  EXPECT_EQ(waitFor(pid), 130);
+
+  // A short render with --write-every ends with the complete image.
+  ASSERT_EQ(run("render room.toml -q --write-every 0.01 -o done.exr", dir.path()).code, 0);
+  ASSERT_EQ(readExr(dir.path() / "done.exr", img, &meta), "");
+  EXPECT_EQ(meta["illum/complete"], "true");
+  EXPECT_EQ(meta["illum/spp"], "16");
+}
+
+TEST(RenderControl, TimeLimitStopsWithinOnePassWithACompleteImage) {
+  TempDir dir;
+  writeRoom(dir);
+  const auto start = std::chrono::steady_clock::now();
+  const CommandResult r =
+      run("render room.toml --spp 1000000 --time-limit 1 --progress none -o out.exr", dir.path());
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.code, 0) << r.output;
+  ImageRGBA img;
+  std::map<std::string, std::string> meta;
+  ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
+  EXPECT_EQ(meta["illum/complete"], "true");
+  EXPECT_EQ(meta["illum/stoppedBy"], "time-limit");
+  const int spp = std::stoi(meta["illum/spp"]);
+  EXPECT_GT(spp, 1);
+  EXPECT_LT(spp, 1000000);
+  EXPECT_EQ(meta["illum/samplesDone"], meta["illum/spp"]) << "every pixel has the same spp";
+  // A pass here is at most 32 spp of 1920 pixels (well under 0.2 s): the render stops before
+  // a pass that would not fit, so it never runs past the limit by more than one pass.
+  const double seconds = std::stod(meta["illum/renderSeconds"]);
+  EXPECT_LT(seconds, 1.2);
+  EXPECT_GT(seconds, 0.5) << "it used the time it had";
+  EXPECT_LT(wall, 3.0);
+  EXPECT_NE(r.output.find("time limit"), std::string::npos) << r.output;
+}
+
+TEST(RenderControl, NoiseThresholdSamplesNoisyPixelsLongerAndIsDeterministic) {
+  TempDir dir;
+  writeRoom(dir);
+  // The room fills the middle of the frame; around it the camera sees the black background,
+  // which has no noise at all and stops at the minimum.
+  const std::string args =
+      "render room.toml --spp 512 --noise-threshold 0.05 --aov spp,variance --progress none ";
+  ASSERT_EQ(run(args + "-o a.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--threads 1 --pass-spp 7 -o b.exr", dir.path()).code, 0);
+  const ExrContents a = readContents(dir.path() / "a.exr"), b = readContents(dir.path() / "b.exr");
+  expectIdentical(a, b, "adaptive with other threads and passes");
+  const std::vector<float>* spp = nullptr;
+  for (const auto& p : a.planes)
+    if (p.name == "spp") spp = &p.values;
+  ASSERT_TRUE(spp);
+  const int w = a.rgba.width;
+  const float corner = (*spp)[0];
+  const float centre = (*spp)[size_t(a.rgba.height / 2) * size_t(w) + size_t(w / 2)];
+  EXPECT_EQ(corner, 16.0f) << "flat: stops at the minimum";
+  EXPECT_GT(centre, 32.0f) << "noisy: keeps sampling";
+  double total = 0;
+  for (float s : *spp) total += s;
+  EXPECT_LT(total / double(spp->size()), 512.0 * 0.8) << "fewer samples than a fixed render";
+  EXPECT_EQ(a.metadata.at("illum/noiseThreshold"), "0.05");
+}
+
+TEST(RenderControl, CropAndTilesAreTheSamePixelsAsTheFullRender) {
+  TempDir dir;
+  writeRoom(dir);
+  const std::string args = "render room.toml -q --aov " + kAllAovs + " ";
+  ASSERT_EQ(run(args + "-o full.exr", dir.path()).code, 0);
+  const ExrContents full = readContents(dir.path() / "full.exr");
+  auto expectSamePixels = [&](const ExrContents& part, const std::string& what) {
+    EXPECT_EQ(part.displayWidth, 48) << what;
+    EXPECT_EQ(part.displayHeight, 40) << what;
+    const PixelRegion& r = part.dataWindow;
+    for (int y = r.y0; y < r.y1; ++y)
+      for (int x = r.x0; x < r.x1; ++x) {
+        const size_t i = size_t(y - r.y0) * size_t(r.width()) + size_t(x - r.x0);
+        const size_t j = size_t(y) * 48 + size_t(x);
+        for (int c = 0; c < 4; ++c)
+          ASSERT_EQ(part.rgba.pixels[i * 4 + size_t(c)], full.rgba.pixels[j * 4 + size_t(c)])
+              << what << " at " << x << "," << y;
+        for (size_t k = 0; k < part.planes.size(); ++k)
+          ASSERT_EQ(part.planes[k].values[i], full.planes[k].values[j])
+              << what << " " << part.planes[k].name;
+      }
+  };
+  ASSERT_EQ(run(args + "--crop 5 7 31 22 -o crop.exr", dir.path()).code, 0);
+  const ExrContents crop = readContents(dir.path() / "crop.exr");
+  EXPECT_EQ(crop.dataWindow, (PixelRegion{5, 7, 31, 22}));
+  expectSamePixels(crop, "crop");
+  for (int k = 0; k < 4; ++k) {
+    const std::string name = "tile" + std::to_string(k) + ".exr";
+    ASSERT_EQ(run(args + "--tile " + std::to_string(k) + "/4 -o " + name, dir.path()).code, 0);
+    expectSamePixels(readContents(dir.path() / name), name);
+  }
+}
+
+TEST(RenderControl, MergeOfTilesAndSampleRangesIsBitIdentical) {
+  TempDir dir;
+  writeRoom(dir);
+  const std::string args = "render room.toml -q --aov " + kAllAovs + " ";
+  ASSERT_EQ(run(args + "-o full.exr", dir.path()).code, 0);
+  const ExrContents full = readContents(dir.path() / "full.exr");
+  // Three tiles.
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(run(args + "--tile " + std::to_string(k) + "/3 -o t" + std::to_string(k) + ".exr",
+                  dir.path())
+                  .code,
+              0);
+  CommandResult m = run("merge t0.exr t1.exr t2.exr -o tiles.exr", dir.path());
+  ASSERT_EQ(m.code, 0) << m.output;
+  expectIdentical(readContents(dir.path() / "tiles.exr"), full, "merged tiles");
+  // Sample ranges, given in any order, one of them by its checkpoint.
+  for (const char* range : {"0:3", "3:4", "4:16"})
+    ASSERT_EQ(run(args + "--samples " + range + " -o s" + std::string(range).substr(0, 1) + ".exr",
+                  dir.path())
+                  .code,
+              0);
+  m = run("merge s4.exr s0.exr s3.exr.checkpoint -o samples.exr", dir.path());
+  ASSERT_EQ(m.code, 0) << m.output;
+  const ExrContents samples = readContents(dir.path() / "samples.exr");
+  expectIdentical(samples, full, "merged sample ranges");
+  EXPECT_EQ(samples.metadata.at("illum/complete"), "true");
+  EXPECT_EQ(samples.metadata.at("illum/spp"), "16");
+  // Both splits at once: the top tile whole, the bottom one in two sample ranges.
+  ASSERT_EQ(run(args + "--tile 0/2 -o a.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--tile 1/2 --samples 0:9 -o b.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--tile 1/2 --samples 9:16 -o c.exr", dir.path()).code, 0);
+  ASSERT_EQ(run("merge a.exr b.exr c.exr -o both.exr -q", dir.path()).code, 0);
+  expectIdentical(readContents(dir.path() / "both.exr"), full, "tiles and ranges");
+}
+
+// Rewrites one field of a checkpoint (keeping it valid otherwise).
+void setCheckpointField(const fs::path& checkpoint, const std::string& key,
+                        const std::string& value) {
+  Film film;
+  CheckpointFields fields;
+  ASSERT_EQ(readCheckpoint(checkpoint, film, fields), "");
+  fields[key] = value;
+  ASSERT_EQ(writeCheckpoint(checkpoint, film, fields), "");
+}
+
+TEST(RenderControl, MergeRefusesPartsThatAreNotOneRender) {
+  TempDir dir;
+  writeRoom(dir);
+  const std::string args = "render room.toml -q ";
+  ASSERT_EQ(run(args + "--tile 0/2 -o a.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--tile 1/2 -o b.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--tile 1/2 --seed 5 -o seed.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--tile 1/2 --max-depth 3 -o depth.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--samples 0:10 -o s1.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--samples 8:16 -o s2.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--samples 10:16 -o s3.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--tile 1/2 -o version.exr", dir.path()).code, 0);
+  setCheckpointField(dir.path() / "version.exr.checkpoint", "version", "0.0.1");
+  ASSERT_EQ(run(args + "--tile 1/2 -o incomplete.exr", dir.path()).code, 0);
+  setCheckpointField(dir.path() / "incomplete.exr.checkpoint", "complete", "false");
+  writeRoom(dir, "0.6 0.7 0.7");  // another scene: one material changed
+  ASSERT_EQ(run(args + "--tile 1/2 -o scene.exr", dir.path()).code, 0);
+  ASSERT_EQ(run("merge a.exr b.exr -o ok.exr -q", dir.path()).code, 0) << "the control";
+
+  const struct {
+    const char* parts;
+    const char* says;
+  } cases[] = {
+      {"a.exr seed.exr", "seed is 5"},
+      {"a.exr depth.exr", "maxDepth"},
+      {"a.exr scene.exr", "sceneHash"},
+      {"a.exr version.exr", "version is 0.0.1"},
+      {"a.exr incomplete.exr", "incomplete"},
+      {"a.exr b.exr b.exr", "overlap"},
+      {"a.exr a.exr b.exr", "overlap"},
+      {"a.exr", "do not cover"},
+      {"s1.exr s2.exr", "overlap: both hold samples [8, 10)"},
+      {"s3.exr", "lack some of samples [0, 16)"},
+      {"a.exr missing.exr", "no such file"},
+      {"a.exr s1.exr s3.exr", "overlap"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult r = run(std::string("merge ") + c.parts + " -o out.exr", dir.path());
+    EXPECT_EQ(r.code, 2) << c.parts << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.parts << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "out.exr")) << "nothing written on a refusal";
+}
+
+TEST(RenderControl, ResumeRefusesACheckpointOfAnotherRender) {
+  TempDir dir;
+  writeRoom(dir);
+  const std::string args = "render room.toml -q --keep-checkpoint -o out.exr ";
+  auto expectRefused = [&](const std::string& extra, const char* says) {
+    const CommandResult r = run(args + "--resume " + extra, dir.path());
+    EXPECT_EQ(r.code, 2) << extra << "\n" << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << extra << "\n" << r.output;
+  };
+  ASSERT_EQ(run(args + "--spp 8", dir.path()).code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "out.exr.checkpoint")) << "--keep-checkpoint";
+  expectRefused("--seed 9", "seed is 0, this render's is 9");
+  expectRefused("--max-depth 2", "maxDepth");
+  expectRefused("--res 50x40", "region is 0 0 48 40");
+  expectRefused("--spp 4", "more than the 4 asked for");
+  expectRefused("--crop 0 0 8 8", "region");
+  expectRefused("--aov albedo", "aovs");
+  setCheckpointField(dir.path() / "out.exr.checkpoint", "version", "0.0.1");
+  expectRefused("", "version is 0.0.1");
+  ASSERT_EQ(run(args + "--spp 8", dir.path()).code, 0);
+  writeRoom(dir, "0.6 0.7 0.7");
+  expectRefused("", "sceneHash");
+  writeRoom(dir);
+  {
+    std::fstream f(dir.path() / "out.exr.checkpoint",
+                   std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(-20, std::ios::end);
+    f.put('\x7f');
+  }
+  expectRefused("", "damaged");
+  // A complete checkpoint continues to more samples, to the same bits as one longer render.
+  ASSERT_EQ(run(args + "--spp 8", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--spp 24 --resume", dir.path()).code, 0);
+  ASSERT_EQ(run("render room.toml -q --spp 24 -o direct.exr", dir.path()).code, 0);
+  expectIdentical(readContents(dir.path() / "out.exr"), readContents(dir.path() / "direct.exr"),
+                  "8 then 16 more");
+  // No checkpoint: --resume starts from the first sample (a requeued farm task's first run).
+  fs::remove(dir.path() / "out.exr.checkpoint");
+  const CommandResult fresh = run("render room.toml --resume -o out.exr", dir.path());
+  EXPECT_EQ(fresh.code, 0);
+  EXPECT_NE(fresh.output.find("no checkpoint"), std::string::npos) << fresh.output;
+}
+
+TEST(RenderControl, UsageErrorsOfTheLongRenderOptions) {
+  TempDir dir;
+  writeRoom(dir);
+  const struct {
+    const char* args;
+    int code;
+    const char* says;
+  } cases[] = {
+      {"--crop 0 0 8 8 --tile 0/2", 1, "give one"},
+      {"--crop 0 0 80 8", 1, "inside"},
+      {"--crop 4 4 4 8", 1, "non-empty"},
+      {"--tile 2/2", 1, "K/N"},
+      {"--samples 5:5", 1, "A:B"},
+      {"--samples 0:8 --noise-threshold 0.1", 1, "cannot be combined"},
+      {"--aov albedo,bogus", 1, "unknown AOV \"bogus\""},
+      {"--time-limit -1", 1, ">= 0"},
+      {"--set 'output.aovs=[\"nope\"]'", 2, "output.aovs"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult r = run(std::string("render room.toml -o x.exr ") + c.args, dir.path());
+    EXPECT_EQ(r.code, c.code) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << "\n" << r.output;
+  }
+}
+
+TEST(RenderControl, ClampIndirectDimsOnlyTheIndirectLightAndIsRecorded) {
+  TempDir dir;
+  writeRoom(dir);
+  ASSERT_EQ(run("render room.toml -q --max-depth 2 -o direct.exr", dir.path()).code, 0);
+  ASSERT_EQ(run("render room.toml -q --max-depth 2 --clamp-indirect 0.01 -o direct-clamped.exr",
+                dir.path())
+                .code,
+            0);
+  ASSERT_EQ(run("render room.toml -q -o plain.exr", dir.path()).code, 0);
+  ASSERT_EQ(run("render room.toml -q --clamp-indirect 0.01 -o clamped.exr", dir.path()).code, 0);
+  const ExrContents direct = readContents(dir.path() / "direct.exr");
+  const ExrContents directClamped = readContents(dir.path() / "direct-clamped.exr");
+  const ExrContents plain = readContents(dir.path() / "plain.exr");
+  const ExrContents clamped = readContents(dir.path() / "clamped.exr");
+  // Two segments are direct light only: the clamp leaves it alone.
+  EXPECT_NEAR(meanOf(directClamped.rgba, 1), meanOf(direct.rgba, 1), 1e-6);
+  // With interreflection it takes energy off the indirect part only.
+  EXPECT_LT(meanOf(clamped.rgba, 1), meanOf(plain.rgba, 1) * 0.98);
+  EXPECT_GT(meanOf(clamped.rgba, 1), meanOf(direct.rgba, 1) * 0.999);
+  EXPECT_EQ(clamped.metadata.at("illum/clampIndirect"), "0.01");
+  EXPECT_EQ(plain.metadata.at("illum/clampIndirect"), "off");
+}
+
+}  // namespace
+}  // namespace illum
