@@ -410,6 +410,9 @@ int runRender(const RenderOptions& opt) {
       if (interrupted || rc != kExitOk) break;
       reached = uint32_t(end);
     }
+    // Adaptive pixels that stopped early leave the count below its upper bound: a finished
+    // render shows 100%.
+    if (!interrupted && stoppedBy.empty()) progress.samplesDone.store(progress.samplesTotal);
     reporter.finish();
   } catch (const std::exception& e) {
     watching.store(false);
