@@ -188,6 +188,11 @@ int runRender(const RenderOptions& opt) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitLoad;
   }
+  if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty()) {
+    diagnostics.print(std::cerr);
+    std::cerr << "illum: error: " << empty << '\n';
+    return kExitLoad;
+  }
   try {
     buildRender(scene, diagnostics);
   } catch (const LoadError& e) {

@@ -30,6 +30,35 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   }
 }
 
+std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diagnostics) {
+  if (scene.renderMesh().triangleCount() > 0) return {};
+  const ObjData& obj = scene.model.obj;
+  size_t skipped = 0;
+  for (const Diagnostic& d : diagnostics.all())
+    if (d.category == "obj-index" && d.message.find("element skipped") != std::string::npos)
+      ++skipped;
+  size_t freeForm = 0;
+  for (const RawStatement& r : obj.unrenderedStatements)
+    if (r.keyword == "curv" || r.keyword == "curv2" || r.keyword == "surf") ++freeForm;
+  std::string why;
+  if (skipped > 0)
+    why = fmt::format("every face was skipped ({} element(s) with bad indices: see the warnings)",
+                      skipped);
+  else if (!obj.lines.empty() || !obj.points.empty())
+    why = fmt::format(
+        "it has only points and lines ({} `l`, {} `p` statements), which illum "
+        "does not render",
+        obj.lines.size(), obj.points.size());
+  else if (freeForm > 0)
+    why = fmt::format(
+        "it has only free-form geometry ({} curv/surf statements), which illum "
+        "does not render",
+        freeForm);
+  else
+    why = "it has no faces (`f` statements) at all";
+  return fmt::format("{}: nothing to render: {}", scene.description.objPath.string(), why);
+}
+
 RenderSettings renderSettings(const RenderDesc& r) {
   RenderSettings s;
   s.width = r.width;

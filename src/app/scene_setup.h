@@ -35,6 +35,10 @@ struct PreparedScene {
 // when the OBJ itself cannot be read.
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);
 
+// Why the scene has nothing to render ("" when it has triangles): only points or lines, only
+// free-form geometry, every face skipped (the warnings say why), or no geometry at all.
+std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diagnostics);
+
 // The renderer's settings from the scene description's [render] section.
 RenderSettings renderSettings(const RenderDesc& render);
 

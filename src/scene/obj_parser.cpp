@@ -948,6 +948,7 @@ struct BadRef {
   int comp;         // 0 v, 1 vt, 2 vn
   const char* kw;
   size_t count;
+  bool attributeOnly = false;  // a face's bad vt/vn: that attribute is dropped, the face kept
 };
 
 // Re-reads the statement starting at `stmt` to point the message at the bad component.
@@ -975,6 +976,11 @@ LocalDiag badIndexDiag(const char* textBegin, const char* stmt, const char* e, c
         "relative index {} in '{}' reaches before the first {}; element "
         "skipped",
         tok, r.kw, kind[r.comp]);
+  else if (r.attributeOnly)
+    d.message = fmt::format(
+        "index {} in '{}' is out of range ({} {} defined); the face keeps its positions "
+        "without {}",
+        tok, r.kw, r.count, kind[r.comp], r.comp == 1 ? "texture coordinates" : "normals");
   else
     d.message = fmt::format("index {} in '{}' is out of range ({} {} defined); element skipped",
                             tok, r.kw, r.count, kind[r.comp]);
@@ -1027,6 +1033,26 @@ void resolveChunk(Chunk& c, const Bases& b, const size_t counts[3], const char* 
     }
     return true;
   };
+  // A face whose positions are valid keeps them: a bad vt or vn index drops only that
+  // attribute of the face (README, partial faces), and one message says so.
+  auto repairFace = [&](Face& f) {
+    Corner* k = c.corners.data() + f.firstCorner;
+    for (uint32_t i = 0; i < f.cornerCount; ++i)
+      if (uint32_t(k[i].v) >= nv) return;
+    for (int comp : {1, 2}) {
+      const int32_t limit = comp == 1 ? nvt : nvn;
+      for (uint32_t i = 0; i < f.cornerCount; ++i) {
+        const int32_t idx = comp == 1 ? k[i].vt : k[i].vn;
+        if (idx < -1 || idx >= limit) {
+          bad.push_back({f.loc.line, i, comp, "f", counts[comp], true});
+          for (uint32_t q = 0; q < f.cornerCount; ++q) (comp == 1 ? k[q].vt : k[q].vn) = -1;
+          (comp == 1 ? f.hasTexcoords : f.hasNormals) = false;
+          break;
+        }
+      }
+    }
+  };
+  for (Face& f : c.faces) repairFace(f);
   // Faces and polylines: keep the valid ones, remember the corner runs of the others.
   auto checkElements = [&](const auto& elements, auto& keep, auto& kept, const char* keyword) {
     keep.resize(elements.size());

@@ -163,9 +163,15 @@ TEST(ObjParser, InvalidIndicesSkipTheElementWithLineAndColumn) {
       "f 1 2 x\n"        // 9: malformed
       "f 1 2 3\n",       // 10: fine
       d);
-  ASSERT_EQ(o.faces.size(), 1u);
-  EXPECT_EQ(o.faces[0].loc.line, 10u);
-  EXPECT_EQ(cornerV(o, 0), (std::vector<int>{0, 1, 2}));
+  // A bad vt (or vn) drops only that attribute: the face on line 7 keeps its positions (the
+  // partial-face rule of the first-contact issue).
+  ASSERT_EQ(o.faces.size(), 2u);
+  EXPECT_EQ(o.faces[0].loc.line, 7u);
+  EXPECT_FALSE(o.faces[0].hasTexcoords);
+  EXPECT_EQ(o.corners[o.faces[0].firstCorner].vt, -1);
+  EXPECT_EQ(o.faces[1].loc.line, 10u);
+  EXPECT_EQ(cornerV(o, 1), (std::vector<int>{0, 1, 2}));
+  EXPECT_TRUE(hasWarning(d, 7, "keeps its positions without texture coordinates"));
   EXPECT_TRUE(hasWarning(d, 4, "index 0"));
   EXPECT_TRUE(hasWarning(d, 5, "index 9"));
   EXPECT_TRUE(hasWarning(d, 6, "relative index -4"));
