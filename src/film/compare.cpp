@@ -7,25 +7,11 @@
 namespace illum {
 namespace {
 
-constexpr char kChannelNames[4] = {'R', 'G', 'B', 'A'};
-
-const char* outcomeName(CompareOutcome o) {
-  switch (o) {
-    case CompareOutcome::Pass:
-      return "PASS";
-    case CompareOutcome::Warn:
-      return "WARNING";
-    case CompareOutcome::Fail:
-      return "FAILURE";
-    case CompareOutcome::NotComparable:
-      return "NOT COMPARABLE";
-  }
-  return "?";
-}
-
-bool wellFormed(const ImageRGBA& im) {
-  return im.width >= 0 && im.height >= 0 &&
-         im.pixels.size() == size_t(im.width) * size_t(im.height) * 4;
+bool wellFormed(const ChannelImage& im) {
+  if (im.width < 0 || im.height < 0 || im.planes.size() != im.names.size()) return false;
+  for (const auto& p : im.planes)
+    if (p.size() != im.pixels()) return false;
+  return true;
 }
 
 // |a - b| for one channel; +inf when the pair is not finite (equal infinities count as equal).
@@ -37,11 +23,56 @@ double channelDifference(float a, float b, bool& nonFinite) {
   return std::numeric_limits<double>::infinity();
 }
 
+// idiff's symmetric relative error test: d / mean(|a|, |b|) > relative (always true at 0 when
+// d > 0, so the absolute threshold alone decides).
+bool overRelative(double d, float a, float b, double relative) {
+  if (relative <= 0) return true;
+  const double mean = 0.5 * (std::fabs(double(a)) + std::fabs(double(b)));
+  return d > relative * mean;
+}
+
+// For each reference channel, the test channel of the same name; "" or why they differ.
+std::string matchChannels(const ChannelImage& ref, const ChannelImage& test,
+                          std::vector<int>& testIndex) {
+  testIndex.assign(ref.names.size(), -1);
+  std::string onlyRef, onlyTest;
+  for (size_t c = 0; c < ref.names.size(); ++c) {
+    testIndex[c] = test.find(ref.names[c]);
+    if (testIndex[c] < 0) onlyRef += (onlyRef.empty() ? "" : ", ") + ref.names[c];
+  }
+  for (const auto& name : test.names)
+    if (ref.find(name) < 0) onlyTest += (onlyTest.empty() ? "" : ", ") + name;
+  if (onlyRef.empty() && onlyTest.empty()) return {};
+  std::string why = "channels differ:";
+  if (!onlyRef.empty()) why += " only the reference has " + onlyRef + ";";
+  if (!onlyTest.empty()) why += " only the test has " + onlyTest + ";";
+  why.pop_back();
+  return why + " (--channels selects common ones)";
+}
+
 }  // namespace
 
-CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,
+const char* outcomeName(CompareOutcome o) {
+  switch (o) {
+    case CompareOutcome::Pass:
+      return "PASS";
+    case CompareOutcome::Warn:
+      return "WARNING";
+    case CompareOutcome::Fail:
+      return "FAILURE";
+    case CompareOutcome::NotComparable:
+      return "NOT COMPARABLE";
+    case CompareOutcome::Unreadable:
+      return "UNREADABLE";
+  }
+  return "?";
+}
+
+CompareResult compareImages(const ChannelImage& reference, const ChannelImage& test,
                             const CompareThresholds& t) {
   CompareResult r;
+  r.width = reference.width;
+  r.height = reference.height;
   if (!wellFormed(reference) || !wellFormed(test) || reference.width != test.width ||
       reference.height != test.height) {
     r.outcome = CompareOutcome::NotComparable;
@@ -49,40 +80,77 @@ CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,
                             reference.width, reference.height, test.width, test.height);
     return r;
   }
+  std::vector<int> testIndex;
+  if (std::string why = matchChannels(reference, test, testIndex); !why.empty()) {
+    r.outcome = CompareOutcome::NotComparable;
+    r.message = fmt::format("{}: {}", outcomeName(r.outcome), why);
+    return r;
+  }
 
-  r.totalPixels = size_t(reference.width) * size_t(reference.height);
+  const int channels = reference.channels();
+  r.channelNames = reference.names;
+  r.perChannel.resize(size_t(channels));
+  for (int c = 0; c < channels; ++c) r.perChannel[size_t(c)].name = reference.names[size_t(c)];
+  std::vector<const float*> a(static_cast<size_t>(channels)), b(static_cast<size_t>(channels));
+  for (int c = 0; c < channels; ++c) {
+    a[size_t(c)] = reference.plane(c);
+    b[size_t(c)] = test.plane(testIndex[size_t(c)]);
+  }
+  std::vector<size_t> finitePerChannel(size_t(channels), 0);
+  std::vector<double> sumPerChannel(size_t(channels), 0.0);
+
+  r.totalPixels = reference.pixels();
   double sum = 0, sumSq = 0;
   size_t finiteValues = 0;
+  size_t maxIndex = 0;
   for (int y = 0; y < reference.height; ++y) {
     for (int x = 0; x < reference.width; ++x) {
-      const float* a = reference.at(x, y);
-      const float* b = test.at(x, y);
-      bool failed = false, warned = false;
-      for (int c = 0; c < 4; ++c) {
+      const size_t i = size_t(y) * size_t(reference.width) + size_t(x);
+      bool failed = false, warned = false, pixelNonFinite = false;
+      for (int c = 0; c < channels; ++c) {
+        const float va = a[size_t(c)][i], vb = b[size_t(c)][i];
         bool nonFinite;
-        double d = channelDifference(a[c], b[c], nonFinite);
+        const double d = channelDifference(va, vb, nonFinite);
+        ChannelErrors& ce = r.perChannel[size_t(c)];
         if (!nonFinite) {
           sum += d;
           sumSq += d * d;
           ++finiteValues;
+          sumPerChannel[size_t(c)] += d;
+          ++finitePerChannel[size_t(c)];
         }
+        if (d > ce.maxError) ce.maxError = d;
         if (d > r.maxError) {  // strict: the first worst (or first non-finite) location is kept
           r.maxError = d;
           r.maxX = x, r.maxY = y, r.maxChannel = c;
-          r.maxReference = a[c], r.maxTest = b[c];
+          r.maxReference = va, r.maxTest = vb;
+          maxIndex = i;
         }
-        failed = failed || nonFinite || d > t.fail;
-        warned = warned || nonFinite || d > t.warn;
+        pixelNonFinite = pixelNonFinite || nonFinite;
+        failed = failed || nonFinite || (d > t.fail && overRelative(d, va, vb, t.failRelative));
+        warned = warned || nonFinite || (d > t.warn && overRelative(d, va, vb, t.warnRelative));
       }
       r.failedPixels += failed;
       r.warnedPixels += warned;
+      r.nonFinitePixels += pixelNonFinite;
+    }
+  }
+  if (channels > 0) {
+    r.maxChannelName = reference.names[size_t(r.maxChannel)];
+    for (int c = 0; c < channels; ++c) {
+      r.maxPixelReference.push_back(a[size_t(c)][maxIndex]);
+      r.maxPixelTest.push_back(b[size_t(c)][maxIndex]);
+      ChannelErrors& ce = r.perChannel[size_t(c)];
+      ce.meanError = finitePerChannel[size_t(c)]
+                         ? sumPerChannel[size_t(c)] / double(finitePerChannel[size_t(c)])
+                         : 0.0;
     }
   }
 
   if (finiteValues > 0) {
     r.meanError = sum / double(finiteValues);
     r.rmsError = std::sqrt(sumSq / double(finiteValues));
-  } else if (r.totalPixels > 0) {
+  } else if (r.totalPixels > 0 && channels > 0) {
     r.meanError = r.rmsError = std::numeric_limits<double>::infinity();
   }
   r.psnr = r.rmsError > 0 ? 20.0 * std::log10(1.0 / r.rmsError)
@@ -91,7 +159,11 @@ CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,
   const double total = double(r.totalPixels > 0 ? r.totalPixels : 1);
   const double failedPct = 100.0 * double(r.failedPixels) / total;
   const double warnedPct = 100.0 * double(r.warnedPixels) / total;
-  if (failedPct > t.failPercent || r.maxError > t.hardFail)
+  if (r.nonFinitePixels > 0)
+    r.outcome = CompareOutcome::Fail;
+  else if (t.allowFailures > 0 && r.failedPixels <= t.allowFailures)
+    r.outcome = CompareOutcome::Pass;
+  else if (failedPct > t.failPercent || r.maxError > t.hardFail)
     r.outcome = CompareOutcome::Fail;
   else if (warnedPct > t.warnPercent || r.maxError > t.hardWarn)
     r.outcome = CompareOutcome::Warn;
@@ -103,13 +175,59 @@ CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,
       "({}, {}) channel {} (reference {:.6g}, test {:.6g}); {} pixels ({:.3g}%) over warn {:g}, "
       "{} pixels ({:.3g}%) over fail {:g}",
       outcomeName(r.outcome), reference.width, reference.height, r.meanError, r.rmsError, r.psnr,
-      r.maxError, r.maxX, r.maxY, kChannelNames[r.maxChannel], r.maxReference, r.maxTest,
-      r.warnedPixels, warnedPct, t.warn, r.failedPixels, failedPct, t.fail);
+      r.maxError, r.maxX, r.maxY, r.maxChannelName, r.maxReference, r.maxTest, r.warnedPixels,
+      warnedPct, t.warn, r.failedPixels, failedPct, t.fail);
+  if (r.nonFinitePixels > 0)
+    r.message += fmt::format("; {} pixels with NaN/Inf", r.nonFinitePixels);
   return r;
 }
 
+CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,
+                            const CompareThresholds& thresholds) {
+  const auto wellFormedRgba = [](const ImageRGBA& im) {
+    return im.width >= 0 && im.height >= 0 &&
+           im.pixels.size() == size_t(im.width) * size_t(im.height) * 4;
+  };
+  if (!wellFormedRgba(reference) || !wellFormedRgba(test) || reference.width != test.width ||
+      reference.height != test.height) {
+    CompareResult r;
+    r.outcome = CompareOutcome::NotComparable;
+    r.message = fmt::format("{}: images differ in size ({}x{} vs {}x{})", outcomeName(r.outcome),
+                            reference.width, reference.height, test.width, test.height);
+    return r;
+  }
+  return compareImages(channelImageFromRgba(reference), channelImageFromRgba(test), thresholds);
+}
+
+ChannelImage differenceImage(const ChannelImage& reference, const ChannelImage& test, bool absolute,
+                             double scale) {
+  std::vector<int> testIndex;
+  if (!wellFormed(reference) || !wellFormed(test) || reference.width != test.width ||
+      reference.height != test.height || !matchChannels(reference, test, testIndex).empty())
+    return {};
+  ChannelImage d;
+  d.width = reference.width;
+  d.height = reference.height;
+  for (int c = 0; c < reference.channels(); ++c) {
+    const float* a = reference.plane(c);
+    const float* b = test.plane(testIndex[size_t(c)]);
+    std::vector<float> plane(reference.pixels());
+    for (size_t i = 0; i < plane.size(); ++i) {
+      bool nonFinite;
+      const double magnitude = channelDifference(a[i], b[i], nonFinite);
+      const double signedDiff = nonFinite ? magnitude : double(a[i]) - double(b[i]);
+      plane[i] = float((absolute ? magnitude : signedDiff) * scale);
+    }
+    d.addChannel(reference.names[size_t(c)], std::move(plane));
+  }
+  return d;
+}
+
 ImageRGBA differenceImage(const ImageRGBA& a, const ImageRGBA& b) {
-  if (!wellFormed(a) || !wellFormed(b) || a.width != b.width || a.height != b.height) return {};
+  if (a.width != b.width || a.height != b.height ||
+      a.pixels.size() != size_t(a.width) * size_t(a.height) * 4 ||
+      b.pixels.size() != a.pixels.size())
+    return {};
   ImageRGBA d(a.width, a.height);
   for (size_t i = 0; i < d.pixels.size(); ++i) {
     bool nonFinite;

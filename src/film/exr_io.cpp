@@ -142,6 +142,10 @@ std::string readExrContents(const fs::path& path, ExrContents& out) {
     const size_t w = size_t(out.rgba.width), h = size_t(out.rgba.height);
     out.planes.clear();
     const Imf::ChannelList& channels = header.channels();
+    out.hasAlpha = channels.findChannel("A") != nullptr;
+    out.samplesPerPixel = 0;
+    if (auto* spp = header.findTypedAttribute<Imf::IntAttribute>("samplesPerPixel"))
+      out.samplesPerPixel = spp->value();
     for (auto it = channels.begin(); it != channels.end(); ++it) {
       const std::string name = it.name();
       if (name == "R" || name == "G" || name == "B" || name == "A") continue;

@@ -48,6 +48,8 @@ struct ExrContents {
   int displayWidth = 0, displayHeight = 0;
   std::vector<FilmImage::Plane> planes;  // channels other than R, G, B, A, in file order
   std::map<std::string, std::string> metadata;
+  bool hasAlpha = false;    // the file has an A channel (rgba's A is 1 when it has none)
+  int samplesPerPixel = 0;  // the samplesPerPixel attribute, 0 when absent
 };
 std::string readExrContents(const std::filesystem::path& path, ExrContents& out);
 

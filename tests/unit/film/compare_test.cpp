@@ -157,5 +157,87 @@ TEST(Compare, DifferenceImageIsAbsolutePerChannel) {
   EXPECT_EQ(differenceImage(b, a).at(0, 0)[0], 0.25f);
 }
 
+TEST(Compare, RelativeThresholdNeedsBothCriteria) {
+  // idiff: a value fails when |a-b| > fail AND |a-b| / mean(|a|, |b|) > failrelative.
+  ImageRGBA a = constant(2, 1, 0.5f), b = a;
+  b.at(0, 0)[0] = 10.0f, a.at(0, 0)[0] = 9.5f;  // 0.5 off, 5.1 % of the mean
+  b.at(1, 0)[1] = 0.6f;                         // 0.1 off, 18 % of the mean
+  CompareThresholds t = thresholds(0.05, 0, 1, 100);
+  EXPECT_EQ(compareImages(a, b, t).failedPixels, 2u);
+  t.failRelative = 0.1;
+  CompareResult r = compareImages(a, b, t);
+  EXPECT_EQ(r.failedPixels, 1u);  // only the 18 % one
+  t.failRelative = 0.2;
+  EXPECT_EQ(compareImages(a, b, t).failedPixels, 0u);
+  EXPECT_EQ(compareImages(a, b, t).outcome, CompareOutcome::Pass);
+  t.warn = 0.05, t.warnPercent = 0, t.warnRelative = 0.1;
+  r = compareImages(a, b, t);
+  EXPECT_EQ(r.warnedPixels, 1u);
+  EXPECT_EQ(r.outcome, CompareOutcome::Warn);
+}
+
+TEST(Compare, AllowFailuresPassesOutright) {
+  ImageRGBA a = constant(4, 4, 0.5f), b = a;
+  b.at(1, 1)[0] = 0.9f;
+  CompareThresholds t = thresholds(1e-6, 0);
+  t.hardFail = 0.1;
+  EXPECT_EQ(compareImages(a, b, t).outcome, CompareOutcome::Fail);
+  t.allowFailures = 1;  // by any amount: the hardfail too (as idiff)
+  EXPECT_EQ(compareImages(a, b, t).outcome, CompareOutcome::Pass);
+  b.at(2, 2)[1] = 0.6f;
+  EXPECT_EQ(compareImages(a, b, t).outcome, CompareOutcome::Fail);
+  // A NaN is never allowed.
+  ImageRGBA n = a;
+  n.at(0, 0)[2] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(compareImages(a, n, t).outcome, CompareOutcome::Fail);
+}
+
+TEST(Compare, EveryChannelOfEveryLayer) {
+  ChannelImage a = channelImageFromRgba(constant(2, 2, 0.5f));
+  a.addChannel("albedo.R", std::vector<float>(4, 0.25f));
+  a.addChannel("Z", std::vector<float>(4, 3.0f));
+  ChannelImage b = a;
+  b.planes[5][2] = 3.5f;  // Z of pixel (0, 1)
+  CompareResult r = compareImages(a, b, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::Fail);
+  EXPECT_EQ(r.maxChannelName, "Z");
+  EXPECT_EQ(r.maxX, 0);
+  EXPECT_EQ(r.maxY, 1);
+  ASSERT_EQ(r.maxPixelTest.size(), 6u);
+  EXPECT_EQ(r.maxPixelTest[5], 3.5f);
+  EXPECT_EQ(r.perChannel[5].maxError, 0.5);
+  EXPECT_EQ(r.perChannel[4].maxError, 0.0);
+  // The same channels in another order still match by name.
+  ChannelImage reordered;
+  reordered.width = reordered.height = 2;
+  for (int c = a.channels() - 1; c >= 0; --c) reordered.addChannel(a.names[c], a.planes[c]);
+  EXPECT_EQ(compareImages(a, reordered, {}).outcome, CompareOutcome::Pass);
+  // A channel only one side has: not comparable (idiff: channel counts differ).
+  ChannelImage fewer = a;
+  fewer.names.pop_back(), fewer.planes.pop_back();
+  r = compareImages(a, fewer, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::NotComparable);
+  EXPECT_NE(r.message.find("Z"), std::string::npos) << r.message;
+  // --channels narrows.
+  ChannelImage na, nb;
+  ASSERT_EQ(selectChannels(a, splitChannelList("R, G,B"), na), "");
+  ASSERT_EQ(selectChannels(b, splitChannelList("R,G,B"), nb), "");
+  EXPECT_EQ(compareImages(na, nb, {}).outcome, CompareOutcome::Pass);
+  EXPECT_EQ(selectChannels(a, {"R", "N.X"}, na), "N.X");
+  EXPECT_EQ(channelLayer("albedo.R"), "albedo");
+  EXPECT_EQ(channelLayer("Z"), "");
+}
+
+TEST(Compare, SignedAndScaledDifference) {
+  ChannelImage a = channelImageFromRgba(constant(2, 1, 0.5f));
+  ChannelImage b = a;
+  b.planes[0][0] = 0.75f;
+  ChannelImage d = differenceImage(a, b, false, 2.0);
+  ASSERT_EQ(d.channels(), 4);
+  EXPECT_FLOAT_EQ(d.planes[0][0], -0.5f);  // (reference - test) * scale, as idiff -o
+  EXPECT_FLOAT_EQ(differenceImage(a, b, true, 2.0).planes[0][0], 0.5f);
+  EXPECT_FLOAT_EQ(d.planes[1][0], 0.0f);
+}
+
 }  // namespace
 }  // namespace illum
