@@ -73,7 +73,7 @@ target_link_libraries(illum_color PUBLIC illum_color_file PkgConfig::OCIO)
 # film: EXR (OpenEXR; executable and module), previews (OIIO + OCIO; module).
 illum_library(illum_film film/film.cpp film/exr_io.cpp film/atomic_file.cpp film/compare.cpp
   film/checkpoint.cpp film/channel_image.cpp film/flip.cpp film/magma.cpp film/significance.cpp
-  film/statistical_test.cpp)
+  film/statistical_test.cpp film/image_comparison.cpp film/comparison_report.cpp)
 target_link_libraries(illum_film PUBLIC illum_core OpenEXR::OpenEXR Imath::Imath)
 illum_library(illum_preview film/preview.cpp)  # module
 target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OIIO)

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(EXPAT REQUIRED)  # the CLI tests parse `illum compare --junit` output
 include(GoogleTest)
 
 # One test executable per folder; every *.cpp in it is a GoogleTest file.
@@ -28,7 +29,7 @@ illum_test_dir(illum_app_tests unit/app illum_app_lib)
 illum_test_dir(illum_accel_tests unit/accel illum_app_lib)
 illum_test_dir(illum_statistical_tests statistical illum_app_lib PkgConfig::OIIO)
 illum_test_dir(illum_golden_tests golden illum_app_lib)
-illum_test_dir(illum_cli_tests cli illum_app_lib)
+illum_test_dir(illum_cli_tests cli illum_app_lib EXPAT::EXPAT)
 
 foreach(_t illum_cli_tests illum_accel_tests)
   if(TARGET ${_t})

@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config ccache python3
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
   libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtomlplusplus-dev
-  libfast-float-dev
+  libfast-float-dev libexpat1-dev
 )
 
 missing=()

@@ -136,23 +136,10 @@ int runCli(int argc, char** argv) {
               "Let the scene read files outside its folders (see Security in README)");
   i->footer(kExitCodeHelp);
 
-  // compare
+  // compare (flags in app/compare_command.cpp)
   CompareOptions compare;
-  auto* c =
-      app.add_subcommand("compare", "Compare two images (EXR, PNG, ...) with idiff's thresholds");
-  c->add_option("reference", compare.reference, "Reference image")->required();
-  c->add_option("test", compare.test, "Image to test")->required();
-  c->add_option("--fail", compare.thresholds.fail, "Per-channel difference that fails a pixel");
-  c->add_option("--failpercent", compare.thresholds.failPercent,
-                "Percentage of pixels allowed to fail");
-  c->add_option("--hardfail", compare.thresholds.hardFail,
-                "Any pixel differing by more than this fails the comparison");
-  c->add_option("--warn", compare.thresholds.warn, "Per-channel difference that warns");
-  c->add_option("--warnpercent", compare.thresholds.warnPercent,
-                "Percentage of pixels allowed to warn");
-  c->add_option("--diff", compare.diff, "Write the absolute difference image (EXR)");
-  c->add_flag("-q,--quiet", compare.quiet, "Only the exit code");
-  c->footer("Exit codes: 0 pass, 1 warn, 2 fail, 3 not comparable (size), 4 unreadable input.");
+  CompareCliState compareCli;
+  auto* c = addCompareCommand(app, compare, compareCli);
 
   try {
     app.parse(argc, argv);
@@ -202,7 +189,13 @@ int runCli(int argc, char** argv) {
       merge.commandLine = joinCommandLine(argc, argv);
       return runMerge(merge);
     }
-    if (c->parsed()) return runCompare(compare);
+    if (c->parsed()) {
+      if (std::string err = finishCompareOptions(compare, compareCli); !err.empty()) {
+        std::cerr << "illum compare: error: " << err << '\n';
+        return kExitUsage;
+      }
+      return runCompare(compare);
+    }
   } catch (const std::exception& e) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitRender;

@@ -5,8 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "app/compare_files.h"
 #include "app/progress.h"
-#include "film/compare.h"
+
+namespace CLI {
+class App;
+}
 
 namespace illum {
 
@@ -55,10 +59,22 @@ struct InfoOptions {
 };
 
 struct CompareOptions {
-  std::string reference, test, diff;
-  CompareThresholds thresholds;
+  CompareFilesRequest request;  // the images, the modes and the output images
+  std::string json;             // --json FILE ("-": standard output)
+  std::string junit;            // --junit FILE
   bool quiet = false;
 };
+
+// `illum compare`'s flags (app/compare_command.cpp): what CLI11 cannot put straight into
+// CompareOptions, resolved by finishCompareOptions() after parsing ("" or a usage error).
+struct CompareCliState {
+  std::string channels, toneMapper = "aces";
+  std::vector<double> flipExposure;
+  bool thresholdGiven = false;
+  CLI::App* command = nullptr;
+};
+CLI::App* addCompareCommand(CLI::App& app, CompareOptions& options, CompareCliState& state);
+std::string finishCompareOptions(CompareOptions& options, CompareCliState& state);
 
 int runRender(const RenderOptions& options);
 int runInfo(const InfoOptions& options);

@@ -1,59 +1,206 @@
+// `illum compare REF TEST [options]`: the flags, and the thin layer from them to
+// app/compare_files.h (loading, pairing, output images) and film/comparison_report.h (text,
+// JSON, JUnit). Exit codes follow idiff: 0 pass, 1 warn, 2 fail, 3 not comparable, 4 unreadable
+// (the worst over all compared files).
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
+#include <fstream>
 #include <iostream>
 
 #include "app/commands.h"
-#include "film/exr_io.h"
-#include "imaging/imaging.h"
+#include "film/atomic_file.h"
+#include "film/comparison_report.h"
 
 namespace illum {
+namespace {
 
-// Exit codes follow idiff: 0 pass, 1 warn, 2 fail, 3 not comparable, 4 unreadable.
-// EXRs are read with OpenEXR; other formats (PNG, JPEG, ...) through the imaging module, as
-// stored (no colour conversion).
-int runCompare(const CompareOptions& opt) {
-  ImageRGBA ref, test;
-  if (std::string err = readImage(opt.reference, ref); !err.empty()) {
-    std::cerr << "illum compare: error: " << err << '\n';
-    return 4;
+const char* kCompareFooter = R"(Modes (combined into one verdict, the worst of them):
+  thresholds   idiff's: a pixel fails when a channel differs by more than --fail (and, if
+               set, by more than --failrelative of the mean of the two values); the result
+               FAILS when more than --failpercent % of the pixels fail or any difference
+               exceeds --hardfail, unless --allowfailures N > 0 and no more than N pixels
+               fail; else WARNS likewise with --warn, --warnrelative, --warnpercent,
+               --hardwarn. NaN/Inf in either image always fails.
+  --flip       LDR-FLIP for PNG/JPEG (sRGB), HDR-FLIP for EXR (Andersson et al. 2020, 2021);
+               prints mean, median, max; --flip-fail T fails when the mean exceeds T.
+  --statistical
+               Welch's test of every pixel and of block means at 2, 4, 8, ... pixels against
+               the reference's variance layer (illum render --aov variance) or, with
+               --reference2, the mean and variance of two reference renders; alpha is the
+               family-wise significance, Sidak-corrected over all tests. Thresholds count
+               only when one is given explicitly.
+Every channel of every layer is compared (--channels narrows it). Two folders compare file by
+file by relative name; a folder as TEST alone means TEST/<name of REF>.
+Exit codes: 0 pass, 1 warn, 2 fail, 3 not comparable (size or channels), 4 unreadable input or
+output not written.)";
+
+std::string writeTextFile(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text;
+    return {};
   }
-  if (std::string err = readImage(opt.test, test); !err.empty()) {
-    std::cerr << "illum compare: error: " << err << '\n';
-    return 4;
+  return detail::writeAtomically(path, "report", [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.close();
+    return out ? std::string() : fmt::format("cannot write {}", path);
+  });
+}
+
+}  // namespace
+
+CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& state) {
+  CompareFilesRequest& r = o.request;
+  CompareThresholds& t = r.options.thresholds;
+  auto* c = app.add_subcommand(
+      "compare", "Compare images or folders of images (idiff's thresholds, FLIP, statistical)");
+  state.command = c;
+  c->add_option("reference", r.reference, "Reference image, or folder of images")->required();
+  c->add_option("test", r.test, "Image to test, or folder (same relative names)")->required();
+
+  const char* g = "Thresholds (idiff)";
+  c->add_option("--fail", t.fail, "Per-channel absolute difference that fails a pixel (1e-6)")
+      ->group(g);
+  c->add_option("--failrelative", t.failRelative,
+                "Also needed to fail: difference over the mean of the two values (0: off)")
+      ->group(g);
+  c->add_option("--failpercent", t.failPercent, "Percentage of pixels allowed to fail (0)")
+      ->group(g);
+  c->add_option("--hardfail", t.hardFail, "Any difference over this fails (inf)")->group(g);
+  c->add_option("--allowfailures", t.allowFailures,
+                "Pass outright when no more than N pixels fail, by any amount (0: off)")
+      ->group(g);
+  c->add_option("--warn", t.warn, "Per-channel absolute difference that warns (1e-6)")->group(g);
+  c->add_option("--warnrelative", t.warnRelative,
+                "Also needed to warn: difference over the mean of the two values (0: off)")
+      ->group(g);
+  c->add_option("--warnpercent", t.warnPercent, "Percentage of pixels allowed to warn (0)")
+      ->group(g);
+  c->add_option("--hardwarn", t.hardWarn, "Any difference over this warns (inf)")->group(g);
+  c->add_option("--channels", state.channels,
+                "Compare only these channels, e.g. R,G,B or albedo.R,albedo.G (default: all)")
+      ->group(g);
+
+  g = "Difference image";
+  c->add_option("--diff", r.diff, "Write reference - test (EXR, every compared channel)")->group(g);
+  c->add_flag("--abs", r.diffAbsolute, "--diff holds |reference - test|")->group(g);
+  c->add_option("--scale", r.diffScale, "Multiply the --diff image by this factor (1)")->group(g);
+
+  g = "FLIP";
+  FlipOptions& f = r.options.flipOptions;
+  c->add_flag("--flip", r.options.flip, "Compute FLIP of R, G, B (LDR for PNG/JPEG, HDR for EXR)")
+      ->group(g);
+  c->add_option("--flip-fail", r.options.flipFail,
+                "Fail when the mean FLIP exceeds T (implies --flip)")
+      ->type_name("T")
+      ->group(g);
+  c->add_option("--flip-map", r.flipMap,
+                "Write the FLIP error map in the magma colour map (PNG; implies --flip)")
+      ->group(g);
+  c->add_option("--flip-ppd", f.pixelsPerDegree,
+                "Pixels per degree of the viewer (67.02: 0.7 m wide 4K screen at 0.7 m)")
+      ->group(g);
+  c->add_option("--flip-tonemapper", state.toneMapper,
+                "HDR-FLIP tone mapper: aces, hable, reinhard")
+      ->check(CLI::IsMember({"aces", "hable", "reinhard"}))
+      ->group(g);
+  c->add_option("--flip-exposure", state.flipExposure,
+                "HDR-FLIP start and stop exposure in stops (default: from the reference)")
+      ->expected(2)
+      ->type_name("START STOP")
+      ->group(g);
+  c->add_option("--flip-exposures", f.exposures,
+                "Number of HDR-FLIP exposures (default: one per stop, at least 2)")
+      ->check(CLI::Range(1, 1000))
+      ->group(g);
+
+  g = "Statistical";
+  StatisticalOptions& s = r.options.statisticalOptions;
+  c->add_flag("--statistical", r.options.statistical,
+              "Test the difference against Monte Carlo noise (needs the reference's variance "
+              "layer, or --reference2)")
+      ->group(g);
+  c->add_option("--reference2", r.secondReference,
+                "A second reference render (same spp, other seed): REF and it give the mean, "
+                "their difference the variance")
+      ->group(g);
+  c->add_option("--alpha", s.alpha, "Family-wise significance of the statistical test (0.01)")
+      ->check(CLI::Range(1e-12, 0.5))
+      ->group(g);
+  c->add_option("--allowed-fraction", s.allowedFailFraction,
+                "Fraction of pixels (and of the blocks of each size) that may fail (0.0025)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->group(g);
+  c->add_option(
+       "--stat-map", r.statisticalMap,
+       "Write the failing pixels (red) and blocks (orange) over the dimmed reference (PNG)")
+      ->group(g);
+
+  g = "Output";
+  c->add_option("--json", o.json, "Write every number as JSON to FILE (- for standard output)")
+      ->group(g);
+  c->add_option("--junit", o.junit, "Write JUnit XML to FILE: one testcase per compared file")
+      ->group(g);
+  c->add_flag("-q,--quiet", o.quiet, "Only the exit code (and --json/--junit)")->group(g);
+  c->footer(kCompareFooter);
+  return c;
+}
+
+std::string finishCompareOptions(CompareOptions& o, CompareCliState& state) {
+  ComparisonOptions& opt = o.request.options;
+  opt.channels = splitChannelList(state.channels);
+  if (!state.channels.empty() && opt.channels.empty()) return "--channels names no channel";
+  if (!parseToneMapper(state.toneMapper, opt.flipOptions.toneMapper))
+    return "unknown --flip-tonemapper " + state.toneMapper;
+  if (state.flipExposure.size() == 2) {
+    opt.flipOptions.startExposure = state.flipExposure[0];
+    opt.flipOptions.stopExposure = state.flipExposure[1];
   }
-  CompareResult r = compareImages(ref, test, opt.thresholds);
-  if (!opt.quiet) {
-    std::cout << fmt::format("Comparing \"{}\" and \"{}\"\n", opt.reference, opt.test);
-    if (r.outcome == CompareOutcome::NotComparable) {
-      std::cout << r.message << '\n';
-    } else {
-      std::cout << fmt::format("  Mean error = {:.6g}\n  RMS error = {:.6g}\n  Peak SNR = {:.6g}\n",
-                               r.meanError, r.rmsError, r.psnr);
-      std::cout << fmt::format("  Max error  = {:.6g} @ ({}, {}, {})\n", r.maxError, r.maxX, r.maxY,
-                               "RGBA"[r.maxChannel & 3]);
-      std::cout << fmt::format(
-          "  {} pixels ({:.3g}%) over {}\n", r.failedPixels,
-          r.totalPixels ? 100.0 * double(r.failedPixels) / double(r.totalPixels) : 0.0,
-          opt.thresholds.fail);
-      std::cout << fmt::format(
-          "  {} pixels ({:.3g}%) over {}\n", r.warnedPixels,
-          r.totalPixels ? 100.0 * double(r.warnedPixels) / double(r.totalPixels) : 0.0,
-          opt.thresholds.warn);
-      const char* verdict = r.outcome == CompareOutcome::Pass   ? "PASS"
-                            : r.outcome == CompareOutcome::Warn ? "WARNING"
-                                                                : "FAILURE";
-      std::cout << verdict << '\n';
-    }
+  if (!(opt.flipOptions.pixelsPerDegree > 0)) return "--flip-ppd must be positive";
+  if (!std::isnan(opt.flipFail) || !o.request.flipMap.empty()) opt.flip = true;
+  if (!o.request.secondReference.empty() && !opt.statistical)
+    return "--reference2 is for --statistical";
+  if (!o.request.statisticalMap.empty() && !opt.statistical)
+    return "--stat-map is for --statistical";
+  bool thresholdGiven = false;
+  for (const char* name :
+       {"--fail", "--failrelative", "--failpercent", "--hardfail", "--allowfailures", "--warn",
+        "--warnrelative", "--warnpercent", "--hardwarn"})
+    thresholdGiven = thresholdGiven || state.command->count(name) > 0;
+  opt.thresholdsCount = !opt.statistical || thresholdGiven;
+  return {};
+}
+
+int runCompare(const CompareOptions& o) {
+  const std::vector<ImageComparison> cases = compareFiles(o.request);
+  const ComparisonOptions& opt = o.request.options;
+  // With --json -, the report goes to stderr so that stdout is the JSON alone.
+  std::ostream& report = o.json == "-" ? std::cerr : std::cout;
+  for (const auto& c : cases) {
+    if (!o.quiet) report << comparisonText(c, opt);
+    if (!c.error.empty() && c.outcome >= CompareOutcome::NotComparable)
+      std::cerr << "illum compare: error: " << c.name << ": " << c.error << '\n';
   }
-  if (!opt.diff.empty() && r.outcome != CompareOutcome::NotComparable) {
-    ExrMetadata meta;
-    meta.strings["illum/diffOf"] = opt.reference + " vs " + opt.test;
-    if (std::string err = writeExr(opt.diff, differenceImage(ref, test), meta); !err.empty()) {
+  const CompareOutcome overall = overallOutcome(cases);
+  if (!o.quiet && cases.size() > 1) {
+    size_t counts[5] = {};
+    for (const auto& c : cases) ++counts[int(c.outcome)];
+    report << fmt::format(
+        "{} files: {} passed, {} warned, {} failed, {} not comparable, {} unreadable: {}\n",
+        cases.size(), counts[0], counts[1], counts[2], counts[3], counts[4], outcomeName(overall));
+  }
+  int code = int(overall);
+  const auto write = [&](const std::string& path, const std::string& text) {
+    if (path.empty()) return;
+    if (std::string err = writeTextFile(path, text); !err.empty()) {
       std::cerr << "illum compare: error: " << err << '\n';
-      return 4;
+      code = int(CompareOutcome::Unreadable);
     }
-  }
-  return int(r.outcome);
+  };
+  write(o.json, comparisonJson(cases, opt));
+  write(o.junit, comparisonJunit(cases, opt, "illum compare"));
+  return code;
 }
 
 }  // namespace illum

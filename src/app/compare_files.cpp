@@ -1,0 +1,198 @@
+#include "app/compare_files.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+
+#include "film/exr_io.h"
+#include "imaging/imaging.h"
+
+namespace fs = std::filesystem;
+
+namespace illum {
+namespace {
+
+std::string lowerExtension(const fs::path& p) {
+  std::string e = p.extension().string();
+  for (char& ch : e) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  return e;
+}
+
+bool isImageFile(const fs::path& p) {
+  static const char* kExtensions[] = {".exr",  ".png", ".jpg", ".jpeg", ".tif",
+                                      ".tiff", ".hdr", ".bmp", ".tga",  ".webp"};
+  const std::string e = lowerExtension(p);
+  return std::any_of(std::begin(kExtensions), std::end(kExtensions),
+                     [&](const char* k) { return e == k; });
+}
+
+// Image files under `dir`, as relative generic paths, sorted.
+std::vector<std::string> listImages(const fs::path& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::end(it);
+       it.increment(ec))
+    if (it->is_regular_file(ec) && isImageFile(it->path()))
+      out.push_back(fs::relative(it->path(), dir, ec).generic_string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Values already display-referred (maps): written as they are, through the view "Raw" for
+// PNG/JPEG, or as a float EXR.
+std::string writeDisplayImage(const fs::path& path, const ImageRGBA& image) {
+  if (lowerExtension(path) == ".exr") return writeExr(path, image, ExrMetadata{});
+  PreviewRequest request;
+  request.view = "Raw";
+  request.alpha = false;
+  return writePreviewImage(path, image, request);
+}
+
+std::string writeDifference(const fs::path& path, const ChannelImage& diff,
+                            const std::string& description) {
+  if (diff.width <= 0 || diff.height <= 0) return "no difference image (images not comparable)";
+  if (lowerExtension(path) != ".exr") return writeDisplayImage(path, rgbaFromChannelImage(diff));
+  FilmImage film;
+  film.region = {0, 0, diff.width, diff.height};
+  film.rgba = rgbaFromChannelImage(diff);
+  for (int c = 0; c < diff.channels(); ++c) {
+    const std::string& n = diff.names[size_t(c)];
+    if (n != "R" && n != "G" && n != "B" && n != "A")
+      film.planes.push_back({n, diff.planes[size_t(c)]});
+  }
+  ExrMetadata meta;
+  meta.strings["illum/diffOf"] = description;
+  return writeExr(path, film, diff.width, diff.height, meta);
+}
+
+// Where a per-case output goes: the path itself for one pair, else DIR/<case><extension>.
+fs::path outputPath(const std::string& option, bool folderMode, const std::string& caseName,
+                    const char* extension) {
+  if (!folderMode) return option;
+  fs::path p = fs::path(option) / caseName;
+  p.replace_extension(extension);
+  return p;
+}
+
+ImageComparison compareOne(const CompareFilesRequest& req, const std::string& name,
+                           const fs::path& refPath, const fs::path& testPath, bool folderMode) {
+  ChannelImage ref, test, second;
+  const auto unreadable = [&](const std::string& err) {
+    ImageComparison c = failedComparison(name, CompareOutcome::Unreadable, err);
+    c.referencePath = refPath.string(), c.testPath = testPath.string();
+    return c;
+  };
+  if (std::string err = loadComparisonImage(refPath, ref); !err.empty()) return unreadable(err);
+  if (std::string err = loadComparisonImage(testPath, test); !err.empty()) return unreadable(err);
+  const bool pair = !req.secondReference.empty() && req.options.statistical;
+  fs::path secondPath;
+  if (pair) {
+    secondPath = folderMode && fs::is_directory(req.secondReference)
+                     ? fs::path(req.secondReference) / name
+                     : fs::path(req.secondReference);
+    if (std::string err = loadComparisonImage(secondPath, second); !err.empty())
+      return unreadable(err);
+  }
+
+  ImageComparison c = compareImageSet(ref, pair ? &second : nullptr, test, req.options);
+  c.name = name;
+  c.referencePath = refPath.string();
+  c.testPath = testPath.string();
+  if (pair) c.secondReferencePath = secondPath.string();
+  if (c.outcome >= CompareOutcome::NotComparable && !c.thresholds) return c;
+
+  const auto wrote = [&](const std::string& err) {
+    if (err.empty()) return;
+    c.outcome = CompareOutcome::Unreadable;
+    if (!c.error.empty()) c.error += "; ";
+    c.error += err;
+  };
+  if (!req.diff.empty() && c.thresholds && c.thresholds->outcome != CompareOutcome::NotComparable) {
+    ChannelImage a = ref, b = test;
+    if (!req.options.channels.empty()) {
+      selectChannels(ref, req.options.channels, a);
+      selectChannels(test, req.options.channels, b);
+    }
+    wrote(writeDifference(outputPath(req.diff, folderMode, name, ".exr"),
+                          differenceImage(a, b, req.diffAbsolute, req.diffScale),
+                          c.referencePath + " vs " + c.testPath));
+  }
+  if (!req.flipMap.empty() && c.flip)
+    wrote(writeDisplayImage(outputPath(req.flipMap, folderMode, name, ".png"),
+                            flipErrorMap(*c.flip)));
+  if (!req.statisticalMap.empty() && c.statistical && c.statisticalReference &&
+      c.statistical->outcome != CompareOutcome::NotComparable)
+    wrote(writeDisplayImage(outputPath(req.statisticalMap, folderMode, name, ".png"),
+                            statisticalFailureImage(*c.statistical, *c.statisticalReference)));
+  return c;
+}
+
+}  // namespace
+
+std::string loadComparisonImage(const fs::path& path, ChannelImage& out) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return fmt::format("cannot read {}: no such file", path.string());
+  if (lowerExtension(path) == ".exr") {
+    ExrContents contents;
+    if (readExrContents(path, contents).empty()) {
+      out = channelImageFromExr(contents);
+      return {};
+    }
+    // Not mappable to RGBA by OpenEXR alone (e.g. luminance only): the module reads it below.
+  }
+  ImageRGBA rgba;
+  ImageFileInfo info;
+  if (std::string err = readImage(path, rgba, &info); !err.empty()) return err;
+  out = channelImageFromRgba(rgba, info.channels == 2 || info.channels >= 4);
+  out.displayReferred = !info.floatPixels;
+  return {};
+}
+
+std::vector<ImageComparison> compareFiles(const CompareFilesRequest& req) {
+  std::error_code ec;
+  const bool refIsDir = fs::is_directory(req.reference, ec);
+  const bool testIsDir = fs::is_directory(req.test, ec);
+  if (!refIsDir) {
+    // idiff: a folder as the second argument means the same file name inside it.
+    fs::path test =
+        testIsDir ? fs::path(req.test) / fs::path(req.reference).filename() : fs::path(req.test);
+    return {compareOne(req, test.string(), req.reference, test, false)};
+  }
+  if (!testIsDir) {
+    ImageComparison c = failedComparison(req.test, CompareOutcome::NotComparable,
+                                         "the reference is a folder, the test is not");
+    c.referencePath = req.reference, c.testPath = req.test;
+    return {c};
+  }
+  std::vector<ImageComparison> cases;
+  const std::vector<std::string> refs = listImages(req.reference), tests = listImages(req.test);
+  for (const auto& name : refs) {
+    const fs::path t = fs::path(req.test) / name;
+    if (!std::binary_search(tests.begin(), tests.end(), name)) {
+      ImageComparison c =
+          failedComparison(name, CompareOutcome::Unreadable, "missing in the test folder");
+      c.referencePath = (fs::path(req.reference) / name).string(), c.testPath = t.string();
+      cases.push_back(c);
+      continue;
+    }
+    cases.push_back(compareOne(req, name, fs::path(req.reference) / name, t, true));
+  }
+  for (const auto& name : tests)
+    if (!std::binary_search(refs.begin(), refs.end(), name)) {
+      ImageComparison c =
+          failedComparison(name, CompareOutcome::Unreadable, "no reference for this test image");
+      c.referencePath = (fs::path(req.reference) / name).string();
+      c.testPath = (fs::path(req.test) / name).string();
+      cases.push_back(c);
+    }
+  if (cases.empty()) {
+    ImageComparison c =
+        failedComparison(req.reference, CompareOutcome::Unreadable, "no images in the folders");
+    c.referencePath = req.reference, c.testPath = req.test;
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+}  // namespace illum

@@ -1,0 +1,120 @@
+#include "film/image_comparison.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace illum {
+
+ImageComparison failedComparison(std::string name, CompareOutcome outcome, std::string error) {
+  ImageComparison c;
+  c.name = std::move(name);
+  c.outcome = outcome;
+  c.error = std::move(error);
+  return c;
+}
+
+ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImage* secondReference,
+                                const ChannelImage& test, const ComparisonOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  ImageComparison c;
+  const auto finish = [&]() -> ImageComparison& {
+    c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return c;
+  };
+
+  // --channels narrows the threshold comparison and ꟻLIP; the statistical test still finds the
+  // variance layers it needs in the full images.
+  ChannelImage ref = reference, tst = test;
+  if (!options.channels.empty()) {
+    if (std::string missing = selectChannels(reference, options.channels, ref); !missing.empty()) {
+      c.outcome = CompareOutcome::NotComparable;
+      c.error = "the reference has no channel " + missing;
+      return finish();
+    }
+    if (std::string missing = selectChannels(test, options.channels, tst); !missing.empty()) {
+      c.outcome = CompareOutcome::NotComparable;
+      c.error = "the test has no channel " + missing;
+      return finish();
+    }
+  }
+
+  // An image without alpha is opaque: A = 1 stands in for it when only the other image has A
+  // (a PNG preview without alpha against its EXR, as before layers were compared).
+  const auto opaqueAlpha = [](ChannelImage& image, const ChannelImage& other) {
+    if (image.find("A") < 0 && other.find("A") >= 0)
+      image.addChannel("A", std::vector<float>(image.pixels(), 1.0f));
+  };
+  opaqueAlpha(ref, tst);
+  opaqueAlpha(tst, ref);
+  // In statistical mode the threshold numbers are a summary: a test without the reference's
+  // variance layer is still comparable, over the channels both have.
+  if (options.statistical && !options.thresholdsCount && options.channels.empty()) {
+    std::vector<std::string> common;
+    for (const auto& name : ref.names)
+      if (tst.find(name) >= 0) common.push_back(name);
+    selectChannels(reference, common, ref);
+    selectChannels(test, common, tst);
+  }
+  c.thresholds = compareImages(ref, tst, options.thresholds);
+  c.thresholdsCount = options.thresholdsCount;
+  if (c.thresholds->outcome == CompareOutcome::NotComparable) {
+    c.outcome = CompareOutcome::NotComparable;
+    c.error = c.thresholds->message;
+    return finish();
+  }
+  // Non-finite values fail whatever mode decides (a NaN in a render is always a bug).
+  c.outcome = options.thresholdsCount || c.thresholds->nonFinitePixels > 0 ? c.thresholds->outcome
+                                                                           : CompareOutcome::Pass;
+
+  if (options.flip) {
+    FlipResult flip;
+    c.flipError = computeFlip(ref, tst, options.flipOptions, flip);
+    if (c.flipError.empty()) {
+      c.flipFail = options.flipFail;
+      c.flipOutcome = !std::isnan(options.flipFail) && flip.mean > options.flipFail
+                          ? CompareOutcome::Fail
+                          : CompareOutcome::Pass;
+      c.flip = std::move(flip);
+      c.outcome = worse(c.outcome, c.flipOutcome);
+    } else if (!std::isnan(options.flipFail)) {
+      c.outcome = worse(c.outcome, CompareOutcome::NotComparable);
+      c.error = "ꟻLIP: " + c.flipError;
+    }
+  }
+
+  if (options.statistical) {
+    StatisticalReference sref;
+    std::string err = secondReference
+                          ? statisticalReferenceFromPair(reference, *secondReference, sref)
+                          : statisticalReferenceFromVariance(reference, sref);
+    if (err.empty() && !options.channels.empty()) {
+      StatisticalReference narrowed = sref;
+      narrowed.channels.clear(), narrowed.mean.clear(), narrowed.variance.clear();
+      narrowed.singleRenderVariance.clear();
+      for (size_t k = 0; k < sref.channels.size(); ++k) {
+        if (std::find(options.channels.begin(), options.channels.end(), sref.channels[k]) ==
+            options.channels.end())
+          continue;
+        narrowed.channels.push_back(sref.channels[k]);
+        narrowed.mean.push_back(sref.mean[k]);
+        narrowed.variance.push_back(sref.variance[k]);
+        narrowed.singleRenderVariance.push_back(sref.singleRenderVariance[k]);
+      }
+      if (narrowed.channels.empty()) err = "none of the --channels has a variance to test against";
+      sref = std::move(narrowed);
+    }
+    if (!err.empty()) {
+      c.outcome = worse(c.outcome, CompareOutcome::NotComparable);
+      c.error = "statistical test: " + err;
+      return finish();
+    }
+    StatisticalResult s = statisticalCompare(sref, test, options.statisticalOptions);
+    c.outcome = worse(c.outcome, s.outcome);
+    if (s.outcome == CompareOutcome::NotComparable) c.error = "statistical test: " + s.message;
+    c.statistical = std::move(s);
+    c.statisticalReference = std::move(sref);
+  }
+  return finish();
+}
+
+}  // namespace illum

@@ -1,0 +1,325 @@
+// `illum compare` as a user runs it: idiff's exit codes, ꟻLIP, the statistical test on real
+// renders, folders, --json and --junit (parsed with expat).
+#include <expat.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "film/exr_io.h"
+#include "test_scene.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+struct CompareRun {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+CompareRun illum(const std::string& args, const fs::path& cwd) {
+  const std::string cmd =
+      "cd '" + cwd.string() + "' && '" + std::string(ILLUM_BINARY) + "' " + args + " 2>&1";
+  CompareRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+ImageRGBA constant(int w, int h, float v) {
+  ImageRGBA im(w, h);
+  for (size_t i = 0; i < im.pixels.size(); ++i) im.pixels[i] = (i % 4 == 3) ? 1.0f : v;
+  return im;
+}
+
+// A gradient with some structure, so that ꟻLIP sees edges.
+ImageRGBA gradient(int w, int h, float scale = 1.0f) {
+  ImageRGBA im(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* p = im.at(x, y);
+      p[0] = scale * (0.1f + 0.8f * float(x) / float(w));
+      p[1] = scale * (0.2f + 0.6f * float(y) / float(h));
+      p[2] = scale * (((x / 4 + y / 4) % 2) ? 0.7f : 0.3f);
+      p[3] = 1.0f;
+    }
+  return im;
+}
+
+void write(const fs::path& p, const ImageRGBA& im) { ASSERT_EQ(writeExr(p, im, {}), ""); }
+
+double jsonNumber(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (!std::regex_search(json, m, std::regex("\"" + key + "\": ([-+0-9.eE]+)"))) return NAN;
+  return std::stod(m[1]);
+}
+
+TEST(CompareCli, IdiffThresholdsAndExitCodes) {
+  TempDir dir;
+  write(dir.path() / "a.exr", constant(8, 8, 0.5f));
+  ImageRGBA shifted = constant(8, 8, 0.51f);  // uniform shift of 0.01
+  write(dir.path() / "shift.exr", shifted);
+  ImageRGBA onePixel = constant(8, 8, 0.5f);
+  onePixel.at(3, 4)[1] = 0.9f;
+  write(dir.path() / "pixel.exr", onePixel);
+  write(dir.path() / "small.exr", constant(4, 8, 0.5f));
+
+  EXPECT_EQ(illum("compare a.exr a.exr", dir.path()).code, 0);  // identical
+  // A uniform shift below --fail passes (and warns under a smaller --warn).
+  EXPECT_EQ(illum("compare a.exr shift.exr --fail 0.02 --warn 0.02", dir.path()).code, 0);
+  EXPECT_EQ(illum("compare a.exr shift.exr --fail 0.02 --warn 0.005", dir.path()).code, 1);
+  // One pixel over --hardfail fails though --failpercent allows it.
+  const CompareRun hard = illum(
+      "compare a.exr pixel.exr --fail 0.1 --failpercent 5 --warn 1 --hardfail 0.3", dir.path());
+  EXPECT_EQ(hard.code, 2) << hard.output;
+  // idiff's report line: the reference's values first.
+  EXPECT_NE(hard.output.find("Max error  = 0.4 @ (3, 4, G)  values are 0.5, 0.5, 0.5, 1 vs 0.5, "
+                             "0.9, 0.5, 1"),
+            std::string::npos)
+      << hard.output;
+  EXPECT_EQ(illum("compare a.exr pixel.exr --fail 0.1 --failpercent 5 --warn 1 --hardfail 0.5",
+                  dir.path())
+                .code,
+            0);
+  EXPECT_EQ(illum("compare a.exr pixel.exr --allowfailures 1 --hardfail 0.3", dir.path()).code, 0);
+  EXPECT_EQ(illum("compare a.exr pixel.exr --failrelative 0.9 --warn 1", dir.path()).code, 0);
+  EXPECT_EQ(illum("compare a.exr small.exr", dir.path()).code, 3);    // sizes differ
+  EXPECT_EQ(illum("compare a.exr missing.exr", dir.path()).code, 4);  // missing file
+  EXPECT_EQ(illum("compare missing.exr a.exr", dir.path()).code, 4);
+
+  // --diff: signed reference - test by default, --abs and --scale as idiff.
+  ASSERT_EQ(illum("compare pixel.exr a.exr --diff d.exr --scale 2 -q", dir.path()).code, 2);
+  ImageRGBA d;
+  ASSERT_EQ(readExr(dir.path() / "d.exr", d), "");
+  EXPECT_NEAR(d.at(3, 4)[1], 0.8f, 1e-6f);
+  ASSERT_EQ(illum("compare a.exr pixel.exr --diff d.exr --abs -q", dir.path()).code, 2);
+  ASSERT_EQ(readExr(dir.path() / "d.exr", d), "");
+  EXPECT_NEAR(d.at(3, 4)[1], 0.4f, 1e-6f);
+}
+
+TEST(CompareCli, EveryLayerAndChannelsFlag) {
+  TempDir dir;
+  FilmImage a;
+  a.region = {0, 0, 4, 4};
+  a.rgba = constant(4, 4, 0.5f);
+  a.planes.push_back({"albedo.R", std::vector<float>(16, 0.3f)});
+  FilmImage b = a;
+  b.planes[0].values[5] = 0.6f;
+  ASSERT_EQ(writeExr(dir.path() / "a.exr", a, 4, 4, {}), "");
+  ASSERT_EQ(writeExr(dir.path() / "b.exr", b, 4, 4, {}), "");
+  const CompareRun all = illum("compare a.exr b.exr", dir.path());
+  EXPECT_EQ(all.code, 2) << all.output;
+  EXPECT_NE(all.output.find("albedo.R"), std::string::npos) << all.output;
+  EXPECT_EQ(illum("compare a.exr b.exr --channels R,G,B,A", dir.path()).code, 0);
+  EXPECT_EQ(illum("compare a.exr b.exr --channels R,N.X", dir.path()).code, 3);
+}
+
+TEST(CompareCli, FlipOfAnImageWithItselfIsZeroAndRisesWithTheError) {
+  TempDir dir;
+  write(dir.path() / "ref.exr", gradient(48, 32));
+  write(dir.path() / "near.exr", gradient(48, 32, 1.02f));
+  write(dir.path() / "far.exr", gradient(48, 32, 1.3f));
+  const CompareRun self = illum("compare ref.exr ref.exr --flip --json self.json", dir.path());
+  ASSERT_EQ(self.code, 0) << self.output;
+  EXPECT_NE(self.output.find("HDR-FLIP"), std::string::npos) << self.output;
+  const std::string selfJson = readText(dir.path() / "self.json");
+  EXPECT_EQ(jsonNumber(selfJson, "mean"), 0.0) << selfJson;
+  ASSERT_EQ(illum("compare ref.exr near.exr --flip --json near.json -q", dir.path()).code, 2);
+  ASSERT_EQ(illum("compare ref.exr far.exr --flip --json far.json -q", dir.path()).code, 2);
+  const double near = jsonNumber(readText(dir.path() / "near.json"), "mean");
+  const double far = jsonNumber(readText(dir.path() / "far.json"), "mean");
+  EXPECT_GT(near, 0.0);
+  EXPECT_GT(far, near);
+  // --flip-fail decides on the mean; thresholds wide open.
+  const std::string open = " --fail 10 --warn 10";
+  EXPECT_EQ(illum("compare ref.exr near.exr --flip-fail 0.5" + open, dir.path()).code, 0);
+  EXPECT_EQ(illum(fmt::format("compare ref.exr far.exr --flip-fail {}", 0.5 * (near + far)) + open,
+                  dir.path())
+                .code,
+            2);
+  // The magma map.
+  ASSERT_EQ(illum("compare ref.exr far.exr -q --flip-map map.png" + open, dir.path()).code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "map.png"));
+}
+
+// A 64x64 view of a wall whose top-left quarter is its own material, in a closed grey room lit
+// by a small sphere: at 32 spp a pixel's noise is about 10 % (indirect light).
+void writeRoom(const TempDir& dir, const std::string& sub, const std::string& quarterKd) {
+  dir.write(sub + "/room.obj",
+            "mtllib room.mtl\n"
+            "v -1 -1 -1\nv 0 -1 -1\nv 1 -1 -1\nv -1 0 -1\nv 0 0 -1\nv 1 0 -1\nv -1 1 -1\n"
+            "v 0 1 -1\nv 1 1 -1\nv -1 -1 1.2\nv 1 -1 1.2\nv -1 1 1.2\nv 1 1 1.2\n"
+            "usemtl quarter\nf 4 5 8 7\n"
+            "usemtl wall\nf 1 2 5 4\nf 2 3 6 5\nf 5 6 9 8\n"
+            "usemtl room\nf 1 10 12 7\nf 3 9 13 11\nf 1 3 11 10\nf 7 12 13 9\nf 10 11 13 12\n");
+  dir.write(sub + "/room.mtl", "newmtl quarter\nKd " + quarterKd +
+                                   "\nnewmtl wall\nKd 0.6 0.6 0.6\nnewmtl room\nKd 0.5 0.5 0.5\n");
+  dir.write(sub + "/room.toml",
+            "obj = \"room.obj\"\n[camera]\nfrom = [0.0, 0.0, 1.0]\nto = [0.0, 0.0, -1.0]\n"
+            "fov = 50.0\n[render]\nwidth = 64\nheight = 64\nspp = 32\n"
+            "[[light]]\ntype = \"sphere\"\nposition = [0.0, 0.7, 0.3]\nradius = 0.1\n"
+            "intensity = 30.0\n");
+}
+
+TEST(CompareCli, StatisticalTestPassesANewSeedAndCatchesAThreePercentChange) {
+  TempDir dir;
+  writeRoom(dir, "base", "0.6 0.6 0.6");
+  writeRoom(dir, "changed", "0.618 0.618 0.618");  // Kd + 3 % on a quarter of the image
+  for (const char* cmd : {"render base/room.toml -o ref.exr --seed 1 --aov variance -q",
+                          "render base/room.toml -o ref2.exr --seed 3 -q",
+                          "render base/room.toml -o fresh.exr --seed 2 --aov variance -q",
+                          "render base/room.toml -o fresh-plain.exr --seed 2 -q",
+                          "render changed/room.toml -o changed.exr --seed 2 --aov variance -q",
+                          "render changed/room.toml -o changed-plain.exr --seed 2 -q"})
+    ASSERT_EQ(illum(cmd, dir.path()).code, 0) << cmd;
+
+  const CompareRun fresh =
+      illum("compare ref.exr fresh.exr --statistical --json fresh.json", dir.path());
+  EXPECT_EQ(fresh.code, 0) << fresh.output;
+  // The premise: a single pixel's noise is larger than the 3 % change.
+  const std::string freshJson = readText(dir.path() / "fresh.json");
+  EXPECT_GT(jsonNumber(freshJson, "median_relative_noise"), 0.03) << freshJson;
+  EXPECT_NE(fresh.output.find("p-value histogram"), std::string::npos);
+
+  const CompareRun changed = illum(
+      "compare ref.exr changed.exr --statistical --json changed.json "
+      "--stat-map failing.png",
+      dir.path());
+  EXPECT_EQ(changed.code, 2) << changed.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "failing.png"));
+  // The per-pixel test alone passes: its line says so; a block scale fails.
+  std::smatch m;
+  const std::string out = changed.output;
+  ASSERT_TRUE(std::regex_search(out, m,
+                                std::regex("per pixel: +([0-9]+) of 4096 failed \\(allowed "
+                                           "([0-9]+)\\)")))
+      << out;
+  EXPECT_LE(std::stoi(m[1]), std::stoi(m[2])) << out;
+  EXPECT_NE(out.find("blocks of 32 pixels failed"), std::string::npos) << out;
+
+  // Tests without their own variance layer, and a reference given as a pair of renders.
+  EXPECT_EQ(illum("compare ref.exr fresh-plain.exr --statistical -q", dir.path()).code, 0);
+  EXPECT_EQ(illum("compare ref.exr changed-plain.exr --statistical -q", dir.path()).code, 2);
+  EXPECT_EQ(
+      illum("compare ref.exr fresh.exr --statistical --reference2 ref2.exr -q", dir.path()).code,
+      0);
+  EXPECT_EQ(
+      illum("compare ref.exr changed.exr --statistical --reference2 ref2.exr -q", dir.path()).code,
+      2);
+  // No variance to test against: not comparable.
+  EXPECT_EQ(illum("compare ref2.exr fresh.exr --statistical -q", dir.path()).code, 3);
+}
+
+// expat handlers collecting testcases and where their failures/errors are.
+struct Junit {
+  int suites = 0, cases = 0;
+  std::map<std::string, std::string> verdict;  // testcase name -> "pass", "failure", "error"
+  std::string current;
+};
+
+void XMLCALL startElement(void* data, const XML_Char* name, const XML_Char** attrs) {
+  auto* j = static_cast<Junit*>(data);
+  const std::string n = name;
+  if (n == "testsuite") ++j->suites;
+  if (n == "testcase") {
+    ++j->cases;
+    for (int i = 0; attrs[i]; i += 2)
+      if (std::string(attrs[i]) == "name") j->current = attrs[i + 1];
+    j->verdict[j->current] = "pass";
+  }
+  if (n == "failure" || n == "error") j->verdict[j->current] = n;
+}
+void XMLCALL endElement(void*, const XML_Char*) {}
+
+TEST(CompareCli, FoldersFileByFileWithJunitAndJson) {
+  TempDir dir;
+  write(dir.path() / "ref/a.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "ref/sub/b.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "ref/c.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "new/a.exr", constant(8, 8, 0.5f));      // passes
+  write(dir.path() / "new/sub/b.exr", constant(8, 8, 0.7f));  // fails
+  write(dir.path() / "new/c.exr", constant(4, 8, 0.5f));      // not comparable
+  const CompareRun r = illum("compare ref new --junit out.xml --json out.json", dir.path());
+  EXPECT_EQ(r.code, 3) << r.output;  // the worst case
+  EXPECT_NE(r.output.find("3 files: 1 passed, 0 warned, 1 failed, 1 not comparable"),
+            std::string::npos)
+      << r.output;
+
+  const std::string xml = readText(dir.path() / "out.xml");
+  Junit j;
+  XML_Parser parser = XML_ParserCreate("UTF-8");
+  XML_SetUserData(parser, &j);
+  XML_SetElementHandler(parser, startElement, endElement);
+  ASSERT_EQ(XML_Parse(parser, xml.data(), int(xml.size()), 1), XML_STATUS_OK)
+      << XML_ErrorString(XML_GetErrorCode(parser)) << "\n"
+      << xml;
+  XML_ParserFree(parser);
+  EXPECT_EQ(j.suites, 1);
+  EXPECT_EQ(j.cases, 3);
+  EXPECT_EQ(j.verdict["a.exr"], "pass");
+  EXPECT_EQ(j.verdict["sub/b.exr"], "failure");
+  EXPECT_EQ(j.verdict["c.exr"], "error");
+
+  const std::string json = readText(dir.path() / "out.json");
+  EXPECT_NE(json.find("\"exit_code\": 3"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"name\": \"sub/b.exr\""), std::string::npos) << json;
+  EXPECT_NEAR(jsonNumber(json, "mean_error"), 0.0, 1e-12);  // a.exr, the first case
+
+  // A missing test file is unreadable; a folder as TEST means the same name in it.
+  fs::remove(dir.path() / "new/a.exr");
+  EXPECT_EQ(illum("compare ref/c.exr ref -q", dir.path()).code, 0);
+  const CompareRun missing = illum("compare ref new -q --junit out.xml", dir.path());
+  EXPECT_EQ(missing.code, 4);
+  EXPECT_NE(readText(dir.path() / "out.xml").find("missing in the test folder"), std::string::npos);
+  // --json - writes the JSON alone on stdout.
+  const std::string cmd = "cd '" + dir.path().string() + "' && '" + ILLUM_BINARY +
+                          "' compare ref/c.exr ref/c.exr --json - 2>/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string stdoutText;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) stdoutText.append(buf, n);
+  pclose(p);
+  EXPECT_EQ(stdoutText.rfind("{\"version\": 1", 0), 0u) << stdoutText;
+}
+
+TEST(CompareCli, HelpDocumentsEveryFlag) {
+  TempDir dir;
+  const CompareRun help = illum("compare --help", dir.path());
+  EXPECT_EQ(help.code, 0);
+  for (const char* flag : {"--fail",          "--failrelative",   "--failpercent",
+                           "--hardfail",      "--allowfailures",  "--warn",
+                           "--warnrelative",  "--warnpercent",    "--hardwarn",
+                           "--channels",      "--diff",           "--abs",
+                           "--scale",         "--flip",           "--flip-fail",
+                           "--flip-map",      "--flip-ppd",       "--flip-tonemapper",
+                           "--flip-exposure", "--flip-exposures", "--statistical",
+                           "--reference2",    "--alpha",          "--allowed-fraction",
+                           "--stat-map",      "--json",           "--junit",
+                           "--quiet",         "Exit codes"})
+    EXPECT_NE(help.output.find(flag), std::string::npos) << flag << "\n" << help.output;
+}
+
+}  // namespace
+}  // namespace illum
