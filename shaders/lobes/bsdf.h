@@ -10,6 +10,8 @@
 #include "lobes/lobe_flags.h"
 #include "lobes/microfacet_reflection.h"
 #include "lobes/mirror.h"
+#include "lobes/principled_sheen.h"
+#include "lobes/principled_specular.h"
 #include "lobes/smooth_dielectric.h"
 #include "lobes/thin_dielectric.h"
 
@@ -21,6 +23,9 @@ enum class LobeKind : uint8_t {
   Mirror,       // delta reflection
   Dielectric,   // delta reflection + Snell refraction, Fresnel or constant split
   PassThrough,  // delta straight-through transmission (thin glass)
+  // The metal/rough model (mtl/principled.h):
+  GgxCompensated,  // anisotropic GGX, Schlick F0, Kulla-Conty multiple scattering
+  Sheen,           // Charlie sheen (alpha holds its roughness)
 };
 
 enum class DielectricSplit : uint8_t { Fresnel, Constant };
@@ -30,7 +35,10 @@ struct Lobe {
   microfacet_reflection::Fresnel fresnel = microfacet_reflection::Fresnel::One;
   Vec3f weight{0.0f};  // albedo-like scale (Kd, Ks, ...); for Dielectric the reflection tint
   Vec3f f0{0.0f};      // Schlick normal-incidence reflectance
-  float alpha = 1.0f;  // GGX roughness
+  float alpha = 1.0f;  // GGX roughness (along the tangent for GgxCompensated)
+  // GgxCompensated only.
+  float alphaY = 1.0f;  // GGX roughness along the bitangent
+  Vec3f msColor{0.0f};  // Kulla-Conty multiple-scattering colour, 0 = off
   // Dielectric only.
   DielectricSplit split = DielectricSplit::Fresnel;
   float eta = 1.0f;         // n(far side) / n(wo side)
@@ -55,6 +63,9 @@ constexpr LobeFlags kindFlags(LobeKind kind) {
       return LobeFlags::Reflection | LobeFlags::Transmission | LobeFlags::Specular;
     case LobeKind::PassThrough:
       return LobeFlags::Transmission | LobeFlags::Specular | LobeFlags::StraightOn;
+    case LobeKind::GgxCompensated:
+    case LobeKind::Sheen:
+      return LobeFlags::Reflection | LobeFlags::Glossy;
   }
   return LobeFlags::None;
 }
@@ -95,6 +106,18 @@ class Bsdf {
   // `shadingNormal` and `geometricNormal` must both face the outgoing direction `wo`'s side.
   Bsdf(const Vec3f& shadingNormal, const Vec3f& geometricNormal, const Vec3f& wo)
       : frame_(shadingNormal), ng_(geometricNormal), woLocal_(frame_.toLocal(wo)) {}
+  // With a tangent (anisotropic lobes): the frame's +X is `tangent` made orthogonal to the
+  // shading normal; a tangent parallel to the normal falls back to the normal-only frame.
+  Bsdf(const Vec3f& shadingNormal, const Vec3f& geometricNormal, const Vec3f& wo,
+       const Vec3f& tangent)
+      : frame_(shadingNormal), ng_(geometricNormal) {
+    const Vec3f t = tangent - shadingNormal * dot(shadingNormal, tangent);
+    if (lengthSquared(t) > 1e-12f) {
+      frame_.s = normalize(t);
+      frame_.t = cross(shadingNormal, frame_.s);
+    }
+    woLocal_ = frame_.toLocal(wo);
+  }
 
   // Adds a lobe (copied); lobes that reflect nothing are dropped by finalize().
   void add(const Lobe& lobe) {
@@ -102,7 +125,7 @@ class Bsdf {
   }
   // Appends a lobe in place (no copy) and returns it for filling in.
   Lobe& append(LobeKind kind) {
-    Lobe& l = lobes_[count_ < kMaxLobes - 1 ? count_++ : kMaxLobes - 1];
+    Lobe& l = lobes_[count_ < kMaxLobes ? count_++ : kMaxLobes - 1];
     l = Lobe{};
     l.kind = kind;
     return l;
@@ -122,6 +145,10 @@ class Bsdf {
                        : maxComponent(l.weight) <= 0;
       if (empty) continue;
       if (l.kind == LobeKind::Microfacet && l.alpha < kMirrorAlpha) l.kind = LobeKind::Mirror;
+      if (l.kind == LobeKind::GgxCompensated && std::max(l.alpha, l.alphaY) < kMirrorAlpha) {
+        l.kind = LobeKind::Mirror;
+        l.fresnel = microfacet_reflection::Fresnel::Schlick;
+      }
       const LobeFlags visibility = l.flags & (LobeFlags::TraceOff | LobeFlags::ReflectionMapped);
       l.flags = kindFlags(l.kind) | visibility;
       flags_ |= l.flags;
@@ -158,6 +185,16 @@ class Bsdf {
         case LobeKind::Microfacet:
           f = l.weight * microfacet_reflection::evalCos(wo, wi, l.alpha, l.fresnel, l.f0);
           p = pick_[i] * microfacet_reflection::pdf(wo, wi, l.alpha);
+          break;
+        case LobeKind::GgxCompensated: {
+          const principled_specular::Params sp = specularParams(l);
+          f = l.weight * principled_specular::evalCos(wo, wi, sp);
+          p = pick_[i] * principled_specular::pdf(wo, wi, sp);
+          break;
+        }
+        case LobeKind::Sheen:
+          f = l.weight * principled_sheen::evalCos(wo, wi, l.alpha);
+          p = pick_[i] * principled_sheen::pdf(wo, wi);
           break;
         default:
           continue;
@@ -208,6 +245,12 @@ class Bsdf {
       case LobeKind::Mirror:
         ok = mirror::sample(wo, l.fresnel, l.f0, s);
         break;
+      case LobeKind::GgxCompensated:
+        ok = principled_specular::sample(wo, u, specularParams(l), s);
+        break;
+      case LobeKind::Sheen:
+        ok = principled_sheen::sample(wo, u, l.alpha, s);
+        break;
       case LobeKind::Dielectric: {
         // The remapped lobe-choice sample makes the reflect/refract choice.
         float uChoice = std::min(uLobe / pick_[chosen], 0x1.fffffep-1f);
@@ -257,9 +300,22 @@ class Bsdf {
         if (l.fresnel == microfacet_reflection::Fresnel::Schlick)
           return average(l.weight * fresnelSchlick(l.f0, std::max(woLocal_.z, 0.0f)));
         return average(l.weight);
+      case LobeKind::GgxCompensated:
+        return average(l.weight *
+                       principled_specular::albedo(std::max(woLocal_.z, 0.0f), specularParams(l)));
+      case LobeKind::Sheen:
+        return average(l.weight) * energy::sheenAlbedo(std::max(woLocal_.z, 0.0f), l.alpha);
       default:
         return average(l.weight);
     }
+  }
+
+  static principled_specular::Params specularParams(const Lobe& l) {
+    principled_specular::Params p;
+    p.alpha = {l.alpha, l.alphaY};
+    p.f0 = l.f0;
+    p.msColor = l.msColor;
+    return p;
   }
 
  private:
