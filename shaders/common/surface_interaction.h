@@ -19,6 +19,7 @@ struct SurfaceInteraction {
   uint32_t primitive = 0;  // triangle index
   float b1 = 0, b2 = 0;    // barycentrics of the triangle's vertices 1 and 2
   Vec3f kdScale{1.0f};     // vertex colour (OBJ `v x y z r g b`), multiplies Kd
+  Vec3f tangent{0.0f};     // dP/du, set only for anisotropic materials (0: none)
 };
 
 }  // namespace illum

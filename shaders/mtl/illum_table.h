@@ -20,6 +20,7 @@
 // light once, on entry (from the front side); on exit the tint is 1.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -27,11 +28,12 @@
 
 #include "common/surface_interaction.h"
 #include "lobes/bsdf.h"
+#include "mtl/material_params.h"
 #include "mtl/mtl_inputs.h"
+#include "mtl/policy.h"
+#include "mtl/principled.h"
 
 namespace illum {
-
-inline constexpr const char* kPolicyName = "physical";
 
 // What one lobe of an illum model is made of: its kind of scattering and where its weight comes
 // from. Each model's list below is the only statement of its lobes: buildBsdf() builds from it,
@@ -68,39 +70,6 @@ inline constexpr IllumModel kIllumModels[11] = {
     {3, {LobeRole::DiffuseDissolved, LobeRole::Gloss, LobeRole::PassThrough}},  // 9
     {0, {}},                                                                    // 10
 };
-// Kd when a material gives none (obj-mtl-spec.md §2.1); also the default material's albedo.
-inline constexpr float kDefaultKd = 0.8f;
-// Ni written as 0 means "unset" (§2.5); refractive models then use glass.
-inline constexpr float kDefaultRefractiveNi = 1.5f;
-
-struct MaterialParams {
-  int illumWritten = -1;   // the rounded illum value as written, -1 if absent
-  int model = 1;           // the model rendered (0-10)
-  bool unlit = false;      // illum 0
-  bool matte = false;      // illum 10
-  bool thinGlass = false;  // illum 4, 9: d is the glass's opacity, not coverage
-  bool traceOff = false;   // illum 8, 9
-  Vec3f kd{kDefaultKd};
-  Vec3f ks{0.0f};
-  Vec3f ke{0.0f};
-  Vec3f tf{1.0f};
-  float alpha = 1.0f;  // GGX roughness from Ns
-  float ns = 0.0f;     // Ns as written (map_Ns multiplies it before the roughness mapping)
-  float ni = 1.0f;
-  float d = 1.0f;
-  bool halo = false;            // d -halo: d = 1 - |N.V| (1 - d)
-  bool dissolveMapped = false;  // map_d varies d over the surface
-  int reflectionMap = -1;       // `refl` environment for escaping specular rays; -1 = none
-
-  bool emissive() const { return maxComponent(ke) > 0; }
-  // The dissolve value seen along a direction making cosine `cosNV` with the normal.
-  float dissolve(float cosNV) const { return halo ? 1 - std::fabs(cosNV) * (1 - d) : d; }
-  // Whether d acts as stochastic coverage at hits (every model but 4, 9, 10).
-  bool hasCoverage() const { return !thinGlass && !matte && (halo || d < 1 || dissolveMapped); }
-  // Whether shadow rays can pass (partly) through it: coverage, thin glass, the matte.
-  bool shadowTransparent() const { return matte || hasCoverage() || thinGlass; }
-};
-
 struct MaterialInterpretation {
   MaterialParams params;
   std::string summary;             // e.g. "Lambert(Kd 0.8) + GGX reflection(Ks 0.2, alpha 0.14)"
@@ -221,6 +190,7 @@ inline int appendModelLobes(const MaterialParams& p, const SurfaceInteraction& c
 // lobes, the energy rule, then finalize(). Lobes are written in place into the Bsdf (no copies
 // on the hot path).
 inline Bsdf buildBsdf(const MaterialParams& p, const SurfaceInteraction& c) {
+  if (p.pbr.enabled) return buildPrincipledBsdf(p, c);
   Bsdf bsdf(c.ns, c.ng, c.wo);
   Vec3f albedo[Bsdf::kMaxLobes];
   const int n = appendModelLobes(p, c, bsdf, albedo);
@@ -241,7 +211,7 @@ inline SurfaceInteraction referenceContext(float cosO) {
 // Whether the lobes' albedos can sum above 1 in a channel (the energy rule then scales them):
 // checked at normal, oblique and grazing incidence.
 inline bool lobeWeightsCanExceedOne(const MaterialParams& p) {
-  if (p.unlit || p.matte) return false;
+  if (p.unlit || p.matte || p.pbr.enabled) return false;
   for (float cosO : {1.0f, 0.5f, 0.05f}) {
     Bsdf bsdf;
     Vec3f albedo[Bsdf::kMaxLobes];
@@ -302,7 +272,69 @@ inline std::string describeModel(const MaterialParams& p) {
   return out;
 }
 
-inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
+// The summary of a metal/rough material: its lobes at normal incidence, with their inputs.
+inline std::string describePrincipled(const MaterialParams& p) {
+  const PbrParams& q = p.pbr;
+  const Bsdf bsdf = buildBsdf(p, referenceContext(1.0f));
+  std::string out = "metal/rough: ";
+  const ggx_aniso::Alpha a = pbrAlpha(q.roughness, q.aniso);
+  const char* ms = q.compensate ? ", multiple scattering compensated" : "";
+  for (int i = 0; i < bsdf.lobeCount(); ++i) {
+    if (i > 0) out += " + ";
+    switch (PbrLobe(bsdf.lobes()[i].tag)) {
+      case PbrLobe::Diffuse:
+        out += "Lambert(base " + formatColor(p.kd) + " x (1 - Pm " + formatFloat(q.metallic) +
+               ") under the specular layer)";
+        break;
+      case PbrLobe::Specular:
+        out += std::string(bsdf.lobes()[i].kind == LobeKind::Mirror ? "mirror" : "GGX") +
+               " specular(alpha " +
+               (q.anisotropic() ? formatFloat(a.x) + " x " + formatFloat(a.y) + " (aniso " +
+                                      formatFloat(q.aniso) + ", rotation " +
+                                      formatFloat(q.anisoRotation) + " turn)"
+                                : formatFloat(a.x)) +
+               " = Pr^2, Schlick F0 = mix(" + formatFloat(q.dielectricF0) + ", base, Pm " +
+               formatFloat(q.metallic) + ")" + ms + ")";
+        break;
+      case PbrLobe::Sheen:
+        out += "sheen(Ps " + formatFloat(q.sheen) + ", Charlie, roughness " +
+               formatFloat(principled_sheen::kRoughness) + ")";
+        break;
+      case PbrLobe::Clearcoat:
+        out += "clearcoat(Pc " + formatFloat(q.clearcoat) + ", alpha " +
+               formatFloat(sqr(q.clearcoatRoughness)) + " = Pcr^2, F0 0.04" + ms + ")";
+        break;
+    }
+  }
+  if (bsdf.lobeCount() == 0) out += "black: no lobe reflects anything";
+  if (p.traceOff) out += "; ray trace off";
+  return out;
+}
+
+// The classic policy's equation for the material's model (obj-mtl-spec.md §2.3.2).
+inline std::string describeClassic(const MaterialParams& p) {
+  static const char* const kEquations[11] = {
+      "Kd",
+      "Ka Ia + Kd D",
+      "Ka Ia + Kd D + Ks S",
+      "Ka Ia + Kd D + Ks (S + Ir)",
+      "Ka Ia + Kd D + Ks (S + Ir), d raised to max(d, mean(Ks (S + Ir)))",
+      "Ka Ia + Kd D + Ks (S_F + Fr(N.V) Ir), Fr Schlick with F0 = Ks",
+      "Ka Ia + Kd D + Ks (S + Ir) + (1 - Ks) Tf It",
+      "Ka Ia + Kd D + Ks (S_F + Fr(N.V) Ir) + (1 - Fr(N.V)) Tf It",
+      "Ka Ia + Kd D + Ks (S + Ir), Ir from refl / the environment only",
+      "as 4, Ir from refl / the environment only",
+      "shadow matte: black, alpha = 1 - shadowed / unshadowed light",
+  };
+  return std::string("classic (1995 equations, not energy conserving): ") + kEquations[p.model] +
+         "; Ka " + formatColor(p.ka) + ", Kd " + formatColor(p.kd) + ", Ks " + formatColor(p.ks) +
+         ", Ns " + formatFloat(p.ns);
+}
+
+inline void interpretPbrKeys(const MtlInputs& in, MaterialInterpretation& out);
+inline void interpretBlender(const MtlInputs& in, MaterialInterpretation& out);
+
+inline MaterialInterpretation interpretMtl(const MtlInputs& in, Policy policy = kDefaultPolicy) {
   MaterialInterpretation out;
   MaterialParams& p = out.params;
   auto clampColor = [&](Vec3f c, const char* name) {
@@ -356,6 +388,23 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
   }
   if (refractive && p.ni < 1) out.notes.push_back("Ni < 1: the inside is optically thinner");
 
+  if (policy == Policy::Classic) {
+    p.ka = in.hasKa ? clampColor(in.Ka, "Ka") : Vec3f(0.0f);
+    out.summary = describeClassic(p);
+    if (!in.pbrKeys().empty())
+      out.notes.push_back("the classic policy ignores the PBR keys (" + in.pbrKeys() + ")");
+    if (p.emissive()) out.summary += " + emission(Ke " + formatColor(p.ke) + ")";
+    return out;
+  }
+  if (policy == Policy::Blender) {
+    interpretBlender(in, out);
+    return out;
+  }
+  if (!in.pbrKeys().empty()) {
+    interpretPbrKeys(in, out);
+    return out;
+  }
+
   out.summary = describeModel(p);
   if (m == 1 && maxComponent(p.ks) > 0) out.notes.push_back("illum 1 has no specular: Ks unused");
   // refl serves the specular lobes (obj-mtl-spec.md §5 item 31); models without one ignore it.
@@ -378,6 +427,127 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in) {
         "lobe weights can sum above 1: scaled down together at each hit "
         "(energy rule)");
   return out;
+}
+
+// Coverage and emission, appended to a metal/rough summary.
+inline void finishPrincipledSummary(MaterialInterpretation& out) {
+  const MaterialParams& p = out.params;
+  out.summary = describePrincipled(p);
+  if (p.hasCoverage())
+    out.summary += p.halo ? ", coverage d = 1 - |N.V|(1 - " + formatFloat(p.d) + ")"
+                          : ", coverage d " + formatFloat(p.d);
+  if (p.emissive()) out.summary += " + emission(Ke " + formatColor(p.ke) + ", one-sided)";
+}
+
+// The base colour of the metal/rough model is an albedo: at most 1.
+inline void clampBaseColor(MaterialInterpretation& out) {
+  MaterialParams& p = out.params;
+  if (maxComponent(p.kd) > 1) {
+    out.notes.push_back("base colour Kd above 1 clamped to 1 (an albedo)");
+    p.kd = min(p.kd, Vec3f(1.0f));
+  }
+}
+
+// Physical policy, material with PBR keys or maps: the metal/rough model wins over the illum
+// table; illum only decides whether its reflections are ray traced (8, 9: off).
+inline void interpretPbrKeys(const MtlInputs& in, MaterialInterpretation& out) {
+  MaterialParams& p = out.params;
+  PbrParams& q = p.pbr;
+  q.enabled = true;
+  // The illum table's own notes (which model, which default) no longer apply.
+  std::erase_if(out.notes, [](const std::string& n) { return n.rfind("no illum", 0) == 0; });
+  const bool packed = in.hasMapRMA || in.hasMapORM;
+  // A map alone shows unmodified (the key defaults to 1, which the map multiplies).
+  q.roughness = in.hasPr ? clamp01(in.Pr) : (in.hasMapPr || packed ? 1.0f : 0.5f);
+  q.metallic = in.hasPm ? clamp01(in.Pm) : (in.hasMapPm || packed ? 1.0f : 0.0f);
+  q.sheen = in.hasPs ? clamp01(in.Ps) : (in.hasMapPs ? 1.0f : 0.0f);
+  q.clearcoat = clamp01(in.Pc);
+  q.clearcoatRoughness = clamp01(in.Pcr);
+  q.aniso = clamp01(in.aniso);
+  q.anisoRotation = in.anisor - std::floor(in.anisor);
+  const float ni = in.hasNi && in.Ni > 0 ? std::min(std::max(in.Ni, 1e-3f), 10.0f) : 1.5f;
+  p.ni = ni;
+  q.dielectricF0 = dielectricF0FromIor(ni);
+  const int written = p.illumWritten;
+  p.unlit = p.matte = p.thinGlass = false;
+  p.traceOff = written == 8 || written == 9;
+  p.model = 2;
+  out.notes.insert(
+      out.notes.begin(),
+      "PBR: " + in.pbrKeys() + " select the metal/rough model; it replaces the illum table" +
+          (written >= 0 ? std::string(" (illum ") + std::to_string(written) +
+                              " only decides ray trace " + (p.traceOff ? "off)" : "on)")
+                        : std::string()));
+  if (!in.hasPr && !in.hasMapPr && !packed) out.notes.push_back("no Pr: roughness 0.5");
+  if (!(in.hasNi && in.Ni > 0)) out.notes.push_back("no Ni: dielectric base of IOR 1.5 (F0 0.04)");
+  if (in.hasNi && in.Ni > 0 && ni <= 1.0f)
+    out.notes.push_back("Ni " + formatFloat(ni) +
+                        ": the dielectric base reflects (almost) nothing");
+  if (in.hasKs) out.notes.push_back("Ks unused by the metal/rough model (F0 from Ni)");
+  if (in.hasNs) out.notes.push_back("Ns unused (roughness from Pr)");
+  if (in.hasTf) out.notes.push_back("Tf unused: the metal/rough model has no transmission");
+  if (in.hasMapRMA) out.notes.push_back("map_RMA: R roughness, G metallic (B occlusion unused)");
+  if (in.hasMapORM) out.notes.push_back("map_ORM: G roughness, B metallic (R occlusion unused)");
+  if (q.anisotropic())
+    out.notes.push_back("anisotropy along dP/du of the texture coordinates (rotated by anisor)");
+  clampBaseColor(out);
+  finishPrincipledSummary(out);
+}
+
+// Blender policy: the Principled BSDF that Blender 3.4's OBJ importer builds from the
+// classic statements (its importer reads no PBR keys), rendered with the metal/rough model.
+// Facts of that importer (io/wavefront_obj/importer/obj_import_mtl.cc, 3.4):
+//   illum 2 = highlight; 3-8 = reflection; 4, 6, 7, 9 = transparency; 4, 9 = glass;
+//   specular = mean(Ks) (absent: 1 with highlight, else 0);
+//   roughness = 1 - sqrt(clamp(Ns, 0, 1000) / 1000) (absent: 0 with highlight, else 1);
+//   metallic = mean(Ka) with reflection (absent: 1), else 0;
+//   IOR = Ni (absent: 1.5 for glass, 1 for transparency); alpha = d; base colour = Kd;
+//   emission = Ke; no transmission (transparency only switches alpha blending);
+//   map_Kd, map_Ks, map_Ns, map_refl, map_Ke, map_d replace Base Color, Specular, Roughness,
+//   Metallic, Emission and Alpha (the image's alpha channel); bump = normal map, -bm = strength.
+// Principled (3.4) reflects dielectric specular with F0 = 0.08 specular (IOR only refracts).
+inline void interpretBlender(const MtlInputs& in, MaterialInterpretation& out) {
+  MaterialParams& p = out.params;
+  PbrParams& q = p.pbr;
+  q.enabled = true;
+  out.notes.clear();
+  const int illum = in.hasIllum ? int(std::lround(in.illum)) : -1;
+  const bool highlight = illum == 2;
+  const bool reflection = illum >= 3 && illum <= 8;
+  const bool transparency = illum == 4 || illum == 6 || illum == 7 || illum == 9;
+  const bool glass = illum == 4 || illum == 9;
+  const float specular = in.hasKs ? average(in.Ks) : (highlight ? 1.0f : 0.0f);
+  q.roughness =
+      in.hasNs ? 1 - std::sqrt(std::clamp(in.Ns, 0.0f, 1000.0f) / 1000) : (highlight ? 0.0f : 1.0f);
+  q.metallic = reflection ? (in.hasKa ? clamp01(average(in.Ka)) : 1.0f) : 0.0f;
+  q.dielectricF0 = clamp01(0.08f * std::max(specular, 0.0f));
+  p.ni = in.hasNi ? in.Ni : (glass ? 1.5f : transparency ? 1.0f : 1.45f);
+  p.unlit = p.matte = p.thinGlass = p.traceOff = false;
+  p.model = 2;
+  if (in.hasMapKd) p.kd = Vec3f(1.0f);  // a linked texture replaces the socket's value
+  if (in.hasMapKs) {
+    p.ks = Vec3f(1.0f);
+    q.specularFromKs = true;
+  }
+  if (in.hasMapNs) q.roughness = 1;
+  if (in.hasRefl) q.metallic = 1;
+  if (in.hasMapKe) p.ke = Vec3f(1.0f);
+  out.notes.push_back(
+      "blender: Principled BSDF as Blender 3.4's importer builds it: specular " +
+      formatFloat(specular) + " = mean(Ks), roughness " + formatFloat(q.roughness) +
+      (in.hasNs ? " = 1 - sqrt(Ns/1000)" : "") + ", metallic " + formatFloat(q.metallic) +
+      (reflection ? " = mean(Ka) (illum " + std::to_string(illum) + " reflects)" : "") + ", IOR " +
+      formatFloat(p.ni));
+  if (transparency)
+    out.notes.push_back("illum " + std::to_string(illum) +
+                        ": alpha only, no transmission (as Blender 3.4)");
+  if (!in.pbrKeys().empty())
+    out.notes.push_back("Blender 3.4's importer reads no PBR keys: " + in.pbrKeys() + " ignored");
+  if (in.hasMapNs) out.notes.push_back("map_Ns: the roughness texture");
+  if (in.hasRefl) out.notes.push_back("refl: the metallic texture");
+  if (in.hasBump) out.notes.push_back("bump: a tangent-space normal map, -bm = strength");
+  clampBaseColor(out);
+  finishPrincipledSummary(out);
 }
 
 }  // namespace illum

@@ -60,6 +60,11 @@ int runCli(int argc, char** argv) {
       ->take_all();
   r->add_option("--search-path", render.searchPaths, "Extra directory to search for MTL/textures");
   r->add_flag("--strict", render.strict, "Any warning makes the exit code 2");
+  std::string policy;
+  r->add_option("--policy", policy,
+                "Material interpretation: physical (default), classic (the 1995 equations) or "
+                "blender (Blender 3.4's importer) (render.policy)")
+      ->check(CLI::IsMember({"physical", "classic", "blender"}));
   r->add_flag("-q,--quiet", render.quiet, "No progress or summary on stderr");
   r->add_flag("--half", render.half, "Write 16-bit half float channels instead of 32-bit float");
   r->add_flag("--allow-outside", render.allowOutside,
@@ -132,6 +137,9 @@ int runCli(int argc, char** argv) {
   i->add_option("--set", info.sets, "Override a scene-file key: section.key=value")->take_all();
   i->add_option("--search-path", info.searchPaths, "Extra directory to search for MTL/textures");
   i->add_flag("--strict", info.strict, "Any warning makes the exit code 2");
+  std::string infoPolicy;
+  i->add_option("--policy", infoPolicy, "Material interpretation: physical, classic or blender")
+      ->check(CLI::IsMember({"physical", "classic", "blender"}));
   i->add_flag("--allow-outside", info.allowOutside,
               "Let the scene read files outside its folders (see Security in README)");
   i->footer(kExitCodeHelp);
@@ -172,6 +180,7 @@ int runCli(int argc, char** argv) {
       render.commandLine = joinCommandLine(argc, argv);
       parseProgressMode(progress, &render.progress);
       if (spp) render.sets.push_back(fmt::format("render.spp={}", spp));
+      if (!policy.empty()) render.sets.push_back(fmt::format("render.policy=\"{}\"", policy));
       if (seed >= 0) render.sets.push_back(fmt::format("render.seed={}", seed));
       if (threads >= 0) render.sets.push_back(fmt::format("render.threads={}", threads));
       if (maxDepth) render.sets.push_back(fmt::format("render.max_depth={}", maxDepth));
@@ -197,7 +206,10 @@ int runCli(int argc, char** argv) {
       }
       return runRender(render);
     }
-    if (i->parsed()) return runInfo(info);
+    if (i->parsed()) {
+      if (!infoPolicy.empty()) info.sets.push_back(fmt::format("render.policy=\"{}\"", infoPolicy));
+      return runInfo(info);
+    }
     if (m->parsed()) {
       merge.commandLine = joinCommandLine(argc, argv);
       return runMerge(merge);

@@ -188,7 +188,8 @@ int runInfo(const InfoOptions& opt) {
     }
   }
 
-  out << fmt::format("materials   {} (policy '{}')\n", model.materials.size(), kPolicyName);
+  out << fmt::format("materials   {} (policy '{}')\n", model.materials.size(),
+                     policyName(scene.policy));
   const std::vector<size_t>& triangles = model.trianglesPerMaterial;
   for (size_t i = 0; i < model.materials.size(); ++i) {
     const MtlMaterial& m = model.materials[i];

@@ -285,7 +285,7 @@ int runRender(const RenderOptions& opt) {
     meta.strings["illum/samplesTotal"] = std::to_string(film.totalSamples());
     meta.strings["illum/maxDepth"] = std::to_string(r.maxDepth);
     meta.strings["illum/threads"] = std::to_string(renderer.threads());
-    meta.strings["illum/policy"] = kPolicyName;
+    meta.strings["illum/policy"] = policyName(scene.policy);
     meta.strings["illum/sceneHash"] = identity.at("sceneHash");
     meta.strings["illum/region"] = identity.at("region");
     meta.strings["illum/samples"] = identity.at("samples");

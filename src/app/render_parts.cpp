@@ -102,7 +102,8 @@ std::string sceneHash(const PreparedScene& scene) {
   Hasher h;
   h.h = hashFile(d.objPath.string(), h.h);
   for (const MtlLibrary& lib : scene.model.libraries) h.h = hashFile(lib.path, h.h);
-  h.add(std::string(kPolicyName));
+  h.add(std::string(policyName(scene.policy)));
+  h.add(d.render.ambient);
   const CameraDesc& c = d.camera;
   h.add(c.type);
   h.add(c.from.value_or(Vec3f(NAN)));

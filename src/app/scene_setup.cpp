@@ -20,9 +20,10 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   scene.loadSeconds = secondsSince(t0);
 
   scene.interpretations.clear();
+  scene.policy = parsePolicy(scene.description.render.policy).value_or(kDefaultPolicy);
   for (size_t i = 0; i < scene.model.materials.size(); ++i) {
     const MtlMaterial& m = scene.model.materials[i];
-    MaterialInterpretation interp = interpretMtl(mtlInputsOf(m, i == 0));
+    MaterialInterpretation interp = interpretMtl(mtlInputsOf(m, i == 0), scene.policy);
     for (const auto& w : interp.warnings)
       diagnostics.warn(libraryPathOf(scene.model, m), int(m.loc.line), 0,
                        fmt::format("material '{}': {}", m.name, w), "material-model");
@@ -45,7 +46,7 @@ void loadTextures(PreparedScene& scene, Diagnostics& diagnostics) {
   if (scene.textures) return;
   auto t0 = std::chrono::steady_clock::now();
   scene.textures = std::make_unique<SceneTextures>();
-  scene.textures->load(scene.model, diagnostics);
+  scene.textures->load(scene.model, diagnostics, scene.policy);
   if (scene.textures->anyDisplacement()) {
     scene.displacedMesh = scene.textures->displace(scene.model.mesh, diagnostics);
     scene.displaced = true;
@@ -58,7 +59,11 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   // Once the maps are registered, only maps applied at hits read texture coordinates, and
   // nothing in a render reads the face ids: without such maps both go before the BVH build,
   // which is the render's memory peak (12 + 4 bytes per triangle).
-  if (!scene.textures->anyMaps() && !scene.displaced) {
+  // Anisotropic metal/rough lobes align with dP/du, which needs the texture coordinates too.
+  bool anisotropic = false;
+  for (const MaterialInterpretation& m : scene.interpretations)
+    anisotropic |= m.params.pbr.enabled && m.params.pbr.anisotropic();
+  if (!scene.textures->anyMaps() && !scene.displaced && !anisotropic) {
     TriangleMesh& mesh = scene.model.mesh;
     std::vector<int32_t>().swap(mesh.texcoordIndices);
     std::vector<Vec3f>().swap(mesh.texcoords);
@@ -112,6 +117,8 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
     throw LoadError((d.sceneFile.empty() ? d.objPath : d.sceneFile).string() + ": " + *problem);
   scene.renderScene = buildRenderScene(scene.renderMesh(), std::move(params), bounds, d.lights,
                                        std::move(env), camera, scene.textures.get());
+  scene.renderScene->classic = scene.policy == Policy::Classic;
+  scene.renderScene->ambient = d.render.ambient;
   scene.buildSeconds = secondsSince(t0);
 }
 

@@ -21,6 +21,7 @@ struct PreparedScene {
   SceneDescription description;
   Model model;
   std::vector<MaterialInterpretation> interpretations;  // index = Model::materials
+  Policy policy = kDefaultPolicy;                       // from description.render.policy
   std::string environmentSummary;
   double loadSeconds = 0, buildSeconds = 0, textureSeconds = 0;
   std::unique_ptr<SceneTextures> textures;  // null until loadTextures()

@@ -125,8 +125,10 @@ std::vector<uint8_t> diffuseKernelMaterials(const RenderScene& scene) {
   ok.assign(scene.materials.size(), 0);
   for (size_t m = 0; m < scene.materials.size(); ++m) {
     const MaterialParams& p = scene.materials[m];
+    // (The metal/rough model always has a specular layer: never the kernel's.)
     const bool lambertOnly =
-        p.model == 1 || ((p.model == 2 || p.model == 3 || p.model == 8) && maxComponent(p.ks) <= 0);
+        !p.pbr.enabled && (p.model == 1 || ((p.model == 2 || p.model == 3 || p.model == 8) &&
+                                            maxComponent(p.ks) <= 0));
     const bool maps = scene.textures && scene.textures->maps(uint32_t(m)).any;
     // Kd in (0, 1]: one lobe, and the energy rule never scales it.
     const bool kdOk = maxComponent(p.kd) > 0 && maxComponent(p.kd) <= 1;

@@ -16,7 +16,8 @@ SceneTextures::~SceneTextures() {
   if (api_) api_->destroyTextureSet(set_);
 }
 
-void SceneTextures::load(const Model& model, Diagnostics& diagnostics) {
+void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy policy) {
+  const bool blender = policy == Policy::Blender;
   maps_.assign(model.materials.size(), {});
   reflectionOf_.assign(model.materials.size(), -1);
   for (size_t i = 0; i < model.materials.size(); ++i) {
@@ -45,23 +46,48 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics) {
     mm.kd = add(m.map_Kd, TextureRole::Color);
     mm.ks = add(m.map_Ks, TextureRole::Color);
     mm.ke = add(m.map_Ke, TextureRole::Color);
-    mm.ns = add(m.map_Ns, TextureRole::Scalar);
-    mm.d = add(m.map_d, TextureRole::Scalar);
-    mm.decal = add(m.decal, TextureRole::Decal);
-    mm.bump = add(m.bump, TextureRole::Bump);
-    mm.norm = add(m.norm, TextureRole::Normal);
+    if (blender) {
+      // Blender 3.4's importer: map_Ns drives Roughness, refl Metallic, bump is a normal map
+      // of strength max(0, -bm), map_d the image's alpha.
+      mm.pr = add(m.map_Ns, TextureRole::Scalar);
+      mm.pm = add(m.reflSphere, TextureRole::Scalar);
+      std::optional<TextureMap> alpha = m.map_d;
+      if (alpha && !alpha->options.imfchan) alpha->options.imfchan = 'm';
+      mm.d = add(alpha, TextureRole::Scalar);
+      mm.norm = add(m.bump ? m.bump : m.norm, TextureRole::Normal);
+      if (m.bump)
+        mm.normalStrength = std::max(0.0f, m.bump->options.bumpMultiplier);
+      else if (m.norm)
+        mm.normalStrength = m.norm->options.bumpMultiplier;
+    } else {
+      mm.ns = add(m.map_Ns, TextureRole::Scalar);
+      mm.d = add(m.map_d, TextureRole::Scalar);
+      mm.decal = add(m.decal, TextureRole::Decal);
+      mm.bump = add(m.bump, TextureRole::Bump);
+      mm.norm = add(m.norm, TextureRole::Normal);
+      if (m.norm) mm.normalStrength = m.norm->options.bumpMultiplier;
+      if (policy == Policy::Physical) {
+        mm.pr = add(m.map_Pr, TextureRole::Scalar);
+        mm.pm = add(m.map_Pm, TextureRole::Scalar);
+        mm.ps = add(m.map_Ps, TextureRole::Scalar);
+        // Packed maps are data in RGB: the normal-map role reads raw RGB.
+        mm.rma = add(m.map_RMA, TextureRole::Normal);
+        mm.orm = add(m.map_ORM, TextureRole::Normal);
+      }
+    }
     mm.disp = add(m.disp, TextureRole::Scalar);
-    if (m.norm) mm.normalStrength = m.norm->options.bumpMultiplier;
     mm.any = mm.ka >= 0 || mm.kd >= 0 || mm.ks >= 0 || mm.ke >= 0 || mm.ns >= 0 || mm.d >= 0 ||
-             mm.decal >= 0 || mm.bump >= 0 || mm.norm >= 0;
+             mm.decal >= 0 || mm.bump >= 0 || mm.norm >= 0 || mm.pr >= 0 || mm.pm >= 0 ||
+             mm.ps >= 0 || mm.rma >= 0 || mm.orm >= 0;
     anyMaps_ |= mm.any;
     anyDisplacement_ |= mm.disp >= 0;
 
     ReflectionMap r;
     r.sharpness = m.sharpness.value_or(60.0f);
-    r.sphere = add(m.reflSphere, TextureRole::Reflection);
+    // (Under `blender` the sphere map is the metallic texture, and Blender has no cube maps.)
+    r.sphere = blender ? -1 : add(m.reflSphere, TextureRole::Reflection);
     bool cube = false;
-    for (size_t f = 0; f < 6; ++f) {
+    for (size_t f = 0; f < 6 && !blender; ++f) {
       r.cube[f] = add(m.reflCube[f], TextureRole::Reflection);
       cube |= r.cube[f] >= 0;
     }

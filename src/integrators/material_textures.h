@@ -54,7 +54,9 @@ class SceneTextures {
   // about faces whose material has maps but which have no texture coordinates (the spec skips
   // the maps there). Loads the imaging module if there is any map to register (throws
   // std::runtime_error if it cannot be loaded).
-  void load(const Model& model, Diagnostics& diagnostics);
+  // The policy decides some slots: under `blender`, map_Ns is the roughness texture, refl the
+  // metallic one, bump a normal map and map_d reads the image's alpha (mtl/illum_table.h).
+  void load(const Model& model, Diagnostics& diagnostics, Policy policy = kDefaultPolicy);
 
   bool anyMaps() const { return anyMaps_; }
   const MaterialMaps& maps(uint32_t material) const { return maps_[material]; }

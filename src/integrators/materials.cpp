@@ -38,6 +38,29 @@ MtlInputs mtlInputsOf(const MtlMaterial& m, bool isDefault) {
     in.Tr = *m.Tr;
   }
   in.hasMapKd = m.map_Kd.has_value();
+  auto scalar = [](const std::optional<float>& v, bool& has, float& out) {
+    if (v) {
+      has = true;
+      out = *v;
+    }
+  };
+  scalar(m.Pr, in.hasPr, in.Pr);
+  scalar(m.Pm, in.hasPm, in.Pm);
+  scalar(m.Ps, in.hasPs, in.Ps);
+  scalar(m.Pc, in.hasPc, in.Pc);
+  scalar(m.Pcr, in.hasPcr, in.Pcr);
+  scalar(m.aniso, in.hasAniso, in.aniso);
+  scalar(m.anisor, in.hasAnisor, in.anisor);
+  in.hasMapPr = m.map_Pr.has_value();
+  in.hasMapPm = m.map_Pm.has_value();
+  in.hasMapPs = m.map_Ps.has_value();
+  in.hasMapRMA = m.map_RMA.has_value();
+  in.hasMapORM = m.map_ORM.has_value();
+  in.hasMapKs = m.map_Ks.has_value();
+  in.hasMapNs = m.map_Ns.has_value();
+  in.hasMapKe = m.map_Ke.has_value();
+  in.hasBump = m.bump.has_value();
+  in.hasNorm = m.norm.has_value();
   in.hasRefl = m.reflSphere.has_value();
   for (const auto& face : m.reflCube) in.hasRefl |= face.has_value();
   return in;

@@ -1,7 +1,9 @@
 #include "integrators/path_tracer.h"
 
 #include "core/warp.h"
+#include "integrators/classic.h"
 #include "integrators/diffuse_kernel.h"
+#include "mtl/bump_mapping.h"
 
 namespace illum {
 
@@ -15,7 +17,8 @@ constexpr int kMaxPassThroughs = 256;
 // Meshes above this many triangles (1.5 MB of indices) get their hit triangles prefetched.
 constexpr size_t kPrefetchTriangles = 1 << 17;
 
-// The surface interaction of a mesh hit seen from direction wo (before texture maps).
+}  // namespace
+
 SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const Vec3f& wo) {
   SurfaceInteraction s;
   const uint32_t t = hit.primitive;
@@ -52,10 +55,6 @@ SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const 
   return s;
 }
 
-// The material at a surface interaction: the material's own parameters, or, when it has maps,
-// a copy with them applied (and `si.ns` perturbed by bump and normal maps). `rayDir` and
-// `footprint` size the texture filter; `cameraRay` gives exact differentials before the first
-// scattering.
 const MaterialParams& materialAt(const RenderScene& scene, TextureThread* texThread,
                                  SurfaceInteraction& si, const Vec3f& rayDir, float footprint,
                                  const CameraRay* cameraRay, MaterialParams& mapped) {
@@ -66,6 +65,23 @@ const MaterialParams& materialAt(const RenderScene& scene, TextureThread* texThr
                     rayDir, footprint, cameraRay, mapped, si.ns, si.ng);
   return mapped;
 }
+
+// (Tangents from the uv derivatives, obj-mtl-spec.md §4.4; without vt an arbitrary tangent.)
+Vec3f tangentAt(const TriangleMesh& mesh, const SurfaceInteraction& s) {
+  const uint32_t t = s.primitive;
+  const Vec3f &p0 = mesh.positions[mesh.indices[3 * t]],
+              &p1 = mesh.positions[mesh.indices[3 * t + 1]],
+              &p2 = mesh.positions[mesh.indices[3 * t + 2]];
+  if (mesh.texcoordIndices.size() <= 3 * size_t(t) + 2 || mesh.texcoordIndices[3 * t] < 0 ||
+      mesh.texcoordIndices[3 * t + 1] < 0 || mesh.texcoordIndices[3 * t + 2] < 0)
+    return Frame(s.ns).s;
+  const Vec3f& uv0 = mesh.texcoords[size_t(mesh.texcoordIndices[3 * t])];
+  const Vec3f& uv1 = mesh.texcoords[size_t(mesh.texcoordIndices[3 * t + 1])];
+  const Vec3f& uv2 = mesh.texcoords[size_t(mesh.texcoordIndices[3 * t + 2])];
+  return mtl::triangleTangentFrame(p0, p1, p2, {uv0.x, uv0.y}, {uv1.x, uv1.y}, {uv2.x, uv2.y}).dPdu;
+}
+
+namespace {
 
 bool isLightGeometry(const RenderScene& scene, uint32_t geometry) {
   return geometry == scene.quadLightGeometry || geometry == scene.sphereLightGeometry;
@@ -102,13 +118,16 @@ ShadowRay shadowRayTo(const Vec3f& p, const Vec3f& ng, const LightSample& ls) {
   return r;
 }
 
-// Transmittance of the shadow ray to a light sample (walking through dissolved surfaces).
+}  // namespace
+
 float lightSampleTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& p,
                                const Vec3f& ng, const LightSample& ls) {
   ShadowRay r = shadowRayTo(p, ng, ls);
   if (r.empty) return 1;
   return shadowTransmittance(scene, texThread, r.origin, r.dir, r.tMax);
 }
+
+namespace {
 
 // One light sample for next-event estimation (pbrt-v4's SampleLd): the light sample, the BSDF
 // value towards it and its multiple-importance weight against BSDF sampling. Only the lobes
@@ -285,6 +304,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
   }
 
   const MaterialParams& m = *material;
+  if (m.pbr.enabled && m.pbr.anisotropic()) s.tangent = tangentAt(*scene.mesh, s);
 
   // Pass straight through: the shadow matte always, dissolved surfaces with probability 1 - d.
   bool passThrough = m.matte;
@@ -451,6 +471,10 @@ void startCameraPath(const RenderScene& scene, PathBatch& b, uint32_t i, uint32_
 
 void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
                 TextureThread* texThread) {
+  if (scene.classic) {
+    traceClassic(scene, b, t.maxDepth, texThread);
+    return;
+  }
   b.live.clear();
   for (uint32_t i = 0; i < uint32_t(b.count); ++i) b.live.push_back(i);
   const size_t materials = std::max<size_t>(1, scene.materials.size());

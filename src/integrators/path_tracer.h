@@ -38,4 +38,20 @@ void tracePaths(const RenderScene& scene, PathBatch& batch, const TraceSettings&
 float shadowTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& origin,
                           const Vec3f& dir, float distance);
 
+// Shared with the classic integrator (classic.h).
+// The surface interaction of a mesh hit seen from direction wo (before texture maps).
+SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const Vec3f& wo);
+// The material at a surface interaction: the material's own parameters, or, when it has maps,
+// a copy with them applied (and `si.ns` perturbed by bump and normal maps). `rayDir` and
+// `footprint` size the texture filter; `cameraRay` gives exact differentials before the first
+// scattering.
+const MaterialParams& materialAt(const RenderScene& scene, TextureThread* texThread,
+                                 SurfaceInteraction& si, const Vec3f& rayDir, float footprint,
+                                 const CameraRay* cameraRay, MaterialParams& mapped);
+// Transmittance of the shadow ray from p (geometric normal ng) to a light sample.
+float lightSampleTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& p,
+                               const Vec3f& ng, const LightSample& ls);
+// dP/du of the hit's triangle, the tangent anisotropic lobes align with.
+Vec3f tangentAt(const TriangleMesh& mesh, const SurfaceInteraction& s);
+
 }  // namespace illum

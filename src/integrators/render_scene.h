@@ -33,6 +33,9 @@ struct RenderScene {
   std::vector<uint8_t> diffuseKernel;
   // The camera's ray cone: footprint width at the camera and growth per unit distance.
   float cameraFootprint = 0, cameraSpread = 0;
+  // The classic policy: camera rays are shaded by the Whitted-style integrator (classic.h).
+  bool classic = false;
+  Vec3f ambient{0.0f};  // its Ia
 };
 
 // Builds the BVH (high quality) and the light set from the shading materials (materials.h).

@@ -140,6 +140,11 @@ bool LightSet::sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out) 
   float pmf = 0;
   size_t index = distribution_.sampleDiscrete(uSelect, &pmf);
   if (!(pmf > 0)) return false;
+  return sampleLight(index, pmf, p, u, out);
+}
+
+bool LightSet::sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u,
+                           LightSample& out) const {
   const Light& l = lights_[index];
   out.environment = l.kind == LightKind::Environment;
   switch (l.kind) {

@@ -64,6 +64,8 @@ class LightSet {
   int environmentLight() const { return environmentLight_; }
 
   bool sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out) const;
+  // A sample of light `index` alone; its pdf is multiplied by `pmf` (1: no light choice).
+  bool sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u, LightSample& out) const;
 
   // Light index of mesh triangle `tri`, of quad-light triangle `tri` (geometry built from
   // quadTriangles()), of sphere light `sphere`; -1 if not a light.

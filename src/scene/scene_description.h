@@ -27,7 +27,9 @@ struct RenderDesc {
   int spp = 64;
   int maxDepth = 16;  // path segments, camera ray included
   uint32_t seed = 0;
-  int threads = 0;  // 0 = all cores; never changes the image
+  int threads = 0;                  // 0 = all cores; never changes the image
+  std::string policy = "physical";  // material interpretation (shaders/mtl/policy.h)
+  Vec3f ambient{0.0f};              // Ia of the classic policy's Ka Ia term
 };
 
 struct EnvironmentDesc {

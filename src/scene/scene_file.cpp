@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "scene/scene_description.h"
+#include "shaders/mtl/policy.h"
 
 namespace illum {
 namespace {
@@ -105,7 +106,8 @@ void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
 }
 
 void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
-  r.rejectUnknown(t, "render", {"width", "height", "spp", "max_depth", "seed", "threads"});
+  r.rejectUnknown(t, "render",
+                  {"width", "height", "spp", "max_depth", "seed", "threads", "policy", "ambient"});
   // Limits keep a typo from asking for terabytes: 32768^2 RGBA float is 16 GiB.
   if (auto n = t.get("width")) d.width = r.integer(*n, "render.width", 1, 32768);
   if (auto n = t.get("height")) d.height = r.integer(*n, "render.height", 1, 32768);
@@ -113,6 +115,16 @@ void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
   if (auto n = t.get("max_depth")) d.maxDepth = r.integer(*n, "render.max_depth", 1, 1024);
   if (auto n = t.get("seed")) d.seed = uint32_t(r.integer(*n, "render.seed", 0, 0xffffffffll));
   if (auto n = t.get("threads")) d.threads = r.integer(*n, "render.threads", 0, 4096);
+  if (auto n = t.get("policy")) {
+    d.policy = r.string(*n, "render.policy");
+    if (!parsePolicy(d.policy))
+      r.fail(n, "render.policy must be physical, classic or blender, not '" + d.policy + "'");
+  }
+  if (auto n = t.get("ambient")) {
+    d.ambient = n->is_number() ? Vec3f(float(r.number(*n, "render.ambient")))
+                               : r.vec3(*n, "render.ambient");
+    if (minComponent(d.ambient) < 0) r.fail(n, "render.ambient must not be negative");
+  }
   // The film holds 68 bytes or more per pixel: 2^27 pixels is 9 GiB, far above any real frame.
   if (int64_t(d.width) * d.height > (int64_t(1) << 27))
     r.fail(&t, fmt::format("render.width x render.height = {} x {} is too many pixels (at most "

@@ -10,6 +10,9 @@ namespace illum {
 struct MaterialMaps {
   int ka = -1, kd = -1, ks = -1, ke = -1, ns = -1, d = -1, decal = -1, bump = -1, norm = -1,
       disp = -1;
+  // The metal/rough model's maps: each multiplies its value (Pr, Pm, Ps); the packed maps are
+  // raw RGB, map_RMA (R roughness, G metallic) and map_ORM (G roughness, B metallic).
+  int pr = -1, pm = -1, ps = -1, rma = -1, orm = -1;
   float normalStrength = 1;  // `-bm` on a normal map (obj-mtl-spec.md §4.4)
   bool any = false;          // any map that changes shading at hits
 };

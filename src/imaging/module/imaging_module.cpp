@@ -146,6 +146,29 @@ void applyMaps(const TextureSet* set, TextureThread* texThread, const MaterialMa
     TexScalar s = tex.lookupScalar(thread, mm.d, tc);
     if (s.applied) m.d = clamp01(m.d * s.value);
   }
+  // The metal/rough model's maps multiply their values.
+  if (m.pbr.enabled) {
+    PbrParams& q = m.pbr;
+    auto scalar = [&](int id, float& v) {
+      if (id < 0) return;
+      TexScalar s = tex.lookupScalar(thread, id, tc);
+      if (s.applied) v = clamp01(v * s.value);
+    };
+    scalar(mm.pr, q.roughness);
+    scalar(mm.pm, q.metallic);
+    scalar(mm.ps, q.sheen);
+    auto packed = [&](int id, int roughness, int metallic) {
+      if (id < 0) return;
+      TexColor c = tex.lookup(thread, id, tc);
+      if (!c.applied) return;
+      q.roughness = clamp01(q.roughness * c.rgb[roughness]);
+      q.metallic = clamp01(q.metallic * c.rgb[metallic]);
+    };
+    packed(mm.rma, 0, 1);
+    packed(mm.orm, 1, 2);
+    // blender: map_Ks is the Specular socket, F0 = 0.08 specular.
+    if (q.specularFromKs && mm.ks >= 0) q.dielectricF0 = clamp01(0.08f * average(m.ks));
+  }
   if (mm.bump >= 0) {
     TexScalar h = tex.lookupHeight(thread, mm.bump, tc);
     if (h.applied) {
