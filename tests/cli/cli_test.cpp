@@ -689,3 +689,58 @@ TEST(Cli, ReadmeCommandsWork) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+// The same OBJ under the three policies (README, "Material policies"): three different images,
+// each EXR naming its policy; an unknown policy is a usage error.
+TEST(Cli, PoliciesRenderTheSameObjDifferentlyAndTheExrSaysWhich) {
+  TempDir dir;
+  dir.write("p.mtl",
+            "newmtl shiny\nKa 0.9 0.9 0.9\nKd 0.6 0.3 0.2\nKs 0.5 0.5 0.5\nNs 300\nillum 3\n"
+            "newmtl metal\nKd 0.9 0.7 0.3\nPr 0.35\nPm 1\n");
+  dir.write("p.obj",
+            "mtllib p.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nv 1.2 -1 0\nv 3 -1 0\n"
+            "v 3 1 0\nv 1.2 1 0\nusemtl shiny\nf 1 2 3 4\nusemtl metal\nf 5 6 7 8\n");
+  std::map<std::string, ImageRGBA> images;
+  for (const char* policy : {"physical", "classic", "blender"}) {
+    const std::string out = std::string(policy) + ".exr";
+    CommandResult r = run("render p.obj -o " + out + " --spp 4 --res 32x16 --policy " + policy +
+                              " --set render.ambient=0.3 --quiet",
+                          dir.path());
+    ASSERT_EQ(r.code, 0) << policy << ": " << r.output;
+    std::map<std::string, std::string> meta;
+    ASSERT_EQ(readExr(dir.path() / out, images[policy], &meta), "");
+    EXPECT_EQ(meta["illum/policy"], policy);
+  }
+  auto differ = [](const ImageRGBA& a, const ImageRGBA& b) {
+    double d = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+      d = std::max(d, double(std::fabs(a.pixels[i] - b.pixels[i])));
+    return d > 0.01;
+  };
+  EXPECT_TRUE(differ(images["physical"], images["classic"]));
+  EXPECT_TRUE(differ(images["physical"], images["blender"]));
+  EXPECT_TRUE(differ(images["classic"], images["blender"]));
+  // The scene file's key does the same; a wrong name is refused.
+  dir.write("p.toml",
+            "obj = \"p.obj\"\n[render]\nwidth = 32\nheight = 16\nspp = 4\n"
+            "policy = \"blender\"\n");
+  ASSERT_EQ(run("render p.toml -o file.exr --quiet", dir.path()).code, 0);
+  ImageRGBA fromFile;
+  std::map<std::string, std::string> meta;
+  ASSERT_EQ(readExr(dir.path() / "file.exr", fromFile, &meta), "");
+  EXPECT_EQ(meta["illum/policy"], "blender");
+  EXPECT_NE(run("render p.obj --policy cycles --quiet", dir.path()).code, 0);
+  // illum info says why the metal is PBR and lists its lobes.
+  CommandResult info = run("info p.obj", dir.path());
+  EXPECT_NE(info.output.find("PBR: Pr, Pm select the metal/rough model"), std::string::npos)
+      << info.output;
+  EXPECT_NE(info.output.find("GGX specular"), std::string::npos) << info.output;
+  CommandResult classic = run("info p.obj --policy classic", dir.path());
+  EXPECT_NE(classic.output.find("policy 'classic'"), std::string::npos) << classic.output;
+}
+
+}  // namespace
+}  // namespace illum
