@@ -31,6 +31,8 @@ struct RenderDesc {
   // "sobol" (Owen-scrambled, stratified: the default) or "independent" (every sample its own
   // random point: noisier, but the variance AOV is then an unbiased estimate).
   std::string sampler = "sobol";
+  std::string policy = "physical";  // material interpretation (shaders/mtl/policy.h)
+  Vec3f ambient{0.0f};              // Ia of the classic policy's Ka Ia term
 };
 
 struct EnvironmentDesc {
