@@ -41,7 +41,7 @@ int runCli(int argc, char** argv) {
   RenderOptions render;
   int spp = 0, threads = -1, maxDepth = 0;
   int64_t seed = -1;
-  std::string res, progress = "auto", sampler;
+  std::string res, progress = "auto", sampler, up, view;
   auto* r = app.add_subcommand("render", "Render an OBJ or a scene file (.toml) to EXR");
   r->add_option("scene", render.scene, "Scene file (.toml) or bare .obj")->required();
   r->add_option("-o,--output", render.output,
@@ -106,6 +106,14 @@ int runCli(int argc, char** argv) {
                 "Clamp each contribution of light that bounced twice or more to at most L "
                 "(firefly clamp; off by default)")
       ->type_name("L");
+  r->add_option("--up", up,
+                "The model's up axis for the auto camera: x, y, z, -x, -y, -z (camera.up; default: "
+                "detected)")
+      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z"}));
+  r->add_option("--view", view,
+                "Auto camera view: three-quarter (default), front, back, left, right, top, bottom "
+                "(camera.view)")
+      ->check(CLI::IsMember({"three-quarter", "front", "back", "left", "right", "top", "bottom"}));
   r->add_option("--sampler", sampler,
                 "sobol (stratified, default) or independent (render.sampler; see README, Long "
                 "renders)")
@@ -176,6 +184,8 @@ int runCli(int argc, char** argv) {
       if (threads >= 0) render.sets.push_back(fmt::format("render.threads={}", threads));
       if (maxDepth) render.sets.push_back(fmt::format("render.max_depth={}", maxDepth));
       if (!sampler.empty()) render.sets.push_back("render.sampler=" + sampler);
+      if (!up.empty()) render.sets.push_back("camera.up=\"" + up + "\"");
+      if (!view.empty()) render.sets.push_back("camera.view=\"" + view + "\"");
       if (!res.empty()) {
         // Digits only, each part checked for range (sscanf's %d overflowed silently: a width of
         // 99999999999 became 1215752191).

@@ -232,6 +232,12 @@ int runRender(const RenderOptions& opt) {
         scene.loadSeconds, scene.buildSeconds);
   }
 
+  if (!opt.quiet && !d.camera.from) {
+    const AutoView& v = scene.autoView;
+    std::cerr << fmt::format(
+        "auto camera: up {} ({}); {} view (--up, --view or [camera] change it)\n", axisName(v.up),
+        v.upReason, v.viewReason);
+  }
   Renderer renderer(*scene.renderScene, settings);
   Film film = renderer.makeFilm();
   const CheckpointFields identity = renderIdentity(scene, settings);

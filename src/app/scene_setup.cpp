@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "app/studio.h"
 #include "scene/supported_range.h"
 
 namespace illum {
@@ -85,6 +86,9 @@ void loadTextures(PreparedScene& scene, Diagnostics& diagnostics) {
 }
 
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
+  // The auto camera looks at the model as loaded (before the studio's ground is added).
+  scene.autoView = chooseAutoView(scene.model.mesh, scene.model.bounds, scene.description.camera);
+  if (!scene.studio && wantsStudio(scene)) addStudioGround(scene);
   loadTextures(scene, diagnostics);
   // Once the maps are registered, only maps applied at hits read texture coordinates, and
   // nothing in a render reads the face ids: without such maps both go before the BVH build,
@@ -110,8 +114,22 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   bool anyEmitter = !d.lights.empty();
   for (const MaterialParams& p : params) anyEmitter |= p.emissive();
 
+  std::vector<LightDesc> lights = d.lights;
   Environment env;
-  if (d.environment.given && !d.environment.map.empty()) {
+  if (scene.studio) {
+    lights.push_back(studioKeyLight(scene));
+    env = Environment::uniform(Vec3f(kStudioSky));
+    diagnostics.warn(
+        fmt::format("the model has no emitters (no Ke) and no scene file: lighting it with the "
+                    "default studio (a sky of radiance {}, a soft key light above the camera's "
+                    "left and a grey ground; README, Bare OBJs)",
+                    kStudioSky),
+        "default-light");
+    scene.environmentSummary = fmt::format(
+        "studio: uniform sky {}, quad key light (irradiance {} at the model), grey ground "
+        "(albedo {})",
+        kStudioSky, kStudioKeyIrradiance, kStudioGroundAlbedo);
+  } else if (d.environment.given && !d.environment.map.empty()) {
     std::string error;
     env = Environment::fromMap(d.environment.map, d.environment.intensity, d.environment.rotation,
                                &error);
@@ -139,13 +157,24 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   }
   if (auto problem = checkGeometryRange(scene.renderMesh().positions))
     throw LoadError(d.objPath.string() + ": " + *problem);
-  Bounds3f bounds = scene.model.bounds;
-  if (scene.displaced)
-    for (const Vec3f& p : scene.displacedMesh.positions) bounds.extend(p);
-  Camera camera = makeCamera(d.camera, bounds, d.render.width, d.render.height);
-  if (auto problem = checkPlacementRange(camera.origin, d.lights))
+  // The camera frames the model (displaced, without the studio's ground); the lights see
+  // everything.
+  Bounds3f bounds = scene.model.bounds, everything = bounds;
+  if (scene.displaced) {
+    const TriangleMesh& m = scene.displacedMesh;
+    for (size_t t = 0; t < m.triangleCount(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const Vec3f& p = m.positions[m.indices[3 * t + k]];
+        everything.extend(p);
+        if (m.materialIds[t] != scene.groundMaterial) bounds.extend(p);
+      }
+  }
+  if (scene.studio)
+    for (const Vec3f& p : scene.renderMesh().positions) everything.extend(p);
+  Camera camera = makeCamera(d.camera, bounds, d.render.width, d.render.height, scene.autoView);
+  if (auto problem = checkPlacementRange(camera.origin, lights))
     throw LoadError((d.sceneFile.empty() ? d.objPath : d.sceneFile).string() + ": " + *problem);
-  scene.renderScene = buildRenderScene(scene.renderMesh(), std::move(params), bounds, d.lights,
+  scene.renderScene = buildRenderScene(scene.renderMesh(), std::move(params), everything, lights,
                                        std::move(env), camera, scene.textures.get());
   scene.renderScene->classic = scene.policy == Policy::Classic;
   scene.renderScene->ambient = d.render.ambient;

@@ -27,7 +27,10 @@ struct PreparedScene {
   std::unique_ptr<SceneTextures> textures;  // null until loadTextures()
   TriangleMesh displacedMesh;               // the mesh rendered when `disp` maps exist
   bool displaced = false;
-  bool keepObjectIds = false;                // the objectid AOV reads TriangleMesh::objectIds
+  bool keepObjectIds = false;  // the objectid AOV reads TriangleMesh::objectIds
+  AutoView autoView;           // the auto camera's choices (used when camera.from is absent)
+  bool studio = false;         // lit by the default studio (README, Bare OBJs)
+  uint32_t groundMaterial = 0xffffffffu;     // the studio ground's material, if any
   std::unique_ptr<RenderScene> renderScene;  // null until buildRender()
   const TriangleMesh& renderMesh() const { return displaced ? displacedMesh : model.mesh; }
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/math.h"
+#include "scene/auto_view.h"
 #include "scene/scene_description.h"
 
 namespace illum {
@@ -49,9 +50,11 @@ struct Camera {
 };
 
 // Fills in what the scene file left out: `to` defaults to the bounds' centre, `from` to a point
-// on +Z from it at a distance that fits the bounding sphere in the vertical field of view; the
-// orthographic height defaults to the bounding sphere's diameter.
-inline Camera makeCamera(const CameraDesc& desc, const Bounds3f& bounds, int width, int height) {
+// in the direction `autoView.toCamera` (scene/auto_view.h) at a distance that fits the bounding
+// sphere in the vertical field of view, the up vector to the auto view's when camera.up was not
+// given; the orthographic height defaults to the bounding sphere's diameter.
+inline Camera makeCamera(const CameraDesc& desc, const Bounds3f& bounds, int width, int height,
+                         const AutoView& autoView) {
   Camera cam;
   cam.width = width;
   cam.height = height;
@@ -63,10 +66,10 @@ inline Camera makeCamera(const CameraDesc& desc, const Bounds3f& bounds, int wid
   cam.tanHalfFovY = std::tan(halfFov);
   Vec3f to = desc.to ? *desc.to : center;
   float distance = cam.orthographic ? radius * 2.0f : radius / std::sin(halfFov) * 1.05f;
-  Vec3f from = desc.from ? *desc.from : to + Vec3f(0.0f, 0.0f, distance);
+  Vec3f from = desc.from ? *desc.from : to + autoView.toCamera * distance;
   cam.origin = from;
   cam.forward = normalize(to - from);
-  Vec3f up = normalize(desc.up);
+  Vec3f up = desc.from ? normalize(desc.up) : autoView.imageUp;
   if (length(cross(cam.forward, up)) < 1e-6f)  // looking along `up`: pick another
     up = std::fabs(cam.forward.y) < 0.9f ? Vec3f(0, 1, 0) : Vec3f(0, 0, 1);
   cam.right = normalize(cross(cam.forward, up));

@@ -209,15 +209,34 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
         if (std::isfinite(angle)) smooth.sums[size_t(s)] += fn * angle;
       }
     }
+    // Supplied normals lie in the general direction of the winding normal (§1.5 `f`). Real
+    // exports break this: a face whose usable normals all point against its winding is turned
+    // over (its triangles emitted in reverse order), so that everything that depends on the
+    // side (entering glass, one-sided emission, halo, the matte) follows the normals.
+    bool flip = false;
+    if (f.hasNormals) {
+      const Vec3f fn = newellNormal(poly);
+      int against = 0, usable = 0;
+      for (uint32_t k = 0; k < n; ++k) {
+        const int32_t vn = c[k].vn;
+        if (vn < 0 || !normalUsable[size_t(vn)]) continue;
+        ++usable;
+        against += dot(obj.normals[size_t(vn)], fn) < 0;
+      }
+      flip = usable > 0 && against == usable && lengthSquared(fn) > 0;
+      if (flip && options.windingFlips) ++*options.windingFlips;
+    }
+    static constexpr int kForward[3] = {0, 1, 2}, kReversed[3] = {0, 2, 1};
+    const int* order = flip ? kReversed : kForward;
     for (const auto& t : tris) {
       for (int j = 0; j < 3; ++j) {
-        const Corner& k = c[t[size_t(j)]];
+        const Corner& k = c[t[size_t(order[j])]];
         mesh.indices.push_back(uint32_t(k.v));
         mesh.texcoordIndices.push_back(f.hasTexcoords ? k.vt : -1);
         int32_t ni = -1;
         if (f.hasNormals && normalUsable[size_t(k.vn)]) ni = k.vn;
         mesh.normalIndices.push_back(ni);
-        if (anySmooth) cornerSlot.push_back(smoothFace ? faceSlots[t[size_t(j)]] : -1);
+        if (anySmooth) cornerSlot.push_back(smoothFace ? faceSlots[t[size_t(order[j])]] : -1);
       }
       mesh.materialIds.push_back(material);
       mesh.faceIds.push_back(uint32_t(fi));

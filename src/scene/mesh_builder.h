@@ -16,6 +16,8 @@ struct MeshBuildOptions {
   // index beyond this table get material 0.
   std::vector<uint32_t> materialMap;
   bool srgbVertexColors = true;  // §4.7: 0..1 colours are sRGB-encoded by default
+  // Receives how many faces were turned to follow their normals (may be null).
+  size_t* windingFlips = nullptr;
 };
 
 // Faces (not points or lines) become triangles. `bounds` receives the bounds of the positions

@@ -218,10 +218,19 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   model.triangleCount = totals.triangles;
   model.trianglesPerMaterial = std::move(totals.trianglesPerMaterial);
   model.untexturedTrianglesPerMaterial = std::move(totals.untexturedTrianglesPerMaterial);
+  size_t flips = 0;
+  build.windingFlips = &flips;
   if (options.buildMesh && options.releaseObjBulkData)
     model.mesh = buildTriangleMeshReleasing(model.obj, build, &model.bounds);
   else if (options.buildMesh)
     model.mesh = buildTriangleMesh(model.obj, build, &model.bounds);
+  if (flips > 0)
+    diagnostics.warn(objName, 0, 0,
+                     fmt::format("{} face(s) are wound against their vertex normals (clockwise "
+                                 "seen from the side the normals point to): their orientation "
+                                 "follows the normals (obj-mtl-spec.md §1.5, `f`)",
+                                 flips),
+                     "winding-against-normals");
   return model;
 }
 

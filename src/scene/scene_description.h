@@ -15,8 +15,12 @@ namespace illum {
 
 struct CameraDesc {
   std::string type = "perspective";  // or "orthographic"
-  std::optional<Vec3f> from, to;     // absent: frame the scene's bounding box from +Z
+  std::optional<Vec3f> from, to;     // absent: frame the scene's bounds (scene/auto_view.h)
   Vec3f up{0.0f, 1.0f, 0.0f};
+  bool upGiven = false;  // `up` was written (else the auto camera detects the up axis)
+  // The auto camera's view when `from` is absent: three-quarter, front, back, left, right, top,
+  // bottom (scene/auto_view.h).
+  std::string view = "three-quarter";
   float fov = 40.0f;            // vertical, degrees (perspective)
   std::optional<float> height;  // visible height in scene units (orthographic)
 };

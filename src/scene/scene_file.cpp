@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "scene/auto_view.h"
 #include "scene/scene_description.h"
 #include "shaders/mtl/policy.h"
 
@@ -76,13 +77,28 @@ struct Reader {
   }
 };
 
+bool parseAxis(const std::string& name, Vec3f& out) {
+  const bool negative = !name.empty() && name[0] == '-';
+  const std::string axis = negative ? name.substr(1) : name;
+  const float s = negative ? -1.0f : 1.0f;
+  if (axis == "x" || axis == "X")
+    out = Vec3f(s, 0, 0);
+  else if (axis == "y" || axis == "Y")
+    out = Vec3f(0, s, 0);
+  else if (axis == "z" || axis == "Z")
+    out = Vec3f(0, 0, s);
+  else
+    return false;
+  return true;
+}
+
 fs::path resolve(const fs::path& base, const std::string& p) {
   fs::path path(p);
   return path.is_absolute() || base.empty() ? path : base / path;
 }
 
 void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
-  r.rejectUnknown(t, "camera", {"type", "from", "to", "up", "fov", "height"});
+  r.rejectUnknown(t, "camera", {"type", "from", "to", "up", "fov", "height", "view"});
   if (auto n = t.get("type")) {
     c.type = r.string(*n, "camera.type");
     if (c.type != "perspective" && c.type != "orthographic")
@@ -91,7 +107,24 @@ void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
   }
   if (auto n = t.get("from")) c.from = r.vec3(*n, "camera.from");
   if (auto n = t.get("to")) c.to = r.vec3(*n, "camera.to");
-  if (auto n = t.get("up")) c.up = r.vec3(*n, "camera.up");
+  if (auto n = t.get("up")) {
+    // A vector, or an axis name: "x", "y", "z", "-x", "-y", "-z".
+    if (auto axis = n->value<std::string>()) {
+      if (!parseAxis(*axis, c.up))
+        r.fail(n,
+               fmt::format("camera.up = \"{}\": expected x, y, z, -x, -y, -z or a vector", *axis));
+    } else {
+      c.up = r.vec3(*n, "camera.up");
+    }
+    c.upGiven = true;
+  }
+  if (auto n = t.get("view")) {
+    c.view = r.string(*n, "camera.view");
+    if (!isAutoView(c.view))
+      r.fail(n, fmt::format("camera.view = \"{}\": expected three-quarter, front, back, left, "
+                            "right, top or bottom",
+                            c.view));
+  }
   if (auto n = t.get("fov")) {
     c.fov = float(r.number(*n, "camera.fov"));
     if (!(c.fov > 0 && c.fov < 180)) r.fail(n, "camera.fov must be in (0, 180) degrees");
@@ -106,9 +139,9 @@ void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
 }
 
 void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
-  r.rejectUnknown(t, "render",
-                  {"width", "height", "spp", "max_depth", "seed", "threads", "sampler", "policy",
-                   "ambient"});
+  r.rejectUnknown(
+      t, "render",
+      {"width", "height", "spp", "max_depth", "seed", "threads", "sampler", "policy", "ambient"});
   // Limits keep a typo from asking for terabytes: 32768^2 RGBA float is 16 GiB.
   if (auto n = t.get("width")) d.width = r.integer(*n, "render.width", 1, 32768);
   if (auto n = t.get("height")) d.height = r.integer(*n, "render.height", 1, 32768);

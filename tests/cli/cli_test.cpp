@@ -88,7 +88,7 @@ TEST(Cli, BareObjRendersWithDefaultsAndWarnings) {
       run("render box.obj -o out.exr --spp 2 --res 32x24 --preview out.png", dir.path());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("box.mtl"), std::string::npos) << "missing MTL is reported";
-  EXPECT_NE(r.output.find("uniform white environment"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("default studio"), std::string::npos) << r.output;
   ImageRGBA img;
   std::map<std::string, std::string> meta;
   ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");

@@ -1,0 +1,129 @@
+#include "scene/auto_view.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace illum {
+
+namespace {
+
+constexpr float kDegrees = kPi / 180.0f;
+
+// Area facing +axis minus area facing -axis (within 45 degrees), over the total area.
+float facingAsymmetry(const TriangleMesh& mesh, const Vec3f& axis) {
+  double up = 0, down = 0, total = 0;
+  for (size_t t = 0; t < mesh.triangleCount(); ++t) {
+    const Vec3f& a = mesh.positions[mesh.indices[3 * t]];
+    const Vec3f n = cross(mesh.positions[mesh.indices[3 * t + 1]] - a,
+                          mesh.positions[mesh.indices[3 * t + 2]] - a);
+    const double area = length(n);
+    if (!(area > 0)) continue;
+    total += area;
+    const double c = dot(n, axis) / area;
+    if (c > 0.7071) up += area;
+    if (c < -0.7071) down += area;
+  }
+  return total > 0 ? float((up - down) / total) : 0.0f;
+}
+
+}  // namespace
+
+std::string axisName(const Vec3f& v) {
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k)
+    if (std::fabs(v[k]) > 0.999f) return (v[k] < 0 ? "-" : "+") + std::string(names[k]);
+  return fmt::format("({:.3g}, {:.3g}, {:.3g})", v.x, v.y, v.z);
+}
+
+bool isAutoView(const std::string& name) {
+  for (const char* v : {"three-quarter", "front", "back", "left", "right", "top", "bottom"})
+    if (name == v) return true;
+  return false;
+}
+
+AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const CameraDesc& desc) {
+  AutoView v;
+  const Vec3f ext = bounds.empty() ? Vec3f(1.0f) : bounds.diagonal();
+  if (desc.upGiven) {
+    v.up = normalize(desc.up);
+    v.upReason = "camera.up / --up";
+  } else {
+    // Y is the OBJ convention: another axis needs clearly more surface facing it than facing
+    // away (a ground plane, terrain, open tops) and clearly more than +Y has. The back wall of
+    // an open box (a Cornell box: about 20% of its area faces +Z) is not enough.
+    const float ay = facingAsymmetry(mesh, {0, 1, 0}), az = facingAsymmetry(mesh, {0, 0, 1});
+    const struct {
+      Vec3f axis;
+      float asymmetry;
+    } candidates[] = {{{0, -1, 0}, -ay}, {{0, 0, 1}, az}, {{0, 0, -1}, -az}};
+    const auto* best = &candidates[0];
+    for (const auto& c : candidates)
+      if (c.asymmetry > best->asymmetry) best = &c;
+    if (best->asymmetry > 0.3f && best->asymmetry > ay + 0.1f) {
+      v.up = best->axis;
+      v.upReason = fmt::format("{:.0f}% more of the surface faces {} than {}",
+                               100 * best->asymmetry, axisName(v.up), axisName(-v.up));
+    } else if (ext.z >= 3 * std::max(ext.x, ext.y)) {
+      v.up = Vec3f(0, 0, 1);
+      v.upReason = "the model is at least three times as tall along z as it is wide";
+    } else {
+      v.up = Vec3f(0, 1, 0);
+      v.upReason = "the OBJ convention (nothing suggests another axis)";
+    }
+  }
+  // Front: a fixed axis perpendicular to up.
+  if (std::fabs(v.up.z) > 0.9f)
+    v.front = Vec3f(0, v.up.z > 0 ? -1.0f : 1.0f, 0);
+  else if (std::fabs(v.up.y) > 0.9f || std::fabs(v.up.x) > 0.9f)
+    v.front = Vec3f(0, 0, 1);
+  else
+    v.front = normalize(cross(v.up, cross(Vec3f(0, 0, 1), v.up)));
+  v.front = normalize(v.front - v.up * dot(v.front, v.up));
+  const Vec3f right = normalize(cross(-v.front, v.up));  // the camera's right seen from the front
+
+  v.imageUp = v.up;
+  const std::string& view = desc.view;
+  if (view == "front")
+    v.toCamera = v.front;
+  else if (view == "back")
+    v.toCamera = -v.front;
+  else if (view == "right")
+    v.toCamera = right;
+  else if (view == "left")
+    v.toCamera = -right;
+  else if (view == "top")
+    v.toCamera = v.up, v.imageUp = -v.front;
+  else if (view == "bottom")
+    v.toCamera = -v.up, v.imageUp = v.front;
+  else {
+    const float az = 35 * kDegrees, el = 25 * kDegrees;
+    v.toCamera = normalize((v.front * std::cos(az) + right * std::sin(az)) * std::cos(el) +
+                           v.up * std::sin(el));
+  }
+  v.viewReason = view;
+  // A model that opens towards the front (a room, a Cornell box: its back wall faces the
+  // front with nothing facing back) is seen from the front, into the opening; from three
+  // quarters the camera would see a side wall's outside.
+  if (view == "three-quarter" && facingAsymmetry(mesh, v.front) > 0.15f) {
+    v.toCamera = v.front;
+    v.viewReason = "front (the model opens towards the front, like a room)";
+  } else if (view == "three-quarter") {
+    // A flat, axis-aligned model seen from within 30 degrees of its plane is turned towards its
+    // normal, so it is never seen edge-on.
+    const float largest = std::max({ext.x, ext.y, ext.z});
+    for (int k = 0; k < 3; ++k) {
+      if (!(ext[k] <= 1e-3f * largest)) continue;
+      Vec3f n(0.0f);
+      n[k] = 1;
+      const float c = dot(v.toCamera, n);
+      if (std::fabs(c) < 0.5f) {
+        v.toCamera = normalize(v.toCamera + n * (c >= 0 ? 1.0f : -1.0f));
+        v.viewReason += fmt::format(", turned towards the flat model's normal {}", axisName(n));
+      }
+    }
+  }
+  return v;
+}
+
+}  // namespace illum
