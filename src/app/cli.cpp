@@ -153,6 +153,10 @@ int runCli(int argc, char** argv) {
   CompareCliState compareCli;
   auto* c = addCompareCommand(app, compare, compareCli);
 
+  // test (flags in app/test_command.cpp)
+  TestOptions test;
+  auto* t = addTestCommand(app, test);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -213,6 +217,7 @@ int runCli(int argc, char** argv) {
       }
       return runCompare(compare);
     }
+    if (t->parsed()) return runTest(test);
   } catch (const std::exception& e) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitRender;

@@ -76,9 +76,24 @@ struct CompareCliState {
 CLI::App* addCompareCommand(CLI::App& app, CompareOptions& options, CompareCliState& state);
 std::string finishCompareOptions(CompareOptions& options, CompareCliState& state);
 
+// `illum test DIR` (app/test_command.cpp, the engine in app/golden_suite.h).
+struct TestOptions {
+  std::string scenes;      // DIR
+  std::string references;  // --references (the split layout)
+  std::string filter;      // --filter REGEX
+  bool update = false;     // --update
+  int jobs = 1;            // --jobs
+  int threads = 0;         // --threads (all of them, shared by the jobs)
+  std::string junit;       // --junit FILE
+  std::string report;      // --report DIR
+  bool quiet = false;
+};
+CLI::App* addTestCommand(CLI::App& app, TestOptions& options);
+
 int runRender(const RenderOptions& options);
 int runInfo(const InfoOptions& options);
 int runCompare(const CompareOptions& options);
 int runMerge(const MergeOptions& options);
+int runTest(const TestOptions& options);
 
 }  // namespace illum
