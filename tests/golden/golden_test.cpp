@@ -120,7 +120,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Golden, ::testing::ValuesIn(discover()), [](con
 // a reference.
 TEST(GoldenSuite, EveryReferenceHasItsNoteAndEverySceneAReference) {
   const auto cases = discover();
-  EXPECT_GE(cases.size(), 11u);
+  EXPECT_GE(cases.size(), 16u);
   for (const auto& c : cases) EXPECT_EQ(c.error, "") << c.name;
 }
 
