@@ -3,6 +3,8 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+# illum lookdev --serve's HTTP server, in the imaging module only (src/imaging/imaging_api.h).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(embree 3.13 REQUIRED)
 find_package(OpenEXR 3 REQUIRED)
 find_package(Imath 3 REQUIRED)

@@ -73,7 +73,7 @@ target_link_libraries(illum_color PUBLIC illum_color_file PkgConfig::OCIO)
 # film: EXR (OpenEXR; executable and module), previews (OIIO + OCIO; module).
 illum_library(illum_film film/film.cpp film/exr_io.cpp film/atomic_file.cpp film/compare.cpp
   film/checkpoint.cpp film/channel_image.cpp film/flip.cpp film/magma.cpp film/significance.cpp
-  film/statistical_test.cpp film/image_comparison.cpp film/comparison_report.cpp)
+  film/statistical_test.cpp film/image_comparison.cpp film/comparison_report.cpp film/exr_parts.cpp)
 target_link_libraries(illum_film PUBLIC illum_core OpenEXR::OpenEXR Imath::Imath)
 illum_library(illum_preview film/preview.cpp)  # module
 target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OIIO)
@@ -83,8 +83,10 @@ illum_link(illum_texture illum_core illum_color illum_shaders PkgConfig::OIIO)
 illum_pic(illum_texture)
 
 # The imaging module and the executable's loader for it.
-add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp)
-target_link_libraries(illum_imaging PRIVATE illum_texture illum_preview illum_shaders)
+add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/live_server.cpp)
+target_link_libraries(illum_imaging PRIVATE illum_texture illum_preview illum_shaders
+  PkgConfig::HTTPLIB)
 set_target_properties(illum_imaging PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${ILLUM_IMAGING_MODULE_DIR}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
@@ -109,8 +111,12 @@ illum_module(illum_integrators integrators)
 illum_link(illum_integrators illum_core illum_scene illum_accel illum_lights illum_imaging_client
   illum_shaders illum_film)
 
+# lookdev: the shader ball stage, studio environment, sweeps and contact sheets (issue #10).
+illum_module(illum_lookdev lookdev)
+illum_link(illum_lookdev illum_integrators illum_lights illum_film illum_imaging_client illum_scene)
+
 illum_module(illum_app_lib app)
-illum_link(illum_app_lib illum_integrators illum_film illum_imaging_client illum_scene
+illum_link(illum_app_lib illum_integrators illum_lookdev illum_film illum_imaging_client illum_scene
   CLI11::CLI11)
 
 

@@ -8,6 +8,7 @@ PACKAGES=(
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
   libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtomlplusplus-dev
   libfast-float-dev libexpat1-dev
+  libcpp-httplib-dev fonts-dejavu-core chromium
 )
 
 missing=()

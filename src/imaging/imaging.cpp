@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -108,6 +109,25 @@ std::string writePreviewImage(const fs::path& path, const ImageRGBA& image,
     return imagingModule().writePreview(path, image, request);
   } catch (const std::exception& e) {
     return fmt::format("cannot write preview {}: {}", path.string(), e.what());
+  }
+}
+
+std::string labelFont() {
+  if (const char* f = std::getenv("ILLUM_FONT"); f && *f) return f;
+  for (const char* path :
+       {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf"}) {
+    std::error_code ec;
+    if (fs::is_regular_file(path, ec)) return path;
+  }
+  return "DejaVuSans";
+}
+
+std::string drawText(ImageRGBA& image, int x, int y, const std::string& text, int size,
+                     const Vec3f& color) {
+  try {
+    return imagingModule().drawText(image, x, y, text, size, color, labelFont());
+  } catch (const std::exception& e) {
+    return fmt::format("cannot draw text: {}", e.what());
   }
 }
 

@@ -34,6 +34,14 @@ std::string readImage(const std::filesystem::path& path, ImageRGBA& image,
 std::string writePreviewImage(const std::filesystem::path& path, const ImageRGBA& image,
                               const PreviewRequest& request = {});
 
+// Draws text through the module (ImagingApi::drawText) with the label font: $ILLUM_FONT, else
+// DejaVu Sans (Debian's fonts-dejavu-core, which tools/install-deps.sh installs), else
+// whatever OIIO finds under that name. "" on success, else a message.
+std::string drawText(ImageRGBA& image, int x, int y, const std::string& text, int size,
+                     const Vec3f& color);
+// The font drawText uses.
+std::string labelFont();
+
 // The colour config a render names in its EXR metadata (illum/ocioConfig,
 // illum/workingColorSpace): the same selection as color/ocio_config.h colorConfig(), read
 // without OpenColorIO when the config file states its scene_linear colour space plainly

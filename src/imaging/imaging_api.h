@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,7 +67,23 @@ struct PreviewRequest {
   bool alpha = true;    // see film/preview.h
 };
 
-inline constexpr uint32_t kImagingAbiVersion = 1;
+// The live page's HTTP server (illum lookdev --serve): a GET answer, and server-sent events.
+struct HttpReply {
+  int status = 200;
+  std::string contentType = "text/plain";
+  std::string body;
+};
+struct LiveServerHandlers {
+  // GET `path` (no query string) -> the reply (status 404 for unknown paths).
+  std::function<HttpReply(const std::string& path)> get;
+  // The event stream at `eventPath`: waits up to timeoutMs for an event newer than *version;
+  // returns its data and sets *version, or "" when there was none (a keep-alive is sent).
+  std::function<std::string(uint64_t* version, int timeoutMs)> nextEvent;
+  std::string eventPath = "/events";
+};
+struct LiveServer;  // opaque, defined by the module
+
+inline constexpr uint32_t kImagingAbiVersion = 2;
 inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
 
 struct ImagingApi {
@@ -104,6 +121,20 @@ struct ImagingApi {
 
   // --- Colour: the process-wide OCIO config (color/ocio_config.h colorConfig()). "" on success.
   std::string (*colorConfigIdentity)(std::string* source, std::string* workingSpace);
+
+  // --- Text (lookdev contact-sheet labels): OIIO's render_text draws `text` into the image
+  // with the left end of its baseline at (x, y), `size` pixels high, in linear RGB `color`
+  // (alpha 1 where drawn), with the TrueType font `font` (a file, or a name OIIO searches
+  // for). "" on success, else a message (e.g. the font was not found).
+  std::string (*drawText)(ImageRGBA& image, int x, int y, const std::string& text, int size,
+                          const Vec3f& color, const std::string& font);
+
+  // --- HTTP (cpp-httplib): serves `handlers` on host:port (port 0: any free one) from its own
+  // threads until stopLiveServer. Null with *error when it cannot listen.
+  LiveServer* (*startLiveServer)(const std::string& host, int port,
+                                 const LiveServerHandlers& handlers, std::string* error);
+  int (*liveServerPort)(const LiveServer*);
+  void (*stopLiveServer)(LiveServer*);
 };
 
 // A fingerprint of the layouts the table passes, so a module from another build is refused.
@@ -115,7 +146,8 @@ constexpr uint64_t imagingFingerprint() {
         uint64_t(sizeof(ReflectionMap)), uint64_t(sizeof(TextureInfo)),
         uint64_t(sizeof(TextureMap)), uint64_t(sizeof(TextureOptions)),
         uint64_t(sizeof(TriangleMesh)), uint64_t(sizeof(Diagnostics)), uint64_t(sizeof(ImageRGBA)),
-        uint64_t(sizeof(CameraRay)), uint64_t(sizeof(std::string))})
+        uint64_t(sizeof(CameraRay)), uint64_t(sizeof(std::string)), uint64_t(sizeof(HttpReply)),
+        uint64_t(sizeof(LiveServerHandlers))})
     h = (h ^ v) * 0x100000001b3ull;
   return h;
 }

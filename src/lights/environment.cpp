@@ -36,9 +36,15 @@ Environment Environment::fromMap(const std::filesystem::path& path, float intens
                          image.height);
     return e;
   }
-  const int w = image.width, h = image.height;
   // Integer images are display-encoded sRGB, float images linear (DESIGN.md §5).
-  const bool encoded = !info.floatPixels;
+  return fromImage(image, !info.floatPixels, intensity, rotationDegrees);
+}
+
+Environment Environment::fromImage(const ImageRGBA& image, bool encoded, float intensity,
+                                   float rotationDegrees) {
+  Environment e;
+  if (image.width <= 0 || image.height <= 0) return e;
+  const int w = image.width, h = image.height;
   e.width_ = w;
   e.height_ = h;
   e.texels_.resize(size_t(w) * size_t(h));
@@ -61,11 +67,15 @@ Environment Environment::fromMap(const std::filesystem::path& path, float intens
   e.distribution_ = Distribution2D(weights, w, h);
   // Mean over the sphere: sum L sin(theta) dtheta dphi / (4 pi).
   e.averageLuminance_ = float(lumSum * (kPi / h) * (2 * kPi / w) / (4 * kPi));
-  float rot = rotationDegrees * kPi / 180.0f;
-  e.cosRot_ = std::cos(rot);
-  e.sinRot_ = std::sin(rot);
+  e.setRotation(rotationDegrees);
   e.active_ = true;
   return e;
+}
+
+void Environment::setRotation(float degrees) {
+  const float rot = degrees * kPi / 180.0f;
+  cosRot_ = std::cos(rot);
+  sinRot_ = std::sin(rot);
 }
 
 Vec2f Environment::directionToUv(const Vec3f& d) const {

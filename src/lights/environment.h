@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "film/image.h"
 #include "lights/distribution.h"
 
 namespace illum {
@@ -19,6 +20,13 @@ class Environment {
   // Returns an inactive environment and sets *error when the image cannot be read.
   static Environment fromMap(const std::filesystem::path& path, float intensity,
                              float rotationDegrees, std::string* error);
+  // A lat-long image already in memory (e.g. the lookdev studio, lookdev/studio_environment.h);
+  // `encoded`: its values are display-encoded sRGB (else linear). Inactive when it is empty.
+  static Environment fromImage(const ImageRGBA& image, bool encoded, float intensity,
+                               float rotationDegrees);
+
+  // Turns the environment to `degrees` about +Y (as fromMap's rotation; not cumulative).
+  void setRotation(float degrees);
 
   bool active() const { return active_; }
   // A uniform radiance (no map): sampled uniformly over the sphere.

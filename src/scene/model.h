@@ -73,6 +73,11 @@ struct Model {
 // (the one used, obj-mtl-spec.md §1.10); "" for the default material.
 std::string libraryPathOf(const Model& model, const MtlMaterial& material);
 
+// Finds the texture and spectral files of a library read on its own (no OBJ: illum lookdev)
+// relative to its own folder, then options.searchPaths, as loadModel does; one warning per
+// missing file.
+void resolveMtlAssets(MtlLibrary& library, const LoadOptions& options, Diagnostics& diagnostics);
+
 Model loadModel(const std::filesystem::path& objPath, const LoadOptions& options,
                 Diagnostics& diagnostics);
 

@@ -62,6 +62,12 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
 
 }  // namespace
 
+void resolveMtlAssets(MtlLibrary& library, const LoadOptions& options, Diagnostics& diagnostics) {
+  AssetResolver resolver;
+  resolver.confineTo(options.allowedRoots);
+  resolveLibraryAssets(library, directoryOf(library.path), options, resolver, diagnostics);
+}
+
 // "UTF-16 little-endian" etc. when the file starts like text in a wide encoding (a byte-order
 // mark, or NUL bytes between ASCII characters), else "". OBJ is ASCII (obj-mtl-spec.md §1.1):
 // read as bytes, such a file has no statement the parser knows and would render nothing.

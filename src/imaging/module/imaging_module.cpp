@@ -1,6 +1,8 @@
 // The imaging module (src/imaging/imaging_api.h): the OpenImageIO and OpenColorIO side of
 // illum, loaded by the executable on demand. Built as libillum_imaging.so; the only exported
 // symbol is illum_imaging_module (see imaging_module.map).
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
@@ -9,6 +11,7 @@
 #include "color/ocio_config.h"
 #include "film/preview.h"
 #include "imaging/imaging_api.h"
+#include "imaging/module/live_server.h"
 #include "mtl/bump_mapping.h"
 #include "mtl/reflection_map.h"
 #include "mtl/texture_mapping.h"
@@ -281,6 +284,24 @@ std::string colorConfigIdentity(std::string* source, std::string* workingSpace) 
   }
 }
 
+std::string drawText(ImageRGBA& image, int x, int y, const std::string& text, int size,
+                     const Vec3f& color, const std::string& font) {
+  if (image.width <= 0 || image.height <= 0) return "drawText: empty image";
+  try {
+    const OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf buf(spec, image.pixels.data());  // draws into the image's own pixels
+    const float rgba[4] = {color.x, color.y, color.z, 1.0f};
+    if (!OIIO::ImageBufAlgo::render_text(buf, x, y, text, size, font, rgba)) {
+      std::string why = buf.geterror();
+      return fmt::format("cannot draw text with font '{}': {}", font,
+                         why.empty() ? OIIO::geterror() : why);
+    }
+    return {};
+  } catch (const std::exception& e) {
+    return fmt::format("cannot draw text: {}", e.what());
+  }
+}
+
 const ImagingApi kApi = {
     kImagingAbiVersion, imagingFingerprint(),
     createTextureSet,   destroyTextureSet,
@@ -290,6 +311,8 @@ const ImagingApi kApi = {
     applyMaps,          reflectionRadiance,
     displace,           readImage,
     writePreviewFile,   colorConfigIdentity,
+    drawText,           startLiveServer,
+    liveServerPort,     stopLiveServer,
 };
 
 }  // namespace

@@ -1,0 +1,69 @@
+// The imaging module's HTTP server for illum lookdev --serve (imaging_api.h): cpp-httplib,
+// so that the executable links no HTTP or TLS library.
+#include "imaging/module/live_server.h"
+
+#include <httplib.h>
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "imaging/imaging_api.h"
+
+namespace illum {
+
+struct LiveServer {
+  httplib::Server server;
+  LiveServerHandlers handlers;
+  std::thread thread;
+  std::atomic<bool> stopping{false};
+  int port = 0;
+};
+
+LiveServer* startLiveServer(const std::string& host, int port, const LiveServerHandlers& handlers,
+                            std::string* error) {
+  auto s = std::make_unique<LiveServer>();
+  s->handlers = handlers;
+  LiveServer* self = s.get();
+  s->server.Get(handlers.eventPath, [self](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    auto version = std::make_shared<uint64_t>(0);
+    res.set_chunked_content_provider("text/event-stream", [self, version](size_t,
+                                                                          httplib::DataSink& sink) {
+      if (self->stopping.load()) return false;
+      std::string data = self->handlers.nextEvent(version.get(), 500);
+      std::string chunk = data.empty() ? std::string(": keep-alive\n\n") : "data: " + data + "\n\n";
+      return sink.write(chunk.data(), chunk.size()) && !self->stopping.load();
+    });
+  });
+  s->server.Get(".*", [self](const httplib::Request& req, httplib::Response& res) {
+    HttpReply r = self->handlers.get(req.path);
+    res.status = r.status;
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(std::move(r.body), r.contentType.c_str());
+  });
+  if (port == 0) {
+    s->port = s->server.bind_to_any_port(host.c_str());
+    if (s->port < 0) s->port = 0;
+  } else if (s->server.bind_to_port(host.c_str(), port)) {
+    s->port = port;
+  }
+  if (s->port <= 0) {
+    *error = "cannot listen on " + host + ":" + std::to_string(port);
+    return nullptr;
+  }
+  s->thread = std::thread([self] { self->server.listen_after_bind(); });
+  return s.release();
+}
+
+int liveServerPort(const LiveServer* s) { return s->port; }
+
+void stopLiveServer(LiveServer* s) {
+  if (!s) return;
+  s->stopping.store(true);
+  s->server.stop();
+  if (s->thread.joinable()) s->thread.join();
+  delete s;
+}
+
+}  // namespace illum
