@@ -1,0 +1,186 @@
+#include "lookdev/lookdev_stage.h"
+
+#include <fmt/format.h>
+
+#include "integrators/diffuse_kernel.h"
+#include "integrators/materials.h"
+#include "lookdev/studio_environment.h"
+#include "scene/mtl_parser.h"
+
+namespace illum {
+
+namespace {
+
+ColorValue rgb(float r, float g, float b) {
+  ColorValue c;
+  c.rgb = c.written = Vec3f(r, g, b);
+  return c;
+}
+
+// The stage's own materials: the ground's illum 10 shadow matte, an 18 % grey card and chrome.
+std::vector<MtlMaterial> stageMaterials() {
+  std::vector<MtlMaterial> m(kStageMaterialCount);
+  m[0].name = "(default)";
+  m[kStageBallMaterial].name = "(ball)";
+  m[kStageGroundMaterial].name = "lookdev-ground";
+  m[kStageGroundMaterial].illum = 10.0f;
+  m[kStageGreyCardMaterial].name = "lookdev-grey-card";
+  m[kStageGreyCardMaterial].illum = 1.0f;
+  m[kStageGreyCardMaterial].Kd = rgb(0.18f, 0.18f, 0.18f);
+  m[kStageGreyCardMaterial].Ka = rgb(0, 0, 0);
+  m[kStageChromeMaterial].name = "lookdev-chrome";
+  m[kStageChromeMaterial].Kd = rgb(0.95f, 0.95f, 0.95f);
+  m[kStageChromeMaterial].Pm = 1.0f;
+  m[kStageChromeMaterial].Pr = 0.0f;
+  return m;
+}
+
+std::string optionsText(const TextureOptions& o) {
+  return fmt::format("{}{}{}{}{}{} {} {} {} {} {} {} {} {} {} {} {} {} {} {} {}", o.blendu,
+                     o.blendv, o.colorCorrection, o.clamp, o.imfchan ? o.imfchan : '-', o.texres,
+                     o.bumpMultiplier, o.boost, o.mmBase, o.mmGain, o.offset.x, o.offset.y,
+                     o.offset.z, o.scale.x, o.scale.y, o.scale.z, o.turbulence.x, o.turbulence.y,
+                     o.turbulence.z, o.type, o.colorspace);
+}
+
+}  // namespace
+
+std::string textureSignature(const MtlMaterial& material) {
+  MtlMaterial copy = material;
+  std::string s;
+  forEachTextureMap(copy, [&](TextureMap& t) {
+    s += t.keyword + '\n' + t.resolvedPath + '\n' + optionsText(t.options) + '\n';
+  });
+  return s;
+}
+
+LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
+  model_.objPath = "(lookdev stage)";
+  model_.mesh = buildStageMesh(options.geometry, &ballBounds_);
+  model_.materials = stageMaterials();
+  for (const Vec3f& p : model_.mesh.positions) allBounds_.extend(p);
+  model_.bounds = allBounds_;
+  model_.triangleCount = model_.faceCount = model_.mesh.triangleCount();
+  model_.trianglesPerMaterial.assign(kStageMaterialCount, 0);
+  model_.untexturedTrianglesPerMaterial.assign(kStageMaterialCount, 0);
+  for (size_t t = 0; t < model_.mesh.triangleCount(); ++t) {
+    const uint32_t m = model_.mesh.materialIds[t];
+    ++model_.trianglesPerMaterial[m];
+    if (model_.mesh.texcoordIndices[3 * t] < 0) ++model_.untexturedTrianglesPerMaterial[m];
+  }
+  for (size_t i = 0; i < model_.materials.size(); ++i)
+    interpretations_.push_back(
+        interpretMtl(mtlInputsOf(model_.materials[i], i == 0), options.policy));
+
+  if (options.env.empty()) {
+    environment_ = Environment::fromImage(makeStudioEnvironment(512), false, options.envIntensity,
+                                          options.envRotation);
+  } else {
+    std::string error;
+    environment_ =
+        Environment::fromMap(options.env, options.envIntensity, options.envRotation, &error);
+    if (!environment_.active()) throw StageError(error);
+  }
+
+  // Full view: the ball, its shadow and (with --check) the reference pair; close-up: the top
+  // half of the ball, where the inset and the dish are.
+  CameraDesc cam;
+  const bool wide = options.geometry.check;
+  if (options.closeup) {
+    cam.from = Vec3f(0.0f, 2.6f, 3.9f);
+    cam.to = Vec3f(0.0f, 1.25f, 0.0f);
+    cam.fov = 22.0f;
+  } else {
+    cam.from = Vec3f(0.0f, 2.3f, 5.0f);
+    cam.to = Vec3f(0.0f, 0.88f, 0.0f);
+    cam.fov = wide ? 34.0f : 28.0f;
+  }
+  camera_ = makeCamera(cam, allBounds_, options.width, options.height);
+  buildBvh();
+}
+
+LookdevStage::~LookdevStage() = default;
+
+std::string LookdevStage::environmentSummary() const {
+  const std::string what = options_.env.empty() ? std::string(kStudioName) + " (generated)"
+                                                : fmt::format("map {}", options_.env.string());
+  return fmt::format("{} ({}x{}), intensity {}, rotation {} deg", what, environment_.mapWidth(),
+                     environment_.mapHeight(), options_.envIntensity, options_.envRotation);
+}
+
+void LookdevStage::buildBvh() {
+  const TriangleMesh& mesh = displacedActive_ ? displaced_ : model_.mesh;
+  scene_ = buildRenderScene(mesh, shadingMaterials(interpretations_, textures_.get()), allBounds_,
+                            {}, environment_, camera_, textures_.get());
+  ++bvhBuilds_;
+  refreshShading();
+}
+
+// Materials, light set and kernel choice from the current interpretations and environment;
+// the BVH stays.
+void LookdevStage::refreshShading() {
+  RenderScene& s = *scene_;
+  const TriangleMesh& mesh = *s.mesh;
+  s.materials = shadingMaterials(interpretations_,
+                                 textures_ && textures_->anyMaps() ? textures_.get() : nullptr);
+  s.textures = textures_ && textures_->anyMaps() ? textures_.get() : nullptr;
+  s.anyShadowTransparent = false;
+  bool anyEmissive = false;
+  for (const MaterialParams& m : s.materials) {
+    anyEmissive |= m.emissive();
+    s.anyShadowTransparent |= m.shadowTransparent();
+  }
+  LightSetInputs in;
+  in.positions = &mesh.positions;
+  in.indices = &mesh.indices;
+  if (anyEmissive) {
+    in.triangleEmission.resize(mesh.triangleCount());
+    for (size_t t = 0; t < mesh.triangleCount(); ++t) {
+      const MaterialParams& m = s.materials[mesh.materialIds[t]];
+      in.triangleEmission[t] = m.matte ? Vec3f(0.0f) : m.ke * m.d;
+    }
+  }
+  in.environment = environment_;
+  in.sceneBounds = allBounds_;
+  s.lights = LightSet(std::move(in));
+  s.classic = options_.policy == Policy::Classic;
+  s.diffuseKernel = diffuseKernelMaterials(s);
+}
+
+void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnostics,
+                               bool reloadTextures) {
+  MtlMaterial m = material;
+  model_.materials[kStageBallMaterial] = m;
+  MaterialInterpretation interp = interpretMtl(mtlInputsOf(m, false), options_.policy);
+  for (const auto& w : interp.warnings)
+    diagnostics.warn(fmt::format("material '{}': {}", m.name, w), "material-model");
+  interpretations_[kStageBallMaterial] = std::move(interp);
+
+  const std::string signature = textureSignature(m);
+  bool rebuild = false;
+  if (signature != textureSignature_ || reloadTextures || (!textures_ && !signature.empty())) {
+    textures_.reset();
+    if (!signature.empty()) {
+      textures_ = std::make_unique<SceneTextures>();
+      textures_->load(model_, diagnostics, options_.policy);
+      ++textureLoads_;
+    }
+    textureSignature_ = signature;
+    const bool displace = textures_ && textures_->anyDisplacement();
+    if (displace) displaced_ = textures_->displace(model_.mesh, diagnostics);
+    rebuild = displace || displacedActive_;
+    displacedActive_ = displace;
+  }
+  if (rebuild)
+    buildBvh();
+  else
+    refreshShading();
+}
+
+void LookdevStage::setEnvironmentRotation(float degrees) {
+  options_.envRotation = degrees;
+  environment_.setRotation(degrees);
+  refreshShading();
+}
+
+}  // namespace illum

@@ -1,0 +1,87 @@
+#include "lookdev/studio_environment.h"
+
+namespace illum {
+
+namespace {
+
+float smoothstep(float e0, float e1, float x) {
+  const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3 - 2 * t);
+}
+
+// Direction of azimuth `az` (degrees from +Z towards +X: the camera's side of the stage is
+// az 0, its left -90) and elevation `el` (degrees above the horizon).
+Vec3f fromAngles(float az, float el) {
+  const float a = az * kPi / 180, e = el * kPi / 180;
+  return {std::cos(e) * std::sin(a), std::sin(e), std::cos(e) * std::cos(a)};
+}
+
+// A rectangular soft box seen from the centre: the gnomonic projection of `d` onto the plane
+// facing `centre`, inside half-widths tan(halfX), tan(halfY), with edges softened over
+// `soft` of that width.
+struct SoftBox {
+  Vec3f centre;
+  float halfX, halfY;  // degrees
+  Vec3f radiance;
+
+  float weight(const Vec3f& d) const {
+    const float c = dot(d, centre);
+    if (c <= 0) return 0;
+    const Vec3f up0 = std::fabs(centre.y) > 0.99f ? Vec3f(0, 0, 1) : Vec3f(0, 1, 0);
+    const Vec3f right = normalize(cross(up0, centre)), up = cross(centre, right);
+    const float x = std::fabs(dot(d, right) / c), y = std::fabs(dot(d, up) / c);
+    const float tx = std::tan(halfX * kPi / 180), ty = std::tan(halfY * kPi / 180);
+    const float soft = 0.15f;
+    return (1 - smoothstep(tx * (1 - soft), tx, x)) * (1 - smoothstep(ty * (1 - soft), ty, y));
+  }
+};
+
+const SoftBox kBoxes[] = {
+    {normalize(fromAngles(-40, 32)), 20, 14, Vec3f(12.0f, 11.6f, 11.0f)},  // key
+    {normalize(fromAngles(65, 18)), 16, 16, Vec3f(2.6f, 2.8f, 3.1f)},      // fill
+    {normalize(fromAngles(160, 40)), 34, 5, Vec3f(9.0f)},                  // rim strip
+    {normalize(fromAngles(0, 88)), 10, 10, Vec3f(4.0f)},                   // top
+};
+
+}  // namespace
+
+Vec3f studioRadiance(const Vec3f& d) {
+  const float el = std::asin(std::clamp(d.y, -1.0f, 1.0f)) * 180 / kPi;
+  Vec3f L;
+  if (el >= 0) {  // backdrop, darker upwards, and the horizon's glow
+    L = Vec3f(0.035f, 0.037f, 0.040f) + Vec3f(0.10f) * (1 - smoothstep(0, 40, el));
+  } else {  // floor, darker downwards
+    L = Vec3f(0.16f, 0.15f, 0.14f) * (1 - 0.6f * smoothstep(0, -70, el));
+  }
+  L += Vec3f(0.35f) * (1 - smoothstep(0, 2, std::fabs(el)));  // horizon band
+  for (const SoftBox& b : kBoxes) L += b.radiance * b.weight(d);
+  return L;
+}
+
+ImageRGBA makeStudioEnvironment(int width) {
+  width = std::max(width, 8);
+  const int height = width / 2;
+  ImageRGBA image(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      Vec3f sum(0.0f);
+      for (int sy = 0; sy < 2; ++sy)
+        for (int sx = 0; sx < 2; ++sx) {
+          // The texel's direction as lights/environment.cpp maps it (no rotation).
+          const float u = (float(x) + 0.25f + 0.5f * float(sx)) / float(width);
+          const float v = (float(y) + 0.25f + 0.5f * float(sy)) / float(height);
+          const float phi = (u - 0.5f) * 2 * kPi, theta = v * kPi;
+          const Vec3f d(std::sin(theta) * std::sin(phi), std::cos(theta),
+                        -std::sin(theta) * std::cos(phi));
+          sum += studioRadiance(d);
+        }
+      float* p = image.at(x, y);
+      p[0] = 0.25f * sum.x;
+      p[1] = 0.25f * sum.y;
+      p[2] = 0.25f * sum.z;
+      p[3] = 1;
+    }
+  return image;
+}
+
+}  // namespace illum

@@ -1,0 +1,128 @@
+#include "lookdev/sweep.h"
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <sstream>
+
+namespace illum {
+
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string r(s);
+  for (char& c : r) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return r;
+}
+
+std::string trim(std::string_view s) {
+  size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return std::string(s.substr(a, b - a));
+}
+
+std::vector<std::string> split(std::string_view s, char sep) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  for (size_t i = 0; i <= s.size(); ++i)
+    if (i == s.size() || s[i] == sep) {
+      out.push_back(trim(s.substr(start, i - start)));
+      start = i + 1;
+    }
+  return out;
+}
+
+bool isColorKey(std::string_view key) {
+  const std::string k = lower(key);
+  return k == "ka" || k == "kd" || k == "ks" || k == "ke" || k == "tf";
+}
+
+// The keyword of an MTL line (its first token), "" for blank and comment lines.
+std::string keywordOf(const std::string& line) {
+  std::istringstream in(line);
+  std::string k;
+  in >> k;
+  return !k.empty() && k[0] == '#' ? std::string() : k;
+}
+
+std::string withoutComment(const std::string& line) {
+  const size_t hash = line.find('#');
+  std::string s = hash == std::string::npos ? line : line.substr(0, hash);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  return s;
+}
+
+// MTL takes numbers separated by blanks.
+std::string mtlValue(const std::string& value) {
+  std::string s = value;
+  for (char& c : s)
+    if (c == ',') c = ' ';
+  return s;
+}
+
+}  // namespace
+
+std::optional<SweepAxis> parseSweep(std::string_view spec, std::string* error) {
+  const size_t eq = spec.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    *error = fmt::format("--sweep '{}': expected KEY=V1,V2,... (e.g. Ns=10,50,200)", spec);
+    return std::nullopt;
+  }
+  SweepAxis axis;
+  std::string key = trim(spec.substr(0, eq));
+  if (const size_t dot = key.find('.'); dot != std::string::npos) {
+    axis.option = key.substr(dot + 1);
+    key = key.substr(0, dot);
+    if (axis.option.size() < 2 || axis.option[0] != '-' || lower(key).rfind("map_", 0) != 0) {
+      *error = fmt::format(
+          "--sweep '{}': a texture option is written MAP.-OPTION, e.g. map_Kd.-s=1,2,4", spec);
+      return std::nullopt;
+    }
+  }
+  for (char c : key)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') {
+      *error = fmt::format("--sweep '{}': '{}' is not an MTL keyword", spec, key);
+      return std::nullopt;
+    }
+  if (lower(key) == "newmtl") {
+    *error = "--sweep: newmtl cannot be swept";
+    return std::nullopt;
+  }
+  axis.key = key;
+  const std::string_view values = spec.substr(eq + 1);
+  const bool semicolons = values.find(';') != std::string_view::npos;
+  axis.values = split(values, semicolons || (axis.option.empty() && isColorKey(key)) ? ';' : ',');
+  for (const std::string& v : axis.values)
+    if (v.empty()) {
+      *error = fmt::format("--sweep '{}': an empty value", spec);
+      return std::nullopt;
+    }
+  return axis;
+}
+
+std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i,
+                       std::string* error) {
+  std::istringstream in(block);
+  std::string line, out;
+  const std::string key = lower(axis.key);
+  bool found = false;
+  while (std::getline(in, line)) {
+    const std::string k = lower(keywordOf(line));
+    if (k == key) {
+      found = true;
+      if (axis.option.empty()) continue;  // replaced below
+      out += withoutComment(line) + " " + axis.option + " " + mtlValue(axis.values[i]) + '\n';
+      continue;
+    }
+    out += line + '\n';
+  }
+  if (!axis.option.empty() && !found) {
+    *error = fmt::format("--sweep {}: the material has no {} statement", axis.name(), axis.key);
+    return {};
+  }
+  if (axis.option.empty()) out += axis.key + " " + mtlValue(axis.values[i]) + '\n';
+  return out;
+}
+
+}  // namespace illum

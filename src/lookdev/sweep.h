@@ -1,0 +1,37 @@
+// Lookdev sweeps (issue #10): one material rendered once per value of one MTL statement.
+//   Ns=10,50,200,1000            a scalar (values split on ',')
+//   Kd=0.8,0.2,0.2;0.2,0.8,0.2   a colour (Ka, Kd, Ks, Ke, Tf: values split on ';', the
+//                                components of one value on ',')
+//   illum=2,3,5                  the illumination model
+//   map_Kd.-s=1,2,4              a texture option of a map the material has (values split on
+//                                ',' unless a ';' is present, for options of several numbers)
+// Any other keyword works as a scalar; a ';' anywhere makes ';' the separator.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace illum {
+
+struct SweepAxis {
+  std::string key;                  // MTL keyword as written: "Ns", "Kd", "map_Kd"
+  std::string option;               // texture option ("-s"), empty for a statement
+  std::vector<std::string> values;  // each as written ("0.8,0.2,0.2")
+
+  std::string name() const { return option.empty() ? key : key + "." + option; }
+  // "Ns=200", "Kd=0.8,0.2,0.2", "map_Kd.-s=2".
+  std::string label(size_t i) const { return name() + "=" + values[i]; }
+};
+
+// Parses KEY=V1,V2,...; nullopt with *error on a malformed spec.
+std::optional<SweepAxis> parseSweep(std::string_view spec, std::string* error);
+
+// The material block (its lines, newmtl first) with value `i` of `axis` applied: a statement's
+// existing lines are replaced by "KEY value"; a texture option is appended to the map's line
+// (later options win). "" with *error when the material has no such map.
+std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i,
+                       std::string* error);
+
+}  // namespace illum
