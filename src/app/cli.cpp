@@ -27,6 +27,19 @@ const char* kExitCodeHelp =
     "Exit codes: 0 success, 1 usage error, 2 scene/asset load error (unreadable main input;\n"
     "with --strict also any warning), 3 render failure, 4 output write error.";
 
+// WxH: digits only, each part checked for range (sscanf's %d overflowed silently: a width of
+// 99999999999 became 1215752191).
+bool parseResolution(const std::string& res, int& w, int& h) {
+  const size_t x = res.find_first_of("xX");
+  auto number = [&](size_t from, size_t to, int& out) {
+    const char* first = res.data() + from;
+    const char* last = res.data() + to;
+    auto [end, ec] = std::from_chars(first, last, out);
+    return first != last && ec == std::errc() && end == last && out >= 1 && out <= 32768;
+  };
+  return x != std::string::npos && number(0, x, w) && number(x + 1, res.size(), h);
+}
+
 }  // namespace
 
 int runCli(int argc, char** argv) {
@@ -148,6 +161,68 @@ int runCli(int argc, char** argv) {
               "Let the scene read files outside its folders (see Security in README)");
   i->footer(kExitCodeHelp);
 
+  // lookdev
+  LookdevOptions lookdev;
+  std::string lookdevRes, lookdevProgress = "auto";
+  auto* l = app.add_subcommand(
+      "lookdev",
+      "Render materials of an MTL library on a shader ball: contact sheets, sweeps, "
+      "turntables, --watch and a live page");
+  l->add_option("library", lookdev.library, "MTL library")->required();
+  l->add_option("--material", lookdev.materials,
+                "Material to show (repeatable; default: every material of the library)");
+  l->add_option("-o,--output", lookdev.output,
+                "Sheet EXR, one part per cell (default: <library>-lookdev.exr)");
+  l->add_option("--preview", lookdev.preview, "Sheet PNG (default: the EXR's name, .png)");
+  l->add_option("--sweep", lookdev.sweeps,
+                "One cell per value: KEY=V1,V2 (Ns=10,50,200, Kd=0.8,0.2,0.2;0.2,0.8,0.2, "
+                "illum=2,3,5, map_Kd.-s=1,2,4); two sweeps give a grid");
+  l->add_option("--turntable", lookdev.turntable,
+                "Render N frames with the environment turning once: OUT.0001.exr/.png ...")
+      ->check(CLI::Range(1, 10000));
+  l->add_option("--res", lookdevRes, "Resolution of each cell WxH (default 512x512)");
+  l->add_option("--spp", lookdev.spp, "Samples per pixel (default 64)")
+      ->check(CLI::Range(1, 1 << 24));
+  l->add_option("--seed", lookdev.seed, "Sampler seed")->check(CLI::Range(0LL, 0xffffffffLL));
+  l->add_option("--threads", lookdev.threads, "Worker threads, 0 = all cores")
+      ->check(CLI::Range(0, 4096));
+  l->add_option("--max-depth", lookdev.maxDepth, "Maximum path segments (default 16)")
+      ->check(CLI::Range(1, 1024));
+  l->add_option("--columns", lookdev.columns, "Cells per row of the sheet (default: automatic)")
+      ->check(CLI::Range(1, 1000));
+  l->add_option("--ball", lookdev.ball, "shaderball (default), sphere, cube or plane")
+      ->check(CLI::IsMember({"shaderball", "sphere", "cube", "plane"}));
+  l->add_flag("--closeup", lookdev.closeup, "Frame the top of the ball");
+  l->add_flag("--check", lookdev.check,
+              "Add a grey card (18 % grey ball) and a chrome ball for matching the environment");
+  l->add_flag("--no-ground", lookdev.noGround,
+              "No ground plane (default: an illum 10 shadow matte)");
+  l->add_flag("--no-labels", lookdev.noLabels, "No label bands under the cells");
+  l->add_option("--env", lookdev.env,
+                "Lat-long environment map (.exr, .hdr, ...; default: the generated studio)");
+  l->add_option("--env-rotation", lookdev.envRotation, "Environment rotation about +Y, degrees");
+  l->add_option("--env-intensity", lookdev.envIntensity, "Environment multiplier (default 1)");
+  l->add_option("--policy", lookdev.policy, "Material interpretation: physical, classic, blender")
+      ->check(CLI::IsMember({"physical", "classic", "blender"}));
+  l->add_flag("--watch", lookdev.watch,
+              "Keep rendering one material progressively, rewrite the images after every pass, "
+              "restart when the MTL, its textures or the environment change");
+  l->add_option("--serve", lookdev.serve,
+                "Like --watch, and serve a live page on PORT (0: any free port)")
+      ->check(CLI::Range(0, 65535));
+  l->add_option("--bind", lookdev.bind,
+                "Address --serve listens on (default 127.0.0.1, loopback only)");
+  l->add_option("--max-updates", lookdev.maxUpdates,
+                "--watch/--serve: stop after N complete renders (default: until interrupted)")
+      ->check(CLI::Range(1, 1 << 30));
+  l->add_option("--search-path", lookdev.searchPaths, "Extra directory to search for textures");
+  l->add_flag("--allow-outside", lookdev.allowOutside,
+              "Let the library read files outside its folder and the current directory");
+  l->add_flag("-q,--quiet", lookdev.quiet, "No progress or summary on stderr");
+  l->add_option("--progress", lookdevProgress, "Progress display: auto, bar, lines, json, none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "json", "none"}));
+  l->footer(kExitCodeHelp);
+
   // compare (flags in app/compare_command.cpp)
   CompareOptions compare;
   CompareCliState compareCli;
@@ -177,17 +252,8 @@ int runCli(int argc, char** argv) {
       if (maxDepth) render.sets.push_back(fmt::format("render.max_depth={}", maxDepth));
       if (!sampler.empty()) render.sets.push_back("render.sampler=" + sampler);
       if (!res.empty()) {
-        // Digits only, each part checked for range (sscanf's %d overflowed silently: a width of
-        // 99999999999 became 1215752191).
         int w = 0, h = 0;
-        const size_t x = res.find_first_of("xX");
-        auto number = [&](size_t from, size_t to, int& out) {
-          const char* first = res.data() + from;
-          const char* last = res.data() + to;
-          auto [end, ec] = std::from_chars(first, last, out);
-          return first != last && ec == std::errc() && end == last && out >= 1 && out <= 32768;
-        };
-        if (x == std::string::npos || !number(0, x, w) || !number(x + 1, res.size(), h)) {
+        if (!parseResolution(res, w, h)) {
           std::cerr << "illum render: error: --res expects WxH with W and H in 1-32768, e.g. "
                        "640x480, not '"
                     << res << "'\n";
@@ -197,6 +263,17 @@ int runCli(int argc, char** argv) {
         render.sets.push_back(fmt::format("render.height={}", h));
       }
       return runRender(render);
+    }
+    if (l->parsed()) {
+      lookdev.commandLine = joinCommandLine(argc, argv);
+      parseProgressMode(lookdevProgress, &lookdev.progress);
+      if (!lookdevRes.empty() && !parseResolution(lookdevRes, lookdev.width, lookdev.height)) {
+        std::cerr << "illum lookdev: error: --res expects WxH with W and H in 1-32768, e.g. "
+                     "256x256, not '"
+                  << lookdevRes << "'\n";
+        return kExitUsage;
+      }
+      return runLookdev(lookdev);
     }
     if (i->parsed()) {
       if (!infoPolicy.empty()) info.sets.push_back(fmt::format("render.policy=\"{}\"", infoPolicy));

@@ -76,7 +76,34 @@ struct CompareCliState {
 CLI::App* addCompareCommand(CLI::App& app, CompareOptions& options, CompareCliState& state);
 std::string finishCompareOptions(CompareOptions& options, CompareCliState& state);
 
+struct LookdevOptions {
+  std::string library;                 // LIB.mtl
+  std::vector<std::string> materials;  // --material (default: every material of the library)
+  std::string output;                  // -o sheet.exr (default: <library stem>-lookdev.exr)
+  std::string preview;                 // --preview sheet.png (default: the EXR's name, .png)
+  std::vector<std::string> sweeps;     // --sweep KEY=V1,V2,... (at most two)
+  int turntable = 0;                   // --turntable N frames
+  int width = 512, height = 512, spp = 64, maxDepth = 16, threads = 0;
+  uint32_t seed = 0;
+  int columns = 0;  // --columns (0: automatic)
+  bool quiet = false;
+  ProgressMode progress = ProgressMode::Auto;
+  bool closeup = false, check = false, noGround = false, noLabels = false;
+  std::string ball = "shaderball";
+  std::string env;  // --env FILE.exr|.hdr (default: the generated studio)
+  float envRotation = 0, envIntensity = 1;
+  std::string policy = "physical";
+  bool watch = false;
+  int serve = -1;  // --serve PORT (0: any free port)
+  std::string bind = "127.0.0.1";
+  int maxUpdates = 0;  // --max-updates N: --watch/--serve end after N renders
+  std::vector<std::string> searchPaths;
+  bool allowOutside = false;
+  std::string commandLine;
+};
+
 int runRender(const RenderOptions& options);
+int runLookdev(const LookdevOptions& options);
 int runInfo(const InfoOptions& options);
 int runCompare(const CompareOptions& options);
 int runMerge(const MergeOptions& options);

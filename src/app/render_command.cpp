@@ -182,7 +182,10 @@ int runRender(const RenderOptions& opt) {
   // and per-corner records and the vertex lists) go while the mesh is built, before the BVH.
   load.releaseObjBulkData = true;
   try {
-    loadPreparedScene(scene, load, diagnostics);
+    if (d.lookdev.given)
+      loadLookdevScene(scene, load, diagnostics);
+    else
+      loadPreparedScene(scene, load, diagnostics);
   } catch (const LoadError& e) {
     diagnostics.print(std::cerr);
     std::cerr << "illum: error: " << e.what() << '\n';
@@ -194,7 +197,7 @@ int runRender(const RenderOptions& opt) {
     return kExitLoad;
   }
   try {
-    buildRender(scene, diagnostics);
+    if (!scene.lookdev) buildRender(scene, diagnostics);
   } catch (const LoadError& e) {
     diagnostics.print(std::cerr);
     std::cerr << "illum: error: " << e.what() << '\n';
@@ -228,11 +231,11 @@ int runRender(const RenderOptions& opt) {
         "illum {}: {} triangles, {} materials, {} lights; {}x{}{}, {} spp, max depth {}, seed {}; "
         "load {:.2f} s, build {:.2f} s\n",
         ILLUM_VERSION, scene.model.mesh.triangleCount(), scene.model.materials.size(),
-        scene.renderScene->lights.size(), r.width, r.height, parts, total, r.maxDepth, r.seed,
+        scene.render().lights.size(), r.width, r.height, parts, total, r.maxDepth, r.seed,
         scene.loadSeconds, scene.buildSeconds);
   }
 
-  Renderer renderer(*scene.renderScene, settings);
+  Renderer renderer(scene.render(), settings);
   Film film = renderer.makeFilm();
   const CheckpointFields identity = renderIdentity(scene, settings);
   const std::filesystem::path checkpoint = checkpointPath(output);

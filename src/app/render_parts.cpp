@@ -139,7 +139,7 @@ CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings
   f["noiseThreshold"] = s.adaptive() ? fmt::format("{}", s.noiseThreshold) : "off";
   f["adaptiveMinSpp"] = s.adaptive() ? std::to_string(s.adaptiveMinSpp) : "off";
   bool matte = false;
-  for (const MaterialParams& m : scene.renderScene->materials) matte |= m.matte;
+  for (const MaterialParams& m : scene.render().materials) matte |= m.matte;
   f["channels"] = channelsName(FilmChannels::forAovs(s.aovMask, matte, s.adaptive()));
   std::string aovs;
   for (int a = 0; a < kAovCount; ++a)

@@ -11,6 +11,7 @@
 #include "integrators/materials.h"
 #include "integrators/render_scene.h"
 #include "integrators/renderer.h"
+#include "lookdev/lookdev_stage.h"
 #include "mtl/illum_table.h"
 #include "scene/model.h"
 #include "scene/scene_description.h"
@@ -29,7 +30,11 @@ struct PreparedScene {
   bool displaced = false;
   bool keepObjectIds = false;                // the objectid AOV reads TriangleMesh::objectIds
   std::unique_ptr<RenderScene> renderScene;  // null until buildRender()
+  // A [lookdev] scene: the stage renders instead (its scene(), not renderScene); `model` is a
+  // copy of its mesh and materials.
+  std::unique_ptr<LookdevStage> lookdev;
   const TriangleMesh& renderMesh() const { return displaced ? displacedMesh : model.mesh; }
+  const RenderScene& render() const { return lookdev ? lookdev->scene() : *renderScene; }
 };
 
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
@@ -39,6 +44,11 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
 // Why the scene has nothing to render ("" when it has triangles): only points or lines, only
 // free-form geometry, every face skipped (the warnings say why), or no geometry at all.
 std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diagnostics);
+
+// A [lookdev] scene (description.lookdev): reads the library (textures relative to it), builds
+// the stage with the material on the ball under [environment]'s map or the studio. Throws
+// LoadError when the library, the material or the map cannot be read.
+void loadLookdevScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);
 
 // The renderer's settings from the scene description's [render] section.
 RenderSettings renderSettings(const RenderDesc& render);

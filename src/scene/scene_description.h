@@ -65,6 +65,16 @@ struct OutputDesc {
   std::vector<std::string> aovs;  // AOV names (film.h's aovName), checked by the render command
 };
 
+// [lookdev] (issue #10): render a material of an MTL library on the lookdev stage (shader
+// ball, ground, studio or [environment] map, fixed camera) instead of an OBJ.
+struct LookdevDesc {
+  bool given = false;
+  std::filesystem::path library;  // resolved against the scene file
+  std::string material;           // "lib.mtl:name" -> "name"
+  std::string ball = "shaderball";
+  bool ground = true, closeup = false, check = false;
+};
+
 struct SceneDescription {
   std::filesystem::path sceneFile;  // empty for a bare .obj
   std::filesystem::path objPath;
@@ -73,6 +83,7 @@ struct SceneDescription {
   EnvironmentDesc environment;
   std::vector<LightDesc> lights;
   OutputDesc output;
+  LookdevDesc lookdev;
 };
 
 struct SceneFileError : std::runtime_error {

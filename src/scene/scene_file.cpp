@@ -106,9 +106,9 @@ void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
 }
 
 void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
-  r.rejectUnknown(t, "render",
-                  {"width", "height", "spp", "max_depth", "seed", "threads", "sampler", "policy",
-                   "ambient"});
+  r.rejectUnknown(
+      t, "render",
+      {"width", "height", "spp", "max_depth", "seed", "threads", "sampler", "policy", "ambient"});
   // Limits keep a typo from asking for terabytes: 32768^2 RGBA float is 16 GiB.
   if (auto n = t.get("width")) d.width = r.integer(*n, "render.width", 1, 32768);
   if (auto n = t.get("height")) d.height = r.integer(*n, "render.height", 1, 32768);
@@ -308,10 +308,38 @@ SceneDescription loadSceneDescription(const fs::path& path,
   }
   for (const auto& o : overrides) applyOverride(root, o);
 
-  reader.rejectUnknown(root, "", {"obj", "camera", "render", "environment", "light", "output"});
-  auto objNode = root.get("obj");
-  if (!objNode) reader.fail(nullptr, "missing 'obj' (the OBJ file to render)");
-  desc.objPath = resolve(base, reader.string(*objNode, "obj"));
+  reader.rejectUnknown(root, "",
+                       {"obj", "camera", "render", "environment", "light", "output", "lookdev"});
+  if (auto n = root.get("lookdev")) {
+    const toml::table& t = reader.table(*n, "lookdev");
+    reader.rejectUnknown(t, "lookdev", {"material", "ball", "ground", "closeup", "check"});
+    LookdevDesc& l = desc.lookdev;
+    l.given = true;
+    auto m = t.get("material");
+    if (!m) reader.fail(&t, "lookdev: missing 'material' (\"lib.mtl:name\")");
+    const std::string spec = reader.string(*m, "lookdev.material");
+    const size_t colon = spec.rfind(':');
+    if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size())
+      reader.fail(m, "lookdev.material must be \"lib.mtl:name\"");
+    l.library = resolve(base, spec.substr(0, colon));
+    l.material = spec.substr(colon + 1);
+    if (auto b = t.get("ball")) {
+      l.ball = reader.string(*b, "lookdev.ball");
+      if (l.ball != "shaderball" && l.ball != "sphere" && l.ball != "cube" && l.ball != "plane")
+        reader.fail(b, "lookdev.ball must be shaderball, sphere, cube or plane");
+    }
+    if (auto b = t.get("ground")) l.ground = reader.boolean(*b, "lookdev.ground");
+    if (auto b = t.get("closeup")) l.closeup = reader.boolean(*b, "lookdev.closeup");
+    if (auto b = t.get("check")) l.check = reader.boolean(*b, "lookdev.check");
+    if (root.get("obj")) reader.fail(n, "give either 'obj' or [lookdev], not both");
+    if (root.get("light"))
+      reader.fail(n, "[lookdev] scenes take no [[light]]: the environment lights them");
+    desc.objPath = l.library;  // what is hashed and named as the input
+  } else {
+    auto objNode = root.get("obj");
+    if (!objNode) reader.fail(nullptr, "missing 'obj' (the OBJ file to render)");
+    desc.objPath = resolve(base, reader.string(*objNode, "obj"));
+  }
 
   if (auto n = root.get("camera")) readCamera(reader, reader.table(*n, "camera"), desc.camera);
   if (auto n = root.get("render")) readRender(reader, reader.table(*n, "render"), desc.render);

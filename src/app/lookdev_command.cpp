@@ -1,0 +1,141 @@
+// illum lookdev (issue #10): a contact sheet of materials, sweeps or a turntable on the
+// lookdev stage; --watch and --serve hand over to app/lookdev_live.cpp.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+
+#include "app/cli.h"
+#include "app/commands.h"
+#include "app/lookdev_live.h"
+#include "app/lookdev_session.h"
+#include "app/output_checks.h"
+#include "app/progress.h"
+
+namespace illum {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int runLookdev(const LookdevOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StageOptions stageOpt;
+  if (std::string e = stageOptions(opt, stageOpt); !e.empty()) {
+    std::cerr << "illum lookdev: error: " << e << '\n';
+    return kExitUsage;
+  }
+  const fs::path output = !opt.output.empty()
+                              ? fs::path(opt.output)
+                              : fs::path(fs::path(opt.library).stem().string() + "-lookdev.exr");
+  const fs::path preview =
+      !opt.preview.empty() ? fs::path(opt.preview) : fs::path(output).replace_extension(".png");
+  for (const std::string& problem :
+       {outputsConflict(output, preview), outputNotWritable(output), outputNotWritable(preview)})
+    if (!problem.empty()) {
+      std::cerr << "illum lookdev: error: " << problem << '\n';
+      return kExitWrite;
+    }
+
+  LoadOptions load;
+  for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
+  if (!opt.allowOutside) {
+    load.allowedRoots.push_back(fs::absolute(fs::path(opt.library)).parent_path());
+    load.allowedRoots.push_back(fs::current_path());
+    for (const auto& p : opt.searchPaths) load.allowedRoots.push_back(fs::absolute(p));
+  }
+  if (opt.watch || opt.serve >= 0) return runLookdevLive(opt, stageOpt, load, output, preview);
+
+  Diagnostics diagnostics;
+  MaterialLibrary library;
+  LookdevPlan plan;
+  try {
+    library = loadMaterialLibrary(opt.library, load, diagnostics);
+  } catch (const LoadError& e) {
+    diagnostics.print(std::cerr);
+    std::cerr << "illum lookdev: error: " << e.what() << '\n';
+    return kExitLoad;
+  }
+  if (std::string e = planCells(opt, library, diagnostics, plan); !e.empty()) {
+    diagnostics.print(std::cerr);
+    std::cerr << "illum lookdev: error: " << e << '\n';
+    return e.rfind("--sweep", 0) == 0 ? kExitUsage : kExitLoad;
+  }
+  std::unique_ptr<LookdevStage> stage;
+  try {
+    stage = std::make_unique<LookdevStage>(stageOpt);
+  } catch (const StageError& e) {
+    std::cerr << "illum lookdev: error: " << e.what() << '\n';
+    return kExitLoad;
+  }
+  const double setupSeconds = since(t0);
+  const RenderSettings settings = lookdevSettings(opt);
+  const int frames = std::max(1, opt.turntable);
+  const SheetLayout layout =
+      layoutSheet(plan.cells.size(), opt.width, opt.height, plan.columns, opt.noLabels ? 0 : 3);
+  if (!opt.quiet)
+    std::cerr << fmt::format(
+        "illum lookdev: {} cell(s) of {}x{}, {} spp{}, {}; {}; setup {:.2f} s\n", plan.cells.size(),
+        opt.width, opt.height, opt.spp,
+        opt.turntable > 0 ? fmt::format(", {} turntable frames", frames) : "",
+        ballShapeName(stageOpt.geometry.shape), stage->environmentSummary(), setupSeconds);
+
+  RenderProgress progress;
+  progress.samplesTotal = uint64_t(opt.width) * uint64_t(opt.height) * uint64_t(opt.spp) *
+                          plan.cells.size() * uint64_t(frames);
+  std::string textError;
+  int rc = kExitOk;
+  {
+    ProgressReporter reporter(opt.quiet ? ProgressMode::None : opt.progress, &progress.samplesDone,
+                              progress.samplesTotal);
+    for (int frame = 0; frame < frames && rc == kExitOk; ++frame) {
+      if (opt.turntable > 0)
+        stage->setEnvironmentRotation(opt.envRotation + 360.0f * float(frame) / float(frames));
+      std::vector<SheetCell> cells;
+      std::vector<std::string> names;
+      const auto tf = std::chrono::steady_clock::now();
+      for (const LookdevCell& c : plan.cells) {
+        Diagnostics cellDiagnostics;
+        stage->setMaterial(c.material, cellDiagnostics);
+        if (frame == 0)
+          for (const Diagnostic& d : cellDiagnostics.all()) diagnostics.add(d);
+        const FilmImage image = renderCell(*stage, settings, &progress);
+        SheetCell cell;
+        cell.name = cellPartName(c.label, names);
+        cell.lines = cellLabel(c, *stage);
+        cell.render = image.rgba;
+        cell.display = displayComposite(image);
+        cells.push_back(std::move(cell));
+      }
+      const bool turntable = opt.turntable > 0;
+      ExrMetadata meta = lookdevMetadata(opt, *stage, since(tf));
+      if (turntable) meta.strings["illum/frame"] = fmt::format("{} of {}", frame + 1, frames);
+      if (std::string err = writeSheet(turntable ? frameFile(output, frame + 1) : output,
+                                       turntable ? frameFile(preview, frame + 1) : preview, cells,
+                                       layout, meta, &textError);
+          !err.empty()) {
+        std::cerr << "illum lookdev: error: " << err << '\n';
+        rc = kExitWrite;
+      }
+    }
+    reporter.finish();
+  }
+  diagnostics.print(std::cerr);
+  if (!textError.empty())
+    std::cerr << "illum lookdev: warning: labels left blank: " << textError << '\n';
+  if (rc == kExitOk && !opt.quiet)
+    std::cerr << fmt::format(
+        "wrote {} and {}{}; {:.2f} s\n",
+        opt.turntable > 0 ? frameFile(output, 1).string() + " ..." : output.string(),
+        opt.turntable > 0 ? frameFile(preview, 1).string() + " ..." : preview.string(), "",
+        since(t0));
+  return rc;
+}
+
+}  // namespace illum

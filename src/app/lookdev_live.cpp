@@ -1,0 +1,357 @@
+#include "app/lookdev_live.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "app/cli.h"
+#include "app/lookdev_page.h"
+#include "app/lookdev_session.h"
+#include "core/temp_files.h"
+#include "imaging/imaging.h"
+#include "scene/mtl_parser.h"
+
+namespace illum {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\')
+      out += '\\', out += char(c);
+    else if (c == '\n')
+      out += "\\n";
+    else if (c < 0x20)
+      out += fmt::format("\\u{:04x}", c);
+    else
+      out += char(c);
+  }
+  return out + "\"";
+}
+
+// What a file looked like when last read: changes are seen by size or modification time.
+struct FileStamp {
+  fs::path path;
+  fs::file_time_type time{};
+  uintmax_t size = 0;
+  bool exists = false;
+  static FileStamp of(const fs::path& p) {
+    FileStamp s;
+    s.path = p;
+    std::error_code ec;
+    s.time = fs::last_write_time(p, ec);
+    s.exists = !ec;
+    s.size = s.exists ? fs::file_size(p, ec) : 0;
+    return s;
+  }
+  bool operator==(const FileStamp& o) const {
+    return path == o.path && time == o.time && size == o.size && exists == o.exists;
+  }
+};
+
+// What the page and the log show; guarded by LiveState::mutex.
+struct LiveStatus {
+  uint64_t version = 0;  // bumped at every written image and every error
+  int pass = 0, passes = 0, spp = 0, sppTotal = 0;
+  double seconds = 0, firstPassSeconds = 0;
+  std::string material, parameters, error;
+  int bvhBuilds = 0, textureLoads = 0;
+  bool image = false;
+};
+
+struct LiveState {
+  std::mutex mutex;
+  std::condition_variable changed;  // status.version moved, or a file changed
+  LiveStatus status;
+  bool filesChanged = false;
+  bool quit = false;
+};
+
+std::string statusJson(const LiveStatus& s) {
+  return fmt::format(
+      "{{\"version\":{},\"pass\":{},\"passes\":{},\"spp\":{},\"sppTotal\":{},\"seconds\":{:.4f},"
+      "\"firstPassSeconds\":{:.4f},\"material\":{},\"parameters\":{},\"error\":{},"
+      "\"bvhBuilds\":{},\"textureLoads\":{},\"image\":{}}}",
+      s.version, s.pass, s.passes, s.spp, s.sppTotal, s.seconds, s.firstPassSeconds,
+      jsonString(s.material), jsonString(s.parameters), jsonString(s.error), s.bvhBuilds,
+      s.textureLoads, s.image ? "true" : "false");
+}
+
+std::string readBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Parser problems that make the MTL broken (not just unusual): syntax and misplaced
+// statements. Missing textures and unknown statements render on.
+bool brokenMtl(const Diagnostic& d) {
+  return d.category == "mtl-syntax" || d.category == "mtl-before-newmtl";
+}
+
+}  // namespace
+
+int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, const LoadOptions& load,
+                   const fs::path& output, const fs::path& preview) {
+  if (!opt.sweeps.empty() || opt.turntable > 0) {
+    std::cerr << "illum lookdev: error: --watch and --serve show one material: no --sweep or "
+                 "--turntable\n";
+    return kExitUsage;
+  }
+  if (opt.materials.size() > 1) {
+    std::cerr << "illum lookdev: error: --watch and --serve show one material: give one "
+                 "--material\n";
+    return kExitUsage;
+  }
+  std::unique_ptr<LookdevStage> stage;
+  try {
+    stage = std::make_unique<LookdevStage>(stageOpt);
+  } catch (const StageError& e) {
+    std::cerr << "illum lookdev: error: " << e.what() << '\n';
+    return kExitLoad;
+  }
+  const RenderSettings settings = lookdevSettings(opt);
+  const std::vector<int> ends = passEnds(settings);
+  LiveState state;
+  GracefulInterrupt interrupt;
+  std::atomic<bool> stop{false};
+
+  // The files whose changes restart the render: the MTL, the material's maps, the environment.
+  std::vector<FileStamp> stamps;
+  std::mutex stampMutex;
+  auto stampsOf = [&](const MtlMaterial* m) {
+    std::vector<FileStamp> s{FileStamp::of(opt.library)};
+    if (!opt.env.empty()) s.push_back(FileStamp::of(opt.env));
+    if (m) {
+      MtlMaterial copy = *m;
+      forEachTextureMap(copy, [&](TextureMap& t) {
+        if (!t.resolvedPath.empty()) s.push_back(FileStamp::of(t.resolvedPath));
+      });
+    }
+    return s;
+  };
+  std::thread watcher([&] {
+    while (true) {
+      {
+        std::unique_lock lock(state.mutex);
+        if (state.quit) return;
+      }
+      if (interrupt.requested().load()) {
+        std::lock_guard lock(state.mutex);
+        state.quit = true;
+        stop.store(true);
+        state.changed.notify_all();
+        return;
+      }
+      bool differs = false;
+      {
+        std::lock_guard lock(stampMutex);
+        for (const FileStamp& s : stamps) differs |= !(FileStamp::of(s.path) == s);
+      }
+      if (differs) {
+        std::lock_guard lock(state.mutex);
+        if (!state.filesChanged) {
+          state.filesChanged = true;
+          stop.store(true);
+          state.changed.notify_all();
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    }
+  });
+
+  LiveServer* server = nullptr;
+  const ImagingApi* api = nullptr;
+  if (opt.serve >= 0) {
+    LiveServerHandlers handlers;
+    handlers.get = [&](const std::string& path) {
+      HttpReply r;
+      if (path == "/" || path == "/index.html") {
+        r.contentType = "text/html; charset=utf-8";
+        r.body = lookdevPageHtml();
+      } else if (path == "/state.json") {
+        std::lock_guard lock(state.mutex);
+        r.contentType = "application/json";
+        r.body = statusJson(state.status);
+      } else if (path == "/image.png") {
+        r.contentType = "image/png";
+        r.body = readBytes(preview);
+        if (r.body.empty()) r.status = 404;
+      } else {
+        r.status = 404;
+        r.body = "not found";
+      }
+      return r;
+    };
+    handlers.nextEvent = [&](uint64_t* version, int timeoutMs) {
+      std::unique_lock lock(state.mutex);
+      state.changed.wait_for(lock, std::chrono::milliseconds(timeoutMs),
+                             [&] { return state.status.version != *version || state.quit; });
+      if (state.status.version == *version) return std::string();
+      *version = state.status.version;
+      return statusJson(state.status);
+    };
+    std::string error;
+    try {
+      api = &imagingModule();
+      server = api->startLiveServer(opt.bind, opt.serve, handlers, &error);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    if (!server) {
+      {
+        std::lock_guard lock(state.mutex);
+        state.quit = true;
+      }
+      watcher.join();
+      std::cerr << "illum lookdev: error: --serve: " << error << '\n';
+      return kExitUsage;
+    }
+    std::cerr << fmt::format("illum lookdev: serving http://{}:{}/\n", opt.bind,
+                             api->liveServerPort(server));
+  }
+
+  std::string materialName = opt.materials.empty() ? std::string() : opt.materials.front();
+  int updates = 0;
+  bool firstLoad = true;
+  int rc = kExitOk;
+  while (true) {
+    {
+      std::lock_guard lock(state.mutex);
+      if (state.quit) break;
+      state.filesChanged = false;
+    }
+    stop.store(false);
+    // (Re)load the library. A broken one keeps the last good image and shows the errors.
+    // Stamps before reading, so that an edit while it is read is seen.
+    std::vector<FileStamp> before = stampsOf(nullptr);
+    Diagnostics diagnostics;
+    MaterialLibrary library;
+    std::string error;
+    const MtlMaterial* material = nullptr;
+    try {
+      library = loadMaterialLibrary(opt.library, load, diagnostics);
+      if (materialName.empty() && !library.library.materials.empty())
+        materialName = library.library.materials.front().name;
+      material = library.find(materialName);
+      if (!material)
+        error = fmt::format("{}: no material '{}'", opt.library,
+                            materialName.empty() ? "(none defined)" : materialName);
+    } catch (const LoadError& e) {
+      error = e.what();
+    }
+    for (const Diagnostic& d : diagnostics.all())
+      if (brokenMtl(d)) error += (error.empty() ? "" : "\n") + Diagnostics::format(d);
+    {
+      std::lock_guard lock(stampMutex);
+      stamps = stampsOf(material);
+      std::copy(before.begin(), before.end(), stamps.begin());
+    }
+    const auto t0 = Clock::now();
+    if (error.empty()) {
+      const int bvhBefore = stage->bvhBuilds(), texturesBefore = stage->textureLoads();
+      // A changed map file (same MTL text) registers the maps again.
+      stage->setMaterial(*material, diagnostics, !firstLoad);
+      if (!opt.quiet) {
+        diagnostics.print(std::cerr);
+        std::cerr << fmt::format(
+            "illum lookdev: {} '{}': BVH builds {} ({}), texture loads {} ({})\n",
+            firstLoad ? "loaded" : "reloaded", materialName, stage->bvhBuilds(),
+            stage->bvhBuilds() == bvhBefore ? "kept" : "rebuilt", stage->textureLoads(),
+            stage->textureLoads() == texturesBefore ? "kept" : "reloaded");
+      }
+      firstLoad = false;
+    } else {
+      std::cerr << "illum lookdev: error: the MTL is broken; keeping the last image:\n"
+                << error << '\n';
+      std::lock_guard lock(state.mutex);
+      state.status.error = error;
+      ++state.status.version;
+      state.changed.notify_all();
+    }
+
+    if (error.empty()) {
+      {
+        std::lock_guard lock(state.mutex);
+        LiveStatus& s = state.status;
+        s.material = materialName;
+        s.parameters = library.blocks[size_t(material - library.library.materials.data())];
+        s.error.clear();
+        s.bvhBuilds = stage->bvhBuilds();
+        s.textureLoads = stage->textureLoads();
+        s.passes = int(ends.size());
+        s.sppTotal = settings.spp;
+      }
+      Renderer renderer(stage->scene(), settings);
+      Film film = renderer.makeFilm();
+      bool restarted = false;
+      for (size_t k = 0; k < ends.size(); ++k) {
+        renderer.renderPass(film, ends[k], nullptr, &stop);
+        if (stop.load()) {
+          restarted = true;
+          break;
+        }
+        const FilmImage image = film.resolve(settings.aovMask);
+        const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        ExrMetadata meta = lookdevMetadata(opt, *stage, seconds);
+        meta.samplesPerPixel = ends[k];
+        meta.strings["illum/spp"] = std::to_string(ends[k]);
+        meta.strings["illum/complete"] = k + 1 == ends.size() ? "true" : "false";
+        std::string err = writeExr(output, image, opt.width, opt.height, meta);
+        PreviewRequest request;
+        request.alpha = false;
+        if (err.empty()) err = writePreviewImage(preview, displayComposite(image), request);
+        if (!err.empty()) {
+          std::cerr << "illum lookdev: error: " << err << '\n';
+          rc = kExitWrite;
+          break;
+        }
+        std::lock_guard lock(state.mutex);
+        LiveStatus& s = state.status;
+        s.pass = int(k) + 1;
+        s.spp = ends[k];
+        s.seconds = seconds;
+        if (k == 0) s.firstPassSeconds = seconds;
+        s.image = true;
+        ++s.version;
+        state.changed.notify_all();
+      }
+      if (rc != kExitOk) break;
+      if (!restarted) {
+        ++updates;
+        if (!opt.quiet)
+          std::cerr << fmt::format("illum lookdev: wrote {} and {}: {} spp in {:.2f} s\n",
+                                   output.string(), preview.string(), settings.spp,
+                                   std::chrono::duration<double>(Clock::now() - t0).count());
+        if (opt.maxUpdates > 0 && updates >= opt.maxUpdates) break;
+      } else if (!opt.quiet) {
+        std::cerr << "illum lookdev: a file changed: restarting\n";
+      }
+    }
+    // Wait for the next change (a restart comes here with filesChanged already set).
+    std::unique_lock lock(state.mutex);
+    state.changed.wait(lock, [&] { return state.filesChanged || state.quit; });
+  }
+  {
+    std::lock_guard lock(state.mutex);
+    state.quit = true;
+    state.changed.notify_all();
+  }
+  watcher.join();
+  if (server) api->stopLiveServer(server);
+  return rc;
+}
+
+}  // namespace illum

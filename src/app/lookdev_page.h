@@ -1,0 +1,12 @@
+// The page illum lookdev --serve shows (issue #10): the image as it refines, swapped for the
+// new one on every server-sent event, the pass, spp and timings, the material's statements,
+// the error of a broken MTL and an exposure slider. Self-contained: no external URL.
+#pragma once
+
+#include <string>
+
+namespace illum {
+
+const std::string& lookdevPageHtml();
+
+}  // namespace illum

@@ -1,0 +1,45 @@
+// [lookdev] scene files (issue #10): `illum render` on the lookdev stage.
+#include <fmt/format.h>
+
+#include "app/scene_setup.h"
+#include "lookdev/material_library.h"
+
+namespace illum {
+
+void loadLookdevScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics) {
+  const SceneDescription& d = scene.description;
+  const LookdevDesc& l = d.lookdev;
+  MaterialLibrary library = loadMaterialLibrary(l.library, options, diagnostics);
+  const MtlMaterial* material = library.find(l.material);
+  if (!material)
+    throw LoadError(fmt::format("{}: no material '{}'", l.library.string(), l.material));
+  StageOptions s;
+  s.geometry.shape = parseBallShape(l.ball).value_or(BallShape::ShaderBall);
+  s.geometry.ground = l.ground;
+  s.geometry.check = l.check;
+  s.closeup = l.closeup;
+  s.width = d.render.width;
+  s.height = d.render.height;
+  s.policy = parsePolicy(d.render.policy).value_or(kDefaultPolicy);
+  if (d.environment.given) {
+    if (d.environment.color)
+      throw LoadError("[lookdev] takes an [environment] map (or none: the studio), not a colour");
+    s.env = d.environment.map;
+    s.envIntensity = d.environment.intensity;
+    s.envRotation = d.environment.rotation;
+  }
+  try {
+    scene.lookdev = std::make_unique<LookdevStage>(s);
+  } catch (const StageError& e) {
+    throw LoadError(e.what());
+  }
+  scene.lookdev->setMaterial(*material, diagnostics);
+  scene.policy = s.policy;
+  scene.model = scene.lookdev->model();
+  scene.model.libraries = {library.library};
+  scene.environmentSummary = scene.lookdev->environmentSummary();
+  for (const MtlMaterial& m : scene.model.materials)
+    scene.interpretations.push_back(interpretMtl(mtlInputsOf(m, false), s.policy));
+}
+
+}  // namespace illum

@@ -1,0 +1,158 @@
+#include "app/lookdev_session.h"
+
+#include <fmt/format.h>
+
+#include "core/version.h"
+#include "imaging/imaging.h"
+#include "lookdev/sweep.h"
+
+namespace illum {
+
+std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
+                      Diagnostics& diagnostics, LookdevPlan& plan) {
+  plan = {};
+  std::vector<const MtlMaterial*> chosen;
+  std::vector<size_t> blocks;
+  for (const std::string& name : opt.materials) {
+    const MtlMaterial* m = lib.find(name);
+    if (!m) {
+      std::string known;
+      for (const auto& k : lib.library.materials) known += (known.empty() ? "" : ", ") + k.name;
+      return fmt::format("{} has no material '{}' (it has: {})", lib.path.string(), name,
+                         known.empty() ? "none" : known);
+    }
+    chosen.push_back(m);
+  }
+  if (chosen.empty())
+    for (const MtlMaterial& m : lib.library.materials) chosen.push_back(&m);
+  if (chosen.empty()) return fmt::format("{} defines no material (newmtl)", lib.path.string());
+
+  if (opt.sweeps.empty()) {
+    for (const MtlMaterial* m : chosen) plan.cells.push_back({m->name, *m});
+    plan.columns = opt.columns;
+    return {};
+  }
+  if (opt.sweeps.size() > 2) return "--sweep: at most two (a grid)";
+  if (opt.materials.size() > 1) return "--sweep varies one material: give one --material";
+  std::vector<SweepAxis> axes;
+  for (const std::string& s : opt.sweeps) {
+    std::string error;
+    auto axis = parseSweep(s, &error);
+    if (!axis) return error;
+    axes.push_back(*axis);
+  }
+  const MtlMaterial& base = *chosen.front();
+  const size_t index = size_t(&base - lib.library.materials.data());
+  const std::string& block = lib.blocks[index];
+  const size_t n0 = axes[0].values.size(), n1 = axes.size() > 1 ? axes[1].values.size() : 1;
+  for (size_t j = 0; j < n1; ++j)
+    for (size_t i = 0; i < n0; ++i) {
+      std::string error;
+      std::string text = applySweep(block, axes[0], i, &error);
+      std::string label = axes[0].label(i);
+      if (error.empty() && axes.size() > 1) {
+        text = applySweep(text, axes[1], j, &error);
+        label += " " + axes[1].label(j);
+      }
+      if (!error.empty()) return fmt::format("material '{}': {}", base.name, error);
+      MtlMaterial m = lib.parseEdited(
+          text, fmt::format("{} ({} with {})", lib.path.string(), base.name, label), diagnostics);
+      plan.cells.push_back({base.name + " " + label, std::move(m)});
+    }
+  plan.columns = opt.columns > 0 ? opt.columns : axes.size() > 1 ? int(n0) : 0;
+  return {};
+}
+
+std::string stageOptions(const LookdevOptions& opt, StageOptions& s) {
+  auto shape = parseBallShape(opt.ball);
+  if (!shape)
+    return fmt::format("--ball '{}': expected sphere, shaderball, cube or plane", opt.ball);
+  auto policy = parsePolicy(opt.policy);
+  if (!policy)
+    return fmt::format("--policy '{}': expected physical, classic or blender", opt.policy);
+  s.geometry.shape = *shape;
+  s.geometry.ground = !opt.noGround;
+  s.geometry.check = opt.check;
+  s.closeup = opt.closeup;
+  s.env = opt.env;
+  s.envRotation = opt.envRotation;
+  s.envIntensity = opt.envIntensity;
+  s.width = opt.width;
+  s.height = opt.height;
+  s.policy = *policy;
+  return {};
+}
+
+RenderSettings lookdevSettings(const LookdevOptions& opt) {
+  RenderSettings s;
+  s.width = opt.width;
+  s.height = opt.height;
+  s.spp = opt.spp;
+  s.maxDepth = opt.maxDepth;
+  s.seed = opt.seed;
+  s.threads = opt.threads;
+  s.aovMask = aovBit(Aov::MaterialId);
+  return s;
+}
+
+FilmImage renderCell(const LookdevStage& stage, const RenderSettings& settings,
+                     RenderProgress* progress, const std::atomic<bool>* stop) {
+  Renderer renderer(stage.scene(), settings);
+  Film film = renderer.makeFilm();
+  for (int end : passEnds(settings)) {
+    renderer.renderPass(film, end, progress, stop);
+    if (stop && stop->load()) break;
+  }
+  return film.resolve(settings.aovMask);
+}
+
+std::vector<std::string> cellLabel(const LookdevCell& cell, const LookdevStage& stage) {
+  std::string model = materialIllumLabel(cell.material);
+  const std::string& summary = stage.ballInterpretation().summary;
+  if (!summary.empty()) model += ": " + summary;
+  return {cell.label, model, materialKeyValues(cell.material)};
+}
+
+ExrMetadata lookdevMetadata(const LookdevOptions& opt, const LookdevStage& stage, double seconds) {
+  ExrMetadata meta;
+  meta.renderTimeSeconds = float(seconds);
+  meta.samplesPerPixel = opt.spp;
+  meta.strings["software"] = std::string("illum ") + ILLUM_VERSION;
+  meta.strings["illum/version"] = ILLUM_VERSION;
+  meta.strings["illum/commandLine"] = opt.commandLine;
+  meta.strings["illum/library"] = opt.library;
+  meta.strings["illum/spp"] = std::to_string(opt.spp);
+  meta.strings["illum/seed"] = std::to_string(opt.seed);
+  meta.strings["illum/maxDepth"] = std::to_string(opt.maxDepth);
+  meta.strings["illum/policy"] = opt.policy;
+  meta.strings["illum/environment"] = stage.environmentSummary();
+  meta.strings["illum/lookdevBall"] = ballShapeName(stage.options().geometry.shape);
+  meta.strings["illum/lookdevGround"] = opt.noGround ? "none" : "illum 10 shadow matte";
+  return meta;
+}
+
+std::string writeSheet(const std::filesystem::path& exr, const std::filesystem::path& png,
+                       const std::vector<SheetCell>& cells, const SheetLayout& layout,
+                       const ExrMetadata& metadata, std::string* textError) {
+  const ImageRGBA sheet = composeSheet(cells, layout, textError);
+  if (!exr.empty()) {
+    std::string err =
+        writeExrParts(exr, sheetParts(sheet, cells, layout), sheet.width, sheet.height, metadata);
+    if (!err.empty()) return err;
+  }
+  if (!png.empty()) {
+    PreviewRequest request;
+    request.alpha = false;
+    if (std::string err = writePreviewImage(png, sheet, request); !err.empty()) return err;
+  }
+  return {};
+}
+
+std::filesystem::path frameFile(const std::filesystem::path& file, int frame) {
+  std::filesystem::path p = file;
+  p.replace_filename(
+      fmt::format("{}.{:04d}{}", file.stem().string(), frame, file.extension().string()));
+  return p;
+}
+
+}  // namespace illum
