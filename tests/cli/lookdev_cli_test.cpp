@@ -1,0 +1,344 @@
+// illum lookdev as a user runs it (issue #10): a three-material sheet with labelled cells, an
+// Ns sweep whose highlights shrink, a turntable that cycles, [lookdev] scene files, --watch
+// surviving edits and a broken MTL, and the --serve page in headless Chromium.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "cli_support.h"
+#include "film/exr_io.h"
+#include "film/exr_parts.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+using cli_support::run;
+
+fs::path freshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("illum_lookdev_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void writeFile(const fs::path& p, const std::string& text) {
+  // Written beside and renamed, as editors save: a watcher never reads half a file.
+  const fs::path tmp = p.string() + ".tmp";
+  std::ofstream(tmp) << text;
+  fs::rename(tmp, p);
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const char* kThree =
+    "newmtl red\nKd 0.8 0.05 0.05\nillum 1\n\n"
+    "newmtl green_shiny\nKd 0.05 0.6 0.05\nKs 0.4 0.4 0.4\nNs 300\nillum 2\n\n"
+    "newmtl chrome\nKd 0.9 0.9 0.9\nPm 1\nPr 0.1\n";
+
+Vec3f meanRgb(const ImageRGBA& img) {
+  Vec3f s(0.0f);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      s += Vec3f(img.at(x, y)[0], img.at(x, y)[1], img.at(x, y)[2]);
+  return s / float(img.width * img.height);
+}
+
+float meanAbsDiff(const ImageRGBA& a, const ImageRGBA& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) d += std::fabs(a.pixels[i] - b.pixels[i]);
+  return float(d / double(a.pixels.size()));
+}
+
+TEST(LookdevCli, ThreeMaterialsGiveThreeLabelledCells) {
+  const fs::path dir = freshDir("three");
+  writeFile(dir / "lib.mtl", kThree);
+  auto r = run("lookdev lib.mtl -o sheet.exr --res 64x64 --spp 8 -q", dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(dir / "sheet.png"));
+  std::vector<ExrPart> parts;
+  ASSERT_EQ(readExrParts(dir / "sheet.exr", parts), "");
+  ASSERT_EQ(parts.size(), 4u);
+  EXPECT_EQ(parts[0].name, "sheet");
+  EXPECT_EQ(parts[1].name, "red");
+  EXPECT_EQ(parts[2].name, "green_shiny");
+  EXPECT_EQ(parts[3].name, "chrome");
+  const Vec3f red = meanRgb(parts[1].image), green = meanRgb(parts[2].image),
+              chrome = meanRgb(parts[3].image);
+  EXPECT_GT(red.x, 1.5f * red.y);
+  EXPECT_GT(green.y, 1.5f * green.x);
+  EXPECT_GT(meanAbsDiff(parts[1].image, parts[3].image), 0.02f);
+  EXPECT_LT(std::fabs(chrome.x - chrome.y), 0.3f * chrome.x);
+  // Labels: text pixels in the band under each cell of the sheet.
+  const ImageRGBA& sheet = parts[0].image;
+  for (size_t c = 1; c < 4; ++c) {
+    const PixelRegion cell = parts[c].window;
+    int text = 0;
+    for (int y = cell.y1; y < sheet.height; ++y)
+      for (int x = cell.x0; x < cell.x1; ++x) text += sheet.at(x, y)[1] > 0.4f;
+    EXPECT_GT(text, 30) << parts[c].name;
+    EXPECT_NE(parts[c].strings["illum/label"].find(c == 2 ? "illum 2" : "illum"),
+              std::string::npos);
+  }
+  // Usage and load errors.
+  EXPECT_EQ(run("lookdev lib.mtl --material nope -q", dir).code, 2);
+  EXPECT_EQ(run("lookdev lib.mtl --sweep Ns -q", dir).code, 1);
+  EXPECT_EQ(run("lookdev missing.mtl -q", dir).code, 2);
+}
+
+// Highlight area: pixels above half the cell's bright end (its 99.5th percentile).
+int highlightPixels(const ImageRGBA& img) {
+  std::vector<float> l;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      l.push_back(luminance(Vec3f(img.at(x, y)[0], img.at(x, y)[1], img.at(x, y)[2])));
+  std::vector<float> sorted = l;
+  std::sort(sorted.begin(), sorted.end());
+  const float peak = sorted[sorted.size() * 995 / 1000];
+  return int(std::count_if(l.begin(), l.end(), [&](float v) { return v > 0.5f * peak; }));
+}
+
+TEST(LookdevCli, NsSweepHighlightsShrink) {
+  const fs::path dir = freshDir("sweep");
+  writeFile(dir / "lib.mtl", "newmtl shiny\nKd 0.02 0.02 0.02\nKs 0.9 0.9 0.9\nNs 10\nillum 2\n");
+  // One small bright light in front of the ball, up and to the right, over a dim surround: the
+  // highlight is the Phong lobe's footprint.
+  ImageRGBA env(128, 64);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 128; ++x) {
+      float* p = env.at(x, y);
+      const bool spot = std::abs(x - 115) <= 1 && std::abs(y - 22) <= 1;
+      p[0] = p[1] = p[2] = spot ? 400.0f : 0.02f;
+      p[3] = 1;
+    }
+  ASSERT_EQ(writeExr(dir / "spot.exr", env, {}), "");
+  auto r =
+      run("lookdev lib.mtl --sweep Ns=10,50,200,1000 --ball sphere --no-ground --closeup "
+          "--env spot.exr -o ns.exr --res 64x64 --spp 16 -q",
+          dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::vector<ExrPart> parts;
+  ASSERT_EQ(readExrParts(dir / "ns.exr", parts), "");
+  ASSERT_EQ(parts.size(), 5u);
+  EXPECT_EQ(parts[3].name, "shiny_Ns=200");
+  int previous = 1 << 30;
+  for (size_t i = 1; i < parts.size(); ++i) {
+    const int area = highlightPixels(parts[i].image);
+    EXPECT_LT(area, previous) << parts[i].name;
+    previous = area;
+  }
+  // Two sweeps: a grid, one column per value of the first.
+  r =
+      run("lookdev lib.mtl --sweep Ns=10,1000 --sweep 'Kd=0.8,0.1,0.1;0.1,0.1,0.8' -o grid.exr "
+          "--res 24x24 --spp 2 -q",
+          dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(readExrParts(dir / "grid.exr", parts), "");
+  ASSERT_EQ(parts.size(), 5u);
+  EXPECT_EQ(parts[2].window.y0, parts[1].window.y0);  // Ns=1000 beside Ns=10
+  EXPECT_GT(parts[3].window.y0, parts[1].window.y0);  // the second colour below
+}
+
+TEST(LookdevCli, TurntableFramesDifferAndCycleBack) {
+  const fs::path dir = freshDir("turntable");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.3 0.3 0.3\nKs 0.6 0.6 0.6\nNs 400\nillum 2\n");
+  auto r = run("lookdev lib.mtl --turntable 4 -o tt.exr --res 40x40 --spp 4 --no-labels -q", dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::vector<ImageRGBA> frames;
+  for (int f = 1; f <= 4; ++f) {
+    const fs::path p = dir / fmt::format("tt.{:04d}.exr", f);
+    ASSERT_TRUE(fs::exists(p)) << p;
+    ASSERT_TRUE(fs::exists(dir / fmt::format("tt.{:04d}.png", f)));
+    frames.emplace_back();
+    ASSERT_EQ(readExr(p, frames.back()), "");
+  }
+  for (int f = 1; f < 4; ++f) EXPECT_GT(meanAbsDiff(frames[0], frames[size_t(f)]), 1e-3f) << f;
+  // One more step of the turn comes back to the first frame.
+  r = run("lookdev lib.mtl --env-rotation 360 -o full.exr --res 40x40 --spp 4 --no-labels -q", dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  ImageRGBA full;
+  ASSERT_EQ(readExr(dir / "full.exr", full), "");
+  EXPECT_LT(meanAbsDiff(frames[0], full), 1e-3f);
+}
+
+TEST(LookdevCli, SceneFileLookdevSection) {
+  const fs::path dir = freshDir("scene");
+  writeFile(dir / "lib.mtl", kThree);
+  writeFile(dir / "ld.toml",
+            "[lookdev]\nmaterial = \"lib.mtl:green_shiny\"\nball = \"sphere\"\n"
+            "[render]\nwidth = 32\nheight = 32\nspp = 4\n");
+  auto r = run("render ld.toml -o ld.exr -q", dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  ExrContents c;
+  ASSERT_EQ(readExrContents(dir / "ld.exr", c), "");
+  EXPECT_NE(c.metadata["illum/environment"].find("studio"), std::string::npos);
+  EXPECT_GT(meanRgb(c.rgba).y, meanRgb(c.rgba).x);
+  writeFile(dir / "bad.toml", "[lookdev]\nmaterial = \"lib.mtl:nope\"\n");
+  EXPECT_EQ(run("render bad.toml -o bad.exr -q", dir).code, 2);
+}
+
+// A running `illum lookdev ...` with stderr in `log`.
+pid_t spawnLogged(const fs::path& cwd, const fs::path& log, const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(cwd.c_str()) != 0) ::_exit(126);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 2);
+    std::vector<char*> argv{const_cast<char*>(ILLUM_BINARY)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(ILLUM_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+size_t count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+// Waits until `what` appears `n` times in the log (at most 60 s).
+bool waitFor(const fs::path& log, const std::string& what, size_t n) {
+  for (int i = 0; i < 1200; ++i) {
+    if (count(readFile(log), what) >= n) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+int stopAndWait(pid_t pid) {
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(LookdevCli, WatchReRendersKeepsTheBvhAndSurvivesABrokenMtl) {
+  const fs::path dir = freshDir("watch");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\nillum 1\n");
+  const fs::path log = dir / "log.txt";
+  const pid_t pid = spawnLogged(
+      dir, log, {"lookdev", "lib.mtl", "--watch", "-o", "w.exr", "--res", "32x32", "--spp", "4"});
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  ImageRGBA first, second, third;
+  ASSERT_EQ(readExr(dir / "w.exr", first), "");
+  EXPECT_NE(readFile(log).find("BVH builds 1"), std::string::npos) << readFile(log);
+
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.1 0.1 0.8\nillum 1\n");
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", second), "");
+  EXPECT_GT(meanRgb(first).x, meanRgb(first).z);
+  EXPECT_GT(meanRgb(second).z, meanRgb(second).x);
+  EXPECT_NE(readFile(log).find("reloaded 'm': BVH builds 1 (kept), texture loads 0 (kept)"),
+            std::string::npos)
+      << readFile(log);
+
+  // A broken MTL: the error with file:line, the last image kept.
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.1 0.1 0.8\nNs abc\nillum 1\n");
+  ASSERT_TRUE(waitFor(log, "the MTL is broken", 1)) << readFile(log);
+  EXPECT_NE(readFile(log).find("lib.mtl:3:"), std::string::npos) << readFile(log);
+  ImageRGBA kept;
+  ASSERT_EQ(readExr(dir / "w.exr", kept), "");
+  EXPECT_EQ(meanAbsDiff(kept, second), 0.0f);
+
+  // Fixed: it recovers.
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.1 0.8 0.1\nillum 1\n");
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 3)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", third), "");
+  EXPECT_GT(meanRgb(third).y, meanRgb(third).z);
+  EXPECT_EQ(stopAndWait(pid), 0);
+  EXPECT_EQ(count(readFile(log), "BVH builds 1 (kept)"), 2u) << readFile(log);
+}
+
+std::string chromium() {
+  for (const char* c : {"chromium", "chromium-browser"}) {
+    const std::string cmd = std::string("command -v ") + c + " >/dev/null 2>&1";
+    if (std::system(cmd.c_str()) == 0) return c;
+  }
+  return {};
+}
+
+// The DOM of the page after `ms` of real time in headless Chromium.
+std::string dumpDom(const std::string& browser, const std::string& url, int ms) {
+  const std::string cmd = browser +
+                          " --headless --no-sandbox --disable-gpu --no-first-run "
+                          "--disable-extensions --timeout=" +
+                          std::to_string(ms) + " --dump-dom '" + url + "' 2>/dev/null";
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+int attribute(const std::string& dom, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(dom, m, std::regex(pattern))) return -1;
+  return std::stoi(m[1]);
+}
+
+TEST(LookdevCli, ServedPageRefinesSwapsOnEditAndShowsErrors) {
+  const std::string browser = chromium();
+  if (browser.empty())
+    GTEST_SKIP() << "chromium is not installed (tools/install-deps.sh installs it)";
+  if (dumpDom(browser, "data:text/html,<p id=ok>ok</p>", 3000).find("id=\"ok\"") ==
+      std::string::npos)
+    GTEST_SKIP() << "headless chromium cannot run here";
+  const fs::path dir = freshDir("serve");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\nillum 1\n");
+  const fs::path log = dir / "log.txt";
+  const pid_t pid = spawnLogged(
+      dir, log,
+      {"lookdev", "lib.mtl", "--serve", "0", "-o", "s.exr", "--res", "32x32", "--spp", "4"});
+  ASSERT_TRUE(waitFor(log, "wrote s.exr", 1)) << readFile(log);
+  std::smatch m;
+  const std::string text = readFile(log);
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("serving (http://127\\.0\\.0\\.1:[0-9]+/)")))
+      << text;
+  const std::string url = m[1];
+
+  const std::string dom = dumpDom(browser, url, 3000);
+  ASSERT_NE(dom.find("id=\"image\""), std::string::npos) << dom;
+  const int v1 = attribute(dom, "src=\"/image.png\\?v=([0-9]+)\"");
+  EXPECT_GT(v1, 0) << dom;
+  EXPECT_NE(dom.find("Kd 0.8 0.1 0.1"), std::string::npos) << "the parameters beside the image";
+  EXPECT_NE(dom.find("id=\"exposure\""), std::string::npos);
+  EXPECT_EQ(dom.find("http://"), std::string::npos) << "no external URL";
+
+  // One page open while the MTL is edited: the pushed event swaps the image.
+  std::thread edit([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    writeFile(dir / "lib.mtl", "newmtl m\nKd 0.1 0.1 0.8\nillum 1\n");
+  });
+  const std::string live = dumpDom(browser, url + "?hold=5000", 15000);
+  edit.join();
+  const int v2 = attribute(live, "src=\"/image.png\\?v=([0-9]+)\"");
+  EXPECT_GT(v2, v1) << live;
+  EXPECT_NE(live.find("Kd 0.1 0.1 0.8"), std::string::npos) << live;
+
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.1 0.1 0.8\nNs abc\n");
+  ASSERT_TRUE(waitFor(log, "the MTL is broken", 1)) << readFile(log);
+  const std::string broken = dumpDom(browser, url, 3000);
+  EXPECT_NE(broken.find("lib.mtl:3:"), std::string::npos) << broken;
+  EXPECT_EQ(stopAndWait(pid), 0);
+}
+
+}  // namespace
+}  // namespace illum

@@ -1,0 +1,137 @@
+// The generated stage: a closed, outward-facing shader ball with convex, concave and flat
+// parts, square texels at the equator; the studio's soft boxes where they should be.
+#include "lookdev/shader_ball.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "lights/environment.h"
+#include "lookdev/studio_environment.h"
+
+namespace illum {
+namespace {
+
+Vec3f P(const TriangleMesh& m, size_t t, int k) { return m.positions[m.indices[3 * t + k]]; }
+Vec3f N(const TriangleMesh& m, size_t t, int k) {
+  return m.normals[size_t(m.normalIndices[3 * t + k])];
+}
+
+// Volume by the divergence theorem: positive and near the expected value only when the
+// surface is closed and wound outwards.
+double signedVolume(const TriangleMesh& m, uint32_t material) {
+  double v = 0;
+  for (size_t t = 0; t < m.triangleCount(); ++t) {
+    if (m.materialIds[t] != material) continue;
+    v += double(dot(P(m, t, 0), cross(P(m, t, 1), P(m, t, 2)))) / 6.0;
+  }
+  return v;
+}
+
+TEST(ShaderBall, ClosedOutwardAndWithConvexConcaveAndFlatParts) {
+  StageGeometry g;
+  g.ground = false;
+  Bounds3f bounds;
+  const TriangleMesh m = buildStageMesh(g, &bounds);
+  ASSERT_GT(m.triangleCount(), 1000u);
+  // A sphere of 0.8 (2.14) plus the base, less the dish and groove: between 1.8 and 2.6.
+  const double volume = signedVolume(m, kStageBallMaterial);
+  EXPECT_GT(volume, 1.8);
+  EXPECT_LT(volume, 2.6);
+  EXPECT_NEAR(bounds.lo.y, 0.0f, 1e-5f);  // stands on the ground
+
+  // Every edge (by position) is shared by exactly two triangles: closed.
+  std::map<std::tuple<float, float, float, float, float, float>, int> edges;
+  for (size_t t = 0; t < m.triangleCount(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      Vec3f a = P(m, t, k), b = P(m, t, (k + 1) % 3);
+      if (std::tie(a.x, a.y, a.z) > std::tie(b.x, b.y, b.z)) std::swap(a, b);
+      ++edges[{a.x, a.y, a.z, b.x, b.y, b.z}];
+    }
+  size_t open = 0;
+  for (const auto& [e, n] : edges) open += n != 2;
+  EXPECT_EQ(open, 0u);
+
+  size_t flatUp = 0, concave = 0, convex = 0, facing = 0;
+  for (size_t t = 0; t < m.triangleCount(); ++t) {
+    const Vec3f ng = normalize(cross(P(m, t, 1) - P(m, t, 0), P(m, t, 2) - P(m, t, 0)));
+    const Vec3f ns = N(m, t, 0);
+    facing += dot(ng, ns) > 0.5f;
+    const Vec3f c = (P(m, t, 0) + P(m, t, 1) + P(m, t, 2)) / 3.0f;
+    if (ng.y > 0.999f && c.y > 0.05f) ++flatUp;  // base top, inset ledge, top ring
+    // Concave: the shading normal leans towards the axis while the point is off it (the dish)
+    // or the normals of a profile bend towards the surface (the neck): both turn the normal
+    // against the radial direction as the profile goes up.
+    const Vec3f radial = normalize(Vec3f(c.x, 0, c.z));
+    if (dot(ns, radial) < -0.05f && ns.y > 0) ++concave;
+    if (dot(ns, radial) > 0.5f && c.y > 0.6f) ++convex;
+  }
+  EXPECT_GT(facing, m.triangleCount() * 99 / 100) << "shading normals agree with the winding";
+  EXPECT_GT(flatUp, 100u);
+  EXPECT_GT(concave, 100u);
+  EXPECT_GT(convex, 1000u);
+
+  // uv: four repeats around, square texels at the equator (dP/du and dP/dv of equal length).
+  float uMax = 0;
+  for (const Vec3f& uv : m.texcoords) uMax = std::max(uMax, uv.x);
+  EXPECT_NEAR(uMax, 4.0f, 1e-3f);
+  for (size_t t = 0; t < m.triangleCount(); ++t) {
+    const Vec3f c = (P(m, t, 0) + P(m, t, 1) + P(m, t, 2)) / 3.0f;
+    if (std::fabs(c.y - 1.12f) > 0.05f || std::hypot(c.x, c.z) < 0.75f) continue;
+    const Vec3f e1 = P(m, t, 1) - P(m, t, 0), e2 = P(m, t, 2) - P(m, t, 0);
+    const Vec3f* uv[3];
+    for (int k = 0; k < 3; ++k) uv[k] = &m.texcoords[size_t(m.texcoordIndices[3 * t + k])];
+    const float du1 = uv[1]->x - uv[0]->x, dv1 = uv[1]->y - uv[0]->y;
+    const float du2 = uv[2]->x - uv[0]->x, dv2 = uv[2]->y - uv[0]->y;
+    const float det = du1 * dv2 - du2 * dv1;
+    const Vec3f dPdu = (e1 * dv2 - e2 * dv1) / det, dPdv = (e2 * du1 - e1 * du2) / det;
+    EXPECT_NEAR(length(dPdu) / length(dPdv), 1.0f, 0.05f);
+    EXPECT_GT(dPdv.y, 0) << "v grows upwards";
+    break;
+  }
+}
+
+TEST(ShaderBall, OtherShapesGroundAndChecks) {
+  for (BallShape s : {BallShape::Sphere, BallShape::Cube, BallShape::ShaderBall}) {
+    StageGeometry g;
+    g.shape = s;
+    g.ground = false;
+    const TriangleMesh m = buildStageMesh(g, nullptr);
+    EXPECT_GT(signedVolume(m, kStageBallMaterial), 0.5) << ballShapeName(s);
+  }
+  StageGeometry g;
+  g.check = true;
+  const TriangleMesh m = buildStageMesh(g, nullptr);
+  std::map<uint32_t, int> per;
+  for (uint32_t id : m.materialIds) ++per[id];
+  EXPECT_EQ(per[kStageGroundMaterial], 2);
+  EXPECT_GT(per[kStageGreyCardMaterial], 100);
+  EXPECT_GT(per[kStageChromeMaterial], 100);
+  EXPECT_EQ(parseBallShape("cube"), BallShape::Cube);
+  EXPECT_FALSE(parseBallShape("teapot"));
+}
+
+TEST(StudioEnvironment, SoftBoxesHorizonAndFloor) {
+  // The key is at the camera's front left and up, the backdrop dark, the floor grey.
+  const Vec3f key = normalize(Vec3f(-std::sin(0.7f), std::tan(0.56f), std::cos(0.7f)));
+  EXPECT_GT(luminance(studioRadiance(key)), 8.0f);
+  EXPECT_LT(luminance(studioRadiance(normalize(Vec3f(0, 0.6f, -1)))), 0.2f);
+  const float floorL = luminance(studioRadiance(Vec3f(0, -1, 0)));
+  EXPECT_GT(floorL, 0.03f);
+  EXPECT_LT(floorL, 0.2f);
+  EXPECT_GT(luminance(studioRadiance(normalize(Vec3f(0, 0.005f, -1)))),
+            luminance(studioRadiance(normalize(Vec3f(0, 0.3f, -1)))));
+
+  // The image agrees with the function through the environment's own mapping.
+  const ImageRGBA image = makeStudioEnvironment(256);
+  ASSERT_EQ(image.height, 128);
+  const Environment env = Environment::fromImage(image, false, 1.0f, 0.0f);
+  ASSERT_TRUE(env.active());
+  EXPECT_NEAR(luminance(env.radiance(key)), luminance(studioRadiance(key)),
+              0.25f * luminance(studioRadiance(key)));
+  EXPECT_GT(env.averageLuminance(), 0.2f);
+  EXPECT_LT(env.averageLuminance(), 2.0f);
+}
+
+}  // namespace
+}  // namespace illum
