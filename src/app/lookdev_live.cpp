@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -115,6 +117,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
                  "--material\n";
     return kExitUsage;
   }
+  const auto started = Clock::now();
   std::unique_ptr<LookdevStage> stage;
   try {
     stage = std::make_unique<LookdevStage>(stageOpt);
@@ -155,14 +158,14 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         state.changed.notify_all();
         return;
       }
-      bool differs = false;
+      // Compared and flagged under stampMutex: the main loop resets the flag and takes new
+      // stamps under it too, so a change is never flagged against stale stamps.
       {
-        std::lock_guard lock(stampMutex);
+        std::lock_guard stampLock(stampMutex);
+        bool differs = false;
         for (const FileStamp& s : stamps) differs |= !(FileStamp::of(s.path) == s);
-      }
-      if (differs) {
         std::lock_guard lock(state.mutex);
-        if (!state.filesChanged) {
+        if (differs && !state.filesChanged) {
           state.filesChanged = true;
           stop.store(true);
           state.changed.notify_all();
@@ -180,7 +183,12 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       HttpReply r;
       if (path == "/" || path == "/index.html") {
         r.contentType = "text/html; charset=utf-8";
-        r.body = lookdevPageHtml();
+        std::lock_guard lock(state.mutex);
+        r.body = lookdevPageHtml(statusJson(state.status));
+      } else if (path.rfind("/hold/", 0) == 0) {
+        const int ms = std::clamp(std::atoi(path.c_str() + 6), 0, 20000);
+        std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+        r.status = 204;
       } else if (path == "/state.json") {
         std::lock_guard lock(state.mutex);
         r.contentType = "application/json";
@@ -229,14 +237,15 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
   int rc = kExitOk;
   while (true) {
     {
+      // Stamps before reading, so that an edit while it is read is seen.
+      std::lock_guard stampLock(stampMutex);
       std::lock_guard lock(state.mutex);
       if (state.quit) break;
       state.filesChanged = false;
+      stop.store(false);
+      stamps = stampsOf(nullptr);
     }
-    stop.store(false);
     // (Re)load the library. A broken one keeps the last good image and shows the errors.
-    // Stamps before reading, so that an edit while it is read is seen.
-    std::vector<FileStamp> before = stampsOf(nullptr);
     Diagnostics diagnostics;
     MaterialLibrary library;
     std::string error;
@@ -254,10 +263,10 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     }
     for (const Diagnostic& d : diagnostics.all())
       if (brokenMtl(d)) error += (error.empty() ? "" : "\n") + Diagnostics::format(d);
-    {
+    if (material) {  // and the maps it reads
+      const std::vector<FileStamp> maps = stampsOf(material);
       std::lock_guard lock(stampMutex);
-      stamps = stampsOf(material);
-      std::copy(before.begin(), before.end(), stamps.begin());
+      stamps.insert(stamps.end(), maps.begin() + std::ptrdiff_t(stamps.size()), maps.end());
     }
     const auto t0 = Clock::now();
     if (error.empty()) {
@@ -269,8 +278,10 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         std::cerr << fmt::format(
             "illum lookdev: {} '{}': BVH builds {} ({}), texture loads {} ({})\n",
             firstLoad ? "loaded" : "reloaded", materialName, stage->bvhBuilds(),
-            stage->bvhBuilds() == bvhBefore ? "kept" : "rebuilt", stage->textureLoads(),
-            stage->textureLoads() == texturesBefore ? "kept" : "reloaded");
+            firstLoad                         ? "built"
+            : stage->bvhBuilds() == bvhBefore ? "kept"
+                                              : "rebuilt",
+            stage->textureLoads(), stage->textureLoads() == texturesBefore ? "kept" : "reloaded");
       }
       firstLoad = false;
     } else {
@@ -323,7 +334,13 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         s.pass = int(k) + 1;
         s.spp = ends[k];
         s.seconds = seconds;
-        if (k == 0) s.firstPassSeconds = seconds;
+        if (k == 0) {
+          s.firstPassSeconds = seconds;
+          if (!opt.quiet)
+            std::cerr << fmt::format(
+                "illum lookdev: pass 1 ({} spp) after {:.3f} s ({:.3f} s since start)\n", ends[0],
+                seconds, std::chrono::duration<double>(Clock::now() - started).count());
+        }
         s.image = true;
         ++s.version;
         state.changed.notify_all();

@@ -2,7 +2,7 @@
 
 namespace illum {
 
-const std::string& lookdevPageHtml() {
+std::string lookdevPageHtml(const std::string& stateJson) {
   static const std::string page = R"HTML(<!doctype html>
 <html lang="en">
 <head>
@@ -61,7 +61,16 @@ const std::string& lookdevPageHtml() {
     }
     document.body.dataset.version = s.version;
   }
-  fetch('/state.json').then((r) => r.json()).then(show);
+  show(__STATE__);  // the state when the page was served
+  // ?hold=MS keeps the page loading for MS milliseconds (an image the server answers late), so
+  // that a headless browser's --dump-dom sees the page after that time of live updates.
+  const hold = new URLSearchParams(location.search).get('hold');
+  if (hold) {
+    const i = new Image();
+    i.src = '/hold/' + parseInt(hold, 10);
+    i.style.display = 'none';
+    document.body.appendChild(i);
+  }
   const events = new EventSource('/events');
   events.onmessage = (e) => show(JSON.parse(e.data));
   exposure();
@@ -69,7 +78,9 @@ const std::string& lookdevPageHtml() {
 </body>
 </html>
 )HTML";
-  return page;
+  std::string out = page;
+  out.replace(out.find("__STATE__"), 9, stateJson);
+  return out;
 }
 
 }  // namespace illum

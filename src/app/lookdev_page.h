@@ -7,6 +7,7 @@
 
 namespace illum {
 
-const std::string& lookdevPageHtml();
+// The page with `stateJson` (the status the live mode serves at /state.json) filled in.
+std::string lookdevPageHtml(const std::string& stateJson);
 
 }  // namespace illum
