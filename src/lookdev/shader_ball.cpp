@@ -51,12 +51,21 @@ struct ProfilePart {
 void revolve(MeshWriter& out, const std::vector<ProfilePart>& parts, Vec3f base, int segments,
              uint32_t material) {
   float arc = 0;
+  // The seam's angle is computed once, so that its two columns meet exactly.
+  std::vector<float> cosPhi(size_t(segments) + 1), sinPhi(size_t(segments) + 1);
+  for (int j = 0; j <= segments; ++j) {
+    // The seam (j = 0 and j = segments) at -Z, u anticlockwise seen from above.
+    const float phi = 2 * kPi * float(j % segments) / float(segments) + 0.5f * kPi;
+    cosPhi[size_t(j)] = std::cos(phi);
+    sinPhi[size_t(j)] = -std::sin(phi);
+  }
+  std::optional<Vec2f> end;  // where the previous part ended: the next starts exactly there
   for (const ProfilePart& part : parts) {
     std::vector<std::vector<uint32_t>> rings;
-    Vec2f previous = part.curve(0.0f);
+    Vec2f previous = end.value_or(part.curve(0.0f));
     for (int i = 0; i <= part.steps; ++i) {
       const float t = float(i) / float(part.steps);
-      const Vec2f q = part.curve(t);
+      const Vec2f q = i == 0 && end ? *end : part.curve(t);
       arc += length(Vec3f(q.x - previous.x, q.y - previous.y, 0.0f));
       previous = q;
       const float h = 1e-3f;
@@ -65,9 +74,7 @@ void revolve(MeshWriter& out, const std::vector<ProfilePart>& parts, Vec3f base,
       const Vec2f normal(tangent.y, -tangent.x);  // outwards for this orientation
       std::vector<uint32_t> ring;
       for (int j = 0; j <= segments; ++j) {
-        // The seam (j = 0 and j = segments) at -Z, u anticlockwise seen from above.
-        const float phi = 2 * kPi * float(j) / float(segments) + 0.5f * kPi;
-        const float c = std::cos(phi), s = -std::sin(phi);
+        const float c = cosPhi[size_t(j)], s = sinPhi[size_t(j)];
         const Vec3f p = base + Vec3f(q.x * c, q.y, q.x * s);
         const Vec3f n(normal.x * c, normal.y, normal.x * s);
         const float u = 2 * kPi * kBallRadius * float(j) / float(segments) / kUvTile;
@@ -75,6 +82,7 @@ void revolve(MeshWriter& out, const std::vector<ProfilePart>& parts, Vec3f base,
       }
       rings.push_back(std::move(ring));
     }
+    end = previous;
     for (size_t i = 0; i + 1 < rings.size(); ++i)
       for (int j = 0; j < segments; ++j)
         out.quad(rings[i][size_t(j)], rings[i][size_t(j) + 1], rings[i + 1][size_t(j) + 1],
