@@ -8,7 +8,8 @@ PACKAGES=(
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
   libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtomlplusplus-dev
   libfast-float-dev libexpat1-dev
-  chromium  # headless, for the test of `illum test --report`'s pages (tests/cli/test_command_test.cpp)
+  libcpp-httplib-dev fonts-dejavu-core
+  chromium  # headless, for the browser tests of `illum test --report` and `illum lookdev --serve`
 )
 
 missing=()
