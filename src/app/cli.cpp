@@ -7,6 +7,8 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/farm_cli.h"
+#include "app/shorthands.h"
 #include "core/version.h"
 
 namespace illum {
@@ -39,15 +41,22 @@ int runCli(int argc, char** argv) {
 
   // render
   RenderOptions render;
-  int spp = 0, threads = -1, maxDepth = 0;
-  int64_t seed = -1;
-  std::string res, progress = "auto", sampler;
+  Shorthands shorthand;
+  int& spp = shorthand.spp;
+  int& threads = shorthand.threads;
+  int& maxDepth = shorthand.maxDepth;
+  int64_t& seed = shorthand.seed;
+  std::string& res = shorthand.res;
+  std::string& sampler = shorthand.sampler;
+  std::string progress = "auto";
   auto* r = app.add_subcommand("render", "Render an OBJ or a scene file (.toml) to EXR");
   r->add_option("scene", render.scene, "Scene file (.toml) or bare .obj")->required();
   r->add_option("-o,--output", render.output,
                 "Output EXR (default: the scene's output.file, "
                 "else <obj name>.exr)");
   r->add_option("--preview", render.preview, "Also write a PNG/JPEG through the OCIO view");
+  r->add_flag("--no-preview", render.noPreview,
+              "Write no preview, not even the scene's output.preview (farm parts use it)");
   r->add_option("--spp", spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 24));
   r->add_option("--res", res, "Resolution WxH (render.width, render.height)");
   r->add_option("--seed", seed, "Sampler seed (render.seed)")->check(CLI::Range(0LL, 0xffffffffLL));
@@ -60,7 +69,7 @@ int runCli(int argc, char** argv) {
       ->take_all();
   r->add_option("--search-path", render.searchPaths, "Extra directory to search for MTL/textures");
   r->add_flag("--strict", render.strict, "Any warning makes the exit code 2");
-  std::string policy;
+  std::string& policy = shorthand.policy;
   r->add_option("--policy", policy,
                 "Material interpretation: physical (default), classic (the 1995 equations) or "
                 "blender (Blender 3.4's importer) (render.policy)")
@@ -119,6 +128,8 @@ int runCli(int argc, char** argv) {
               "render) to the requested spp");
   r->add_flag("--keep-checkpoint", render.keepCheckpoint,
               "Keep OUTPUT.checkpoint after a complete render (to continue it to more spp later)");
+  r->add_option("--job-id", render.jobId,
+                "Record a scheduler's job id as illum/jobId (illum merge lists each part's)");
   r->footer(kExitCodeHelp);
 
   // merge
@@ -130,9 +141,13 @@ int runCli(int argc, char** argv) {
   m->add_option("-o,--output", merge.output, "Merged EXR")->required();
   m->add_flag("--half", merge.half, "Write 16-bit half float RGBA");
   m->add_flag("-q,--quiet", merge.quiet, "No summary on stderr");
+  m->add_option("--job-id", merge.jobId, "Record a scheduler's job id as illum/jobId");
   m->footer(
       "Exit codes: 0 success, 1 usage error, 2 parts missing, unreadable or not from one "
       "render, 4 output write error.");
+
+  // farm slurm, farm status
+  std::shared_ptr<FarmCli> farm = addFarmCommands(app);
 
   // info
   InfoOptions info;
@@ -170,31 +185,9 @@ int runCli(int argc, char** argv) {
     if (r->parsed()) {
       render.commandLine = joinCommandLine(argc, argv);
       parseProgressMode(progress, &render.progress);
-      if (spp) render.sets.push_back(fmt::format("render.spp={}", spp));
-      if (!policy.empty()) render.sets.push_back(fmt::format("render.policy=\"{}\"", policy));
-      if (seed >= 0) render.sets.push_back(fmt::format("render.seed={}", seed));
-      if (threads >= 0) render.sets.push_back(fmt::format("render.threads={}", threads));
-      if (maxDepth) render.sets.push_back(fmt::format("render.max_depth={}", maxDepth));
-      if (!sampler.empty()) render.sets.push_back("render.sampler=" + sampler);
-      if (!res.empty()) {
-        // Digits only, each part checked for range (sscanf's %d overflowed silently: a width of
-        // 99999999999 became 1215752191).
-        int w = 0, h = 0;
-        const size_t x = res.find_first_of("xX");
-        auto number = [&](size_t from, size_t to, int& out) {
-          const char* first = res.data() + from;
-          const char* last = res.data() + to;
-          auto [end, ec] = std::from_chars(first, last, out);
-          return first != last && ec == std::errc() && end == last && out >= 1 && out <= 32768;
-        };
-        if (x == std::string::npos || !number(0, x, w) || !number(x + 1, res.size(), h)) {
-          std::cerr << "illum render: error: --res expects WxH with W and H in 1-32768, e.g. "
-                       "640x480, not '"
-                    << res << "'\n";
-          return kExitUsage;
-        }
-        render.sets.push_back(fmt::format("render.width={}", w));
-        render.sets.push_back(fmt::format("render.height={}", h));
+      if (std::string error; !appendShorthands(shorthand, render.sets, error)) {
+        std::cerr << "illum render: error: " << error << '\n';
+        return kExitUsage;
       }
       return runRender(render);
     }
@@ -213,6 +206,7 @@ int runCli(int argc, char** argv) {
       }
       return runCompare(compare);
     }
+    if (int rc = runFarmCommand(*farm); rc >= 0) return rc;
   } catch (const std::exception& e) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitRender;

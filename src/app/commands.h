@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "app/compare_files.h"
+#include "app/farm_plan.h"
 #include "app/progress.h"
 
 namespace CLI {
@@ -18,6 +19,7 @@ struct RenderOptions {
   std::string scene;
   std::string output;             // -o
   std::string preview;            // --preview
+  bool noPreview = false;         // --no-preview: not even the scene's output.preview
   std::vector<std::string> sets;  // --set, then the shorthands appended in order
   std::vector<std::string> searchPaths;
   bool strict = false;
@@ -40,6 +42,7 @@ struct RenderOptions {
   int passSpp = 0;            // --pass-spp N (0: progressive 1, 2, 4, ... 32)
   bool resume = false;
   bool keepCheckpoint = false;
+  std::string jobId;  // --job-id: a scheduler's id for this run, recorded as illum/jobId
 };
 
 struct MergeOptions {
@@ -47,7 +50,25 @@ struct MergeOptions {
   std::string output;
   bool half = false;
   bool quiet = false;
+  std::string jobId;  // --job-id, as for render
   std::string commandLine;
+};
+
+// `illum farm slurm` (README, Rendering on a cluster).
+struct FarmSlurmOptions {
+  std::string scene, output, workDir, illum, textureCache;
+  int tiles = 1, chunks = 1;
+  SbatchSettings sbatch;
+  bool dryRun = false, wait = false, resume = false;
+  double writeEvery = 30;
+  std::vector<std::string> sets;        // the render options as --set values, for the split
+  std::vector<std::string> renderArgs;  // the render options as given, for every part
+  std::vector<std::string> mergeArgs;   // --half
+  bool adaptive = false;                // --noise-threshold was given
+};
+
+struct FarmStatusOptions {
+  std::string workDir;
 };
 
 struct InfoOptions {
@@ -80,5 +101,7 @@ int runRender(const RenderOptions& options);
 int runInfo(const InfoOptions& options);
 int runCompare(const CompareOptions& options);
 int runMerge(const MergeOptions& options);
+int runFarmSlurm(const FarmSlurmOptions& options);
+int runFarmStatus(const FarmStatusOptions& options);
 
 }  // namespace illum

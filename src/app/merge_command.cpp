@@ -9,6 +9,7 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/host_name.h"
 #include "app/render_parts.h"
 #include "film/checkpoint.h"
 #include "film/exr_io.h"
@@ -140,24 +141,37 @@ int runMerge(const MergeOptions& opt) {
   const std::string aovs = first.fields.at("aovs");
   if (aovs != "none") parseAovList(aovs, aovMask);
   // The metadata of the first part's EXR, updated to describe the whole.
-  ImageRGBA ignored;
   ExrMetadata meta;
   std::map<std::string, std::string> partMeta;
   double seconds = 0;
-  std::string names;
+  std::string names, table;
   for (const Part& p : parts) {
     std::map<std::string, std::string> m;
-    if (readExr(p.exr, ignored, &m).empty()) {
+    if (readExrMetadata(p.exr, m).empty()) {
       if (partMeta.empty()) partMeta = m;
       if (auto it = m.find("illum/renderSeconds"); it != m.end())
         seconds += std::atof(it->second.c_str());
     }
     names += (names.empty() ? "" : " ") + p.exr.string();
+    // One line per part: where it ran and under which job (README, Rendering on a cluster).
+    auto field = [&](const char* key) {
+      auto it = m.find(key);
+      return it == m.end() || it->second.empty() ? std::string("-") : it->second;
+    };
+    const PixelRegion& r = p.film.region();
+    table += fmt::format("{}{} region={},{},{},{} samples={}:{} host={} job={} seconds={}",
+                         table.empty() ? "" : "\n", p.exr.filename().string(), r.x0, r.y0, r.x1,
+                         r.y1, p.begin, p.end, field("illum/host"), field("illum/jobId"),
+                         field("illum/renderSeconds"));
   }
   for (const auto& [k, v] : partMeta)
     if (k.rfind("illum/", 0) == 0 || k == "software") meta.strings[k] = v;
   meta.strings["illum/commandLine"] = opt.commandLine;
   meta.strings["illum/mergedFrom"] = names;
+  meta.strings["illum/parts"] = table;
+  meta.strings["illum/host"] = hostName();
+  meta.strings.erase("illum/jobId");
+  if (!opt.jobId.empty()) meta.strings["illum/jobId"] = opt.jobId;
   meta.strings["illum/complete"] = "true";
   meta.strings["illum/spp"] = std::to_string(total);
   meta.strings["illum/samplesDone"] = std::to_string(merged.minCount());

@@ -9,6 +9,7 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/host_name.h"
 #include "app/output_checks.h"
 #include "app/read_roots.h"
 #include "app/render_parts.h"
@@ -136,6 +137,13 @@ int runRender(const RenderOptions& opt) {
       !opt.preview.empty() ? std::filesystem::path(opt.preview) : d.output.preview;
   if (opt.preview.empty() && !opt.output.empty() && !d.output.preview.empty())
     preview = std::filesystem::path(opt.output).replace_extension(d.output.preview.extension());
+  if (opt.noPreview) {
+    if (!opt.preview.empty()) {
+      std::cerr << "illum: error: --preview and --no-preview contradict each other\n";
+      return kExitUsage;
+    }
+    preview.clear();
+  }
   // Outputs a scene file names stay inside its folder or the current directory (SECURITY).
   if (!opt.allowOutside && !d.sceneFile.empty()) {
     const auto sceneDir = d.sceneFile.parent_path();
@@ -281,6 +289,8 @@ int runRender(const RenderOptions& opt) {
     meta.strings["capDate"] = isoTime();
     meta.strings["illum/version"] = ILLUM_VERSION;
     meta.strings["illum/commandLine"] = opt.commandLine;
+    meta.strings["illum/host"] = hostName();
+    if (!opt.jobId.empty()) meta.strings["illum/jobId"] = opt.jobId;
     meta.strings["illum/scene"] = d.sceneFile.empty() ? d.objPath.string() : d.sceneFile.string();
     meta.strings["illum/obj"] = d.objPath.string();
     meta.strings["illum/seed"] = std::to_string(r.seed);

@@ -220,4 +220,22 @@ std::string readExr(const fs::path& path, ImageRGBA& image,
   return {};
 }
 
+std::string readExrMetadata(const fs::path& path, std::map<std::string, std::string>& metadata) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    return fmt::format("cannot read EXR {}: no such file", path.string());
+  if (!Imf::isOpenExrFile(path.c_str()))
+    return fmt::format("cannot read EXR {}: not an OpenEXR file", path.string());
+  try {
+    Imf::InputFile file(path.c_str());
+    metadata.clear();
+    for (auto it = file.header().begin(); it != file.header().end(); ++it)
+      if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
+        metadata[it.name()] = s->value();
+  } catch (const std::exception& e) {
+    return fmt::format("cannot read EXR {}: {}", path.string(), e.what());
+  }
+  return {};
+}
+
 }  // namespace illum

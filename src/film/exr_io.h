@@ -58,4 +58,9 @@ std::string readExrContents(const std::filesystem::path& path, ExrContents& out)
 std::string readExr(const std::filesystem::path& path, ImageRGBA& image,
                     std::map<std::string, std::string>* metadata = nullptr);
 
+// The string attributes of the first part's header alone (no pixels are read): cheap for
+// polling large files. Returns "" or a message.
+std::string readExrMetadata(const std::filesystem::path& path,
+                            std::map<std::string, std::string>& metadata);
+
 }  // namespace illum

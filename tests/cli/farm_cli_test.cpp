@@ -1,0 +1,267 @@
+// `illum farm` without a cluster: --dry-run's scripts, usage and submission errors, what is
+// submitted (through a stand-in sbatch that records its arguments), --resume after some parts
+// were rendered by hand, `farm status`, and the part table that merge writes into the EXR.
+// The same against a real Slurm cluster: tests/farm.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "app/shell_quote.h"
+#include "cli_support.h"
+#include "film/exr_io.h"
+#include "test_scene.h"
+
+namespace illum {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace cli_support;
+using testing::TempDir;
+
+void writeScene(const TempDir& dir) {
+  dir.write("room.mtl", "newmtl wall\nKd 0.7 0.7 0.7\nnewmtl lamp\nKd 0 0 0\nKe 20 20 20\n");
+  dir.write("room.obj",
+            "mtllib room.mtl\nv -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\n"
+            "v 1 1 1\nv -1 1 1\nv -0.3 0.99 -0.3\nv 0.3 0.99 -0.3\nv 0.3 0.99 0.3\n"
+            "v -0.3 0.99 0.3\nusemtl wall\nf 1 2 3 4\nf 1 5 6 2\nf 4 3 7 8\nf 2 6 7 3\n"
+            "f 1 4 8 5\nusemtl lamp\nf 9 10 11 12\n");
+  dir.write("room.toml",
+            "obj = \"room.obj\"\n[camera]\nfrom = [0, 0, 3.2]\nto = [0, 0, 0]\nfov = 45\n"
+            "[render]\nwidth = 32\nheight = 24\nspp = 8\n");
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The sections of --dry-run's output: "#### NAME" lines, each followed by its text.
+std::map<std::string, std::string> sections(const std::string& out) {
+  std::map<std::string, std::string> s;
+  std::string name;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("#### ", 0) == 0) {
+      name = line.substr(5);
+      continue;
+    }
+    if (!name.empty()) s[name] += line + "\n";
+  }
+  return s;
+}
+
+// A directory with a stand-in `sbatch` that appends its arguments (one per line, then "--")
+// to calls.txt and answers job ids 101, 102, ... (or fails with `failWith`).
+fs::path fakeSlurm(const TempDir& dir, const std::string& failWith = "") {
+  const fs::path bin = dir.path() / "fake bin";
+  fs::create_directories(bin);
+  const std::string calls = shellQuote((bin / "calls.txt").string());
+  const std::string counter = shellQuote((bin / "counter").string());
+  std::ofstream sbatch(bin / "sbatch");
+  sbatch << "#!/bin/bash\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done >> " << calls
+         << "\necho -- >> " << calls << "\n";
+  if (!failWith.empty())
+    sbatch << "echo " << shellQuote(failWith) << " >&2\nexit 1\n";
+  else
+    sbatch << "n=$(cat " << counter << " 2>/dev/null || echo 100); n=$((n + 1)); echo $n > "
+           << counter << "; echo \"$n;cluster\"\n";
+  sbatch.close();
+  ::chmod((bin / "sbatch").c_str(), 0755);
+  return bin;
+}
+
+std::string withPath(const fs::path& bin) {
+  return "PATH=" + shellQuote(bin.string()) + ":\"$PATH\"";
+}
+
+TEST(FarmCli, DryRunPrintsTheScriptsAndSubmitsNothing) {
+  TempDir dir;
+  writeScene(dir);
+  const fs::path work = dir.path() / "work dir";
+  CommandResult r = run("farm slurm room.toml -o 'out/frame.exr' --tiles 4 --work-dir " +
+                            shellQuote(work.string()) + " --partition short --dry-run",
+                        dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(work)) << "a dry run writes nothing";
+  auto s = sections(r.output);
+  const std::string parts = s[(work / "scripts/parts-1.sbatch").string()];
+  const std::string merge = s[(work / "scripts/merge-1.sbatch").string()];
+  ASSERT_FALSE(parts.empty()) << r.output;
+  ASSERT_FALSE(merge.empty()) << r.output;
+  EXPECT_NE(parts.find("#SBATCH --array=0-3\n"), std::string::npos);
+  EXPECT_NE(parts.find("#SBATCH --requeue\n"), std::string::npos);
+  EXPECT_NE(parts.find("#SBATCH --partition=\"short\"\n"), std::string::npos);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NE(parts.find(fmt::format("  {}) part=('--tile' '{}/4' '--samples' '0:8'); ", k, k)),
+              std::string::npos)
+        << parts;
+  EXPECT_NE(parts.find("--resume"), std::string::npos);
+  EXPECT_NE(merge.find("merge"), std::string::npos);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NE(merge.find(fmt::format("parts/part-{:04}.exr", k)), std::string::npos);
+  EXPECT_NE(merge.find(shellQuote((dir.path() / "out/frame.exr").string())), std::string::npos);
+  const std::string submit = s["submit"];
+  EXPECT_NE(submit.find("parts_job=$(sbatch --parsable"), std::string::npos) << submit;
+  EXPECT_NE(submit.find("--dependency=afterok:\"${parts_job%%;*}\""), std::string::npos);
+
+  // Sample chunks: the whole image, samples split.
+  r = run("farm slurm room.toml -o out/c.exr --sample-chunks 4 --spp 16 --dry-run", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* range : {"0:4", "4:8", "8:12", "12:16"})
+    EXPECT_NE(r.output.find(std::string("part=('--samples' '") + range + "')"), std::string::npos)
+        << range << r.output;
+  EXPECT_EQ(r.output.find("'--tile'"), std::string::npos);
+  EXPECT_NE(r.output.find("'--spp' '16'"), std::string::npos) << "render options pass through";
+  EXPECT_NE(r.output.find("c.exr.farm/scripts/parts-1.sbatch"), std::string::npos)
+      << "the work dir defaults to OUTPUT.farm";
+}
+
+TEST(FarmCli, UsageAndLoadErrors) {
+  TempDir dir;
+  writeScene(dir);
+  EXPECT_EQ(run("farm slurm room.toml -o o.exr --sample-chunks 9 --dry-run", dir.path()).code, 1)
+      << "more chunks than the 8 spp";
+  CommandResult r =
+      run("farm slurm room.toml -o o.exr --sample-chunks 2 --noise-threshold 0.01 --dry-run",
+          dir.path());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("--noise-threshold cannot be combined"), std::string::npos) << r.output;
+  EXPECT_EQ(run("farm slurm room.toml -o o.exr --tiles 0 --dry-run", dir.path()).code, 1);
+  EXPECT_EQ(run("farm slurm room.toml -o o.exr --res 12 --dry-run", dir.path()).code, 1);
+  EXPECT_EQ(run("farm slurm room.toml --dry-run", dir.path()).code, 1) << "no -o";
+  EXPECT_EQ(run("farm slurm missing.toml -o o.exr --dry-run", dir.path()).code, 2);
+  EXPECT_EQ(run("farm", dir.path()).code, 1);
+  r = run("farm status " + shellQuote(dir.path().string()), dir.path());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("no farm.plan"), std::string::npos) << r.output;
+}
+
+TEST(FarmCli, SubmissionFailuresAreExitThree) {
+  TempDir dir;
+  writeScene(dir);
+  const fs::path bin = fakeSlurm(dir, "sbatch: error: invalid partition specified: nope");
+  CommandResult r = runWith(withPath(bin), "farm slurm room.toml -o o.exr --tiles 2", dir.path());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("invalid partition specified: nope"), std::string::npos) << r.output;
+  // No sbatch at all.
+  r = runWith("PATH=/nonexistent", "farm slurm room.toml -o p.exr --tiles 2", dir.path());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("cannot run sbatch"), std::string::npos) << r.output;
+}
+
+TEST(FarmCli, SubmitsTheArrayThenTheMergeAfterItAndResumesOnlyMissingParts) {
+  TempDir dir;
+  writeScene(dir);
+  const fs::path bin = fakeSlurm(dir);
+  const std::string farm = "farm slurm room.toml -o out.exr --tiles 2 --sample-chunks 2";
+  CommandResult r = runWith(withPath(bin), farm, dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("parts job 101 (array 0-3: 4 of 4 parts)"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("merge job 102 (afterok:101)"), std::string::npos) << r.output;
+  const fs::path work = dir.path() / "out.exr.farm";
+  std::string calls = readFile(bin / "calls.txt");
+  EXPECT_NE(calls.find("--parsable\n" + (work / "scripts/parts-1.sbatch").string() + "\n--\n"),
+            std::string::npos)
+      << calls;
+  EXPECT_NE(calls.find("--dependency=afterok:101\n--kill-on-invalid-dep=no\n" +
+                       (work / "scripts/merge-1.sbatch").string()),
+            std::string::npos)
+      << calls;
+  EXPECT_TRUE(fs::exists(work / "scripts/parts-1.sbatch"));
+  EXPECT_NE(readFile(work / "farm.plan").find("submission=101 102 0,1,2,3 "), std::string::npos);
+
+  // The same command again: the work dir is taken.
+  r = runWith(withPath(bin), farm, dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("add --resume"), std::string::npos) << r.output;
+  // Another render into the same work dir is refused.
+  r = runWith(withPath(bin), farm + " --spp 4 --resume", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("its spp was 8, this command's is 4"), std::string::npos) << r.output;
+
+  // Parts 0 and 3 rendered (by hand, as the tasks would), then --resume submits 1 and 2.
+  for (auto [i, part] : {std::pair{0, "--tile 0/2 --samples 0:4"}, {3, "--tile 1/2 --samples 4:8"}})
+    ASSERT_EQ(
+        run(fmt::format("render room.toml -q -o out.exr.farm/parts/part-{:04}.exr {}", i, part),
+            dir.path())
+            .code,
+        0);
+  r = run("farm status out.exr.farm", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("2/4 parts complete"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" 50.0%"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("merge: job 102"), std::string::npos) << r.output;
+  EXPECT_TRUE(
+      std::regex_search(r.output, std::regex(R"(\n +0 +\[0,32\)x\[0,12\) +0:4 +101_0 .* 100%)")))
+      << r.output;
+  r = runWith(withPath(bin), farm + " --resume --dry-run", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("#SBATCH --array=1-2\n"), std::string::npos) << r.output;
+  r = runWith(withPath(bin), farm + " --resume", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("parts job 103 (array 1-2: 2 of 4 parts)"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("merge job 104 (afterok:103)"), std::string::npos) << r.output;
+  EXPECT_NE(readFile(work / "scripts/parts-2.sbatch").find("#SBATCH --array=1-2\n"),
+            std::string::npos);
+
+  // Every part complete: only the merge goes, with nothing to wait for.
+  for (auto [i, part] : {std::pair{1, "--tile 0/2 --samples 4:8"}, {2, "--tile 1/2 --samples 0:4"}})
+    ASSERT_EQ(
+        run(fmt::format("render room.toml -q -o out.exr.farm/parts/part-{:04}.exr {}", i, part),
+            dir.path())
+            .code,
+        0);
+  r = runWith(withPath(bin), farm + " --resume", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("parts job"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("merge job 105\n"), std::string::npos) << r.output;
+  // And once merged, nothing at all.
+  ASSERT_EQ(run("merge out.exr.farm/parts/part-0000.exr out.exr.farm/parts/part-0001.exr "
+                "out.exr.farm/parts/part-0002.exr out.exr.farm/parts/part-0003.exr -o out.exr -q",
+                dir.path())
+                .code,
+            0);
+  r = runWith(withPath(bin), farm + " --resume", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("nothing to submit"), std::string::npos) << r.output;
+}
+
+TEST(FarmCli, MergedMetadataListsEachPartsHostAndJob) {
+  TempDir dir;
+  writeScene(dir);
+  ASSERT_EQ(run("render room.toml -q -o a.exr --tile 0/2 --job-id 55_0", dir.path()).code, 0);
+  ASSERT_EQ(run("render room.toml -q -o b.exr --tile 1/2 --job-id 55_1", dir.path()).code, 0);
+  ASSERT_EQ(run("merge a.exr b.exr -o m.exr -q --job-id 56", dir.path()).code, 0);
+  std::map<std::string, std::string> meta;
+  ASSERT_EQ(readExrMetadata(dir.path() / "m.exr", meta), "");
+  EXPECT_EQ(meta["illum/jobId"], "56");
+  EXPECT_FALSE(meta["illum/host"].empty());
+  const std::string host = meta["illum/host"];
+  const std::string& parts = meta["illum/parts"];
+  EXPECT_NE(parts.find("a.exr region=0,0,32,12 samples=0:8 host=" + host + " job=55_0"),
+            std::string::npos)
+      << parts;
+  EXPECT_NE(parts.find("\nb.exr region=0,12,32,24 samples=0:8 host=" + host + " job=55_1"),
+            std::string::npos)
+      << parts;
+  // A part's own EXR names its job and host.
+  ASSERT_EQ(readExrMetadata(dir.path() / "a.exr", meta), "");
+  EXPECT_EQ(meta["illum/jobId"], "55_0");
+  EXPECT_EQ(meta["illum/host"], host);
+  // Parts write no preview with --no-preview, even when the scene names one.
+  dir.write("p.toml", readFile(dir.path() / "room.toml") + "[output]\npreview = \"p.png\"\n");
+  ASSERT_EQ(run("render p.toml -q -o c.exr --tile 0/2 --no-preview", dir.path()).code, 0);
+  EXPECT_FALSE(fs::exists(dir.path() / "c.png"));
+  EXPECT_EQ(run("render p.toml -q -o c.exr --preview x.png --no-preview", dir.path()).code, 1);
+}
+
+}  // namespace
+}  // namespace illum
