@@ -30,8 +30,11 @@ illum_test_dir(illum_accel_tests unit/accel illum_app_lib)
 illum_test_dir(illum_statistical_tests statistical illum_app_lib PkgConfig::OIIO)
 illum_test_dir(illum_golden_tests golden illum_app_lib)
 illum_test_dir(illum_cli_tests cli illum_app_lib EXPAT::EXPAT)
+# Label `farm`: against a real Slurm cluster (tools/slurm-local.sh), skipped without one.
+illum_test_dir(illum_farm_tests farm illum_app_lib)
+target_include_directories(illum_farm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 
-foreach(_t illum_cli_tests illum_accel_tests)
+foreach(_t illum_cli_tests illum_accel_tests illum_farm_tests)
   if(TARGET ${_t})
     add_dependencies(${_t} illum)
   endif()
