@@ -16,8 +16,13 @@ function(illum_test_dir name dir)
     ILLUM_BINARY="${PROJECT_BINARY_DIR}/bin/illum")
   # Executables that render through illum_app_lib load the imaging module from the build tree.
   add_dependencies(${name} illum_imaging)
+  set(_props LABELS "${dir}")
+  if(dir STREQUAL "farm")
+    # One at a time on the cluster (a test waits for its own tasks to run), bounded in time.
+    list(APPEND _props RESOURCE_LOCK slurm_cluster TIMEOUT 300)
+  endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-    PROPERTIES LABELS "${dir}" DISCOVERY_TIMEOUT 60)
+    PROPERTIES ${_props} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 illum_test_dir(illum_core_tests unit/core illum_core)

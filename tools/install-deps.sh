@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages illum builds and tests with (DESIGN.md §2). Idempotent and
-# quick when everything is present; uses sudo when not run as root.
+# quick when everything is present; uses sudo when not run as root. Never removes a package.
 set -euo pipefail
 
 PACKAGES=(
@@ -8,6 +8,9 @@ PACKAGES=(
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libopencolorio-dev
   libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtomlplusplus-dev
   libfast-float-dev libexpat1-dev
+  # illum farm slurm's client commands, and the one-node cluster of tools/slurm-local.sh that
+  # the farm tests run against.
+  slurm-client slurmctld slurmd munge
 )
 
 missing=()
