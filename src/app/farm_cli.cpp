@@ -67,8 +67,8 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   s->add_flag("--resume", o.resume,
               "Continue the farm in the work directory: submit only the parts not complete");
   s->add_option("--write-every", o.writeEvery,
-                "Each part rewrites its EXR and checkpoint every SECONDS (progress for farm "
-                "status; what a preempted task keeps at worst is its last pass) (default 30)")
+                "Each part rewrites its EXR and checkpoint every SECONDS (default 30): the "
+                "progress farm status shows, and what survives a SIGKILL or a lost node")
       ->check(CLI::PositiveNumber);
   s->add_option("--texture-cache", o.textureCache,
                 "ILLUM_TEXTURE_CACHE for the tasks: a directory on each node's local disk");

@@ -11,8 +11,8 @@
 
 namespace illum {
 
-// The #SBATCH lines common to both jobs (partition, account, time, mem, cpus, --sbatch-arg,
-// chdir) after the job's own name and log.
+// Both scripts start with #SBATCH lines for the job's name, its log in <work dir>/logs, the
+// directory the farm was started from, and the plan's sbatch settings.
 std::string partsScript(const FarmPlan& plan, const std::vector<int>& parts);
 std::string mergeScript(const FarmPlan& plan);
 

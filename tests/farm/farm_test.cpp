@@ -212,15 +212,49 @@ TEST(Farm, FourSampleChunksMergeIntoTheSingleRenderBitForBit) {
   expectIdentical(dir.path() / "single.exr", dir.path() / "chunks.exr");
 }
 
+TEST(Farm, AFailedPartIsNamedByWaitAndResumeRendersItAlone) {
+  REQUIRE_CLUSTER();
+  TempDir dir;
+  writeRoom(dir.path());
+  // Part 2 finds a damaged checkpoint, which its `render --resume` refuses (exit 2).
+  dir.write("fail.exr.farm/parts/part-0002.exr.checkpoint", "not a checkpoint\n");
+  const std::string farm = "farm slurm room.toml -o fail.exr --tiles 2 --sample-chunks 2 --wait";
+  CommandResult r = run(farm, dir.path());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("parts 2 failed"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "fail.exr"));
+  r = run("farm status fail.exr.farm", dir.path());
+  EXPECT_NE(r.output.find("FAILED"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("3/4 parts complete"), std::string::npos) << r.output;
+  const std::string firstMerge = [&] {
+    std::smatch m;
+    const std::string plan = readFile(dir.path() / "fail.exr.farm/farm.plan");
+    return std::regex_search(plan, m, std::regex("submission=\\S+ (\\S+) ")) ? m[1].str() : "";
+  }();
+
+  // Repaired, --resume renders part 2 alone; the merge left waiting on the failed array goes.
+  fs::remove(dir.path() / "fail.exr.farm/parts/part-0002.exr.checkpoint");
+  r = run(farm + " --resume", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("parts job \\d+ \\(array 2: 1 of 4")))
+      << r.output;
+  EXPECT_NE(r.output.find("cancelled the earlier merge job " + firstMerge), std::string::npos)
+      << r.output;
+  ASSERT_EQ(run("render room.toml -q -o single.exr", dir.path()).code, 0);
+  expectIdentical(dir.path() / "single.exr", dir.path() / "fail.exr");
+}
+
 TEST(Farm, TasksCancelledOrRequeuedMidRenderResumeFromTheirCheckpointsToTheSameBits) {
   REQUIRE_CLUSTER();
   TempDir dir;
   writeRoom(dir.path());
-  // About 3 s per part on one CPU, rewriting its EXR and checkpoint twice a second.
-  const std::string options = "--tiles 4 --res 80x60 --spp 4096 --write-every 0.5";
+  // About 2.5 s per part on one CPU, rewriting its EXR and checkpoint twice a second.
+  const std::string options = "--tiles 4 --res 80x60 --spp 3072 --write-every 0.5";
+  const auto t0 = Clock::now();
+  auto since = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   const pid_t farm =
       spawnIllum(dir.path(), "farm", "slurm", "room.toml", "-o", "requeue.exr", "--tiles", "4",
-                 "--res", "80x60", "--spp", "4096", "--write-every", "0.5", "--wait");
+                 "--res", "80x60", "--spp", "3072", "--write-every", "0.5", "--wait");
   const fs::path work = dir.path() / "requeue.exr.farm";
   std::string job;
   ASSERT_TRUE(eventually(20, [&] { return !(job = partsJob(work)).empty(); }));
@@ -239,16 +273,18 @@ TEST(Farm, TasksCancelledOrRequeuedMidRenderResumeFromTheirCheckpointsToTheSameB
       << stateOf(a) << " " << stateOf(b);
   // Task 1 cancelled, as a user or an administrator would; task 0 requeued while it runs, as
   // a preemption does. Each gets SIGTERM and keeps what it rendered.
+  const double running = since();
   ASSERT_EQ(runProcess({"scancel", b}).exitCode, 0);
   ASSERT_EQ(runProcess({"scontrol", "requeue", a}).exitCode, 0);
   ASSERT_TRUE(eventually(20, [&] { return stateOf(b) == "CANCELLED"; })) << stateOf(b);
   const long kept = samplesIn(1);
   EXPECT_GT(kept, 0);
-  EXPECT_LT(kept, 20L * 15 * 4096) << "cancelled mid-render";
+  EXPECT_LT(kept, 20L * 15 * 3072) << "cancelled mid-render";
   EXPECT_TRUE(fs::exists(work / "parts/part-0001.exr.checkpoint"));
   ASSERT_EQ(runProcess({"scontrol", "requeue", b}).exitCode, 0);
 
   EXPECT_EQ(waitFor(farm), 0);
+  const double merged = since();
   for (const char* log : {"logs/part-0000.log", "logs/part-0001.log"}) {
     const std::string text = readFile(work / log);
     EXPECT_NE(text.find("interrupted by SIGTERM"), std::string::npos) << log << "\n" << text;
@@ -259,6 +295,10 @@ TEST(Farm, TasksCancelledOrRequeuedMidRenderResumeFromTheirCheckpointsToTheSameB
       run("render room.toml -q -o single.exr " + options.substr(options.find("--res")), dir.path())
           .code,
       0);
+  std::cerr << fmt::format(
+      "[farm] requeue: tasks 0 and 1 running at {:.1f} s, merged at {:.1f} s, single render "
+      "done at {:.1f} s\n",
+      running, merged, since());
   expectIdentical(dir.path() / "single.exr", dir.path() / "requeue.exr");
 }
 
