@@ -178,6 +178,10 @@ TEST(Farm, FourTilesMergeIntoTheSingleRenderBitForBitAndResumeSubmitsOnlyTheMiss
   EXPECT_FALSE(meta["illum/jobId"].empty());
 
   const fs::path work = out.string() + ".farm";
+  // sbatch read the quoted #SBATCH paths as they are (logs where the scripts say).
+  for (const char* log : {"logs/part-0000.log", "logs/part-0003.log", "logs/merge.log"})
+    EXPECT_TRUE(fs::exists(work / log)) << log;
+  EXPECT_NE(readFile(work / "logs/merge.log").find("merged 4 part(s)"), std::string::npos);
   r = run("farm status " + shellQuote(work.string()), dir.path());
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.output.find("4/4 parts complete"), std::string::npos) << r.output;
