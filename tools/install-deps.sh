@@ -9,7 +9,8 @@ PACKAGES=(
   libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtomlplusplus-dev
   libfast-float-dev libexpat1-dev
   # illum farm slurm's client commands, and the one-node cluster of tools/slurm-local.sh that
-  # the farm tests run against.
+  # the farm tests run against (Debian's slurmctld and slurmd services stay inactive without
+  # an /etc/slurm/slurm.conf, which nothing here writes).
   slurm-client slurmctld slurmd munge
 )
 
