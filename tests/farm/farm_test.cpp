@@ -252,13 +252,13 @@ TEST(Farm, TasksCancelledOrRequeuedMidRenderResumeFromTheirCheckpointsToTheSameB
   REQUIRE_CLUSTER();
   TempDir dir;
   writeRoom(dir.path());
-  // About 2.5 s per part on one CPU, rewriting its EXR and checkpoint twice a second.
-  const std::string options = "--tiles 4 --res 80x60 --spp 3072 --write-every 0.5";
+  // About 2.5 s per part on one CPU, rewriting its EXR and checkpoint four times a second.
+  const std::string options = "--tiles 4 --res 80x60 --spp 3072 --write-every 0.25";
   const auto t0 = Clock::now();
   auto since = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   const pid_t farm =
       spawnIllum(dir.path(), "farm", "slurm", "room.toml", "-o", "requeue.exr", "--tiles", "4",
-                 "--res", "80x60", "--spp", "3072", "--write-every", "0.5", "--wait");
+                 "--res", "80x60", "--spp", "3072", "--write-every", "0.25", "--wait");
   const fs::path work = dir.path() / "requeue.exr.farm";
   std::string job;
   ASSERT_TRUE(eventually(20, [&] { return !(job = partsJob(work)).empty(); }));
