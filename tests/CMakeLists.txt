@@ -19,7 +19,9 @@ function(illum_test_dir name dir)
   set(_props LABELS "${dir}")
   if(dir STREQUAL "farm")
     # One at a time on the cluster (a test waits for its own tasks to run), bounded in time.
-    list(APPEND _props RESOURCE_LOCK slurm_cluster TIMEOUT 300)
+    # Its jobs keep both cores busy beside ctest's own count, so it takes two slots: timed
+    # tests never run next to it.
+    list(APPEND _props RESOURCE_LOCK slurm_cluster PROCESSORS 2 TIMEOUT 300)
   endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     PROPERTIES ${_props} DISCOVERY_TIMEOUT 60)
