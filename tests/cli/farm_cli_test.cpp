@@ -111,13 +111,15 @@ TEST(FarmCli, DryRunPrintsTheScriptsAndSubmitsNothing) {
   EXPECT_NE(submit.find("--dependency=afterok:\"${parts_job%%;*}\""), std::string::npos);
 
   // Sample chunks: the whole image, samples split.
-  r = run("farm slurm room.toml -o out/c.exr --sample-chunks 4 --spp 16 --dry-run", dir.path());
+  r = run("farm slurm room.toml -o out/c.exr --sample-chunks 4 --spp 16 --policy classic --dry-run",
+          dir.path());
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* range : {"0:4", "4:8", "8:12", "12:16"})
     EXPECT_NE(r.output.find(std::string("part=('--samples' '") + range + "')"), std::string::npos)
         << range << r.output;
   EXPECT_EQ(r.output.find("'--tile'"), std::string::npos);
-  EXPECT_NE(r.output.find("'--spp' '16'"), std::string::npos) << "render options pass through";
+  EXPECT_NE(r.output.find("'--spp' '16' '--policy' 'classic'"), std::string::npos)
+      << "render options pass through";
   EXPECT_NE(r.output.find("c.exr.farm/scripts/parts-1.sbatch"), std::string::npos)
       << "the work dir defaults to OUTPUT.farm";
 }
