@@ -16,8 +16,15 @@ function(illum_test_dir name dir)
     ILLUM_BINARY="${PROJECT_BINARY_DIR}/bin/illum")
   # Executables that render through illum_app_lib load the imaging module from the build tree.
   add_dependencies(${name} illum_imaging)
+  set(_props LABELS "${dir}")
+  if(dir STREQUAL "farm")
+    # One at a time on the cluster (a test waits for its own tasks to run), bounded in time.
+    # Its jobs keep both cores busy beside ctest's own count, so it takes two slots: timed
+    # tests never run next to it.
+    list(APPEND _props RESOURCE_LOCK slurm_cluster PROCESSORS 2 TIMEOUT 300)
+  endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-    PROPERTIES LABELS "${dir}" DISCOVERY_TIMEOUT 60)
+    PROPERTIES ${_props} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 illum_test_dir(illum_core_tests unit/core illum_core)
@@ -31,8 +38,11 @@ illum_test_dir(illum_accel_tests unit/accel illum_app_lib)
 illum_test_dir(illum_statistical_tests statistical illum_app_lib PkgConfig::OIIO)
 illum_test_dir(illum_golden_tests golden illum_app_lib)
 illum_test_dir(illum_cli_tests cli illum_app_lib EXPAT::EXPAT)
+# Label `farm`: against a real Slurm cluster (tools/slurm-local.sh), skipped without one.
+illum_test_dir(illum_farm_tests farm illum_app_lib)
+target_include_directories(illum_farm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 
-foreach(_t illum_cli_tests illum_accel_tests)
+foreach(_t illum_cli_tests illum_accel_tests illum_farm_tests)
   if(TARGET ${_t})
     add_dependencies(${_t} illum)
   endif()

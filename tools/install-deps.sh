@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages illum builds and tests with (DESIGN.md §2). Idempotent and
-# quick when everything is present; uses sudo when not run as root.
+# quick when everything is present; uses sudo when not run as root. Never removes a package.
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +10,10 @@ PACKAGES=(
   libfast-float-dev libexpat1-dev
   libcpp-httplib-dev fonts-dejavu-core
   chromium  # headless, for the browser tests of `illum test --report` and `illum lookdev --serve`
+  # illum farm slurm's client commands, and the one-node cluster of tools/slurm-local.sh that
+  # the farm tests run against (Debian's slurmctld and slurmd services stay inactive without
+  # an /etc/slurm/slurm.conf, which nothing here writes).
+  slurm-client slurmctld slurmd munge
 )
 
 missing=()
