@@ -89,15 +89,7 @@ bool anyTextureMap(const Model& model) {
 
 int runInfo(const InfoOptions& opt) {
   PreparedScene scene;
-  try {
-    scene.description = loadSceneDescription(opt.scene, opt.sets);
-  } catch (const OverrideError& e) {
-    std::cerr << "illum: error: " << e.what() << '\n';
-    return kExitUsage;
-  } catch (const SceneFileError& e) {
-    std::cerr << "illum: error: " << e.what() << '\n';
-    return kExitLoad;
-  }
+  if (int rc = describeScene(opt.scene, opt.sets, scene.description)) return rc;
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);

@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <ctime>
@@ -24,26 +25,6 @@
 namespace illum {
 
 namespace {
-
-// A description from the scene file alone (load error, exit 2) and then with the command
-// line's overrides (usage error, exit 1), so the user learns whose mistake it is.
-int describe(const std::string& scene, const std::vector<std::string>& sets,
-             SceneDescription& out) {
-  try {
-    out = loadSceneDescription(scene, {});
-  } catch (const SceneFileError& e) {
-    std::cerr << "illum: error: " << e.what() << '\n';
-    return kExitLoad;
-  }
-  if (sets.empty()) return kExitOk;
-  try {
-    out = loadSceneDescription(scene, sets);
-  } catch (const std::exception& e) {
-    std::cerr << "illum: error: in --set/shorthand options: " << e.what() << '\n';
-    return kExitUsage;
-  }
-  return kExitOk;
-}
 
 // The render settings of the scene plus the command line's long-render options; usage errors
 // go to `error`.
@@ -124,7 +105,7 @@ std::string isoTime() {
 
 int runRender(const RenderOptions& opt) {
   PreparedScene scene;
-  if (int rc = describe(opt.scene, opt.sets, scene.description)) return rc;
+  if (int rc = describeScene(opt.scene, opt.sets, scene.description)) return rc;
   SceneDescription& d = scene.description;
 
   std::filesystem::path output = !opt.output.empty() ? std::filesystem::path(opt.output)
@@ -137,6 +118,14 @@ int runRender(const RenderOptions& opt) {
       !opt.preview.empty() ? std::filesystem::path(opt.preview) : d.output.preview;
   if (opt.preview.empty() && !opt.output.empty() && !d.output.preview.empty())
     preview = std::filesystem::path(opt.output).replace_extension(d.output.preview.extension());
+  // -o names the format: EXR (scene-linear float), or a display-referred 8-bit image through
+  // the OCIO view, like --preview; anything else is refused before any work.
+  std::string extension = output.extension().string();
+  for (char& c : extension) c = char(std::tolower((unsigned char)c));
+  const bool displayOutput = extension == ".png" || extension == ".jpg" || extension == ".jpeg" ||
+                             extension == ".tif" || extension == ".tiff";
+  // A display-referred -o is the preview already.
+  if (displayOutput && opt.preview.empty()) preview.clear();
   if (opt.noPreview) {
     if (!opt.preview.empty()) {
       std::cerr << "illum: error: --preview and --no-preview contradict each other\n";
@@ -163,6 +152,14 @@ int runRender(const RenderOptions& opt) {
       std::cerr << "illum: error: " << problem << '\n';
       return kExitWrite;
     }
+  if (extension != ".exr" && !displayOutput) {
+    std::cerr << fmt::format(
+        "illum: error: cannot write '{}': -o takes .exr (scene-linear float) or .png, .jpg, "
+        ".tif (display-referred, through the OCIO view); for Radiance .hdr or float TIFF, "
+        "convert the EXR (e.g. oiiotool out.exr -o out.hdr)\n",
+        output.string());
+    return kExitUsage;
+  }
   RenderSettings settings;
   if (std::string error; !longRenderSettings(opt, d, settings, error)) {
     std::cerr << "illum: error: " << error << '\n';
@@ -171,6 +168,14 @@ int runRender(const RenderOptions& opt) {
   if (opt.writeEvery < 0 || opt.timeLimit < 0 || opt.noiseThreshold < 0 || opt.clampIndirect < 0) {
     std::cerr << "illum: error: --write-every, --time-limit, --noise-threshold and "
                  "--clamp-indirect take values >= 0\n";
+    return kExitUsage;
+  }
+  if (std::string problem = checkColorConfig(displayOutput || !preview.empty()); !problem.empty()) {
+    std::cerr << "illum: error: " << problem << '\n';
+    return kExitUsage;
+  }
+  if (displayOutput && settings.aovMask) {
+    std::cerr << "illum: error: AOVs need an EXR output (-o out.exr)\n";
     return kExitUsage;
   }
   scene.keepObjectIds = settings.aovMask & aovBit(Aov::ObjectId);
@@ -353,7 +358,15 @@ int runRender(const RenderOptions& opt) {
         return kExitWrite;
       }
     }
-    if (std::string err = writeExr(output, image, r.width, r.height, meta, wopt); !err.empty()) {
+    if (displayOutput) {
+      PreviewRequest request;
+      request.alpha = false;  // as the preview below
+      if (std::string err = writePreviewImage(output, image.rgba, request); !err.empty()) {
+        std::cerr << "illum: error: " << err << '\n';
+        return kExitWrite;
+      }
+    } else if (std::string err = writeExr(output, image, r.width, r.height, meta, wopt);
+               !err.empty()) {
       std::cerr << "illum: error: " << err << '\n';
       return kExitWrite;
     }

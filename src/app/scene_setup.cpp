@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <iostream>
 
+#include "app/cli.h"
 #include "app/studio.h"
 #include "scene/supported_range.h"
 
@@ -14,6 +16,26 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 }  // namespace
+
+// A description from the scene file alone (load error, exit 2) and then with the command
+// line's overrides (usage error, exit 1), so the user learns whose mistake it is.
+int describeScene(const std::string& scene, const std::vector<std::string>& sets,
+                  SceneDescription& out) {
+  try {
+    out = loadSceneDescription(scene, {});
+  } catch (const SceneFileError& e) {
+    std::cerr << "illum: error: " << e.what() << '\n';
+    return kExitLoad;
+  }
+  if (sets.empty()) return kExitOk;
+  try {
+    out = loadSceneDescription(scene, sets);
+  } catch (const std::exception& e) {
+    std::cerr << "illum: error: in --set/shorthand options: " << e.what() << '\n';
+    return kExitUsage;
+  }
+  return kExitOk;
+}
 
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics) {
   auto t0 = std::chrono::steady_clock::now();

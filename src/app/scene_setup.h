@@ -40,6 +40,13 @@ struct PreparedScene {
   const RenderScene& render() const { return lookdev ? lookdev->scene() : *renderScene; }
 };
 
+// The scene description of `scene` with the command line's --set overrides, or an exit code:
+// the scene file alone is read first (its mistakes are load errors, exit 2), then with the
+// overrides (theirs are usage errors, exit 1), so the user learns whose mistake it is. Messages
+// go to stderr. Shared by render and info, which give the same code for the same mistake.
+int describeScene(const std::string& scene, const std::vector<std::string>& sets,
+                  SceneDescription& out);
+
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
 // when the OBJ itself cannot be read.
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);

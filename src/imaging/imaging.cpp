@@ -154,6 +154,19 @@ ColorConfigIdentity findColorConfigIdentity() {
 
 }  // namespace
 
+std::string checkColorConfig(bool throughOcio) {
+  try {
+    colorConfigIdentity();
+    if (throughOcio) {
+      std::string source, working;
+      return imagingModule().colorConfigIdentity(&source, &working);
+    }
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return {};
+}
+
 const ColorConfigIdentity& colorConfigIdentity() {
   // Magic static: thread-safe, and a throwing initialiser is retried on the next call.
   static const ColorConfigIdentity identity = findColorConfigIdentity();

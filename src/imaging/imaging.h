@@ -53,4 +53,9 @@ struct ColorConfigIdentity {
 };
 const ColorConfigIdentity& colorConfigIdentity();
 
+// "" when the colour config can be used, else why not: the identity above, and with
+// `throughOcio` (a preview or display-referred output is coming) the config loaded by
+// OpenColorIO itself, so that a broken $OCIO fails before the render, not after it.
+std::string checkColorConfig(bool throughOcio);
+
 }  // namespace illum

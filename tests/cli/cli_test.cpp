@@ -398,10 +398,11 @@ TEST(Cli, OcioConfigIsNamedAsOpenColorIOWouldName) {
     EXPECT_EQ(meta["illum/ocioConfig"], "$OCIO=" + path.string());
     EXPECT_EQ(meta["illum/workingColorSpace"], "Linear Rec.709 (sRGB)") << name;
   }
-  // A missing $OCIO config is still an output error naming it.
+  // A missing $OCIO config is refused before the render, naming it (exit 1, as a bad
+  // environment is the caller's mistake; first-contact issue).
   CommandResult missing = runWith("OCIO=/nonexistent/config.ocio",
                                   "render box.obj -o out.exr --res 8x8 --spp 1 -q", dir.path());
-  EXPECT_EQ(missing.code, 4) << missing.output;
+  EXPECT_EQ(missing.code, 1) << missing.output;
   EXPECT_NE(missing.output.find("/nonexistent/config.ocio"), std::string::npos) << missing.output;
 }
 

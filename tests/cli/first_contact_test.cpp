@@ -2,8 +2,11 @@
 // with the reason, a face with a bad vt/vn keeps its positions.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "cli_support.h"
 #include "film/exr_io.h"
+#include "imaging/imaging.h"
 #include "test_scene.h"
 
 namespace illum {
@@ -13,6 +16,14 @@ using namespace cli_support;
 using testing::TempDir;
 
 const std::string kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+// Whether the file starts with OpenEXR's magic number.
+bool isOpenExr(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char m[4] = {};
+  in.read(reinterpret_cast<char*>(m), 4);
+  return m[0] == 0x76 && m[1] == 0x2f && m[2] == 0x31 && m[3] == 0x01;
+}
 
 // UTF-16/32 text of `ascii`, with or without a byte-order mark.
 std::string wide(const std::string& ascii, int width, bool bigEndian, bool bom) {
@@ -92,6 +103,63 @@ TEST(FirstContact, AFaceWithABadNormalOrUvIndexKeepsItsPositions) {
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 16; ++x) coverage += img.at(x, y)[3];
   EXPECT_GT(coverage, 16.0) << "the quad is there";
+}
+
+TEST(FirstContact, OutputsAreTheFormatTheirNameSays) {
+  TempDir dir;
+  dir.write("t.obj", kTriangle);
+  for (const char* name : {"x.png", "x.jpg", "x.jpeg", "x.tif", "x.TIFF"}) {
+    const CommandResult r =
+        run(std::string("render t.obj --res 16x12 --spp 1 --progress none -o ") + name, dir.path());
+    ASSERT_EQ(r.code, 0) << name << "\n" << r.output;
+    EXPECT_EQ(r.output.find(std::string(name) + " and "), std::string::npos)
+        << "one file, named once: " << r.output;
+    ImageRGBA img;
+    ImageFileInfo info;
+    ASSERT_EQ(readImage(dir.path() / name, img, &info), "") << name;
+    EXPECT_EQ(img.width, 16);
+    EXPECT_FALSE(isOpenExr(dir.path() / name)) << name << " is not EXR data under another name";
+  }
+  ASSERT_EQ(run("render t.obj --res 16x12 --spp 1 -q -o x.exr", dir.path()).code, 0);
+  EXPECT_TRUE(isOpenExr(dir.path() / "x.exr"));
+  for (const char* name : {"x.hdr", "x.bmp", "x"}) {
+    const CommandResult r =
+        run(std::string("render t.obj --res 16x12 --spp 1 -o ") + name, dir.path());
+    EXPECT_EQ(r.code, 1) << name << "\n" << r.output;
+    EXPECT_NE(r.output.find("-o takes .exr"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / name));
+  }
+  const CommandResult aov =
+      run("render t.obj --res 16x12 --spp 1 --aov albedo -o a.png", dir.path());
+  EXPECT_EQ(aov.code, 1);
+  EXPECT_NE(aov.output.find("AOVs need an EXR"), std::string::npos) << aov.output;
+}
+
+TEST(FirstContact, ABrokenOcioConfigFailsBeforeTheRender) {
+  TempDir dir;
+  dir.write("t.obj", kTriangle);
+  dir.write("bad.ocio", "ocio_profile_version: 2\nroles: [\n");
+  for (const std::string& env : {std::string("OCIO=bad.ocio"), std::string("OCIO=missing.ocio")}) {
+    const CommandResult r =
+        runWith(env, "render t.obj --res 16x12 --spp 1 --preview p.png -o x.exr", dir.path());
+    EXPECT_EQ(r.code, 1) << env << "\n" << r.output;
+    EXPECT_NE(r.output.find("OCIO"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("triangles"), std::string::npos) << "nothing was loaded: " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "x.exr"));
+  }
+}
+
+TEST(FirstContact, InfoAndRenderGiveTheSameCodeForTheSameMistake) {
+  TempDir dir;
+  dir.write("t.obj", kTriangle);
+  dir.write("s.toml", "obj = \"t.obj\"\n[render]\nbogus = 1\n");
+  for (const char* args : {"t.obj --set render.bogus=1", "t.obj --set noequals",
+                           "t.obj --set render.spp=0", "s.toml", "missing.obj"}) {
+    const int render = run(std::string("render ") + args + " -o x.exr -q", dir.path()).code;
+    const int info = run(std::string("info ") + args, dir.path()).code;
+    EXPECT_EQ(render, info) << args;
+    EXPECT_NE(render, 0) << args;
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -23,7 +24,9 @@ namespace fs = std::filesystem;
 using cli_support::run;
 
 fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("illum_lookdev_" + name);
+  // Per process: two suites running at once (two checkouts' CI) must not share folders.
+  const fs::path d =
+      fs::temp_directory_path() / ("illum_lookdev_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
