@@ -29,19 +29,6 @@ const char* kExitCodeHelp =
     "Exit codes: 0 success, 1 usage error, 2 scene/asset load error (unreadable main input;\n"
     "with --strict also any warning), 3 render failure, 4 output write error.";
 
-// WxH: digits only, each part checked for range (sscanf's %d overflowed silently: a width of
-// 99999999999 became 1215752191).
-bool parseResolution(const std::string& res, int& w, int& h) {
-  const size_t x = res.find_first_of("xX");
-  auto number = [&](size_t from, size_t to, int& out) {
-    const char* first = res.data() + from;
-    const char* last = res.data() + to;
-    auto [end, ec] = std::from_chars(first, last, out);
-    return first != last && ec == std::errc() && end == last && out >= 1 && out <= 32768;
-  };
-  return x != std::string::npos && number(0, x, w) && number(x + 1, res.size(), h);
-}
-
 }  // namespace
 
 int runCli(int argc, char** argv) {
