@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
 
 #include "cli_support.h"
 #include "film/exr_io.h"
@@ -160,6 +161,38 @@ TEST(FirstContact, InfoAndRenderGiveTheSameCodeForTheSameMistake) {
     EXPECT_EQ(render, info) << args;
     EXPECT_NE(render, 0) << args;
   }
+}
+
+// The repository stands alone: every repository path that README.md, bench/README.md and
+// docs/ cite (in `code` or a link) exists.
+TEST(FirstContact, EveryPathTheDocumentsCiteExists) {
+  namespace fs = std::filesystem;
+  const fs::path root(ILLUM_SOURCE_DIR);
+  std::vector<fs::path> documents = {root / "README.md", root / "bench" / "README.md"};
+  for (const auto& e : fs::directory_iterator(root / "docs"))
+    if (e.path().extension() == ".md") documents.push_back(e.path());
+  const std::regex cited(R"(`([^`\s]+)`|\]\(([^)\s]+)\))");
+  const char* prefixes[] = {"src/",   "docs/",   "tools/",   "scenes/",           "tests/",
+                            "bench/", "config/", "shaders/", "reference_images/", ".ci/"};
+  int checked = 0;
+  for (const fs::path& doc : documents) {
+    std::ifstream in(doc);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    for (std::sregex_iterator it(text.begin(), text.end(), cited), end; it != end; ++it) {
+      std::string p = (*it)[1].matched ? (*it)[1].str() : (*it)[2].str();
+      p = p.substr(0, p.find('#'));
+      while (!p.empty() && std::string(",.;:").find(p.back()) != std::string::npos) p.pop_back();
+      bool repoPath = false;
+      for (const char* prefix : prefixes) repoPath |= p.rfind(prefix, 0) == 0;
+      // Placeholders and patterns (<name>, NAME, *.cpp, ${...}) are not paths.
+      if (!repoPath || p.find_first_of("*<>{}$") != std::string::npos ||
+          p.find("NAME") != std::string::npos)
+        continue;
+      ++checked;
+      EXPECT_TRUE(fs::exists(root / p)) << doc.filename() << " cites " << p;
+    }
+  }
+  EXPECT_GT(checked, 30);
 }
 
 }  // namespace
