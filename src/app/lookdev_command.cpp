@@ -67,13 +67,8 @@ int runLookdev(const LookdevOptions& opt) {
     std::cerr << "illum lookdev: error: " << e << '\n';
     return e.rfind("--sweep", 0) == 0 ? kExitUsage : kExitLoad;
   }
-  std::unique_ptr<LookdevStage> stage;
-  try {
-    stage = std::make_unique<LookdevStage>(stageOpt);
-  } catch (const StageError& e) {
-    std::cerr << "illum lookdev: error: " << e.what() << '\n';
-    return kExitLoad;
-  }
+  const std::unique_ptr<LookdevStage> stage = buildStage(stageOpt);
+  if (!stage) return kExitLoad;
   const double setupSeconds = since(t0);
   const RenderSettings settings = lookdevSettings(opt);
   const int frames = std::max(1, opt.turntable);

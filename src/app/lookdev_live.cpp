@@ -118,13 +118,8 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     return kExitUsage;
   }
   const auto started = Clock::now();
-  std::unique_ptr<LookdevStage> stage;
-  try {
-    stage = std::make_unique<LookdevStage>(stageOpt);
-  } catch (const StageError& e) {
-    std::cerr << "illum lookdev: error: " << e.what() << '\n';
-    return kExitLoad;
-  }
+  const std::unique_ptr<LookdevStage> stage = buildStage(stageOpt);
+  if (!stage) return kExitLoad;
   const RenderSettings settings = lookdevSettings(opt);
   const std::vector<int> ends = passEnds(settings);
   LiveState state;

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <iostream>
+
 #include "core/version.h"
 #include "imaging/imaging.h"
 #include "lookdev/sweep.h"
@@ -81,6 +83,15 @@ std::string stageOptions(const LookdevOptions& opt, StageOptions& s) {
   s.height = opt.height;
   s.policy = *policy;
   return {};
+}
+
+std::unique_ptr<LookdevStage> buildStage(const StageOptions& stageOpt) {
+  try {
+    return std::make_unique<LookdevStage>(stageOpt);
+  } catch (const StageError& e) {
+    std::cerr << "illum lookdev: error: " << e.what() << '\n';
+    return nullptr;
+  }
 }
 
 RenderSettings lookdevSettings(const LookdevOptions& opt) {

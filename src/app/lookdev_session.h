@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,8 @@ std::string planCells(const LookdevOptions& options, const MaterialLibrary& libr
 // The stage from the options; "" or a usage error.
 std::string stageOptions(const LookdevOptions& options, StageOptions& stage);
 RenderSettings lookdevSettings(const LookdevOptions& options);
+// Builds the stage; null (after printing the error) when it cannot be built (exit 2).
+std::unique_ptr<LookdevStage> buildStage(const StageOptions& stage);
 
 // One cell: the film resolved with the materialid plane (for displayComposite). `end`
 // limits the samples (0: all); stops early when `stop` is raised.

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "core/json.h"
+
 namespace illum {
 namespace {
 
@@ -31,34 +33,7 @@ std::string joined(const std::vector<float>& values) {
 
 // --- JSON
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char ch : s) {
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      default:
-        if (ch < 0x20)
-          out += fmt::format("\\u{:04x}", ch);
-        else
-          out += char(ch);
-    }
-  }
-  return out + "\"";
-}
+std::string jsonString(const std::string& s) { return jsonQuote(s); }
 
 std::string jsonNumber(double v) {
   if (std::isnan(v)) return "\"nan\"";
@@ -67,27 +42,27 @@ std::string jsonNumber(double v) {
 }
 
 // A small writer of nested objects, keys in insertion order.
-class Json {
+class JsonWriter {
  public:
-  Json& key(const std::string& k) {
+  JsonWriter& key(const std::string& k) {
     comma();
     out_ += jsonString(k) + ": ";
     fresh_ = true;
     return *this;
   }
-  Json& value(double v) { return raw(jsonNumber(v)); }
-  Json& value(size_t v) { return raw(std::to_string(v)); }
-  Json& value(int v) { return raw(std::to_string(v)); }
-  Json& value(bool v) { return raw(v ? "true" : "false"); }
-  Json& value(const std::string& v) { return raw(jsonString(v)); }
-  Json& value(const char* v) { return raw(jsonString(v)); }
-  Json& null() { return raw("null"); }
-  Json& beginObject() { return open('{'); }
-  Json& endObject() { return close('}'); }
-  Json& beginArray() { return open('['); }
-  Json& endArray() { return close(']'); }
+  JsonWriter& value(double v) { return raw(jsonNumber(v)); }
+  JsonWriter& value(size_t v) { return raw(std::to_string(v)); }
+  JsonWriter& value(int v) { return raw(std::to_string(v)); }
+  JsonWriter& value(bool v) { return raw(v ? "true" : "false"); }
+  JsonWriter& value(const std::string& v) { return raw(jsonString(v)); }
+  JsonWriter& value(const char* v) { return raw(jsonString(v)); }
+  JsonWriter& null() { return raw("null"); }
+  JsonWriter& beginObject() { return open('{'); }
+  JsonWriter& endObject() { return close('}'); }
+  JsonWriter& beginArray() { return open('['); }
+  JsonWriter& endArray() { return close(']'); }
   template <typename T>
-  Json& field(const std::string& k, const T& v) {
+  JsonWriter& field(const std::string& k, const T& v) {
     return key(k).value(v);
   }
   std::string str() const { return out_ + "\n"; }
@@ -97,18 +72,18 @@ class Json {
     if (!fresh_) out_ += ", ";
     fresh_ = false;
   }
-  Json& raw(const std::string& s) {
+  JsonWriter& raw(const std::string& s) {
     comma();
     out_ += s;
     return *this;
   }
-  Json& open(char c) {
+  JsonWriter& open(char c) {
     comma();
     out_ += c;
     fresh_ = true;
     return *this;
   }
-  Json& close(char c) {
+  JsonWriter& close(char c) {
     out_ += c;
     fresh_ = false;
     return *this;
@@ -117,7 +92,8 @@ class Json {
   bool fresh_ = true;
 };
 
-void writeThresholds(Json& j, const CompareResult& r, bool counts, const CompareThresholds& t) {
+void writeThresholds(JsonWriter& j, const CompareResult& r, bool counts,
+                     const CompareThresholds& t) {
   j.key("thresholds").beginObject();
   j.field("counts_in_verdict", counts).field("outcome", outcomeName(r.outcome));
   j.field("width", r.width).field("height", r.height);
@@ -151,7 +127,7 @@ void writeThresholds(Json& j, const CompareResult& r, bool counts, const Compare
   j.endArray().endObject();
 }
 
-void writeFlip(Json& j, const ImageComparison& c, const FlipOptions& o) {
+void writeFlip(JsonWriter& j, const ImageComparison& c, const FlipOptions& o) {
   j.key("flip").beginObject();
   const FlipResult& f = *c.flip;
   j.field("kind", f.hdr ? "HDR" : "LDR").field("pixels_per_degree", o.pixelsPerDegree);
@@ -170,7 +146,7 @@ void writeFlip(Json& j, const ImageComparison& c, const FlipOptions& o) {
   j.field("outcome", outcomeName(c.flipOutcome)).endObject();
 }
 
-void writeStatistical(Json& j, const ImageComparison& c) {
+void writeStatistical(JsonWriter& j, const ImageComparison& c) {
   const StatisticalResult& s = *c.statistical;
   j.key("statistical").beginObject();
   j.field("outcome", outcomeName(s.outcome)).field("alpha", s.alpha);
@@ -337,7 +313,7 @@ std::string comparisonText(const ImageComparison& c, const ComparisonOptions& op
 
 std::string comparisonJson(const std::vector<ImageComparison>& cases,
                            const ComparisonOptions& options) {
-  Json j;
+  JsonWriter j;
   const CompareOutcome overall = overallOutcome(cases);
   j.beginObject().field("version", 1).field("outcome", outcomeName(overall));
   j.field("exit_code", int(overall));
