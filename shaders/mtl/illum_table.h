@@ -356,7 +356,10 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in, Policy policy = 
   p.alpha = alphaFromNs(p.ns);
   p.d = in.hasD ? clamp01(in.d) : (in.hasTr ? clamp01(1 - in.Tr) : 1.0f);
   p.halo = in.dHalo;
-  if (in.hasD && in.hasTr) out.notes.push_back("both d and Tr given: d wins");
+  // Exporters often write both; only a disagreement is worth a note (spec §5: d wins).
+  if (in.hasD && in.hasTr && std::fabs(clamp01(in.d) - clamp01(1 - in.Tr)) > 1e-6f)
+    out.notes.push_back("d " + formatFloat(in.d) + " and Tr " + formatFloat(in.Tr) +
+                        " disagree (d = 1 - Tr): d wins");
   if (!in.hasD && in.hasTr) out.notes.push_back("d = 1 - Tr = " + formatFloat(p.d));
 
   // Which model: missing -> 2 if Ks > 0 else 1; floats rounded; out of range -> 2 (spec §5.33).

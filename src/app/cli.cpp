@@ -5,9 +5,11 @@
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <iostream>
+#include <optional>
 
 #include "app/commands.h"
 #include "app/farm_cli.h"
+#include "app/json_stderr.h"
 #include "app/shorthands.h"
 #include "core/version.h"
 
@@ -32,6 +34,9 @@ const char* kExitCodeHelp =
 }  // namespace
 
 int runCli(int argc, char** argv) {
+  // --progress json: every line on stderr is JSON from the first one, usage errors included.
+  std::optional<JsonStderr> jsonStderr;
+  if (argumentsAskForJson(argc, argv)) jsonStderr.emplace();
   CLI::App app{
       fmt::format("illum {} - a physically based path tracer for Wavefront OBJ/MTL", ILLUM_VERSION),
       "illum"};
@@ -166,8 +171,31 @@ int runCli(int argc, char** argv) {
   i->add_option("--set", info.sets, "Override a scene-file key: section.key=value")->take_all();
   i->add_option("--search-path", info.searchPaths, "Extra directory to search for MTL/textures");
   i->add_flag("--strict", info.strict, "Any warning makes the exit code 2");
-  std::string infoPolicy;
-  i->add_option("--policy", infoPolicy, "Material interpretation: physical, classic or blender")
+  i->add_flag("--json", info.json,
+              "Print the report as one JSON document (its schema: docs/info-schema.json)");
+  // The render's own shorthands, so that info reports the camera and settings that the same
+  // `illum render` command line would use.
+  Shorthands infoShort;
+  i->add_option("-o,--output", info.output, "The output `illum render -o` would be given");
+  i->add_option("--preview", info.preview, "The preview `illum render --preview` would be given");
+  i->add_flag("--no-preview", info.noPreview, "As `illum render --no-preview`");
+  i->add_option("--spp", infoShort.spp, "Samples per pixel (render.spp)")
+      ->check(CLI::Range(1, 1 << 24));
+  i->add_option("--res", infoShort.res, "Resolution WxH (render.width, render.height)");
+  i->add_option("--seed", infoShort.seed, "Sampler seed (render.seed)")
+      ->check(CLI::Range(0LL, 0xffffffffLL));
+  i->add_option("--threads", infoShort.threads, "Worker threads, 0 = all cores")
+      ->check(CLI::Range(0, 4096));
+  i->add_option("--max-depth", infoShort.maxDepth, "Maximum path segments (render.max_depth)")
+      ->check(CLI::Range(1, 1024));
+  i->add_option("--up", infoShort.up, "The model's up axis for the auto camera (camera.up)")
+      ->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z"}));
+  i->add_option("--view", infoShort.view, "Auto camera view (camera.view)")
+      ->check(CLI::IsMember({"three-quarter", "front", "back", "left", "right", "top", "bottom"}));
+  i->add_option("--sampler", infoShort.sampler, "sobol or independent (render.sampler)")
+      ->check(CLI::IsMember({"sobol", "independent"}));
+  i->add_option("--policy", infoShort.policy,
+                "Material interpretation: physical, classic or blender (render.policy)")
       ->check(CLI::IsMember({"physical", "classic", "blender"}));
   i->add_flag("--allow-outside", info.allowOutside,
               "Let the scene read files outside its folders (see Security in README)");
@@ -253,6 +281,7 @@ int runCli(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    setJsonMessageLevel("error");  // the message and its "Run with --help" line
     app.exit(e);
     return kExitUsage;
   }
@@ -279,7 +308,10 @@ int runCli(int argc, char** argv) {
       return runLookdev(lookdev);
     }
     if (i->parsed()) {
-      if (!infoPolicy.empty()) info.sets.push_back(fmt::format("render.policy=\"{}\"", infoPolicy));
+      if (std::string error; !appendShorthands(infoShort, info.sets, error)) {
+        std::cerr << "illum info: error: " << error << '\n';
+        return kExitUsage;
+      }
       return runInfo(info);
     }
     if (m->parsed()) {

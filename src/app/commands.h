@@ -73,10 +73,13 @@ struct FarmStatusOptions {
 
 struct InfoOptions {
   std::string scene;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets;  // --set and the render shorthands (--res, --spp, --up, ...)
   std::vector<std::string> searchPaths;
   bool strict = false;
-  bool allowOutside = false;  // --allow-outside: reads may leave the scene's folders
+  bool allowOutside = false;    // --allow-outside: reads may leave the scene's folders
+  bool json = false;            // --json: the report as one JSON document (docs/info-schema.json)
+  std::string output, preview;  // -o and --preview as `illum render` would take them
+  bool noPreview = false;
 };
 
 struct CompareOptions {

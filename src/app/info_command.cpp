@@ -5,6 +5,8 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/json_stderr.h"
+#include "app/output_checks.h"
 #include "app/read_roots.h"
 #include "app/scene_setup.h"
 #include "core/version.h"
@@ -19,63 +21,87 @@ std::string optionsText(const TextureOptions& o) {
   auto onOff = [](bool b) { return b ? "on" : "off"; };
   std::string s;
   for (const auto& g : o.given) {
-    std::string item = g;
+    // Each option with its value; appended piecewise (GCC 12 reports false -Wrestrict
+    // overlaps for `" " + std::string` here).
+    std::string value;
     if (g == "-o")
-      item += " " + v3(o.offset);
+      value = v3(o.offset);
     else if (g == "-s")
-      item += " " + v3(o.scale);
+      value = v3(o.scale);
     else if (g == "-t")
-      item += " " + v3(o.turbulence);
+      value = v3(o.turbulence);
     else if (g == "-mm")
-      item += fmt::format(" {:g} {:g}", o.mmBase, o.mmGain);
+      value = fmt::format("{:g} {:g}", o.mmBase, o.mmGain);
     else if (g == "-bm")
-      item += fmt::format(" {:g}", o.bumpMultiplier);
+      value = fmt::format("{:g}", o.bumpMultiplier);
     else if (g == "-boost")
-      item += fmt::format(" {:g}", o.boost);
+      value = fmt::format("{:g}", o.boost);
     else if (g == "-clamp")
-      item += std::string(" ") + onOff(o.clamp);
+      value = onOff(o.clamp);
     else if (g == "-blendu")
-      item += std::string(" ") + onOff(o.blendu);
+      value = onOff(o.blendu);
     else if (g == "-blendv")
-      item += std::string(" ") + onOff(o.blendv);
+      value = onOff(o.blendv);
     else if (g == "-cc")
-      item += std::string(" ") + onOff(o.colorCorrection);
+      value = onOff(o.colorCorrection);
     else if (g == "-imfchan" && o.imfchan)
-      item += std::string(" ") + o.imfchan;
+      value = std::string(1, o.imfchan);
     else if (g == "-texres")
-      item += fmt::format(" {}", o.texres);
+      value = fmt::format("{}", o.texres);
     else if (g == "-type")
-      item += " " + o.type;
+      value = o.type;
     else if (g == "-colorspace")
-      item += " " + o.colorspace;
-    s += (s.empty() ? "" : " ") + item;
+      value = o.colorspace;
+    s += fmt::format("{}{}{}{}", s.empty() ? "" : " ", g, value.empty() ? "" : " ", value);
   }
   return s.empty() ? "defaults" : s;
 }
 
-void printTexture(std::ostream& out, const char* slot, const std::optional<TextureMap>& map,
-                  const SceneTextures* textures) {
-  if (!map) return;
-  if (map->resolvedPath.empty()) {
-    out << fmt::format("      {} {} -> (not found)\n", slot, map->file);
-    return;
-  }
-  // Find its registration to report the colour space and the cached .tx.
-  const TextureInfo* info = nullptr;
-  if (textures)
+Json vec3(const Vec3f& v) {
+  Json a = Json::array();
+  for (int k = 0; k < 3; ++k) a.push(double(v[k]));
+  return a;
+}
+
+Json textureJson(const char* slot, const TextureMap& map, const SceneTextures* textures) {
+  Json t = Json::object();
+  t["slot"] = slot;
+  t["file"] = map.file;
+  t["resolved"] = map.resolvedPath.empty() ? Json() : Json(map.resolvedPath);
+  t["options"] = optionsText(map.options);
+  // Its registration tells the colour space and the cached .tx.
+  if (textures && !map.resolvedPath.empty())
     for (size_t i = 0; i < textures->textures().size(); ++i) {
       const TextureInfo& ti = textures->textures().info(int(i));
-      if (ti.resolvedPath == map->resolvedPath && ti.keyword == map->keyword) info = &ti;
+      if (ti.resolvedPath != map.resolvedPath || ti.keyword != map.keyword) continue;
+      t["width"] = ti.width;
+      t["height"] = ti.height;
+      t["channels"] = ti.channels;
+      t["colorspace"] = ti.colorspace.empty() ? std::string("raw (data)") : ti.colorspace;
+      if (ti.imfchan) t["channel"] = std::string(1, ti.imfchan);
+      t["cached"] = ti.txPath;
     }
-  out << fmt::format("      {} {} -> {}\n", slot, map->file, map->resolvedPath);
-  if (info) {
+  return t;
+}
+
+void printTexture(std::ostream& out, const Json& t) {
+  const Json* resolved = t.find("resolved");
+  if (resolved->isNull()) {
+    out << fmt::format("      {} {} -> (not found)\n", t.find("slot")->string(),
+                       t.find("file")->string());
+    return;
+  }
+  out << fmt::format("      {} {} -> {}\n", t.find("slot")->string(), t.find("file")->string(),
+                     resolved->string());
+  if (const Json* cached = t.find("cached")) {
+    const Json* channel = t.find("channel");
     out << fmt::format(
-        "          {}x{}, {} channels, colour space {}{}, options: {}\n", info->width, info->height,
-        info->channels, info->colorspace.empty() ? "raw (data)" : info->colorspace,
-        info->imfchan ? fmt::format(", channel {}", info->imfchan) : "", optionsText(map->options));
-    out << fmt::format("          cached as {}\n", info->txPath);
+        "          {}x{}, {} channels, colour space {}{}, options: {}\n", t.find("width")->number(),
+        t.find("height")->number(), t.find("channels")->number(), t.find("colorspace")->string(),
+        channel ? ", channel " + channel->string() : "", t.find("options")->string());
+    out << fmt::format("          cached as {}\n", cached->string());
   } else {
-    out << fmt::format("          options: {} (not loaded)\n", optionsText(map->options));
+    out << fmt::format("          options: {} (not loaded)\n", t.find("options")->string());
   }
 }
 
@@ -85,11 +111,356 @@ bool anyTextureMap(const Model& model) {
   return any;
 }
 
+Json lightJson(const LightDesc& l) {
+  Json j = Json::object();
+  j["type"] = lightTypeName(l.type);
+  j["color"] = vec3(l.color);
+  j["intensity"] = double(l.intensity);
+  switch (l.type) {
+    case LightType::Point:
+      j["position"] = vec3(l.position);
+      break;
+    case LightType::Spot:
+      j["position"] = vec3(l.position);
+      j["direction"] = vec3(l.direction);
+      j["cone_angle"] = double(l.coneAngle);
+      j["cone_falloff"] = double(l.coneFalloff);
+      break;
+    case LightType::Directional:
+      j["direction"] = vec3(l.direction);
+      break;
+    case LightType::Sphere:
+      j["position"] = vec3(l.position);
+      j["radius"] = double(l.radius);
+      break;
+    case LightType::Quad:
+      j["corner"] = vec3(l.corner);
+      j["edge1"] = vec3(l.edge1);
+      j["edge2"] = vec3(l.edge2);
+      j["two_sided"] = l.twoSided;
+      break;
+  }
+  return j;
+}
+
+std::string lightText(const Json& l) {
+  std::string s = l.find("type")->string();
+  for (const auto& [key, value] : l.members()) {
+    if (key == "type") continue;
+    if (value.isArray()) {
+      const auto& v = value.items();
+      s += fmt::format(" {} ({:.4g}, {:.4g}, {:.4g})", key, v[0].number(), v[1].number(),
+                       v[2].number());
+    } else if (value.type() == Json::Type::Bool) {
+      s += fmt::format(" {} {}", key, value.boolean() ? "yes" : "no");
+    } else {
+      s += fmt::format(" {} {:.4g}", key, value.number());
+    }
+  }
+  return s;
+}
+
+// The whole report as data: `illum info --json` prints it, and the text form is printed from it,
+// so the two cannot disagree (docs/info-schema.json describes it).
+Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
+                const Diagnostics& diagnostics) {
+  const Model& model = scene.model;
+  const ObjData& obj = model.obj;
+  const SceneDescription& d = scene.description;
+  Json r = Json::object();
+  r["illum"] = ILLUM_VERSION;
+  r["scene_file"] = d.sceneFile.empty() ? Json() : Json(d.sceneFile.string());
+
+  Json o = Json::object();
+  o["path"] = model.objPath.string();
+  o["vertices"] = uint64_t(obj.positions.size());
+  o["texcoords"] = uint64_t(obj.texcoords.size());
+  o["normals"] = uint64_t(obj.normals.size());
+  o["parameter_vertices"] = uint64_t(obj.paramVertices.size());
+  o["vertex_colors"] = !obj.vertexColors.empty();
+  o["faces"] = uint64_t(model.faceCount);
+  o["triangles"] = uint64_t(model.triangleCount);
+  o["lines"] = uint64_t(obj.lines.size());
+  o["points"] = uint64_t(obj.points.size());
+  if (model.bounds.empty()) {
+    o["bounds"] = Json();
+  } else {
+    Json b = Json::object();
+    b["min"] = vec3(model.bounds.lo);
+    b["max"] = vec3(model.bounds.hi);
+    o["bounds"] = b;
+  }
+  Json groups = Json::array();
+  for (const auto& set : obj.groupSets) {
+    Json names = Json::array();
+    for (const auto& n : set) names.push(n);
+    groups.push(names);
+  }
+  o["group_sets"] = groups;
+  Json objects = Json::array();
+  for (const auto& n : obj.objectNames) objects.push(n);
+  o["objects"] = objects;
+  Json libs = Json::array();
+  for (const auto& lib : obj.materialLibraries) {
+    Json l = Json::object();
+    l["name"] = lib.name;
+    l["line"] = uint64_t(lib.loc.line);
+    l["path"] = Json();
+    for (const auto& loaded : model.libraries)
+      if (std::filesystem::path(loaded.path).filename() ==
+          std::filesystem::path(lib.name).filename())
+        l["path"] = loaded.path;
+    libs.push(l);
+  }
+  o["mtllibs"] = libs;
+  std::map<std::string, std::vector<uint32_t>> byKeyword;
+  for (const auto& st : obj.unrenderedStatements) byKeyword[st.keyword].push_back(st.loc.line);
+  Json unrendered = Json::array();
+  for (const auto& [kw, lines] : byKeyword) {
+    Json u = Json::object();
+    u["keyword"] = kw;
+    u["count"] = uint64_t(lines.size());
+    Json ls = Json::array();
+    for (uint32_t line : lines) ls.push(line);
+    u["lines"] = ls;
+    unrendered.push(u);
+  }
+  o["not_rendered"] = unrendered;
+  r["obj"] = o;
+
+  r["policy"] = policyName(scene.policy);
+  Json materials = Json::array();
+  const std::vector<size_t>& triangles = model.trianglesPerMaterial;
+  for (size_t i = 0; i < model.materials.size(); ++i) {
+    // The default material is listed only when some face uses it.
+    if (i == 0 && (i >= triangles.size() || triangles[i] == 0)) continue;
+    const MtlMaterial& m = model.materials[i];
+    const MaterialInterpretation& interp = scene.interpretations[i];
+    Json j = Json::object();
+    j["index"] = uint64_t(i);
+    j["name"] = m.name;
+    const std::string src = libraryPathOf(model, m);
+    j["file"] = src.empty() ? Json() : Json(src);
+    j["line"] = src.empty() ? Json() : Json(uint64_t(m.loc.line));
+    j["triangles"] = uint64_t(i < triangles.size() ? triangles[i] : 0);
+    j["illum"] = m.illum ? Json(double(*m.illum)) : Json();
+    j["interpretation"] = interp.summary;
+    Json notes = Json::array(), warnings = Json::array();
+    for (const auto& n : interp.notes) notes.push(n);
+    for (const auto& w : interp.warnings) warnings.push(w);
+    j["notes"] = notes;
+    j["warnings"] = warnings;
+    Json maps = Json::array();
+    auto add = [&](const char* slot, const std::optional<TextureMap>& map) {
+      if (map) maps.push(textureJson(slot, *map, scene.textures.get()));
+    };
+    add("map_Ka", m.map_Ka);
+    add("map_Kd", m.map_Kd);
+    add("map_Ks", m.map_Ks);
+    add("map_Ke", m.map_Ke);
+    add("map_Ns", m.map_Ns);
+    add("map_d", m.map_d);
+    add("decal", m.decal);
+    add("disp", m.disp);
+    add("bump", m.bump);
+    add("norm", m.norm);
+    add("refl -type sphere", m.reflSphere);
+    static const char* kFaces[6] = {"refl -type cube_top",   "refl -type cube_bottom",
+                                    "refl -type cube_front", "refl -type cube_back",
+                                    "refl -type cube_left",  "refl -type cube_right"};
+    for (size_t f = 0; f < 6; ++f) add(kFaces[f], m.reflCube[f]);
+    add("map_Pr", m.map_Pr);
+    add("map_Pm", m.map_Pm);
+    j["maps"] = maps;
+    Json kept = Json::array();
+    for (const auto& st : m.otherStatements) kept.push(st.keyword);
+    j["kept_not_shaded"] = kept;
+    materials.push(j);
+  }
+  r["materials"] = materials;
+
+  const ScenePlan& plan = scene.plan;
+  const RenderDesc& rd = d.render;
+  Json render = Json::object();
+  render["width"] = rd.width;
+  render["height"] = rd.height;
+  render["spp"] = rd.spp;
+  render["max_depth"] = rd.maxDepth;
+  render["seed"] = uint64_t(rd.seed);
+  render["threads"] = rd.threads;
+  render["sampler"] = rd.sampler;
+  render["policy"] = rd.policy;
+  render["ambient"] = vec3(rd.ambient);
+  r["render"] = render;
+
+  const Camera& c = plan.camera;
+  Json cam = Json::object();
+  cam["type"] = c.orthographic ? "orthographic" : "perspective";
+  cam["auto"] = !d.camera.from;
+  cam["position"] = vec3(c.origin);
+  cam["target"] = vec3(d.camera.to           ? *d.camera.to
+                       : plan.framed.empty() ? Vec3f(0.0f)
+                                             : plan.framed.center());
+  cam["direction"] = vec3(c.forward);
+  cam["up"] = vec3(c.up);
+  if (c.orthographic)
+    cam["height"] = double(2 * c.halfHeight);
+  else
+    cam["fov"] = double(d.camera.fov);
+  cam["why"] = plan.cameraWhy;
+  r["camera"] = cam;
+
+  const LightCensus& census = plan.census;
+  Json lights = Json::object();
+  lights["count"] = uint64_t(census.count());
+  lights["emissive_triangles"] = uint64_t(census.emissiveTriangles);
+  Json list = Json::array();
+  for (const LightDesc& l : plan.lights) list.push(lightJson(l));
+  lights["lights"] = list;
+  lights["studio"] = plan.studio;
+  lights["summary"] = census.text();
+  r["lights"] = lights;
+  Json env = Json::object();
+  const EnvironmentPlan& e = plan.environment;
+  env["kind"] = e.kind == EnvironmentPlan::Kind::Map       ? "map"
+                : e.kind == EnvironmentPlan::Kind::Uniform ? "uniform"
+                                                           : "none";
+  if (e.kind == EnvironmentPlan::Kind::Uniform) env["radiance"] = vec3(e.radiance);
+  if (e.kind == EnvironmentPlan::Kind::Map) {
+    env["map"] = d.environment.map.string();
+    env["intensity"] = double(d.environment.intensity);
+    env["rotation"] = double(d.environment.rotation);
+  }
+  env["default"] = e.isDefault || plan.studio;
+  env["summary"] = e.summary;
+  r["environment"] = env;
+
+  Json out = Json::object();
+  out["file"] = outputs.output.string();
+  out["from"] = outputs.outputFrom;
+  out["preview"] = outputs.preview.empty() ? Json() : Json(outputs.preview.string());
+  Json aovs = Json::array();
+  for (const auto& a : d.output.aovs) aovs.push(a);
+  out["aovs"] = aovs;
+  r["outputs"] = out;
+
+  Json warnings = Json::array();
+  for (const Diagnostic& diag : diagnostics.all()) warnings.push(diagnosticEvent(diag));
+  r["warnings"] = warnings;
+  r["warning_count"] = uint64_t(diagnostics.warningCount());
+  return r;
+}
+
+std::string joined(const Json& array, const char* separator, size_t limit) {
+  std::string s;
+  for (size_t i = 0; i < array.items().size() && i < limit; ++i)
+    s += (i ? separator : "") + array.items()[i].string();
+  if (array.items().size() > limit) s += std::string(separator) + "...";
+  return s;
+}
+
+void printReport(std::ostream& out, const Json& r, const Diagnostics& diagnostics) {
+  auto num = [](const Json& j, const char* key) { return j.find(key)->number(); };
+  auto str = [](const Json& j, const char* key) { return j.find(key)->string(); };
+  auto v3 = [](const Json& j, const char* key) {
+    const auto& v = j.find(key)->items();
+    return fmt::format("({:.4g}, {:.4g}, {:.4g})", v[0].number(), v[1].number(), v[2].number());
+  };
+  out << fmt::format("illum {} info\n", str(r, "illum"));
+  if (!r.find("scene_file")->isNull()) out << fmt::format("scene file  {}\n", str(r, "scene_file"));
+  const Json& o = *r.find("obj");
+  out << fmt::format("obj         {}\n", str(o, "path"));
+  out << fmt::format("  vertices  {} v, {} vt, {} vn, {} vp{}\n", num(o, "vertices"),
+                     num(o, "texcoords"), num(o, "normals"), num(o, "parameter_vertices"),
+                     o.find("vertex_colors")->boolean() ? " (with vertex colours)" : "");
+  out << fmt::format("  elements  {} faces -> {} triangles, {} lines, {} point statements\n",
+                     num(o, "faces"), num(o, "triangles"), num(o, "lines"), num(o, "points"));
+  if (const Json& b = *o.find("bounds"); !b.isNull())
+    out << fmt::format("  bounds    {} - {}\n", v3(b, "min"), v3(b, "max"));
+  {
+    const Json& sets = *o.find("group_sets");
+    std::string groups;
+    for (size_t i = 0; i < sets.items().size(); ++i) {
+      if (i == 12) {
+        groups += " ...";
+        break;
+      }
+      groups += (groups.empty() ? "{" : ", {") + joined(sets.items()[i], " ", size_t(-1)) + "}";
+    }
+    out << fmt::format("  groups    {} sets: {}\n", sets.items().size(), groups);
+    const Json& objects = *o.find("objects");
+    if (!objects.items().empty())
+      out << fmt::format("  objects   {}: {}\n", objects.items().size(), joined(objects, ", ", 12));
+  }
+  for (const Json& lib : o.find("mtllibs")->items())
+    out << fmt::format("  mtllib    {} (line {}) -> {}\n", str(lib, "name"), num(lib, "line"),
+                       lib.find("path")->isNull() ? "(not loaded)" : str(lib, "path"));
+  if (const Json& u = *o.find("not_rendered"); !u.items().empty()) {
+    out << "  not rendered (kept):\n";
+    for (const Json& k : u.items()) {
+      const auto& lines = k.find("lines")->items();
+      std::string where;
+      for (size_t i = 0; i < lines.size() && i < 8; ++i)
+        where += fmt::format("{}{}", i ? ", " : "", lines[i].number());
+      out << fmt::format("    {:<10} x{} (line {}{})\n", str(k, "keyword"), num(k, "count"), where,
+                         lines.size() > 8 ? ", ..." : "");
+    }
+  }
+
+  const Json& materials = *r.find("materials");
+  out << fmt::format("materials   {} (policy '{}')\n", materials.items().size(), str(r, "policy"));
+  for (const Json& m : materials.items()) {
+    const Json& file = *m.find("file");
+    out << fmt::format("  [{}] {}{}  ({} triangles)\n", num(m, "index"), str(m, "name"),
+                       file.isNull() ? "" : fmt::format("  {}:{}", file.string(), num(m, "line")),
+                       num(m, "triangles"));
+    const Json& illum = *m.find("illum");
+    out << fmt::format("      illum {} -> {}\n",
+                       illum.isNull() ? std::string("(none)") : fmt::format("{}", illum.number()),
+                       str(m, "interpretation"));
+    for (const Json& n : m.find("notes")->items()) out << "      note: " << n.string() << '\n';
+    for (const Json& w : m.find("warnings")->items())
+      out << "      warning: " << w.string() << '\n';
+    for (const Json& t : m.find("maps")->items()) printTexture(out, t);
+    if (const Json& kept = *m.find("kept_not_shaded"); !kept.items().empty())
+      out << "      kept, not shaded: " << joined(kept, " ", size_t(-1)) << '\n';
+  }
+
+  const Json& cam = *r.find("camera");
+  out << fmt::format("camera      {} from {} to {}, up {}, {}\n", str(cam, "type"),
+                     v3(cam, "position"), v3(cam, "target"), v3(cam, "up"),
+                     cam.find("fov") ? fmt::format("fov {:g} deg", num(cam, "fov"))
+                                     : fmt::format("height {:.4g}", num(cam, "height")));
+  out << fmt::format("            {}\n", str(cam, "why"));
+  const Json& rd = *r.find("render");
+  out << fmt::format(
+      "render      {}x{}, {} spp, max depth {}, seed {}, sampler {}, threads {}\n",
+      num(rd, "width"), num(rd, "height"), num(rd, "spp"), num(rd, "max_depth"), num(rd, "seed"),
+      str(rd, "sampler"),
+      num(rd, "threads") == 0 ? std::string("all cores") : fmt::format("{}", num(rd, "threads")));
+  const Json& lights = *r.find("lights");
+  out << fmt::format("lights      {}\n", str(lights, "summary"));
+  for (const Json& l : lights.find("lights")->items()) out << "  " << lightText(l) << '\n';
+  const Json& outputs = *r.find("outputs");
+  const Json& preview = *outputs.find("preview");
+  out << fmt::format("output      {} ({}){}{}\n", str(outputs, "file"), str(outputs, "from"),
+                     preview.isNull() ? "" : ", preview " + preview.string(),
+                     outputs.find("aovs")->items().empty()
+                         ? ""
+                         : ", AOVs " + joined(*outputs.find("aovs"), ",", size_t(-1)));
+  out << fmt::format("warnings    {}\n", diagnostics.warningCount());
+  diagnostics.print(out);
+}
+
 }  // namespace
 
 int runInfo(const InfoOptions& opt) {
   PreparedScene scene;
   if (int rc = describeScene(opt.scene, opt.sets, scene.description)) return rc;
+  if (opt.noPreview && !opt.preview.empty()) {
+    std::cerr << "illum: error: --preview and --no-preview contradict each other\n";
+    return kExitUsage;
+  }
   Diagnostics diagnostics;
   LoadOptions load;
   for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
@@ -103,129 +474,29 @@ int runInfo(const InfoOptions& opt) {
     load.allowedRoots = sceneReadRoots(scene.description, opt.searchPaths);
   }
   try {
-    // info reports counts and bounds: the OBJ's faces are counted, no mesh is built. Texture
-    // maps need the mesh (their checks look at each triangle's vt; `disp` displaces it), so a
-    // model with any map is loaded again in full.
-    load.buildMesh = false;
+    // Counts and bounds need no mesh: the OBJ's faces are only counted when that is all there
+    // is to report. The auto camera and the studio look at the faces' normals, and texture
+    // maps need the mesh (their checks look at each triangle's vt; `disp` displaces it), so
+    // such a model is loaded in full.
+    const bool needMesh = !scene.description.camera.from || scene.description.sceneFile.empty();
+    load.buildMesh = needMesh;
     loadPreparedScene(scene, load, diagnostics);
-    if (anyTextureMap(scene.model)) {
+    if (!needMesh && anyTextureMap(scene.model)) {
       diagnostics = Diagnostics();
       load.buildMesh = true;
       loadPreparedScene(scene, load, diagnostics);
     }
-    loadTextures(scene, diagnostics);
+    planRender(scene, diagnostics, false);
   } catch (const LoadError& e) {
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitLoad;
   }
-  const Model& model = scene.model;
-  const ObjData& obj = model.obj;
-  std::ostream& out = std::cout;
-
-  out << fmt::format("illum {} info\n", ILLUM_VERSION);
-  if (!scene.description.sceneFile.empty())
-    out << fmt::format("scene file  {}\n", scene.description.sceneFile.string());
-  out << fmt::format("obj         {}\n", model.objPath.string());
-  out << fmt::format("  vertices  {} v, {} vt, {} vn, {} vp{}\n", obj.positions.size(),
-                     obj.texcoords.size(), obj.normals.size(), obj.paramVertices.size(),
-                     obj.vertexColors.empty() ? "" : " (with vertex colours)");
-  out << fmt::format("  elements  {} faces -> {} triangles, {} lines, {} point statements\n",
-                     model.faceCount, model.triangleCount, obj.lines.size(), obj.points.size());
-  if (!model.bounds.empty())
-    out << fmt::format("  bounds    ({:.4g}, {:.4g}, {:.4g}) - ({:.4g}, {:.4g}, {:.4g})\n",
-                       model.bounds.lo.x, model.bounds.lo.y, model.bounds.lo.z, model.bounds.hi.x,
-                       model.bounds.hi.y, model.bounds.hi.z);
-  {
-    std::string groups;
-    size_t shown = 0;
-    for (const auto& set : obj.groupSets) {
-      if (shown++ == 12) {
-        groups += " ...";
-        break;
-      }
-      std::string names;
-      for (const auto& n : set) names += (names.empty() ? "" : " ") + n;
-      groups += (groups.empty() ? "" : ", ") + ("{" + names + "}");
-    }
-    out << fmt::format("  groups    {} sets: {}\n", obj.groupSets.size(), groups);
-    if (!obj.objectNames.empty()) {
-      std::string names;
-      for (size_t i = 0; i < obj.objectNames.size() && i < 12; ++i)
-        names += (i ? ", " : "") + obj.objectNames[i];
-      out << fmt::format("  objects   {}: {}{}\n", obj.objectNames.size(), names,
-                         obj.objectNames.size() > 12 ? " ..." : "");
-    }
-  }
-  for (const auto& lib : obj.materialLibraries) {
-    bool loaded = false;
-    std::string path;
-    for (const auto& l : model.libraries)
-      if (std::filesystem::path(l.path).filename() == std::filesystem::path(lib.name).filename()) {
-        loaded = true;
-        path = l.path;
-      }
-    out << fmt::format("  mtllib    {} (line {}) -> {}\n", lib.name, lib.loc.line,
-                       loaded ? path : "(not loaded)");
-  }
-  if (!obj.unrenderedStatements.empty()) {
-    std::map<std::string, std::vector<uint32_t>> byKeyword;
-    for (const auto& st : obj.unrenderedStatements) byKeyword[st.keyword].push_back(st.loc.line);
-    out << "  not rendered (kept):\n";
-    for (const auto& [kw, lines] : byKeyword) {
-      std::string where;
-      for (size_t i = 0; i < lines.size() && i < 8; ++i)
-        where += (i ? ", " : "") + std::to_string(lines[i]);
-      out << fmt::format("    {:<10} x{} (line {}{})\n", kw, lines.size(), where,
-                         lines.size() > 8 ? ", ..." : "");
-    }
-  }
-
-  out << fmt::format("materials   {} (policy '{}')\n", model.materials.size(),
-                     policyName(scene.policy));
-  const std::vector<size_t>& triangles = model.trianglesPerMaterial;
-  for (size_t i = 0; i < model.materials.size(); ++i) {
-    const MtlMaterial& m = model.materials[i];
-    const MaterialInterpretation& interp = scene.interpretations[i];
-    std::string src = libraryPathOf(model, m);
-    out << fmt::format("  [{}] {}{}  ({} triangles)\n", i, m.name,
-                       src.empty() ? "" : fmt::format("  {}:{}", src, m.loc.line), triangles[i]);
-    out << fmt::format("      illum {} -> {}\n",
-                       m.illum ? fmt::format("{:g}", *m.illum) : std::string("(none)"),
-                       interp.summary);
-    for (const auto& n : interp.notes) out << "      note: " << n << '\n';
-    for (const auto& w : interp.warnings) out << "      warning: " << w << '\n';
-    printTexture(out, "map_Ka", m.map_Ka, scene.textures.get());
-    printTexture(out, "map_Kd", m.map_Kd, scene.textures.get());
-    printTexture(out, "map_Ks", m.map_Ks, scene.textures.get());
-    printTexture(out, "map_Ke", m.map_Ke, scene.textures.get());
-    printTexture(out, "map_Ns", m.map_Ns, scene.textures.get());
-    printTexture(out, "map_d", m.map_d, scene.textures.get());
-    printTexture(out, "decal", m.decal, scene.textures.get());
-    printTexture(out, "disp", m.disp, scene.textures.get());
-    printTexture(out, "bump", m.bump, scene.textures.get());
-    printTexture(out, "norm", m.norm, scene.textures.get());
-    printTexture(out, "refl -type sphere", m.reflSphere, scene.textures.get());
-    static const char* kFaces[6] = {"refl -type cube_top",   "refl -type cube_bottom",
-                                    "refl -type cube_front", "refl -type cube_back",
-                                    "refl -type cube_left",  "refl -type cube_right"};
-    for (size_t f = 0; f < 6; ++f)
-      printTexture(out, kFaces[f], m.reflCube[f], scene.textures.get());
-    printTexture(out, "map_Pr", m.map_Pr, scene.textures.get());
-    printTexture(out, "map_Pm", m.map_Pm, scene.textures.get());
-    if (!m.otherStatements.empty()) {
-      std::string kws;
-      for (const auto& st : m.otherStatements) kws += " " + st.keyword;
-      out << "      kept, not shaded:" << kws << '\n';
-    }
-  }
-  size_t emissive = 0;
-  for (size_t i = 0; i < model.materials.size(); ++i)
-    if (scene.interpretations[i].params.emissive()) emissive += triangles[i];
-  out << fmt::format("lights      {} emissive triangles, {} scene-file lights\n", emissive,
-                     scene.description.lights.size());
-  auto all = diagnostics.all();
-  out << fmt::format("warnings    {}\n", diagnostics.warningCount());
-  diagnostics.print(out);
+  const OutputPlan outputs = planOutputs(opt.output, opt.preview, opt.noPreview, scene.description);
+  const Json report = infoReport(scene, outputs, diagnostics);
+  if (opt.json)
+    std::cout << report.dump();
+  else
+    printReport(std::cout, report, diagnostics);
   if (opt.strict && diagnostics.warningCount() > 0) return kExitLoad;
   return kExitOk;
 }

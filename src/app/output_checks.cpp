@@ -5,10 +5,34 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 
+#include "scene/scene_description.h"
+
 namespace illum {
+
+OutputPlan planOutputs(const std::string& outputOpt, const std::string& previewOpt, bool noPreview,
+                       const SceneDescription& d) {
+  OutputPlan plan;
+  plan.output = !outputOpt.empty() ? std::filesystem::path(outputOpt)
+                : !d.output.file.empty()
+                    ? d.output.file
+                    : std::filesystem::path(d.objPath.stem().string() + ".exr");
+  plan.outputFrom = !outputOpt.empty() ? "-o" : !d.output.file.empty() ? "output.file" : "default";
+  plan.preview = !previewOpt.empty() ? std::filesystem::path(previewOpt) : d.output.preview;
+  if (previewOpt.empty() && !outputOpt.empty() && !d.output.preview.empty())
+    plan.preview = std::filesystem::path(outputOpt).replace_extension(d.output.preview.extension());
+  std::string extension = plan.output.extension().string();
+  for (char& c : extension) c = char(std::tolower((unsigned char)c));
+  plan.exrOutput = extension == ".exr";
+  plan.displayOutput = extension == ".png" || extension == ".jpg" || extension == ".jpeg" ||
+                       extension == ".tif" || extension == ".tiff";
+  if (plan.displayOutput && previewOpt.empty()) plan.preview.clear();
+  if (noPreview) plan.preview.clear();
+  return plan;
+}
 
 namespace fs = std::filesystem;
 

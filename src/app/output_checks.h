@@ -7,6 +7,22 @@
 
 namespace illum {
 
+struct SceneDescription;
+
+// The files a render writes, from -o, --preview, --no-preview and the scene's [output].
+struct OutputPlan {
+  std::filesystem::path output;   // -o, else output.file, else "<obj stem>.exr"
+  std::filesystem::path preview;  // "" = none
+  bool displayOutput = false;     // -o is a PNG, JPEG or TIFF (display-referred, OCIO view)
+  bool exrOutput = true;          // -o is an EXR
+  std::string outputFrom;         // "-o", "output.file", "default"
+};
+// -o names the format; --preview wins over output.preview, which moves next to -o's file (same
+// name as the EXR, the preview's extension) when -o redirects the output; a display-referred
+// -o is the preview already; --no-preview drops any.
+OutputPlan planOutputs(const std::string& output, const std::string& preview, bool noPreview,
+                       const SceneDescription& scene);
+
 // Why `path` cannot be written by the atomic writer (a temporary file in its directory, then a
 // rename, missing directories created), or "" when it can. Probes by creating and removing a
 // temporary file in the nearest existing directory.

@@ -4,7 +4,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+
+#include "app/json_stderr.h"
 
 namespace illum {
 
@@ -101,14 +104,18 @@ void ProgressReporter::print(bool final) {
       std::fflush(stderr);
       break;
     }
-    case ProgressMode::Json:
-      std::fprintf(stderr,
-                   "{\"event\":\"progress\",\"fraction\":%.4f,\"samples\":%llu,\"total\":%llu,"
-                   "\"elapsed\":%.3f,\"eta\":%.3f,\"samples_per_second\":%.0f}\n",
-                   fraction, (unsigned long long)done, (unsigned long long)total_, elapsed, eta,
-                   rate);
-      std::fflush(stderr);
+    case ProgressMode::Json: {
+      Json e = Json::object();
+      e["event"] = "progress";
+      e["fraction"] = std::round(fraction * 1e4) / 1e4;
+      e["samples"] = uint64_t(done);
+      e["total"] = uint64_t(total_);
+      e["elapsed"] = std::round(elapsed * 1e3) / 1e3;
+      e["eta"] = std::round(eta * 1e3) / 1e3;
+      e["samples_per_second"] = std::round(rate);
+      emitEvent(e);
       break;
+    }
     default:
       break;
   }

@@ -11,6 +11,7 @@
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/host_name.h"
+#include "app/json_stderr.h"
 #include "app/output_checks.h"
 #include "app/read_roots.h"
 #include "app/render_parts.h"
@@ -108,31 +109,13 @@ int runRender(const RenderOptions& opt) {
   if (int rc = describeScene(opt.scene, opt.sets, scene.description)) return rc;
   SceneDescription& d = scene.description;
 
-  std::filesystem::path output = !opt.output.empty() ? std::filesystem::path(opt.output)
-                                 : !d.output.file.empty()
-                                     ? d.output.file
-                                     : std::filesystem::path(d.objPath.stem().string() + ".exr");
-  // --preview wins; else the scene's output.preview, moved next to -o's file (same name as the
-  // EXR, the preview's extension) when -o redirected the output.
-  std::filesystem::path preview =
-      !opt.preview.empty() ? std::filesystem::path(opt.preview) : d.output.preview;
-  if (opt.preview.empty() && !opt.output.empty() && !d.output.preview.empty())
-    preview = std::filesystem::path(opt.output).replace_extension(d.output.preview.extension());
-  // -o names the format: EXR (scene-linear float), or a display-referred 8-bit image through
-  // the OCIO view, like --preview; anything else is refused before any work.
-  std::string extension = output.extension().string();
-  for (char& c : extension) c = char(std::tolower((unsigned char)c));
-  const bool displayOutput = extension == ".png" || extension == ".jpg" || extension == ".jpeg" ||
-                             extension == ".tif" || extension == ".tiff";
-  // A display-referred -o is the preview already.
-  if (displayOutput && opt.preview.empty()) preview.clear();
-  if (opt.noPreview) {
-    if (!opt.preview.empty()) {
-      std::cerr << "illum: error: --preview and --no-preview contradict each other\n";
-      return kExitUsage;
-    }
-    preview.clear();
+  if (opt.noPreview && !opt.preview.empty()) {
+    std::cerr << "illum: error: --preview and --no-preview contradict each other\n";
+    return kExitUsage;
   }
+  const OutputPlan outputs = planOutputs(opt.output, opt.preview, opt.noPreview, d);
+  const std::filesystem::path output = outputs.output, preview = outputs.preview;
+  const bool displayOutput = outputs.displayOutput;
   // Outputs a scene file names stay inside its folder or the current directory (SECURITY).
   if (!opt.allowOutside && !d.sceneFile.empty()) {
     const auto sceneDir = d.sceneFile.parent_path();
@@ -152,7 +135,7 @@ int runRender(const RenderOptions& opt) {
       std::cerr << "illum: error: " << problem << '\n';
       return kExitWrite;
     }
-  if (extension != ".exr" && !displayOutput) {
+  if (!outputs.exrOutput && !displayOutput) {
     std::cerr << fmt::format(
         "illum: error: cannot write '{}': -o takes .exr (scene-linear float) or .png, .jpg, "
         ".tif (display-referred, through the OCIO view); for Radiance .hdr or float TIFF, "
@@ -200,27 +183,27 @@ int runRender(const RenderOptions& opt) {
     else
       loadPreparedScene(scene, load, diagnostics);
   } catch (const LoadError& e) {
-    diagnostics.print(std::cerr);
+    printDiagnostics(diagnostics);
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitLoad;
   }
   if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty()) {
-    diagnostics.print(std::cerr);
+    printDiagnostics(diagnostics);
     std::cerr << "illum: error: " << empty << '\n';
     return kExitLoad;
   }
   try {
     if (!scene.lookdev) buildRender(scene, diagnostics);
   } catch (const LoadError& e) {
-    diagnostics.print(std::cerr);
+    printDiagnostics(diagnostics);
     std::cerr << "illum: error: " << e.what() << '\n';
     return kExitLoad;
   } catch (const std::exception& e) {
-    diagnostics.print(std::cerr);
+    printDiagnostics(diagnostics);
     std::cerr << "illum: error: cannot build the scene: " << e.what() << '\n';
     return kExitRender;
   }
-  diagnostics.print(std::cerr);
+  printDiagnostics(diagnostics);
   const size_t loadWarnings = diagnostics.warningCount();
   const size_t loadDiagnostics = diagnostics.all().size();
   if (opt.strict && loadWarnings > 0) {
@@ -233,7 +216,47 @@ int runRender(const RenderOptions& opt) {
   const PixelRegion region = settings.fullRegion();
   const bool part = !settings.region.empty() || !opt.samples.empty();
   const int total = settings.spp - int(settings.sampleBegin);  // samples per pixel to take
-  if (!opt.quiet) {
+  const std::string lightsText = scene.lookdev
+                                     ? fmt::format("{} lights", scene.render().lights.size())
+                                     : scene.plan.census.text();
+  const TextureList* textureList = scene.textures ? &scene.textures->textures() : nullptr;
+  const std::string texturesText =
+      textureList && textureList->size()
+          ? fmt::format(", textures {:.2f} s ({} maps: {} converted, {} from the cache)",
+                        scene.textureSeconds, textureList->size(), textureList->cacheConversions(),
+                        textureList->cacheReuses())
+          : std::string();
+  if (!opt.quiet && jsonStderr()) {
+    Json e = Json::object();
+    e["event"] = "start";
+    e["version"] = ILLUM_VERSION;
+    e["triangles"] = uint64_t(scene.model.mesh.triangleCount());
+    e["materials"] = uint64_t(scene.model.materials.size());
+    e["lights"] =
+        uint64_t(scene.lookdev ? scene.render().lights.size() : scene.plan.census.count());
+    e["lights_text"] = lightsText;
+    e["width"] = r.width;
+    e["height"] = r.height;
+    if (!settings.region.empty()) {
+      Json reg = Json::array();
+      for (int v : {region.x0, region.y0, region.x1, region.y1}) reg.push(v);
+      e["region"] = reg;
+    }
+    e["sample_begin"] = uint64_t(settings.sampleBegin);
+    e["spp"] = total;
+    e["max_depth"] = r.maxDepth;
+    e["seed"] = uint64_t(r.seed);
+    e["load_seconds"] = scene.loadSeconds;
+    e["texture_seconds"] = scene.textureSeconds;
+    if (textureList) {
+      e["texture_maps"] = uint64_t(textureList->size());
+      e["textures_converted"] = uint64_t(textureList->cacheConversions());
+      e["textures_cached"] = uint64_t(textureList->cacheReuses());
+    }
+    e["build_seconds"] = scene.buildSeconds;
+    if (!d.camera.from) e["camera"] = scene.plan.cameraWhy;
+    emitEvent(e);
+  } else if (!opt.quiet) {
     std::string parts;
     if (!settings.region.empty())
       parts +=
@@ -241,19 +264,15 @@ int runRender(const RenderOptions& opt) {
     if (!opt.samples.empty())
       parts += fmt::format(", samples [{}, {})", settings.sampleBegin, settings.spp);
     std::cerr << fmt::format(
-        "illum {}: {} triangles, {} materials, {} lights; {}x{}{}, {} spp, max depth {}, seed {}; "
-        "load {:.2f} s, build {:.2f} s\n",
-        ILLUM_VERSION, scene.model.mesh.triangleCount(), scene.model.materials.size(),
-        scene.render().lights.size(), r.width, r.height, parts, total, r.maxDepth, r.seed,
-        scene.loadSeconds, scene.buildSeconds);
+        "illum {}: {} triangles, {} materials, {}; {}x{}{}, {} spp, max depth {}, seed {}; "
+        "load {:.2f} s{}, build {:.2f} s\n",
+        ILLUM_VERSION, scene.model.mesh.triangleCount(), scene.model.materials.size(), lightsText,
+        r.width, r.height, parts, total, r.maxDepth, r.seed, scene.loadSeconds, texturesText,
+        scene.buildSeconds);
+    if (!d.camera.from && !scene.lookdev)
+      std::cerr << scene.plan.cameraWhy << " (--up, --view or [camera] change it)\n";
   }
 
-  if (!opt.quiet && !d.camera.from) {
-    const AutoView& v = scene.autoView;
-    std::cerr << fmt::format(
-        "auto camera: up {} ({}); {} view (--up, --view or [camera] change it)\n", axisName(v.up),
-        v.upReason, v.viewReason);
-  }
   Renderer renderer(scene.render(), settings);
   Film film = renderer.makeFilm();
   const CheckpointFields identity = renderIdentity(scene, settings);
@@ -482,8 +501,26 @@ int runRender(const RenderOptions& opt) {
 
   const bool keep = part || opt.keepCheckpoint || !stoppedBy.empty();
   if ((rc = writeOutputs(true, keep)) != kExitOk) return rc;
-  if (!opt.quiet) {
-    const double seconds = elapsed();
+  const double seconds = elapsed();
+  if (!opt.quiet && jsonStderr()) {
+    Json e = Json::object();
+    e["event"] = "summary";
+    Json files = Json::array();
+    files.push(output.string());
+    if (!preview.empty()) files.push(preview.string());
+    if (keep) files.push(checkpoint.string());
+    e["wrote"] = files;
+    e["render_seconds"] = seconds;
+    e["samples"] = samplesThisRun;
+    e["samples_per_second"] = seconds > 0 ? double(samplesThisRun) / seconds : 0.0;
+    e["threads"] = renderer.threads();
+    e["spp_min"] = uint64_t(film.minCount());
+    e["spp_max"] = uint64_t(film.maxCount());
+    e["spp_mean"] = double(film.totalSamples()) / double(film.pixels());
+    if (!stoppedBy.empty()) e["stopped_by"] = stoppedBy;
+    e["warnings"] = uint64_t(diagnostics.warningCount());
+    emitEvent(e);
+  } else if (!opt.quiet) {
     std::string limits;
     if (stoppedBy == "time-limit")
       limits = fmt::format("; time limit: stopped at {} of {} spp (resume with --resume)",
@@ -498,9 +535,7 @@ int runRender(const RenderOptions& opt) {
                              renderer.threads(), limits);
   }
   if (diagnostics.warningCount() > loadWarnings) {
-    auto all = diagnostics.all();
-    for (size_t i = loadDiagnostics; i < all.size(); ++i)
-      std::cerr << Diagnostics::format(all[i]) << '\n';
+    printDiagnostics(diagnostics, loadDiagnostics, size_t(-1));
     if (opt.strict) return kExitLoad;
   }
   return kExitOk;

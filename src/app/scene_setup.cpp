@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <map>
 
 #include "app/cli.h"
 #include "app/studio.h"
@@ -107,11 +108,130 @@ void loadTextures(PreparedScene& scene, Diagnostics& diagnostics) {
   scene.textureSeconds = secondsSince(t0);
 }
 
-void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
+std::string LightCensus::text() const {
+  std::vector<std::string> parts;
+  if (emissiveTriangles > 0)
+    parts.push_back(fmt::format("{} emissive triangle{}", emissiveTriangles,
+                                emissiveTriangles == 1 ? "" : "s"));
+  std::map<std::string, size_t> byType;
+  for (const std::string& t : sceneLights) ++byType[t];
+  for (const auto& [type, n] : byType)
+    parts.push_back(fmt::format("{} {} light{}", n, type, n == 1 ? "" : "s"));
+  if (studioKey) parts.push_back("the studio's key light");
+  std::string list;
+  for (size_t i = 0; i < parts.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  return fmt::format("{} light{}{}{}; environment: {}", count(), count() == 1 ? "" : "s",
+                     list.empty() ? "" : " (", list.empty() ? "" : list + ")", environment);
+}
+
+const char* lightTypeName(LightType type) {
+  switch (type) {
+    case LightType::Point:
+      return "point";
+    case LightType::Spot:
+      return "spot";
+    case LightType::Directional:
+      return "directional";
+    case LightType::Sphere:
+      return "sphere";
+    case LightType::Quad:
+      return "quad";
+  }
+  return "?";
+}
+
+void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) {
+  ScenePlan& plan = scene.plan;
+  const SceneDescription& d = scene.description;
   // The auto camera looks at the model as loaded (before the studio's ground is added).
-  scene.autoView = chooseAutoView(scene.model.mesh, scene.model.bounds, scene.description.camera);
-  if (!scene.studio && wantsStudio(scene)) addStudioGround(scene);
+  scene.autoView = chooseAutoView(scene.model.mesh, scene.model.bounds, d.camera);
+  plan.studio = scene.studio || wantsStudio(scene);
+  if (addGround && plan.studio && !scene.studio) addStudioGround(scene);
   loadTextures(scene, diagnostics);
+  plan.materials = shadingMaterials(scene.interpretations, scene.textures.get());
+
+  LightCensus& census = plan.census;
+  census = LightCensus();
+  bool anyEmitter = !d.lights.empty();
+  for (size_t i = 0; i < plan.materials.size(); ++i)
+    if (plan.materials[i].emissive() && i < scene.model.trianglesPerMaterial.size()) {
+      anyEmitter = true;
+      census.emissiveTriangles += scene.model.trianglesPerMaterial[i];
+    }
+  plan.lights = d.lights;
+  for (const LightDesc& l : d.lights) census.sceneLights.push_back(lightTypeName(l.type));
+
+  EnvironmentPlan& env = plan.environment;
+  env = EnvironmentPlan();
+  if (plan.studio) {
+    plan.lights.push_back(studioKeyLight(scene));
+    census.studioKey = true;
+    env.kind = EnvironmentPlan::Kind::Uniform;
+    env.radiance = Vec3f(kStudioSky);
+    diagnostics.warn(
+        fmt::format("the model has no emitters (no Ke) and no scene file: lighting it with the "
+                    "default studio (a sky of radiance {}, a soft key light above the camera's "
+                    "left and a grey ground; README, Bare OBJs)",
+                    kStudioSky),
+        "default-light");
+    env.summary = fmt::format(
+        "studio: uniform sky {}, quad key light (irradiance {} at the model), grey ground "
+        "(albedo {})",
+        kStudioSky, kStudioKeyIrradiance, kStudioGroundAlbedo);
+  } else if (d.environment.given && !d.environment.map.empty()) {
+    env.kind = EnvironmentPlan::Kind::Map;
+    std::string error;
+    env.map = Environment::fromMap(d.environment.map, d.environment.intensity,
+                                   d.environment.rotation, &error);
+    if (!env.map.active()) {
+      diagnostics.warn(error + " (rendering with a black environment)", "environment");
+      env.summary = "none (map unreadable)";
+    } else {
+      env.summary = fmt::format("map {} ({}x{}), intensity {}, rotation {} deg",
+                                d.environment.map.string(), env.map.mapWidth(),
+                                env.map.mapHeight(), d.environment.intensity,
+                                d.environment.rotation);
+    }
+  } else if (d.environment.given && d.environment.color) {
+    env.kind = EnvironmentPlan::Kind::Uniform;
+    env.radiance = *d.environment.color * d.environment.intensity;
+    env.summary = fmt::format("uniform radiance {}", formatColor(env.radiance));
+  } else if (!anyEmitter) {
+    env.kind = EnvironmentPlan::Kind::Uniform;
+    env.radiance = Vec3f(1.0f);
+    env.isDefault = true;
+    diagnostics.warn(
+        "the scene has no emitters (no Ke, no [[light]], no [environment]): lighting it with a "
+        "uniform white environment of radiance 1",
+        "default-light");
+    env.summary = "uniform radiance 1 (default: no emitters)";
+  } else {
+    env.summary = "none (black)";
+  }
+  census.environment = env.summary;
+
+  // The camera frames the model (displaced, without the studio's ground); the lights see
+  // everything.
+  Bounds3f bounds = scene.model.bounds;
+  if (scene.displaced) {
+    const TriangleMesh& m = scene.displacedMesh;
+    for (size_t t = 0; t < m.triangleCount(); ++t)
+      if (m.materialIds[t] != scene.groundMaterial)
+        for (int k = 0; k < 3; ++k) bounds.extend(m.positions[m.indices[3 * t + k]]);
+  }
+  plan.framed = bounds;
+  plan.camera = makeCamera(d.camera, bounds, d.render.width, d.render.height, scene.autoView);
+  if (d.camera.from)
+    plan.cameraWhy = d.sceneFile.empty() ? "camera.from (--set)" : "from the scene file";
+  else
+    plan.cameraWhy = fmt::format("auto camera: up {} ({}); {} view", axisName(scene.autoView.up),
+                                 scene.autoView.upReason, scene.autoView.viewReason);
+}
+
+void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
+  planRender(scene, diagnostics, true);
+  ScenePlan& plan = scene.plan;
   // Once the maps are registered, only maps applied at hits read texture coordinates, and
   // nothing in a render reads the face ids: without such maps both go before the BVH build,
   // which is the render's memory peak (12 + 4 bytes per triangle).
@@ -131,73 +251,31 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   }
   auto t0 = std::chrono::steady_clock::now();
   const SceneDescription& d = scene.description;
-  std::vector<MaterialParams> params =
-      shadingMaterials(scene.interpretations, scene.textures.get());
-  bool anyEmitter = !d.lights.empty();
-  for (const MaterialParams& p : params) anyEmitter |= p.emissive();
+  std::vector<MaterialParams> params = std::move(plan.materials);
+  plan.materials.clear();
 
-  std::vector<LightDesc> lights = d.lights;
   Environment env;
-  if (scene.studio) {
-    lights.push_back(studioKeyLight(scene));
-    env = Environment::uniform(Vec3f(kStudioSky));
-    diagnostics.warn(
-        fmt::format("the model has no emitters (no Ke) and no scene file: lighting it with the "
-                    "default studio (a sky of radiance {}, a soft key light above the camera's "
-                    "left and a grey ground; README, Bare OBJs)",
-                    kStudioSky),
-        "default-light");
-    scene.environmentSummary = fmt::format(
-        "studio: uniform sky {}, quad key light (irradiance {} at the model), grey ground "
-        "(albedo {})",
-        kStudioSky, kStudioKeyIrradiance, kStudioGroundAlbedo);
-  } else if (d.environment.given && !d.environment.map.empty()) {
-    std::string error;
-    env = Environment::fromMap(d.environment.map, d.environment.intensity, d.environment.rotation,
-                               &error);
-    if (!env.active()) {
-      diagnostics.warn(error + " (rendering with a black environment)", "environment");
-      scene.environmentSummary = "none (map unreadable)";
-    } else {
-      scene.environmentSummary = fmt::format(
-          "map {} ({}x{}), intensity {}, rotation {} deg", d.environment.map.string(),
-          env.mapWidth(), env.mapHeight(), d.environment.intensity, d.environment.rotation);
-    }
-  } else if (d.environment.given && d.environment.color) {
-    Vec3f c = *d.environment.color * d.environment.intensity;
-    env = Environment::uniform(c);
-    scene.environmentSummary = fmt::format("uniform radiance {}", formatColor(c));
-  } else if (!anyEmitter) {
-    env = Environment::uniform(Vec3f(1.0f));
-    diagnostics.warn(
-        "the scene has no emitters (no Ke, no [[light]], no [environment]): lighting it with a "
-        "uniform white environment of radiance 1",
-        "default-light");
-    scene.environmentSummary = "uniform radiance 1 (default: no emitters)";
-  } else {
-    scene.environmentSummary = "none (black)";
+  switch (plan.environment.kind) {
+    case EnvironmentPlan::Kind::Map:
+      env = std::move(plan.environment.map);
+      break;
+    case EnvironmentPlan::Kind::Uniform:
+      env = Environment::uniform(plan.environment.radiance);
+      break;
+    case EnvironmentPlan::Kind::None:
+      break;
   }
+  scene.environmentSummary = plan.environment.summary;
   if (auto problem = checkGeometryRange(scene.renderMesh().positions))
     throw LoadError(d.objPath.string() + ": " + *problem);
-  // The camera frames the model (displaced, without the studio's ground); the lights see
-  // everything.
-  Bounds3f bounds = scene.model.bounds, everything = bounds;
-  if (scene.displaced) {
-    const TriangleMesh& m = scene.displacedMesh;
-    for (size_t t = 0; t < m.triangleCount(); ++t)
-      for (int k = 0; k < 3; ++k) {
-        const Vec3f& p = m.positions[m.indices[3 * t + k]];
-        everything.extend(p);
-        if (m.materialIds[t] != scene.groundMaterial) bounds.extend(p);
-      }
-  }
+  Bounds3f everything = plan.framed;
   if (scene.studio)
     for (const Vec3f& p : scene.renderMesh().positions) everything.extend(p);
-  Camera camera = makeCamera(d.camera, bounds, d.render.width, d.render.height, scene.autoView);
-  if (auto problem = checkPlacementRange(camera.origin, lights))
+  if (auto problem = checkPlacementRange(plan.camera.origin, plan.lights))
     throw LoadError((d.sceneFile.empty() ? d.objPath : d.sceneFile).string() + ": " + *problem);
-  scene.renderScene = buildRenderScene(scene.renderMesh(), std::move(params), everything, lights,
-                                       std::move(env), camera, scene.textures.get());
+  scene.renderScene =
+      buildRenderScene(scene.renderMesh(), std::move(params), everything, plan.lights,
+                       std::move(env), plan.camera, scene.textures.get());
   scene.renderScene->classic = scene.policy == Policy::Classic;
   scene.renderScene->ambient = d.render.ambient;
   scene.buildSeconds = secondsSince(t0);

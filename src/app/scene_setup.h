@@ -13,10 +13,46 @@
 #include "integrators/renderer.h"
 #include "lookdev/lookdev_stage.h"
 #include "mtl/illum_table.h"
+#include "scene/camera.h"
 #include "scene/model.h"
 #include "scene/scene_description.h"
 
 namespace illum {
+
+// What lights a scene besides its emitters.
+struct EnvironmentPlan {
+  enum class Kind { None, Uniform, Map } kind = Kind::None;
+  Vec3f radiance{0.0f};    // Uniform
+  Environment map;         // Map: loaded (inactive when unreadable; the summary says so)
+  bool isDefault = false;  // the white environment of a scene without emitters
+  std::string summary;     // what info and the render summary print
+};
+
+// The render's lights as the render summary and `illum info` both count them: each emissive
+// triangle is a light, and so is each [[light]] and the studio's key light.
+struct LightCensus {
+  size_t emissiveTriangles = 0;
+  std::vector<std::string> sceneLights;  // the [[light]]s' types, in order
+  bool studioKey = false;
+  std::string environment;  // EnvironmentPlan::summary
+  size_t count() const { return emissiveTriangles + sceneLights.size() + (studioKey ? 1 : 0); }
+  // "3 lights (2 emissive triangles and 1 point light); environment: none (black)"
+  std::string text() const;
+};
+
+const char* lightTypeName(LightType type);
+
+// What a render of the scene uses, worked out before the BVH is built (planRender).
+struct ScenePlan {
+  bool studio = false;  // lit by the default studio (README, Bare OBJs)
+  Camera camera;
+  std::string cameraWhy;  // "from the scene file", or the auto camera's choices
+  Bounds3f framed;        // what the camera frames
+  EnvironmentPlan environment;
+  std::vector<LightDesc> lights;  // the [[light]]s and the studio's key light
+  LightCensus census;
+  std::vector<MaterialParams> materials;  // shading parameters (moved into the render scene)
+};
 
 struct PreparedScene {
   SceneDescription description;
@@ -30,6 +66,7 @@ struct PreparedScene {
   bool displaced = false;
   bool keepObjectIds = false;  // the objectid AOV reads TriangleMesh::objectIds
   AutoView autoView;           // the auto camera's choices (used when camera.from is absent)
+  ScenePlan plan;              // planRender()
   bool studio = false;         // lit by the default studio (README, Bare OBJs)
   uint32_t groundMaterial = 0xffffffffu;     // the studio ground's material, if any
   std::unique_ptr<RenderScene> renderScene;  // null until buildRender()
@@ -66,7 +103,12 @@ RenderSettings renderSettings(const RenderDesc& render);
 // Registers the texture maps (converting new images into the .tx cache) and applies `disp`.
 void loadTextures(PreparedScene& scene, Diagnostics& diagnostics);
 
-// Textures (if not loaded yet), environment, camera, lights and BVH. Warns (never fails) on a
+// The plan (scene.plan): the auto view, the studio decision (with `addGround`, its ground is
+// added to the mesh), the textures, the shading materials, the environment, the lights and the
+// camera. Warns when a default light is used. `illum info` plans without building.
+void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround);
+
+// The plan, then the environment map, the range checks and the BVH. Warns (never fails) on a
 // missing environment map.
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics);
 

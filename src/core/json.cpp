@@ -287,7 +287,9 @@ class Parser {
 }  // namespace
 
 void Json::dumpTo(std::string& out, int indent) const {
-  const std::string pad(size_t(indent + 2), ' '), close(size_t(indent), ' ');
+  const bool compact = indent < 0;  // one line, no spaces (compactDump)
+  const std::string pad(compact ? 0 : size_t(indent + 2), ' '),
+      close(compact ? 0 : size_t(indent), ' ');
   switch (type_) {
     case Type::Null:
       out += "null";
@@ -306,16 +308,28 @@ void Json::dumpTo(std::string& out, int indent) const {
       for (const Json& v : items_) flat = flat && scalar(v);
       out += '[';
       for (size_t i = 0; i < items_.size(); ++i) {
-        out += i ? (flat ? ", " : ",\n" + pad) : (flat ? "" : "\n" + pad);
-        items_[i].dumpTo(out, indent + 2);
+        if (compact)
+          out += i ? "," : "";
+        else
+          out += i ? (flat ? ", " : ",\n" + pad) : (flat ? "" : "\n" + pad);
+        items_[i].dumpTo(out, compact ? indent : indent + 2);
       }
-      if (!flat && !items_.empty()) out += "\n" + close;
+      if (!flat && !compact && !items_.empty()) out += "\n" + close;
       out += ']';
       return;
     }
     case Type::Object: {
       if (members_.empty()) {
         out += "{}";
+        return;
+      }
+      if (compact) {
+        out += '{';
+        for (size_t i = 0; i < members_.size(); ++i) {
+          out += (i ? "," : "") + jsonQuote(members_[i].first) + ":";
+          members_[i].second.dumpTo(out, indent);
+        }
+        out += '}';
         return;
       }
       out += "{\n";
@@ -334,6 +348,12 @@ std::string Json::dump() const {
   std::string out;
   dumpTo(out, 0);
   return out + "\n";
+}
+
+std::string Json::compactDump() const {
+  std::string out;
+  dumpTo(out, -1);
+  return out;
 }
 
 std::string Json::parse(std::string_view text, Json& out) {

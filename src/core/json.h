@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -20,6 +21,10 @@ class Json {
   Json(bool b) : type_(Type::Bool), bool_(b) {}
   Json(double d) : type_(Type::Number), number_(d) {}
   Json(int i) : type_(Type::Number), number_(double(i)) {}
+  Json(int64_t i) : type_(Type::Number), number_(double(i)) {}
+  Json(uint64_t i) : type_(Type::Number), number_(double(i)) {}
+  Json(uint32_t i) : type_(Type::Number), number_(double(i)) {}
+  Json(float f) : type_(Type::Number), number_(double(f)) {}
   Json(const char* s) : type_(Type::String), string_(s) {}
   Json(std::string s) : type_(Type::String), string_(std::move(s)) {}
   static Json array() { return Json(Type::Array); }
@@ -52,6 +57,8 @@ class Json {
 
   // Pretty-printed with two-space indentation; arrays of scalars stay on one line.
   std::string dump() const;
+  // On one line without spaces or a final newline (JSON Lines: one event per line).
+  std::string compactDump() const;
 
   // "" on success, else "line L, column C: what".
   static std::string parse(std::string_view text, Json& out);

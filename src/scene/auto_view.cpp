@@ -1,8 +1,11 @@
 #include "scene/auto_view.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace illum {
 
@@ -10,7 +13,52 @@ namespace {
 
 constexpr float kDegrees = kPi / 180.0f;
 
-// Area facing +axis minus area facing -axis (within 45 degrees), over the total area.
+// The area facing each axis direction (within 45 degrees), over the total area, in one pass
+// over the mesh. Blocks of a fixed size are summed in order, so the result is the same whatever
+// the thread count.
+struct Facing {
+  double towards[3] = {0, 0, 0}, away[3] = {0, 0, 0}, total = 0;
+  void add(const Facing& o) {
+    for (int k = 0; k < 3; ++k) towards[k] += o.towards[k], away[k] += o.away[k];
+    total += o.total;
+  }
+  // Area facing +axis minus area facing -axis, over the total (axis: one of +-x, +-y, +-z).
+  float asymmetry(const Vec3f& axis) const {
+    for (int k = 0; k < 3; ++k)
+      if (std::fabs(axis[k]) > 0.999f && total > 0) {
+        const double a = float((towards[k] - away[k]) / total);
+        return float(axis[k] > 0 ? a : -a);
+      }
+    return 0.0f;
+  }
+};
+
+Facing facing(const TriangleMesh& mesh) {
+  constexpr size_t kBlock = 1 << 16;
+  const size_t n = mesh.triangleCount(), blocks = (n + kBlock - 1) / kBlock;
+  std::vector<Facing> parts(blocks);
+  tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+    Facing& f = parts[b];
+    for (size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
+      const Vec3f& a = mesh.positions[mesh.indices[3 * t]];
+      const Vec3f nrm = cross(mesh.positions[mesh.indices[3 * t + 1]] - a,
+                              mesh.positions[mesh.indices[3 * t + 2]] - a);
+      const double area = length(nrm);
+      if (!(area > 0)) continue;
+      f.total += area;
+      for (int k = 0; k < 3; ++k) {
+        const double c = nrm[k] / area;
+        if (c > 0.7071) f.towards[k] += area;
+        if (c < -0.7071) f.away[k] += area;
+      }
+    }
+  });
+  Facing all;
+  for (const Facing& f : parts) all.add(f);
+  return all;
+}
+
+// The same for any direction (a custom up's front is not an axis).
 float facingAsymmetry(const TriangleMesh& mesh, const Vec3f& axis) {
   double up = 0, down = 0, total = 0;
   for (size_t t = 0; t < mesh.triangleCount(); ++t) {
@@ -32,7 +80,7 @@ float facingAsymmetry(const TriangleMesh& mesh, const Vec3f& axis) {
 std::string axisName(const Vec3f& v) {
   const char* names[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k)
-    if (std::fabs(v[k]) > 0.999f) return (v[k] < 0 ? "-" : "+") + std::string(names[k]);
+    if (std::fabs(v[k]) > 0.999f) return fmt::format("{}{}", v[k] < 0 ? '-' : '+', names[k]);
   return fmt::format("({:.3g}, {:.3g}, {:.3g})", v.x, v.y, v.z);
 }
 
@@ -44,6 +92,7 @@ bool isAutoView(const std::string& name) {
 
 AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const CameraDesc& desc) {
   AutoView v;
+  const Facing faces = facing(mesh);
   const Vec3f ext = bounds.empty() ? Vec3f(1.0f) : bounds.diagonal();
   if (desc.upGiven) {
     v.up = normalize(desc.up);
@@ -52,7 +101,7 @@ AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const 
     // Y is the OBJ convention: another axis needs clearly more surface facing it than facing
     // away (a ground plane, terrain, open tops) and clearly more than +Y has. The back wall of
     // an open box (a Cornell box: about 20% of its area faces +Z) is not enough.
-    const float ay = facingAsymmetry(mesh, {0, 1, 0}), az = facingAsymmetry(mesh, {0, 0, 1});
+    const float ay = faces.asymmetry({0, 1, 0}), az = faces.asymmetry({0, 0, 1});
     const struct {
       Vec3f axis;
       float asymmetry;
@@ -105,7 +154,10 @@ AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const 
   // A model that opens towards the front (a room, a Cornell box: its back wall faces the
   // front with nothing facing back) is seen from the front, into the opening; from three
   // quarters the camera would see a side wall's outside.
-  if (view == "three-quarter" && facingAsymmetry(mesh, v.front) > 0.15f) {
+  const bool axisFront = std::fabs(v.front.x) > 0.999f || std::fabs(v.front.y) > 0.999f ||
+                         std::fabs(v.front.z) > 0.999f;
+  const float frontFacing = axisFront ? faces.asymmetry(v.front) : facingAsymmetry(mesh, v.front);
+  if (view == "three-quarter" && frontFacing > 0.15f) {
     v.toCamera = v.front;
     v.viewReason = "front (the model opens towards the front, like a room)";
   } else if (view == "three-quarter") {
