@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "scene/mtl_parser.h"
 #include "scene_test_util.h"
 
@@ -44,6 +46,93 @@ TEST(Spectral, IdentityIsWhiteAndConstantIsGrey) {
   expectNear(xyzToLinearRec709(spectrumToXyz(half)), Vec3f(0.5f), 1e-3f);
   expectNear(xyzToLinearRec709(spectrumToXyz(half, 2.0f)), Vec3f(1.0f), 1e-3f);
   EXPECT_TRUE(d.empty());
+}
+
+// A one-nanometre spike has the chromaticity of its wavelength: CIE 1931 2-degree values from
+// the standard's table, against the multi-lobe fit (Wyman, Sloan and Shirley 2013), whose error
+// is below 0.01 in x and y at these wavelengths. Normalising each channel by its own integral
+// (which a wrong set of matching functions would also pass) cannot hide a wrong curve here.
+TEST(Spectral, MonochromaticSpikesHaveTheirCie1931Chromaticity) {
+  const struct {
+    int nm;
+    double x, y;
+  } lines[] = {{450, 0.1566, 0.0177},
+               {500, 0.0082, 0.5384},
+               {550, 0.3016, 0.6923},
+               {600, 0.6270, 0.3725},
+               {650, 0.7260, 0.2740}};
+  for (const auto& l : lines) {
+    Diagnostics d;
+    const std::string text = std::to_string(l.nm - 1) + " 0\n" + std::to_string(l.nm) + " 1\n" +
+                             std::to_string(l.nm + 1) + " 0\n";
+    const Vec3f xyz = spectrumToXyz(parseRflText(text, "spike.rfl", d));
+    const double sum = double(xyz.x) + double(xyz.y) + double(xyz.z);
+    ASSERT_GT(sum, 0) << l.nm;
+    EXPECT_NEAR(xyz.x / sum, l.x, 0.01) << l.nm << " nm";
+    EXPECT_NEAR(xyz.y / sum, l.y, 0.01) << l.nm << " nm";
+  }
+}
+
+using Mat3 = std::array<std::array<double, 3>, 3>;
+
+Mat3 inverse(const Mat3& m) {
+  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                     m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                     m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  Mat3 inv{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+      inv[r][c] = (m[r1][c1] * m[r2][c2] - m[r1][c2] * m[r2][c1]) / det;
+    }
+  return inv;
+}
+
+Mat3 product(const Mat3& a, const Mat3& b) {
+  Mat3 p{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < 3; ++k) p[r][c] += a[r][k] * b[k][c];
+  return p;
+}
+
+// The matrix entries themselves, derived here from published constants: Rec.709's primaries
+// (0.64, 0.33), (0.30, 0.60), (0.15, 0.06) and D65's chromaticity (0.3127, 0.3290) give the
+// XYZ(D65) -> RGB matrix; Bradford's cone response adapts from illuminant E to D65.
+TEST(Spectral, XyzToRec709EntriesAreBradfordEToD65ThenTheRec709Matrix) {
+  const double primaries[3][2] = {{0.64, 0.33}, {0.30, 0.60}, {0.15, 0.06}};
+  const double wx = 0.3127, wy = 0.3290;
+  const double white[3] = {wx / wy, 1.0, (1 - wx - wy) / wy};
+  Mat3 p{};
+  for (int c = 0; c < 3; ++c) {
+    const double x = primaries[c][0], y = primaries[c][1];
+    p[0][c] = x / y, p[1][c] = 1, p[2][c] = (1 - x - y) / y;
+  }
+  // Scale each primary so that RGB (1, 1, 1) is the white.
+  const Mat3 pInv = inverse(p);
+  Mat3 rgbToXyz = p;
+  for (int c = 0; c < 3; ++c) {
+    double scale = 0;
+    for (int k = 0; k < 3; ++k) scale += pInv[c][k] * white[k];
+    for (int r = 0; r < 3; ++r) rgbToXyz[r][c] *= scale;
+  }
+  const Mat3 bradford = {
+      {{0.8951, 0.2664, -0.1614}, {-0.7502, 1.7135, 0.0367}, {0.0389, -0.0685, 1.0296}}};
+  Mat3 gain{};
+  for (int r = 0; r < 3; ++r) {
+    double toWhite = 0, toE = 0;
+    for (int c = 0; c < 3; ++c) toWhite += bradford[r][c] * white[c], toE += bradford[r][c];
+    gain[r][r] = toWhite / toE;
+  }
+  const Mat3 adapt = product(inverse(bradford), product(gain, bradford));
+  const Mat3 want = product(inverse(rgbToXyz), adapt);
+  for (int c = 0; c < 3; ++c) {
+    Vec3f unit(0.0f);
+    unit[c] = 1;
+    const Vec3f column = xyzToLinearRec709(unit);
+    for (int r = 0; r < 3; ++r)
+      EXPECT_NEAR(column[r], want[r][c], 2e-5) << "entry (" << r << ", " << c << ")";
+  }
 }
 
 TEST(Spectral, NarrowGreenSpikeIsGreenDominant) {
