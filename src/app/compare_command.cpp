@@ -83,7 +83,11 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
       ->group(g);
 
   g = "Difference image";
-  c->add_option("--diff", r.diff, "Write reference - test (EXR, every compared channel)")->group(g);
+  c->add_option("--diff", r.diff,
+                "Write reference - test: an EXR holds every compared channel; a PNG or JPEG is a "
+                "heat map of the largest channel difference (black 0, brightest the image's "
+                "largest)")
+      ->group(g);
   c->add_flag("--abs", r.diffAbsolute, "--diff holds |reference - test|")->group(g);
   c->add_option("--scale", r.diffScale, "Multiply the --diff image by this factor (1)")->group(g);
 

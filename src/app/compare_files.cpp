@@ -52,7 +52,9 @@ std::string writeDisplayImage(const fs::path& path, const ImageRGBA& image) {
 std::string writeDifference(const fs::path& path, const ChannelImage& diff,
                             const std::string& description) {
   if (diff.width <= 0 || diff.height <= 0) return "no difference image (images not comparable)";
-  if (lowerExtension(path) != ".exr") return writeDisplayImage(path, rgbaFromChannelImage(diff));
+  // A PNG or JPEG is a heat map (0 black, the largest difference at the top of magma); the EXR
+  // holds the signed or absolute values themselves.
+  if (lowerExtension(path) != ".exr") return writeDisplayImage(path, differenceHeatMap(diff));
   FilmImage film;
   film.region = {0, 0, diff.width, diff.height};
   film.rgba = rgbaFromChannelImage(diff);

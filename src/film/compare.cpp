@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "film/magma.h"
+
 namespace illum {
 namespace {
 
@@ -221,6 +223,29 @@ ChannelImage differenceImage(const ChannelImage& reference, const ChannelImage& 
     d.addChannel(reference.names[size_t(c)], std::move(plane));
   }
   return d;
+}
+
+ImageRGBA differenceHeatMap(const ChannelImage& difference, double* topOut) {
+  ImageRGBA map(difference.width, difference.height);
+  std::vector<float> largest(difference.pixels(), 0.0f);
+  for (int c = 0; c < difference.channels(); ++c) {
+    const float* d = difference.plane(c);
+    for (size_t i = 0; i < largest.size(); ++i) {
+      const float m = std::isfinite(d[i]) ? std::fabs(d[i]) : INFINITY;
+      largest[i] = std::max(largest[i], m);
+    }
+  }
+  double top = 0;
+  for (float m : largest)
+    if (std::isfinite(m)) top = std::max(top, double(m));
+  for (size_t i = 0; i < largest.size(); ++i) {
+    const float value = largest[i] == 0 ? 0.0f : top > 0 ? float(largest[i] / top) : 1.0f;
+    const float* rgb = magmaColor(std::min(value, 1.0f));
+    float* p = &map.pixels[4 * i];
+    p[0] = rgb[0], p[1] = rgb[1], p[2] = rgb[2], p[3] = 1.0f;
+  }
+  if (topOut) *topOut = top;
+  return map;
 }
 
 ImageRGBA differenceImage(const ImageRGBA& a, const ImageRGBA& b) {

@@ -79,6 +79,11 @@ CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,
 // Different sizes or channels -> empty image.
 ChannelImage differenceImage(const ChannelImage& reference, const ChannelImage& test, bool absolute,
                              double scale = 1.0);
+// A heat map of a difference image (differenceImage above) for a PNG or JPEG: each pixel's
+// largest channel magnitude through the magma colour map (sRGB-encoded), black for 0 and the
+// top of the map at the image's largest finite magnitude; non-finite differences are the top.
+// `*top` receives that largest magnitude (0 for identical images, which are all black).
+ImageRGBA differenceHeatMap(const ChannelImage& difference, double* top = nullptr);
 // RGBA absolute difference, every channel |a - b| (A too, as idiff -abs).
 ImageRGBA differenceImage(const ImageRGBA& a, const ImageRGBA& b);
 

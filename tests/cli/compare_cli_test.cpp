@@ -13,6 +13,8 @@
 #include <string>
 
 #include "film/exr_io.h"
+#include "film/magma.h"
+#include "imaging/imaging.h"
 #include "test_scene.h"
 
 namespace illum {
@@ -116,6 +118,30 @@ TEST(CompareCli, IdiffThresholdsAndExitCodes) {
   ASSERT_EQ(illum("compare a.exr pixel.exr --diff d.exr --abs -q", dir.path()).code, 2);
   ASSERT_EQ(readExr(dir.path() / "d.exr", d), "");
   EXPECT_NEAR(d.at(3, 4)[1], 0.4f, 1e-6f);
+
+  // --diff d.png: a heat map, not data under a PNG name. Equal pixels are magma's black, the
+  // largest difference its brightest, half of it the middle of the map.
+  ImageRGBA twoPixels = constant(8, 8, 0.5f);
+  twoPixels.at(3, 4)[1] = 0.9f;  // 0.4
+  twoPixels.at(5, 1)[0] = 0.3f;  // 0.2
+  write(dir.path() / "two.exr", twoPixels);
+  ASSERT_EQ(illum("compare a.exr two.exr --diff heat.png -q", dir.path()).code, 2);
+  std::ifstream png(dir.path() / "heat.png", std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  ImageRGBA heat;
+  ASSERT_EQ(readImage(dir.path() / "heat.png", heat), "");
+  ASSERT_EQ(heat.width, 8);
+  auto near = [](const float* got, const float* want) {
+    for (int k = 0; k < 3; ++k)
+      if (std::fabs(got[k] - want[k]) > 1.5f / 255) return false;
+    return true;
+  };
+  EXPECT_TRUE(near(heat.at(0, 0), magmaColor(0.0f)));
+  EXPECT_TRUE(near(heat.at(3, 4), magmaColor(1.0f)));
+  EXPECT_TRUE(near(heat.at(5, 1), magmaColor(0.5f)));
+  EXPECT_FALSE(near(heat.at(5, 1), heat.at(3, 4)));
 }
 
 TEST(CompareCli, EveryLayerAndChannelsFlag) {
