@@ -104,4 +104,19 @@ std::optional<std::string> sceneLinearFromConfigText(const std::string& text) {
   return std::nullopt;
 }
 
+std::string configNameFromText(const std::string& text) {
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == ' ' || line[0] == '\t' || line[0] == '#') continue;
+    if (auto v = valueOf(line, "name")) return *v;
+  }
+  return {};
+}
+
+std::string colorConfigLabel(const ColorConfigFile& file, const std::string& name) {
+  const bool fromEnvironment = file.source.rfind("$OCIO=", 0) == 0;
+  if (fromEnvironment) return name.empty() ? file.source : file.source + " (" + name + ")";
+  return name.empty() ? "illum's bundled config" : name;
+}
+
 }  // namespace illum

@@ -29,4 +29,12 @@ std::vector<std::filesystem::path> defaultColorConfigPaths();
 // alias). nullopt for anything less plain; the caller then asks OpenColorIO.
 std::optional<std::string> sceneLinearFromConfigText(const std::string& text);
 
+// The config's top-level `name:` (empty when it has none).
+std::string configNameFromText(const std::string& text);
+
+// How an EXR's illum/ocioConfig names the config: $OCIO's "$OCIO=<path>" with the config's name
+// after it, or for the config illum ships just its name (e.g. "illum-cg-config-v1"), never a
+// path that exists only on the machine that rendered.
+std::string colorConfigLabel(const ColorConfigFile& file, const std::string& name);
+
 }  // namespace illum

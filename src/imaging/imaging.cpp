@@ -142,13 +142,15 @@ ColorConfigIdentity findColorConfigIdentity() {
   std::ifstream in(file.path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
+  const std::string label = colorConfigLabel(file, configNameFromText(text.str()));
   if (in && !in.bad())
-    if (auto linear = sceneLinearFromConfigText(text.str())) return {file.source, *linear};
+    if (auto linear = sceneLinearFromConfigText(text.str())) return {label, *linear};
   // Not plain enough to read without OCIO (or unreadable): OCIO decides, and reports errors.
   ColorConfigIdentity id;
   if (std::string err = imagingModule().colorConfigIdentity(&id.source, &id.workingSpace);
       !err.empty())
     throw std::runtime_error(err);
+  id.source = label;
   return id;
 }
 

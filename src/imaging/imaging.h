@@ -48,7 +48,7 @@ std::string labelFont();
 // (color/config_file.h), else through the module. Cached per process; throws
 // std::runtime_error like colorConfig().
 struct ColorConfigIdentity {
-  std::string source;        // path of the config, or "$OCIO=<path>"
+  std::string source;  // color/config_file.h colorConfigLabel: its name, or "$OCIO=<path> (name)"
   std::string workingSpace;  // the scene_linear role's colour space
 };
 const ColorConfigIdentity& colorConfigIdentity();

@@ -199,6 +199,7 @@ PassResult Renderer::renderPass(Film& film, int end, RenderProgress* progress,
     total.samples += r.samples;
     total.interrupted |= r.interrupted;
   }
+  total.threadsUsed = int(results.size());
   return total;
 }
 
@@ -215,6 +216,7 @@ Film renderFilm(const RenderScene& scene, const RenderSettings& settings, Render
     const PassResult r = renderer.renderPass(film, end, progress);
     total.invalidSamples += r.invalidSamples;
     total.samples += r.samples;
+    total.threadsUsed = std::max(total.threadsUsed, r.threadsUsed);
   }
   if (stats) {
     stats->seconds =
@@ -222,6 +224,7 @@ Film renderFilm(const RenderScene& scene, const RenderSettings& settings, Render
     stats->samples = total.samples;
     stats->invalidSamples = total.invalidSamples;
     stats->threads = renderer.threads();
+    stats->threadsUsed = total.threadsUsed;
   }
   return film;
 }

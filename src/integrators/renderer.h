@@ -64,6 +64,7 @@ struct PassResult {
   uint64_t invalidSamples = 0;  // NaN/Inf radiance, dropped (counted so the app can warn)
   uint64_t samples = 0;         // samples added
   bool interrupted = false;     // `stop` was raised: some pixels did not reach the pass's end
+  int threadsUsed = 0;          // how many threads rendered tiles
 };
 
 // Renders passes: keeps its threads, their path batches and texture state from pass to pass.
@@ -95,7 +96,8 @@ struct RenderStats {
   double seconds = 0;
   uint64_t samples = 0;
   uint64_t invalidSamples = 0;
-  int threads = 0;
+  int threads = 0;      // the arena's concurrency (render.threads, or every core)
+  int threadsUsed = 0;  // the most threads that rendered tiles in one pass (<= threads)
 };
 
 // The whole render, pass by pass, into a new film.

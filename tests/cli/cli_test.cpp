@@ -10,10 +10,14 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 
+#include "app/host_name.h"
 #include "cli_support.h"
+#include "core/version.h"
 #include "film/exr_io.h"
 #include "test_scene.h"
 
@@ -358,7 +362,8 @@ TEST(Cli, UntexturedExrWorkLoadsNeitherOpenImageIONorOpenColorIO) {
   ImageRGBA img;
   std::map<std::string, std::string> meta;
   ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
-  EXPECT_EQ(meta["illum/ocioConfig"], std::string(ILLUM_SOURCE_DIR) + "/config/ocio/config.ocio");
+  // Named by its name, not by a path inside the source tree.
+  EXPECT_EQ(meta["illum/ocioConfig"], "illum-cg-config-v1");
   EXPECT_EQ(meta["illum/workingColorSpace"], "Linear Rec.709 (sRGB)");
   EXPECT_NE(meta["illum/environment"].find("sky.exr (8x4)"), std::string::npos)
       << meta["illum/environment"];
@@ -395,7 +400,7 @@ TEST(Cli, OcioConfigIsNamedAsOpenColorIOWouldName) {
     ImageRGBA img;
     std::map<std::string, std::string> meta;
     ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
-    EXPECT_EQ(meta["illum/ocioConfig"], "$OCIO=" + path.string());
+    EXPECT_EQ(meta["illum/ocioConfig"], "$OCIO=" + path.string() + " (illum-cg-config-v1)");
     EXPECT_EQ(meta["illum/workingColorSpace"], "Linear Rec.709 (sRGB)") << name;
   }
   // A missing $OCIO config is refused before the render, naming it (exit 1, as a bad
@@ -727,6 +732,89 @@ TEST(Cli, PoliciesRenderTheSameObjDifferentlyAndTheExrSaysWhich) {
   EXPECT_NE(info.output.find("GGX specular"), std::string::npos) << info.output;
   CommandResult classic = run("info p.obj --policy classic", dir.path());
   EXPECT_NE(classic.output.find("policy 'classic'"), std::string::npos) << classic.output;
+}
+
+}  // namespace
+}  // namespace illum
+
+namespace illum {
+namespace {
+
+using namespace cli_support;
+using testing::TempDir;
+
+// Every string attribute a render writes, each with the value the command implies (README,
+// Output): the provenance a golden-image CI or a farm reads back.
+TEST(Cli, EveryMetadataKeyOfARenderHasItsValue) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  dir.write("box.mtl", "newmtl red\nKd 0.8 0.1 0.1\n");
+  dir.write("scene.toml",
+            "obj = \"box.obj\"\n[render]\nwidth = 16\nheight = 16\nspp = 1\n"
+            "[environment]\ncolor = [0.5, 0.5, 0.5]\n");
+  const CommandResult r =
+      run("render scene.toml -o out.exr --res 20x10 --spp 3 --seed 5 --threads 2 --max-depth 7 -q",
+          dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  ImageRGBA img;
+  std::map<std::string, std::string> meta;
+  ASSERT_EQ(readExr(dir.path() / "out.exr", img, &meta), "");
+  const std::map<std::string, std::string> exact = {
+      {"illum/aovs", "none"},
+      {"illum/clampIndirect", "off"},
+      {"illum/complete", "true"},
+      {"illum/environment", "uniform radiance 0.5"},
+      {"illum/host", hostName()},
+      {"illum/maxDepth", "7"},
+      {"illum/noiseThreshold", "off"},
+      {"illum/ocioConfig", "illum-cg-config-v1"},
+      {"illum/policy", "physical"},
+      {"illum/region", "0 0 20 10"},
+      {"illum/samples", "0 3"},
+      {"illum/samplesDone", "3"},
+      {"illum/samplesTotal", "600"},
+      {"illum/seed", "5"},
+      {"illum/spp", "3"},
+      {"illum/sppRequested", "3"},
+      {"illum/threads", "2"},
+      {"illum/version", ILLUM_VERSION},
+      {"illum/workingColorSpace", "Linear Rec.709 (sRGB)"},
+      {"software", std::string("illum ") + ILLUM_VERSION},
+  };
+  for (const auto& [key, value] : exact) EXPECT_EQ(meta[key], value) << key;
+  EXPECT_NE(meta["illum/commandLine"].find("render scene.toml -o out.exr --res 20x10 --spp 3 "
+                                           "--seed 5 --threads 2 --max-depth 7 -q"),
+            std::string::npos)
+      << meta["illum/commandLine"];
+  EXPECT_NE(meta["illum/obj"].find("box.obj"), std::string::npos) << meta["illum/obj"];
+  EXPECT_NE(meta["illum/scene"].find("scene.toml"), std::string::npos) << meta["illum/scene"];
+  EXPECT_TRUE(std::regex_match(meta["illum/sceneHash"], std::regex("[0-9a-f]{16}")))
+      << meta["illum/sceneHash"];
+  EXPECT_TRUE(std::regex_match(meta["illum/renderSeconds"], std::regex("[0-9]+\\.[0-9]{3}")))
+      << meta["illum/renderSeconds"];
+  // OpenEXR's capDate (what OIIO shows as DateTime), in UTC.
+  EXPECT_TRUE(std::regex_match(meta["capDate"], std::regex("20[0-9]{2}:[01][0-9]:[0-3][0-9] "
+                                                           "[0-2][0-9]:[0-5][0-9]:[0-5][0-9]")))
+      << meta["capDate"];
+  // Nothing unexpected: a new key gets its assertion here.
+  for (const auto& [key, value] : meta)
+    EXPECT_TRUE(exact.count(key) || key == "illum/commandLine" || key == "illum/obj" ||
+                key == "illum/scene" || key == "illum/sceneHash" || key == "illum/renderSeconds" ||
+                key == "capDate")
+        << "unasserted key " << key << " = " << value;
+  // The same scene hash for the same scene, another for another seed's same scene (the seed
+  // is not part of the scene), and another when the MTL changes.
+  const std::string hash = meta["illum/sceneHash"];
+  ASSERT_EQ(run("render scene.toml -o two.exr --res 20x10 --spp 1 --seed 9 -q", dir.path()).code,
+            0);
+  std::map<std::string, std::string> two;
+  ASSERT_EQ(readExr(dir.path() / "two.exr", img, &two), "");
+  EXPECT_EQ(two["illum/sceneHash"], hash);
+  dir.write("box.mtl", "newmtl red\nKd 0.7 0.1 0.1\n");
+  ASSERT_EQ(run("render scene.toml -o three.exr --res 20x10 --spp 1 -q", dir.path()).code, 0);
+  std::map<std::string, std::string> three;
+  ASSERT_EQ(readExr(dir.path() / "three.exr", img, &three), "");
+  EXPECT_NE(three["illum/sceneHash"], hash);
 }
 
 }  // namespace

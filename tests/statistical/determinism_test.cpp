@@ -1,6 +1,7 @@
 // The image is a pure function of scene, seed and spp: never of the thread count.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "test_scene.h"
@@ -61,14 +62,38 @@ TEST(Determinism, ThreadCountAndBatchSizeNeverChangeTheImage) {
                                   [&](RenderSettings& s) { s.batchSize = batchSize; });
     };
     const auto reference = with(1, 1024);
+    EXPECT_EQ(reference.stats.threads, 1);
+    EXPECT_EQ(reference.stats.threadsUsed, 1);
     for (auto [threads, batch] : {std::pair{2, 1024}, {3, 1024}, {1, 37}, {2, 5000}, {3, 1}}) {
       const auto other = with(threads, batch);
+      // The thread count took effect: the arena has that many threads and no more rendered.
+      EXPECT_EQ(other.stats.threads, threads) << name;
+      EXPECT_LE(other.stats.threadsUsed, threads) << name;
+      EXPECT_GE(other.stats.threadsUsed, 1) << name;
       ASSERT_EQ(reference.image.pixels.size(), other.image.pixels.size());
       EXPECT_EQ(0, std::memcmp(reference.image.pixels.data(), other.image.pixels.data(),
                                reference.image.pixels.size() * sizeof(float)))
           << name << ": " << threads << " threads, batches of " << batch << " paths";
     }
   }
+}
+
+// The comparisons above are only worth something if several threads really rendered at once:
+// passes long enough (16 tiles of 32 spp) that the second thread joins, and the same bits.
+TEST(Determinism, TwoThreadsReallyShareTheWorkAndAgreeWithOne) {
+  const std::string scene =
+      std::string(ILLUM_SOURCE_DIR) + "/scenes/cornell-spheres/cornell-spheres.toml";
+  auto with = [&](int threads) {
+    return testing::renderScene(scene, {"render.width=64", "render.height=64", "render.spp=32",
+                                        "render.threads=" + std::to_string(threads)});
+  };
+  const auto one = with(1), two = with(2);
+  EXPECT_EQ(one.stats.threadsUsed, 1);
+  EXPECT_EQ(two.stats.threads, 2);
+  EXPECT_EQ(two.stats.threadsUsed, 2) << "the second thread rendered no tile";
+  ASSERT_EQ(one.image.pixels.size(), two.image.pixels.size());
+  EXPECT_EQ(0, std::memcmp(one.image.pixels.data(), two.image.pixels.data(),
+                           one.image.pixels.size() * sizeof(float)));
 }
 
 // Progressive passes: the image after N samples is the same bits however the samples were cut
