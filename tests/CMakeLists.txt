@@ -42,7 +42,7 @@ illum_test_dir(illum_cli_tests cli illum_app_lib EXPAT::EXPAT)
 illum_test_dir(illum_farm_tests farm illum_app_lib)
 target_include_directories(illum_farm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 
-foreach(_t illum_cli_tests illum_accel_tests illum_farm_tests)
+foreach(_t illum_cli_tests illum_accel_tests illum_farm_tests illum_golden_tests)
   if(TARGET ${_t})
     add_dependencies(${_t} illum)
   endif()

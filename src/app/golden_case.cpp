@@ -222,6 +222,10 @@ std::vector<GoldenCase> discoverGoldenCases(const GoldenLayout& layout, bool upd
   for (const fs::path& dir : subfolders(layout.references)) {
     const std::string name = dir.filename().string();
     GoldenCase c = newCase(name, dir, layout.scenes, layout.scenes / name / (name + ".toml"));
+    // A folder with none of the three files is not a case (references that other tests
+    // compare against, such as reference_images/lookdev).
+    if (!fs::exists(c.scene, ec) && !fs::exists(c.note, ec) && !fs::exists(c.reference, ec))
+      continue;
     finishCase(c, update);
     scenesUsed.insert(fs::weakly_canonical(c.scene, ec));
     cases.push_back(std::move(c));
