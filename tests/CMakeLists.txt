@@ -41,6 +41,7 @@ illum_test_dir(illum_cli_tests cli illum_app_lib EXPAT::EXPAT)
 # Label `farm`: against a real Slurm cluster (tools/slurm-local.sh), skipped without one.
 illum_test_dir(illum_farm_tests farm illum_app_lib)
 target_include_directories(illum_farm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_include_directories(illum_golden_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 
 foreach(_t illum_cli_tests illum_accel_tests illum_farm_tests illum_golden_tests)
   if(TARGET ${_t})

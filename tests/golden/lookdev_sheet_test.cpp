@@ -6,7 +6,6 @@
 // Regenerate (and say why in the commit):
 //   ILLUM_UPDATE_REFERENCES=1 ctest --test-dir build -R LookdevGolden
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -15,31 +14,14 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.h"
 #include "test_scene.h"
 
 namespace illum {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct CommandRun {
-  int code = -1;
-  std::string output;
-};
-
-CommandRun illum(const std::string& args, const fs::path& cwd) {
-  const std::string cmd =
-      "cd '" + cwd.string() + "' && '" + std::string(ILLUM_BINARY) + "' " + args + " 2>&1";
-  CommandRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using cli_support::run;
 
 const fs::path kLibrary =
     fs::path(ILLUM_SOURCE_DIR) / "scenes" / "material-gallery" / "material-gallery.mtl";
@@ -55,8 +37,8 @@ const std::string kThresholds =
 TEST(LookdevGolden, SpecExampleMaterialsSheetMatchesItsReference) {
   testing::TempDir dir;
   const fs::path sheet = dir.path() / "sheet.exr";
-  CommandRun r = illum("lookdev '" + kLibrary.string() + "' -o '" + sheet.string() + "' " + kSheet,
-                dir.path());
+  cli_support::CommandResult r =
+      run("lookdev '" + kLibrary.string() + "' -o '" + sheet.string() + "' " + kSheet, dir.path());
   ASSERT_EQ(r.code, 0) << r.output;
   ASSERT_TRUE(fs::exists(sheet));
   const char* update = std::getenv("ILLUM_UPDATE_REFERENCES");
@@ -66,8 +48,8 @@ TEST(LookdevGolden, SpecExampleMaterialsSheetMatchesItsReference) {
     GTEST_SKIP() << "wrote " << kReference;
   }
   ASSERT_TRUE(fs::exists(kReference)) << "no reference: regenerate with ILLUM_UPDATE_REFERENCES=1";
-  r = illum("compare '" + kReference.string() + "' '" + sheet.string() + "' " + kThresholds,
-            dir.path());
+  r = run("compare '" + kReference.string() + "' '" + sheet.string() + "' " + kThresholds,
+          dir.path());
   EXPECT_EQ(r.code, 0) << r.output;
 
   // The comparison sees a real change: flat green (example 2) 2% darker fails it.
@@ -84,10 +66,10 @@ TEST(LookdevGolden, SpecExampleMaterialsSheetMatchesItsReference) {
   const fs::path library = dir.path() / "gallery" / kLibrary.filename();
   std::ofstream(library, std::ios::trunc) << changed;
   const fs::path other = dir.path() / "changed.exr";
-  r = illum("lookdev '" + library.string() + "' -o '" + other.string() + "' " + kSheet, dir.path());
+  r = run("lookdev '" + library.string() + "' -o '" + other.string() + "' " + kSheet, dir.path());
   ASSERT_EQ(r.code, 0) << r.output;
-  r = illum("compare '" + kReference.string() + "' '" + other.string() + "' " + kThresholds,
-            dir.path());
+  r = run("compare '" + kReference.string() + "' '" + other.string() + "' " + kThresholds,
+          dir.path());
   EXPECT_EQ(r.code, 2) << "a 2% change to one material must fail\n" << r.output;
 }
 
