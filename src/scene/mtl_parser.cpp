@@ -4,10 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <unordered_set>
 
+#include "core/mapped_file.h"
 #include "scene/model.h"
 #include "scene/spectral.h"
 #include "scene/text_lexer.h"
@@ -18,14 +17,6 @@ namespace {
 bool isNumber(std::string_view t) {
   float v;
   return lex::parseFloat(t, v);
-}
-
-// Strips one pair of surrounding double quotes and turns '\' into '/' (§4.10).
-std::string cleanFileName(std::string name) {
-  if (name.size() >= 2 && name.front() == '"' && name.back() == '"')
-    name = name.substr(1, name.size() - 2);
-  std::replace(name.begin(), name.end(), '\\', '/');
-  return name;
 }
 
 int cubeFace(std::string_view type) {
@@ -215,7 +206,8 @@ class MtlParser {
         factor = 1.0f;
       if (last < 2) return warnAt(stmt_, "'spectral' without a file name; ignored");
       c.form = ColorValue::Form::Spectral;
-      c.spectralFile = cleanFileName(lex::join(args_, 1, last));
+      const auto file = lex::fileNames(lex::join(args_, 1, last), true);  // one name, §4.10
+      c.spectralFile = file.empty() ? std::string() : file[0].name;
       c.factor = factor;
       out = std::move(c);
       return;
@@ -400,7 +392,9 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
       warn(t, fmt::format("unknown texture option '{}' ignored", t));
     }
   }
-  map.file = cleanFileName(lex::join(name, 0, name.size()));
+  // The rest of the statement is one file name (§4.10).
+  const std::vector<lex::FileName> file = lex::fileNames(lex::join(name, 0, name.size()), true);
+  map.file = file.empty() ? std::string() : file[0].name;
   if (map.file.empty()) {
     warn({}, "texture statement without a file name; ignored");
     return false;
@@ -420,11 +414,10 @@ MtlLibrary parseMtlFile(const std::filesystem::path& path, Diagnostics& diagnost
     throw LoadError(
         fmt::format("cannot read MTL file '{}': {}", path.string(),
                     std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(fmt::format("cannot read MTL file '{}'", path.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  MtlLibrary lib = parseMtlText(ss.str(), path.string(), diagnostics);
+  MappedFile file;
+  if (file.open(path) != MappedFile::Status::Ok)
+    throw LoadError(fmt::format("cannot read MTL file '{}'", path.string()));
+  MtlLibrary lib = parseMtlText(file.text(), path.string(), diagnostics);
   auto dir = path.parent_path();
   resolveSpectralColors(
       lib,

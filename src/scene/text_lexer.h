@@ -5,6 +5,7 @@
 
 #include <fast_float/fast_float.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -144,6 +145,30 @@ inline bool isInlineSpace(char c) { return c == ' ' || c == '\t'; }
   return n;
 }
 
+// The digits of an OBJ index at `q`, without sign: at least one, and a value of at most
+// INT32_MAX. Advances `q` past them. (The one index reader: the fast paths and the general path
+// of the OBJ parser differ only in what they accept around it.)
+[[gnu::always_inline]] inline bool indexDigits(const char*& q, const char* e, uint32_t& value) {
+  if (e - q >= 8) {
+    const int n = leadingDigits8(q, value);
+    if (n == 0) return false;
+    if (n < 8) {
+      q += n;
+      return true;
+    }
+  }
+  const char* d = q;
+  uint64_t v = 0;
+  while (q < e && unsigned(*q - '0') <= 9) {
+    v = v * 10 + unsigned(*q - '0');
+    if (v > uint64_t(INT32_MAX)) return false;
+    ++q;
+  }
+  if (q == d) return false;
+  value = uint32_t(v);
+  return true;
+}
+
 // `[-]digits.digits` (at most 15 digits, no exponent) without a library call. The value is
 // the exactly rounded quotient m / 10^k in double, then rounded to float; that double rounding
 // equals direct rounding unless the double lies exactly halfway between two floats: then
@@ -229,6 +254,46 @@ inline std::string join(const std::vector<std::string_view>& toks, size_t first,
     r.append(toks[i]);
   }
   return r;
+}
+
+// File names as written in `mtllib`, `call` and texture statements (§4.10): double quotes group
+// blanks into a name and are removed, a `\` before a blank makes the blank part of the name, any
+// other `\` becomes `/` (Windows exporters). Blanks outside quotes separate names, unless `whole`
+// (the text is one name, as in a texture statement). A lone `\` is no name; an empty pair of
+// quotes is an empty name. `end` is the offset just past the name in `text`.
+struct FileName {
+  std::string name;
+  size_t end = 0;
+};
+inline std::vector<FileName> fileNames(std::string_view text, bool whole = false) {
+  std::vector<FileName> names;
+  std::string cur;
+  bool quoted = false, have = false;
+  auto finish = [&](size_t end) {
+    if (have && cur != "\\") {
+      std::replace(cur.begin(), cur.end(), '\\', '/');
+      names.push_back({cur, end});
+    }
+    cur.clear();
+    have = false;
+  };
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '\\' && i + 1 < text.size() && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
+      cur += text[++i];
+      have = true;
+    } else if (ch == '"') {
+      quoted = !quoted;
+      have = true;
+    } else if (!quoted && !whole && isBlank(ch)) {
+      finish(i);
+    } else {
+      cur += ch;
+      have = true;
+    }
+  }
+  finish(text.size());
+  return names;
 }
 
 // Position of `ptr` for messages: line relative to the statement start, 1-based column.

@@ -159,6 +159,25 @@ TEST(ObjCall, BaseNameFallbackAndCalledFileListedOnce) {
   EXPECT_EQ(o.files.size(), 2u);
 }
 
+// The called file is found by the asset search (§4.10), as textures and libraries are: a name
+// that differs only in case from the file on disk still finds it. Quotes group a name with blanks.
+TEST(ObjCall, CaseInsensitiveAndQuotedNames) {
+  TempDir dir("call-search");
+  dir.write("Parts/Piece.OBJ", "v $1 0 0\n");
+  dir.write("two words.obj", "v $1 1 0\n");
+  auto top = dir.write("top.obj",
+                       "call parts/piece.obj 1\n"
+                       "call \"two words.obj\" 2\n");
+  Diagnostics d;
+  ObjData o = parseObjFile(top, d, 1);
+  EXPECT_EQ(d.warningCount(), 0u);
+  ASSERT_EQ(o.positions.size(), 2u);
+  EXPECT_EQ(o.positions[0].x, 1.0f);
+  EXPECT_EQ(o.positions[1].x, 2.0f);
+  ASSERT_EQ(o.files.size(), 3u);
+  EXPECT_TRUE(o.files[1].ends_with("Parts/Piece.OBJ")) << o.files[1];
+}
+
 TEST(ObjCall, RecursionIsRefused) {
   TempDir dir("call-rec");
   auto a = dir.write("a.obj", "v 0 0 0\ncall b.obj\nv 2 0 0\n");

@@ -1,0 +1,207 @@
+// `call file.obj [args]` (§1.3, §5 item 19): the expansion that the OBJ reader parses when the
+// text has call statements (obj_parser_internal.h). Called files are found by the asset search
+// (scene/asset_search.h) relative to the calling file's directory and read through MappedFile.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "core/mapped_file.h"
+#include "scene/asset_search.h"
+#include "scene/obj_parser_internal.h"
+#include "scene/text_lexer.h"
+
+namespace illum::objparse {
+namespace {
+
+constexpr int kMaxCallDepth = 16;  // called files nested below the OBJ itself
+
+class CallExpander {
+ public:
+  explicit CallExpander(CallExpansion& x) : x_(x) {}
+
+  void run(std::string_view text, std::string_view fileName) {
+    namespace fs = std::filesystem;
+    x_.files.emplace_back(fileName);
+    fs::path top(fileName);
+    std::string id = identity(top);
+    fileIndex_.emplace(id, 0);
+    chain_.push_back(id);
+    expand(text, 0, top.parent_path(), 0);
+  }
+
+ private:
+  CallExpansion& x_;
+  uint32_t outLine_ = 1;            // expanded line of the next appended text
+  std::vector<std::string> chain_;  // files being read, outermost first (recursion guard)
+  std::unordered_map<std::string, uint32_t> fileIndex_;
+  AssetResolver resolver_;  // finds the called files
+
+  static std::string identity(const std::filesystem::path& p) {
+    std::error_code ec;
+    std::filesystem::path c = std::filesystem::weakly_canonical(p, ec);
+    return (ec ? p.lexically_normal() : c).string();
+  }
+
+  // Appends text that starts at `fileLine` of `file` (always at the start of a line).
+  void append(std::string_view s, uint32_t file, uint32_t fileLine) {
+    if (s.empty()) return;
+    if (!x_.segments.empty() && x_.segments.back().outLine == outLine_)
+      x_.segments.back() = {outLine_, file, fileLine};
+    else
+      x_.segments.push_back({outLine_, file, fileLine});
+    x_.text.append(s);
+    outLine_ += uint32_t(std::count(s.begin(), s.end(), '\n'));
+  }
+  void newline() {
+    x_.text.push_back('\n');
+    ++outLine_;
+  }
+
+  void warn(uint32_t file, std::string_view text, const char* stmt, uint32_t line, const char* at,
+            std::string message, std::string category = "obj-call") {
+    auto pos = lex::locate(text.data(), stmt, line, at);
+    x_.diags.push_back({file, pos.line, pos.column, std::move(message), std::move(category)});
+  }
+
+  void expand(std::string_view text, uint32_t file, const std::filesystem::path& dir, int depth) {
+    const char* b = text.data();
+    const char* e = b + text.size();
+    const char* p = b;
+    const char* piece = b;  // start of the text not appended yet
+    uint32_t line = 1, pieceLine = 1;
+    while (p < e) {
+      uint32_t physical = 1;
+      bool unterminated = false;
+      const char* le = lex::logicalLineEnd(p, e, physical, unterminated);
+      const char* next = le < e ? le + 1 : e;
+      const char* q = p;
+      std::string_view kw = lex::nextToken(q, le);
+      if (unterminated && (kw == "call" || depth > 0)) {
+        // The file's end closes the statement (the parser would join the next file's text).
+        warn(file, text, p, line, le, "line continuation '\\' at end of file", "obj-syntax");
+      }
+      if (kw == "call") {
+        append({piece, size_t(next - piece)}, file, pieceLine);
+        if (next == e && (e == b || e[-1] != '\n')) newline();
+        if (unterminated) newline();  // an empty line ends the continuation
+        call(text, file, kw.data(), q, le, line, dir, depth);
+        piece = next;
+        pieceLine = line + physical;
+      } else if (unterminated && depth > 0) {
+        append({piece, size_t(next - piece)}, file, pieceLine);
+        if (e[-1] != '\n') newline();
+        newline();
+        piece = next;
+        pieceLine = line + physical;
+      }
+      line += physical;
+      p = next;
+    }
+    append({piece, size_t(e - piece)}, file, pieceLine);
+    if (depth > 0 && piece < e && e[-1] != '\n') newline();
+  }
+
+  // Executes the call statement starting at `stmt` (arguments in [args, le)).
+  void call(std::string_view text, uint32_t file, const char* stmt, const char* args,
+            const char* le, uint32_t line, const std::filesystem::path& dir, int depth) {
+    namespace fs = std::filesystem;
+    std::vector<std::string_view> toks;
+    lex::tokenize(args, le, toks);
+    auto fail = [&](const char* at, std::string message) {
+      warn(file, text, stmt, line, at, std::move(message));
+    };
+    if (toks.empty()) return fail(stmt, "'call' without a file name ignored");
+    // §4.10 (lex::fileNames): the first file name is the called file; the tokens after the ones
+    // it spans are the arguments, as written.
+    const std::string joined = lex::join(toks, 0, toks.size());
+    const std::vector<lex::FileName> names = lex::fileNames(joined);
+    if (names.empty()) return fail(stmt, "'call' without a file name ignored");
+    const std::string& name = names[0].name;
+    size_t nameToks = 0;
+    for (size_t offset = 0; nameToks < toks.size() && offset < names[0].end; ++nameToks)
+      offset += toks[nameToks].size() + 1;
+    const char* at = toks[0].data();
+    std::string ext = lex::toLower(fs::path(name).extension().string());
+    if (ext == ".mod")
+      return fail(at, fmt::format("'call {}': .mod files (binary, undocumented) cannot be read; "
+                                  "skipped (§1.3)",
+                                  name));
+    if (ext != ".obj")
+      return fail(at, fmt::format("'call {}': the called file must be a .obj file (the extension "
+                                  "is mandatory, §1.3); skipped",
+                                  name));
+    if (depth >= kMaxCallDepth)
+      return fail(at, fmt::format("'call {}': calls nested deeper than {} files; skipped", name,
+                                  kMaxCallDepth));
+    // Relative to the calling file's directory, then its base name there, then without regard
+    // to case (§4.10).
+    const std::optional<fs::path> where = resolver_.find(name, {dir});
+    if (!where) return fail(at, fmt::format("called file '{}' not found; statement skipped", name));
+    const fs::path found = where->lexically_normal();
+    std::string id = identity(found);
+    if (std::find(chain_.begin(), chain_.end(), id) != chain_.end())
+      return fail(at, fmt::format("'call {}': file is already being read (recursive call); "
+                                  "skipped",
+                                  name));
+    MappedFile called;
+    if (called.open(found) != MappedFile::Status::Ok)
+      return fail(at, fmt::format("cannot read called file '{}'; skipped", found.string()));
+    auto [it, inserted] = fileIndex_.try_emplace(id, uint32_t(x_.files.size()));
+    if (inserted) x_.files.push_back(found.string());
+    const uint32_t callee = it->second;
+    std::vector<std::string_view> argv(toks.begin() + ptrdiff_t(nameToks), toks.end());
+    const std::string body = substitute(lex::stripBom(called.text()), argv, callee,
+                                        fmt::format("{}:{}", x_.files[file], line));
+    chain_.push_back(id);
+    expand(body, callee, found.parent_path(), depth + 1);
+    chain_.pop_back();
+  }
+
+  // Shell-style `$n` (n = 1, 2, ... a run of digits) -> the call's n-th argument, or nothing
+  // (warned once per call); `$0`, `$` before anything else stay as written (§1.3).
+  std::string substitute(std::string_view body, const std::vector<std::string_view>& argv,
+                         uint32_t file, const std::string& site) {
+    std::string out;
+    out.reserve(body.size());
+    bool warned = false;
+    size_t i = 0;
+    while (i < body.size()) {
+      size_t dollar = body.find('$', i);
+      if (dollar == std::string_view::npos) break;
+      size_t d = dollar + 1, n = 0;
+      while (d < body.size() && d - dollar <= 9 && unsigned(body[d] - '0') <= 9)
+        n = n * 10 + size_t(body[d++] - '0');
+      if (d == dollar + 1 || n == 0) {
+        out.append(body.substr(i, d - i));
+        i = d;
+        continue;
+      }
+      out.append(body.substr(i, dollar - i));
+      if (n <= argv.size()) {
+        out.append(argv[n - 1]);
+      } else if (!warned) {
+        warned = true;
+        const char* b = body.data();
+        auto pos = lex::locate(b, b, 1, b + dollar);
+        x_.diags.push_back({file, pos.line, pos.column,
+                            fmt::format("'{}' has no argument in the call at {} ({} given); "
+                                        "replaced by nothing",
+                                        body.substr(dollar, d - dollar), site, argv.size())});
+      }
+      i = d;
+    }
+    out.append(body.substr(i));
+    return out;
+  }
+};
+
+}  // namespace
+
+CallExpansion expandCalls(std::string_view text, std::string_view fileName) {
+  CallExpansion calls;
+  CallExpander(calls).run(text, fileName);
+  return calls;
+}
+
+}  // namespace illum::objparse
