@@ -9,7 +9,6 @@
 namespace illum {
 
 struct MtlInputs {
-  bool isDefaultMaterial = false;  // faces without (or with an unknown) usemtl
   bool hasKa = false, hasKd = false, hasKs = false, hasKe = false, hasTf = false;
   Vec3f Ka{0.0f}, Kd{0.0f}, Ks{0.0f}, Ke{0.0f}, Tf{1.0f};
   bool hasIllum = false;

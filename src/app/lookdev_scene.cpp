@@ -39,7 +39,7 @@ void loadLookdevScene(PreparedScene& scene, const LoadOptions& options, Diagnost
   scene.model.libraries = {library.library};
   scene.environmentSummary = scene.lookdev->environmentSummary();
   for (const MtlMaterial& m : scene.model.materials)
-    scene.interpretations.push_back(interpretMtl(mtlInputsOf(m, false), s.policy));
+    scene.interpretations.push_back(interpretMtl(mtlInputsOf(m), s.policy));
 }
 
 }  // namespace illum

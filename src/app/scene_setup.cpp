@@ -47,7 +47,7 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   scene.policy = parsePolicy(scene.description.render.policy).value_or(kDefaultPolicy);
   for (size_t i = 0; i < scene.model.materials.size(); ++i) {
     const MtlMaterial& m = scene.model.materials[i];
-    MaterialInterpretation interp = interpretMtl(mtlInputsOf(m, i == 0), scene.policy);
+    MaterialInterpretation interp = interpretMtl(mtlInputsOf(m), scene.policy);
     for (const auto& w : interp.warnings)
       diagnostics.warn(libraryPathOf(scene.model, m), int(m.loc.line), 0,
                        fmt::format("material '{}': {}", m.name, w), "material-model");

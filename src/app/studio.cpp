@@ -66,7 +66,7 @@ void addStudioGround(PreparedScene& scene) {
   const uint32_t material = uint32_t(scene.model.materials.size());
   scene.model.materials.push_back(lib.materials.at(0));
   scene.interpretations.push_back(
-      interpretMtl(mtlInputsOf(scene.model.materials.back(), false), scene.policy));
+      interpretMtl(mtlInputsOf(scene.model.materials.back()), scene.policy));
   for (int t = 0; t < 2; ++t) {
     for (int k = 0; k < 3; ++k) {
       mesh.indices.push_back(base + order[3 * t + k]);

@@ -17,23 +17,6 @@ void Diagnostics::warn(std::string_view file, int line, int column, std::string 
        std::string(category)});
 }
 
-void Diagnostics::error(std::string_view file, int line, int column, std::string message,
-                        std::string_view category) {
-  add({Severity::Error, std::string(file), line, column, std::move(message),
-       std::string(category)});
-}
-
-void Diagnostics::note(std::string message) {
-  add({Severity::Note, {}, 0, 0, std::move(message), {}});
-}
-
-void Diagnostics::merge(const Diagnostics& other) {
-  if (&other == this) return;
-  auto theirs = other.all();
-  std::lock_guard lock(mutex_);
-  for (auto& d : theirs) items_.push_back(std::move(d));
-}
-
 std::vector<Diagnostic> Diagnostics::all() const {
   std::lock_guard lock(mutex_);
   return items_;
@@ -43,13 +26,6 @@ size_t Diagnostics::warningCount() const {
   std::lock_guard lock(mutex_);
   size_t n = 0;
   for (auto& d : items_) n += d.severity == Severity::Warning;
-  return n;
-}
-
-size_t Diagnostics::errorCount() const {
-  std::lock_guard lock(mutex_);
-  size_t n = 0;
-  for (auto& d : items_) n += d.severity == Severity::Error;
   return n;
 }
 

@@ -42,18 +42,10 @@ class Diagnostics {
   void warn(std::string message, std::string_view category = {}) {
     warn({}, 0, 0, std::move(message), category);
   }
-  void error(std::string_view file, int line, int column, std::string message,
-             std::string_view category = {});
-  void error(std::string message, std::string_view category = {}) {
-    error({}, 0, 0, std::move(message), category);
-  }
-  void note(std::string message);
   void add(Diagnostic d);
-  void merge(const Diagnostics& other);
 
   std::vector<Diagnostic> all() const;
   size_t warningCount() const;
-  size_t errorCount() const;
   bool empty() const;
 
   // Prints every diagnostic as "file:line:col: warning: message"; for any category seen more

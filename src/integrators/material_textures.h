@@ -21,13 +21,6 @@
 
 namespace illum {
 
-// How much of the surface one pixel covers at a hit: a ray cone (width at the origin and growth
-// per unit distance). Texture filter footprints come from it.
-struct RayFootprint {
-  float width = 0;
-  float spread = 0;
-};
-
 // The registered maps (what `illum info` lists) and the .tx cache's counters.
 class TextureList {
  public:

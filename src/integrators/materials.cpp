@@ -2,9 +2,8 @@
 
 namespace illum {
 
-MtlInputs mtlInputsOf(const MtlMaterial& m, bool isDefault) {
+MtlInputs mtlInputsOf(const MtlMaterial& m) {
   MtlInputs in;
-  in.isDefaultMaterial = isDefault;
   auto color = [](const std::optional<ColorValue>& c, bool& has, Vec3f& out) {
     if (c) {
       has = true;

@@ -12,7 +12,7 @@
 
 namespace illum {
 
-MtlInputs mtlInputsOf(const MtlMaterial& material, bool isDefault);
+MtlInputs mtlInputsOf(const MtlMaterial& material);
 
 // Index = material index; `textures` may be null (no maps of any kind).
 std::vector<MaterialParams> shadingMaterials(

@@ -69,8 +69,7 @@ LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
     if (model_.mesh.texcoordIndices[3 * t] < 0) ++model_.untexturedTrianglesPerMaterial[m];
   }
   for (size_t i = 0; i < model_.materials.size(); ++i)
-    interpretations_.push_back(
-        interpretMtl(mtlInputsOf(model_.materials[i], i == 0), options.policy));
+    interpretations_.push_back(interpretMtl(mtlInputsOf(model_.materials[i]), options.policy));
 
   if (options.env.empty()) {
     environment_ = Environment::fromImage(makeStudioEnvironment(512), false, options.envIntensity,
@@ -151,7 +150,7 @@ void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnos
                                bool reloadTextures) {
   MtlMaterial m = material;
   model_.materials[kStageBallMaterial] = m;
-  MaterialInterpretation interp = interpretMtl(mtlInputsOf(m, false), options_.policy);
+  MaterialInterpretation interp = interpretMtl(mtlInputsOf(m), options_.policy);
   for (const auto& w : interp.warnings)
     diagnostics.warn(fmt::format("material '{}': {}", m.name, w), "material-model");
   interpretations_[kStageBallMaterial] = std::move(interp);
