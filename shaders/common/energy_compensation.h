@@ -63,7 +63,7 @@ inline Tables computeTables() {
           const Vec2f u((x + 0.5f) / n, (y + 0.5f) / n);
           // GGX by visible normals: the estimator of E is G2 / G1 (F = 1).
           const Vec3f wm = ggx_aniso::sampleVisibleNormal(wo, a, u);
-          const Vec3f wi = wm * (2 * dot(wo, wm)) - wo;
+          const Vec3f wi = reflect(wo, wm);
           if (wi.z > 0) {
             const double w = ggx_aniso::G2(wo, wi, a) / g1;
             const double m = 1 - std::clamp(double(dot(wo, wm)), 0.0, 1.0);

@@ -50,6 +50,4 @@ inline Vec3f sampleVisibleNormal(const Vec3f& wo, float alpha, Vec2f u) {
   return normalize(Vec3f(h.x * alpha, h.y * alpha, std::max(h.z, 0.0f)));
 }
 
-inline Vec3f reflect(const Vec3f& w, const Vec3f& n) { return n * (2 * dot(w, n)) - w; }
-
 }  // namespace illum::ggx

@@ -36,7 +36,7 @@ inline bool sample(const Vec3f& wo, Vec2f u, float alpha, Fresnel kind, const Ve
                    LobeSample& s) {
   if (wo.z <= 0) return false;
   Vec3f wm = ggx::sampleVisibleNormal(wo, alpha, u);
-  Vec3f wi = ggx::reflect(wo, wm);
+  Vec3f wi = reflect(wo, wm);
   if (wi.z <= 0) return false;
   float p = pdf(wo, wi, alpha);
   if (!(p > 0)) return false;

@@ -72,7 +72,7 @@ inline bool sample(const Vec3f& wo, Vec2f u, const Params& p, LobeSample& s) {
   } else {
     const float ux = q > 0 ? std::min((u.x - q) / (1 - q), 0x1.fffffep-1f) : u.x;
     const Vec3f wm = ggx_aniso::sampleVisibleNormal(wo, p.alpha, {ux, u.y});
-    wi = wm * (2 * dot(wo, wm)) - wo;
+    wi = reflect(wo, wm);
   }
   if (wi.z <= 0) return false;
   const float pd = pdf(wo, wi, p);

@@ -19,8 +19,6 @@ inline bool refract(const Vec3f& wo, float eta, Vec3f* wt) {
   return true;
 }
 
-inline Vec3f reflect(const Vec3f& wo) { return {-wo.x, -wo.y, wo.z}; }
-
 struct Split {
   Vec3f reflectWeight;   // of the reflected direction
   Vec3f transmitWeight;  // of the refracted direction (radiance scaling included)

@@ -153,12 +153,4 @@ bool isDataColorSpace(const ColorConfig& cfg, const std::string& name) {
   return cs && cs->isData();
 }
 
-float srgbToLinear(float v) {
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-
-float linearToSrgb(float v) {
-  return v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-}
-
 }  // namespace illum

@@ -71,8 +71,4 @@ std::string colorSpaceForFile(const ColorConfig& cfg, const std::string& path);
 // Whether the named colour space holds non-colour data (no conversion must happen).
 bool isDataColorSpace(const ColorConfig& cfg, const std::string& name);
 
-// Exact IEC 61966-2-1 sRGB transfer functions (reference values for tests and fast paths).
-float srgbToLinear(float encoded);
-float linearToSrgb(float linear);
-
 }  // namespace illum

@@ -71,6 +71,11 @@ constexpr Vec3f operator/(const Vec3f& a, const Vec3f& b) {
 }
 
 constexpr float dot(const Vec3f& a, const Vec3f& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+// The mirror image of w about the unit normal n (both pointing away from the surface).
+inline Vec3f reflect(const Vec3f& w, const Vec3f& n) { return n * (2 * dot(w, n)) - w; }
+// The same about +Z, the normal of a local shading frame, written out: it is exact and keeps the
+// sign of a zero component (reflect(w, {0, 0, 1}) would turn -0 into +0).
+inline Vec3f reflect(const Vec3f& w) { return {-w.x, -w.y, w.z}; }
 constexpr Vec3f cross(const Vec3f& a, const Vec3f& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 
+#include "core/srgb.h"
 #include "film/magma.h"
 
 namespace illum {
@@ -73,10 +74,6 @@ const ColorSpace& colorSpace() {
 inline void rgbToXyz(double r, double g, double b, double xyz[3]) {
   for (int i = 0; i < 3; ++i)
     xyz[i] = kRgbToXyz[i][0] * r + kRgbToXyz[i][1] * g + kRgbToXyz[i][2] * b;
-}
-
-inline double srgbDecode(double v) {
-  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
 }
 
 // CIE L*a*b* companding.
@@ -437,7 +434,7 @@ FlipResult ldrFlip(const float* const referenceSrgb[3], const float* const testS
     for (int c = 0; c < 3; ++c)
       for (size_t i = 0; i < n; ++i) {
         const float v = srgb[c][i];
-        linear[c][i] = float(srgbDecode(v > 0.0f ? std::min(v, 1.0f) : 0.0f));
+        linear[c][i] = float(srgbToLinear(double(v > 0.0f ? std::min(v, 1.0f) : 0.0f)));
       }
     ws.prepare(planes, which);
   }

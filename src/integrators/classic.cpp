@@ -122,7 +122,7 @@ struct Tracer {
         Vec3f Ir(0.0f);
         if (model >= 3) {
           // Ir: ray traced for 3-7, the reflection map (else environment) only for 8, 9.
-          const Vec3f R = N * (2 * dot(N, V)) - V;
+          const Vec3f R = reflect(V, N);
           const Vec3f frR = fresnel ? fresnelSchlick(m.ks, cosNV) : Vec3f(1.0f);
           const float w = weight * maxComponent(m.ks * frR);
           if (model == 8 || model == 9)

@@ -2,16 +2,11 @@
 
 #include <fmt/format.h>
 
+#include "core/srgb.h"
 #include "core/warp.h"
 #include "imaging/imaging.h"
 
 namespace illum {
-
-namespace {
-float srgbDecode(float v) {
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-}  // namespace
 
 Environment Environment::uniform(const Vec3f& radiance) {
   Environment e;
@@ -55,7 +50,7 @@ Environment Environment::fromImage(const ImageRGBA& image, bool encoded, float i
     for (int x = 0; x < w; ++x) {
       const float* p = image.at(x, y);
       Vec3f c(p[0], p[1], p[2]);  // grey images: R = G = B
-      if (encoded) c = Vec3f(srgbDecode(c.x), srgbDecode(c.y), srgbDecode(c.z));
+      if (encoded) c = Vec3f(srgbToLinear(c.x), srgbToLinear(c.y), srgbToLinear(c.z));
       if (!isFinite(c)) c = Vec3f(0.0f);
       c = max(c, Vec3f(0.0f)) * intensity;
       e.texels_[size_t(y) * size_t(w) + size_t(x)] = c;

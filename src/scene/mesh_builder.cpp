@@ -1,18 +1,15 @@
 #include "scene/mesh_builder.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <unordered_map>
 
 #include "core/page_release.h"
+#include "core/srgb.h"
 #include "scene/triangulate.h"
 
 namespace illum {
-
-float srgbDecodeVertexColor(float v) {
-  if (v <= 0.04045f) return std::max(v, 0.0f) / 12.92f;
-  return std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
 
 namespace {
 
@@ -262,10 +259,10 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
       bool has = i < obj.hasVertexColor.size() && obj.hasVertexColor[i];
       if (!has) continue;
       Vec3f c = obj.vertexColors[i];
-      mesh.vertexColors[i] = options.srgbVertexColors
-                                 ? Vec3f(srgbDecodeVertexColor(c.x), srgbDecodeVertexColor(c.y),
-                                         srgbDecodeVertexColor(c.z))
-                                 : max(c, Vec3f(0.0f));
+      mesh.vertexColors[i] = options.srgbVertexColors ? Vec3f(srgbToLinear(std::max(c.x, 0.0f)),
+                                                              srgbToLinear(std::max(c.y, 0.0f)),
+                                                              srgbToLinear(std::max(c.z, 0.0f)))
+                                                      : max(c, Vec3f(0.0f));
     }
   }
   if (boundsOut) *boundsOut = bounds;

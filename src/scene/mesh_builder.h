@@ -48,6 +48,4 @@ struct FaceTotals {
 FaceTotals countFaces(const ObjData& obj, const MeshBuildOptions& options, size_t materialCount,
                       Bounds3f* bounds = nullptr);
 
-float srgbDecodeVertexColor(float v);
-
 }  // namespace illum

@@ -178,7 +178,7 @@ TEST(Mirror, ShowsTheEnvironmentExactly) {
     ASSERT_TRUE(env.active()) << error;
     Vec3f n(std::sin(t), 0, std::cos(t));
     Vec3f v(0, 0, 1);
-    Vec3f r = n * (2 * dot(v, n)) - v;
+    Vec3f r = reflect(v, n);
     Vec3f expected = env.radiance(normalize(r));
     for (int c = 0; c < 3; ++c)
       EXPECT_NEAR(img.at(4, 4)[c], expected[c], 1e-6f) << "tilt " << tilt << " channel " << c;

@@ -15,24 +15,14 @@
 
 #include "app/farm_plan.h"
 #include "app/shell_quote.h"
+#include "temp_dir.h"
 
 namespace illum {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() / ("illum-farm-unit-" + std::to_string(rd()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using testing::TempDir;
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -173,13 +163,13 @@ TEST(FarmPlan, ArraySpecsAreRanges) {
 
 TEST(FarmPlan, PlanFileRoundTripsAndNamesTheFirstDifference) {
   TempDir dir;
-  FarmPlan plan = examplePlan(dir.path);
-  plan.workDir = dir.path;
+  FarmPlan plan = examplePlan(dir.path());
+  plan.workDir = dir.path();
   ASSERT_EQ(writePlanFile(plan), "");
   ASSERT_EQ(appendSubmission(plan, {"12", "13", {0, 1, 2, 3}, "t1"}), "");
   ASSERT_EQ(appendSubmission(plan, {"", "20", {}, "t2"}), "");
   StoredFarm stored;
-  ASSERT_EQ(readPlanFile(dir.path, stored), "");
+  ASSERT_EQ(readPlanFile(dir.path(), stored), "");
   EXPECT_EQ(planMismatch(stored, plan), "");
   ASSERT_EQ(stored.submissions.size(), 2u);
   EXPECT_EQ(stored.submissions[0].arrayJob, "12");
@@ -187,7 +177,7 @@ TEST(FarmPlan, PlanFileRoundTripsAndNamesTheFirstDifference) {
   EXPECT_EQ(stored.submissions[1].arrayJob, "");
   EXPECT_EQ(stored.submissions[1].mergeJob, "20");
   FarmPlan back;
-  ASSERT_EQ(planFromStored(dir.path, stored, back), "");
+  ASSERT_EQ(planFromStored(dir.path(), stored, back), "");
   EXPECT_EQ(back.scene, plan.scene);
   EXPECT_EQ(back.output, plan.output);
   EXPECT_EQ(back.parts.size(), 4u);
@@ -198,7 +188,7 @@ TEST(FarmPlan, PlanFileRoundTripsAndNamesTheFirstDifference) {
   other = plan;
   other.renderArgs.push_back("--aov");
   EXPECT_NE(planMismatch(stored, other).find("render"), std::string::npos);
-  EXPECT_NE(readPlanFile(dir.path / "nowhere", stored), "");
+  EXPECT_NE(readPlanFile(dir.path() / "nowhere", stored), "");
 }
 
 TEST(FarmScripts, PartsScriptDirectivesAreWhatSbatchNeeds) {
@@ -250,7 +240,7 @@ TEST(FarmScripts, MergeScriptDirectives) {
 std::vector<std::string> argumentsOf(const TempDir& dir, const FarmPlan& plan,
                                      const std::string& script, int task) {
   fs::create_directories(plan.illum.parent_path());
-  const fs::path record = dir.path / "args.txt";
+  const fs::path record = dir.path() / "args.txt";
   {
     std::ofstream fake(plan.illum);
     fake << "#!/bin/bash\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done > " +
@@ -259,7 +249,7 @@ std::vector<std::string> argumentsOf(const TempDir& dir, const FarmPlan& plan,
                 shellQuote(record.string()) + "\n";
   }
   ::chmod(plan.illum.c_str(), 0755);
-  const fs::path file = dir.path / "job.sbatch";
+  const fs::path file = dir.path() / "job.sbatch";
   std::ofstream(file) << script;
   const std::string cmd = "env SLURM_ARRAY_TASK_ID=" + std::to_string(task) +
                           " SLURM_ARRAY_JOB_ID=77 SLURM_JOB_ID=78 SLURM_CPUS_PER_TASK=3 bash " +
@@ -270,7 +260,7 @@ std::vector<std::string> argumentsOf(const TempDir& dir, const FarmPlan& plan,
 
 TEST(FarmScripts, TasksGetExactlyTheirPartsArguments) {
   TempDir dir;
-  const FarmPlan plan = examplePlan(dir.path);
+  const FarmPlan plan = examplePlan(dir.path());
   const auto args = argumentsOf(dir, plan, partsScript(plan, {0, 1, 2, 3}), 2);
   const std::vector<std::string> want = {"render",
                                          plan.scene.string(),
@@ -297,7 +287,7 @@ TEST(FarmScripts, TasksGetExactlyTheirPartsArguments) {
                                          "ILLUM_TEXTURE_CACHE=/local/scratch/illum tx"};
   EXPECT_EQ(args, want);
   // A task id outside the plan fails instead of rendering something else.
-  const fs::path file = dir.path / "bad.sbatch";
+  const fs::path file = dir.path() / "bad.sbatch";
   std::ofstream(file) << partsScript(plan, {0, 1});
   const std::string cmd =
       "env SLURM_ARRAY_TASK_ID=3 bash " + shellQuote(file.string()) + " >/dev/null 2>&1";
@@ -306,7 +296,7 @@ TEST(FarmScripts, TasksGetExactlyTheirPartsArguments) {
 
 TEST(FarmScripts, MergeGetsEveryPartAndTheOutput) {
   TempDir dir;
-  const FarmPlan plan = examplePlan(dir.path);
+  const FarmPlan plan = examplePlan(dir.path());
   auto args = argumentsOf(dir, plan, mergeScript(plan), 0);
   ASSERT_EQ(args.size(), 1 + 4 + 5 + 1u);
   EXPECT_EQ(args[0], "merge");

@@ -1,12 +1,15 @@
-// Shared helpers for the film/colour tests: a scratch directory per test, removed afterwards.
+// Shared helpers for the film/colour tests: a scratch directory per test (testing::TempDir),
+// removed afterwards.
 #pragma once
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "temp_dir.h"
 
 namespace illum::test {
 
@@ -14,17 +17,11 @@ class ScratchDir : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ =
-        std::filesystem::temp_directory_path() / ("illum-film-" + std::to_string(::getpid()) + "-" +
-                                                  info->test_suite_name() + "-" + info->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    dir_ = std::make_unique<testing::TempDir>(std::string("film-") + info->test_suite_name() + "-" +
+                                              info->name());
   }
-  void TearDown() override {
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
-  }
-  const std::filesystem::path& dir() const { return dir_; }
+  void TearDown() override { dir_.reset(); }
+  const std::filesystem::path& dir() const { return dir_->path(); }
 
   // Names of every entry in a directory (hidden temporaries included).
   static std::vector<std::string> entries(const std::filesystem::path& d) {
@@ -41,7 +38,7 @@ class ScratchDir : public ::testing::Test {
   }
 
  private:
-  std::filesystem::path dir_;
+  std::unique_ptr<testing::TempDir> dir_;
 };
 
 }  // namespace illum::test

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/srgb.h"
 #include "film_test_util.h"
 
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@ namespace illum {
 namespace {
 
 TEST(ModelLoader, MtllibInACalledFileResolvesBesideIt) {
-  test::TempDir dir("model-call");
+  testing::TempDir dir("model-call");
   dir.write("parts/part.obj",
             "mtllib part.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n"
             "mtllib nowhere.mtl\n");

@@ -11,7 +11,7 @@ using test::hasWarning;
 const char* kTri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
 
 TEST(ModelLoader, LibrarySearchOrderFirstDefinitionWins) {
-  test::TempDir dir("lib-order");
+  testing::TempDir dir("lib-order");
   dir.write("a.mtl", "newmtl red\nKd 1 0 0\n");
   dir.write("b.mtl", "newmtl red\nKd 0 0 1\nnewmtl green\nKd 0 1 0\n");
   auto obj = dir.write("s.obj", std::string("mtllib a.mtl\nmtllib b.mtl\n") + kTri +
@@ -34,7 +34,7 @@ TEST(ModelLoader, LibrarySearchOrderFirstDefinitionWins) {
 }
 
 TEST(ModelLoader, MissingLibraryWarnsAndRenderGoesOn) {
-  test::TempDir dir("lib-missing");
+  testing::TempDir dir("lib-missing");
   auto obj = dir.write("s.obj", std::string("mtllib gone.mtl\nusemtl x\n") + kTri + "f 1 2 3\n");
   Diagnostics d;
   Model m = loadModel(obj, {}, d);
@@ -50,7 +50,7 @@ TEST(ModelLoader, MissingObjThrows) {
 }
 
 TEST(ModelLoader, LibraryNamesWithSpacesSearchPathsAndCase) {
-  test::TempDir dir("lib-names");
+  testing::TempDir dir("lib-names");
   dir.write("my lib.mtl", "newmtl a\nKd 1 1 1\n");
   dir.write("sub/Other.MTL", "newmtl b\nKd 1 1 1\n");
   dir.write("extra/third.mtl", "newmtl c\nKd 1 1 1\n");
@@ -68,7 +68,7 @@ TEST(ModelLoader, LibraryNamesWithSpacesSearchPathsAndCase) {
 }
 
 TEST(ModelLoader, TexturePathsResolved) {
-  test::TempDir dir("tex");
+  testing::TempDir dir("tex");
   dir.write("mtl/tex#1.png", "x");
   dir.write("mtl/wood.png", "x");
   dir.write("objdir.png", "x");

@@ -14,7 +14,7 @@ namespace {
 
 using test::countWarnings;
 using test::hasWarning;
-using test::TempDir;
+using testing::TempDir;
 
 // Warnings whose file ends with `file` (0 = any line) and whose message contains `text`.
 int warningsIn(const Diagnostics& d, std::string_view file, int line, std::string_view text) {

@@ -380,7 +380,7 @@ TEST(ObjParser, VeryLongLine) {
 }
 
 TEST(ObjParser, FileReadAndMissingFile) {
-  test::TempDir dir("objfile");
+  testing::TempDir dir("objfile");
   auto p = dir.write("a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   Diagnostics d;
   ObjData o = parseObjFile(p, d, 1);

@@ -1,43 +1,13 @@
-// Helpers shared by the scene tests: temporary directories and diagnostic queries.
+// Helpers shared by the scene tests: diagnostic queries (and the shared temporary directory).
 #pragma once
 
-#include <unistd.h>
-
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <string_view>
 
 #include "core/diagnostics.h"
+#include "temp_dir.h"
 
 namespace illum::test {
-
-// A fresh directory under the system temp dir, removed with everything in it.
-class TempDir {
- public:
-  explicit TempDir(std::string_view tag) {
-    static int counter = 0;
-    path_ = std::filesystem::temp_directory_path() /
-            ("illum-scene-" + std::string(tag) + "-" + std::to_string(::getpid()) + "-" +
-             std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path write(const std::string& name, std::string_view content) const {
-    std::filesystem::path p = path_ / name;
-    std::filesystem::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << content;
-    return p;
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 // Number of warnings at `line` (0 = any line) whose message contains `text`.
 inline int countWarnings(const Diagnostics& d, int line, std::string_view text) {

@@ -145,7 +145,7 @@ TEST(Spectral, NarrowGreenSpikeIsGreenDominant) {
 }
 
 TEST(Spectral, MtlSpectralColoursResolvedFromFiles) {
-  test::TempDir dir("rfl");
+  testing::TempDir dir("rfl");
   dir.write("ident.rfl", "# identity\n300 1\n900 1\n");
   dir.write("half.rfl", "400 0.5\n700 0.5\n");
   dir.write("spike.rfl", "549 0\n550 1\n551 0\n");

@@ -1,4 +1,4 @@
-// Test helpers: temporary directories and small images written with OIIO.
+// Test helpers: small images written with OIIO (and the shared temporary directory).
 #pragma once
 
 #include <OpenImageIO/imageio.h>
@@ -11,26 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "temp_dir.h"
+
 namespace illum::testing {
-
-class TexTempDir {
- public:
-  TexTempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("illum-tex-test-" + std::to_string(rd()) + "-" + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TexTempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 // pixel(x, yFromTop, channel) -> value (0..255 for uint8, anything for float).
 inline void writeImage(const std::string& path, int w, int h, int nc, OIIO::TypeDesc type,

@@ -14,12 +14,13 @@
 #include <thread>
 
 #include "color/ocio_config.h"
+#include "core/srgb.h"
 #include "texture_test_util.h"
 
 namespace illum {
 namespace {
 
-using testing::TexTempDir;
+using testing::TempDir;
 
 TextureMap makeMap(const std::string& path, const std::string& keyword = "map_Kd") {
   TextureMap m;
@@ -37,7 +38,7 @@ TexCoord at(float u, float v) {
 }
 
 struct Fixture : ::testing::Test {
-  TexTempDir dir;
+  TempDir dir;
   std::filesystem::path cacheDir = dir.path() / "cache";
   TextureCache cache{cacheDir};
   Textures tex{&cache};
@@ -121,7 +122,7 @@ TEST_F(Fixture, UnknownColorspaceWarnsAndMapIsAbsent) {
 }
 
 TEST(TextureCacheTest, SecondRenderReusesAndChangesReconvert) {
-  TexTempDir dir;
+  TempDir dir;
   std::string f = dir.file("img.png");
   testing::writeGrey8(f, 100);
   auto cacheDir = dir.path() / "cache";
@@ -182,7 +183,7 @@ TEST(TextureCacheTest, SecondRenderReusesAndChangesReconvert) {
 TEST(TextureCacheTest, ConcurrentConversionsAreSafe) {
   // Several "renders" (independent caches) convert the same image at once: all succeed and one
   // complete .tx remains with its .sum record, with no temporary files left.
-  TexTempDir dir;
+  TempDir dir;
   std::string f = dir.file("img.png");
   testing::writeQuadrants(f);
   auto cacheDir = dir.path() / "cache";
@@ -211,7 +212,7 @@ TEST(TextureCacheTest, ConcurrentConversionsAreSafe) {
 // .tx planted under the expected name, was reused silently. Both now fail the size and content
 // check recorded at conversion and are converted again; lookups see the real image.
 TEST(TextureCacheTest, TruncatedOrPlantedCacheEntriesAreConvertedAgain) {
-  TexTempDir dir;
+  TempDir dir;
   const std::string f = dir.file("quad.png"), other = dir.file("grey.png");
   testing::writeQuadrants(f);
   testing::writeGrey8(other, 200);
@@ -243,7 +244,7 @@ TEST(TextureCacheTest, TruncatedOrPlantedCacheEntriesAreConvertedAgain) {
 // Regression (defect 4): a cache directory that others can write, or that another user owns, is
 // not used (someone could plant textures there); the warning says so and where textures went.
 TEST(TextureCacheTest, DirectoriesOthersCanWriteAreNotUsed) {
-  TexTempDir dir;
+  TempDir dir;
   const auto open = dir.path() / "open-cache";
   std::filesystem::create_directories(open);
   std::filesystem::permissions(open, std::filesystem::perms::all);  // 0777
@@ -270,7 +271,7 @@ TEST(TextureCacheTest, DirectoriesOthersCanWriteAreNotUsed) {
 }
 
 TEST(TextureCacheTest, DirectorySelectionAndFallback) {
-  TexTempDir dir;
+  TempDir dir;
   setenv("ILLUM_TEXTURE_CACHE", dir.file("env-cache").c_str(), 1);
   EXPECT_EQ(TextureCache::defaultDirectory(), dir.path() / "env-cache");
   unsetenv("ILLUM_TEXTURE_CACHE");
@@ -284,7 +285,7 @@ TEST(TextureCacheTest, DirectorySelectionAndFallback) {
 }
 
 TEST(TextureCacheTest, ContentHash) {
-  TexTempDir dir;
+  TempDir dir;
   testing::writeBytes(dir.file("a"), "hello world, this is a file");
   testing::writeBytes(dir.file("b"), "hello world, this is a filf");
   testing::writeBytes(dir.file("c"), "hello world, this is a file");
@@ -564,7 +565,7 @@ TEST_F(Fixture, ReflectionImageLookupUsesImageCoordinates) {
 // conversion would need more than the working-memory cap, so it is refused from its header,
 // with a message, and the process's peak memory barely moves.
 TEST(TextureCacheTest, TextureBombIsRefusedWithinAMemoryBound) {
-  TexTempDir dir;
+  TempDir dir;
   const std::string f = dir.file("bomb.png");
   {
     // Written scanline by scanline: the test itself never holds the image.
@@ -604,7 +605,7 @@ TEST(TextureCacheTest, TextureBombIsRefusedWithinAMemoryBound) {
 // more than a day old are swept when a cache opens the directory, younger ones (a conversion
 // may be running) are kept.
 TEST(TextureCacheTest, StaleTemporariesAreSwept) {
-  TexTempDir dir;
+  TempDir dir;
   const auto cacheDir = dir.path() / "cache";
   { TextureCache create(cacheDir); }
   const auto stale = cacheDir / ".img.tx.123-456.tmp.tx", fresh = cacheDir / ".img2.tx.9-9.tmp.tx";
