@@ -29,6 +29,7 @@ endfunction()
 
 illum_test_dir(illum_core_tests unit/core illum_core)
 illum_test_dir(illum_scene_tests unit/scene illum_scene)
+illum_test_dir(illum_color_tests unit/color illum_color)
 illum_test_dir(illum_film_tests unit/film illum_film illum_preview illum_color)
 illum_test_dir(illum_texture_tests unit/texture illum_texture)
 illum_test_dir(illum_shader_tests unit/shaders illum_shaders)

@@ -1,5 +1,5 @@
 // Option maths of obj-mtl-spec.md §2.7/§2.8 (shaders/mtl/texture_mapping.h).
-#include "shaders/mtl/texture_mapping.h"
+#include "mtl/texture_mapping.h"
 
 #include <gtest/gtest.h>
 

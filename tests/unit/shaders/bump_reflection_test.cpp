@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "shaders/mtl/bump_mapping.h"
-#include "shaders/mtl/reflection_map.h"
+#include "mtl/bump_mapping.h"
+#include "mtl/reflection_map.h"
 
 namespace illum::mtl {
 namespace {

@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "core/srgb.h"
-#include "film_test_util.h"
+#include "temp_dir.h"
 
 namespace fs = std::filesystem;
 namespace OCIO = OCIO_NAMESPACE;
@@ -41,7 +41,13 @@ class ScopedOcioEnv {
   std::optional<std::string> old_;
 };
 
-class OcioConfig : public test::ScratchDir {};
+class OcioConfig : public ::testing::Test {
+ protected:
+  const fs::path& dir() const { return dir_.path(); }
+
+ private:
+  testing::TempDir dir_{"ocio"};
+};
 
 TEST(ShippedConfig, ValidatesAndHasTheRoles) {
   ColorConfig cfg = loadColorConfig(kShippedConfig);
