@@ -18,8 +18,13 @@ if(CCACHE_PROGRAM)
 endif()
 
 # Determinism (docs/DESIGN.md §7): no fast-math, no FMA contraction, no native ISA, so the same
-# binary gives the same bits whatever the thread count, and builds agree across machines.
-add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
+# binary gives the same bits whatever the thread count, and builds agree across machines. These
+# apply to every target, tests and benchmarks included.
+add_compile_options(-ffp-contract=off -fno-fast-math)
+
+# Warnings: linked (PRIVATE) by each of our targets, so they reach no one else's code.
+add_library(illum_warnings INTERFACE)
+target_compile_options(illum_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
 
 include(cmake/Dependencies.cmake)
 

@@ -1,24 +1,12 @@
-# One static library per concept (DESIGN.md §1); sources are globbed so a new file in a module
-# folder is picked up without editing this list.
-# A module folder that has only headers becomes an INTERFACE library.
-function(illum_module name dir)
-  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  if(_srcs)
-    add_library(${name} STATIC ${_srcs})
-    target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
-  else()
-    add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
-  endif()
-endfunction()
-
-function(illum_link name)
-  get_target_property(_type ${name} TYPE)
-  if(_type STREQUAL "INTERFACE_LIBRARY")
-    target_link_libraries(${name} INTERFACE ${ARGN})
-  else()
-    target_link_libraries(${name} PUBLIC ${ARGN})
-  endif()
+# One static library per module (DESIGN.md §1), its sources listed. Headers are included by
+# module: "core/math.h", "scene/obj_parser.h" from src/, "mtl/illum_table.h", "lobes/bsdf.h",
+# "common/fresnel.h" from shaders/. Those two folders are the only include paths (never the
+# project root), so each header has one spelling. Compiler warnings come from illum_warnings.
+function(illum_module name)
+  list(TRANSFORM ARGN PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE illum_warnings)
 endfunction()
 
 # Start-up (issue #7): the illum executable links neither OpenImageIO nor OpenColorIO (whose
@@ -42,25 +30,28 @@ function(illum_pic name)
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 endfunction()
 function(illum_library name)
-  add_library(${name} STATIC ${ARGN})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+  illum_module(${name} ${ARGN})
   illum_pic(${name})
 endfunction()
 
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
   ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
-illum_module(illum_core core)
-target_include_directories(illum_core PUBLIC ${PROJECT_BINARY_DIR}/generated)
-illum_link(illum_core fmt::fmt TBB::tbb Threads::Threads)
-target_include_directories(illum_core PUBLIC ${FAST_FLOAT_INCLUDE_DIR})
-illum_pic(illum_core)
+illum_library(illum_core core/diagnostics.cpp core/json.cpp core/mapped_file.cpp
+  core/temp_files.cpp)
+target_include_directories(illum_core PUBLIC ${PROJECT_BINARY_DIR}/generated
+  ${FAST_FLOAT_INCLUDE_DIR})
+target_link_libraries(illum_core PUBLIC fmt::fmt TBB::tbb Threads::Threads)
 
+# shaders/ is header-only: lobes and the MTL interpretation, on src/core maths only.
 add_library(illum_shaders INTERFACE)
-target_include_directories(illum_shaders INTERFACE ${PROJECT_SOURCE_DIR}/shaders ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(illum_shaders INTERFACE ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(illum_shaders INTERFACE illum_core)
 
-illum_module(illum_scene scene)
-illum_link(illum_scene illum_core tomlplusplus::tomlplusplus)
+illum_module(illum_scene scene/asset_search.cpp scene/auto_view.cpp scene/mesh_builder.cpp
+  scene/model_loader.cpp scene/mtl_parser.cpp scene/obj_call.cpp scene/obj_chunk_parser.cpp
+  scene/obj_merge.cpp scene/obj_parser.cpp scene/scene_file.cpp scene/spectral.cpp
+  scene/supported_range.cpp scene/triangulate.cpp)
+target_link_libraries(illum_scene PUBLIC illum_core illum_shaders tomlplusplus::tomlplusplus)
 
 # color: which config file (no OCIO; executable and module) and the OCIO side (module).
 illum_library(illum_color_file color/config_file.cpp)
@@ -78,15 +69,17 @@ target_link_libraries(illum_film PUBLIC illum_core OpenEXR::OpenEXR Imath::Imath
 illum_library(illum_preview film/preview.cpp)  # module
 target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OIIO)
 
-illum_module(illum_texture texture)  # module
-illum_link(illum_texture illum_core illum_color illum_shaders PkgConfig::OIIO)
-illum_pic(illum_texture)
+illum_library(illum_texture texture/displacement.cpp texture/texture_cache.cpp
+  texture/textures.cpp)  # module
+# (texture also reads scene's header-only types, mtl_data.h and model.h; illum_scene is not
+# position-independent and has nothing the module needs.)
+target_link_libraries(illum_texture PUBLIC illum_core illum_color illum_shaders PkgConfig::OIIO)
 
 # The imaging module and the executable's loader for it.
 add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/live_server.cpp)
 target_link_libraries(illum_imaging PRIVATE illum_texture illum_preview illum_shaders
-  PkgConfig::HTTPLIB)
+  PkgConfig::HTTPLIB illum_warnings)
 set_target_properties(illum_imaging PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${ILLUM_IMAGING_MODULE_DIR}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
@@ -94,34 +87,46 @@ set_target_properties(illum_imaging PROPERTIES
 target_link_options(illum_imaging PRIVATE -Wl,--as-needed -Wl,-z,defs
   -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
 
-illum_module(illum_imaging_client imaging)
-illum_link(illum_imaging_client illum_core illum_film illum_color_file illum_scene illum_shaders
-  ${CMAKE_DL_LIBS})
+illum_module(illum_imaging_client imaging/imaging.cpp)
+target_link_libraries(illum_imaging_client PUBLIC illum_core illum_film illum_color_file
+  illum_scene illum_shaders ${CMAKE_DL_LIBS})
 target_compile_definitions(illum_imaging_client PRIVATE
   ILLUM_IMAGING_RELATIVE_PATH="${ILLUM_IMAGING_RELATIVE_DIR}/libillum_imaging.so"
   ILLUM_IMAGING_BUILD_PATH="$<TARGET_FILE:illum_imaging>")
 
-illum_module(illum_accel accel)
-illum_link(illum_accel illum_core illum_scene embree)
+illum_module(illum_accel accel/ray_recorder.cpp accel/ray_scene.cpp)
+target_link_libraries(illum_accel PUBLIC illum_core embree)
 
-illum_module(illum_lights lights)
-illum_link(illum_lights illum_core illum_scene illum_shaders illum_film illum_imaging_client)
+# lights: film for its image type (film/image.h), the imaging client to read environment maps.
+illum_module(illum_lights lights/environment.cpp lights/light_set.cpp)
+target_link_libraries(illum_lights PUBLIC illum_core illum_scene illum_film illum_imaging_client)
 
-illum_module(illum_integrators integrators)
-illum_link(illum_integrators illum_core illum_scene illum_accel illum_lights illum_imaging_client
-  illum_shaders illum_film)
+illum_module(illum_integrators integrators/classic.cpp integrators/diffuse_kernel.cpp
+  integrators/material_textures.cpp integrators/materials.cpp integrators/path_tracer.cpp
+  integrators/render_scene.cpp integrators/renderer.cpp)
+target_link_libraries(illum_integrators PUBLIC illum_core illum_scene illum_accel illum_lights
+  illum_imaging_client illum_shaders illum_film)
 
 # lookdev: the shader ball stage, studio environment, sweeps and contact sheets (issue #10).
-illum_module(illum_lookdev lookdev)
-illum_link(illum_lookdev illum_integrators illum_lights illum_film illum_imaging_client illum_scene)
+illum_module(illum_lookdev lookdev/contact_sheet.cpp lookdev/lookdev_stage.cpp
+  lookdev/material_library.cpp lookdev/shader_ball.cpp lookdev/studio_environment.cpp
+  lookdev/sweep.cpp)
+target_link_libraries(illum_lookdev PUBLIC illum_integrators illum_lights illum_film
+  illum_imaging_client illum_scene)
 
-illum_module(illum_app_lib app)
-illum_link(illum_app_lib illum_integrators illum_lookdev illum_film illum_imaging_client illum_scene
-  CLI11::CLI11)
-
+illum_module(illum_app_lib app/cli.cpp app/compare_command.cpp app/compare_files.cpp
+  app/farm_cli.cpp app/farm_command.cpp app/farm_plan.cpp app/farm_scripts.cpp
+  app/farm_status.cpp app/golden_case.cpp app/golden_report.cpp app/golden_suite.cpp
+  app/html_report.cpp app/info_command.cpp app/json_stderr.cpp app/lookdev_command.cpp app/lookdev_live.cpp
+  app/lookdev_page.cpp app/lookdev_scene.cpp app/lookdev_session.cpp app/merge_command.cpp
+  app/output_checks.cpp app/progress.cpp app/read_roots.cpp app/render_command.cpp
+  app/render_parts.cpp app/scene_setup.cpp app/shell_quote.cpp app/shorthands.cpp app/slurm.cpp
+  app/studio.cpp app/subprocess.cpp app/test_command.cpp)
+target_link_libraries(illum_app_lib PUBLIC illum_integrators illum_lookdev illum_film
+  illum_imaging_client illum_scene CLI11::CLI11)
 
 add_executable(illum ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-target_link_libraries(illum PRIVATE illum_app_lib)
+target_link_libraries(illum PRIVATE illum_app_lib illum_warnings)
 # --as-needed: no DT_NEEDED for a library nothing in the executable uses.
 target_link_options(illum PRIVATE -Wl,--as-needed)
 set_target_properties(illum PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

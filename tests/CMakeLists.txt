@@ -2,14 +2,13 @@ find_package(GTest REQUIRED)
 find_package(EXPAT REQUIRED)  # the CLI tests parse `illum compare --junit` output
 include(GoogleTest)
 
-# One test executable per folder; every *.cpp in it is a GoogleTest file.
-function(illum_test_dir name dir)
-  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  if(NOT _srcs)
-    return()
-  endif()
-  add_executable(${name} ${_srcs})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+# One test executable per folder of tests/ (the folders mirror src/ and shaders/), its
+# GoogleTest files listed: illum_tests(<target> <folder> SOURCES <files> LIBS <libraries>).
+function(illum_tests name dir)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  list(TRANSFORM T_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/)
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main illum_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -27,25 +26,46 @@ function(illum_test_dir name dir)
     PROPERTIES ${_props} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-illum_test_dir(illum_core_tests unit/core illum_core)
-illum_test_dir(illum_scene_tests unit/scene illum_scene)
-illum_test_dir(illum_color_tests unit/color illum_color)
-illum_test_dir(illum_film_tests unit/film illum_film illum_preview illum_color)
-illum_test_dir(illum_texture_tests unit/texture illum_texture)
-illum_test_dir(illum_shader_tests unit/shaders illum_shaders)
-illum_test_dir(illum_app_tests unit/app illum_app_lib)
-illum_test_dir(illum_lookdev_tests unit/lookdev illum_app_lib)
-illum_test_dir(illum_accel_tests unit/accel illum_app_lib)
-illum_test_dir(illum_statistical_tests statistical illum_app_lib PkgConfig::OIIO)
-illum_test_dir(illum_golden_tests golden illum_app_lib)
-illum_test_dir(illum_cli_tests cli illum_app_lib EXPAT::EXPAT)
+illum_tests(illum_core_tests unit/core
+  SOURCES json_test.cpp mapped_file_test.cpp sampler_test.cpp simd_test.cpp warp_test.cpp
+  LIBS illum_core)
+illum_tests(illum_scene_tests unit/scene
+  SOURCES mesh_builder_test.cpp model_call_test.cpp model_loader_test.cpp mtl_parser_test.cpp
+    obj_call_test.cpp obj_count_mode_test.cpp obj_fast_path_test.cpp obj_parser_test.cpp
+    scene_file_test.cpp spectral_test.cpp triangulate_test.cpp
+  LIBS illum_scene)
+illum_tests(illum_color_tests unit/color SOURCES ocio_config_test.cpp LIBS illum_color)
+illum_tests(illum_film_tests unit/film
+  SOURCES compare_test.cpp exr_io_test.cpp film_test.cpp flip_test.cpp preview_test.cpp
+    statistical_test_test.cpp
+  LIBS illum_film illum_preview illum_color)
+illum_tests(illum_texture_tests unit/texture SOURCES displacement_test.cpp textures_test.cpp
+  LIBS illum_texture)
+illum_tests(illum_shader_tests unit/shaders
+  SOURCES bump_reflection_test.cpp dielectric_test.cpp lobe_sampling_test.cpp principled_test.cpp
+    texture_mapping_test.cpp
+  LIBS illum_shaders)
+illum_tests(illum_app_tests unit/app
+  SOURCES farm_scripts_test.cpp progress_test.cpp render_parts_test.cpp scene_setup_test.cpp
+  LIBS illum_app_lib)
+illum_tests(illum_lookdev_tests unit/lookdev SOURCES shader_ball_test.cpp sweep_sheet_test.cpp
+  LIBS illum_app_lib)
+illum_tests(illum_accel_tests unit/accel SOURCES ray_recorder_test.cpp LIBS illum_app_lib)
+illum_tests(illum_statistical_tests statistical
+  SOURCES analytic_scenes_test.cpp aov_test.cpp determinism_test.cpp first_contact_test.cpp
+    illum_models_test.cpp lights_test.cpp pbr_policies_test.cpp texture_maps_test.cpp
+  LIBS illum_app_lib PkgConfig::OIIO)
+illum_tests(illum_golden_tests golden SOURCES golden_test.cpp lookdev_sheet_test.cpp
+  LIBS illum_app_lib)
+illum_tests(illum_cli_tests cli
+  SOURCES cli_test.cpp compare_cli_test.cpp farm_cli_test.cpp first_contact_test.cpp
+    info_json_test.cpp lookdev_cli_test.cpp render_control_test.cpp test_command_test.cpp
+  LIBS illum_app_lib EXPAT::EXPAT)
 # Label `farm`: against a real Slurm cluster (tools/slurm-local.sh), skipped without one.
-illum_test_dir(illum_farm_tests farm illum_app_lib)
+illum_tests(illum_farm_tests farm SOURCES farm_test.cpp LIBS illum_app_lib)
 target_include_directories(illum_farm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_include_directories(illum_golden_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 
 foreach(_t illum_cli_tests illum_accel_tests illum_farm_tests illum_golden_tests)
-  if(TARGET ${_t})
-    add_dependencies(${_t} illum)
-  endif()
+  add_dependencies(${_t} illum)
 endforeach()

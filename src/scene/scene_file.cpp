@@ -6,9 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include "mtl/policy.h"
 #include "scene/auto_view.h"
 #include "scene/scene_description.h"
-#include "shaders/mtl/policy.h"
 
 namespace illum {
 namespace {

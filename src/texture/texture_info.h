@@ -6,8 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "mtl/texture_mapping.h"
 #include "scene/mtl_data.h"
-#include "shaders/mtl/texture_mapping.h"
 
 namespace illum {
 

@@ -16,8 +16,8 @@
 
 #include "core/diagnostics.h"
 #include "core/math.h"
+#include "mtl/texture_mapping.h"
 #include "scene/mtl_data.h"
-#include "shaders/mtl/texture_mapping.h"
 #include "texture/texture_cache.h"
 #include "texture/texture_info.h"
 
