@@ -38,10 +38,9 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
   if (opt.materials.size() > 1) return "--sweep varies one material: give one --material";
   std::vector<SweepAxis> axes;
   for (const std::string& s : opt.sweeps) {
-    std::string error;
-    auto axis = parseSweep(s, &error);
-    if (!axis) return error;
-    axes.push_back(*axis);
+    SweepAxis axis;
+    if (std::string error = parseSweep(s, axis); !error.empty()) return error;
+    axes.push_back(std::move(axis));
   }
   const MtlMaterial& base = *chosen.front();
   const size_t index = size_t(&base - lib.library.materials.data());
@@ -49,11 +48,13 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
   const size_t n0 = axes[0].values.size(), n1 = axes.size() > 1 ? axes[1].values.size() : 1;
   for (size_t j = 0; j < n1; ++j)
     for (size_t i = 0; i < n0; ++i) {
-      std::string error;
-      std::string text = applySweep(block, axes[0], i, &error);
+      std::string text;
+      std::string error = applySweep(block, axes[0], i, text);
       std::string label = axes[0].label(i);
       if (error.empty() && axes.size() > 1) {
-        text = applySweep(text, axes[1], j, &error);
+        std::string both;
+        error = applySweep(text, axes[1], j, both);
+        text = std::move(both);
         label += " " + axes[1].label(j);
       }
       if (!error.empty()) return fmt::format("material '{}': {}", base.name, error);

@@ -181,17 +181,15 @@ void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) 
         kStudioSky, kStudioKeyIrradiance, kStudioGroundAlbedo);
   } else if (d.environment.given && !d.environment.map.empty()) {
     env.kind = EnvironmentPlan::Kind::Map;
-    std::string error;
-    env.map = Environment::fromMap(d.environment.map, d.environment.intensity,
-                                   d.environment.rotation, &error);
+    const std::string error = Environment::fromMap(d.environment.map, d.environment.intensity,
+                                                   d.environment.rotation, env.map);
     if (!env.map.active()) {
       diagnostics.warn(error + " (rendering with a black environment)", "environment");
       env.summary = "none (map unreadable)";
     } else {
       env.summary = fmt::format("map {} ({}x{}), intensity {}, rotation {} deg",
-                                d.environment.map.string(), env.map.mapWidth(),
-                                env.map.mapHeight(), d.environment.intensity,
-                                d.environment.rotation);
+                                d.environment.map.string(), env.map.mapWidth(), env.map.mapHeight(),
+                                d.environment.intensity, d.environment.rotation);
     }
   } else if (d.environment.given && d.environment.color) {
     env.kind = EnvironmentPlan::Kind::Uniform;

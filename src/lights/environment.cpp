@@ -16,23 +16,20 @@ Environment Environment::uniform(const Vec3f& radiance) {
   return e;
 }
 
-Environment Environment::fromMap(const std::filesystem::path& path, float intensity,
-                                 float rotationDegrees, std::string* error) {
-  Environment e;
+std::string Environment::fromMap(const std::filesystem::path& path, float intensity,
+                                 float rotationDegrees, Environment& out) {
+  out = Environment();
   // EXR through OpenEXR; other formats (and unusual EXRs) through the imaging module.
   ImageRGBA image;
   ImageFileInfo info;
-  if (std::string err = readImage(path, image, &info); !err.empty()) {
-    *error = fmt::format("cannot read environment map {}", err);
-    return e;
-  }
-  if (int64_t(image.width) * image.height > (int64_t(1) << 28)) {
-    *error = fmt::format("{}: unusable environment map size {}x{}", path.string(), image.width,
-                         image.height);
-    return e;
-  }
+  if (std::string err = readImage(path, image, &info); !err.empty())
+    return fmt::format("cannot read environment map {}", err);
+  if (int64_t(image.width) * image.height > (int64_t(1) << 28))
+    return fmt::format("{}: unusable environment map size {}x{}", path.string(), image.width,
+                       image.height);
   // Integer images are display-encoded sRGB, float images linear (DESIGN.md §5).
-  return fromImage(image, !info.floatPixels, intensity, rotationDegrees);
+  out = fromImage(image, !info.floatPixels, intensity, rotationDegrees);
+  return {};
 }
 
 Environment Environment::fromImage(const ImageRGBA& image, bool encoded, float intensity,

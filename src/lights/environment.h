@@ -17,9 +17,10 @@ class Environment {
  public:
   Environment() = default;
   static Environment uniform(const Vec3f& radiance);
-  // Returns an inactive environment and sets *error when the image cannot be read.
-  static Environment fromMap(const std::filesystem::path& path, float intensity,
-                             float rotationDegrees, std::string* error);
+  // Reads a lat-long map into `out`. Returns "" or why the image cannot be used (`out` is then
+  // inactive).
+  static std::string fromMap(const std::filesystem::path& path, float intensity,
+                             float rotationDegrees, Environment& out);
   // A lat-long image already in memory (e.g. the lookdev studio, lookdev/studio_environment.h);
   // `encoded`: its values are display-encoded sRGB (else linear). Inactive when it is empty.
   static Environment fromImage(const ImageRGBA& image, bool encoded, float intensity,

@@ -75,9 +75,8 @@ LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
     environment_ = Environment::fromImage(makeStudioEnvironment(512), false, options.envIntensity,
                                           options.envRotation);
   } else {
-    std::string error;
-    environment_ =
-        Environment::fromMap(options.env, options.envIntensity, options.envRotation, &error);
+    const std::string error =
+        Environment::fromMap(options.env, options.envIntensity, options.envRotation, environment_);
     if (!environment_.active()) throw StageError(error);
   }
 

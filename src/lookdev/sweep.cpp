@@ -63,11 +63,10 @@ std::string mtlValue(const std::string& value) {
 
 }  // namespace
 
-std::optional<SweepAxis> parseSweep(std::string_view spec, std::string* error) {
+std::string parseSweep(std::string_view spec, SweepAxis& out) {
   const size_t eq = spec.find('=');
   if (eq == std::string_view::npos || eq == 0) {
-    *error = fmt::format("--sweep '{}': expected KEY=V1,V2,... (e.g. Ns=10,50,200)", spec);
-    return std::nullopt;
+    return fmt::format("--sweep '{}': expected KEY=V1,V2,... (e.g. Ns=10,50,200)", spec);
   }
   SweepAxis axis;
   std::string key = trim(spec.substr(0, eq));
@@ -75,19 +74,16 @@ std::optional<SweepAxis> parseSweep(std::string_view spec, std::string* error) {
     axis.option = key.substr(dot + 1);
     key = key.substr(0, dot);
     if (axis.option.size() < 2 || axis.option[0] != '-' || lower(key).rfind("map_", 0) != 0) {
-      *error = fmt::format(
+      return fmt::format(
           "--sweep '{}': a texture option is written MAP.-OPTION, e.g. map_Kd.-s=1,2,4", spec);
-      return std::nullopt;
     }
   }
   for (char c : key)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') {
-      *error = fmt::format("--sweep '{}': '{}' is not an MTL keyword", spec, key);
-      return std::nullopt;
+      return fmt::format("--sweep '{}': '{}' is not an MTL keyword", spec, key);
     }
   if (lower(key) == "newmtl") {
-    *error = "--sweep: newmtl cannot be swept";
-    return std::nullopt;
+    return "--sweep: newmtl cannot be swept";
   }
   axis.key = key;
   const std::string_view values = spec.substr(eq + 1);
@@ -95,14 +91,14 @@ std::optional<SweepAxis> parseSweep(std::string_view spec, std::string* error) {
   axis.values = split(values, semicolons || (axis.option.empty() && isColorKey(key)) ? ';' : ',');
   for (const std::string& v : axis.values)
     if (v.empty()) {
-      *error = fmt::format("--sweep '{}': an empty value", spec);
-      return std::nullopt;
+      return fmt::format("--sweep '{}': an empty value", spec);
     }
-  return axis;
+  out = std::move(axis);
+  return {};
 }
 
 std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i,
-                       std::string* error) {
+                       std::string& result) {
   std::istringstream in(block);
   std::string line, out;
   const std::string key = lower(axis.key);
@@ -117,12 +113,11 @@ std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i
     }
     out += line + '\n';
   }
-  if (!axis.option.empty() && !found) {
-    *error = fmt::format("--sweep {}: the material has no {} statement", axis.name(), axis.key);
-    return {};
-  }
+  if (!axis.option.empty() && !found)
+    return fmt::format("--sweep {}: the material has no {} statement", axis.name(), axis.key);
   if (axis.option.empty()) out += axis.key + " " + mtlValue(axis.values[i]) + '\n';
-  return out;
+  result = std::move(out);
+  return {};
 }
 
 }  // namespace illum

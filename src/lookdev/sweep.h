@@ -25,13 +25,14 @@ struct SweepAxis {
   std::string label(size_t i) const { return name() + "=" + values[i]; }
 };
 
-// Parses KEY=V1,V2,...; nullopt with *error on a malformed spec.
-std::optional<SweepAxis> parseSweep(std::string_view spec, std::string* error);
+// Parses KEY=V1,V2,... into `axis`. Returns "" or what is wrong with the spec.
+std::string parseSweep(std::string_view spec, SweepAxis& axis);
 
-// The material block (its lines, newmtl first) with value `i` of `axis` applied: a statement's
-// existing lines are replaced by "KEY value"; a texture option is appended to the map's line
-// (later options win). "" with *error when the material has no such map.
+// Sets `result` to the material block (its lines, newmtl first) with value `i` of `axis`
+// applied: a statement's existing lines are replaced by "KEY value"; a texture option is
+// appended to the map's line (later options win). Returns "" or why not (the material has no
+// such map).
 std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i,
-                       std::string* error);
+                       std::string& result);
 
 }  // namespace illum

@@ -173,8 +173,8 @@ TEST(Mirror, ShowsTheEnvironmentExactly) {
                                          "[render]\nwidth = 8\nheight = 8\nspp = 4\n"
                                          "[environment]\nmap = \"sky.exr\"\n");
     ImageRGBA img = renderScene(scene).image;
-    std::string error;
-    Environment env = Environment::fromMap(sky, 1, 0, &error);
+    Environment env;
+    const std::string error = Environment::fromMap(sky, 1, 0, env);
     ASSERT_TRUE(env.active()) << error;
     Vec3f n(std::sin(t), 0, std::cos(t));
     Vec3f v(0, 0, 1);

@@ -242,8 +242,8 @@ TEST(Lights, EnvironmentImportanceSamplingMatchesItsPdf) {
       if (x == 3 && y == 12) p[0] = p[1] = p[2] = 0.0f;
     }
   ASSERT_EQ(writeExr(dir.path() / "sun.exr", map, {}), "");
-  std::string error;
-  const Environment env = Environment::fromMap(dir.path() / "sun.exr", 1.0f, 30.0f, &error);
+  Environment env;
+  const std::string error = Environment::fromMap(dir.path() / "sun.exr", 1.0f, 30.0f, env);
   ASSERT_TRUE(env.active()) << error;
 
   // Bins of 2 x 2 texels in the map's own coordinates (directionToUv, so the rotation is

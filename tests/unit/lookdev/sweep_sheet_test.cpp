@@ -23,37 +23,47 @@ MtlMaterial parseOne(const std::string& text) {
 }
 
 TEST(Sweep, ScalarsColoursIllumAndTextureOptions) {
-  std::string error;
-  auto ns = parseSweep("Ns=10,50,200,1000", &error);
-  ASSERT_TRUE(ns) << error;
-  ASSERT_EQ(ns->values.size(), 4u);
-  EXPECT_EQ(ns->label(2), "Ns=200");
+  // Sets `text` to the block with value i of the axis applied; returns the error.
+  auto apply = [](const std::string& block, const SweepAxis& axis, size_t i) {
+    std::string text;
+    const std::string error = applySweep(block, axis, i, text);
+    EXPECT_EQ(error, "");
+    return text;
+  };
+  SweepAxis ns;
+  ASSERT_EQ(parseSweep("Ns=10,50,200,1000", ns), "");
+  ASSERT_EQ(ns.values.size(), 4u);
+  EXPECT_EQ(ns.label(2), "Ns=200");
   const std::string block = "newmtl m\nKd 0.5 0.5 0.5\nNs 7 # old\nmap_Kd -s 3 tex.png\nillum 2\n";
-  MtlMaterial m = parseOne(applySweep(block, *ns, 2, &error));
+  MtlMaterial m = parseOne(apply(block, ns, 2));
   EXPECT_EQ(m.Ns.value_or(0), 200.0f);
 
-  auto kd = parseSweep("Kd=0.8,0.2,0.2;0.2,0.8,0.2", &error);
-  ASSERT_TRUE(kd) << error;
-  ASSERT_EQ(kd->values.size(), 2u);
-  m = parseOne(applySweep(block, *kd, 1, &error));
+  SweepAxis kd;
+  ASSERT_EQ(parseSweep("Kd=0.8,0.2,0.2;0.2,0.8,0.2", kd), "");
+  ASSERT_EQ(kd.values.size(), 2u);
+  m = parseOne(apply(block, kd, 1));
   EXPECT_EQ(m.Kd->rgb, Vec3f(0.2f, 0.8f, 0.2f));
 
-  auto il = parseSweep("illum=2,3,5", &error);
-  ASSERT_TRUE(il);
-  EXPECT_EQ(parseOne(applySweep(block, *il, 2, &error)).illum.value_or(0), 5.0f);
+  SweepAxis il;
+  ASSERT_EQ(parseSweep("illum=2,3,5", il), "");
+  EXPECT_EQ(parseOne(apply(block, il, 2)).illum.value_or(0), 5.0f);
 
-  auto s = parseSweep("map_Kd.-s=1,2,4", &error);
-  ASSERT_TRUE(s) << error;
-  EXPECT_EQ(s->option, "-s");
-  m = parseOne(applySweep(block, *s, 2, &error));
+  SweepAxis s;
+  ASSERT_EQ(parseSweep("map_Kd.-s=1,2,4", s), "");
+  EXPECT_EQ(s.option, "-s");
+  m = parseOne(apply(block, s, 2));
   ASSERT_TRUE(m.map_Kd);
   EXPECT_EQ(m.map_Kd->file, "tex.png");
   EXPECT_EQ(m.map_Kd->options.scale, Vec3f(4.0f, 1.0f, 1.0f));  // the later -s wins
 
-  EXPECT_TRUE(applySweep("newmtl m\nKd 1 1 1\n", *s, 0, &error).empty());
+  std::string untouched = "unchanged";
+  const std::string error = applySweep("newmtl m\nKd 1 1 1\n", s, 0, untouched);
   EXPECT_NE(error.find("no map_Kd"), std::string::npos);
-  for (const char* bad : {"Ns", "=1,2", "Ns=1,,2", "Kd.-s=1", "N s=1"})
-    EXPECT_FALSE(parseSweep(bad, &error)) << bad;
+  EXPECT_EQ(untouched, "unchanged");
+  for (const char* bad : {"Ns", "=1,2", "Ns=1,,2", "Kd.-s=1", "N s=1"}) {
+    SweepAxis axis;
+    EXPECT_NE(parseSweep(bad, axis), "") << bad;
+  }
 }
 
 TEST(ContactSheet, LayoutLabelsAndParts) {
