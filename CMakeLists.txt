@@ -24,7 +24,9 @@ add_compile_options(-ffp-contract=off -fno-fast-math)
 
 # Warnings: linked (PRIVATE) by each of our targets, so they reach no one else's code.
 add_library(illum_warnings INTERFACE)
-target_compile_options(illum_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter)
+# -Wno-psabi: GCC notes that core/simd.h's 32-byte vectors would pass differently with AVX; every
+# function taking or returning them is forced inline, so no call ever passes one.
+target_compile_options(illum_warnings INTERFACE -Wall -Wextra -Wno-unused-parameter -Wno-psabi)
 
 include(cmake/Dependencies.cmake)
 

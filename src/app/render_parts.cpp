@@ -49,7 +49,10 @@ std::string channelsName(const FilmChannels& c) {
                           {c.normal, "normal"},
                           {c.surface, "surface"},
                           {c.ids, "ids"}})
-    if (on) s += (s.empty() ? "" : ",") + std::string(name);
+    if (on) {
+      if (!s.empty()) s += ',';
+      s += name;
+    }
   return s.empty() ? "rgba" : "rgba," + s;
 }
 
@@ -142,8 +145,11 @@ CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings
   for (const MaterialParams& m : scene.render().materials) matte |= m.matte;
   f["channels"] = channelsName(FilmChannels::forAovs(s.aovMask, matte, s.adaptive()));
   std::string aovs;
-  for (int a = 0; a < kAovCount; ++a)
-    if (s.aovMask & (1u << a)) aovs += (aovs.empty() ? "" : ",") + std::string(aovName(Aov(a)));
+  for (int a = 0; a < kAovCount; ++a) {
+    if (!(s.aovMask & (1u << a))) continue;
+    if (!aovs.empty()) aovs += ',';
+    aovs += aovName(Aov(a));
+  }
   f["aovs"] = aovs.empty() ? "none" : aovs;
   const PixelRegion r = s.fullRegion();
   f["region"] = fmt::format("{} {} {} {}", r.x0, r.y0, r.x1, r.y1);

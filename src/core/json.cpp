@@ -326,7 +326,9 @@ void Json::dumpTo(std::string& out, int indent) const {
       if (compact) {
         out += '{';
         for (size_t i = 0; i < members_.size(); ++i) {
-          out += (i ? "," : "") + jsonQuote(members_[i].first) + ":";
+          if (i) out += ',';
+          out += jsonQuote(members_[i].first);
+          out += ':';
           members_[i].second.dumpTo(out, indent);
         }
         out += '}';

@@ -41,7 +41,9 @@ color = [1, 1, 1]
     }
     // Never above 1 anywhere beyond noise: no pixel of the Kd 1 sphere may exceed 1 by more
     // than the per-pixel noise allows.
-    if (kd == 1.0f) EXPECT_LE(meanChannel(out.image, 1, 1.0f), 1.005);
+    if (kd == 1.0f) {
+      EXPECT_LE(meanChannel(out.image, 1, 1.0f), 1.005);
+    }
   }
 }
 

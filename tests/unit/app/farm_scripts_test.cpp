@@ -215,7 +215,9 @@ TEST(FarmScripts, PartsScriptDirectivesAreWhatSbatchNeeds) {
   // No #SBATCH after the first command (sbatch stops reading them there).
   bool command = false;
   for (const std::string& l : lines(script)) {
-    if (l.rfind("#SBATCH", 0) == 0) EXPECT_FALSE(command) << l;
+    if (l.rfind("#SBATCH", 0) == 0) {
+      EXPECT_FALSE(command) << l;
+    }
     if (!l.empty() && l[0] != '#') command = true;
   }
 }
