@@ -47,7 +47,7 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   scene.policy = parsePolicy(scene.description.render.policy).value_or(kDefaultPolicy);
   for (size_t i = 0; i < scene.model.materials.size(); ++i) {
     const MtlMaterial& m = scene.model.materials[i];
-    MaterialInterpretation interp = interpretMtl(mtlInputsOf(m, i == 0), scene.policy);
+    MaterialInterpretation interp = interpretMtl(mtlInputsOf(m), scene.policy);
     for (const auto& w : interp.warnings)
       diagnostics.warn(libraryPathOf(scene.model, m), int(m.loc.line), 0,
                        fmt::format("material '{}': {}", m.name, w), "material-model");
@@ -181,17 +181,15 @@ void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) 
         kStudioSky, kStudioKeyIrradiance, kStudioGroundAlbedo);
   } else if (d.environment.given && !d.environment.map.empty()) {
     env.kind = EnvironmentPlan::Kind::Map;
-    std::string error;
-    env.map = Environment::fromMap(d.environment.map, d.environment.intensity,
-                                   d.environment.rotation, &error);
+    const std::string error = Environment::fromMap(d.environment.map, d.environment.intensity,
+                                                   d.environment.rotation, env.map);
     if (!env.map.active()) {
       diagnostics.warn(error + " (rendering with a black environment)", "environment");
       env.summary = "none (map unreadable)";
     } else {
       env.summary = fmt::format("map {} ({}x{}), intensity {}, rotation {} deg",
-                                d.environment.map.string(), env.map.mapWidth(),
-                                env.map.mapHeight(), d.environment.intensity,
-                                d.environment.rotation);
+                                d.environment.map.string(), env.map.mapWidth(), env.map.mapHeight(),
+                                d.environment.intensity, d.environment.rotation);
     }
   } else if (d.environment.given && d.environment.color) {
     env.kind = EnvironmentPlan::Kind::Uniform;

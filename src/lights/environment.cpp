@@ -2,16 +2,11 @@
 
 #include <fmt/format.h>
 
+#include "core/srgb.h"
 #include "core/warp.h"
 #include "imaging/imaging.h"
 
 namespace illum {
-
-namespace {
-float srgbDecode(float v) {
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-}  // namespace
 
 Environment Environment::uniform(const Vec3f& radiance) {
   Environment e;
@@ -21,23 +16,20 @@ Environment Environment::uniform(const Vec3f& radiance) {
   return e;
 }
 
-Environment Environment::fromMap(const std::filesystem::path& path, float intensity,
-                                 float rotationDegrees, std::string* error) {
-  Environment e;
+std::string Environment::fromMap(const std::filesystem::path& path, float intensity,
+                                 float rotationDegrees, Environment& out) {
+  out = Environment();
   // EXR through OpenEXR; other formats (and unusual EXRs) through the imaging module.
   ImageRGBA image;
   ImageFileInfo info;
-  if (std::string err = readImage(path, image, &info); !err.empty()) {
-    *error = fmt::format("cannot read environment map {}", err);
-    return e;
-  }
-  if (int64_t(image.width) * image.height > (int64_t(1) << 28)) {
-    *error = fmt::format("{}: unusable environment map size {}x{}", path.string(), image.width,
-                         image.height);
-    return e;
-  }
+  if (std::string err = readImage(path, image, &info); !err.empty())
+    return fmt::format("cannot read environment map {}", err);
+  if (int64_t(image.width) * image.height > (int64_t(1) << 28))
+    return fmt::format("{}: unusable environment map size {}x{}", path.string(), image.width,
+                       image.height);
   // Integer images are display-encoded sRGB, float images linear (DESIGN.md §5).
-  return fromImage(image, !info.floatPixels, intensity, rotationDegrees);
+  out = fromImage(image, !info.floatPixels, intensity, rotationDegrees);
+  return {};
 }
 
 Environment Environment::fromImage(const ImageRGBA& image, bool encoded, float intensity,
@@ -55,7 +47,7 @@ Environment Environment::fromImage(const ImageRGBA& image, bool encoded, float i
     for (int x = 0; x < w; ++x) {
       const float* p = image.at(x, y);
       Vec3f c(p[0], p[1], p[2]);  // grey images: R = G = B
-      if (encoded) c = Vec3f(srgbDecode(c.x), srgbDecode(c.y), srgbDecode(c.z));
+      if (encoded) c = Vec3f(srgbToLinear(c.x), srgbToLinear(c.y), srgbToLinear(c.z));
       if (!isFinite(c)) c = Vec3f(0.0f);
       c = max(c, Vec3f(0.0f)) * intensity;
       e.texels_[size_t(y) * size_t(w) + size_t(x)] = c;

@@ -9,7 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "film_test_util.h"
+#include "core/srgb.h"
+#include "temp_dir.h"
 
 namespace fs = std::filesystem;
 namespace OCIO = OCIO_NAMESPACE;
@@ -40,7 +41,13 @@ class ScopedOcioEnv {
   std::optional<std::string> old_;
 };
 
-class OcioConfig : public test::ScratchDir {};
+class OcioConfig : public ::testing::Test {
+ protected:
+  const fs::path& dir() const { return dir_.path(); }
+
+ private:
+  testing::TempDir dir_{"ocio"};
+};
 
 TEST(ShippedConfig, ValidatesAndHasTheRoles) {
   ColorConfig cfg = loadColorConfig(kShippedConfig);
