@@ -11,6 +11,10 @@ endif()
 
 option(ILLUM_BUILD_TESTS "Build the test suite" ON)
 option(ILLUM_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+# Reliability (issue #11): sanitizer builds and the fuzz targets of tests/fuzz (tools/sanitize.sh
+# builds both; see tests/fuzz/README.md).
+set(ILLUM_SANITIZE "" CACHE STRING "Sanitizers for every target (-fsanitize=...), e.g. address,undefined")
+option(ILLUM_BUILD_FUZZ "Build the libFuzzer targets in tests/fuzz (clang, with ILLUM_SANITIZE)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -21,6 +25,25 @@ endif()
 # binary gives the same bits whatever the thread count, and builds agree across machines.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
 
+if(ILLUM_SANITIZE)
+  # Every finding stops the process (UBSan would otherwise print and go on), so a test or fuzz
+  # run cannot pass over one.
+  add_compile_options(-fsanitize=${ILLUM_SANITIZE} -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${ILLUM_SANITIZE})
+endif()
+if(ILLUM_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ILLUM_BUILD_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT ILLUM_SANITIZE)
+    message(FATAL_ERROR "ILLUM_BUILD_FUZZ needs ILLUM_SANITIZE (e.g. address,undefined): the "
+      "sanitizer runtime carries the coverage callbacks of every instrumented target")
+  endif()
+  # Coverage feedback from all of our code; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(src)
@@ -28,6 +51,9 @@ add_subdirectory(src)
 if(ILLUM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(ILLUM_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(ILLUM_BUILD_BENCH)
   add_subdirectory(bench)

@@ -91,8 +91,13 @@ set_target_properties(illum_imaging PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${ILLUM_IMAGING_MODULE_DIR}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
-target_link_options(illum_imaging PRIVATE -Wl,--as-needed -Wl,-z,defs
+target_link_options(illum_imaging PRIVATE -Wl,--as-needed
   -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
+# Every symbol resolved at link time, except in sanitizer builds: clang links the sanitizer
+# runtime into executables only, and the module finds it there when loaded.
+if(NOT ILLUM_SANITIZE)
+  target_link_options(illum_imaging PRIVATE -Wl,-z,defs)
+endif()
 
 illum_module(illum_imaging_client imaging)
 illum_link(illum_imaging_client illum_core illum_film illum_color_file illum_scene illum_shaders

@@ -38,6 +38,13 @@ illum_test_dir(illum_accel_tests unit/accel illum_app_lib)
 illum_test_dir(illum_statistical_tests statistical illum_app_lib PkgConfig::OIIO)
 illum_test_dir(illum_golden_tests golden illum_app_lib)
 illum_test_dir(illum_cli_tests cli illum_app_lib EXPAT::EXPAT)
+# The fuzz targets' regression inputs (tests/fuzz/regressions) through their entry points.
+illum_test_dir(illum_fuzz_replay_tests unit/fuzz_replay illum_scene)
+target_sources(illum_fuzz_replay_tests PRIVATE fuzz/fuzz_support.cpp fuzz/fuzz_obj.cpp
+  fuzz/fuzz_mtl.cpp fuzz/fuzz_texture_options.cpp fuzz/fuzz_rfl.cpp fuzz/fuzz_scene_file.cpp
+  fuzz/fuzz_scene_folder.cpp)
+target_include_directories(illum_fuzz_replay_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+target_compile_definitions(illum_fuzz_replay_tests PRIVATE ILLUM_FUZZ_NO_MAIN)
 # Label `farm`: against a real Slurm cluster (tools/slurm-local.sh), skipped without one.
 illum_test_dir(illum_farm_tests farm illum_app_lib)
 target_include_directories(illum_farm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
