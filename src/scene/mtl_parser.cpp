@@ -15,6 +15,10 @@
 namespace illum {
 namespace {
 
+// -texres caps the finest texture level at about this many texels across; any value above the
+// largest image side illum converts (2^15) changes nothing, so 2^24 is far enough.
+constexpr int kMaxTexres = 1 << 24;
+
 bool isNumber(std::string_view t) {
   float v;
   return lex::parseFloat(t, v);
@@ -334,10 +338,11 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
         o.bumpMultiplier = v;
       else if (opt == "-boost")
         o.boost = v;
-      else if (v >= 1 && v == std::floor(v))
-        o.texres = int(v);
+      else if (v >= 1 && v <= float(kMaxTexres) && v == std::floor(v))
+        o.texres = int(v);  // in int's range (a larger value was undefined behaviour here)
       else {
-        warn(t, "option -texres expects a positive integer; ignored");
+        warn(t, fmt::format("option -texres expects a positive integer up to {}; ignored",
+                            kMaxTexres));
         continue;
       }
       given();

@@ -1453,6 +1453,11 @@ const char* nextBoundary(const char* target, const char* begin, const char* end)
 // `call` never gets here (the parse notes `call` and only then expands and parses again).
 
 constexpr int kMaxCallDepth = 16;  // called files nested below the OBJ itself
+// A file's first inclusion costs what it holds on disk; every later one copies it again, and
+// nested repeats multiply (ten calls of a file that makes ten calls of another ...: a "call
+// bomb" of a few lines expands without bound). Repeated inclusions may add up to this much.
+constexpr size_t kMaxRepeatedCallBytes = size_t(256) << 20;
+size_t gRepeatedCallBytes = kMaxRepeatedCallBytes;  // setObjRepeatedCallLimitForTesting
 
 struct CallSegment {
   uint32_t outLine;   // first expanded line of the segment (1-based)
@@ -1511,6 +1516,8 @@ class CallExpander {
   uint32_t outLine_ = 1;            // expanded line of the next appended text
   std::vector<std::string> chain_;  // files being read, outermost first (recursion guard)
   std::unordered_map<std::string, uint32_t> fileIndex_;
+  size_t repeatedBytes_ = 0;  // text of files included more than once (kMaxRepeatedCallBytes)
+  bool repeatLimitWarned_ = false;
 
   static std::string identity(const std::filesystem::path& p) {
     std::error_code ec;
@@ -1638,6 +1645,13 @@ class CallExpander {
         return fail(at, fmt::format("cannot read called file '{}'; skipped", found.string()));
       body = s.str();
     }
+    if (fileIndex_.count(id) && (repeatedBytes_ += body.size()) > gRepeatedCallBytes) {
+      if (repeatLimitWarned_) return;
+      repeatLimitWarned_ = true;
+      return fail(at, fmt::format("'call {}': files called more than once add up to over {} "
+                                  "bytes of text; this and every later repeated call skipped",
+                                  name, gRepeatedCallBytes));
+    }
     auto [it, inserted] = fileIndex_.try_emplace(id, uint32_t(x_.files.size()));
     if (inserted) x_.files.push_back(found.string());
     const uint32_t callee = it->second;
@@ -1690,6 +1704,10 @@ class CallExpander {
 }  // namespace
 
 void setObjChunkSizeForTesting(size_t bytes) { gChunkSize = std::max<size_t>(bytes, 1); }
+
+void setObjRepeatedCallLimitForTesting(size_t bytes) {
+  gRepeatedCallBytes = bytes ? bytes : kMaxRepeatedCallBytes;
+}
 
 namespace {
 

@@ -43,4 +43,8 @@ ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics
 // chunk is smaller than it (default 1 MiB). Setting it small forces many chunks.
 void setObjChunkSizeForTesting(size_t bytes);
 
+// `call` bombs: files called again after their first inclusion may add up to this many bytes
+// of text (default 256 MiB; 0 restores it); past it, repeated calls are skipped with a warning.
+void setObjRepeatedCallLimitForTesting(size_t bytes);
+
 }  // namespace illum

@@ -45,11 +45,13 @@ struct Reader {
   }
 
   int integer(const toml::node& node, std::string_view name, int64_t lo, int64_t hi) const {
-    auto v = node.value<int64_t>();
-    if (!v || !node.is_integer()) fail(&node, fmt::format("'{}' must be an integer", name));
-    if (*v < lo || *v > hi)
-      fail(&node, fmt::format("'{}' = {} is out of range [{}, {}]", name, *v, lo, hi));
-    return int(*v);
+    // Integer nodes only: value<int64_t>() of a float node converts it, which is undefined
+    // behaviour beyond int64's range (`width = 4e40`; found by fuzz_scene_file).
+    if (!node.is_integer()) fail(&node, fmt::format("'{}' must be an integer", name));
+    const int64_t v = node.as_integer()->get();
+    if (v < lo || v > hi)
+      fail(&node, fmt::format("'{}' = {} is out of range [{}, {}]", name, v, lo, hi));
+    return int(v);
   }
 
   std::string string(const toml::node& node, std::string_view name) const {

@@ -189,6 +189,32 @@ TEST(ObjCall, DepthLimit) {
   EXPECT_EQ(d.warningCount(), 1u);
 }
 
+// Ten calls of a file that makes ten calls of another ... nine levels deep would include the
+// leaf 10^9 times: repeated inclusions stop at the limit (256 MiB; 64 KiB here), once warned.
+TEST(ObjCall, RepeatedCallsAreBounded) {
+  TempDir dir("call-bomb");
+  std::string leaf;
+  for (int i = 0; i < 128; ++i) leaf += "v 1 2 3\n";  // 1 KiB
+  dir.write("l0.obj", leaf);
+  for (int k = 1; k <= 9; ++k) {
+    std::string calls;
+    for (int i = 0; i < 10; ++i) calls += fmt::format("call l{}.obj\n", k - 1);
+    dir.write(fmt::format("l{}.obj", k), calls);
+  }
+  auto top = dir.write("top.obj", "call l9.obj\n");
+  setObjRepeatedCallLimitForTesting(64 << 10);
+  Diagnostics d;
+  ObjData o = parseObjFile(top, d, 1);
+  setObjRepeatedCallLimitForTesting(0);
+  // The first inclusion of l0 is free; at most 64 repeats of it fit in 64 KiB (fewer, as the
+  // repeated calls of l1 ... l8 count too), and every inclusion is whole.
+  EXPECT_LE(o.positions.size(), 65u * 128u);
+  EXPECT_GE(o.positions.size(), 55u * 128u);
+  EXPECT_EQ(o.positions.size() % 128u, 0u);
+  EXPECT_EQ(countWarnings(d, 0, "files called more than once add up to over 65536 bytes"), 1);
+  EXPECT_EQ(d.warningCount(), 1u);
+}
+
 TEST(ObjCall, ModAndExtensionlessFilesAreSkipped) {
   TempDir dir("call-mod");
   dir.write("part.mod", "v 0 0 0\n");

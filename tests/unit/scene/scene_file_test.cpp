@@ -148,6 +148,16 @@ TEST_F(SceneFile, RejectsUnknownKeysWithTheirLine) {
             std::string::npos);
 }
 
+// A float where an integer belongs, beyond int64's range: converting it was undefined
+// behaviour (found by fuzz_scene_file); it is the same error as any other float.
+TEST_F(SceneFile, AHugeFloatWhereAnIntegerBelongsIsRejected) {
+  for (const char* value : {"4e40", "-4e40", "1e19", "inf", "nan"}) {
+    const std::string e = errorOf(std::string("obj = \"m\"\n[render]\nwidth = ") + value + "\n");
+    EXPECT_NE(e.find("s.toml:3"), std::string::npos) << value << ": " << e;
+    EXPECT_NE(e.find("'render.width' must be an integer"), std::string::npos) << value << ": " << e;
+  }
+}
+
 TEST_F(SceneFile, RejectsBadValues) {
   EXPECT_NE(errorOf("[render]\nspp = 4\n").find("missing 'obj'"), std::string::npos);
   EXPECT_NE(errorOf("obj = 3\n").find("must be a string"), std::string::npos);
