@@ -15,6 +15,14 @@ namespace illum {
 
 enum class Severity { Note, Warning, Error };
 
+// Text read from a file, quoted in a message (reliability issue #11, defect 5): at most
+// `maxChars` characters, then "...", with control characters and bytes that are not UTF-8
+// written as \xNN, so that a warning never carries a file's content wholesale, nor raw binary
+// to the terminal. Parsers quote only files that parsed as what they were read as (an MTL file
+// with no `newmtl` or an OBJ with no OBJ statement gets one warning that quotes nothing).
+inline constexpr size_t kMaxQuotedChars = 60;
+std::string excerpt(std::string_view text, size_t maxChars = kMaxQuotedChars);
+
 struct Diagnostic {
   Severity severity = Severity::Warning;
   std::string file;  // empty when not tied to a file

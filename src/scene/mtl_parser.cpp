@@ -92,7 +92,7 @@ class MtlParser {
     std::string kw = lex::toLower(kwRaw);  // §5.56: MTL keywords are case-insensitive
     if (kw == "newmtl") return newmtl();
     if (!cur_) {
-      return warnAt(stmt_, fmt::format("'{}' before the first newmtl ignored", kwRaw),
+      return warnAt(stmt_, fmt::format("'{}' before the first newmtl ignored", excerpt(kwRaw)),
                     "mtl-before-newmtl");
     }
     MtlMaterial& m = *cur_;
@@ -128,8 +128,8 @@ class MtlParser {
       warnAt(stmt_, "'map_ao' (ambient occlusion) ignored (§4.8)", "mtl-ignored:map_ao");
       return keepRaw(m, kwRaw);
     }
-    warnAt(stmt_, fmt::format("unknown statement '{}' kept, not used", kwRaw),
-           "mtl-unknown:" + std::string(kwRaw));
+    warnAt(stmt_, fmt::format("unknown statement '{}' kept, not used", excerpt(kwRaw)),
+           "mtl-unknown:" + excerpt(kwRaw));
     keepRaw(m, kwRaw);
   }
 
@@ -171,7 +171,8 @@ class MtlParser {
       return;
     }
     if (!names_.insert(name).second) {
-      warnAt(argPtr(0), fmt::format("duplicate material '{}': the first definition wins", name),
+      warnAt(argPtr(0),
+             fmt::format("duplicate material '{}': the first definition wins", excerpt(name)),
              "mtl-duplicate");
       discard_ = {};
       cur_ = &discard_;
@@ -241,7 +242,7 @@ class MtlParser {
     for (size_t k = 0; k < n; ++k) {
       if (!lex::parseFloat(args_[first + k], v[k]) || !std::isfinite(v[k]))
         return warnAt(args_[first + k].data(),
-                      fmt::format("bad number '{}' in colour; ignored", args_[first + k]));
+                      fmt::format("bad number '{}' in colour; ignored", excerpt(args_[first + k])));
     }
     if (n == 1) v[1] = v[2] = v[0];
     c.written = {v[0], v[1], v[2]};
@@ -402,7 +403,7 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
       o.colorspace = std::string(args[i++]);
       given();
     } else {
-      warn(t, fmt::format("unknown texture option '{}' ignored", t));
+      warn(t, fmt::format("unknown texture option '{}' ignored", excerpt(t)));
     }
   }
   map.file = cleanFileName(lex::join(name, 0, name.size()));
@@ -415,7 +416,20 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
 
 MtlLibrary parseMtlText(std::string_view text, std::string_view fileName,
                         Diagnostics& diagnostics) {
-  return MtlParser(text, fileName, diagnostics).run();
+  Diagnostics local;
+  MtlLibrary lib = MtlParser(text, fileName, local).run();
+  if (!lib.materials.empty() || local.empty()) {
+    diagnostics.merge(local);
+    return lib;
+  }
+  // Not an MTL library at all (a mistyped mtllib naming /etc/passwd, a binary file): one
+  // warning that quotes none of its text (README, Security).
+  diagnostics.warn(fileName, 0, 0,
+                   fmt::format("not an MTL library: it defines no material (no 'newmtl'); its "
+                               "content is not shown ({} line(s) not understood)",
+                               local.warningCount()),
+                   "mtl-not-mtl");
+  return lib;
 }
 
 MtlLibrary parseMtlFile(const std::filesystem::path& path, Diagnostics& diagnostics) {

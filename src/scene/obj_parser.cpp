@@ -498,13 +498,14 @@ class ChunkParser {
     }
     std::string k(kw);
     if (isFreeForm(kw)) {
-      warnAt(stmt, line, stmt, fmt::format("free-form statement '{}' kept, not rendered yet", k),
+      warnAt(stmt, line, stmt,
+             fmt::format("free-form statement '{}' kept, not rendered yet", excerpt(k)),
              "obj-unrendered:" + k);
       return keepRaw(kw, line);
     }
     if (kw == "bevel" || kw == "c_interp" || kw == "d_interp" || kw == "maplib" || kw == "usemap" ||
         kw == "shadow_obj" || kw == "trace_obj") {
-      warnAt(stmt, line, stmt, fmt::format("'{}' accepted and ignored (§1.10)", k),
+      warnAt(stmt, line, stmt, fmt::format("'{}' accepted and ignored (§1.10)", excerpt(k)),
              "obj-ignored:" + k);
       return keepRaw(kw, line);
     }
@@ -519,7 +520,8 @@ class ChunkParser {
       warnAt(stmt, line, stmt, "'csh' is never executed (it would run a shell command)", "obj-csh");
       return keepRaw(kw, line);
     }
-    warnAt(stmt, line, stmt, fmt::format("unknown statement '{}' skipped", k), "obj-unknown:" + k);
+    warnAt(stmt, line, stmt, fmt::format("unknown statement '{}' skipped", excerpt(k)),
+           "obj-unknown:" + excerpt(k));
   }
 
   void keepRaw(std::string_view kw, uint32_t line) {
@@ -572,7 +574,7 @@ class ChunkParser {
       std::string_view token = lex::nextToken(scan, e);
       warnAt(stmt, line, bad,
              nonFinite ? "NaN/Inf coordinate: vertex replaced by (0,0,0)"
-                       : fmt::format("bad number '{}': vertex replaced by (0,0,0)", token),
+                       : fmt::format("bad number '{}': vertex replaced by (0,0,0)", excerpt(token)),
              nonFinite ? "obj-nan" : "obj-syntax");
       pos = Vec3f(0.0f);
     } else if (n < 3) {
@@ -728,7 +730,7 @@ class ChunkParser {
                err == IndexError::Zero
                    ? fmt::format("index 0 in '{}' is invalid (indices start at 1); element skipped",
                                  kw)
-                   : fmt::format("malformed corner '{}' in '{}'; element skipped", t, kw),
+                   : fmt::format("malformed corner '{}' in '{}'; element skipped", excerpt(t), kw),
                "obj-index");
         return false;
       }
@@ -840,7 +842,7 @@ class ChunkParser {
         return warnAt(stmt, line, t.data(),
                       err == IndexError::Zero
                           ? std::string("index 0 in 'p' is invalid; element skipped")
-                          : fmt::format("malformed index '{}' in 'p'; element skipped", t),
+                          : fmt::format("malformed index '{}' in 'p'; element skipped", excerpt(t)),
                       "obj-index");
       }
       if (rel)
@@ -1901,8 +1903,45 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
   return parseObjText(input, fileName, diagnostics, options);
 }
 
+namespace {
+
+ObjData parseObjTextQuoting(std::string_view input, std::string_view fileName,
+                            Diagnostics& diagnostics, const ObjParseOptions& options);
+
+// Whether anything in the file was an OBJ statement (geometry, grouping, materials, or a
+// statement kept as written); an empty file counts as one.
+bool anyObjStatement(const ObjData& o) {
+  return !o.positions.empty() || !o.texcoords.empty() || !o.normals.empty() ||
+         !o.paramVertices.empty() || !o.faces.empty() || !o.lines.empty() ||
+         !o.pointIndices.empty() || !o.materialLibraries.empty() || !o.materialNames.empty() ||
+         !o.objectNames.empty() || o.groupSets.size() > 1 || o.counted.faces > 0 ||
+         !o.unrenderedStatements.empty();
+}
+
+}  // namespace
+
 ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
                      const ObjParseOptions& options) {
+  Diagnostics local;
+  ObjData obj = parseObjTextQuoting(input, fileName, local, options);
+  if (anyObjStatement(obj) || local.empty()) {
+    diagnostics.merge(local);
+    return obj;
+  }
+  // Not an OBJ file at all (/etc/passwd, a binary file): one warning that quotes none of its
+  // text (README, Security).
+  diagnostics.warn(fileName, 0, 0,
+                   fmt::format("not an OBJ file: none of its lines is an OBJ statement; its "
+                               "content is not shown ({} line(s) not understood)",
+                               local.warningCount()),
+                   "obj-not-obj");
+  return obj;
+}
+
+namespace {
+
+ObjData parseObjTextQuoting(std::string_view input, std::string_view fileName,
+                            Diagnostics& diagnostics, const ObjParseOptions& options) {
   std::string_view text = lex::stripBom(input);
   ObjParseOptions storing = options;
   storing.storeFaces = true;
@@ -1927,6 +1966,8 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
     obj = parseBuffer(calls.text, fileName, diagnostics, storing, &calls, nullptr, &needStore);
   return obj;
 }
+
+}  // namespace
 
 ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics, int threads) {
   ObjParseOptions options;
