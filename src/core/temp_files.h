@@ -14,17 +14,34 @@ namespace illum {
 void installTemporaryFileCleanup();
 
 // Registers `path` for the guard's lifetime. If every slot is taken the file is simply not
-// guarded (a signal could then leave it behind).
+// guarded (a signal could then leave it behind). With `prefix`, `path` is a prefix instead: the
+// handler removes every file in its directory whose name starts with path's last component,
+// for the temporaries a library names itself (OIIO's make_texture, asked for "A.tmp.tx",
+// writes "A.tmp.<random>.temp.tx" and renames it); the prefix must be unique to the writer.
 class TemporaryFileGuard {
  public:
-  explicit TemporaryFileGuard(const std::filesystem::path& path);
+  explicit TemporaryFileGuard(const std::filesystem::path& path, bool prefix = false);
   ~TemporaryFileGuard();
   TemporaryFileGuard(const TemporaryFileGuard&) = delete;
   TemporaryFileGuard& operator=(const TemporaryFileGuard&) = delete;
 
  private:
   int slot_ = -1;
+  void (*release_)(int);  // of the registry the slot is in
 };
+
+// The slots a TemporaryFileGuard registers in. The imaging module links its own copy of this
+// file, whose slots the executable's signal handler never sees: the executable hands the
+// module its registry (ImagingApi::shareTemporaryFiles), and the module's guards (the .tx
+// being written during a texture conversion) then register there.
+struct TemporaryFileRegistry {
+  int (*add)(const char* path, bool prefix) = nullptr;  // the slot, or -1 when none is free
+  void (*release)(int slot) = nullptr;
+};
+// This copy's own registry.
+TemporaryFileRegistry temporaryFileRegistry();
+// From now on this copy's guards register in `registry` (another copy's) instead.
+void useTemporaryFileRegistry(const TemporaryFileRegistry& registry);
 
 bool gracefulSignal(int signal);
 

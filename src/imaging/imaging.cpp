@@ -41,7 +41,10 @@ const ImagingApi* loadModule(std::string* error) {
     }
     auto entry = reinterpret_cast<ImagingEntryFunction>(::dlsym(handle, kImagingEntryPoint));
     const ImagingApi* api = entry ? entry(kImagingAbiVersion, imagingFingerprint()) : nullptr;
-    if (api) return api;  // never dlclose()d: OIIO keeps threads and caches until exit
+    if (api) {  // never dlclose()d: OIIO keeps threads and caches until exit
+      api->shareTemporaryFiles(temporaryFileRegistry());
+      return api;
+    }
     tried += fmt::format("\n  {}: {}", p.string(),
                          entry ? "built by another illum build (ABI or layout mismatch)"
                                : "not an illum imaging module");

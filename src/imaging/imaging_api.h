@@ -29,6 +29,7 @@
 
 #include "core/diagnostics.h"
 #include "core/math.h"
+#include "core/temp_files.h"
 #include "film/image.h"
 #include "mtl/illum_table.h"
 #include "scene/camera.h"
@@ -83,7 +84,7 @@ struct LiveServerHandlers {
 };
 struct LiveServer;  // opaque, defined by the module
 
-inline constexpr uint32_t kImagingAbiVersion = 2;
+inline constexpr uint32_t kImagingAbiVersion = 3;
 inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
 
 struct ImagingApi {
@@ -135,6 +136,11 @@ struct ImagingApi {
                                  const LiveServerHandlers& handlers, std::string* error);
   int (*liveServerPort)(const LiveServer*);
   void (*stopLiveServer)(LiveServer*);
+
+  // --- Temporary files: the module's TemporaryFileGuards (the .tx a texture conversion is
+  // writing) register in the executable's registry, which its signal handler empties
+  // (core/temp_files.h). Called once, right after the module is loaded.
+  void (*shareTemporaryFiles)(const TemporaryFileRegistry&);
 };
 
 // A fingerprint of the layouts the table passes, so a module from another build is refused.
@@ -147,7 +153,7 @@ constexpr uint64_t imagingFingerprint() {
         uint64_t(sizeof(TextureMap)), uint64_t(sizeof(TextureOptions)),
         uint64_t(sizeof(TriangleMesh)), uint64_t(sizeof(Diagnostics)), uint64_t(sizeof(ImageRGBA)),
         uint64_t(sizeof(CameraRay)), uint64_t(sizeof(std::string)), uint64_t(sizeof(HttpReply)),
-        uint64_t(sizeof(LiveServerHandlers))})
+        uint64_t(sizeof(LiveServerHandlers)), uint64_t(sizeof(TemporaryFileRegistry))})
     h = (h ^ v) * 0x100000001b3ull;
   return h;
 }

@@ -16,6 +16,8 @@
 #include <stdexcept>
 
 #include "color/ocio_config.h"
+#include "core/temp_files.h"
+#include "texture/image_check.h"
 
 namespace illum {
 
@@ -83,6 +85,7 @@ bool writeSum(const fs::path& tx) {
   // Unique per writer: threads and processes converting the same image race here.
   const fs::path tmp =
       fs::path(sum.string() + fmt::format(".{}-{}.tmp", ::getpid(), std::random_device{}()));
+  const TemporaryFileGuard guard(tmp);
   {
     std::ofstream f(tmp);
     if (!f ||
@@ -177,7 +180,10 @@ void sweepStaleTemporaries(const fs::path& dir) {
   const auto dayAgo = fs::file_time_type::clock::now() - std::chrono::hours(24);
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    const bool temporary = name.size() > 7 && (name.ends_with(".tmp.tx") || name.ends_with(".tmp"));
+    // Ours end in .tmp.tx (.tmp for records); OIIO's derived from ours in .tmp.<x>.temp.tx.
+    const bool temporary =
+        name.size() > 7 &&
+        (name.ends_with(".tmp.tx") || name.ends_with(".tmp") || name.ends_with(".temp.tx"));
     std::error_code timeError;
     if (temporary && it->is_regular_file(timeError) &&
         fs::last_write_time(it->path(), timeError) < dayAgo && !timeError)
@@ -234,7 +240,12 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
   OIIO::ImageSpec readConfig;
   readConfig.attribute("oiio:UnassociatedAlpha", 1);  // keep raw colour under alpha (no premult)
   auto in = OIIO::ImageInput::open(sourcePath, &readConfig);
-  if (!in) return fail(fmt::format("{}: cannot read image: {}", sourcePath, OIIO::geterror()));
+  if (!in)
+    return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(OIIO::geterror())));
+  // A truncated or damaged PNG/JPEG is refused, never converted and cached (OIIO reads a JPEG
+  // cut short without an error).
+  if (std::string damage = imageFileDamage(sourcePath); !damage.empty())
+    return fail(fmt::format("{}: {}", sourcePath, damage));
   const OIIO::ImageSpec spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1 || spec.nchannels <= 0 ||
       spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || spec.nchannels > 16 ||
@@ -303,8 +314,9 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
     } catch (const std::bad_alloc&) {
       return fail(fmt::format("{}: image too large", sourcePath));
     }
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
-      return fail(fmt::format("{}: cannot read image: {}", sourcePath, in->geterror()));
+    // The decoders' errors fail the read even when read_image itself returns true.
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()) || in->has_error())
+      return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(in->geterror())));
     in->close();
     for (float& v : pixels)
       if (!std::isfinite(v)) v = 0.0f;
@@ -354,8 +366,14 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
 
     // Atomic publish: a unique temporary name in the same directory, then rename. Two renders
     // converting the same image at once both succeed; the last rename wins with identical bytes.
-    const fs::path tmp = dir_ / fmt::format(".{}.{}-{}.tmp.tx", txPath.filename().string(),
+    const std::string tmpStem = fmt::format(".{}.{}-{}.tmp.", txPath.filename().string(),
                                             ::getpid(), std::random_device{}());
+    const fs::path tmp = dir_ / (tmpStem + "tx");
+    // A termination signal during the conversion removes it and OIIO's own temporary, which
+    // make_texture writes as "<stem>.tmp.<random>.temp.tx" and renames to tmp (issue #11,
+    // defect 6): the guard registers the stem in the executable's registry
+    // (core/temp_files.h, shareTemporaryFiles).
+    const TemporaryFileGuard guard(dir_ / tmpStem, /*prefix=*/true);
     if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, buf, tmp.string(),
                                           config)) {
       fs::remove(tmp, ec);

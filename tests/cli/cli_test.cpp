@@ -533,6 +533,59 @@ TEST(Cli, TerminationSignalsDuringTheWriteLeaveNoTemporaries) {
   }
 }
 
+// Regression (reliability issue #11, defect 6): SIGTERM during a texture conversion left the
+// .tx being written in the cache. The imaging module's guard registers it in the executable's
+// registry (core/temp_files.h), whose handler removes it. A 3000x3000 map takes long enough to
+// convert that the test sees the temporary, signals, and checks that the cache holds nothing.
+TEST(Cli, TerminationDuringATextureConversionLeavesNoTemporary) {
+  TempDir dir;
+  const fs::path cache = dir.path() / "cache";
+  {
+    const int w = 3000, h = 3000;
+    std::ofstream ppm(dir.path() / "big.ppm", std::ios::binary);
+    ppm << "P6\n" << w << " " << h << "\n255\n";
+    std::string row(size_t(w) * 3, '\0');
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        row[size_t(x) * 3] = char(x * 255 / w);
+        row[size_t(x) * 3 + 1] = char(y * 255 / h);
+        row[size_t(x) * 3 + 2] = char((x ^ y) & 0xff);
+      }
+      ppm.write(row.data(), std::streamsize(row.size()));
+    }
+  }
+  dir.write("t.mtl", "newmtl t\nKd 1 1 1\nmap_Kd big.ppm\n");
+  dir.write("t.obj",
+            "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl t\n"
+            "f 1/1 2/2 3/3\n");
+  auto temporaries = [&] {
+    int n = 0;
+    std::error_code ec;
+    for (fs::directory_iterator it(cache, ec), end; !ec && it != end; it.increment(ec))
+      if (it->path().filename().string().find(".tmp") != std::string::npos) ++n;
+    return n;
+  };
+  ::setenv("ILLUM_TEXTURE_CACHE", cache.c_str(), 1);
+  const pid_t pid = spawnIllum(dir.path(), "render", "t.obj", "-o", "out.exr", "--res", "8x8",
+                               "--spp", "1", "--progress", "none");
+  ::unsetenv("ILLUM_TEXTURE_CACHE");
+  ASSERT_GE(pid, 0);
+  bool seen = false;
+  for (int i = 0; i < 120000 && !seen; ++i) {  // up to two minutes, in steps of 1 ms
+    seen = temporaries() > 0;
+    if (!seen) ::usleep(1000);
+    int status = 0;
+    if (!seen && ::waitpid(pid, &status, WNOHANG) == pid) break;  // finished first
+  }
+  if (seen) ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(seen) << "the render ended before its temporary .tx was seen";
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
+  EXPECT_EQ(temporaries(), 0);
+  EXPECT_FALSE(fs::exists(dir.path() / "out.exr"));
+}
+
 // Regression (reliability issue, defect 2): on a full disk the EXR fitted, the PNG did not, and
 // the render said "wrote" and exited 0. The preview is now read back before it is published:
 // exit 4, the EXR intact, no temporary left. Needs root for a small tmpfs; skipped otherwise.

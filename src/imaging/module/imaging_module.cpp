@@ -16,6 +16,7 @@
 #include "mtl/reflection_map.h"
 #include "mtl/texture_mapping.h"
 #include "texture/displacement.h"
+#include "texture/image_check.h"
 #include "texture/textures.h"
 
 namespace illum {
@@ -232,7 +233,10 @@ TriangleMesh displace(const TextureSet* set, const TriangleMesh& mesh,
 
 std::string readImage(const std::filesystem::path& path, ImageRGBA& image, ImageFileInfo* info) {
   auto in = OIIO::ImageInput::open(path.string());
-  if (!in) return fmt::format("{}: cannot read image: {}", path.string(), OIIO::geterror());
+  if (!in)
+    return fmt::format("{}: cannot read image: {}", path.string(), oneLine(OIIO::geterror()));
+  if (std::string damage = imageFileDamage(path); !damage.empty())
+    return fmt::format("{}: {}", path.string(), damage);
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
       int64_t(spec.width) * spec.height > (int64_t(1) << 28))
@@ -244,8 +248,8 @@ std::string readImage(const std::filesystem::path& path, ImageRGBA& image, Image
   } catch (const std::bad_alloc&) {
     return fmt::format("{}: image too large", path.string());
   }
-  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()))
-    return fmt::format("{}: cannot read image: {}", path.string(), in->geterror());
+  if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()) || in->has_error())
+    return fmt::format("{}: cannot read image: {}", path.string(), oneLine(in->geterror()));
   // RGB = the first three channels (grey: the first), alpha = the spec's alpha channel, or the
   // second of a two-channel (grey + alpha) image.
   const int alpha = spec.alpha_channel >= 0 ? spec.alpha_channel : nc == 2 ? 1 : -1;
@@ -303,16 +307,27 @@ std::string drawText(ImageRGBA& image, int x, int y, const std::string& text, in
 }
 
 const ImagingApi kApi = {
-    kImagingAbiVersion, imagingFingerprint(),
-    createTextureSet,   destroyTextureSet,
-    addTexture,         textureInfo,
-    textureConversions, textureReuses,
-    createThread,       destroyThread,
-    applyMaps,          reflectionRadiance,
-    displace,           readImage,
-    writePreviewFile,   colorConfigIdentity,
-    drawText,           startLiveServer,
-    liveServerPort,     stopLiveServer,
+    kImagingAbiVersion,
+    imagingFingerprint(),
+    createTextureSet,
+    destroyTextureSet,
+    addTexture,
+    textureInfo,
+    textureConversions,
+    textureReuses,
+    createThread,
+    destroyThread,
+    applyMaps,
+    reflectionRadiance,
+    displace,
+    readImage,
+    writePreviewFile,
+    colorConfigIdentity,
+    drawText,
+    startLiveServer,
+    liveServerPort,
+    stopLiveServer,
+    useTemporaryFileRegistry,
 };
 
 }  // namespace

@@ -609,12 +609,16 @@ TEST(TextureCacheTest, StaleTemporariesAreSwept) {
   { TextureCache create(cacheDir); }
   const auto stale = cacheDir / ".img.tx.123-456.tmp.tx", fresh = cacheDir / ".img2.tx.9-9.tmp.tx";
   const auto keep = cacheDir / "img-0-0.tx";
-  for (const auto& p : {stale, fresh, keep}) std::ofstream(p) << "x";
+  // OIIO's own temporary beside ours (make_texture writes it, then renames it to ours).
+  const auto staleOiio = cacheDir / ".img.tx.123-456.tmp.0a1b2c3d.temp.tx";
+  for (const auto& p : {stale, fresh, keep, staleOiio}) std::ofstream(p) << "x";
   const auto twoDaysAgo = std::filesystem::file_time_type::clock::now() - std::chrono::hours(48);
   std::filesystem::last_write_time(stale, twoDaysAgo);
   std::filesystem::last_write_time(keep, twoDaysAgo);
+  std::filesystem::last_write_time(staleOiio, twoDaysAgo);
   TextureCache cache(cacheDir);
   EXPECT_FALSE(std::filesystem::exists(stale));
+  EXPECT_FALSE(std::filesystem::exists(staleOiio));
   EXPECT_TRUE(std::filesystem::exists(fresh));
   EXPECT_TRUE(std::filesystem::exists(keep)) << "cache entries are not temporaries";
 }

@@ -1,0 +1,121 @@
+// Truncated and corrupted PNG and JPEG textures (reliability issue #11, defect 8) are refused
+// with the map's file:line and never converted into the cache: OpenImageIO 2.4 reads a JPEG
+// cut short without an error, and a PNG's decoder errors used to span several lines.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+
+#include "texture/image_check.h"
+#include "texture/texture_cache.h"
+#include "texture/textures.h"
+#include "texture_test_util.h"
+
+namespace illum {
+namespace {
+
+using testing::TexTempDir;
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+void writeAll(const std::string& path, std::string_view bytes) {
+  std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+// A 128x128 noisy image (noise keeps the compressed data large enough to cut in the middle).
+void writeNoise(const std::string& path) {
+  testing::writeImage(path, 128, 128, 3, OIIO::TypeDesc::UINT8, [](int x, int y, int c) {
+    return float((x * 73 + y * 151 + c * 29 + (x * y) % 17) % 256);
+  });
+}
+
+TextureMap mapOf(const std::string& file) {
+  TextureMap m;
+  m.keyword = "map_Kd";
+  m.file = std::filesystem::path(file).filename().string();
+  m.resolvedPath = file;
+  m.loc.line = 4;
+  return m;
+}
+
+size_t cachedFiles(const std::filesystem::path& dir) {
+  size_t n = 0;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    n += it->path().extension() == ".tx";
+  return n;
+}
+
+TEST(DamagedImages, WholeFilesPassTheStructureCheck) {
+  TexTempDir dir;
+  for (const char* name : {"a.png", "a.jpg"}) {
+    writeNoise(dir.file(name));
+    EXPECT_EQ(imageFileDamage(dir.file(name)), "") << name;
+  }
+  EXPECT_EQ(imageBytesDamage("not an image"), "");
+  // Data after JPEG's end-of-image marker (camera trailers) is not damage.
+  writeAll(dir.file("trailer.jpg"), readAll(dir.file("a.jpg")) + "TRAILER DATA");
+  EXPECT_EQ(imageFileDamage(dir.file("trailer.jpg")), "");
+}
+
+TEST(DamagedImages, TruncationsAreFound) {
+  TexTempDir dir;
+  writeNoise(dir.file("a.png"));
+  writeNoise(dir.file("a.jpg"));
+  const std::string png = readAll(dir.file("a.png")), jpg = readAll(dir.file("a.jpg"));
+  ASSERT_GT(png.size(), 1000u);
+  ASSERT_GT(jpg.size(), 1000u);
+  for (size_t cut : {png.size() / 2, png.size() - 12, png.size() - 1, size_t(20)})
+    EXPECT_NE(imageBytesDamage(std::string_view(png).substr(0, cut)).find("PNG file is truncated"),
+              std::string::npos)
+        << cut;
+  for (size_t cut : {jpg.size() / 2, jpg.size() - 2, jpg.size() - 1, size_t(400)})
+    EXPECT_NE(imageBytesDamage(std::string_view(jpg).substr(0, cut)).find("JPEG file is truncated"),
+              std::string::npos)
+        << cut;
+}
+
+// The map is refused with a warning at the MTL line that names it, and nothing is cached; a
+// PNG whose compressed data is corrupted (not truncated) is refused with the decoder's error,
+// on one line.
+TEST(DamagedImages, DamagedTexturesWarnAtTheirMapLineAndAreNotCached) {
+  TexTempDir dir;
+  writeNoise(dir.file("whole.png"));
+  writeNoise(dir.file("whole.jpg"));
+  const std::string png = readAll(dir.file("whole.png")), jpg = readAll(dir.file("whole.jpg"));
+  writeAll(dir.file("cut.png"), std::string_view(png).substr(0, png.size() / 2));
+  writeAll(dir.file("cut.jpg"), std::string_view(jpg).substr(0, jpg.size() / 2));
+  std::string corrupt = png;
+  for (size_t i = png.size() / 3; i + 16 < png.size(); i += 211) corrupt[i] ^= 0x5a;
+  writeAll(dir.file("corrupt.png"), corrupt);
+
+  const auto cacheDir = dir.path() / "cache";
+  TextureCache cache(cacheDir);
+  Textures tex(&cache);
+  for (const char* name : {"cut.png", "cut.jpg", "corrupt.png"}) {
+    Diagnostics d;
+    EXPECT_EQ(tex.add(mapOf(dir.file(name)), TextureRole::Color, d, {"scene.mtl"}), -1) << name;
+    ASSERT_EQ(d.warningCount(), 1u) << name;
+    const Diagnostic w = d.all()[0];
+    EXPECT_EQ(w.file, "scene.mtl");
+    EXPECT_EQ(w.line, 4);
+    EXPECT_NE(w.message.find(name), std::string::npos) << w.message;
+    EXPECT_NE(w.message.find("the map is ignored"), std::string::npos) << w.message;
+    EXPECT_EQ(w.message.find('\n'), std::string::npos) << w.message;
+    if (std::string(name).starts_with("cut"))
+      EXPECT_NE(w.message.find("truncated"), std::string::npos) << w.message;
+  }
+  EXPECT_EQ(cachedFiles(cacheDir), 0u);
+  // The whole files still convert.
+  Diagnostics d;
+  EXPECT_GE(tex.add(mapOf(dir.file("whole.png")), TextureRole::Color, d, {"scene.mtl"}), 0);
+  EXPECT_GE(tex.add(mapOf(dir.file("whole.jpg")), TextureRole::Color, d, {"scene.mtl"}), 0);
+  EXPECT_EQ(d.warningCount(), 0u);
+  EXPECT_EQ(cachedFiles(cacheDir), 2u);
+}
+
+}  // namespace
+}  // namespace illum
