@@ -81,6 +81,10 @@ target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OII
 illum_module(illum_texture texture)  # module
 illum_link(illum_texture illum_core illum_color illum_shaders PkgConfig::OIIO)
 illum_pic(illum_texture)
+if(ILLUM_SANITIZE)
+  # OIIO 2.4's TextureSystem::destroy bug (tools/sanitizers/asan.supp, src/texture/textures.cpp).
+  target_compile_definitions(illum_texture PRIVATE ILLUM_SANITIZED=1)
+endif()
 
 # The imaging module and the executable's loader for it.
 add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp

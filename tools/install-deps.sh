@@ -14,6 +14,9 @@ PACKAGES=(
   # the farm tests run against (Debian's slurmctld and slurmd services stay inactive without
   # an /etc/slurm/slurm.conf, which nothing here writes).
   slurm-client slurmctld slurmd munge
+  # The sanitizer job and the fuzz targets (tools/sanitize.sh, tests/fuzz): clang with its
+  # sanitizer and libFuzzer runtimes, llvm-symbolizer for the reports, GNU time for CPU figures.
+  clang libclang-rt-14-dev llvm time
 )
 
 missing=()

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <mutex>
+#include <vector>
 
 namespace illum {
 
@@ -42,7 +44,22 @@ Textures::Textures(TextureCache* cache) {
 }
 
 Textures::~Textures() {
-  if (ts_) OIIO::TextureSystem::destroy(ts_, true);
+  if (!ts_) return;
+#ifdef ILLUM_SANITIZED
+  // OpenImageIO 2.4's TextureSystem::destroy deletes its implementation with the size of the
+  // base class (AddressSanitizer: new-delete-type-mismatch inside libOpenImageIO), a library bug
+  // that AddressSanitizer 14 offers no suppression for (tools/sanitizers/asan.supp). Sanitizer
+  // builds keep the system instead, reachable from here so LeakSanitizer does not count it; its
+  // files are closed first.
+  ts_->invalidate_all(true);
+  // Never destroyed (a static vector would be freed before LeakSanitizer's exit check).
+  static std::mutex* keptMutex = new std::mutex;
+  static auto* kept = new std::vector<OIIO::TextureSystem*>;
+  std::lock_guard lock(*keptMutex);
+  kept->push_back(ts_);
+#else
+  OIIO::TextureSystem::destroy(ts_, true);
+#endif
 }
 
 Textures::Perthread* Textures::threadInfo() const { return ts_->get_perthread_info(); }

@@ -180,6 +180,13 @@ TEST_F(Preview, UsesAnExplicitConfig) {
 // process gets an address-space limit just above what it already uses, so the preview's copy
 // of a 4096 x 4096 image (256 MB) cannot be allocated.
 TEST_F(Preview, AllocationFailureIsAMessageNotACrash) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's operator new aborts instead of throwing std::bad_alloc";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  GTEST_SKIP() << "AddressSanitizer's operator new aborts instead of throwing std::bad_alloc";
+#endif
+#endif
   const fs::path out = dir() / "big.png";
   ImageRGBA image(4096, 4096);
   writePreview(dir() / "warm.png", row({0.5f}), {});  // OCIO and OIIO loaded before the limit
