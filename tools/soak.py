@@ -9,7 +9,7 @@ textures) into a private folder, mutates its text files (byte flips, deleted, du
 swapped lines, OBJ/MTL keywords and extreme numbers spliced in; sometimes a texture truncated),
 and runs `illum render` at a tiny resolution with 1 spp, or now and then `illum info`.
 Findings are kept in OUT/findings/<n>/ with the command; a summary goes to stdout and
-OUT/summary.json.
+OUT/summary.json (SIGTERM or Ctrl-C stops early, with the summary of the runs so far).
 
   python3 tools/soak.py --illum build/bin/illum --runs 10000 --out /tmp/illum-soak [--seed N]
 """
@@ -19,6 +19,7 @@ import os
 import pathlib
 import random
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -117,6 +118,7 @@ def main():
     ap.add_argument("--out", default=None)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--timeout", type=float, default=30.0)
+    ap.add_argument("--report-every", type=int, default=100, help="progress line every N runs")
     args = ap.parse_args()
     out = pathlib.Path(args.out or tempfile.mkdtemp(prefix="illum-soak-"))
     out.mkdir(parents=True, exist_ok=True)
@@ -127,6 +129,9 @@ def main():
     work = pathlib.Path(tempfile.mkdtemp(prefix=f"illum-soak-work-{os.getpid()}-"))
     env = dict(os.environ, ILLUM_TEXTURE_CACHE=str(work / "tx"))
     codes, findings, start = {}, [], time.time()
+    done = 0
+    # SIGTERM (or Ctrl-C) ends the soak early with the summary of the runs done so far.
+    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
     try:
         for n in range(args.runs):
             seed = rng.choice(seeds)
@@ -158,12 +163,15 @@ def main():
                 findings.append({"case": n, "seed": seed.name, "why": why, "dir": str(keep),
                                  "seconds": round(time.time() - t0, 2)})
                 print(f"soak: case {n} ({seed.name}): {why}; kept in {keep}", flush=True)
-            if (n + 1) % 500 == 0:
+            done = n + 1
+            if (n + 1) % args.report_every == 0:
                 print(f"soak: {n + 1} runs, {len(findings)} findings, {time.time() - start:.0f} s,"
                       f" exit codes {codes}", flush=True)
+    except KeyboardInterrupt:
+        print(f"soak: stopped after {done} runs", flush=True)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    summary = {"runs": args.runs, "seconds": round(time.time() - start, 1), "exitCodes": codes,
+    summary = {"runs": done, "requested": args.runs, "seconds": round(time.time() - start, 1), "exitCodes": codes,
                "findings": findings, "seedScenes": [s.name for s in seeds], "seed": args.seed}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(json.dumps(summary, indent=2))
