@@ -69,11 +69,15 @@ target_link_libraries(illum_film PUBLIC illum_core OpenEXR::OpenEXR Imath::Imath
 illum_library(illum_preview film/preview.cpp)  # module
 target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OIIO)
 
-illum_library(illum_texture texture/displacement.cpp texture/texture_cache.cpp
-  texture/textures.cpp)  # module
+illum_library(illum_texture texture/displacement.cpp texture/image_check.cpp
+  texture/texture_cache.cpp texture/textures.cpp)  # module
 # (texture also reads scene's header-only types, mtl_data.h and model.h; illum_scene is not
 # position-independent and has nothing the module needs.)
 target_link_libraries(illum_texture PUBLIC illum_core illum_color illum_shaders PkgConfig::OIIO)
+if(ILLUM_SANITIZE)
+  # OIIO 2.4's TextureSystem::destroy bug (tools/sanitizers/asan.supp, src/texture/textures.cpp).
+  target_compile_definitions(illum_texture PRIVATE ILLUM_SANITIZED=1)
+endif()
 
 # The imaging module and the executable's loader for it.
 add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp
@@ -84,8 +88,13 @@ set_target_properties(illum_imaging PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${ILLUM_IMAGING_MODULE_DIR}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
-target_link_options(illum_imaging PRIVATE -Wl,--as-needed -Wl,-z,defs
+target_link_options(illum_imaging PRIVATE -Wl,--as-needed
   -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
+# Every symbol resolved at link time, except in sanitizer builds: clang links the sanitizer
+# runtime into executables only, and the module finds it there when loaded.
+if(NOT ILLUM_SANITIZE)
+  target_link_options(illum_imaging PRIVATE -Wl,-z,defs)
+endif()
 
 illum_module(illum_imaging_client imaging/imaging.cpp)
 target_link_libraries(illum_imaging_client PUBLIC illum_core illum_film illum_color_file

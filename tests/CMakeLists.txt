@@ -31,15 +31,17 @@ illum_tests(illum_core_tests unit/core
   LIBS illum_core)
 illum_tests(illum_scene_tests unit/scene
   SOURCES mesh_builder_test.cpp model_call_test.cpp model_loader_test.cpp mtl_parser_test.cpp
-    obj_call_test.cpp obj_count_mode_test.cpp obj_fast_path_test.cpp obj_parser_test.cpp
-    scene_file_test.cpp spectral_test.cpp triangulate_test.cpp
+    fuzz_findings_test.cpp obj_call_test.cpp obj_count_mode_test.cpp obj_fast_path_test.cpp
+    obj_parser_test.cpp quoting_test.cpp scene_file_test.cpp spectral_test.cpp
+    triangulate_test.cpp
   LIBS illum_scene)
 illum_tests(illum_color_tests unit/color SOURCES ocio_config_test.cpp LIBS illum_color)
 illum_tests(illum_film_tests unit/film
   SOURCES compare_test.cpp exr_io_test.cpp film_test.cpp flip_test.cpp preview_test.cpp
     statistical_test_test.cpp
   LIBS illum_film illum_preview illum_color)
-illum_tests(illum_texture_tests unit/texture SOURCES displacement_test.cpp textures_test.cpp
+illum_tests(illum_texture_tests unit/texture
+  SOURCES damaged_images_test.cpp displacement_test.cpp textures_test.cpp
   LIBS illum_texture)
 illum_tests(illum_shader_tests unit/shaders
   SOURCES bump_reflection_test.cpp dielectric_test.cpp lobe_sampling_test.cpp principled_test.cpp
@@ -61,6 +63,14 @@ illum_tests(illum_cli_tests cli
   SOURCES cli_test.cpp compare_cli_test.cpp farm_cli_test.cpp first_contact_test.cpp
     info_json_test.cpp lookdev_cli_test.cpp render_control_test.cpp test_command_test.cpp
   LIBS illum_app_lib EXPAT::EXPAT)
+# The fuzz targets' regression inputs (tests/fuzz/regressions) through their entry points.
+illum_tests(illum_fuzz_replay_tests unit/fuzz_replay SOURCES fuzz_replay_test.cpp
+  LIBS illum_scene)
+target_sources(illum_fuzz_replay_tests PRIVATE fuzz/fuzz_support.cpp fuzz/fuzz_obj.cpp
+  fuzz/fuzz_mtl.cpp fuzz/fuzz_texture_options.cpp fuzz/fuzz_rfl.cpp fuzz/fuzz_scene_file.cpp
+  fuzz/fuzz_scene_folder.cpp)
+target_include_directories(illum_fuzz_replay_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+target_compile_definitions(illum_fuzz_replay_tests PRIVATE ILLUM_FUZZ_NO_MAIN)
 # Label `farm`: against a real Slurm cluster (tools/slurm-local.sh), skipped without one.
 illum_tests(illum_farm_tests farm SOURCES farm_test.cpp LIBS illum_app_lib)
 target_include_directories(illum_farm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)

@@ -15,6 +15,11 @@ namespace illum::objparse {
 namespace {
 
 constexpr int kMaxCallDepth = 16;  // called files nested below the OBJ itself
+// A file's first inclusion costs what it holds on disk; every later one copies it again, and
+// nested repeats multiply (ten calls of a file that makes ten calls of another ...: a "call
+// bomb" of a few lines expands without bound). Repeated inclusions may add up to this much.
+constexpr size_t kMaxRepeatedCallBytes = size_t(256) << 20;
+size_t gRepeatedCallBytes = kMaxRepeatedCallBytes;  // setObjRepeatedCallLimitForTesting
 
 class CallExpander {
  public:
@@ -35,6 +40,8 @@ class CallExpander {
   uint32_t outLine_ = 1;            // expanded line of the next appended text
   std::vector<std::string> chain_;  // files being read, outermost first (recursion guard)
   std::unordered_map<std::string, uint32_t> fileIndex_;
+  size_t repeatedBytes_ = 0;  // text of files included more than once (kMaxRepeatedCallBytes)
+  bool repeatLimitWarned_ = false;
   AssetResolver resolver_;  // finds the called files
 
   static std::string identity(const std::filesystem::path& p) {
@@ -147,6 +154,13 @@ class CallExpander {
     MappedFile called;
     if (called.open(found) != MappedFile::Status::Ok)
       return fail(at, fmt::format("cannot read called file '{}'; skipped", found.string()));
+    if (fileIndex_.count(id) && (repeatedBytes_ += called.text().size()) > gRepeatedCallBytes) {
+      if (repeatLimitWarned_) return;
+      repeatLimitWarned_ = true;
+      return fail(at, fmt::format("'call {}': files called more than once add up to over {} "
+                                  "bytes of text; this and every later repeated call skipped",
+                                  name, gRepeatedCallBytes));
+    }
     auto [it, inserted] = fileIndex_.try_emplace(id, uint32_t(x_.files.size()));
     if (inserted) x_.files.push_back(found.string());
     const uint32_t callee = it->second;
@@ -205,3 +219,11 @@ CallExpansion expandCalls(std::string_view text, std::string_view fileName) {
 }
 
 }  // namespace illum::objparse
+
+namespace illum {
+
+void setObjRepeatedCallLimitForTesting(size_t bytes) {
+  objparse::gRepeatedCallBytes = bytes ? bytes : objparse::kMaxRepeatedCallBytes;
+}
+
+}  // namespace illum

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/diagnostics.h"
 #include "core/mapped_file.h"
 #include "scene/obj_parser_internal.h"
 #include "scene/text_lexer.h"
@@ -348,13 +349,14 @@ class ChunkParser {
     }
     std::string k(kw);
     if (isFreeForm(kw)) {
-      warnAt(stmt, line, stmt, fmt::format("free-form statement '{}' kept, not rendered yet", k),
+      warnAt(stmt, line, stmt,
+             fmt::format("free-form statement '{}' kept, not rendered yet", excerpt(k)),
              "obj-unrendered:" + k);
       return keepRaw(kw, line);
     }
     if (kw == "bevel" || kw == "c_interp" || kw == "d_interp" || kw == "maplib" || kw == "usemap" ||
         kw == "shadow_obj" || kw == "trace_obj") {
-      warnAt(stmt, line, stmt, fmt::format("'{}' accepted and ignored (§1.10)", k),
+      warnAt(stmt, line, stmt, fmt::format("'{}' accepted and ignored (§1.10)", excerpt(k)),
              "obj-ignored:" + k);
       return keepRaw(kw, line);
     }
@@ -369,7 +371,8 @@ class ChunkParser {
       warnAt(stmt, line, stmt, "'csh' is never executed (it would run a shell command)", "obj-csh");
       return keepRaw(kw, line);
     }
-    warnAt(stmt, line, stmt, fmt::format("unknown statement '{}' skipped", k), "obj-unknown:" + k);
+    warnAt(stmt, line, stmt, fmt::format("unknown statement '{}' skipped", excerpt(k)),
+           "obj-unknown:" + excerpt(k));
   }
 
   void keepRaw(std::string_view kw, uint32_t line) {
@@ -422,7 +425,7 @@ class ChunkParser {
       std::string_view token = lex::nextToken(scan, e);
       warnAt(stmt, line, bad,
              nonFinite ? "NaN/Inf coordinate: vertex replaced by (0,0,0)"
-                       : fmt::format("bad number '{}': vertex replaced by (0,0,0)", token),
+                       : fmt::format("bad number '{}': vertex replaced by (0,0,0)", excerpt(token)),
              nonFinite ? "obj-nan" : "obj-syntax");
       pos = Vec3f(0.0f);
     } else if (n < 3) {
@@ -564,7 +567,7 @@ class ChunkParser {
                err == IndexError::Zero
                    ? fmt::format("index 0 in '{}' is invalid (indices start at 1); element skipped",
                                  kw)
-                   : fmt::format("malformed corner '{}' in '{}'; element skipped", t, kw),
+                   : fmt::format("malformed corner '{}' in '{}'; element skipped", excerpt(t), kw),
                "obj-index");
         return false;
       }
@@ -676,7 +679,7 @@ class ChunkParser {
         return warnAt(stmt, line, t.data(),
                       err == IndexError::Zero
                           ? std::string("index 0 in 'p' is invalid; element skipped")
-                          : fmt::format("malformed index '{}' in 'p'; element skipped", t),
+                          : fmt::format("malformed index '{}' in 'p'; element skipped", excerpt(t)),
                       "obj-index");
       }
       if (rel)

@@ -154,8 +154,45 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
   return parseObjText(input, fileName, diagnostics, options);
 }
 
+namespace {
+
+// Whether anything in the file was an OBJ statement (geometry, grouping, materials, or a
+// statement kept as written); an empty file counts as one.
+bool anyObjStatement(const ObjData& o) {
+  return !o.positions.empty() || !o.texcoords.empty() || !o.normals.empty() ||
+         !o.paramVertices.empty() || !o.faces.empty() || !o.lines.empty() ||
+         !o.pointIndices.empty() || !o.materialLibraries.empty() || !o.materialNames.empty() ||
+         !o.objectNames.empty() || o.groupSets.size() > 1 || o.counted.faces > 0 ||
+         !o.unrenderedStatements.empty();
+}
+
+ObjData parseObjTextQuoting(std::string_view input, std::string_view fileName,
+                            Diagnostics& diagnostics, const ObjParseOptions& options);
+
+}  // namespace
+
 ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
                      const ObjParseOptions& options) {
+  Diagnostics local;
+  ObjData obj = parseObjTextQuoting(input, fileName, local, options);
+  if (anyObjStatement(obj) || local.empty()) {
+    for (Diagnostic& d : local.all()) diagnostics.add(std::move(d));
+    return obj;
+  }
+  // Not an OBJ file at all (/etc/passwd, a binary file): one warning that quotes none of its
+  // text (README, Security).
+  diagnostics.warn(fileName, 0, 0,
+                   fmt::format("not an OBJ file: none of its lines is an OBJ statement; its "
+                               "content is not shown ({} line(s) not understood)",
+                               local.warningCount()),
+                   "obj-not-obj");
+  return obj;
+}
+
+namespace {
+
+ObjData parseObjTextQuoting(std::string_view input, std::string_view fileName,
+                            Diagnostics& diagnostics, const ObjParseOptions& options) {
   std::string_view text = lex::stripBom(input);
   ObjParseOptions storing = options;
   storing.storeFaces = true;
@@ -179,6 +216,8 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
     obj = parseBuffer(calls.text, fileName, diagnostics, storing, &calls, nullptr, &needStore);
   return obj;
 }
+
+}  // namespace
 
 ObjData parseObjFile(const std::filesystem::path& path, Diagnostics& diagnostics, int threads) {
   ObjParseOptions options;
