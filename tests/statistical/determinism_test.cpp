@@ -79,12 +79,13 @@ TEST(Determinism, ThreadCountAndBatchSizeNeverChangeTheImage) {
 }
 
 // The comparisons above are only worth something if several threads really rendered at once:
-// passes long enough (16 tiles of 32 spp) that the second thread joins, and the same bits.
+// passes long enough (64 tiles, up to 32 spp each: about a second on this machine's two
+// cores) that the second thread joins even on a loaded machine, and the same bits.
 TEST(Determinism, TwoThreadsReallyShareTheWorkAndAgreeWithOne) {
   const std::string scene =
       std::string(ILLUM_SOURCE_DIR) + "/scenes/cornell-spheres/cornell-spheres.toml";
   auto with = [&](int threads) {
-    return testing::renderScene(scene, {"render.width=64", "render.height=64", "render.spp=32",
+    return testing::renderScene(scene, {"render.width=128", "render.height=128", "render.spp=64",
                                         "render.threads=" + std::to_string(threads)});
   };
   const auto one = with(1), two = with(2);
