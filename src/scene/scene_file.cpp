@@ -2,7 +2,9 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -294,13 +296,16 @@ void applyOverride(toml::table& root, const std::string& assignment) {
       }
       current = next;
     } else if (auto* array = current->as_array()) {
-      if (!std::all_of(part.begin(), part.end(), ::isdigit))
+      size_t index = 0;
+      const auto [end, error] = std::from_chars(part.data(), part.data() + part.size(), index);
+      if (part.empty() || error == std::errc::invalid_argument || end != part.data() + part.size())
         throw OverrideError(
             fmt::format("--set '{}': '{}' must be an array index", assignment, part));
-      size_t index = std::stoul(part);
+      // An index beyond size_t is past the end too (std::stoul threw out_of_range here).
+      if (error == std::errc::result_out_of_range) index = std::numeric_limits<size_t>::max();
       if (index > array->size())
         throw OverrideError(fmt::format("--set '{}': index {} is past the end ({} entries)",
-                                        assignment, index, array->size()));
+                                        assignment, part, array->size()));
       if (index == array->size()) array->push_back(toml::table{});
       current = array->get(index);
     } else {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "scene/mtl_parser.h"
+#include "scene/scene_description.h"
 #include "scene_test_util.h"
 
 namespace illum {
@@ -23,6 +24,28 @@ TEST(FuzzFindings, TexresBeyondIntIsRefusedWithAWarning) {
   EXPECT_EQ(m.map_Ks->options.texres, 16777216);
   EXPECT_TRUE(hasWarning(d, 2, "-texres expects a positive integer up to 16777216"));
   EXPECT_EQ(d.warningCount(), 1u);
+}
+
+// --set light.99999999999999999999999.type=point: std::stoul threw out_of_range, and the user saw
+// only "stoul" (fuzz_scene_file). An index beyond any array is past its end, said as such.
+TEST(FuzzFindings, AHugeArrayIndexInSetIsPastTheEnd) {
+  testing::TempDir dir("fuzz-set-index");
+  auto scene = dir.write("s.toml", "obj = \"x.obj\"\n[[light]]\ntype = \"point\"\n");
+  for (const std::string index : {"99999999999999999999999", "18446744073709551616", "2"}) {
+    try {
+      loadSceneDescription(scene, {"light." + index + ".type=\"spot\""});
+      ADD_FAILURE() << index << " was accepted";
+    } catch (const OverrideError& e) {
+      EXPECT_NE(std::string(e.what()).find("index " + index + " is past the end (1 entries)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  // The next index appends a light; a negative or signed one is not an index.
+  EXPECT_EQ(loadSceneDescription(scene, {"light.1.type=\"spot\""}).lights.size(), 2u);
+  for (const std::string index : {"-1", "+1", "1x"})
+    EXPECT_THROW(loadSceneDescription(scene, {"light." + index + ".type=\"spot\""}), OverrideError)
+        << index;
 }
 
 }  // namespace
