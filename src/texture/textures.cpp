@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <mutex>
 #include <vector>
 
@@ -236,11 +237,35 @@ bool Textures::mapCoords(const Entry& e, const TexCoord& tc, float st[6]) const 
 bool Textures::fetch(const Entry& e, Perthread* thread, OIIO::TextureOpt& opt, const float st[6],
                      int first, int n, float* out, float* dds, float* ddt) const {
   opt.firstchannel = first;
+  if (!std::isfinite(st[0]) || !std::isfinite(st[1])) return false;
   float d[4] = {st[2], st[3], st[4], st[5]};
-  // OIIO point-samples when all derivatives are 0 and then ignores the blur; a vanishing
-  // footprint keeps the blur (sharpness, -texres) effective.
-  if ((opt.sblur > 0 || opt.tblur > 0) && d[0] == 0 && d[1] == 0 && d[2] == 0 && d[3] == 0)
-    d[0] = d[3] = 1e-8f;
+  // A footprint OIIO cannot measure (a NaN or Inf derivative, from a huge -s say) is a point.
+  for (float& x : d)
+    if (!std::isfinite(x)) d[0] = d[1] = d[2] = d[3] = 0;
+  // A footprint wider than 10^4 textures (a huge -s) is the texture's average anyway; longer
+  // ones overflow when OIIO squares them in float and its ellipse becomes NaN.
+  const double widest = std::max(double(d[0]) * d[0] + double(d[1]) * d[1],
+                                 double(d[2]) * d[2] + double(d[3]) * d[3]);
+  if (widest > 1e8) {
+    const float shrink = float(1e4 / std::sqrt(widest));
+    for (float& x : d) x *= shrink;
+  }
+  if (opt.sblur > 0 || opt.tblur > 0) {
+    // With a blur (sharpness, -texres) OIIO asserts that the footprint's ellipse has two
+    // positive axes: a degenerate one (all derivatives 0, which OIIO would point-sample
+    // ignoring the blur, or dx and dy along one line, e.g. `-s 1 0 1` or a uv that varies
+    // along one axis only) gets a small isotropic part.
+    const double lx = double(d[0]) * d[0] + double(d[1]) * d[1];
+    const double ly = double(d[2]) * d[2] + double(d[3]) * d[3];
+    const double area = std::fabs(double(d[0]) * d[3] - double(d[1]) * d[2]);
+    const double longest = std::max(lx, ly);
+    // (Lengths below 1e-8 vanish when OIIO squares them in float.)
+    if (!(area > 1e-6 * longest) || longest < 1e-16) {
+      const float floor = std::max(1e-8f, float(1e-3 * std::sqrt(longest)));
+      d[0] += floor;
+      d[3] += floor;
+    }
+  }
   bool ok =
       ts_->texture(e.handle, thread, opt, st[0], st[1], d[0], d[1], d[2], d[3], n, out, dds, ddt);
   if (!ok) (void)ts_->geterror();  // clear the per-thread error; the caller returns "not applied"

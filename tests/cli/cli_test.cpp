@@ -872,3 +872,32 @@ TEST(Cli, EveryMetadataKeyOfARenderHasItsValue) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+using namespace cli_support;
+using testing::TempDir;
+
+// Soak finding (bench/results/fuzzing-2026-12-15.md): a blurred lookup (-texres, sharpness) with
+// a degenerate footprint made OpenImageIO abort (adjust_blur: majorlength > 0 && minorlength > 0):
+// `-s 1 0 1` leaves only ds, a uv constant along one axis does the same. Each renders, exit 0.
+TEST(Cli, DegenerateTextureFootprintsWithABlurDoNotAbort) {
+  TempDir dir;
+  std::filesystem::copy_file(
+      std::filesystem::path(ILLUM_SOURCE_DIR) / "scenes/texture-gallery/textures/quadrants.png",
+      dir.path() / "q.png");
+  dir.write("quad.obj",
+            "mtllib m.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0.5\nvt 1 0.5\n"
+            "vt 1 0.5\nvt 0 0.5\nvn 0 0 1\nusemtl m\nf 1/1/1 2/2/1 3/3/1 4/4/1\n");
+  for (const std::string options :
+       {"-texres 8 -s 1 0 1", "-texres 8 -s 0 1 1", "-texres 8 -s 0 0 1", "-texres 4",
+        "-texres 8 -s 1e30 1e30 1", "-texres 8 -s 1e-30 1e-30 1"}) {
+    dir.write("m.mtl", "newmtl m\nKd 1 1 1\nmap_Kd " + options + " q.png\n");
+    const CommandResult r = run("render quad.obj -o out.exr --res 16x16 --spp 2 -q", dir.path());
+    EXPECT_EQ(r.code, 0) << options << "\n" << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace illum
