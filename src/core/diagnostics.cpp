@@ -99,4 +99,16 @@ void Diagnostics::print(std::ostream& out, size_t perCategory) const {
   }
 }
 
+void keepOrReplace(Diagnostics& out, const Diagnostics& local, bool wasKind, std::string_view file,
+                   const std::string& notKind, std::string_view category) {
+  if (wasKind || local.empty()) {
+    for (Diagnostic& d : local.all()) out.add(std::move(d));
+    return;
+  }
+  out.warn(file, 0, 0,
+           fmt::format("{}; its content is not shown ({} line(s) not understood)", notKind,
+                       local.warningCount()),
+           category);
+}
+
 }  // namespace illum

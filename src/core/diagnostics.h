@@ -67,4 +67,10 @@ class Diagnostics {
   std::vector<Diagnostic> items_;
 };
 
+// The diagnostics of a file read as one kind (OBJ, MTL): all of `local` when it was that kind
+// (`wasKind`, or nothing to say), else the single warning `notKind`, which quotes none of the
+// file's text (README, Security: /etc/passwd named as an mtllib is never echoed).
+void keepOrReplace(Diagnostics& out, const Diagnostics& local, bool wasKind, std::string_view file,
+                   const std::string& notKind, std::string_view category);
+
 }  // namespace illum

@@ -412,17 +412,8 @@ MtlLibrary parseMtlText(std::string_view text, std::string_view fileName,
                         Diagnostics& diagnostics) {
   Diagnostics local;
   MtlLibrary lib = MtlParser(text, fileName, local).run();
-  if (!lib.materials.empty() || local.empty()) {
-    for (Diagnostic& d : local.all()) diagnostics.add(std::move(d));
-    return lib;
-  }
-  // Not an MTL library at all (a mistyped mtllib naming /etc/passwd, a binary file): one
-  // warning that quotes none of its text (README, Security).
-  diagnostics.warn(fileName, 0, 0,
-                   fmt::format("not an MTL library: it defines no material (no 'newmtl'); its "
-                               "content is not shown ({} line(s) not understood)",
-                               local.warningCount()),
-                   "mtl-not-mtl");
+  keepOrReplace(diagnostics, local, !lib.materials.empty(), fileName,
+                "not an MTL library: it defines no material (no 'newmtl')", "mtl-not-mtl");
   return lib;
 }
 

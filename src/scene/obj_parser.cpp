@@ -175,17 +175,8 @@ ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnost
                      const ObjParseOptions& options) {
   Diagnostics local;
   ObjData obj = parseObjTextQuoting(input, fileName, local, options);
-  if (anyObjStatement(obj) || local.empty()) {
-    for (Diagnostic& d : local.all()) diagnostics.add(std::move(d));
-    return obj;
-  }
-  // Not an OBJ file at all (/etc/passwd, a binary file): one warning that quotes none of its
-  // text (README, Security).
-  diagnostics.warn(fileName, 0, 0,
-                   fmt::format("not an OBJ file: none of its lines is an OBJ statement; its "
-                               "content is not shown ({} line(s) not understood)",
-                               local.warningCount()),
-                   "obj-not-obj");
+  keepOrReplace(diagnostics, local, anyObjStatement(obj), fileName,
+                "not an OBJ file: none of its lines is an OBJ statement", "obj-not-obj");
   return obj;
 }
 
