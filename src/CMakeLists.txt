@@ -42,10 +42,27 @@ target_include_directories(illum_core PUBLIC ${PROJECT_BINARY_DIR}/generated
   ${FAST_FLOAT_INCLUDE_DIR})
 target_link_libraries(illum_core PUBLIC fmt::fmt TBB::tbb Threads::Threads)
 
-# shaders/ is header-only: lobes and the MTL interpretation, on src/core maths only.
+# shaders/ is header-only: lobes and the MTL interpretation, on src/core maths only. Their
+# energy-compensation tables (common/energy_tables.h) are computed when illum is built, by
+# running the quadrature once (src/tables/make_energy_tables.cpp), and linked in as constants.
 add_library(illum_shaders INTERFACE)
 target_include_directories(illum_shaders INTERFACE ${PROJECT_SOURCE_DIR}/shaders)
 target_link_libraries(illum_shaders INTERFACE illum_core)
+add_executable(illum_make_energy_tables ${CMAKE_CURRENT_SOURCE_DIR}/tables/make_energy_tables.cpp)
+# (the shaders' include path without illum_shaders itself, which links the tables it makes)
+target_include_directories(illum_make_energy_tables PRIVATE ${PROJECT_SOURCE_DIR}/shaders)
+target_link_libraries(illum_make_energy_tables PRIVATE illum_core illum_warnings)
+set(ILLUM_ENERGY_TABLES ${PROJECT_BINARY_DIR}/generated/tables/energy_tables.cpp)
+add_custom_command(OUTPUT ${ILLUM_ENERGY_TABLES}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/generated/tables
+  COMMAND illum_make_energy_tables ${ILLUM_ENERGY_TABLES}
+  DEPENDS illum_make_energy_tables
+  COMMENT "Computing the energy-compensation tables")
+add_library(illum_shader_tables STATIC ${ILLUM_ENERGY_TABLES})
+target_link_libraries(illum_shader_tables PRIVATE illum_core)
+target_include_directories(illum_shader_tables PRIVATE ${PROJECT_SOURCE_DIR}/shaders)
+illum_pic(illum_shader_tables)
+target_link_libraries(illum_shaders INTERFACE illum_shader_tables)
 
 illum_module(illum_scene scene/asset_search.cpp scene/auto_view.cpp scene/mesh_builder.cpp
   scene/model_loader.cpp scene/mtl_parser.cpp scene/obj_call.cpp scene/obj_chunk_parser.cpp

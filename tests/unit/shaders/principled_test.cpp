@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 #include <random>
 
 #include "chi2.h"
@@ -50,6 +51,23 @@ double ggxAlbedoQuadrature(const Vec3f& wo, float alpha) {
     const double g2 = 1 / (1 + lambda(wo) + lambda(wi));
     return d * g2 / (4 * wo.z);  // f cos_i = D G2 / (4 cos_o cos_i) * cos_i
   });
+}
+
+// The tables illum's build computed and linked in (src/tables/) are this build's quadrature,
+// bit for bit: nothing drifts between the generator and the code it stands for.
+TEST(EnergyTables, BuiltTablesAreTheQuadratureBitForBit) {
+  const energy::Tables fresh = energy::computeTables();
+  const energy::Tables& built = energy::tables();
+  auto same = [](const auto& a, const auto& b) {
+    return std::memcmp(a.data(), b.data(), sizeof(a[0]) * a.size()) == 0;
+  };
+  EXPECT_TRUE(same(fresh.E, built.E));
+  EXPECT_TRUE(same(fresh.E5, built.E5));
+  EXPECT_TRUE(same(fresh.S, built.S));
+  EXPECT_TRUE(same(fresh.Eavg, built.Eavg));
+  // And they hold something: a smooth lobe reflects everything, a rough one loses energy.
+  EXPECT_GT(built.E[energy::kMu - 1], 0.99f);
+  EXPECT_LT(built.E[(energy::kRough - 1) * energy::kMu + energy::kMu / 2], 0.9f);
 }
 
 TEST(GgxAlbedo, NormalIncidenceAtAlphaOneIsOneMinusLn2) {
