@@ -160,8 +160,10 @@ Vec3f escaped(const RenderScene& scene, TextureThread* thread, const Vec3f& dir,
   if (reflectionMap >= 0) return scene.textures->reflectionRadiance(thread, reflectionMap, dir);
   const Environment& env = scene.lights.environment();
   if (!env.active()) return Vec3f(0.0f);
-  float w = prevDelta ? 1.0f : powerHeuristic(prevPdfEnv, scene.lights.pdfEnvironment(dir));
-  return env.radiance(dir) * w;
+  if (prevDelta) return env.radiance(dir);
+  float pdf = 0;
+  const Vec3f L = env.radiance(dir, &pdf);
+  return L * powerHeuristic(prevPdfEnv, scene.lights.environmentSelection() * pdf);
 }
 
 // --clamp-indirect: a contribution carried by a path of `segments` segments, scaled down to

@@ -88,22 +88,42 @@ Vec3f Environment::uvToDirection(Vec2f uv) const {
   return {cosRot_ * m.x + sinRot_ * m.z, m.y, -sinRot_ * m.x + cosRot_ * m.z};
 }
 
-Vec3f Environment::radiance(const Vec3f& direction) const {
-  if (!active_) return Vec3f(0.0f);
-  if (texels_.empty()) return color_;
-  Vec2f uv = directionToUv(direction);
+Vec3f Environment::texel(Vec2f uv) const {
   int x = std::min(int(uv.x * float(width_)), width_ - 1);
   int y = std::min(int(uv.y * float(height_)), height_ - 1);
   return texels_[size_t(y) * size_t(width_) + size_t(x)];
 }
 
-float Environment::pdf(const Vec3f& direction) const {
-  if (!active_) return 0;
-  if (texels_.empty()) return kInv4Pi;
-  Vec2f uv = directionToUv(direction);
+float Environment::pdfAt(Vec2f uv) const {
   float sinTheta = std::sin(uv.y * kPi);
   if (sinTheta <= 0) return 0;
   return distribution_.pdf(uv) / (2 * kPi * kPi * sinTheta);
+}
+
+Vec3f Environment::radiance(const Vec3f& direction) const {
+  if (!active_) return Vec3f(0.0f);
+  if (texels_.empty()) return color_;
+  return texel(directionToUv(direction));
+}
+
+float Environment::pdf(const Vec3f& direction) const {
+  if (!active_) return 0;
+  if (texels_.empty()) return kInv4Pi;
+  return pdfAt(directionToUv(direction));
+}
+
+Vec3f Environment::radiance(const Vec3f& direction, float* pdf) const {
+  if (!active_) {
+    *pdf = 0;
+    return Vec3f(0.0f);
+  }
+  if (texels_.empty()) {
+    *pdf = kInv4Pi;
+    return color_;
+  }
+  const Vec2f uv = directionToUv(direction);
+  *pdf = pdfAt(uv);
+  return texel(uv);
 }
 
 bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) const {
@@ -119,7 +139,9 @@ bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) con
   float sinTheta = std::sin(uv.y * kPi);
   if (!(mapPdf > 0) || sinTheta <= 0) return false;
   *direction = uvToDirection(uv);
-  *L = radiance(*direction);
+  // The radiance of the texel that was sampled (the pdf is that texel's), not of the texel the
+  // direction maps back to, which at a texel's edge can be its neighbour after rounding.
+  *L = texel(uv);
   *pdfOut = mapPdf / (2 * kPi * kPi * sinTheta);
   return true;
 }

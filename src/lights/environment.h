@@ -39,6 +39,9 @@ class Environment {
   Vec3f radiance(const Vec3f& direction) const;
   // Solid-angle density of sample() for `direction`.
   float pdf(const Vec3f& direction) const;
+  // Both for one direction, converted to map coordinates once (a ray that escaped after a
+  // scattering vertex needs both for MIS). The same values as radiance() and pdf().
+  Vec3f radiance(const Vec3f& direction, float* pdf) const;
   bool sample(Vec2f u, Vec3f* direction, Vec3f* radiance, float* pdf) const;
   // Mean radiance luminance over the sphere (for light selection by power).
   float averageLuminance() const { return averageLuminance_; }
@@ -48,6 +51,9 @@ class Environment {
   Vec3f uvToDirection(Vec2f uv) const;
 
  private:
+  Vec3f texel(Vec2f uv) const;
+  float pdfAt(Vec2f uv) const;
+
   bool active_ = false;
   Vec3f color_{0.0f};
   int width_ = 0, height_ = 0;

@@ -258,9 +258,13 @@ float LightSet::pdfArea(int index, const Vec3f& from, const Vec3f& hitPoint,
   return 0;
 }
 
+float LightSet::environmentSelection() const {
+  return environmentLight_ < 0 ? 0.0f : distribution_.probability(size_t(environmentLight_));
+}
+
 float LightSet::pdfEnvironment(const Vec3f& direction) const {
   if (environmentLight_ < 0) return 0;
-  return distribution_.probability(size_t(environmentLight_)) * environment_.pdf(direction);
+  return environmentSelection() * environment_.pdf(direction);
 }
 
 }  // namespace illum

@@ -92,6 +92,9 @@ class LightSet {
   float pdfArea(int lightIndex, const Vec3f& from, const Vec3f& hitPoint,
                 const Vec3f& hitNormal) const;
   float pdfEnvironment(const Vec3f& direction) const;
+  // The probability of choosing the environment among the lights: pdfEnvironment(d) is this
+  // times environment().pdf(d).
+  float environmentSelection() const;
 
  private:
   std::vector<Light> lights_;
