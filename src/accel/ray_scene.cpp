@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -21,14 +22,18 @@ struct RayScene::Impl {
 namespace {
 // Embree reports errors through a C callback; exceptions must not cross it, so the message is
 // kept and raised after the call that caused it (out of memory while building, mostly).
-thread_local std::string lastEmbreeError;
+// A fixed buffer, not a std::string: a thread_local with a destructor registers it on first
+// use under the dynamic loader's lock, which waits out a concurrent dlopen() of the imaging
+// module (imaging.h, preloadImagingModule).
+thread_local char lastEmbreeError[512];
 void embreeError(void*, RTCError code, const char* message) {
-  lastEmbreeError = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
+  std::snprintf(lastEmbreeError, sizeof lastEmbreeError, "Embree error %d: %s", int(code),
+                message ? message : "");
 }
 void throwIfEmbreeFailed() {
-  if (!lastEmbreeError.empty()) {
-    std::string m = std::move(lastEmbreeError);
-    lastEmbreeError.clear();
+  if (lastEmbreeError[0]) {
+    std::string m = lastEmbreeError;
+    lastEmbreeError[0] = 0;
     throw std::runtime_error(m);
   }
 }

@@ -3,13 +3,20 @@
 #include <ImfTestFile.h>
 #include <dlfcn.h>
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <thread>
 
 #include "color/config_file.h"
 #include "film/exr_io.h"
@@ -19,7 +26,7 @@ namespace fs = std::filesystem;
 namespace illum {
 namespace {
 
-const ImagingApi* gModule = nullptr;
+std::atomic<const ImagingApi*> gModule{nullptr};  // set once, inside gOnce
 std::once_flag gOnce;
 std::string gLoadError;
 
@@ -71,10 +78,50 @@ std::vector<fs::path> imagingModulePaths() {
   return paths;
 }
 
-const ImagingApi& imagingModule() {
+namespace {
+void loadOnce() {
   std::call_once(gOnce, [] { gModule = loadModule(&gLoadError); });
-  if (!gModule) throw std::runtime_error(gLoadError);
-  return *gModule;
+}
+}  // namespace
+
+const ImagingApi& imagingModule() {
+  loadOnce();
+  const ImagingApi* api = gModule.load();
+  if (!api) throw std::runtime_error(gLoadError);
+  return *api;
+}
+
+namespace {
+// Joined at exit, so that the process never exits in the middle of a dlopen().
+struct Preloader {
+  std::thread thread;
+  ~Preloader() {
+    if (thread.joinable()) thread.join();
+  }
+};
+Preloader gPreloader;
+std::once_flag gPreloadOnce;
+}  // namespace
+
+void preloadImagingModule() {
+  std::call_once(gPreloadOnce, [] {
+    // While dlopen() binds the module's symbols (0.1-0.3 s) it holds the loader's lock, which
+    // pthread_create() (its TLS) and TBB's start (it dlopen()s libtbbmalloc) wait for. So TBB
+    // starts here and creates all its workers first: each task waits, briefly, until every
+    // thread has one. Otherwise the render would wait for the whole load.
+    const int n = tbb::this_task_arena::max_concurrency();
+    std::atomic<int> arrived{0};
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, n, 1),
+        [&](const tbb::blocked_range<int>&) {
+          ++arrived;
+          while (arrived.load() < n && std::chrono::steady_clock::now() < until)
+            std::this_thread::yield();
+        },
+        tbb::simple_partitioner());
+    gPreloader.thread = std::thread(loadOnce);
+  });
 }
 
 bool imagingModuleLoaded() { return gModule != nullptr; }
