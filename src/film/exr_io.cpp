@@ -12,10 +12,13 @@
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
 #include <ImfTestFile.h>
+#include <ImfThreading.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <exception>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include "film/atomic_file.h"
@@ -23,6 +26,18 @@
 namespace fs = std::filesystem;
 
 namespace illum {
+
+// OpenEXR's worker threads, started on the first write (its pool is empty by default, and a
+// file's thread count only says how many of them it may use).
+int exrThreadCount() {
+  static const int n = [] {
+    const int threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
+    Imf::setGlobalThreadCount(threads);
+    return threads;
+  }();
+  return n;
+}
+
 namespace {
 
 constexpr const char* kChannels[4] = {"R", "G", "B", "A"};
@@ -84,7 +99,7 @@ std::string writeExrFile(const fs::path& file, const ImageRGBA& image,
                                                    origin * ptrdiff_t(sizeof(float))),
                                  sizeof(float), sizeof(float) * size_t(w)));
   {
-    Imf::OutputFile out(file.c_str(), header);
+    Imf::OutputFile out(file.c_str(), header, exrThreadCount());
     out.setFrameBuffer(fb);
     out.writePixels(h);
   }  // the destructor writes the line-offset table and closes the file

@@ -30,6 +30,11 @@ struct ExrWriteOptions {
 // compression, atomically (missing parent directories are created): a temporary file in the same
 // directory is written and renamed over `path`, so a failure never leaves a partial file. Returns
 // an empty string on success, else a message saying what failed.
+// OpenEXR's worker threads for compressing line blocks (ZIP is most of a 512x512 write, which
+// lookdev --watch does after every pass); started on the first call. A file's bytes do not
+// depend on it: each block is compressed on its own and written in order.
+int exrThreadCount();
+
 std::string writeExr(const std::filesystem::path& path, const ImageRGBA& image,
                      const ExrMetadata& metadata, const ExrWriteOptions& options = {});
 

@@ -18,6 +18,7 @@
 #include <set>
 
 #include "film/atomic_file.h"
+#include "film/exr_io.h"
 
 namespace illum {
 
@@ -78,7 +79,8 @@ std::string writeExrParts(const std::filesystem::path& path, const std::vector<E
       headers.push_back(std::move(h));
     }
     {
-      Imf::MultiPartOutputFile out(tmp.c_str(), headers.data(), int(headers.size()));
+      Imf::MultiPartOutputFile out(tmp.c_str(), headers.data(), int(headers.size()), false,
+                                   exrThreadCount());
       for (size_t i = 0; i < parts.size(); ++i) {
         Imf::OutputPart part(out, int(i));
         part.setFrameBuffer(frameBuffer(parts[i].image, parts[i].window));

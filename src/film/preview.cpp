@@ -2,6 +2,8 @@
 
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <cstdint>
@@ -80,7 +82,13 @@ std::string writePreviewUnguarded(const fs::path& path, const ImageRGBA& image,
           for (int c = 0; c < 3; ++c) rgba[i + c] /= a;
       }
     }
-    proc.apply(rgba.data(), size_t(image.width) * size_t(image.height), 4);
+    // In row blocks on all threads (OCIO's CPU processors are safe to share): the transform is
+    // per pixel, so the bytes are the same.
+    const size_t width = size_t(image.width);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, size_t(image.height), 16),
+                      [&](const tbb::blocked_range<size_t>& rows) {
+                        proc.apply(rgba.data() + rows.begin() * width * 4, rows.size() * width, 4);
+                      });
   } catch (const std::exception& e) {
     return fmt::format("cannot write preview {}: {}", path.string(), e.what());
   }

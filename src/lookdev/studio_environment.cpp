@@ -1,5 +1,7 @@
 #include "lookdev/studio_environment.h"
 
+#include <tbb/parallel_for.h>
+
 namespace illum {
 
 namespace {
@@ -62,7 +64,9 @@ ImageRGBA makeStudioEnvironment(int width) {
   width = std::max(width, 8);
   const int height = width / 2;
   ImageRGBA image(width, height);
-  for (int y = 0; y < height; ++y)
+  // Rows in parallel (each texel is its own pure function: the same bits on any thread count);
+  // it is part of every lookdev's first pass.
+  tbb::parallel_for(0, height, [&](int y) {
     for (int x = 0; x < width; ++x) {
       Vec3f sum(0.0f);
       for (int sy = 0; sy < 2; ++sy)
@@ -81,6 +85,7 @@ ImageRGBA makeStudioEnvironment(int width) {
       p[2] = 0.25f * sum.z;
       p[3] = 1;
     }
+  });
   return image;
 }
 
