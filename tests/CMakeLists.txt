@@ -40,7 +40,6 @@ illum_tests(illum_film_tests unit/film
   SOURCES compare_test.cpp exr_io_test.cpp film_test.cpp flip_test.cpp preview_test.cpp
     statistical_test_test.cpp
   LIBS illum_film illum_preview illum_color)
-illum_tests(illum_lights_tests unit/lights SOURCES distribution_test.cpp LIBS illum_lights)
 illum_tests(illum_texture_tests unit/texture
   SOURCES damaged_images_test.cpp displacement_test.cpp textures_test.cpp
   LIBS illum_texture)

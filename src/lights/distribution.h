@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <cstdint>
 #include <vector>
 
 #include "core/math.h"
@@ -37,7 +36,6 @@ class Distribution1D {
       for (size_t i = 1; i <= n; ++i) cdf_[i] = float(double(cdf_[i]) / acc);
     }
     if (n) cdf_[n] = 1.0f;
-    buildGuide();
   }
 
   size_t size() const { return func_.size(); }
@@ -74,34 +72,9 @@ class Distribution1D {
   }
 
  private:
-  // Guide table (the "cutpoint method", Chen & Asau 1974): guide_[k] is the first bin whose
-  // upper cdf exceeds k / n, so the bin of u lies in [guide_[k], guide_[k + 1]] for
-  // k = floor(u n), usually one or two bins. findBin checks that bracket before it trusts it and
-  // searches it with the same upper_bound, so it returns exactly what a search of the whole
-  // table does (the binary search over a large environment map's rows was a sixth of
-  // lookdev's render time, most of it mispredicted branches).
-  void buildGuide() {
-    const size_t n = func_.size();
-    guide_.assign(n + 1, 0);
-    size_t i = 0;
-    for (size_t k = 0; k <= n; ++k) {
-      const float threshold = float(k) / float(n);
-      while (i + 1 < n && !(cdf_[i + 1] > threshold)) ++i;
-      guide_[k] = uint32_t(i);
-    }
-  }
-
   size_t findBin(float u) const {
     // First index with cdf[i+1] > u.
-    auto first = cdf_.begin() + 1, last = cdf_.end();
-    const size_t n = func_.size();
-    if (n > 8 && u >= 0 && u < 1) {
-      const size_t k = std::min(size_t(u * float(n)), n - 1);
-      const size_t lo = guide_[k], hi = guide_[k + 1];
-      if (cdf_[lo] <= u && cdf_[hi + 1] > u)
-        first = cdf_.begin() + ptrdiff_t(lo + 1), last = cdf_.begin() + ptrdiff_t(hi + 2);
-    }
-    auto it = std::upper_bound(first, last, u);
+    auto it = std::upper_bound(cdf_.begin() + 1, cdf_.end(), u);
     size_t i = size_t(it - cdf_.begin()) - 1;
     i = std::min(i, func_.size() - 1);
     // Rounding can leave u just above the last non-empty bin's cdf: never return an empty bin.
@@ -111,7 +84,6 @@ class Distribution1D {
 
   std::vector<float> func_;
   std::vector<float> cdf_;
-  std::vector<uint32_t> guide_;
   float total_ = 0;
 };
 
