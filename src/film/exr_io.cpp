@@ -27,9 +27,12 @@ namespace fs = std::filesystem;
 
 namespace illum {
 
-// OpenEXR's worker threads, started on the first write (its pool is empty by default, and a
-// file's thread count only says how many of them it may use).
-int exrThreadCount() {
+// OpenEXR's worker threads, started on the first write of a large image (its pool is empty by
+// default, and a file's thread count only says how many of them it may use). Small images are
+// compressed on the calling thread: starting the pool costs more than it saves there (about
+// 1 ms of a 16x16 render's 25).
+int exrThreadCount(size_t pixels) {
+  if (pixels < 65536) return 0;
   static const int n = [] {
     const int threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
     Imf::setGlobalThreadCount(threads);
@@ -99,7 +102,7 @@ std::string writeExrFile(const fs::path& file, const ImageRGBA& image,
                                                    origin * ptrdiff_t(sizeof(float))),
                                  sizeof(float), sizeof(float) * size_t(w)));
   {
-    Imf::OutputFile out(file.c_str(), header, exrThreadCount());
+    Imf::OutputFile out(file.c_str(), header, exrThreadCount(size_t(w) * size_t(h)));
     out.setFrameBuffer(fb);
     out.writePixels(h);
   }  // the destructor writes the line-offset table and closes the file

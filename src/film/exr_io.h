@@ -31,9 +31,10 @@ struct ExrWriteOptions {
 // directory is written and renamed over `path`, so a failure never leaves a partial file. Returns
 // an empty string on success, else a message saying what failed.
 // OpenEXR's worker threads for compressing line blocks (ZIP is most of a 512x512 write, which
-// lookdev --watch does after every pass); started on the first call. A file's bytes do not
-// depend on it: each block is compressed on its own and written in order.
-int exrThreadCount();
+// lookdev --watch does after every pass), for a file of `pixels` pixels: none for small files,
+// else the pool, started on first use. A file's bytes do not depend on it: each block is
+// compressed on its own and written in order.
+int exrThreadCount(size_t pixels);
 
 std::string writeExr(const std::filesystem::path& path, const ImageRGBA& image,
                      const ExrMetadata& metadata, const ExrWriteOptions& options = {});

@@ -79,8 +79,10 @@ std::string writeExrParts(const std::filesystem::path& path, const std::vector<E
       headers.push_back(std::move(h));
     }
     {
+      size_t pixels = 0;
+      for (const auto& p : parts) pixels += size_t(p.window.width()) * size_t(p.window.height());
       Imf::MultiPartOutputFile out(tmp.c_str(), headers.data(), int(headers.size()), false,
-                                   exrThreadCount());
+                                   exrThreadCount(pixels));
       for (size_t i = 0; i < parts.size(); ++i) {
         Imf::OutputPart part(out, int(i));
         part.setFrameBuffer(frameBuffer(parts[i].image, parts[i].window));
