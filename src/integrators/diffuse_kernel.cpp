@@ -47,13 +47,16 @@ ILLUM_SIMD_INLINE void setLane(V3& v, int k, const Vec3f& p) {
 }
 ILLUM_SIMD_INLINE Vec3f lane(const V3& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
 
-// The sampler's dimension group `group` for eight (pixel seed, sample index) pairs: the four
-// components of sampleDimension(), lane-parallel (the Sobol tables are gathered per lane).
-ILLUM_SIMD_INLINE void sampleGroup(vu pixelSeed, vu index, vu group, vf out[4]) {
+// The sampler's dimension group `group` for eight (pixel seed, sample index) pairs: the first
+// `components` of its four components of sampleDimension(), lane-parallel (the Sobol tables
+// are gathered per lane). Each component is scrambled on its own, so leaving out one the
+// kernel does not use changes none of the others.
+ILLUM_SIMD_INLINE void sampleGroup(vu pixelSeed, vu index, vu group, uint32_t components,
+                                   vf out[4]) {
   using namespace sobol_detail;
   const vu seed = hashCombineOf(mixBits(pixelSeed), group);
   const vu shuffled = reverseBitsOf(laineKarrasOf(reverseBitsOf(index), seed));
-  for (uint32_t c = 0; c < 4; ++c) {
+  for (uint32_t c = 0; c < components; ++c) {
     const vu componentSeed = mixBits(vu(seed ^ ((c + 1) * 0x9e3779b9u)));
     vu sob;
     for (int k = 0; k < kWidth; ++k) sob[k] = sobolReversed(shuffled[k], int(c));
@@ -230,11 +233,12 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
 
     // Sample dimensions of this bounce: camera dims 8, 12 per bounce, two groups of four.
     const vu group = vu(2u + 3u * (vu)(segment - 1));
+    // g0[3] is the lobe choice and g1[3] unused: one lobe here, so neither is computed.
     vf g0[4], g1[4];
-    sampleGroup(seed, sampleIndex, group, g0);
-    sampleGroup(seed, sampleIndex, group + 1u, g1);
+    sampleGroup(seed, sampleIndex, group, 3, g0);
+    sampleGroup(seed, sampleIndex, group + 1u, 3, g1);
     const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
-    const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];  // g0[3] is the lobe choice
+    const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
 
     // Light choice: the first bin with cdf[i + 1] > u (binary search on all lanes), never an
     // empty bin (Distribution1D::findBin).
