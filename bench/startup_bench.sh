@@ -3,7 +3,8 @@
 # For `illum --help` and a one-triangle 16x16 1 spp render (written to a temporary directory),
 # over RUNS runs (default 20): the median wall time, the median and highest peak RSS, and the
 # number of shared objects the dynamic loader mapped (LD_DEBUG=files), both in the process
-# itself and in a run that needs the imaging module (a --preview render) for comparison.
+# itself and, for comparison, in runs that load a module: a PNG preview (the display module:
+# OCIO, libpng, FreeType) and a JPEG preview (OpenImageIO's imaging module).
 # Wall time is taken around /usr/bin/time (which measures the RSS), so it includes one extra
 # fork+exec of about a millisecond. Needs a Release build in build/ and GNU time
 # (apt-get install time).
@@ -53,5 +54,7 @@ bench() {
 echo "illum start-up, $RUNS runs each, medians ($(nproc) cores)"
 bench "illum --help" --help
 bench "render 1 triangle 16x16 1 spp" render tri.obj -o tri.exr --res 16x16 --spp 1 -q
-bench "  same + --preview (loads module)" render tri.obj -o tri.exr --res 16x16 --spp 1 -q \
+bench "  same + --preview tri.png" render tri.obj -o tri.exr --res 16x16 --spp 1 -q \
   --preview tri.png
+bench "  same + --preview tri.jpg" render tri.obj -o tri.exr --res 16x16 --spp 1 -q \
+  --preview tri.jpg

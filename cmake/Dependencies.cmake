@@ -5,6 +5,9 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 # illum lookdev --serve's HTTP server, in the imaging module only (src/imaging/imaging_api.h).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# PNG previews and label text, in the display module only (src/imaging/display_api.h).
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 find_package(embree 3.13 REQUIRED)
 find_package(OpenEXR 3 REQUIRED)
 find_package(Imath 3 REQUIRED)

@@ -83,8 +83,14 @@ illum_library(illum_film film/film.cpp film/exr_io.cpp film/atomic_file.cpp film
   film/checkpoint.cpp film/channel_image.cpp film/flip.cpp film/magma.cpp film/significance.cpp
   film/statistical_test.cpp film/image_comparison.cpp film/comparison_report.cpp film/exr_parts.cpp)
 target_link_libraries(illum_film PUBLIC illum_core OpenEXR::OpenEXR Imath::Imath)
-illum_library(illum_preview film/preview.cpp)  # module
-target_link_libraries(illum_preview PUBLIC illum_film illum_color PkgConfig::OIIO)
+# Previews: the display encoding (OCIO) and PNG (libpng) for the display module, other formats
+# (OIIO) for the imaging module; label text (FreeType) for the display module.
+illum_library(illum_png_preview film/display_encode.cpp film/png_file.cpp)  # display module
+target_link_libraries(illum_png_preview PUBLIC illum_film illum_color PkgConfig::PNG)
+illum_library(illum_text film/text.cpp)  # display module
+target_link_libraries(illum_text PUBLIC illum_core PkgConfig::FREETYPE)
+illum_library(illum_preview film/preview.cpp)  # imaging module
+target_link_libraries(illum_preview PUBLIC illum_png_preview PkgConfig::OIIO)
 
 illum_library(illum_texture texture/displacement.cpp texture/image_check.cpp
   texture/texture_cache.cpp texture/textures.cpp)  # module
@@ -96,29 +102,45 @@ if(ILLUM_SANITIZE)
   target_compile_definitions(illum_texture PRIVATE ILLUM_SANITIZED=1)
 endif()
 
-# The imaging module and the executable's loader for it.
-add_library(illum_imaging MODULE ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/live_server.cpp)
-target_link_libraries(illum_imaging PRIVATE illum_texture illum_preview illum_shaders
-  PkgConfig::HTTPLIB illum_warnings)
-set_target_properties(illum_imaging PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${ILLUM_IMAGING_MODULE_DIR}
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
-target_link_options(illum_imaging PRIVATE -Wl,--as-needed
-  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/imaging/module/imaging_module.map)
-# Every symbol resolved at link time, except in sanitizer builds: clang links the sanitizer
-# runtime into executables only, and the module finds it there when loaded.
-if(NOT ILLUM_SANITIZE)
-  target_link_options(illum_imaging PRIVATE -Wl,-z,defs)
-endif()
+# A module the executable dlopen()s (src/imaging/): built into <build>/<libdir>/illum, hidden
+# visibility, exporting only the entry point its version script names. Every symbol is resolved
+# at link time, except in sanitizer builds: clang links the sanitizer runtime into executables
+# only, and the module finds it there when loaded.
+function(illum_loadable_module name map)
+  list(TRANSFORM ARGN PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  add_library(${name} MODULE ${ARGN})
+  target_link_libraries(${name} PRIVATE illum_warnings)
+  set(script ${CMAKE_CURRENT_SOURCE_DIR}/${map})
+  set_target_properties(${name} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${ILLUM_IMAGING_MODULE_DIR}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON LINK_DEPENDS ${script})
+  target_link_options(${name} PRIVATE -Wl,--as-needed -Wl,--version-script=${script})
+  if(NOT ILLUM_SANITIZE)
+    target_link_options(${name} PRIVATE -Wl,-z,defs)
+  endif()
+endfunction()
 
+# The imaging module: OpenImageIO (textures, non-EXR images, other preview formats) and the
+# live page's HTTP server.
+illum_loadable_module(illum_imaging imaging/module/imaging_module.map
+  imaging/module/imaging_module.cpp imaging/module/live_server.cpp)
+target_link_libraries(illum_imaging PRIVATE illum_texture illum_preview illum_shaders
+  PkgConfig::HTTPLIB)
+# The display module: PNG previews, the OCIO config and label text, without OpenImageIO
+# (src/imaging/display_api.h); it loads in about 10 ms where the imaging module takes 0.25 s.
+illum_loadable_module(illum_display imaging/module/display_module.map
+  imaging/module/display_module.cpp)
+target_link_libraries(illum_display PRIVATE illum_png_preview illum_text illum_shaders)
+
+# The executable's loader for both.
 illum_module(illum_imaging_client imaging/imaging.cpp)
 target_link_libraries(illum_imaging_client PUBLIC illum_core illum_film illum_color_file
   illum_scene illum_shaders ${CMAKE_DL_LIBS})
 target_compile_definitions(illum_imaging_client PRIVATE
   ILLUM_IMAGING_RELATIVE_PATH="${ILLUM_IMAGING_RELATIVE_DIR}/libillum_imaging.so"
-  ILLUM_IMAGING_BUILD_PATH="$<TARGET_FILE:illum_imaging>")
+  ILLUM_IMAGING_BUILD_PATH="$<TARGET_FILE:illum_imaging>"
+  ILLUM_DISPLAY_RELATIVE_PATH="${ILLUM_IMAGING_RELATIVE_DIR}/libillum_display.so"
+  ILLUM_DISPLAY_BUILD_PATH="$<TARGET_FILE:illum_display>")
 
 illum_module(illum_accel accel/ray_recorder.cpp accel/ray_scene.cpp)
 target_link_libraries(illum_accel PUBLIC illum_core embree)
@@ -156,10 +178,10 @@ target_link_libraries(illum PRIVATE illum_app_lib illum_warnings)
 # --as-needed: no DT_NEEDED for a library nothing in the executable uses.
 target_link_options(illum PRIVATE -Wl,--as-needed)
 set_target_properties(illum PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-add_dependencies(illum illum_imaging)  # building illum builds what it loads
+add_dependencies(illum illum_imaging illum_display)  # building illum builds what it loads
 
 install(TARGETS illum RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS illum_imaging LIBRARY DESTINATION ${ILLUM_IMAGING_MODULE_DIR})
+install(TARGETS illum_imaging illum_display LIBRARY DESTINATION ${ILLUM_IMAGING_MODULE_DIR})
 # The OCIO config the binary looks for at <prefix>/share/illum/ocio/config.ocio.
 install(FILES ${PROJECT_SOURCE_DIR}/config/ocio/config.ocio
   DESTINATION ${CMAKE_INSTALL_DATADIR}/illum/ocio)

@@ -14,7 +14,7 @@ function(illum_tests name dir)
     ILLUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ILLUM_BINARY="${PROJECT_BINARY_DIR}/bin/illum")
   # Executables that render through illum_app_lib load the imaging module from the build tree.
-  add_dependencies(${name} illum_imaging)
+  add_dependencies(${name} illum_imaging illum_display)
   set(_props LABELS "${dir}")
   if(dir STREQUAL "farm")
     # One at a time on the cluster (a test waits for its own tasks to run), bounded in time.
@@ -38,8 +38,8 @@ illum_tests(illum_scene_tests unit/scene
 illum_tests(illum_color_tests unit/color SOURCES ocio_config_test.cpp LIBS illum_color)
 illum_tests(illum_film_tests unit/film
   SOURCES compare_test.cpp exr_io_test.cpp film_test.cpp flip_test.cpp preview_test.cpp
-    statistical_test_test.cpp
-  LIBS illum_film illum_preview illum_color)
+    statistical_test_test.cpp text_test.cpp
+  LIBS illum_film illum_preview illum_color illum_text)
 illum_tests(illum_texture_tests unit/texture
   SOURCES damaged_images_test.cpp displacement_test.cpp textures_test.cpp
   LIBS illum_texture)

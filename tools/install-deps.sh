@@ -9,6 +9,7 @@ PACKAGES=(
   libtbb-dev libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtomlplusplus-dev
   libfast-float-dev libexpat1-dev
   libcpp-httplib-dev fonts-dejavu-core
+  libpng-dev libfreetype-dev  # the display module: PNG previews and label text
   chromium  # headless, for the browser tests of `illum test --report` and `illum lookdev --serve`
   # illum farm slurm's client commands, and the one-node cluster of tools/slurm-local.sh that
   # the farm tests run against (Debian's slurmctld and slurmd services stay inactive without

@@ -23,8 +23,7 @@ namespace {
 // Embree reports errors through a C callback; exceptions must not cross it, so the message is
 // kept and raised after the call that caused it (out of memory while building, mostly).
 // A fixed buffer, not a std::string: a thread_local with a destructor registers it on first
-// use under the dynamic loader's lock, which waits out a concurrent dlopen() of the imaging
-// module (imaging.h, preloadImagingModule).
+// use under the dynamic loader's lock, so it would wait for any concurrent dlopen().
 thread_local char lastEmbreeError[512];
 void embreeError(void*, RTCError code, const char* message) {
   std::snprintf(lastEmbreeError, sizeof lastEmbreeError, "Embree error %d: %s", int(code),

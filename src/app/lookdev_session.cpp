@@ -88,9 +88,6 @@ std::string stageOptions(const LookdevOptions& opt, StageOptions& s) {
 
 std::unique_ptr<LookdevStage> buildStage(const StageOptions& stageOpt) {
   try {
-    // Every lookdev writes a PNG and draws labels: the module loads while the stage is built
-    // and the first pass renders (imaging.h).
-    preloadImagingModule();
     return std::make_unique<LookdevStage>(stageOpt);
   } catch (const StageError& e) {
     std::cerr << "illum lookdev: error: " << e.what() << '\n';

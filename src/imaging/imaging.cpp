@@ -3,38 +3,45 @@
 #include <ImfTestFile.h>
 #include <dlfcn.h>
 #include <fmt/format.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
 
 #include <atomic>
-#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
-#include <thread>
 
 #include "color/config_file.h"
 #include "film/exr_io.h"
+#include "film/png_file.h"
 
 namespace fs = std::filesystem;
 
 namespace illum {
 namespace {
 
-std::atomic<const ImagingApi*> gModule{nullptr};  // set once, inside gOnce
-std::once_flag gOnce;
-std::string gLoadError;
+// Candidate paths of a module: <directory of the executable>/<relative> (the installed and the
+// build-tree layout), then the module of the build tree this code was compiled in (test
+// executables live elsewhere).
+std::vector<fs::path> modulePaths(const char* relative, const char* buildPath) {
+  std::vector<fs::path> paths;
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) paths.push_back((exe.parent_path() / relative).lexically_normal());
+  if (fs::path build = buildPath; paths.empty() || paths.front() != build) paths.push_back(build);
+  return paths;
+}
 
 // dlopen with RTLD_LOCAL: the module's symbols (one exported) never join the global scope.
-// RTLD_NOW: a missing symbol fails here, with the loader's message, not mid-render.
-const ImagingApi* loadModule(std::string* error) {
+// RTLD_NOW: a missing symbol fails here, with the loader's message, not mid-render. The entry
+// point returns the table only to a caller of the same ABI and layouts.
+template <typename Api, typename Entry>
+const Api* loadModule(const std::vector<fs::path>& paths, const char* entryPoint,
+                      uint32_t abiVersion, uint64_t fingerprint, const char* what,
+                      std::string* error) {
   std::string tried;
-  for (const fs::path& p : imagingModulePaths()) {
+  for (const fs::path& p : paths) {
     std::error_code ec;
     if (!fs::is_regular_file(p, ec)) {
       tried += fmt::format("\n  {}: no such file", p.string());
@@ -46,85 +53,59 @@ const ImagingApi* loadModule(std::string* error) {
       tried += fmt::format("\n  {}: {}", p.string(), why ? why : "cannot be loaded");
       continue;
     }
-    auto entry = reinterpret_cast<ImagingEntryFunction>(::dlsym(handle, kImagingEntryPoint));
-    const ImagingApi* api = entry ? entry(kImagingAbiVersion, imagingFingerprint()) : nullptr;
-    if (api) {  // never dlclose()d: OIIO keeps threads and caches until exit
-      api->shareTemporaryFiles(temporaryFileRegistry());
-      return api;
-    }
-    tried += fmt::format("\n  {}: {}", p.string(),
-                         entry ? "built by another illum build (ABI or layout mismatch)"
-                               : "not an illum imaging module");
+    auto entry = reinterpret_cast<Entry>(::dlsym(handle, entryPoint));
+    const Api* api = entry ? entry(abiVersion, fingerprint) : nullptr;
+    if (api) return api;  // never dlclose()d: OIIO keeps threads and caches until exit
+    tried += fmt::format(
+        "\n  {}: {}", p.string(),
+        entry ? "built by another illum build (ABI or layout mismatch)" : "not an illum module");
     ::dlclose(handle);
   }
-  *error = fmt::format(
-      "cannot load the imaging module (textures, non-EXR images, previews, OpenColorIO); "
-      "tried:{}",
-      tried);
+  *error = fmt::format("cannot load the {} module ({}); tried:{}",
+                       fs::path(paths.back()).filename().string(), what, tried);
   return nullptr;
 }
+
+std::atomic<const ImagingApi*> gModule{nullptr};  // set once, inside gOnce
+std::once_flag gOnce;
+std::string gLoadError;
+
+std::atomic<const DisplayApi*> gDisplay{nullptr};  // set once, inside gDisplayOnce
+std::once_flag gDisplayOnce;
+std::string gDisplayError;
 
 }  // namespace
 
 std::vector<fs::path> imagingModulePaths() {
-  std::vector<fs::path> paths;
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) paths.push_back((exe.parent_path() / ILLUM_IMAGING_RELATIVE_PATH).lexically_normal());
-#ifdef ILLUM_IMAGING_BUILD_PATH
-  if (fs::path build = ILLUM_IMAGING_BUILD_PATH; paths.empty() || paths.front() != build)
-    paths.push_back(build);
-#endif
-  return paths;
+  return modulePaths(ILLUM_IMAGING_RELATIVE_PATH, ILLUM_IMAGING_BUILD_PATH);
 }
-
-namespace {
-void loadOnce() {
-  std::call_once(gOnce, [] { gModule = loadModule(&gLoadError); });
-}
-}  // namespace
 
 const ImagingApi& imagingModule() {
-  loadOnce();
+  std::call_once(gOnce, [] {
+    const ImagingApi* api = loadModule<ImagingApi, ImagingEntryFunction>(
+        imagingModulePaths(), kImagingEntryPoint, kImagingAbiVersion, imagingFingerprint(),
+        "textures, non-EXR images, previews other than PNG", &gLoadError);
+    if (api) api->shareTemporaryFiles(temporaryFileRegistry());
+    gModule = api;
+  });
   const ImagingApi* api = gModule.load();
   if (!api) throw std::runtime_error(gLoadError);
   return *api;
 }
 
-namespace {
-// Joined at exit, so that the process never exits in the middle of a dlopen().
-struct Preloader {
-  std::thread thread;
-  ~Preloader() {
-    if (thread.joinable()) thread.join();
-  }
-};
-Preloader gPreloader;
-std::once_flag gPreloadOnce;
-}  // namespace
-
-void preloadImagingModule() {
-  std::call_once(gPreloadOnce, [] {
-    // While dlopen() binds the module's symbols (0.1-0.3 s) it holds the loader's lock, which
-    // pthread_create() (its TLS) and TBB's start (it dlopen()s libtbbmalloc) wait for. So TBB
-    // starts here and creates all its workers first: each task waits, briefly, until every
-    // thread has one. Otherwise the render would wait for the whole load.
-    const int n = tbb::this_task_arena::max_concurrency();
-    std::atomic<int> arrived{0};
-    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, n, 1),
-        [&](const tbb::blocked_range<int>&) {
-          ++arrived;
-          while (arrived.load() < n && std::chrono::steady_clock::now() < until)
-            std::this_thread::yield();
-        },
-        tbb::simple_partitioner());
-    gPreloader.thread = std::thread(loadOnce);
-  });
-}
-
 bool imagingModuleLoaded() { return gModule != nullptr; }
+
+const DisplayApi& displayModule() {
+  std::call_once(gDisplayOnce, [] {
+    gDisplay = loadModule<DisplayApi, DisplayEntryFunction>(
+        modulePaths(ILLUM_DISPLAY_RELATIVE_PATH, ILLUM_DISPLAY_BUILD_PATH), kDisplayEntryPoint,
+        kDisplayAbiVersion, displayFingerprint(), "PNG previews, OpenColorIO, labels",
+        &gDisplayError);
+  });
+  const DisplayApi* api = gDisplay.load();
+  if (!api) throw std::runtime_error(gDisplayError);
+  return *api;
+}
 
 std::string readImage(const fs::path& path, ImageRGBA& image, ImageFileInfo* info) {
   std::error_code ec;
@@ -156,6 +137,8 @@ std::string readImage(const fs::path& path, ImageRGBA& image, ImageFileInfo* inf
 std::string writePreviewImage(const fs::path& path, const ImageRGBA& image,
                               const PreviewRequest& request) {
   try {
+    // PNG through the light display module; other formats need OpenImageIO's.
+    if (isPngPath(path)) return displayModule().writePngPreview(path, image, request);
     return imagingModule().writePreview(path, image, request);
   } catch (const std::exception& e) {
     return fmt::format("cannot write preview {}: {}", path.string(), e.what());
@@ -175,7 +158,7 @@ std::string labelFont() {
 std::string drawText(ImageRGBA& image, int x, int y, const std::string& text, int size,
                      const Vec3f& color) {
   try {
-    return imagingModule().drawText(image, x, y, text, size, color, labelFont());
+    return displayModule().drawText(image, x, y, text, size, color, labelFont());
   } catch (const std::exception& e) {
     return fmt::format("cannot draw text: {}", e.what());
   }
@@ -197,7 +180,7 @@ ColorConfigIdentity findColorConfigIdentity() {
     if (auto linear = sceneLinearFromConfigText(text.str())) return {label, *linear};
   // Not plain enough to read without OCIO (or unreadable): OCIO decides, and reports errors.
   ColorConfigIdentity id;
-  if (std::string err = imagingModule().colorConfigIdentity(&id.source, &id.workingSpace);
+  if (std::string err = displayModule().colorConfigIdentity(&id.source, &id.workingSpace);
       !err.empty())
     throw std::runtime_error(err);
   id.source = label;
@@ -211,7 +194,7 @@ std::string checkColorConfig(bool throughOcio) {
     colorConfigIdentity();
     if (throughOcio) {
       std::string source, working;
-      return imagingModule().colorConfigIdentity(&source, &working);
+      return displayModule().colorConfigIdentity(&source, &working);
     }
   } catch (const std::exception& e) {
     return e.what();

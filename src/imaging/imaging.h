@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "film/image.h"
+#include "imaging/display_api.h"
 #include "imaging/imaging_api.h"
 
 namespace illum {
@@ -19,13 +20,12 @@ namespace illum {
 // bin/../lib/illum/libillum_imaging.so), then the module of the build tree this code was
 // compiled in (test executables live elsewhere).
 const ImagingApi& imagingModule();
-// Starts loading the module on a background thread and returns at once, for commands that will
-// need it in any case (lookdev writes a PNG after its first pass): dlopen() of OpenImageIO's
-// dependencies takes 0.1-0.2 s of symbol binding, which then overlaps the scene setup and the
-// first pass instead of following them. imagingModule() waits for it; errors surface there.
-void preloadImagingModule();
 // Whether imagingModule() has loaded the module in this process.
 bool imagingModuleLoaded();
+// The display module's table (display_api.h: PNG previews, the OCIO config, label text), loaded
+// on first use like imagingModule(), from ILLUM_DISPLAY_RELATIVE_PATH beside the executable or
+// this build tree.
+const DisplayApi& displayModule();
 // Candidate paths of the module, in search order.
 std::vector<std::filesystem::path> imagingModulePaths();
 

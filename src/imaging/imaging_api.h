@@ -1,7 +1,8 @@
 // The boundary between the illum executable and its imaging module, libillum_imaging.so
-// (issue #7, start-up). Everything that needs OpenImageIO or OpenColorIO lives in the module:
-// the texture system and its .tx cache, the lookups at hits, non-EXR image reading, PNG/JPEG
-// previews and the OCIO transforms. The executable links neither library; it dlopen()s the
+// (issue #7, start-up). Everything that needs OpenImageIO lives in the module: the texture
+// system and its .tx cache, the lookups at hits, non-EXR image reading and previews in formats
+// other than PNG. PNG previews, the OCIO config and label text are in the lighter display
+// module (display_api.h). The executable links neither library; it dlopen()s the
 // module the first time a texture map, a non-EXR image, a preview or the OCIO config is
 // needed (src/imaging/imaging.h), so `illum --help` or an untextured EXR render never maps
 // OIIO's ~250 dependencies. EXR reading and writing stay in the executable, on OpenEXR.
@@ -31,6 +32,7 @@
 #include "core/math.h"
 #include "core/temp_files.h"
 #include "film/image.h"
+#include "film/preview.h"
 #include "mtl/illum_table.h"
 #include "scene/camera.h"
 #include "scene/model.h"
@@ -67,6 +69,14 @@ struct PreviewRequest {
   std::string view;     // empty = the display's default view
   bool alpha = true;    // see film/preview.h
 };
+// The writers' options for a request (the process-wide OCIO config).
+inline PreviewOptions previewOptions(const PreviewRequest& r) {
+  PreviewOptions o;
+  o.display = r.display;
+  o.view = r.view;
+  o.alpha = r.alpha;
+  return o;
+}
 
 // The live page's HTTP server (illum lookdev --serve): a GET answer, and server-sent events.
 struct HttpReply {
@@ -84,7 +94,7 @@ struct LiveServerHandlers {
 };
 struct LiveServer;  // opaque, defined by the module
 
-inline constexpr uint32_t kImagingAbiVersion = 3;
+inline constexpr uint32_t kImagingAbiVersion = 4;
 inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
 
 struct ImagingApi {
@@ -119,16 +129,6 @@ struct ImagingApi {
   // film/preview.h writePreview with the process-wide OCIO config.
   std::string (*writePreview)(const std::filesystem::path&, const ImageRGBA&,
                               const PreviewRequest&);
-
-  // --- Colour: the process-wide OCIO config (color/ocio_config.h colorConfig()). "" on success.
-  std::string (*colorConfigIdentity)(std::string* source, std::string* workingSpace);
-
-  // --- Text (lookdev contact-sheet labels): OIIO's render_text draws `text` into the image
-  // with the left end of its baseline at (x, y), `size` pixels high, in linear RGB `color`
-  // (alpha 1 where drawn), with the TrueType font `font` (a file, or a name OIIO searches
-  // for). "" on success, else a message (e.g. the font was not found).
-  std::string (*drawText)(ImageRGBA& image, int x, int y, const std::string& text, int size,
-                          const Vec3f& color, const std::string& font);
 
   // --- HTTP (cpp-httplib): serves `handlers` on host:port (port 0: any free one) from its own
   // threads until stopLiveServer. Null with *error when it cannot listen.

@@ -315,7 +315,7 @@ TEST(Cli, ThreadCountNeverChangesTheImage) {
 // loader's own record (LD_DEBUG=files: one "file=<library>" line for every object it loads, at
 // start-up or by dlopen) tells what a command loaded, whatever our code believes it did.
 struct Loaded {
-  bool oiio = false, ocio = false, module = false;
+  bool oiio = false, ocio = false, module = false, display = false;
 };
 
 Loaded loadedBy(const CommandResult& r) {
@@ -323,6 +323,7 @@ Loaded loadedBy(const CommandResult& r) {
   l.oiio = r.output.find("file=libOpenImageIO") != std::string::npos;
   l.ocio = r.output.find("file=libOpenColorIO") != std::string::npos;
   l.module = r.output.find("libillum_imaging.so") != std::string::npos;
+  l.display = r.output.find("libillum_display.so") != std::string::npos;
   return l;
 }
 
@@ -350,14 +351,14 @@ TEST(Cli, UntexturedExrWorkLoadsNeitherOpenImageIONorOpenColorIO) {
   ASSERT_EQ(help.code, 0) << help.output;
   ASSERT_NE(help.output.find("file=libembree3"), std::string::npos) << help.output;
   Loaded l = loadedBy(help);
-  EXPECT_FALSE(l.oiio || l.ocio || l.module) << help.output;
+  EXPECT_FALSE(l.oiio || l.ocio || l.module || l.display) << help.output;
 
   CommandResult render = runTraced("render scene.toml -o out.exr -q", dir.path());
   ASSERT_EQ(render.code, 0) << render.output;
   l = loadedBy(render);
   EXPECT_FALSE(l.oiio) << render.output;
   EXPECT_FALSE(l.ocio) << render.output;
-  EXPECT_FALSE(l.module) << render.output;
+  EXPECT_FALSE(l.module || l.display) << render.output;
   // The metadata still names the OCIO config and its working space (read without OCIO).
   ImageRGBA img;
   std::map<std::string, std::string> meta;
@@ -374,6 +375,31 @@ TEST(Cli, UntexturedExrWorkLoadsNeitherOpenImageIONorOpenColorIO) {
     l = loadedBy(r);
     EXPECT_FALSE(l.oiio || l.ocio || l.module) << args << "\n" << r.output;
   }
+}
+
+// Issue #10's first look: a PNG preview (and a lookdev sheet's labels) needs OCIO, libpng and
+// FreeType, which the display module links, and not OpenImageIO's module (0.25 s to load).
+TEST(Cli, PngPreviewsAndLookdevLoadTheDisplayModuleNotOpenImageIO) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  dir.write("lib.mtl", "newmtl red\nKd 0.7 0.1 0.1\nKs 0.2 0.2 0.2\nNs 50\nillum 2\n");
+  // A render's PNG preview, and a lookdev sheet (PNG and labels).
+  for (const auto& [args, png] :
+       {std::pair{"render box.obj -o a.exr --preview a.png --res 16x16 --spp 1 -q", "a.png"},
+        std::pair{"lookdev lib.mtl -o sheet.exr --res 48x48 --spp 1 -q", "sheet.png"}}) {
+    CommandResult r = runTraced(args, dir.path());
+    ASSERT_EQ(r.code, 0) << args << "\n" << r.output;
+    const Loaded l = loadedBy(r);
+    EXPECT_TRUE(l.display && l.ocio) << args << "\n" << r.output;
+    EXPECT_FALSE(l.oiio || l.module) << args << "\n" << r.output;
+    EXPECT_TRUE(fs::exists(dir.path() / png)) << args;
+  }
+
+  // Other preview formats still go through OpenImageIO.
+  CommandResult jpeg =
+      runTraced("render box.obj -o b.exr --preview b.jpg --res 16x16 --spp 1 -q", dir.path());
+  ASSERT_EQ(jpeg.code, 0) << jpeg.output;
+  EXPECT_TRUE(loadedBy(jpeg).module && loadedBy(jpeg).oiio) << jpeg.output;
 }
 
 TEST(Cli, OcioConfigIsNamedAsOpenColorIOWouldName) {

@@ -1,14 +1,11 @@
 // The imaging module (src/imaging/imaging_api.h): the OpenImageIO and OpenColorIO side of
 // illum, loaded by the executable on demand. Built as libillum_imaging.so; the only exported
 // symbol is illum_imaging_module (see imaging_module.map).
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include <exception>
 
-#include "color/ocio_config.h"
 #include "film/preview.h"
 #include "imaging/imaging_api.h"
 #include "imaging/module/live_server.h"
@@ -270,40 +267,7 @@ std::string readImage(const std::filesystem::path& path, ImageRGBA& image, Image
 
 std::string writePreviewFile(const std::filesystem::path& path, const ImageRGBA& image,
                              const PreviewRequest& request) {
-  PreviewOptions options;
-  options.display = request.display;
-  options.view = request.view;
-  options.alpha = request.alpha;
-  return writePreview(path, image, options);
-}
-
-std::string colorConfigIdentity(std::string* source, std::string* workingSpace) {
-  try {
-    const ColorConfig& cfg = colorConfig();
-    *source = cfg.source;
-    *workingSpace = cfg.workingSpace;
-    return {};
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-}
-
-std::string drawText(ImageRGBA& image, int x, int y, const std::string& text, int size,
-                     const Vec3f& color, const std::string& font) {
-  if (image.width <= 0 || image.height <= 0) return "drawText: empty image";
-  try {
-    const OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::FLOAT);
-    OIIO::ImageBuf buf(spec, image.pixels.data());  // draws into the image's own pixels
-    const float rgba[4] = {color.x, color.y, color.z, 1.0f};
-    if (!OIIO::ImageBufAlgo::render_text(buf, x, y, text, size, font, rgba)) {
-      std::string why = buf.geterror();
-      return fmt::format("cannot draw text with font '{}': {}", font,
-                         why.empty() ? OIIO::geterror() : why);
-    }
-    return {};
-  } catch (const std::exception& e) {
-    return fmt::format("cannot draw text: {}", e.what());
-  }
+  return writePreview(path, image, previewOptions(request));
 }
 
 const ImagingApi kApi = {
@@ -322,8 +286,6 @@ const ImagingApi kApi = {
     displace,
     readImage,
     writePreviewFile,
-    colorConfigIdentity,
-    drawText,
     startLiveServer,
     liveServerPort,
     stopLiveServer,

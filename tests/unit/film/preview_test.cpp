@@ -218,3 +218,34 @@ TEST_F(Preview, AllocationFailureIsAMessageNotACrash) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+// PNG goes through libpng (film/png_file.h), other formats through OpenImageIO: the same
+// display encoding, so the same stored bytes in a lossless format.
+TEST_F(Preview, PngAndTiffStoreTheSameBytes) {
+  ImageRGBA im(37, 5);
+  for (size_t i = 0; i < im.pixels.size(); ++i)
+    im.pixels[i] = (i % 4 == 3) ? float(i % 7) / 6.0f : float((i * 7919) % 1000) / 400.0f - 0.2f;
+  for (bool alpha : {true, false}) {
+    PreviewOptions options;
+    options.alpha = alpha;
+    ASSERT_EQ(writePreview(dir() / "a.png", im, options), "");
+    ASSERT_EQ(writePreview(dir() / "a.tif", im, options), "");
+    const Bytes png = readBytes(dir() / "a.png"), tif = readBytes(dir() / "a.tif");
+    EXPECT_EQ(png.channels, alpha ? 4 : 3);
+    EXPECT_EQ(png.width, 37);
+    EXPECT_EQ(png.channels, tif.channels);
+    size_t first = 0;
+    while (first < png.data.size() && first < tif.data.size() && png.data[first] == tif.data[first])
+      ++first;
+    EXPECT_TRUE(png.data == tif.data)
+        << "alpha " << alpha << ": first difference at byte " << first << " of " << png.data.size()
+        << ": " << (first < png.data.size() ? int(png.data[first]) : -1) << " vs "
+        << (first < tif.data.size() ? int(tif.data[first]) : -1);
+  }
+}
+
+}  // namespace
+}  // namespace illum
