@@ -52,7 +52,8 @@ illum_tests(illum_app_tests unit/app
   LIBS illum_app_lib)
 illum_tests(illum_lookdev_tests unit/lookdev SOURCES shader_ball_test.cpp sweep_sheet_test.cpp
   LIBS illum_app_lib)
-illum_tests(illum_accel_tests unit/accel SOURCES ray_recorder_test.cpp LIBS illum_app_lib)
+illum_tests(illum_accel_tests unit/accel SOURCES ray_recorder_test.cpp ray_scene_test.cpp
+  LIBS illum_app_lib)
 illum_tests(illum_statistical_tests statistical
   SOURCES analytic_scenes_test.cpp aov_test.cpp determinism_test.cpp first_contact_test.cpp
     illum_models_test.cpp lights_test.cpp pbr_policies_test.cpp texture_maps_test.cpp

@@ -96,6 +96,24 @@ uint32_t RayScene::addSpheres(const std::vector<Vec3f>& centers, const std::vect
   return id;
 }
 
+namespace {
+// Rejects candidate hits on skipped triangles, so traversal looks further along the ray.
+void skipOccluders(const RTCFilterFunctionNArguments* args) {
+  const auto* skip = static_cast<const uint8_t*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i)
+    if (args->valid[i] == -1 && skip[RTCHitN_primID(args->hit, args->N, i)]) args->valid[i] = 0;
+}
+}  // namespace
+
+void RayScene::skipInOcclusion(uint32_t geometry, const uint8_t* skip) {
+  RTCGeometry geom = rtcGetGeometry(impl_->scene, geometry);
+  if (!geom) throwIfEmbreeFailed();
+  rtcSetGeometryUserData(geom, const_cast<uint8_t*>(skip));
+  rtcSetGeometryOccludedFilterFunction(geom, skipOccluders);
+  rtcCommitGeometry(geom);
+  throwIfEmbreeFailed();
+}
+
 void* RayScene::embreeScene() const { return impl_->scene; }
 
 void RayScene::commit(bool highQuality) {

@@ -45,6 +45,11 @@ class RayScene {
   // without spare capacity the data is copied into Embree-owned buffers.
   uint32_t addTriangles(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& indices);
   uint32_t addSpheres(const std::vector<Vec3f>& centers, const std::vector<float>& radii);
+  // Occlusion queries (shadow rays) pass through the triangles of triangle geometry `geometry`
+  // whose entry in skip[primitive] is non-zero (illum 10 shadow mattes, which let shadow rays
+  // through unchanged); an Embree occlusion filter reads the table at query time, so it must
+  // stay alive, and its entries may change between queries. Before commit().
+  void skipInOcclusion(uint32_t geometry, const uint8_t* skip);
   // highQuality: Embree's SAH builder with spatial splits for final renders.
   void commit(bool highQuality);
   // The RTCScene, for bench/ray_replay.cpp only (recorded rays replayed through bare Embree).

@@ -116,7 +116,7 @@ ILLUM_SIMD_INLINE V3 offsetOrigin(const V3& p, const V3& n) {
 
 std::vector<uint8_t> diffuseKernelMaterials(const RenderScene& scene) {
   std::vector<uint8_t> ok;
-  if (scene.anyShadowTransparent || !scene.mesh || !scene.mesh->vertexColors.empty()) return ok;
+  if (scene.shadowsNeedTransmittance || !scene.mesh || !scene.mesh->vertexColors.empty()) return ok;
   const LightSet& lights = scene.lights;
   for (size_t i = 0; i < lights.size(); ++i) {
     const Light& l = lights.light(i);

@@ -211,7 +211,8 @@ Vec3f nonDeltaAlbedo(const Bsdf& bsdf) {
 
 float shadowTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& origin,
                           const Vec3f& dir, float distance) {
-  if (!scene.anyShadowTransparent) return scene.rays.occluded(origin, dir, distance) ? 0.0f : 1.0f;
+  if (!scene.shadowsNeedTransmittance)
+    return scene.rays.occluded(origin, dir, distance) ? 0.0f : 1.0f;
   float T = 1;
   Vec3f o = origin;
   float remaining = distance;
@@ -376,7 +377,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
 
   LdSample ld;
   if (bsdf.hasNonDelta() && sampleLd(lights, s, bsdf, uLight, uLightPos, ld)) {
-    if (scene.anyShadowTransparent) {
+    if (scene.shadowsNeedTransmittance) {
       float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ld.light);
       if (T > 0)
         L += clampIndirect(beta * ld.f * ld.light.Li * (T * ld.misWeight / ld.light.pdf),

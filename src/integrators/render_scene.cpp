@@ -4,6 +4,20 @@
 
 namespace illum {
 
+void updateShadowModes(RenderScene& scene) {
+  bool walk = false, anyMatte = false;
+  for (const MaterialParams& m : scene.materials) {
+    walk |= m.shadowTransparent() && !m.matte;
+    anyMatte |= m.matte;
+  }
+  if (scene.mattesSkippedInOcclusion) {
+    const TriangleMesh& mesh = *scene.mesh;
+    for (size_t t = 0; t < scene.matteTriangles.size(); ++t)
+      scene.matteTriangles[t] = scene.materials[mesh.materialIds[t]].matte ? 1 : 0;
+  }
+  scene.shadowsNeedTransmittance = walk || (anyMatte && !scene.mattesSkippedInOcclusion);
+}
+
 std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
                                               std::vector<MaterialParams> materials,
                                               const Bounds3f& bounds,
@@ -27,9 +41,10 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
   in.indices = &mesh.indices;
   const size_t triangles = mesh.triangleCount();
   bool anyEmissive = false;
+  bool anyMatte = false;
   for (const auto& m : scene->materials) {
     anyEmissive |= m.emissive();
-    scene->anyShadowTransparent |= m.shadowTransparent();
+    anyMatte |= m.matte;
   }
   if (anyEmissive) {
     in.triangleEmission.resize(triangles);
@@ -44,7 +59,14 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
   in.sceneBounds = bounds;
   scene->lights = LightSet(std::move(in));
 
-  if (triangles > 0) scene->meshGeometry = scene->rays.addTriangles(mesh.positions, mesh.indices);
+  if (triangles > 0) {
+    scene->meshGeometry = scene->rays.addTriangles(mesh.positions, mesh.indices);
+    if (anyMatte) {
+      scene->matteTriangles.assign(triangles, 0);
+      scene->rays.skipInOcclusion(scene->meshGeometry, scene->matteTriangles.data());
+      scene->mattesSkippedInOcclusion = true;
+    }
+  }
   if (!scene->lights.quadIndices().empty())
     scene->quadLightGeometry =
         scene->rays.addTriangles(scene->lights.quadPositions(), scene->lights.quadIndices());
@@ -52,6 +74,7 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
     scene->sphereLightGeometry =
         scene->rays.addSpheres(scene->lights.sphereCenters(), scene->lights.sphereRadii());
   scene->rays.commit(true);
+  updateShadowModes(*scene);
   scene->diffuseKernel = diffuseKernelMaterials(*scene);
   return scene;
 }

@@ -25,9 +25,16 @@ struct RenderScene {
   uint32_t sphereLightGeometry = kNoGeometry;
   LightSet lights;
   Camera camera;
-  // Some material lets shadow rays through (dissolve, thin glass, matte): shadow rays then walk
-  // through surfaces instead of a plain occlusion query.
-  bool anyShadowTransparent = false;
+  // Shadow rays walk through surfaces (shadowTransmittance in path_tracer.h) instead of a plain
+  // occlusion query, because some material lets them through partly: dissolve, thin glass, or
+  // an illum 10 matte the occlusion filter below does not cover. See updateShadowModes().
+  bool shadowsNeedTransmittance = false;
+  // Per mesh triangle, 1 where its material is an illum 10 shadow matte, which shadow rays pass
+  // unchanged (obj-mtl-spec.md §2.3.5): when the scene had a matte at build time, occlusion
+  // queries skip these triangles (RayScene::skipInOcclusion), so a scene whose only
+  // shadow-transparent surfaces are mattes (lookdev's ground) keeps batched shadow packets.
+  std::vector<uint8_t> matteTriangles;
+  bool mattesSkippedInOcclusion = false;
   const SceneTextures* textures = nullptr;  // null: no maps of any kind
   // Per material: its hits take the SIMD diffuse kernel (integrators/diffuse_kernel.h).
   std::vector<uint8_t> diffuseKernel;
@@ -37,6 +44,10 @@ struct RenderScene {
   bool classic = false;
   Vec3f ambient{0.0f};  // its Ia
 };
+
+// Recomputes shadowsNeedTransmittance and matteTriangles from the materials (after they
+// change without a new BVH: lookdev's material edits).
+void updateShadowModes(RenderScene& scene);
 
 // Builds the BVH (high quality) and the light set from the shading materials (materials.h).
 // `mesh` must outlive the RenderScene.

@@ -122,12 +122,9 @@ void LookdevStage::refreshShading() {
   s.materials = shadingMaterials(interpretations_,
                                  textures_ && textures_->anyMaps() ? textures_.get() : nullptr);
   s.textures = textures_ && textures_->anyMaps() ? textures_.get() : nullptr;
-  s.anyShadowTransparent = false;
+  updateShadowModes(s);
   bool anyEmissive = false;
-  for (const MaterialParams& m : s.materials) {
-    anyEmissive |= m.emissive();
-    s.anyShadowTransparent |= m.shadowTransparent();
-  }
+  for (const MaterialParams& m : s.materials) anyEmissive |= m.emissive();
   LightSetInputs in;
   in.positions = &mesh.positions;
   in.indices = &mesh.indices;
