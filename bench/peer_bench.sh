@@ -12,7 +12,8 @@
 # For each work item the two renderers run alternately (illum, Mitsuba, illum, Mitsuba, ...),
 # after one untimed warm-up run of each (page cache, Dr.Jit's kernel cache). Each run is a whole
 # process timed by /usr/bin/time: wall clock (start, load, acceleration structure, render, EXR
-# write) and peak RSS. Medians are reported, with ratio = Mitsuba / illum (> 1: illum is faster
+# write) and peak RSS. (The scene files sit in a temporary folder and name the corpus, so illum
+# needs --allow-outside.) Medians are reported, with ratio = Mitsuba / illum (> 1: illum is faster
 # or smaller). "render" is what each renderer reports for its render phase (Mitsuba's includes
 # its JIT compilation or kernel-cache lookup).
 set -euo pipefail
@@ -98,12 +99,12 @@ bench_item() {
   shift 2
   rm -f "$TMP/illum.runs" "$TMP/mitsuba.runs"
   echo "== $label ($REPEATS runs each, alternating, after one warm-up each)"
-  run_one illum 0 "$BIN" render "$toml" -o "$TMP/illum.exr" --progress none
+  run_one illum 0 "$BIN" render "$toml" -o "$TMP/illum.exr" --progress none --allow-outside
   if [ "$HAVE_MITSUBA" = 1 ]; then
     run_one mitsuba 0 "$MITSUBA_PY" "$MITSUBA_RENDER" "$@" --out "$TMP/mitsuba.exr"
   fi
   for _ in $(seq "$REPEATS"); do
-    run_one illum 1 "$BIN" render "$toml" -o "$TMP/illum.exr" --progress none
+    run_one illum 1 "$BIN" render "$toml" -o "$TMP/illum.exr" --progress none --allow-outside
     if [ "$HAVE_MITSUBA" = 1 ]; then
       run_one mitsuba 1 "$MITSUBA_PY" "$MITSUBA_RENDER" "$@" --out "$TMP/mitsuba.exr"
     fi
