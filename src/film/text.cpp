@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <vector>
 
 namespace illum {
@@ -69,55 +71,91 @@ std::string findFont(const std::string& font) {
 
 }  // namespace
 
+namespace {
+
+// FreeType's library and the faces opened so far, by font name (a font file's face is opened
+// once per process, not once per label line; a sheet draws three lines per cell on every pass).
+// FreeType objects are not thread-safe: every use is under the mutex.
+struct FontCache {
+  std::mutex mutex;
+  FT_Library library = nullptr;
+  std::map<std::string, FT_Face> faces;  // by the name asked for; null: could not be opened
+  std::map<std::string, std::string> errors;
+  ~FontCache() {
+    for (auto& [name, face] : faces)
+      if (face) FT_Done_Face(face);
+    if (library) FT_Done_FreeType(library);
+  }
+  // The face for `font`, or null with *error; the answer is kept either way.
+  FT_Face face(const std::string& font, std::string* error) {
+    if (auto it = faces.find(font); it != faces.end()) {
+      *error = errors[font];
+      return it->second;
+    }
+    FT_Face f = nullptr;
+    if (const std::string file = findFont(font); file.empty()) {
+      *error = fmt::format("cannot draw text with font '{}': no such font file", font);
+    } else if (!library && FT_Init_FreeType(&library)) {
+      library = nullptr;
+      *error = "cannot draw text: FreeType did not start";
+    } else if (FT_New_Face(library, file.c_str(), 0, &f)) {
+      f = nullptr;
+      *error = fmt::format("cannot draw text with font '{}': not a font FreeType reads", font);
+    }
+    faces[font] = f;
+    errors[font] = *error;
+    return f;
+  }
+};
+
+FontCache& fontCache() {
+  static FontCache cache;
+  return cache;
+}
+
+}  // namespace
+
 std::string drawTextFreeType(ImageRGBA& image, int x, int y, const std::string& text, int size,
                              const Vec3f& color, const std::string& fontFile) {
   if (image.width <= 0 || image.height <= 0) return "drawText: empty image";
   if (size <= 0 || size > 4096) return fmt::format("drawText: bad text size {}", size);
-  const std::string file = findFont(fontFile);
-  if (file.empty())
-    return fmt::format("cannot draw text with font '{}': no such font file", fontFile);
-  FT_Library library = nullptr;
-  if (FT_Init_FreeType(&library)) return "cannot draw text: FreeType did not start";
-  FT_Face face = nullptr;
+  FontCache& cache = fontCache();
+  std::lock_guard lock(cache.mutex);
   std::string error;
-  if (FT_New_Face(library, file.c_str(), 0, &face)) {
-    error = fmt::format("cannot draw text with font '{}': not a font FreeType reads", fontFile);
-  } else if (FT_Set_Pixel_Sizes(face, 0, FT_UInt(size))) {
-    error = fmt::format("cannot draw text with font '{}' at {} pixels", fontFile, size);
-  } else {
-    const bool kerning = FT_HAS_KERNING(face);
-    FT_UInt previous = 0;
-    long penX = long(x) * 64;  // 26.6 fixed point
-    for (size_t i = 0; i < text.size();) {
-      const FT_UInt glyph = FT_Get_Char_Index(face, nextCodePoint(text, i));
-      if (kerning && previous && glyph) {
-        FT_Vector delta;
-        if (!FT_Get_Kerning(face, previous, glyph, FT_KERNING_DEFAULT, &delta)) penX += delta.x;
-      }
-      previous = glyph;
-      if (FT_Load_Glyph(face, glyph, FT_LOAD_RENDER)) continue;
-      const FT_GlyphSlot g = face->glyph;
-      const FT_Bitmap& bm = g->bitmap;
-      const int left = int(penX >> 6) + g->bitmap_left, top = y - g->bitmap_top;
-      for (unsigned row = 0; row < bm.rows; ++row) {
-        const int py = top + int(row);
-        if (py < 0 || py >= image.height) continue;
-        for (unsigned col = 0; col < bm.width; ++col) {
-          const int px = left + int(col);
-          if (px < 0 || px >= image.width) continue;
-          const float a = float(bm.buffer[row * unsigned(bm.pitch) + col]) / 255.0f;
-          if (a <= 0) continue;
-          float* p = image.at(px, py);
-          for (int c = 0; c < 3; ++c) p[c] = p[c] * (1 - a) + color[c] * a;
-          p[3] = p[3] * (1 - a) + a;
-        }
-      }
-      penX += g->advance.x;
+  const FT_Face face = cache.face(fontFile, &error);
+  if (!face) return error;
+  if (FT_Set_Pixel_Sizes(face, 0, FT_UInt(size)))
+    return fmt::format("cannot draw text with font '{}' at {} pixels", fontFile, size);
+  const bool kerning = FT_HAS_KERNING(face);
+  FT_UInt previous = 0;
+  long penX = long(x) * 64;  // 26.6 fixed point
+  for (size_t i = 0; i < text.size();) {
+    const FT_UInt glyph = FT_Get_Char_Index(face, nextCodePoint(text, i));
+    if (kerning && previous && glyph) {
+      FT_Vector delta;
+      if (!FT_Get_Kerning(face, previous, glyph, FT_KERNING_DEFAULT, &delta)) penX += delta.x;
     }
+    previous = glyph;
+    if (FT_Load_Glyph(face, glyph, FT_LOAD_RENDER)) continue;
+    const FT_GlyphSlot g = face->glyph;
+    const FT_Bitmap& bm = g->bitmap;
+    const int left = int(penX >> 6) + g->bitmap_left, top = y - g->bitmap_top;
+    for (unsigned row = 0; row < bm.rows; ++row) {
+      const int py = top + int(row);
+      if (py < 0 || py >= image.height) continue;
+      for (unsigned col = 0; col < bm.width; ++col) {
+        const int px = left + int(col);
+        if (px < 0 || px >= image.width) continue;
+        const float a = float(bm.buffer[row * unsigned(bm.pitch) + col]) / 255.0f;
+        if (a <= 0) continue;
+        float* p = image.at(px, py);
+        for (int c = 0; c < 3; ++c) p[c] = p[c] * (1 - a) + color[c] * a;
+        p[3] = p[3] * (1 - a) + a;
+      }
+    }
+    penX += g->advance.x;
   }
-  if (face) FT_Done_Face(face);
-  FT_Done_FreeType(library);
-  return error;
+  return {};
 }
 
 }  // namespace illum
