@@ -66,13 +66,23 @@ const Api* loadModule(const std::vector<fs::path>& paths, const char* entryPoint
   return nullptr;
 }
 
-std::atomic<const ImagingApi*> gModule{nullptr};  // set once, inside gOnce
-std::once_flag gOnce;
-std::string gLoadError;
-
-std::atomic<const DisplayApi*> gDisplay{nullptr};  // set once, inside gDisplayOnce
-std::once_flag gDisplayOnce;
-std::string gDisplayError;
+// One module, loaded on first use by `load` (thread-safe); throws its load error on every use
+// when it could not be loaded.
+template <typename Api>
+struct ModuleSlot {
+  std::atomic<const Api*> api{nullptr};  // set once, inside `once`
+  std::once_flag once;
+  std::string error;
+  template <typename Load>
+  const Api& get(Load load) {
+    std::call_once(once, [&] { api = load(&error); });
+    const Api* a = api.load();
+    if (!a) throw std::runtime_error(error);
+    return *a;
+  }
+};
+ModuleSlot<ImagingApi> gImaging;
+ModuleSlot<DisplayApi> gDisplay;
 
 }  // namespace
 
@@ -81,30 +91,23 @@ std::vector<fs::path> imagingModulePaths() {
 }
 
 const ImagingApi& imagingModule() {
-  std::call_once(gOnce, [] {
+  return gImaging.get([](std::string* error) {
     const ImagingApi* api = loadModule<ImagingApi, ImagingEntryFunction>(
         imagingModulePaths(), kImagingEntryPoint, kImagingAbiVersion, imagingFingerprint(),
-        "textures, non-EXR images, previews other than PNG", &gLoadError);
+        "textures, non-EXR images, previews other than PNG", error);
     if (api) api->shareTemporaryFiles(temporaryFileRegistry());
-    gModule = api;
+    return api;
   });
-  const ImagingApi* api = gModule.load();
-  if (!api) throw std::runtime_error(gLoadError);
-  return *api;
 }
 
-bool imagingModuleLoaded() { return gModule != nullptr; }
+bool imagingModuleLoaded() { return gImaging.api != nullptr; }
 
 const DisplayApi& displayModule() {
-  std::call_once(gDisplayOnce, [] {
-    gDisplay = loadModule<DisplayApi, DisplayEntryFunction>(
+  return gDisplay.get([](std::string* error) {
+    return loadModule<DisplayApi, DisplayEntryFunction>(
         modulePaths(ILLUM_DISPLAY_RELATIVE_PATH, ILLUM_DISPLAY_BUILD_PATH), kDisplayEntryPoint,
-        kDisplayAbiVersion, displayFingerprint(), "PNG previews, OpenColorIO, labels",
-        &gDisplayError);
+        kDisplayAbiVersion, displayFingerprint(), "PNG previews, OpenColorIO, labels", error);
   });
-  const DisplayApi* api = gDisplay.load();
-  if (!api) throw std::runtime_error(gDisplayError);
-  return *api;
 }
 
 std::string readImage(const fs::path& path, ImageRGBA& image, ImageFileInfo* info) {
