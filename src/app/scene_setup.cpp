@@ -144,9 +144,13 @@ const char* lightTypeName(LightType type) {
 void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) {
   ScenePlan& plan = scene.plan;
   const SceneDescription& d = scene.description;
-  // The auto camera looks at the model as loaded (before the studio's ground is added).
-  scene.autoView = chooseAutoView(scene.model.mesh, scene.model.bounds, d.camera);
   plan.studio = scene.studio || wantsStudio(scene);
+  // The auto camera looks at the model as loaded (before the studio's ground is added). Only
+  // the auto camera and the studio's ground and key light use it, and choosing it reads every
+  // triangle (30 ms for a million).
+  scene.autoView = (!d.camera.from || plan.studio)
+                       ? chooseAutoView(scene.model.mesh, scene.model.bounds, d.camera)
+                       : AutoView();
   if (addGround && plan.studio && !scene.studio) addStudioGround(scene);
   loadTextures(scene, diagnostics);
   plan.materials = shadingMaterials(scene.interpretations, scene.textures.get());
