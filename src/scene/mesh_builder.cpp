@@ -167,19 +167,30 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
   std::vector<std::array<uint32_t, 3>> tris;
   std::vector<int32_t> faceSlots;
   Bounds3f bounds;
+  // Vertices of the faces that need no geometry here, whose bounds are taken after the loop in
+  // vertex order: on a large mesh a face's vertices are cache misses, and a plain triangle
+  // needs them for nothing else. (Min and max of finite values do not depend on the order.)
+  std::vector<uint8_t> boundsPending;
 
   for (size_t fi = 0; fi < obj.faces.size(); ++fi) {
     consumed.passed(fi);
     const Face& f = obj.faces[fi];
     const Corner* c = obj.corners.data() + f.firstCorner;
     const uint32_t n = f.cornerCount;
-    poly.resize(n);
-    for (uint32_t k = 0; k < n; ++k) {
-      poly[k] = obj.positions[size_t(c[k].v)];
-      bounds.extend(poly[k]);
-    }
+    const bool smoothFace = !f.hasNormals && f.state.smoothingGroup != 0;
     tris.clear();
-    triangulatePolygon(poly, tris);
+    if (n == 3 && !smoothFace && !f.hasNormals) {
+      if (boundsPending.empty()) boundsPending.assign(positionCount, 0);
+      for (uint32_t k = 0; k < 3; ++k) boundsPending[size_t(c[k].v)] = 1;
+      tris.push_back({0, 1, 2});  // as triangulatePolygon
+    } else {
+      poly.resize(n);
+      for (uint32_t k = 0; k < n; ++k) {
+        poly[k] = obj.positions[size_t(c[k].v)];
+        bounds.extend(poly[k]);
+      }
+      triangulatePolygon(poly, tris);
+    }
 
     const uint32_t object = objectIdOf(f.state);
     uint32_t material = 0;
@@ -188,7 +199,6 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
 
     // Smoothing (§1.9): without vn, corners of faces in group g > 0 get the angle-weighted
     // average of the facet normals of the faces sharing the position in the same group.
-    const bool smoothFace = !f.hasNormals && f.state.smoothingGroup != 0;
     if (smoothFace && !anySmooth) {
       anySmooth = true;
       cornerSlot.reserve(triangleEstimate * 3);
@@ -240,6 +250,9 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
       mesh.objectIds.push_back(object);
     }
   }
+
+  for (size_t i = 0; i < boundsPending.size(); ++i)
+    if (boundsPending[i]) bounds.extend(obj.positions[i]);
 
   // Generated normals are appended after the given ones; a zero sum stays faceted (-1).
   std::vector<int32_t> slotIndex(smooth.sums.size(), -1);

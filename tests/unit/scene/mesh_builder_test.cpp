@@ -90,6 +90,26 @@ TEST(MeshBuilder, IndicesMaterialsFacesAndBounds) {
   EXPECT_EQ(bounds.lo, Vec3f(0, 0, 0));
 }
 
+// Plain triangles take their bounds after the faces, in vertex order (mesh_builder.cpp); the
+// result must be that of every referenced vertex, whichever kind of face references it.
+TEST(MeshBuilder, BoundsOfPlainTrianglesCoverExactlyTheirVertices) {
+  Diagnostics d;
+  Bounds3f b;
+  buildTriangleMesh(parseObjText("v 0 0 0\nv 9 9 9\nv 1 0 0\nv 0 -2 0\nv 0 1 3\n"
+                                 "f 1 3 5\nf 1 4 3\n",
+                                 "t.obj", d, 1),
+                    {}, &b);
+  EXPECT_EQ(b.lo, Vec3f(0, -2, 0));
+  EXPECT_EQ(b.hi, Vec3f(1, 1, 3));  // vertex 2 is not referenced
+  // Mixed: a triangle with normals (gathered as it goes) and plain ones (gathered after).
+  buildTriangleMesh(parseObjText("v -4 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 7\nv 9 9 9\nvn 0 0 1\n"
+                                 "f 1//1 2//1 3//1\nf 2 3 4\n",
+                                 "t.obj", d, 1),
+                    {}, &b);
+  EXPECT_EQ(b.lo, Vec3f(-4, 0, 0));
+  EXPECT_EQ(b.hi, Vec3f(1, 1, 7));
+}
+
 TEST(MeshBuilder, VertexColoursDecodedFromSrgb) {
   TriangleMesh m = build("v 0 0 0 1 0 0.5\nv 1 0 0\nv 0 1 0 0 1 0\nf 1 2 3\n");
   ASSERT_EQ(m.vertexColors.size(), 3u);
