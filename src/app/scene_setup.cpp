@@ -8,6 +8,7 @@
 
 #include "app/cli.h"
 #include "app/studio.h"
+#include "scene/mesh_layout.h"
 #include "scene/supported_range.h"
 
 namespace illum {
@@ -252,6 +253,9 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
     std::vector<uint32_t>().swap(scene.displacedMesh.objectIds);
   }
   auto t0 = std::chrono::steady_clock::now();
+  // A large mesh in Morton order (scene/mesh_layout.h), with the arrays the render does not
+  // read gone and before the BVH, whose build this speeds up too.
+  orderForLocality(scene.displaced ? scene.displacedMesh : scene.model.mesh);
   const SceneDescription& d = scene.description;
   std::vector<MaterialParams> params = std::move(plan.materials);
   plan.materials.clear();
