@@ -16,9 +16,10 @@
 // build.
 //
 // Hot path: a texture lookup is never a call across this boundary. The executable calls
-// applyMaps once per hit whose material has maps (the module then does every lookup of every
-// map of that hit with direct calls into OIIO), reflectionRadiance once per ray that escapes
-// into a `refl` map; untextured hits cost no call at all (integrators/material_textures.h).
+// applyMaps once per hit whose material has maps, or applyMapsBatch once per group of hits
+// sharing a material (the module then does every lookup of every map with direct calls into
+// OIIO), reflectionRadiance once per ray that escapes into a `refl` map; untextured hits cost
+// no call at all (integrators/material_textures.h).
 #pragma once
 
 #include <cstddef>
@@ -94,7 +95,7 @@ struct LiveServerHandlers {
 };
 struct LiveServer;  // opaque, defined by the module
 
-inline constexpr uint32_t kImagingAbiVersion = 4;
+inline constexpr uint32_t kImagingAbiVersion = 5;
 inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
 
 struct ImagingApi {
@@ -115,6 +116,11 @@ struct ImagingApi {
   // Every map of `maps` at one hit (see applyMaterialMaps in integrators/material_textures.h).
   void (*applyMaps)(const TextureSet*, TextureThread*, const MaterialMaps& maps, const MapHit& hit,
                     MaterialParams& params, Vec3f& ns);
+  // applyMaps for `count` hits of materials with these same maps, map by map (each texture's
+  // lookups consecutive, so that OIIO's per-thread tile cache hits); the same results.
+  void (*applyMapsBatch)(const TextureSet*, TextureThread*, const MaterialMaps& maps,
+                         const MapHit* hits, size_t count, MaterialParams* const* params,
+                         Vec3f* const* ns);
   // Radiance of a material's `refl` map in direction `dir`, blurred by its sharpness.
   Vec3f (*reflectionRadiance)(const TextureSet*, TextureThread*, const ReflectionMap&,
                               const Vec3f& dir);

@@ -159,4 +159,12 @@ void applyMaterialMaps(const SceneTextures& st, TextureThread* thread, const Tri
   st.api()->applyMaps(st.set(), thread, mm, hit, m, ns);
 }
 
+void applyMaterialMapsBatch(const SceneTextures& st, TextureThread* thread, uint32_t material,
+                            const MapHit* hits, size_t count, MaterialParams* const* params,
+                            Vec3f* const* ns) {
+  const MaterialMaps& mm = st.maps(material);
+  if (!mm.any || count == 0) return;
+  st.api()->applyMapsBatch(st.set(), thread, mm, hits, count, params, ns);
+}
+
 }  // namespace illum

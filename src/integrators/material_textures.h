@@ -105,4 +105,11 @@ void applyMaterialMaps(const SceneTextures& textures, TextureThread* thread,
                        const Vec3f& rayDir, float footprintWidth, const CameraRay* differentials,
                        MaterialParams& params, Vec3f& ns, const Vec3f& ng);
 
+// applyMaterialMaps for `count` hits of one material (hits[j].tri all have material
+// `material`), in one call: the module looks each map up for all of them in turn. The same
+// results as applyMaterialMaps hit by hit.
+void applyMaterialMapsBatch(const SceneTextures& textures, TextureThread* thread, uint32_t material,
+                            const MapHit* hits, size_t count, MaterialParams* const* params,
+                            Vec3f* const* ns);
+
 }  // namespace illum

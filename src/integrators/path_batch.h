@@ -9,6 +9,7 @@
 
 #include "accel/ray_scene.h"
 #include "core/math.h"
+#include "integrators/mapped_surfaces.h"
 
 namespace illum {
 
@@ -117,6 +118,7 @@ struct PathBatch {
   // Work lists: live paths, paths with a queued shadow ray, shading order (by material).
   std::vector<uint32_t> live, next, shadowIds, order;
   std::vector<uint32_t> materialCounts;  // counting-sort buckets for `order`
+  MappedSurfaces mapped;                 // one textured bucket's hits (tracePaths)
 };
 
 }  // namespace illum

@@ -239,12 +239,63 @@ float shadowTransmittance(const RenderScene& scene, TextureThread* texThread, co
 
 namespace {
 
+// Path i's camera ray again, with its differentials (the paths keep only the ray itself).
+CameraRay firstHitDifferentials(const RenderScene& scene, const PathBatch& b, uint32_t i) {
+  PathSampler sampler(b.seed[i], b.sample[i]);
+  sampler.startCamera();
+  const Vec2f jitter = sampler.next2();
+  return scene.camera.generate(float(b.px[i]) + jitter.x, float(b.py[i]) + jitter.y);
+}
+
+// The surfaces of bucket order[begin, end) (every hit on `material`, which has maps) with the
+// maps applied, all in one batch (integrators/mapped_surfaces.h): what shadeSegment would work
+// out hit by hit.
+void prepareMappedSurfaces(const RenderScene& scene, PathBatch& b, size_t begin, size_t end,
+                           uint32_t material, TextureThread* texThread) {
+  MappedSurfaces& ms = b.mapped;
+  const size_t n = end - begin;
+  ms.resize(n);
+  const MaterialParams& own = scene.materials[material];
+  for (size_t j = 0; j < n; ++j) {
+    const uint32_t i = b.order[begin + j];
+    const RayHit& hit = b.hits[i];
+    const Vec3f dir = b.direction(i);
+    SurfaceInteraction& s = ms.surfaces[j];
+    s = surfaceAt(*scene.mesh, hit, -dir);
+    ms.params[j] = own;
+    const CameraRay* differentials = nullptr;
+    if (b.segment[i] == 1) {
+      ms.cameraRays[j] = firstHitDifferentials(scene, b, i);
+      differentials = &ms.cameraRays[j];
+    }
+    MapHit& h = ms.hits[j];
+    h.mesh = scene.mesh;
+    h.tri = s.primitive;
+    h.b1 = s.b1;
+    h.b2 = s.b2;
+    h.p = s.p;
+    h.rayDir = dir;
+    h.ng = s.ng;
+    h.footprintWidth = b.coneWidth[i] + b.coneSpread[i] * hit.t;
+    h.differentials = differentials;
+    ms.paramsOf[j] = &ms.params[j];
+    ms.normalOf[j] = &s.ns;
+  }
+  applyMaterialMapsBatch(*scene.textures, texThread, material, ms.hits.data(), n,
+                         ms.paramsOf.data(), ms.normalOf.data());
+}
+
 // One segment of path i, whose ray has just been intersected: emission, coverage, light
 // sampling (the shadow ray is queued when it needs only an occlusion test) and the next
 // direction. Returns whether the path goes on. The arithmetic is the scalar path tracer's,
 // step for step, so batching changes no bits.
+//
+// `mappedSurface` and `mappedParams`: the hit's surface and material with the maps applied,
+// when tracePaths has worked them out for the hit's whole bucket (prepareMappedSurfaces); the
+// values this function would have computed.
 bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const TraceSettings& t,
-                  TextureThread* texThread) {
+                  TextureThread* texThread, const SurfaceInteraction* mappedSurface = nullptr,
+                  const MaterialParams* mappedParams = nullptr) {
   const int maxDepth = t.maxDepth;
   const RayHit& hit = b.hits[i];
   const LightSet& lights = scene.lights;
@@ -285,21 +336,22 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
     return finish();
   }
 
-  SurfaceInteraction s = surfaceAt(*scene.mesh, hit, wo);
+  SurfaceInteraction s = mappedSurface ? *mappedSurface : surfaceAt(*scene.mesh, hit, wo);
   const float footprint = b.coneWidth[i] + b.coneSpread[i] * hit.t;
   PathSampler sampler(b.seed[i], b.sample[i]);
   MaterialParams mapped;
   const MaterialParams* material = &scene.materials[s.material];
   if (anyMaps) {
-    // Exact differentials until the camera ray first scatters (pass-throughs keep it straight).
-    CameraRay cameraRay;
-    if (segment == 1) {
-      sampler.startCamera();
-      const Vec2f jitter = sampler.next2();
-      cameraRay = scene.camera.generate(float(b.px[i]) + jitter.x, float(b.py[i]) + jitter.y);
+    if (mappedParams) {
+      material = mappedParams;
+    } else {
+      // Exact differentials until the camera ray first scatters (pass-throughs keep it
+      // straight).
+      CameraRay cameraRay;
+      if (segment == 1) cameraRay = firstHitDifferentials(scene, b, i);
+      material = &materialAt(scene, texThread, s, dir, footprint,
+                             segment == 1 ? &cameraRay : nullptr, mapped);
     }
-    material = &materialAt(scene, texThread, s, dir, footprint, segment == 1 ? &cameraRay : nullptr,
-                           mapped);
     // A perturbed normal facing away from the viewer would make the surface black there:
     // tilt it back until the viewer is just above its horizon.
     const float c = dot(s.ns, wo);
@@ -541,8 +593,16 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
         shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), t.maxDepth, b.next);
         continue;
       }
-      for (size_t j = begin; j < end; ++j)
-        if (shadeSegment(scene, b, b.order[j], t, texThread)) b.next.push_back(b.order[j]);
+      // A textured material: its maps for the whole bucket first, map by map.
+      const uint32_t material = uint32_t(k - kFirstMaterial);
+      const bool batchMaps = k >= kFirstMaterial && scene.textures && scene.textures->anyMaps() &&
+                             scene.textures->maps(material).any;
+      if (batchMaps) prepareMappedSurfaces(scene, b, begin, end, material, texThread);
+      for (size_t j = begin; j < end; ++j) {
+        const SurfaceInteraction* s = batchMaps ? &b.mapped.surfaces[j - begin] : nullptr;
+        const MaterialParams* m = batchMaps ? &b.mapped.params[j - begin] : nullptr;
+        if (shadeSegment(scene, b, b.order[j], t, texThread, s, m)) b.next.push_back(b.order[j]);
+      }
     }
     b.live.swap(b.next);
     size_t kept = 0;

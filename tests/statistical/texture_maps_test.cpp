@@ -7,6 +7,9 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "app/scene_setup.h"
+#include "core/hash.h"
+#include "integrators/path_tracer.h"
 #include "test_scene.h"
 
 namespace illum {
@@ -305,6 +308,114 @@ TEST_F(TextureScene, AlbedoAovIsKdTimesTheTexture) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], 0.5f * q.texel[c], 1e-4f) << q.u << " " << q.v;
   }
   for (float n : nz) EXPECT_NEAR(n, 1.0f, 1e-6f);
+}
+
+// The render looks a textured bucket's maps up map by map for all its hits
+// (applyMaterialMapsBatch); a shadow ray's occluder hit by hit (applyMaterialMaps). Both must
+// give the same material and shading normal, bit for bit: over every map kind, with camera
+// differentials and ray-cone footprints, across the module's chunks of 64 hits.
+TEST_F(TextureScene, BatchedMapLookupsEqualLookupsHitByHit) {
+  auto noise = [](uint32_t salt) {
+    return [salt](int x, int y, int c) {
+      return int(hashValues(uint32_t(x), uint32_t(y), uint32_t(c), salt) % 256);
+    };
+  };
+  const char* names[] = {"kd.png",   "ks.png",   "ns.png",    "d.png",
+                         "bump.png", "norm.png", "decal.png", "ke.png"};
+  for (uint32_t k = 0; k < 8; ++k) writePng(dir_.path() / names[k], 32, 32, 3, noise(k));
+  dir_.write("m.mtl",
+             "newmtl phong\nKd 0.8 0.7 0.6\nKs 0.5 0.5 0.5\nNs 80\nKe 0.1 0.1 0.1\nillum 2\n"
+             "map_Kd -s 2 2 kd.png\nmap_Ks ks.png\nmap_Ns ns.png\nmap_d d.png\n"
+             "bump -bm 0.5 bump.png\ndecal decal.png\nmap_Ke ke.png\n"
+             "newmtl rough\nKd 0.5 0.5 0.5\nPr 0.6\nPm 0.3\nPs 0.2\nmap_Pr ns.png\n"
+             "map_Pm d.png\nmap_Ps kd.png\nnorm norm.png\n");
+  std::string obj = "mtllib m.mtl\n";
+  for (int y = 0; y <= 4; ++y)
+    for (int x = 0; x <= 4; ++x)
+      obj += fmt::format("v {} {} {}\nvt {} {}\n", x, y, (x * y) % 3 * 0.2, x * 0.25, y * 0.25);
+  for (int m = 0; m < 2; ++m) {
+    obj += m == 0 ? "usemtl phong\n" : "usemtl rough\n";
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x) {
+        const int a = y * 5 + x + 1;
+        obj += fmt::format("f {0}/{0} {1}/{1} {2}/{2} {3}/{3}\n", a, a + 1, a + 6, a + 5);
+      }
+  }
+  dir_.write("m.obj", obj);
+  PreparedScene scene;
+  scene.description = loadSceneDescription(dir_.path() / "m.obj", {});
+  Diagnostics diagnostics;
+  loadPreparedScene(scene, {}, diagnostics);
+  planRender(scene, diagnostics, false);
+  ASSERT_TRUE(scene.textures && scene.textures->anyMaps());
+  const TriangleMesh& mesh = scene.model.mesh;
+  const std::vector<MaterialParams>& materials = scene.plan.materials;
+  const Camera camera = scene.plan.camera;
+  SceneTextures::OwnedThread thread = scene.textures->newThread();
+
+  int tested = 0;
+  for (uint32_t material = 0; material < materials.size(); ++material) {
+    std::vector<uint32_t> tris;
+    for (uint32_t t = 0; t < mesh.triangleCount(); ++t)
+      if (mesh.materialIds[t] == material) tris.push_back(t);
+    if (tris.empty()) continue;
+    ASSERT_EQ(tris.size(), 32u) << material;
+    ASSERT_TRUE(scene.textures->maps(material).any) << material;
+    ++tested;
+    const size_t n = 150;  // three chunks
+    std::vector<MapHit> hits(n);
+    std::vector<CameraRay> rays(n);
+    std::vector<MaterialParams> single(n, materials[material]), batched(n, materials[material]);
+    std::vector<Vec3f> singleNs(n), batchedNs(n), unmappedNs(n);
+    std::vector<MaterialParams*> paramsOf(n);
+    std::vector<Vec3f*> normalOf(n);
+    for (size_t j = 0; j < n; ++j) {
+      const uint32_t t = tris[hashValues(uint32_t(j), 1u) % tris.size()];
+      const float b1 = float(hashValues(uint32_t(j), 2u) % 1000) / 2000.0f;
+      const float b2 = float(hashValues(uint32_t(j), 3u) % 1000) / 2000.0f;
+      RayHit rh;
+      rh.primitive = t;
+      rh.u = b1;
+      rh.v = b2;
+      const Vec3f dir = normalize(Vec3f(0.3f - 0.1f * float(j % 7), -0.2f, -1.0f));
+      const SurfaceInteraction si = surfaceAt(mesh, rh, -dir);
+      rays[j] = camera.generate(1.5f + float(j % 13), 2.5f + float(j % 11));
+      MapHit& h = hits[j];
+      h.mesh = &mesh;
+      h.tri = t;
+      h.b1 = b1;
+      h.b2 = b2;
+      h.p = si.p;
+      h.rayDir = dir;
+      h.ng = si.ng;
+      h.footprintWidth = j % 3 == 0 ? 0.0f : 0.01f * float(j % 5);
+      h.differentials = j % 4 == 0 ? &rays[j] : nullptr;
+      singleNs[j] = batchedNs[j] = unmappedNs[j] = si.ns;
+      paramsOf[j] = &batched[j];
+      normalOf[j] = &batchedNs[j];
+      applyMaterialMaps(*scene.textures, thread.get(), mesh, t, b1, b2, si.p, dir, h.footprintWidth,
+                        h.differentials, single[j], singleNs[j], si.ng);
+    }
+    applyMaterialMapsBatch(*scene.textures, thread.get(), material, hits.data(), n, paramsOf.data(),
+                           normalOf.data());
+    size_t changed = 0;
+    for (size_t j = 0; j < n; ++j) {
+      const MaterialParams &a = single[j], &b = batched[j];
+      EXPECT_EQ(a.kd, b.kd) << j;
+      EXPECT_EQ(a.ks, b.ks) << j;
+      EXPECT_EQ(a.ke, b.ke) << j;
+      EXPECT_EQ(a.ns, b.ns) << j;
+      EXPECT_EQ(a.alpha, b.alpha) << j;
+      EXPECT_EQ(a.d, b.d) << j;
+      EXPECT_EQ(a.pbr.roughness, b.pbr.roughness) << j;
+      EXPECT_EQ(a.pbr.metallic, b.pbr.metallic) << j;
+      EXPECT_EQ(a.pbr.sheen, b.pbr.sheen) << j;
+      EXPECT_EQ(singleNs[j], batchedNs[j]) << j;
+      changed += !(a.kd == materials[material].kd) || !(singleNs[j] == unmappedNs[j]);
+    }
+    EXPECT_GT(changed, n / 2) << "the maps must actually apply";
+  }
+  EXPECT_EQ(tested, 2);
 }
 
 }  // namespace

@@ -61,21 +61,23 @@ void destroyThread(const TextureSet* set, TextureThread* t) {
   set->textures.destroyThreadInfo(perthread(t));
 }
 
-// The body of integrators/material_textures.cpp applyMaterialMaps (the executable has already
-// checked that the material has maps).
-void applyMaps(const TextureSet* set, TextureThread* texThread, const MaterialMaps& mm,
-               const MapHit& hit, MaterialParams& m, Vec3f& ns) {
+// Where a hit's maps are looked up: its texture coordinate with its footprint, and the
+// triangle's tangent frame. False without vt (maps skipped, spec §1.5).
+struct MapPoint {
+  TexCoord tc;
+  mtl::TangentFrame frame;
+};
+
+bool mapPoint(const MapHit& hit, MapPoint& out) {
   const TriangleMesh& mesh = *hit.mesh;
   const uint32_t tri = hit.tri;
   const float b1 = hit.b1, b2 = hit.b2;
   const Vec3f &p = hit.p, &rayDir = hit.rayDir, &ng = hit.ng;
   const float footprintWidth = hit.footprintWidth;
   const CameraRay* differentials = hit.differentials;
-  Textures::Perthread* thread = perthread(texThread);
   const int32_t t0 = mesh.texcoordIndices[3 * tri], t1 = mesh.texcoordIndices[3 * tri + 1],
                 t2 = mesh.texcoordIndices[3 * tri + 2];
-  if (t0 < 0 || t1 < 0 || t2 < 0) return;  // no vt: maps skipped (spec §1.5)
-  const Textures& tex = set->textures;
+  if (t0 < 0 || t1 < 0 || t2 < 0) return false;
   const float b0 = 1 - b1 - b2;
   const Vec3f &uv0 = mesh.texcoords[size_t(t0)], &uv1 = mesh.texcoords[size_t(t1)],
               &uv2 = mesh.texcoords[size_t(t2)];
@@ -84,8 +86,10 @@ void applyMaps(const TextureSet* set, TextureThread* texThread, const MaterialMa
               &p2 = mesh.positions[mesh.indices[3 * tri + 2]];
   const mtl::TangentFrame frame =
       mtl::triangleTangentFrame(p0, p1, p2, {uv0.x, uv0.y}, {uv1.x, uv1.y}, {uv2.x, uv2.y});
+  out.frame = frame;
 
-  TexCoord tc;
+  TexCoord& tc = out.tc;
+  tc = TexCoord();
   tc.uvw = uv0 * b0 + uv1 * b1 + uv2 * b2;
   tc.objectP = p;
   // Where an offset ray meets the tangent plane of the hit.
@@ -117,61 +121,130 @@ void applyMaps(const TextureSet* set, TextureThread* texThread, const MaterialMa
     tc.dudy = dy.x;
     tc.dvdy = dy.y;
   }
+  return true;
+}
 
+// The lookups one hit's maps need, one slot per map kind.
+enum MapSlot { kDecal, kKd, kKs, kKe, kNs, kD, kPr, kPm, kPs, kRma, kOrm, kBump, kNorm, kSlots };
+struct MapLookup {
+  TexColor color;
+  TexScalar scalar;
+};
+
+// Map `slot`'s texture id, and whether its value is a colour (else a scalar; bump: a height).
+int slotTexture(const MaterialMaps& mm, const MaterialParams& m, int slot) {
+  const bool pbr = m.pbr.enabled;  // the metal/rough maps apply only to that model
+  switch (slot) {
+    case kDecal:
+      return mm.decal;
+    case kKd:
+      return mm.kd;
+    case kKs:
+      return mm.ks;
+    case kKe:
+      return mm.ke;
+    case kNs:
+      return mm.ns;
+    case kD:
+      return mm.d;
+    case kPr:
+      return pbr ? mm.pr : -1;
+    case kPm:
+      return pbr ? mm.pm : -1;
+    case kPs:
+      return pbr ? mm.ps : -1;
+    case kRma:
+      return pbr ? mm.rma : -1;
+    case kOrm:
+      return pbr ? mm.orm : -1;
+    case kBump:
+      return mm.bump;
+    case kNorm:
+      return mm.norm;
+  }
+  return -1;
+}
+
+MapLookup lookUp(const Textures& tex, Textures::Perthread* thread, int slot, int id,
+                 const TexCoord& tc) {
+  MapLookup r;
+  switch (slot) {
+    case kKd:
+    case kKs:
+    case kKe:
+    case kRma:
+    case kOrm:
+    case kNorm:
+      r.color = tex.lookup(thread, id, tc);
+      break;
+    case kBump:
+      r.scalar = tex.lookupHeight(thread, id, tc);
+      break;
+    default:
+      r.scalar = tex.lookupScalar(thread, id, tc);
+  }
+  return r;
+}
+
+// The maps' effect on one hit's material and shading normal, from its lookups (`look[slot]`,
+// filled for every slot whose slotTexture is >= 0), in the order the spec composes them.
+void applyLookups(const MaterialMaps& mm, const MapPoint& at, const Vec3f& ng,
+                  const MapLookup* const* look, MaterialParams& m, Vec3f& ns) {
   // Colour maps multiply K; under a decal they blend: K = map·δ + K·(1 - δ) (spec §2.8).
   float delta = 0;
   if (mm.decal >= 0) {
-    TexScalar s = tex.lookupScalar(thread, mm.decal, tc);
+    const TexScalar& s = look[kDecal]->scalar;
     delta = s.applied ? clamp01(s.value) : 0.0f;
   }
-  auto colorMap = [&](int id, Vec3f& K) {
+  auto colorMap = [&](int slot, int id, Vec3f& K) {
     if (id < 0) return;
-    TexColor c = tex.lookup(thread, id, tc);
+    const TexColor& c = look[slot]->color;
     if (!c.applied) return;  // -clamp on, outside [0,1]: the base material shows through
     K = mm.decal >= 0 ? mtl::decalBlend(c.rgb, K, delta) : K * c.rgb;
   };
-  colorMap(mm.kd, m.kd);
-  colorMap(mm.ks, m.ks);
+  colorMap(kKd, mm.kd, m.kd);
+  colorMap(kKs, mm.ks, m.ks);
   if (mm.ke >= 0) {
-    TexColor c = tex.lookup(thread, mm.ke, tc);
+    const TexColor& c = look[kKe]->color;
     if (c.applied) m.ke = m.ke * c.rgb;
   }
   if (mm.ns >= 0) {
-    TexScalar s = tex.lookupScalar(thread, mm.ns, tc);
+    const TexScalar& s = look[kNs]->scalar;
     if (s.applied) {
       m.ns = std::max(0.0f, m.ns * s.value);
       m.alpha = alphaFromNs(m.ns);
     }
   }
   if (mm.d >= 0) {
-    TexScalar s = tex.lookupScalar(thread, mm.d, tc);
+    const TexScalar& s = look[kD]->scalar;
     if (s.applied) m.d = clamp01(m.d * s.value);
   }
   // The metal/rough model's maps multiply their values.
   if (m.pbr.enabled) {
     PbrParams& q = m.pbr;
-    auto scalar = [&](int id, float& v) {
+    auto scalar = [&](int slot, int id, float& v) {
       if (id < 0) return;
-      TexScalar s = tex.lookupScalar(thread, id, tc);
+      const TexScalar& s = look[slot]->scalar;
       if (s.applied) v = clamp01(v * s.value);
     };
-    scalar(mm.pr, q.roughness);
-    scalar(mm.pm, q.metallic);
-    scalar(mm.ps, q.sheen);
-    auto packed = [&](int id, int roughness, int metallic) {
+    scalar(kPr, mm.pr, q.roughness);
+    scalar(kPm, mm.pm, q.metallic);
+    scalar(kPs, mm.ps, q.sheen);
+    auto packed = [&](int slot, int id, int roughness, int metallic) {
       if (id < 0) return;
-      TexColor c = tex.lookup(thread, id, tc);
+      const TexColor& c = look[slot]->color;
       if (!c.applied) return;
       q.roughness = clamp01(q.roughness * c.rgb[roughness]);
       q.metallic = clamp01(q.metallic * c.rgb[metallic]);
     };
-    packed(mm.rma, 0, 1);
-    packed(mm.orm, 1, 2);
+    packed(kRma, mm.rma, 0, 1);
+    packed(kOrm, mm.orm, 1, 2);
     // blender: map_Ks is the Specular socket, F0 = 0.08 specular.
     if (q.specularFromKs && mm.ks >= 0) q.dielectricF0 = clamp01(0.08f * average(m.ks));
   }
+  const mtl::TangentFrame& frame = at.frame;
   if (mm.bump >= 0) {
-    TexScalar h = tex.lookupHeight(thread, mm.bump, tc);
+    const TexScalar& h = look[kBump]->scalar;
     if (h.applied) {
       // Shading derivatives: the triangle's dP/du, dP/dv projected onto the plane of the
       // interpolated normal, so that the bumped normal stays smooth across triangles (their
@@ -182,10 +255,56 @@ void applyMaps(const TextureSet* set, TextureThread* texThread, const MaterialMa
     }
   }
   if (mm.norm >= 0) {
-    TexColor c = tex.lookup(thread, mm.norm, tc);
+    const TexColor& c = look[kNorm]->color;
     if (c.applied) {
       Vec3f n = mtl::normalMapStrength(mtl::decodeNormalTexel(c.rgb), mm.normalStrength);
       ns = mtl::clampToHemisphere(mtl::applyNormalMap(ns, frame.dPdu, frame.dPdv, n), ng);
+    }
+  }
+}
+
+// The body of integrators/material_textures.cpp applyMaterialMaps (the executable has already
+// checked that the material has maps).
+void applyMaps(const TextureSet* set, TextureThread* texThread, const MaterialMaps& mm,
+               const MapHit& hit, MaterialParams& m, Vec3f& ns) {
+  MapPoint at;
+  if (!mapPoint(hit, at)) return;
+  MapLookup results[kSlots];
+  const MapLookup* look[kSlots];
+  for (int slot = 0; slot < kSlots; ++slot) {
+    look[slot] = &results[slot];
+    const int id = slotTexture(mm, m, slot);
+    if (id >= 0) results[slot] = lookUp(set->textures, perthread(texThread), slot, id, at.tc);
+  }
+  applyLookups(mm, at, hit.ng, look, m, ns);
+}
+
+// applyMaps for hits that share one material's maps, map by map: all the hits' lookups in one
+// texture, then all in the next. OIIO's per-thread micro-cache remembers the last tile or two;
+// one hit's lookups alternate between the material's textures and miss it every time, while
+// consecutive hits (sorted by material, neighbouring pixels) mostly reuse a tile. The lookups
+// are pure, so the results are those of applyMaps, hit by hit.
+void applyMapsBatch(const TextureSet* set, TextureThread* texThread, const MaterialMaps& mm,
+                    const MapHit* hits, size_t count, MaterialParams* const* params,
+                    Vec3f* const* ns) {
+  constexpr size_t kChunk = 64;  // on the stack: kSlots x 64 lookups, about 25 KB
+  MapPoint at[kChunk];
+  bool ok[kChunk];
+  MapLookup results[kSlots][kChunk];
+  Textures::Perthread* thread = perthread(texThread);
+  for (size_t begin = 0; begin < count; begin += kChunk) {
+    const size_t n = std::min(kChunk, count - begin);
+    for (size_t j = 0; j < n; ++j) ok[j] = mapPoint(hits[begin + j], at[j]);
+    for (int slot = 0; slot < kSlots; ++slot)
+      for (size_t j = 0; j < n; ++j) {
+        const int id = ok[j] ? slotTexture(mm, *params[begin + j], slot) : -1;
+        if (id >= 0) results[slot][j] = lookUp(set->textures, thread, slot, id, at[j].tc);
+      }
+    for (size_t j = 0; j < n; ++j) {
+      if (!ok[j]) continue;
+      const MapLookup* look[kSlots];
+      for (int slot = 0; slot < kSlots; ++slot) look[slot] = &results[slot][j];
+      applyLookups(mm, at[j], hits[begin + j].ng, look, *params[begin + j], *ns[begin + j]);
     }
   }
 }
@@ -271,25 +390,16 @@ std::string writePreviewFile(const std::filesystem::path& path, const ImageRGBA&
 }
 
 const ImagingApi kApi = {
-    kImagingAbiVersion,
-    imagingFingerprint(),
-    createTextureSet,
-    destroyTextureSet,
-    addTexture,
-    textureInfo,
-    textureConversions,
-    textureReuses,
-    createThread,
-    destroyThread,
-    applyMaps,
-    reflectionRadiance,
-    displace,
-    readImage,
-    writePreviewFile,
-    startLiveServer,
-    liveServerPort,
-    stopLiveServer,
-    useTemporaryFileRegistry,
+    kImagingAbiVersion, imagingFingerprint(),
+    createTextureSet,   destroyTextureSet,
+    addTexture,         textureInfo,
+    textureConversions, textureReuses,
+    createThread,       destroyThread,
+    applyMaps,          applyMapsBatch,
+    reflectionRadiance, displace,
+    readImage,          writePreviewFile,
+    startLiveServer,    liveServerPort,
+    stopLiveServer,     useTemporaryFileRegistry,
 };
 
 }  // namespace
