@@ -79,6 +79,8 @@ template <int N, typename T>
 void gatherTriangles(std::vector<T>& in, const std::vector<uint32_t>& order,
                      std::vector<T>& spare) {
   if (in.size() != order.size() * N) return;  // empty: the render dropped it
+  // One value throughout (no normals, one material): any order is the same array.
+  if (std::all_of(in.begin(), in.end(), [&](const T& v) { return v == in.front(); })) return;
   spare.resize(in.size());
   parallelBlocks(order.size(), [&](size_t t) {
     const size_t from = size_t(order[t]) * N;

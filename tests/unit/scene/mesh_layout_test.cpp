@@ -154,6 +154,14 @@ TEST(MeshLayout, SmallMeshesAndDroppedArraysAreLeftAlone) {
   EXPECT_TRUE(m.vertexColors.empty());
   EXPECT_EQ(m.materialIds.size(), m.triangleCount());
   EXPECT_EQ(m.normalIndices.size(), 3 * m.triangleCount());
+  // Arrays of one value (no normals, one material) are the same in any order.
+  TriangleMesh uniform = before;
+  std::fill(uniform.normalIndices.begin(), uniform.normalIndices.end(), -1);
+  std::fill(uniform.materialIds.begin(), uniform.materialIds.end(), 5u);
+  ASSERT_TRUE(orderForLocality(uniform, 100));
+  EXPECT_EQ(uniform.normalIndices, std::vector<int32_t>(3 * before.triangleCount(), -1));
+  EXPECT_EQ(uniform.materialIds, std::vector<uint32_t>(before.triangleCount(), 5u));
+  EXPECT_NE(uniform.faceIds, before.faceIds);  // the triangles did move
 }
 
 }  // namespace
