@@ -87,40 +87,102 @@ class Distribution1D {
   float total_ = 0;
 };
 
+// A 2-D piecewise-constant distribution over rows (v) of `width` bins, sampled by inverting the
+// marginal over rows, then the chosen row (so that stratified u stay stratified).
+//
+// Laid out for the cache, as an environment map's table is sampled at random rows on every
+// light sample: each row's bins hold their upper cdf and weight side by side (the bin a search
+// ends on is then read from the line the search last touched), and a guide of every 16th cdf
+// value of every row, small enough to stay cached, narrows the search to one block of 16 bins.
+// The values and the arithmetic are Distribution1D's, row by row: the same samples and pdfs.
 class Distribution2D {
  public:
   Distribution2D() = default;
   // weights: rows (v) of `width` entries each.
   Distribution2D(const std::vector<float>& weights, int width, int height) {
-    rows_.resize(size_t(height));
-    std::vector<float> marginal(static_cast<size_t>(height));
-    for (int y = 0; y < height; ++y) {
-      std::vector<float> row(weights.begin() + std::ptrdiff_t(y) * width,
-                             weights.begin() + std::ptrdiff_t(y + 1) * width);
-      rows_[size_t(y)].build(row);
+    width_ = size_t(std::max(width, 0));
+    height_ = size_t(std::max(height, 0));
+    blocks_ = (width_ + kBlock - 1) / kBlock;
+    bins_.resize(width_ * height_);
+    guide_.resize(blocks_ * height_);
+    rowTotal_.resize(height_);
+    std::vector<float> marginal(height_);
+    Distribution1D row;
+    for (size_t y = 0; y < height_; ++y) {
+      row.build(std::vector<float>(weights.begin() + std::ptrdiff_t(y * width_),
+                                   weights.begin() + std::ptrdiff_t((y + 1) * width_)));
+      for (size_t x = 0; x < width_; ++x)
+        bins_[y * width_ + x] = {row.cdf()[x + 1], row.weights()[x]};
+      for (size_t k = 0; k < blocks_; ++k)
+        guide_[y * blocks_ + k] = row.cdf()[std::min((k + 1) * kBlock, width_)];
+      rowTotal_[y] = row.total();
       double sum = 0;
-      for (float w : row) sum += std::max(0.0f, w);
-      marginal[size_t(y)] = float(sum);
+      for (size_t x = 0; x < width_; ++x) sum += std::max(0.0f, weights[y * width_ + x]);
+      marginal[y] = float(sum);
     }
     marginal_.build(marginal);
   }
-  bool empty() const { return rows_.empty(); }
+  bool empty() const { return height_ == 0 || width_ == 0; }
 
   Vec2f sample(Vec2f u, float* pdf) const {
-    float pdfV = 0, pdfU = 0;
+    float pdfV = 0;
     size_t row = 0;
     float v = marginal_.sampleContinuous(u.y, &pdfV, &row);
-    float uu = rows_[row].sampleContinuous(u.x, &pdfU);
+    const Bin* bins = &bins_[row * width_];
+    // Distribution1D::sampleContinuous on the row.
+    const size_t i = findBin(row, u.x);
+    const float lower = i > 0 ? bins[i - 1].cdfNext : 0.0f, width = bins[i].cdfNext - lower;
+    const float du = width > 0 ? (u.x - lower) / width : 0.0f;
+    const float total = rowTotal_[row];
+    const float pdfU = total > 0 ? bins[i].weight * float(width_) / total : 0;
     *pdf = pdfV * pdfU;
-    return {uu, v};
+    return {std::min((float(i) + du) / float(width_), 0x1.fffffep-1f), v};
   }
   float pdf(Vec2f uv) const {
-    size_t row = std::min(size_t(std::max(uv.y, 0.0f) * float(rows_.size())), rows_.size() - 1);
-    return marginal_.pdfContinuous(uv.y) * rows_[row].pdfContinuous(uv.x);
+    const size_t row = std::min(size_t(std::max(uv.y, 0.0f) * float(height_)), height_ - 1);
+    const size_t x = std::min(size_t(std::max(uv.x, 0.0f) * float(width_)), width_ - 1);
+    const float total = rowTotal_[row];
+    const float pdfU = total > 0 ? bins_[row * width_ + x].weight * float(width_) / total : 0;
+    return marginal_.pdfContinuous(uv.y) * pdfU;
   }
 
  private:
-  std::vector<Distribution1D> rows_;
+  static constexpr size_t kBlock = 16;
+  struct Bin {
+    float cdfNext;  // the row's cdf at the bin's upper end (cdf[i + 1])
+    float weight;   // the bin's weight (func[i])
+  };
+
+  // Distribution1D::findBin on row `row`: the number of the row's cdf[1..n] values <= u (the
+  // guide's count gives whole blocks, the block after it the rest), at most n - 1, then down
+  // past empty bins.
+  size_t findBin(size_t row, float u) const {
+    const float* guide = &guide_[row * blocks_];
+    size_t block = 0;
+    for (size_t len = blocks_; len > 0;) {  // upper bound in the guide, without branches
+      const size_t half = len / 2;
+      const bool right = !(u < guide[block + half]);
+      block = right ? block + half + 1 : block;
+      len = right ? len - half - 1 : half;
+    }
+    size_t i = width_;
+    if (block < blocks_) {
+      const Bin* bins = &bins_[row * width_];
+      const size_t first = block * kBlock, last = std::min(first + kBlock, width_);
+      i = first;
+      while (i < last && !(u < bins[i].cdfNext)) ++i;
+    }
+    i = std::min(i, width_ - 1);
+    const Bin* bins = &bins_[row * width_];
+    // Rounding can leave u just above the last non-empty bin's cdf: never return an empty bin.
+    while (i > 0 && bins[i].weight == 0) --i;
+    return i;
+  }
+
+  size_t width_ = 0, height_ = 0, blocks_ = 0;
+  std::vector<Bin> bins_;        // height rows of width bins
+  std::vector<float> guide_;     // height rows of blocks values: cdf[min(16 (k + 1), width)]
+  std::vector<float> rowTotal_;  // each row's Distribution1D::total()
   Distribution1D marginal_;
 };
 

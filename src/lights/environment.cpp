@@ -136,12 +136,14 @@ bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) con
   }
   float mapPdf = 0;
   Vec2f uv = distribution_.sample(u, &mapPdf);
+  // The radiance of the texel that was sampled (the pdf is that texel's), not of the texel the
+  // direction maps back to, which at a texel's edge can be its neighbour after rounding. Read
+  // first: it is usually a cache miss, which the trigonometry below then overlaps.
+  const Vec3f radiance = texel(uv);
   float sinTheta = std::sin(uv.y * kPi);
   if (!(mapPdf > 0) || sinTheta <= 0) return false;
   *direction = uvToDirection(uv);
-  // The radiance of the texel that was sampled (the pdf is that texel's), not of the texel the
-  // direction maps back to, which at a texel's edge can be its neighbour after rounding.
-  *L = texel(uv);
+  *L = radiance;
   *pdfOut = mapPdf / (2 * kPi * kPi * sinTheta);
   return true;
 }

@@ -1,0 +1,78 @@
+#include "lights/distribution.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/hash.h"
+
+namespace illum {
+namespace {
+
+// Distribution2D as a marginal and one Distribution1D per row: what the flat, guided layout
+// must reproduce bit for bit (lights/distribution.h).
+struct RowsReference {
+  std::vector<Distribution1D> rows;
+  Distribution1D marginal;
+  RowsReference(const std::vector<float>& w, int width, int height) {
+    std::vector<float> m(static_cast<size_t>(height));
+    for (int y = 0; y < height; ++y) {
+      std::vector<float> row(w.begin() + y * width, w.begin() + (y + 1) * width);
+      rows.emplace_back(row);
+      double sum = 0;
+      for (float v : row) sum += std::max(0.0f, v);
+      m[size_t(y)] = float(sum);
+    }
+    marginal.build(m);
+  }
+  Vec2f sample(Vec2f u, float* pdf) const {
+    float pdfV = 0, pdfU = 0;
+    size_t row = 0;
+    const float v = marginal.sampleContinuous(u.y, &pdfV, &row);
+    const float x = rows[row].sampleContinuous(u.x, &pdfU);
+    *pdf = pdfV * pdfU;
+    return {x, v};
+  }
+  float pdf(Vec2f uv) const {
+    const size_t row = std::min(size_t(std::max(uv.y, 0.0f) * float(rows.size())), rows.size() - 1);
+    return marginal.pdfContinuous(uv.y) * rows[row].pdfContinuous(uv.x);
+  }
+};
+
+float unit(uint32_t a, uint32_t b) { return float(hashValues(a, b) >> 8) * 0x1p-24f; }
+
+TEST(Distribution2D, GuidedSamplesAndPdfsAreThoseOfPerRowDistributions) {
+  const int sizes[][2] = {{1, 1}, {1, 5}, {15, 3}, {16, 4}, {17, 2}, {33, 7}, {64, 32}, {512, 16}};
+  for (const auto& size : sizes) {
+    const int w = size[0], h = size[1];
+    std::vector<float> weights(size_t(w) * size_t(h));
+    for (size_t i = 0; i < weights.size(); ++i) {
+      const uint32_t r = hashValues(uint32_t(i), uint32_t(w), uint32_t(h));
+      // Empty bins, runs of empty bins, a whole empty row, and a wide range of values.
+      const bool empty = r % 7 == 0 || (i / size_t(w)) % 5 == 3 || (i % size_t(w)) % 16 < 3;
+      weights[i] = empty ? 0.0f : std::ldexp(float(r % 1000 + 1), int(r % 9) - 4);
+    }
+    const Distribution2D d(weights, w, h);
+    const RowsReference ref(weights, w, h);
+    std::vector<Vec2f> us;
+    for (uint32_t k = 0; k < 4000; ++k) us.push_back({unit(k, 1), unit(k, 2)});
+    // Exact cdf values and their neighbours in every row: ties at block and bin edges.
+    for (size_t y = 0; y < ref.rows.size(); ++y)
+      for (float c : ref.rows[y].cdf())
+        for (float x : {c, std::nextafter(c, 0.0f), std::nextafter(c, 1.0f)})
+          us.push_back({std::min(x, 0x1.fffffep-1f), (float(y) + 0.5f) / float(h)});
+    for (const Vec2f& u : us) {
+      float pa = -1, pb = -2;
+      const Vec2f a = d.sample(u, &pa), b = ref.sample(u, &pb);
+      ASSERT_EQ(a.x, b.x) << w << "x" << h << " u " << u.x << ", " << u.y;
+      ASSERT_EQ(a.y, b.y) << w << "x" << h;
+      ASSERT_EQ(pa, pb) << w << "x" << h;
+      ASSERT_EQ(d.pdf(a), ref.pdf(a)) << w << "x" << h;
+      ASSERT_EQ(d.pdf(u), ref.pdf(u)) << w << "x" << h;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace illum
