@@ -24,12 +24,17 @@ replay_bench() {
   local label=$1 scene=$2
   shift 2
   echo "== $label =="
-  ILLUM_RECORD_RAYS="$OUT/rays.bin" "$BIN" render "$scene" "$@" -o "$OUT/x.exr" \
-    --progress none 2>/dev/null >/dev/null
+  # (--allow-outside: the Cornell scene file is in a temporary folder and names the corpus.)
+  if ! ILLUM_RECORD_RAYS="$OUT/rays.bin" "$BIN" render "$scene" "$@" -o "$OUT/x.exr" \
+    --progress none --allow-outside >/dev/null 2>"$OUT/record.log"; then
+    cat "$OUT/record.log" >&2
+    exit 1
+  fi
   : >"$OUT/seconds"
   : >"$OUT/modes"
   for _ in $(seq "$REPEATS"); do
-    "$BIN" render "$scene" "$@" -o "$OUT/x.exr" --progress none 2>&1 | grep '^wrote ' |
+    "$BIN" render "$scene" "$@" -o "$OUT/x.exr" --progress none --allow-outside 2>&1 |
+      grep '^wrote ' |
       sed -E 's/.*render ([0-9.]+) s.*/\1/' >>"$OUT/seconds"
     "$REPLAY" "$scene" "$OUT/rays.bin" 1 >"$OUT/replay"
     grep '^mode ' "$OUT/replay" | awk '{print $2, $3}' >>"$OUT/modes"
