@@ -475,13 +475,18 @@ int runInfo(const InfoOptions& opt) {
   }
   try {
     // Counts and bounds need no mesh: the OBJ's faces are only counted when that is all there
-    // is to report. The auto camera and the studio look at the faces' normals, and texture
-    // maps need the mesh (their checks look at each triangle's vt; `disp` displaces it), so
-    // such a model is loaded in full.
-    const bool needMesh = !scene.description.camera.from || scene.description.sceneFile.empty();
-    load.buildMesh = needMesh;
+    // is to report. The auto camera and the studio weigh the faces' directions: from the
+    // counted triangles' corners when every face is a plain triangle without vn (a mesh would
+    // neither triangulate nor turn over any of them), else from the mesh. Texture maps need the
+    // mesh too (their checks look at each triangle's vt; `disp` displaces it). Such models are
+    // loaded again, in full.
+    const bool autoView = !scene.description.camera.from || scene.description.sceneFile.empty();
+    load.buildMesh = false;
+    load.recordCountedTriangles = autoView;
     loadPreparedScene(scene, load, diagnostics);
-    if (!needMesh && anyTextureMap(scene.model)) {
+    const ObjData& obj = scene.model.obj;
+    const bool countedSuffice = !autoView || (obj.faces.empty() && obj.counted.onlyPlainTriangles);
+    if (!countedSuffice || anyTextureMap(scene.model)) {
       diagnostics = Diagnostics();
       load.buildMesh = true;
       loadPreparedScene(scene, load, diagnostics);

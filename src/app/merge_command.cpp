@@ -1,6 +1,6 @@
 // `illum merge`: parts of one render (regions from --crop/--tile, sample ranges from --samples)
 // added up from their checkpoints' exact sums, so the merged image is the same bits as the
-// single render (film/exact_sum.h).
+// single render (core/exact_sum.h).
 #include <fmt/format.h>
 
 #include <charconv>

@@ -149,9 +149,16 @@ void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) 
   // The auto camera looks at the model as loaded (before the studio's ground is added). Only
   // the auto camera and the studio's ground and key light use it, and choosing it reads every
   // triangle (30 ms for a million).
-  scene.autoView = (!d.camera.from || plan.studio)
-                       ? chooseAutoView(scene.model.mesh, scene.model.bounds, d.camera)
-                       : AutoView();
+  // Without a mesh (illum info of a plain OBJ), the counted triangles give the same choice.
+  const ObjData::CountedFaces& counted = scene.model.obj.counted;
+  if (d.camera.from && !plan.studio)
+    scene.autoView = AutoView();
+  else if (scene.model.mesh.triangleCount() == 0 && !counted.triangleCorners.empty())
+    scene.autoView =
+        chooseAutoView(TriangleList{&scene.model.obj.positions, &counted.triangleCorners},
+                       scene.model.bounds, d.camera);
+  else
+    scene.autoView = chooseAutoView(scene.model.mesh, scene.model.bounds, d.camera);
   if (addGround && plan.studio && !scene.studio) addStudioGround(scene);
   loadTextures(scene, diagnostics);
   plan.materials = shadingMaterials(scene.interpretations, scene.textures.get());

@@ -1,5 +1,5 @@
 // The render's running sums: per pixel of a region of the image, the number of samples done
-// and exact sums over them (film/exact_sum.h), so the film after N samples of a pixel is the
+// and exact sums over them (core/exact_sum.h), so the film after N samples of a pixel is the
 // same bits however the work was cut into passes, tiles, batches, threads, interrupted runs or
 // sample ranges (DESIGN.md §7). It is what a checkpoint holds and what `illum merge` adds up.
 //
@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/math.h"
-#include "film/exact_sum.h"
+#include "core/exact_sum.h"
 #include "film/image.h"
 
 namespace illum {

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <vector>
 
+#include "core/exact_sum.h"
+
 namespace illum {
 
 namespace {
@@ -14,10 +16,13 @@ namespace {
 constexpr float kDegrees = kPi / 180.0f;
 
 // The area facing each axis direction (within 45 degrees), over the total area, in one pass
-// over the mesh. Blocks of a fixed size are summed in order, so the result is the same whatever
-// the thread count.
+// over the triangles (3 position indices each). The areas are summed exactly (each rounded once
+// to a multiple of a power of two fitted to the model's size, then added as integers), so the
+// result depends neither on the thread count nor on the triangles' order: `illum info`, which
+// reads a plain OBJ's triangles without building the mesh, finds the view the render finds.
 struct Facing {
-  double towards[3] = {0, 0, 0}, away[3] = {0, 0, 0}, total = 0;
+  ExactSum towards[3] = {0, 0, 0}, away[3] = {0, 0, 0}, total = 0;
+  int frac = 0;
   void add(const Facing& o) {
     for (int k = 0; k < 3; ++k) towards[k] += o.towards[k], away[k] += o.away[k];
     total += o.total;
@@ -26,53 +31,62 @@ struct Facing {
   float asymmetry(const Vec3f& axis) const {
     for (int k = 0; k < 3; ++k)
       if (std::fabs(axis[k]) > 0.999f && total > 0) {
-        const double a = float((towards[k] - away[k]) / total);
+        const double a = float(fromExact(towards[k] - away[k], frac) / fromExact(total, frac));
         return float(axis[k] > 0 ? a : -a);
       }
     return 0.0f;
   }
 };
 
-Facing facing(const TriangleMesh& mesh) {
+// Fraction bits for areas of a model of this size: a triangle's area is below diagonal^2, and
+// 2^32 of them at 2^-frac must stay below 2^126.
+int areaFrac(const Bounds3f& bounds) {
+  const float d = bounds.empty() ? 1.0f : length(bounds.diagonal());
+  const int e = d > 0 && std::isfinite(d) ? std::ilogb(d) + 1 : 0;
+  return std::clamp(90 - 2 * e, -100, 200);
+}
+
+Facing facing(const TriangleList& tris, const Bounds3f& bounds) {
   constexpr size_t kBlock = 1 << 16;
-  const size_t n = mesh.triangleCount(), blocks = (n + kBlock - 1) / kBlock;
+  const size_t n = tris.count(), blocks = (n + kBlock - 1) / kBlock;
+  const int frac = areaFrac(bounds);
   std::vector<Facing> parts(blocks);
   tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
     Facing& f = parts[b];
     for (size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
-      const Vec3f& a = mesh.positions[mesh.indices[3 * t]];
-      const Vec3f nrm = cross(mesh.positions[mesh.indices[3 * t + 1]] - a,
-                              mesh.positions[mesh.indices[3 * t + 2]] - a);
-      const double area = length(nrm);
+      const Vec3f nrm = tris.normal(t);
+      const float area = length(nrm);
       if (!(area > 0)) continue;
-      f.total += area;
+      const ExactSum a = toExact(area, frac);
+      f.total += a;
       for (int k = 0; k < 3; ++k) {
-        const double c = nrm[k] / area;
-        if (c > 0.7071) f.towards[k] += area;
-        if (c < -0.7071) f.away[k] += area;
+        const double c = nrm[k] / double(area);
+        if (c > 0.7071) f.towards[k] += a;
+        if (c < -0.7071) f.away[k] += a;
       }
     }
   });
   Facing all;
+  all.frac = frac;
   for (const Facing& f : parts) all.add(f);
   return all;
 }
 
 // The same for any direction (a custom up's front is not an axis).
-float facingAsymmetry(const TriangleMesh& mesh, const Vec3f& axis) {
-  double up = 0, down = 0, total = 0;
-  for (size_t t = 0; t < mesh.triangleCount(); ++t) {
-    const Vec3f& a = mesh.positions[mesh.indices[3 * t]];
-    const Vec3f n = cross(mesh.positions[mesh.indices[3 * t + 1]] - a,
-                          mesh.positions[mesh.indices[3 * t + 2]] - a);
-    const double area = length(n);
+float facingAsymmetry(const TriangleList& tris, const Bounds3f& bounds, const Vec3f& axis) {
+  const int frac = areaFrac(bounds);
+  ExactSum up = 0, down = 0, total = 0;
+  for (size_t t = 0; t < tris.count(); ++t) {
+    const Vec3f n = tris.normal(t);
+    const float area = length(n);
     if (!(area > 0)) continue;
-    total += area;
-    const double c = dot(n, axis) / area;
-    if (c > 0.7071) up += area;
-    if (c < -0.7071) down += area;
+    const ExactSum a = toExact(area, frac);
+    total += a;
+    const double c = dot(n, axis) / double(area);
+    if (c > 0.7071) up += a;
+    if (c < -0.7071) down += a;
   }
-  return total > 0 ? float((up - down) / total) : 0.0f;
+  return total > 0 ? float(fromExact(up - down, frac) / fromExact(total, frac)) : 0.0f;
 }
 
 }  // namespace
@@ -91,8 +105,12 @@ bool isAutoView(const std::string& name) {
 }
 
 AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const CameraDesc& desc) {
+  return chooseAutoView(TriangleList{&mesh.positions, &mesh.indices}, bounds, desc);
+}
+
+AutoView chooseAutoView(const TriangleList& tris, const Bounds3f& bounds, const CameraDesc& desc) {
   AutoView v;
-  const Facing faces = facing(mesh);
+  const Facing faces = facing(tris, bounds);
   const Vec3f ext = bounds.empty() ? Vec3f(1.0f) : bounds.diagonal();
   if (desc.upGiven) {
     v.up = normalize(desc.up);
@@ -156,7 +174,8 @@ AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const 
   // quarters the camera would see a side wall's outside.
   const bool axisFront = std::fabs(v.front.x) > 0.999f || std::fabs(v.front.y) > 0.999f ||
                          std::fabs(v.front.z) > 0.999f;
-  const float frontFacing = axisFront ? faces.asymmetry(v.front) : facingAsymmetry(mesh, v.front);
+  const float frontFacing =
+      axisFront ? faces.asymmetry(v.front) : facingAsymmetry(tris, bounds, v.front);
   if (view == "three-quarter" && frontFacing > 0.15f) {
     v.toCamera = v.front;
     v.viewReason = "front (the model opens towards the front, like a room)";

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/math.h"
 #include "scene/model.h"
@@ -29,5 +30,24 @@ struct AutoView {
 // three-quarter view looks from 35 degrees to the front's right and 25 degrees above, turned
 // further when that would see an axis-aligned flat model nearly edge-on.
 AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const CameraDesc& desc);
+
+// Triangles as three position indices each: a mesh's, or a plain OBJ's counted triangles
+// (ObjData::CountedFaces::triangleCorners) when `illum info` builds no mesh.
+struct TriangleList {
+  const std::vector<Vec3f>* positions = nullptr;
+  const std::vector<uint32_t>* indices = nullptr;
+  size_t count() const { return indices->size() / 3; }
+  // The winding normal, with the triangle's area as its length times two.
+  Vec3f normal(size_t t) const {
+    const std::vector<Vec3f>& p = *positions;
+    const uint32_t* i = &(*indices)[3 * t];
+    const Vec3f& a = p[i[0]];
+    return cross(p[i[1]] - a, p[i[2]] - a);
+  }
+};
+// The same choice from the triangles alone; equal to the mesh's for the same triangles, in
+// whatever order.
+AutoView chooseAutoView(const TriangleList& triangles, const Bounds3f& bounds,
+                        const CameraDesc& desc);
 
 }  // namespace illum

@@ -42,6 +42,9 @@ struct LoadOptions {
   // false: no TriangleMesh (Model::mesh stays empty) and the OBJ's plain faces are only counted
   // (ObjParseOptions::storeFaces): for reports that need counts and bounds, not geometry.
   bool buildMesh = true;
+  // Without the mesh: keep plain triangles' position indices for the auto view
+  // (ObjParseOptions::recordCountedTriangles).
+  bool recordCountedTriangles = false;
   // true: Model::obj keeps no vertex, face or corner lists (releaseObjBulkData in
   // scene/mesh_builder.h); they are released while the mesh is built, which then never holds
   // them and the mesh both in full. For callers that need only the mesh (a render).

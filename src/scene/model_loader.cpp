@@ -121,6 +121,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   ObjParseOptions parse;
   parse.threads = options.threads;
   parse.storeFaces = options.buildMesh;
+  parse.recordCountedTriangles = options.recordCountedTriangles;
   model.obj = parseObjFile(objPath, diagnostics, parse);
   const std::string objName = objPath.string();
   const fs::path objDir = directoryOf(objPath);

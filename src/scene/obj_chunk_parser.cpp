@@ -227,7 +227,7 @@ class ChunkParser {
     const size_t n = c_.corners.size() - first;
     if (!next || n < 3) return decline();
     if (c_.countFaces) {
-      countFace(first, n, (form & 1) != 0, limit);
+      countFace(first, n, (form & 1) != 0, (form & 2) != 0, limit);
       c_.corners.resize(first);
       return next;
     }
@@ -244,7 +244,16 @@ class ChunkParser {
   }
 
   // Count mode: the face at corners [first, first + n) is tallied, not kept.
-  void countFace(size_t first, size_t n, bool hasVt, const uint32_t limit[3]) {
+  void countFace(size_t first, size_t n, bool hasVt, bool hasVn, const uint32_t limit[3]) {
+    if (c_.recordTriangles && c_.countedOnlyPlainTriangles) {
+      if (n == 3 && !hasVn) {
+        for (size_t k = 0; k < 3; ++k)
+          c_.countedCorners.push_back(uint32_t(c_.corners[first + k].v));
+      } else {  // the mesh would turn it over or triangulate it: the auto view needs the mesh
+        c_.countedOnlyPlainTriangles = false;
+        std::vector<uint32_t>().swap(c_.countedCorners);
+      }
+    }
     for (int k = 0; k < 3; ++k) c_.countedLimit[k] = std::max(c_.countedLimit[k], limit[k]);
     const int32_t m = c_.state.material;
     const size_t slot = m == kInherit ? 0 : size_t(m + 2);

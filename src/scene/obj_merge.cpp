@@ -468,6 +468,19 @@ void mergePoints(ObjData& obj, const MergeContext& m) {
 void mergeCounted(ObjData& obj, std::vector<Chunk>& chunks, const std::vector<Remap>& remaps,
                   size_t positions) {
   ObjData::CountedFaces& out = obj.counted;
+  size_t corners = 0;
+  for (const Chunk& c : chunks) {
+    out.onlyPlainTriangles &= c.countedOnlyPlainTriangles;
+    corners += c.countedCorners.size();
+  }
+  if (!out.onlyPlainTriangles) corners = 0;
+  out.triangleCorners.reserve(corners);
+  for (Chunk& c : chunks) {
+    if (corners)
+      out.triangleCorners.insert(out.triangleCorners.end(), c.countedCorners.begin(),
+                                 c.countedCorners.end());
+    freeList(c.countedCorners);
+  }
   for (size_t i = 0; i < chunks.size(); ++i) {
     Chunk& c = chunks[i];
     if (!c.countedFaces) continue;

@@ -87,6 +87,7 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
       chunks[i].begin = b;
       chunks[i].end = e;
       chunks[i].countFaces = !options.storeFaces;
+      chunks[i].recordTriangles = !options.storeFaces && options.recordCountedTriangles;
       chunks[i].releaseText = options.textIsFileMapping;
       prev = e;
     }

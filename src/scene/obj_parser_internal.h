@@ -105,6 +105,11 @@ struct Chunk {
   uint64_t countedFaces = 0;
   std::vector<uint64_t> countedTriangles, countedWithoutVt;
   std::vector<uint64_t> countedUsed;  // bitmap of absolute position indices
+  // ObjParseOptions::recordCountedTriangles: counted triangles' absolute position indices, while
+  // countedOnlyPlainTriangles (no face with vn or more corners was counted).
+  bool recordTriangles = false;
+  bool countedOnlyPlainTriangles = true;
+  std::vector<uint32_t> countedCorners;
   uint32_t countedLimit[3] = {0, 0, 0};
 
   // merge bookkeeping (keep lists empty = every element kept)

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "film/checkpoint.h"
-#include "film/exact_sum.h"
+#include "core/exact_sum.h"
 #include "film_test_util.h"
 
 namespace illum {

@@ -6,6 +6,8 @@
 
 #include <sstream>
 
+#include "core/hash.h"
+#include "scene/auto_view.h"
 #include "scene/mesh_builder.h"
 #include "scene/obj_parser.h"
 
@@ -92,6 +94,87 @@ TEST(ObjCountMode, OutOfRangeIndexFallsBackToStoringAndDropsTheFace) {
 TEST(ObjCountMode, NoFacesAndOnlyDeclinedFaces) {
   expectSameCounts("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n", false);
   expectSameCounts("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 # comment\nf -3 -2 -1\n", false);
+}
+
+// recordCountedTriangles (illum info's auto view without a mesh): a plain-triangle OBJ's counted
+// corners are the full mesh's indices, in order, on one chunk and on many; a quad or a face
+// with vn makes them unusable (the mesh would triangulate it or turn it over).
+TEST(ObjCountMode, CountedTriangleCornersAreTheMeshIndices) {
+  std::ostringstream s;
+  for (int i = 0; i < 300; ++i) s << "v " << i % 17 << " " << (i * 7) % 13 << " " << i % 5 << "\n";
+  s << "vt 0 0\nvt 1 0\nusemtl a\n";
+  for (int t = 0; t < 2000; ++t) {
+    const uint32_t a = hashValues(uint32_t(t), 1u) % 300 + 1,
+                   b = hashValues(uint32_t(t), 2u) % 300 + 1,
+                   c = hashValues(uint32_t(t), 3u) % 300 + 1;
+    if (t % 3 == 0)
+      s << "f " << a << "/1 " << b << "/2 " << c << "/1\n";
+    else
+      s << "f " << a << " " << b << " " << c << "\n";
+  }
+  const std::string text = s.str();
+  for (size_t chunk : {size_t(1) << 20, size_t(256)}) {
+    setObjChunkSizeForTesting(chunk);
+    for (int threads : {1, 2}) {
+      Diagnostics d;
+      ObjParseOptions options;
+      options.threads = threads;
+      options.storeFaces = false;
+      options.recordCountedTriangles = true;
+      const ObjData counted = parseObjText(text, "t.obj", d, options);
+      const TriangleMesh mesh = buildTriangleMesh(parse(text, true, threads).obj, {});
+      EXPECT_TRUE(counted.faces.empty());
+      EXPECT_TRUE(counted.counted.onlyPlainTriangles);
+      EXPECT_EQ(counted.counted.triangleCorners, mesh.indices) << chunk << " " << threads;
+      for (const char* odd : {"f 1 2 3 4\n", "vn 0 0 1\nf 1//1 2//1 3//1\n"}) {
+        const ObjData o = parseObjText(text + odd, "t.obj", d, options);
+        EXPECT_FALSE(o.counted.onlyPlainTriangles) << odd;
+        EXPECT_TRUE(o.counted.triangleCorners.empty()) << odd;
+      }
+    }
+  }
+  setObjChunkSizeForTesting(size_t(1) << 20);
+}
+
+// The auto view weighs the triangles' areas exactly: the same choice and the same reasons in any
+// triangle order, from the mesh or from the counted corners.
+TEST(ObjCountMode, TheAutoViewDoesNotDependOnTheTrianglesOrder) {
+  std::ostringstream s;
+  // A terrain-like sheet facing +Z with bumps, plus a few walls: the Z-up decision has reasons
+  // with percentages in them.
+  for (int y = 0; y <= 60; ++y)
+    for (int x = 0; x <= 60; ++x)
+      s << "v " << x << " " << y << " " << 0.3 * std::sin(x * 0.7) * std::cos(y * 0.4) << "\n";
+  std::vector<std::string> faces;
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 60; ++x) {
+      const int a = y * 61 + x + 1, b = a + 1, c = a + 62, d = a + 61;
+      faces.push_back("f " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c));
+      faces.push_back("f " + std::to_string(a) + " " + std::to_string(c) + " " + std::to_string(d));
+    }
+  std::string inOrder = s.str(), shuffled = s.str();
+  for (const std::string& f : faces) inOrder += f + "\n";
+  std::vector<size_t> order(faces.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [](size_t a, size_t b) {
+    return hashValues(uint32_t(a), 5u) < hashValues(uint32_t(b), 5u);
+  });
+  for (size_t i : order) shuffled += faces[i] + "\n";
+  Bounds3f bounds;
+  const TriangleMesh mesh = buildTriangleMesh(parse(inOrder, true, 1).obj, {}, &bounds);
+  const AutoView a = chooseAutoView(mesh, bounds, CameraDesc());
+  Diagnostics d;
+  ObjParseOptions options;
+  options.storeFaces = false;
+  options.recordCountedTriangles = true;
+  const ObjData counted = parseObjText(shuffled, "t.obj", d, options);
+  const AutoView b = chooseAutoView(
+      TriangleList{&counted.positions, &counted.counted.triangleCorners}, bounds, CameraDesc());
+  EXPECT_EQ(a.up, Vec3f(0, 0, 1));
+  EXPECT_EQ(a.up, b.up);
+  EXPECT_EQ(a.upReason, b.upReason);
+  EXPECT_EQ(a.toCamera, b.toCamera);
+  EXPECT_EQ(a.viewReason, b.viewReason);
 }
 
 }  // namespace
