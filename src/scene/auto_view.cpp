@@ -47,22 +47,26 @@ int areaFrac(const Bounds3f& bounds) {
 }
 
 Facing facing(const TriangleList& tris, const Bounds3f& bounds) {
-  constexpr size_t kBlock = 1 << 16;
+  constexpr size_t kBlock = 1 << 16, kAhead = 16;
   const size_t n = tris.count(), blocks = (n + kBlock - 1) / kBlock;
   const int frac = areaFrac(bounds);
   std::vector<Facing> parts(blocks);
   tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
     Facing& f = parts[b];
-    for (size_t t = b * kBlock; t < std::min(n, (b + 1) * kBlock); ++t) {
+    const size_t end = std::min(n, (b + 1) * kBlock);
+    for (size_t t = b * kBlock; t < end; ++t) {
+      // The corners of a scan's triangles are scattered through the positions: fetch ahead.
+      if (t + kAhead < end) tris.prefetch(t + kAhead);
       const Vec3f nrm = tris.normal(t);
       const float area = length(nrm);
       if (!(area > 0)) continue;
       const ExactSum a = toExact(area, frac);
       f.total += a;
+      // Within 45 degrees of the axis: the normal's component over its length beyond 0.7071.
+      const double limit = 0.7071 * double(area);
       for (int k = 0; k < 3; ++k) {
-        const double c = nrm[k] / double(area);
-        if (c > 0.7071) f.towards[k] += a;
-        if (c < -0.7071) f.away[k] += a;
+        if (double(nrm[k]) > limit) f.towards[k] += a;
+        if (double(nrm[k]) < -limit) f.away[k] += a;
       }
     }
   });
@@ -82,9 +86,9 @@ float facingAsymmetry(const TriangleList& tris, const Bounds3f& bounds, const Ve
     if (!(area > 0)) continue;
     const ExactSum a = toExact(area, frac);
     total += a;
-    const double c = dot(n, axis) / double(area);
-    if (c > 0.7071) up += a;
-    if (c < -0.7071) down += a;
+    const double c = dot(n, axis), limit = 0.7071 * double(area);
+    if (c > limit) up += a;
+    if (c < -limit) down += a;
   }
   return total > 0 ? float(fromExact(up - down, frac) / fromExact(total, frac)) : 0.0f;
 }

@@ -44,6 +44,10 @@ struct TriangleList {
     const Vec3f& a = p[i[0]];
     return cross(p[i[1]] - a, p[i[2]] - a);
   }
+  void prefetch(size_t t) const {
+    const uint32_t* i = &(*indices)[3 * t];
+    for (int k = 0; k < 3; ++k) __builtin_prefetch(&(*positions)[i[k]]);
+  }
 };
 // The same choice from the triangles alone; equal to the mesh's for the same triangles, in
 // whatever order.
