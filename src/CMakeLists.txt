@@ -149,9 +149,9 @@ target_link_libraries(illum_accel PUBLIC illum_core embree)
 illum_module(illum_lights lights/environment.cpp lights/light_set.cpp)
 target_link_libraries(illum_lights PUBLIC illum_core illum_scene illum_film illum_imaging_client)
 
-illum_module(illum_integrators integrators/classic.cpp integrators/diffuse_kernel.cpp
-  integrators/material_textures.cpp integrators/materials.cpp integrators/path_tracer.cpp
-  integrators/render_scene.cpp integrators/renderer.cpp)
+illum_module(illum_integrators integrators/camera_kernel.cpp integrators/classic.cpp
+  integrators/diffuse_kernel.cpp integrators/material_textures.cpp integrators/materials.cpp
+  integrators/path_tracer.cpp integrators/render_scene.cpp integrators/renderer.cpp)
 target_link_libraries(illum_integrators PUBLIC illum_core illum_scene illum_accel illum_lights
   illum_imaging_client illum_shaders illum_film)
 
@@ -188,4 +188,5 @@ install(FILES ${PROJECT_SOURCE_DIR}/config/ocio/config.ocio
 # The SIMD kernel's lane-wise square roots vectorise only without errno (sqrt is exact either
 # way, so the images do not change).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/integrators/diffuse_kernel.cpp
-  PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+  ${CMAKE_CURRENT_SOURCE_DIR}/integrators/camera_kernel.cpp PROPERTIES COMPILE_OPTIONS
+  "-fno-math-errno")

@@ -5,67 +5,16 @@
 
 #include "core/sampler.h"
 #include "core/simd.h"
+#include "integrators/simd_lanes.h"
 
 namespace illum {
 
 using namespace simd;
+using namespace lanes;
 
 namespace {
 
 constexpr int kRouletteStart = 4;  // as the general path (path_tracer.cpp)
-
-// Eight lanes of 3-vectors.
-struct V3 {
-  vf x, y, z;
-};
-ILLUM_SIMD_INLINE V3 operator+(const V3& a, const V3& b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
-ILLUM_SIMD_INLINE V3 operator-(const V3& a, const V3& b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-ILLUM_SIMD_INLINE V3 operator*(const V3& a, vf s) { return {a.x * s, a.y * s, a.z * s}; }
-ILLUM_SIMD_INLINE V3 operator*(const V3& a, const V3& b) {
-  return {a.x * b.x, a.y * b.y, a.z * b.z};
-}
-ILLUM_SIMD_INLINE V3 operator-(const V3& a) { return {-a.x, -a.y, -a.z}; }
-ILLUM_SIMD_INLINE vf dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-ILLUM_SIMD_INLINE V3 cross(const V3& a, const V3& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-ILLUM_SIMD_INLINE V3 normalize(const V3& a) {
-  const vf inv = 1.0f / sqrt(dot(a, a));
-  return a * inv;
-}
-ILLUM_SIMD_INLINE V3 select(vi m, const V3& a, const V3& b) {
-  return {simd::select(m, a.x, b.x), simd::select(m, a.y, b.y), simd::select(m, a.z, b.z)};
-}
-ILLUM_SIMD_INLINE void setLane(V3& v, int k, const Vec3f& p) {
-  v.x[k] = p.x;
-  v.y[k] = p.y;
-  v.z[k] = p.z;
-}
-ILLUM_SIMD_INLINE Vec3f lane(const V3& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
-
-// The sampler's dimension group `group` for eight (pixel seed, sample index) pairs: the first
-// `components` of its four components of sampleDimension(), lane-parallel (the Sobol tables
-// are gathered per lane). Each component is scrambled on its own, so leaving out one the
-// kernel does not use changes none of the others.
-ILLUM_SIMD_INLINE void sampleGroup(vu pixelSeed, vu index, vu group, uint32_t components,
-                                   vf out[4]) {
-  using namespace sobol_detail;
-  const vu seed = hashCombineOf(mixBits(pixelSeed), group);
-  const vu shuffled = reverseBitsOf(laineKarrasOf(reverseBitsOf(index), seed));
-  for (uint32_t c = 0; c < components; ++c) {
-    const vu componentSeed = mixBits(vu(seed ^ ((c + 1) * 0x9e3779b9u)));
-    vu sob;
-    for (int k = 0; k < kWidth; ++k) sob[k] = sobolReversed(shuffled[k], int(c));
-    const vu bits = reverseBitsOf(laineKarrasOf(sob, componentSeed));
-    // toUnitFloat(): 2^-32, kept strictly below one.
-    out[c] =
-        min(__builtin_convertvector(bits, vf) * 2.3283064365386963e-10f, splat(0x1.fffffep-1f));
-  }
-}
 
 // Concentric disk mapping and the cosine-weighted hemisphere (core/warp.h), lane-parallel.
 ILLUM_SIMD_INLINE V3 cosineHemisphere(vf u0, vf u1) {

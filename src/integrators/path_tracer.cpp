@@ -507,21 +507,25 @@ void startCameraPath(const RenderScene& scene, PathBatch& b, uint32_t i, uint32_
   const Vec2f jitter = sampler.next2();  // box filter over the pixel (dimensions 0, 1)
   CameraRay ray = scene.camera.generate(float(x) + jitter.x, float(y) + jitter.y, false);
   b.setRay(i, ray.origin, ray.direction);
-  b.setBeta(i, Vec3f(1.0f));
-  b.setRadiance(i, Vec3f(0.0f));
-  b.segment[i] = 1;
-  b.passes[i] = 0;
-  b.prevDelta[i] = 1;  // the camera ray sees emitters with full weight
-  b.prevPdfEnv[i] = b.prevPdfTraced[i] = 0;
-  b.prevPx[i] = b.prevPy[i] = b.prevPz[i] = 0;
-  b.coneWidth[i] = scene.cameraFootprint;
-  b.coneSpread[i] = scene.cameraSpread;
-  b.reflectionMap[i] = -1;
-  b.alpha[i] = 0;
-  b.matte[i] = 0;
-  b.matteUnshadowed[i] = b.matteShadowed[i] = 0;
-  b.aovPending[i] = aovs;
-  b.aovHas[i] = 0;
+  resetPaths(scene, b, i, 1, aovs);
+}
+
+void resetPaths(const RenderScene& scene, PathBatch& b, uint32_t begin, uint32_t count,
+                uint8_t aovs) {
+  const auto fill = [&](auto& v, auto value) { std::fill_n(v.begin() + begin, count, value); };
+  for (auto* v : {&b.betaR, &b.betaG, &b.betaB}) fill(*v, 1.0f);
+  for (auto* v : {&b.lR, &b.lG, &b.lB, &b.prevPdfEnv, &b.prevPdfTraced, &b.prevPx, &b.prevPy,
+                  &b.prevPz, &b.alpha, &b.matteUnshadowed, &b.matteShadowed})
+    fill(*v, 0.0f);
+  fill(b.segment, 1);
+  fill(b.passes, 0);
+  fill(b.prevDelta, uint8_t(1));  // the camera ray sees emitters with full weight
+  fill(b.coneWidth, scene.cameraFootprint);
+  fill(b.coneSpread, scene.cameraSpread);
+  fill(b.reflectionMap, -1);
+  fill(b.matte, uint8_t(0));
+  fill(b.aovPending, aovs);
+  fill(b.aovHas, uint8_t(0));
 }
 
 void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,

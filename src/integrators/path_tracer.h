@@ -23,6 +23,11 @@ struct TraceSettings {
 // the camera ray through the jittered pixel position, unit throughput.
 void startCameraPath(const RenderScene& scene, PathBatch& batch, uint32_t i, uint32_t x, uint32_t y,
                      uint32_t seed, uint32_t sampleIndex, uint8_t aovs = 0);
+// The state of paths [begin, begin + count) at their start, but for the camera ray and the
+// pixel and sample (unit throughput, no radiance, segment 1, the camera's footprint, ...).
+// startCameraPath and startCameraPaths (camera_kernel.h) use it.
+void resetPaths(const RenderScene& scene, PathBatch& batch, uint32_t begin, uint32_t count,
+                uint8_t aovs);
 
 // Traces paths [0, batch.count) to the end, segment by segment over all live paths at once:
 // batched intersection, shading grouped by material, batched shadow rays. Each path's result

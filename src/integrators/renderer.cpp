@@ -9,6 +9,7 @@
 #include <chrono>
 
 #include "core/sampler.h"
+#include "integrators/camera_kernel.h"
 #include "integrators/path_tracer.h"
 
 namespace illum {
@@ -96,6 +97,7 @@ struct Renderer::Impl {
              RenderProgress* progress) {
     PathBatch& b = state.batch;
     b.count = count;
+    startCameraPaths(scene, b, count, trace.aovs);
     tracePaths(scene, b, trace, state.texture.get());
     for (int k = 0; k < count; ++k) {
       const uint32_t i = uint32_t(k);
@@ -138,12 +140,13 @@ struct Renderer::Impl {
         const uint32_t seed = pixelSeed(x, y, settings.seed);
         for (uint32_t s = film.count(pixel); s < uint32_t(end); ++s) {
           const uint32_t index = settings.sampleBegin + s;
-          if (settings.independentSamples)
-            startCameraPath(scene, state.batch, uint32_t(n), uint32_t(x), uint32_t(y),
-                            hashValues(seed, index, 0x1d5eedu), 0, trace.aovs);
-          else
-            startCameraPath(scene, state.batch, uint32_t(n), uint32_t(x), uint32_t(y), seed, index,
-                            trace.aovs);
+          // The pixel and sample; flush() starts the paths (camera_kernel.h).
+          PathBatch& b = state.batch;
+          b.px[size_t(n)] = uint32_t(x);
+          b.py[size_t(n)] = uint32_t(y);
+          b.seed[size_t(n)] =
+              settings.independentSamples ? hashValues(seed, index, 0x1d5eedu) : seed;
+          b.sample[size_t(n)] = settings.independentSamples ? 0 : index;
           state.pixelOf[size_t(n)] = uint32_t(pixel);
           state.sampleOf[size_t(n)] = index;
           if (++n == capacity) {

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cstring>
 
+#include "core/hash.h"
+#include "integrators/camera_kernel.h"
+#include "integrators/path_tracer.h"
 #include "test_scene.h"
 
 namespace illum {
@@ -128,6 +131,63 @@ TEST(Determinism, PassEndsCoverTheSamplesInOrder) {
   EXPECT_EQ(ends.back(), 200);
   // Long renders (more passes than doublings fit in an int) end too.
   EXPECT_EQ(passEnds(1 << 20, 0).back(), 1 << 20);
+}
+
+// The render starts its camera paths eight lanes at a time (startCameraPaths); every field must
+// be what startCameraPath sets path by path, for perspective and orthographic cameras and a
+// count that leaves a partial group of lanes.
+TEST(Determinism, BatchedCameraPathsEqualOneByOne) {
+  for (bool ortho : {false, true}) {
+    RenderScene scene;
+    Camera& c = scene.camera;
+    c.orthographic = ortho;
+    c.width = 37;
+    c.height = 23;
+    c.aspect = 37.0f / 23.0f;
+    c.origin = Vec3f(0.3f, -1.2f, 5.5f);
+    c.forward = normalize(Vec3f(-0.1f, 0.2f, -1.0f));
+    c.right = normalize(cross(c.forward, Vec3f(0, 1, 0)));
+    c.up = cross(c.right, c.forward);
+    c.tanHalfFovY = 0.41f;
+    c.halfHeight = 2.5f;
+    scene.cameraFootprint = ortho ? 0.1f : 0.0f;
+    scene.cameraSpread = ortho ? 0.0f : 0.02f;
+    const int n = 21;
+    PathBatch one(n), batched(n);
+    for (int i = 0; i < n; ++i) {
+      const uint32_t x = hashValues(uint32_t(i), 1u) % 37, y = hashValues(uint32_t(i), 2u) % 23;
+      const uint32_t seed = pixelSeed(int(x), int(y), 7u),
+                     sample = hashValues(uint32_t(i), 3u) % 300;
+      startCameraPath(scene, one, uint32_t(i), x, y, seed, sample, PathBatch::kAovShading);
+      batched.px[size_t(i)] = x;
+      batched.py[size_t(i)] = y;
+      batched.seed[size_t(i)] = seed;
+      batched.sample[size_t(i)] = sample;
+    }
+    startCameraPaths(scene, batched, n, PathBatch::kAovShading);
+    for (uint32_t i = 0; i < uint32_t(n); ++i) {
+      EXPECT_EQ(one.origin(i), batched.origin(i)) << ortho << " " << i;
+      EXPECT_EQ(one.direction(i), batched.direction(i)) << ortho << " " << i;
+      EXPECT_EQ(one.tMax[i], batched.tMax[i]);
+      EXPECT_EQ(one.beta(i), batched.beta(i));
+      EXPECT_EQ(one.radiance(i), batched.radiance(i));
+      EXPECT_EQ(one.segment[i], batched.segment[i]);
+      EXPECT_EQ(one.passes[i], batched.passes[i]);
+      EXPECT_EQ(one.prevDelta[i], batched.prevDelta[i]);
+      EXPECT_EQ(one.prevPdfEnv[i], batched.prevPdfEnv[i]);
+      EXPECT_EQ(one.prevPdfTraced[i], batched.prevPdfTraced[i]);
+      EXPECT_EQ(one.prevP(i), batched.prevP(i));
+      EXPECT_EQ(one.coneWidth[i], batched.coneWidth[i]);
+      EXPECT_EQ(one.coneSpread[i], batched.coneSpread[i]);
+      EXPECT_EQ(one.reflectionMap[i], batched.reflectionMap[i]);
+      EXPECT_EQ(one.alpha[i], batched.alpha[i]);
+      EXPECT_EQ(one.matte[i], batched.matte[i]);
+      EXPECT_EQ(one.matteUnshadowed[i], batched.matteUnshadowed[i]);
+      EXPECT_EQ(one.matteShadowed[i], batched.matteShadowed[i]);
+      EXPECT_EQ(one.aovPending[i], batched.aovPending[i]);
+      EXPECT_EQ(one.aovHas[i], batched.aovHas[i]);
+    }
+  }
 }
 
 }  // namespace
