@@ -59,7 +59,7 @@ Facing facing(const TriangleList& tris, const Bounds3f& bounds) {
       if (t + kAhead < end) tris.prefetch(t + kAhead);
       const Vec3f nrm = tris.normal(t);
       const float area = length(nrm);
-      if (!(area > 0)) continue;
+      if (!(area > 0) || !std::isfinite(area)) continue;  // (toExact needs finite values)
       const ExactSum a = toExact(area, frac);
       f.total += a;
       // Within 45 degrees of the axis: the normal's component over its length beyond 0.7071.
@@ -83,7 +83,7 @@ float facingAsymmetry(const TriangleList& tris, const Bounds3f& bounds, const Ve
   for (size_t t = 0; t < tris.count(); ++t) {
     const Vec3f n = tris.normal(t);
     const float area = length(n);
-    if (!(area > 0)) continue;
+    if (!(area > 0) || !std::isfinite(area)) continue;
     const ExactSum a = toExact(area, frac);
     total += a;
     const double c = dot(n, axis), limit = 0.7071 * double(area);

@@ -54,8 +54,10 @@ std::vector<uint32_t> mortonOrder(const std::vector<Vec3f>& positions) {
   parallelBlocks(n, [&](size_t i) {
     uint32_t code = 0;
     for (int k = 0; k < 3; ++k) {
-      const float q = std::clamp((positions[i][k] - b.lo[k]) * scale, 0.0f, 1023.0f);
-      code |= spreadBits(uint32_t(q)) << k;
+      // (Written so that a NaN, from an infinite coordinate, lands in cell 0: the range check
+      // that rejects such meshes runs after the layout.)
+      const float q = (positions[i][k] - b.lo[k]) * scale;
+      code |= spreadBits(q >= 0 ? uint32_t(std::min(q, 1023.0f)) : 0u) << k;
     }
     items[i] = (uint64_t(code) << 32) | uint64_t(i);
   });

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 #include <tuple>
 
@@ -162,6 +163,28 @@ TEST(MeshLayout, SmallMeshesAndDroppedArraysAreLeftAlone) {
   EXPECT_EQ(uniform.normalIndices, std::vector<int32_t>(3 * before.triangleCount(), -1));
   EXPECT_EQ(uniform.materialIds, std::vector<uint32_t>(before.triangleCount(), 5u));
   EXPECT_NE(uniform.faceIds, before.faceIds);  // the triangles did move
+}
+
+// Positions out of range (the render rejects them after the layout, app/scene_setup.cpp) are
+// put somewhere, never read as an undefined conversion: the triangles are all still there.
+TEST(MeshLayout, InfiniteAndNanPositionsStillGiveAPermutation) {
+  const TriangleMesh before = scrambledGrid(40);
+  TriangleMesh m = before;
+  m.positions[3].x = INFINITY;
+  m.positions[7].y = NAN;
+  const TriangleMesh odd = m;
+  ASSERT_TRUE(orderForLocality(m, 100));
+  std::vector<uint32_t> faces = m.faceIds, oddFaces = odd.faceIds;
+  std::sort(faces.begin(), faces.end());
+  std::sort(oddFaces.begin(), oddFaces.end());
+  EXPECT_EQ(faces, oddFaces);
+  EXPECT_EQ(std::count_if(m.positions.begin(), m.positions.end(),
+                          [](const Vec3f& p) { return std::isinf(p.x); }),
+            1);
+  EXPECT_EQ(std::count_if(m.positions.begin(), m.positions.end(),
+                          [](const Vec3f& p) { return std::isnan(p.y); }),
+            1);
+  EXPECT_EQ(m.positions.size(), odd.positions.size());
 }
 
 }  // namespace
