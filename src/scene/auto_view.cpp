@@ -38,12 +38,19 @@ struct Facing {
   }
 };
 
-// Fraction bits for areas of a model of this size: a triangle's area is below diagonal^2, and
-// 2^32 of them at 2^-frac must stay below 2^126.
+// A length in double: in float the squares overflow for components beyond 1.8e19 (a model in
+// large units).
+double doubleLength(const Vec3f& v) {
+  return std::sqrt(double(v.x) * v.x + double(v.y) * v.y + double(v.z) * v.z);
+}
+
+// Fraction bits for the areas of a model of this size. A triangle's area is at most
+// diagonal^2 < 2^(2e), so each is below 2^90 at 2^-frac, and 2^32 of them below 2^122: within
+// toExact's 2^126.
 int areaFrac(const Bounds3f& bounds) {
-  const float d = bounds.empty() ? 1.0f : length(bounds.diagonal());
+  const double d = bounds.empty() ? 1.0 : doubleLength(bounds.diagonal());
   const int e = d > 0 && std::isfinite(d) ? std::ilogb(d) + 1 : 0;
-  return std::clamp(90 - 2 * e, -100, 200);
+  return 90 - 2 * e;
 }
 
 Facing facing(const TriangleList& tris, const Bounds3f& bounds) {
@@ -58,12 +65,12 @@ Facing facing(const TriangleList& tris, const Bounds3f& bounds) {
       // The corners of a scan's triangles are scattered through the positions: fetch ahead.
       if (t + kAhead < end) tris.prefetch(t + kAhead);
       const Vec3f nrm = tris.normal(t);
-      const float area = length(nrm);
+      const double area = doubleLength(nrm);
       if (!(area > 0) || !std::isfinite(area)) continue;  // (toExact needs finite values)
       const ExactSum a = toExact(area, frac);
       f.total += a;
       // Within 45 degrees of the axis: the normal's component over its length beyond 0.7071.
-      const double limit = 0.7071 * double(area);
+      const double limit = 0.7071 * area;
       for (int k = 0; k < 3; ++k) {
         if (double(nrm[k]) > limit) f.towards[k] += a;
         if (double(nrm[k]) < -limit) f.away[k] += a;
@@ -82,11 +89,11 @@ float facingAsymmetry(const TriangleList& tris, const Bounds3f& bounds, const Ve
   ExactSum up = 0, down = 0, total = 0;
   for (size_t t = 0; t < tris.count(); ++t) {
     const Vec3f n = tris.normal(t);
-    const float area = length(n);
+    const double area = doubleLength(n);
     if (!(area > 0) || !std::isfinite(area)) continue;
     const ExactSum a = toExact(area, frac);
     total += a;
-    const double c = dot(n, axis), limit = 0.7071 * double(area);
+    const double c = dot(n, axis), limit = 0.7071 * area;
     if (c > limit) up += a;
     if (c < -limit) down += a;
   }

@@ -2,7 +2,10 @@
 // themselves are replayed by tests/unit/fuzz_replay.
 #include <gtest/gtest.h>
 
+#include "scene/auto_view.h"
+#include "scene/mesh_builder.h"
 #include "scene/mtl_parser.h"
+#include "scene/obj_parser.h"
 #include "scene/scene_description.h"
 #include "scene_test_util.h"
 
@@ -46,6 +49,20 @@ TEST(FuzzFindings, AHugeArrayIndexInSetIsPastTheEnd) {
   for (const std::string index : {"-1", "+1", "1x"})
     EXPECT_THROW(loadSceneDescription(scene, {"light." + index + ".type=\"spot\""}), OverrideError)
         << index;
+}
+
+// A triangle with corners at 1e11: the float length of its normal overflowed to infinity,
+// which the auto view's exact area sum cannot take (UBSan, fuzz_scene_folder). Lengths are
+// taken in double, so such a model still has a direction.
+TEST(FuzzFindings, HugeTrianglesStillWeighTheAutoView) {
+  Diagnostics d;
+  const ObjData o = parseObjText("v -1e11 -1e11 5e11\nv 1e11 -1e11 5e11\nv 0 1e11 5e11\nf 1 2 3\n",
+                                 "t.obj", d, 1);
+  Bounds3f b;
+  const TriangleMesh m = buildTriangleMesh(o, {}, &b);
+  const AutoView v = chooseAutoView(m, b, CameraDesc());
+  EXPECT_EQ(v.up, Vec3f(0, 0, 1));
+  EXPECT_NE(v.upReason.find("faces +z"), std::string::npos) << v.upReason;
 }
 
 }  // namespace
