@@ -130,6 +130,8 @@ class ChunkParser {
     reserveHuge(c_.normals, scale(nvn));
     if (c_.countFaces) {  // faces are counted: only the bitmap of used positions grows
       c_.countedUsed.reserve(scale(nv) / 64 + 1);
+      // (and the counted triangles' corners, when they are kept: 3 per face, most often)
+      if (c_.recordTriangles) reserveHuge(c_.countedCorners, 3 * scale(nf));
       return;
     }
     reserveHuge(c_.faces, scale(nf));
