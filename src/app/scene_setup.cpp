@@ -153,11 +153,12 @@ void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) 
   const ObjData::CountedFaces& counted = scene.model.obj.counted;
   if (d.camera.from && !plan.studio)
     scene.autoView = AutoView();
-  else if (scene.model.mesh.triangleCount() == 0 && !counted.triangleCorners.empty())
-    scene.autoView =
-        chooseAutoView(TriangleList{&scene.model.obj.positions, &counted.triangleCorners},
-                       scene.model.bounds, d.camera);
-  else
+  else if (scene.model.mesh.triangleCount() == 0 && !counted.triangleCornerParts.empty()) {
+    std::vector<TriangleList> parts;
+    for (const std::vector<uint32_t>& p : counted.triangleCornerParts)
+      parts.push_back(TriangleList{&scene.model.obj.positions, &p});
+    scene.autoView = chooseAutoView(parts, scene.model.bounds, d.camera);
+  } else
     scene.autoView = chooseAutoView(scene.model.mesh, scene.model.bounds, d.camera);
   if (addGround && plan.studio && !scene.studio) addStudioGround(scene);
   loadTextures(scene, diagnostics);

@@ -53,15 +53,18 @@ int areaFrac(const Bounds3f& bounds) {
   return 90 - 2 * e;
 }
 
-Facing facing(const TriangleList& tris, const Bounds3f& bounds) {
+Facing facing(const std::vector<TriangleList>& lists, const Bounds3f& bounds) {
   constexpr size_t kBlock = 1 << 16, kAhead = 16;
-  const size_t n = tris.count(), blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::pair<const TriangleList*, size_t>> blocks;  // (list, first triangle)
+  for (const TriangleList& l : lists)
+    for (size_t t = 0; t < l.count(); t += kBlock) blocks.emplace_back(&l, t);
   const int frac = areaFrac(bounds);
-  std::vector<Facing> parts(blocks);
-  tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+  std::vector<Facing> parts(blocks.size());
+  tbb::parallel_for(size_t(0), blocks.size(), [&](size_t b) {
     Facing& f = parts[b];
-    const size_t end = std::min(n, (b + 1) * kBlock);
-    for (size_t t = b * kBlock; t < end; ++t) {
+    const TriangleList& tris = *blocks[b].first;
+    const size_t end = std::min(tris.count(), blocks[b].second + kBlock);
+    for (size_t t = blocks[b].second; t < end; ++t) {
       // The corners of a scan's triangles are scattered through the positions: fetch ahead.
       if (t + kAhead < end) tris.prefetch(t + kAhead);
       const Vec3f nrm = tris.normal(t);
@@ -84,19 +87,21 @@ Facing facing(const TriangleList& tris, const Bounds3f& bounds) {
 }
 
 // The same for any direction (a custom up's front is not an axis).
-float facingAsymmetry(const TriangleList& tris, const Bounds3f& bounds, const Vec3f& axis) {
+float facingAsymmetry(const std::vector<TriangleList>& lists, const Bounds3f& bounds,
+                      const Vec3f& axis) {
   const int frac = areaFrac(bounds);
   ExactSum up = 0, down = 0, total = 0;
-  for (size_t t = 0; t < tris.count(); ++t) {
-    const Vec3f n = tris.normal(t);
-    const double area = doubleLength(n);
-    if (!(area > 0) || !std::isfinite(area)) continue;
-    const ExactSum a = toExact(area, frac);
-    total += a;
-    const double c = dot(n, axis), limit = 0.7071 * area;
-    if (c > limit) up += a;
-    if (c < -limit) down += a;
-  }
+  for (const TriangleList& tris : lists)
+    for (size_t t = 0; t < tris.count(); ++t) {
+      const Vec3f n = tris.normal(t);
+      const double area = doubleLength(n);
+      if (!(area > 0) || !std::isfinite(area)) continue;
+      const ExactSum a = toExact(area, frac);
+      total += a;
+      const double c = dot(n, axis), limit = 0.7071 * area;
+      if (c > limit) up += a;
+      if (c < -limit) down += a;
+    }
   return total > 0 ? float(fromExact(up - down, frac) / fromExact(total, frac)) : 0.0f;
 }
 
@@ -116,10 +121,11 @@ bool isAutoView(const std::string& name) {
 }
 
 AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const CameraDesc& desc) {
-  return chooseAutoView(TriangleList{&mesh.positions, &mesh.indices}, bounds, desc);
+  return chooseAutoView({TriangleList{&mesh.positions, &mesh.indices}}, bounds, desc);
 }
 
-AutoView chooseAutoView(const TriangleList& tris, const Bounds3f& bounds, const CameraDesc& desc) {
+AutoView chooseAutoView(const std::vector<TriangleList>& tris, const Bounds3f& bounds,
+                        const CameraDesc& desc) {
   AutoView v;
   const Facing faces = facing(tris, bounds);
   const Vec3f ext = bounds.empty() ? Vec3f(1.0f) : bounds.diagonal();

@@ -31,8 +31,9 @@ struct AutoView {
 // further when that would see an axis-aligned flat model nearly edge-on.
 AutoView chooseAutoView(const TriangleMesh& mesh, const Bounds3f& bounds, const CameraDesc& desc);
 
-// Triangles as three position indices each: a mesh's, or a plain OBJ's counted triangles
-// (ObjData::CountedFaces::triangleCorners) when `illum info` builds no mesh.
+// Triangles as three position indices each: a mesh's, or one chunk's share of a plain OBJ's
+// counted triangles (ObjData::CountedFaces::triangleCornerParts) when `illum info` builds no
+// mesh.
 struct TriangleList {
   const std::vector<Vec3f>* positions = nullptr;
   const std::vector<uint32_t>* indices = nullptr;
@@ -49,9 +50,9 @@ struct TriangleList {
     for (int k = 0; k < 3; ++k) __builtin_prefetch(&(*positions)[i[k]]);
   }
 };
-// The same choice from the triangles alone; equal to the mesh's for the same triangles, in
-// whatever order.
-AutoView chooseAutoView(const TriangleList& triangles, const Bounds3f& bounds,
+// The same choice from the triangles of all the lists alone; equal to the mesh's for the same
+// triangles, in whatever order and however split.
+AutoView chooseAutoView(const std::vector<TriangleList>& triangles, const Bounds3f& bounds,
                         const CameraDesc& desc);
 
 }  // namespace illum

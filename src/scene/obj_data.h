@@ -111,8 +111,9 @@ struct ObjData {
     std::vector<uint64_t> trianglesWithoutTexcoords;  // same index: faces without vt
     std::vector<uint64_t> positionsUsed;  // bit i (word i / 64): position i is a corner of one
     // ObjParseOptions::recordCountedTriangles: when onlyPlainTriangles, the counted faces'
-    // position indices, three per triangle as a mesh would hold them (empty otherwise).
-    std::vector<uint32_t> triangleCorners;
+    // position indices, three per triangle as a mesh would hold them, one part per parse chunk
+    // in file order (empty otherwise).
+    std::vector<std::vector<uint32_t>> triangleCornerParts;
     bool onlyPlainTriangles = true;
   };
   CountedFaces counted;

@@ -468,17 +468,11 @@ void mergePoints(ObjData& obj, const MergeContext& m) {
 void mergeCounted(ObjData& obj, std::vector<Chunk>& chunks, const std::vector<Remap>& remaps,
                   size_t positions) {
   ObjData::CountedFaces& out = obj.counted;
-  size_t corners = 0;
-  for (const Chunk& c : chunks) {
-    out.onlyPlainTriangles &= c.countedOnlyPlainTriangles;
-    corners += c.countedCorners.size();
-  }
-  if (!out.onlyPlainTriangles) corners = 0;
-  out.triangleCorners.reserve(corners);
+  for (const Chunk& c : chunks) out.onlyPlainTriangles &= c.countedOnlyPlainTriangles;
+  // Each chunk's corners as they are (no copy: they are only summed over, in any order).
   for (Chunk& c : chunks) {
-    if (corners)
-      out.triangleCorners.insert(out.triangleCorners.end(), c.countedCorners.begin(),
-                                 c.countedCorners.end());
+    if (out.onlyPlainTriangles && !c.countedCorners.empty())
+      out.triangleCornerParts.push_back(std::move(c.countedCorners));
     freeList(c.countedCorners);
   }
   for (size_t i = 0; i < chunks.size(); ++i) {

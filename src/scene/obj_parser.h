@@ -17,8 +17,8 @@ struct ObjParseOptions {
   // that need counts and bounds but no mesh (illum info); the memory is most of the parse's.
   bool storeFaces = true;
   // With storeFaces false: also keep the three position indices of each counted triangle
-  // (ObjData::CountedFaces::triangleCorners), while every counted face is a triangle without vn,
-  // so that the auto view can weigh the faces' directions without a mesh (illum info).
+  // (ObjData::CountedFaces::triangleCornerParts), while every counted face is a triangle without
+  // vn, so that the auto view can weigh the faces' directions without a mesh (illum info).
   bool recordCountedTriangles = false;
   // The text is a private read-only file mapping: pages already parsed may be dropped from the
   // process (MADV_DONTNEED; they read back from the file if touched again). Internal to

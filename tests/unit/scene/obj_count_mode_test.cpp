@@ -125,11 +125,14 @@ TEST(ObjCountMode, CountedTriangleCornersAreTheMeshIndices) {
       const TriangleMesh mesh = buildTriangleMesh(parse(text, true, threads).obj, {});
       EXPECT_TRUE(counted.faces.empty());
       EXPECT_TRUE(counted.counted.onlyPlainTriangles);
-      EXPECT_EQ(counted.counted.triangleCorners, mesh.indices) << chunk << " " << threads;
+      std::vector<uint32_t> corners;
+      for (const auto& part : counted.counted.triangleCornerParts)
+        corners.insert(corners.end(), part.begin(), part.end());
+      EXPECT_EQ(corners, mesh.indices) << chunk << " " << threads;
       for (const char* odd : {"f 1 2 3 4\n", "vn 0 0 1\nf 1//1 2//1 3//1\n"}) {
         const ObjData o = parseObjText(text + odd, "t.obj", d, options);
         EXPECT_FALSE(o.counted.onlyPlainTriangles) << odd;
-        EXPECT_TRUE(o.counted.triangleCorners.empty()) << odd;
+        EXPECT_TRUE(o.counted.triangleCornerParts.empty()) << odd;
       }
     }
   }
@@ -168,8 +171,11 @@ TEST(ObjCountMode, TheAutoViewDoesNotDependOnTheTrianglesOrder) {
   options.storeFaces = false;
   options.recordCountedTriangles = true;
   const ObjData counted = parseObjText(shuffled, "t.obj", d, options);
-  const AutoView b = chooseAutoView(
-      TriangleList{&counted.positions, &counted.counted.triangleCorners}, bounds, CameraDesc());
+  std::vector<TriangleList> parts;
+  for (const auto& part : counted.counted.triangleCornerParts)
+    parts.push_back(TriangleList{&counted.positions, &part});
+  ASSERT_FALSE(parts.empty());
+  const AutoView b = chooseAutoView(parts, bounds, CameraDesc());
   EXPECT_EQ(a.up, Vec3f(0, 0, 1));
   EXPECT_EQ(a.up, b.up);
   EXPECT_EQ(a.upReason, b.upReason);
