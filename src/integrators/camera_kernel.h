@@ -1,6 +1,6 @@
 // The start of a batch's camera paths, eight lanes at a time: the pixel jitter (sampler
-// dimensions 0 and 1), the camera ray and the paths' initial state, the same bits as
-// startCameraPath (path_tracer.h) path by path.
+// dimensions 0 and 1, PathSampler), the camera ray (Camera::generate without differentials,
+// the same bits) and the paths' initial state (resetPaths, path_tracer.h).
 #pragma once
 
 #include <cstdint>

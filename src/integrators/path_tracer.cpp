@@ -496,20 +496,6 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
 
 }  // namespace
 
-void startCameraPath(const RenderScene& scene, PathBatch& b, uint32_t i, uint32_t x, uint32_t y,
-                     uint32_t seed, uint32_t sampleIndex, uint8_t aovs) {
-  b.px[i] = x;
-  b.py[i] = y;
-  b.sample[i] = sampleIndex;
-  b.seed[i] = seed;
-  PathSampler sampler(seed, sampleIndex);
-  sampler.startCamera();
-  const Vec2f jitter = sampler.next2();  // box filter over the pixel (dimensions 0, 1)
-  CameraRay ray = scene.camera.generate(float(x) + jitter.x, float(y) + jitter.y, false);
-  b.setRay(i, ray.origin, ray.direction);
-  resetPaths(scene, b, i, 1, aovs);
-}
-
 void resetPaths(const RenderScene& scene, PathBatch& b, uint32_t begin, uint32_t count,
                 uint8_t aovs) {
   const auto fill = [&](auto& v, auto value) { std::fill_n(v.begin() + begin, count, value); };

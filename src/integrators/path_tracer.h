@@ -19,13 +19,9 @@ struct TraceSettings {
   uint8_t aovs = 0;  // PathBatch::kAovShading | kAovSurface: what the paths record
 };
 
-// Starts path i of the batch as sample `sampleIndex` of pixel (x, y) (`seed` = pixelSeed()):
-// the camera ray through the jittered pixel position, unit throughput.
-void startCameraPath(const RenderScene& scene, PathBatch& batch, uint32_t i, uint32_t x, uint32_t y,
-                     uint32_t seed, uint32_t sampleIndex, uint8_t aovs = 0);
 // The state of paths [begin, begin + count) at their start, but for the camera ray and the
 // pixel and sample (unit throughput, no radiance, segment 1, the camera's footprint, ...).
-// startCameraPath and startCameraPaths (camera_kernel.h) use it.
+// startCameraPaths (camera_kernel.h) uses it.
 void resetPaths(const RenderScene& scene, PathBatch& batch, uint32_t begin, uint32_t count,
                 uint8_t aovs);
 

@@ -133,9 +133,9 @@ TEST(Determinism, PassEndsCoverTheSamplesInOrder) {
   EXPECT_EQ(passEnds(1 << 20, 0).back(), 1 << 20);
 }
 
-// The render starts its camera paths eight lanes at a time (startCameraPaths); every field must
-// be what startCameraPath sets path by path, for perspective and orthographic cameras and a
-// count that leaves a partial group of lanes.
+// The render starts its camera paths eight lanes at a time (startCameraPaths): each ray must be
+// the scalar sampler's jitter through Camera::generate, bit for bit, and each path's state the
+// start of a path, for perspective and orthographic cameras and a partial group of lanes.
 TEST(Determinism, BatchedCameraPathsEqualOneByOne) {
   for (bool ortho : {false, true}) {
     RenderScene scene;
@@ -153,39 +153,41 @@ TEST(Determinism, BatchedCameraPathsEqualOneByOne) {
     scene.cameraFootprint = ortho ? 0.1f : 0.0f;
     scene.cameraSpread = ortho ? 0.0f : 0.02f;
     const int n = 21;
-    PathBatch one(n), batched(n);
+    PathBatch b(n);
     for (int i = 0; i < n; ++i) {
-      const uint32_t x = hashValues(uint32_t(i), 1u) % 37, y = hashValues(uint32_t(i), 2u) % 23;
-      const uint32_t seed = pixelSeed(int(x), int(y), 7u),
-                     sample = hashValues(uint32_t(i), 3u) % 300;
-      startCameraPath(scene, one, uint32_t(i), x, y, seed, sample, PathBatch::kAovShading);
-      batched.px[size_t(i)] = x;
-      batched.py[size_t(i)] = y;
-      batched.seed[size_t(i)] = seed;
-      batched.sample[size_t(i)] = sample;
+      b.px[size_t(i)] = hashValues(uint32_t(i), 1u) % 37;
+      b.py[size_t(i)] = hashValues(uint32_t(i), 2u) % 23;
+      b.seed[size_t(i)] = pixelSeed(int(b.px[size_t(i)]), int(b.py[size_t(i)]), 7u);
+      b.sample[size_t(i)] = hashValues(uint32_t(i), 3u) % 300;
+      b.segment[size_t(i)] = 5;  // left from an earlier batch: must be reset
+      b.aovHas[size_t(i)] = 3;
     }
-    startCameraPaths(scene, batched, n, PathBatch::kAovShading);
+    startCameraPaths(scene, b, n, PathBatch::kAovShading);
     for (uint32_t i = 0; i < uint32_t(n); ++i) {
-      EXPECT_EQ(one.origin(i), batched.origin(i)) << ortho << " " << i;
-      EXPECT_EQ(one.direction(i), batched.direction(i)) << ortho << " " << i;
-      EXPECT_EQ(one.tMax[i], batched.tMax[i]);
-      EXPECT_EQ(one.beta(i), batched.beta(i));
-      EXPECT_EQ(one.radiance(i), batched.radiance(i));
-      EXPECT_EQ(one.segment[i], batched.segment[i]);
-      EXPECT_EQ(one.passes[i], batched.passes[i]);
-      EXPECT_EQ(one.prevDelta[i], batched.prevDelta[i]);
-      EXPECT_EQ(one.prevPdfEnv[i], batched.prevPdfEnv[i]);
-      EXPECT_EQ(one.prevPdfTraced[i], batched.prevPdfTraced[i]);
-      EXPECT_EQ(one.prevP(i), batched.prevP(i));
-      EXPECT_EQ(one.coneWidth[i], batched.coneWidth[i]);
-      EXPECT_EQ(one.coneSpread[i], batched.coneSpread[i]);
-      EXPECT_EQ(one.reflectionMap[i], batched.reflectionMap[i]);
-      EXPECT_EQ(one.alpha[i], batched.alpha[i]);
-      EXPECT_EQ(one.matte[i], batched.matte[i]);
-      EXPECT_EQ(one.matteUnshadowed[i], batched.matteUnshadowed[i]);
-      EXPECT_EQ(one.matteShadowed[i], batched.matteShadowed[i]);
-      EXPECT_EQ(one.aovPending[i], batched.aovPending[i]);
-      EXPECT_EQ(one.aovHas[i], batched.aovHas[i]);
+      PathSampler sampler(b.seed[i], b.sample[i]);
+      sampler.startCamera();
+      const Vec2f jitter = sampler.next2();
+      const CameraRay ray = c.generate(float(b.px[i]) + jitter.x, float(b.py[i]) + jitter.y, false);
+      EXPECT_EQ(b.origin(i), ray.origin) << ortho << " " << i;
+      EXPECT_EQ(b.direction(i), ray.direction) << ortho << " " << i;
+      EXPECT_EQ(b.tMax[i], INFINITY);
+      EXPECT_EQ(b.beta(i), Vec3f(1.0f));
+      EXPECT_EQ(b.radiance(i), Vec3f(0.0f));
+      EXPECT_EQ(b.segment[i], 1);
+      EXPECT_EQ(b.passes[i], 0);
+      EXPECT_EQ(b.prevDelta[i], 1);
+      EXPECT_EQ(b.prevPdfEnv[i], 0.0f);
+      EXPECT_EQ(b.prevPdfTraced[i], 0.0f);
+      EXPECT_EQ(b.prevP(i), Vec3f(0.0f));
+      EXPECT_EQ(b.coneWidth[i], scene.cameraFootprint);
+      EXPECT_EQ(b.coneSpread[i], scene.cameraSpread);
+      EXPECT_EQ(b.reflectionMap[i], -1);
+      EXPECT_EQ(b.alpha[i], 0.0f);
+      EXPECT_EQ(b.matte[i], 0);
+      EXPECT_EQ(b.matteUnshadowed[i], 0.0f);
+      EXPECT_EQ(b.matteShadowed[i], 0.0f);
+      EXPECT_EQ(b.aovPending[i], PathBatch::kAovShading);
+      EXPECT_EQ(b.aovHas[i], 0);
     }
   }
 }
