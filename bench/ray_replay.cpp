@@ -17,6 +17,7 @@
 #include <numeric>
 #include <vector>
 
+#include "accel/embree_packet.h"
 #include "accel/ray_recorder.h"
 #include "app/scene_setup.h"
 #include "bench_timing.h"
@@ -27,7 +28,7 @@ using bench::now;
 
 namespace {
 
-constexpr int kPacket = 16;
+using embree::Packet;
 
 struct Replay {
   RTCScene scene;
@@ -68,19 +69,28 @@ struct Replay {
     }
   }
 
+  template <int kPacket>
   void packets(const RecordedRays::Batch& b) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = (b.flags & kBatchCoherent) ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
                                                : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-    alignas(64) RTCRayHit16 rh;
+    alignas(64) typename Packet<kPacket>::RayHit rh;
     alignas(64) int valid[kPacket];
     for (uint64_t start = b.first; start < b.first + b.count; start += kPacket) {
       const int n = int(std::min<uint64_t>(kPacket, b.first + b.count - start));
       for (int k = 0; k < kPacket; ++k) {
         const uint64_t i = start + uint64_t(k);
         valid[k] = k < n && traceable[i] ? -1 : 0;
-        if (!valid[k]) continue;
+        if (!valid[k]) {
+          // Inactive (tnear > tfar): Embree's stream filter, which packets wider than the
+          // CPU's native width go through, ignores `valid` (src/accel/ray_scene.cpp).
+          rh.ray.org_x[k] = rh.ray.org_y[k] = rh.ray.org_z[k] = 0.0f;
+          rh.ray.dir_x[k] = rh.ray.dir_y[k] = 0.0f, rh.ray.dir_z[k] = 1.0f;
+          rh.ray.tnear[k] = 1.0f, rh.ray.tfar[k] = 0.0f, rh.ray.time[k] = 0.0f;
+          rh.ray.mask[k] = 0xffffffffu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
+          continue;
+        }
         rh.ray.org_x[k] = rec.ox[i], rh.ray.org_y[k] = rec.oy[i], rh.ray.org_z[k] = rec.oz[i];
         rh.ray.dir_x[k] = rec.dx[i], rh.ray.dir_y[k] = rec.dy[i], rh.ray.dir_z[k] = rec.dz[i];
         rh.ray.tnear[k] = 0.0f;
@@ -93,11 +103,11 @@ struct Replay {
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
       if (b.flags & kBatchOcclusion) {
-        rtcOccluded16(valid, scene, &context, &rh.ray);
+        Packet<kPacket>::occluded(valid, scene, &context, &rh.ray);
         for (int k = 0; k < n; ++k) blocked[start + uint64_t(k)] = !valid[k] || rh.ray.tfar[k] < 0;
         continue;
       }
-      rtcIntersect16(valid, scene, &context, &rh);
+      Packet<kPacket>::intersect(valid, scene, &context, &rh);
       for (int k = 0; k < n; ++k) {
         RayHit& h = hits[start + uint64_t(k)];
         if (!valid[k])
@@ -219,7 +229,8 @@ int main(int argc, char** argv) {
     };
     const Mode modes[] = {
         {"single", "rtcIntersect1/rtcOccluded1 per ray", &Replay::single},
-        {"packet16", "rtcIntersect16/rtcOccluded16, recorded packets", &Replay::packets},
+        {"packet8", "rtcIntersect8/rtcOccluded8, recorded rays in eights", &Replay::packets<8>},
+        {"packet16", "rtcIntersect16/rtcOccluded16, recorded packets", &Replay::packets<16>},
         {"rayscene", "RayScene batched queries, as the path tracer calls them",
          &Replay::rayScenePackets},
     };

@@ -3,21 +3,95 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
+#include "accel/embree_packet.h"
 #include "accel/ray_recorder.h"
 
 namespace illum {
 
+// What refineHit needs of each geometry: its vertex and index arrays (the caller's when
+// shared, else Embree's copies), or its spheres (x, y, z, radius).
+struct GeometryData {
+  const Vec3f* positions = nullptr;
+  const uint32_t* indices = nullptr;
+  const float* spheres = nullptr;
+};
+
 struct RayScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
+  std::vector<GeometryData> geometries;  // by geometry id
 };
+
+namespace {
+
+// Embree's hit distance and barycentrics differ in their last bits between its kernels (single
+// ray, packets, the SSE / AVX2 / AVX-512 builds it picks for the CPU), and every bit moves the
+// path's next vertex: a render would then be reproducible only on one kind of CPU. So only the
+// primitive is taken from Embree; t, u and v are recomputed here in double precision
+// (Moller-Trumbore for triangles, the quadratic for spheres) and rounded once, the same on
+// every machine. Where the recomputation is degenerate (a ray in the triangle's plane, a
+// grazing sphere), Embree's values stay.
+void refineHit(const GeometryData& g, const Vec3f& of, const Vec3f& df, RayHit& hit) {
+  using D3 = std::array<double, 3>;
+  const D3 o{of.x, of.y, of.z}, d{df.x, df.y, df.z};
+  auto sub = [](const D3& a, const D3& b) { return D3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto dot = [](const D3& a, const D3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto cross = [](const D3& a, const D3& b) {
+    return D3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  if (g.indices) {
+    const uint32_t* tri = g.indices + 3 * size_t(hit.primitive);
+    auto vertex = [&](uint32_t i) {
+      const Vec3f& p = g.positions[i];
+      return D3{p.x, p.y, p.z};
+    };
+    const D3 p0 = vertex(tri[0]), e1 = sub(vertex(tri[1]), p0), e2 = sub(vertex(tri[2]), p0);
+    const D3 pv = cross(d, e2);
+    const double det = dot(e1, pv);
+    if (!(std::fabs(det) > 0)) return;
+    const double inv = 1.0 / det;
+    const D3 tv = sub(o, p0);
+    const D3 qv = cross(tv, e1);
+    double u = dot(tv, pv) * inv, v = dot(d, qv) * inv;
+    const double t = dot(e2, qv) * inv;
+    if (!std::isfinite(t) || !std::isfinite(u) || !std::isfinite(v)) return;
+    // Embree's watertight test may accept a hit a rounding error outside the triangle.
+    u = std::clamp(u, 0.0, 1.0);
+    v = std::clamp(v, 0.0, 1.0);
+    if (u + v > 1) {
+      const double s = u + v;
+      u /= s;
+      v /= s;
+    }
+    hit.t = std::max(0.0f, float(t));
+    hit.u = float(u);
+    hit.v = float(v);
+    return;
+  }
+  if (g.spheres) {
+    const float* sp = g.spheres + 4 * size_t(hit.primitive);
+    const D3 oc = sub(o, D3{sp[0], sp[1], sp[2]});
+    const double a = dot(d, d), b = dot(oc, d), c = dot(oc, oc) - double(sp[3]) * sp[3];
+    const double disc = b * b - a * c;
+    if (!(disc >= 0) || !(a > 0)) return;
+    const double root = std::sqrt(disc);
+    const double near = (-b - root) / a, far = (-b + root) / a;
+    // The root Embree found (the nearer one unless the ray starts inside).
+    const double t = std::fabs(near - hit.t) <= std::fabs(far - hit.t) ? near : far;
+    if (std::isfinite(t)) hit.t = std::max(0.0f, float(t));
+  }
+}
+
+}  // namespace
 
 namespace {
 // Embree reports errors through a C callback; exceptions must not cross it, so the message is
@@ -43,6 +117,15 @@ RayScene::RayScene() : impl_(std::make_unique<Impl>()) {
   if (!impl_->device) throw std::runtime_error("cannot create an Embree device");
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
+  packetWidth_ = nativePacketWidth();
+  // ILLUM_RAY_PACKET=4|8|16 forces a width (the cross-width identity tests).
+  if (const char* w = std::getenv("ILLUM_RAY_PACKET")) setPacketWidth(std::atoi(w));
+}
+
+int RayScene::nativePacketWidth() const {
+  if (rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED)) return 16;
+  if (rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED)) return 8;
+  return 4;
 }
 
 RayScene::~RayScene() {
@@ -56,6 +139,7 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
   if (!geom) throwIfEmbreeFailed();
   const size_t triangles = indices.size() / 3;
   static_assert(sizeof(Vec3f) == 3 * sizeof(float));
+  GeometryData data;
   if (positions.capacity() > positions.size()) {
     // Shared: Embree's 16-byte vertex loads stay inside the allocation (the spare element), so
     // a large mesh is not held twice.
@@ -63,6 +147,8 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
                                0, sizeof(Vec3f), positions.size());
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices.data(), 0,
                                3 * sizeof(uint32_t), triangles);
+    data.positions = positions.data();
+    data.indices = indices.data();
   } else {
     // Embree-owned buffers are padded as its SIMD loads require.
     void* vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
@@ -71,12 +157,20 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
     void* ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                        3 * sizeof(uint32_t), triangles);
     if (ib) std::memcpy(ib, indices.data(), triangles * 3 * sizeof(uint32_t));
+    data.positions = static_cast<const Vec3f*>(vb);
+    data.indices = static_cast<const uint32_t*>(ib);
   }
   rtcCommitGeometry(geom);
   uint32_t id = rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
   throwIfEmbreeFailed();
+  keepGeometry(id, data);
   return id;
+}
+
+void RayScene::keepGeometry(uint32_t id, const GeometryData& data) {
+  if (impl_->geometries.size() <= id) impl_->geometries.resize(size_t(id) + 1);
+  impl_->geometries[id] = data;
 }
 
 uint32_t RayScene::addSpheres(const std::vector<Vec3f>& centers, const std::vector<float>& radii) {
@@ -93,6 +187,9 @@ uint32_t RayScene::addSpheres(const std::vector<Vec3f>& centers, const std::vect
   uint32_t id = rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
   throwIfEmbreeFailed();
+  GeometryData data;
+  data.spheres = vb;
+  keepGeometry(id, data);
   return id;
 }
 
@@ -158,6 +255,7 @@ bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit
   hit.primitive = rh.hit.primID;
   hit.u = rh.hit.u;
   hit.v = rh.hit.v;
+  refineHit(impl_->geometries[hit.geometry], o, d, hit);
   return true;
 }
 
@@ -183,29 +281,39 @@ bool RayScene::occluded(const Vec3f& o, const Vec3f& d, float tMax) const {
 }
 
 namespace {
-constexpr int kPacket = 16;
 
-// Fills lanes [0, n) of a packet from rays ids[0, n); lanes whose ray Embree would reject are
-// left invalid (valid[lane] = 0). Returns whether any lane is valid.
-template <typename Packet>
-bool fillPacket(Packet& r, int* valid, const RayArrays& rays, const uint32_t* ids, int n) {
+using embree::Packet;
+
+// Fills the lanes of a packet from rays ids[0, n). Every lane gets a well-formed ray: lanes past
+// n, and lanes whose ray Embree would reject, get an inactive one (tnear > tfar, valid[lane] =
+// 0). Embree does not always honour `valid`: a packet wider than the CPU's native width (16 on
+// a CPU without AVX-512) goes through its stream filter, which ignores the mask and traces
+// every lane whose tnear <= tfar, and asserts that such lanes are finite. Returns whether any
+// lane is valid.
+template <int W, typename RayK>
+bool fillPacket(RayK& r, int* valid, const RayArrays& rays, const uint32_t* ids, int n) {
   bool any = false;
-  for (int k = 0; k < kPacket; ++k) {
+  for (int k = 0; k < W; ++k) {
+    Vec3f o(0.0f), d(0.0f, 0.0f, 1.0f);
+    float tNear = 1, tFar = 0;  // inactive
     valid[k] = 0;
-    if (k >= n) continue;
-    const uint32_t i = ids[k];
-    const Vec3f o(rays.ox[i], rays.oy[i], rays.oz[i]), d(rays.dx[i], rays.dy[i], rays.dz[i]);
-    if (!rayIsTraceable(o, d, rays.tMax[i])) continue;
-    valid[k] = -1;
-    any = true;
+    if (k < n) {
+      const uint32_t i = ids[k];
+      const Vec3f ro(rays.ox[i], rays.oy[i], rays.oz[i]), rd(rays.dx[i], rays.dy[i], rays.dz[i]);
+      if (rayIsTraceable(ro, rd, rays.tMax[i])) {
+        valid[k] = -1;
+        any = true;
+        o = ro, d = rd, tNear = 0, tFar = rays.tMax[i];
+      }
+    }
     r.org_x[k] = o.x;
     r.org_y[k] = o.y;
     r.org_z[k] = o.z;
     r.dir_x[k] = d.x;
     r.dir_y[k] = d.y;
     r.dir_z[k] = d.z;
-    r.tnear[k] = 0.0f;
-    r.tfar[k] = rays.tMax[i];
+    r.tnear[k] = tNear;
+    r.tfar[k] = tFar;
     r.time[k] = 0.0f;
     r.mask[k] = 0xffffffffu;
     r.id[k] = 0;
@@ -213,26 +321,26 @@ bool fillPacket(Packet& r, int* valid, const RayArrays& rays, const uint32_t* id
   }
   return any;
 }
-}  // namespace
 
-void RayScene::intersect(const RayArrays& rays, const uint32_t* ids, int count, RayHit* hits,
-                         bool coherent) const {
+template <int W>
+void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometries,
+                      const RayArrays& rays, const uint32_t* ids, int count, RayHit* hits,
+                      bool coherent) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags =
       coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  alignas(64) RTCRayHit16 rh;
-  alignas(64) int valid[kPacket];
-  for (int start = 0; start < count; start += kPacket) {
-    const int n = std::min(kPacket, count - start);
+  alignas(64) typename Packet<W>::RayHit rh;
+  alignas(64) int valid[W];
+  for (int start = 0; start < count; start += W) {
+    const int n = std::min(W, count - start);
     const uint32_t* chunk = ids + start;
-    const bool any = fillPacket(rh.ray, valid, rays, chunk, n);
-    if (any) {
-      for (int k = 0; k < kPacket; ++k) {
+    if (fillPacket<W>(rh.ray, valid, rays, chunk, n)) {
+      for (int k = 0; k < W; ++k) {
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
-      rtcIntersect16(valid, impl_->scene, &context, &rh);
+      Packet<W>::intersect(valid, scene, &context, &rh);
     }
     for (int k = 0; k < n; ++k) {
       RayHit& hit = hits[chunk[k]];
@@ -247,26 +355,77 @@ void RayScene::intersect(const RayArrays& rays, const uint32_t* ids, int count, 
         hit.primitive = rh.hit.primID[k];
         hit.u = rh.hit.u[k];
         hit.v = rh.hit.v[k];
+        refineHit(geometries[hit.geometry],
+                  Vec3f(rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]),
+                  Vec3f(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), hit);
       }
     }
+  }
+}
+
+template <int W>
+void occludedPackets(RTCScene scene, const RayArrays& rays, const uint32_t* ids, int count,
+                     uint8_t* blocked) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  alignas(64) typename Packet<W>::Ray r;
+  alignas(64) int valid[W];
+  for (int start = 0; start < count; start += W) {
+    const int n = std::min(W, count - start);
+    const uint32_t* chunk = ids + start;
+    if (fillPacket<W>(r, valid, rays, chunk, n)) Packet<W>::occluded(valid, scene, &context, &r);
+    // Embree sets tfar = -inf on a hit; an untraceable ray carries no light, so it counts as
+    // blocked.
+    for (int k = 0; k < n; ++k) blocked[chunk[k]] = !valid[k] || r.tfar[k] < 0.0f;
+  }
+}
+
+}  // namespace
+
+void RayScene::setPacketWidth(int width) {
+  if (width != 1 && width != 4 && width != 8 && width != 16)
+    throw std::invalid_argument("packet width must be 1, 4, 8 or 16");
+  packetWidth_ = width;
+}
+
+void RayScene::intersect(const RayArrays& rays, const uint32_t* ids, int count, RayHit* hits,
+                         bool coherent) const {
+  const std::vector<GeometryData>& g = impl_->geometries;
+  if (packetWidth_ == 1) {
+    for (int k = 0; k < count; ++k) {
+      const uint32_t i = ids[k];
+      const Vec3f o(rays.ox[i], rays.oy[i], rays.oz[i]), d(rays.dx[i], rays.dy[i], rays.dz[i]);
+      RayHit& hit = hits[i];
+      if (!rayIsTraceable(o, d, rays.tMax[i]))
+        hit.status = RayHit::Status::Untraceable;
+      else if (!intersect(o, d, rays.tMax[i], hit))
+        hit.status = RayHit::Status::Miss;
+    }
+  } else if (packetWidth_ == 4) {
+    intersectPackets<4>(impl_->scene, g, rays, ids, count, hits, coherent);
+  } else if (packetWidth_ == 8) {
+    intersectPackets<8>(impl_->scene, g, rays, ids, count, hits, coherent);
+  } else {
+    intersectPackets<16>(impl_->scene, g, rays, ids, count, hits, coherent);
   }
   if (RayRecorder* r = RayRecorder::active()) r->recordIntersect(rays, ids, count, hits, coherent);
 }
 
 void RayScene::occluded(const RayArrays& rays, const uint32_t* ids, int count,
                         uint8_t* blocked) const {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  alignas(64) RTCRay16 r;
-  alignas(64) int valid[kPacket];
-  for (int start = 0; start < count; start += kPacket) {
-    const int n = std::min(kPacket, count - start);
-    const uint32_t* chunk = ids + start;
-    if (fillPacket(r, valid, rays, chunk, n)) rtcOccluded16(valid, impl_->scene, &context, &r);
-    // Embree sets tfar = -inf on a hit; an untraceable ray carries no light, so it counts as
-    // blocked.
-    for (int k = 0; k < n; ++k) blocked[chunk[k]] = !valid[k] || r.tfar[k] < 0.0f;
+  if (packetWidth_ == 1) {
+    for (int k = 0; k < count; ++k) {
+      const uint32_t i = ids[k];
+      const Vec3f o(rays.ox[i], rays.oy[i], rays.oz[i]), d(rays.dx[i], rays.dy[i], rays.dz[i]);
+      blocked[i] = !rayIsTraceable(o, d, rays.tMax[i]) || occluded(o, d, rays.tMax[i]);
+    }
+  } else if (packetWidth_ == 4) {
+    occludedPackets<4>(impl_->scene, rays, ids, count, blocked);
+  } else if (packetWidth_ == 8) {
+    occludedPackets<8>(impl_->scene, rays, ids, count, blocked);
+  } else {
+    occludedPackets<16>(impl_->scene, rays, ids, count, blocked);
   }
   if (RayRecorder* rec = RayRecorder::active()) rec->recordOccluded(rays, ids, count, blocked);
 }

@@ -32,6 +32,8 @@ struct RayArrays {
   float* tMax;
 };
 
+struct GeometryData;  // ray_scene.cpp
+
 class RayScene {
  public:
   RayScene();
@@ -59,7 +61,7 @@ class RayScene {
   bool intersect(const Vec3f& origin, const Vec3f& direction, float tMax, RayHit& hit) const;
   bool occluded(const Vec3f& origin, const Vec3f& direction, float tMax) const;
 
-  // Batched queries in packets of 16 (Embree's hybrid packet traversal): for each id in
+  // Batched queries in packets (Embree's hybrid packet traversal): for each id in
   // ids[0, count) the nearest hit of ray `id` goes to hits[id] (status Untraceable when the ray
   // fails rayIsTraceable), or whether anything blocks it to blocked[id] (an untraceable
   // shadow ray counts as blocked). `coherent`: the rays
@@ -68,9 +70,20 @@ class RayScene {
                  bool coherent) const;
   void occluded(const RayArrays& rays, const uint32_t* ids, int count, uint8_t* blocked) const;
 
+  // The packet width of the batched queries: by default the widest this CPU's Embree traces
+  // natively (16 with AVX-512, 8 with AVX2, else 4); wider packets are split by Embree, and 1
+  // queries one ray at a time. Hits are the same for every width and CPU: only the primitive
+  // comes from Embree, t and the barycentrics are recomputed (ray_scene.cpp, refineHit).
+  // ILLUM_RAY_PACKET=1|4|8|16 in the environment sets the default (the identity tests).
+  int nativePacketWidth() const;
+  int packetWidth() const { return packetWidth_; }
+  void setPacketWidth(int width);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  int packetWidth_ = 16;
+  void keepGeometry(uint32_t id, const GeometryData& data);
 };
 
 // Offsets a ray origin off a surface along the geometric normal (pointing to the side the ray

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/hash.h"
@@ -77,6 +78,32 @@ TEST(Determinism, ThreadCountAndBatchSizeNeverChangeTheImage) {
       EXPECT_EQ(0, std::memcmp(reference.image.pixels.data(), other.image.pixels.data(),
                                reference.image.pixels.size() * sizeof(float)))
           << name << ": " << threads << " threads, batches of " << batch << " paths";
+    }
+  }
+}
+
+// Nor the packet width of the ray queries (one ray at a time, 4, 8, 16: Embree's single-ray,
+// packet and stream kernels, whose hit distances and barycentrics differ in their last bits
+// between kernels and CPUs), since the hit's t and barycentrics are recomputed
+// (accel/ray_scene.cpp). Scenes with triangles, analytic sphere lights, glass and textures.
+TEST(Determinism, RayPacketWidthNeverChangesTheImage) {
+  for (const char* name : {"cornell-spheres", "illum-models", "texture-gallery"}) {
+    const std::string scene =
+        std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml";
+    auto with = [&](const char* width) {
+      setenv("ILLUM_RAY_PACKET", width, 1);
+      auto r = testing::renderScene(
+          scene, {"render.width=40", "render.height=36", "render.spp=6", "render.threads=2"});
+      unsetenv("ILLUM_RAY_PACKET");
+      return r;
+    };
+    const auto reference = with("1");
+    for (const char* width : {"4", "8", "16"}) {
+      const auto other = with(width);
+      ASSERT_EQ(reference.image.pixels.size(), other.image.pixels.size());
+      EXPECT_EQ(0, std::memcmp(reference.image.pixels.data(), other.image.pixels.data(),
+                               reference.image.pixels.size() * sizeof(float)))
+          << name << ": packets of " << width;
     }
   }
 }
