@@ -142,7 +142,7 @@ target_compile_definitions(illum_imaging_client PRIVATE
   ILLUM_DISPLAY_RELATIVE_PATH="${ILLUM_IMAGING_RELATIVE_DIR}/libillum_display.so"
   ILLUM_DISPLAY_BUILD_PATH="$<TARGET_FILE:illum_display>")
 
-illum_module(illum_accel accel/ray_recorder.cpp accel/ray_scene.cpp)
+illum_module(illum_accel accel/hit_refinement.cpp accel/ray_recorder.cpp accel/ray_scene.cpp)
 target_link_libraries(illum_accel PUBLIC illum_core embree)
 
 # lights: film for its image type (film/image.h), the imaging client to read environment maps.

@@ -3,7 +3,6 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +12,7 @@
 #include <string>
 
 #include "accel/embree_packet.h"
+#include "accel/hit_refinement.h"
 #include "accel/ray_recorder.h"
 
 namespace illum {
@@ -33,61 +33,18 @@ struct RayScene::Impl {
 
 namespace {
 
-// Embree's hit distance and barycentrics differ in their last bits between its kernels (single
-// ray, packets, the SSE / AVX2 / AVX-512 builds it picks for the CPU), and every bit moves the
-// path's next vertex: a render would then be reproducible only on one kind of CPU. So only the
-// primitive is taken from Embree; t, u and v are recomputed here in double precision
-// (Moller-Trumbore for triangles, the quadratic for spheres) and rounded once, the same on
-// every machine. Where the recomputation is degenerate (a ray in the triangle's plane, a
-// grazing sphere), Embree's values stay.
-void refineHit(const GeometryData& g, const Vec3f& of, const Vec3f& df, RayHit& hit) {
-  using D3 = std::array<double, 3>;
-  const D3 o{of.x, of.y, of.z}, d{df.x, df.y, df.z};
-  auto sub = [](const D3& a, const D3& b) { return D3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
-  auto dot = [](const D3& a, const D3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
-  auto cross = [](const D3& a, const D3& b) {
-    return D3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-  };
+// Only the primitive is taken from Embree: t, u and v are recomputed (accel/hit_refinement.h),
+// so that hits are the same on every CPU and for every packet width.
+void refineHit(const GeometryData& g, const Vec3f& o, const Vec3f& d, RayHit& hit) {
   if (g.indices) {
     const uint32_t* tri = g.indices + 3 * size_t(hit.primitive);
-    auto vertex = [&](uint32_t i) {
-      const Vec3f& p = g.positions[i];
-      return D3{p.x, p.y, p.z};
-    };
-    const D3 p0 = vertex(tri[0]), e1 = sub(vertex(tri[1]), p0), e2 = sub(vertex(tri[2]), p0);
-    const D3 pv = cross(d, e2);
-    const double det = dot(e1, pv);
-    if (!(std::fabs(det) > 0)) return;
-    const double inv = 1.0 / det;
-    const D3 tv = sub(o, p0);
-    const D3 qv = cross(tv, e1);
-    double u = dot(tv, pv) * inv, v = dot(d, qv) * inv;
-    const double t = dot(e2, qv) * inv;
-    if (!std::isfinite(t) || !std::isfinite(u) || !std::isfinite(v)) return;
-    // Embree's watertight test may accept a hit a rounding error outside the triangle.
-    u = std::clamp(u, 0.0, 1.0);
-    v = std::clamp(v, 0.0, 1.0);
-    if (u + v > 1) {
-      const double s = u + v;
-      u /= s;
-      v /= s;
-    }
-    hit.t = std::max(0.0f, float(t));
-    hit.u = float(u);
-    hit.v = float(v);
-    return;
-  }
-  if (g.spheres) {
-    const float* sp = g.spheres + 4 * size_t(hit.primitive);
-    const D3 oc = sub(o, D3{sp[0], sp[1], sp[2]});
-    const double a = dot(d, d), b = dot(oc, d), c = dot(oc, oc) - double(sp[3]) * sp[3];
-    const double disc = b * b - a * c;
-    if (!(disc >= 0) || !(a > 0)) return;
-    const double root = std::sqrt(disc);
-    const double near = (-b - root) / a, far = (-b + root) / a;
-    // The root Embree found (the nearer one unless the ray starts inside).
-    const double t = std::fabs(near - hit.t) <= std::fabs(far - hit.t) ? near : far;
-    if (std::isfinite(t)) hit.t = std::max(0.0f, float(t));
+    TriangleHits h;
+    h.setRay(0, o, d);
+    h.setCorners(0, g.positions[tri[0]], g.positions[tri[1]], g.positions[tri[2]]);
+    refineTriangleHits(h, 1);
+    if (h.ok[0]) hit.t = h.t[0], hit.u = h.u[0], hit.v = h.v[0];
+  } else if (g.spheres) {
+    refineSphereHit(o, d, g.spheres + 4 * size_t(hit.primitive), hit.t);
   }
 }
 
@@ -342,6 +299,11 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
       }
       Packet<W>::intersect(valid, scene, &context, &rh);
     }
+    // The triangle hits' t, u and v, recomputed together.
+    static_assert(W <= kRefineLanes);
+    TriangleHits tri;
+    RayHit* refined[W];
+    int m = 0;
     for (int k = 0; k < n; ++k) {
       RayHit& hit = hits[chunk[k]];
       if (!valid[k]) {
@@ -355,11 +317,22 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
         hit.primitive = rh.hit.primID[k];
         hit.u = rh.hit.u[k];
         hit.v = rh.hit.v[k];
-        refineHit(geometries[hit.geometry],
-                  Vec3f(rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]),
-                  Vec3f(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), hit);
+        const Vec3f o(rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]),
+            d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
+        const GeometryData& g = geometries[hit.geometry];
+        if (g.indices) {
+          const uint32_t* t = g.indices + 3 * size_t(hit.primitive);
+          tri.setRay(m, o, d);
+          tri.setCorners(m, g.positions[t[0]], g.positions[t[1]], g.positions[t[2]]);
+          refined[m++] = &hit;
+        } else {
+          refineHit(g, o, d, hit);
+        }
       }
     }
+    refineTriangleHits(tri, m);
+    for (int j = 0; j < m; ++j)
+      if (tri.ok[j]) refined[j]->t = tri.t[j], refined[j]->u = tri.u[j], refined[j]->v = tri.v[j];
   }
 }
 
