@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <functional>
 #include <iterator>
@@ -127,6 +128,27 @@ struct Replay {
                           (b.flags & kBatchCoherent) != 0);
   }
 
+  // RayScene's queries on the batch's rays ordered by direction octant (a counting sort whose
+  // cost is timed with the queries).
+  void raySceneOctants(const RecordedRays::Batch& b) {
+    const RayArrays rays = rec.arrays(b.first);
+    thread_local std::vector<uint32_t> ids;
+    ids.resize(b.count);
+    uint32_t start[9] = {};
+    auto octant = [&](uint32_t i) {
+      return uint32_t(std::signbit(rays.dx[i])) | uint32_t(std::signbit(rays.dy[i])) << 1 |
+             uint32_t(std::signbit(rays.dz[i])) << 2;
+    };
+    for (uint32_t i = 0; i < b.count; ++i) ++start[octant(i) + 1];
+    for (int k = 1; k < 9; ++k) start[k] += start[k - 1];
+    for (uint32_t i = 0; i < b.count; ++i) ids[start[octant(i)]++] = i;
+    if (b.flags & kBatchOcclusion)
+      rayScene->occluded(rays, ids.data(), int(b.count), blocked.data() + b.first);
+    else
+      rayScene->intersect(rays, ids.data(), int(b.count), hits.data() + b.first,
+                          (b.flags & kBatchCoherent) != 0);
+  }
+
   static void storeHit(RayHit& h, uint32_t geometry, uint32_t primitive, float t, float u,
                        float v) {
     if (geometry == RTC_INVALID_GEOMETRY_ID) {
@@ -233,6 +255,8 @@ int main(int argc, char** argv) {
         {"packet16", "rtcIntersect16/rtcOccluded16, recorded packets", &Replay::packets<16>},
         {"rayscene", "RayScene batched queries, as the path tracer calls them",
          &Replay::rayScenePackets},
+        {"octants", "RayScene batched queries, each batch sorted by direction octant",
+         &Replay::raySceneOctants},
     };
     // Each mode's results are checked after its warm-up run; the timed runs go round the modes,
     // so that a change in the machine's load affects them alike.

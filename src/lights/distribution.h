@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "core/math.h"
@@ -36,6 +37,7 @@ class Distribution1D {
       for (size_t i = 1; i <= n; ++i) cdf_[i] = float(double(cdf_[i]) / acc);
     }
     if (n) cdf_[n] = 1.0f;
+    buildGuide();
   }
 
   size_t size() const { return func_.size(); }
@@ -72,9 +74,33 @@ class Distribution1D {
   }
 
  private:
+  // The guide's threshold j: j / g in float, computed the same way when building and searching.
+  float guideThreshold(size_t j) const { return float(j) / float(guide_.size() - 1); }
+
+  // guide_[j] (j = 0 ... g): the first index i with cdf[i + 1] > j / g, so that the bin of any
+  // u in [j / g, (j + 1) / g) lies in [guide_[j], guide_[j + 1]]: the search then looks at a
+  // bin or two instead of the whole table (Chen and Asau's guide table).
+  void buildGuide() {
+    const size_t n = func_.size();
+    const size_t g = std::max<size_t>(1, n);
+    guide_.assign(g + 1, 0);
+    size_t i = 0;
+    for (size_t j = 0; j <= g; ++j) {
+      const float threshold = float(j) / float(g);
+      while (i < n && !(cdf_[i + 1] > threshold)) ++i;
+      guide_[j] = uint32_t(i);
+    }
+  }
+
   size_t findBin(float u) const {
-    // First index with cdf[i+1] > u.
-    auto it = std::upper_bound(cdf_.begin() + 1, cdf_.end(), u);
+    // First index with cdf[i+1] > u, searched between the guide's bounds (in the whole table
+    // where rounding put u outside its guide interval).
+    const size_t g = guide_.size() - 1;
+    const size_t j = std::min(size_t(std::max(u, 0.0f) * float(g)), g - 1);
+    size_t lo = 0, hi = func_.size();
+    if (!(u < guideThreshold(j)) && u < guideThreshold(j + 1)) lo = guide_[j], hi = guide_[j + 1];
+    auto it = std::upper_bound(cdf_.begin() + 1 + std::ptrdiff_t(lo),
+                               cdf_.begin() + 1 + std::ptrdiff_t(hi), u);
     size_t i = size_t(it - cdf_.begin()) - 1;
     i = std::min(i, func_.size() - 1);
     // Rounding can leave u just above the last non-empty bin's cdf: never return an empty bin.
@@ -84,6 +110,7 @@ class Distribution1D {
 
   std::vector<float> func_;
   std::vector<float> cdf_;
+  std::vector<uint32_t> guide_{0, 0};
   float total_ = 0;
 };
 
@@ -168,9 +195,14 @@ class Distribution2D {
     size_t i = width_;
     if (block < blocks_) {
       const Bin* bins = &bins_[row * width_];
-      const size_t first = block * kBlock, last = std::min(first + kBlock, width_);
-      i = first;
-      while (i < last && !(u < bins[i].cdfNext)) ++i;
+      // Upper bound within the block, without branches.
+      i = block * kBlock;
+      for (size_t len = std::min(i + kBlock, width_) - i; len > 0;) {
+        const size_t half = len / 2;
+        const bool right = !(u < bins[i + half].cdfNext);
+        i = right ? i + half + 1 : i;
+        len = right ? len - half - 1 : half;
+      }
     }
     i = std::min(i, width_ - 1);
     const Bin* bins = &bins_[row * width_];

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -72,6 +73,55 @@ TEST(Distribution2D, GuidedSamplesAndPdfsAreThoseOfPerRowDistributions) {
       ASSERT_EQ(d.pdf(u), ref.pdf(u)) << w << "x" << h;
     }
   }
+}
+
+}  // namespace
+}  // namespace illum
+
+namespace illum {
+namespace {
+
+// The bin a plain search of the whole table finds (Distribution1D::findBin before its guide
+// table): the first i with cdf[i + 1] > u, at most n - 1, then down past empty bins.
+size_t wholeTableBin(const Distribution1D& d, float u) {
+  const std::vector<float>& cdf = d.cdf();
+  size_t i = size_t(std::upper_bound(cdf.begin() + 1, cdf.end(), u) - cdf.begin()) - 1;
+  i = std::min(i, d.size() - 1);
+  while (i > 0 && d.weights()[i] == 0) --i;
+  return i;
+}
+
+// The guide table only narrows the search: the same bin for every u, including each cdf value
+// itself and its float neighbours, for tables with runs of empty bins, one huge weight, a
+// single bin and many bins.
+TEST(Distribution1D, GuidedSearchFindsTheBinOfTheWholeTableSearch) {
+  std::vector<std::vector<float>> tables;
+  for (size_t n : {1u, 2u, 7u, 256u, 5000u}) {
+    std::vector<float> w(n);
+    for (size_t i = 0; i < n; ++i)
+      w[i] = (i % 5 == 3 || i % 17 < 4) ? 0.0f : unit(uint32_t(n), uint32_t(i));
+    if (n > 2) w[n / 3] = 1e6f;  // most of the mass in one bin
+    tables.push_back(w);
+  }
+  tables.push_back({0, 0, 1, 0, 0});
+  tables.push_back({0, 0, 0});  // all empty: uniform
+  size_t checked = 0;
+  for (const std::vector<float>& w : tables) {
+    const Distribution1D d(w);
+    std::vector<float> us;
+    for (uint32_t k = 0; k < 20000; ++k) us.push_back(unit(7, k));
+    for (float c : d.cdf())
+      for (float u : {c, std::nextafter(c, 0.0f), std::nextafter(c, 1.0f)})
+        if (u >= 0 && u < 1) us.push_back(u);
+    us.push_back(0.0f);
+    us.push_back(0x1.fffffep-1f);
+    for (float u : us) {
+      float pmf = 0;
+      ASSERT_EQ(d.sampleDiscrete(u, &pmf), wholeTableBin(d, u)) << w.size() << " bins, u " << u;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100000u);
 }
 
 }  // namespace
