@@ -155,6 +155,11 @@ if [ -f "$CORNELL_OBJ" ]; then
   bench_item "Cornell 512x512 64 spp depth 8" "$TMP/cornell.toml" cornell --obj "$CORNELL_OBJ" \
     --from "${CORNELL_CAM[0]}" --to "${CORNELL_CAM[1]}" --fov "${CORNELL_CAM[2]}" \
     --res 512x512 --spp 64 --max-depth 8
+  # The same with Mitsuba in Embree's robust mode, which illum always uses (Mitsuba's default is
+  # the faster mode that lets about one random ray in a million through shared edges).
+  bench_item "Cornell, Mitsuba with robust Embree as illum" "$TMP/cornell.toml" cornell \
+    --obj "$CORNELL_OBJ" --from "${CORNELL_CAM[0]}" --to "${CORNELL_CAM[1]}" \
+    --fov "${CORNELL_CAM[2]}" --res 512x512 --spp 64 --max-depth 8 --robust
 else
   echo "== Cornell skipped: $CORNELL_OBJ is missing (the shared corpus sits beside the repo)" >&2
 fi

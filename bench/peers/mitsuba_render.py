@@ -76,6 +76,9 @@ def parse_args(argv):
                    help="let Mitsuba make smooth vertex normals for faces without vn "
                         "(default: facet normals, as illum does outside smoothing groups)")
     p.add_argument("--variant", default="llvm_ad_rgb")
+    p.add_argument("--robust", action="store_true",
+                   help="Embree's robust (watertight) traversal, as illum always uses; Mitsuba's "
+                        "default is off (scene parameter embree_use_robust_intersections)")
     a = p.parse_args(argv)
     cornell = a.scene == "cornell"
     a.obj = os.path.abspath(a.obj or (DEFAULT_CORNELL if cornell else DEFAULT_ARMADILLO))
@@ -209,6 +212,7 @@ def common(mi, a):
     w, h = a.res
     return {
         "type": "scene",
+        "embree_use_robust_intersections": a.robust,
         "integrator": {"type": "path", "max_depth": a.max_depth},
         "sensor": {
             "type": "perspective",

@@ -108,7 +108,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
 
     // Gather: the hit, the path, the triangle. Lanes past `count` repeat the last path (their
     // results are dropped), so they hold ordinary values rather than garbage or denormals.
-    V3 p0, p1, p2, dir, beta, L, kd, ke, prevP, ns{};
+    V3 p0, p1, p2, dir, beta, L, kd, ke, prevP, ns = zero3();
     vf bu, bv, prevPdf;
     vi segment, prevDelta, emissive, lightIndex, hasN;
     vu seed, sampleIndex;
@@ -202,16 +202,16 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       if (!anyTrue(hi - lo > 1)) break;
     }
     // Next-event estimation, light by light kind; gathered per lane, evaluated lane-parallel.
-    V3 lightP{}, lightN{}, Le{}, lightDir{};
-    vf lightArea = splat(1.0f), pmf{};
-    vi kind{}, twoSided{};
+    V3 lightP = zero3(), lightN = zero3(), Le = zero3(), lightDir = zero3();
+    vf lightArea = splat(1.0f), pmf = splat(0.0f);
+    vi kind = splati(0), twoSided = splati(0);
     for (int k = 0; k < kWidth; ++k) {
       int i = std::min(lo[k], lightCount - 1);
       while (i > 0 && lightWeights[size_t(i)] == 0) --i;
       lo[k] = i;
       if (lightCount == 0) continue;
       const Light& l = lights.light(size_t(i));
-      pmf[k] = lightTotal > 0 ? lightWeights[size_t(i)] / lightTotal : 0.0f;
+      pmf[k] = lightWeights[size_t(i)];  // divided by the total below, all lanes at once
       kind[k] = int32_t(l.kind);
       twoSided[k] = l.twoSided ? -1 : 0;
       setLane(
@@ -228,7 +228,9 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
         setLane(lightDir, k, l.direction);
       }
     }
-    V3 e2{};
+    // Distribution1D::probability, lane-parallel.
+    pmf = lightTotal > 0 ? pmf / lightTotal : splat(0.0f);
+    V3 e2 = zero3();
     for (int k = 0; k < kWidth; ++k)
       if (lightCount > 0 && kind[k] == int32_t(LightKind::Triangle))
         setLane(e2, k, lights.light(size_t(lo[k])).e2);
@@ -246,12 +248,15 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
     const vf dist2 = dot(d, d);
     const vf dist = sqrt(dist2);
     V3 wi = d * (1.0f / dist);
-    vf envS, envC;
-    sincos(2.0f * 3.14159265358979324f * uLightY, &envS, &envC);
-    const vf ez = 1.0f - 2.0f * uLightX;
-    const vf er = safeSqrt(1.0f - ez * ez);
-    const V3 envDir{er * envC, er * envS, ez};
-    wi = select(isDir, -lightDir, select(isEnv, envDir, wi));
+    wi = select(isDir, -lightDir, wi);
+    if (anyTrue(isEnv)) {  // (the sincos only where a lane chose the environment)
+      vf envS, envC;
+      sincos(2.0f * 3.14159265358979324f * uLightY, &envS, &envC);
+      const vf ez = 1.0f - 2.0f * uLightX;
+      const vf er = safeSqrt(1.0f - ez * ez);
+      const V3 envDir{er * envC, er * envS, ez};
+      wi = select(isEnv, envDir, wi);
+    }
     vf cosL = -dot(lightN, wi);
     vi lightOk = active & (lightCount > 0 ? pmf > 0.0f : splati(0));
     lightOk &= ~(isTri | isPoint) | (dist2 > 0.0f);

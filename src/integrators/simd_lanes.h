@@ -18,6 +18,8 @@ using namespace simd;
 struct V3 {
   vf x, y, z;
 };
+// (Zeros in registers: `V3 v{}` of a lane-filled temporary compiles to a rep stos.)
+ILLUM_SIMD_INLINE V3 zero3() { return {splat(0.0f), splat(0.0f), splat(0.0f)}; }
 ILLUM_SIMD_INLINE V3 operator+(const V3& a, const V3& b) {
   return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
