@@ -61,11 +61,13 @@ replay_bench() {
       }
       END {
         sec = pick(s, ns, 1)
-        a = mode("single"); b = mode("packet16"); c = mode("rayscene")
+        # Packets: the faster of 8 and 16 lanes (16 is native only with AVX-512).
+        a = mode("single"); p8 = mode("packet8"); p16 = mode("packet16"); c = mode("rayscene")
+        b = p8 > p16 ? p8 : p16
         pt = n / sec * 1e-6
         best = a > b ? a : b
-        printf "%s of %d: bare Embree single %.2f, packets %.2f, RayScene %.2f Mrays/s; path tracer %d rays / %.3f s = %.2f Mrays/s; ratio to single %.2f, packets %.2f, best %.2f (target >= 0.70)\n",
-          stat, r, a, b, c, n, sec, pt, pt / a, pt / b, pt / best
+        printf "%s of %d: bare Embree single %.2f, packets %.2f (8: %.2f, 16: %.2f), RayScene %.2f Mrays/s; path tracer %d rays / %.3f s = %.2f Mrays/s; ratio to single %.2f, packets %.2f, best %.2f (target >= 0.70)\n",
+          stat, r, a, b, p8, p16, c, n, sec, pt, pt / a, pt / b, pt / best
       }' "$OUT/seconds" "$OUT/modes" "$OUT/replay"
   done
 }
