@@ -5,6 +5,11 @@
 // sampling, Russian roulette), on SIMD lanes: the sampler's dimension groups, light selection,
 // light sampling and the Lambert lobe are evaluated lane-parallel (src/core/simd.h).
 //
+// The same estimator with the same sample dimensions, not the same bits: its sincos is our
+// polynomial where the general path calls libm, and it takes the Lambert weight f cos / pdf as
+// Kd exactly. Rendered with and without it, images agree to rounding (tests/statistical/
+// determinism_test.cpp). Its AVX2 and baseline builds give the same bits.
+//
 // Which hits take the kernel is fixed by the material and the scene, never by the batch, so
 // images do not depend on batch size or thread count.
 #pragma once

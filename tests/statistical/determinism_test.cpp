@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -216,6 +217,56 @@ TEST(Determinism, BatchedCameraPathsEqualOneByOne) {
       EXPECT_EQ(b.aovPending[i], PathBatch::kAovShading);
       EXPECT_EQ(b.aovHas[i], 0);
     }
+  }
+}
+
+}  // namespace
+}  // namespace illum
+
+namespace illum {
+namespace {
+
+// The SIMD diffuse kernel (integrators/diffuse_kernel.h) computes the general path's estimator
+// for the hits it takes, with the same sample dimensions, but not its bits: its sincos is our
+// polynomial where the general path calls libm, and it takes the Lambert weight as Kd where the
+// general path divides f cos by the pdf. So with and without the kernel the images agree to
+// rounding: the mean difference is some 1e-9 of the image, and only the rare path that a
+// rounding difference sends elsewhere changes a pixel by more than 1e-3. A kernel that dropped
+// a MIS weight, a light or a bounce would move every pixel it shades.
+TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
+  for (const char* name : {"cornell-box", "cornell-spheres", "six-material-cube"}) {
+    const std::string scene =
+        std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml";
+    auto render = [&](bool kernel, size_t* kernelMaterials) {
+      Diagnostics diagnostics;
+      PreparedScene prepared;
+      prepared.description = loadSceneDescription(
+          scene, {"render.width=48", "render.height=40", "render.spp=16", "render.threads=2"});
+      loadPreparedScene(prepared, {}, diagnostics);
+      buildRender(prepared, diagnostics);
+      std::vector<uint8_t>& k = prepared.renderScene->diffuseKernel;
+      *kernelMaterials = size_t(std::count(k.begin(), k.end(), uint8_t(1)));
+      if (!kernel) k.clear();  // every hit takes the general path
+      return renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
+                         nullptr, nullptr);
+    };
+    size_t withKernel = 0, ignored = 0;
+    const ImageRGBA a = render(true, &withKernel), b = render(false, &ignored);
+    ASSERT_GT(withKernel, 0u) << name << ": no material takes the kernel, nothing is compared";
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    double sum = 0, diff = 0;
+    size_t far = 0, values = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i) {
+      if (i % 4 == 3) continue;  // alpha
+      const double x = a.pixels[i], y = b.pixels[i];
+      sum += std::fabs(x);
+      diff += std::fabs(x - y);
+      far += std::fabs(x - y) > 1e-3 * std::max(1.0, std::fabs(x));
+      ++values;
+    }
+    EXPECT_GT(sum, 0.0) << name;
+    EXPECT_LT(diff, 1e-5 * sum) << name << ": mean difference " << diff / double(values);
+    EXPECT_LT(double(far), 0.01 * double(values)) << name << ": " << far << " of " << values;
   }
 }
 
