@@ -166,7 +166,9 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
           state.changed.notify_all();
         }
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      // A few stat() calls: polling this often costs nothing measurable, and the detection
+      // delay (5 ms on average) counts towards the 0.3 s from a save to the new first pass.
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   });
 
