@@ -38,8 +38,8 @@ struct TriangleHits {
   }
 };
 
-// Refines lanes [0, n) of `h` (n <= kRefineLanes; lanes past n are computed on whatever they
-// hold and must hold finite values or be ignored).
+// Refines lanes [0, n) of `h` (n <= kRefineLanes). The lanes up to the next multiple of the
+// vector width are overwritten with copies of lane n - 1 and their results are to be ignored.
 void refineTriangleHits(TriangleHits& h, int n);
 
 // The same for one sphere hit (the root nearest Embree's t, in double precision).

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "accel/embree_packet.h"
 #include "accel/hit_refinement.h"
@@ -33,14 +34,20 @@ struct RayScene::Impl {
 
 namespace {
 
+// Lane `lane` of `h`: the ray and the corners of triangle `primitive` of geometry `g`.
+void gatherTriangle(TriangleHits& h, int lane, const GeometryData& g, uint32_t primitive,
+                    const Vec3f& o, const Vec3f& d) {
+  const uint32_t* tri = g.indices + 3 * size_t(primitive);
+  h.setRay(lane, o, d);
+  h.setCorners(lane, g.positions[tri[0]], g.positions[tri[1]], g.positions[tri[2]]);
+}
+
 // Only the primitive is taken from Embree: t, u and v are recomputed (accel/hit_refinement.h),
 // so that hits are the same on every CPU and for every packet width.
 void refineHit(const GeometryData& g, const Vec3f& o, const Vec3f& d, RayHit& hit) {
   if (g.indices) {
-    const uint32_t* tri = g.indices + 3 * size_t(hit.primitive);
     TriangleHits h;
-    h.setRay(0, o, d);
-    h.setCorners(0, g.positions[tri[0]], g.positions[tri[1]], g.positions[tri[2]]);
+    gatherTriangle(h, 0, g, hit.primitive, o, d);
     refineTriangleHits(h, 1);
     if (h.ok[0]) hit.t = h.t[0], hit.u = h.u[0], hit.v = h.v[0];
   } else if (g.spheres) {
@@ -48,9 +55,6 @@ void refineHit(const GeometryData& g, const Vec3f& o, const Vec3f& d, RayHit& hi
   }
 }
 
-}  // namespace
-
-namespace {
 // Embree reports errors through a C callback; exceptions must not cross it, so the message is
 // kept and raised after the call that caused it (out of memory while building, mostly).
 // A fixed buffer, not a std::string: a thread_local with a destructor registers it on first
@@ -75,8 +79,14 @@ RayScene::RayScene() : impl_(std::make_unique<Impl>()) {
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
   packetWidth_ = nativePacketWidth();
-  // ILLUM_RAY_PACKET=4|8|16 forces a width (the cross-width identity tests).
-  if (const char* w = std::getenv("ILLUM_RAY_PACKET")) setPacketWidth(std::atoi(w));
+  // ILLUM_RAY_PACKET=1|4|8|16 forces a width (the cross-width identity tests).
+  if (const char* w = std::getenv("ILLUM_RAY_PACKET")) {
+    const std::string_view v(w);
+    if (v != "1" && v != "4" && v != "8" && v != "16")
+      throw std::runtime_error("ILLUM_RAY_PACKET=" + std::string(v) +
+                               ": the ray packet width must be 1, 4, 8 or 16");
+    setPacketWidth(std::atoi(w));
+  }
 }
 
 int RayScene::nativePacketWidth() const {
@@ -321,9 +331,7 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
             d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
         const GeometryData& g = geometries[hit.geometry];
         if (g.indices) {
-          const uint32_t* t = g.indices + 3 * size_t(hit.primitive);
-          tri.setRay(m, o, d);
-          tri.setCorners(m, g.positions[t[0]], g.positions[t[1]], g.positions[t[2]]);
+          gatherTriangle(tri, m, g, hit.primitive, o, d);
           refined[m++] = &hit;
         } else {
           refineHit(g, o, d, hit);

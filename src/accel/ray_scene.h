@@ -73,8 +73,9 @@ class RayScene {
   // The packet width of the batched queries: by default the widest this CPU's Embree traces
   // natively (16 with AVX-512, 8 with AVX2, else 4); wider packets are split by Embree, and 1
   // queries one ray at a time. Hits are the same for every width and CPU: only the primitive
-  // comes from Embree, t and the barycentrics are recomputed (ray_scene.cpp, refineHit).
-  // ILLUM_RAY_PACKET=1|4|8|16 in the environment sets the default (the identity tests).
+  // comes from Embree, t and the barycentrics are recomputed (accel/hit_refinement.h).
+  // ILLUM_RAY_PACKET=1|4|8|16 in the environment sets the default (the identity tests); any
+  // other value makes the constructor throw, naming it.
   int nativePacketWidth() const;
   int packetWidth() const { return packetWidth_; }
   void setPacketWidth(int width);

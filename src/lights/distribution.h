@@ -15,7 +15,9 @@ class Distribution1D {
   Distribution1D() = default;
   explicit Distribution1D(const std::vector<float>& weights) { build(weights); }
 
-  void build(const std::vector<float>& weights) {
+  // withGuide false: the table only (Distribution2D copies its rows' tables and searches them
+  // its own way).
+  void build(const std::vector<float>& weights, bool withGuide = true) {
     const size_t n = weights.size();
     func_.assign(weights.begin(), weights.end());
     cdf_.assign(n + 1, 0.0f);
@@ -37,7 +39,10 @@ class Distribution1D {
       for (size_t i = 1; i <= n; ++i) cdf_[i] = float(double(cdf_[i]) / acc);
     }
     if (n) cdf_[n] = 1.0f;
-    buildGuide();
+    if (withGuide)
+      buildGuide();
+    else
+      guide_.clear();  // findBin then searches the whole table
   }
 
   size_t size() const { return func_.size(); }
@@ -95,10 +100,12 @@ class Distribution1D {
   size_t findBin(float u) const {
     // First index with cdf[i+1] > u, searched between the guide's bounds (in the whole table
     // where rounding put u outside its guide interval).
-    const size_t g = guide_.size() - 1;
-    const size_t j = std::min(size_t(std::max(u, 0.0f) * float(g)), g - 1);
     size_t lo = 0, hi = func_.size();
-    if (!(u < guideThreshold(j)) && u < guideThreshold(j + 1)) lo = guide_[j], hi = guide_[j + 1];
+    if (guide_.size() > 1) {
+      const size_t g = guide_.size() - 1;
+      const size_t j = std::min(size_t(std::max(u, 0.0f) * float(g)), g - 1);
+      if (!(u < guideThreshold(j)) && u < guideThreshold(j + 1)) lo = guide_[j], hi = guide_[j + 1];
+    }
     auto it = std::upper_bound(cdf_.begin() + 1 + std::ptrdiff_t(lo),
                                cdf_.begin() + 1 + std::ptrdiff_t(hi), u);
     size_t i = size_t(it - cdf_.begin()) - 1;
@@ -110,7 +117,7 @@ class Distribution1D {
 
   std::vector<float> func_;
   std::vector<float> cdf_;
-  std::vector<uint32_t> guide_{0, 0};
+  std::vector<uint32_t> guide_;  // empty: none (search the whole table)
   float total_ = 0;
 };
 
@@ -137,7 +144,8 @@ class Distribution2D {
     Distribution1D row;
     for (size_t y = 0; y < height_; ++y) {
       row.build(std::vector<float>(weights.begin() + std::ptrdiff_t(y * width_),
-                                   weights.begin() + std::ptrdiff_t((y + 1) * width_)));
+                                   weights.begin() + std::ptrdiff_t((y + 1) * width_)),
+                false);
       for (size_t x = 0; x < width_; ++x)
         bins_[y * width_ + x] = {row.cdf()[x + 1], row.weights()[x]};
       for (size_t k = 0; k < blocks_; ++k)
@@ -183,29 +191,30 @@ class Distribution2D {
   // Distribution1D::findBin on row `row`: the number of the row's cdf[1..n] values <= u (the
   // guide's count gives whole blocks, the block after it the rest), at most n - 1, then down
   // past empty bins.
-  size_t findBin(size_t row, float u) const {
-    const float* guide = &guide_[row * blocks_];
-    size_t block = 0;
-    for (size_t len = blocks_; len > 0;) {  // upper bound in the guide, without branches
+  // The first index in [first, first + count) whose value(index) exceeds u, or first + count:
+  // an upper bound without branches (the comparisons' outcomes are unpredictable).
+  template <typename Value>
+  static size_t upperBound(size_t first, size_t count, float u, Value value) {
+    for (size_t len = count; len > 0;) {
       const size_t half = len / 2;
-      const bool right = !(u < guide[block + half]);
-      block = right ? block + half + 1 : block;
+      const bool right = !(u < value(first + half));
+      first = right ? first + half + 1 : first;
       len = right ? len - half - 1 : half;
     }
+    return first;
+  }
+
+  size_t findBin(size_t row, float u) const {
+    const float* guide = &guide_[row * blocks_];
+    const Bin* bins = &bins_[row * width_];
+    const size_t block = upperBound(0, blocks_, u, [&](size_t k) { return guide[k]; });
     size_t i = width_;
     if (block < blocks_) {
-      const Bin* bins = &bins_[row * width_];
-      // Upper bound within the block, without branches.
-      i = block * kBlock;
-      for (size_t len = std::min(i + kBlock, width_) - i; len > 0;) {
-        const size_t half = len / 2;
-        const bool right = !(u < bins[i + half].cdfNext);
-        i = right ? i + half + 1 : i;
-        len = right ? len - half - 1 : half;
-      }
+      const size_t first = block * kBlock;
+      i = upperBound(first, std::min(first + kBlock, width_) - first, u,
+                     [&](size_t k) { return bins[k].cdfNext; });
     }
     i = std::min(i, width_ - 1);
-    const Bin* bins = &bins_[row * width_];
     // Rounding can leave u just above the last non-empty bin's cdf: never return an empty bin.
     while (i > 0 && bins[i].weight == 0) --i;
     return i;

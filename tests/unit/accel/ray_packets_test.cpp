@@ -6,8 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "accel/ray_scene.h"
@@ -130,6 +133,23 @@ TEST(RayPackets, EveryWidthGivesTheHitsOfSingleRays) {
     }
   }
   EXPECT_THROW(scene.setPacketWidth(12), std::invalid_argument);
+}
+
+// ILLUM_RAY_PACKET sets the default width; anything but 1, 4, 8 or 16 is an error naming it.
+TEST(RayPackets, TheWidthVariableIsCheckedAndNamed) {
+  setenv("ILLUM_RAY_PACKET", "4", 1);
+  EXPECT_EQ(RayScene().packetWidth(), 4);
+  for (const char* bad : {"abc", "12", "", "8x"}) {
+    setenv("ILLUM_RAY_PACKET", bad, 1);
+    try {
+      RayScene scene;
+      ADD_FAILURE() << "accepted ILLUM_RAY_PACKET=" << bad;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("ILLUM_RAY_PACKET"), std::string::npos) << e.what();
+    }
+  }
+  unsetenv("ILLUM_RAY_PACKET");
+  EXPECT_EQ(RayScene().packetWidth(), RayScene().nativePacketWidth());
 }
 
 }  // namespace

@@ -108,6 +108,8 @@ TEST(Distribution1D, GuidedSearchFindsTheBinOfTheWholeTableSearch) {
   size_t checked = 0;
   for (const std::vector<float>& w : tables) {
     const Distribution1D d(w);
+    Distribution1D unguided;  // the table alone, as Distribution2D builds its rows
+    unguided.build(w, false);
     std::vector<float> us;
     for (uint32_t k = 0; k < 20000; ++k) us.push_back(unit(7, k));
     for (float c : d.cdf())
@@ -118,6 +120,7 @@ TEST(Distribution1D, GuidedSearchFindsTheBinOfTheWholeTableSearch) {
     for (float u : us) {
       float pmf = 0;
       ASSERT_EQ(d.sampleDiscrete(u, &pmf), wholeTableBin(d, u)) << w.size() << " bins, u " << u;
+      ASSERT_EQ(unguided.sampleDiscrete(u, &pmf), wholeTableBin(d, u)) << w.size() << " bins";
       ++checked;
     }
   }
