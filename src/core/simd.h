@@ -7,10 +7,22 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <string_view>
 
 namespace illum::simd {
 
 inline constexpr int kWidth = 8;
+
+// Whether the kernels run their AVX2 clones: the CPU has AVX2, and ILLUM_SIMD is not
+// "baseline" (which forces the baseline clones, for the cross-ISA identity tests).
+inline bool kernelsUseAvx2() {
+  static const bool use = __builtin_cpu_supports("avx2") && [] {
+    const char* v = std::getenv("ILLUM_SIMD");
+    return !(v && std::string_view(v) == "baseline");
+  }();
+  return use;
+}
 
 // Every function taking or returning vectors is forced inline: kernels are cloned per ISA
 // (target_clones), and a call across clones would pass vectors under two different ABIs.

@@ -1,8 +1,6 @@
 #include "integrators/camera_kernel.h"
 
 #include <algorithm>
-#include <cstdlib>
-#include <string_view>
 
 #include "integrators/path_tracer.h"
 #include "integrators/simd_lanes.h"
@@ -53,16 +51,11 @@ __attribute__((target("avx2"))) void cameraRaysAvx2(const Camera& cam, PathBatch
 void cameraRaysBaseline(const Camera& cam, PathBatch& b, int count) {
   cameraRaysBody(cam, b, count);
 }
-// ILLUM_SIMD=baseline forces the baseline version (as the diffuse kernel).
-const bool kUseAvx2 = __builtin_cpu_supports("avx2") && [] {
-  const char* v = std::getenv("ILLUM_SIMD");
-  return !(v && std::string_view(v) == "baseline");
-}();
 
 }  // namespace
 
 void startCameraPaths(const RenderScene& scene, PathBatch& b, int count, uint8_t aovs) {
-  if (kUseAvx2)
+  if (kernelsUseAvx2())
     cameraRaysAvx2(scene.camera, b, count);
   else
     cameraRaysBaseline(scene.camera, b, count);

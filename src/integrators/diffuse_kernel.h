@@ -3,7 +3,9 @@
 // lights and a uniform environment. Eight paths at a time run the same steps as the general
 // shading code (emission with MIS, next-event estimation with MIS, cosine-weighted BSDF
 // sampling, Russian roulette), on SIMD lanes: the sampler's dimension groups, light selection,
-// light sampling and the Lambert lobe are evaluated lane-parallel (src/core/simd.h).
+// light sampling and the Lambert lobe are evaluated lane-parallel (src/core/simd.h). The shading
+// itself is in diffuse_shading.h; this driver gathers eight paths' hits and state into lanes
+// (with AVX2 gathers where the CPU has them) and scatters the results back.
 //
 // The same estimator with the same sample dimensions, not the same bits: its sincos is our
 // polynomial where the general path calls libm, and it takes the Lambert weight f cos / pdf as

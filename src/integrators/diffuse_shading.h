@@ -1,0 +1,301 @@
+// The SIMD diffuse kernel's shading of eight hits (diffuse_kernel.h says which hits qualify and
+// what the kernel computes): the surface interaction, emission with MIS, next-event estimation
+// with MIS and cosine-weighted BSDF sampling with Russian roulette, lane-parallel. The driver
+// (diffuse_kernel.cpp) gathers each lane from a PathBatch and scatters the results back.
+//
+// Every function is forced inline (core/simd.h): each driver's ISA clones get their own copies.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+
+#include "core/sampler.h"
+#include "core/simd.h"
+#include "integrators/render_scene.h"
+#include "integrators/simd_lanes.h"
+
+namespace illum::diffuse {
+
+using namespace simd;
+using namespace lanes;
+
+inline constexpr int kRouletteStart = 4;  // as the general path (path_tracer.cpp)
+
+// Eight hits to shade, one per lane. Inactive lanes hold ordinary values (the driver repeats an
+// active lane into them), never garbage or denormals; their results are ignored.
+struct HitLanes {
+  vi active;
+  V3 p0, p1, p2;  // the hit triangle
+  vf b1, b2;      // the hit's barycentrics of p1 and p2
+  V3 ns;          // the interpolated vertex normal, where hasN
+  vi hasN;
+  V3 kd, ke;                // the material's
+  vi emissive, lightIndex;  // whether it emits; the triangle's light (-1: none)
+  // The path: its ray, throughput, radiance so far, segment (camera ray = 1), the MIS state of
+  // its last scattering vertex and its sampler.
+  V3 dir, beta, L, prevP;
+  vi segment, prevDelta;
+  vf prevPdf;
+  vu seed, sampleIndex;
+};
+
+// What shading the hits gives.
+struct ShadeLanes {
+  V3 p;  // the hit point
+  V3 L;  // the radiance with this vertex's emission
+  // The light sample's shadow ray (where `shadow`) and the radiance it carries if unblocked.
+  vi shadow;
+  V3 shadowO, shadowD, contribution;
+  vf shadowMax;
+  // The next segment (where `goOn`): its ray, throughput and BSDF pdf.
+  vi goOn;
+  V3 nextO, nextD, betaNext;
+  vf pdf;
+};
+
+// Lane k's material, light and shading normal for a hit on `triangle` at barycentrics (b1,
+// b2), which the lanes already hold.
+ILLUM_SIMD_INLINE void gatherSurface(const RenderScene& scene, HitLanes& h, int k,
+                                     uint32_t triangle) {
+  const TriangleMesh& mesh = *scene.mesh;
+  const MaterialParams& m = scene.materials[mesh.materialIds[triangle]];
+  setLane(h.kd, k, m.kd);
+  setLane(h.ke, k, m.ke);
+  h.emissive[k] = m.emissive() ? -1 : 0;
+  h.lightIndex[k] = scene.lights.meshTriangleLight(triangle);
+  h.hasN[k] = 0;
+  if (mesh.normals.empty()) return;
+  const int32_t* n = &mesh.normalIndices[3 * size_t(triangle)];
+  if (n[0] < 0 || n[1] < 0 || n[2] < 0) return;
+  const float b1 = h.b1[k], b2 = h.b2[k], b0 = 1 - b1 - b2;
+  const Vec3f sn =
+      illum::normalize(mesh.normals[size_t(n[0])] * b0 + mesh.normals[size_t(n[1])] * b1 +
+                       mesh.normals[size_t(n[2])] * b2);
+  if (lengthSquared(sn) > 0) {
+    setLane(h.ns, k, sn);
+    h.hasN[k] = -1;
+  }
+}
+
+// Lane k's hit-side values: the triangle, the normal and the material of `triangle` at
+// barycentrics (b1, b2).
+ILLUM_SIMD_INLINE void gatherHit(const RenderScene& scene, HitLanes& h, int k, uint32_t triangle,
+                                 float b1, float b2) {
+  const TriangleMesh& mesh = *scene.mesh;
+  const uint32_t* index = &mesh.indices[3 * size_t(triangle)];
+  setLane(h.p0, k, mesh.positions[index[0]]);
+  setLane(h.p1, k, mesh.positions[index[1]]);
+  setLane(h.p2, k, mesh.positions[index[2]]);
+  h.b1[k] = b1;
+  h.b2[k] = b2;
+  gatherSurface(scene, h, k, triangle);
+}
+
+// Concentric disk mapping and the cosine-weighted hemisphere (core/warp.h), lane-parallel.
+ILLUM_SIMD_INLINE V3 cosineHemisphere(vf u0, vf u1) {
+  const vf a = 2.0f * u0 - 1.0f, b = 2.0f * u1 - 1.0f;
+  const vi aWins = abs(a) > abs(b);
+  const vf r = simd::select(aWins, a, b);
+  const vf safeA = simd::select(a == 0.0f, splat(1.0f), a);
+  const vf safeB = simd::select(b == 0.0f, splat(1.0f), b);
+  const vf phi = simd::select(aWins, (3.14159265358979324f / 4) * (b / safeA),
+                              3.14159265358979324f / 2 - (3.14159265358979324f / 4) * (a / safeB));
+  vf s, c;
+  sincos(phi, &s, &c);
+  const vi origin = (a == 0.0f) & (b == 0.0f);
+  const vf dx = simd::select(origin, splat(0.0f), r * c);
+  const vf dy = simd::select(origin, splat(0.0f), r * s);
+  return {dx, dy, safeSqrt(1.0f - dx * dx - dy * dy)};
+}
+
+// Duff et al.'s orthonormal basis around n, to world space.
+ILLUM_SIMD_INLINE V3 toWorld(const V3& n, const V3& local) {
+  const vf sign = simd::select(n.z < 0.0f, splat(-1.0f), splat(1.0f));
+  const vf a = -1.0f / (sign + n.z);
+  const vf b = n.x * n.y * a;
+  const V3 s{1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x};
+  const V3 t{b, sign + n.y * n.y * a, -n.y};
+  return s * local.x + t * local.y + n * local.z;
+}
+
+ILLUM_SIMD_INLINE vf powerHeuristic(vf a, vf b) {
+  const vf a2 = a * a, b2 = b * b;
+  return simd::select(a2 + b2 > 0.0f, a2 / (a2 + b2), splat(0.0f));
+}
+
+// offsetRayOrigin() (accel/ray_scene.cpp) lane-parallel: a few ULPs along n, or a fixed step
+// near the origin.
+ILLUM_SIMD_INLINE V3 offsetOrigin(const V3& p, const V3& n) {
+  constexpr float kOrigin = 1.0f / 32.0f, kFloatScale = 1.0f / 65536.0f, kIntScale = 256.0f;
+  auto one = [&](vf pc, vf nc) __attribute__((always_inline)) {
+    const vi offset = __builtin_convertvector(kIntScale * nc, vi);
+    const vi bits = (vi)pc;
+    const vf moved = (vf)(bits + simd::select(pc < 0.0f, -offset, offset));
+    return simd::select(abs(pc) < kOrigin, pc + kFloatScale * nc, moved);
+  };
+  return {one(p.x, n.x), one(p.y, n.y), one(p.z, n.z)};
+}
+
+// Shades the active lanes of `h` (segment <= maxDepth; emission is added at every hit, the
+// light sample and the next direction only below maxDepth).
+ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const HitLanes& h, int maxDepth,
+                                 ShadeLanes& out) {
+  const LightSet& lights = scene.lights;
+  const std::vector<float>& cdf = lights.distribution().cdf();
+  const std::vector<float>& lightWeights = lights.distribution().weights();
+  const float lightTotal = lights.distribution().total();
+  const int lightCount = int(lights.size());
+  vi active = h.active;
+
+  // The surface interaction (surfaceAt in path_tracer.cpp).
+  const vf b1 = h.b1, b2 = h.b2, b0 = 1.0f - b1 - b2;
+  const V3 p = h.p0 * b0 + h.p1 * b1 + h.p2 * b2;
+  V3 ng = normalize(cross(h.p1 - h.p0, h.p2 - h.p0));
+  V3 ns = select(h.hasN, h.ns, ng);
+  const V3 wo = -h.dir;
+  const vi front = dot(ng, wo) > 0.0f;
+  ng = select(front, ng, -ng);
+  ns = select(front, ns, -ns);
+  ns = select(dot(ns, ng) <= 0.0f, ng, ns);
+  out.p = p;
+
+  // Emission: one-sided, MIS against the light sample of the previous vertex.
+  V3 L = h.L;
+  const vi emits = h.emissive & front;
+  if (anyTrue(emits & active)) {
+    vf w = splat(1.0f);
+    for (int k = 0; k < kWidth; ++k) {
+      if (!active[k] || !emits[k] || h.prevDelta[k] || h.lightIndex[k] < 0) continue;
+      w[k] = illum::powerHeuristic(
+          h.prevPdf[k], lights.pdfArea(h.lightIndex[k], lane(h.prevP, k), lane(p, k), lane(ng, k)));
+    }
+    const V3 add = h.beta * h.ke * w;
+    L = select(emits, L + add, L);
+  }
+  out.L = L;
+  active &= h.segment < maxDepth;
+
+  // Sample dimensions of this bounce: camera dims 8, 12 per bounce, two groups of four.
+  const vu group = vu(2u + 3u * (vu)(h.segment - 1));
+  // g0[3] is the lobe choice and g1[3] unused: one lobe here, so neither is computed.
+  vf g0[4], g1[4];
+  sampleGroup(h.seed, h.sampleIndex, group, 3, g0);
+  sampleGroup(h.seed, h.sampleIndex, group + 1u, 3, g1);
+  const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
+  const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
+
+  // Light choice: the first bin with cdf[i + 1] > u (binary search on all lanes), never an
+  // empty bin (Distribution1D::findBin).
+  vi lo = splati(0), hi = splati(lightCount);  // answer in [lo, hi)
+  for (int span = lightCount; span > 1; span = (span + 1) / 2) {
+    const vi mid = (lo + hi) >> 1;
+    vf cdfMid;
+    for (int k = 0; k < kWidth; ++k) cdfMid[k] = cdf[size_t(std::max(0, mid[k]))];
+    const vi right = cdfMid <= uLight;  // cdf[mid] <= u: the bin is at mid or after
+    lo = simd::select(right & (mid > lo), mid, lo);
+    hi = simd::select(right, hi, mid);
+    if (!anyTrue(hi - lo > 1)) break;
+  }
+  // Next-event estimation, light by light kind; gathered per lane, evaluated lane-parallel.
+  V3 lightP = zero3(), lightN = zero3(), Le = zero3(), lightDir = zero3(), e2 = zero3();
+  vf lightArea = splat(1.0f), pmf = splat(0.0f);
+  vi kind = splati(0), twoSided = splati(0);
+  if (lightCount > 0)
+    for (int k = 0; k < kWidth; ++k) {
+      int i = std::min(lo[k], lightCount - 1);
+      while (i > 0 && lightWeights[size_t(i)] == 0) --i;
+      const Light& l = lights.light(size_t(i));
+      pmf[k] = lightWeights[size_t(i)];  // divided by the total below, all lanes at once
+      kind[k] = int32_t(l.kind);
+      twoSided[k] = l.twoSided ? -1 : 0;
+      setLane(
+          Le, k,
+          l.kind == LightKind::Environment ? lights.environment().uniformRadiance() : l.radiance);
+      if (l.kind == LightKind::Triangle) {
+        setLane(lightP, k, l.p0);
+        setLane(lightDir, k, l.e1);
+        setLane(e2, k, l.e2);
+        setLane(lightN, k, l.normal);
+        lightArea[k] = l.area;
+      } else if (l.kind == LightKind::Point) {
+        setLane(lightP, k, l.position);
+      } else if (l.kind == LightKind::Directional) {
+        setLane(lightDir, k, l.direction);
+      }
+    }
+  // Distribution1D::probability, lane-parallel.
+  pmf = lightTotal > 0 ? pmf / lightTotal : splat(0.0f);
+
+  const vi isTri = kind == int32_t(LightKind::Triangle);
+  const vi isPoint = kind == int32_t(LightKind::Point);
+  const vi isDir = kind == int32_t(LightKind::Directional);
+  const vi isEnv = kind == int32_t(LightKind::Environment);
+  // Triangle: uniform barycentrics; point: the position; directional/environment: a
+  // direction (uniform sphere for the environment).
+  const vf su = sqrt(uLightX);
+  const V3 q = lightP + lightDir * (1.0f - su) + e2 * (uLightY * su);
+  const V3 target = select(isTri, q, lightP);
+  const V3 d = target - p;
+  const vf dist2 = dot(d, d);
+  const vf dist = sqrt(dist2);
+  V3 wi = d * (1.0f / dist);
+  wi = select(isDir, -lightDir, wi);
+  if (anyTrue(isEnv)) {  // (the sincos only where a lane chose the environment)
+    vf envS, envC;
+    sincos(2.0f * 3.14159265358979324f * uLightY, &envS, &envC);
+    const vf ez = 1.0f - 2.0f * uLightX;
+    const vf er = safeSqrt(1.0f - ez * ez);
+    const V3 envDir{er * envC, er * envS, ez};
+    wi = select(isEnv, envDir, wi);
+  }
+  vf cosL = -dot(lightN, wi);
+  vi lightOk = active & (lightCount > 0 ? pmf > 0.0f : splati(0));
+  lightOk &= ~(isTri | isPoint) | (dist2 > 0.0f);
+  lightOk &= ~isTri | (cosL > 0.0f) | twoSided;
+  cosL = abs(cosL);
+  lightOk &= ~isTri | (cosL > 0.0f);
+  const vf lightPdf = simd::select(isTri, pmf * dist2 / (cosL * lightArea),
+                                   simd::select(isEnv, pmf * kInv4Pi, pmf));
+  const V3 Li = select(isPoint, Le * (1.0f / dist2), Le);
+  const vi delta = isPoint | isDir;
+  lightOk &= lightPdf > 0.0f;
+  // The Lambert lobe towards wi (Bsdf::evalAll): both sides above the geometric normal.
+  const V3& kd = h.kd;
+  const vf cosI = dot(ns, wi), cosO = dot(ns, wo);
+  const vi lobeSees = (dot(wi, ng) > 0.0f) & (cosI > 0.0f) & (cosO > 0.0f);
+  const vf lobePdf = cosI * kInvPi;
+  const V3 f = kd * simd::select(lobeSees, cosI * kInvPi, splat(0.0f));
+  lightOk &= lobeSees & ((kd.x > 0.0f) | (kd.y > 0.0f) | (kd.z > 0.0f));
+  const vf misW = simd::select(delta, splat(1.0f), powerHeuristic(lightPdf, lobePdf));
+  out.contribution = h.beta * f * Li * (misW / lightPdf);
+  // The shadow ray: off the surface on the light's side, to just off the light.
+  out.shadowO = offsetOrigin(p, select(dot(wi, ng) > 0.0f, ng, -ng));
+  const V3 lightOffsetN =
+      select(cosL > 0.0f, select(dot(lightN, wi) < 0.0f, lightN, -lightN), lightN);
+  const V3 targetOff = select(isTri, offsetOrigin(q, lightOffsetN), lightP);
+  const V3 toTarget = targetOff - out.shadowO;
+  const vf targetDist = sqrt(dot(toTarget, toTarget));
+  const vi finite = isTri | isPoint;
+  out.shadowD = select(finite, toTarget * (1.0f / targetDist), wi);
+  out.shadowMax = simd::select(finite, targetDist * (1 - 1e-4f), splat(INFINITY));
+  lightOk &= ~finite | (targetDist > 0.0f);
+  out.shadow = lightOk;
+
+  // BSDF sample: cosine-weighted about ns; reflection only (above ng).
+  const V3 local = cosineHemisphere(uDirX, uDirY);
+  out.nextD = toWorld(ns, local);
+  out.pdf = local.z * kInvPi;
+  vi goOn = active & (cosO > 0.0f) & (out.pdf > 0.0f) & (dot(out.nextD, ng) > 0.0f);
+  // f cos / pdf of the Lambert lobe is Kd.
+  V3 betaNext = h.beta * kd;
+  const vf maxBeta = max(betaNext.x, max(betaNext.y, betaNext.z));
+  goOn &= maxBeta > 0.0f;
+  const vi roulette = h.segment >= kRouletteStart;
+  const vf survive = min(splat(1.0f), maxBeta);
+  goOn &= ~roulette | (uRoulette < survive);
+  out.betaNext = select(roulette, betaNext * (1.0f / survive), betaNext);
+  out.goOn = goOn;
+  out.nextO = offsetOrigin(p, ng);
+}
+
+}  // namespace illum::diffuse
