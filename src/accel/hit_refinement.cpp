@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <string_view>
 
 #include "core/simd.h"
 
@@ -55,11 +53,6 @@ ILLUM_SIMD_INLINE void refineBody(TriangleHits& h, int n) {
 
 __attribute__((target("avx2"))) void refineAvx2(TriangleHits& h, int n) { refineBody(h, n); }
 void refineBaseline(TriangleHits& h, int n) { refineBody(h, n); }
-// ILLUM_SIMD=baseline forces the baseline version (as the shading kernels).
-const bool kUseAvx2 = __builtin_cpu_supports("avx2") && [] {
-  const char* v = std::getenv("ILLUM_SIMD");
-  return !(v && std::string_view(v) == "baseline");
-}();
 
 }  // namespace
 
@@ -72,7 +65,7 @@ void refineTriangleHits(TriangleHits& h, int n) {
     for (float* a : {h.ox, h.oy, h.oz, h.dx, h.dy, h.dz, h.p0x, h.p0y, h.p0z, h.p1x, h.p1y, h.p1z,
                      h.p2x, h.p2y, h.p2z})
       std::fill(a + n, a + padded, a[n - 1]);
-  if (kUseAvx2)
+  if (simd::kernelsUseAvx2())
     refineAvx2(h, n);
   else
     refineBaseline(h, n);

@@ -1,6 +1,7 @@
 #include "accel/ray_scene.h"
 
 #include <embree3/rtcore.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <bit>
@@ -15,6 +16,7 @@
 #include "accel/embree_packet.h"
 #include "accel/hit_refinement.h"
 #include "accel/ray_recorder.h"
+#include "core/simd.h"
 
 namespace illum {
 
@@ -289,6 +291,77 @@ bool fillPacket(RayK& r, int* valid, const RayArrays& rays, const uint32_t* ids,
   return any;
 }
 
+// The corners of triangles primitive[0, 8) of `g` into lanes 0-7 of `h`, each coordinate of
+// eight corners gathered in one AVX2 instruction (gatherTriangle's values).
+__attribute__((target("avx2"))) void gatherCorners8Avx2(TriangleHits& h, const GeometryData& g,
+                                                        const uint32_t* primitive) {
+  static_assert(sizeof(Vec3f) == 12);
+  const __m256i three = _mm256_set1_epi32(3), one = _mm256_set1_epi32(1);
+  const __m256i t3 =
+      _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(primitive)), three);
+  const int* indices = reinterpret_cast<const int*>(g.indices);
+  const float* positions = reinterpret_cast<const float*>(g.positions);
+  float* corners[3][3] = {{h.p0x, h.p0y, h.p0z}, {h.p1x, h.p1y, h.p1z}, {h.p2x, h.p2y, h.p2z}};
+  for (int c = 0; c < 3; ++c) {
+    const __m256i x = _mm256_mullo_epi32(
+        _mm256_i32gather_epi32(indices, _mm256_add_epi32(t3, _mm256_set1_epi32(c)), 4), three);
+    const __m256i y = _mm256_add_epi32(x, one);
+    _mm256_store_ps(corners[c][0], _mm256_i32gather_ps(positions, x, 4));
+    _mm256_store_ps(corners[c][1], _mm256_i32gather_ps(positions, y, 4));
+    _mm256_store_ps(corners[c][2], _mm256_i32gather_ps(positions, _mm256_add_epi32(y, one), 4));
+  }
+}
+
+// The refinement of an eight-ray packet's triangle hits all on geometry `g` (the common case),
+// lane for lane: the rays are the packet's own lanes, the corners gathered with AVX2, lanes
+// without a hit repeat one with a hit. Writes each hit as intersectPackets' general loop
+// would; returns false, doing nothing, for packets with hits on several geometries or on
+// spheres (the general loop takes those).
+bool refinePacket8(const RTCRayHit8& rh, const int* valid,
+                   const std::vector<GeometryData>& geometries, RayHit* const* hitOf, int n) {
+  int first = -1;
+  for (int k = 0; k < n; ++k) {
+    if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+    if (first < 0) first = k;
+    if (rh.hit.geomID[k] != rh.hit.geomID[first]) return false;
+  }
+  alignas(64) TriangleHits tri;
+  if (first >= 0) {
+    const GeometryData& g = geometries[rh.hit.geomID[first]];
+    if (!g.indices) return false;
+    alignas(32) uint32_t primitive[8];
+    for (int k = 0; k < 8; ++k) {
+      const bool hit = k < n && valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+      primitive[k] = rh.hit.primID[hit ? k : first];
+    }
+    std::memcpy(tri.ox, rh.ray.org_x, sizeof rh.ray.org_x);
+    std::memcpy(tri.oy, rh.ray.org_y, sizeof rh.ray.org_y);
+    std::memcpy(tri.oz, rh.ray.org_z, sizeof rh.ray.org_z);
+    std::memcpy(tri.dx, rh.ray.dir_x, sizeof rh.ray.dir_x);
+    std::memcpy(tri.dy, rh.ray.dir_y, sizeof rh.ray.dir_y);
+    std::memcpy(tri.dz, rh.ray.dir_z, sizeof rh.ray.dir_z);
+    gatherCorners8Avx2(tri, g, primitive);
+    refineTriangleHits(tri, 8);
+  }
+  for (int k = 0; k < n; ++k) {
+    RayHit& hit = *hitOf[k];
+    if (!valid[k]) {
+      hit.status = RayHit::Status::Untraceable;
+    } else if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+      hit.status = RayHit::Status::Miss;
+    } else {
+      hit.status = RayHit::Status::Hit;
+      hit.geometry = rh.hit.geomID[k];
+      hit.primitive = rh.hit.primID[k];
+      const bool ok = tri.ok[k];
+      hit.t = ok ? tri.t[k] : rh.ray.tfar[k];
+      hit.u = ok ? tri.u[k] : rh.hit.u[k];
+      hit.v = ok ? tri.v[k] : rh.hit.v[k];
+    }
+  }
+  return true;
+}
+
 template <int W>
 void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometries,
                       const RayArrays& rays, const uint32_t* ids, int count, RayHit* hits,
@@ -308,6 +381,13 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
       }
       Packet<W>::intersect(valid, scene, &context, &rh);
+    }
+    if constexpr (W == 8) {
+      if (simd::kernelsUseAvx2()) {
+        RayHit* hitOf[8];
+        for (int k = 0; k < n; ++k) hitOf[k] = &hits[chunk[k]];
+        if (refinePacket8(rh, valid, geometries, hitOf, n)) continue;
+      }
     }
     // The triangle hits' t, u and v, recomputed together.
     static_assert(W <= kRefineLanes);

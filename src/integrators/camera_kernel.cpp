@@ -13,6 +13,7 @@ using namespace lanes;
 namespace {
 
 // Camera::generate(x + jitter, y + jitter, false), Camera::primary's arithmetic lane-parallel.
+template <bool kAvx2>
 ILLUM_SIMD_INLINE void cameraRaysBody(const Camera& cam, PathBatch& b, int count) {
   const float width = float(cam.width), height = float(cam.height);
   const V3 origin = splat3(cam.origin), forward = splat3(cam.forward);
@@ -28,7 +29,7 @@ ILLUM_SIMD_INLINE void cameraRaysBody(const Camera& cam, PathBatch& b, int count
       y[k] = b.py[i];
     }
     vf jitter[4];
-    sampleGroup(seed, index, vu{}, 2, jitter);  // camera dimensions 0, 1: the box filter
+    sampleGroup<kAvx2>(seed, index, vu{}, 2, jitter);  // camera dimensions 0, 1: the box filter
     const vf px = __builtin_convertvector(x, vf) + jitter[0];
     const vf py = __builtin_convertvector(y, vf) + jitter[1];
     const vf sx = (2.0f * px / width - 1.0f) * cam.aspect;
@@ -46,10 +47,10 @@ ILLUM_SIMD_INLINE void cameraRaysBody(const Camera& cam, PathBatch& b, int count
 }
 
 __attribute__((target("avx2"))) void cameraRaysAvx2(const Camera& cam, PathBatch& b, int count) {
-  cameraRaysBody(cam, b, count);
+  cameraRaysBody<true>(cam, b, count);
 }
 void cameraRaysBaseline(const Camera& cam, PathBatch& b, int count) {
-  cameraRaysBody(cam, b, count);
+  cameraRaysBody<false>(cam, b, count);
 }
 
 }  // namespace

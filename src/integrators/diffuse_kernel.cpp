@@ -167,7 +167,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       gatherPathsScalar(b, paths, h);
     }
     ShadeLanes s;
-    shadeHits(scene, h, maxDepth, s);
+    shadeHits<kAvx2>(scene, h, maxDepth, s);
 
     // Scatter back.
     for (int k = 0; k < count; ++k) {

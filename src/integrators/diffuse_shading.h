@@ -138,6 +138,8 @@ ILLUM_SIMD_INLINE V3 offsetOrigin(const V3& p, const V3& n) {
 
 // Shades the active lanes of `h` (segment <= maxDepth; emission is added at every hit, the
 // light sample and the next direction only below maxDepth).
+// kAvx2: the AVX2 clone's version (AVX2 gathers).
+template <bool kAvx2>
 ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const HitLanes& h, int maxDepth,
                                  ShadeLanes& out) {
   const LightSet& lights = scene.lights;
@@ -179,8 +181,8 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const HitLanes& h, in
   const vu group = vu(2u + 3u * (vu)(h.segment - 1));
   // g0[3] is the lobe choice and g1[3] unused: one lobe here, so neither is computed.
   vf g0[4], g1[4];
-  sampleGroup(h.seed, h.sampleIndex, group, 3, g0);
-  sampleGroup(h.seed, h.sampleIndex, group + 1u, 3, g1);
+  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group, 3, g0);
+  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group + 1u, 3, g1);
   const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
   const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
 

@@ -3,6 +3,8 @@
 // forced inline (core/simd.h), so each kernel's ISA clones get their own copies.
 #pragma once
 
+#include <immintrin.h>
+
 #include <cstdint>
 
 #include "core/hash.h"
@@ -50,10 +52,28 @@ ILLUM_SIMD_INLINE void setLane(V3& v, int k, const Vec3f& p) {
 ILLUM_SIMD_INLINE Vec3f lane(const V3& v, int k) { return {v.x[k], v.y[k], v.z[k]}; }
 ILLUM_SIMD_INLINE V3 splat3(const Vec3f& v) { return {splat(v.x), splat(v.y), splat(v.z)}; }
 
+// reverseBits(sobol(index[k], dim)) for eight indices (sobol_detail::sobolReversed, dim >= 1):
+// one gather per byte table.
+__attribute__((target("avx2"))) inline void sobolReversedAvx2(const uint32_t* index, int dim,
+                                                              uint32_t* out) {
+  const __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(index));
+  const int* table = reinterpret_cast<const int*>(sobol_detail::kByteTables.t[dim]);
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  __m256i r = _mm256_i32gather_epi32(table, _mm256_and_si256(x, byte), 4);
+  r = _mm256_xor_si256(
+      r, _mm256_i32gather_epi32(table + 256, _mm256_and_si256(_mm256_srli_epi32(x, 8), byte), 4));
+  r = _mm256_xor_si256(
+      r, _mm256_i32gather_epi32(table + 512, _mm256_and_si256(_mm256_srli_epi32(x, 16), byte), 4));
+  r = _mm256_xor_si256(r, _mm256_i32gather_epi32(table + 768, _mm256_srli_epi32(x, 24), 4));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), r);
+}
+
 // The sampler's dimension group `group` for eight (pixel seed, sample index) pairs: the first
 // `components` of its four components of sampleDimension(), lane-parallel (the Sobol tables
-// are gathered per lane). Each component is scrambled on its own, so leaving out one the
-// kernel does not use changes none of the others.
+// are gathered per lane; kAvx2: with AVX2 gathers, which only AVX2 clones may ask for). Each
+// component is scrambled on its own, so leaving out one the kernel does not use changes none
+// of the others.
+template <bool kAvx2 = false>
 ILLUM_SIMD_INLINE void sampleGroup(vu pixelSeed, vu index, vu group, uint32_t components,
                                    vf out[4]) {
   using namespace sobol_detail;
@@ -61,8 +81,17 @@ ILLUM_SIMD_INLINE void sampleGroup(vu pixelSeed, vu index, vu group, uint32_t co
   const vu shuffled = reverseBitsOf(laineKarrasOf(reverseBitsOf(index), seed));
   for (uint32_t c = 0; c < components; ++c) {
     const vu componentSeed = mixBits(vu(seed ^ ((c + 1) * 0x9e3779b9u)));
-    vu sob;
-    for (int k = 0; k < kWidth; ++k) sob[k] = sobolReversed(shuffled[k], int(c));
+    vu sob = shuffled;  // dimension 0, van der Corput: the bit reversal of the index
+    if (c > 0) {
+      if constexpr (kAvx2) {
+        alignas(32) uint32_t in[kWidth], result[kWidth];
+        __builtin_memcpy(in, &shuffled, sizeof in);
+        sobolReversedAvx2(in, int(c), result);
+        __builtin_memcpy(&sob, result, sizeof sob);
+      } else {
+        for (int k = 0; k < kWidth; ++k) sob[k] = sobolReversed(shuffled[k], int(c));
+      }
+    }
     const vu bits = reverseBitsOf(laineKarrasOf(sob, componentSeed));
     // toUnitFloat(): 2^-32, kept strictly below one.
     out[c] =
