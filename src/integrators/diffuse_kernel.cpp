@@ -144,6 +144,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   float* const alpha = b.alpha.data();
   const RayHit* const hits = b.hits.data();
 
+  const LightLanes lightTable = lightLanes(scene.lights);
   for (int start = 0; start < n; start += kWidth) {
     const int count = std::min(kWidth, n - start);
     const uint32_t* lanes = ids + start;
@@ -167,7 +168,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       gatherPathsScalar(b, paths, h);
     }
     ShadeLanes s;
-    shadeHits<kAvx2>(scene, h, maxDepth, s);
+    shadeHits<kAvx2>(scene, lightTable, h, maxDepth, s);
 
     // Scatter back.
     for (int k = 0; k < count; ++k) {

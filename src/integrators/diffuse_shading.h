@@ -91,6 +91,67 @@ ILLUM_SIMD_INLINE void gatherHit(const RenderScene& scene, HitLanes& h, int k, u
   gatherSurface(scene, h, k, triangle);
 }
 
+// A scene's lights as lanes, when it has at most eight (lane i: the light distribution's bin
+// i), so that eight paths select their lights' values with one permute per value instead of
+// loading them lane by lane. Each bin holds the light findBin would give it (never an empty
+// bin: Distribution1D::findBin) and that light's values as the kernel reads them.
+struct LightLanes {
+  bool use = false;
+  vf cdf, pmf, area;
+  vi kind, twoSided;
+  V3 Le, P, D, E2, N;  // radiance; p0 or position; e1 or direction; e2; normal
+};
+
+ILLUM_SIMD_INLINE LightLanes lightLanes(const LightSet& lights) {
+  LightLanes t;
+  const int count = int(lights.size());
+  if (count == 0 || count > kWidth) return t;
+  t.use = true;
+  t.cdf = t.pmf = splat(0.0f);
+  t.area = splat(1.0f);
+  t.kind = t.twoSided = splati(0);
+  t.Le = t.P = t.D = t.E2 = t.N = zero3();
+  const std::vector<float>& weights = lights.distribution().weights();
+  for (int bin = 0; bin < kWidth; ++bin) {
+    if (bin < count) t.cdf[bin] = lights.distribution().cdf()[size_t(bin)];
+    int i = std::min(bin, count - 1);
+    while (i > 0 && weights[size_t(i)] == 0) --i;
+    const Light& l = lights.light(size_t(i));
+    t.pmf[bin] = weights[size_t(i)];
+    t.kind[bin] = int32_t(l.kind);
+    t.twoSided[bin] = l.twoSided ? -1 : 0;
+    setLane(t.Le, bin,
+            l.kind == LightKind::Environment ? lights.environment().uniformRadiance() : l.radiance);
+    if (l.kind == LightKind::Triangle) {
+      setLane(t.P, bin, l.p0);
+      setLane(t.D, bin, l.e1);
+      setLane(t.E2, bin, l.e2);
+      setLane(t.N, bin, l.normal);
+      t.area[bin] = l.area;
+    } else if (l.kind == LightKind::Point) {
+      setLane(t.P, bin, l.position);
+    } else if (l.kind == LightKind::Directional) {
+      setLane(t.D, bin, l.direction);
+    }
+  }
+  return t;
+}
+
+// table[index[k]] in each lane k (index in [0, 8)).
+template <typename V>
+ILLUM_SIMD_INLINE V pick(V table, vi index) {
+#if defined(__clang__)
+  V r;
+  for (int k = 0; k < kWidth; ++k) r[k] = table[index[k] & (kWidth - 1)];
+  return r;
+#else
+  return __builtin_shuffle(table, index);  // vpermps on AVX2
+#endif
+}
+ILLUM_SIMD_INLINE V3 pick(const V3& table, vi index) {
+  return {pick(table.x, index), pick(table.y, index), pick(table.z, index)};
+}
+
 // Concentric disk mapping and the cosine-weighted hemisphere (core/warp.h), lane-parallel.
 ILLUM_SIMD_INLINE V3 cosineHemisphere(vf u0, vf u1) {
   const vf a = 2.0f * u0 - 1.0f, b = 2.0f * u1 - 1.0f;
@@ -140,8 +201,8 @@ ILLUM_SIMD_INLINE V3 offsetOrigin(const V3& p, const V3& n) {
 // light sample and the next direction only below maxDepth).
 // kAvx2: the AVX2 clone's version (AVX2 gathers).
 template <bool kAvx2>
-ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const HitLanes& h, int maxDepth,
-                                 ShadeLanes& out) {
+ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt, const HitLanes& h,
+                                 int maxDepth, ShadeLanes& out) {
   const LightSet& lights = scene.lights;
   const std::vector<float>& cdf = lights.distribution().cdf();
   const std::vector<float>& lightWeights = lights.distribution().weights();
@@ -192,7 +253,10 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const HitLanes& h, in
   for (int span = lightCount; span > 1; span = (span + 1) / 2) {
     const vi mid = (lo + hi) >> 1;
     vf cdfMid;
-    for (int k = 0; k < kWidth; ++k) cdfMid[k] = cdf[size_t(std::max(0, mid[k]))];
+    if (lt.use)
+      cdfMid = pick(lt.cdf, mid);  // (mid < lightCount)
+    else
+      for (int k = 0; k < kWidth; ++k) cdfMid[k] = cdf[size_t(std::max(0, mid[k]))];
     const vi right = cdfMid <= uLight;  // cdf[mid] <= u: the bin is at mid or after
     lo = simd::select(right & (mid > lo), mid, lo);
     hi = simd::select(right, hi, mid);
@@ -202,7 +266,18 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const HitLanes& h, in
   V3 lightP = zero3(), lightN = zero3(), Le = zero3(), lightDir = zero3(), e2 = zero3();
   vf lightArea = splat(1.0f), pmf = splat(0.0f);
   vi kind = splati(0), twoSided = splati(0);
-  if (lightCount > 0)
+  if (lt.use) {
+    const vi bin = simd::select(lo < lightCount - 1, lo, splati(lightCount - 1));
+    pmf = pick(lt.pmf, bin);
+    kind = pick(lt.kind, bin);
+    twoSided = pick(lt.twoSided, bin);
+    Le = pick(lt.Le, bin);
+    lightP = pick(lt.P, bin);
+    lightDir = pick(lt.D, bin);
+    e2 = pick(lt.E2, bin);
+    lightN = pick(lt.N, bin);
+    lightArea = pick(lt.area, bin);
+  } else if (lightCount > 0) {
     for (int k = 0; k < kWidth; ++k) {
       int i = std::min(lo[k], lightCount - 1);
       while (i > 0 && lightWeights[size_t(i)] == 0) --i;
@@ -225,6 +300,7 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const HitLanes& h, in
         setLane(lightDir, k, l.direction);
       }
     }
+  }
   // Distribution1D::probability, lane-parallel.
   pmf = lightTotal > 0 ? pmf / lightTotal : splat(0.0f);
 
