@@ -291,6 +291,27 @@ bool fillPacket(RayK& r, int* valid, const RayArrays& rays, const uint32_t* ids,
   return any;
 }
 
+// Lane k of a packet's results as a RayHit, with Embree's t, u and v (which the refinement
+// replaces). Returns whether it is a hit.
+template <typename RayHitK>
+bool takeHit(RayHit& hit, const RayHitK& rh, const int* valid, int k) {
+  if (!valid[k]) {
+    hit.status = RayHit::Status::Untraceable;
+    return false;
+  }
+  if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+    hit.status = RayHit::Status::Miss;
+    return false;
+  }
+  hit.status = RayHit::Status::Hit;
+  hit.t = rh.ray.tfar[k];
+  hit.geometry = rh.hit.geomID[k];
+  hit.primitive = rh.hit.primID[k];
+  hit.u = rh.hit.u[k];
+  hit.v = rh.hit.v[k];
+  return true;
+}
+
 // The corners of triangles primitive[0, 8) of `g` into lanes 0-7 of `h`, each coordinate of
 // eight corners gathered in one AVX2 instruction (gatherTriangle's values).
 __attribute__((target("avx2"))) void gatherCorners8Avx2(TriangleHits& h, const GeometryData& g,
@@ -345,19 +366,8 @@ bool refinePacket8(const RTCRayHit8& rh, const int* valid,
   }
   for (int k = 0; k < n; ++k) {
     RayHit& hit = *hitOf[k];
-    if (!valid[k]) {
-      hit.status = RayHit::Status::Untraceable;
-    } else if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-      hit.status = RayHit::Status::Miss;
-    } else {
-      hit.status = RayHit::Status::Hit;
-      hit.geometry = rh.hit.geomID[k];
-      hit.primitive = rh.hit.primID[k];
-      const bool ok = tri.ok[k];
-      hit.t = ok ? tri.t[k] : rh.ray.tfar[k];
-      hit.u = ok ? tri.u[k] : rh.hit.u[k];
-      hit.v = ok ? tri.v[k] : rh.hit.v[k];
-    }
+    if (takeHit(hit, rh, valid, k) && tri.ok[k])
+      hit.t = tri.t[k], hit.u = tri.u[k], hit.v = tri.v[k];
   }
   return true;
 }
@@ -396,17 +406,7 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
     int m = 0;
     for (int k = 0; k < n; ++k) {
       RayHit& hit = hits[chunk[k]];
-      if (!valid[k]) {
-        hit.status = RayHit::Status::Untraceable;
-      } else if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-        hit.status = RayHit::Status::Miss;
-      } else {
-        hit.status = RayHit::Status::Hit;
-        hit.t = rh.ray.tfar[k];
-        hit.geometry = rh.hit.geomID[k];
-        hit.primitive = rh.hit.primID[k];
-        hit.u = rh.hit.u[k];
-        hit.v = rh.hit.v[k];
+      if (takeHit(hit, rh, valid, k)) {
         const Vec3f o(rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]),
             d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
         const GeometryData& g = geometries[hit.geometry];
