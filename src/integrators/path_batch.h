@@ -117,8 +117,9 @@ struct PathBatch {
   std::vector<uint32_t> aovObject, aovMaterial;
   // Work lists: live paths, paths with a queued shadow ray, shading order (by material).
   std::vector<uint32_t> live, next, shadowIds, order;
-  std::vector<uint32_t> materialCounts;  // counting-sort buckets for `order`
-  MappedSurfaces mapped;                 // one textured bucket's hits (tracePaths)
+  std::vector<uint32_t> materialCounts;   // counting-sort buckets for `order`
+  std::vector<uint32_t> materialBuckets;  // each material's bucket (tracePaths)
+  MappedSurfaces mapped;                  // one textured bucket's hits (tracePaths)
 };
 
 }  // namespace illum

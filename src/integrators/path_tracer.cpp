@@ -524,25 +524,28 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
   for (uint32_t i = 0; i < uint32_t(b.count); ++i) b.live.push_back(i);
   const size_t materials = std::max<size_t>(1, scene.materials.size());
   std::vector<uint32_t>& counts = b.materialCounts;
+  // Shading is grouped by material (a counting sort on the hit: bucket 0 misses and light
+  // geometry, bucket 1 every hit the SIMD kernel shades, whatever its material, so that its
+  // lanes stay full; then one bucket per other material, whose data then stays in cache).
+  constexpr uint32_t kMisses = 0, kKernel = 1, kFirstMaterial = 2;
+  std::vector<uint32_t>& bucketOf = b.materialBuckets;  // by material
+  bucketOf.resize(materials);
+  for (size_t m = 0; m < materials; ++m)
+    // (The kernel has no firefly clamp: clamped renders shade every hit in its material's.)
+    bucketOf[m] = m < scene.diffuseKernel.size() && scene.diffuseKernel[m] && t.clampIndirect <= 0
+                      ? kKernel
+                      : kFirstMaterial + uint32_t(m);
   bool coherent = true;  // camera rays
   while (!b.live.empty()) {
     const int n = int(b.live.size());
     scene.rays.intersect(b.rays(), b.live.data(), n, b.hits.data(), coherent);
     coherent = false;
 
-    // Shade grouped by material (a counting sort on the hit: bucket 0 misses and light
-    // geometry, bucket 1 every hit the SIMD kernel shades, whatever its material, so that its
-    // lanes stay full; then one bucket per other material, whose data then stays in cache).
-    constexpr size_t kMisses = 0, kKernel = 1, kFirstMaterial = 2;
     counts.assign(materials + kFirstMaterial + 1, 0);
     auto key = [&](uint32_t i) -> size_t {
       const RayHit& h = b.hits[i];
       if (h.status != RayHit::Status::Hit || h.geometry != scene.meshGeometry) return kMisses;
-      const uint32_t m = scene.mesh->materialIds[h.primitive];
-      // (The kernel has no firefly clamp: clamped renders shade every hit here.)
-      if (m < scene.diffuseKernel.size() && scene.diffuseKernel[m] && t.clampIndirect <= 0)
-        return kKernel;
-      return kFirstMaterial + m;
+      return bucketOf[scene.mesh->materialIds[h.primitive]];
     };
     // On large meshes the hit triangles are cache misses at shading: fetch their indices now
     // and, once the sort below has run, the vertices they name.
