@@ -192,9 +192,12 @@ void RayScene::commit(bool highQuality) {
 
 bool rayIsTraceable(const Vec3f& o, const Vec3f& d, float tMax) {
   constexpr float kEmbreeLimit = 1.844e18f;  // Embree's FLT_LARGE
-  for (int i = 0; i < 3; ++i)
-    if (!(std::fabs(o[i]) <= kEmbreeLimit) || !(std::fabs(d[i]) <= kEmbreeLimit)) return false;
-  return !std::isnan(tMax) && tMax >= 0;
+  // |x| <= limit for every component, NaN excluded: the bits of |x| order as the values do,
+  // and a NaN's lie above infinity's. One branch-free maximum instead of six tests.
+  auto magnitude = [](float x) { return std::bit_cast<uint32_t>(x) & 0x7fffffffu; };
+  const uint32_t largest = std::max({magnitude(o.x), magnitude(o.y), magnitude(o.z), magnitude(d.x),
+                                     magnitude(d.y), magnitude(d.z)});
+  return largest <= std::bit_cast<uint32_t>(kEmbreeLimit) && tMax >= 0;  // (false for NaN)
 }
 
 bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit) const {

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <vector>
 
 namespace illum {
@@ -63,6 +65,27 @@ TEST(RayScene, OcclusionSkipsOnlyTheSkippedTriangles) {
   scene.occluded(rays, ids, 2, blocked);
   EXPECT_EQ(blocked[0], 0);
   EXPECT_EQ(blocked[1], 1);
+}
+
+// Embree asserts on rays outside its range, so rayIsTraceable must refuse exactly those: any
+// component beyond its limit of 1.844e18 (or NaN, or infinite), and a NaN or negative tMax.
+TEST(RayScene, TraceableRaysAreThoseWithinEmbreesLimits) {
+  const float limit = 1.844e18f, above = std::nextafter(limit, INFINITY);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const Vec3f o(1.0f, -2.0f, 3.0f), d(0.0f, 0.0f, 1.0f);
+  EXPECT_TRUE(rayIsTraceable(o, d, INFINITY));
+  EXPECT_TRUE(rayIsTraceable(o, d, 0.0f));
+  EXPECT_TRUE(rayIsTraceable(o, d, -0.0f));
+  EXPECT_FALSE(rayIsTraceable(o, d, -1e-30f));
+  EXPECT_FALSE(rayIsTraceable(o, d, nan));
+  for (int axis = 0; axis < 6; ++axis)
+    for (float bad : {above, -above, INFINITY, -INFINITY, nan, -nan}) {
+      Vec3f oo = o, dd = d;
+      (axis < 3 ? oo : dd)[axis % 3] = bad;
+      EXPECT_FALSE(rayIsTraceable(oo, dd, INFINITY)) << "axis " << axis << " value " << bad;
+      (axis < 3 ? oo : dd)[axis % 3] = axis % 2 ? -limit : limit;
+      EXPECT_TRUE(rayIsTraceable(oo, dd, INFINITY)) << "axis " << axis << " at the limit";
+    }
 }
 
 }  // namespace
