@@ -25,17 +25,6 @@ struct SoftBox {
   Vec3f centre;
   float halfX, halfY;  // degrees
   Vec3f radiance;
-
-  float weight(const Vec3f& d) const {
-    const float c = dot(d, centre);
-    if (c <= 0) return 0;
-    const Vec3f up0 = std::fabs(centre.y) > 0.99f ? Vec3f(0, 0, 1) : Vec3f(0, 1, 0);
-    const Vec3f right = normalize(cross(up0, centre)), up = cross(centre, right);
-    const float x = std::fabs(dot(d, right) / c), y = std::fabs(dot(d, up) / c);
-    const float tx = std::tan(halfX * kPi / 180), ty = std::tan(halfY * kPi / 180);
-    const float soft = 0.15f;
-    return (1 - smoothstep(tx * (1 - soft), tx, x)) * (1 - smoothstep(ty * (1 - soft), ty, y));
-  }
 };
 
 const SoftBox kBoxes[] = {
@@ -44,6 +33,31 @@ const SoftBox kBoxes[] = {
     {normalize(fromAngles(160, 40)), 34, 5, Vec3f(9.0f)},                  // rim strip
     {normalize(fromAngles(0, 88)), 10, 10, Vec3f(4.0f)},                   // top
 };
+
+// A box's projection frame and half-widths, worked out once (the environment evaluates
+// every box at four points per texel).
+struct BoxFrame {
+  Vec3f centre, right, up, radiance;
+  float tx, ty;
+
+  explicit BoxFrame(const SoftBox& b) : centre(b.centre), radiance(b.radiance) {
+    const Vec3f up0 = std::fabs(centre.y) > 0.99f ? Vec3f(0, 0, 1) : Vec3f(0, 1, 0);
+    right = normalize(cross(up0, centre));
+    up = cross(centre, right);
+    tx = std::tan(b.halfX * kPi / 180);
+    ty = std::tan(b.halfY * kPi / 180);
+  }
+  float weight(const Vec3f& d) const {
+    const float c = dot(d, centre);
+    if (c <= 0) return 0;
+    const float x = std::fabs(dot(d, right) / c), y = std::fabs(dot(d, up) / c);
+    const float soft = 0.15f;
+    return (1 - smoothstep(tx * (1 - soft), tx, x)) * (1 - smoothstep(ty * (1 - soft), ty, y));
+  }
+};
+
+const BoxFrame kFrames[] = {BoxFrame(kBoxes[0]), BoxFrame(kBoxes[1]), BoxFrame(kBoxes[2]),
+                            BoxFrame(kBoxes[3])};
 
 }  // namespace
 
@@ -56,7 +70,7 @@ Vec3f studioRadiance(const Vec3f& d) {
     L = Vec3f(0.16f, 0.15f, 0.14f) * (1 - 0.6f * smoothstep(0, -70, el));
   }
   L += Vec3f(0.35f) * (1 - smoothstep(0, 2, std::fabs(el)));  // horizon band
-  for (const SoftBox& b : kBoxes) L += b.radiance * b.weight(d);
+  for (const BoxFrame& b : kFrames) L += b.radiance * b.weight(d);
   return L;
 }
 
