@@ -9,6 +9,7 @@
 #include "core/hash.h"
 #include "integrators/camera_kernel.h"
 #include "integrators/path_tracer.h"
+#include "temp_dir.h"
 #include "test_scene.h"
 
 namespace illum {
@@ -233,10 +234,28 @@ namespace {
 // rounding: the mean difference is some 1e-9 of the image, and only the rare path that a
 // rounding difference sends elsewhere changes a pixel by more than 1e-3. A kernel that dropped
 // a MIS weight, a light or a bounce would move every pixel it shades.
+//
+// The kernel reads a scene's lights as lanes when there are at most eight (the Cornell scenes),
+// and light by light otherwise: a floor under twelve emissive triangles and the default sky.
 TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
-  for (const char* name : {"cornell-box", "cornell-spheres", "six-material-cube"}) {
-    const std::string scene =
-        std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml";
+  testing::TempDir dir("kernel-lights");
+  std::string obj =
+      "mtllib strip.mtl\nusemtl floor\nv -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\n"
+      "f 1 2 3\nf 1 3 4\nusemtl light\n";
+  for (int i = 0; i < 12; ++i) {  // one downward-facing triangle each, in a ring at y = 2
+    const double a = 6.283185307179586 * i / 12, c = std::cos(a) * 2, s = std::sin(a) * 2;
+    obj += "v " + std::to_string(c) + " 2 " + std::to_string(s) + "\nv " + std::to_string(c + 0.3) +
+           " 2 " + std::to_string(s) + "\nv " + std::to_string(c) + " 2 " +
+           std::to_string(s + 0.3) + "\nf -3 -2 -1\n";
+  }
+  dir.write("strip.obj", obj);
+  dir.write("strip.mtl", "newmtl floor\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0.5 0.5 0.5\nKe 4 4 3\n");
+  std::vector<std::string> scenes;
+  for (const char* name : {"cornell-box", "cornell-spheres", "six-material-cube"})
+    scenes.push_back(std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml");
+  scenes.push_back(dir.file("strip.obj"));
+  for (const std::string& scene : scenes) {
+    const std::string& name = scene;
     auto render = [&](bool kernel, size_t* kernelMaterials) {
       Diagnostics diagnostics;
       PreparedScene prepared;
@@ -246,6 +265,9 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
       buildRender(prepared, diagnostics);
       std::vector<uint8_t>& k = prepared.renderScene->diffuseKernel;
       *kernelMaterials = size_t(std::count(k.begin(), k.end(), uint8_t(1)));
+      if (scene == scenes.back()) {
+        EXPECT_GT(prepared.renderScene->lights.size(), 8u);
+      }
       if (!kernel) k.clear();  // every hit takes the general path
       return renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
                          nullptr, nullptr);
