@@ -26,6 +26,8 @@ struct GeometryData {
   const Vec3f* positions = nullptr;
   const uint32_t* indices = nullptr;
   const float* spheres = nullptr;
+  // Whether 32-bit gather offsets reach every index and coordinate (3 per triangle and vertex).
+  bool gatherable = false;
 };
 
 struct RayScene::Impl {
@@ -129,6 +131,7 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
     data.positions = static_cast<const Vec3f*>(vb);
     data.indices = static_cast<const uint32_t*>(ib);
   }
+  data.gatherable = std::max(size_t(triangles), positions.size()) < size_t(INT32_MAX) / 3;
   rtcCommitGeometry(geom);
   uint32_t id = rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
@@ -352,7 +355,7 @@ bool refinePacket8(const RTCRayHit8& rh, const int* valid,
   alignas(64) TriangleHits tri;
   if (first >= 0) {
     const GeometryData& g = geometries[rh.hit.geomID[first]];
-    if (!g.indices) return false;
+    if (!g.indices || !g.gatherable) return false;
     alignas(32) uint32_t primitive[8];
     for (int k = 0; k < 8; ++k) {
       const bool hit = k < n && valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;

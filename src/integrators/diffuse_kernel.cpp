@@ -145,6 +145,12 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   const RayHit* const hits = b.hits.data();
 
   const LightLanes lightTable = lightLanes(scene.lights);
+  // 32-bit gather offsets reach every index and coordinate (3 per triangle and vertex), and
+  // every path's hit.
+  const TriangleMesh& mesh = *scene.mesh;
+  const bool meshGatherable =
+      std::max(mesh.indices.size(), 3 * mesh.positions.size()) < size_t(INT32_MAX) &&
+      b.hits.size() < size_t(INT32_MAX) / (sizeof(RayHit) / 4);
   for (int start = 0; start < n; start += kWidth) {
     const int count = std::min(kWidth, n - start);
     const uint32_t* lanes = ids + start;
@@ -158,7 +164,14 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       h.active[k] = k < count ? -1 : 0;
     }
     if constexpr (kAvx2) {
-      gatherHitsAvx2(scene, b, paths, h);
+      if (meshGatherable) {
+        gatherHitsAvx2(scene, b, paths, h);
+      } else {
+        for (int k = 0; k < kWidth; ++k) {
+          const RayHit& hit = hits[paths[k]];
+          gatherHit(scene, h, k, hit.primitive, hit.u, hit.v);
+        }
+      }
       gatherPathsAvx2(b, paths, h);
     } else {
       for (int k = 0; k < kWidth; ++k) {
