@@ -163,23 +163,19 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       paths[k] = lanes[std::min(k, count - 1)];
       h.active[k] = k < count ? -1 : 0;
     }
-    if constexpr (kAvx2) {
-      if (meshGatherable) {
-        gatherHitsAvx2(scene, b, paths, h);
-      } else {
-        for (int k = 0; k < kWidth; ++k) {
-          const RayHit& hit = hits[paths[k]];
-          gatherHit(scene, h, k, hit.primitive, hit.u, hit.v);
-        }
-      }
-      gatherPathsAvx2(b, paths, h);
+    // (kAvx2 is a constant: the baseline clone never calls the AVX2 functions.)
+    if (kAvx2 && meshGatherable) {
+      gatherHitsAvx2(scene, b, paths, h);
     } else {
       for (int k = 0; k < kWidth; ++k) {
         const RayHit& hit = hits[paths[k]];
         gatherHit(scene, h, k, hit.primitive, hit.u, hit.v);
       }
-      gatherPathsScalar(b, paths, h);
     }
+    if (kAvx2)
+      gatherPathsAvx2(b, paths, h);
+    else
+      gatherPathsScalar(b, paths, h);
     ShadeLanes s;
     shadeHits<kAvx2>(scene, lightTable, h, maxDepth, s);
 

@@ -102,37 +102,49 @@ struct LightLanes {
   V3 Le, P, D, E2, N;  // radiance; p0 or position; e1 or direction; e2; normal
 };
 
-ILLUM_SIMD_INLINE LightLanes lightLanes(const LightSet& lights) {
+// Lane k of `t`: the values the kernel reads of the light findBin gives bin `bin` (never an
+// empty bin: Distribution1D::findBin), its weight still to be divided by the total.
+ILLUM_SIMD_INLINE void setLightLane(LightLanes& t, int k, const LightSet& lights, int bin) {
+  const std::vector<float>& weights = lights.distribution().weights();
+  int i = std::min(bin, int(lights.size()) - 1);
+  while (i > 0 && weights[size_t(i)] == 0) --i;
+  const Light& l = lights.light(size_t(i));
+  t.pmf[k] = weights[size_t(i)];
+  t.kind[k] = int32_t(l.kind);
+  t.twoSided[k] = l.twoSided ? -1 : 0;
+  setLane(t.Le, k,
+          l.kind == LightKind::Environment ? lights.environment().uniformRadiance() : l.radiance);
+  if (l.kind == LightKind::Triangle) {
+    setLane(t.P, k, l.p0);
+    setLane(t.D, k, l.e1);
+    setLane(t.E2, k, l.e2);
+    setLane(t.N, k, l.normal);
+    t.area[k] = l.area;
+  } else if (l.kind == LightKind::Point) {
+    setLane(t.P, k, l.position);
+  } else if (l.kind == LightKind::Directional) {
+    setLane(t.D, k, l.direction);
+  }
+}
+
+// Every value 0 (area 1): what lanes of kinds that have no such value hold.
+ILLUM_SIMD_INLINE LightLanes emptyLightLanes() {
   LightLanes t;
-  const int count = int(lights.size());
-  if (count == 0 || count > kWidth) return t;
-  t.use = true;
   t.cdf = t.pmf = splat(0.0f);
   t.area = splat(1.0f);
   t.kind = t.twoSided = splati(0);
   t.Le = t.P = t.D = t.E2 = t.N = zero3();
-  const std::vector<float>& weights = lights.distribution().weights();
+  return t;
+}
+
+ILLUM_SIMD_INLINE LightLanes lightLanes(const LightSet& lights) {
+  const int count = int(lights.size());
+  if (count == 0 || count > kWidth) return LightLanes{};
+  LightLanes t = emptyLightLanes();
+  t.use = true;
   for (int bin = 0; bin < kWidth; ++bin) {
     if (bin < count) t.cdf[bin] = lights.distribution().cdf()[size_t(bin)];
-    int i = std::min(bin, count - 1);
-    while (i > 0 && weights[size_t(i)] == 0) --i;
-    const Light& l = lights.light(size_t(i));
-    t.pmf[bin] = weights[size_t(i)];
-    t.kind[bin] = int32_t(l.kind);
-    t.twoSided[bin] = l.twoSided ? -1 : 0;
-    setLane(t.Le, bin,
-            l.kind == LightKind::Environment ? lights.environment().uniformRadiance() : l.radiance);
-    if (l.kind == LightKind::Triangle) {
-      setLane(t.P, bin, l.p0);
-      setLane(t.D, bin, l.e1);
-      setLane(t.E2, bin, l.e2);
-      setLane(t.N, bin, l.normal);
-      t.area[bin] = l.area;
-    } else if (l.kind == LightKind::Point) {
-      setLane(t.P, bin, l.position);
-    } else if (l.kind == LightKind::Directional) {
-      setLane(t.D, bin, l.direction);
-    }
+    setLightLane(t, bin, lights, bin);
   }
   return t;
 }
@@ -205,7 +217,6 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
                                  int maxDepth, ShadeLanes& out) {
   const LightSet& lights = scene.lights;
   const std::vector<float>& cdf = lights.distribution().cdf();
-  const std::vector<float>& lightWeights = lights.distribution().weights();
   const float lightTotal = lights.distribution().total();
   const int lightCount = int(lights.size());
   vi active = h.active;
@@ -263,44 +274,26 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
     if (!anyTrue(hi - lo > 1)) break;
   }
   // Next-event estimation, light by light kind; gathered per lane, evaluated lane-parallel.
-  V3 lightP = zero3(), lightN = zero3(), Le = zero3(), lightDir = zero3(), e2 = zero3();
-  vf lightArea = splat(1.0f), pmf = splat(0.0f);
-  vi kind = splati(0), twoSided = splati(0);
+  // The chosen lights' values: one permute each from the table, or lane by lane.
+  LightLanes chosen = emptyLightLanes();
   if (lt.use) {
     const vi bin = simd::select(lo < lightCount - 1, lo, splati(lightCount - 1));
-    pmf = pick(lt.pmf, bin);
-    kind = pick(lt.kind, bin);
-    twoSided = pick(lt.twoSided, bin);
-    Le = pick(lt.Le, bin);
-    lightP = pick(lt.P, bin);
-    lightDir = pick(lt.D, bin);
-    e2 = pick(lt.E2, bin);
-    lightN = pick(lt.N, bin);
-    lightArea = pick(lt.area, bin);
+    chosen.pmf = pick(lt.pmf, bin);
+    chosen.kind = pick(lt.kind, bin);
+    chosen.twoSided = pick(lt.twoSided, bin);
+    chosen.Le = pick(lt.Le, bin);
+    chosen.P = pick(lt.P, bin);
+    chosen.D = pick(lt.D, bin);
+    chosen.E2 = pick(lt.E2, bin);
+    chosen.N = pick(lt.N, bin);
+    chosen.area = pick(lt.area, bin);
   } else if (lightCount > 0) {
-    for (int k = 0; k < kWidth; ++k) {
-      int i = std::min(lo[k], lightCount - 1);
-      while (i > 0 && lightWeights[size_t(i)] == 0) --i;
-      const Light& l = lights.light(size_t(i));
-      pmf[k] = lightWeights[size_t(i)];  // divided by the total below, all lanes at once
-      kind[k] = int32_t(l.kind);
-      twoSided[k] = l.twoSided ? -1 : 0;
-      setLane(
-          Le, k,
-          l.kind == LightKind::Environment ? lights.environment().uniformRadiance() : l.radiance);
-      if (l.kind == LightKind::Triangle) {
-        setLane(lightP, k, l.p0);
-        setLane(lightDir, k, l.e1);
-        setLane(e2, k, l.e2);
-        setLane(lightN, k, l.normal);
-        lightArea[k] = l.area;
-      } else if (l.kind == LightKind::Point) {
-        setLane(lightP, k, l.position);
-      } else if (l.kind == LightKind::Directional) {
-        setLane(lightDir, k, l.direction);
-      }
-    }
+    for (int k = 0; k < kWidth; ++k) setLightLane(chosen, k, lights, lo[k]);
   }
+  vf pmf = chosen.pmf, lightArea = chosen.area;
+  const vi kind = chosen.kind, twoSided = chosen.twoSided;
+  const V3 &Le = chosen.Le, &lightP = chosen.P, &lightDir = chosen.D, &e2 = chosen.E2,
+           &lightN = chosen.N;
   // Distribution1D::probability, lane-parallel.
   pmf = lightTotal > 0 ? pmf / lightTotal : splat(0.0f);
 
