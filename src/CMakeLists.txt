@@ -36,7 +36,7 @@ endfunction()
 
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/core/version.h.in
   ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
-illum_library(illum_core core/diagnostics.cpp core/json.cpp core/mapped_file.cpp
+illum_library(illum_core core/diagnostics.cpp core/json.cpp core/mapped_file.cpp core/sampler.cpp
   core/temp_files.cpp)
 target_include_directories(illum_core PUBLIC ${PROJECT_BINARY_DIR}/generated
   ${FAST_FLOAT_INCLUDE_DIR})

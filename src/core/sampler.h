@@ -12,6 +12,7 @@
 
 #include "core/hash.h"
 #include "core/math.h"
+#include "core/simd.h"
 
 namespace illum {
 
@@ -137,6 +138,13 @@ inline float groupSample(uint32_t seedOfGroup, uint32_t shuffledIndex, uint32_t 
 }
 }  // namespace sobol_detail
 
+namespace sobol_detail {
+// Groups `group` and `group` + 1 of one path's dimensions (lanes 0-3: the first group's four
+// components, 4-7: the next group's), eight lanes at once with AVX2 (core/sampler.cpp; only
+// when simd::kernelsUseAvx2()). The values are groupSample()'s, bit for bit.
+void groupPairAvx2(uint32_t pixelSeed, uint32_t index, uint32_t group, float out[8]);
+}  // namespace sobol_detail
+
 // Owen-scrambled Sobol value in [0, 1) for one (pixel seed, sample index, dimension).
 inline float sampleDimension(uint32_t pixelSeed, uint32_t index, uint32_t dim) {
   using namespace sobol_detail;
@@ -160,8 +168,12 @@ class PathSampler {
   void startBounce(int bounce) { dim_ = kCameraDims + uint32_t(bounce) * kDimsPerBounce; }
   float next1() {
     const uint32_t group = dim_ >> 2;
-    if (group != cachedGroup_) fillGroup(group);
-    return values_[dim_++ & 3u];
+    uint32_t slot = group - firstGroup_;  // 0 or 1 when cached (wraps past 1 below it)
+    if (slot > 1) {
+      fillGroups(group);
+      slot = 0;
+    }
+    return values_[4 * slot + (dim_++ & 3u)];
   }
   Vec2f next2() {
     float a = next1();
@@ -174,21 +186,28 @@ class PathSampler {
   }
 
  private:
-  // The four values of a group at once: they share the group's seed and shuffled index, and
-  // the loop over components vectorises. Values are those of sampleDimension().
-  void fillGroup(uint32_t group) {
+  // The values of `group` and the group after it: a segment's dimensions span two groups (the
+  // camera's dimensions 0-4, a bounce's 0-6), which one eight-lane AVX2 pass computes for
+  // about the price of one group in scalar code. Values are those of sampleDimension().
+  void fillGroups(uint32_t group) {
     using namespace sobol_detail;
-    cachedGroup_ = group;
-    const uint32_t seed = groupSeed(pixelSeed_, group);
-    const uint32_t shuffled = nestedUniformScramble(index_, seed);
-    for (uint32_t c = 0; c < 4; ++c) values_[c] = groupSample(seed, shuffled, c);
+    firstGroup_ = group;
+    if (simd::kernelsUseAvx2()) {
+      groupPairAvx2(pixelSeed_, index_, group, values_);
+      return;
+    }
+    for (uint32_t g = 0; g < 2; ++g) {
+      const uint32_t seed = groupSeed(pixelSeed_, group + g);
+      const uint32_t shuffled = nestedUniformScramble(index_, seed);
+      for (uint32_t c = 0; c < 4; ++c) values_[4 * g + c] = groupSample(seed, shuffled, c);
+    }
   }
 
   uint32_t pixelSeed_;
   uint32_t index_;
   uint32_t dim_ = 0;
-  uint32_t cachedGroup_ = 0xffffffffu;
-  float values_[4] = {};
+  uint32_t firstGroup_ = 0x80000000u;  // none cached (dimensions stay far below 2^33)
+  float values_[8] = {};
 };
 
 inline uint32_t pixelSeed(int x, int y, uint32_t seed) {

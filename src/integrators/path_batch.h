@@ -56,7 +56,8 @@ struct PathBatch {
     for (auto* v : {&px, &py, &sample, &seed, &live, &next, &shadowIds, &order})
       v->assign(size_t(n), 0);
     for (auto* v : {&segment, &passes, &reflectionMap}) v->assign(size_t(n), 0);
-    for (auto* v : {&prevDelta, &matte, &blocked, &aovPending, &aovHas}) v->assign(size_t(n), 0);
+    for (auto* v : {&prevDelta, &matte, &blocked, &shadowMatte, &aovPending, &aovHas})
+      v->assign(size_t(n), 0);
     for (auto* v : {&aovAlbedo, &aovNormal, &aovPosition}) v->assign(size_t(n), Vec3f(0.0f));
     for (auto* v : {&aovObject, &aovMaterial}) v->assign(size_t(n), 0);
     hits.assign(size_t(n), RayHit{});
@@ -104,9 +105,10 @@ struct PathBatch {
   std::vector<float> alpha, matteUnshadowed, matteShadowed;
   std::vector<uint8_t> matte;
   // The shadow ray queued by this segment's light sample and the radiance it carries if
-  // unblocked.
+  // unblocked; or (shadowMatte) by the matte's light sample, carrying its shR to
+  // matteShadowed.
   std::vector<float> sox, soy, soz, sdx, sdy, sdz, sMax, shR, shG, shB;
-  std::vector<uint8_t> blocked;
+  std::vector<uint8_t> blocked, shadowMatte;
   // AOVs (film.h's SampleRecord): what each path still has to record (kAov* bits) and what it
   // has recorded: shading (albedo, normal) at the first non-delta hit, the surface (depth,
   // position, ids) where the camera ray stopped.

@@ -118,6 +118,15 @@ ShadowRay shadowRayTo(const Vec3f& p, const Vec3f& ng, const LightSample& ls) {
   return r;
 }
 
+// Queues path i's occlusion test, which adds `carried` when the ray is unblocked.
+void queueShadowRay(PathBatch& b, uint32_t i, const ShadowRay& r, const Vec3f& carried) {
+  b.sox[i] = r.origin.x, b.soy[i] = r.origin.y, b.soz[i] = r.origin.z;
+  b.sdx[i] = r.dir.x, b.sdy[i] = r.dir.y, b.sdz[i] = r.dir.z;
+  b.sMax[i] = r.tMax;
+  b.shR[i] = carried.x, b.shG[i] = carried.y, b.shB[i] = carried.z;
+  b.shadowIds.push_back(i);
+}
+
 }  // namespace
 
 float lightSampleTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& p,
@@ -375,7 +384,16 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
       float c = luminance(ls.Li) * std::max(0.0f, dot(s.ng, ls.wi)) / ls.pdf;
       if (c > 0 && std::isfinite(c)) {
         b.matteUnshadowed[i] += c;
-        b.matteShadowed[i] += c * lightSampleTransmittance(scene, texThread, s.p, s.ng, ls);
+        if (scene.shadowsNeedTransmittance) {
+          b.matteShadowed[i] += c * lightSampleTransmittance(scene, texThread, s.p, s.ng, ls);
+        } else if (const ShadowRay r = shadowRayTo(s.p, s.ng, ls); r.empty) {
+          b.matteShadowed[i] += c;
+        } else {
+          // Opaque scene: queued with the light samples' shadow rays (the path passes through
+          // and queues no other this segment); c * 1 and c * 0 are exact, as above.
+          queueShadowRay(b, i, r, Vec3f(c, 0.0f, 0.0f));
+          b.shadowMatte[i] = 1;
+        }
       }
     }
   }
@@ -440,15 +458,10 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
       const Vec3f contribution = clampIndirect(
           beta * ld.f * ld.light.Li * (ld.misWeight / ld.light.pdf), segment + 1, t.clampIndirect);
       ShadowRay r = shadowRayTo(s.p, s.ng, ld.light);
-      if (r.empty) {
+      if (r.empty)
         L += contribution;
-      } else {
-        b.sox[i] = r.origin.x, b.soy[i] = r.origin.y, b.soz[i] = r.origin.z;
-        b.sdx[i] = r.dir.x, b.sdy[i] = r.dir.y, b.sdz[i] = r.dir.z;
-        b.sMax[i] = r.tMax;
-        b.shR[i] = contribution.x, b.shG[i] = contribution.y, b.shB[i] = contribution.z;
-        b.shadowIds.push_back(i);
-      }
+      else
+        queueShadowRay(b, i, r, contribution);
     }
   }
   b.setRadiance(i, L);
@@ -603,8 +616,14 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
     if (!b.shadowIds.empty()) {
       scene.rays.occluded(b.shadowRays(), b.shadowIds.data(), int(b.shadowIds.size()),
                           b.blocked.data());
-      for (uint32_t i : b.shadowIds)
-        if (!b.blocked[i]) b.setRadiance(i, b.radiance(i) + Vec3f(b.shR[i], b.shG[i], b.shB[i]));
+      for (uint32_t i : b.shadowIds) {
+        if (b.shadowMatte[i]) {
+          b.shadowMatte[i] = 0;
+          if (!b.blocked[i]) b.matteShadowed[i] += b.shR[i];
+        } else if (!b.blocked[i]) {
+          b.setRadiance(i, b.radiance(i) + Vec3f(b.shR[i], b.shG[i], b.shB[i]));
+        }
+      }
     }
     // Ray trace off: the escaped radiance follows the shadow ray's, as in the scalar order.
     for (uint32_t i : b.live) {
