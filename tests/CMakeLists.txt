@@ -35,7 +35,8 @@ illum_tests(illum_scene_tests unit/scene
     obj_parser_test.cpp quoting_test.cpp scene_file_test.cpp spectral_test.cpp
     triangulate_test.cpp
   LIBS illum_scene)
-illum_tests(illum_lights_tests unit/lights SOURCES distribution_test.cpp LIBS illum_lights)
+illum_tests(illum_lights_tests unit/lights SOURCES distribution_test.cpp environment_test.cpp
+  LIBS illum_lights)
 illum_tests(illum_color_tests unit/color SOURCES ocio_config_test.cpp LIBS illum_color)
 illum_tests(illum_film_tests unit/film
   SOURCES compare_test.cpp exr_io_test.cpp film_test.cpp flip_test.cpp preview_test.cpp

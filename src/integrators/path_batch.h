@@ -9,7 +9,9 @@
 
 #include "accel/ray_scene.h"
 #include "core/math.h"
+#include "core/sampler.h"
 #include "integrators/mapped_surfaces.h"
+#include "lights/environment.h"
 
 namespace illum {
 
@@ -122,6 +124,12 @@ struct PathBatch {
   std::vector<uint32_t> materialCounts;   // counting-sort buckets for `order`
   std::vector<uint32_t> materialBuckets;  // each material's bucket (tracePaths)
   MappedSurfaces mapped;                  // one textured bucket's hits (tracePaths)
+  // One bucket's environment light samples drawn ahead, their u, and each hit's sample in
+  // them (-1: none) (tracePaths).
+  std::vector<Vec2f> envU;
+  std::vector<EnvironmentSample> envSamples;
+  std::vector<PathSampler> envSamplers;  // the samplers that drew them
+  std::vector<int32_t> envSlot;
 };
 
 }  // namespace illum

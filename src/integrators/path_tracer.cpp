@@ -150,10 +150,10 @@ struct LdSample {
 };
 
 bool sampleLd(const LightSet& lights, const SurfaceInteraction& si, const Bsdf& bsdf, float uLight,
-              const Vec2f& uPosition, LdSample& out) {
+              const Vec2f& uPosition, LdSample& out, const EnvironmentSample* envSample) {
   if (lights.empty()) return false;
   LightSample& ls = out.light;
-  if (!lights.sample(si.p, uLight, uPosition, ls) || !(ls.pdf > 0)) return false;
+  if (!lights.sample(si.p, uLight, uPosition, ls, envSample) || !(ls.pdf > 0)) return false;
   const BsdfEval e = bsdf.evalAll(si.wo, ls.wi);
   out.f = ls.environment ? e.fEnv : e.f;
   if (isBlack(out.f)) return false;
@@ -304,7 +304,9 @@ void prepareMappedSurfaces(const RenderScene& scene, PathBatch& b, size_t begin,
 // values this function would have computed.
 bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const TraceSettings& t,
                   TextureThread* texThread, const SurfaceInteraction* mappedSurface = nullptr,
-                  const MaterialParams* mappedParams = nullptr) {
+                  const MaterialParams* mappedParams = nullptr,
+                  const EnvironmentSample* envSample = nullptr,
+                  const PathSampler* aheadSampler = nullptr) {
   const int maxDepth = t.maxDepth;
   const RayHit& hit = b.hits[i];
   const LightSet& lights = scene.lights;
@@ -347,7 +349,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
 
   SurfaceInteraction s = mappedSurface ? *mappedSurface : surfaceAt(*scene.mesh, hit, wo);
   const float footprint = b.coneWidth[i] + b.coneSpread[i] * hit.t;
-  PathSampler sampler(b.seed[i], b.sample[i]);
+  PathSampler sampler = aheadSampler ? *aheadSampler : PathSampler(b.seed[i], b.sample[i]);
   MaterialParams mapped;
   const MaterialParams* material = &scene.materials[s.material];
   if (anyMaps) {
@@ -380,7 +382,8 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
     const float uMatteLight = sampler.next1();
     const Vec2f uMattePos = sampler.next2();
     LightSample ls;
-    if (!lights.empty() && lights.sample(s.p, uMatteLight, uMattePos, ls) && ls.pdf > 0) {
+    if (!lights.empty() && lights.sample(s.p, uMatteLight, uMattePos, ls, envSample) &&
+        ls.pdf > 0) {
       float c = luminance(ls.Li) * std::max(0.0f, dot(s.ng, ls.wi)) / ls.pdf;
       if (c > 0 && std::isfinite(c)) {
         b.matteUnshadowed[i] += c;
@@ -446,7 +449,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
   const Bsdf bsdf = buildBsdf(m, s);
 
   LdSample ld;
-  if (bsdf.hasNonDelta() && sampleLd(lights, s, bsdf, uLight, uLightPos, ld)) {
+  if (bsdf.hasNonDelta() && sampleLd(lights, s, bsdf, uLight, uLightPos, ld, envSample)) {
     if (scene.shadowsNeedTransmittance) {
       float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ld.light);
       if (T > 0)
@@ -507,6 +510,40 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
   return true;
 }
 
+// The environment samples the paths of bucket order[begin, end) (hits on `material`) will draw
+// for their light sample, all at once (Environment::sampleMany overlaps the map searches'
+// cache misses): from the camera dimensions for a matte's first hit, else from the bounce's.
+// A path that ends up not sampling a light (coverage, depth) leaves its sample unused.
+void sampleEnvironmentAhead(const RenderScene& scene, PathBatch& b, size_t begin, size_t end,
+                            uint32_t material, int maxDepth) {
+  const size_t n = end - begin;
+  b.envU.clear();
+  b.envSamplers.clear();
+  b.envSlot.resize(n);
+  const bool matte = scene.materials[material].matte;
+  for (size_t j = 0; j < n; ++j) {
+    const uint32_t i = b.order[begin + j];
+    const int segment = b.segment[i];
+    PathSampler sampler(b.seed[i], b.sample[i]);
+    b.envSlot[j] = -1;  // this path draws no light sample
+    if (matte) {
+      if (segment != 1 || b.matte[i]) continue;
+      sampler.startCamera();  // as shadeSegment: dimensions 3-4
+      sampler.next2();
+      sampler.next1();
+    } else {
+      if (segment >= maxDepth) continue;
+      sampler.startBounce(segment - 1);  // dimensions 1-2 of the bounce
+      sampler.next1();
+    }
+    b.envSlot[j] = int32_t(b.envU.size());
+    b.envU.push_back(sampler.next2());
+    b.envSamplers.push_back(sampler);  // its dimension groups, filled, for shadeSegment
+  }
+  b.envSamples.resize(b.envU.size());
+  scene.lights.environment().sampleMany(b.envU.data(), int(b.envU.size()), b.envSamples.data());
+}
+
 }  // namespace
 
 void resetPaths(const RenderScene& scene, PathBatch& b, uint32_t begin, uint32_t count,
@@ -548,6 +585,11 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
     bucketOf[m] = m < scene.diffuseKernel.size() && scene.diffuseKernel[m] && t.clampIndirect <= 0
                       ? kKernel
                       : kFirstMaterial + uint32_t(m);
+  // Environment maps: the light samples' map searches of a bucket are made together.
+  const Environment& env = scene.lights.environment();
+  const bool sampleEnvironmentFirst = scene.lights.environmentLight() >= 0 && env.active() &&
+                                      !env.isUniform() &&
+                                      scene.lights.environmentSelection() >= 0.25f;
   bool coherent = true;  // camera rays
   while (!b.live.empty()) {
     const int n = int(b.live.size());
@@ -604,10 +646,16 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       const bool batchMaps = k >= kFirstMaterial && scene.textures && scene.textures->anyMaps() &&
                              scene.textures->maps(material).any;
       if (batchMaps) prepareMappedSurfaces(scene, b, begin, end, material, texThread);
+      const bool envAhead = k >= kFirstMaterial && sampleEnvironmentFirst;
+      if (envAhead) sampleEnvironmentAhead(scene, b, begin, end, material, t.maxDepth);
       for (size_t j = begin; j < end; ++j) {
         const SurfaceInteraction* s = batchMaps ? &b.mapped.surfaces[j - begin] : nullptr;
         const MaterialParams* m = batchMaps ? &b.mapped.params[j - begin] : nullptr;
-        if (shadeSegment(scene, b, b.order[j], t, texThread, s, m)) b.next.push_back(b.order[j]);
+        const int32_t slot = envAhead ? b.envSlot[j - begin] : -1;
+        const EnvironmentSample* e = slot >= 0 ? &b.envSamples[size_t(slot)] : nullptr;
+        const PathSampler* sampler = slot >= 0 ? &b.envSamplers[size_t(slot)] : nullptr;
+        if (shadeSegment(scene, b, b.order[j], t, texThread, s, m, e, sampler))
+          b.next.push_back(b.order[j]);
       }
     }
     b.live.swap(b.next);

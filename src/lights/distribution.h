@@ -163,15 +163,38 @@ class Distribution2D {
     float pdfV = 0;
     size_t row = 0;
     float v = marginal_.sampleContinuous(u.y, &pdfV, &row);
-    const Bin* bins = &bins_[row * width_];
-    // Distribution1D::sampleContinuous on the row.
-    const size_t i = findBin(row, u.x);
-    const float lower = i > 0 ? bins[i - 1].cdfNext : 0.0f, width = bins[i].cdfNext - lower;
-    const float du = width > 0 ? (u.x - lower) / width : 0.0f;
-    const float total = rowTotal_[row];
-    const float pdfU = total > 0 ? bins[i].weight * float(width_) / total : 0;
-    *pdf = pdfV * pdfU;
-    return {std::min((float(i) + du) / float(width_), 0x1.fffffep-1f), v};
+    return sampleInRow(row, findBin(row, u.x), u.x, pdfV, v, pdf);
+  }
+
+  // sample() for u[0, n), interleaved: each step of the searches is taken for a chunk of
+  // samples before the next step, so that their dependent loads (the row tables are cache
+  // misses on large maps) overlap instead of waiting one behind the other. The same values as
+  // n calls of sample().
+  void sampleMany(const Vec2f* u, int n, Vec2f* uv, float* pdf) const {
+    constexpr int kChunk = 16;
+    for (int start = 0; start < n; start += kChunk) {
+      const int m = std::min(kChunk, n - start);
+      const Vec2f* uc = u + start;
+      size_t row[kChunk], first[kChunk], bin[kChunk];
+      float pdfV[kChunk], v[kChunk];
+      for (int k = 0; k < m; ++k) {
+        v[k] = marginal_.sampleContinuous(uc[k].y, &pdfV[k], &row[k]);
+        first[k] = 0;
+      }
+      upperBoundMany(
+          m, first, uc, [&](int) { return blocks_; },
+          [&](int k, size_t j) { return guide_[row[k] * blocks_ + std::min(j, blocks_ - 1)]; });
+      for (int k = 0; k < m; ++k) bin[k] = first[k] * kBlock;
+      upperBoundMany(
+          m, bin, uc,
+          [&](int k) { return bin[k] < width_ ? std::min(bin[k] + kBlock, width_) - bin[k] : 0; },
+          [&](int k, size_t j) {
+            return bins_[row[k] * width_ + std::min(j, width_ - 1)].cdfNext;
+          });
+      for (int k = 0; k < m; ++k)
+        uv[start + k] = sampleInRow(row[k], lastFilledBin(row[k], bin[k]), uc[k].x, pdfV[k], v[k],
+                                    &pdf[start + k]);
+    }
   }
   float pdf(Vec2f uv) const {
     const size_t row = std::min(size_t(std::max(uv.y, 0.0f) * float(height_)), height_ - 1);
@@ -191,17 +214,63 @@ class Distribution2D {
   // Distribution1D::findBin on row `row`: the number of the row's cdf[1..n] values <= u (the
   // guide's count gives whole blocks, the block after it the rest), at most n - 1, then down
   // past empty bins.
+  // One step of a binary search on [first, first + len): past the middle value when `right`
+  // (first + half + 1, len - half - 1), else its lower half. Arithmetic on a mask: compilers
+  // turn a select on the comparison back into a branch, which its unpredictable outcome then
+  // mispredicts half the time.
+  static void searchStep(size_t& first, size_t& len, bool right) {
+    const size_t half = len / 2, mask = size_t(0) - size_t(right);
+    first += (half + 1) & mask;
+    len = half + ((len - 2 * half - 1) & mask);  // right: len - half - 1 (modulo 2^64)
+  }
+
   // The first index in [first, first + count) whose value(index) exceeds u, or first + count:
   // an upper bound without branches (the comparisons' outcomes are unpredictable).
   template <typename Value>
   static size_t upperBound(size_t first, size_t count, float u, Value value) {
-    for (size_t len = count; len > 0;) {
-      const size_t half = len / 2;
-      const bool right = !(u < value(first + half));
-      first = right ? first + half + 1 : first;
-      len = right ? len - half - 1 : half;
-    }
+    for (size_t len = count; len > 0;) searchStep(first, len, !(u < value(first + len / 2)));
     return first;
+  }
+
+  // upperBound() for the lanes k < m at once, step by step: lane k searches count(k) values
+  // value(k, j), j in [first[k], first[k] + count(k)), and leaves its result in first[k]. A
+  // lane whose search has ended takes the remaining steps as no-ops, whose value() it ignores
+  // (value() must accept one index past the lane's range); the outcomes are upperBound()'s.
+  template <typename Count, typename Value>
+  static void upperBoundMany(int m, size_t* first, const Vec2f* u, Count count, Value value) {
+    constexpr int kMax = 16;
+    size_t len[kMax], steps = 0;
+    for (int k = 0; k < m; ++k) {
+      len[k] = count(k);
+      steps = std::max(steps, len[k]);
+    }
+    for (; steps > 0; steps /= 2) {  // every lane's len at least halves each step
+      for (int k = 0; k < m; ++k) {
+        const size_t at = first[k] + len[k] / 2;
+        const float x = value(k, at);
+        searchStep(first[k], len[k], (len[k] > 0) & !(u[k].x < x));
+      }
+    }
+  }
+
+  // Distribution1D::sampleContinuous's result on row `row` for bin i.
+  Vec2f sampleInRow(size_t row, size_t i, float u, float pdfV, float v, float* pdf) const {
+    const Bin* bins = &bins_[row * width_];
+    const float lower = i > 0 ? bins[i - 1].cdfNext : 0.0f, width = bins[i].cdfNext - lower;
+    const float du = width > 0 ? (u - lower) / width : 0.0f;
+    const float total = rowTotal_[row];
+    const float pdfU = total > 0 ? bins[i].weight * float(width_) / total : 0;
+    *pdf = pdfV * pdfU;
+    return {std::min((float(i) + du) / float(width_), 0x1.fffffep-1f), v};
+  }
+
+  // The search's index i (width_ when u is past every block) as a bin: at most n - 1, then down
+  // past empty bins (rounding can leave u just above the last non-empty bin's cdf).
+  size_t lastFilledBin(size_t row, size_t i) const {
+    const Bin* bins = &bins_[row * width_];
+    i = std::min(i, width_ - 1);
+    while (i > 0 && bins[i].weight == 0) --i;
+    return i;
   }
 
   size_t findBin(size_t row, float u) const {
@@ -214,10 +283,7 @@ class Distribution2D {
       i = upperBound(first, std::min(first + kBlock, width_) - first, u,
                      [&](size_t k) { return bins[k].cdfNext; });
     }
-    i = std::min(i, width_ - 1);
-    // Rounding can leave u just above the last non-empty bin's cdf: never return an empty bin.
-    while (i > 0 && bins[i].weight == 0) --i;
-    return i;
+    return lastFilledBin(row, i);
   }
 
   size_t width_ = 0, height_ = 0, blocks_ = 0;

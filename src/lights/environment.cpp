@@ -88,11 +88,13 @@ Vec3f Environment::uvToDirection(Vec2f uv) const {
   return {cosRot_ * m.x + sinRot_ * m.z, m.y, -sinRot_ * m.x + cosRot_ * m.z};
 }
 
-Vec3f Environment::texel(Vec2f uv) const {
+size_t Environment::texelIndex(Vec2f uv) const {
   int x = std::min(int(uv.x * float(width_)), width_ - 1);
   int y = std::min(int(uv.y * float(height_)), height_ - 1);
-  return texels_[size_t(y) * size_t(width_) + size_t(x)];
+  return size_t(y) * size_t(width_) + size_t(x);
 }
+
+Vec3f Environment::texel(Vec2f uv) const { return texels_[texelIndex(uv)]; }
 
 float Environment::pdfAt(Vec2f uv) const {
   float sinTheta = std::sin(uv.y * kPi);
@@ -135,7 +137,35 @@ bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) con
     return true;
   }
   float mapPdf = 0;
-  Vec2f uv = distribution_.sample(u, &mapPdf);
+  const Vec2f uv = distribution_.sample(u, &mapPdf);
+  return finishSample(uv, mapPdf, direction, L, pdfOut);
+}
+
+void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) const {
+  if (!active_ || texels_.empty()) {
+    for (int k = 0; k < n; ++k) {
+      out[k].u = u[k];
+      out[k].ok = sample(u[k], &out[k].direction, &out[k].radiance, &out[k].pdf);
+    }
+    return;
+  }
+  constexpr int kChunk = 64;
+  Vec2f uv[kChunk];
+  float mapPdf[kChunk];
+  for (int start = 0; start < n; start += kChunk) {
+    const int m = std::min(kChunk, n - start);
+    distribution_.sampleMany(u + start, m, uv, mapPdf);
+    for (int k = 0; k < m; ++k) __builtin_prefetch(&texels_[texelIndex(uv[k])]);
+    for (int k = 0; k < m; ++k) {
+      EnvironmentSample& s = out[start + k];
+      s.u = u[start + k];
+      s.ok = finishSample(uv[k], mapPdf[k], &s.direction, &s.radiance, &s.pdf);
+    }
+  }
+}
+
+bool Environment::finishSample(Vec2f uv, float mapPdf, Vec3f* direction, Vec3f* L,
+                               float* pdfOut) const {
   // The radiance of the texel that was sampled (the pdf is that texel's), not of the texel the
   // direction maps back to, which at a texel's edge can be its neighbour after rounding. Read
   // first: it is usually a cache miss, which the trigonometry below then overlaps.

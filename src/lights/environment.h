@@ -13,6 +13,15 @@
 
 namespace illum {
 
+// One sample of the environment for the u it was drawn with: ok false when sample() would
+// return false.
+struct EnvironmentSample {
+  Vec2f u;
+  Vec3f direction, radiance;
+  float pdf = 0;
+  bool ok = false;
+};
+
 class Environment {
  public:
   Environment() = default;
@@ -43,6 +52,9 @@ class Environment {
   // scattering vertex needs both for MIS). The same values as radiance() and pdf().
   Vec3f radiance(const Vec3f& direction, float* pdf) const;
   bool sample(Vec2f u, Vec3f* direction, Vec3f* radiance, float* pdf) const;
+  // sample() for u[0, n) at once (the map's searches interleaved, Distribution2D::sampleMany):
+  // the same values.
+  void sampleMany(const Vec2f* u, int n, EnvironmentSample* out) const;
   // Mean radiance luminance over the sphere (for light selection by power).
   float averageLuminance() const { return averageLuminance_; }
 
@@ -51,7 +63,10 @@ class Environment {
   Vec3f uvToDirection(Vec2f uv) const;
 
  private:
+  size_t texelIndex(Vec2f uv) const;
   Vec3f texel(Vec2f uv) const;
+  // sample()'s result for the map sample uv of density mapPdf.
+  bool finishSample(Vec2f uv, float mapPdf, Vec3f* direction, Vec3f* L, float* pdfOut) const;
   float pdfAt(Vec2f uv) const;
 
   bool active_ = false;

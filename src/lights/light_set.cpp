@@ -135,16 +135,17 @@ Vec3f LightSet::emitted(int index, const Vec3f& surfaceNormal, const Vec3f& wo) 
   return Vec3f(0.0f);
 }
 
-bool LightSet::sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out) const {
+bool LightSet::sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out,
+                      const EnvironmentSample* pre) const {
   if (lights_.empty()) return false;
   float pmf = 0;
   size_t index = distribution_.sampleDiscrete(uSelect, &pmf);
   if (!(pmf > 0)) return false;
-  return sampleLight(index, pmf, p, u, out);
+  return sampleLight(index, pmf, p, u, out, pre);
 }
 
-bool LightSet::sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u,
-                           LightSample& out) const {
+bool LightSet::sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u, LightSample& out,
+                           const EnvironmentSample* pre) const {
   const Light& l = lights_[index];
   out.environment = l.kind == LightKind::Environment;
   switch (l.kind) {
@@ -223,7 +224,13 @@ bool LightSet::sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u,
     case LightKind::Environment: {
       Vec3f dir, L;
       float pdf = 0;
-      if (!environment_.sample(u, &dir, &L, &pdf) || !(pdf > 0)) return false;
+      if (pre && pre->u.x == u.x && pre->u.y == u.y) {
+        if (!pre->ok) return false;
+        dir = pre->direction, L = pre->radiance, pdf = pre->pdf;
+      } else if (!environment_.sample(u, &dir, &L, &pdf)) {
+        return false;
+      }
+      if (!(pdf > 0)) return false;
       out.wi = dir;
       out.distance = INFINITY;
       out.Li = L;

@@ -63,9 +63,13 @@ class LightSet {
   const Distribution1D& distribution() const { return distribution_; }
   int environmentLight() const { return environmentLight_; }
 
-  bool sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out) const;
+  // `pre`: the environment's sample for u when it was drawn in advance
+  // (Environment::sampleMany), used if the environment is chosen and pre->u is u.
+  bool sample(const Vec3f& p, float uSelect, Vec2f u, LightSample& out,
+              const EnvironmentSample* pre = nullptr) const;
   // A sample of light `index` alone; its pdf is multiplied by `pmf` (1: no light choice).
-  bool sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u, LightSample& out) const;
+  bool sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u, LightSample& out,
+                   const EnvironmentSample* pre = nullptr) const;
 
   // Light index of mesh triangle `tri`, of quad-light triangle `tri` (geometry built from
   // quadTriangles()), of sphere light `sphere`; -1 if not a light.

@@ -1,0 +1,85 @@
+#include "lights/environment.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/hash.h"
+#include "lights/light_set.h"
+
+namespace illum {
+namespace {
+
+float unit(uint32_t a, uint32_t b) { return float(hashValues(a, b) >> 8) * 0x1p-24f; }
+
+// A lat-long map with a bright patch, dark rows and black texels, rotated.
+Environment testMap() {
+  ImageRGBA image;
+  image.width = 96;
+  image.height = 40;
+  image.pixels.assign(size_t(image.width) * size_t(image.height) * 4, 0.0f);
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const uint32_t r = hashValues(uint32_t(x), uint32_t(y));
+      const bool black = r % 5 == 0 || y % 9 == 4;
+      const bool patch = x > 20 && x < 30 && y > 8 && y < 14;
+      float* p = &image.pixels[(size_t(y) * size_t(image.width) + size_t(x)) * 4];
+      for (int c = 0; c < 3; ++c)
+        p[c] = black ? 0.0f : (patch ? 40.0f : 0.1f) * float(1 + (r >> (8 * c)) % 7);
+      p[3] = 1;
+    }
+  return Environment::fromImage(image, false, 1.5f, 30.0f);
+}
+
+// Drawn together, the environment's samples are those drawn one by one; a light set given a
+// sample drawn ahead for another u ignores it.
+TEST(Environment, SamplesDrawnTogetherAreThoseDrawnOneByOne) {
+  const Environment env = testMap();
+  std::vector<Vec2f> us;
+  for (uint32_t k = 0; k < 3000; ++k) us.push_back({unit(k, 3), unit(k, 4)});
+  us.push_back({0.0f, 0.0f});
+  us.push_back({0x1.fffffep-1f, 0x1.fffffep-1f});
+  std::vector<EnvironmentSample> many(us.size());
+  env.sampleMany(us.data(), int(us.size()), many.data());
+  size_t ok = 0;
+  for (size_t k = 0; k < us.size(); ++k) {
+    Vec3f d(0.0f), L(0.0f);
+    float pdf = -1;
+    const bool one = env.sample(us[k], &d, &L, &pdf);
+    ASSERT_EQ(many[k].ok, one) << k;
+    EXPECT_EQ(many[k].u.x, us[k].x);
+    EXPECT_EQ(many[k].u.y, us[k].y);
+    if (!one) continue;
+    ++ok;
+    ASSERT_EQ(many[k].direction.x, d.x) << k;
+    ASSERT_EQ(many[k].direction.y, d.y) << k;
+    ASSERT_EQ(many[k].direction.z, d.z) << k;
+    ASSERT_EQ(many[k].radiance.x, L.x) << k;
+    ASSERT_EQ(many[k].radiance.z, L.z) << k;
+    ASSERT_EQ(many[k].pdf, pdf) << k;
+  }
+  EXPECT_GT(ok, us.size() / 2);
+
+  LightSetInputs in;
+  in.environment = env;
+  const LightSet lights(std::move(in));
+  ASSERT_EQ(lights.size(), 1u);
+  const Vec3f p(0.0f);
+  for (size_t k = 0; k + 1 < us.size(); ++k) {
+    LightSample plain, ahead, other;
+    const bool a = lights.sample(p, 0.5f, us[k], plain);
+    ASSERT_EQ(lights.sample(p, 0.5f, us[k], ahead, &many[k]), a);
+    // A sample drawn for another u is not used.
+    ASSERT_EQ(lights.sample(p, 0.5f, us[k], other, &many[k + 1]), a);
+    if (!a) continue;
+    EXPECT_EQ(ahead.wi.x, plain.wi.x);
+    EXPECT_EQ(ahead.pdf, plain.pdf);
+    EXPECT_EQ(ahead.Li.y, plain.Li.y);
+    EXPECT_EQ(other.wi.y, plain.wi.y);
+    EXPECT_EQ(other.pdf, plain.pdf);
+  }
+}
+
+}  // namespace
+}  // namespace illum
