@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstdint>
+#include <new>
+#include <type_traits>
 
 #include "lobes/lambert.h"
 #include "lobes/lobe_flags.h"
@@ -121,17 +123,17 @@ class Bsdf {
 
   // Adds a lobe (copied); lobes that reflect nothing are dropped by finalize().
   void add(const Lobe& lobe) {
-    if (count_ < kMaxLobes) lobes_[count_++] = lobe;
+    if (count_ < kMaxLobes) ::new (static_cast<void*>(&slots_.lobe[count_++])) Lobe(lobe);
   }
   // Appends a lobe in place (no copy) and returns it for filling in.
   Lobe& append(LobeKind kind) {
-    Lobe& l = lobes_[count_ < kMaxLobes ? count_++ : kMaxLobes - 1];
-    l = Lobe{};
+    Lobe& l = *::new (
+        static_cast<void*>(&slots_.lobe[count_ < kMaxLobes ? count_++ : kMaxLobes - 1])) Lobe();
     l.kind = kind;
     return l;
   }
-  Lobe* lobes() { return lobes_; }
-  const Lobe* lobes() const { return lobes_; }
+  Lobe* lobes() { return slots_.lobe; }
+  const Lobe* lobes() const { return slots_.lobe; }
   int lobeCount() const { return count_; }
 
   // Drops lobes that reflect nothing, turns near-zero-roughness microfacet lobes into mirrors,
@@ -139,7 +141,7 @@ class Bsdf {
   void finalize() {
     int kept = 0;
     for (int i = 0; i < count_; ++i) {
-      Lobe& l = lobes_[i];
+      Lobe& l = slots_.lobe[i];
       bool empty = l.kind == LobeKind::Dielectric
                        ? maxComponent(l.weight) <= 0 && maxComponent(l.transmit) <= 0
                        : maxComponent(l.weight) <= 0;
@@ -152,13 +154,13 @@ class Bsdf {
       const LobeFlags visibility = l.flags & (LobeFlags::TraceOff | LobeFlags::ReflectionMapped);
       l.flags = kindFlags(l.kind) | visibility;
       flags_ |= l.flags;
-      if (kept != i) lobes_[kept] = l;
+      if (kept != i) slots_.lobe[kept] = l;
       ++kept;
     }
     count_ = kept;
     float total = 0;
     for (int i = 0; i < count_; ++i) {
-      pick_[i] = std::max(0.0f, meanWeight(lobes_[i]));
+      pick_[i] = std::max(0.0f, meanWeight(slots_.lobe[i]));
       total += pick_[i];
     }
     for (int i = 0; i < count_; ++i) pick_[i] = total > 0 ? pick_[i] / total : 0;
@@ -174,7 +176,7 @@ class Bsdf {
     if (dot(wiWorld, ng_) <= 0 || dot(woWorld, ng_) <= 0) return e;
     Vec3f wo = frame_.toLocal(woWorld), wi = frame_.toLocal(wiWorld);
     for (int i = 0; i < count_; ++i) {
-      const Lobe& l = lobes_[i];
+      const Lobe& l = slots_.lobe[i];
       Vec3f f(0.0f);
       float p = 0;
       switch (l.kind) {
@@ -231,7 +233,7 @@ class Bsdf {
       uLobe -= pick_[i];
     }
     if (pick_[chosen] <= 0) return false;
-    const Lobe& l = lobes_[chosen];
+    const Lobe& l = slots_.lobe[chosen];
     Vec3f wo = frame_.toLocal(woWorld);
     LobeSample s;
     bool ok = false, transmitted = false;
@@ -328,7 +330,15 @@ class Bsdf {
     return s;
   }
 
-  Lobe lobes_[kMaxLobes];
+  // The lobes' storage: only [0, count_) is ever written or read, so the slots are not
+  // initialised (a Bsdf is built at every hit, and initialising four Lobes was a 400-byte copy
+  // from a template there). Lobe is trivially copyable, so copying the Bsdf copies them.
+  union LobeSlots {
+    LobeSlots() {}
+    Lobe lobe[kMaxLobes];
+  };
+  static_assert(std::is_trivially_copyable_v<Lobe> && std::is_trivially_destructible_v<Lobe>);
+  LobeSlots slots_;
   float pick_[kMaxLobes] = {};
   int count_ = 0;
   LobeFlags flags_ = LobeFlags::None;

@@ -189,14 +189,18 @@ inline int appendModelLobes(const MaterialParams& p, const SurfaceInteraction& c
 // Builds the BSDF for a hit of a material that scatters (not unlit, not matte): the model's
 // lobes, the energy rule, then finalize(). Lobes are written in place into the Bsdf (no copies
 // on the hot path).
-inline Bsdf buildBsdf(const MaterialParams& p, const SurfaceInteraction& c) {
-  if (p.pbr.enabled) return buildPrincipledBsdf(p, c);
+inline Bsdf buildModelBsdf(const MaterialParams& p, const SurfaceInteraction& c) {
   Bsdf bsdf(c.ns, c.ng, c.wo);
   Vec3f albedo[Bsdf::kMaxLobes];
   const int n = appendModelLobes(p, c, bsdf, albedo);
   applyEnergyRule(bsdf.lobes(), n, albedo);
   bsdf.finalize();
   return bsdf;
+}
+// (Two calls, so that each builder returns its one named Bsdf in place: a function returning
+// either a named Bsdf or another call's result copies the named one.)
+inline Bsdf buildBsdf(const MaterialParams& p, const SurfaceInteraction& c) {
+  return p.pbr.enabled ? buildPrincipledBsdf(p, c) : buildModelBsdf(p, c);
 }
 
 // A shading context at incidence cos(theta) = cosO on the front side, for describing and
