@@ -17,8 +17,7 @@ std::vector<uint8_t> diffuseKernelMaterials(const RenderScene& scene) {
   for (size_t i = 0; i < lights.size(); ++i) {
     const Light& l = lights.light(i);
     const bool supported = l.kind == LightKind::Triangle || l.kind == LightKind::Point ||
-                           l.kind == LightKind::Directional ||
-                           (l.kind == LightKind::Environment && lights.environment().isUniform());
+                           l.kind == LightKind::Directional || l.kind == LightKind::Environment;
     if (!supported) return ok;
   }
   ok.assign(scene.materials.size(), 0);

@@ -1,7 +1,7 @@
 // The SIMD shading kernel for the commonest hit: an opaque, untextured Lambert material (illum
 // 1, or 2/3/8 without Ks) in a scene whose lights are emissive triangles, point and directional
-// lights and a uniform environment. Eight paths at a time run the same steps as the general
-// shading code (emission with MIS, next-event estimation with MIS, cosine-weighted BSDF
+// lights and the environment (uniform or a map). Eight paths at a time run the same steps as the
+// general shading code (emission with MIS, next-event estimation with MIS, cosine-weighted BSDF
 // sampling, Russian roulette), on SIMD lanes: the sampler's dimension groups, light selection,
 // light sampling and the Lambert lobe are evaluated lane-parallel (src/core/simd.h). The shading
 // itself is in diffuse_shading.h; this driver gathers eight paths' hits and state into lanes

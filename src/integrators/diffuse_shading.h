@@ -302,7 +302,8 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   const vi isDir = kind == int32_t(LightKind::Directional);
   const vi isEnv = kind == int32_t(LightKind::Environment);
   // Triangle: uniform barycentrics; point: the position; directional/environment: a
-  // direction (uniform sphere for the environment).
+  // direction (uniform sphere for a uniform environment, the map's importance sampling for a
+  // map).
   const vf su = sqrt(uLightX);
   const V3 q = lightP + lightDir * (1.0f - su) + e2 * (uLightY * su);
   const V3 target = select(isTri, q, lightP);
@@ -311,7 +312,25 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   const vf dist = sqrt(dist2);
   V3 wi = d * (1.0f / dist);
   wi = select(isDir, -lightDir, wi);
-  if (anyTrue(isEnv)) {  // (the sincos only where a lane chose the environment)
+  vf envPdf = splat(kInv4Pi);
+  V3 envL = Le;
+  vi envOk = splati(-1);
+  if (anyTrue(isEnv & active) && !lights.environment().isUniform()) {
+    // A map: Environment::sample's directions, radiances and densities, the lanes' map
+    // searches made together.
+    Vec2f u[kWidth];
+    EnvironmentSample e[kWidth];
+    for (int k = 0; k < kWidth; ++k) u[k] = Vec2f(uLightX[k], uLightY[k]);
+    lights.environment().sampleMany(u, kWidth, e);
+    V3 envDir = zero3();
+    for (int k = 0; k < kWidth; ++k) {
+      setLane(envDir, k, e[k].direction);
+      setLane(envL, k, e[k].radiance);
+      envPdf[k] = e[k].pdf;
+      envOk[k] = e[k].ok && e[k].pdf > 0 ? -1 : 0;
+    }
+    wi = select(isEnv, envDir, wi);
+  } else if (anyTrue(isEnv)) {  // (the sincos only where a lane chose the environment)
     vf envS, envC;
     sincos(2.0f * 3.14159265358979324f * uLightY, &envS, &envC);
     const vf ez = 1.0f - 2.0f * uLightX;
@@ -325,9 +344,10 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   lightOk &= ~isTri | (cosL > 0.0f) | twoSided;
   cosL = abs(cosL);
   lightOk &= ~isTri | (cosL > 0.0f);
-  const vf lightPdf = simd::select(isTri, pmf * dist2 / (cosL * lightArea),
-                                   simd::select(isEnv, pmf * kInv4Pi, pmf));
-  const V3 Li = select(isPoint, Le * (1.0f / dist2), Le);
+  lightOk &= ~isEnv | envOk;
+  const vf lightPdf =
+      simd::select(isTri, pmf * dist2 / (cosL * lightArea), simd::select(isEnv, pmf * envPdf, pmf));
+  const V3 Li = select(isPoint, Le * (1.0f / dist2), select(isEnv, envL, Le));
   const vi delta = isPoint | isDir;
   lightOk &= lightPdf > 0.0f;
   // The Lambert lobe towards wi (Bsdf::evalAll): both sides above the geometric normal.

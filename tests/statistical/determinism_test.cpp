@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "core/hash.h"
+#include "film/exr_io.h"
 #include "integrators/camera_kernel.h"
 #include "integrators/path_tracer.h"
 #include "temp_dir.h"
@@ -236,7 +237,8 @@ namespace {
 // a MIS weight, a light or a bounce would move every pixel it shades.
 //
 // The kernel reads a scene's lights as lanes when there are at most eight (the Cornell scenes),
-// and light by light otherwise: a floor under twelve emissive triangles and the default sky.
+// and light by light otherwise: a floor under twelve emissive triangles and the default sky,
+// and the same under an importance-sampled environment map.
 TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
   testing::TempDir dir("kernel-lights");
   std::string obj =
@@ -250,9 +252,32 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
   }
   dir.write("strip.obj", obj);
   dir.write("strip.mtl", "newmtl floor\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0.5 0.5 0.5\nKe 4 4 3\n");
+  // A box on a floor under an environment map (importance sampled): a bright patch, a dim sky
+  // and black texels, with the twelve lights of the strip.
+  ImageRGBA sky(64, 32);
+  for (int y = 0; y < sky.height; ++y)
+    for (int x = 0; x < sky.width; ++x) {
+      const bool patch = x > 10 && x < 18 && y > 5 && y < 11;
+      const float v = (x * 7 + y * 3) % 11 == 0 ? 0.0f : patch ? 30.0f : 0.2f + 0.01f * float(x);
+      float* p = sky.at(x, y);
+      p[0] = v, p[1] = 0.9f * v, p[2] = 0.7f * v + 0.05f, p[3] = 1;
+    }
+  ASSERT_EQ(writeExr(dir.file("sky.exr"), sky, ExrMetadata{}), "");
+  // ... and a box on the floor lit by the map alone (the lights as lanes).
+  dir.write("box.obj",
+            "mtllib strip.mtl\nusemtl floor\nv -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\nf 1 2 3\n"
+            "f 1 3 4\nv -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv -1 1.5 -1\nv 1 1.5 -1\n"
+            "v 1 1.5 1\nv -1 1.5 1\nf 9 10 11 12\nf 5 6 10 9\nf 6 7 11 10\nf 7 8 12 11\n"
+            "f 8 5 9 12\n");
+  dir.write("lit-by-map.toml",
+            "obj = \"box.obj\"\n[environment]\nmap = \"sky.exr\"\nintensity = 2\n");
+  dir.write("mapped.toml",
+            "obj = \"strip.obj\"\n[environment]\nmap = \"sky.exr\"\nrotation = 40\n");
   std::vector<std::string> scenes;
   for (const char* name : {"cornell-box", "cornell-spheres", "six-material-cube"})
     scenes.push_back(std::string(ILLUM_SOURCE_DIR) + "/scenes/" + name + "/" + name + ".toml");
+  scenes.push_back(dir.file("mapped.toml"));
+  scenes.push_back(dir.file("lit-by-map.toml"));
   scenes.push_back(dir.file("strip.obj"));
   for (const std::string& scene : scenes) {
     const std::string& name = scene;
@@ -267,6 +292,9 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
       *kernelMaterials = size_t(std::count(k.begin(), k.end(), uint8_t(1)));
       if (scene == scenes.back()) {
         EXPECT_GT(prepared.renderScene->lights.size(), 8u);
+      }
+      if (scene == dir.file("mapped.toml") || scene == dir.file("lit-by-map.toml")) {
+        EXPECT_FALSE(prepared.renderScene->lights.environment().isUniform());
       }
       if (!kernel) k.clear();  // every hit takes the general path
       return renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
