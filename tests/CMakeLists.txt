@@ -58,7 +58,8 @@ illum_tests(illum_accel_tests unit/accel SOURCES hit_refinement_test.cpp ray_pac
   LIBS illum_app_lib)
 illum_tests(illum_statistical_tests statistical
   SOURCES analytic_scenes_test.cpp aov_test.cpp determinism_test.cpp first_contact_test.cpp
-    illum_models_test.cpp lights_test.cpp pbr_policies_test.cpp texture_maps_test.cpp
+    illum_models_test.cpp kernel_lobes_test.cpp lights_test.cpp pbr_policies_test.cpp
+    texture_maps_test.cpp
   LIBS illum_app_lib PkgConfig::OIIO)
 illum_tests(illum_golden_tests golden SOURCES golden_test.cpp lookdev_sheet_test.cpp
   LIBS illum_app_lib)

@@ -166,6 +166,9 @@ class Bsdf {
     for (int i = 0; i < count_; ++i) pick_[i] = total > 0 ? pick_[i] / total : 0;
   }
 
+  // Lobe i's selection probability (after finalize()).
+  float pick(int i) const { return pick_[i]; }
+
   // Union of the lobes' flags (after finalize()).
   LobeFlags flags() const { return flags_; }
   bool hasNonDelta() const { return isSmooth(flags_); }

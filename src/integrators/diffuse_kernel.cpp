@@ -5,34 +5,65 @@
 #include <cstddef>
 
 #include "integrators/diffuse_shading.h"
+#include "mtl/illum_table.h"
 
 namespace illum {
 
 using namespace simd;
 
-std::vector<uint8_t> diffuseKernelMaterials(const RenderScene& scene) {
-  std::vector<uint8_t> ok;
-  if (scene.shadowsNeedTransmittance || !scene.mesh || !scene.mesh->vertexColors.empty()) return ok;
+namespace {
+
+// The kernel's lobes for material p, if it has exactly the kernel's: Lambert alone, or Lambert
+// and GGX reflection as illum 2 and 3 build them (no Fresnel factor, seen by traced rays and the
+// environment alike, not a mirror). Their weights and selection probabilities do not depend on
+// the angle, so the Bsdf built at normal incidence gives them for every hit.
+bool kernelLobes(const MaterialParams& p, KernelMaterial& out) {
+  if (p.pbr.enabled || p.unlit || p.matte || p.hasCoverage()) return false;
+  // Kd in (0, 1]: one lobe, and the energy rule never scales it.
+  const bool kdOk = maxComponent(p.kd) > 0 && maxComponent(p.kd) <= 1;
+  if (p.model == 1 || ((p.model == 2 || p.model == 3 || p.model == 8) && maxComponent(p.ks) <= 0)) {
+    if (!kdOk) return false;
+    out = KernelMaterial{};
+    out.kd = p.kd;
+    return true;
+  }
+  if ((p.model != 2 && p.model != 3) || p.traceOff || p.reflectionMap >= 0) return false;
+  const Bsdf bsdf = buildBsdf(p, referenceContext(1.0f));
+  if (bsdf.lobeCount() != 2) return false;
+  const Lobe &diffuse = bsdf.lobes()[0], &gloss = bsdf.lobes()[1];
+  const LobeFlags seen = LobeFlags::TraceOff | LobeFlags::ReflectionMapped;
+  if (diffuse.kind != LobeKind::Lambert || gloss.kind != LobeKind::Microfacet ||
+      gloss.fresnel != microfacet_reflection::Fresnel::One || has(gloss.flags, seen))
+    return false;
+  out = KernelMaterial{};
+  out.kd = diffuse.weight;
+  out.ks = gloss.weight;
+  out.alpha = gloss.alpha;
+  out.pickDiffuse = bsdf.pick(0);
+  out.pickGloss = bsdf.pick(1);
+  out.gloss = true;
+  return true;
+}
+
+}  // namespace
+
+void chooseKernelMaterials(RenderScene& scene) {
+  scene.diffuseKernel.clear();
+  scene.kernelMaterials.clear();
+  if (scene.shadowsNeedTransmittance || !scene.mesh || !scene.mesh->vertexColors.empty()) return;
   const LightSet& lights = scene.lights;
   for (size_t i = 0; i < lights.size(); ++i) {
     const Light& l = lights.light(i);
     const bool supported = l.kind == LightKind::Triangle || l.kind == LightKind::Point ||
                            l.kind == LightKind::Directional || l.kind == LightKind::Environment;
-    if (!supported) return ok;
+    if (!supported) return;
   }
-  ok.assign(scene.materials.size(), 0);
+  scene.diffuseKernel.assign(scene.materials.size(), 0);
+  scene.kernelMaterials.assign(scene.materials.size(), KernelMaterial{});
   for (size_t m = 0; m < scene.materials.size(); ++m) {
-    const MaterialParams& p = scene.materials[m];
-    // (The metal/rough model always has a specular layer: never the kernel's.)
-    const bool lambertOnly =
-        !p.pbr.enabled && (p.model == 1 || ((p.model == 2 || p.model == 3 || p.model == 8) &&
-                                            maxComponent(p.ks) <= 0));
     const bool maps = scene.textures && scene.textures->maps(uint32_t(m)).any;
-    // Kd in (0, 1]: one lobe, and the energy rule never scales it.
-    const bool kdOk = maxComponent(p.kd) > 0 && maxComponent(p.kd) <= 1;
-    ok[m] = lambertOnly && !maps && !p.hasCoverage() && !p.unlit && !p.matte && kdOk;
+    scene.diffuseKernel[m] = !maps && kernelLobes(scene.materials[m], scene.kernelMaterials[m]);
   }
-  return ok;
 }
 
 namespace {

@@ -24,9 +24,10 @@
 
 namespace illum {
 
-// Per material: whether its hits may take the kernel in this scene (empty when the scene's
-// lights rule the kernel out).
-std::vector<uint8_t> diffuseKernelMaterials(const RenderScene& scene);
+// Sets scene.diffuseKernel, per material whether its hits may take the kernel in this scene
+// (empty when the scene's lights rule the kernel out), and scene.kernelMaterials, the lobes the
+// kernel shades them with.
+void chooseKernelMaterials(RenderScene& scene);
 
 // Shades paths ids[0, n) (all hits on mesh triangles of kernel materials). Paths that go on
 // are appended to `live`; queued shadow rays to b.shadowIds.

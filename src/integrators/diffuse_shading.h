@@ -31,6 +31,10 @@ struct HitLanes {
   vi hasN;
   V3 kd, ke;                // the material's
   vi emissive, lightIndex;  // whether it emits; the triangle's light (-1: none)
+  // Its GGX lobe (KernelMaterial), where gloss; else ks 0, pickDiffuse 1, pickGloss 0.
+  V3 ks;
+  vf alpha, pickDiffuse, pickGloss;
+  vi gloss;
   // The path: its ray, throughput, radiance so far, segment (camera ray = 1), the MIS state of
   // its last scattering vertex and its sampler.
   V3 dir, beta, L, prevP;
@@ -58,8 +62,15 @@ struct ShadeLanes {
 ILLUM_SIMD_INLINE void gatherSurface(const RenderScene& scene, HitLanes& h, int k,
                                      uint32_t triangle) {
   const TriangleMesh& mesh = *scene.mesh;
-  const MaterialParams& m = scene.materials[mesh.materialIds[triangle]];
-  setLane(h.kd, k, m.kd);
+  const uint32_t material = mesh.materialIds[triangle];
+  const MaterialParams& m = scene.materials[material];
+  const KernelMaterial& lobes = scene.kernelMaterials[material];
+  setLane(h.kd, k, lobes.kd);
+  setLane(h.ks, k, lobes.ks);
+  h.alpha[k] = lobes.alpha;
+  h.pickDiffuse[k] = lobes.pickDiffuse;
+  h.pickGloss[k] = lobes.pickGloss;
+  h.gloss[k] = lobes.gloss ? -1 : 0;
   setLane(h.ke, k, m.ke);
   h.emissive[k] = m.emissive() ? -1 : 0;
   h.lightIndex[k] = scene.lights.meshTriangleLight(triangle);
@@ -191,6 +202,57 @@ ILLUM_SIMD_INLINE V3 toWorld(const V3& n, const V3& local) {
   return s * local.x + t * local.y + n * local.z;
 }
 
+// Frame(n) (core/math.h), lane-parallel: the basis toWorld() uses, to and from local
+// coordinates.
+struct FrameLanes {
+  V3 s, t, n;
+};
+ILLUM_SIMD_INLINE FrameLanes frameOf(const V3& n) {
+  const vf sign = simd::select(n.z < 0.0f, splat(-1.0f), splat(1.0f));
+  const vf a = -1.0f / (sign + n.z);
+  const vf b = n.x * n.y * a;
+  return {{1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x}, {b, sign + n.y * n.y * a, -n.y}, n};
+}
+ILLUM_SIMD_INLINE V3 toLocal(const FrameLanes& f, const V3& w) {
+  return {dot(w, f.s), dot(w, f.t), dot(w, f.n)};
+}
+ILLUM_SIMD_INLINE V3 toWorld(const FrameLanes& f, const V3& l) {
+  return f.s * l.x + f.t * l.y + f.n * l.z;
+}
+
+// The GGX lobe (shaders/common/microfacet.h, lobes/microfacet_reflection.h with no Fresnel
+// factor and unit weight), lane-parallel, in the local frame: f cos and the pdf of sampling wi,
+// zero where wo or wi is below the surface or their half vector is degenerate or below it.
+ILLUM_SIMD_INLINE vf ggxLambda(vf cosTheta, vf alpha) {
+  const vf c2 = cosTheta * cosTheta;
+  const vf tan2 = max(1.0f - c2, splat(0.0f)) / c2;
+  return 0.5f * (-1.0f + sqrt(1.0f + alpha * alpha * tan2));
+}
+ILLUM_SIMD_INLINE void ggxEval(const V3& wo, const V3& wi, vf alpha, vf* fCos, vf* pdf) {
+  const V3 half = wo + wi;
+  const vf len2 = dot(half, half);
+  const V3 wm = half * (1.0f / sqrt(len2));
+  const vf a2 = alpha * alpha, c2 = wm.z * wm.z;
+  const vf d = c2 * (a2 - 1.0f) + 1.0f;
+  const vf D = a2 / (3.14159265358979324f * d * d);
+  const vf lo = ggxLambda(wo.z, alpha), li = ggxLambda(wi.z, alpha);
+  const vi ok = (wo.z > 0.0f) & (wi.z > 0.0f) & (len2 > 0.0f) & (wm.z > 0.0f);
+  *fCos = simd::select(ok, D * (1.0f / (1.0f + lo + li)) / (4.0f * wo.z), splat(0.0f));
+  const vf cosOM = dot(wo, wm);
+  const vf visible = (1.0f / (1.0f + lo)) * cosOM * D / wo.z;
+  *pdf = simd::select(ok & (cosOM > 0.0f), visible / (4.0f * cosOM), splat(0.0f));
+}
+// ggx::sampleVisibleNormal (Dupuy and Benyoub 2023), lane-parallel.
+ILLUM_SIMD_INLINE V3 ggxSampleNormal(const V3& wo, vf alpha, vf u0, vf u1) {
+  const V3 woStd = normalize(V3{wo.x * alpha, wo.y * alpha, wo.z});
+  vf sinPhi, cosPhi;
+  sincos(2.0f * 3.14159265358979324f * u0, &sinPhi, &cosPhi);
+  const vf z = (1.0f - u1) * (1.0f + woStd.z) - woStd.z;
+  const vf sinTheta = safeSqrt(1.0f - z * z);
+  const V3 h{sinTheta * cosPhi + woStd.x, sinTheta * sinPhi + woStd.y, z + woStd.z};
+  return normalize(V3{h.x * alpha, h.y * alpha, max(h.z, splat(0.0f))});
+}
+
 ILLUM_SIMD_INLINE vf powerHeuristic(vf a, vf b) {
   const vf a2 = a * a, b2 = b * b;
   return simd::select(a2 + b2 > 0.0f, a2 / (a2 + b2), splat(0.0f));
@@ -251,12 +313,16 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
 
   // Sample dimensions of this bounce: camera dims 8, 12 per bounce, two groups of four.
   const vu group = vu(2u + 3u * (vu)(h.segment - 1));
-  // g0[3] is the lobe choice and g1[3] unused: one lobe here, so neither is computed.
+  // g0[3] is the lobe choice, computed only where a lane has two lobes; g1[3] is unused.
+  const bool anyGloss = anyTrue(h.gloss & active);
   vf g0[4], g1[4];
-  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group, 3, g0);
+  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group, anyGloss ? 4 : 3, g0);
   sampleGroup<kAvx2>(h.seed, h.sampleIndex, group + 1u, 3, g1);
   const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
   const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
+  // The shading frame and wo in it, for the GGX lobe.
+  const FrameLanes frame = frameOf(ns);
+  const V3 woLocal = anyGloss ? toLocal(frame, wo) : zero3();
 
   // Light choice: the first bin with cdf[i + 1] > u (binary search on all lanes), never an
   // empty bin (Distribution1D::findBin).
@@ -354,8 +420,16 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   const V3& kd = h.kd;
   const vf cosI = dot(ns, wi), cosO = dot(ns, wo);
   const vi lobeSees = (dot(wi, ng) > 0.0f) & (cosI > 0.0f) & (cosO > 0.0f);
-  const vf lobePdf = cosI * kInvPi;
-  const V3 f = kd * simd::select(lobeSees, cosI * kInvPi, splat(0.0f));
+  vf lobePdf = cosI * kInvPi;
+  V3 f = kd * simd::select(lobeSees, cosI * kInvPi, splat(0.0f));
+  if (anyGloss) {
+    // Bsdf::evalAll of Lambert and GGX: the sum of their f cos, and of their pdfs weighted by
+    // their selection probabilities (Lambert-only lanes keep the values above).
+    vf gf, gp;
+    ggxEval(woLocal, toLocal(frame, wi), h.alpha, &gf, &gp);
+    f = select(h.gloss, f + h.ks * gf, f);
+    lobePdf = simd::select(h.gloss, h.pickDiffuse * lobePdf + h.pickGloss * gp, lobePdf);
+  }
   lightOk &= lobeSees & ((kd.x > 0.0f) | (kd.y > 0.0f) | (kd.z > 0.0f));
   const vf misW = simd::select(delta, splat(1.0f), powerHeuristic(lightPdf, lobePdf));
   out.contribution = h.beta * f * Li * (misW / lightPdf);
@@ -379,6 +453,34 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   vi goOn = active & (cosO > 0.0f) & (out.pdf > 0.0f) & (dot(out.nextD, ng) > 0.0f);
   // f cos / pdf of the Lambert lobe is Kd.
   V3 betaNext = h.beta * kd;
+  if (anyGloss) {
+    // Bsdf::sample with two lobes: the lobe chosen by uLobe samples a direction (the GGX lobe
+    // its visible normals, reflected), then f cos / pdf of both lobes together.
+    const vi chooseGloss = h.gloss & ~(g0[3] < h.pickDiffuse);
+    const V3 wm = ggxSampleNormal(woLocal, h.alpha, uDirX, uDirY);
+    const V3 wiGloss = wm * (2.0f * dot(woLocal, wm)) - woLocal;
+    vf ownF, ownPdf;
+    ggxEval(woLocal, wiGloss, h.alpha, &ownF, &ownPdf);
+    const vi glossOk = (woLocal.z > 0.0f) & (wiGloss.z > 0.0f) & (ownPdf > 0.0f);
+    const V3 dir = select(chooseGloss, toWorld(frame, wiGloss), out.nextD);
+    const V3 wi = toLocal(frame, dir);
+    const vi sees = (woLocal.z > 0.0f) & (wi.z > 0.0f);
+    const vf lambert = simd::select(sees, wi.z * kInvPi, splat(0.0f));
+    vf gf, gp;
+    ggxEval(woLocal, wi, h.alpha, &gf, &gp);
+    const V3 fSum = kd * lambert + h.ks * gf;
+    const vf pdf = h.pickDiffuse * lambert + h.pickGloss * gp;
+    const V3 beta = h.beta * (fSum * (1.0f / pdf));
+    const vi finite =
+        (abs(beta.x) < INFINITY) & (abs(beta.y) < INFINITY) & (abs(beta.z) < INFINITY);
+    const vi sampled = simd::select(chooseGloss, glossOk, (cosO > 0.0f) & (out.pdf > 0.0f));
+    const vi glossGoOn =
+        active & sampled & (dot(wo, ng) > 0.0f) & (dot(dir, ng) > 0.0f) & (pdf > 0.0f) & finite;
+    out.nextD = select(h.gloss, dir, out.nextD);
+    out.pdf = simd::select(h.gloss, pdf, out.pdf);
+    betaNext = select(h.gloss, beta, betaNext);
+    goOn = simd::select(h.gloss, glossGoOn, goOn);
+  }
   const vf maxBeta = max(betaNext.x, max(betaNext.y, betaNext.z));
   goOn &= maxBeta > 0.0f;
   const vi roulette = h.segment >= kRouletteStart;

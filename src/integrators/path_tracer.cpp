@@ -627,7 +627,8 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       const size_t end = counts[k];
       if (end == begin) continue;
       if (k == kKernel) {
-        // Kernel materials are opaque Lambert without maps: the AOVs are the hit's own.
+        // Kernel materials are opaque, without maps, Lambert with or without a GGX lobe: the
+        // AOVs are the hit's own, the albedo their lobes' weights (as nonDeltaAlbedo()).
         if (t.aovs)
           for (size_t j = begin; j < end; ++j) {
             const uint32_t i = b.order[j];
@@ -636,7 +637,10 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
             if (b.aovPending[i] & PathBatch::kAovSurface)
               recordSurface(scene, b, i, si.p, si.primitive, true);
             if (b.aovPending[i] & PathBatch::kAovShading)
-              recordShading(b, i, scene.materials[si.material].kd, si.ns);
+              recordShading(
+                  b, i,
+                  scene.kernelMaterials[si.material].kd + scene.kernelMaterials[si.material].ks,
+                  si.ns);
           }
         shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), t.maxDepth, b.next);
         continue;

@@ -75,7 +75,7 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
         scene->rays.addSpheres(scene->lights.sphereCenters(), scene->lights.sphereRadii());
   scene->rays.commit(true);
   updateShadowModes(*scene);
-  scene->diffuseKernel = diffuseKernelMaterials(*scene);
+  chooseKernelMaterials(*scene);
   return scene;
 }
 

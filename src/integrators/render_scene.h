@@ -16,6 +16,15 @@ namespace illum {
 
 inline constexpr uint32_t kNoGeometry = 0xffffffffu;
 
+// A material as the SIMD kernel shades it: Lambert (weight kd), and for `gloss` a GGX
+// reflection lobe (weight ks, roughness alpha, no Fresnel factor), with the lobe selection
+// probabilities of the Bsdf the general path builds (its weights after the energy rule).
+struct KernelMaterial {
+  Vec3f kd{0.0f}, ks{0.0f};
+  float alpha = 1, pickDiffuse = 1, pickGloss = 0;
+  bool gloss = false;
+};
+
 struct RenderScene {
   const TriangleMesh* mesh = nullptr;
   std::vector<MaterialParams> materials;  // index = TriangleMesh::materialIds
@@ -36,8 +45,10 @@ struct RenderScene {
   std::vector<uint8_t> matteTriangles;
   bool mattesSkippedInOcclusion = false;
   const SceneTextures* textures = nullptr;  // null: no maps of any kind
-  // Per material: its hits take the SIMD diffuse kernel (integrators/diffuse_kernel.h).
+  // Per material: its hits take the SIMD diffuse kernel (integrators/diffuse_kernel.h), and
+  // the lobes the kernel shades them with.
   std::vector<uint8_t> diffuseKernel;
+  std::vector<KernelMaterial> kernelMaterials;
   // The camera's ray cone: footprint width at the camera and growth per unit distance.
   float cameraFootprint = 0, cameraSpread = 0;
   // The classic policy: camera rays are shaded by the Whitted-style integrator (classic.h).

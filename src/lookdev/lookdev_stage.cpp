@@ -139,7 +139,7 @@ void LookdevStage::refreshShading() {
   in.sceneBounds = allBounds_;
   s.lights = LightSet(std::move(in));
   s.classic = options_.policy == Policy::Classic;
-  s.diffuseKernel = diffuseKernelMaterials(s);
+  chooseKernelMaterials(s);
 }
 
 void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnostics,

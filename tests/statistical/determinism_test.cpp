@@ -238,7 +238,8 @@ namespace {
 //
 // The kernel reads a scene's lights as lanes when there are at most eight (the Cornell scenes),
 // and light by light otherwise: a floor under twelve emissive triangles and the default sky,
-// and the same under an importance-sampled environment map.
+// and the same under an importance-sampled environment map; and Lambert and GGX materials
+// (illum 2 and 3) lit by the map alone.
 TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
   testing::TempDir dir("kernel-lights");
   std::string obj =
@@ -251,7 +252,12 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
            std::to_string(s + 0.3) + "\nf -3 -2 -1\n";
   }
   dir.write("strip.obj", obj);
-  dir.write("strip.mtl", "newmtl floor\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0.5 0.5 0.5\nKe 4 4 3\n");
+  // (gloss and bright: Lambert and GGX, the kernel's two-lobe materials; bright's lobes sum
+  // above 1, so the energy rule scales them.)
+  dir.write("strip.mtl",
+            "newmtl floor\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0.5 0.5 0.5\nKe 4 4 3\n"
+            "newmtl gloss\nKd 0.5 0.3 0.2\nKs 0.4 0.4 0.4\nNs 60\nillum 2\n"
+            "newmtl bright\nKd 0.9 0.8 0.3\nKs 0.5 0.5 0.5\nNs 400\nillum 3\n");
   // A box on a floor under an environment map (importance sampled): a bright patch, a dim sky
   // and black texels, with the twelve lights of the strip.
   ImageRGBA sky(64, 32);
@@ -263,14 +269,18 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
       p[0] = v, p[1] = 0.9f * v, p[2] = 0.7f * v + 0.05f, p[3] = 1;
     }
   ASSERT_EQ(writeExr(dir.file("sky.exr"), sky, ExrMetadata{}), "");
-  // ... and a box on the floor lit by the map alone (the lights as lanes).
-  dir.write("box.obj",
-            "mtllib strip.mtl\nusemtl floor\nv -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\nf 1 2 3\n"
-            "f 1 3 4\nv -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nv -1 1.5 -1\nv 1 1.5 -1\n"
-            "v 1 1.5 1\nv -1 1.5 1\nf 9 10 11 12\nf 5 6 10 9\nf 6 7 11 10\nf 7 8 12 11\n"
-            "f 8 5 9 12\n");
+  // ... and a floor of the two-lobe materials lit by the map alone (the lights as lanes),
+  // seen from above. (Nothing stands on it: the kernel's and the general path's directions
+  // differ by rounding, which near grazing is a few parts in a thousand of the normal
+  // component, and an edge standing on the floor would turn that into paths that hit it on one
+  // side and miss it on the other, a difference of noise, not of estimator.)
+  dir.write("gloss-floor.obj",
+            "mtllib strip.mtl\nv -4 0 -4\nv 0 0 -4\nv 4 0 -4\nv -4 0 4\nv 0 0 4\nv 4 0 4\n"
+            "usemtl gloss\nf 1 4 5 2\nusemtl bright\nf 2 5 6 3\n");
   dir.write("lit-by-map.toml",
-            "obj = \"box.obj\"\n[environment]\nmap = \"sky.exr\"\nintensity = 2\n");
+            "obj = \"gloss-floor.obj\"\n[camera]\ntype = \"perspective\"\n"
+            "from = [0.5, 3.0, 4.5]\nto = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov = 60\n"
+            "[environment]\nmap = \"sky.exr\"\nintensity = 2\n");
   dir.write("mapped.toml",
             "obj = \"strip.obj\"\n[environment]\nmap = \"sky.exr\"\nrotation = 40\n");
   std::vector<std::string> scenes;
@@ -295,6 +305,12 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
       }
       if (scene == dir.file("mapped.toml") || scene == dir.file("lit-by-map.toml")) {
         EXPECT_FALSE(prepared.renderScene->lights.environment().isUniform());
+      }
+      if (scene == dir.file("lit-by-map.toml")) {  // both two-lobe materials take the kernel
+        const RenderScene& rs = *prepared.renderScene;
+        size_t gloss = 0;
+        for (size_t m = 0; m < k.size(); ++m) gloss += k[m] && rs.kernelMaterials[m].gloss;
+        EXPECT_EQ(gloss, 2u);
       }
       if (!kernel) k.clear();  // every hit takes the general path
       return renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
