@@ -1,9 +1,10 @@
-// The SIMD shading kernel for the commonest hit: an opaque, untextured Lambert material (illum
-// 1, or 2/3/8 without Ks) in a scene whose lights are emissive triangles, point and directional
+// The SIMD shading kernel for the commonest hits: an opaque, untextured Lambert material (illum
+// 1, or 2/3/8 without Ks), or Lambert + GGX reflection (illum 2 and 3 with Ks, not a mirror, ray
+// trace on, no refl map), in a scene whose lights are emissive triangles, point and directional
 // lights and the environment (uniform or a map). Eight paths at a time run the same steps as the
-// general shading code (emission with MIS, next-event estimation with MIS, cosine-weighted BSDF
-// sampling, Russian roulette), on SIMD lanes: the sampler's dimension groups, light selection,
-// light sampling and the Lambert lobe are evaluated lane-parallel (src/core/simd.h). The shading
+// general shading code (emission with MIS, next-event estimation with MIS, BSDF sampling by lobe,
+// Russian roulette), on SIMD lanes: the sampler's dimension groups, light selection, light
+// sampling and the lobes are evaluated lane-parallel (src/core/simd.h). The shading
 // itself is in diffuse_shading.h; this driver gathers eight paths' hits and state into lanes
 // (with AVX2 gathers where the CPU has them) and scatters the results back.
 //
