@@ -2,8 +2,11 @@
 
 namespace illum::sobol_detail {
 
-__attribute__((target("avx2"))) void groupPairAvx2(uint32_t pixelSeed, uint32_t index,
-                                                   uint32_t group, float out[8]) {
+namespace {
+
+// The lane code, forced inline into the AVX2 function below (core/simd.h: a call passing
+// vectors from an AVX2 function to one without would change the ABI, which Clang rejects).
+ILLUM_SIMD_INLINE void groupPair(uint32_t pixelSeed, uint32_t index, uint32_t group, float out[8]) {
   using simd::vf;
   using simd::vu;
   const vu lane = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -27,6 +30,13 @@ __attribute__((target("avx2"))) void groupPairAvx2(uint32_t pixelSeed, uint32_t 
   const vf v = __builtin_convertvector(bits, vf) * 2.3283064365386963e-10f;
   const vf r = v < 0x1.fffffep-1f ? v : vf{} + 0x1.fffffep-1f;
   __builtin_memcpy(out, &r, sizeof r);
+}
+
+}  // namespace
+
+__attribute__((target("avx2"))) void groupPairAvx2(uint32_t pixelSeed, uint32_t index,
+                                                   uint32_t group, float out[8]) {
+  groupPair(pixelSeed, index, group, out);
 }
 
 }  // namespace illum::sobol_detail
