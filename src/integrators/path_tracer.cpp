@@ -294,6 +294,64 @@ void prepareMappedSurfaces(const RenderScene& scene, PathBatch& b, size_t begin,
                          ms.paramsOf.data(), ms.normalOf.data());
 }
 
+// The illum 10 matte's light sample at the first matte its camera ray meets (path i, at p with
+// geometric normal ng facing the ray): its unshadowed and shadowed sums (obj-mtl-spec.md
+// §2.3.5), the shadowed one through the batch's shadow packets when the scene is opaque.
+void sampleMatteLight(const RenderScene& scene, PathBatch& b, uint32_t i, const Vec3f& p,
+                      const Vec3f& ng, PathSampler& sampler, const EnvironmentSample* envSample,
+                      TextureThread* texThread) {
+  const LightSet& lights = scene.lights;
+  b.matte[i] = 1;
+  // Camera dimensions 2-4 (0, 1 are the pixel jitter).
+  sampler.startCamera();
+  sampler.next2();
+  const float uMatteLight = sampler.next1();
+  const Vec2f uMattePos = sampler.next2();
+  LightSample ls;
+  if (lights.empty() || !lights.sample(p, uMatteLight, uMattePos, ls, envSample) || !(ls.pdf > 0))
+    return;
+  float c = luminance(ls.Li) * std::max(0.0f, dot(ng, ls.wi)) / ls.pdf;
+  if (!(c > 0 && std::isfinite(c))) return;
+  b.matteUnshadowed[i] += c;
+  if (scene.shadowsNeedTransmittance) {
+    b.matteShadowed[i] += c * lightSampleTransmittance(scene, texThread, p, ng, ls);
+  } else if (const ShadowRay r = shadowRayTo(p, ng, ls); r.empty) {
+    b.matteShadowed[i] += c;
+  } else {
+    // Opaque scene: queued with the light samples' shadow rays (the path passes through and
+    // queues no other this segment); c * 1 and c * 0 are exact, as above.
+    queueShadowRay(b, i, r, Vec3f(c, 0.0f, 0.0f));
+    b.shadowMatte[i] = 1;
+  }
+}
+
+// shadeSegment() for a hit on an illum 10 matte without maps, which only needs the hit's point
+// and geometric normal: its light sample at the camera ray's first matte, then straight on.
+// The same values.
+bool passMatte(const RenderScene& scene, PathBatch& b, uint32_t i, TextureThread* texThread,
+               const EnvironmentSample* envSample, const PathSampler* aheadSampler) {
+  const RayHit& hit = b.hits[i];
+  const TriangleMesh& mesh = *scene.mesh;
+  const Vec3f dir = b.direction(i);
+  // surfaceAt()'s point and geometric normal.
+  const uint32_t* index = &mesh.indices[3 * size_t(hit.primitive)];
+  const Vec3f &p0 = mesh.positions[index[0]], &p1 = mesh.positions[index[1]],
+              &p2 = mesh.positions[index[2]];
+  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
+  const Vec3f p = p0 * b0 + p1 * b1 + p2 * b2;
+  Vec3f ng = normalize(cross(p1 - p0, p2 - p0));
+  if (!(dot(ng, -dir) > 0)) ng = -ng;
+  const float footprint = b.coneWidth[i] + b.coneSpread[i] * hit.t;
+  if (b.segment[i] == 1 && !b.matte[i]) {
+    PathSampler sampler = aheadSampler ? *aheadSampler : PathSampler(b.seed[i], b.sample[i]);
+    sampleMatteLight(scene, b, i, p, ng, sampler, envSample, texThread);
+  }
+  if (++b.passes[i] > kMaxPassThroughs) return false;
+  b.setRay(i, offsetRayOrigin(p, -ng), dir);
+  b.coneWidth[i] = footprint;
+  return true;  // same direction, same segment, MIS state unchanged
+}
+
 // One segment of path i, whose ray has just been intersected: emission, coverage, light
 // sampling (the shadow ray is queued when it needs only an occlusion test) and the next
 // direction. Returns whether the path goes on. The arithmetic is the scalar path tracer's,
@@ -374,32 +432,8 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
 
   // Pass straight through: the shadow matte always, dissolved surfaces with probability 1 - d.
   bool passThrough = m.matte;
-  if (m.matte && segment == 1 && !b.matte[i]) {
-    b.matte[i] = 1;
-    // Camera dimensions 2-4 (0, 1 are the pixel jitter).
-    sampler.startCamera();
-    sampler.next2();
-    const float uMatteLight = sampler.next1();
-    const Vec2f uMattePos = sampler.next2();
-    LightSample ls;
-    if (!lights.empty() && lights.sample(s.p, uMatteLight, uMattePos, ls, envSample) &&
-        ls.pdf > 0) {
-      float c = luminance(ls.Li) * std::max(0.0f, dot(s.ng, ls.wi)) / ls.pdf;
-      if (c > 0 && std::isfinite(c)) {
-        b.matteUnshadowed[i] += c;
-        if (scene.shadowsNeedTransmittance) {
-          b.matteShadowed[i] += c * lightSampleTransmittance(scene, texThread, s.p, s.ng, ls);
-        } else if (const ShadowRay r = shadowRayTo(s.p, s.ng, ls); r.empty) {
-          b.matteShadowed[i] += c;
-        } else {
-          // Opaque scene: queued with the light samples' shadow rays (the path passes through
-          // and queues no other this segment); c * 1 and c * 0 are exact, as above.
-          queueShadowRay(b, i, r, Vec3f(c, 0.0f, 0.0f));
-          b.shadowMatte[i] = 1;
-        }
-      }
-    }
-  }
+  if (m.matte && segment == 1 && !b.matte[i])
+    sampleMatteLight(scene, b, i, s.p, s.ng, sampler, envSample, texThread);
   if (!passThrough && m.hasCoverage())
     passThrough = sampler.hashed(uint32_t(segment), uint32_t(b.passes[i])) >=
                   clamp01(m.dissolve(dot(s.ns, wo)));
@@ -652,6 +686,17 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       if (batchMaps) prepareMappedSurfaces(scene, b, begin, end, material, texThread);
       const bool envAhead = k >= kFirstMaterial && sampleEnvironmentFirst;
       if (envAhead) sampleEnvironmentAhead(scene, b, begin, end, material, t.maxDepth);
+      if (k >= kFirstMaterial && scene.materials[material].matte && !batchMaps &&
+          !scene.materials[material].pbr.enabled) {
+        for (size_t j = begin; j < end; ++j) {
+          const int32_t slot = envAhead ? b.envSlot[j - begin] : -1;
+          if (passMatte(scene, b, b.order[j], texThread,
+                        slot >= 0 ? &b.envSamples[size_t(slot)] : nullptr,
+                        slot >= 0 ? &b.envSamplers[size_t(slot)] : nullptr))
+            b.next.push_back(b.order[j]);
+        }
+        continue;
+      }
       for (size_t j = begin; j < end; ++j) {
         const SurfaceInteraction* s = batchMaps ? &b.mapped.surfaces[j - begin] : nullptr;
         const MaterialParams* m = batchMaps ? &b.mapped.params[j - begin] : nullptr;
