@@ -321,7 +321,8 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
   const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
   // The shading frame and wo in it, for the GGX lobe.
-  const FrameLanes frame = frameOf(ns);
+  FrameLanes frame{ns, ns, ns};  // (only the GGX lobe needs it)
+  if (anyGloss) frame = frameOf(ns);
   const V3 woLocal = anyGloss ? toLocal(frame, wo) : zero3();
 
   // Light choice: the first bin with cdf[i + 1] > u (binary search on all lanes), never an

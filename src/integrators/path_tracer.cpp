@@ -19,6 +19,23 @@ constexpr size_t kPrefetchTriangles = 1 << 17;
 
 }  // namespace
 
+namespace {
+
+// A hit's point and unit geometric normal (as the triangle winds). Interpolating the vertices
+// is more precise than origin + t * direction.
+struct HitPoint {
+  Vec3f p, ng;
+};
+HitPoint hitPoint(const TriangleMesh& mesh, const RayHit& hit) {
+  const uint32_t* index = &mesh.indices[3 * size_t(hit.primitive)];
+  const Vec3f &p0 = mesh.positions[index[0]], &p1 = mesh.positions[index[1]],
+              &p2 = mesh.positions[index[2]];
+  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
+  return {p0 * b0 + p1 * b1 + p2 * b2, normalize(cross(p1 - p0, p2 - p0))};
+}
+
+}  // namespace
+
 SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const Vec3f& wo) {
   SurfaceInteraction s;
   const uint32_t t = hit.primitive;
@@ -28,11 +45,10 @@ SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const 
   s.wo = wo;
   const uint32_t i0 = mesh.indices[3 * t], i1 = mesh.indices[3 * t + 1],
                  i2 = mesh.indices[3 * t + 2];
-  const Vec3f &p0 = mesh.positions[i0], &p1 = mesh.positions[i1], &p2 = mesh.positions[i2];
   const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
-  // Interpolating the vertices is more precise than origin + t * direction.
-  s.p = p0 * b0 + p1 * b1 + p2 * b2;
-  s.ng = normalize(cross(p1 - p0, p2 - p0));
+  const HitPoint h = hitPoint(mesh, hit);
+  s.p = h.p;
+  s.ng = h.ng;
   s.ns = s.ng;
   const int32_t n0 = mesh.normalIndices[3 * t], n1 = mesh.normalIndices[3 * t + 1],
                 n2 = mesh.normalIndices[3 * t + 2];
@@ -331,16 +347,10 @@ void sampleMatteLight(const RenderScene& scene, PathBatch& b, uint32_t i, const 
 bool passMatte(const RenderScene& scene, PathBatch& b, uint32_t i, TextureThread* texThread,
                const EnvironmentSample* envSample, const PathSampler* aheadSampler) {
   const RayHit& hit = b.hits[i];
-  const TriangleMesh& mesh = *scene.mesh;
   const Vec3f dir = b.direction(i);
-  // surfaceAt()'s point and geometric normal.
-  const uint32_t* index = &mesh.indices[3 * size_t(hit.primitive)];
-  const Vec3f &p0 = mesh.positions[index[0]], &p1 = mesh.positions[index[1]],
-              &p2 = mesh.positions[index[2]];
-  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
-  const Vec3f p = p0 * b0 + p1 * b1 + p2 * b2;
-  Vec3f ng = normalize(cross(p1 - p0, p2 - p0));
-  if (!(dot(ng, -dir) > 0)) ng = -ng;
+  // surfaceAt()'s point and geometric normal, facing the ray.
+  const auto [p, facing] = hitPoint(*scene.mesh, hit);
+  const Vec3f ng = dot(facing, -dir) > 0 ? facing : -facing;
   const float footprint = b.coneWidth[i] + b.coneSpread[i] * hit.t;
   if (b.segment[i] == 1 && !b.matte[i]) {
     PathSampler sampler = aheadSampler ? *aheadSampler : PathSampler(b.seed[i], b.sample[i]);
