@@ -202,9 +202,14 @@ int main(int argc, char** argv) {
     PreparedScene prepared;
     Diagnostics diagnostics;
     prepared.description = loadSceneDescription(argv[1], {});
-    loadPreparedScene(prepared, {}, diagnostics);
-    buildRender(prepared, diagnostics);
-    const RayScene& rayScene = prepared.renderScene->rays;
+    // (A [lookdev] scene file is the lookdev stage, built as `illum render` builds it.)
+    if (prepared.description.lookdev.given) {
+      loadLookdevScene(prepared, {}, diagnostics);
+    } else {
+      loadPreparedScene(prepared, {}, diagnostics);
+      buildRender(prepared, diagnostics);
+    }
+    const RayScene& rayScene = prepared.render().rays;
 
     double t0 = now();
     RecordedRays rec = readRecordedRays(argv[2]);
