@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/math.h"
@@ -126,9 +127,11 @@ class Distribution1D {
 //
 // Laid out for the cache, as an environment map's table is sampled at random rows on every
 // light sample: each row's bins hold their upper cdf and weight side by side (the bin a search
-// ends on is then read from the line the search last touched), and a guide of every 16th cdf
-// value of every row, small enough to stay cached, narrows the search to one block of 16 bins.
-// The values and the arithmetic are Distribution1D's, row by row: the same samples and pdfs.
+// ends on is then read from the line the search last touched), and each row has a guide table
+// (Chen and Asau's, as Distribution1D's) of one entry per kGuideBins bins, which narrows the
+// search to the few bins between two entries: a sample reads one guide entry and one or two
+// lines of bins. The values and the arithmetic are Distribution1D's, row by row: the same
+// samples and pdfs.
 class Distribution2D {
  public:
   Distribution2D() = default;
@@ -136,9 +139,9 @@ class Distribution2D {
   Distribution2D(const std::vector<float>& weights, int width, int height) {
     width_ = size_t(std::max(width, 0));
     height_ = size_t(std::max(height, 0));
-    blocks_ = (width_ + kBlock - 1) / kBlock;
+    guideSize_ = std::max<size_t>(1, (width_ + kGuideBins - 1) / kGuideBins);
     bins_.resize(width_ * height_);
-    guide_.resize(blocks_ * height_);
+    guide_.resize((guideSize_ + 1) * height_);
     rowTotal_.resize(height_);
     std::vector<float> marginal(height_);
     Distribution1D row;
@@ -148,8 +151,12 @@ class Distribution2D {
                 false);
       for (size_t x = 0; x < width_; ++x)
         bins_[y * width_ + x] = {row.cdf()[x + 1], row.weights()[x]};
-      for (size_t k = 0; k < blocks_; ++k)
-        guide_[y * blocks_ + k] = row.cdf()[std::min((k + 1) * kBlock, width_)];
+      // guide[j] (j = 0 ... g): the first bin i with cdf[i + 1] > j / g.
+      uint32_t* guide = &guide_[y * (guideSize_ + 1)];
+      for (size_t j = 0, i = 0; j <= guideSize_; ++j) {
+        while (i < width_ && !(row.cdf()[i + 1] > guideThreshold(j))) ++i;
+        guide[j] = uint32_t(i);
+      }
       rowTotal_[y] = row.total();
       double sum = 0;
       for (size_t x = 0; x < width_; ++x) sum += std::max(0.0f, weights[y * width_ + x]);
@@ -166,31 +173,27 @@ class Distribution2D {
     return sampleInRow(row, findBin(row, u.x), u.x, pdfV, v, pdf);
   }
 
-  // sample() for u[0, n), interleaved: each step of the searches is taken for a chunk of
-  // samples before the next step, so that their dependent loads (the row tables are cache
-  // misses on large maps) overlap instead of waiting one behind the other. The same values as
-  // n calls of sample().
+  // sample() for u[0, n), stage by stage for a chunk of samples: the marginal's searches, then
+  // the rows' guide entries, then the searches of the bins they bound, so that each stage's
+  // loads (cache misses on large maps) overlap across the chunk instead of waiting one behind
+  // the other. The same values as n calls of sample().
   void sampleMany(const Vec2f* u, int n, Vec2f* uv, float* pdf) const {
     constexpr int kChunk = 16;
     for (int start = 0; start < n; start += kChunk) {
       const int m = std::min(kChunk, n - start);
       const Vec2f* uc = u + start;
-      size_t row[kChunk], first[kChunk], bin[kChunk];
+      size_t row[kChunk], bin[kChunk], count[kChunk];
       float pdfV[kChunk], v[kChunk];
+      for (int k = 0; k < m; ++k) v[k] = marginal_.sampleContinuous(uc[k].y, &pdfV[k], &row[k]);
       for (int k = 0; k < m; ++k) {
-        v[k] = marginal_.sampleContinuous(uc[k].y, &pdfV[k], &row[k]);
-        first[k] = 0;
+        const auto [lo, hi] = guideRange(row[k], uc[k].x);
+        bin[k] = lo;
+        count[k] = hi - lo;
       }
-      upperBoundMany(
-          m, first, uc, [&](int) { return blocks_; },
-          [&](int k, size_t j) { return guide_[row[k] * blocks_ + std::min(j, blocks_ - 1)]; });
-      for (int k = 0; k < m; ++k) bin[k] = first[k] * kBlock;
-      upperBoundMany(
-          m, bin, uc,
-          [&](int k) { return bin[k] < width_ ? std::min(bin[k] + kBlock, width_) - bin[k] : 0; },
-          [&](int k, size_t j) {
-            return bins_[row[k] * width_ + std::min(j, width_ - 1)].cdfNext;
-          });
+      for (int k = 0; k < m; ++k) {
+        const Bin* bins = &bins_[row[k] * width_];
+        bin[k] = upperBound(bin[k], count[k], uc[k].x, [&](size_t j) { return bins[j].cdfNext; });
+      }
       for (int k = 0; k < m; ++k)
         uv[start + k] = sampleInRow(row[k], lastFilledBin(row[k], bin[k]), uc[k].x, pdfV[k], v[k],
                                     &pdf[start + k]);
@@ -205,15 +208,26 @@ class Distribution2D {
   }
 
  private:
-  static constexpr size_t kBlock = 16;
+  static constexpr size_t kGuideBins = 4;  // bins per guide entry
   struct Bin {
     float cdfNext;  // the row's cdf at the bin's upper end (cdf[i + 1])
     float weight;   // the bin's weight (func[i])
   };
 
-  // Distribution1D::findBin on row `row`: the number of the row's cdf[1..n] values <= u (the
-  // guide's count gives whole blocks, the block after it the rest), at most n - 1, then down
-  // past empty bins.
+  // The guide's threshold j: j / g in float, computed the same way when building and searching.
+  float guideThreshold(size_t j) const { return float(j) / float(guideSize_); }
+
+  // The bins [lo, hi) of row `row` that Distribution1D::findBin's search must look at for u:
+  // its bin is the first i in [lo, hi) with cdf[i + 1] > u, or hi. The guide's interval of u
+  // bounds it; the whole row where rounding put u outside its interval.
+  std::pair<size_t, size_t> guideRange(size_t row, float u) const {
+    const size_t g = guideSize_;
+    const size_t j = std::min(size_t(std::max(u, 0.0f) * float(g)), g - 1);
+    if (u < guideThreshold(j) || !(u < guideThreshold(j + 1))) return {0, width_};
+    const uint32_t* guide = &guide_[row * (g + 1)];
+    return {guide[j], guide[j + 1]};
+  }
+
   // One step of a binary search on [first, first + len): past the middle value when `right`
   // (first + half + 1, len - half - 1), else its lower half. Arithmetic on a mask: compilers
   // turn a select on the comparison back into a branch, which its unpredictable outcome then
@@ -230,27 +244,6 @@ class Distribution2D {
   static size_t upperBound(size_t first, size_t count, float u, Value value) {
     for (size_t len = count; len > 0;) searchStep(first, len, !(u < value(first + len / 2)));
     return first;
-  }
-
-  // upperBound() for the lanes k < m at once, step by step: lane k searches count(k) values
-  // value(k, j), j in [first[k], first[k] + count(k)), and leaves its result in first[k]. A
-  // lane whose search has ended takes the remaining steps as no-ops, whose value() it ignores
-  // (value() must accept one index past the lane's range); the outcomes are upperBound()'s.
-  template <typename Count, typename Value>
-  static void upperBoundMany(int m, size_t* first, const Vec2f* u, Count count, Value value) {
-    constexpr int kMax = 16;
-    size_t len[kMax], steps = 0;
-    for (int k = 0; k < m; ++k) {
-      len[k] = count(k);
-      steps = std::max(steps, len[k]);
-    }
-    for (; steps > 0; steps /= 2) {  // every lane's len at least halves each step
-      for (int k = 0; k < m; ++k) {
-        const size_t at = first[k] + len[k] / 2;
-        const float x = value(k, at);
-        searchStep(first[k], len[k], (len[k] > 0) & !(u[k].x < x));
-      }
-    }
   }
 
   // Distribution1D::sampleContinuous's result on row `row` for bin i.
@@ -273,22 +266,17 @@ class Distribution2D {
     return i;
   }
 
+  // Distribution1D::findBin on row `row`.
   size_t findBin(size_t row, float u) const {
-    const float* guide = &guide_[row * blocks_];
     const Bin* bins = &bins_[row * width_];
-    const size_t block = upperBound(0, blocks_, u, [&](size_t k) { return guide[k]; });
-    size_t i = width_;
-    if (block < blocks_) {
-      const size_t first = block * kBlock;
-      i = upperBound(first, std::min(first + kBlock, width_) - first, u,
-                     [&](size_t k) { return bins[k].cdfNext; });
-    }
-    return lastFilledBin(row, i);
+    const auto [lo, hi] = guideRange(row, u);
+    return lastFilledBin(row,
+                         upperBound(lo, hi - lo, u, [&](size_t k) { return bins[k].cdfNext; }));
   }
 
-  size_t width_ = 0, height_ = 0, blocks_ = 0;
+  size_t width_ = 0, height_ = 0, guideSize_ = 1;
   std::vector<Bin> bins_;        // height rows of width bins
-  std::vector<float> guide_;     // height rows of blocks values: cdf[min(16 (k + 1), width)]
+  std::vector<uint32_t> guide_;  // height rows of guideSize + 1 bins
   std::vector<float> rowTotal_;  // each row's Distribution1D::total()
   Distribution1D marginal_;
 };

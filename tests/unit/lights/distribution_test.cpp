@@ -54,6 +54,8 @@ TEST(Distribution2D, GuidedSamplesAndPdfsAreThoseOfPerRowDistributions) {
       const bool empty = r % 7 == 0 || (i / size_t(w)) % 5 == 3 || (i % size_t(w)) % 16 < 3;
       weights[i] = empty ? 0.0f : std::ldexp(float(r % 1000 + 1), int(r % 9) - 4);
     }
+    // Most of a row's mass in one bin (every other row): guide intervals inside one bin.
+    for (int y = 0; y < h; y += 2) weights[size_t(y) * size_t(w) + size_t(3 * y % w)] = 1e6f;
     const Distribution2D d(weights, w, h);
     const RowsReference ref(weights, w, h);
     std::vector<Vec2f> us;
@@ -63,6 +65,14 @@ TEST(Distribution2D, GuidedSamplesAndPdfsAreThoseOfPerRowDistributions) {
       for (float c : ref.rows[y].cdf())
         for (float x : {c, std::nextafter(c, 0.0f), std::nextafter(c, 1.0f)})
           us.push_back({std::min(x, 0x1.fffffep-1f), (float(y) + 0.5f) / float(h)});
+    // The edges j / g of guide tables of a few densities, and their neighbours.
+    for (int g : {w, (w + 3) / 4, (w + 7) / 8, (w + 15) / 16})
+      for (int j = 0; j < g; ++j)
+        for (int y : {0, h / 2, h - 1}) {
+          const float c = float(j) / float(g);
+          for (float x : {c, std::nextafter(c, 0.0f), std::nextafter(c, 1.0f)})
+            us.push_back({std::clamp(x, 0.0f, 0x1.fffffep-1f), (float(y) + 0.5f) / float(h)});
+        }
     for (const Vec2f& u : us) {
       float pa = -1, pb = -2;
       const Vec2f a = d.sample(u, &pa), b = ref.sample(u, &pb);
