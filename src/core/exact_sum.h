@@ -24,9 +24,9 @@ inline constexpr int kDistanceFrac = 32;
 inline constexpr double kRadianceLimit = 1099511627776.0;  // 2^40
 inline constexpr double kSquareInputLimit = 2147483648.0;  // 2^31
 
-// x rounded to the nearest multiple of 2^-frac (ties away from zero). x must be finite with
-// |x| * 2^frac below 2^126; values below 2^-1022 are 0.
-inline ExactSum toExact(double x, int frac) {
+namespace detail {
+// toExact() from x's bits: the mantissa shifted into place, for any finite x.
+inline ExactSum toExactByBits(double x, int frac) {
   const uint64_t bits = std::bit_cast<uint64_t>(x);
   const int exponent = int((bits >> 52) & 0x7ff);
   if (exponent == 0) return 0;
@@ -38,6 +38,26 @@ inline ExactSum toExact(double x, int frac) {
   else if (shift > -54)  // mantissa < 2^53: a shift of 54 or more rounds to 0
     v = ExactSum((mantissa + (uint64_t(1) << (-shift - 1))) >> -shift);
   return (bits >> 63) ? -v : v;
+}
+}  // namespace detail
+
+// x rounded to the nearest multiple of 2^-frac (ties away from zero). x must be finite with
+// |x| * 2^frac below 2^126; values below 2^-1022 are 0.
+//
+// Samples of ordinary size take a branch-free path in 64-bit integers (the film adds several
+// per sample, and toExactByBits' branch on the shift's sign mispredicts as values cross
+// 2^-4): a = |x| 2^frac is exact, and so is a - trunc(a) (trunc(a) <= a < trunc(a) + 1), so
+// the comparison with 0.5 rounds exactly as the shift does.
+inline ExactSum toExact(double x, int frac) {
+  const double scale = std::bit_cast<double>(uint64_t(1023 + frac) << 52);  // 2^frac
+  const double a = std::abs(x) * scale;
+  if (!(a < 0x1p62)) [[unlikely]]
+    return detail::toExactByBits(x, frac);
+  const int64_t whole = int64_t(a);
+  int64_t r = whole + int64_t(a - double(whole) >= 0.5);
+  const int64_t negative = int64_t(std::bit_cast<uint64_t>(x) >> 63);
+  r = (r ^ -negative) + negative;  // -r when x is negative
+  return ExactSum(r);
 }
 
 // The sum as a double (rounded to 53 bits once).

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <random>
 
-#include "film/checkpoint.h"
 #include "core/exact_sum.h"
+#include "film/checkpoint.h"
 #include "film_test_util.h"
 
 namespace illum {
@@ -26,6 +26,35 @@ TEST(ExactSum, RoundsOnceToTheFractionGrid) {
   EXPECT_EQ(toExact(1e-300, 56), 0);  // far below the grid
   EXPECT_EQ(toExact(0x1p39, kRadianceFrac), ExactSum(1) << (39 + kRadianceFrac));
   EXPECT_DOUBLE_EQ(fromExact(toExact(0.1f, kRadianceFrac), kRadianceFrac), double(0.1f));
+}
+
+// The branch-free path for ordinary values rounds as the mantissa shift does: random values
+// over a wide range of exponents, exact ties and their neighbours, and values on both sides of
+// the limit where toExact() changes paths, for each fraction the film uses.
+TEST(ExactSum, FastPathRoundsAsTheShiftOfTheBits) {
+  std::mt19937_64 rng(11);
+  for (int frac : {kRadianceFrac, kSquareFrac, kDistanceFrac, 4, 2, 0}) {
+    std::vector<double> xs = {0.0, -0.0, 0x1p-1074, 0x1p-1022, 1.0, -1.0, 0.5, 0.75};
+    for (int k = 0; k < 20000; ++k) {
+      const double m = double(rng() >> 11) * 0x1p-53;  // [0, 1)
+      const int e = int(rng() % 200) - 120;
+      xs.push_back((k % 2 ? -1 : 1) * std::ldexp(m, e));
+    }
+    for (int64_t k : {int64_t(0), int64_t(1), int64_t(2), int64_t(12345), (int64_t(1) << 53) - 1,
+                      int64_t(1) << 60, (int64_t(1) << 62) - 1})
+      for (double t : {std::ldexp(double(k) + 0.5, -frac), std::ldexp(double(k), -frac)})
+        for (double x : {t, std::nextafter(t, 0.0), std::nextafter(t, 1e300)}) {
+          xs.push_back(x);
+          xs.push_back(-x);
+        }
+    for (double limit : {std::ldexp(1.0, 62 - frac), std::ldexp(1.0, 61 - frac)})
+      for (double x : {limit, std::nextafter(limit, 0.0), std::nextafter(limit, 1e300)})
+        xs.push_back(x);
+    for (double x : xs) {
+      if (std::abs(x) * std::ldexp(1.0, frac) >= 0x1p126) continue;
+      ASSERT_EQ(toExact(x, frac), detail::toExactByBits(x, frac)) << x << " frac " << frac;
+    }
+  }
 }
 
 TEST(ExactSum, AnySplitOfTheSamplesGivesTheSameBits) {
