@@ -55,6 +55,7 @@ std::string writeExrFile(const fs::path& file, const ImageRGBA& image,
                           Imath::V2i(window.x0 + w - 1, window.y0 + h - 1));
   Imf::Header header(display, data);
   header.compression() = Imf::ZIP_COMPRESSION;  // lossless: references for CI must be exact
+  header.zipCompressionLevel() = kExrZipLevel;
   header.lineOrder() = Imf::INCREASING_Y;
   const Imf::PixelType type = options.half ? Imf::HALF : Imf::FLOAT;
   for (const char* c : kChannels) header.channels().insert(c, Imf::Channel(type));

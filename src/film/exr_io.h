@@ -36,6 +36,11 @@ struct ExrWriteOptions {
 // compressed on its own and written in order.
 int exrThreadCount(size_t pixels);
 
+// zlib level of our ZIP-compressed EXRs. Rendered radiance is noise in its low mantissa bits,
+// which no level compresses: level 1 writes a 512x512 RGBA float image in about 27 ms against
+// 40-50 ms at OpenEXR's default, for a file 1.3% larger (bench/README).
+inline constexpr int kExrZipLevel = 1;
+
 std::string writeExr(const std::filesystem::path& path, const ImageRGBA& image,
                      const ExrMetadata& metadata, const ExrWriteOptions& options = {});
 

@@ -61,6 +61,7 @@ std::string writeExrParts(const std::filesystem::path& path, const std::vector<E
       const PixelRegion& w = parts[i].window;
       Imf::Header h(display, Imath::Box2i(Imath::V2i(w.x0, w.y0), Imath::V2i(w.x1 - 1, w.y1 - 1)));
       h.compression() = Imf::ZIP_COMPRESSION;
+      h.zipCompressionLevel() = kExrZipLevel;
       h.lineOrder() = Imf::INCREASING_Y;
       h.setName(parts[i].name);
       h.setType(Imf::SCANLINEIMAGE);

@@ -31,6 +31,11 @@ std::string writePng8(const fs::path& path, int width, int height, int channels,
   image.width = png_uint_32(width);
   image.height = png_uint_32(height);
   image.format = channels == 4 ? PNG_FORMAT_RGBA : PNG_FORMAT_RGB;
+  // libpng's fast mode (no row filters, a lighter zlib level) writes a 512x606 lookdev sheet in
+  // about 13 ms instead of 29 (measured in bench/README), and our rendered images come out
+  // smaller, not larger: their noise defeats the filters. It counts towards --watch's 0.3 s
+  // from a save to the new image.
+  image.flags = PNG_IMAGE_FLAG_FAST;
   if (!png_image_write_to_file(&image, path.c_str(), 0, bytes.data(), 0, nullptr)) {
     std::string why = pngMessage(image, "libpng could not write it");
     png_image_free(&image);
