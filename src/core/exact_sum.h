@@ -60,7 +60,13 @@ inline ExactSum toExact(double x, int frac) {
   return ExactSum(r);
 }
 
-// The sum as a double (rounded to 53 bits once).
-inline double fromExact(ExactSum s, int frac) { return std::ldexp(double(s), -frac); }
+// The sum as a double (rounded to 53 bits once). Sums that fit 64 bits convert in one
+// instruction (the same correctly rounded value as the 128-bit conversion, a libgcc call), and
+// scaling by 2^-frac is exact for every sum of at least one unit, as ldexp is.
+inline double fromExact(ExactSum s, int frac) {
+  const double scale = std::bit_cast<double>(uint64_t(1023 - frac) << 52);  // 2^-frac
+  const bool small = s == ExactSum(int64_t(s));
+  return (small ? double(int64_t(s)) : double(s)) * scale;
+}
 
 }  // namespace illum

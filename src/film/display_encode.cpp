@@ -10,15 +10,6 @@
 #include "color/ocio_config.h"
 
 namespace illum {
-namespace {
-
-uint8_t quantize8(float v) {
-  if (!(v > 0.0f)) return 0;  // also NaN
-  if (v >= 1.0f) return 255;
-  return uint8_t(std::lround(v * 255.0f));
-}
-
-}  // namespace
 
 std::string displayEncode8(const std::string& path, const ImageRGBA& image,
                            const PreviewOptions& options, int channels,
@@ -45,19 +36,20 @@ std::string displayEncode8(const std::string& path, const ImageRGBA& image,
     }
     // In row blocks on all threads (OCIO's CPU processors are safe to share): the transform is
     // per pixel, so the bytes are the same.
+    // Then quantized, in the same blocks.
     const size_t width = size_t(image.width);
+    bytes.resize(size_t(image.width) * size_t(image.height) * size_t(channels));
     tbb::parallel_for(tbb::blocked_range<size_t>(0, size_t(image.height), 16),
                       [&](const tbb::blocked_range<size_t>& rows) {
                         proc.apply(rgba.data() + rows.begin() * width * 4, rows.size() * width, 4);
+                        for (size_t p = rows.begin() * width; p < rows.end() * width; ++p)
+                          for (int c = 0; c < channels; ++c)
+                            bytes[p * size_t(channels) + size_t(c)] =
+                                quantize8(rgba[p * 4 + size_t(c)]);
                       });
   } catch (const std::exception& e) {
     return fmt::format("cannot write preview {}: {}", path, e.what());
   }
-  const size_t n = size_t(image.width) * size_t(image.height);
-  bytes.resize(n * size_t(channels));
-  for (size_t p = 0; p < n; ++p)
-    for (int c = 0; c < channels; ++c)
-      bytes[p * size_t(channels) + size_t(c)] = quantize8(rgba[p * 4 + size_t(c)]);
   return {};
 }
 

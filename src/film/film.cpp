@@ -1,6 +1,8 @@
 #include "film/film.h"
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <limits>
 
@@ -68,11 +70,16 @@ Film::Film(const PixelRegion& region, const FilmChannels& channels, uint32_t sam
   if (channels.normal) normalSum_ = sums(3);
   if (channels.surface) surfaceSum_ = sums(4), surfaceCounter_ = counters(1);
   if (channels.ids) idCounter_ = counters(3);
-  sums_.assign(region.pixels() * size_t(sumStride_), 0);
-  counters_.assign(region.pixels() * size_t(counterStride_), 0);
-  if (channels.ids)
-    for (size_t p = 0; p < region.pixels(); ++p)
-      counters_[p * counterStride_ + idCounter_] = kNoSample;
+  sums_.resize(region.pixels() * size_t(sumStride_));
+  counters_.resize(region.pixels() * size_t(counterStride_));
+  clear();
+}
+
+void Film::clear() {
+  std::fill(sums_.begin(), sums_.end(), ExactSum(0));
+  std::fill(counters_.begin(), counters_.end(), 0u);
+  if (channels_.ids)
+    for (size_t p = 0; p < pixels(); ++p) counters_[p * counterStride_ + idCounter_] = kNoSample;
 }
 
 uint32_t Film::minCount() const {
@@ -151,73 +158,77 @@ FilmImage Film::resolve(uint32_t aovMask) const {
   add(Aov::ObjectId, {"objectid"});
   add(Aov::MaterialId, {"materialid"});
 
-  for (size_t p = 0; p < pixels(); ++p) {
-    const ExactSum* s = &sums_[p * sumStride_];
-    const uint32_t* c = &counters_[p * counterStride_];
-    const uint32_t n = c[kCount];
-    float* px = out.rgba.at(int(p % size_t(w)), int(p / size_t(w)));
-    const double inv = n ? 1.0 / n : 0.0;
-    if (n) {
-      for (int k = 0; k < 3; ++k) px[k] = float(fromExact(s[k], kRadianceFrac) * inv);
-      double a = fromExact(s[3], kRadianceFrac);
-      if (matteSum_ >= 0 && c[matteCounter_] > 0) {
-        const double unshadowed = fromExact(s[matteSum_], kRadianceFrac);
-        const double shadowed = fromExact(s[matteSum_ + 1], kRadianceFrac);
-        if (unshadowed > 0)
-          a += c[matteCounter_] * std::clamp(1.0 - shadowed / unshadowed, 0.0, 1.0);
-      }
-      px[3] = float(a * inv);
+  // Each pixel on its own, rows in parallel (a 512x512 lookdev pass resolves after every pass).
+  tbb::parallel_for(tbb::blocked_range<int>(0, h, 16), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y)
+      for (int x = 0; x < w; ++x)
+        resolvePixel(size_t(y) * size_t(w) + size_t(x), out.rgba.at(x, y), order, out.planes);
+  });
+  return out;
+}
+
+void Film::resolvePixel(size_t p, float* px, const std::vector<std::pair<Aov, int>>& order,
+                        std::vector<FilmImage::Plane>& planes) const {
+  const ExactSum* s = &sums_[p * sumStride_];
+  const uint32_t* c = &counters_[p * counterStride_];
+  const uint32_t n = c[kCount];
+  const double inv = n ? 1.0 / n : 0.0;
+  if (n) {
+    for (int k = 0; k < 3; ++k) px[k] = float(fromExact(s[k], kRadianceFrac) * inv);
+    double a = fromExact(s[3], kRadianceFrac);
+    if (matteSum_ >= 0 && c[matteCounter_] > 0) {
+      const double unshadowed = fromExact(s[matteSum_], kRadianceFrac);
+      const double shadowed = fromExact(s[matteSum_ + 1], kRadianceFrac);
+      if (unshadowed > 0) a += c[matteCounter_] * std::clamp(1.0 - shadowed / unshadowed, 0.0, 1.0);
     }
-    for (const auto& [aov, first] : order) {
-      auto at = [&, first = first](int k) -> float& {
-        return out.planes[size_t(first + k)].values[p];
-      };
-      switch (aov) {
-        case Aov::Albedo:
+    px[3] = float(a * inv);
+  }
+  for (const auto& [aov, first] : order) {
+    auto at = [&, first = first](int k) -> float& { return planes[size_t(first + k)].values[p]; };
+    switch (aov) {
+      case Aov::Albedo:
+        for (int k = 0; k < 3; ++k)
+          at(k) = float(fromExact(s[albedoSum_ + k], kRadianceFrac) * inv);
+        break;
+      case Aov::Normal:
+        for (int k = 0; k < 3; ++k)
+          at(k) = float(fromExact(s[normalSum_ + k], kRadianceFrac) * inv);
+        break;
+      case Aov::Depth:
+      case Aov::Position: {
+        // Averaged over the samples whose camera ray met a surface; 1e10 (Cycles' value for
+        // the background) and 0 where none did.
+        const uint32_t hits = c[surfaceCounter_];
+        const double hinv = hits ? 1.0 / hits : 0.0;
+        if (aov == Aov::Depth)
+          at(0) = hits ? float(fromExact(s[surfaceSum_], kDistanceFrac) * hinv) : 1e10f;
+        else
           for (int k = 0; k < 3; ++k)
-            at(k) = float(fromExact(s[albedoSum_ + k], kRadianceFrac) * inv);
-          break;
-        case Aov::Normal:
-          for (int k = 0; k < 3; ++k)
-            at(k) = float(fromExact(s[normalSum_ + k], kRadianceFrac) * inv);
-          break;
-        case Aov::Depth:
-        case Aov::Position: {
-          // Averaged over the samples whose camera ray met a surface; 1e10 (Cycles' value for
-          // the background) and 0 where none did.
-          const uint32_t hits = c[surfaceCounter_];
-          const double hinv = hits ? 1.0 / hits : 0.0;
-          if (aov == Aov::Depth)
-            at(0) = hits ? float(fromExact(s[surfaceSum_], kDistanceFrac) * hinv) : 1e10f;
-          else
-            for (int k = 0; k < 3; ++k)
-              at(k) = float(fromExact(s[surfaceSum_ + 1 + k], kDistanceFrac) * hinv);
-          break;
-        }
-        case Aov::Variance:
-          // The variance of the mean: the sample variance over n. Needs two samples (0 before).
-          for (int k = 0; k < 3; ++k) {
-            if (n < 2) continue;
-            const double mean = fromExact(s[k], kRadianceFrac) * inv;
-            const double meanSquare = fromExact(s[varianceSum_ + k], kSquareFrac) * inv;
-            at(k) = float(std::max(0.0, meanSquare - mean * mean) / (n - 1));
-          }
-          break;
-        case Aov::Spp:
-          at(0) = float(n);
-          break;
-        case Aov::ObjectId:
-          at(0) = c[idCounter_] == kNoSample ? 0.0f : float(c[idCounter_ + 1]);
-          break;
-        case Aov::MaterialId:
-          at(0) = c[idCounter_] == kNoSample ? 0.0f : float(c[idCounter_ + 2]);
-          break;
-        default:
-          break;
+            at(k) = float(fromExact(s[surfaceSum_ + 1 + k], kDistanceFrac) * hinv);
+        break;
       }
+      case Aov::Variance:
+        // The variance of the mean: the sample variance over n. Needs two samples (0 before).
+        for (int k = 0; k < 3; ++k) {
+          if (n < 2) continue;
+          const double mean = fromExact(s[k], kRadianceFrac) * inv;
+          const double meanSquare = fromExact(s[varianceSum_ + k], kSquareFrac) * inv;
+          at(k) = float(std::max(0.0, meanSquare - mean * mean) / (n - 1));
+        }
+        break;
+      case Aov::Spp:
+        at(0) = float(n);
+        break;
+      case Aov::ObjectId:
+        at(0) = c[idCounter_] == kNoSample ? 0.0f : float(c[idCounter_ + 1]);
+        break;
+      case Aov::MaterialId:
+        at(0) = c[idCounter_] == kNoSample ? 0.0f : float(c[idCounter_ + 2]);
+        break;
+      default:
+        break;
     }
   }
-  return out;
 }
 
 }  // namespace illum

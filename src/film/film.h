@@ -12,10 +12,11 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "core/math.h"
 #include "core/exact_sum.h"
+#include "core/math.h"
 #include "film/image.h"
 
 namespace illum {
@@ -88,6 +89,9 @@ class Film {
  public:
   Film() = default;
   Film(const PixelRegion& region, const FilmChannels& channels, uint32_t sampleBegin = 0);
+
+  // No samples again, as a new film of the same layout (its storage kept).
+  void clear();
 
   const PixelRegion& region() const { return region_; }
   const FilmChannels& channels() const { return channels_; }
@@ -174,6 +178,9 @@ class Film {
 
  private:
   static constexpr int kCount = 0;
+  // resolve() of pixel p: its RGBA into px, its AOVs into `planes` (as `order` lays them out).
+  void resolvePixel(size_t p, float* px, const std::vector<std::pair<Aov, int>>& order,
+                    std::vector<FilmImage::Plane>& planes) const;
   PixelRegion region_;
   FilmChannels channels_;
   uint32_t sampleBegin_ = 0;

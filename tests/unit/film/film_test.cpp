@@ -57,6 +57,22 @@ TEST(ExactSum, FastPathRoundsAsTheShiftOfTheBits) {
   }
 }
 
+// fromExact's 64-bit conversion and power-of-two scale give ldexp(double(sum), -frac): sums
+// on both sides of 2^63, of both signs, up to the 2^126 limit.
+TEST(ExactSum, FromExactIsTheRoundedScaledSum) {
+  std::mt19937_64 rng(5);
+  std::vector<ExactSum> sums = {0, 1, -1, ExactSum(INT64_MAX), ExactSum(INT64_MIN),
+                                ExactSum(INT64_MAX) + 1, ExactSum(INT64_MIN) - 1};
+  for (int k = 0; k < 20000; ++k) {
+    const ExactSum v = (ExactSum(rng()) << 64 | ExactSum(rng())) >> (rng() % 127 + 2);
+    sums.push_back(k % 2 ? -v : v);
+  }
+  for (int frac : {kRadianceFrac, kSquareFrac, kDistanceFrac, 0})
+    for (ExactSum s : sums)
+      ASSERT_EQ(fromExact(s, frac), std::ldexp(double(s), -frac))
+          << double(s) << " frac " << frac;
+}
+
 TEST(ExactSum, AnySplitOfTheSamplesGivesTheSameBits) {
   std::mt19937 rng(7);
   std::lognormal_distribution<float> radiance(-1.0f, 3.0f);  // fireflies and near-zeros
@@ -159,6 +175,23 @@ TEST(Film, MergedSampleRangesAndTilesEqualOneFilm) {
   }
   EXPECT_EQ(merged.rawSums(), whole.rawSums());
   EXPECT_EQ(merged.rawCounters(), whole.rawCounters());
+}
+
+// A cleared film is a new one: no samples, ids unset, and the same sums once refilled.
+TEST(Film, ClearedFilmIsANewFilm) {
+  const PixelRegion region{0, 0, 6, 4};
+  Film fresh(region, allChannels(), 2);
+  Film reused(region, allChannels(), 2);
+  fill(reused, 2, 9);
+  ASSERT_NE(reused.rawSums(), fresh.rawSums());
+  reused.clear();
+  EXPECT_EQ(reused.rawSums(), fresh.rawSums());
+  EXPECT_EQ(reused.rawCounters(), fresh.rawCounters());
+  EXPECT_EQ(reused.sampleBegin(), 2u);
+  fill(fresh, 2, 5);
+  fill(reused, 2, 5);
+  EXPECT_EQ(reused.rawSums(), fresh.rawSums());
+  EXPECT_EQ(reused.rawCounters(), fresh.rawCounters());
 }
 
 class Checkpoint : public test::ScratchDir {};

@@ -6,11 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <vector>
 
 #include "color/ocio_config.h"
+#include "film/display_encode.h"
 #include "film_test_util.h"
 
 namespace fs = std::filesystem;
@@ -53,6 +55,28 @@ ImageRGBA row(const std::vector<float>& greys, float alpha = 1.0f) {
     p[3] = alpha;
   }
   return im;
+}
+
+// quantize8 is lround(v * 255) clamped: at and around every half step, and on random values.
+TEST(Quantize8, RoundsAsLround) {
+  auto reference = [](float v) -> int {
+    if (!(v > 0.0f)) return 0;
+    if (v >= 1.0f) return 255;
+    return int(std::lround(v * 255.0f));
+  };
+  std::vector<float> vs = {0.0f, -0.0f, -1.0f, 1.0f, 2.0f, NAN, INFINITY, 0x1p-149f};
+  for (int k = 0; k < 256; ++k)
+    for (float c : {(float(k) + 0.5f) / 255.0f, float(k) / 255.0f}) {
+      float x = c;
+      for (int step = 0; step < 8; ++step) x = std::nextafter(x, 0.0f);
+      for (int step = 0; step < 16; ++step, x = std::nextafter(x, 2.0f)) vs.push_back(x);
+    }
+  uint32_t h = 1;
+  for (int k = 0; k < 100000; ++k) {
+    h = h * 1664525u + 1013904223u;
+    vs.push_back(float(h >> 8) * 0x1p-24f);
+  }
+  for (float v : vs) ASSERT_EQ(int(quantize8(v)), reference(v)) << v;
 }
 
 TEST_F(Preview, StandardViewEncodesSrgbAndClamps) {
