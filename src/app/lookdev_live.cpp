@@ -231,6 +231,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
   std::string materialName = opt.materials.empty() ? std::string() : opt.materials.front();
   int updates = 0;
   bool firstLoad = true;
+  Film film;  // kept from render to render (Renderer::resetFilm)
   int rc = kExitOk;
   while (true) {
     {
@@ -303,7 +304,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         s.sppTotal = settings.spp;
       }
       Renderer renderer(stage->scene(), settings);
-      Film film = renderer.makeFilm();
+      renderer.resetFilm(film);
       bool restarted = false;
       for (size_t k = 0; k < ends.size(); ++k) {
         renderer.renderPass(film, ends[k], nullptr, &stop);

@@ -174,6 +174,16 @@ Film Renderer::makeFilm() const {
               s.sampleBegin);
 }
 
+void Renderer::resetFilm(Film& film) const {
+  const RenderSettings& s = impl_->settings;
+  const FilmChannels channels = FilmChannels::forAovs(s.aovMask, impl_->matte, s.adaptive());
+  if (film.region() == impl_->region && film.channels() == channels &&
+      film.sampleBegin() == s.sampleBegin && film.pixels() > 0)
+    film.clear();
+  else
+    film = makeFilm();
+}
+
 bool Renderer::converged(const Film& film, size_t pixel) const {
   return impl_->converged(film, pixel);
 }

@@ -77,6 +77,9 @@ class Renderer {
 
   // The film this render fills (its region, the channels its AOVs and matte need).
   Film makeFilm() const;
+  // `film` emptied for this render: its storage kept when it has this render's layout (a
+  // restarted --watch render then skips allocating and faulting in tens of MB), else a new one.
+  void resetFilm(Film& film) const;
   // Adds samples up to count `end` (from sampleBegin) to every pixel still below it and, when
   // adaptive, not converged. When `stop` becomes true the batches in flight are finished and
   // the pass returns early; every pixel's samples are still a prefix of its range.
