@@ -15,7 +15,11 @@
 namespace illum {
 
 namespace {
-constexpr int kTileSize = 16;
+// 32 x 32 pixels: a one-sample pass over a tile fills a batch of 1024 paths (PathBatch's
+// default). With 16 x 16 tiles the progressive render's first passes (1, 1, 2 spp) traced
+// batches of 256-512 paths, which pay the per-batch sorting and lane setup for fewer paths: a
+// 512x512 16 spp lookdev render took 8% more CPU. The pixels do not depend on it.
+constexpr int kTileSize = 32;
 }
 
 std::vector<int> passEnds(int spp, int passSpp) {
