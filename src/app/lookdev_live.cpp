@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstdlib>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <mutex>
 #include <sstream>
@@ -318,10 +319,16 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         meta.samplesPerPixel = ends[k];
         meta.strings["illum/spp"] = std::to_string(ends[k]);
         meta.strings["illum/complete"] = k + 1 == ends.size() ? "true" : "false";
-        std::string err = writeExr(output, image, opt.width, opt.height, meta);
+        // The EXR and the PNG side by side: each is its own atomic file, and libpng compresses
+        // on one thread while OpenEXR's pool takes the other.
         PreviewRequest request;
         request.alpha = false;
-        if (err.empty()) err = writePreviewImage(preview, displayComposite(image), request);
+        auto png = std::async(std::launch::async, [&] {
+          return writePreviewImage(preview, displayComposite(image), request);
+        });
+        std::string err = writeExr(output, image, opt.width, opt.height, meta);
+        const std::string pngError = png.get();
+        if (err.empty()) err = pngError;
         if (!err.empty()) {
           std::cerr << "illum lookdev: error: " << err << '\n';
           rc = kExitWrite;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <future>
 #include <iostream>
 
 #include "core/version.h"
@@ -147,17 +148,20 @@ std::string writeSheet(const std::filesystem::path& exr, const std::filesystem::
                        const std::vector<SheetCell>& cells, const SheetLayout& layout,
                        const ExrMetadata& metadata, std::string* textError) {
   const ImageRGBA sheet = composeSheet(cells, layout, textError);
-  if (!exr.empty()) {
-    std::string err =
-        writeExrParts(exr, sheetParts(sheet, cells, layout), sheet.width, sheet.height, metadata);
-    if (!err.empty()) return err;
-  }
-  if (!png.empty()) {
-    PreviewRequest request;
-    request.alpha = false;
-    if (std::string err = writePreviewImage(png, sheet, request); !err.empty()) return err;
-  }
-  return {};
+  // The EXR and the PNG side by side (each its own atomic file): libpng compresses on one
+  // thread while OpenEXR's pool takes the other.
+  std::future<std::string> preview;
+  if (!png.empty())
+    preview = std::async(std::launch::async, [&] {
+      PreviewRequest request;
+      request.alpha = false;
+      return writePreviewImage(png, sheet, request);
+    });
+  std::string err;
+  if (!exr.empty())
+    err = writeExrParts(exr, sheetParts(sheet, cells, layout), sheet.width, sheet.height, metadata);
+  const std::string previewError = preview.valid() ? preview.get() : std::string();
+  return err.empty() ? previewError : err;
 }
 
 std::filesystem::path frameFile(const std::filesystem::path& file, int frame) {
