@@ -61,16 +61,21 @@ TEST(ExactSum, FastPathRoundsAsTheShiftOfTheBits) {
 // on both sides of 2^63, of both signs, up to the 2^126 limit.
 TEST(ExactSum, FromExactIsTheRoundedScaledSum) {
   std::mt19937_64 rng(5);
-  std::vector<ExactSum> sums = {0, 1, -1, ExactSum(INT64_MAX), ExactSum(INT64_MIN),
-                                ExactSum(INT64_MAX) + 1, ExactSum(INT64_MIN) - 1};
+  std::vector<ExactSum> sums = {0,
+                                1,
+                                -1,
+                                ExactSum(INT64_MAX),
+                                ExactSum(INT64_MIN),
+                                ExactSum(INT64_MAX) + 1,
+                                ExactSum(INT64_MIN) - 1};
   for (int k = 0; k < 20000; ++k) {
-    const ExactSum v = (ExactSum(rng()) << 64 | ExactSum(rng())) >> (rng() % 127 + 2);
+    using U = unsigned __int128;
+    const ExactSum v = ExactSum((U(rng()) << 64 | U(rng())) >> (rng() % 126 + 2));  // < 2^126
     sums.push_back(k % 2 ? -v : v);
   }
   for (int frac : {kRadianceFrac, kSquareFrac, kDistanceFrac, 0})
     for (ExactSum s : sums)
-      ASSERT_EQ(fromExact(s, frac), std::ldexp(double(s), -frac))
-          << double(s) << " frac " << frac;
+      ASSERT_EQ(fromExact(s, frac), std::ldexp(double(s), -frac)) << double(s) << " frac " << frac;
 }
 
 TEST(ExactSum, AnySplitOfTheSamplesGivesTheSameBits) {
