@@ -29,7 +29,9 @@ namespace detail {
 inline ExactSum toExactByBits(double x, int frac) {
   const uint64_t bits = std::bit_cast<uint64_t>(x);
   const int exponent = int((bits >> 52) & 0x7ff);
-  if (exponent == 0) return 0;
+  // Zero and subnormals round to 0; so do NaN and infinity, which would otherwise shift the
+  // mantissa past 128 bits (callers pass finite values: this only keeps a bug harmless).
+  if (exponent == 0 || exponent == 0x7ff) return 0;
   const uint64_t mantissa = (bits & ((uint64_t(1) << 52) - 1)) | (uint64_t(1) << 52);
   const int shift = exponent - 1075 + frac;  // x = mantissa * 2^(exponent - 1075)
   ExactSum v = 0;

@@ -23,7 +23,9 @@ TEST(ExactSum, RoundsOnceToTheFractionGrid) {
   EXPECT_EQ(toExact(3.0 / 16, 2), 1);  // 0.1875 = 0.75 quarters: rounds to 1 quarter
   EXPECT_EQ(toExact(1.0 / 8, 2), 1);   // 0.5 quarters: ties away from zero
   EXPECT_EQ(toExact(-1.0 / 8, 2), -1);
-  EXPECT_EQ(toExact(1e-300, 56), 0);  // far below the grid
+  EXPECT_EQ(toExact(1e-300, 56), 0);          // far below the grid
+  EXPECT_EQ(toExact(NAN, kRadianceFrac), 0);  // never passed; harmless if a bug does
+  EXPECT_EQ(toExact(-INFINITY, kRadianceFrac), 0);
   EXPECT_EQ(toExact(0x1p39, kRadianceFrac), ExactSum(1) << (39 + kRadianceFrac));
   EXPECT_DOUBLE_EQ(fromExact(toExact(0.1f, kRadianceFrac), kRadianceFrac), double(0.1f));
 }
