@@ -52,27 +52,60 @@ ILLUM_SIMD_INLINE bool anyTrue(vi m) {
   return r != 0;
 }
 
+// The Taylor polynomials of sincos on [-pi/4, pi/4] for r and r2 = r * r, for lanes or one
+// value (the same operations, so the same bits).
+template <typename F>
+ILLUM_SIMD_INLINE F sinPolynomial(F r, F r2) {
+  return r * (1.0f +
+              r2 * (-1.0f / 6 +
+                    r2 * (1.0f / 120 +
+                          r2 * (-1.0f / 5040 + r2 * (1.0f / 362880 + r2 * (-1.0f / 39916800))))));
+}
+template <typename F>
+ILLUM_SIMD_INLINE F cosPolynomial(F r2) {
+  return 1.0f +
+         r2 * (-0.5f + r2 * (1.0f / 24 +
+                             r2 * (-1.0f / 720 + r2 * (1.0f / 40320 + r2 * (-1.0f / 3628800)))));
+}
+inline constexpr float kHalfPiF = 1.57079632679489662f, kTwoOverPiF = 2.0f / 3.14159265358979324f;
+
 // sin and cos of x for |x| < 400: the argument is brought to [-pi/4, pi/4] by the nearest
 // multiple of pi/2, then Taylor polynomials to degree 11/10 (error below 1e-7 there) in Horner
 // form. (Accurate to a few ulps near 0 and for the moderate arguments sampling uses.)
 ILLUM_SIMD_INLINE void sincos(vf x, vf* s, vf* c) {
-  constexpr float kHalfPi = 1.57079632679489662f;
   // Quadrant q in {-1, 0, 1, 2}: x = q pi/2 + r with |r| <= pi/4.
-  const vf q = (vf) __builtin_convertvector(
-      __builtin_convertvector(x * (2.0f / 3.14159265358979324f) + 256.5f, vi) - 256, vf);
-  const vf r = x - q * kHalfPi;
+  const vf q =
+      (vf) __builtin_convertvector(__builtin_convertvector(x * kTwoOverPiF + 256.5f, vi) - 256, vf);
+  const vf r = x - q * kHalfPiF;
   const vf r2 = r * r;
-  const vf sr =
-      r * (1.0f + r2 * (-1.0f / 6 +
-                        r2 * (1.0f / 120 + r2 * (-1.0f / 5040 +
-                                                 r2 * (1.0f / 362880 + r2 * (-1.0f / 39916800))))));
-  const vf cr =
-      1.0f + r2 * (-0.5f + r2 * (1.0f / 24 + r2 * (-1.0f / 720 +
-                                                   r2 * (1.0f / 40320 + r2 * (-1.0f / 3628800)))));
+  const vf sr = sinPolynomial(r, r2), cr = cosPolynomial(r2);
   const vi qi = __builtin_convertvector(q, vi) & 3;
   // q mod 4: 0 -> (s, c), 1 -> (c, -s), 2 -> (-s, -c), 3 -> (-c, s).
   *s = select(qi == 0, sr, select(qi == 1, cr, select(qi == 2, -sr, -cr)));
   *c = select(qi == 0, cr, select(qi == 1, -sr, select(qi == 2, -cr, sr)));
+}
+
+// sincos of one value, the lanes' bits: for scalar code whose results a kernel repeats (the
+// environment map's directions, lights/environment.cpp).
+inline void sincos(float x, float* s, float* c) {
+  const float q = float(int32_t(x * kTwoOverPiF + 256.5f) - 256);
+  const float r = x - q * kHalfPiF;
+  const float r2 = r * r;
+  const float sr = sinPolynomial(r, r2), cr = cosPolynomial(r2);
+  switch (int32_t(q) & 3) {
+    case 0:
+      *s = sr, *c = cr;
+      break;
+    case 1:
+      *s = cr, *c = -sr;
+      break;
+    case 2:
+      *s = -sr, *c = -cr;
+      break;
+    default:
+      *s = -cr, *c = sr;
+      break;
+  }
 }
 
 }  // namespace illum::simd

@@ -13,6 +13,7 @@
 #include "core/simd.h"
 #include "integrators/render_scene.h"
 #include "integrators/simd_lanes.h"
+#include "lights/environment_lanes.h"
 
 namespace illum::diffuse {
 
@@ -383,20 +384,13 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   V3 envL = Le;
   vi envOk = splati(-1);
   if (anyTrue(isEnv & active) && !lights.environment().isUniform()) {
-    // A map: Environment::sample's directions, radiances and densities, the lanes' map
-    // searches made together.
-    Vec2f u[kWidth];
-    EnvironmentSample e[kWidth];
-    for (int k = 0; k < kWidth; ++k) u[k] = Vec2f(uLightX[k], uLightY[k]);
-    lights.environment().sampleMany(u, kWidth, e);
-    V3 envDir = zero3();
-    for (int k = 0; k < kWidth; ++k) {
-      setLane(envDir, k, e[k].direction);
-      setLane(envL, k, e[k].radiance);
-      envPdf[k] = e[k].pdf;
-      envOk[k] = e[k].ok && e[k].pdf > 0 ? -1 : 0;
-    }
-    wi = select(isEnv, envDir, wi);
+    // A map: Environment::sample's directions, radiances and densities, lane-parallel.
+    vf envDir[3], envRadiance[3];
+    sampleEnvironmentLanes(lights.environment().mapTables(), uLightX, uLightY, envDir,
+                           envRadiance, &envPdf, &envOk);
+    envL = {envRadiance[0], envRadiance[1], envRadiance[2]};
+    envOk &= envPdf > 0.0f;
+    wi = select(isEnv, V3{envDir[0], envDir[1], envDir[2]}, wi);
   } else if (anyTrue(isEnv)) {  // (the sincos only where a lane chose the environment)
     vf envS, envC;
     sincos(2.0f * 3.14159265358979324f * uLightY, &envS, &envC);

@@ -51,6 +51,8 @@ class Distribution1D {
   // samplers that search it themselves.
   const std::vector<float>& cdf() const { return cdf_; }
   const std::vector<float>& weights() const { return func_; }
+  // The guide table (empty: none), for batched samplers (lights/environment_lanes.h).
+  const std::vector<uint32_t>& guide() const { return guide_; }
   float total() const { return total_; }
   float probability(size_t i) const { return total_ > 0 ? func_[i] / total_ : 0; }
 
@@ -166,6 +168,23 @@ class Distribution2D {
   }
   bool empty() const { return height_ == 0 || width_ == 0; }
 
+  // The tables, for lane-parallel samplers that repeat sample()'s arithmetic
+  // (lights/environment_lanes.h).
+  struct Tables {
+    const Distribution1D* marginal;
+    const float* bins;  // per bin: its row's cdf at its upper end, then its weight
+    const uint32_t* guide;
+    const float* rowTotal;
+    size_t width, height, guideSize;
+  };
+  Tables tables() const {
+    static_assert(sizeof(Bin) == 2 * sizeof(float));
+    return {&marginal_,    bins_.empty() ? nullptr : &bins_[0].cdfNext,
+            guide_.data(), rowTotal_.data(),
+            width_,        height_,
+            guideSize_};
+  }
+
   Vec2f sample(Vec2f u, float* pdf) const {
     float pdfV = 0;
     size_t row = 0;
@@ -173,32 +192,6 @@ class Distribution2D {
     return sampleInRow(row, findBin(row, u.x), u.x, pdfV, v, pdf);
   }
 
-  // sample() for u[0, n), stage by stage for a chunk of samples: the marginal's searches, then
-  // the rows' guide entries, then the searches of the bins they bound, so that each stage's
-  // loads (cache misses on large maps) overlap across the chunk instead of waiting one behind
-  // the other. The same values as n calls of sample().
-  void sampleMany(const Vec2f* u, int n, Vec2f* uv, float* pdf) const {
-    constexpr int kChunk = 16;
-    for (int start = 0; start < n; start += kChunk) {
-      const int m = std::min(kChunk, n - start);
-      const Vec2f* uc = u + start;
-      size_t row[kChunk], bin[kChunk], count[kChunk];
-      float pdfV[kChunk], v[kChunk];
-      for (int k = 0; k < m; ++k) v[k] = marginal_.sampleContinuous(uc[k].y, &pdfV[k], &row[k]);
-      for (int k = 0; k < m; ++k) {
-        const auto [lo, hi] = guideRange(row[k], uc[k].x);
-        bin[k] = lo;
-        count[k] = hi - lo;
-      }
-      for (int k = 0; k < m; ++k) {
-        const Bin* bins = &bins_[row[k] * width_];
-        bin[k] = upperBound(bin[k], count[k], uc[k].x, [&](size_t j) { return bins[j].cdfNext; });
-      }
-      for (int k = 0; k < m; ++k)
-        uv[start + k] = sampleInRow(row[k], lastFilledBin(row[k], bin[k]), uc[k].x, pdfV[k], v[k],
-                                    &pdf[start + k]);
-    }
-  }
   float pdf(Vec2f uv) const {
     const size_t row = std::min(size_t(std::max(uv.y, 0.0f) * float(height_)), height_ - 1);
     const size_t x = std::min(size_t(std::max(uv.x, 0.0f) * float(width_)), width_ - 1);

@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include "core/simd.h"
 #include "core/srgb.h"
 #include "core/warp.h"
 #include "imaging/imaging.h"
+#include "lights/environment_lanes.h"
 
 namespace illum {
 
@@ -81,10 +83,11 @@ Vec2f Environment::directionToUv(const Vec3f& d) const {
 }
 
 Vec3f Environment::uvToDirection(Vec2f uv) const {
-  float phi = (uv.x - 0.5f) * 2 * kPi;
-  float theta = uv.y * kPi;
-  float st = std::sin(theta);
-  Vec3f m(st * std::sin(phi), std::cos(theta), -st * std::cos(phi));
+  const float phi = (uv.x - 0.5f) * (2 * kPi);
+  float st, ct, sp, cp;
+  simd::sincos(uv.y * kPi, &st, &ct);
+  simd::sincos(phi, &sp, &cp);
+  Vec3f m(st * sp, ct, -st * cp);
   return {cosRot_ * m.x + sinRot_ * m.z, m.y, -sinRot_ * m.x + cosRot_ * m.z};
 }
 
@@ -97,7 +100,8 @@ size_t Environment::texelIndex(Vec2f uv) const {
 Vec3f Environment::texel(Vec2f uv) const { return texels_[texelIndex(uv)]; }
 
 float Environment::pdfAt(Vec2f uv) const {
-  float sinTheta = std::sin(uv.y * kPi);
+  float sinTheta, cosTheta;
+  simd::sincos(uv.y * kPi, &sinTheta, &cosTheta);
   if (sinTheta <= 0) return 0;
   return distribution_.pdf(uv) / (2 * kPi * kPi * sinTheta);
 }
@@ -141,6 +145,46 @@ bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) con
   return finishSample(uv, mapPdf, direction, L, pdfOut);
 }
 
+namespace {
+
+// Environment::sampleMany of a map, eight at a time (the tail's spare lanes repeat its first u),
+// in an AVX2 and a baseline clone (as the kernels, core/simd.h): the same bits.
+ILLUM_SIMD_INLINE void sampleMapBody(const Environment::MapTables& tables, const Vec2f* u, int n,
+                                     EnvironmentSample* out) {
+  for (int start = 0; start < n; start += simd::kWidth) {
+    const int m = std::min(simd::kWidth, n - start);
+    simd::vf ux, uy;
+    for (int k = 0; k < simd::kWidth; ++k) {
+      const Vec2f& uk = u[start + (k < m ? k : 0)];
+      ux[k] = uk.x;
+      uy[k] = uk.y;
+    }
+    simd::vf d[3], L[3], pdf;
+    simd::vi ok;
+    simd::sampleEnvironmentLanes(tables, ux, uy, d, L, &pdf, &ok);
+    for (int k = 0; k < m; ++k) {
+      EnvironmentSample& s = out[start + k];
+      s.u = u[start + k];
+      s.ok = ok[k] != 0;
+      s.direction = s.ok ? Vec3f(d[0][k], d[1][k], d[2][k]) : Vec3f(0.0f);
+      s.radiance = s.ok ? Vec3f(L[0][k], L[1][k], L[2][k]) : Vec3f(0.0f);
+      s.pdf = s.ok ? pdf[k] : 0.0f;
+    }
+  }
+}
+
+__attribute__((target("avx2"))) void sampleMapAvx2(const Environment::MapTables& tables,
+                                                   const Vec2f* u, int n, EnvironmentSample* out) {
+  sampleMapBody(tables, u, n, out);
+}
+
+void sampleMapBaseline(const Environment::MapTables& tables, const Vec2f* u, int n,
+                       EnvironmentSample* out) {
+  sampleMapBody(tables, u, n, out);
+}
+
+}  // namespace
+
 void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) const {
   if (!active_ || texels_.empty()) {
     for (int k = 0; k < n; ++k) {
@@ -149,19 +193,11 @@ void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) cons
     }
     return;
   }
-  constexpr int kChunk = 64;
-  Vec2f uv[kChunk];
-  float mapPdf[kChunk];
-  for (int start = 0; start < n; start += kChunk) {
-    const int m = std::min(kChunk, n - start);
-    distribution_.sampleMany(u + start, m, uv, mapPdf);
-    for (int k = 0; k < m; ++k) __builtin_prefetch(&texels_[texelIndex(uv[k])]);
-    for (int k = 0; k < m; ++k) {
-      EnvironmentSample& s = out[start + k];
-      s.u = u[start + k];
-      s.ok = finishSample(uv[k], mapPdf[k], &s.direction, &s.radiance, &s.pdf);
-    }
-  }
+  const MapTables tables = mapTables();
+  if (simd::kernelsUseAvx2())
+    sampleMapAvx2(tables, u, n, out);
+  else
+    sampleMapBaseline(tables, u, n, out);
 }
 
 bool Environment::finishSample(Vec2f uv, float mapPdf, Vec3f* direction, Vec3f* L,
@@ -170,7 +206,8 @@ bool Environment::finishSample(Vec2f uv, float mapPdf, Vec3f* direction, Vec3f* 
   // direction maps back to, which at a texel's edge can be its neighbour after rounding. Read
   // first: it is usually a cache miss, which the trigonometry below then overlaps.
   const Vec3f radiance = texel(uv);
-  float sinTheta = std::sin(uv.y * kPi);
+  float sinTheta, cosTheta;
+  simd::sincos(uv.y * kPi, &sinTheta, &cosTheta);
   if (!(mapPdf > 0) || sinTheta <= 0) return false;
   *direction = uvToDirection(uv);
   *L = radiance;

@@ -52,11 +52,24 @@ class Environment {
   // scattering vertex needs both for MIS). The same values as radiance() and pdf().
   Vec3f radiance(const Vec3f& direction, float* pdf) const;
   bool sample(Vec2f u, Vec3f* direction, Vec3f* radiance, float* pdf) const;
-  // sample() for u[0, n) at once (the map's searches interleaved, Distribution2D::sampleMany):
-  // the same values.
+  // sample() for u[0, n) at once, eight lanes at a time (lights/environment_lanes.h): the same
+  // values.
   void sampleMany(const Vec2f* u, int n, EnvironmentSample* out) const;
   // Mean radiance luminance over the sphere (for light selection by power).
   float averageLuminance() const { return averageLuminance_; }
+
+  // A map's tables, for the lane-parallel sampler that repeats sample()'s arithmetic
+  // (lights/environment_lanes.h). Only for a map (not isUniform()).
+  struct MapTables {
+    const float* texels;  // RGB per texel, rows of width
+    int width, height;
+    float cosRot, sinRot;
+    Distribution2D::Tables distribution;
+  };
+  MapTables mapTables() const {
+    static_assert(sizeof(Vec3f) == 3 * sizeof(float));
+    return {&texels_[0].x, width_, height_, cosRot_, sinRot_, distribution_.tables()};
+  }
 
   // Map-space conversions, exposed for tests.
   Vec2f directionToUv(const Vec3f& worldDirection) const;

@@ -23,6 +23,19 @@ TEST(Simd, SincosMatchesLibm) {
   EXPECT_LT(worst, 6e-7);
 }
 
+// The one-value sincos gives the lanes' bits.
+TEST(Simd, ScalarSincosIsTheLanesSincos) {
+  for (int i = 0; i <= 100000; ++i) {
+    const float x = -10.0f + 20.0f * float(i) / 100000.0f;
+    vf s, c;
+    sincos(splat(x), &s, &c);
+    float s1 = 0, c1 = 0;
+    sincos(x, &s1, &c1);
+    ASSERT_EQ(s1, s[0]) << x;
+    ASSERT_EQ(c1, c[0]) << x;
+  }
+}
+
 TEST(Simd, LanewiseOperations) {
   vf a{}, b{};
   for (int k = 0; k < kWidth; ++k) {

@@ -82,22 +82,6 @@ TEST(Distribution2D, GuidedSamplesAndPdfsAreThoseOfPerRowDistributions) {
       ASSERT_EQ(d.pdf(a), ref.pdf(a)) << w << "x" << h;
       ASSERT_EQ(d.pdf(u), ref.pdf(u)) << w << "x" << h;
     }
-    // The interleaved searches (sampleMany) give sample()'s values, whatever the count: whole
-    // and partial chunks, and the lanes of a chunk ending their searches at different steps.
-    for (int n : {1, 5, 16, 17, 100, int(us.size())}) {
-      std::vector<Vec2f> uv(static_cast<size_t>(n));
-      std::vector<float> pdf(static_cast<size_t>(n));
-      for (size_t start = 0; start + size_t(n) <= us.size(); start += size_t(n) * 7 + 1) {
-        d.sampleMany(us.data() + start, n, uv.data(), pdf.data());
-        for (int k = 0; k < n; ++k) {
-          float p = -1;
-          const Vec2f a = d.sample(us[start + size_t(k)], &p);
-          ASSERT_EQ(uv[size_t(k)].x, a.x) << w << "x" << h << " n " << n;
-          ASSERT_EQ(uv[size_t(k)].y, a.y) << w << "x" << h << " n " << n;
-          ASSERT_EQ(pdf[size_t(k)], p) << w << "x" << h << " n " << n;
-        }
-      }
-    }
   }
 }
 

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "core/hash.h"
+#include "lights/environment_lanes.h"
 #include "lights/light_set.h"
 
 namespace illum {
@@ -78,6 +80,54 @@ TEST(Environment, SamplesDrawnTogetherAreThoseDrawnOneByOne) {
     EXPECT_EQ(ahead.Li.y, plain.Li.y);
     EXPECT_EQ(other.wi.y, plain.wi.y);
     EXPECT_EQ(other.pdf, plain.pdf);
+  }
+}
+
+// The kernels' lane-parallel sampler (integrators/environment_lanes.h) gives sample()'s bits in
+// every lane: directions, radiances, densities and which samples fail, for u at random, at 0
+// and 1, and on the edges of guide intervals, for maps whose rows have empty runs and patches.
+TEST(Environment, LanesSampleAsSampleDoes) {
+  ImageRGBA sparse(37, 11);  // a width that is not a multiple of the guide's 4 bins
+  for (int y = 0; y < sparse.height; ++y)
+    for (int x = 0; x < sparse.width; ++x) {
+      float* p = sparse.at(x, y);
+      const float v = (x * 7 + y * 3) % 5 == 0 ? 0.0f : float(1 + (x * y) % 9);
+      p[0] = v, p[1] = 0.5f * v, p[2] = x == 30 ? 300.0f : 0.0f, p[3] = 1;
+    }
+  for (const Environment& env : {testMap(), Environment::fromImage(sparse, false, 1.0f, -75.0f)}) {
+    std::vector<Vec2f> us;
+    for (uint32_t k = 0; k < 4000; ++k) us.push_back({unit(k, 5), unit(k, 6)});
+    for (int j = 0; j <= 64; ++j) {
+      const float e = float(j) / 64;
+      for (float x : {e, std::nextafter(e, 0.0f), std::nextafter(e, 1.0f)})
+        us.push_back({std::clamp(x, 0.0f, 0x1.fffffep-1f), unit(uint32_t(j), 7)});
+      us.push_back({unit(uint32_t(j), 8), std::min(e, 0x1.fffffep-1f)});
+    }
+    us.push_back({0.0f, 0.0f});
+    us.push_back({0x1.fffffep-1f, 0x1.fffffep-1f});
+    while (us.size() % simd::kWidth) us.push_back({0.5f, 0.5f});
+    const Environment::MapTables tables = env.mapTables();
+    for (size_t start = 0; start < us.size(); start += simd::kWidth) {
+      simd::vf ux, uy;
+      for (int k = 0; k < simd::kWidth; ++k) ux[k] = us[start + k].x, uy[k] = us[start + k].y;
+      simd::vf d[3], L[3], pdf;
+      simd::vi ok;
+      simd::sampleEnvironmentLanes(tables, ux, uy, d, L, &pdf, &ok);
+      for (int k = 0; k < simd::kWidth; ++k) {
+        Vec3f dk(0.0f), Lk(0.0f);
+        float pk = 0;
+        const bool one = env.sample(us[start + k], &dk, &Lk, &pk);
+        ASSERT_EQ(ok[k] != 0, one) << start + k;
+        if (!one) continue;
+        ASSERT_EQ(d[0][k], dk.x) << start + k;
+        ASSERT_EQ(d[1][k], dk.y) << start + k;
+        ASSERT_EQ(d[2][k], dk.z) << start + k;
+        ASSERT_EQ(L[0][k], Lk.x) << start + k;
+        ASSERT_EQ(L[1][k], Lk.y) << start + k;
+        ASSERT_EQ(L[2][k], Lk.z) << start + k;
+        ASSERT_EQ(pdf[k], pk) << start + k;
+      }
+    }
   }
 }
 

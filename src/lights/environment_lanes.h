@@ -1,0 +1,134 @@
+// Environment::sample for eight lanes at once, for the SIMD kernels: the map's searches (the
+// marginal's guided binary search, then the row's) run lane-parallel on gathered table
+// entries, each lane doing sample()'s comparisons and arithmetic in sample()'s order, so a
+// lane's direction, radiance and pdf are sample()'s bits (tests/unit/lights/environment_test.cpp).
+// One scalar sample costs about 200 instructions of mispredicted search branches; eight lanes here
+// share them.
+//
+// Every function is forced inline (core/simd.h): each kernel's ISA clones get their own copies.
+#pragma once
+
+#include "core/simd.h"
+#include "lights/environment.h"
+
+namespace illum::simd {
+
+// base[index] per lane. Lane by lane: AVX2's gathers are no faster on Zen 3, and a scalar
+// loop needs no ISA-specific clone.
+ILLUM_SIMD_INLINE vf gatherFloats(const float* base, vi index) {
+  vf r;
+  for (int k = 0; k < kWidth; ++k) r[k] = base[index[k]];
+  return r;
+}
+ILLUM_SIMD_INLINE vi gatherInts(const uint32_t* base, vi index) {
+  vi r;
+  for (int k = 0; k < kWidth; ++k) r[k] = int32_t(base[index[k]]);
+  return r;
+}
+
+ILLUM_SIMD_INLINE vf toFloat(vi a) { return __builtin_convertvector(a, vf); }
+// Truncation towards zero, as a cast of a non-negative float to an integer.
+ILLUM_SIMD_INLINE vi toInt(vf a) { return __builtin_convertvector(a, vi); }
+ILLUM_SIMD_INLINE vi minInt(vi a, vi b) { return a < b ? a : b; }
+
+// The first index in [first, first + len) whose value(index) exceeds u, or first + len
+// (Distribution2D::upperBound's steps, std::upper_bound's comparisons), lane-parallel.
+template <typename Value>
+ILLUM_SIMD_INLINE vi upperBoundLanes(vi first, vi len, vf u, Value value) {
+  while (anyTrue(len > 0)) {
+    const vi searching = len > 0;
+    const vi half = len >> 1;  // len >= 0
+    const vf mid = value(simd::select(searching, first + half, splati(0)));
+    const vi right = searching & ~(u < mid);
+    first = simd::select(right, first + half + 1, first);
+    len = simd::select(searching, simd::select(right, len - half - 1, half), len);
+  }
+  return first;
+}
+
+// Distribution1D::sampleContinuous (with its guide table), lane-parallel: v, the density and
+// the bin.
+ILLUM_SIMD_INLINE vf sampleMarginalLanes(const Distribution1D& d, vf u, vf* pdf, vi* bin) {
+  const float* cdf = d.cdf().data();
+  const float* func = d.weights().data();
+  const int n = int(d.size());
+  vi lo = splati(0), hi = splati(n);
+  if (d.guide().size() > 1) {
+    const int g = int(d.guide().size()) - 1;
+    const vi j = minInt(toInt(max(u, splat(0.0f)) * float(g)), splati(g - 1));
+    // Distribution1D::guideThreshold(j) and (j + 1).
+    const vf below = toFloat(j) / float(g), above = toFloat(j + 1) / float(g);
+    const vi inside = ~(u < below) & (u < above);
+    lo = simd::select(inside, gatherInts(d.guide().data(), j), lo);
+    hi = simd::select(inside, gatherInts(d.guide().data(), j + 1), hi);
+  }
+  // std::upper_bound over cdf[1 + lo, 1 + hi): the bin is the index found, less one.
+  vi i = upperBoundLanes(lo, hi - lo, u, [&](vi k) { return gatherFloats(cdf + 1, k); });
+  i = minInt(i, splati(n - 1));
+  for (vi empty = (i > 0) & (gatherFloats(func, i) == 0.0f); anyTrue(empty);
+       empty = (i > 0) & (gatherFloats(func, i) == 0.0f))
+    i = simd::select(empty, i - 1, i);
+  const vf lower = gatherFloats(cdf, i), width = gatherFloats(cdf + 1, i) - lower;
+  const vf du = simd::select(width > 0.0f, (u - lower) / width, splat(0.0f));
+  const float total = d.total();
+  *pdf = total > 0 ? gatherFloats(func, i) * float(n) / total : splat(0.0f);
+  *bin = i;
+  return min((toFloat(i) + du) / float(n), splat(0x1.fffffep-1f));
+}
+
+// Environment::sample for a map (not a uniform environment) for lanes (ux, uy): its
+// direction and radiance (x, y, z and R, G, B) and solid-angle pdf where ok (else the lane's
+// sample() returns false).
+ILLUM_SIMD_INLINE void sampleEnvironmentLanes(const Environment::MapTables& m, vf ux, vf uy,
+                                              vf direction[3], vf radiance[3], vf* pdf, vi* ok) {
+  const Distribution2D::Tables& t = m.distribution;
+  // The marginal (rows, v), then the row's guide range and search (Distribution2D::sample).
+  vf pdfV;
+  vi row;
+  const vf v = sampleMarginalLanes(*t.marginal, uy, &pdfV, &row);
+  const int g = int(t.guideSize), width = int(t.width);
+  const vi j = minInt(toInt(max(ux, splat(0.0f)) * float(g)), splati(g - 1));
+  const vf below = toFloat(j) / float(g), above = toFloat(j + 1) / float(g);
+  const vi inside = ~(ux < below) & (ux < above);
+  const vi guideAt = row * (g + 1) + j;
+  const vi lo = simd::select(inside, gatherInts(t.guide, guideAt), splati(0));
+  const vi hi = simd::select(inside, gatherInts(t.guide + 1, guideAt), splati(width));
+  const vi rowStart = row * width;
+  // Bin k of the row: t.bins[2 (rowStart + k)] its cdf at the upper end, [... + 1] its weight.
+  vi i = upperBoundLanes(lo, hi - lo, ux,
+                         [&](vi k) { return gatherFloats(t.bins, (rowStart + k) * 2); });
+  i = minInt(i, splati(width - 1));
+  for (vi empty = (i > 0) & (gatherFloats(t.bins + 1, (rowStart + i) * 2) == 0.0f); anyTrue(empty);
+       empty = (i > 0) & (gatherFloats(t.bins + 1, (rowStart + i) * 2) == 0.0f))
+    i = simd::select(empty, i - 1, i);
+  // Distribution2D::sampleInRow.
+  const vf upper = gatherFloats(t.bins, (rowStart + i) * 2);
+  const vf lower = simd::select(
+      i > 0, gatherFloats(t.bins, (rowStart + simd::select(i > 0, i - 1, i)) * 2), splat(0.0f));
+  const vf binWidth = upper - lower;
+  const vf du = simd::select(binWidth > 0.0f, (ux - lower) / binWidth, splat(0.0f));
+  const vf total = gatherFloats(t.rowTotal, row);
+  const vf weight = gatherFloats(t.bins + 1, (rowStart + i) * 2);
+  const vf pdfU = simd::select(total > 0.0f, weight * float(width) / total, splat(0.0f));
+  const vf mapPdf = pdfV * pdfU;
+  const vf u = min((toFloat(i) + du) / float(width), splat(0x1.fffffep-1f));
+
+  // Environment::finishSample: the sampled texel's radiance, the direction and the density.
+  const vi tx = minInt(toInt(u * float(m.width)), splati(m.width - 1));
+  const vi ty = minInt(toInt(v * float(m.height)), splati(m.height - 1));
+  const vi texel = (ty * m.width + tx) * 3;
+  radiance[0] = gatherFloats(m.texels, texel);
+  radiance[1] = gatherFloats(m.texels + 1, texel);
+  radiance[2] = gatherFloats(m.texels + 2, texel);
+  vf st, ct, sp, cp;
+  sincos(v * kPi, &st, &ct);
+  sincos((u - 0.5f) * (2 * kPi), &sp, &cp);
+  const vf mx = st * sp, my = ct, mz = -st * cp;
+  direction[0] = m.cosRot * mx + m.sinRot * mz;
+  direction[1] = my;
+  direction[2] = -m.sinRot * mx + m.cosRot * mz;
+  *ok = (mapPdf > 0.0f) & (st > 0.0f);
+  *pdf = simd::select(*ok, mapPdf / (2 * kPi * kPi * st), splat(0.0f));
+}
+
+}  // namespace illum::simd
