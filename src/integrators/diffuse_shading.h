@@ -386,8 +386,8 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   if (anyTrue(isEnv & active) && !lights.environment().isUniform()) {
     // A map: Environment::sample's directions, radiances and densities, lane-parallel.
     vf envDir[3], envRadiance[3];
-    sampleEnvironmentLanes(lights.environment().mapTables(), uLightX, uLightY, envDir,
-                           envRadiance, &envPdf, &envOk);
+    sampleEnvironmentLanes(lights.environment().mapTables(), uLightX, uLightY, envDir, envRadiance,
+                           &envPdf, &envOk);
     envL = {envRadiance[0], envRadiance[1], envRadiance[2]};
     envOk &= envPdf > 0.0f;
     wi = select(isEnv, V3{envDir[0], envDir[1], envDir[2]}, wi);
