@@ -5,6 +5,7 @@
 // is our own polynomial for the same reason.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -106,6 +107,75 @@ inline void sincos(float x, float* s, float* c) {
       *s = -cr, *c = sr;
       break;
   }
+}
+
+// atan of t in [0, 1] (Cephes' atanf: below tan(pi/8) its polynomial, above it pi/4 plus the
+// polynomial of (t - 1) / (t + 1)); relative error about 1e-7. For lanes or one value.
+template <typename F, typename Select>
+ILLUM_SIMD_INLINE F atanUnit(F t, Select select) {
+  const auto high = t > 0.4142135623730950f;
+  const F z = select(high, (t - 1.0f) / (t + 1.0f), t);
+  const F z2 = z * z;
+  const F p = (((8.05374449538e-2f * z2 - 1.38776856032e-1f) * z2 + 1.99777106478e-1f) * z2 -
+               3.33329491539e-1f) *
+                  z2 * z +
+              z;
+  return select(high, 0.785398163397448310f + p, p);
+}
+// asin of z in [0, 0.5] (Cephes' asinf polynomial); relative error about 2.5e-7.
+template <typename F>
+ILLUM_SIMD_INLINE F asinHalf(F z) {
+  const F z2 = z * z;
+  return ((((4.2163199048e-2f * z2 + 2.4181311049e-2f) * z2 + 4.5470025998e-2f) * z2 +
+           7.4953002686e-2f) *
+              z2 +
+          1.6666752422e-1f) *
+             z2 * z +
+         z;
+}
+
+// atan2(y, x) and acos(x) of lanes, for the environment map's lookups (lights/environment.h):
+// IEEE operations only, as sincos, with scalar twins below that give the same bits. atan2 is
+// within about 2e-7 of libm's (0 where x and y are both 0); acos within about 3e-7 on [-1, 1].
+ILLUM_SIMD_INLINE vf atan2(vf y, vf x) {
+  auto sel = [](vi m, vf a, vf b) { return select(m, a, b); };
+  const vf ax = abs(x), ay = abs(y);
+  const vi swap = ay > ax;
+  const vf num = select(swap, ax, ay), den = select(swap, ay, ax);
+  const vf t = select(den > 0.0f, num / den, splat(0.0f));
+  vf a = atanUnit(t, sel);
+  a = select(swap, 1.57079632679489662f - a, a);
+  a = select(x < 0.0f, 3.14159265358979324f - a, a);
+  return select(y < 0.0f, -a, a);
+}
+ILLUM_SIMD_INLINE vf acos(vf x) {
+  const vf ax = min(abs(x), splat(1.0f));
+  // |x| <= 0.5: pi/2 - asin(|x|); above: 2 asin(sqrt((1 - |x|) / 2)). Then x < 0: pi - that.
+  const vi high = ax > 0.5f;
+  const vf z = select(high, sqrt((1.0f - ax) * 0.5f), ax);
+  const vf s = asinHalf(z);
+  const vf a = select(high, 2.0f * s, 1.57079632679489662f - s);
+  return select(x < 0.0f, 3.14159265358979324f - a, a);
+}
+
+inline float atan2(float y, float x) {
+  auto sel = [](bool m, float a, float b) { return m ? a : b; };
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const bool swap = ay > ax;
+  const float num = swap ? ax : ay, den = swap ? ay : ax;
+  const float t = den > 0.0f ? num / den : 0.0f;
+  float a = atanUnit(t, sel);
+  a = swap ? 1.57079632679489662f - a : a;
+  a = x < 0.0f ? 3.14159265358979324f - a : a;
+  return y < 0.0f ? -a : a;
+}
+inline float acos(float x) {
+  const float ax = std::min(std::fabs(x), 1.0f);
+  const bool high = ax > 0.5f;
+  const float z = high ? std::sqrt((1.0f - ax) * 0.5f) : ax;
+  const float s = asinHalf(z);
+  const float a = high ? 2.0f * s : 1.57079632679489662f - s;
+  return x < 0.0f ? 3.14159265358979324f - a : a;
 }
 
 }  // namespace illum::simd

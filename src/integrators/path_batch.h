@@ -130,6 +130,11 @@ struct PathBatch {
   std::vector<EnvironmentSample> envSamples;
   std::vector<PathSampler> envSamplers;  // the samplers that drew them
   std::vector<int32_t> envSlot;
+  // The rays of a bucket that left the scene towards an environment map, their directions and
+  // what the map gives them (tracePaths).
+  std::vector<uint32_t> escapeIds;
+  std::vector<Vec3f> escapeDirections, escapeRadiance;
+  std::vector<float> escapePdf;
 };
 
 }  // namespace illum

@@ -588,6 +588,37 @@ void sampleEnvironmentAhead(const RenderScene& scene, PathBatch& b, size_t begin
   scene.lights.environment().sampleMany(b.envU.data(), int(b.envU.size()), b.envSamples.data());
 }
 
+// shadeSegment's escape for the rays of bucket order[begin, end) that left the scene and see
+// the environment map (no refl map): the map looked up for all of them at once
+// (Environment::radianceMany), then escaped()'s MIS weight and the radiance added, in
+// shadeSegment's order of operations.
+void escapeToMap(const RenderScene& scene, PathBatch& b, size_t begin, size_t end,
+                 const TraceSettings& t) {
+  b.escapeIds.clear();
+  b.escapeDirections.clear();
+  for (size_t j = begin; j < end; ++j) {
+    const uint32_t i = b.order[j];
+    if (b.hits[i].status != RayHit::Status::Miss || b.reflectionMap[i] >= 0) continue;
+    b.escapeIds.push_back(i);
+    b.escapeDirections.push_back(b.direction(i));
+  }
+  const int n = int(b.escapeIds.size());
+  b.escapeRadiance.resize(size_t(n));
+  b.escapePdf.resize(size_t(n));
+  const LightSet& lights = scene.lights;
+  lights.environment().radianceMany(b.escapeDirections.data(), n, b.escapeRadiance.data(),
+                                    b.escapePdf.data());
+  for (int k = 0; k < n; ++k) {
+    const uint32_t i = b.escapeIds[size_t(k)];
+    const Vec3f& Le = b.escapeRadiance[size_t(k)];
+    const Vec3f L = b.prevDelta[i]
+                        ? Le
+                        : Le * powerHeuristic(b.prevPdfEnv[i], lights.environmentSelection() *
+                                                                   b.escapePdf[size_t(k)]);
+    b.setRadiance(i, b.radiance(i) + clampIndirect(b.beta(i) * L, b.segment[i], t.clampIndirect));
+  }
+}
+
 }  // namespace
 
 void resetPaths(const RenderScene& scene, PathBatch& b, uint32_t begin, uint32_t count,
@@ -634,6 +665,7 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
   const bool sampleEnvironmentFirst = scene.lights.environmentLight() >= 0 && env.active() &&
                                       !env.isUniform() &&
                                       scene.lights.environmentSelection() >= 0.25f;
+  const bool escapesToMap = env.active() && !env.isUniform();
   bool coherent = true;  // camera rays
   while (!b.live.empty()) {
     const int n = int(b.live.size());
@@ -687,6 +719,13 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
                   si.ns);
           }
         shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), t.maxDepth, b.next);
+        continue;
+      }
+      if (k == kMisses && escapesToMap) {
+        escapeToMap(scene, b, begin, end, t);
+        for (size_t j = begin; j < end; ++j)
+          if (b.hits[b.order[j]].status != RayHit::Status::Miss || b.reflectionMap[b.order[j]] >= 0)
+            if (shadeSegment(scene, b, b.order[j], t, texThread)) b.next.push_back(b.order[j]);
         continue;
       }
       // A textured material: its maps for the whole bucket first, map by map.

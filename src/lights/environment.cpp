@@ -75,8 +75,9 @@ void Environment::setRotation(float degrees) {
 Vec2f Environment::directionToUv(const Vec3f& d) const {
   // Undo the rotation about +Y.
   Vec3f m(cosRot_ * d.x - sinRot_ * d.z, d.y, sinRot_ * d.x + cosRot_ * d.z);
-  float phi = std::atan2(m.x, -m.z);
-  float theta = std::acos(std::clamp(m.y, -1.0f, 1.0f));
+  // The polynomial atan2 and acos, whose bits environment_lanes.h repeats.
+  float phi = simd::atan2(m.x, -m.z);
+  float theta = simd::acos(std::clamp(m.y, -1.0f, 1.0f));
   float u = 0.5f + phi * kInv2Pi;
   u -= std::floor(u);
   return {std::min(u, 0x1.fffffep-1f), std::min(theta * kInvPi, 0x1.fffffep-1f)};
@@ -183,7 +184,50 @@ void sampleMapBaseline(const Environment::MapTables& tables, const Vec2f* u, int
   sampleMapBody(tables, u, n, out);
 }
 
+// Environment::radianceMany of a map, in the same two clones.
+ILLUM_SIMD_INLINE void radianceMapBody(const Environment::MapTables& tables, const Vec3f* dirs,
+                                       int n, Vec3f* radiance, float* pdf) {
+  for (int start = 0; start < n; start += simd::kWidth) {
+    const int m = std::min(simd::kWidth, n - start);
+    simd::vf d[3];
+    for (int k = 0; k < simd::kWidth; ++k) {
+      const Vec3f& dk = dirs[start + (k < m ? k : 0)];
+      d[0][k] = dk.x;
+      d[1][k] = dk.y;
+      d[2][k] = dk.z;
+    }
+    simd::vf L[3], p;
+    simd::environmentRadianceLanes(tables, d, L, &p);
+    for (int k = 0; k < m; ++k) {
+      radiance[start + k] = Vec3f(L[0][k], L[1][k], L[2][k]);
+      pdf[start + k] = p[k];
+    }
+  }
+}
+
+__attribute__((target("avx2"))) void radianceMapAvx2(const Environment::MapTables& tables,
+                                                     const Vec3f* dirs, int n, Vec3f* radiance,
+                                                     float* pdf) {
+  radianceMapBody(tables, dirs, n, radiance, pdf);
+}
+
+void radianceMapBaseline(const Environment::MapTables& tables, const Vec3f* dirs, int n,
+                         Vec3f* radiance, float* pdf) {
+  radianceMapBody(tables, dirs, n, radiance, pdf);
+}
+
 }  // namespace
+
+void Environment::radianceMany(const Vec3f* directions, int n, Vec3f* L, float* pdf) const {
+  if (!active_ || texels_.empty()) {
+    for (int k = 0; k < n; ++k) L[k] = radiance(directions[k], &pdf[k]);
+    return;
+  }
+  if (simd::kernelsUseAvx2())
+    radianceMapAvx2(mapTables(), directions, n, L, pdf);
+  else
+    radianceMapBaseline(mapTables(), directions, n, L, pdf);
+}
 
 void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) const {
   if (!active_ || texels_.empty()) {

@@ -51,6 +51,9 @@ class Environment {
   // Both for one direction, converted to map coordinates once (a ray that escaped after a
   // scattering vertex needs both for MIS). The same values as radiance() and pdf().
   Vec3f radiance(const Vec3f& direction, float* pdf) const;
+  // radiance(direction, &pdf) for directions[0, n) at once, eight lanes at a time
+  // (lights/environment_lanes.h): the same values.
+  void radianceMany(const Vec3f* directions, int n, Vec3f* radiance, float* pdf) const;
   bool sample(Vec2f u, Vec3f* direction, Vec3f* radiance, float* pdf) const;
   // sample() for u[0, n) at once, eight lanes at a time (lights/environment_lanes.h): the same
   // values.

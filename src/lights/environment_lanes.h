@@ -131,4 +131,50 @@ ILLUM_SIMD_INLINE void sampleEnvironmentLanes(const Environment::MapTables& m, v
   *pdf = simd::select(*ok, mapPdf / (2 * kPi * kPi * st), splat(0.0f));
 }
 
+// Environment::directionToUv, lane-parallel.
+ILLUM_SIMD_INLINE void directionToUvLanes(const Environment::MapTables& m, const vf d[3], vf* u,
+                                          vf* v) {
+  const vf mx = m.cosRot * d[0] - m.sinRot * d[2], my = d[1],
+           mz = m.sinRot * d[0] + m.cosRot * d[2];
+  const vf phi = atan2(mx, -mz);
+  const vf theta = acos(min(max(my, splat(-1.0f)), splat(1.0f)));
+  vf x = 0.5f + phi * kInv2Pi;
+  vf below = toFloat(toInt(x));  // floor: truncation, less one where that rounded up
+  below = simd::select(below > x, below - 1.0f, below);
+  x = x - below;
+  *u = min(x, splat(0x1.fffffep-1f));
+  *v = min(theta * kInvPi, splat(0x1.fffffep-1f));
+}
+
+// Environment::radiance(direction, &pdf) for a map, lane-parallel: the radiance (R, G, B) of
+// the texel each direction looks at and the density of sampling that direction.
+ILLUM_SIMD_INLINE void environmentRadianceLanes(const Environment::MapTables& m, const vf d[3],
+                                                vf radiance[3], vf* pdf) {
+  vf u, v;
+  directionToUvLanes(m, d, &u, &v);
+  const vi tx = minInt(toInt(u * float(m.width)), splati(m.width - 1));
+  const vi ty = minInt(toInt(v * float(m.height)), splati(m.height - 1));
+  const vi texel = (ty * m.width + tx) * 3;
+  radiance[0] = gatherFloats(m.texels, texel);
+  radiance[1] = gatherFloats(m.texels + 1, texel);
+  radiance[2] = gatherFloats(m.texels + 2, texel);
+  // Environment::pdfAt: Distribution2D::pdf over 2 pi^2 sin(theta).
+  const Distribution2D::Tables& t = m.distribution;
+  const Distribution1D& marginal = *t.marginal;
+  const int width = int(t.width), height = int(t.height), rows = int(marginal.size());
+  const vi row = minInt(toInt(max(v, splat(0.0f)) * float(height)), splati(height - 1));
+  const vi column = minInt(toInt(max(u, splat(0.0f)) * float(width)), splati(width - 1));
+  const vf total = gatherFloats(t.rowTotal, row);
+  const vf weight = gatherFloats(t.bins + 1, (row * width + column) * 2);
+  const vf pdfU = simd::select(total > 0.0f, weight * float(width) / total, splat(0.0f));
+  const vi bin = minInt(toInt(max(v, splat(0.0f)) * float(rows)), splati(rows - 1));
+  const float marginalTotal = marginal.total();
+  const vf pdfV = marginalTotal > 0
+                      ? gatherFloats(marginal.weights().data(), bin) * float(rows) / marginalTotal
+                      : splat(0.0f);
+  vf sinTheta, cosTheta;
+  sincos(v * kPi, &sinTheta, &cosTheta);
+  *pdf = simd::select(sinTheta > 0.0f, pdfV * pdfU / (2 * kPi * kPi * sinTheta), splat(0.0f));
+}
+
 }  // namespace illum::simd

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace illum::simd {
@@ -34,6 +35,34 @@ TEST(Simd, ScalarSincosIsTheLanesSincos) {
     ASSERT_EQ(s1, s[0]) << x;
     ASSERT_EQ(c1, c[0]) << x;
   }
+}
+
+// The polynomial atan2 and acos are within a few 1e-7 of libm, including the axes, the
+// diagonals, zero and signed zeros, and their one-value twins give the lanes' bits.
+TEST(Simd, Atan2AndAcosMatchLibmAndTheirScalarTwins) {
+  double worstAtan = 0, worstAcos = 0;
+  for (int i = 0; i <= 100000; ++i) {
+    const float angle = -3.2f + 6.4f * float(i) / 100000.0f;
+    const float radius = 0.001f + float(i % 97);
+    float y = radius * std::sin(angle), x = radius * std::cos(angle);
+    if (i % 1000 == 0) x = 0;
+    if (i % 1000 == 1) y = 0;
+    if (i % 1000 == 2) y = x;
+    const vf a = atan2(splat(y), splat(x));
+    worstAtan = std::max(worstAtan, std::fabs(double(a[2]) - std::atan2(double(y), double(x))));
+    ASSERT_EQ(atan2(y, x), a[0]) << y << " " << x;
+    const float c = std::clamp(-1.0f + 2.0f * float(i) / 100000.0f, -1.0f, 1.0f);
+    const vf ac = acos(splat(c));
+    worstAcos = std::max(worstAcos, std::fabs(double(ac[6]) - std::acos(double(c))));
+    ASSERT_EQ(acos(c), ac[0]) << c;
+  }
+  EXPECT_LT(worstAtan, 5e-7);
+  EXPECT_LT(worstAcos, 5e-7);
+  EXPECT_EQ(atan2(0.0f, 0.0f), 0.0f);
+  EXPECT_EQ(acos(1.0f), 0.0f);
+  EXPECT_NEAR(acos(-1.0f), 3.14159265358979f, 3e-7);
+  EXPECT_NEAR(atan2(0.0f, -1.0f), 3.14159265358979f, 3e-7);
+  EXPECT_NEAR(atan2(-1.0f, 0.0f), -1.57079632679490f, 2e-7);
 }
 
 TEST(Simd, LanewiseOperations) {

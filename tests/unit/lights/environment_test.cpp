@@ -131,5 +131,34 @@ TEST(Environment, LanesSampleAsSampleDoes) {
   }
 }
 
+// Looked up together (radianceMany, lane-parallel), directions get radiance()'s texel and
+// pdf()'s density bit for bit: random directions, the poles, the seam behind the map's centre
+// and the axes.
+TEST(Environment, RadianceManyIsRadianceOneByOne) {
+  const Environment env = testMap();
+  std::vector<Vec3f> dirs;
+  for (uint32_t k = 0; k < 3000; ++k) {
+    const float z = 1 - 2 * unit(k, 9), phi = 6.2831853f * unit(k, 10);
+    const float r = std::sqrt(std::max(0.0f, 1 - z * z));
+    dirs.push_back({r * std::cos(phi), z, r * std::sin(phi)});
+  }
+  for (const Vec3f& d : {Vec3f(0, 1, 0), Vec3f(0, -1, 0), Vec3f(1, 0, 0), Vec3f(-1, 0, 0),
+                         Vec3f(0, 0, 1), Vec3f(0, 0, -1), Vec3f(1e-8f, 0.5f, 0.8f),
+                         Vec3f(-1e-8f, 0.5f, 0.8f), Vec3f(0.0f, 0.6f, 0.8f)})
+    dirs.push_back(normalize(d));
+  std::vector<Vec3f> L(dirs.size());
+  std::vector<float> pdf(dirs.size());
+  env.radianceMany(dirs.data(), int(dirs.size()), L.data(), pdf.data());
+  for (size_t k = 0; k < dirs.size(); ++k) {
+    float p = -1;
+    const Vec3f one = env.radiance(dirs[k], &p);
+    ASSERT_EQ(L[k].x, one.x) << k;
+    ASSERT_EQ(L[k].y, one.y) << k;
+    ASSERT_EQ(L[k].z, one.z) << k;
+    ASSERT_EQ(pdf[k], p) << k;
+    ASSERT_EQ(p, env.pdf(dirs[k])) << k;
+  }
+}
+
 }  // namespace
 }  // namespace illum
