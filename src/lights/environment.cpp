@@ -189,13 +189,14 @@ ILLUM_SIMD_INLINE void radianceMapBody(const Environment::MapTables& tables, con
                                        int n, Vec3f* radiance, float* pdf) {
   for (int start = 0; start < n; start += simd::kWidth) {
     const int m = std::min(simd::kWidth, n - start);
-    simd::vf d[3];
+    simd::vf dx, dy, dz;
     for (int k = 0; k < simd::kWidth; ++k) {
       const Vec3f& dk = dirs[start + (k < m ? k : 0)];
-      d[0][k] = dk.x;
-      d[1][k] = dk.y;
-      d[2][k] = dk.z;
+      dx[k] = dk.x;
+      dy[k] = dk.y;
+      dz[k] = dk.z;
     }
+    const simd::vf d[3] = {dx, dy, dz};
     simd::vf L[3], p;
     simd::environmentRadianceLanes(tables, d, L, &p);
     for (int k = 0; k < m; ++k) {
