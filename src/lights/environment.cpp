@@ -148,28 +148,44 @@ bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) con
 
 namespace {
 
-// Environment::sampleMany of a map, eight at a time (the tail's spare lanes repeat its first u),
-// in an AVX2 and a baseline clone (as the kernels, core/simd.h): the same bits.
+// Environment::sampleMany of a map, eight at a time (the tail's spare lanes repeat its first
+// u), in an AVX2 and a baseline clone (as the kernels, core/simd.h): the same bits. A chunk's
+// groups go through each stage of the search together, with the next stage's reads prefetched
+// for all of them, so that their cache misses overlap.
 ILLUM_SIMD_INLINE void sampleMapBody(const Environment::MapTables& tables, const Vec2f* u, int n,
                                      EnvironmentSample* out) {
-  for (int start = 0; start < n; start += simd::kWidth) {
-    const int m = std::min(simd::kWidth, n - start);
-    simd::vf ux, uy;
-    for (int k = 0; k < simd::kWidth; ++k) {
-      const Vec2f& uk = u[start + (k < m ? k : 0)];
-      ux[k] = uk.x;
-      uy[k] = uk.y;
+  constexpr int kGroups = 8;
+  simd::MapSampleLanes s[kGroups];
+  for (int chunk = 0; chunk < n; chunk += kGroups * simd::kWidth) {
+    const int groups = std::min(kGroups, (n - chunk + simd::kWidth - 1) / simd::kWidth);
+    for (int g = 0; g < groups; ++g) {
+      const int start = chunk + g * simd::kWidth, m = std::min(simd::kWidth, n - start);
+      simd::vf ux, uy;
+      for (int k = 0; k < simd::kWidth; ++k) {
+        const Vec2f& uk = u[start + (k < m ? k : 0)];
+        ux[k] = uk.x;
+        uy[k] = uk.y;
+      }
+      simd::sampleRowLanes(tables, ux, uy, &s[g]);
+      simd::prefetchRowSearch(tables, s[g]);
     }
-    simd::vf d[3], L[3], pdf;
-    simd::vi ok;
-    simd::sampleEnvironmentLanes(tables, ux, uy, d, L, &pdf, &ok);
-    for (int k = 0; k < m; ++k) {
-      EnvironmentSample& s = out[start + k];
-      s.u = u[start + k];
-      s.ok = ok[k] != 0;
-      s.direction = s.ok ? Vec3f(d[0][k], d[1][k], d[2][k]) : Vec3f(0.0f);
-      s.radiance = s.ok ? Vec3f(L[0][k], L[1][k], L[2][k]) : Vec3f(0.0f);
-      s.pdf = s.ok ? pdf[k] : 0.0f;
+    for (int g = 0; g < groups; ++g) {
+      simd::sampleInRowLanes(tables, &s[g]);
+      for (int k = 0; k < simd::kWidth; ++k) __builtin_prefetch(tables.texels + s[g].texel[k]);
+    }
+    for (int g = 0; g < groups; ++g) {
+      const int start = chunk + g * simd::kWidth, m = std::min(simd::kWidth, n - start);
+      simd::vf d[3], L[3], pdf;
+      simd::vi ok;
+      simd::finishSampleLanes(tables, s[g], d, L, &pdf, &ok);
+      for (int k = 0; k < m; ++k) {
+        EnvironmentSample& e = out[start + k];
+        e.u = u[start + k];
+        e.ok = ok[k] != 0;
+        e.direction = e.ok ? Vec3f(d[0][k], d[1][k], d[2][k]) : Vec3f(0.0f);
+        e.radiance = e.ok ? Vec3f(L[0][k], L[1][k], L[2][k]) : Vec3f(0.0f);
+        e.pdf = e.ok ? pdf[k] : 0.0f;
+      }
     }
   }
 }
@@ -184,24 +200,35 @@ void sampleMapBaseline(const Environment::MapTables& tables, const Vec2f* u, int
   sampleMapBody(tables, u, n, out);
 }
 
-// Environment::radianceMany of a map, in the same two clones.
+// Environment::radianceMany of a map, in the same two clones: a chunk's map positions first,
+// their texels and bins prefetched, then the lookups.
 ILLUM_SIMD_INLINE void radianceMapBody(const Environment::MapTables& tables, const Vec3f* dirs,
                                        int n, Vec3f* radiance, float* pdf) {
-  for (int start = 0; start < n; start += simd::kWidth) {
-    const int m = std::min(simd::kWidth, n - start);
-    simd::vf dx, dy, dz;
-    for (int k = 0; k < simd::kWidth; ++k) {
-      const Vec3f& dk = dirs[start + (k < m ? k : 0)];
-      dx[k] = dk.x;
-      dy[k] = dk.y;
-      dz[k] = dk.z;
+  constexpr int kGroups = 8;
+  simd::vf u[kGroups], v[kGroups];
+  for (int chunk = 0; chunk < n; chunk += kGroups * simd::kWidth) {
+    const int groups = std::min(kGroups, (n - chunk + simd::kWidth - 1) / simd::kWidth);
+    for (int g = 0; g < groups; ++g) {
+      const int start = chunk + g * simd::kWidth, m = std::min(simd::kWidth, n - start);
+      simd::vf dx, dy, dz;
+      for (int k = 0; k < simd::kWidth; ++k) {
+        const Vec3f& dk = dirs[start + (k < m ? k : 0)];
+        dx[k] = dk.x;
+        dy[k] = dk.y;
+        dz[k] = dk.z;
+      }
+      const simd::vf d[3] = {dx, dy, dz};
+      simd::directionToUvLanes(tables, d, &u[g], &v[g]);
+      simd::prefetchRadianceAt(tables, u[g], v[g]);
     }
-    const simd::vf d[3] = {dx, dy, dz};
-    simd::vf L[3], p;
-    simd::environmentRadianceLanes(tables, d, L, &p);
-    for (int k = 0; k < m; ++k) {
-      radiance[start + k] = Vec3f(L[0][k], L[1][k], L[2][k]);
-      pdf[start + k] = p[k];
+    for (int g = 0; g < groups; ++g) {
+      const int start = chunk + g * simd::kWidth, m = std::min(simd::kWidth, n - start);
+      simd::vf L[3], p;
+      simd::environmentRadianceAt(tables, u[g], v[g], L, &p);
+      for (int k = 0; k < m; ++k) {
+        radiance[start + k] = Vec3f(L[0][k], L[1][k], L[2][k]);
+        pdf[start + k] = p[k];
+      }
     }
   }
 }

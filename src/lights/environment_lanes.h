@@ -76,59 +76,98 @@ ILLUM_SIMD_INLINE vf sampleMarginalLanes(const Distribution1D& d, vf u, vf* pdf,
   return min((toFloat(i) + du) / float(n), splat(0x1.fffffep-1f));
 }
 
-// Environment::sample for a map (not a uniform environment) for lanes (ux, uy): its
-// direction and radiance (x, y, z and R, G, B) and solid-angle pdf where ok (else the lane's
-// sample() returns false).
-ILLUM_SIMD_INLINE void sampleEnvironmentLanes(const Environment::MapTables& m, vf ux, vf uy,
-                                              vf direction[3], vf radiance[3], vf* pdf, vi* ok) {
+// Environment::sample of a map, in three stages, so that a batch can prefetch what each stage
+// reads before running it on every group of lanes (Environment::sampleMany): the searches'
+// state between stages.
+struct MapSampleLanes {
+  vf ux, uy;
+  vf v, pdfV;      // the marginal's v and density (stage 1)
+  vi row, lo, hi;  // the row and its guide range (stage 1)
+  vf u, mapPdf;    // the sample in the map and its density there (stage 2)
+  vi texel;        // its texel's first float in MapTables::texels (stage 2)
+};
+
+// Stage 1: the marginal (rows, v), then the row's guide range (Distribution2D::sample).
+ILLUM_SIMD_INLINE void sampleRowLanes(const Environment::MapTables& m, vf ux, vf uy,
+                                      MapSampleLanes* s) {
   const Distribution2D::Tables& t = m.distribution;
-  // The marginal (rows, v), then the row's guide range and search (Distribution2D::sample).
-  vf pdfV;
-  vi row;
-  const vf v = sampleMarginalLanes(*t.marginal, uy, &pdfV, &row);
+  s->ux = ux;
+  s->uy = uy;
+  s->v = sampleMarginalLanes(*t.marginal, uy, &s->pdfV, &s->row);
   const int g = int(t.guideSize), width = int(t.width);
   const vi j = minInt(toInt(max(ux, splat(0.0f)) * float(g)), splati(g - 1));
   const vf below = toFloat(j) / float(g), above = toFloat(j + 1) / float(g);
   const vi inside = ~(ux < below) & (ux < above);
-  const vi guideAt = row * (g + 1) + j;
-  const vi lo = simd::select(inside, gatherInts(t.guide, guideAt), splati(0));
-  const vi hi = simd::select(inside, gatherInts(t.guide + 1, guideAt), splati(width));
-  const vi rowStart = row * width;
+  const vi guideAt = s->row * (g + 1) + j;
+  s->lo = simd::select(inside, gatherInts(t.guide, guideAt), splati(0));
+  s->hi = simd::select(inside, gatherInts(t.guide + 1, guideAt), splati(width));
+}
+
+// What stage 2 searches first: the bins at the start and the middle of each lane's range.
+ILLUM_SIMD_INLINE void prefetchRowSearch(const Environment::MapTables& m, const MapSampleLanes& s) {
+  const int width = int(m.distribution.width);
+  for (int k = 0; k < kWidth; ++k) {
+    const float* row = m.distribution.bins + 2 * size_t(s.row[k]) * size_t(width);
+    __builtin_prefetch(row + 2 * s.lo[k]);
+    __builtin_prefetch(row + 2 * ((s.lo[k] + s.hi[k]) / 2));
+  }
+}
+
+// Stage 2: the row's search and Distribution2D::sampleInRow.
+ILLUM_SIMD_INLINE void sampleInRowLanes(const Environment::MapTables& m, MapSampleLanes* s) {
+  const Distribution2D::Tables& t = m.distribution;
+  const int width = int(t.width);
+  const vf ux = s->ux;
+  const vi rowStart = s->row * width;
   // Bin k of the row: t.bins[2 (rowStart + k)] its cdf at the upper end, [... + 1] its weight.
-  vi i = upperBoundLanes(lo, hi - lo, ux,
+  vi i = upperBoundLanes(s->lo, s->hi - s->lo, ux,
                          [&](vi k) { return gatherFloats(t.bins, (rowStart + k) * 2); });
   i = minInt(i, splati(width - 1));
   for (vi empty = (i > 0) & (gatherFloats(t.bins + 1, (rowStart + i) * 2) == 0.0f); anyTrue(empty);
        empty = (i > 0) & (gatherFloats(t.bins + 1, (rowStart + i) * 2) == 0.0f))
     i = simd::select(empty, i - 1, i);
-  // Distribution2D::sampleInRow.
   const vf upper = gatherFloats(t.bins, (rowStart + i) * 2);
   const vf lower = simd::select(
       i > 0, gatherFloats(t.bins, (rowStart + simd::select(i > 0, i - 1, i)) * 2), splat(0.0f));
   const vf binWidth = upper - lower;
   const vf du = simd::select(binWidth > 0.0f, (ux - lower) / binWidth, splat(0.0f));
-  const vf total = gatherFloats(t.rowTotal, row);
+  const vf total = gatherFloats(t.rowTotal, s->row);
   const vf weight = gatherFloats(t.bins + 1, (rowStart + i) * 2);
   const vf pdfU = simd::select(total > 0.0f, weight * float(width) / total, splat(0.0f));
-  const vf mapPdf = pdfV * pdfU;
-  const vf u = min((toFloat(i) + du) / float(width), splat(0x1.fffffep-1f));
+  s->mapPdf = s->pdfV * pdfU;
+  s->u = min((toFloat(i) + du) / float(width), splat(0x1.fffffep-1f));
+  const vi tx = minInt(toInt(s->u * float(m.width)), splati(m.width - 1));
+  const vi ty = minInt(toInt(s->v * float(m.height)), splati(m.height - 1));
+  s->texel = (ty * m.width + tx) * 3;
+}
 
-  // Environment::finishSample: the sampled texel's radiance, the direction and the density.
-  const vi tx = minInt(toInt(u * float(m.width)), splati(m.width - 1));
-  const vi ty = minInt(toInt(v * float(m.height)), splati(m.height - 1));
-  const vi texel = (ty * m.width + tx) * 3;
-  radiance[0] = gatherFloats(m.texels, texel);
-  radiance[1] = gatherFloats(m.texels + 1, texel);
-  radiance[2] = gatherFloats(m.texels + 2, texel);
+// Stage 3 (Environment::finishSample): the sampled texel's radiance, the direction and the
+// solid-angle density where ok (else the lane's sample() returns false).
+ILLUM_SIMD_INLINE void finishSampleLanes(const Environment::MapTables& m, const MapSampleLanes& s,
+                                         vf direction[3], vf radiance[3], vf* pdf, vi* ok) {
+  radiance[0] = gatherFloats(m.texels, s.texel);
+  radiance[1] = gatherFloats(m.texels + 1, s.texel);
+  radiance[2] = gatherFloats(m.texels + 2, s.texel);
   vf st, ct, sp, cp;
-  sincos(v * kPi, &st, &ct);
-  sincos((u - 0.5f) * (2 * kPi), &sp, &cp);
+  sincos(s.v * kPi, &st, &ct);
+  sincos((s.u - 0.5f) * (2 * kPi), &sp, &cp);
   const vf mx = st * sp, my = ct, mz = -st * cp;
   direction[0] = m.cosRot * mx + m.sinRot * mz;
   direction[1] = my;
   direction[2] = -m.sinRot * mx + m.cosRot * mz;
-  *ok = (mapPdf > 0.0f) & (st > 0.0f);
-  *pdf = simd::select(*ok, mapPdf / (2 * kPi * kPi * st), splat(0.0f));
+  *ok = (s.mapPdf > 0.0f) & (st > 0.0f);
+  *pdf = simd::select(*ok, s.mapPdf / (2 * kPi * kPi * st), splat(0.0f));
+}
+
+// Environment::sample for a map (not a uniform environment) for lanes (ux, uy): its
+// direction and radiance (x, y, z and R, G, B) and solid-angle pdf where ok (else the lane's
+// sample() returns false). The three stages in a row.
+ILLUM_SIMD_INLINE void sampleEnvironmentLanes(const Environment::MapTables& m, vf ux, vf uy,
+                                              vf direction[3], vf radiance[3], vf* pdf, vi* ok) {
+  MapSampleLanes s;
+  sampleRowLanes(m, ux, uy, &s);
+  sampleInRowLanes(m, &s);
+  finishSampleLanes(m, s, direction, radiance, pdf, ok);
 }
 
 // Environment::directionToUv, lane-parallel.
@@ -148,10 +187,30 @@ ILLUM_SIMD_INLINE void directionToUvLanes(const Environment::MapTables& m, const
 
 // Environment::radiance(direction, &pdf) for a map, lane-parallel: the radiance (R, G, B) of
 // the texel each direction looks at and the density of sampling that direction.
+ILLUM_SIMD_INLINE void environmentRadianceAt(const Environment::MapTables& m, vf u, vf v,
+                                             vf radiance[3], vf* pdf);
 ILLUM_SIMD_INLINE void environmentRadianceLanes(const Environment::MapTables& m, const vf d[3],
                                                 vf radiance[3], vf* pdf) {
   vf u, v;
   directionToUvLanes(m, d, &u, &v);
+  environmentRadianceAt(m, u, v, radiance, pdf);
+}
+
+// The texel and the bin a map position's lookup reads (environmentRadianceAt), asked for ahead
+// of it: on a large map both are cache misses, which a batch's lookups then overlap.
+ILLUM_SIMD_INLINE void prefetchRadianceAt(const Environment::MapTables& m, vf u, vf v) {
+  const vi tx = minInt(toInt(u * float(m.width)), splati(m.width - 1));
+  const vi ty = minInt(toInt(v * float(m.height)), splati(m.height - 1));
+  const vi texel = ty * m.width + tx;  // the distribution's bins are the texels
+  for (int k = 0; k < kWidth; ++k) {
+    __builtin_prefetch(m.texels + 3 * texel[k]);
+    __builtin_prefetch(m.distribution.bins + 2 * texel[k]);
+  }
+}
+
+// environmentRadianceLanes for the map position (u, v) of the directions.
+ILLUM_SIMD_INLINE void environmentRadianceAt(const Environment::MapTables& m, vf u, vf v,
+                                             vf radiance[3], vf* pdf) {
   const vi tx = minInt(toInt(u * float(m.width)), splati(m.width - 1));
   const vi ty = minInt(toInt(v * float(m.height)), splati(m.height - 1));
   const vi texel = (ty * m.width + tx) * 3;
