@@ -166,7 +166,7 @@ class PathSampler {
 
   void startCamera() { dim_ = 0; }
   void startBounce(int bounce) { dim_ = kCameraDims + uint32_t(bounce) * kDimsPerBounce; }
-  float next1() {
+  __attribute__((always_inline)) float next1() {
     const uint32_t group = dim_ >> 2;
     uint32_t slot = group - firstGroup_;  // 0 or 1 when cached (wraps past 1 below it)
     if (slot > 1) {
@@ -189,7 +189,8 @@ class PathSampler {
   // The values of `group` and the group after it: a segment's dimensions span two groups (the
   // camera's dimensions 0-4, a bounce's 0-6), which one eight-lane AVX2 pass computes for
   // about the price of one group in scalar code. Values are those of sampleDimension().
-  void fillGroups(uint32_t group) {
+  // (Kept out of line: next1() is then small enough to inline where paths draw their values.)
+  __attribute__((noinline)) void fillGroups(uint32_t group) {
     using namespace sobol_detail;
     firstGroup_ = group;
     if (simd::kernelsUseAvx2()) {
