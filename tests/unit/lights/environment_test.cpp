@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "core/hash.h"
@@ -83,6 +84,23 @@ TEST(Environment, SamplesDrawnTogetherAreThoseDrawnOneByOne) {
   }
 }
 
+// testMap(), `other` rotated, and the smallest maps: one texel, a single row, a single column
+// and an all-black map (sampled uniformly, as its distribution falls back to).
+std::vector<Environment> testMaps(const ImageRGBA& other) {
+  std::vector<Environment> maps{testMap(), Environment::fromImage(other, false, 1.0f, -75.0f)};
+  for (const auto& [w, h, value] :
+       {std::tuple{1, 1, 2.0f}, {5, 1, 1.0f}, {1, 4, 3.0f}, {6, 3, 0.0f}}) {
+    ImageRGBA image(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float* p = image.at(x, y);
+        p[0] = p[1] = p[2] = value * float(1 + (x + 2 * y) % 3), p[3] = 1;
+      }
+    maps.push_back(Environment::fromImage(image, false, 1.0f, 10.0f));
+  }
+  return maps;
+}
+
 // The kernels' lane-parallel sampler (integrators/environment_lanes.h) gives sample()'s bits in
 // every lane: directions, radiances, densities and which samples fail, for u at random, at 0
 // and 1, and on the edges of guide intervals, for maps whose rows have empty runs and patches.
@@ -94,7 +112,7 @@ TEST(Environment, LanesSampleAsSampleDoes) {
       const float v = (x * 7 + y * 3) % 5 == 0 ? 0.0f : float(1 + (x * y) % 9);
       p[0] = v, p[1] = 0.5f * v, p[2] = x == 30 ? 300.0f : 0.0f, p[3] = 1;
     }
-  for (const Environment& env : {testMap(), Environment::fromImage(sparse, false, 1.0f, -75.0f)}) {
+  for (const Environment& env : testMaps(sparse)) {
     std::vector<Vec2f> us;
     for (uint32_t k = 0; k < 4000; ++k) us.push_back({unit(k, 5), unit(k, 6)});
     for (int j = 0; j <= 64; ++j) {
@@ -135,28 +153,29 @@ TEST(Environment, LanesSampleAsSampleDoes) {
 // pdf()'s density bit for bit: random directions, the poles, the seam behind the map's centre
 // and the axes.
 TEST(Environment, RadianceManyIsRadianceOneByOne) {
-  const Environment env = testMap();
-  std::vector<Vec3f> dirs;
-  for (uint32_t k = 0; k < 3000; ++k) {
-    const float z = 1 - 2 * unit(k, 9), phi = 6.2831853f * unit(k, 10);
-    const float r = std::sqrt(std::max(0.0f, 1 - z * z));
-    dirs.push_back({r * std::cos(phi), z, r * std::sin(phi)});
-  }
-  for (const Vec3f& d : {Vec3f(0, 1, 0), Vec3f(0, -1, 0), Vec3f(1, 0, 0), Vec3f(-1, 0, 0),
-                         Vec3f(0, 0, 1), Vec3f(0, 0, -1), Vec3f(1e-8f, 0.5f, 0.8f),
-                         Vec3f(-1e-8f, 0.5f, 0.8f), Vec3f(0.0f, 0.6f, 0.8f)})
-    dirs.push_back(normalize(d));
-  std::vector<Vec3f> L(dirs.size());
-  std::vector<float> pdf(dirs.size());
-  env.radianceMany(dirs.data(), int(dirs.size()), L.data(), pdf.data());
-  for (size_t k = 0; k < dirs.size(); ++k) {
-    float p = -1;
-    const Vec3f one = env.radiance(dirs[k], &p);
-    ASSERT_EQ(L[k].x, one.x) << k;
-    ASSERT_EQ(L[k].y, one.y) << k;
-    ASSERT_EQ(L[k].z, one.z) << k;
-    ASSERT_EQ(pdf[k], p) << k;
-    ASSERT_EQ(p, env.pdf(dirs[k])) << k;
+  for (const Environment& env : testMaps(ImageRGBA(5, 3))) {
+    std::vector<Vec3f> dirs;
+    for (uint32_t k = 0; k < 3000; ++k) {
+      const float z = 1 - 2 * unit(k, 9), phi = 6.2831853f * unit(k, 10);
+      const float r = std::sqrt(std::max(0.0f, 1 - z * z));
+      dirs.push_back({r * std::cos(phi), z, r * std::sin(phi)});
+    }
+    for (const Vec3f& d : {Vec3f(0, 1, 0), Vec3f(0, -1, 0), Vec3f(1, 0, 0), Vec3f(-1, 0, 0),
+                           Vec3f(0, 0, 1), Vec3f(0, 0, -1), Vec3f(1e-8f, 0.5f, 0.8f),
+                           Vec3f(-1e-8f, 0.5f, 0.8f), Vec3f(0.0f, 0.6f, 0.8f)})
+      dirs.push_back(normalize(d));
+    std::vector<Vec3f> L(dirs.size());
+    std::vector<float> pdf(dirs.size());
+    env.radianceMany(dirs.data(), int(dirs.size()), L.data(), pdf.data());
+    for (size_t k = 0; k < dirs.size(); ++k) {
+      float p = -1;
+      const Vec3f one = env.radiance(dirs[k], &p);
+      ASSERT_EQ(L[k].x, one.x) << k;
+      ASSERT_EQ(L[k].y, one.y) << k;
+      ASSERT_EQ(L[k].z, one.z) << k;
+      ASSERT_EQ(pdf[k], p) << k;
+      ASSERT_EQ(p, env.pdf(dirs[k])) << k;
+    }
   }
 }
 
