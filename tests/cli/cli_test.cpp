@@ -486,14 +486,20 @@ namespace {
 // The SIMD diffuse kernel runs as AVX2 where the CPU has it and as baseline SSE2 code elsewhere;
 // both must give the same bits (lane-wise IEEE operations, no FMA contraction). ILLUM_SIMD=
 // baseline forces the baseline version on this machine. Scenes: the Cornell box (emissive
-// triangles) and a bare OBJ under the default white sky.
+// triangles), a bare OBJ under the default white sky, and a lookdev sheet (a glossy and a matte
+// material under the studio map, on the shadow-matte ground: the map's lane-parallel sampling
+// and lookups, lights/environment_lanes.h, in the kernel and in the general path).
 TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
   TempDir dir;
   dir.write("box.obj", kBox);
+  dir.write("lib.mtl",
+            "newmtl red\nKd 0.7 0.1 0.1\nKs 0.3 0.3 0.3\nNs 200\nillum 2\n"
+            "newmtl grey\nKd 0.5 0.5 0.5\nillum 1\n");
   const std::string cornell =
       std::string(ILLUM_SOURCE_DIR) + "/scenes/cornell-box/cornell-box.toml";
-  for (const std::string& scene : {cornell, std::string("box.obj")}) {
-    const std::string args = "render '" + scene + "' --res 48x40 --spp 8 --seed 3 -q -o ";
+  for (const std::string& command : {"render '" + cornell + "'", std::string("render box.obj"),
+                                     std::string("lookdev lib.mtl --no-labels")}) {
+    const std::string args = command + " --res 48x40 --spp 8 --seed 3 -q -o ";
     ASSERT_EQ(run(args + "native.exr", dir.path()).code, 0);
     const std::string cmd = "cd '" + dir.path().string() + "' && ILLUM_SIMD=baseline '" +
                             std::string(ILLUM_BINARY) + "' " + args + "baseline.exr";
@@ -503,7 +509,7 @@ TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
     ASSERT_EQ(readExr(dir.path() / "baseline.exr", b), "");
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
     EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
-        << scene;
+        << command;
   }
 }
 
