@@ -180,6 +180,14 @@ bool sampleLd(const LightSet& lights, const SurfaceInteraction& si, const Bsdf& 
 // Radiance seen by a ray leaving the scene: the `refl` map of the specular lobe that sent it
 // (no MIS: light sampling never covers it), else the environment, MIS-weighted against
 // environment light sampling with the pdf of the lobes that see the environment.
+// The environment's radiance Le (of density pdf for light sampling) as an escaping ray sees it:
+// MIS-weighted unless the vertex it left was a delta lobe's.
+Vec3f environmentSeen(const RenderScene& scene, const Vec3f& Le, float pdf, bool prevDelta,
+                      float prevPdfEnv) {
+  return prevDelta ? Le
+                   : Le * powerHeuristic(prevPdfEnv, scene.lights.environmentSelection() * pdf);
+}
+
 Vec3f escaped(const RenderScene& scene, TextureThread* thread, const Vec3f& dir, int reflectionMap,
               bool prevDelta, float prevPdfEnv) {
   if (reflectionMap >= 0) return scene.textures->reflectionRadiance(thread, reflectionMap, dir);
@@ -188,7 +196,12 @@ Vec3f escaped(const RenderScene& scene, TextureThread* thread, const Vec3f& dir,
   if (prevDelta) return env.radiance(dir);
   float pdf = 0;
   const Vec3f L = env.radiance(dir, &pdf);
-  return L * powerHeuristic(prevPdfEnv, scene.lights.environmentSelection() * pdf);
+  return environmentSeen(scene, L, pdf, false, prevPdfEnv);
+}
+
+// Whether path i's ray left the scene and sees the environment (no refl map sent it).
+bool escapesToEnvironment(const PathBatch& b, uint32_t i) {
+  return b.hits[i].status == RayHit::Status::Miss && b.reflectionMap[i] < 0;
 }
 
 // --clamp-indirect: a contribution carried by a path of `segments` segments, scaled down to
@@ -598,23 +611,19 @@ void escapeToMap(const RenderScene& scene, PathBatch& b, size_t begin, size_t en
   b.escapeDirections.clear();
   for (size_t j = begin; j < end; ++j) {
     const uint32_t i = b.order[j];
-    if (b.hits[i].status != RayHit::Status::Miss || b.reflectionMap[i] >= 0) continue;
+    if (!escapesToEnvironment(b, i)) continue;
     b.escapeIds.push_back(i);
     b.escapeDirections.push_back(b.direction(i));
   }
   const int n = int(b.escapeIds.size());
   b.escapeRadiance.resize(size_t(n));
   b.escapePdf.resize(size_t(n));
-  const LightSet& lights = scene.lights;
-  lights.environment().radianceMany(b.escapeDirections.data(), n, b.escapeRadiance.data(),
-                                    b.escapePdf.data());
+  scene.lights.environment().radianceMany(b.escapeDirections.data(), n, b.escapeRadiance.data(),
+                                          b.escapePdf.data());
   for (int k = 0; k < n; ++k) {
     const uint32_t i = b.escapeIds[size_t(k)];
-    const Vec3f& Le = b.escapeRadiance[size_t(k)];
-    const Vec3f L = b.prevDelta[i]
-                        ? Le
-                        : Le * powerHeuristic(b.prevPdfEnv[i], lights.environmentSelection() *
-                                                                   b.escapePdf[size_t(k)]);
+    const Vec3f L = environmentSeen(scene, b.escapeRadiance[size_t(k)], b.escapePdf[size_t(k)],
+                                    b.prevDelta[i], b.prevPdfEnv[i]);
     b.setRadiance(i, b.radiance(i) + clampIndirect(b.beta(i) * L, b.segment[i], t.clampIndirect));
   }
 }
@@ -724,8 +733,9 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       if (k == kMisses && escapesToMap) {
         escapeToMap(scene, b, begin, end, t);
         for (size_t j = begin; j < end; ++j)
-          if (b.hits[b.order[j]].status != RayHit::Status::Miss || b.reflectionMap[b.order[j]] >= 0)
-            if (shadeSegment(scene, b, b.order[j], t, texThread)) b.next.push_back(b.order[j]);
+          if (!escapesToEnvironment(b, b.order[j]) &&
+              shadeSegment(scene, b, b.order[j], t, texThread))
+            b.next.push_back(b.order[j]);
         continue;
       }
       // A textured material: its maps for the whole bucket first, map by map.

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include "core/simd.h"
 #include "core/srgb.h"
 #include "core/warp.h"
 #include "imaging/imaging.h"

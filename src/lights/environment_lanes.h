@@ -80,7 +80,7 @@ ILLUM_SIMD_INLINE vf sampleMarginalLanes(const Distribution1D& d, vf u, vf* pdf,
 // reads before running it on every group of lanes (Environment::sampleMany): the searches'
 // state between stages.
 struct MapSampleLanes {
-  vf ux, uy;
+  vf ux;           // the u the row's search inverts
   vf v, pdfV;      // the marginal's v and density (stage 1)
   vi row, lo, hi;  // the row and its guide range (stage 1)
   vf u, mapPdf;    // the sample in the map and its density there (stage 2)
@@ -92,7 +92,6 @@ ILLUM_SIMD_INLINE void sampleRowLanes(const Environment::MapTables& m, vf ux, vf
                                       MapSampleLanes* s) {
   const Distribution2D::Tables& t = m.distribution;
   s->ux = ux;
-  s->uy = uy;
   s->v = sampleMarginalLanes(*t.marginal, uy, &s->pdfV, &s->row);
   const int g = int(t.guideSize), width = int(t.width);
   const vi j = minInt(toInt(max(ux, splat(0.0f)) * float(g)), splati(g - 1));
