@@ -23,8 +23,10 @@ endif()
 
 # Determinism (docs/DESIGN.md §7): no fast-math, no FMA contraction, no native ISA, so the same
 # binary gives the same bits whatever the thread count, and builds agree across machines. These
-# apply to every target, tests and benchmarks included.
-add_compile_options(-ffp-contract=off -fno-fast-math)
+# apply to every target, tests and benchmarks included. -fno-math-errno only drops errno from
+# the math functions: sqrt is then one instruction (no check and libm call on negative input),
+# and lane-wise loops of it vectorise; IEEE results are the same.
+add_compile_options(-ffp-contract=off -fno-fast-math -fno-math-errno)
 
 # Warnings: linked (PRIVATE) by each of our targets, so they reach no one else's code.
 add_library(illum_warnings INTERFACE)

@@ -185,8 +185,3 @@ install(TARGETS illum_imaging illum_display LIBRARY DESTINATION ${ILLUM_IMAGING_
 # The OCIO config the binary looks for at <prefix>/share/illum/ocio/config.ocio.
 install(FILES ${PROJECT_SOURCE_DIR}/config/ocio/config.ocio
   DESTINATION ${CMAKE_INSTALL_DATADIR}/illum/ocio)
-# The SIMD kernel's lane-wise square roots vectorise only without errno (sqrt is exact either
-# way, so the images do not change).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/integrators/diffuse_kernel.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/integrators/camera_kernel.cpp PROPERTIES COMPILE_OPTIONS
-  "-fno-math-errno")
