@@ -151,7 +151,8 @@ target_link_libraries(illum_lights PUBLIC illum_core illum_scene illum_film illu
 
 illum_module(illum_integrators integrators/camera_kernel.cpp integrators/classic.cpp
   integrators/diffuse_kernel.cpp integrators/material_textures.cpp integrators/materials.cpp
-  integrators/path_tracer.cpp integrators/render_scene.cpp integrators/renderer.cpp)
+  integrators/matte_kernel.cpp integrators/path_tracer.cpp integrators/render_scene.cpp
+  integrators/renderer.cpp)
 target_link_libraries(illum_integrators PUBLIC illum_core illum_scene illum_accel illum_lights
   illum_imaging_client illum_shaders illum_film)
 

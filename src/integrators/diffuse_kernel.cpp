@@ -50,7 +50,8 @@ bool kernelLobes(const MaterialParams& p, KernelMaterial& out) {
 void chooseKernelMaterials(RenderScene& scene) {
   scene.diffuseKernel.clear();
   scene.kernelMaterials.clear();
-  if (scene.shadowsNeedTransmittance || !scene.mesh || !scene.mesh->vertexColors.empty()) return;
+  scene.laneLights = false;
+  if (scene.shadowsNeedTransmittance || !scene.mesh) return;
   const LightSet& lights = scene.lights;
   for (size_t i = 0; i < lights.size(); ++i) {
     const Light& l = lights.light(i);
@@ -58,6 +59,8 @@ void chooseKernelMaterials(RenderScene& scene) {
                            l.kind == LightKind::Directional || l.kind == LightKind::Environment;
     if (!supported) return;
   }
+  scene.laneLights = true;
+  if (!scene.mesh->vertexColors.empty()) return;
   scene.diffuseKernel.assign(scene.materials.size(), 0);
   scene.kernelMaterials.assign(scene.materials.size(), KernelMaterial{});
   for (size_t m = 0; m < scene.materials.size(); ++m) {

@@ -27,7 +27,7 @@ namespace illum {
 
 // Sets scene.diffuseKernel, per material whether its hits may take the kernel in this scene
 // (empty when the scene's lights rule the kernel out), and scene.kernelMaterials, the lobes the
-// kernel shades them with.
+// kernel shades them with; and scene.laneLights.
 void chooseKernelMaterials(RenderScene& scene);
 
 // Shades paths ids[0, n) (all hits on mesh triangles of kernel materials). Paths that go on

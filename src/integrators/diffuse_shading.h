@@ -272,60 +272,27 @@ ILLUM_SIMD_INLINE V3 offsetOrigin(const V3& p, const V3& n) {
   return {one(p.x, n.x), one(p.y, n.y), one(p.z, n.z)};
 }
 
-// Shades the active lanes of `h` (segment <= maxDepth; emission is added at every hit, the
-// light sample and the next direction only below maxDepth).
-// kAvx2: the AVX2 clone's version (AVX2 gathers).
-template <bool kAvx2>
-ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt, const HitLanes& h,
-                                 int maxDepth, ShadeLanes& out) {
-  const LightSet& lights = scene.lights;
+// One light sample per active lane at p: LightSet::sample's choice and sampleLight's values
+// for the light kinds the kernels take (chooseKernelMaterials), with the same arithmetic, so
+// the same bits; the uniform environment's direction excepted (its sincos is the lanes').
+struct LightSampleLanes {
+  V3 wi, Li;
+  vf pdf;    // the choice's probability times the light's density (delta lights: the choice's)
+  vi ok;     // a sample with pdf > 0 (Li may still be black)
+  vi delta;  // point or directional
+  // What the shadow ray needs: the chosen light's kind, the triangle's point and normal, the
+  // point light's position, the cosine at the light (abs).
+  vi isTri, isPoint, isEnv;
+  V3 q, lightP, lightN;
+  vf cosL;
+};
+
+ILLUM_SIMD_INLINE LightSampleLanes sampleLightLanes(const LightSet& lights, const LightLanes& lt,
+                                                    const V3& p, vi active, vf uLight, vf uLightX,
+                                                    vf uLightY) {
   const std::vector<float>& cdf = lights.distribution().cdf();
   const float lightTotal = lights.distribution().total();
   const int lightCount = int(lights.size());
-  vi active = h.active;
-
-  // The surface interaction (surfaceAt in path_tracer.cpp).
-  const vf b1 = h.b1, b2 = h.b2, b0 = 1.0f - b1 - b2;
-  const V3 p = h.p0 * b0 + h.p1 * b1 + h.p2 * b2;
-  V3 ng = normalize(cross(h.p1 - h.p0, h.p2 - h.p0));
-  V3 ns = select(h.hasN, h.ns, ng);
-  const V3 wo = -h.dir;
-  const vi front = dot(ng, wo) > 0.0f;
-  ng = select(front, ng, -ng);
-  ns = select(front, ns, -ns);
-  ns = select(dot(ns, ng) <= 0.0f, ng, ns);
-  out.p = p;
-
-  // Emission: one-sided, MIS against the light sample of the previous vertex.
-  V3 L = h.L;
-  const vi emits = h.emissive & front;
-  if (anyTrue(emits & active)) {
-    vf w = splat(1.0f);
-    for (int k = 0; k < kWidth; ++k) {
-      if (!active[k] || !emits[k] || h.prevDelta[k] || h.lightIndex[k] < 0) continue;
-      w[k] = illum::powerHeuristic(
-          h.prevPdf[k], lights.pdfArea(h.lightIndex[k], lane(h.prevP, k), lane(p, k), lane(ng, k)));
-    }
-    const V3 add = h.beta * h.ke * w;
-    L = select(emits, L + add, L);
-  }
-  out.L = L;
-  active &= h.segment < maxDepth;
-
-  // Sample dimensions of this bounce: camera dims 8, 12 per bounce, two groups of four.
-  const vu group = vu(2u + 3u * (vu)(h.segment - 1));
-  // g0[3] is the lobe choice, computed only where a lane has two lobes; g1[3] is unused.
-  const bool anyGloss = anyTrue(h.gloss & active);
-  vf g0[4], g1[4];
-  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group, anyGloss ? 4 : 3, g0);
-  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group + 1u, 3, g1);
-  const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
-  const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
-  // The shading frame and wo in it, for the GGX lobe.
-  FrameLanes frame{ns, ns, ns};  // (only the GGX lobe needs it)
-  if (anyGloss) frame = frameOf(ns);
-  const V3 woLocal = anyGloss ? toLocal(frame, wo) : zero3();
-
   // Light choice: the first bin with cdf[i + 1] > u (binary search on all lanes), never an
   // empty bin (Distribution1D::findBin).
   vi lo = splati(0), hi = splati(lightCount);  // answer in [lo, hi)
@@ -408,9 +375,101 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   lightOk &= ~isEnv | envOk;
   const vf lightPdf =
       simd::select(isTri, pmf * dist2 / (cosL * lightArea), simd::select(isEnv, pmf * envPdf, pmf));
-  const V3 Li = select(isPoint, Le * (1.0f / dist2), select(isEnv, envL, Le));
-  const vi delta = isPoint | isDir;
+  LightSampleLanes out;
+  out.Li = select(isPoint, Le * (1.0f / dist2), select(isEnv, envL, Le));
+  out.delta = isPoint | isDir;
   lightOk &= lightPdf > 0.0f;
+  out.wi = wi;
+  out.pdf = lightPdf;
+  out.ok = lightOk;
+  out.isTri = isTri, out.isPoint = isPoint, out.isEnv = isEnv;
+  out.q = q, out.lightP = lightP, out.lightN = lightN;
+  out.cosL = cosL;
+  return out;
+}
+
+// The shadow ray of light sample `ls` from p (geometric normal ng): shadowRayTo()
+// (path_tracer.cpp) lane-parallel, off the surface on the light's side to just off the light.
+struct ShadowRayLanes {
+  V3 o, d;
+  vf tMax;
+  vi nonEmpty;  // false where the (offset) light point is the origin itself
+};
+ILLUM_SIMD_INLINE ShadowRayLanes shadowRayLanes(const LightSampleLanes& ls, const V3& p,
+                                                const V3& ng) {
+  ShadowRayLanes r;
+  const V3& wi = ls.wi;
+  r.o = offsetOrigin(p, select(dot(wi, ng) > 0.0f, ng, -ng));
+  const V3 lightOffsetN =
+      select(ls.cosL > 0.0f, select(dot(ls.lightN, wi) < 0.0f, ls.lightN, -ls.lightN), ls.lightN);
+  const V3 targetOff = select(ls.isTri, offsetOrigin(ls.q, lightOffsetN), ls.lightP);
+  const V3 toTarget = targetOff - r.o;
+  const vf targetDist = sqrt(dot(toTarget, toTarget));
+  const vi finite = ls.isTri | ls.isPoint;
+  r.d = select(finite, toTarget * (1.0f / targetDist), wi);
+  r.tMax = simd::select(finite, targetDist * (1 - 1e-4f), splat(INFINITY));
+  r.nonEmpty = ~finite | (targetDist > 0.0f);
+  return r;
+}
+
+// Shades the active lanes of `h` (segment <= maxDepth; emission is added at every hit, the
+// light sample and the next direction only below maxDepth).
+// kAvx2: the AVX2 clone's version (AVX2 gathers).
+template <bool kAvx2>
+ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt, const HitLanes& h,
+                                 int maxDepth, ShadeLanes& out) {
+  const LightSet& lights = scene.lights;
+  vi active = h.active;
+
+  // The surface interaction (surfaceAt in path_tracer.cpp).
+  const vf b1 = h.b1, b2 = h.b2, b0 = 1.0f - b1 - b2;
+  const V3 p = h.p0 * b0 + h.p1 * b1 + h.p2 * b2;
+  V3 ng = normalize(cross(h.p1 - h.p0, h.p2 - h.p0));
+  V3 ns = select(h.hasN, h.ns, ng);
+  const V3 wo = -h.dir;
+  const vi front = dot(ng, wo) > 0.0f;
+  ng = select(front, ng, -ng);
+  ns = select(front, ns, -ns);
+  ns = select(dot(ns, ng) <= 0.0f, ng, ns);
+  out.p = p;
+
+  // Emission: one-sided, MIS against the light sample of the previous vertex.
+  V3 L = h.L;
+  const vi emits = h.emissive & front;
+  if (anyTrue(emits & active)) {
+    vf w = splat(1.0f);
+    for (int k = 0; k < kWidth; ++k) {
+      if (!active[k] || !emits[k] || h.prevDelta[k] || h.lightIndex[k] < 0) continue;
+      w[k] = illum::powerHeuristic(
+          h.prevPdf[k], lights.pdfArea(h.lightIndex[k], lane(h.prevP, k), lane(p, k), lane(ng, k)));
+    }
+    const V3 add = h.beta * h.ke * w;
+    L = select(emits, L + add, L);
+  }
+  out.L = L;
+  active &= h.segment < maxDepth;
+
+  // Sample dimensions of this bounce: camera dims 8, 12 per bounce, two groups of four.
+  const vu group = vu(2u + 3u * (vu)(h.segment - 1));
+  // g0[3] is the lobe choice, computed only where a lane has two lobes; g1[3] is unused.
+  const bool anyGloss = anyTrue(h.gloss & active);
+  vf g0[4], g1[4];
+  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group, anyGloss ? 4 : 3, g0);
+  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group + 1u, 3, g1);
+  const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
+  const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
+  // The shading frame and wo in it, for the GGX lobe.
+  FrameLanes frame{ns, ns, ns};  // (only the GGX lobe needs it)
+  if (anyGloss) frame = frameOf(ns);
+  const V3 woLocal = anyGloss ? toLocal(frame, wo) : zero3();
+
+  // The light sample (next-event estimation).
+  const LightSampleLanes ls = sampleLightLanes(lights, lt, p, active, uLight, uLightX, uLightY);
+  const V3& wi = ls.wi;
+  const V3& Li = ls.Li;
+  const vf lightPdf = ls.pdf;
+  const vi delta = ls.delta;
+  vi lightOk = ls.ok;
   // The Lambert lobe towards wi (Bsdf::evalAll): both sides above the geometric normal.
   const V3& kd = h.kd;
   const vf cosI = dot(ns, wi), cosO = dot(ns, wo);
@@ -428,17 +487,11 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   lightOk &= lobeSees & ((kd.x > 0.0f) | (kd.y > 0.0f) | (kd.z > 0.0f));
   const vf misW = simd::select(delta, splat(1.0f), powerHeuristic(lightPdf, lobePdf));
   out.contribution = h.beta * f * Li * (misW / lightPdf);
-  // The shadow ray: off the surface on the light's side, to just off the light.
-  out.shadowO = offsetOrigin(p, select(dot(wi, ng) > 0.0f, ng, -ng));
-  const V3 lightOffsetN =
-      select(cosL > 0.0f, select(dot(lightN, wi) < 0.0f, lightN, -lightN), lightN);
-  const V3 targetOff = select(isTri, offsetOrigin(q, lightOffsetN), lightP);
-  const V3 toTarget = targetOff - out.shadowO;
-  const vf targetDist = sqrt(dot(toTarget, toTarget));
-  const vi finite = isTri | isPoint;
-  out.shadowD = select(finite, toTarget * (1.0f / targetDist), wi);
-  out.shadowMax = simd::select(finite, targetDist * (1 - 1e-4f), splat(INFINITY));
-  lightOk &= ~finite | (targetDist > 0.0f);
+  const ShadowRayLanes shadowRay = shadowRayLanes(ls, p, ng);
+  out.shadowO = shadowRay.o;
+  out.shadowD = shadowRay.d;
+  out.shadowMax = shadowRay.tMax;
+  lightOk &= shadowRay.nonEmpty;
   out.shadow = lightOk;
 
   // BSDF sample: cosine-weighted about ns; reflection only (above ng).

@@ -3,6 +3,7 @@
 #include "core/warp.h"
 #include "integrators/classic.h"
 #include "integrators/diffuse_kernel.h"
+#include "integrators/matte_kernel.h"
 #include "mtl/bump_mapping.h"
 
 namespace illum {
@@ -32,6 +33,13 @@ HitPoint hitPoint(const TriangleMesh& mesh, const RayHit& hit) {
               &p2 = mesh.positions[index[2]];
   const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
   return {p0 * b0 + p1 * b1 + p2 * b2, normalize(cross(p1 - p0, p2 - p0))};
+}
+// hitPoint()'s point alone.
+Vec3f hitPosition(const TriangleMesh& mesh, const RayHit& hit) {
+  const uint32_t* index = &mesh.indices[3 * size_t(hit.primitive)];
+  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
+  return mesh.positions[index[0]] * b0 + mesh.positions[index[1]] * b1 +
+         mesh.positions[index[2]] * b2;
 }
 
 }  // namespace
@@ -373,6 +381,17 @@ bool passMatte(const RenderScene& scene, PathBatch& b, uint32_t i, TextureThread
   b.setRay(i, offsetRayOrigin(p, -ng), dir);
   b.coneWidth[i] = footprint;
   return true;  // same direction, same segment, MIS state unchanged
+}
+
+// passMatte() for the lanes' fallback (matte_kernel.h), with its own light sample.
+struct MatteContext {
+  const RenderScene& scene;
+  PathBatch& b;
+  TextureThread* texThread;
+};
+bool passMatteAlone(void* context, uint32_t i) {
+  MatteContext& c = *static_cast<MatteContext*>(context);
+  return passMatte(c.scene, c.b, i, c.texThread, nullptr, nullptr);
 }
 
 // One segment of path i, whose ray has just been intersected: emission, coverage, light
@@ -718,6 +737,11 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
           for (size_t j = begin; j < end; ++j) {
             const uint32_t i = b.order[j];
             if (!b.aovPending[i]) continue;
+            if (b.aovPending[i] == PathBatch::kAovSurface) {  // (the point is all it needs)
+              recordSurface(scene, b, i, hitPosition(*scene.mesh, b.hits[i]), b.hits[i].primitive,
+                            true);
+              continue;
+            }
             const SurfaceInteraction si = surfaceAt(*scene.mesh, b.hits[i], -b.direction(i));
             if (b.aovPending[i] & PathBatch::kAovSurface)
               recordSurface(scene, b, i, si.p, si.primitive, true);
@@ -743,10 +767,17 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       const bool batchMaps = k >= kFirstMaterial && scene.textures && scene.textures->anyMaps() &&
                              scene.textures->maps(material).any;
       if (batchMaps) prepareMappedSurfaces(scene, b, begin, end, material, texThread);
+      const bool plainMatte = k >= kFirstMaterial && scene.materials[material].matte &&
+                              !batchMaps && !scene.materials[material].pbr.enabled;
+      if (plainMatte && scene.laneLights) {
+        MatteContext context{scene, b, texThread};
+        passMattes(scene, b, b.order.data() + begin, int(end - begin), kMaxPassThroughs, b.next,
+                   &passMatteAlone, &context);
+        continue;
+      }
       const bool envAhead = k >= kFirstMaterial && sampleEnvironmentFirst;
       if (envAhead) sampleEnvironmentAhead(scene, b, begin, end, material, t.maxDepth);
-      if (k >= kFirstMaterial && scene.materials[material].matte && !batchMaps &&
-          !scene.materials[material].pbr.enabled) {
+      if (plainMatte) {
         for (size_t j = begin; j < end; ++j) {
           const int32_t slot = envAhead ? b.envSlot[j - begin] : -1;
           if (passMatte(scene, b, b.order[j], texThread,

@@ -49,6 +49,10 @@ struct RenderScene {
   // the lobes the kernel shades them with.
   std::vector<uint8_t> diffuseKernel;
   std::vector<KernelMaterial> kernelMaterials;
+  // The scene's shadows are plain occlusion and its lights all of the kinds the lanes sample
+  // (diffuse_shading.h's sampleLightLanes): the matte lanes (matte_kernel.h) may take its
+  // illum 10 hits.
+  bool laneLights = false;
   // The camera's ray cone: footprint width at the camera and growth per unit distance.
   float cameraFootprint = 0, cameraSpread = 0;
   // The classic policy: camera rays are shaded by the Whitted-style integrator (classic.h).

@@ -338,3 +338,67 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+// The matte lanes (integrators/matte_kernel.h) give passMatte's bits: a shadow-matte floor
+// with a box standing on it, under an emissive quad, a uniform sky (whose lanes fall back to
+// passMatte), an environment map, and the map with the quad; rendered with the lanes and with
+// every matte hit through passMatte.
+TEST(Determinism, MatteLanesGivePassMattesBits) {
+  testing::TempDir dir("matte-lanes");
+  dir.write("m.obj",
+            "mtllib m.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\n"
+            "v -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 1 -0.5\nv -0.5 1 -0.5\n"
+            "v -1 3 -1\nv 1 3 -1\nv 1 3 1\nv -1 3 1\n"
+            "usemtl ground\nf 1 4 3 2\nusemtl box\nf 5 6 7 8\nusemtl light\nf 9 10 11 12\n");
+  dir.write("m.mtl",
+            "newmtl ground\nKd 0.8 0.8 0.8\nillum 10\nnewmtl box\nKd 0.5 0.4 0.3\nillum 1\n"
+            "newmtl light\nKd 0 0 0\nKe 5 5 5\nillum 0\n");
+  dir.write("bare.obj",
+            "mtllib m.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\n"
+            "v -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 1 -0.5\nv -0.5 1 -0.5\n"
+            "usemtl ground\nf 1 4 3 2\nusemtl box\nf 5 6 7 8\n");
+  ImageRGBA sky(64, 32);
+  for (int y = 0; y < sky.height; ++y)
+    for (int x = 0; x < sky.width; ++x) {
+      const float v = x > 20 && x < 30 && y > 4 && y < 10 ? 25.0f : 0.3f + 0.01f * float(y);
+      float* p = sky.at(x, y);
+      p[0] = v, p[1] = 0.8f * v, p[2] = 0.6f * v + 0.1f, p[3] = 1;
+    }
+  ASSERT_EQ(writeExr(dir.file("sky.exr"), sky, ExrMetadata{}), "");
+  const std::string camera = "[camera]\nfrom = [0.5, 2.0, 5.0]\nto = [0.0, 0.5, 0.0]\nfov = 45\n";
+  dir.write("quad.toml", "obj = \"m.obj\"\n" + camera);
+  dir.write("uniform.toml",
+            "obj = \"m.obj\"\n" + camera + "[environment]\ncolor = [0.3, 0.3, 0.4]\n");
+  dir.write("map.toml", "obj = \"bare.obj\"\n" + camera + "[environment]\nmap = \"sky.exr\"\n");
+  dir.write("map-quad.toml",
+            "obj = \"m.obj\"\n" + camera + "[environment]\nmap = \"sky.exr\"\nrotation = 70\n");
+  for (const char* name : {"quad.toml", "uniform.toml", "map.toml", "map-quad.toml"}) {
+    auto render = [&](bool lanes) {
+      Diagnostics diagnostics;
+      PreparedScene prepared;
+      prepared.description = loadSceneDescription(
+          dir.file(name),
+          {"render.width=48", "render.height=40", "render.spp=8", "render.threads=2"});
+      loadPreparedScene(prepared, {}, diagnostics);
+      buildRender(prepared, diagnostics);
+      EXPECT_TRUE(prepared.renderScene->laneLights) << name;
+      prepared.renderScene->laneLights = lanes;
+      return renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
+                         nullptr, nullptr);
+    };
+    const ImageRGBA a = render(true), b = render(false);
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
+        << name;
+    // The matte's shadow is there: alpha strictly between 0 and 1 somewhere on the floor.
+    size_t partial = 0;
+    for (size_t i = 3; i < a.pixels.size(); i += 4) partial += a.pixels[i] > 0 && a.pixels[i] < 1;
+    EXPECT_GT(partial, 20u) << name;
+  }
+}
+
+}  // namespace
+}  // namespace illum

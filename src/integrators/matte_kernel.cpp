@@ -1,0 +1,128 @@
+#include "integrators/matte_kernel.h"
+
+#include <algorithm>
+
+#include "integrators/diffuse_shading.h"
+
+namespace illum {
+
+namespace {
+
+using namespace simd;
+using namespace lanes;
+
+// The driver, compiled for AVX2 and for the baseline ISA below (as the diffuse kernel's).
+template <bool kAvx2>
+ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, const uint32_t* ids,
+                                      int n, int maxPassThroughs, std::vector<uint32_t>& next,
+                                      MatteFallback fallback, void* context) {
+  const LightSet& lights = scene.lights;
+  const diffuse::LightLanes lightTable = diffuse::lightLanes(lights);
+  const bool uniformEnvironment = lights.environment().isUniform();
+  const TriangleMesh& mesh = *scene.mesh;
+  for (int start = 0; start < n; start += kWidth) {
+    const int count = std::min(kWidth, n - start);
+    const uint32_t* lanes = ids + start;
+    // Lanes past `count` repeat the last path (their results are dropped).
+    V3 p0, p1, p2, dir;
+    vf b1, b2, footprint;
+    vi firstMatte = splati(0);
+    vu seed, index;
+    for (int k = 0; k < kWidth; ++k) {
+      const uint32_t i = lanes[std::min(k, count - 1)];
+      const RayHit& hit = b.hits[i];
+      const uint32_t* corner = &mesh.indices[3 * size_t(hit.primitive)];
+      setLane(p0, k, mesh.positions[corner[0]]);
+      setLane(p1, k, mesh.positions[corner[1]]);
+      setLane(p2, k, mesh.positions[corner[2]]);
+      b1[k] = hit.u;
+      b2[k] = hit.v;
+      setLane(dir, k, b.direction(i));
+      footprint[k] = b.coneWidth[i] + b.coneSpread[i] * hit.t;
+      firstMatte[k] = k < count && b.segment[i] == 1 && !b.matte[i] ? -1 : 0;
+      seed[k] = b.seed[i];
+      index[k] = b.sample[i];
+    }
+    // hitPoint(): the point and the unit geometric normal, turned to face the ray.
+    const vf b0 = 1.0f - b1 - b2;
+    const V3 p = p0 * b0 + p1 * b1 + p2 * b2;
+    const V3 e = cross(p1 - p0, p2 - p0);
+    const vf len = sqrt(dot(e, e));
+    const V3 facing = select(len > 0.0f, e * (1.0f / len), zero3());
+    const V3 ng = select(dot(facing, -dir) > 0.0f, facing, -facing);
+    const V3 onward = diffuse::offsetOrigin(p, -ng);
+
+    // sampleMatteLight(): c = luminance(Li) cos / pdf where the sample is good.
+    vi scalar = splati(0), shade = splati(0), empty = splati(0);
+    vf c = splat(0.0f);
+    diffuse::ShadowRayLanes ray{};
+    if (anyTrue(firstMatte)) {
+      vf g0[4], g1[4];
+      sampleGroup<kAvx2>(seed, index, vu(splati(0)), 4, g0);  // dimensions 2, 3
+      sampleGroup<kAvx2>(seed, index, vu(splati(1)), 1, g1);  // dimension 4
+      const diffuse::LightSampleLanes ls =
+          diffuse::sampleLightLanes(lights, lightTable, p, firstMatte, g0[2], g0[3], g1[0]);
+      if (uniformEnvironment) scalar = firstMatte & ls.isEnv;
+      const vf cosine = dot(ng, ls.wi);
+      const vf lum = 0.2126f * ls.Li.x + 0.7152f * ls.Li.y + 0.0722f * ls.Li.z;
+      c = lum * simd::select(0.0f < cosine, cosine, splat(0.0f)) / ls.pdf;
+      shade = firstMatte & ls.ok & (c > 0.0f) & (abs(c) < INFINITY);
+      ray = diffuse::shadowRayLanes(ls, p, ng);
+      empty = ~ray.nonEmpty;
+    }
+
+    for (int k = 0; k < count; ++k) {
+      const uint32_t i = lanes[k];
+      if (scalar[k]) {
+        if (fallback(context, i)) next.push_back(i);
+        continue;
+      }
+      if (firstMatte[k]) {
+        b.matte[i] = 1;
+        if (shade[k]) {
+          b.matteUnshadowed[i] += c[k];
+          if (empty[k]) {
+            b.matteShadowed[i] += c[k];
+          } else {
+            // Queued with the light samples' shadow rays; c * 1 and c * 0 are exact.
+            b.sox[i] = ray.o.x[k], b.soy[i] = ray.o.y[k], b.soz[i] = ray.o.z[k];
+            b.sdx[i] = ray.d.x[k], b.sdy[i] = ray.d.y[k], b.sdz[i] = ray.d.z[k];
+            b.sMax[i] = ray.tMax[k];
+            b.shR[i] = c[k], b.shG[i] = 0.0f, b.shB[i] = 0.0f;
+            b.shadowIds.push_back(i);
+            b.shadowMatte[i] = 1;
+          }
+        }
+      }
+      if (++b.passes[i] > maxPassThroughs) continue;
+      b.setRay(i, lane(onward, k), lane(dir, k));
+      b.coneWidth[i] = footprint[k];
+      next.push_back(i);  // same direction, same segment, MIS state unchanged
+    }
+  }
+}
+
+__attribute__((target("avx2"))) void passMattesAvx2(const RenderScene& scene, PathBatch& b,
+                                                    const uint32_t* ids, int n, int maxPassThroughs,
+                                                    std::vector<uint32_t>& next,
+                                                    MatteFallback fallback, void* context) {
+  passMattesBody<true>(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+}
+void passMattesBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
+                        int maxPassThroughs, std::vector<uint32_t>& next, MatteFallback fallback,
+                        void* context) {
+  passMattesBody<false>(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+}
+
+}  // namespace
+
+void passMattes(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
+                int maxPassThroughs, std::vector<uint32_t>& next, MatteFallback fallback,
+                void* context) {
+  if (kernelsUseAvx2())
+    passMattesAvx2(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+  else
+    passMattesBaseline(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+}
+
+}  // namespace illum
