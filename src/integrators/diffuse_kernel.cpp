@@ -184,6 +184,36 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   const bool meshGatherable =
       std::max(mesh.indices.size(), 3 * mesh.positions.size()) < size_t(INT32_MAX) &&
       b.hits.size() < size_t(INT32_MAX) / (sizeof(RayHit) / 4);
+  // Under an environment map, the bucket's first bounce group of every path first, and the
+  // map's samples for them all at once (Environment::sampleMany overlaps the searches' cache
+  // misses; a lane that then chooses another light leaves its sample unused).
+  const Environment& environment = scene.lights.environment();
+  const bool mapAhead =
+      environment.active() && !environment.isUniform() && scene.lights.environmentLight() >= 0;
+  if (mapAhead) {
+    b.drawnGroups.resize(size_t(n) * 4);
+    b.envSlot.resize(size_t(n));
+    b.envU.clear();
+    for (int start = 0; start < n; start += kWidth) {
+      const int count = std::min(kWidth, n - start);
+      vu seed, index;
+      vi seg;
+      for (int k = 0; k < kWidth; ++k) {
+        const uint32_t i = ids[start + std::min(k, count - 1)];
+        seed[k] = b.seed[i], index[k] = b.sample[i], seg[k] = segment[i];
+      }
+      vf g0[4];
+      sampleGroup<kAvx2>(seed, index, vu(2u + 3u * (vu)(seg - 1)), 4, g0);
+      for (int k = 0; k < count; ++k) {
+        const size_t j = size_t(start + k);
+        for (int c = 0; c < 4; ++c) b.drawnGroups[4 * j + size_t(c)] = g0[c][k];
+        b.envSlot[j] = seg[k] < maxDepth ? int32_t(b.envU.size()) : -1;
+        if (seg[k] < maxDepth) b.envU.push_back({g0[1][k], g0[2][k]});
+      }
+    }
+    b.envSamples.resize(b.envU.size());
+    environment.sampleMany(b.envU.data(), int(b.envU.size()), b.envSamples.data());
+  }
   for (int start = 0; start < n; start += kWidth) {
     const int count = std::min(kWidth, n - start);
     const uint32_t* lanes = ids + start;
@@ -195,6 +225,19 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
     for (int k = 0; k < kWidth; ++k) {
       paths[k] = lanes[std::min(k, count - 1)];
       h.active[k] = k < count ? -1 : 0;
+    }
+    vf drawnGroup[4];
+    EnvironmentLanes drawnEnvironment;
+    if (mapAhead) {
+      const EnvironmentSample* drawn[kWidth];
+      for (int k = 0; k < kWidth; ++k) {
+        const size_t j = size_t(start + std::min(k, count - 1));
+        for (int c = 0; c < 4; ++c) drawnGroup[c][k] = b.drawnGroups[4 * j + size_t(c)];
+        drawn[k] = b.envSlot[j] >= 0 ? &b.envSamples[size_t(b.envSlot[j])] : nullptr;
+      }
+      drawnEnvironment = environmentLanes(drawn);
+      h.drawnGroup = drawnGroup;
+      h.drawnEnvironment = &drawnEnvironment;
     }
     // (kAvx2 is a constant: the baseline clone never calls the AVX2 functions.)
     if (kAvx2 && meshGatherable) {

@@ -22,6 +22,13 @@ using namespace lanes;
 
 inline constexpr int kRouletteStart = 4;  // as the general path (path_tracer.cpp)
 
+// Environment::sampleMany's samples as lanes: for sampleLightLanes, drawn ahead for a whole
+// bucket so that the map searches' cache misses overlap.
+struct EnvironmentLanes {
+  vf direction[3], radiance[3], pdf;
+  vi ok;
+};
+
 // Eight hits to shade, one per lane. Inactive lanes hold ordinary values (the driver repeats an
 // active lane into them), never garbage or denormals; their results are ignored.
 struct HitLanes {
@@ -42,6 +49,10 @@ struct HitLanes {
   vi segment, prevDelta;
   vf prevPdf;
   vu seed, sampleIndex;
+  // Drawn ahead for the whole bucket (the driver's environment stage), or null: the bounce's
+  // first dimension group and the environment map's samples for its (u1, u2).
+  const vf* drawnGroup = nullptr;
+  const EnvironmentLanes* drawnEnvironment = nullptr;
 };
 
 // What shading the hits gives.
@@ -287,9 +298,24 @@ struct LightSampleLanes {
   vf cosL;
 };
 
+ILLUM_SIMD_INLINE EnvironmentLanes environmentLanes(const EnvironmentSample* const s[kWidth]) {
+  EnvironmentLanes e;
+  for (int k = 0; k < kWidth; ++k) {
+    const EnvironmentSample none;
+    const EnvironmentSample& x = s[k] ? *s[k] : none;
+    for (int c = 0; c < 3; ++c)
+      e.direction[c][k] = x.direction[c], e.radiance[c][k] = x.radiance[c];
+    e.pdf[k] = x.pdf;
+    e.ok[k] = x.ok ? -1 : 0;
+  }
+  return e;
+}
+
+// `ahead`: the map's samples for (uLightX, uLightY), drawn ahead, or null to draw them here.
 ILLUM_SIMD_INLINE LightSampleLanes sampleLightLanes(const LightSet& lights, const LightLanes& lt,
                                                     const V3& p, vi active, vf uLight, vf uLightX,
-                                                    vf uLightY) {
+                                                    vf uLightY,
+                                                    const EnvironmentLanes* ahead = nullptr) {
   const std::vector<float>& cdf = lights.distribution().cdf();
   const float lightTotal = lights.distribution().total();
   const int lightCount = int(lights.size());
@@ -353,8 +379,15 @@ ILLUM_SIMD_INLINE LightSampleLanes sampleLightLanes(const LightSet& lights, cons
   if (anyTrue(isEnv & active) && !lights.environment().isUniform()) {
     // A map: Environment::sample's directions, radiances and densities, lane-parallel.
     vf envDir[3], envRadiance[3];
-    sampleEnvironmentLanes(lights.environment().mapTables(), uLightX, uLightY, envDir, envRadiance,
-                           &envPdf, &envOk);
+    if (ahead) {
+      for (int c = 0; c < 3; ++c)
+        envDir[c] = ahead->direction[c], envRadiance[c] = ahead->radiance[c];
+      envPdf = ahead->pdf;
+      envOk = ahead->ok;
+    } else {
+      sampleEnvironmentLanes(lights.environment().mapTables(), uLightX, uLightY, envDir,
+                             envRadiance, &envPdf, &envOk);
+    }
     envL = {envRadiance[0], envRadiance[1], envRadiance[2]};
     envOk &= envPdf > 0.0f;
     wi = select(isEnv, V3{envDir[0], envDir[1], envDir[2]}, wi);
@@ -454,7 +487,10 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   // g0[3] is the lobe choice, computed only where a lane has two lobes; g1[3] is unused.
   const bool anyGloss = anyTrue(h.gloss & active);
   vf g0[4], g1[4];
-  sampleGroup<kAvx2>(h.seed, h.sampleIndex, group, anyGloss ? 4 : 3, g0);
+  if (h.drawnGroup)
+    for (int c = 0; c < 4; ++c) g0[c] = h.drawnGroup[c];
+  else
+    sampleGroup<kAvx2>(h.seed, h.sampleIndex, group, anyGloss ? 4 : 3, g0);
   sampleGroup<kAvx2>(h.seed, h.sampleIndex, group + 1u, 3, g1);
   const vf uLight = g0[0], uLightX = g0[1], uLightY = g0[2];
   const vf uDirX = g1[0], uDirY = g1[1], uRoulette = g1[2];
@@ -464,7 +500,8 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   const V3 woLocal = anyGloss ? toLocal(frame, wo) : zero3();
 
   // The light sample (next-event estimation).
-  const LightSampleLanes ls = sampleLightLanes(lights, lt, p, active, uLight, uLightX, uLightY);
+  const LightSampleLanes ls =
+      sampleLightLanes(lights, lt, p, active, uLight, uLightX, uLightY, h.drawnEnvironment);
   const V3& wi = ls.wi;
   const V3& Li = ls.Li;
   const vf lightPdf = ls.pdf;

@@ -12,24 +12,72 @@ using namespace simd;
 using namespace lanes;
 
 // The driver, compiled for AVX2 and for the baseline ISA below (as the diffuse kernel's).
+// A first matte's light sample values (camera dimensions 2-4) of paths lanes[0, 8): the
+// choice's u in `lightU`, the point's in `pointU`. Returns which lanes are first mattes.
+template <bool kAvx2>
+ILLUM_SIMD_INLINE vi firstMatteSamples(const PathBatch& b, const uint32_t* lanes, int count,
+                                       vf* lightU, vf* pointU0, vf* pointU1) {
+  vi first = splati(0);
+  vu seed, index;
+  for (int k = 0; k < kWidth; ++k) {
+    const uint32_t i = lanes[std::min(k, count - 1)];
+    first[k] = k < count && b.segment[i] == 1 && !b.matte[i] ? -1 : 0;
+    seed[k] = b.seed[i];
+    index[k] = b.sample[i];
+  }
+  if (!anyTrue(first)) return first;
+  vf g0[4], g1[4];
+  sampleGroup<kAvx2>(seed, index, vu(splati(0)), 4, g0);  // dimensions 2, 3
+  sampleGroup<kAvx2>(seed, index, vu(splati(1)), 1, g1);  // dimension 4
+  *lightU = g0[2], *pointU0 = g0[3], *pointU1 = g1[0];
+  return first;
+}
+
+// The driver, compiled for AVX2 and for the baseline ISA below (as the diffuse kernel's).
 template <bool kAvx2>
 ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, const uint32_t* ids,
                                       int n, int maxPassThroughs, std::vector<uint32_t>& next,
                                       MatteFallback fallback, void* context) {
   const LightSet& lights = scene.lights;
   const diffuse::LightLanes lightTable = diffuse::lightLanes(lights);
-  const bool uniformEnvironment = lights.environment().isUniform();
+  const Environment& environment = lights.environment();
+  const bool uniformEnvironment = environment.isUniform();
   const TriangleMesh& mesh = *scene.mesh;
+
+  // The first mattes' sample values, and for a map its samples for all of them at once
+  // (Environment::sampleMany overlaps the searches' cache misses; a lane that then chooses
+  // another light leaves its sample unused).
+  b.lightU.resize(size_t(n));
+  b.envSlot.resize(size_t(n));
+  b.envU.clear();
+  for (int start = 0; start < n; start += kWidth) {
+    const int count = std::min(kWidth, n - start);
+    vf lightU, u0, u1;
+    const vi first = firstMatteSamples<kAvx2>(b, ids + start, count, &lightU, &u0, &u1);
+    for (int k = 0; k < count; ++k) {
+      b.envSlot[size_t(start + k)] = first[k] ? int32_t(b.envU.size()) : -1;
+      if (!first[k]) continue;
+      b.lightU[size_t(start + k)] = lightU[k];
+      b.envU.push_back({u0[k], u1[k]});
+    }
+  }
+  const bool map = environment.active() && !uniformEnvironment && lights.environmentLight() >= 0;
+  if (map) {
+    b.envSamples.resize(b.envU.size());
+    environment.sampleMany(b.envU.data(), int(b.envU.size()), b.envSamples.data());
+  }
+
   for (int start = 0; start < n; start += kWidth) {
     const int count = std::min(kWidth, n - start);
     const uint32_t* lanes = ids + start;
     // Lanes past `count` repeat the last path (their results are dropped).
     V3 p0, p1, p2, dir;
-    vf b1, b2, footprint;
-    vi firstMatte = splati(0);
-    vu seed, index;
+    vf b1, b2, footprint, uLight, uLightX, uLightY;
+    vi firstMatte;
+    const EnvironmentSample* ahead[kWidth];
     for (int k = 0; k < kWidth; ++k) {
-      const uint32_t i = lanes[std::min(k, count - 1)];
+      const int j = start + std::min(k, count - 1);
+      const uint32_t i = ids[j];
       const RayHit& hit = b.hits[i];
       const uint32_t* corner = &mesh.indices[3 * size_t(hit.primitive)];
       setLane(p0, k, mesh.positions[corner[0]]);
@@ -39,9 +87,12 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
       b2[k] = hit.v;
       setLane(dir, k, b.direction(i));
       footprint[k] = b.coneWidth[i] + b.coneSpread[i] * hit.t;
-      firstMatte[k] = k < count && b.segment[i] == 1 && !b.matte[i] ? -1 : 0;
-      seed[k] = b.seed[i];
-      index[k] = b.sample[i];
+      const int32_t slot = b.envSlot[size_t(j)];
+      firstMatte[k] = k < count && slot >= 0 ? -1 : 0;
+      uLight[k] = slot >= 0 ? b.lightU[size_t(j)] : 0.0f;
+      uLightX[k] = slot >= 0 ? b.envU[size_t(slot)].x : 0.0f;
+      uLightY[k] = slot >= 0 ? b.envU[size_t(slot)].y : 0.0f;
+      ahead[k] = map && slot >= 0 ? &b.envSamples[size_t(slot)] : nullptr;
     }
     // hitPoint(): the point and the unit geometric normal, turned to face the ray.
     const vf b0 = 1.0f - b1 - b2;
@@ -57,11 +108,9 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
     vf c = splat(0.0f);
     diffuse::ShadowRayLanes ray{};
     if (anyTrue(firstMatte)) {
-      vf g0[4], g1[4];
-      sampleGroup<kAvx2>(seed, index, vu(splati(0)), 4, g0);  // dimensions 2, 3
-      sampleGroup<kAvx2>(seed, index, vu(splati(1)), 1, g1);  // dimension 4
-      const diffuse::LightSampleLanes ls =
-          diffuse::sampleLightLanes(lights, lightTable, p, firstMatte, g0[2], g0[3], g1[0]);
+      const diffuse::EnvironmentLanes drawn = diffuse::environmentLanes(ahead);
+      const diffuse::LightSampleLanes ls = diffuse::sampleLightLanes(
+          lights, lightTable, p, firstMatte, uLight, uLightX, uLightY, map ? &drawn : nullptr);
       if (uniformEnvironment) scalar = firstMatte & ls.isEnv;
       const vf cosine = dot(ng, ls.wi);
       const vf lum = 0.2126f * ls.Li.x + 0.7152f * ls.Li.y + 0.0722f * ls.Li.z;

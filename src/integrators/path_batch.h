@@ -130,6 +130,8 @@ struct PathBatch {
   std::vector<EnvironmentSample> envSamples;
   std::vector<PathSampler> envSamplers;  // the samplers that drew them
   std::vector<int32_t> envSlot;
+  std::vector<float> lightU;       // the light choice's u of each hit of a lane bucket
+  std::vector<float> drawnGroups;  // the diffuse kernel's first bounce group, 4 per hit
   // The rays of a bucket that left the scene towards an environment map, their directions and
   // what the map gives them (tracePaths).
   std::vector<uint32_t> escapeIds;
