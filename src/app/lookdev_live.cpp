@@ -326,7 +326,10 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         auto png = std::async(std::launch::async, [&] {
           return writePreviewImage(preview, displayComposite(image), request);
         });
-        std::string err = writeExr(output, image, opt.width, opt.height, meta);
+        // (A pass the next one replaces: uncompressed, written sooner. The last is compressed.)
+        ExrWriteOptions write;
+        write.uncompressed = k + 1 < ends.size();
+        std::string err = writeExr(output, image, opt.width, opt.height, meta, write);
         const std::string pngError = png.get();
         if (err.empty()) err = pngError;
         if (!err.empty()) {

@@ -54,7 +54,8 @@ std::string writeExrFile(const fs::path& file, const ImageRGBA& image,
   const Imath::Box2i data(Imath::V2i(window.x0, window.y0),
                           Imath::V2i(window.x0 + w - 1, window.y0 + h - 1));
   Imf::Header header(display, data);
-  header.compression() = Imf::ZIP_COMPRESSION;  // lossless: references for CI must be exact
+  // Lossless either way: references for CI must be exact.
+  header.compression() = options.uncompressed ? Imf::NO_COMPRESSION : Imf::ZIP_COMPRESSION;
   header.zipCompressionLevel() = kExrZipLevel;
   header.lineOrder() = Imf::INCREASING_Y;
   const Imf::PixelType type = options.half ? Imf::HALF : Imf::FLOAT;

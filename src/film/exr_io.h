@@ -24,6 +24,9 @@ struct ExrMetadata {
 
 struct ExrWriteOptions {
   bool half = false;  // --half: 16-bit float channels; default 32-bit float
+  // No compression: for a progress image that the next pass replaces (lookdev --watch), which
+  // then takes about 4 ms instead of 27 for 512x512 (4 MB instead of 1.5).
+  bool uncompressed = false;
 };
 
 // Writes RGBA (data window = display window = the image, INCREASING_Y) with lossless ZIP

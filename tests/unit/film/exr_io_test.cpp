@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -77,6 +78,24 @@ TEST_F(ExrIo, FloatRoundTripIsBitExact) {
     ASSERT_NE(f.header().channels().findChannel(c), nullptr) << c;
     EXPECT_EQ(f.header().channels().findChannel(c)->type, Imf::FLOAT) << c;
   }
+}
+
+// A progress image (lookdev --watch's passes before the last): no compression, the same values.
+TEST_F(ExrIo, UncompressedProgressImageRoundTripsBitExact) {
+  ImageRGBA im = gradient(64, 48);
+  im.at(5, 7)[1] = 1e-30f;
+  ExrWriteOptions fast;
+  fast.uncompressed = true;
+  const fs::path p = dir() / "fast.exr", q = dir() / "zip.exr";
+  ASSERT_EQ(writeExr(p, im, {}, fast), "");
+  ASSERT_EQ(writeExr(q, im, {}), "");
+  ImageRGBA back;
+  ASSERT_EQ(readExr(p, back), "");
+  ASSERT_EQ(back.pixels.size(), im.pixels.size());
+  EXPECT_EQ(0, std::memcmp(back.pixels.data(), im.pixels.data(), im.pixels.size() * sizeof(float)));
+  EXPECT_EQ(Imf::InputFile(p.c_str()).header().compression(), Imf::NO_COMPRESSION);
+  EXPECT_EQ(Imf::InputFile(q.c_str()).header().compression(), Imf::ZIP_COMPRESSION);
+  EXPECT_GT(fs::file_size(p), fs::file_size(q));
 }
 
 // A crop or tile: the full image as display window, the region as data window, and the AOV
