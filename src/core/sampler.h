@@ -110,9 +110,25 @@ constexpr uint32_t sobolReference(uint32_t index, int dim) {
   return x;
 }
 
+// reverseBits(sobol(index, 1)) without tables. Dimension 1's generator matrix is Pascal's
+// triangle mod 2 (m = {1}, s = 1, a = 0: v[k] = v[k-1] ^ v[k-1] >> 1), so by Lucas' theorem
+// bit j of the reversed point is the parity of the index bits k whose positions contain j's
+// (k & j == j): a superset-parity transform over the five bits of the position, one
+// shift-mask-xor step per bit. (Templated for the SIMD lanes, as reverseBitsOf.)
+template <typename U>
+[[gnu::always_inline]] constexpr U sobolReversedDim1(U x) {
+  x ^= (x >> 1) & 0x55555555u;
+  x ^= (x >> 2) & 0x33333333u;
+  x ^= (x >> 4) & 0x0f0f0f0fu;
+  x ^= (x >> 8) & 0x00ff00ffu;
+  x ^= (x >> 16) & 0x0000ffffu;
+  return x;
+}
+
 // reverseBits(sobol(index, dim)).
 constexpr uint32_t sobolReversed(uint32_t index, int dim) {
   if (dim == 0) return index;  // van der Corput is the bit reversal of the index
+  if (dim == 1) return sobolReversedDim1(index);
   const auto& t = kByteTables.t[dim];
   return t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^
          t[3][index >> 24];

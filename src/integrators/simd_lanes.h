@@ -82,7 +82,9 @@ ILLUM_SIMD_INLINE void sampleGroup(vu pixelSeed, vu index, vu group, uint32_t co
   for (uint32_t c = 0; c < components; ++c) {
     const vu componentSeed = mixBits(vu(seed ^ ((c + 1) * 0x9e3779b9u)));
     vu sob = shuffled;  // dimension 0, van der Corput: the bit reversal of the index
-    if (c > 0) {
+    if (c == 1) {
+      sob = sobolReversedDim1(shuffled);  // (no tables)
+    } else if (c > 1) {
       if constexpr (kAvx2) {
         alignas(32) uint32_t in[kWidth], result[kWidth];
         __builtin_memcpy(in, &shuffled, sizeof in);

@@ -26,6 +26,22 @@ TEST(Sampler, TableDrivenSobolMatchesTheBitLoop) {
           << "index " << i << " dim " << dim;
 }
 
+// Dimension 1 takes the Pascal-matrix shortcut instead of the byte tables: the same points.
+TEST(Sampler, SobolDimensionOneShortcutMatchesTheBitLoopAndTheTables) {
+  uint32_t x = 0x9e3779b9u;
+  for (int n = 0; n < 100000; ++n) {
+    x = x * 1664525u + 1013904223u;
+    const uint32_t index = n < 4096 ? uint32_t(n) : x;
+    const uint32_t reversed = sobol_detail::reverseBits(sobol_detail::sobolReference(index, 1));
+    ASSERT_EQ(sobol_detail::sobolReversedDim1(index), reversed) << index;
+    const auto& t = sobol_detail::kByteTables.t[1];
+    ASSERT_EQ(t[0][index & 0xffu] ^ t[1][(index >> 8) & 0xffu] ^ t[2][(index >> 16) & 0xffu] ^
+                  t[3][index >> 24],
+              reversed)
+        << index;
+  }
+}
+
 TEST(Sampler, PathSamplerEqualsSampleDimension) {
   const uint32_t seed = pixelSeed(5, 6, 1);
   PathSampler p(seed, 42);
