@@ -29,6 +29,20 @@ struct EnvironmentLanes {
   vi ok;
 };
 
+// Lane k from *s[k], a failed sample where s[k] is null.
+ILLUM_SIMD_INLINE EnvironmentLanes environmentLanes(const EnvironmentSample* const s[kWidth]) {
+  EnvironmentLanes e;
+  for (int k = 0; k < kWidth; ++k) {
+    const EnvironmentSample none;
+    const EnvironmentSample& x = s[k] ? *s[k] : none;
+    for (int c = 0; c < 3; ++c)
+      e.direction[c][k] = x.direction[c], e.radiance[c][k] = x.radiance[c];
+    e.pdf[k] = x.pdf;
+    e.ok[k] = x.ok ? -1 : 0;
+  }
+  return e;
+}
+
 // Eight hits to shade, one per lane. Inactive lanes hold ordinary values (the driver repeats an
 // active lane into them), never garbage or denormals; their results are ignored.
 struct HitLanes {
@@ -297,19 +311,6 @@ struct LightSampleLanes {
   V3 q, lightP, lightN;
   vf cosL;
 };
-
-ILLUM_SIMD_INLINE EnvironmentLanes environmentLanes(const EnvironmentSample* const s[kWidth]) {
-  EnvironmentLanes e;
-  for (int k = 0; k < kWidth; ++k) {
-    const EnvironmentSample none;
-    const EnvironmentSample& x = s[k] ? *s[k] : none;
-    for (int c = 0; c < 3; ++c)
-      e.direction[c][k] = x.direction[c], e.radiance[c][k] = x.radiance[c];
-    e.pdf[k] = x.pdf;
-    e.ok[k] = x.ok ? -1 : 0;
-  }
-  return e;
-}
 
 // `ahead`: the map's samples for (uLightX, uLightY), drawn ahead, or null to draw them here.
 ILLUM_SIMD_INLINE LightSampleLanes sampleLightLanes(const LightSet& lights, const LightLanes& lt,
