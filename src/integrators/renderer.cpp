@@ -20,22 +20,24 @@ namespace {
 // batches of 256-512 paths, which pay the per-batch sorting and lane setup for fewer paths: a
 // 512x512 16 spp lookdev render took 8% more CPU. The pixels do not depend on it.
 constexpr int kTileSize = 32;
-}
+}  // namespace
 
-std::vector<int> passEnds(int spp, int passSpp) {
+std::vector<int> passEnds(int spp, int passSpp, int growth, int maxPass) {
   std::vector<int> ends;
+  maxPass = std::max(1, maxPass);
   for (int done = 0, next = 1; done < spp;) {
-    const int size = passSpp > 0 ? passSpp : std::min(next, kMaxPassSpp);
+    const int size = passSpp > 0 ? passSpp : std::min(next, maxPass);
     done = std::min(spp, done + size);
     ends.push_back(done);
-    next = std::min(2 * next, kMaxPassSpp);  // (doubling forever would overflow)
+    // (Growing forever would overflow.)
+    next = int(std::min<int64_t>(int64_t(std::max(2, growth)) * next, maxPass));
   }
   return ends;
 }
 
 std::vector<int> passEnds(const RenderSettings& s) {
   const int total = s.spp - int(s.sampleBegin);
-  std::vector<int> ends = passEnds(total, s.passSpp);
+  std::vector<int> ends = passEnds(total, s.passSpp, s.passGrowth, s.maxPassSpp);
   if (s.adaptive()) {
     // Pixels may stop only at multiples of adaptiveMinSpp, whatever the pass schedule, so the
     // decisions (and the image) do not depend on it.

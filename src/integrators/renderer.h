@@ -14,6 +14,8 @@
 
 namespace illum {
 
+inline constexpr int kMaxPassSpp = 32;
+
 struct RenderSettings {
   int width = 512, height = 512;  // the full image
   int spp = 64;                   // samples per pixel of the whole render
@@ -23,8 +25,11 @@ struct RenderSettings {
   // Paths each thread traces together (wavefront batch); never changes the image.
   int batchSize = 1024;
   // Samples per pixel of each pass: 0 = progressive (1, 2, 4, ... up to kMaxPassSpp, then
-  // kMaxPassSpp at a time), N = N at a time. Never changes the image.
+  // kMaxPassSpp at a time: each pass passGrowth times the last, up to maxPassSpp), N = N at
+  // a time. Never changes the image.
   int passSpp = 0;
+  int passGrowth = 2;
+  int maxPassSpp = kMaxPassSpp;
   // The pixels rendered (--crop, --tile); empty = the full image.
   PixelRegion region;
   // Sample indices rendered: [sampleBegin, spp) (--samples A:B gives sampleBegin A, spp B).
@@ -45,14 +50,13 @@ struct RenderSettings {
   bool adaptive() const { return noiseThreshold > 0; }
 };
 
-inline constexpr int kMaxPassSpp = 32;
 // Relative errors of means below this absolute level count as relative to it (dark pixels).
 inline constexpr double kAdaptiveFloor = 1e-3;
 
 // The sample counts (from sampleBegin) at which the passes of a render end: e.g. spp 20
 // progressive gives 1, 3, 7, 15, 20 (passes of 1, 2, 4, 8, 5 samples). Adaptive renders also
 // end a pass at every multiple of adaptiveMinSpp, where pixels may stop.
-std::vector<int> passEnds(int spp, int passSpp);
+std::vector<int> passEnds(int spp, int passSpp, int growth = 2, int maxPass = kMaxPassSpp);
 std::vector<int> passEnds(const RenderSettings& settings);
 
 struct RenderProgress {

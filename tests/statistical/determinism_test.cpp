@@ -148,6 +148,15 @@ TEST(Determinism, PassScheduleNeverChangesTheImage) {
                                reference.image.pixels.size() * sizeof(float)))
           << name << ": passes of " << passSpp;
     }
+    // Lookdev's fourfold passes (1, 4, 4, 2 spp here).
+    const auto fourfold = testing::renderScene(
+        scene, {"render.width=36", "render.height=30", "render.spp=11"}, [](RenderSettings& s) {
+          s.passGrowth = 4;
+          s.maxPassSpp = 4;
+        });
+    EXPECT_EQ(0, std::memcmp(reference.image.pixels.data(), fourfold.image.pixels.data(),
+                             reference.image.pixels.size() * sizeof(float)))
+        << name << ": fourfold passes";
   }
 }
 
@@ -155,6 +164,10 @@ TEST(Determinism, PassEndsCoverTheSamplesInOrder) {
   EXPECT_EQ(passEnds(20, 0), (std::vector<int>{1, 3, 7, 15, 20}));
   EXPECT_EQ(passEnds(1, 0), (std::vector<int>{1}));
   EXPECT_EQ(passEnds(7, 3), (std::vector<int>{3, 6, 7}));
+  // Growing fourfold up to 64 (lookdev's): 1, 4, 16, then 64 at a time.
+  EXPECT_EQ(passEnds(64, 0, 4, 64), (std::vector<int>{1, 5, 21, 64}));
+  EXPECT_EQ(passEnds(300, 0, 4, 64), (std::vector<int>{1, 5, 21, 85, 149, 213, 277, 300}));
+  EXPECT_EQ(passEnds(1 << 20, 0, 4, 64).back(), 1 << 20);
   // Progressive passes stop growing at kMaxPassSpp samples.
   const std::vector<int> ends = passEnds(200, 0);
   for (size_t i = 1; i < ends.size(); ++i) EXPECT_LE(ends[i] - ends[i - 1], kMaxPassSpp);
