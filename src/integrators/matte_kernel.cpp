@@ -11,9 +11,9 @@ namespace {
 using namespace simd;
 using namespace lanes;
 
-// The driver, compiled for AVX2 and for the baseline ISA below (as the diffuse kernel's).
-// A first matte's light sample values (camera dimensions 2-4) of paths lanes[0, 8): the
-// choice's u in `lightU`, the point's in `pointU`. Returns which lanes are first mattes.
+// The light sample values (camera dimensions 2-4) of paths lanes[0, count) where the path's
+// camera ray meets its first matte here: the light choice's u in `lightU`, the point's in
+// `pointU0` and `pointU1`. Returns those lanes (the others' values are not set).
 template <bool kAvx2>
 ILLUM_SIMD_INLINE vi firstMatteSamples(const PathBatch& b, const uint32_t* lanes, int count,
                                        vf* lightU, vf* pointU0, vf* pointU1) {
