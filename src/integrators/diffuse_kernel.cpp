@@ -51,6 +51,7 @@ void chooseKernelMaterials(RenderScene& scene) {
   scene.diffuseKernel.clear();
   scene.kernelMaterials.clear();
   scene.laneLights = false;
+  scene.kernelGloss = false;
   if (scene.shadowsNeedTransmittance || !scene.mesh) return;
   const LightSet& lights = scene.lights;
   for (size_t i = 0; i < lights.size(); ++i) {
@@ -66,6 +67,7 @@ void chooseKernelMaterials(RenderScene& scene) {
   for (size_t m = 0; m < scene.materials.size(); ++m) {
     const bool maps = scene.textures && scene.textures->maps(uint32_t(m)).any;
     scene.diffuseKernel[m] = !maps && kernelLobes(scene.materials[m], scene.kernelMaterials[m]);
+    scene.kernelGloss |= scene.diffuseKernel[m] && scene.kernelMaterials[m].gloss;
   }
 }
 
@@ -202,8 +204,9 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
         const uint32_t i = ids[start + std::min(k, count - 1)];
         seed[k] = b.seed[i], index[k] = b.sample[i], seg[k] = segment[i];
       }
-      vf g0[4];
-      sampleGroup<kAvx2>(seed, index, vu(2u + 3u * (vu)(seg - 1)), 4, g0);
+      // (The fourth value, the lobe choice, only where a kernel material has two lobes.)
+      vf g0[4] = {};
+      sampleGroup<kAvx2>(seed, index, vu(2u + 3u * (vu)(seg - 1)), scene.kernelGloss ? 4 : 3, g0);
       for (int k = 0; k < count; ++k) {
         const size_t j = size_t(start + k);
         for (int c = 0; c < 4; ++c) b.drawnGroups[4 * j + size_t(c)] = g0[c][k];
@@ -229,13 +232,11 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
     vf drawnGroup[4];
     EnvironmentLanes drawnEnvironment;
     if (mapAhead) {
-      const EnvironmentSample* drawn[kWidth];
       for (int k = 0; k < kWidth; ++k) {
         const size_t j = size_t(start + std::min(k, count - 1));
         for (int c = 0; c < 4; ++c) drawnGroup[c][k] = b.drawnGroups[4 * j + size_t(c)];
-        drawn[k] = b.envSlot[j] >= 0 ? &b.envSamples[size_t(b.envSlot[j])] : nullptr;
       }
-      drawnEnvironment = environmentLanes(drawn);
+      drawnEnvironment = environmentLanes(b.envSamples.data(), &b.envSlot[size_t(start)], count);
       h.drawnGroup = drawnGroup;
       h.drawnEnvironment = &drawnEnvironment;
     }

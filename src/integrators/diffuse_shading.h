@@ -29,12 +29,15 @@ struct EnvironmentLanes {
   vi ok;
 };
 
-// Lane k from *s[k], a failed sample where s[k] is null.
-ILLUM_SIMD_INLINE EnvironmentLanes environmentLanes(const EnvironmentSample* const s[kWidth]) {
+// Lanes [0, count) from samples[slot[k]] (a failed sample where slot[k] < 0); the lanes past
+// count repeat the last.
+ILLUM_SIMD_INLINE EnvironmentLanes environmentLanes(const EnvironmentSample* samples,
+                                                    const int32_t* slot, int count) {
   EnvironmentLanes e;
+  const EnvironmentSample none;
   for (int k = 0; k < kWidth; ++k) {
-    const EnvironmentSample none;
-    const EnvironmentSample& x = s[k] ? *s[k] : none;
+    const int32_t s = slot[std::min(k, count - 1)];
+    const EnvironmentSample& x = s >= 0 ? samples[s] : none;
     for (int c = 0; c < 3; ++c)
       e.direction[c][k] = x.direction[c], e.radiance[c][k] = x.radiance[c];
     e.pdf[k] = x.pdf;

@@ -74,7 +74,6 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
     V3 p0, p1, p2, dir;
     vf b1, b2, footprint, uLight, uLightX, uLightY;
     vi firstMatte;
-    const EnvironmentSample* ahead[kWidth];
     for (int k = 0; k < kWidth; ++k) {
       const int j = start + std::min(k, count - 1);
       const uint32_t i = ids[j];
@@ -92,7 +91,6 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
       uLight[k] = slot >= 0 ? b.lightU[size_t(j)] : 0.0f;
       uLightX[k] = slot >= 0 ? b.envU[size_t(slot)].x : 0.0f;
       uLightY[k] = slot >= 0 ? b.envU[size_t(slot)].y : 0.0f;
-      ahead[k] = map && slot >= 0 ? &b.envSamples[size_t(slot)] : nullptr;
     }
     // hitPoint(): the point and the unit geometric normal, turned to face the ray.
     const vf b0 = 1.0f - b1 - b2;
@@ -108,7 +106,9 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
     vf c = splat(0.0f);
     diffuse::ShadowRayLanes ray{};
     if (anyTrue(firstMatte)) {
-      const diffuse::EnvironmentLanes drawn = diffuse::environmentLanes(ahead);
+      diffuse::EnvironmentLanes drawn;
+      if (map)
+        drawn = diffuse::environmentLanes(b.envSamples.data(), &b.envSlot[size_t(start)], count);
       const diffuse::LightSampleLanes ls = diffuse::sampleLightLanes(
           lights, lightTable, p, firstMatte, uLight, uLightX, uLightY, map ? &drawn : nullptr);
       if (uniformEnvironment) scalar = firstMatte & ls.isEnv;

@@ -185,9 +185,6 @@ bool sampleLd(const LightSet& lights, const SurfaceInteraction& si, const Bsdf& 
   return true;
 }
 
-// Radiance seen by a ray leaving the scene: the `refl` map of the specular lobe that sent it
-// (no MIS: light sampling never covers it), else the environment, MIS-weighted against
-// environment light sampling with the pdf of the lobes that see the environment.
 // The environment's radiance Le (of density pdf for light sampling) as an escaping ray sees it:
 // MIS-weighted unless the vertex it left was a delta lobe's.
 Vec3f environmentSeen(const RenderScene& scene, const Vec3f& Le, float pdf, bool prevDelta,
@@ -196,6 +193,9 @@ Vec3f environmentSeen(const RenderScene& scene, const Vec3f& Le, float pdf, bool
                    : Le * powerHeuristic(prevPdfEnv, scene.lights.environmentSelection() * pdf);
 }
 
+// Radiance seen by a ray leaving the scene: the `refl` map of the specular lobe that sent it
+// (no MIS: light sampling never covers it), else the environment, MIS-weighted against
+// environment light sampling with the pdf of the lobes that see the environment.
 Vec3f escaped(const RenderScene& scene, TextureThread* thread, const Vec3f& dir, int reflectionMap,
               bool prevDelta, float prevPdfEnv) {
   if (reflectionMap >= 0) return scene.textures->reflectionRadiance(thread, reflectionMap, dir);

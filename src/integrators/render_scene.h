@@ -49,6 +49,7 @@ struct RenderScene {
   // the lobes the kernel shades them with.
   std::vector<uint8_t> diffuseKernel;
   std::vector<KernelMaterial> kernelMaterials;
+  bool kernelGloss = false;  // some kernel material has the GGX lobe
   // The scene's shadows are plain occlusion and its lights all of the kinds the lanes sample
   // (diffuse_shading.h's sampleLightLanes): the matte lanes (matte_kernel.h) may take its
   // illum 10 hits.

@@ -24,8 +24,8 @@ struct RenderSettings {
   int threads = 0;  // 0 = all cores
   // Paths each thread traces together (wavefront batch); never changes the image.
   int batchSize = 1024;
-  // Samples per pixel of each pass: 0 = progressive (1, 2, 4, ... up to kMaxPassSpp, then
-  // kMaxPassSpp at a time: each pass passGrowth times the last, up to maxPassSpp), N = N at
+  // Samples per pixel of each pass: 0 = progressive (one, then each pass passGrowth times the
+  // last, up to maxPassSpp at a time: by default 1, 2, 4, ... 32, then 32 at a time), N = N at
   // a time. Never changes the image.
   int passSpp = 0;
   int passGrowth = 2;
