@@ -54,7 +54,7 @@ illum_tests(illum_app_tests unit/app
   LIBS illum_app_lib)
 illum_tests(illum_lookdev_tests unit/lookdev SOURCES shader_ball_test.cpp sweep_sheet_test.cpp
   LIBS illum_app_lib)
-illum_tests(illum_accel_tests unit/accel SOURCES hit_refinement_test.cpp ray_packets_test.cpp ray_recorder_test.cpp ray_scene_test.cpp
+illum_tests(illum_accel_tests unit/accel SOURCES hit_refinement_test.cpp triangle_corners_test.cpp ray_packets_test.cpp ray_recorder_test.cpp ray_scene_test.cpp
   LIBS illum_app_lib)
 illum_tests(illum_statistical_tests statistical
   SOURCES analytic_scenes_test.cpp aov_test.cpp determinism_test.cpp first_contact_test.cpp

@@ -17,6 +17,7 @@
 #include "accel/hit_refinement.h"
 #include "accel/ray_recorder.h"
 #include "core/simd.h"
+#include "core/triangle_corners.h"
 
 namespace illum {
 
@@ -26,8 +27,6 @@ struct GeometryData {
   const Vec3f* positions = nullptr;
   const uint32_t* indices = nullptr;
   const float* spheres = nullptr;
-  // Whether 32-bit gather offsets reach every index and coordinate (3 per triangle and vertex).
-  bool gatherable = false;
 };
 
 struct RayScene::Impl {
@@ -131,7 +130,6 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
     data.positions = static_cast<const Vec3f*>(vb);
     data.indices = static_cast<const uint32_t*>(ib);
   }
-  data.gatherable = std::max(size_t(triangles), positions.size()) < size_t(INT32_MAX) / 3;
   rtcCommitGeometry(geom);
   uint32_t id = rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
@@ -318,29 +316,17 @@ bool takeHit(RayHit& hit, const RayHitK& rh, const int* valid, int k) {
   return true;
 }
 
-// The corners of triangles primitive[0, 8) of `g` into lanes 0-7 of `h`, each coordinate of
-// eight corners gathered in one AVX2 instruction (gatherTriangle's values).
-__attribute__((target("avx2"))) void gatherCorners8Avx2(TriangleHits& h, const GeometryData& g,
-                                                        const uint32_t* primitive) {
-  static_assert(sizeof(Vec3f) == 12);
-  const __m256i three = _mm256_set1_epi32(3), one = _mm256_set1_epi32(1);
-  const __m256i t3 =
-      _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(primitive)), three);
-  const int* indices = reinterpret_cast<const int*>(g.indices);
-  const float* positions = reinterpret_cast<const float*>(g.positions);
-  float* corners[3][3] = {{h.p0x, h.p0y, h.p0z}, {h.p1x, h.p1y, h.p1z}, {h.p2x, h.p2y, h.p2z}};
-  for (int c = 0; c < 3; ++c) {
-    const __m256i x = _mm256_mullo_epi32(
-        _mm256_i32gather_epi32(indices, _mm256_add_epi32(t3, _mm256_set1_epi32(c)), 4), three);
-    const __m256i y = _mm256_add_epi32(x, one);
-    _mm256_store_ps(corners[c][0], _mm256_i32gather_ps(positions, x, 4));
-    _mm256_store_ps(corners[c][1], _mm256_i32gather_ps(positions, y, 4));
-    _mm256_store_ps(corners[c][2], _mm256_i32gather_ps(positions, _mm256_add_epi32(y, one), 4));
-  }
+// The corners of triangles primitive[0, 8) of `g` into lanes 0-7 of `h`.
+__attribute__((target("avx2"))) void loadCorners8Avx2(TriangleHits& h, const GeometryData& g,
+                                                      const uint32_t* primitive) {
+  float* const corners[3][3] = {
+      {h.p0x, h.p0y, h.p0z}, {h.p1x, h.p1y, h.p1z}, {h.p2x, h.p2y, h.p2z}};
+  loadTriangleCorners8(g.indices, g.positions, primitive, corners);
 }
 
 // The refinement of an eight-ray packet's triangle hits all on geometry `g` (the common case),
-// lane for lane: the rays are the packet's own lanes, the corners gathered with AVX2, lanes
+// lane for lane: the rays are the packet's own lanes, the corners loaded together
+// (core/triangle_corners.h; Embree's and the shared vertex buffers have a spare element), lanes
 // without a hit repeat one with a hit. Writes each hit as intersectPackets' general loop
 // would; returns false, doing nothing, for packets with hits on several geometries or on
 // spheres (the general loop takes those).
@@ -355,7 +341,7 @@ bool refinePacket8(const RTCRayHit8& rh, const int* valid,
   alignas(64) TriangleHits tri;
   if (first >= 0) {
     const GeometryData& g = geometries[rh.hit.geomID[first]];
-    if (!g.indices || !g.gatherable) return false;
+    if (!g.indices) return false;
     alignas(32) uint32_t primitive[8];
     for (int k = 0; k < 8; ++k) {
       const bool hit = k < n && valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
@@ -367,7 +353,7 @@ bool refinePacket8(const RTCRayHit8& rh, const int* valid,
     std::memcpy(tri.dx, rh.ray.dir_x, sizeof rh.ray.dir_x);
     std::memcpy(tri.dy, rh.ray.dir_y, sizeof rh.ray.dir_y);
     std::memcpy(tri.dz, rh.ray.dir_z, sizeof rh.ray.dir_z);
-    gatherCorners8Avx2(tri, g, primitive);
+    loadCorners8Avx2(tri, g, primitive);
     refineTriangleHits(tri, 8);
   }
   for (int k = 0; k < n; ++k) {

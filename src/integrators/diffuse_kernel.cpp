@@ -4,6 +4,7 @@
 
 #include <cstddef>
 
+#include "core/triangle_corners.h"
 #include "integrators/diffuse_shading.h"
 #include "mtl/illum_table.h"
 
@@ -84,7 +85,9 @@ __attribute__((target("avx2"), always_inline)) inline simd::vi gatherAvx2(const 
   return simd::vi(_mm256_i32gather_epi32(reinterpret_cast<const int*>(v.data()), i, 4));
 }
 
-// The hits of paths lanes[0, 8) and their triangles, gathered; then each lane's surface.
+// The hits of paths lanes[0, 8) and their triangles, gathered; then each lane's surface. The
+// corners are loaded lane by lane and transposed (core/triangle_corners.h) when the positions
+// have their spare element, as the mesh builder leaves them; else gathered.
 __attribute__((target("avx2"))) void gatherHitsAvx2(const RenderScene& scene, const PathBatch& b,
                                                     const uint32_t* lanes, diffuse::HitLanes& h) {
   static_assert(sizeof(RayHit) % 4 == 0 && sizeof(Vec3f) == 12);
@@ -99,22 +102,34 @@ __attribute__((target("avx2"))) void gatherHitsAvx2(const RenderScene& scene, co
   h.b1 = simd::vf(_mm256_i32gather_ps(hitWords, u, 4));
   h.b2 = simd::vf(_mm256_i32gather_ps(hitWords, v, 4));
   const __m256i t = _mm256_i32gather_epi32(reinterpret_cast<const int*>(hitWords), primitive, 4);
-  const TriangleMesh& mesh = *scene.mesh;
-  const int* indices = reinterpret_cast<const int*>(mesh.indices.data());
-  const float* positions = reinterpret_cast<const float*>(mesh.positions.data());
-  const __m256i three = _mm256_set1_epi32(3), one = _mm256_set1_epi32(1);
-  const __m256i t3 = _mm256_mullo_epi32(t, three);
-  lanes::V3* corners[3] = {&h.p0, &h.p1, &h.p2};
-  for (int c = 0; c < 3; ++c) {
-    const __m256i vx = _mm256_mullo_epi32(
-        _mm256_i32gather_epi32(indices, _mm256_add_epi32(t3, _mm256_set1_epi32(c)), 4), three);
-    const __m256i vy = _mm256_add_epi32(vx, one);
-    corners[c]->x = simd::vf(_mm256_i32gather_ps(positions, vx, 4));
-    corners[c]->y = simd::vf(_mm256_i32gather_ps(positions, vy, 4));
-    corners[c]->z = simd::vf(_mm256_i32gather_ps(positions, _mm256_add_epi32(vy, one), 4));
-  }
   alignas(32) uint32_t triangles[simd::kWidth];
   _mm256_store_si256(reinterpret_cast<__m256i*>(triangles), t);
+  const TriangleMesh& mesh = *scene.mesh;
+  lanes::V3* corners[3] = {&h.p0, &h.p1, &h.p2};
+  if (mesh.positions.capacity() > mesh.positions.size()) {
+    alignas(32) float c[3][3][simd::kWidth];
+    float* const out[3][3] = {
+        {c[0][0], c[0][1], c[0][2]}, {c[1][0], c[1][1], c[1][2]}, {c[2][0], c[2][1], c[2][2]}};
+    loadTriangleCorners8(mesh.indices.data(), mesh.positions.data(), triangles, out);
+    for (int k = 0; k < 3; ++k) {
+      corners[k]->x = simd::vf(_mm256_load_ps(c[k][0]));
+      corners[k]->y = simd::vf(_mm256_load_ps(c[k][1]));
+      corners[k]->z = simd::vf(_mm256_load_ps(c[k][2]));
+    }
+  } else {
+    const int* indices = reinterpret_cast<const int*>(mesh.indices.data());
+    const float* positions = reinterpret_cast<const float*>(mesh.positions.data());
+    const __m256i three = _mm256_set1_epi32(3), one = _mm256_set1_epi32(1);
+    const __m256i t3 = _mm256_mullo_epi32(t, three);
+    for (int c = 0; c < 3; ++c) {
+      const __m256i vx = _mm256_mullo_epi32(
+          _mm256_i32gather_epi32(indices, _mm256_add_epi32(t3, _mm256_set1_epi32(c)), 4), three);
+      const __m256i vy = _mm256_add_epi32(vx, one);
+      corners[c]->x = simd::vf(_mm256_i32gather_ps(positions, vx, 4));
+      corners[c]->y = simd::vf(_mm256_i32gather_ps(positions, vy, 4));
+      corners[c]->z = simd::vf(_mm256_i32gather_ps(positions, _mm256_add_epi32(vy, one), 4));
+    }
+  }
   for (int k = 0; k < simd::kWidth; ++k) diffuse::gatherSurface(scene, h, k, triangles[k]);
 }
 
