@@ -123,6 +123,7 @@ struct PathBatch {
   std::vector<uint32_t> live, next, shadowIds, order;
   std::vector<uint32_t> materialCounts;   // counting-sort buckets for `order`
   std::vector<uint32_t> materialBuckets;  // each material's bucket (tracePaths)
+  std::vector<uint32_t> bucketKeys;       // each live path's bucket (tracePaths)
   MappedSurfaces mapped;                  // one textured bucket's hits (tracePaths)
   // One bucket's environment light samples drawn ahead, their u, and each hit's sample in
   // them (-1: none) (tracePaths).

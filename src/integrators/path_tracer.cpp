@@ -713,10 +713,16 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       for (uint32_t i : b.live)
         if (b.hits[i].status == RayHit::Status::Hit && b.hits[i].geometry == scene.meshGeometry)
           __builtin_prefetch(&scene.mesh->indices[3 * b.hits[i].primitive]);
-    for (uint32_t i : b.live) ++counts[key(i) + 1];
+    // Each path's bucket, worked out once for both passes of the sort.
+    b.bucketKeys.resize(size_t(n));
+    for (int j = 0; j < n; ++j) {
+      const uint32_t k = uint32_t(key(b.live[size_t(j)]));
+      b.bucketKeys[size_t(j)] = k;
+      ++counts[k + 1];
+    }
     for (size_t k = 1; k < counts.size(); ++k) counts[k] += counts[k - 1];
     b.order.resize(size_t(n));
-    for (uint32_t i : b.live) b.order[counts[key(i)]++] = i;
+    for (int j = 0; j < n; ++j) b.order[counts[b.bucketKeys[size_t(j)]]++] = b.live[size_t(j)];
     if (prefetch)
       for (uint32_t i : b.live)
         if (b.hits[i].status == RayHit::Status::Hit && b.hits[i].geometry == scene.meshGeometry)
