@@ -195,6 +195,16 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   const RayHit* const hits = b.hits.data();
 
   const LightLanes lightTable = lightLanes(scene.lights);
+  // What later segments read of the new vertex, kept only where something reads it: the ray
+  // cone and the refl map (reset: a kernel lobe has none) only for maps, which are all there
+  // is to read them; the vertex only for MIS at an area light (LightSet::pdfArea), the pdf of
+  // the lobes seeing the environment only under one (escaped()).
+  const bool keepCone = scene.textures != nullptr;
+  const bool keepEnvironmentPdf = scene.lights.environment().active();
+  bool keepPrevP = false;
+  for (size_t l = 0; l < scene.lights.size(); ++l)
+    keepPrevP |= scene.lights.light(l).kind == LightKind::Triangle ||
+                 scene.lights.light(l).kind == LightKind::Sphere;
   // 32-bit gather offsets reach every index and coordinate (3 per triangle and vertex), and
   // every path's hit.
   const TriangleMesh& mesh = *scene.mesh;
@@ -284,12 +294,15 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
         b.shadowIds.push_back(i);
       }
       if (!s.goOn[k]) continue;
-      coneWidth[i] = coneWidth[i] + coneSpread[i] * hits[i].t;
-      coneSpread[i] += 0.1f;
+      if (keepCone) {
+        coneWidth[i] = coneWidth[i] + coneSpread[i] * hits[i].t;
+        coneSpread[i] += 0.1f;
+        reflectionMap[i] = -1;
+      }
       prevDelta[i] = 0;
-      prevPdfEnv[i] = prevPdfTraced[i] = s.pdf[k];
-      prevPx[i] = s.p.x[k], prevPy[i] = s.p.y[k], prevPz[i] = s.p.z[k];
-      reflectionMap[i] = -1;
+      prevPdfTraced[i] = s.pdf[k];
+      if (keepEnvironmentPdf) prevPdfEnv[i] = s.pdf[k];
+      if (keepPrevP) prevPx[i] = s.p.x[k], prevPy[i] = s.p.y[k], prevPz[i] = s.p.z[k];
       ox[i] = s.nextO.x[k], oy[i] = s.nextO.y[k], oz[i] = s.nextO.z[k];
       dx[i] = s.nextD.x[k], dy[i] = s.nextD.y[k], dz[i] = s.nextD.z[k];
       tMax[i] = INFINITY;
