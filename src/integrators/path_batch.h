@@ -124,6 +124,7 @@ struct PathBatch {
   std::vector<uint32_t> materialCounts;   // counting-sort buckets for `order`
   std::vector<uint32_t> materialBuckets;  // each material's bucket (tracePaths)
   std::vector<uint32_t> bucketKeys;       // each live path's bucket (tracePaths)
+  std::vector<uint32_t> bucketCounts;     // four interleaved histograms of them (tracePaths)
   MappedSurfaces mapped;                  // one textured bucket's hits (tracePaths)
   // One bucket's environment light samples drawn ahead, their u, and each hit's sample in
   // them (-1: none) (tracePaths).

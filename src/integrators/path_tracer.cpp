@@ -713,13 +713,20 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       for (uint32_t i : b.live)
         if (b.hits[i].status == RayHit::Status::Hit && b.hits[i].geometry == scene.meshGeometry)
           __builtin_prefetch(&scene.mesh->indices[3 * b.hits[i].primitive]);
-    // Each path's bucket, worked out once for both passes of the sort.
+    // Each path's bucket, worked out once for both passes of the sort, and counted in four
+    // interleaved histograms: runs of one bucket would otherwise make each increment wait for
+    // the last one's store.
+    const size_t buckets = counts.size();
     b.bucketKeys.resize(size_t(n));
+    b.bucketCounts.assign(4 * buckets, 0);
     for (int j = 0; j < n; ++j) {
       const uint32_t k = uint32_t(key(b.live[size_t(j)]));
       b.bucketKeys[size_t(j)] = k;
-      ++counts[k + 1];
+      ++b.bucketCounts[size_t(j & 3) * buckets + k + 1];
     }
+    for (size_t k = 0; k < buckets; ++k)
+      counts[k] = b.bucketCounts[k] + b.bucketCounts[buckets + k] +
+                  b.bucketCounts[2 * buckets + k] + b.bucketCounts[3 * buckets + k];
     for (size_t k = 1; k < counts.size(); ++k) counts[k] += counts[k - 1];
     b.order.resize(size_t(n));
     for (int j = 0; j < n; ++j) b.order[counts[b.bucketKeys[size_t(j)]]++] = b.live[size_t(j)];
