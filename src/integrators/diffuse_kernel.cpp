@@ -53,6 +53,7 @@ void chooseKernelMaterials(RenderScene& scene) {
   scene.kernelMaterials.clear();
   scene.laneLights = false;
   scene.kernelGloss = false;
+  scene.kernelAreaLights = false;
   if (scene.shadowsNeedTransmittance || !scene.mesh) return;
   const LightSet& lights = scene.lights;
   for (size_t i = 0; i < lights.size(); ++i) {
@@ -60,6 +61,7 @@ void chooseKernelMaterials(RenderScene& scene) {
     const bool supported = l.kind == LightKind::Triangle || l.kind == LightKind::Point ||
                            l.kind == LightKind::Directional || l.kind == LightKind::Environment;
     if (!supported) return;
+    scene.kernelAreaLights |= l.kind == LightKind::Triangle;
   }
   scene.laneLights = true;
   if (!scene.mesh->vertexColors.empty()) return;
@@ -201,10 +203,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   // the lobes seeing the environment only under one (escaped()).
   const bool keepCone = scene.textures != nullptr;
   const bool keepEnvironmentPdf = scene.lights.environment().active();
-  bool keepPrevP = false;
-  for (size_t l = 0; l < scene.lights.size(); ++l)
-    keepPrevP |= scene.lights.light(l).kind == LightKind::Triangle ||
-                 scene.lights.light(l).kind == LightKind::Sphere;
+  const bool keepPrevP = scene.kernelAreaLights;
   // 32-bit gather offsets reach every index and coordinate (3 per triangle and vertex), and
   // every path's hit.
   const TriangleMesh& mesh = *scene.mesh;

@@ -50,6 +50,9 @@ struct RenderScene {
   std::vector<uint8_t> diffuseKernel;
   std::vector<KernelMaterial> kernelMaterials;
   bool kernelGloss = false;  // some kernel material has the GGX lobe
+  // Some light of a kernel scene is an area light (emissive triangles): MIS at a hit on it
+  // reads the previous vertex, which the kernel then keeps.
+  bool kernelAreaLights = false;
   // The scene's shadows are plain occlusion and its lights all of the kinds the lanes sample
   // (diffuse_shading.h's sampleLightLanes): the matte lanes (matte_kernel.h) may take its
   // illum 10 hits.
