@@ -241,6 +241,19 @@ TEST(Determinism, BatchedCameraPathsEqualOneByOne) {
 namespace illum {
 namespace {
 
+// A 64x32 lat-long environment map at `path`, texel (x, y) of radiance texel(x, y).
+template <typename Texel>
+void writeSky(const std::string& path, Texel texel) {
+  ImageRGBA sky(64, 32);
+  for (int y = 0; y < sky.height; ++y)
+    for (int x = 0; x < sky.width; ++x) {
+      const Vec3f c = texel(x, y);
+      float* p = sky.at(x, y);
+      p[0] = c.x, p[1] = c.y, p[2] = c.z, p[3] = 1;
+    }
+  ASSERT_EQ(writeExr(path, sky, ExrMetadata{}), "");
+}
+
 // The SIMD diffuse kernel (integrators/diffuse_kernel.h) computes the general path's estimator
 // for the hits it takes, with the same sample dimensions, but not its bits: its sincos is our
 // polynomial where the general path calls libm, and it takes the Lambert weight as Kd where the
@@ -273,15 +286,11 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
             "newmtl bright\nKd 0.9 0.8 0.3\nKs 0.5 0.5 0.5\nNs 400\nillum 3\n");
   // A box on a floor under an environment map (importance sampled): a bright patch, a dim sky
   // and black texels, with the twelve lights of the strip.
-  ImageRGBA sky(64, 32);
-  for (int y = 0; y < sky.height; ++y)
-    for (int x = 0; x < sky.width; ++x) {
-      const bool patch = x > 10 && x < 18 && y > 5 && y < 11;
-      const float v = (x * 7 + y * 3) % 11 == 0 ? 0.0f : patch ? 30.0f : 0.2f + 0.01f * float(x);
-      float* p = sky.at(x, y);
-      p[0] = v, p[1] = 0.9f * v, p[2] = 0.7f * v + 0.05f, p[3] = 1;
-    }
-  ASSERT_EQ(writeExr(dir.file("sky.exr"), sky, ExrMetadata{}), "");
+  writeSky(dir.file("sky.exr"), [](int x, int y) {
+    const bool patch = x > 10 && x < 18 && y > 5 && y < 11;
+    const float v = (x * 7 + y * 3) % 11 == 0 ? 0.0f : patch ? 30.0f : 0.2f + 0.01f * float(x);
+    return Vec3f(v, 0.9f * v, 0.7f * v + 0.05f);
+  });
   // ... and a floor of the two-lobe materials lit by the map alone (the lights as lanes),
   // seen from above. (Nothing stands on it: the kernel's and the general path's directions
   // differ by rounding, which near grazing is a few parts in a thousand of the normal
@@ -373,14 +382,10 @@ TEST(Determinism, MatteLanesGivePassMattesBits) {
             "mtllib m.mtl\nv -5 0 -5\nv 5 0 -5\nv 5 0 5\nv -5 0 5\n"
             "v -0.5 0 -0.5\nv 0.5 0 -0.5\nv 0.5 1 -0.5\nv -0.5 1 -0.5\n"
             "usemtl ground\nf 1 4 3 2\nusemtl box\nf 5 6 7 8\n");
-  ImageRGBA sky(64, 32);
-  for (int y = 0; y < sky.height; ++y)
-    for (int x = 0; x < sky.width; ++x) {
-      const float v = x > 20 && x < 30 && y > 4 && y < 10 ? 25.0f : 0.3f + 0.01f * float(y);
-      float* p = sky.at(x, y);
-      p[0] = v, p[1] = 0.8f * v, p[2] = 0.6f * v + 0.1f, p[3] = 1;
-    }
-  ASSERT_EQ(writeExr(dir.file("sky.exr"), sky, ExrMetadata{}), "");
+  writeSky(dir.file("sky.exr"), [](int x, int y) {
+    const float v = x > 20 && x < 30 && y > 4 && y < 10 ? 25.0f : 0.3f + 0.01f * float(y);
+    return Vec3f(v, 0.8f * v, 0.6f * v + 0.1f);
+  });
   const std::string camera = "[camera]\nfrom = [0.5, 2.0, 5.0]\nto = [0.0, 0.5, 0.0]\nfov = 45\n";
   dir.write("quad.toml", "obj = \"m.obj\"\n" + camera);
   dir.write("uniform.toml",
