@@ -89,7 +89,7 @@ __attribute__((target("avx2"), always_inline)) inline simd::vi gatherAvx2(const 
 
 // The hits of paths lanes[0, 8) and their triangles, gathered; then each lane's surface. The
 // corners are loaded lane by lane and transposed (core/triangle_corners.h) when the positions
-// have their spare element, as the mesh builder leaves them; else gathered.
+// have their spare element, as the mesh builders leave them; else copied lane by lane.
 __attribute__((target("avx2"))) void gatherHitsAvx2(const RenderScene& scene, const PathBatch& b,
                                                     const uint32_t* lanes, diffuse::HitLanes& h) {
   static_assert(sizeof(RayHit) % 4 == 0 && sizeof(Vec3f) == 12);
@@ -119,17 +119,9 @@ __attribute__((target("avx2"))) void gatherHitsAvx2(const RenderScene& scene, co
       corners[k]->z = simd::vf(_mm256_load_ps(c[k][2]));
     }
   } else {
-    const int* indices = reinterpret_cast<const int*>(mesh.indices.data());
-    const float* positions = reinterpret_cast<const float*>(mesh.positions.data());
-    const __m256i three = _mm256_set1_epi32(3), one = _mm256_set1_epi32(1);
-    const __m256i t3 = _mm256_mullo_epi32(t, three);
-    for (int c = 0; c < 3; ++c) {
-      const __m256i vx = _mm256_mullo_epi32(
-          _mm256_i32gather_epi32(indices, _mm256_add_epi32(t3, _mm256_set1_epi32(c)), 4), three);
-      const __m256i vy = _mm256_add_epi32(vx, one);
-      corners[c]->x = simd::vf(_mm256_i32gather_ps(positions, vx, 4));
-      corners[c]->y = simd::vf(_mm256_i32gather_ps(positions, vy, 4));
-      corners[c]->z = simd::vf(_mm256_i32gather_ps(positions, _mm256_add_epi32(vy, one), 4));
+    for (int k = 0; k < simd::kWidth; ++k) {
+      const uint32_t* index = &mesh.indices[3 * size_t(triangles[k])];
+      for (int c = 0; c < 3; ++c) lanes::setLane(*corners[c], k, mesh.positions[index[c]]);
     }
   }
   for (int k = 0; k < simd::kWidth; ++k) diffuse::gatherSurface(scene, h, k, triangles[k]);
@@ -201,7 +193,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   // cone and the refl map (reset: a kernel lobe has none) only for maps, which are all there
   // is to read them; the vertex only for MIS at an area light (LightSet::pdfArea), the pdf of
   // the lobes seeing the environment only under one (escaped()).
-  const bool keepCone = scene.textures != nullptr;
+  const bool keepMapState = scene.textures != nullptr;
   const bool keepEnvironmentPdf = scene.lights.environment().active();
   const bool keepPrevP = scene.kernelAreaLights;
   // 32-bit gather offsets reach every index and coordinate (3 per triangle and vertex), and
@@ -293,7 +285,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
         b.shadowIds.push_back(i);
       }
       if (!s.goOn[k]) continue;
-      if (keepCone) {
+      if (keepMapState) {
         coneWidth[i] = coneWidth[i] + coneSpread[i] * hits[i].t;
         coneSpread[i] += 0.1f;
         reflectionMap[i] = -1;

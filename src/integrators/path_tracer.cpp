@@ -22,8 +22,14 @@ constexpr size_t kPrefetchTriangles = 1 << 17;
 
 namespace {
 
-// A hit's point and unit geometric normal (as the triangle winds). Interpolating the vertices
-// is more precise than origin + t * direction.
+// A hit's point. Interpolating the vertices is more precise than origin + t * direction.
+Vec3f hitPosition(const TriangleMesh& mesh, const RayHit& hit) {
+  const uint32_t* index = &mesh.indices[3 * size_t(hit.primitive)];
+  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
+  return mesh.positions[index[0]] * b0 + mesh.positions[index[1]] * b1 +
+         mesh.positions[index[2]] * b2;
+}
+// The point and the unit geometric normal (as the triangle winds).
 struct HitPoint {
   Vec3f p, ng;
 };
@@ -31,15 +37,7 @@ HitPoint hitPoint(const TriangleMesh& mesh, const RayHit& hit) {
   const uint32_t* index = &mesh.indices[3 * size_t(hit.primitive)];
   const Vec3f &p0 = mesh.positions[index[0]], &p1 = mesh.positions[index[1]],
               &p2 = mesh.positions[index[2]];
-  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
-  return {p0 * b0 + p1 * b1 + p2 * b2, normalize(cross(p1 - p0, p2 - p0))};
-}
-// hitPoint()'s point alone.
-Vec3f hitPosition(const TriangleMesh& mesh, const RayHit& hit) {
-  const uint32_t* index = &mesh.indices[3 * size_t(hit.primitive)];
-  const float b1 = hit.u, b2 = hit.v, b0 = 1 - b1 - b2;
-  return mesh.positions[index[0]] * b0 + mesh.positions[index[1]] * b1 +
-         mesh.positions[index[2]] * b2;
+  return {hitPosition(mesh, hit), normalize(cross(p1 - p0, p2 - p0))};
 }
 
 }  // namespace

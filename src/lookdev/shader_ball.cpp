@@ -263,6 +263,9 @@ TriangleMesh buildStageMesh(const StageGeometry& g, Bounds3f* bounds) {
     out.quad(a, c, d, e, kStageGroundMaterial, false);
   }
   if (bounds) *bounds = b;
+  // One spare element, as the mesh builder leaves: Embree then reads the positions in place
+  // (RayScene::addTriangles), and the kernel loads corners with 16-byte loads.
+  mesh.positions.reserve(mesh.positions.size() + 1);
   return mesh;
 }
 
