@@ -55,8 +55,27 @@ std::string textureSignature(const MtlMaterial& material) {
 }
 
 LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
+  // Full view: the ball, its shadow and (with --check) the reference pair; close-up: the top
+  // half of the ball, where the inset and the dish are.
+  CameraDesc cam;
+  const bool wide = options.geometry.check;
+  if (options.closeup) {
+    cam.from = Vec3f(0.0f, 2.6f, 3.9f);
+    cam.to = Vec3f(0.0f, 1.25f, 0.0f);
+    cam.fov = 22.0f;
+  } else {
+    cam.from = Vec3f(0.0f, 2.3f, 5.0f);
+    cam.to = Vec3f(0.0f, 0.88f, 0.0f);
+    cam.fov = wide ? 34.0f : 28.0f;
+  }
+  // The ball gets the segments its size on the image needs: at 512x512, 56 instead of a fixed
+  // 128 keep the outline within a quarter pixel, and the mesh (10k triangles instead of 23k)
+  // then fits the L2 cache and the BVH is shallower (bench/README.md).
+  if (options_.geometry.detail <= 0)
+    options_.geometry.detail = ballSegmentsForView(
+        length(*cam.to - *cam.from), std::tan(0.5f * cam.fov * kPi / 180.0f), options.height);
   model_.objPath = "(lookdev stage)";
-  model_.mesh = buildStageMesh(options.geometry, &ballBounds_);
+  model_.mesh = buildStageMesh(options_.geometry, &ballBounds_);
   model_.materials = stageMaterials();
   for (const Vec3f& p : model_.mesh.positions) allBounds_.extend(p);
   model_.bounds = allBounds_;
@@ -80,19 +99,6 @@ LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
     if (!environment_.active()) throw StageError(error);
   }
 
-  // Full view: the ball, its shadow and (with --check) the reference pair; close-up: the top
-  // half of the ball, where the inset and the dish are.
-  CameraDesc cam;
-  const bool wide = options.geometry.check;
-  if (options.closeup) {
-    cam.from = Vec3f(0.0f, 2.6f, 3.9f);
-    cam.to = Vec3f(0.0f, 1.25f, 0.0f);
-    cam.fov = 22.0f;
-  } else {
-    cam.from = Vec3f(0.0f, 2.3f, 5.0f);
-    cam.to = Vec3f(0.0f, 0.88f, 0.0f);
-    cam.fov = wide ? 34.0f : 28.0f;
-  }
   camera_ = makeCamera(cam, allBounds_, options.width, options.height, AutoView{});
   buildBvh();
 }

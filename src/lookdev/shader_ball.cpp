@@ -1,5 +1,7 @@
 #include "lookdev/shader_ball.h"
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <vector>
 
@@ -220,11 +222,20 @@ const char* ballShapeName(BallShape shape) {
   return "?";
 }
 
+int ballSegmentsForView(float distance, float tanHalfFovY, int height) {
+  constexpr float kOutlineError = 0.25f;  // pixels
+  constexpr int kMin = 48, kMax = 512;
+  const float radius = kBallRadius / (distance * tanHalfFovY) * 0.5f * float(height);
+  if (!(radius > kOutlineError)) return kMin;
+  const float n = kPi / std::acos(1.0f - kOutlineError / radius);
+  return int(std::clamp(std::ceil(n), float(kMin), float(kMax)));
+}
+
 TriangleMesh buildStageMesh(const StageGeometry& g, Bounds3f* bounds) {
   TriangleMesh mesh;
   mesh.objectNames = {"(none)"};
   MeshWriter out(mesh);
-  const int segments = std::max(8, g.detail);
+  const int segments = g.detail > 0 ? std::max(8, g.detail) : kDefaultBallSegments;
   switch (g.shape) {
     case BallShape::ShaderBall:
       revolve(out, shaderBallProfile(), Vec3f(0.0f), segments, kStageBallMaterial);

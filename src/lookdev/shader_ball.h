@@ -28,8 +28,12 @@ struct StageGeometry {
   BallShape shape = BallShape::ShaderBall;
   bool ground = true;  // a 24 x 24 plane at y = 0
   bool check = false;  // grey card (18 % grey sphere) and chrome sphere beside the ball
-  int detail = 128;    // segments around the ball
+  // Segments around the ball; 0: kDefaultBallSegments, or, on a LookdevStage, as many as
+  // its view needs (ballSegmentsForView).
+  int detail = 0;
 };
+
+inline constexpr int kDefaultBallSegments = 128;
 
 // World size of one texture repeat (uv 0..1) on the ball: a quarter of the sphere's
 // circumference, so four repeats run around it, with square texels at its equator. v grows
@@ -43,5 +47,12 @@ inline constexpr float kUvTile = 0.5f * kPi * kBallRadius;
 // (closed, outward normals: glass works), with smooth normals inside each part and creases
 // between parts.
 TriangleMesh buildStageMesh(const StageGeometry& geometry, Bounds3f* bounds);
+
+// The segments around a ball of radius kBallRadius that keep its outline within a quarter of a
+// pixel of the true circle, seen from `distance` through a vertical field of view of tangent
+// `tanHalfFovY` on an image `height` pixels tall: a polygon of n sides departs from its circle
+// of r pixels by r (1 - cos(pi / n)). At least 48 (the shading normals, interpolated across a
+// segment, then turn by under 8 degrees), at most 512.
+int ballSegmentsForView(float distance, float tanHalfFovY, int height);
 
 }  // namespace illum

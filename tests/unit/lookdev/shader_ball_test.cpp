@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 
 #include "lights/environment.h"
@@ -109,6 +110,34 @@ TEST(ShaderBall, OtherShapesGroundAndChecks) {
   EXPECT_GT(per[kStageChromeMaterial], 100);
   EXPECT_EQ(parseBallShape("cube"), BallShape::Cube);
   EXPECT_FALSE(parseBallShape("teapot"));
+}
+
+// The outline of an n-gon of r pixels departs from its circle by r (1 - cos(pi / n)): the chosen
+// segments keep that within a quarter pixel, one fewer would not, and the count grows with the
+// ball's size on the image.
+TEST(ShaderBall, SegmentsFitTheBallsSizeOnTheImage) {
+  const float tanHalf = std::tan(14.0f * kPi / 180.0f);
+  int last = 0;
+  for (int height : {512, 1024, 2048, 4096}) {
+    const float distance = 5.2f;
+    const int n = ballSegmentsForView(distance, tanHalf, height);
+    const double r = kBallRadius / (distance * tanHalf) * 0.5 * height;
+    EXPECT_LE(r * (1 - std::cos(kPi / n)), 0.25 + 1e-6) << height;
+    if (n > 48 && n < 512) EXPECT_GT(r * (1 - std::cos(kPi / (n - 1))), 0.25) << height;
+    EXPECT_GT(n, last) << height;
+    last = n;
+  }
+  EXPECT_EQ(ballSegmentsForView(5.2f, tanHalf, 512), 56);
+  EXPECT_EQ(ballSegmentsForView(5.2f, tanHalf, 16), 48);        // small cells: the floor
+  EXPECT_EQ(ballSegmentsForView(5.2f, tanHalf, 1 << 20), 512);  // the ceiling
+  EXPECT_EQ(ballSegmentsForView(0.0f, tanHalf, 512), 512);      // (degenerate views stay finite)
+
+  StageGeometry coarse, fine;
+  coarse.ground = fine.ground = false;
+  coarse.detail = 56;
+  fine.detail = 112;
+  EXPECT_EQ(2 * buildStageMesh(coarse, nullptr).triangleCount(),
+            buildStageMesh(fine, nullptr).triangleCount());
 }
 
 TEST(StudioEnvironment, SoftBoxesHorizonAndFloor) {
