@@ -105,11 +105,12 @@ RenderSettings lookdevSettings(const LookdevOptions& opt) {
   s.seed = opt.seed;
   s.threads = opt.threads;
   s.aovMask = aovBit(Aov::MaterialId);
-  // Progressive passes that grow fourfold (1, 4, 16, then up to 64 spp at a time) instead of
+  // Progressive passes that grow eightfold (1, 8, then up to 64 spp at a time) instead of
   // doubling: a pass of few samples per pixel fills a batch with a whole tile of pixels, whose
   // rays share no origins, and costs up to 30% more per sample than one whose batches hold many
-  // samples of a few pixels (bench/README). The first pass stays one sample.
-  s.passGrowth = 4;
+  // samples of a few pixels, and each pass ends with a write (bench/README: 64 spp in 1, 8 and
+  // 55 took 3.5% less than in 1, 4, 16 and 43). The first pass stays one sample.
+  s.passGrowth = 8;
   s.maxPassSpp = 64;
   return s;
 }

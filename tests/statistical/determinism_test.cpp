@@ -148,7 +148,7 @@ TEST(Determinism, PassScheduleNeverChangesTheImage) {
                                reference.image.pixels.size() * sizeof(float)))
           << name << ": passes of " << passSpp;
     }
-    // Lookdev's fourfold passes (1, 4, 4, 2 spp here).
+    // Passes growing fourfold (1, 4, 4, 2 spp here).
     const auto fourfold = testing::renderScene(
         scene, {"render.width=36", "render.height=30", "render.spp=11"}, [](RenderSettings& s) {
           s.passGrowth = 4;
@@ -164,8 +164,10 @@ TEST(Determinism, PassEndsCoverTheSamplesInOrder) {
   EXPECT_EQ(passEnds(20, 0), (std::vector<int>{1, 3, 7, 15, 20}));
   EXPECT_EQ(passEnds(1, 0), (std::vector<int>{1}));
   EXPECT_EQ(passEnds(7, 3), (std::vector<int>{3, 6, 7}));
-  // Growing fourfold up to 64 (lookdev's): 1, 4, 16, then 64 at a time.
+  // Growing fourfold up to 64: 1, 4, 16, then 64 at a time; eightfold (lookdev's): 1, 8, 64.
   EXPECT_EQ(passEnds(64, 0, 4, 64), (std::vector<int>{1, 5, 21, 64}));
+  EXPECT_EQ(passEnds(64, 0, 8, 64), (std::vector<int>{1, 9, 64}));
+  EXPECT_EQ(passEnds(200, 0, 8, 64), (std::vector<int>{1, 9, 73, 137, 200}));
   EXPECT_EQ(passEnds(300, 0, 4, 64), (std::vector<int>{1, 5, 21, 85, 149, 213, 277, 300}));
   EXPECT_EQ(passEnds(1 << 20, 0, 4, 64).back(), 1 << 20);
   // Progressive passes stop growing at kMaxPassSpp samples.
