@@ -47,10 +47,13 @@ ILLUM_SIMD_INLINE vf sqrt(vf a) {
 }
 // sqrt(max(a, 0)).
 ILLUM_SIMD_INLINE vf safeSqrt(vf a) { return sqrt(max(a, splat(0.0f))); }
+// The two halves ORed, then their two 64-bit words: five instructions with AVX2. (A loop over
+// the lanes became eight extractions and ORs inside the kernels' search loops.)
 ILLUM_SIMD_INLINE bool anyTrue(vi m) {
-  int32_t r = 0;
-  for (int k = 0; k < kWidth; ++k) r |= m[k];
-  return r != 0;
+  typedef int64_t v4l __attribute__((vector_size(32)));
+  const v4l w = (v4l)m;
+  const auto halves = __builtin_shufflevector(w, w, 0, 1) | __builtin_shufflevector(w, w, 2, 3);
+  return (halves[0] | halves[1]) != 0;
 }
 
 // The Taylor polynomials of sincos on [-pi/4, pi/4] for r and r2 = r * r, for lanes or one
