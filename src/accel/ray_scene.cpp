@@ -110,7 +110,7 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
   const size_t triangles = indices.size() / 3;
   static_assert(sizeof(Vec3f) == 3 * sizeof(float));
   GeometryData data;
-  if (positions.capacity() > positions.size()) {
+  if (hasSpareElement(positions)) {
     // Shared: Embree's 16-byte vertex loads stay inside the allocation (the spare element), so
     // a large mesh is not held twice.
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions.data(),

@@ -8,10 +8,18 @@
 #include <immintrin.h>
 
 #include <cstdint>
+#include <vector>
 
 #include "core/math.h"
 
 namespace illum {
+
+// Whether `positions` has the spare element past its last vertex that 16-byte loads of that
+// vertex need (loadTriangleCorners8, Embree's SIMD loads of a shared vertex buffer): the mesh
+// builders reserve one.
+inline bool hasSpareElement(const std::vector<Vec3f>& positions) {
+  return positions.capacity() > positions.size();
+}
 
 // corners[c][axis] receives lanes 0-7 of corner c's coordinate `axis` for the triangles
 // triangles[0, 8) of (indices, positions). Every position must be readable with a 16-byte load:

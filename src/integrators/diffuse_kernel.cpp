@@ -108,7 +108,7 @@ __attribute__((target("avx2"))) void gatherHitsAvx2(const RenderScene& scene, co
   _mm256_store_si256(reinterpret_cast<__m256i*>(triangles), t);
   const TriangleMesh& mesh = *scene.mesh;
   lanes::V3* corners[3] = {&h.p0, &h.p1, &h.p2};
-  if (mesh.positions.capacity() > mesh.positions.size()) {
+  if (hasSpareElement(mesh.positions)) {
     alignas(32) float c[3][3][simd::kWidth];
     float* const out[3][3] = {
         {c[0][0], c[0][1], c[0][2]}, {c[1][0], c[1][1], c[1][2]}, {c[2][0], c[2][1], c[2][2]}};
@@ -196,12 +196,9 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   const bool keepMapState = scene.textures != nullptr;
   const bool keepEnvironmentPdf = scene.lights.environment().active();
   const bool keepPrevP = scene.kernelAreaLights;
-  // 32-bit gather offsets reach every index and coordinate (3 per triangle and vertex), and
-  // every path's hit.
-  const TriangleMesh& mesh = *scene.mesh;
-  const bool meshGatherable =
-      std::max(mesh.indices.size(), 3 * mesh.positions.size()) < size_t(INT32_MAX) &&
-      b.hits.size() < size_t(INT32_MAX) / (sizeof(RayHit) / 4);
+  // 32-bit gather offsets reach every path's hit (gatherHitsAvx2 reads the triangles' corners
+  // with 64-bit offsets).
+  const bool hitsGatherable = b.hits.size() < size_t(INT32_MAX) / (sizeof(RayHit) / 4);
   // Under an environment map, the bucket's first bounce group of every path first, and the
   // map's samples for them all at once (Environment::sampleMany overlaps the searches' cache
   // misses; a lane that then chooses another light leaves its sample unused).
@@ -257,7 +254,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       h.drawnEnvironment = &drawnEnvironment;
     }
     // (kAvx2 is a constant: the baseline clone never calls the AVX2 functions.)
-    if (kAvx2 && meshGatherable) {
+    if (kAvx2 && hitsGatherable) {
       gatherHitsAvx2(scene, b, paths, h);
     } else {
       for (int k = 0; k < kWidth; ++k) {

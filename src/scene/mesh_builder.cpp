@@ -7,6 +7,7 @@
 
 #include "core/page_release.h"
 #include "core/srgb.h"
+#include "core/triangle_corners.h"
 #include "scene/triangulate.h"
 
 namespace illum {
@@ -104,7 +105,7 @@ TriangleMesh buildMesh(const ObjData& obj, const MeshBuildOptions& options, Boun
   // One spare element: Embree may then read the positions in place (RayScene::addTriangles).
   // Consuming, the OBJ's positions are taken over at the end when they have that spare room.
   const size_t positionCount = obj.positions.size();
-  const bool takePositions = consume && obj.positions.capacity() > positionCount;
+  const bool takePositions = consume && hasSpareElement(obj.positions);
   if (!takePositions) {
     mesh.positions.reserve(positionCount + 1);
     mesh.positions.assign(obj.positions.begin(), obj.positions.end());

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <memory>
 
 #include "film/exr_parts.h"
 #include "integrators/renderer.h"
@@ -133,6 +134,27 @@ TEST(LookdevStage, MaterialSwapsKeepTheBvhAndChangeTheImage) {
   // Turning the environment changes the light, not the BVH.
   stage.setEnvironmentRotation(90);
   EXPECT_EQ(stage.bvhBuilds(), 1);
+}
+
+// A stage left to choose its ball's segments fits them to its framing and resolution: 56 for
+// the full view at 512x512 (ballSegmentsForView), more for the close-up and for a larger image,
+// and the mesh follows; an explicit detail is kept.
+TEST(LookdevStage, BallSegmentsFollowTheViewUnlessGiven) {
+  auto stageWith = [](int size, bool closeup, int detail) {
+    StageOptions o;
+    o.width = o.height = size;
+    o.closeup = closeup;
+    o.geometry.detail = detail;
+    return std::make_unique<LookdevStage>(o);
+  };
+  const auto full = stageWith(512, false, 0), close = stageWith(512, true, 0),
+             large = stageWith(2048, false, 0), given = stageWith(512, false, 24);
+  EXPECT_EQ(full->options().geometry.detail, 56);
+  EXPECT_GT(close->options().geometry.detail, 56);
+  EXPECT_GT(large->options().geometry.detail, close->options().geometry.detail);
+  EXPECT_EQ(given->options().geometry.detail, 24);
+  EXPECT_LT(full->model().mesh.triangleCount(), large->model().mesh.triangleCount());
+  EXPECT_LT(given->model().mesh.triangleCount(), full->model().mesh.triangleCount());
 }
 
 TEST(MaterialLibrary, BlocksAndLabels) {
