@@ -24,7 +24,7 @@ std::string Environment::fromMap(const std::filesystem::path& path, float intens
   ImageRGBA image;
   ImageFileInfo info;
   if (std::string err = readImage(path, image, &info); !err.empty())
-    return fmt::format("cannot read environment map {}", err);
+    return fmt::format("environment map: {}", err);
   if (int64_t(image.width) * image.height > (int64_t(1) << 28))
     return fmt::format("{}: unusable environment map size {}x{}", path.string(), image.width,
                        image.height);

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -177,6 +179,15 @@ TEST(Environment, RadianceManyIsRadianceOneByOne) {
       ASSERT_EQ(p, env.pdf(dirs[k])) << k;
     }
   }
+}
+
+TEST(Environment, UnreadableMapSaysWhichFileOnce) {
+  const std::filesystem::path missing =
+      std::filesystem::temp_directory_path() / "illum-no-such-environment.exr";
+  Environment e;
+  const std::string error = Environment::fromMap(missing, 1.0f, 0.0f, e);
+  EXPECT_FALSE(e.active());
+  EXPECT_EQ(error, "environment map: cannot read " + missing.string() + ": no such file");
 }
 
 }  // namespace
