@@ -52,7 +52,9 @@ class RayScene {
   // through unchanged); an Embree occlusion filter reads the table at query time, so it must
   // stay alive, and its entries may change between queries. Before commit().
   void skipInOcclusion(uint32_t geometry, const uint8_t* skip);
-  // highQuality: Embree's SAH builder with spatial splits for final renders.
+  // highQuality: RTC_BUILD_QUALITY_HIGH for final renders. Under the robust flag, which commit()
+  // always sets, Embree 3.13 builds its Pluecker triangles (bvh8.triangle4v) with the binned
+  // SAH builder whatever the quality: the spatial-split builder serves only its fast mode.
   void commit(bool highQuality);
   // The RTCScene, for bench/ray_replay.cpp only (recorded rays replayed through bare Embree).
   void* embreeScene() const;
