@@ -8,8 +8,23 @@
 #include "core/version.h"
 #include "imaging/imaging.h"
 #include "lookdev/sweep.h"
+#include "scene/text_lexer.h"
 
 namespace illum {
+
+namespace {
+
+// What the MTL parser said of `keyword` if it keeps the statement without using it (unknown or
+// ignored), else "".
+std::string unusedStatement(const Diagnostics& diagnostics, const std::string& keyword) {
+  for (const Diagnostic& d : diagnostics.all())
+    if (d.category == "mtl-unknown:" + keyword ||
+        d.category == "mtl-ignored:" + lex::toLower(keyword))
+      return d.message;
+  return {};
+}
+
+}  // namespace
 
 std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
                       Diagnostics& diagnostics, LookdevPlan& plan) {
@@ -59,8 +74,16 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
         label += " " + axes[1].label(j);
       }
       if (!error.empty()) return fmt::format("material '{}': {}", base.name, error);
-      MtlMaterial m = lib.parseEdited(
-          text, fmt::format("{} ({} with {})", lib.path.string(), base.name, label), diagnostics);
+      Diagnostics cellDiagnostics;
+      MtlMaterial m =
+          lib.parseEdited(text, fmt::format("{} ({} with {})", lib.path.string(), base.name, label),
+                          cellDiagnostics);
+      // A statement the parser keeps but illum does not use (a typo, mostly: "Nss") would give
+      // cells that do not differ.
+      for (const SweepAxis& axis : axes)
+        if (std::string unused = unusedStatement(cellDiagnostics, axis.key); !unused.empty())
+          return fmt::format("--sweep '{}': the cells would not differ ({})", axis.name(), unused);
+      for (const Diagnostic& d : cellDiagnostics.all()) diagnostics.add(d);
       plan.cells.push_back({base.name + " " + label, std::move(m)});
     }
   plan.columns = opt.columns > 0 ? opt.columns : axes.size() > 1 ? int(n0) : 0;

@@ -5,7 +5,9 @@
 //   illum=2,3,5                  the illumination model
 //   map_Kd.-s=1,2,4              a texture option of a map the material has (values split on
 //                                ',' unless a ';' is present, for options of several numbers)
-// Any other keyword works as a scalar; a ';' anywhere makes ';' the separator.
+// Any other keyword the MTL parser uses works as a scalar; a ';' anywhere makes ';' the
+// separator. One it keeps without using (unknown, or ignored as map_ao) is refused by
+// planCells (app/lookdev_session.cpp): its cells would not differ.
 #pragma once
 
 #include <optional>

@@ -98,6 +98,13 @@ TEST(LookdevCli, ThreeMaterialsGiveThreeLabelledCells) {
   // Usage and load errors.
   EXPECT_EQ(run("lookdev lib.mtl --material nope -q", dir).code, 2);
   EXPECT_EQ(run("lookdev lib.mtl --sweep Ns -q", dir).code, 1);
+  // A swept statement illum keeps but does not use (a typo) would give identical cells.
+  const cli_support::CommandResult typo = run("lookdev lib.mtl --sweep Nss=10,50 -q", dir);
+  EXPECT_EQ(typo.code, 1);
+  EXPECT_NE(typo.output.find("--sweep 'Nss': the cells would not differ (unknown statement 'Nss'"),
+            std::string::npos)
+      << typo.output;
+  EXPECT_EQ(run("lookdev lib.mtl --sweep map_ao=a.png,b.png -q", dir).code, 1);
   EXPECT_EQ(run("lookdev missing.mtl -q", dir).code, 2);
 }
 
