@@ -10,6 +10,7 @@
 #include "app/commands.h"
 #include "app/farm_cli.h"
 #include "app/json_stderr.h"
+#include "app/number_checks.h"
 #include "app/shorthands.h"
 #include "core/version.h"
 
@@ -105,15 +106,18 @@ int runCli(int argc, char** argv) {
                 "materialid (output.aovs)");
   r->add_option("--write-every", render.writeEvery,
                 "Rewrite the EXR (marked incomplete) and its checkpoint every SECONDS")
-      ->type_name("SECONDS");
+      ->type_name("SECONDS")
+      ->check(finiteAtLeast(0));
   r->add_option("--time-limit", render.timeLimit,
                 "Stop after the last pass that fits in SECONDS of rendering (the image is "
                 "complete at the spp reached)")
-      ->type_name("SECONDS");
+      ->type_name("SECONDS")
+      ->check(finiteAtLeast(0));
   r->add_option("--noise-threshold", render.noiseThreshold,
                 "Adaptive sampling: a pixel stops once the relative standard error of its mean "
                 "is below T (e.g. 0.01)")
-      ->type_name("T");
+      ->type_name("T")
+      ->check(finiteAtLeast(0));
   r->add_option("--adaptive-min-spp", render.adaptiveMinSpp,
                 "With --noise-threshold: samples before a pixel may stop, and the interval of the "
                 "checks (default 16)")
@@ -121,7 +125,8 @@ int runCli(int argc, char** argv) {
   r->add_option("--clamp-indirect", render.clampIndirect,
                 "Clamp each contribution of light that bounced twice or more to at most L "
                 "(firefly clamp; off by default)")
-      ->type_name("L");
+      ->type_name("L")
+      ->check(finiteAtLeast(0));
   r->add_option("--up", up,
                 "The model's up axis for the auto camera: x, y, z, -x, -y, -z (camera.up; default: "
                 "detected)")
@@ -240,8 +245,10 @@ int runCli(int argc, char** argv) {
   l->add_flag("--no-labels", lookdev.noLabels, "No label bands under the cells");
   l->add_option("--env", lookdev.env,
                 "Lat-long environment map (.exr, .hdr, ...; default: the generated studio)");
-  l->add_option("--env-rotation", lookdev.envRotation, "Environment rotation about +Y, degrees");
-  l->add_option("--env-intensity", lookdev.envIntensity, "Environment multiplier (default 1)");
+  l->add_option("--env-rotation", lookdev.envRotation, "Environment rotation about +Y, degrees")
+      ->check(finiteNumber());
+  l->add_option("--env-intensity", lookdev.envIntensity, "Environment multiplier (default 1)")
+      ->check(finiteAtLeast(0));
   l->add_option("--policy", lookdev.policy, "Material interpretation: physical, classic, blender")
       ->check(CLI::IsMember({"physical", "classic", "blender"}));
   l->add_flag("--watch", lookdev.watch,

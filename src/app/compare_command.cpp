@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/number_checks.h"
 #include "film/atomic_file.h"
 #include "film/comparison_report.h"
 
@@ -61,23 +62,34 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
 
   const char* g = "Thresholds (idiff)";
   c->add_option("--fail", t.fail, "Per-channel absolute difference that fails a pixel (1e-6)")
-      ->group(g);
+      ->group(g)
+      ->check(atLeast(0));
   c->add_option("--failrelative", t.failRelative,
                 "Also needed to fail: difference over the mean of the two values (0: off)")
-      ->group(g);
+      ->group(g)
+      ->check(atLeast(0));
   c->add_option("--failpercent", t.failPercent, "Percentage of pixels allowed to fail (0)")
-      ->group(g);
-  c->add_option("--hardfail", t.hardFail, "Any difference over this fails (inf)")->group(g);
+      ->group(g)
+      ->check(numberIn(0, 100));
+  c->add_option("--hardfail", t.hardFail, "Any difference over this fails (inf)")
+      ->group(g)
+      ->check(atLeast(0));
   c->add_option("--allowfailures", t.allowFailures,
                 "Pass outright when no more than N pixels fail, by any amount (0: off)")
       ->group(g);
-  c->add_option("--warn", t.warn, "Per-channel absolute difference that warns (1e-6)")->group(g);
+  c->add_option("--warn", t.warn, "Per-channel absolute difference that warns (1e-6)")
+      ->group(g)
+      ->check(atLeast(0));
   c->add_option("--warnrelative", t.warnRelative,
                 "Also needed to warn: difference over the mean of the two values (0: off)")
-      ->group(g);
+      ->group(g)
+      ->check(atLeast(0));
   c->add_option("--warnpercent", t.warnPercent, "Percentage of pixels allowed to warn (0)")
-      ->group(g);
-  c->add_option("--hardwarn", t.hardWarn, "Any difference over this warns (inf)")->group(g);
+      ->group(g)
+      ->check(numberIn(0, 100));
+  c->add_option("--hardwarn", t.hardWarn, "Any difference over this warns (inf)")
+      ->group(g)
+      ->check(atLeast(0));
   c->add_option("--channels", state.channels,
                 "Compare only these channels, e.g. R,G,B or albedo.R,albedo.G (default: all)")
       ->group(g);
@@ -89,7 +101,9 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
                 "largest)")
       ->group(g);
   c->add_flag("--abs", r.diffAbsolute, "--diff holds |reference - test|")->group(g);
-  c->add_option("--scale", r.diffScale, "Multiply the --diff image by this factor (1)")->group(g);
+  c->add_option("--scale", r.diffScale, "Multiply the --diff image by this factor (1)")
+      ->group(g)
+      ->check(finiteNumber());
 
   g = "FLIP";
   FlipOptions& f = r.options.flipOptions;
@@ -98,13 +112,15 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
   c->add_option("--flip-fail", r.options.flipFail,
                 "Fail when the mean FLIP exceeds T (implies --flip)")
       ->type_name("T")
-      ->group(g);
+      ->group(g)
+      ->check(atLeast(0));
   c->add_option("--flip-map", r.flipMap,
                 "Write the FLIP error map in the magma colour map (PNG; implies --flip)")
       ->group(g);
   c->add_option("--flip-ppd", f.pixelsPerDegree,
                 "Pixels per degree of the viewer (67.02: 0.7 m wide 4K screen at 0.7 m)")
-      ->group(g);
+      ->group(g)
+      ->check(finitePositive());
   c->add_option("--flip-tonemapper", state.toneMapper,
                 "HDR-FLIP tone mapper: aces, hable, reinhard")
       ->check(CLI::IsMember({"aces", "hable", "reinhard"}))
@@ -113,7 +129,8 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
                 "HDR-FLIP start and stop exposure in stops (default: from the reference)")
       ->expected(2)
       ->type_name("START STOP")
-      ->group(g);
+      ->group(g)
+      ->check(finiteNumber());
   c->add_option("--flip-exposures", f.exposures,
                 "Number of HDR-FLIP exposures (default: one per stop, at least 2)")
       ->check(CLI::Range(1, 1000))
@@ -130,11 +147,11 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
                 "their difference the variance")
       ->group(g);
   c->add_option("--alpha", s.alpha, "Family-wise significance of the statistical test (0.01)")
-      ->check(CLI::Range(1e-12, 0.5))
+      ->check(numberIn(1e-12, 0.5))
       ->group(g);
   c->add_option("--allowed-fraction", s.allowedFailFraction,
                 "Fraction of pixels (and of the blocks of each size) that may fail (0.0025)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(numberIn(0, 1))
       ->group(g);
   c->add_option(
        "--stat-map", r.statisticalMap,

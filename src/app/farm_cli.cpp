@@ -6,6 +6,7 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/number_checks.h"
 #include "app/shorthands.h"
 
 namespace illum {
@@ -69,7 +70,7 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   s->add_option("--write-every", o.writeEvery,
                 "Each part rewrites its EXR and checkpoint every SECONDS (default 30): the "
                 "progress farm status shows, and what survives a SIGKILL or a lost node")
-      ->check(CLI::PositiveNumber);
+      ->check(finitePositive());
   s->add_option("--texture-cache", o.textureCache,
                 "ILLUM_TEXTURE_CACHE for the tasks: a directory on each node's local disk");
   s->add_option("--illum-binary", o.illum,
@@ -88,10 +89,10 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   s->add_option("--search-path", f->searchPaths, "Extra directory to search for MTL/textures");
   s->add_option("--aov", f->aovs, "Extra EXR channels (as render --aov)");
   s->add_option("--clamp-indirect", f->clampIndirect, "As render --clamp-indirect")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finiteAtLeast(0));
   s->add_option("--noise-threshold", f->noiseThreshold,
                 "As render --noise-threshold (tiles only: not with --sample-chunks)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(finiteAtLeast(0));
   s->add_option("--adaptive-min-spp", f->adaptiveMinSpp, "As render --adaptive-min-spp")
       ->check(CLI::Range(1, 1 << 24));
   s->add_option("--pass-spp", f->passSpp, "As render --pass-spp")->check(CLI::Range(1, 1 << 24));

@@ -148,11 +148,6 @@ int runRender(const RenderOptions& opt) {
     std::cerr << "illum: error: " << error << '\n';
     return opt.aovs.empty() && error.rfind("output.aovs", 0) == 0 ? kExitLoad : kExitUsage;
   }
-  if (opt.writeEvery < 0 || opt.timeLimit < 0 || opt.noiseThreshold < 0 || opt.clampIndirect < 0) {
-    std::cerr << "illum: error: --write-every, --time-limit, --noise-threshold and "
-                 "--clamp-indirect take values >= 0\n";
-    return kExitUsage;
-  }
   if (std::string problem = checkColorConfig(displayOutput || !preview.empty()); !problem.empty()) {
     std::cerr << "illum: error: " << problem << '\n';
     return kExitUsage;

@@ -109,6 +109,16 @@ TEST(CompareCli, IdiffThresholdsAndExitCodes) {
   EXPECT_EQ(illum("compare a.exr small.exr", dir.path()).code, 3);    // sizes differ
   EXPECT_EQ(illum("compare a.exr missing.exr", dir.path()).code, 4);  // missing file
   EXPECT_EQ(illum("compare missing.exr a.exr", dir.path()).code, 4);
+  // A threshold that is not a number is a usage error, never a pass: "--fail nan" used to let
+  // every pixel through (NaN compares false).
+  for (const char* flag : {"--fail nan", "--warn nan --fail 1", "--failpercent 101",
+                           "--hardfail -1", "--flip-ppd 0", "--alpha nan"}) {
+    const CompareRun r = illum(std::string("compare a.exr pixel.exr ") + flag, dir.path());
+    EXPECT_EQ(r.code, 1) << flag << "\n" << r.output;
+    EXPECT_NE(r.output.find("is not a"), std::string::npos) << flag << "\n" << r.output;
+  }
+  EXPECT_EQ(illum("compare a.exr pixel.exr --fail 0.5 --warn 0.5 --hardfail inf", dir.path()).code,
+            0);
 
   // --diff: signed reference - test by default, --abs and --scale as idiff.
   ASSERT_EQ(illum("compare pixel.exr a.exr --diff d.exr --scale 2 -q", dir.path()).code, 2);

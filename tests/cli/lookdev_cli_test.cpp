@@ -105,6 +105,10 @@ TEST(LookdevCli, ThreeMaterialsGiveThreeLabelledCells) {
             std::string::npos)
       << typo.output;
   EXPECT_EQ(run("lookdev lib.mtl --sweep map_ao=a.png,b.png -q", dir).code, 1);
+  // NaN and negative light are refused, not rendered black or negative.
+  EXPECT_EQ(run("lookdev lib.mtl --env-intensity nan -q", dir).code, 1);
+  EXPECT_EQ(run("lookdev lib.mtl --env-intensity -1 -q", dir).code, 1);
+  EXPECT_EQ(run("lookdev lib.mtl --env-rotation inf -q", dir).code, 1);
   EXPECT_EQ(run("lookdev missing.mtl -q", dir).code, 2);
 }
 

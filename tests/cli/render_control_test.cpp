@@ -438,6 +438,9 @@ TEST(RenderControl, UsageErrorsOfTheLongRenderOptions) {
       {"--samples 0:8 --noise-threshold 0.1", 1, "cannot be combined"},
       {"--aov albedo,bogus", 1, "unknown AOV \"bogus\""},
       {"--time-limit -1", 1, ">= 0"},
+      {"--time-limit nan", 1, "'nan' is not a finite number >= 0"},
+      {"--clamp-indirect nan", 1, "'nan' is not a finite number >= 0"},
+      {"--noise-threshold inf", 1, "'inf' is not a finite number >= 0"},
       {"--set 'output.aovs=[\"nope\"]'", 2, "output.aovs"},
   };
   for (const auto& c : cases) {
