@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -44,6 +45,16 @@ bool parseMode(const std::string& s, GoldenMode& out) {
 std::string applyCompareKey(const std::string& key, const Json& v, GoldenCase& c) {
   if (!v.isNumber()) return fmt::format("compare.{} must be a number", key);
   const double d = v.number();
+  // As the compare flags (app/number_checks.h): a bound outside these would pass every image
+  // (alpha 0, a fraction above 1) or make no sense.
+  const bool fraction = key == "allowed_fraction",
+             percent = key == "failpercent" || key == "warnpercent";
+  const double low = key == "alpha" ? 1e-12 : 0;
+  const double high = key == "alpha" ? 0.5 : fraction ? 1 : percent ? 100 : INFINITY;
+  if (!(d >= low && d <= high))
+    return high == INFINITY
+               ? fmt::format("compare.{} must be >= 0, not {}", key, d)
+               : fmt::format("compare.{} must be in [{}, {}], not {}", key, low, high, d);
   CompareThresholds& t = c.compare.thresholds;
   if (key == "fail")
     t.fail = d;

@@ -147,6 +147,20 @@ TEST(TestCommand, AnMtlEditFailsItsCaseAndUpdateMakesBothPass) {
   r = run("test suite", dir.path());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("new warning: plane.mtl:3"), std::string::npos) << r.output;
+
+  // A note's bound that would pass every image is refused: the case cannot run.
+  const std::string boxNote = readText(dir.path() / "suite/box/box.json");
+  const std::string given = "\"failpercent\": 0.02";
+  const size_t at = boxNote.find(given);
+  ASSERT_NE(at, std::string::npos) << boxNote;
+  const std::string edited =
+      boxNote.substr(0, at) + "\"failpercent\": 150" + boxNote.substr(at + given.size());
+  dir.write("suite/box/box.json", edited);
+  r = run("test suite --filter box", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("compare.failpercent must be in [0, 100], not 150"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("1 could not run"), std::string::npos) << r.output;
 }
 
 // The report's pages name no file or URL outside themselves: every src and href is a data: URI,
