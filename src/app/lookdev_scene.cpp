@@ -9,10 +9,17 @@ namespace illum {
 void loadLookdevScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics) {
   const SceneDescription& d = scene.description;
   const LookdevDesc& l = d.lookdev;
-  MaterialLibrary library = loadMaterialLibrary(l.library, options, diagnostics);
+  // Errors about the library or the material name the scene file's line that asked for them.
+  MaterialLibrary library;
+  try {
+    library = loadMaterialLibrary(l.library, options, diagnostics);
+  } catch (const LoadError& e) {
+    throw LoadError(fmt::format("{}: {}", l.materialAt, e.what()));
+  }
   const MtlMaterial* material = library.find(l.material);
   if (!material)
-    throw LoadError(fmt::format("{}: no material '{}'", l.library.string(), l.material));
+    throw LoadError(fmt::format("{}: {} has no material '{}' (it has: {})", l.materialAt,
+                                l.library.string(), l.material, library.names()));
   StageOptions s;
   s.geometry.shape = parseBallShape(l.ball).value_or(BallShape::ShaderBall);
   s.geometry.ground = l.ground;

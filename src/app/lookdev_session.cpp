@@ -33,12 +33,9 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
   std::vector<size_t> blocks;
   for (const std::string& name : opt.materials) {
     const MtlMaterial* m = lib.find(name);
-    if (!m) {
-      std::string known;
-      for (const auto& k : lib.library.materials) known += (known.empty() ? "" : ", ") + k.name;
+    if (!m)
       return fmt::format("{} has no material '{}' (it has: {})", lib.path.string(), name,
-                         known.empty() ? "none" : known);
-    }
+                         lib.names());
     chosen.push_back(m);
   }
   if (chosen.empty())

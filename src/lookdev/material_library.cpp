@@ -46,6 +46,12 @@ const MtlMaterial* MaterialLibrary::find(const std::string& name) const {
   return nullptr;
 }
 
+std::string MaterialLibrary::names() const {
+  std::string list;
+  for (const MtlMaterial& m : library.materials) list += (list.empty() ? "" : ", ") + m.name;
+  return list.empty() ? "none" : list;
+}
+
 MtlMaterial MaterialLibrary::parseEdited(const std::string& block, const std::string& label,
                                          Diagnostics& diagnostics) const {
   MtlLibrary lib = parseMtlText(block, label, diagnostics);

@@ -20,6 +20,8 @@ struct MaterialLibrary {
   LoadOptions options;              // search paths and read roots, for edited materials
 
   const MtlMaterial* find(const std::string& name) const;
+  // "a, b, c" (or "none"), for a message about a name find() does not know.
+  std::string names() const;
   // The material with the statements of `block` (texture paths resolved as for the file).
   // `label` names it in warnings, e.g. "lib.mtl (sweep Ns=10)".
   MtlMaterial parseEdited(const std::string& block, const std::string& label,

@@ -75,6 +75,7 @@ struct LookdevDesc {
   bool given = false;
   std::filesystem::path library;  // resolved against the scene file
   std::string material;           // "lib.mtl:name" -> "name"
+  std::string materialAt;         // "scene.toml:LINE" of that key, for messages about it
   std::string ball = "shaderball";
   bool ground = true, closeup = false, check = false;
 };

@@ -200,7 +200,18 @@ TEST(LookdevCli, SceneFileLookdevSection) {
   EXPECT_NE(c.metadata["illum/environment"].find("studio"), std::string::npos);
   EXPECT_GT(meanRgb(c.rgba).y, meanRgb(c.rgba).x);
   writeFile(dir / "bad.toml", "[lookdev]\nmaterial = \"lib.mtl:nope\"\n");
-  EXPECT_EQ(run("render bad.toml -o bad.exr -q", dir).code, 2);
+  r = run("render bad.toml -o bad.exr -q", dir);
+  EXPECT_EQ(r.code, 2);
+  // The scene file's line, and the names there are.
+  EXPECT_NE(r.output.find("bad.toml:2: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("has no material 'nope' (it has: red, green_shiny, chrome)"),
+            std::string::npos)
+      << r.output;
+  writeFile(dir / "gone.toml", "[lookdev]\nmaterial = \"gone.mtl:red\"\n");
+  r = run("render gone.toml -o gone.exr -q", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("gone.toml:2: cannot read material library"), std::string::npos)
+      << r.output;
 }
 
 // A running `illum lookdev ...` with stderr in `log`.
