@@ -63,33 +63,33 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
   const char* g = "Thresholds (idiff)";
   c->add_option("--fail", t.fail, "Per-channel absolute difference that fails a pixel (1e-6)")
       ->group(g)
-      ->check(atLeast(0));
+      ->check(numberIn(compareBounds("fail")));
   c->add_option("--failrelative", t.failRelative,
                 "Also needed to fail: difference over the mean of the two values (0: off)")
       ->group(g)
-      ->check(atLeast(0));
+      ->check(numberIn(compareBounds("failrelative")));
   c->add_option("--failpercent", t.failPercent, "Percentage of pixels allowed to fail (0)")
       ->group(g)
-      ->check(numberIn(0, 100));
+      ->check(numberIn(compareBounds("failpercent")));
   c->add_option("--hardfail", t.hardFail, "Any difference over this fails (inf)")
       ->group(g)
-      ->check(atLeast(0));
+      ->check(numberIn(compareBounds("hardfail")));
   c->add_option("--allowfailures", t.allowFailures,
                 "Pass outright when no more than N pixels fail, by any amount (0: off)")
       ->group(g);
   c->add_option("--warn", t.warn, "Per-channel absolute difference that warns (1e-6)")
       ->group(g)
-      ->check(atLeast(0));
+      ->check(numberIn(compareBounds("warn")));
   c->add_option("--warnrelative", t.warnRelative,
                 "Also needed to warn: difference over the mean of the two values (0: off)")
       ->group(g)
-      ->check(atLeast(0));
+      ->check(numberIn(compareBounds("warnrelative")));
   c->add_option("--warnpercent", t.warnPercent, "Percentage of pixels allowed to warn (0)")
       ->group(g)
-      ->check(numberIn(0, 100));
+      ->check(numberIn(compareBounds("warnpercent")));
   c->add_option("--hardwarn", t.hardWarn, "Any difference over this warns (inf)")
       ->group(g)
-      ->check(atLeast(0));
+      ->check(numberIn(compareBounds("hardwarn")));
   c->add_option("--channels", state.channels,
                 "Compare only these channels, e.g. R,G,B or albedo.R,albedo.G (default: all)")
       ->group(g);
@@ -113,7 +113,7 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
                 "Fail when the mean FLIP exceeds T (implies --flip)")
       ->type_name("T")
       ->group(g)
-      ->check(atLeast(0));
+      ->check(numberIn(compareBounds("flip_fail")));
   c->add_option("--flip-map", r.flipMap,
                 "Write the FLIP error map in the magma colour map (PNG; implies --flip)")
       ->group(g);
@@ -147,11 +147,11 @@ CLI::App* addCompareCommand(CLI::App& app, CompareOptions& o, CompareCliState& s
                 "their difference the variance")
       ->group(g);
   c->add_option("--alpha", s.alpha, "Family-wise significance of the statistical test (0.01)")
-      ->check(numberIn(1e-12, 0.5))
+      ->check(numberIn(compareBounds("alpha")))
       ->group(g);
   c->add_option("--allowed-fraction", s.allowedFailFraction,
                 "Fraction of pixels (and of the blocks of each size) that may fail (0.0025)")
-      ->check(numberIn(0, 1))
+      ->check(numberIn(compareBounds("allowed_fraction")))
       ->group(g);
   c->add_option(
        "--stat-map", r.statisticalMap,

@@ -3,10 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
+
+#include "app/number_checks.h"
 
 namespace fs = std::filesystem;
 
@@ -45,16 +46,10 @@ bool parseMode(const std::string& s, GoldenMode& out) {
 std::string applyCompareKey(const std::string& key, const Json& v, GoldenCase& c) {
   if (!v.isNumber()) return fmt::format("compare.{} must be a number", key);
   const double d = v.number();
-  // As the compare flags (app/number_checks.h): a bound outside these would pass every image
-  // (alpha 0, a fraction above 1) or make no sense.
-  const bool fraction = key == "allowed_fraction",
-             percent = key == "failpercent" || key == "warnpercent";
-  const double low = key == "alpha" ? 1e-12 : 0;
-  const double high = key == "alpha" ? 0.5 : fraction ? 1 : percent ? 100 : INFINITY;
-  if (!(d >= low && d <= high))
-    return high == INFINITY
-               ? fmt::format("compare.{} must be >= 0, not {}", key, d)
-               : fmt::format("compare.{} must be in [{}, {}], not {}", key, low, high, d);
+  if (const NumberBounds b = compareBounds(key); !(d >= b.low && d <= b.high))
+    return b.high == INFINITY
+               ? fmt::format("compare.{} must be >= {}, not {}", key, b.low, d)
+               : fmt::format("compare.{} must be in [{}, {}], not {}", key, b.low, b.high, d);
   CompareThresholds& t = c.compare.thresholds;
   if (key == "fail")
     t.fail = d;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <string_view>
 
 namespace illum {
 
@@ -40,6 +41,21 @@ inline CLI::Validator numberIn(double low, double high, bool lowOpen = false) {
       },
       what);
 }
+
+// The range of each compare threshold, for the compare flags and for illum test's notes alike
+// (keys as the notes write them): outside it a bound passes every image (alpha 0, a fraction
+// above 1) or means nothing.
+struct NumberBounds {
+  double low, high;
+};
+inline NumberBounds compareBounds(std::string_view key) {
+  if (key == "alpha") return {1e-12, 0.5};
+  if (key == "allowed_fraction") return {0, 1};
+  if (key == "failpercent" || key == "warnpercent") return {0, 100};
+  return {0, INFINITY};  // thresholds: inf never trips
+}
+inline CLI::Validator numberIn(NumberBounds b) { return numberIn(b.low, b.high); }
+
 inline CLI::Validator finiteNumber() { return numberIn(-DBL_MAX, DBL_MAX); }
 // At least `low` and finite; above 0 and finite.
 inline CLI::Validator finiteAtLeast(double low) { return numberIn(low, DBL_MAX); }

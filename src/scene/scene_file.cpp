@@ -363,7 +363,9 @@ SceneDescription loadSceneDescription(const fs::path& path,
       reader.fail(m, "lookdev.material must be \"lib.mtl:name\"");
     l.library = resolve(base, spec.substr(0, colon));
     l.material = spec.substr(colon + 1);
-    l.materialAt = fmt::format("{}:{}", reader.file, m->source().begin.line);
+    l.materialAt = m->source().begin.line > 0
+                       ? fmt::format("{}:{}", reader.file, m->source().begin.line)
+                       : reader.file;
     if (auto b = t.get("ball")) {
       l.ball = reader.string(*b, "lookdev.ball");
       if (l.ball != "shaderball" && l.ball != "sphere" && l.ball != "cube" && l.ball != "plane")
