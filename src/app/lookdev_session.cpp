@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <future>
 #include <iostream>
 
@@ -58,29 +59,48 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
   const MtlMaterial& base = *chosen.front();
   const size_t index = size_t(&base - lib.library.materials.data());
   const std::string& block = lib.blocks[index];
+  const int firstLine = int(lib.blockLines[index]);
+  const std::vector<Diagnostic> known = diagnostics.all();  // the library's own
+  auto isKnown = [](const std::vector<Diagnostic>& list, const Diagnostic& d) {
+    return std::any_of(list.begin(), list.end(), [&](const Diagnostic& k) {
+      return k.file == d.file && k.line == d.line && k.message == d.message;
+    });
+  };
   const size_t n0 = axes[0].values.size(), n1 = axes.size() > 1 ? axes[1].values.size() : 1;
   for (size_t j = 0; j < n1; ++j)
     for (size_t i = 0; i < n0; ++i) {
       std::string text;
-      std::string error = applySweep(block, axes[0], i, text);
+      int lines[2] = {0, 0};  // the swept values' lines in the file
+      std::string error = applySweep(block, axes[0], i, text, &lines[0]);
       std::string label = axes[0].label(i);
       if (error.empty() && axes.size() > 1) {
         std::string both;
-        error = applySweep(text, axes[1], j, both);
+        error = applySweep(text, axes[1], j, both, &lines[1]);
         text = std::move(both);
         label += " " + axes[1].label(j);
       }
       if (!error.empty()) return fmt::format("material '{}': {}", base.name, error);
+      for (int& l : lines) l += firstLine - 1;
       Diagnostics cellDiagnostics;
-      MtlMaterial m =
-          lib.parseEdited(text, fmt::format("{} ({} with {})", lib.path.string(), base.name, label),
-                          cellDiagnostics);
+      MtlMaterial m = lib.parseEdited(index, text, cellDiagnostics);
       // A statement the parser keeps but illum does not use (a typo, mostly: "Nss") would give
-      // cells that do not differ.
-      for (const SweepAxis& axis : axes)
+      // cells that do not differ; so would a value it cannot read ("Kd=1,2"), skipped with a
+      // warning at its line.
+      for (size_t a = 0; a < axes.size(); ++a) {
+        const SweepAxis& axis = axes[a];
         if (std::string unused = unusedStatement(cellDiagnostics, axis.key); !unused.empty())
           return fmt::format("--sweep '{}': the cells would not differ ({})", axis.name(), unused);
-      for (const Diagnostic& d : cellDiagnostics.all()) diagnostics.add(d);
+        for (const Diagnostic& d : cellDiagnostics.all())
+          if (d.file == lib.path.string() && d.line == lines[a] && !isKnown(known, d)) {
+            std::string_view why = d.message;  // (refused here, not "ignored")
+            if (why.ends_with("; ignored")) why.remove_suffix(9);
+            return fmt::format("--sweep '{}': {}", axis.label(a == 0 ? i : j), why);
+          }
+      }
+      // The rest are the library's own warnings again, or new ones (a texture option's file):
+      // each once.
+      for (const Diagnostic& d : cellDiagnostics.all())
+        if (!isKnown(diagnostics.all(), d)) diagnostics.add(d);
       plan.cells.push_back({base.name + " " + label, std::move(m)});
     }
   plan.columns = opt.columns > 0 ? opt.columns : axes.size() > 1 ? int(n0) : 0;

@@ -52,9 +52,10 @@ std::string MaterialLibrary::names() const {
   return list.empty() ? "none" : list;
 }
 
-MtlMaterial MaterialLibrary::parseEdited(const std::string& block, const std::string& label,
+MtlMaterial MaterialLibrary::parseEdited(size_t material, const std::string& block,
                                          Diagnostics& diagnostics) const {
-  MtlLibrary lib = parseMtlText(block, label, diagnostics);
+  MtlLibrary lib = parseMtlText(block, path.string(), diagnostics,
+                                material < blockLines.size() ? blockLines[material] : 1);
   lib.path = path.string();  // textures relative to the real file
   resolveMtlAssets(lib, options, diagnostics);
   if (lib.materials.empty()) return {};
@@ -80,6 +81,7 @@ MaterialLibrary loadMaterialLibrary(const std::filesystem::path& path, const Loa
     std::string block;
     for (size_t l = from; l < std::min(to, lines.size()); ++l) block += lines[l] + '\n';
     out.blocks.push_back(std::move(block));
+    out.blockLines.push_back(uint32_t(from + 1));
   }
   return out;
 }

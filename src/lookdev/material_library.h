@@ -3,6 +3,7 @@
 // and parse again.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -15,16 +16,18 @@ namespace illum {
 
 struct MaterialLibrary {
   std::filesystem::path path;
-  MtlLibrary library;               // texture paths resolved
-  std::vector<std::string> blocks;  // per material: its statement lines, newmtl first
-  LoadOptions options;              // search paths and read roots, for edited materials
+  MtlLibrary library;                // texture paths resolved
+  std::vector<std::string> blocks;   // per material: its statement lines, newmtl first
+  std::vector<uint32_t> blockLines;  // per material: the file's line number of its newmtl
+  LoadOptions options;               // search paths and read roots, for edited materials
 
   const MtlMaterial* find(const std::string& name) const;
   // "a, b, c" (or "none"), for a message about a name find() does not know.
   std::string names() const;
-  // The material with the statements of `block` (texture paths resolved as for the file).
-  // `label` names it in warnings, e.g. "lib.mtl (sweep Ns=10)".
-  MtlMaterial parseEdited(const std::string& block, const std::string& label,
+  // Material `material` with the statements of `block`, an edit of blocks[material] that keeps
+  // the lines it does not change where they were (texture paths resolved as for the file).
+  // Warnings name the file and the block's lines by their numbers in it.
+  MtlMaterial parseEdited(size_t material, const std::string& block,
                           Diagnostics& diagnostics) const;
 };
 

@@ -98,24 +98,35 @@ std::string parseSweep(std::string_view spec, SweepAxis& out) {
 }
 
 std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i,
-                       std::string& result) {
+                       std::string& result, int* line) {
   std::istringstream in(block);
-  std::string line, out;
+  std::string text, out;
   const std::string key = lower(axis.key);
-  bool found = false;
-  while (std::getline(in, line)) {
-    const std::string k = lower(keywordOf(line));
-    if (k == key) {
-      found = true;
-      if (axis.option.empty()) continue;  // replaced below
-      out += withoutComment(line) + " " + axis.option + " " + mtlValue(axis.values[i]) + '\n';
+  int number = 0, at = 0;  // block lines, 1-based; the line the swept value is on
+  while (std::getline(in, text)) {
+    ++number;
+    const std::string k = lower(keywordOf(text));
+    if (k == key && !axis.option.empty()) {
+      out += withoutComment(text) + " " + axis.option + " " + mtlValue(axis.values[i]) + '\n';
+      at = number;
       continue;
     }
-    out += line + '\n';
+    if (k == key) {
+      // The first statement becomes the swept one, in its place (the other lines keep their
+      // numbers); later ones go, leaving their lines blank.
+      out += at ? "\n" : axis.key + " " + mtlValue(axis.values[i]) + '\n';
+      if (!at) at = number;
+      continue;
+    }
+    out += text + '\n';
   }
-  if (!axis.option.empty() && !found)
+  if (!axis.option.empty() && !at)
     return fmt::format("--sweep {}: the material has no {} statement", axis.name(), axis.key);
-  if (axis.option.empty()) out += axis.key + " " + mtlValue(axis.values[i]) + '\n';
+  if (!at) {
+    out += axis.key + " " + mtlValue(axis.values[i]) + '\n';
+    at = number + 1;
+  }
+  if (line) *line = at;
   result = std::move(out);
   return {};
 }

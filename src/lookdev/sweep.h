@@ -31,10 +31,11 @@ struct SweepAxis {
 std::string parseSweep(std::string_view spec, SweepAxis& axis);
 
 // Sets `result` to the material block (its lines, newmtl first) with value `i` of `axis`
-// applied: a statement's existing lines are replaced by "KEY value"; a texture option is
-// appended to the map's line (later options win). Returns "" or why not (the material has no
-// such map).
+// applied, every other line where it was: the statement's first line becomes "KEY value" (and
+// its later ones blank), or "KEY value" is added after the block; a texture option is appended
+// to the map's line (later options win). `line`, if given, is set to the swept value's line
+// in the block (1-based). Returns "" or why not (the material has no such map).
 std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i,
-                       std::string& result);
+                       std::string& result, int* line = nullptr);
 
 }  // namespace illum

@@ -33,14 +33,14 @@ int cubeFace(std::string_view type) {
 
 class MtlParser {
  public:
-  MtlParser(std::string_view text, std::string_view file, Diagnostics& d)
-      : text_(lex::stripBom(text)), file_(file), diags_(d) {}
+  MtlParser(std::string_view text, std::string_view file, Diagnostics& d, uint32_t firstLine)
+      : text_(lex::stripBom(text)), file_(file), diags_(d), firstLine_(firstLine) {}
 
   MtlLibrary run() {
     lib_.path = file_;
     const char* p = text_.data();
     const char* e = p + text_.size();
-    uint32_t line = 1;
+    uint32_t line = firstLine_;
     while (p < e) {
       uint32_t physical;
       bool unterminated;
@@ -67,6 +67,7 @@ class MtlParser {
   MtlLibrary lib_;
   std::vector<std::string_view> args_;
   const char* stmt_ = nullptr;
+  uint32_t firstLine_ = 1;
   uint32_t line_ = 0;
   MtlMaterial* cur_ = nullptr;
   MtlMaterial discard_;  // body of a duplicate/unnamed material: parsed, then dropped
@@ -408,10 +409,10 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
   return true;
 }
 
-MtlLibrary parseMtlText(std::string_view text, std::string_view fileName,
-                        Diagnostics& diagnostics) {
+MtlLibrary parseMtlText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
+                        uint32_t firstLine) {
   Diagnostics local;
-  MtlLibrary lib = MtlParser(text, fileName, local).run();
+  MtlLibrary lib = MtlParser(text, fileName, local, firstLine).run();
   keepOrReplace(diagnostics, local, !lib.materials.empty(), fileName,
                 "not an MTL library: it defines no material (no 'newmtl')", "mtl-not-mtl");
   return lib;

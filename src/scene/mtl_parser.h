@@ -2,6 +2,7 @@
 // file:line:col, never aborts on a bad line.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -13,8 +14,10 @@
 namespace illum {
 
 // Parses MTL text. Spectral colours are recorded (file, factor) with rgb left at 0; call
-// resolveSpectralColors to read the .rfl files and fill rgb.
-MtlLibrary parseMtlText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics);
+// resolveSpectralColors to read the .rfl files and fill rgb. `firstLine` is the line number of
+// the text's first line (an excerpt of a file keeps the file's numbers).
+MtlLibrary parseMtlText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
+                        uint32_t firstLine = 1);
 
 // Reads and parses a file, then resolves spectral files next to it. Throws LoadError
 // (scene/model.h) if the file cannot be read.

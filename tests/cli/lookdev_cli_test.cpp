@@ -112,6 +112,35 @@ TEST(LookdevCli, ThreeMaterialsGiveThreeLabelledCells) {
   EXPECT_EQ(run("lookdev missing.mtl -q", dir).code, 2);
 }
 
+// A sweep's messages: a value the MTL parser cannot read is refused with the sweep's name (the
+// cell would silently keep the statement out), and the material's other warnings keep their
+// lines in the file and come once, however many cells.
+TEST(LookdevCli, SweepValuesAreCheckedAndWarningsKeepTheirLines) {
+  const fs::path dir = freshDir("sweep_messages");
+  writeFile(dir / "lib.mtl",
+            "newmtl first\nKd 1 1 1\n\nnewmtl tex\nKd 0.5 0.5 0.5\nmap_Kd missing.png\nNs 10\n");
+  const std::string common = "lookdev lib.mtl --material tex --res 16x16 --spp 1 --no-labels ";
+  const cli_support::CommandResult colour = run(common + "--sweep Kd=1,2", dir);
+  EXPECT_EQ(colour.code, 1);
+  EXPECT_NE(colour.output.find("--sweep 'Kd=1,2': colour expects 1 or 3 numbers\n"),
+            std::string::npos)
+      << colour.output;
+  const cli_support::CommandResult scalar = run(common + "--sweep Ns=10,x", dir);
+  EXPECT_EQ(scalar.code, 1);
+  EXPECT_NE(scalar.output.find("--sweep 'Ns=x': 'Ns' expects a number"), std::string::npos)
+      << scalar.output;
+  EXPECT_EQ(run(common + "--sweep map_Kd.-s=1,a", dir).code, 1);
+
+  const cli_support::CommandResult fine =
+      run(common + "--sweep Ns=10,50,200 --sweep 'Kd=1;0.5'", dir);
+  EXPECT_EQ(fine.code, 0) << fine.output;
+  const std::string warning = "lib.mtl:6: warning: texture 'missing.png' not found";
+  const size_t at = fine.output.find(warning);
+  EXPECT_NE(at, std::string::npos) << fine.output;
+  EXPECT_EQ(fine.output.find(warning, at + 1), std::string::npos) << fine.output;
+  EXPECT_EQ(fine.output.find("lib.mtl:2: warning"), std::string::npos) << fine.output;
+}
+
 // Highlight area: pixels above half the cell's bright end (its 99.5th percentile).
 int highlightPixels(const ImageRGBA& img) {
   std::vector<float> l;
