@@ -28,6 +28,13 @@ std::string joinCommandLine(int argc, char** argv) {
   return s;
 }
 
+// A file name option given as "" would otherwise mean "not given" and fall back to a default.
+const CLI::Validator kFileName(
+    [](std::string& value) {
+      return value.empty() ? std::string("an empty file name") : std::string();
+    },
+    "FILE");
+
 const char* kExitCodeHelp =
     "Exit codes: 0 success, 1 usage error, 2 scene/asset load error (unreadable main input;\n"
     "with --strict also any warning), 3 render failure, 4 output write error.";
@@ -61,8 +68,10 @@ int runCli(int argc, char** argv) {
   r->add_option("scene", render.scene, "Scene file (.toml) or bare .obj")->required();
   r->add_option("-o,--output", render.output,
                 "Output EXR (default: the scene's output.file, "
-                "else <obj name>.exr)");
-  r->add_option("--preview", render.preview, "Also write a PNG/JPEG through the OCIO view");
+                "else <obj name>.exr)")
+      ->check(kFileName);
+  r->add_option("--preview", render.preview, "Also write a PNG/JPEG through the OCIO view")
+      ->check(kFileName);
   r->add_flag("--no-preview", render.noPreview,
               "Write no preview, not even the scene's output.preview (farm parts use it)");
   r->add_option("--spp", spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 24));
@@ -158,7 +167,7 @@ int runCli(int argc, char** argv) {
       "merge", "Merge parts (--tile/--crop regions, --samples ranges) into the full image");
   m->add_option("parts", merge.parts, "Part EXRs (each with its .checkpoint beside it)")
       ->required();
-  m->add_option("-o,--output", merge.output, "Merged EXR")->required();
+  m->add_option("-o,--output", merge.output, "Merged EXR")->required()->check(kFileName);
   m->add_flag("--half", merge.half, "Write 16-bit half float RGBA");
   m->add_flag("-q,--quiet", merge.quiet, "No summary on stderr");
   m->add_option("--job-id", merge.jobId, "Record a scheduler's job id as illum/jobId");
@@ -181,8 +190,10 @@ int runCli(int argc, char** argv) {
   // The render's own shorthands, so that info reports the camera and settings that the same
   // `illum render` command line would use.
   Shorthands infoShort;
-  i->add_option("-o,--output", info.output, "The output `illum render -o` would be given");
-  i->add_option("--preview", info.preview, "The preview `illum render --preview` would be given");
+  i->add_option("-o,--output", info.output, "The output `illum render -o` would be given")
+      ->check(kFileName);
+  i->add_option("--preview", info.preview, "The preview `illum render --preview` would be given")
+      ->check(kFileName);
   i->add_flag("--no-preview", info.noPreview, "As `illum render --no-preview`");
   i->add_option("--spp", infoShort.spp, "Samples per pixel (render.spp)")
       ->check(CLI::Range(1, 1 << 24));
@@ -217,8 +228,10 @@ int runCli(int argc, char** argv) {
   l->add_option("--material", lookdev.materials,
                 "Material to show (repeatable; default: every material of the library)");
   l->add_option("-o,--output", lookdev.output,
-                "Sheet EXR, one part per cell (default: <library>-lookdev.exr)");
-  l->add_option("--preview", lookdev.preview, "Sheet PNG (default: the EXR's name, .png)");
+                "Sheet EXR, one part per cell (default: <library>-lookdev.exr)")
+      ->check(kFileName);
+  l->add_option("--preview", lookdev.preview, "Sheet PNG (default: the EXR's name, .png)")
+      ->check(kFileName);
   l->add_option("--sweep", lookdev.sweeps,
                 "One cell per value: KEY=V1,V2 (Ns=10,50,200, Kd=0.8,0.2,0.2;0.2,0.8,0.2, "
                 "illum=2,3,5, map_Kd.-s=1,2,4); two sweeps give a grid");

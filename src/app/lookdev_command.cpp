@@ -36,6 +36,16 @@ int runLookdev(const LookdevOptions& opt) {
                               : fs::path(fs::path(opt.library).stem().string() + "-lookdev.exr");
   const fs::path preview =
       !opt.preview.empty() ? fs::path(opt.preview) : fs::path(output).replace_extension(".png");
+  if (lowerExtension(output) != ".exr") {
+    std::cerr << "illum lookdev: error: -o " << output.string()
+              << ": the sheet is an EXR (.exr, scene-linear, one part per cell); its display "
+                 "image is --preview\n";
+    return kExitUsage;
+  }
+  if (std::string problem = previewFormatProblem(preview, "--preview"); !problem.empty()) {
+    std::cerr << "illum lookdev: error: " << problem << '\n';
+    return kExitUsage;
+  }
   for (const std::string& problem :
        {outputsConflict(output, preview), outputNotWritable(output), outputNotWritable(preview)})
     if (!problem.empty()) {

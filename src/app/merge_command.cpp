@@ -10,6 +10,7 @@
 #include "app/cli.h"
 #include "app/commands.h"
 #include "app/host_name.h"
+#include "app/output_checks.h"
 #include "app/render_parts.h"
 #include "film/checkpoint.h"
 #include "film/exr_io.h"
@@ -45,6 +46,27 @@ int runMerge(const MergeOptions& opt) {
     std::cerr << "illum merge: error: " << why << '\n';
     return kExitLoad;
   };
+  // The output is checked before any part is read: merge writes an EXR, and never over a part.
+  const fs::path output(opt.output);
+  if (lowerExtension(output) != ".exr") {
+    std::cerr << "illum merge: error: -o " << opt.output
+              << ": merge writes an EXR (.exr); convert it afterwards for other formats\n";
+    return kExitUsage;
+  }
+  for (const std::string& name : opt.parts) {
+    const fs::path given(name);
+    const bool isCheckpoint = given.extension() == ".checkpoint";
+    const fs::path exr = isCheckpoint ? fs::path(given).replace_extension() : given;
+    if (samePath(output, exr) || samePath(output, checkpointPath(exr))) {
+      std::cerr << "illum merge: error: -o " << opt.output << " is part " << name
+                << " itself: the merge would replace it; choose another name\n";
+      return kExitUsage;
+    }
+  }
+  if (std::string problem = outputNotWritable(output); !problem.empty()) {
+    std::cerr << "illum merge: error: " << problem << '\n';
+    return kExitWrite;
+  }
   std::vector<Part> parts;
   for (const std::string& name : opt.parts) {
     Part p;

@@ -22,13 +22,11 @@ OutputPlan planOutputs(const std::string& outputOpt, const std::string& previewO
                     : std::filesystem::path(d.objPath.stem().string() + ".exr");
   plan.outputFrom = !outputOpt.empty() ? "-o" : !d.output.file.empty() ? "output.file" : "default";
   plan.preview = !previewOpt.empty() ? std::filesystem::path(previewOpt) : d.output.preview;
+  plan.previewFrom = !previewOpt.empty() ? "--preview" : "output.preview";
   if (previewOpt.empty() && !outputOpt.empty() && !d.output.preview.empty())
     plan.preview = std::filesystem::path(outputOpt).replace_extension(d.output.preview.extension());
-  std::string extension = plan.output.extension().string();
-  for (char& c : extension) c = char(std::tolower((unsigned char)c));
-  plan.exrOutput = extension == ".exr";
-  plan.displayOutput = extension == ".png" || extension == ".jpg" || extension == ".jpeg" ||
-                       extension == ".tif" || extension == ".tiff";
+  plan.exrOutput = lowerExtension(plan.output) == ".exr";
+  plan.displayOutput = isDisplayImagePath(plan.output);
   if (plan.displayOutput && previewOpt.empty()) plan.preview.clear();
   if (noPreview) plan.preview.clear();
   return plan;
@@ -54,16 +52,41 @@ std::string outputNotWritable(const fs::path& path) {
   return "";
 }
 
-std::string outputsConflict(const fs::path& exr, const fs::path& preview) {
-  if (preview.empty()) return "";
+bool samePath(const fs::path& a, const fs::path& b) {
   std::error_code ec1, ec2;
-  const fs::path a = fs::weakly_canonical(fs::absolute(exr), ec1);
-  const fs::path b = fs::weakly_canonical(fs::absolute(preview), ec2);
-  if (!ec1 && !ec2 && a == b)
-    return "--preview " + preview.string() +
-           " is the EXR output itself: the display image would replace the render; choose "
-           "another name";
-  return "";
+  const fs::path x = fs::weakly_canonical(fs::absolute(a), ec1);
+  const fs::path y = fs::weakly_canonical(fs::absolute(b), ec2);
+  return !ec1 && !ec2 && x == y;
+}
+
+std::string lowerExtension(const fs::path& path) {
+  std::string name = path.filename().string();
+  const size_t dot = name.rfind('.');
+  std::string extension = dot == std::string::npos ? std::string() : name.substr(dot);
+  for (char& c : extension) c = char(std::tolower((unsigned char)c));
+  return extension;
+}
+
+bool isDisplayImagePath(const fs::path& path) {
+  const std::string e = lowerExtension(path);
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".tif" || e == ".tiff";
+}
+
+std::string previewFormatProblem(const fs::path& preview, std::string_view from) {
+  if (preview.empty() || isDisplayImagePath(preview)) return "";
+  return fmt::format(
+      "{} {}: a preview is a display-referred .png, .jpg or .tif (through the OCIO view); the "
+      "scene-linear image is the EXR",
+      from, preview.string());
+}
+
+std::string outputsConflict(const fs::path& output, const fs::path& preview,
+                            std::string_view outputFrom, std::string_view previewFrom) {
+  if (preview.empty() || !samePath(output, preview)) return "";
+  return fmt::format(
+      "{} {} is the same file as {} {}: the preview would replace the render; choose another "
+      "name",
+      previewFrom, preview.string(), outputFrom, output.string());
 }
 
 bool pathInside(const fs::path& path, const fs::path& dir) {

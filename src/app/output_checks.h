@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace illum {
 
@@ -16,6 +17,7 @@ struct OutputPlan {
   bool displayOutput = false;     // -o is a PNG, JPEG or TIFF (display-referred, OCIO view)
   bool exrOutput = true;          // -o is an EXR
   std::string outputFrom;         // "-o", "output.file", "default"
+  std::string previewFrom;        // "--preview", "output.preview"
 };
 // -o names the format; --preview wins over output.preview, which moves next to -o's file (same
 // name as the EXR, the preview's extension) when -o redirects the output; a display-referred
@@ -28,9 +30,26 @@ OutputPlan planOutputs(const std::string& output, const std::string& preview, bo
 // temporary file in the nearest existing directory.
 std::string outputNotWritable(const std::filesystem::path& path);
 
-// Why the EXR output and the preview cannot be these two paths ("" when they can): a preview
-// written over the EXR would silently replace the render with a display image.
-std::string outputsConflict(const std::filesystem::path& exr, const std::filesystem::path& preview);
+// Why the output and the preview cannot be these two paths ("" when they can): a preview
+// written over the EXR would silently replace the render with a display image. The message
+// names them as `outputFrom` ("-o", "output.file") and `previewFrom`.
+std::string outputsConflict(const std::filesystem::path& output,
+                            const std::filesystem::path& preview,
+                            std::string_view outputFrom = "-o",
+                            std::string_view previewFrom = "--preview");
+
+// Whether two paths name one file, as far as they resolve (./a.exr and a.exr, symlinks).
+bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
+
+// The extension in lower case; a file named ".exr" has the extension ".exr".
+std::string lowerExtension(const std::filesystem::path& path);
+
+// Whether `path` names a display-referred image illum writes: .png, .jpg/.jpeg, .tif/.tiff.
+bool isDisplayImagePath(const std::filesystem::path& path);
+
+// Why `preview` (named by `from`, "--preview" or "output.preview") is not a file name a preview
+// can be written to, or "". Checked before any work is done.
+std::string previewFormatProblem(const std::filesystem::path& preview, std::string_view from);
 
 // Whether `path` (symlinks resolved, as far as it exists) lies inside `dir`.
 bool pathInside(const std::filesystem::path& path, const std::filesystem::path& dir);

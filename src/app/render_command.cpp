@@ -129,18 +129,23 @@ int runRender(const RenderOptions& opt) {
       }
   }
   // Output problems are found before any work is done (exit 4).
-  for (const std::string& problem : {outputsConflict(output, preview), outputNotWritable(output),
-                                     preview.empty() ? std::string() : outputNotWritable(preview)})
+  for (const std::string& problem :
+       {outputsConflict(output, preview, outputs.outputFrom, outputs.previewFrom),
+        outputNotWritable(output), preview.empty() ? std::string() : outputNotWritable(preview)})
     if (!problem.empty()) {
       std::cerr << "illum: error: " << problem << '\n';
       return kExitWrite;
     }
+  if (std::string problem = previewFormatProblem(preview, outputs.previewFrom); !problem.empty()) {
+    std::cerr << "illum: error: " << problem << '\n';
+    return kExitUsage;
+  }
   if (!outputs.exrOutput && !displayOutput) {
     std::cerr << fmt::format(
-        "illum: error: cannot write '{}': -o takes .exr (scene-linear float) or .png, .jpg, "
+        "illum: error: cannot write '{}': {} takes .exr (scene-linear float) or .png, .jpg, "
         ".tif (display-referred, through the OCIO view); for Radiance .hdr or float TIFF, "
         "convert the EXR (e.g. oiiotool out.exr -o out.hdr)\n",
-        output.string());
+        output.string(), outputs.outputFrom == "default" ? "-o" : outputs.outputFrom);
     return kExitUsage;
   }
   RenderSettings settings;

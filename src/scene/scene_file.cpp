@@ -61,6 +61,13 @@ struct Reader {
     fail(&node, fmt::format("'{}' must be a string", name));
   }
 
+  // A file name: a non-empty string ("" would otherwise fall back to a default silently).
+  std::string fileName(const toml::node& node, std::string_view name) const {
+    std::string v = string(node, name);
+    if (v.empty()) fail(&node, fmt::format("'{}' is empty: give a file name", name));
+    return v;
+  }
+
   bool boolean(const toml::node& node, std::string_view name) const {
     if (auto v = node.value<bool>()) return *v;
     fail(&node, fmt::format("'{}' must be true or false", name));
@@ -184,7 +191,7 @@ void readEnvironment(const Reader& r, const toml::table& t, const fs::path& base
     e.color = r.vec3(*n, "environment.color");
     if (minComponent(*e.color) < 0) r.fail(n, "environment.color must not be negative");
   }
-  if (auto n = t.get("map")) e.map = resolve(base, r.string(*n, "environment.map"));
+  if (auto n = t.get("map")) e.map = resolve(base, r.fileName(*n, "environment.map"));
   if (auto n = t.get("intensity")) {
     e.intensity = float(r.number(*n, "environment.intensity"));
     if (e.intensity < 0) r.fail(n, "environment.intensity must be >= 0");
@@ -381,7 +388,7 @@ SceneDescription loadSceneDescription(const fs::path& path,
   } else {
     auto objNode = root.get("obj");
     if (!objNode) reader.fail(nullptr, "missing 'obj' (the OBJ file to render)");
-    desc.objPath = resolve(base, reader.string(*objNode, "obj"));
+    desc.objPath = resolve(base, reader.fileName(*objNode, "obj"));
   }
 
   if (auto n = root.get("camera")) readCamera(reader, reader.table(*n, "camera"), desc.camera);
@@ -397,9 +404,10 @@ SceneDescription loadSceneDescription(const fs::path& path,
   if (auto n = root.get("output")) {
     const toml::table& t = reader.table(*n, "output");
     reader.rejectUnknown(t, "output", {"file", "preview", "aovs"});
-    if (auto f = t.get("file")) desc.output.file = resolve(base, reader.string(*f, "output.file"));
+    if (auto f = t.get("file"))
+      desc.output.file = resolve(base, reader.fileName(*f, "output.file"));
     if (auto f = t.get("preview"))
-      desc.output.preview = resolve(base, reader.string(*f, "output.preview"));
+      desc.output.preview = resolve(base, reader.fileName(*f, "output.preview"));
     if (auto f = t.get("aovs")) {
       const toml::array* a = f->as_array();
       if (!a)

@@ -228,11 +228,43 @@ TEST(Cli, PreviewOverTheExrIsRefused) {
     CommandResult r =
         run("render box.obj -o out.exr --preview " + p + " --spp 1 --res 8x8", dir.path());
     EXPECT_EQ(r.code, 4) << p << ": " << r.output;
-    EXPECT_NE(r.output.find("is the EXR output itself"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("is the same file as -o out.exr"), std::string::npos) << r.output;
   }
   EXPECT_EQ(before, fs::last_write_time(dir.path() / "out.exr"));
   ImageRGBA img;
   EXPECT_EQ(readExr(dir.path() / "out.exr", img), "") << "the EXR is still an EXR";
+}
+
+// Output names are checked before the render: a preview that is no display image, an empty
+// -o, a scene file's empty path; each message names the flag or key that gave the name.
+TEST(Cli, OutputNamesAreCheckedBeforeRendering) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  for (const char* args : {"-o out.exr --preview x.obj", "-o out.exr --preview x.hdr",
+                           "-o out.exr --preview noext", "-o ''"}) {
+    CommandResult r = run(std::string("render box.obj --spp 1 --res 8x8 ") + args, dir.path());
+    EXPECT_EQ(r.code, 1) << args << ": " << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "out.exr")) << "refused before rendering";
+  CommandResult r = run("render box.obj --spp 1 --res 8x8 -o out.exr --preview x.obj", dir.path());
+  EXPECT_NE(r.output.find("--preview x.obj: a preview is a display-referred"), std::string::npos)
+      << r.output;
+  dir.write("hdr.toml", "obj = \"box.obj\"\n[output]\nfile = \"x.hdr\"\n");
+  r = run("render hdr.toml --spp 1 --res 8x8", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("'x.hdr': output.file takes .exr"), std::string::npos) << r.output;
+  dir.write("same.toml", "obj = \"box.obj\"\n[output]\nfile = \"x.exr\"\npreview = \"x.exr\"\n");
+  r = run("render same.toml --spp 1 --res 8x8", dir.path());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("output.preview x.exr is the same file as output.file x.exr"),
+            std::string::npos)
+      << r.output;
+  dir.write("empty.toml", "obj = \"\"\n");
+  r = run("render empty.toml --spp 1 --res 8x8", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("empty.toml:1: 'obj' is empty"), std::string::npos) << r.output;
+  // A file named ".exr" is an EXR.
+  EXPECT_EQ(run("render box.obj --spp 1 --res 8x8 -q -o .exr", dir.path()).code, 0);
 }
 
 // Regression (defect 8): --res 99999999999x2 overflowed to 1215752191.

@@ -377,6 +377,20 @@ TEST(RenderControl, MergeRefusesPartsThatAreNotOneRender) {
     EXPECT_NE(r.output.find(c.says), std::string::npos) << c.parts << "\n" << r.output;
   }
   EXPECT_FALSE(fs::exists(dir.path() / "out.exr")) << "nothing written on a refusal";
+
+  // The output is an EXR, and never one of the parts (usage errors, before any part is read).
+  const auto before = fs::last_write_time(dir.path() / "a.exr");
+  for (const char* output : {"a.exr", "./b.exr", "a.exr.checkpoint", "m.png", "m.hdr"}) {
+    const CommandResult r = run(std::string("merge a.exr b.exr -o ") + output, dir.path());
+    EXPECT_EQ(r.code, 1) << output << "\n" << r.output;
+    EXPECT_NE(r.output.find(std::string(output).ends_with(".exr") ? "itself" : "writes an EXR"),
+              std::string::npos)
+        << output << "\n"
+        << r.output;
+  }
+  EXPECT_EQ(before, fs::last_write_time(dir.path() / "a.exr"));
+  EXPECT_FALSE(fs::exists(dir.path() / "m.png"));
+  EXPECT_EQ(run("merge a.exr b.exr -o ''", dir.path()).code, 1);
 }
 
 TEST(RenderControl, ResumeRefusesACheckpointOfAnotherRender) {
