@@ -2,6 +2,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -64,6 +65,10 @@ struct Renderer::Impl {
   TraceSettings trace;
   bool matte = false;
   int threads;
+  // More threads than cores, when asked for (--threads): TBB's worker limit defaults to the
+  // cores, and an arena asking for more got fewer, with a warning on stderr (which breaks
+  // --progress json) and a summary that named the threads asked for.
+  std::unique_ptr<tbb::global_control> workerLimit;
   tbb::task_arena arena;
   tbb::enumerable_thread_specific<ThreadState> states;
 
@@ -72,6 +77,10 @@ struct Renderer::Impl {
         settings(r),
         region(r.fullRegion()),
         threads(r.threads > 0 ? r.threads : tbb::info::default_concurrency()),
+        workerLimit(threads > tbb::info::default_concurrency()
+                        ? std::make_unique<tbb::global_control>(
+                              tbb::global_control::max_allowed_parallelism, size_t(threads))
+                        : nullptr),
         arena(threads),
         states([this] {
           const int capacity = std::max(1, settings.batchSize);

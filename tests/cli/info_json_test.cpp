@@ -1,10 +1,12 @@
 // `illum info` tells everything, and `--progress json` makes every stderr line JSON (first-contact
 // issue): the info --json report checked against docs/info-schema.json, info and the render
 // summary counting lights the same way, and the JSON stderr mode on success, warnings and errors.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "cli_support.h"
 #include "core/json.h"
@@ -287,6 +289,18 @@ TEST(InfoJson, ProgressJsonMakesEveryStderrLineAnEvent) {
   EXPECT_NE(summary->find("wrote")->compactDump().find("w.exr"), std::string::npos);
   EXPECT_EQ(summary->find("spp_min")->number(), 2);
   EXPECT_NE(firstEvent(events, "progress"), nullptr);
+
+  // More threads than cores: they are all used, and TBB says nothing on stderr of its own (it
+  // printed "TBB Warning: The number of workers is currently limited to ...").
+  const int threads = int(std::max(1u, std::thread::hardware_concurrency())) + 1;
+  r = run(fmt::format("render warn.obj -o t.exr --res 8x8 --spp 2 --progress json --threads {}",
+                      threads),
+          dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  events = jsonLines(r.output);
+  summary = firstEvent(events, "summary");
+  ASSERT_NE(summary, nullptr) << r.output;
+  EXPECT_EQ(summary->find("threads")->number(), threads);
 
   // A load error, a usage error and a bad --set: still one event per line, level error.
   for (const std::string args :
