@@ -114,12 +114,13 @@ int runCli(int argc, char** argv) {
                 "Extra EXR channels: albedo,normal,depth,position,variance,spp,objectid,"
                 "materialid (output.aovs)");
   r->add_option("--write-every", render.writeEvery,
-                "Rewrite the EXR (marked incomplete) and its checkpoint every SECONDS")
+                "Rewrite the EXR (marked incomplete) and its checkpoint every SECONDS (0: only at "
+                "the end)")
       ->type_name("SECONDS")
       ->check(finiteAtLeast(0));
   r->add_option("--time-limit", render.timeLimit,
                 "Stop after the last pass that fits in SECONDS of rendering (the image is "
-                "complete at the spp reached)")
+                "complete at the spp reached; 0: no limit)")
       ->type_name("SECONDS")
       ->check(finiteAtLeast(0));
   r->add_option("--noise-threshold", render.noiseThreshold,

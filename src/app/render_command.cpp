@@ -287,8 +287,8 @@ int runRender(const RenderOptions& opt) {
       if (problem.empty() && !(stored.channels() == film.channels()))
         problem = "its channels differ from this render's";
       if (problem.empty() && stored.maxCount() > uint32_t(total))
-        problem =
-            fmt::format("it holds {} spp, more than the {} asked for", stored.maxCount(), total);
+        problem = fmt::format("its pixels hold up to {} spp, more than the {} asked for",
+                              stored.maxCount(), total);
       if (!problem.empty()) {
         std::cerr << fmt::format("illum: error: cannot resume from {}: {}\n", checkpoint.string(),
                                  problem);
@@ -492,10 +492,13 @@ int runRender(const RenderOptions& opt) {
     const double share = double(film.totalSamples()) / double(film.pixels() * uint64_t(total));
     std::string again = opt.commandLine;
     if (again.find("--resume") == std::string::npos) again += " --resume";
+    // (Stopped mid-pass, pixels hold different counts: the range, as a resume will see it.)
+    const uint32_t low = film.minCount(), high = film.maxCount();
     std::cerr << fmt::format(
         "illum: interrupted by {}: kept {} spp ({:.0f}% of the samples) in {} and its checkpoint "
         "{}\n  continue with: {}\n",
-        signalName(sig), film.minCount(), 100 * share, output.string(), checkpoint.string(), again);
+        signalName(sig), low == high ? fmt::format("{}", low) : fmt::format("{} to {}", low, high),
+        100 * share, output.string(), checkpoint.string(), again);
     return 128 + sig;
   }
 

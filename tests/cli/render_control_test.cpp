@@ -7,6 +7,7 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <regex>
 #include <thread>
 
 #include "cli_support.h"
@@ -149,8 +150,19 @@ TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
   code >> exitCode;
   EXPECT_EQ(exitCode, 130);
   EXPECT_NE(text.find("interrupted by SIGINT"), std::string::npos) << text;
-  EXPECT_NE(text.find("spp"), std::string::npos) << text;
   EXPECT_NE(text.find("--resume"), std::string::npos) << text;
+  // "kept L spp" or, stopped mid-pass, "kept L to H spp": the most a pixel holds is what a
+  // resume that asks for fewer reports.
+  std::smatch kept;
+  ASSERT_TRUE(std::regex_search(text, kept, std::regex("kept ([0-9]+)( to ([0-9]+))? spp")))
+      << text;
+  const std::string most = kept[3].matched ? kept[3].str() : kept[1].str();
+  const CommandResult fewer =
+      run("render room.toml --spp 1 --progress none -o out.exr --resume", dir.path());
+  EXPECT_EQ(fewer.code, 2) << fewer.output;
+  EXPECT_NE(fewer.output.find("hold up to " + most + " spp, more than the 1 asked for"),
+            std::string::npos)
+      << text << fewer.output;
 }
 
 TEST(RenderControl, SecondInterruptExitsAtOnceLeavingThePreviousOutput) {
