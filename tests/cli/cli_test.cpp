@@ -83,6 +83,15 @@ TEST(Cli, UsageErrorsExitWithOne) {
   EXPECT_EQ(set.code, 1);
   EXPECT_NE(set.output.find("render.bogus"), std::string::npos) << set.output;
   EXPECT_EQ(run("render box.obj --set noequals", dir.path()).code, 1);
+  // A shorthand and a --set of one key: the shorthand would hide the --set's value (here a
+  // mistake, which then rendered).
+  for (const char* both : {"--spp 1 --set render.spp=two", "--res 8x8 --set 'render.height = 4'",
+                           "--set render.seed=3 --seed 3"}) {
+    set = run(std::string("render box.obj -o both.exr ") + both, dir.path());
+    EXPECT_EQ(set.code, 1) << both << "\n" << set.output;
+    EXPECT_NE(set.output.find("both set render."), std::string::npos) << set.output;
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "both.exr"));
 }
 
 TEST(Cli, BareObjRendersWithDefaultsAndWarnings) {
