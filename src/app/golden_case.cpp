@@ -169,6 +169,16 @@ std::string readGoldenNote(GoldenCase& c) {
   }
   const Json& j = c.json;
   const auto bad = [&](const std::string& what) { return c.note.string() + ": " + what; };
+  // A misspelt key ("warnigns", "mdoe") would otherwise leave its default in force unseen.
+  static const char* const kKeys[] = {"mode",     "scene",   "overrides", "reference_overrides",
+                                      "warnings", "compare", "why",       "regenerate",
+                                      "generated"};
+  for (const auto& [key, value] : j.members())
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys))
+      return bad(
+          fmt::format("unknown key {} (mode, scene, overrides, reference_overrides, "
+                      "warnings, compare, why, regenerate, generated)",
+                      key));
   if (const Json* m = j.find("mode")) {
     if (!m->isString() || !parseMode(m->string(), c.mode))
       return bad("mode must be \"threshold\", \"statistical\" or \"flip\"");

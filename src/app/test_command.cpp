@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
@@ -11,6 +13,7 @@
 #include "app/golden_report.h"
 #include "app/golden_suite.h"
 #include "app/html_report.h"
+#include "app/output_checks.h"
 #include "film/atomic_file.h"
 
 namespace illum {
@@ -28,12 +31,13 @@ Exit codes: 0 every case passed (warnings included), 1 usage error, 2 a case fai
 not run (a folder without its note, a missing reference or scene), 4 --junit or --report not
 written.)";
 
-std::string writeFile(const std::string& path, const std::string& text) {
-  return detail::writeAtomically(path, "report", [&](const std::filesystem::path& tmp) {
+std::string writeFile(const std::string& path, const char* flag, const std::string& text) {
+  return detail::writeAtomically(path, flag, [&](const std::filesystem::path& tmp) {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.close();
-    return out ? std::string() : fmt::format("cannot write {}", path);
+    return out ? std::string() : std::string(errno ? std::strerror(errno) : "write failed");
   });
 }
 
@@ -66,6 +70,22 @@ CLI::App* addTestCommand(CLI::App& app, TestOptions& o) {
 }
 
 int runTest(const TestOptions& o) {
+  // The folders named must exist, and the reports be writable, before any case runs.
+  std::error_code ec;
+  for (const std::string& dir : {o.scenes, o.references})
+    if (!dir.empty() && !std::filesystem::is_directory(dir, ec)) {
+      std::cerr << fmt::format("illum test: error: {} is not a folder{}\n", dir,
+                               std::filesystem::exists(dir, ec) ? "" : " (no such folder)");
+      return kExitUsage;
+    }
+  for (const auto& [flag, file] :
+       {std::pair<const char*, std::string>{"--junit", o.junit},
+        {"--report", o.report.empty() ? std::string() : o.report + "/index.html"}})
+    if (!file.empty())
+      if (std::string problem = outputNotWritable(file); !problem.empty()) {
+        std::cerr << "illum test: error: " << flag << ": " << problem << '\n';
+        return kExitWrite;
+      }
   GoldenSuiteOptions options;
   options.layout.scenes = o.scenes;
   options.layout.references = o.references;
@@ -91,7 +111,7 @@ int runTest(const TestOptions& o) {
   std::cout << goldenSummaryTable(suite);
   int rc = suite.passed() ? kExitOk : kExitLoad;
   if (!o.junit.empty())
-    if (std::string err = writeFile(o.junit, goldenJunit(suite)); !err.empty()) {
+    if (std::string err = writeFile(o.junit, "--junit", goldenJunit(suite)); !err.empty()) {
       std::cerr << "illum test: error: " << err << '\n';
       rc = kExitWrite;
     }

@@ -161,6 +161,26 @@ TEST(TestCommand, AnMtlEditFailsItsCaseAndUpdateMakesBothPass) {
   EXPECT_NE(r.output.find("compare.failpercent must be in [0, 100], not 150"), std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("1 could not run"), std::string::npos) << r.output;
+
+  // A misspelt key of the note leaves its default unseen: refused, naming the keys there are.
+  const std::string misspelt = "{\"warnigns\": [\"x\"]," + boxNote.substr(boxNote.find('{') + 1);
+  dir.write("suite/box/box.json", misspelt);
+  r = run("test suite --filter box", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("box.json: unknown key warnigns (mode, scene"), std::string::npos)
+      << r.output;
+  dir.write("suite/box/box.json", boxNote);
+  EXPECT_EQ(run("test suite --filter box -q", dir.path()).code, 0);
+
+  // Folders that do not exist are usage errors, and an unwritable --junit is found before any
+  // case runs.
+  EXPECT_EQ(run("test nothere", dir.path()).code, 1);
+  EXPECT_EQ(run("test suite --references nothere", dir.path()).code, 1);
+  dir.write("file", "");
+  r = run("test suite --junit file/out.xml", dir.path());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("--junit: cannot write file/out.xml"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("cases:"), std::string::npos) << "no case ran\n" << r.output;
 }
 
 // The report's pages name no file or URL outside themselves: every src and href is a data: URI,
