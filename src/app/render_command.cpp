@@ -56,6 +56,10 @@ bool longRenderSettings(const RenderOptions& opt, const SceneDescription& d, Ren
   }
   s.clampIndirect = opt.clampIndirect;
   s.noiseThreshold = opt.noiseThreshold;
+  if (opt.adaptiveMinSpp > 0 && !s.adaptive()) {
+    error = "--adaptive-min-spp is the step of adaptive sampling: it needs --noise-threshold";
+    return false;
+  }
   if (s.adaptive()) {
     if (!opt.samples.empty()) {
       error =
@@ -69,7 +73,7 @@ bool longRenderSettings(const RenderOptions& opt, const SceneDescription& d, Ren
   if (aovs.empty())
     for (const std::string& a : d.output.aovs) aovs += (aovs.empty() ? "" : ",") + a;
   if (std::string e = parseAovList(aovs, s.aovMask); !e.empty()) {
-    error = (opt.aovs.empty() ? "output.aovs: " : "--aov: ") + e;
+    error = (opt.aovs.empty() ? d.output.aovsAt.prefix() + "output.aovs: " : "--aov: ") + e;
     return false;
   }
   return true;
@@ -151,7 +155,8 @@ int runRender(const RenderOptions& opt) {
   RenderSettings settings;
   if (std::string error; !longRenderSettings(opt, d, settings, error)) {
     std::cerr << "illum: error: " << error << '\n';
-    return opt.aovs.empty() && error.rfind("output.aovs", 0) == 0 ? kExitLoad : kExitUsage;
+    return opt.aovs.empty() && error.find("output.aovs: ") != std::string::npos ? kExitLoad
+                                                                                : kExitUsage;
   }
   if (std::string problem = checkColorConfig(displayOutput || !preview.empty()); !problem.empty()) {
     std::cerr << "illum: error: " << problem << '\n';

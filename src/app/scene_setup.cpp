@@ -41,7 +41,13 @@ int describeScene(const std::string& scene, const std::vector<std::string>& sets
 
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics) {
   auto t0 = std::chrono::steady_clock::now();
-  scene.model = loadModel(scene.description.objPath, options, diagnostics);
+  // (A scene file's obj that is not there: said at its line.)
+  const SceneDescription& d = scene.description;
+  std::error_code ec;
+  if (!d.objAt.file.empty() && !std::filesystem::exists(d.objPath, ec))
+    throw LoadError(
+        fmt::format("{}OBJ file '{}' does not exist", d.objAt.prefix(), d.objPath.string()));
+  scene.model = loadModel(d.objPath, options, diagnostics);
   scene.loadSeconds = secondsSince(t0);
 
   scene.interpretations.clear();
@@ -197,7 +203,8 @@ void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) 
     const std::string error = Environment::fromMap(d.environment.map, d.environment.intensity,
                                                    d.environment.rotation, env.map);
     if (!env.map.active()) {
-      diagnostics.warn(error + " (rendering with a black environment)", "environment");
+      diagnostics.warn(d.environment.mapAt.file, d.environment.mapAt.line, 0,
+                       error + " (rendering with a black environment)", "environment");
       env.summary = "none (map unreadable)";
     } else {
       env.summary = fmt::format("map {} ({}x{}), intensity {}, rotation {} deg",

@@ -13,6 +13,18 @@
 
 namespace illum {
 
+// Where a scene-file key was written, for messages about the file it names (empty: not from a
+// scene file, or no line known).
+struct KeyLocation {
+  std::string file;
+  int line = 0;
+  // "scene.toml:LINE: " (or "scene.toml: "), "" when unknown: a message prefix.
+  std::string prefix() const {
+    if (file.empty()) return {};
+    return line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
+  }
+};
+
 struct CameraDesc {
   std::string type = "perspective";  // or "orthographic"
   std::optional<Vec3f> from, to;     // absent: frame the scene's bounds (scene/auto_view.h)
@@ -43,6 +55,7 @@ struct EnvironmentDesc {
   bool given = false;          // an [environment] table was present
   std::optional<Vec3f> color;  // uniform radiance
   std::filesystem::path map;   // lat-long, +Y up; resolved against the scene file
+  KeyLocation mapAt;           // environment.map's line
   float intensity = 1.0f;
   float rotation = 0.0f;  // degrees about +Y
 };
@@ -67,6 +80,7 @@ struct OutputDesc {
   std::filesystem::path file;     // resolved; empty = "<obj stem>.exr" in the current directory
   std::filesystem::path preview;  // optional
   std::vector<std::string> aovs;  // AOV names (film.h's aovName), checked by the render command
+  KeyLocation aovsAt;             // output.aovs' line
 };
 
 // [lookdev] (issue #10): render a material of an MTL library on the lookdev stage (shader
@@ -83,6 +97,7 @@ struct LookdevDesc {
 struct SceneDescription {
   std::filesystem::path sceneFile;  // empty for a bare .obj
   std::filesystem::path objPath;
+  KeyLocation objAt;  // the scene file's obj key
   CameraDesc camera;
   RenderDesc render;
   EnvironmentDesc environment;

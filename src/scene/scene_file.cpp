@@ -61,6 +61,13 @@ struct Reader {
     fail(&node, fmt::format("'{}' must be a string", name));
   }
 
+  // Where `node` was written; unknown (empty) for values from --set or a bare OBJ's defaults,
+  // which have no line.
+  KeyLocation locate(const toml::node& node) const {
+    const int line = int(node.source().begin.line);
+    return line > 0 ? KeyLocation{file, line} : KeyLocation{};
+  }
+
   // A file name: a non-empty string ("" would otherwise fall back to a default silently).
   std::string fileName(const toml::node& node, std::string_view name) const {
     std::string v = string(node, name);
@@ -147,6 +154,15 @@ void readCamera(const Reader& r, const toml::table& t, CameraDesc& c) {
   if (c.from && c.to && length(*c.to - *c.from) == 0)
     r.fail(t.get("to"), "camera.from and camera.to must differ");
   if (length(c.up) == 0) r.fail(t.get("up"), "camera.up must not be zero");
+  if (c.from && t.get("view"))
+    r.fail(t.get("view"),
+           "camera.view chooses an automatic camera, and camera.from places this one: give one");
+  // An up along the view direction leaves the image's rotation undefined.
+  if (c.from && c.to && c.upGiven &&
+      length(cross(normalize(*c.to - *c.from), normalize(c.up))) < 1e-6f)
+    r.fail(t.get("up"),
+           "camera.up is parallel to the view direction (camera.from to camera.to): "
+           "give an up across it");
 }
 
 void readRender(const Reader& r, const toml::table& t, RenderDesc& d) {
@@ -191,7 +207,10 @@ void readEnvironment(const Reader& r, const toml::table& t, const fs::path& base
     e.color = r.vec3(*n, "environment.color");
     if (minComponent(*e.color) < 0) r.fail(n, "environment.color must not be negative");
   }
-  if (auto n = t.get("map")) e.map = resolve(base, r.fileName(*n, "environment.map"));
+  if (auto n = t.get("map")) {
+    e.map = resolve(base, r.fileName(*n, "environment.map"));
+    e.mapAt = r.locate(*n);
+  }
   if (auto n = t.get("intensity")) {
     e.intensity = float(r.number(*n, "environment.intensity"));
     if (e.intensity < 0) r.fail(n, "environment.intensity must be >= 0");
@@ -237,8 +256,14 @@ LightDesc readLight(const Reader& r, const toml::table& t, int index) {
   if (auto n = t.get("position")) l.position = r.vec3(*n, prefix + ".position");
   if (auto n = t.get("direction")) l.direction = r.vec3(*n, prefix + ".direction");
   if (auto n = t.get("to")) l.direction = r.vec3(*n, prefix + ".to") - l.position;
+  // (Errors at the line of the key that gave the value, else at the light's table.)
+  auto at = [&](const char* a, const char* b) -> const toml::node* {
+    if (const toml::node* n = t.get(a)) return n;
+    if (const toml::node* n = t.get(b)) return n;
+    return &t;
+  };
   if ((l.type == LightType::Spot || l.type == LightType::Directional) && length(l.direction) == 0)
-    r.fail(&t, prefix + ": direction must not be zero");
+    r.fail(at("to", "direction"), prefix + ": direction must not be zero");
   l.direction = normalize(l.direction);
   if (auto n = t.get("cone_angle")) {
     l.coneAngle = float(r.number(*n, prefix + ".cone_angle"));
@@ -258,7 +283,7 @@ LightDesc readLight(const Reader& r, const toml::table& t, int index) {
   if (auto n = t.get("edge1")) l.edge1 = r.vec3(*n, prefix + ".edge1");
   if (auto n = t.get("edge2")) l.edge2 = r.vec3(*n, prefix + ".edge2");
   if (l.type == LightType::Quad && length(cross(l.edge1, l.edge2)) == 0)
-    r.fail(&t, prefix + ": edge1 and edge2 must span a non-zero area");
+    r.fail(at("edge2", "edge1"), prefix + ": edge1 and edge2 must span a non-zero area");
   if (auto n = t.get("two_sided")) l.twoSided = r.boolean(*n, prefix + ".two_sided");
   return l;
 }
@@ -389,6 +414,7 @@ SceneDescription loadSceneDescription(const fs::path& path,
     auto objNode = root.get("obj");
     if (!objNode) reader.fail(nullptr, "missing 'obj' (the OBJ file to render)");
     desc.objPath = resolve(base, reader.fileName(*objNode, "obj"));
+    desc.objAt = reader.locate(*objNode);
   }
 
   if (auto n = root.get("camera")) readCamera(reader, reader.table(*n, "camera"), desc.camera);
@@ -414,6 +440,7 @@ SceneDescription loadSceneDescription(const fs::path& path,
         reader.fail(f, "'output.aovs' must be an array of strings, e.g. [\"albedo\", \"normal\"]");
       for (size_t i = 0; i < a->size(); ++i)
         desc.output.aovs.push_back(reader.string(*a->get(i), "output.aovs"));
+      desc.output.aovsAt = reader.locate(*f);
     }
   }
   return desc;

@@ -197,6 +197,44 @@ TEST_F(SceneFile, RejectsBadValues) {
   EXPECT_NE(missing.find("nope.toml"), std::string::npos);
 }
 
+// Errors about a value are at the line of the key that gave it, not the table's header; and
+// combinations that would be ignored silently are refused.
+TEST_F(SceneFile, ErrorsNameTheLineOfTheValue) {
+  std::string e = errorOf(
+      "obj = \"m\"\n[[light]]\ntype = \"spot\"\nposition = [0.0, 1.0, 0.0]\n\n"
+      "direction = [0.0, 0.0, 0.0]\n");
+  EXPECT_NE(e.find("s.toml:6: light[0]: direction must not be zero"), std::string::npos) << e;
+  e = errorOf(
+      "obj = \"m\"\n[[light]]\ntype = \"quad\"\nedge1 = [1.0, 0.0, 0.0]\n\nedge2 = [2.0, 0.0, "
+      "0.0]\n");
+  EXPECT_NE(e.find("s.toml:6:"), std::string::npos) << e;
+  // An up along the view: the image's rotation is undefined (it was replaced silently).
+  e = errorOf(
+      "obj = \"m\"\n[camera]\nfrom = [0.0, 1.0, 3.0]\nto = [0.0, 1.0, 0.0]\nup = [0.0, 0.0, "
+      "1.0]\n");
+  EXPECT_NE(e.find("s.toml:5: camera.up is parallel to the view direction"), std::string::npos)
+      << e;
+  EXPECT_EQ(errorOf("obj = \"m\"\n[camera]\nfrom = [0.0, 1.0, 3.0]\nto = [0.0, 1.0, 0.0]\nup = "
+                    "[0.0, 1.0, 0.0]\n"),
+            "");
+  // An automatic view with a placed camera: the view was ignored.
+  e = errorOf("obj = \"m\"\n[camera]\nfrom = [0.0, 1.0, 3.0]\n", {"camera.view=top"});
+  EXPECT_NE(e.find("camera.view chooses an automatic camera"), std::string::npos) << e;
+  // Empty file names fall back to no default.
+  e = errorOf("obj = \"m\"\n[output]\nfile = \"\"\n");
+  EXPECT_NE(e.find("s.toml:3: 'output.file' is empty"), std::string::npos) << e;
+  // The keys naming files keep their lines for later messages (the render's, the loader's).
+  const SceneDescription d = loadSceneDescription(
+      write("obj = \"m.obj\"\n[environment]\nmap = \"sky.exr\"\n[output]\naovs = [\"albedo\"]\n"),
+      {});
+  EXPECT_EQ(d.objAt.prefix(), (dir_ / "s.toml").string() + ":1: ");
+  EXPECT_EQ(d.environment.mapAt.line, 3);
+  EXPECT_EQ(d.output.aovsAt.line, 5);
+  const SceneDescription set =
+      loadSceneDescription(write("obj = \"m.obj\"\n"), {"environment.map=\"sky.exr\""});
+  EXPECT_EQ(set.environment.mapAt.prefix(), "") << "a --set value has no line";
+}
+
 TEST_F(SceneFile, OverridesSetAnyKey) {
   auto p = write(kFull);
   SceneDescription d = loadSceneDescription(
