@@ -351,6 +351,28 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
   return r;
 }
 
+// The report with every string printable() (core/diagnostics.h), for the text form: names and
+// paths come from files and scene files, and a terminal must never receive their control
+// characters or bytes that are not UTF-8 (README, Security). The JSON form escapes them itself.
+Json printableStrings(const Json& v) {
+  switch (v.type()) {
+    case Json::Type::String:
+      return Json(printable(v.string()));
+    case Json::Type::Array: {
+      Json a = Json::array();
+      for (const Json& item : v.items()) a.push(printableStrings(item));
+      return a;
+    }
+    case Json::Type::Object: {
+      Json o = Json::object();
+      for (const auto& [key, member] : v.members()) o[printable(key)] = printableStrings(member);
+      return o;
+    }
+    default:
+      return v;
+  }
+}
+
 std::string joined(const Json& array, const char* separator, size_t limit) {
   std::string s;
   for (size_t i = 0; i < array.items().size() && i < limit; ++i)
@@ -468,7 +490,7 @@ int runInfo(const InfoOptions& opt) {
   if (!opt.allowOutside) {
     if (std::string problem = sceneObjOutside(scene.description, opt.searchPaths);
         !problem.empty()) {
-      std::cerr << "illum: error: " << problem << '\n';
+      std::cerr << "illum: error: " << printable(problem) << '\n';
       return kExitLoad;
     }
     load.allowedRoots = sceneReadRoots(scene.description, opt.searchPaths);
@@ -493,7 +515,7 @@ int runInfo(const InfoOptions& opt) {
     }
     planRender(scene, diagnostics, false);
   } catch (const LoadError& e) {
-    std::cerr << "illum: error: " << e.what() << '\n';
+    std::cerr << "illum: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   }
   const OutputPlan outputs = planOutputs(opt.output, opt.preview, opt.noPreview, scene.description);
@@ -501,7 +523,7 @@ int runInfo(const InfoOptions& opt) {
   if (opt.json)
     std::cout << report.dump();
   else
-    printReport(std::cout, report, diagnostics);
+    printReport(std::cout, printableStrings(report), diagnostics);
   if (opt.strict && diagnostics.warningCount() > 0) return kExitLoad;
   return kExitOk;
 }

@@ -39,7 +39,7 @@ int runLookdev(const LookdevOptions& opt) {
   for (const std::string& problem :
        {outputsConflict(output, preview), outputNotWritable(output), outputNotWritable(preview)})
     if (!problem.empty()) {
-      std::cerr << "illum lookdev: error: " << problem << '\n';
+      std::cerr << "illum lookdev: error: " << printable(problem) << '\n';
       return kExitWrite;
     }
 
@@ -59,7 +59,7 @@ int runLookdev(const LookdevOptions& opt) {
     library = loadMaterialLibrary(opt.library, load, diagnostics);
   } catch (const LoadError& e) {
     diagnostics.print(std::cerr);
-    std::cerr << "illum lookdev: error: " << e.what() << '\n';
+    std::cerr << "illum lookdev: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   }
   if (std::string e = planCells(opt, library, diagnostics, plan); !e.empty()) {

@@ -19,7 +19,8 @@ void loadLookdevScene(PreparedScene& scene, const LoadOptions& options, Diagnost
   const MtlMaterial* material = library.find(l.material);
   if (!material)
     throw LoadError(fmt::format("{}: {} has no material '{}' (it has: {})", l.materialAt,
-                                l.library.string(), l.material, library.names()));
+                                printable(l.library.string()), excerpt(l.material),
+                                library.names()));
   StageOptions s;
   s.geometry.shape = parseBallShape(l.ball).value_or(BallShape::ShaderBall);
   s.geometry.ground = l.ground;

@@ -131,7 +131,7 @@ std::unique_ptr<LookdevStage> buildStage(const StageOptions& stageOpt) {
   try {
     return std::make_unique<LookdevStage>(stageOpt);
   } catch (const StageError& e) {
-    std::cerr << "illum lookdev: error: " << e.what() << '\n';
+    std::cerr << "illum lookdev: error: " << printable(e.what()) << '\n';
     return nullptr;
   }
 }

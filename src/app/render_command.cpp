@@ -124,7 +124,7 @@ int runRender(const RenderOptions& opt) {
          {opt.output.empty() ? sceneOutputOutside(output, sceneDir, "file") : std::string(),
           previewFromScene ? sceneOutputOutside(preview, sceneDir, "preview") : std::string()})
       if (!problem.empty()) {
-        std::cerr << "illum: error: " << problem << '\n';
+        std::cerr << "illum: error: " << printable(problem) << '\n';
         return kExitWrite;
       }
   }
@@ -132,7 +132,7 @@ int runRender(const RenderOptions& opt) {
   for (const std::string& problem : {outputsConflict(output, preview), outputNotWritable(output),
                                      preview.empty() ? std::string() : outputNotWritable(preview)})
     if (!problem.empty()) {
-      std::cerr << "illum: error: " << problem << '\n';
+      std::cerr << "illum: error: " << printable(problem) << '\n';
       return kExitWrite;
     }
   if (!outputs.exrOutput && !displayOutput) {
@@ -140,16 +140,16 @@ int runRender(const RenderOptions& opt) {
         "illum: error: cannot write '{}': -o takes .exr (scene-linear float) or .png, .jpg, "
         ".tif (display-referred, through the OCIO view); for Radiance .hdr or float TIFF, "
         "convert the EXR (e.g. oiiotool out.exr -o out.hdr)\n",
-        output.string());
+        printable(output.string()));
     return kExitUsage;
   }
   RenderSettings settings;
   if (std::string error; !longRenderSettings(opt, d, settings, error)) {
-    std::cerr << "illum: error: " << error << '\n';
+    std::cerr << "illum: error: " << printable(error) << '\n';
     return opt.aovs.empty() && error.rfind("output.aovs", 0) == 0 ? kExitLoad : kExitUsage;
   }
   if (std::string problem = checkColorConfig(displayOutput || !preview.empty()); !problem.empty()) {
-    std::cerr << "illum: error: " << problem << '\n';
+    std::cerr << "illum: error: " << printable(problem) << '\n';
     return kExitUsage;
   }
   if (displayOutput && settings.aovMask) {
@@ -163,7 +163,7 @@ int runRender(const RenderOptions& opt) {
   // Reads stay inside the scene's folders unless the user says otherwise (README, Security).
   if (!opt.allowOutside) {
     if (std::string problem = sceneObjOutside(d, opt.searchPaths); !problem.empty()) {
-      std::cerr << "illum: error: " << problem << '\n';
+      std::cerr << "illum: error: " << printable(problem) << '\n';
       return kExitLoad;
     }
     load.allowedRoots = sceneReadRoots(d, opt.searchPaths);
@@ -179,23 +179,23 @@ int runRender(const RenderOptions& opt) {
       loadPreparedScene(scene, load, diagnostics);
   } catch (const LoadError& e) {
     printDiagnostics(diagnostics);
-    std::cerr << "illum: error: " << e.what() << '\n';
+    std::cerr << "illum: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   }
   if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty()) {
     printDiagnostics(diagnostics);
-    std::cerr << "illum: error: " << empty << '\n';
+    std::cerr << "illum: error: " << printable(empty) << '\n';
     return kExitLoad;
   }
   try {
     if (!scene.lookdev) buildRender(scene, diagnostics);
   } catch (const LoadError& e) {
     printDiagnostics(diagnostics);
-    std::cerr << "illum: error: " << e.what() << '\n';
+    std::cerr << "illum: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   } catch (const std::exception& e) {
     printDiagnostics(diagnostics);
-    std::cerr << "illum: error: cannot build the scene: " << e.what() << '\n';
+    std::cerr << "illum: error: cannot build the scene: " << printable(e.what()) << '\n';
     return kExitRender;
   }
   printDiagnostics(diagnostics);
@@ -351,7 +351,7 @@ int runRender(const RenderOptions& opt) {
       meta.strings["illum/workingColorSpace"] = cc.workingSpace;
       meta.strings["illum/ocioConfig"] = cc.source;
     } catch (const std::exception& e) {
-      std::cerr << "illum: error: " << e.what() << '\n';
+      std::cerr << "illum: error: " << printable(e.what()) << '\n';
       return kExitWrite;
     }
     meta.strings["illum/environment"] = scene.environmentSummary;

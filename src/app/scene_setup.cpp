@@ -26,14 +26,14 @@ int describeScene(const std::string& scene, const std::vector<std::string>& sets
   try {
     out = loadSceneDescription(scene, {});
   } catch (const SceneFileError& e) {
-    std::cerr << "illum: error: " << e.what() << '\n';
+    std::cerr << "illum: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   }
   if (sets.empty()) return kExitOk;
   try {
     out = loadSceneDescription(scene, sets);
   } catch (const std::exception& e) {
-    std::cerr << "illum: error: in --set/shorthand options: " << e.what() << '\n';
+    std::cerr << "illum: error: in --set/shorthand options: " << printable(e.what()) << '\n';
     return kExitUsage;
   }
   return kExitOk;
@@ -51,7 +51,7 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
     MaterialInterpretation interp = interpretMtl(mtlInputsOf(m), scene.policy);
     for (const auto& w : interp.warnings)
       diagnostics.warn(libraryPathOf(scene.model, m), int(m.loc.line), 0,
-                       fmt::format("material '{}': {}", m.name, w), "material-model");
+                       fmt::format("material '{}': {}", excerpt(m.name), w), "material-model");
     scene.interpretations.push_back(std::move(interp));
   }
 }

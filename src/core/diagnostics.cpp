@@ -2,7 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <limits>
 #include <ostream>
+
+#include "core/utf8.h"
 
 namespace illum {
 
@@ -14,37 +18,28 @@ std::string excerpt(std::string_view text, size_t maxChars) {
       out += "...";
       break;
     }
-    const auto c = static_cast<unsigned char>(text[i]);
-    // A well-formed UTF-8 sequence is kept whole (overlong forms and surrogates are not).
-    size_t len = c < 0x80             ? 1
-                 : (c & 0xe0) == 0xc0 ? 2
-                 : (c & 0xf0) == 0xe0 ? 3
-                 : (c & 0xf8) == 0xf0 ? 4
-                                      : 0;
-    bool ok = len > 0 && i + len <= text.size();
-    for (size_t k = 1; ok && k < len; ++k)
-      ok = (static_cast<unsigned char>(text[i + k]) & 0xc0) == 0x80;
-    if (ok && len > 1) {
-      uint32_t cp = c & (0x7f >> len);
-      for (size_t k = 1; k < len; ++k)
-        cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3f);
-      static constexpr uint32_t kMin[] = {0, 0, 0x80, 0x800, 0x10000};
-      ok = cp >= kMin[len] && cp <= 0x10ffff && !(cp >= 0xd800 && cp <= 0xdfff);
-    }
-    if (ok && len == 1 && (c < 0x20 || c == 0x7f)) ok = false;  // control characters
-    if (ok) {
-      out.append(text.substr(i, len));
-      i += len;
+    // A well-formed UTF-8 sequence is kept whole, unless it is a control character.
+    const Utf8Sequence seq = utf8SequenceAt(text, i);
+    if (seq.length > 0 && !isControlCharacter(seq.code)) {
+      out.append(text.substr(i, seq.length));
+      i += seq.length;
     } else {
-      out += fmt::format("\\x{:02x}", c);
-      ++i;
+      for (size_t k = 0, n = std::max<size_t>(seq.length, 1); k < n; ++k, ++i)
+        out += fmt::format("\\x{:02x}", static_cast<unsigned char>(text[i]));
     }
     ++chars;
   }
   return out;
 }
 
+std::string printable(std::string_view text) {
+  return excerpt(text, std::numeric_limits<size_t>::max());
+}
+
 void Diagnostics::add(Diagnostic d) {
+  d.file = printable(d.file);
+  d.message = printable(d.message);
+  d.category = printable(d.category);
   std::lock_guard lock(mutex_);
   items_.push_back(std::move(d));
 }

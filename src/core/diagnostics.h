@@ -16,12 +16,15 @@ namespace illum {
 enum class Severity { Note, Warning, Error };
 
 // Text read from a file, quoted in a message (reliability issue #11, defect 5): at most
-// `maxChars` characters, then "...", with control characters and bytes that are not UTF-8
-// written as \xNN, so that a warning never carries a file's content wholesale, nor raw binary
-// to the terminal. Parsers quote only files that parsed as what they were read as (an MTL file
-// with no `newmtl` or an OBJ with no OBJ statement gets one warning that quotes nothing).
+// `maxChars` characters, then "...", with control characters (C0, DEL and C1) and bytes that
+// are not UTF-8 written as \xNN, so that a warning never carries a file's content wholesale,
+// nor raw binary or terminal escapes to the terminal. Parsers quote only files that parsed as
+// what they were read as (an MTL file with no `newmtl` or an OBJ with no OBJ statement gets one
+// warning that quotes nothing).
 inline constexpr size_t kMaxQuotedChars = 60;
 std::string excerpt(std::string_view text, size_t maxChars = kMaxQuotedChars);
+// The same escapes without the cap: a name shown whole (illum info's report, an error).
+std::string printable(std::string_view text);
 
 struct Diagnostic {
   Severity severity = Severity::Warning;
@@ -50,6 +53,8 @@ class Diagnostics {
   void warn(std::string message, std::string_view category = {}) {
     warn({}, 0, 0, std::move(message), category);
   }
+  // The file, message and category are stored printable(): whatever a message quotes, no
+  // diagnostic carries control characters or bytes that are not UTF-8.
   void add(Diagnostic d);
 
   std::vector<Diagnostic> all() const;

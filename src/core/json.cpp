@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "core/utf8.h"
+
 namespace illum {
 
 bool Json::isNumber() const {
@@ -52,10 +54,20 @@ std::vector<std::string> Json::strings(std::string_view key) const {
   return out;
 }
 
+// Always valid JSON and UTF-8, whatever bytes `s` holds (names and paths come from files):
+// control characters (C0, DEL, C1) are \u00XX escapes, and a byte that is not part of a
+// well-formed UTF-8 sequence becomes the text \xNN (written "\\xNN"), the form the warnings use
+// (core/diagnostics.h excerpt()), rather than U+FFFD, so the byte stays visible.
 std::string jsonQuote(std::string_view s) {
   std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
+  for (size_t i = 0; i < s.size();) {
+    const Utf8Sequence seq = utf8SequenceAt(s, i);
+    if (seq.length == 0) {
+      out += fmt::format("\\\\x{:02x}", static_cast<unsigned char>(s[i]));
+      ++i;
+      continue;
+    }
+    switch (seq.code) {
       case '"':
         out += "\\\"";
         break;
@@ -72,11 +84,12 @@ std::string jsonQuote(std::string_view s) {
         out += "\\r";
         break;
       default:
-        if (c < 0x20)
-          out += fmt::format("\\u{:04x}", c);
+        if (isControlCharacter(seq.code))
+          out += fmt::format("\\u{:04x}", seq.code);
         else
-          out += char(c);
+          out.append(s.substr(i, seq.length));
     }
+    i += seq.length;
   }
   return out + "\"";
 }

@@ -1,7 +1,7 @@
 // A small JSON value for the files illum reads and writes itself (the golden cases' NAME.json):
 // parse with line:column errors, look members up, and write back with members in their order.
 // Non-finite numbers have no JSON form: they are written as the strings "inf", "-inf" and "nan",
-// and number() reads those strings back.
+// and number() reads those strings back. What dump() writes is valid UTF-8 (see jsonQuote).
 #pragma once
 
 #include <cmath>
@@ -75,7 +75,8 @@ class Json {
   std::vector<std::pair<std::string, Json>> members_;
 };
 
-// `s` as a JSON string literal, quotes included.
+// `s` as a JSON string literal, quotes included: valid JSON and UTF-8 whatever bytes `s` holds
+// (control characters as \u00XX, a byte that is not UTF-8 as the text \xNN).
 std::string jsonQuote(std::string_view s);
 
 }  // namespace illum

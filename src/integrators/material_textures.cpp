@@ -98,7 +98,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
             diagnostics.warn(lib, int(m.loc.line), 0,
                              fmt::format("material '{}': refl cube face {} missing; that face "
                                          "reflects black",
-                                         m.name, f),
+                                         excerpt(m.name), f),
                              "refl-cube");
       }
       reflectionOf_[i] = int(reflections_.size());
@@ -118,7 +118,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
       diagnostics.warn(libraryPathOf(model, m), int(m.loc.line), 0,
                        fmt::format("material '{}' has texture maps but some of its faces have no "
                                    "texture coordinates (vt): the maps are skipped there",
-                                   m.name),
+                                   excerpt(m.name)),
                        "maps-without-vt");
     }
   }

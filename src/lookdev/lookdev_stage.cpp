@@ -154,7 +154,7 @@ void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnos
   model_.materials[kStageBallMaterial] = m;
   MaterialInterpretation interp = interpretMtl(mtlInputsOf(m), options_.policy);
   for (const auto& w : interp.warnings)
-    diagnostics.warn(fmt::format("material '{}': {}", m.name, w), "material-model");
+    diagnostics.warn(fmt::format("material '{}': {}", excerpt(m.name), w), "material-model");
   interpretations_[kStageBallMaterial] = std::move(interp);
 
   const std::string signature = textureSignature(m);

@@ -48,7 +48,8 @@ const MtlMaterial* MaterialLibrary::find(const std::string& name) const {
 
 std::string MaterialLibrary::names() const {
   std::string list;
-  for (const MtlMaterial& m : library.materials) list += (list.empty() ? "" : ", ") + m.name;
+  for (const MtlMaterial& m : library.materials)
+    list += (list.empty() ? "" : ", ") + excerpt(m.name);
   return list.empty() ? "none" : list;
 }
 

@@ -48,7 +48,8 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
                               "base name was found"
                             : "not found";
       diagnostics.warn(lib.path, int(t.loc.line), 0,
-                       fmt::format("texture '{}' {}: map ignored", t.file, why), "texture-missing");
+                       fmt::format("texture '{}' {}: map ignored", printable(t.file), why),
+                       "texture-missing");
     });
   }
   resolveSpectralColors(
@@ -169,12 +170,12 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       if (auto p = resolver.find(refs[i].name, dirsFor(refs[i])))
         load(*p, refs[i]);
       else
-        diagnostics.warn(
-            sourceFile(refs[i]), int(refs[i].loc.line), 0,
-            fmt::format("material library '{}' {}; its materials fall back "
-                        "to the default",
-                        refs[i].name, resolver.lastOutside().empty() ? "not found" : kOutsideWhy),
-            "mtl-missing");
+        diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
+                         fmt::format("material library '{}' {}; its materials fall back "
+                                     "to the default",
+                                     printable(refs[i].name),
+                                     resolver.lastOutside().empty() ? "not found" : kOutsideWhy),
+                         "mtl-missing");
     }
   }
 
@@ -200,7 +201,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
           diagnostics.warn(lib.path, int(m.loc.line), 0,
                            fmt::format("material '{}' is also defined in '{}', which comes first "
                                        "and wins",
-                                       name, foundIn->path),
+                                       excerpt(name), printable(foundIn->path)),
                            "mtl-duplicate");
         }
         break;
@@ -210,7 +211,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       diagnostics.warn(objName, int(loc.line), 0,
                        fmt::format("material '{}' is not defined in any library: default white "
                                    "material used",
-                                   name),
+                                   excerpt(name)),
                        "mtl-unknown-material");
       build.materialMap.push_back(0);
       continue;

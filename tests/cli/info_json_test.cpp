@@ -7,7 +7,9 @@
 #include <sstream>
 
 #include "cli_support.h"
+#include "core/diagnostics.h"
 #include "core/json.h"
+#include "core/utf8.h"
 #include "test_scene.h"
 
 namespace illum {
@@ -197,6 +199,69 @@ TEST(InfoJson, TheReportMatchesItsSchemaForBareObjsAndSceneFiles) {
   const std::string both = errors[0] + "\n" + errors[1];
   EXPECT_NE(both.find("$.render.spp: not of type"), std::string::npos) << both;
   EXPECT_NE(both.find("lacks required 'camera'"), std::string::npos) << both;
+}
+
+// Whether `text` is UTF-8 without control characters other than newlines (what a terminal may
+// be given); "" if so, else where it is not.
+std::string unsafeByte(const std::string& text) {
+  for (size_t i = 0; i < text.size();) {
+    const Utf8Sequence seq = utf8SequenceAt(text, i);
+    if (seq.length == 0 || (isControlCharacter(seq.code) && seq.code != '\n'))
+      return "byte " + std::to_string(i) + " near '" +
+             printable(text.substr(i > 20 ? i - 20 : 0, 40)) + "'";
+    i += seq.length;
+  }
+  return {};
+}
+
+// Names from files (groups, usemtl, materials, mtllib and texture paths) and scene-file strings
+// with control characters and bytes that are not UTF-8 (README, Security): every warning, the
+// info text and the info JSON carry them escaped, and the JSON is valid UTF-8 that still
+// matches its schema. The ESC of `usemtl \x1b[31mred` reached the terminal raw.
+TEST(InfoJson, NamesWithControlBytesAreEscapedInEveryForm) {
+  TempDir dir;
+  dir.write("ctrl.obj",
+            "mtllib lib\x1b[1m.mtl ctrl.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1 2 3\n"
+            "g \xff\xfe\x01"
+            "bad\no obj\xc2\x9b\nusemtl \x1b[31mred\nf 1/1 2/1 3/1\nusemtl m\x07\nf 1/1 2/1 3/1\n");
+  dir.write("ctrl.mtl", "newmtl m\x07\nKd 1 1 1\nmap_Kd tex\x1b]0;x.png\n");
+  dir.write("ctrl.toml",
+            "obj = \"ctrl.obj\"\n[output]\nfile = \"out\\u001b[2J.exr\"\naovs = [\"albedo\"]\n");
+  const CommandResult render =
+      run("render ctrl.obj -o u.exr --res 8x8 --spp 1 --no-preview -q", dir.path());
+  EXPECT_EQ(render.code, 0) << render.output;
+  const CommandResult text = run("info ctrl.obj", dir.path());
+  EXPECT_EQ(text.code, 0) << text.output;
+  const CommandResult scene = run("info ctrl.toml", dir.path());
+  EXPECT_EQ(scene.code, 0) << scene.output;
+  for (const CommandResult* r : {&render, &text, &scene})
+    EXPECT_EQ(unsafeByte(r->output), "") << r->output;
+  for (const char* shown : {"'\\x1b[31mred' is not defined", "lib\\x1b[1m.mtl", "tex\\x1b]0;x.png"})
+    EXPECT_NE(render.output.find(shown), std::string::npos) << shown << "\n" << render.output;
+  for (const char* shown : {"{\\xff\\xfe\\x01bad}", "obj\\xc2\\x9b", "m\\x07", "lib\\x1b[1m.mtl"})
+    EXPECT_NE(text.output.find(shown), std::string::npos) << shown << "\n" << text.output;
+  EXPECT_NE(scene.output.find("out\\x1b[2J.exr"), std::string::npos) << scene.output;
+
+  const Json schema = loadSchema();
+  SchemaCheck check(schema);
+  for (const char* args : {"ctrl.obj", "ctrl.toml"}) {
+    run(std::string("info ") + args + " --json >info.json", dir.path());
+    const std::string json = readText(dir.path() / "info.json");
+    EXPECT_EQ(unsafeByte(json), "") << json;
+    const Json report = infoJson(args, dir.path());
+    EXPECT_TRUE(check.check(report).empty()) << args;
+    // Control characters are \u00XX escapes and keep their value; a byte that is not UTF-8 is
+    // the text \xNN.
+    if (std::string(args) == "ctrl.obj") {
+      EXPECT_EQ(report.find("obj")->find("group_sets")->items()[1].items()[0].string(),
+                "\\xff\\xfe\x01"
+                "bad");
+      EXPECT_EQ(report.find("materials")->items()[1].find("name")->string(), "m\x07");
+    } else {
+      EXPECT_NE(report.find("outputs")->find("file")->string().find("out\x1b[2J.exr"),
+                std::string::npos);
+    }
+  }
 }
 
 TEST(InfoJson, ItTellsTheCameraSettingsLightsEnvironmentAndOutputs) {

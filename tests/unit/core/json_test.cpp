@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/utf8.h"
+
 namespace illum {
 namespace {
 
@@ -29,6 +31,38 @@ TEST(Json, ParsesWritesAndReadsBack) {
   EXPECT_NE(j.dump().find("\"z\": 0.0001"), std::string::npos) << j.dump();
   Json nan = Json(NAN);
   EXPECT_EQ(nan.dump(), "\"nan\"\n");
+}
+
+// Names and paths come from files: whatever their bytes, what is written is valid JSON and
+// UTF-8 (control characters as \u00XX, a byte that is not UTF-8 as the text \xNN).
+TEST(Json, WritesValidUtf8WhateverTheStringHolds) {
+  const std::string raw =
+      "g\xff\xfe\x01"
+      "bad \x1b[31mred\x7f \xc2\x9b caf\xc3\xa9 \xc3( \xed\xa0\x80 tab\t";
+  Json j = Json::object();
+  j["name"] = raw;
+  j[raw] = 1;
+  const std::string text = j.dump();
+  const std::string written = R"("g\\xff\\xfe\u0001bad \u001b[31mred\u007f \u009b caf)"
+                              "\xc3\xa9"
+                              R"( \\xc3( \\xed\\xa0\\x80 tab\t")";
+  EXPECT_NE(text.find(written), std::string::npos) << text;
+  for (size_t i = 0; i < text.size();) {
+    const Utf8Sequence seq = utf8SequenceAt(text, i);
+    ASSERT_GT(seq.length, 0u) << "byte " << i << " of " << text;
+    ASSERT_FALSE(isControlCharacter(seq.code) && seq.code != '\n')
+        << "byte " << i << " of " << text;
+    i += seq.length;
+  }
+  Json back;
+  ASSERT_EQ(Json::parse(text, back), "");
+  EXPECT_EQ(back.find("name")->string(),
+            "g\\xff\\xfe\x01"
+            "bad \x1b[31mred\x7f \xc2\x9b caf\xc3\xa9 \\xc3( \\xed\\xa0\\x80 tab\t");
+  EXPECT_EQ(back.members()[1].first, back.find("name")->string());
+  // Valid text is written as it is.
+  EXPECT_EQ(jsonQuote("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x99\x82"),
+            "\"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x99\x82\"");
 }
 
 TEST(Json, ErrorsSayWhere) {

@@ -48,6 +48,41 @@ TEST(Quoting, ExcerptCapsAndEscapes) {
   EXPECT_EQ(excerpt("\xc0\xaf"), "\\xc0\\xaf");           // overlong '/'
   EXPECT_EQ(excerpt("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
   EXPECT_EQ(excerpt("abcdef", 3), "abc...");
+  EXPECT_EQ(excerpt("a\xc2\x9b"
+                    "b"),
+            "a\\xc2\\x9bb");  // a C1 control (CSI), which terminals may obey
+  EXPECT_EQ(printable(std::string(100, 'a') + "\x1b"), std::string(100, 'a') + "\\x1b");
+}
+
+// Every diagnostic is printable whoever wrote it: a message that quotes a name without
+// excerpt() still cannot carry an escape sequence or bytes that are not UTF-8.
+TEST(Quoting, DiagnosticsStoreOnlyPrintableText) {
+  Diagnostics d;
+  d.warn("f\x1b.obj", 3, 1, "material '\x1b[31mred' \xff", "cat\x01");
+  const Diagnostic w = d.all()[0];
+  EXPECT_EQ(w.file, "f\\x1b.obj");
+  EXPECT_EQ(w.message, "material '\\x1b[31mred' \\xff");
+  EXPECT_EQ(w.category, "cat\\x01");
+  EXPECT_EQ(printed(d), "f\\x1b.obj:3:1: warning: material '\\x1b[31mred' \\xff\n");
+}
+
+// The names an OBJ and its MTL give (groups, usemtl, mtllib, materials, texture paths) reach
+// the warnings escaped: the repro's `usemtl \x1b[31mred` put a raw ESC on the terminal.
+TEST(Quoting, NamesFromFilesAreEscapedInWarnings) {
+  testing::TempDir dir("quote-names");
+  dir.write("n.mtl", "newmtl m\x07\nKd 1 1 1\nmap_Kd tex\x1b]0;x.png\n");
+  auto obj = dir.write("n.obj",
+                       "mtllib gone\x1b[2J.mtl\nmtllib n.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                       "g \xff\xfe\x01"
+                       "bad\nusemtl \x1b[31mred\nf 1 2 3\nusemtl m\x07\nf 1 2 3\n");
+  Diagnostics d;
+  Model m = loadModel(obj, {}, d);
+  EXPECT_EQ(m.mesh.triangleCount(), 2u);
+  const std::string out = printed(d);
+  for (char c : out) EXPECT_TRUE(c == '\n' || static_cast<unsigned char>(c) >= 0x20) << out;
+  for (const char* shown :
+       {"'\\x1b[31mred' is not defined", "'gone\\x1b[2J.mtl' not found", "tex\\x1b]0;x.png"})
+    EXPECT_NE(out.find(shown), std::string::npos) << shown << "\n" << out;
 }
 
 TEST(Quoting, PasswdAndBinaryFilesUsedAsMtllibAreNotEchoed) {
