@@ -367,13 +367,17 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in, Policy policy = 
   if (!in.hasD && in.hasTr) out.notes.push_back("d = 1 - Tr = " + formatFloat(p.d));
 
   // Which model: missing -> 2 if Ks > 0 else 1; floats rounded; out of range -> 2 (spec §5.33).
+  // The range is the written value's (README: values outside 0-10 render as 2), so -0.4 is 2,
+  // not 0. The MTL parser warns at the statement; the note tells info's reader.
   if (in.hasIllum) {
-    p.illumWritten = int(std::lround(in.illum));
+    p.illumWritten = int(std::lround(std::clamp(in.illum, -1e6f, 1e6f)));  // no int overflow
     p.model = p.illumWritten;
-    if (p.model < 0 || p.model > 10) {
-      out.warnings.push_back("illum " + std::to_string(p.illumWritten) +
-                             " is outside 0-10; rendered as illum 2");
+    if (in.illum < 0 || in.illum > 10) {
+      out.notes.push_back("illum " + formatFloat(in.illum) + " is outside 0-10: illum 2");
       p.model = 2;
+    } else if (in.illum != std::round(in.illum)) {
+      out.notes.push_back("illum " + formatFloat(in.illum) + " rounded to " +
+                          std::to_string(p.model));
     }
   } else {
     p.model = maxComponent(p.ks) > 0 ? 2 : 1;

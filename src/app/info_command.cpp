@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <map>
 
@@ -56,6 +57,10 @@ std::string optionsText(const TextureOptions& o) {
   }
   return s.empty() ? "defaults" : s;
 }
+
+// A value the MTL file wrote as a float, as its shortest decimal (2.9, not the double nearest
+// the float, 2.9000000953674316).
+Json asWritten(float v) { return Json(std::strtod(fmt::format("{}", v).c_str(), nullptr)); }
 
 Json vec3(const Vec3f& v) {
   Json a = Json::array();
@@ -243,7 +248,7 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
     j["file"] = src.empty() ? Json() : Json(src);
     j["line"] = src.empty() ? Json() : Json(uint64_t(m.loc.line));
     j["triangles"] = uint64_t(i < triangles.size() ? triangles[i] : 0);
-    j["illum"] = m.illum ? Json(double(*m.illum)) : Json();
+    j["illum"] = m.illum ? asWritten(*m.illum) : Json();
     j["interpretation"] = interp.summary;
     Json notes = Json::array(), warnings = Json::array();
     for (const auto& n : interp.notes) notes.push(n);

@@ -93,18 +93,18 @@ class MtlParser {
     if (kw == "ks") return color(m.Ks);
     if (kw == "tf" || kw == "kt") return color(m.Tf);
     if (kw == "ke") return color(m.Ke);
-    if (kw == "illum") return scalar(m.illum, kwRaw);
+    if (kw == "illum") return illumModel(m);
     if (kw == "d") return dissolve(m);
-    if (kw == "tr") return scalar(m.Tr, kwRaw);
-    if (kw == "ns") return scalar(m.Ns, kwRaw);
-    if (kw == "ni") return scalar(m.Ni, kwRaw);
+    if (kw == "tr") return scalar(m.Tr, kwRaw, kUnit);
+    if (kw == "ns") return scalar(m.Ns, kwRaw, kNonNegative);
+    if (kw == "ni") return opticalDensity(m);
     if (kw == "sharpness") return scalar(m.sharpness, kwRaw);
-    if (kw == "pr" || kw == "roughness") return scalar(m.Pr, kwRaw);
-    if (kw == "pm" || kw == "metallic") return scalar(m.Pm, kwRaw);
-    if (kw == "ps") return scalar(m.Ps, kwRaw);
-    if (kw == "pc") return scalar(m.Pc, kwRaw);
-    if (kw == "pcr") return scalar(m.Pcr, kwRaw);
-    if (kw == "aniso") return scalar(m.aniso, kwRaw);
+    if (kw == "pr" || kw == "roughness") return scalar(m.Pr, kwRaw, kUnit);
+    if (kw == "pm" || kw == "metallic") return scalar(m.Pm, kwRaw, kUnit);
+    if (kw == "ps") return scalar(m.Ps, kwRaw, kUnit);
+    if (kw == "pc") return scalar(m.Pc, kwRaw, kUnit);
+    if (kw == "pcr") return scalar(m.Pcr, kwRaw, kUnit);
+    if (kw == "aniso") return scalar(m.aniso, kwRaw, kUnit);
     if (kw == "anisor") return scalar(m.anisor, kwRaw);
     if (kw == "map_aat") {
       std::string v = args_.empty() ? std::string() : lex::toLower(args_[0]);
@@ -177,13 +177,61 @@ class MtlParser {
     cur_ = &lib_.materials.back();
   }
 
-  void scalar(std::optional<float>& out, std::string_view kw) {
+  // The range the interpretation takes a scalar in (shaders/mtl/illum_table.h clamps to it).
+  struct Range {
+    float lo, hi;
+  };
+  static constexpr Range kUnit{0, 1};
+  static constexpr Range kNonNegative{0, INFINITY};
+
+  void scalar(std::optional<float>& out, std::string_view kw, std::optional<Range> range = {}) {
+    readScalar(out, kw, range);
+  }
+
+  bool readScalar(std::optional<float>& out, std::string_view kw, std::optional<Range> range) {
     float v = 0;
-    if (args_.empty() || !lex::parseFloat(args_[0], v) || !std::isfinite(v))
-      return warnAt(argPtr(0), fmt::format("'{}' expects a number; ignored", kw));
+    if (args_.empty() || !lex::parseFloat(args_[0], v) || !std::isfinite(v)) {
+      warnAt(argPtr(0), fmt::format("'{}' expects a number; ignored", kw));
+      return false;
+    }
     if (args_.size() > 1)
       warnAt(args_[1].data(), fmt::format("extra arguments to '{}' ignored", kw));
-    out = v;
+    out = v;  // as written (the lossless record); the warning says what is used
+    if (range) warnOutside(v, *range, kw, args_[0].data());
+    return true;
+  }
+
+  void warnOutside(float v, Range r, std::string_view kw, const char* at) {
+    if (v >= r.lo && v <= r.hi) return;
+    const std::string range =
+        std::isinf(r.hi) ? "negative" : fmt::format("outside [{}, {}]", r.lo, r.hi);
+    warnAt(at, fmt::format("'{}' {} is {}: {} used", kw, v, range, std::clamp(v, r.lo, r.hi)),
+           "mtl-range");
+  }
+
+  // §2.3: an integer 0-10. §5 item 33: a float is rounded, a value out of range renders as 2.
+  void illumModel(MtlMaterial& m) {
+    if (!readScalar(m.illum, "illum", std::nullopt)) return;
+    const float v = *m.illum;
+    if (v < 0 || v > 10)
+      warnAt(args_[0].data(), fmt::format("illum {} is outside 0-10: rendered as illum 2", v),
+             "mtl-range");
+    else if (v != std::round(v))
+      warnAt(args_[0].data(),
+             fmt::format("illum {} is not an integer: rounded to illum {}", v, std::lround(v)),
+             "mtl-range");
+  }
+
+  // §2.5: 0.001-10; 0 (or less) is how exporters write "unset" (1, or 1.5 for glass).
+  void opticalDensity(MtlMaterial& m) {
+    if (!readScalar(m.Ni, "Ni", std::nullopt)) return;
+    const float v = *m.Ni;
+    if (v < 0)
+      warnAt(args_[0].data(),
+             fmt::format("'Ni' {} is negative: read as unset (1, or 1.5 for glass)", v),
+             "mtl-range");
+    else if (v > 0)
+      warnOutside(v, {1e-3f, 10}, "Ni", args_[0].data());
   }
 
   void dissolve(MtlMaterial& m) {
@@ -195,6 +243,7 @@ class MtlParser {
       return warnAt(argPtr(i), "'d' expects [-halo] factor; ignored");
     m.d = v;
     m.dHalo = halo;
+    warnOutside(v, kUnit, "d", args_[i].data());  // §2.4: 1 opaque, 0 transparent
   }
 
   // K r [g b] | K spectral file.rfl [factor] | K xyz x [y z] (§2.2)

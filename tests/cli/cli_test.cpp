@@ -285,6 +285,35 @@ TEST(Cli, InfoSaysWhatEachMaterialBecame) {
   EXPECT_NE(r.output.find("12 triangles"), std::string::npos) << r.output;
 }
 
+// MTL values out of range warn where they are written and render as README says (`illum -0.4`
+// became a silent unlit illum 0); info shows illum as written, not as the double nearest its
+// float (`illum 2.9000000953674316`).
+TEST(Cli, InfoWarnsAtOutOfRangeMtlValuesAndShowsThemAsWritten) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  dir.write("box.mtl", "newmtl red\nKd .5 .5 .5\nKs .5 .5 .5\nillum -0.4\nd 2\n");
+  CommandResult r = run("info box.obj", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("box.mtl:4:7: warning: illum -0.4 is outside 0-10: rendered as illum 2"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("box.mtl:5:3: warning: 'd' 2 is outside [0, 1]: 1 used"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("illum -0.4 -> Lambert"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("GGX"), std::string::npos) << "illum 2, not unlit 0\n" << r.output;
+  EXPECT_EQ(run("info box.obj --strict", dir.path()).code, 2);
+
+  dir.write("box.mtl", "newmtl red\nKd .5 .5 .5\nKs .5 .5 .5\nillum 2.9\n");
+  r = run("info box.obj", dir.path());
+  EXPECT_NE(r.output.find("illum 2.9 -> "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("box.mtl:4:7: warning: illum 2.9 is not an integer: rounded to illum 3"),
+            std::string::npos)
+      << r.output;
+  r = run("info box.obj --json", dir.path());
+  EXPECT_NE(r.output.find("\"illum\": 2.9,"), std::string::npos) << r.output;
+}
+
 TEST(Cli, CompareFollowsIdiffExitCodes) {
   TempDir dir;
   dir.write("box.obj", kBox);

@@ -44,6 +44,58 @@ TEST(MtlParser, ColourForms) {
   EXPECT_TRUE(d.empty());
 }
 
+// The exact warning of `line` (its only one), "" when it has none.
+std::string warningAt(const Diagnostics& d, int line, int* column = nullptr) {
+  std::string found;
+  for (const Diagnostic& w : d.all())
+    if (w.line == line) {
+      EXPECT_EQ(found, "") << "two warnings on line " << line;
+      found = w.message;
+      if (column) *column = w.column;
+    }
+  return found;
+}
+
+// §2.3 and §5 item 33: illum is an integer 0-10; a value outside 0-10 renders as 2, a float is
+// rounded, and either says so at the value (`illum -0.4` became a silent illum 0, `illum 2.5` a
+// silent 3). d, Tr and the PBR weights outside [0, 1], a negative Ns and Ni outside 0.001-10
+// warn with the value that is used. The record keeps what was written.
+TEST(MtlParser, OutOfRangeValuesWarnWithWhatIsUsed) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl a\nillum -0.4\n"                                           // 2
+      "newmtl b\nillum  2.5\n"                                           // 4
+      "newmtl c\nillum 11\n"                                             // 6
+      "newmtl e\nillum 2.000000\nd 1\nTr 0\nNs 0\nNi 1.5\nPr 1\nPm 0\n"  // 8-14: valid
+      "newmtl f\nd -1\nd -halo 2\nTr 1.5\nNs -5\nPm 2\naniso -0.5\n"     // 16-21
+      "newmtl g\nNi -1\nNi 20\nNi 0\nillum 9.6\n",                       // 23-26
+      d);
+  ASSERT_EQ(lib.materials.size(), 6u);
+  int column = 0;
+  EXPECT_EQ(warningAt(d, 2, &column), "illum -0.4 is outside 0-10: rendered as illum 2");
+  EXPECT_EQ(column, 7);
+  EXPECT_EQ(*lib.materials[0].illum, -0.4f);
+  EXPECT_EQ(warningAt(d, 4, &column), "illum 2.5 is not an integer: rounded to illum 3");
+  EXPECT_EQ(column, 8);
+  EXPECT_EQ(warningAt(d, 6), "illum 11 is outside 0-10: rendered as illum 2");
+  for (int line = 8; line <= 14; ++line) EXPECT_EQ(warningAt(d, line), "") << line;
+  EXPECT_EQ(warningAt(d, 16), "'d' -1 is outside [0, 1]: 0 used");
+  EXPECT_EQ(warningAt(d, 17, &column), "'d' 2 is outside [0, 1]: 1 used");
+  EXPECT_EQ(column, 9);
+  EXPECT_EQ(*lib.materials[4].d, 2.0f);
+  EXPECT_EQ(warningAt(d, 18), "'Tr' 1.5 is outside [0, 1]: 1 used");
+  EXPECT_EQ(warningAt(d, 19), "'Ns' -5 is negative: 0 used");
+  EXPECT_EQ(*lib.materials[4].Ns, -5.0f);
+  EXPECT_EQ(warningAt(d, 20), "'Pm' 2 is outside [0, 1]: 1 used");
+  EXPECT_EQ(warningAt(d, 21), "'aniso' -0.5 is outside [0, 1]: 0 used");
+  EXPECT_EQ(warningAt(d, 23), "'Ni' -1 is negative: read as unset (1, or 1.5 for glass)");
+  EXPECT_EQ(warningAt(d, 24), "'Ni' 20 is outside [0.001, 10]: 10 used");
+  EXPECT_EQ(warningAt(d, 25), "") << "Ni 0 is the exporters' 'unset'";
+  EXPECT_EQ(warningAt(d, 26), "illum 9.6 is not an integer: rounded to illum 10");
+  EXPECT_EQ(d.warningCount(), 12u);
+  for (const Diagnostic& w : d.all()) EXPECT_EQ(w.category, "mtl-range");
+}
+
 TEST(MtlParser, XyzOneIsWhiteAndNegativesClamp) {
   Diagnostics d;
   MtlLibrary lib = parse("newmtl m\nKd xyz 1\nKs -0.5 0.5 1\nKa 1 2\n", d);
