@@ -518,8 +518,14 @@ int runInfo(const InfoOptions& opt) {
       load.buildMesh = true;
       loadPreparedScene(scene, load, diagnostics);
     }
+    // A scene render refuses is refused here with render's message and exit code (README:
+    // info tells what that render will do), rather than reported as if it would render.
+    if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty())
+      throw LoadError(empty);
     planRender(scene, diagnostics, false);
+    checkSupportedRange(scene);
   } catch (const LoadError& e) {
+    printDiagnostics(diagnostics);
     std::cerr << "illum: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   }

@@ -57,7 +57,8 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
 }
 
 std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diagnostics) {
-  if (scene.renderMesh().triangleCount() > 0) return {};
+  // Model::triangleCount counts the faces when no mesh was built (illum info).
+  if (scene.renderMesh().triangleCount() > 0 || scene.model.triangleCount > 0) return {};
   const ObjData& obj = scene.model.obj;
   size_t skipped = 0;
   for (const Diagnostic& d : diagnostics.all())
@@ -240,6 +241,16 @@ void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround) 
                                  scene.autoView.upReason, scene.autoView.viewReason);
 }
 
+void checkSupportedRange(const PreparedScene& scene) {
+  const SceneDescription& d = scene.description;
+  // The OBJ's own vertices were checked as they were read (loadModel names the line).
+  if (scene.displaced)
+    if (auto problem = checkGeometryRange(scene.displacedMesh.positions))
+      throw LoadError(d.objPath.string() + ": after its disp maps, " + *problem);
+  if (auto problem = checkPlacementRange(scene.plan.camera.origin, scene.plan.lights))
+    throw LoadError((d.sceneFile.empty() ? d.objPath : d.sceneFile).string() + ": " + *problem);
+}
+
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
   planRender(scene, diagnostics, true);
   ScenePlan& plan = scene.plan;
@@ -280,13 +291,10 @@ void buildRender(PreparedScene& scene, Diagnostics& diagnostics) {
       break;
   }
   scene.environmentSummary = plan.environment.summary;
-  if (auto problem = checkGeometryRange(scene.renderMesh().positions))
-    throw LoadError(d.objPath.string() + ": " + *problem);
+  checkSupportedRange(scene);
   Bounds3f everything = plan.framed;
   if (scene.studio)
     for (const Vec3f& p : scene.renderMesh().positions) everything.extend(p);
-  if (auto problem = checkPlacementRange(plan.camera.origin, plan.lights))
-    throw LoadError((d.sceneFile.empty() ? d.objPath : d.sceneFile).string() + ": " + *problem);
   scene.renderScene =
       buildRenderScene(scene.renderMesh(), std::move(params), everything, plan.lights,
                        std::move(env), plan.camera, scene.textures.get());

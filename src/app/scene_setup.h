@@ -108,6 +108,11 @@ void loadTextures(PreparedScene& scene, Diagnostics& diagnostics);
 // camera. Warns when a default light is used. `illum info` plans without building.
 void planRender(PreparedScene& scene, Diagnostics& diagnostics, bool addGround);
 
+// What a render of the planned scene refuses (LoadError, exit 2): a vertex `disp` moved, the
+// camera or a light beyond the supported range (scene/supported_range.h). `illum info` checks
+// the same.
+void checkSupportedRange(const PreparedScene& scene);
+
 // The plan, then the environment map, the range checks and the BVH. Warns (never fails) on a
 // missing environment map.
 void buildRender(PreparedScene& scene, Diagnostics& diagnostics);

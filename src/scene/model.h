@@ -51,8 +51,9 @@ struct LoadOptions {
   bool releaseObjBulkData = false;
 };
 
-// Thrown only when the main OBJ itself cannot be read (exit code 2). Everything else (missing
-// MTL, texture, bad lines) is a warning in Diagnostics.
+// Thrown only when the main OBJ itself cannot be read or has a vertex beyond the supported
+// range (exit code 2). Everything else (missing MTL, texture, bad lines) is a warning in
+// Diagnostics.
 struct LoadError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };

@@ -10,6 +10,7 @@
 #include "scene/model.h"
 #include "scene/mtl_parser.h"
 #include "scene/obj_parser.h"
+#include "scene/supported_range.h"
 
 namespace illum {
 namespace fs = std::filesystem;
@@ -125,6 +126,10 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   parse.recordCountedTriangles = options.recordCountedTriangles;
   model.obj = parseObjFile(objPath, diagnostics, parse);
   const std::string objName = objPath.string();
+  // README, Security: coordinates beyond the supported range are a load error, at their line.
+  if (const auto& far = model.obj.firstFarVertex)
+    throw LoadError(fmt::format("{}:{}: {}", model.obj.files[far->loc.file], far->loc.line,
+                                vertexOutOfRange(far->index + 1, far->position)));
   const fs::path objDir = directoryOf(objPath);
   const std::vector<fs::path> mtlDirs = withSearchPaths({objDir}, options);
   AssetResolver resolver;

@@ -10,6 +10,7 @@
 #include "core/diagnostics.h"
 #include "core/mapped_file.h"
 #include "scene/obj_parser_internal.h"
+#include "scene/supported_range.h"
 #include "scene/text_lexer.h"
 
 namespace illum::objparse {
@@ -167,7 +168,7 @@ class ChunkParser {
     float v[3];
     int n;
     const char* next = lex::plainFloats(p, e, v, 3, n);
-    if (!next || n != 3) return nullptr;
+    if (!next || n != 3 || !withinSupportedRange({v[0], v[1], v[2]})) return nullptr;
     addVertex({v[0], v[1], v[2]}, 1.0f, nullptr);
     return next;
   }
@@ -449,6 +450,11 @@ class ChunkParser {
       if (n > 6)
         warnAt(stmt, line, stmt,
                fmt::format("'v' with {} values: read as x y z r g b, the rest ignored (§4.7)", n));
+    }
+    if (!c_.farVertex && !withinSupportedRange(pos)) {
+      const auto at = lex::locate(textBegin_, stmt, line, stmt);
+      c_.farVertex =
+          ObjData::FarVertex{uint32_t(c_.positions.size()), pos, {0, at.line}, at.column};
     }
     Vec3f color{v[3], v[4], v[5]};
     addVertex(pos, w, colored ? &color : nullptr);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,16 @@ struct ObjData {
     bool onlyPlainTriangles = true;
   };
   CountedFaces counted;
+
+  // The first `v` with a coordinate beyond the range illum renders (scene/supported_range.h),
+  // where it was written: loadModel refuses the model and names that line.
+  struct FarVertex {
+    uint32_t index = 0;  // into positions
+    Vec3f position{0.0f};
+    SourceLoc loc;
+    uint32_t column = 0;  // of the statement
+  };
+  std::optional<FarVertex> firstFarVertex;
 
   // Free-form geometry (cstype, deg, bmat, step, curv, curv2, surf, parm, trim, hole, scrv, sp,
   // end, con), display/render attributes (bevel, c_interp, d_interp, lod, shadow_obj, trace_obj,

@@ -566,6 +566,12 @@ bool mergeChunks(std::vector<Chunk>& chunks, const char* textBegin, int threads,
     }
   }
   mergeCounted(obj, chunks, remaps, tot.pos);
+  for (size_t i = 0; i < nChunks && !obj.firstFarVertex; ++i)
+    if (const auto& far = chunks[i].farVertex) {
+      obj.firstFarVertex = *far;
+      obj.firstFarVertex->index += uint32_t(bases[i].pos);
+      obj.firstFarVertex->loc.line += bases[i].line;
+    }
 
   // Output offsets of the kept elements. Corners keep file order (faces and lines interleaved).
   std::vector<Out> outs(nChunks + 1);

@@ -121,6 +121,7 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
     for (SourceLoc& loc : obj.materialNameLocs) fix(loc);
     for (auto& lib : obj.materialLibraries) fix(lib.loc);
     for (RawStatement& r : obj.unrenderedStatements) fix(r.loc);
+    if (obj.firstFarVertex) fix(obj.firstFarVertex->loc);
   }
 
   // Parse warnings of all chunks, then index warnings (same order for any chunk count).

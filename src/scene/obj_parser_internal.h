@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -91,6 +92,7 @@ struct Chunk {
   std::vector<ObjData::LibraryRef> libraries;
   uint32_t mtllibStatements = 0;
   std::vector<RawStatement> raws;
+  std::optional<ObjData::FarVertex> farVertex;  // the chunk's first, numbered locally
   std::vector<LocalDiag> diags;
   std::vector<LocalDiag> mergeDiags;  // index validation, filled in the merge step
   ElementState state;                 // state at the end of the chunk (local encoding)

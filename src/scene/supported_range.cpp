@@ -11,11 +11,15 @@ std::string point(const Vec3f& p) {
 const char* kRange = "illum supports coordinates within ±1e12 scene units";
 }  // namespace
 
+std::string vertexOutOfRange(size_t number, const Vec3f& position) {
+  return fmt::format("vertex {} at {} is out of range: {}; rescale the model", number,
+                     point(position), kRange);
+}
+
 std::optional<std::string> checkGeometryRange(const std::vector<Vec3f>& positions) {
-  for (size_t i = 0; i < positions.size(); ++i)
-    if (!withinSupportedRange(positions[i]))
-      return fmt::format("vertex {} at {} is out of range: {}; rescale the model", i + 1,
-                         point(positions[i]), kRange);
+  for (const Vec3f& p : positions)
+    if (!withinSupportedRange(p))
+      return fmt::format("a vertex at {} is out of range: {}", point(p), kRange);
   return std::nullopt;
 }
 

@@ -25,8 +25,11 @@ inline bool withinSupportedRange(const Vec3f& p) {
          std::fabs(p.z) <= kMaxSceneCoordinate;
 }
 
-// The first vertex out of range, as a sentence for an error message; nullopt when all are in
-// range. Vertex numbers count from 1, as OBJ `v` statements do.
+// "vertex N at (x, y, z) is out of range: ...", N counting from 1 as OBJ `v` statements do.
+std::string vertexOutOfRange(size_t number, const Vec3f& position);
+// The first vertex of a mesh out of range (after displacement: the OBJ's own vertices are
+// checked as they are read, ObjData::firstFarVertex), as a sentence for an error message;
+// nullopt when all are in range.
 std::optional<std::string> checkGeometryRange(const std::vector<Vec3f>& positions);
 // The same for the camera position and the scene file's lights.
 std::optional<std::string> checkPlacementRange(const Vec3f& cameraOrigin,

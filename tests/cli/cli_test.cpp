@@ -153,18 +153,36 @@ TEST(Cli, UnreadableInputExitsWithTwo) {
 TEST(Cli, CoordinatesOutsideTheSupportedRangeAreLoadErrors) {
   TempDir dir;
   for (const char* big : {"1e18", "1e13", "3.4e38"}) {
-    dir.write("far.obj", std::string("v 0 0 0\nv ") + big + " 0 0\nv 0 " + big + " 0\nf 1 2 3\n");
-    CommandResult r = run("render far.obj -o far.exr --res 8x8 --spp 1", dir.path());
-    EXPECT_EQ(r.code, 2) << big << ": " << r.output;
-    EXPECT_NE(r.output.find("far.obj: vertex 2"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+    // The culprit is named by the line of its `v` statement (after a comment line, so that the
+    // line and the vertex number differ), and `illum info` refuses the scene the same way: it
+    // printed a studio key light of intensity NaN and exited 0.
+    dir.write("far.obj",
+              std::string("v 0 0 0\n# far\nv ") + big + " 0 0\nv 0 " + big + " 0\nf 1 2 3\n");
+    for (const char* command :
+         {"render far.obj -o far.exr --res 8x8 --spp 1", "info far.obj", "info far.obj --json"}) {
+      CommandResult r = run(command, dir.path());
+      EXPECT_EQ(r.code, 2) << command << " " << big << ": " << r.output;
+      EXPECT_NE(r.output.find("far.obj:3: vertex 2 at ("), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+      EXPECT_EQ(r.output.find("nan"), std::string::npos) << r.output;
+    }
     EXPECT_FALSE(fs::exists(dir.path() / "far.exr"));
   }
+  // In a called file, the called file's line.
+  dir.write("part.obj", "v 1 1 1\nv 0 0 5e12\n");
+  dir.write("caller.obj", "v 0 0 0\ncall part.obj\nv 0 1 0\nf 1 2 4\n");
+  CommandResult called = run("info caller.obj", dir.path());
+  EXPECT_EQ(called.code, 2) << called.output;
+  EXPECT_NE(called.output.find("part.obj:2: vertex 3 at (0, 0, 5e+12)"), std::string::npos)
+      << called.output;
   dir.write("box.obj", kBox);
   CommandResult cam = run(
       "render box.obj -o cam.exr --res 8x8 --spp 1 --set 'camera.from=[1e30,0.0,0.0]'", dir.path());
   EXPECT_EQ(cam.code, 2) << cam.output;
   EXPECT_NE(cam.output.find("camera position"), std::string::npos) << cam.output;
+  CommandResult camInfo = run("info box.obj --set 'camera.from=[1e30,0.0,0.0]'", dir.path());
+  EXPECT_EQ(camInfo.code, 2) << camInfo.output;
+  EXPECT_NE(camInfo.output.find("camera position"), std::string::npos) << camInfo.output;
   CommandResult light =
       run("render box.obj -o l.exr --res 8x8 --spp 1 --set 'light=[{type=\"point\",position=[0.0,"
           "1e20,0.0]}]'",

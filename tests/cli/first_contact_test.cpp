@@ -46,20 +46,32 @@ TEST(FirstContact, EmptyScenesAreAnErrorThatSaysWhy) {
   dir.write("skipped.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\nf 0 1 2\n");
   dir.write("nothing.obj", "# only a comment\nv 0 0 0\n");
   dir.write("curves.obj", "v 0 0 0\nv 1 0 0\ncstype bspline\ndeg 1\ncurv 0 1 1 2\nend\n");
+  dir.write("empty.obj", "");
   const struct {
     const char* file;
     const char* says;
   } cases[] = {{"lines.obj", "only points and lines"},
                {"skipped.obj", "every face was skipped"},
                {"nothing.obj", "no faces"},
-               {"curves.obj", "free-form"}};
-  for (const auto& c : cases) {
-    const CommandResult r =
-        run(std::string("render ") + c.file + " -o out.exr --res 8x8 --spp 1", dir.path());
-    EXPECT_EQ(r.code, 2) << c.file << "\n" << r.output;
-    EXPECT_NE(r.output.find("nothing to render"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.file << "\n" << r.output;
-  }
+               {"curves.obj", "free-form"},
+               {"empty.obj", "no faces"}};
+  // `illum info` tells what the render will do: it refuses the scene the same way (it printed
+  // a report and exited 0).
+  for (const auto& c : cases)
+    for (const std::string command :
+         {std::string("render ") + c.file + " -o out.exr --res 8x8 --spp 1",
+          std::string("info ") + c.file, std::string("info --json ") + c.file}) {
+      const CommandResult r = run(command, dir.path());
+      EXPECT_EQ(r.code, 2) << command << "\n" << r.output;
+      EXPECT_NE(r.output.find("nothing to render"), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(c.says), std::string::npos) << command << "\n" << r.output;
+    }
+  const CommandResult skipped = run("info skipped.obj", dir.path());
+  EXPECT_NE(skipped.output.find("skipped.obj:4"), std::string::npos)
+      << "the warnings that say why come first\n"
+      << skipped.output;
+  EXPECT_EQ(skipped.output.find("materials "), std::string::npos) << "no report\n"
+                                                                  << skipped.output;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out.exr")) << "no blank image";
 }
 
