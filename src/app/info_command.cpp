@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <map>
 
@@ -56,6 +57,10 @@ std::string optionsText(const TextureOptions& o) {
   }
   return s.empty() ? "defaults" : s;
 }
+
+// A value the MTL file wrote as a float, as its shortest decimal (2.9, not the double nearest
+// the float, 2.9000000953674316).
+Json asWritten(float v) { return Json(std::strtod(fmt::format("{}", v).c_str(), nullptr)); }
 
 Json vec3(const Vec3f& v) {
   Json a = Json::array();
@@ -243,7 +248,7 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
     j["file"] = src.empty() ? Json() : Json(src);
     j["line"] = src.empty() ? Json() : Json(uint64_t(m.loc.line));
     j["triangles"] = uint64_t(i < triangles.size() ? triangles[i] : 0);
-    j["illum"] = m.illum ? Json(double(*m.illum)) : Json();
+    j["illum"] = m.illum ? asWritten(*m.illum) : Json();
     j["interpretation"] = interp.summary;
     Json notes = Json::array(), warnings = Json::array();
     for (const auto& n : interp.notes) notes.push(n);
@@ -349,6 +354,28 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
   r["warnings"] = warnings;
   r["warning_count"] = uint64_t(diagnostics.warningCount());
   return r;
+}
+
+// The report with every string printable() (core/diagnostics.h), for the text form: names and
+// paths come from files and scene files, and a terminal must never receive their control
+// characters or bytes that are not UTF-8 (README, Security). The JSON form escapes them itself.
+Json printableStrings(const Json& v) {
+  switch (v.type()) {
+    case Json::Type::String:
+      return Json(printable(v.string()));
+    case Json::Type::Array: {
+      Json a = Json::array();
+      for (const Json& item : v.items()) a.push(printableStrings(item));
+      return a;
+    }
+    case Json::Type::Object: {
+      Json o = Json::object();
+      for (const auto& [key, member] : v.members()) o[printable(key)] = printableStrings(member);
+      return o;
+    }
+    default:
+      return v;
+  }
 }
 
 std::string joined(const Json& array, const char* separator, size_t limit) {
@@ -468,7 +495,7 @@ int runInfo(const InfoOptions& opt) {
   if (!opt.allowOutside) {
     if (std::string problem = sceneObjOutside(scene.description, opt.searchPaths);
         !problem.empty()) {
-      std::cerr << "illum: error: " << problem << '\n';
+      std::cerr << "illum: error: " << printable(problem) << '\n';
       return kExitLoad;
     }
     load.allowedRoots = sceneReadRoots(scene.description, opt.searchPaths);
@@ -491,9 +518,15 @@ int runInfo(const InfoOptions& opt) {
       load.buildMesh = true;
       loadPreparedScene(scene, load, diagnostics);
     }
+    // A scene render refuses is refused here with render's message and exit code (README:
+    // info tells what that render will do), rather than reported as if it would render.
+    if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty())
+      throw LoadError(empty);
     planRender(scene, diagnostics, false);
+    checkSupportedRange(scene);
   } catch (const LoadError& e) {
-    std::cerr << "illum: error: " << e.what() << '\n';
+    printDiagnostics(diagnostics);
+    std::cerr << "illum: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   }
   const OutputPlan outputs = planOutputs(opt.output, opt.preview, opt.noPreview, scene.description);
@@ -501,7 +534,7 @@ int runInfo(const InfoOptions& opt) {
   if (opt.json)
     std::cout << report.dump();
   else
-    printReport(std::cout, report, diagnostics);
+    printReport(std::cout, printableStrings(report), diagnostics);
   if (opt.strict && diagnostics.warningCount() > 0) return kExitLoad;
   return kExitOk;
 }

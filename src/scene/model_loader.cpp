@@ -10,6 +10,7 @@
 #include "scene/model.h"
 #include "scene/mtl_parser.h"
 #include "scene/obj_parser.h"
+#include "scene/supported_range.h"
 
 namespace illum {
 namespace fs = std::filesystem;
@@ -48,7 +49,8 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
                               "base name was found"
                             : "not found";
       diagnostics.warn(lib.path, int(t.loc.line), 0,
-                       fmt::format("texture '{}' {}: map ignored", t.file, why), "texture-missing");
+                       fmt::format("texture '{}' {}: map ignored", printable(t.file), why),
+                       "texture-missing");
     });
   }
   resolveSpectralColors(
@@ -124,6 +126,10 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   parse.recordCountedTriangles = options.recordCountedTriangles;
   model.obj = parseObjFile(objPath, diagnostics, parse);
   const std::string objName = objPath.string();
+  // README, Security: coordinates beyond the supported range are a load error, at their line.
+  if (const auto& far = model.obj.firstFarVertex)
+    throw LoadError(fmt::format("{}:{}: {}", model.obj.files[far->loc.file], far->loc.line,
+                                vertexOutOfRange(far->index + 1, far->position)));
   const fs::path objDir = directoryOf(objPath);
   const std::vector<fs::path> mtlDirs = withSearchPaths({objDir}, options);
   AssetResolver resolver;
@@ -169,12 +175,12 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       if (auto p = resolver.find(refs[i].name, dirsFor(refs[i])))
         load(*p, refs[i]);
       else
-        diagnostics.warn(
-            sourceFile(refs[i]), int(refs[i].loc.line), 0,
-            fmt::format("material library '{}' {}; its materials fall back "
-                        "to the default",
-                        refs[i].name, resolver.lastOutside().empty() ? "not found" : kOutsideWhy),
-            "mtl-missing");
+        diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
+                         fmt::format("material library '{}' {}; its materials fall back "
+                                     "to the default",
+                                     printable(refs[i].name),
+                                     resolver.lastOutside().empty() ? "not found" : kOutsideWhy),
+                         "mtl-missing");
     }
   }
 
@@ -200,7 +206,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
           diagnostics.warn(lib.path, int(m.loc.line), 0,
                            fmt::format("material '{}' is also defined in '{}', which comes first "
                                        "and wins",
-                                       name, foundIn->path),
+                                       excerpt(name), printable(foundIn->path)),
                            "mtl-duplicate");
         }
         break;
@@ -210,7 +216,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       diagnostics.warn(objName, int(loc.line), 0,
                        fmt::format("material '{}' is not defined in any library: default white "
                                    "material used",
-                                   name),
+                                   excerpt(name)),
                        "mtl-unknown-material");
       build.materialMap.push_back(0);
       continue;
