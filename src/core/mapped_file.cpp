@@ -11,6 +11,16 @@
 
 namespace illum {
 
+std::string notReadableFileWhy(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_regular_file(st)) return {};
+  if (std::filesystem::is_directory(st)) return "a directory, not a file";
+  if (ec && ec != std::errc::no_such_file_or_directory) return ec.message();
+  if (!std::filesystem::exists(st)) return "no such file";
+  return "not a regular file";
+}
+
 MappedFile::~MappedFile() { release(); }
 
 MappedFile::MappedFile(MappedFile&& other) noexcept { *this = std::move(other); }

@@ -9,6 +9,11 @@
 
 namespace illum {
 
+// Why `path` is not a regular file one can read, "" when it is: "no such file", "a directory",
+// "not a regular file" (a FIFO, a device), or the system's reason ("Too many levels of symbolic
+// links", "Permission denied").
+std::string notReadableFileWhy(const std::filesystem::path& path);
+
 class MappedFile {
  public:
   enum class Status {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/hash.h"
+#include "core/mapped_file.h"
 #include "film/atomic_file.h"
 
 namespace fs = std::filesystem;
@@ -91,7 +92,7 @@ std::string readCheckpoint(const fs::path& path, Film& film, CheckpointFields& f
     return fmt::format("cannot read checkpoint {}: {}", path.string(), why);
   };
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return fail("no such file");
+  if (std::string why = notReadableFileWhy(path); !why.empty()) return fail(why);
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail("cannot open it");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -72,7 +72,11 @@ void AssetResolver::confineTo(std::vector<fs::path> roots) {
 }
 
 bool AssetResolver::accept(const fs::path& p) {
-  if (!isFile(p)) return false;
+  if (!isFile(p)) {
+    std::error_code ec;
+    if (lastNotFile_.empty() && fs::exists(p, ec)) lastNotFile_ = p.string();
+    return false;
+  }
   if (roots_.empty()) return true;
   std::error_code ec;
   const fs::path canonical = fs::weakly_canonical(fs::absolute(p), ec);
@@ -94,6 +98,7 @@ bool AssetResolver::accept(const fs::path& p) {
 std::optional<fs::path> AssetResolver::find(std::string_view rawName,
                                             const std::vector<fs::path>& dirs) {
   lastOutside_.clear();
+  lastNotFile_.clear();
   std::string name = normalized(rawName);
   if (name.empty()) return std::nullopt;
   fs::path asGiven(name);

@@ -28,11 +28,14 @@ class AssetResolver {
   // can say why (the SECURITY section of README).
   void confineTo(std::vector<std::filesystem::path> roots);
   const std::string& lastOutside() const { return lastOutside_; }
+  // The last find()'s first candidate that exists but is not a regular file (a directory, a
+  // FIFO), "" when there was none: the warning then says so instead of "not found".
+  const std::string& lastNotFile() const { return lastNotFile_; }
 
  private:
   bool accept(const std::filesystem::path& p);
   std::vector<std::filesystem::path> roots_;
-  std::string lastOutside_;
+  std::string lastOutside_, lastNotFile_;
   std::map<std::filesystem::path, std::vector<std::string>> listings_;  // directory cache
   const std::vector<std::string>& list(const std::filesystem::path& dir);
   std::optional<std::filesystem::path> matchInsensitive(const std::filesystem::path& dir,

@@ -33,6 +33,18 @@ constexpr const char* kOutsideWhy =
     "lies outside the folders this scene may read (the scene file's, the OBJ's, the current "
     "directory and --search-path directories; --allow-outside lifts this)";
 
+// Why the resolver's last find() found nothing: outside the read roots, a directory (or other
+// non-file) of that name, or nothing at all.
+std::string notFoundWhy(const AssetResolver& resolver) {
+  if (!resolver.lastOutside().empty()) return kOutsideWhy;
+  if (const std::string& p = resolver.lastNotFile(); !p.empty()) {
+    std::error_code ec;
+    return fmt::format("not found ({} is {}, not a file)", printable(p),
+                       std::filesystem::is_directory(p, ec) ? "a directory" : "a special file");
+  }
+  return "not found";
+}
+
 // Texture and spectral paths: MTL directory, OBJ directory, search paths (DESIGN.md §3).
 void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOptions& options,
                           AssetResolver& resolver, Diagnostics& diagnostics) {
@@ -43,7 +55,8 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
       auto found = resolver.findTexture(t.file, dirs);
       t.resolvedPath = found ? found->string() : std::string();
       if (found || !reported.insert(t.file).second) return;
-      std::string why = !resolver.lastOutside().empty() ? kOutsideWhy
+      std::string why = !resolver.lastOutside().empty() || !resolver.lastNotFile().empty()
+                            ? notFoundWhy(resolver)
                         : isWavefrontTextureName(t.file)
                             ? "Wavefront texture files cannot be read and no image with the same "
                               "base name was found"
@@ -178,8 +191,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
         diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
                          fmt::format("material library '{}' {}; its materials fall back "
                                      "to the default",
-                                     printable(refs[i].name),
-                                     resolver.lastOutside().empty() ? "not found" : kOutsideWhy),
+                                     printable(refs[i].name), notFoundWhy(resolver)),
                          "mtl-missing");
     }
   }

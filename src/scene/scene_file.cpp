@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/mapped_file.h"
 #include "mtl/policy.h"
 #include "scene/auto_view.h"
 #include "scene/scene_description.h"
@@ -367,8 +368,8 @@ SceneDescription loadSceneDescription(const fs::path& path,
     root.insert("obj", path.string());
   } else {
     std::error_code ec;
-    if (!fs::is_regular_file(path, ec))
-      throw SceneFileError(fmt::format("{}: cannot open scene file", path.string()));
+    if (std::string why = notReadableFileWhy(path); !why.empty())
+      throw SceneFileError(fmt::format("{}: cannot open scene file: {}", path.string(), why));
     try {
       root = toml::parse_file(path.string());
     } catch (const toml::parse_error& e) {

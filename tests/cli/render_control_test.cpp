@@ -365,6 +365,7 @@ TEST(RenderControl, MergeRefusesPartsThatAreNotOneRender) {
   writeRoom(dir, "0.6 0.7 0.7");  // another scene: one material changed
   ASSERT_EQ(run(args + "--tile 1/2 -o scene.exr", dir.path()).code, 0);
   ASSERT_EQ(run("merge a.exr b.exr -o ok.exr -q", dir.path()).code, 0) << "the control";
+  fs::create_directories(dir.path() / "dirpart.exr.checkpoint");
 
   const struct {
     const char* parts;
@@ -381,6 +382,7 @@ TEST(RenderControl, MergeRefusesPartsThatAreNotOneRender) {
       {"s1.exr s2.exr", "overlap: both hold samples [8, 10)"},
       {"s3.exr", "lack some of samples [0, 16)"},
       {"a.exr missing.exr", "no such file"},
+      {"a.exr dirpart.exr", "dirpart.exr.checkpoint: a directory, not a file"},
       {"a.exr s1.exr s3.exr", "overlap"},
   };
   for (const auto& c : cases) {

@@ -45,5 +45,20 @@ TEST(MappedFile, RefusesWhatIsNotARegularFile) {
   EXPECT_TRUE(file.text().empty());
 }
 
+// Why a path is no file to read: each case its own words, a file none.
+TEST(MappedFile, NotReadableFileWhySaysWhy) {
+  TempDir dir("mapped-why");
+  const auto file = dir.write("f.txt", "x");
+  std::filesystem::create_directories(dir.path() / "d");
+  std::filesystem::create_symlink(dir.path() / "l2", dir.path() / "l1");
+  std::filesystem::create_symlink(dir.path() / "l1", dir.path() / "l2");
+  ASSERT_EQ(::mkfifo((dir.path() / "fifo").c_str(), 0600), 0);
+  EXPECT_EQ(notReadableFileWhy(file), "");
+  EXPECT_EQ(notReadableFileWhy(dir.path() / "d"), "a directory, not a file");
+  EXPECT_EQ(notReadableFileWhy(dir.path() / "none"), "no such file");
+  EXPECT_EQ(notReadableFileWhy(dir.path() / "fifo"), "not a regular file");
+  EXPECT_NE(notReadableFileWhy(dir.path() / "l1").find("symbolic links"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace illum

@@ -88,5 +88,21 @@ TEST(ModelLoader, TexturePathsResolved) {
   EXPECT_EQ(test::countWarnings(d, 0, "'none.png'"), 1);  // one warning per file
 }
 
+// A directory where a texture or a library should be: the warning says so, not "not found".
+TEST(ModelLoader, ADirectoryOfTheAssetsNameIsSaidToBeOne) {
+  testing::TempDir dir("asset-dir");
+  std::filesystem::create_directories(dir.path() / "bump.png");
+  std::filesystem::create_directories(dir.path() / "lib.mtl");
+  dir.write("m.mtl", "newmtl m\nbump bump.png\n");
+  auto obj = dir.write(
+      "s.obj", std::string("mtllib lib.mtl\nmtllib m.mtl\nusemtl m\n") + kTri + "f 1 2 3\n");
+  Diagnostics d;
+  Model m = loadModel(obj, {}, d);
+  EXPECT_TRUE(hasWarning(d, 2, "texture 'bump.png' not found (")) << test::allWarnings(d);
+  EXPECT_TRUE(hasWarning(d, 2, "bump.png is a directory, not a file): map ignored"))
+      << test::allWarnings(d);
+  EXPECT_TRUE(hasWarning(d, 1, "lib.mtl is a directory, not a file)")) << test::allWarnings(d);
+}
+
 }  // namespace
 }  // namespace illum

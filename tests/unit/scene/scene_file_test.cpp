@@ -195,6 +195,22 @@ TEST_F(SceneFile, RejectsBadValues) {
     missing = e.what();
   }
   EXPECT_NE(missing.find("nope.toml"), std::string::npos);
+  // Why a scene file cannot be opened: a directory, a symbolic link loop.
+  std::filesystem::create_directories(dir_ / "d.toml");
+  std::filesystem::create_symlink(dir_ / "loop2.toml", dir_ / "loop1.toml");
+  std::filesystem::create_symlink(dir_ / "loop1.toml", dir_ / "loop2.toml");
+  for (const auto& [name, why] : {std::pair<const char*, const char*>{"d.toml", "a directory"},
+                                  {"loop1.toml", "symbolic links"},
+                                  {"nope.toml", "no such file"}}) {
+    std::string e;
+    try {
+      loadSceneDescription(dir_ / name, {});
+    } catch (const SceneFileError& error) {
+      e = error.what();
+    }
+    EXPECT_NE(e.find(std::string("cannot open scene file: ")), std::string::npos) << e;
+    EXPECT_NE(e.find(why), std::string::npos) << e;
+  }
 }
 
 // Errors about a value are at the line of the key that gave it, not the table's header; and

@@ -23,4 +23,11 @@ inline bool hasWarning(const Diagnostics& d, int line, std::string_view text) {
   return countWarnings(d, line, text) > 0;
 }
 
+// Every diagnostic, one per line (for a failing expectation's message).
+inline std::string allWarnings(const Diagnostics& d) {
+  std::string s;
+  for (const auto& w : d.all()) s += Diagnostics::format(w) + "\n";
+  return s;
+}
+
 }  // namespace illum::test
