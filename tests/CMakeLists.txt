@@ -27,7 +27,8 @@ function(illum_tests name dir)
 endfunction()
 
 illum_tests(illum_core_tests unit/core
-  SOURCES json_test.cpp mapped_file_test.cpp sampler_test.cpp simd_test.cpp warp_test.cpp
+  SOURCES diagnostics_test.cpp json_test.cpp mapped_file_test.cpp sampler_test.cpp simd_test.cpp
+    warp_test.cpp
   LIBS illum_core)
 illum_tests(illum_scene_tests unit/scene
   SOURCES mesh_builder_test.cpp mesh_layout_test.cpp model_call_test.cpp model_loader_test.cpp

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <ostream>
+#include <tuple>
 
 #include "core/utf8.h"
 
@@ -82,7 +83,16 @@ std::string Diagnostics::format(const Diagnostic& d) {
 }
 
 void Diagnostics::print(std::ostream& out, size_t perCategory) const {
+  // In file order: each file where its first diagnostic came, its own by line and column (the
+  // OBJ parser's chunks add theirs as they finish, out of order). Those of no file keep theirs.
   auto items = all();
+  std::map<std::string, size_t> fileRank;
+  for (const auto& d : items) fileRank.emplace(d.file, fileRank.size());
+  std::stable_sort(items.begin(), items.end(), [&](const Diagnostic& a, const Diagnostic& b) {
+    const size_t ra = fileRank.at(a.file), rb = fileRank.at(b.file);
+    if (ra != rb) return ra < rb;
+    return !a.file.empty() && std::tie(a.line, a.column) < std::tie(b.line, b.column);
+  });
   std::map<std::string, size_t> seen;
   for (const auto& d : items) {
     if (!d.category.empty() && ++seen[d.category] > perCategory) continue;
