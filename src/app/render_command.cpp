@@ -236,7 +236,7 @@ int runRender(const RenderOptions& opt) {
     e["event"] = "start";
     e["version"] = ILLUM_VERSION;
     e["triangles"] = uint64_t(scene.model.mesh.triangleCount());
-    e["materials"] = uint64_t(scene.model.materials.size());
+    e["materials"] = uint64_t(listedMaterialCount(scene.model));
     e["lights"] =
         uint64_t(scene.lookdev ? scene.render().lights.size() : scene.plan.census.count());
     e["lights_text"] = lightsText;
@@ -271,9 +271,9 @@ int runRender(const RenderOptions& opt) {
     std::cerr << fmt::format(
         "illum {}: {} triangles, {} materials, {}; {}x{}{}, {} spp, max depth {}, seed {}; "
         "load {:.2f} s{}, build {:.2f} s\n",
-        ILLUM_VERSION, scene.model.mesh.triangleCount(), scene.model.materials.size(), lightsText,
-        r.width, r.height, parts, total, r.maxDepth, r.seed, scene.loadSeconds, texturesText,
-        scene.buildSeconds);
+        ILLUM_VERSION, scene.model.mesh.triangleCount(), listedMaterialCount(scene.model),
+        lightsText, r.width, r.height, parts, total, r.maxDepth, r.seed, scene.loadSeconds,
+        texturesText, scene.buildSeconds);
     if (!d.camera.from && !scene.lookdev)
       std::cerr << scene.plan.cameraWhy << " (--up, --view or [camera] change it)\n";
   }
@@ -536,11 +536,11 @@ int runRender(const RenderOptions& opt) {
     if (settings.adaptive())
       limits += fmt::format("; noise threshold: {:.1f} spp per pixel on average",
                             double(film.totalSamples()) / double(film.pixels()));
-    std::cerr << fmt::format("wrote {}{}{}; render {:.2f} s, {:.2f} Msamples/s on {} threads{}\n",
+    std::cerr << fmt::format("wrote {}{}{}; render {:.2f} s, {:.2f} Msamples/s on {} thread{}{}\n",
                              output.string(), preview.empty() ? "" : " and " + preview.string(),
                              keep ? " and " + checkpoint.string() : "", seconds,
                              seconds > 0 ? double(samplesThisRun) / seconds * 1e-6 : 0,
-                             renderer.threads(), limits);
+                             renderer.threads(), renderer.threads() == 1 ? "" : "s", limits);
   }
   if (diagnostics.warningCount() > loadWarnings) {
     printDiagnostics(diagnostics, loadDiagnostics, size_t(-1));

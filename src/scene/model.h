@@ -73,6 +73,13 @@ struct Model {
   std::vector<size_t> trianglesPerMaterial, untexturedTrianglesPerMaterial;
 };
 
+// The materials illum info lists: every one but the default, which counts only when some face
+// uses it (render's summary says the same number).
+inline size_t listedMaterialCount(const Model& model) {
+  const bool defaultUsed = !model.trianglesPerMaterial.empty() && model.trianglesPerMaterial[0] > 0;
+  return model.materials.empty() ? 0 : model.materials.size() - (defaultUsed ? 0 : 1);
+}
+
 // The MTL file a material of the model was read from: the first library that defines its name
 // (the one used, obj-mtl-spec.md §1.10); "" for the default material.
 std::string libraryPathOf(const Model& model, const MtlMaterial& material);
