@@ -22,7 +22,9 @@ const char* kCompareFooter = R"(Modes (combined into one verdict, the worst of t
                FAILS when more than --failpercent % of the pixels fail or any difference
                exceeds --hardfail, unless --allowfailures N > 0 and no more than N pixels
                fail; else WARNS likewise with --warn, --warnrelative, --warnpercent,
-               --hardwarn. NaN/Inf in either image always fails.
+               --hardwarn. NaN, +Inf or -Inf in either image always fails, in every
+               mode, even where both images hold the same value (nonfinite_pixels counts
+               them; the statistical test's variance layers and --reference2 too).
   --flip       LDR-FLIP for PNG/JPEG (sRGB), HDR-FLIP for EXR (Andersson et al. 2020, 2021);
                prints mean, median, max; --flip-fail T fails when the mean exceeds T.
   --statistical

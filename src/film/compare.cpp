@@ -16,13 +16,13 @@ bool wellFormed(const ChannelImage& im) {
   return true;
 }
 
-// |a - b| for one channel; +inf when the pair is not finite (equal infinities count as equal).
+// |a - b| for one channel; +inf when either value is NaN or infinite. Equal infinities are not
+// "equal" here: a render that holds +Inf is broken however many times it is rendered, and
+// inf - inf would be NaN anyway.
 double channelDifference(float a, float b, bool& nonFinite) {
-  nonFinite = false;
-  if (std::isfinite(a) && std::isfinite(b)) return std::fabs(double(a) - double(b));
-  if (a == b) return 0.0;
-  nonFinite = true;
-  return std::numeric_limits<double>::infinity();
+  nonFinite = !std::isfinite(a) || !std::isfinite(b);
+  if (nonFinite) return std::numeric_limits<double>::infinity();
+  return std::fabs(double(a) - double(b));
 }
 
 // idiff's symmetric relative error test: d / mean(|a|, |b|) > relative (always true at 0 when
@@ -50,6 +50,32 @@ std::string matchChannels(const ChannelImage& ref, const ChannelImage& test,
   if (!onlyTest.empty()) why += " only the test has " + onlyTest + ";";
   why.pop_back();
   return why + " (--channels selects common ones)";
+}
+
+// idiff's verdict from the counts; any NaN/Inf pixel fails whatever the thresholds allow.
+CompareOutcome thresholdOutcome(const CompareResult& r, const CompareThresholds& t) {
+  const double total = double(r.totalPixels > 0 ? r.totalPixels : 1);
+  const double failedPct = 100.0 * double(r.failedPixels) / total;
+  const double warnedPct = 100.0 * double(r.warnedPixels) / total;
+  if (r.nonFinitePixels > 0) return CompareOutcome::Fail;
+  if (t.allowFailures > 0 && r.failedPixels <= t.allowFailures) return CompareOutcome::Pass;
+  if (failedPct > t.failPercent || r.maxError > t.hardFail) return CompareOutcome::Fail;
+  if (warnedPct > t.warnPercent || r.maxError > t.hardWarn) return CompareOutcome::Warn;
+  return CompareOutcome::Pass;
+}
+
+std::string resultMessage(const CompareResult& r, const CompareThresholds& t) {
+  const double total = double(r.totalPixels > 0 ? r.totalPixels : 1);
+  std::string message = fmt::format(
+      "{}: {}x{}, mean error {:.6g}, RMS error {:.6g}, PSNR {:.2f} dB, max error {:.6g} at "
+      "({}, {}) channel {} (reference {:.6g}, test {:.6g}); {} pixels ({:.3g}%) over warn {:g}, "
+      "{} pixels ({:.3g}%) over fail {:g}",
+      outcomeName(r.outcome), r.width, r.height, r.meanError, r.rmsError, r.psnr, r.maxError,
+      r.maxX, r.maxY, r.maxChannelName, r.maxReference, r.maxTest, r.warnedPixels,
+      100.0 * double(r.warnedPixels) / total, t.warn, r.failedPixels,
+      100.0 * double(r.failedPixels) / total, t.fail);
+  if (r.nonFinitePixels > 0) message += fmt::format("; {} pixels with NaN/Inf", r.nonFinitePixels);
+  return message;
 }
 
 }  // namespace
@@ -158,30 +184,16 @@ CompareResult compareImages(const ChannelImage& reference, const ChannelImage& t
   r.psnr = r.rmsError > 0 ? 20.0 * std::log10(1.0 / r.rmsError)
                           : std::numeric_limits<double>::infinity();
 
-  const double total = double(r.totalPixels > 0 ? r.totalPixels : 1);
-  const double failedPct = 100.0 * double(r.failedPixels) / total;
-  const double warnedPct = 100.0 * double(r.warnedPixels) / total;
-  if (r.nonFinitePixels > 0)
-    r.outcome = CompareOutcome::Fail;
-  else if (t.allowFailures > 0 && r.failedPixels <= t.allowFailures)
-    r.outcome = CompareOutcome::Pass;
-  else if (failedPct > t.failPercent || r.maxError > t.hardFail)
-    r.outcome = CompareOutcome::Fail;
-  else if (warnedPct > t.warnPercent || r.maxError > t.hardWarn)
-    r.outcome = CompareOutcome::Warn;
-  else
-    r.outcome = CompareOutcome::Pass;
-
-  r.message = fmt::format(
-      "{}: {}x{}, mean error {:.6g}, RMS error {:.6g}, PSNR {:.2f} dB, max error {:.6g} at "
-      "({}, {}) channel {} (reference {:.6g}, test {:.6g}); {} pixels ({:.3g}%) over warn {:g}, "
-      "{} pixels ({:.3g}%) over fail {:g}",
-      outcomeName(r.outcome), reference.width, reference.height, r.meanError, r.rmsError, r.psnr,
-      r.maxError, r.maxX, r.maxY, r.maxChannelName, r.maxReference, r.maxTest, r.warnedPixels,
-      warnedPct, t.warn, r.failedPixels, failedPct, t.fail);
-  if (r.nonFinitePixels > 0)
-    r.message += fmt::format("; {} pixels with NaN/Inf", r.nonFinitePixels);
+  r.outcome = thresholdOutcome(r, t);
+  r.message = resultMessage(r, t);
   return r;
+}
+
+void addNonFinitePixels(CompareResult& r, size_t pixels, const CompareThresholds& t) {
+  if (pixels <= r.nonFinitePixels) return;
+  r.nonFinitePixels = pixels;
+  r.outcome = thresholdOutcome(r, t);
+  r.message = resultMessage(r, t);
 }
 
 CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,

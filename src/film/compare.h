@@ -55,27 +55,31 @@ struct CompareResult {
   std::vector<std::string> channelNames;
   std::vector<ChannelErrors> perChannel;
   size_t failedPixels = 0, warnedPixels = 0, totalPixels = 0;
-  size_t nonFinitePixels = 0;  // pixels where some channel pair is NaN/Inf (and not equal)
+  size_t nonFinitePixels = 0;  // pixels where some channel is NaN/Inf in either image
   std::string message;         // human-readable summary
 };
 
 // Compares the channels both images have under the same names, in the reference's order.
 // Different sizes or different channel sets -> NotComparable (message says which).
-// NaN/Inf: a non-finite value in either image at a channel (unless both hold the same infinity)
+// NaN/Inf: a non-finite value in either image at a channel (even the same infinity in both)
 // fails that pixel whatever the thresholds, makes maxError = +inf and the verdict Fail (even
 // with allowFailures or an infinite hardFail); such channels are left out of the mean/RMS/PSNR
 // sums, which describe the finite differences. (Stricter than idiff, which lets NaN match NaN:
-// a NaN in a render is always a bug.)
+// a NaN or Inf in a render is always a bug.)
 // PSNR uses a peak of 1.0 and is +inf for identical images. mean/RMS are over all channel
 // values, as idiff's.
 CompareResult compareImages(const ChannelImage& reference, const ChannelImage& test,
                             const CompareThresholds& thresholds);
+// Raises `result`'s NaN/Inf pixel count to `pixels` when that is more, which fails it (message
+// included): for the NaN/Inf the caller found in inputs this comparison did not see, such as the
+// variance layers the statistical test reads.
+void addNonFinitePixels(CompareResult& result, size_t pixels, const CompareThresholds& thresholds);
 // RGBA: all four channels compared (A is part of the verdict).
 CompareResult compareImages(const ImageRGBA& reference, const ImageRGBA& test,
                             const CompareThresholds& thresholds);
 
 // The --diff image: per channel (reference - test) * scale, or |reference - test| * scale with
-// `absolute` (idiff -o with -abs and -scale); a non-finite difference is stored as +inf.
+// `absolute` (idiff -o with -abs and -scale); a pair holding NaN or Inf is stored as +inf.
 // Different sizes or channels -> empty image.
 ChannelImage differenceImage(const ChannelImage& reference, const ChannelImage& test, bool absolute,
                              double scale = 1.0);

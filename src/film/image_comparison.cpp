@@ -4,6 +4,46 @@
 #include <chrono>
 
 namespace illum {
+namespace {
+
+// The images of one comparison as they were read (the second reference may be null).
+struct ComparisonImages {
+  const ChannelImage *reference, *secondReference, *test;
+};
+
+// Pixels where any of `planes` holds NaN or Inf; planes not of `pixels` values are skipped.
+size_t nonFinitePixels(const std::vector<const std::vector<float>*>& planes, size_t pixels) {
+  std::vector<char> bad(pixels, 0);
+  for (const std::vector<float>* plane : planes)
+    if (plane->size() == pixels)
+      for (size_t i = 0; i < pixels; ++i) bad[i] |= !std::isfinite((*plane)[i]);
+  return size_t(std::count(bad.begin(), bad.end(), 1));
+}
+
+// Every plane the statistical test reads, as stored in the files: the compared channels of both
+// images (`ref`, `test`), the variance layers of the tested channels in the reference and the
+// test, and those channels and layers of the second reference render.
+std::vector<const std::vector<float>*> statisticalInputs(const ChannelImage& ref,
+                                                         const ChannelImage& test,
+                                                         const StatisticalReference& sref,
+                                                         const ComparisonImages& files) {
+  std::vector<const std::vector<float>*> planes;
+  for (const auto& p : ref.planes) planes.push_back(&p);
+  for (const auto& p : test.planes) planes.push_back(&p);
+  const auto add = [&](const ChannelImage* image, const std::string& name) {
+    if (const int c = image ? image->find(name) : -1; c >= 0)
+      planes.push_back(&image->planes[size_t(c)]);
+  };
+  for (const auto& name : sref.channels) {
+    add(files.reference, "variance." + name);
+    add(files.test, "variance." + name);
+    add(files.secondReference, name);
+    add(files.secondReference, "variance." + name);
+  }
+  return planes;
+}
+
+}  // namespace
 
 ImageComparison failedComparison(std::string name, CompareOutcome outcome, std::string error) {
   ImageComparison c;
@@ -62,7 +102,7 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
     c.error = c.thresholds->message;
     return finish();
   }
-  // Non-finite values fail whatever mode decides (a NaN in a render is always a bug).
+  // Non-finite values fail whatever mode decides (a NaN or Inf in a render is always a bug).
   c.outcome = options.thresholdsCount || c.thresholds->nonFinitePixels > 0 ? c.thresholds->outcome
                                                                            : CompareOutcome::Pass;
 
@@ -108,6 +148,14 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
       c.error = "statistical test: " + err;
       return finish();
     }
+    // A NaN/Inf the thresholds did not see (in a variance layer or the second reference) fails
+    // as one in the compared channels does; the Welch test alone would let a few through.
+    addNonFinitePixels(
+        *c.thresholds,
+        nonFinitePixels(statisticalInputs(ref, tst, sref, {&reference, secondReference, &test}),
+                        ref.pixels()),
+        options.thresholds);
+    if (c.thresholds->nonFinitePixels > 0) c.outcome = worse(c.outcome, CompareOutcome::Fail);
     StatisticalResult s = statisticalCompare(sref, test, options.statisticalOptions);
     c.outcome = worse(c.outcome, s.outcome);
     if (s.outcome == CompareOutcome::NotComparable) c.error = "statistical test: " + s.message;

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -152,6 +153,64 @@ TEST(CompareCli, IdiffThresholdsAndExitCodes) {
   EXPECT_TRUE(near(heat.at(3, 4), magmaColor(1.0f)));
   EXPECT_TRUE(near(heat.at(5, 1), magmaColor(0.5f)));
   EXPECT_FALSE(near(heat.at(5, 1), heat.at(3, 4)));
+}
+
+// An image with the variance layer --statistical tests against: 0.5 everywhere, variance 1e-4.
+FilmImage withVariance(int w, int h) {
+  FilmImage f;
+  f.region = {0, 0, w, h};
+  f.rgba = constant(w, h, 0.5f);
+  for (const char* name : {"variance.R", "variance.G", "variance.B"})
+    f.planes.push_back({name, std::vector<float>(size_t(w) * size_t(h), 1e-4f)});
+  return f;
+}
+
+TEST(CompareCli, InfinityFailsInEveryModeAndIsCounted) {
+  // +Inf in both images used to count as equal: PASS, exit 0, "nonfinite_pixels": 0.
+  TempDir dir;
+  const float inf = std::numeric_limits<float>::infinity();
+  ImageRGBA plus = constant(16, 16, 0.5f);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) plus.at(x, y)[0] = inf;  // oiiotool's constant:color=inf,0,0,1
+  write(dir.path() / "plus.exr", plus);
+  ImageRGBA minus = constant(16, 16, 0.5f);
+  minus.at(2, 3)[2] = -inf;
+  minus.at(7, 1)[3] = -inf;  // in alpha
+  write(dir.path() / "minus.exr", minus);
+  write(dir.path() / "plain.exr", constant(16, 16, 0.5f));
+  FilmImage variance = withVariance(16, 16);
+  ASSERT_EQ(writeExr(dir.path() / "var.exr", variance, 16, 16, {}), "");
+  variance.planes[1].values[5] = inf;  // only in the reference's variance.G
+  ASSERT_EQ(writeExr(dir.path() / "var-inf.exr", variance, 16, 16, {}), "");
+  write(dir.path() / "ref/sub/x.exr", plus);
+  write(dir.path() / "new/sub/x.exr", plus);
+
+  const struct {
+    const char* args;
+    double nonFinite;
+  } cases[] = {
+      {"plus.exr plus.exr", 256},
+      {"minus.exr minus.exr", 2},
+      {"plain.exr minus.exr", 2},
+      {"plus.exr plus.exr --fail 10 --failpercent 100 --warn 10 --warnpercent 100", 256},
+      {"plus.exr plus.exr --flip", 256},
+      {"plus.exr plus.exr --flip-fail 1", 256},
+      {"var.exr plus.exr --statistical", 256},
+      {"var-inf.exr plain.exr --statistical", 1},                     // the variance layer
+      {"var.exr plain.exr --statistical --reference2 minus.exr", 1},  // its B (its A is not read)
+      {"ref new", 256},                                               // folders
+  };
+  for (const auto& c : cases) {
+    const CompareRun r = illum(std::string("compare ") + c.args + " --json out.json", dir.path());
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    const std::string json = readText(dir.path() / "out.json");
+    EXPECT_EQ(jsonNumber(json, "nonfinite_pixels"), c.nonFinite) << c.args << "\n" << json;
+    EXPECT_NE(
+        r.output.find(fmt::format("{} pixels with NaN or Inf (always a failure)", c.nonFinite)),
+        std::string::npos)
+        << c.args << "\n"
+        << r.output;
+  }
 }
 
 TEST(CompareCli, EveryLayerAndChannelsFlag) {

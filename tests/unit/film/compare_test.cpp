@@ -135,11 +135,38 @@ TEST(Compare, NanFailsThePixelWhateverTheThresholds) {
   // NaN in both images still fails (a NaN in a render is a bug), in either argument order.
   EXPECT_EQ(compareImages(b, b, {}).outcome, CompareOutcome::Fail);
   EXPECT_EQ(compareImages(b, a, {}).outcome, CompareOutcome::Fail);
-  // Equal infinities are equal.
-  ImageRGBA c = a;
-  c.at(0, 0)[1] = std::numeric_limits<float>::infinity();
-  EXPECT_EQ(compareImages(c, c, {}).outcome, CompareOutcome::Pass);
-  EXPECT_EQ(compareImages(a, c, {}).outcome, CompareOutcome::Fail);
+}
+
+TEST(Compare, InfinityFailsEvenWhenBothImagesHoldIt) {
+  // The same +Inf or -Inf in both images is no agreement: inf - inf is NaN, and a render that
+  // holds Inf is broken however often it is rendered. Every such pixel is counted.
+  for (const float inf :
+       {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()}) {
+    ImageRGBA a = constant(2, 2, 0.5f), c = a;
+    c.at(0, 0)[1] = inf;
+    c.at(1, 1)[3] = inf;  // alpha is a channel like the others
+    const CompareResult same = compareImages(c, c, thresholds(10, 100, 10, 100));
+    EXPECT_EQ(same.outcome, CompareOutcome::Fail) << same.message;
+    EXPECT_EQ(same.nonFinitePixels, 2u);
+    EXPECT_TRUE(std::isinf(same.maxError));
+    EXPECT_NE(same.message.find("2 pixels with NaN/Inf"), std::string::npos) << same.message;
+    EXPECT_EQ(compareImages(a, c, {}).nonFinitePixels, 2u);
+    EXPECT_EQ(compareImages(c, a, {}).nonFinitePixels, 2u);
+    EXPECT_TRUE(std::isinf(differenceImage(c, c).at(0, 0)[1]));
+  }
+}
+
+TEST(Compare, AddedNonFinitePixelsFailAComparisonThatPassed) {
+  const ImageRGBA a = constant(2, 2, 0.5f);
+  CompareResult r = compareImages(a, a, {});
+  ASSERT_EQ(r.outcome, CompareOutcome::Pass);
+  addNonFinitePixels(r, 0, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::Pass);
+  addNonFinitePixels(r, 3, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::Fail);
+  EXPECT_EQ(r.nonFinitePixels, 3u);
+  EXPECT_EQ(r.message.rfind("FAILURE", 0), 0u) << r.message;
+  EXPECT_NE(r.message.find("3 pixels with NaN/Inf"), std::string::npos) << r.message;
 }
 
 TEST(Compare, DifferenceImageIsAbsolutePerChannel) {
