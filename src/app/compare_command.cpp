@@ -35,6 +35,8 @@ const char* kCompareFooter = R"(Modes (combined into one verdict, the worst of t
                only when one is given explicitly.
 Every channel of every layer is compared (--channels narrows it). Two folders compare file by
 file by relative name; a folder as TEST alone means TEST/<name of REF>.
+An output (--diff, --flip-map, --stat-map, --json, --junit) that would replace an input image,
+or a file another output writes, is a usage error (exit 1) and nothing is written.
 Exit codes: 0 pass, 1 warn, 2 fail, 3 not comparable (size or channels), 4 unreadable input or
 output not written.)";
 
@@ -192,7 +194,7 @@ std::string finishCompareOptions(CompareOptions& o, CompareCliState& state) {
         "--warnrelative", "--warnpercent", "--hardwarn"})
     thresholdGiven = thresholdGiven || state.command->count(name) > 0;
   opt.thresholdsCount = !opt.statistical || thresholdGiven;
-  return {};
+  return outputOverwrites(o.request, {{"--json", o.json}, {"--junit", o.junit}});
 }
 
 int runCompare(const CompareOptions& o) {

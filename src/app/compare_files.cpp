@@ -1,9 +1,12 @@
 #include "app/compare_files.h"
 
 #include <fmt/format.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cctype>
+#include <iterator>
+#include <map>
 
 #include "film/exr_io.h"
 #include "imaging/imaging.h"
@@ -77,6 +80,102 @@ fs::path outputPath(const std::string& option, bool folderMode, const std::strin
   return p;
 }
 
+// A file `illum compare` reads or writes, and how a usage error names it.
+struct PlannedFile {
+  fs::path path;
+  std::string flag, flagPath;  // an output: its flag and the flag's value (a folder per case)
+  std::string description;     // an input: "the reference image itself", ...
+};
+
+// What makes two paths one file: device and inode where the file exists (so ./a.exr, a.exr, a
+// symlink to it and a hard link agree), else the absolute path with symlinks resolved as far
+// as it exists. The rest is normalised as text, as the writer will create it: out/new/../a.exr
+// is out/a.exr once out/new exists.
+std::string fileKey(const fs::path& path) {
+  std::error_code ec;
+  fs::path resolved = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) resolved = fs::absolute(path, ec);
+  resolved = resolved.lexically_normal();
+  struct stat st;
+  if (::stat(resolved.c_str(), &st) == 0) return fmt::format("inode {}:{}", st.st_dev, st.st_ino);
+  return "path " + resolved.string();
+}
+
+// The images compareFiles() will read: the pair, or every image of the folders, and the second
+// reference render(s).
+std::vector<PlannedFile> plannedInputs(const CompareFilesRequest& req, bool refIsDir,
+                                       bool testIsDir) {
+  std::vector<PlannedFile> in;
+  const auto add = [&](const fs::path& path, const char* description) {
+    in.push_back({path, "", "", description});
+  };
+  const auto addFolder = [&](const std::string& dir, const char* description) {
+    for (const auto& name : listImages(dir)) add(fs::path(dir) / name, description);
+  };
+  if (!refIsDir) {
+    add(req.reference, "the reference image itself");
+    add(testIsDir ? fs::path(req.test) / fs::path(req.reference).filename() : fs::path(req.test),
+        "the test image itself");
+  } else {
+    addFolder(req.reference, "an image of the reference folder");
+    if (testIsDir)
+      addFolder(req.test, "an image of the test folder");
+    else
+      add(req.test, "the test image itself");
+  }
+  if (!req.secondReference.empty() && req.options.statistical) {
+    if (refIsDir && fs::is_directory(req.secondReference))
+      addFolder(req.secondReference, "an image of the --reference2 folder");
+    else
+      add(req.secondReference, "the --reference2 image itself");
+  }
+  return in;
+}
+
+// The files compareFiles() will write (one per compared pair and output flag) and the caller's
+// `reports`.
+std::vector<PlannedFile> plannedOutputs(const CompareFilesRequest& req, bool refIsDir,
+                                        bool testIsDir, const std::vector<OutputFlag>& reports) {
+  std::vector<std::string> pairs;  // the relative names both folders have
+  if (refIsDir && testIsDir) {
+    const std::vector<std::string> refs = listImages(req.reference), tests = listImages(req.test);
+    std::set_intersection(refs.begin(), refs.end(), tests.begin(), tests.end(),
+                          std::back_inserter(pairs));
+  }
+  std::vector<PlannedFile> out;
+  const auto add = [&](const char* flag, const std::string& option, const char* extension) {
+    if (option.empty()) return;
+    if (!refIsDir) out.push_back({option, flag, option, ""});
+    for (const auto& name : pairs)
+      out.push_back({outputPath(option, true, name, extension), flag, option, ""});
+  };
+  add("--diff", req.diff, ".exr");
+  add("--flip-map", req.flipMap, ".png");
+  if (req.options.statistical) add("--stat-map", req.statisticalMap, ".png");
+  for (const auto& r : reports)
+    if (!r.path.empty() && r.path != "-") out.push_back({r.path, r.flag, r.path, ""});
+  return out;
+}
+
+// "--diff a.exr", or in folder mode "--diff out would write out/a.exr, which".
+std::string outputNamed(const PlannedFile& out) {
+  if (out.path == out.flagPath) return fmt::format("{} {}", out.flag, out.flagPath);
+  return fmt::format("{} {} would write {}, which", out.flag, out.flagPath, out.path.string());
+}
+
+std::string sameOutputTwice(const PlannedFile& first, const PlannedFile& second) {
+  if (first.flag == second.flag)  // folder mode: a.exr and a.png both give out/a.exr
+    return fmt::format(
+        "{} {} would write {} twice: two compared images differ only in their "
+        "extension",
+        first.flag, first.flagPath, first.path.string());
+  if (first.path == first.flagPath && second.path == second.flagPath)
+    return fmt::format("{} {} and {} {} name the same file", first.flag, first.flagPath,
+                       second.flag, second.flagPath);
+  return fmt::format("{} {} and {} {} would both write {}", first.flag, first.flagPath, second.flag,
+                     second.flagPath, second.path.string());
+}
+
 ImageComparison compareOne(const CompareFilesRequest& req, const std::string& name,
                            const fs::path& refPath, const fs::path& testPath, bool folderMode) {
   ChannelImage ref, test, second;
@@ -148,6 +247,25 @@ std::string loadComparisonImage(const fs::path& path, ChannelImage& out) {
   if (std::string err = readImage(path, rgba, &info); !err.empty()) return err;
   out = channelImageFromRgba(rgba, info.channels == 2 || info.channels >= 4);
   out.displayReferred = !info.floatPixels;
+  return {};
+}
+
+std::string outputOverwrites(const CompareFilesRequest& req,
+                             const std::vector<OutputFlag>& reports) {
+  std::error_code ec;
+  const bool refIsDir = fs::is_directory(req.reference, ec);
+  const bool testIsDir = fs::is_directory(req.test, ec);
+  std::map<std::string, const PlannedFile*> files;
+  const std::vector<PlannedFile> inputs = plannedInputs(req, refIsDir, testIsDir);
+  for (const PlannedFile& in : inputs) files.emplace(fileKey(in.path), &in);
+  const std::vector<PlannedFile> outputs = plannedOutputs(req, refIsDir, testIsDir, reports);
+  for (const PlannedFile& out : outputs) {
+    const auto [it, isNew] = files.emplace(fileKey(out.path), &out);
+    if (isNew) continue;
+    const PlannedFile& earlier = *it->second;
+    if (earlier.flag.empty()) return outputNamed(out) + " is " + earlier.description;
+    return sameOutputTwice(earlier, out);
+  }
   return {};
 }
 

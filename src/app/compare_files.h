@@ -23,6 +23,18 @@ struct CompareFilesRequest {
   double diffScale = 1.0;
 };
 
+// An output the caller writes itself (--json, --junit): its flag and path ("-" is stdout).
+struct OutputFlag {
+  std::string flag, path;
+};
+
+// Why an output would replace an input image or another output ("" when none would), found
+// before anything is read: "--diff a.exr is the reference image itself", "--diff ref would
+// write ref/a.exr, which is an image of the reference folder", "--json x and --diff x name the
+// same file". Paths are compared as files (./a.exr is a.exr, symlinks and hard links too).
+std::string outputOverwrites(const CompareFilesRequest& request,
+                             const std::vector<OutputFlag>& reports);
+
 // Every case (one for two files). A case that cannot be read or compared carries its outcome
 // and error; output files that cannot be written make the case Unreadable (exit code 4).
 std::vector<ImageComparison> compareFiles(const CompareFilesRequest& request);

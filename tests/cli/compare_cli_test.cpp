@@ -399,6 +399,85 @@ TEST(CompareCli, FoldersFileByFileWithJunitAndJson) {
   EXPECT_EQ(stdoutText.rfind("{\"version\": 1", 0), 0u) << stdoutText;
 }
 
+TEST(CompareCli, AnOutputThatWouldReplaceAnInputOrAnotherOutputIsRefused) {
+  // --diff a.exr used to write the difference over the reference.
+  TempDir dir;
+  write(dir.path() / "a.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "b.exr", constant(8, 8, 0.6f));
+  write(dir.path() / "var.exr", constant(8, 8, 0.5f));
+  fs::create_directory(dir.path() / "sub");
+  fs::create_symlink("a.exr", dir.path() / "link.exr");
+  fs::create_hard_link(dir.path() / "b.exr", dir.path() / "hard.exr");
+  write(dir.path() / "ref/x.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "ref/y.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "new/x.exr", constant(8, 8, 0.6f));
+  write(dir.path() / "new/y.exr", constant(8, 8, 0.5f));
+  const std::string before = readText(dir.path() / "a.exr") + readText(dir.path() / "b.exr") +
+                             readText(dir.path() / "ref/x.exr") +
+                             readText(dir.path() / "new/x.exr");
+
+  const struct {
+    const char* args;
+    const char* message;
+  } cases[] = {
+      {"a.exr b.exr --diff a.exr", "--diff a.exr is the reference image itself"},
+      {"a.exr b.exr --diff ./b.exr", "--diff ./b.exr is the test image itself"},
+      {"a.exr b.exr --json a.exr", "--json a.exr is the reference image itself"},
+      {"a.exr b.exr --junit sub/../b.exr", "--junit sub/../b.exr is the test image itself"},
+      {"a.exr b.exr --flip-map missing/../a.exr",
+       "--flip-map missing/../a.exr is the reference image itself"},
+      {"a.exr b.exr --diff link.exr", "--diff link.exr is the reference image itself"},
+      {"a.exr b.exr --diff hard.exr", "--diff hard.exr is the test image itself"},
+      {"a.exr b.exr --flip-map sub", nullptr},  // a folder: the writer fails, no overwrite
+      {"a.exr sub/.. --diff a.exr", "--diff a.exr is the reference image itself"},
+      {"var.exr b.exr --statistical --reference2 a.exr --stat-map a.exr",
+       "--stat-map a.exr is the --reference2 image itself"},
+      {"a.exr b.exr --diff x.png --flip-map ./x.png",
+       "--diff x.png and --flip-map ./x.png name the same file"},
+      {"a.exr b.exr --json r.txt --junit r.txt",
+       "--json r.txt and --junit r.txt name the same file"},
+      {"ref new --diff ref",
+       "--diff ref would write ref/x.exr, which is an image of the reference folder"},
+      {"ref new --diff ./new/", "which is an image of the test folder"},
+      {"ref new --json new/x.exr", "--json new/x.exr is an image of the test folder"},
+      {"ref new --diff out --json out/x.exr", "--diff out and --json out/x.exr would both write"},
+  };
+  for (const auto& c : cases) {
+    const CompareRun r = illum(std::string("compare ") + c.args, dir.path());
+    if (!c.message) {
+      EXPECT_NE(r.code, 1) << c.args << "\n" << r.output;
+      continue;
+    }
+    EXPECT_EQ(r.code, 1) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("Comparing"), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_EQ(readText(dir.path() / "a.exr") + readText(dir.path() / "b.exr") +
+                readText(dir.path() / "ref/x.exr") + readText(dir.path() / "new/x.exr"),
+            before);
+  EXPECT_FALSE(fs::exists(dir.path() / "out"));
+  EXPECT_FALSE(fs::exists(dir.path() / "r.txt"));
+  // y.exr and y.png (an EXR under that name, read by its content) would both give out/y.exr.
+  for (const char* folder : {"ref", "new"})
+    write(dir.path() / folder / "y.png", constant(8, 8, 0.5f));
+  const CompareRun twice = illum("compare ref new --diff out", dir.path());
+  EXPECT_EQ(twice.code, 1) << twice.output;
+  EXPECT_NE(twice.output.find("--diff out would write out/y.exr twice"), std::string::npos)
+      << twice.output;
+  for (const char* folder : {"ref", "new"}) fs::remove(dir.path() / folder / "y.png");
+
+  // Outputs of their own still work, into the compared folders too.
+  EXPECT_EQ(illum("compare a.exr b.exr -q --diff d.exr --flip-map d.png --json d.json --junit "
+                  "d.xml",
+                  dir.path())
+                .code,
+            2);
+  EXPECT_TRUE(fs::exists(dir.path() / "d.exr") && fs::exists(dir.path() / "d.png"));
+  EXPECT_EQ(illum("compare ref new -q --diff new/diffs --json new/report.json", dir.path()).code,
+            2);
+  EXPECT_TRUE(fs::exists(dir.path() / "new/diffs/x.exr"));
+}
+
 TEST(CompareCli, HelpDocumentsEveryFlag) {
   TempDir dir;
   const CompareRun help = illum("compare --help", dir.path());
