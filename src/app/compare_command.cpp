@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
@@ -49,8 +51,18 @@ std::string writeTextFile(const std::string& path, const std::string& text) {
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.close();
-    return out ? std::string() : fmt::format("cannot write {}", path);
+    return out ? std::string() : std::string(std::strerror(errno));
   });
+}
+
+// A case's error for stderr. Of two folders, the error is led by the case's name unless it
+// names one of the case's files already: "cannot read ref/a.exr: ..." needs no "a.exr: ".
+// Two files on the command line are the only case and need no name.
+std::string caseError(const ImageComparison& c, bool folders) {
+  if (!folders) return c.error;
+  for (const std::string& named : {c.name, c.referencePath, c.testPath})
+    if (!named.empty() && c.error.find(named) != std::string::npos) return c.error;
+  return c.name + ": " + c.error;
 }
 
 }  // namespace
@@ -202,10 +214,12 @@ int runCompare(const CompareOptions& o) {
   const ComparisonOptions& opt = o.request.options;
   // With --json -, the report goes to stderr so that stdout is the JSON alone.
   std::ostream& report = o.json == "-" ? std::cerr : std::cout;
+  // Each error once, on stderr; the report keeps the verdict (and --json its "error").
+  std::error_code ec;
+  const bool folders = std::filesystem::is_directory(o.request.reference, ec);
   for (const auto& c : cases) {
-    if (!o.quiet) report << comparisonText(c, opt);
-    if (!c.error.empty() && c.outcome >= CompareOutcome::NotComparable)
-      std::cerr << "illum compare: error: " << c.name << ": " << c.error << '\n';
+    if (!o.quiet) report << comparisonText(c, opt, /*withError=*/false);
+    if (!c.error.empty()) std::cerr << "illum compare: error: " << caseError(c, folders) << '\n';
   }
   const CompareOutcome overall = overallOutcome(cases);
   if (!o.quiet && cases.size() > 1) {
@@ -216,15 +230,15 @@ int runCompare(const CompareOptions& o) {
         cases.size(), counts[0], counts[1], counts[2], counts[3], counts[4], outcomeName(overall));
   }
   int code = int(overall);
-  const auto write = [&](const std::string& path, const std::string& text) {
+  const auto write = [&](const char* flag, const std::string& path, const std::string& text) {
     if (path.empty()) return;
     if (std::string err = writeTextFile(path, text); !err.empty()) {
-      std::cerr << "illum compare: error: " << err << '\n';
+      std::cerr << "illum compare: error: " << outputError(flag, path, err) << '\n';
       code = int(CompareOutcome::Unreadable);
     }
   };
-  write(o.json, comparisonJson(cases, opt));
-  write(o.junit, comparisonJunit(cases, opt, "illum compare"));
+  write("--json", o.json, comparisonJson(cases, opt));
+  write("--junit", o.junit, comparisonJunit(cases, opt, "illum compare"));
   return code;
 }
 

@@ -203,11 +203,13 @@ ImageComparison compareOne(const CompareFilesRequest& req, const std::string& na
   if (pair) c.secondReferencePath = secondPath.string();
   if (c.outcome >= CompareOutcome::NotComparable && !c.thresholds) return c;
 
-  const auto wrote = [&](const std::string& err) {
+  // Each output is written to `path` by `write`; a failure names the flag and the file.
+  const auto output = [&](const char* flag, const fs::path& path, const auto& write) {
+    const std::string err = write(path);
     if (err.empty()) return;
     c.outcome = CompareOutcome::Unreadable;
     if (!c.error.empty()) c.error += "; ";
-    c.error += err;
+    c.error += outputError(flag, path, err);
   };
   if (!req.diff.empty() && c.thresholds && c.thresholds->outcome != CompareOutcome::NotComparable) {
     ChannelImage a = ref, b = test;
@@ -215,17 +217,21 @@ ImageComparison compareOne(const CompareFilesRequest& req, const std::string& na
       selectChannels(ref, req.options.channels, a);
       selectChannels(test, req.options.channels, b);
     }
-    wrote(writeDifference(outputPath(req.diff, folderMode, name, ".exr"),
-                          differenceImage(a, b, req.diffAbsolute, req.diffScale),
-                          c.referencePath + " vs " + c.testPath));
+    output("--diff", outputPath(req.diff, folderMode, name, ".exr"), [&](const fs::path& p) {
+      return writeDifference(p, differenceImage(a, b, req.diffAbsolute, req.diffScale),
+                             c.referencePath + " vs " + c.testPath);
+    });
   }
   if (!req.flipMap.empty() && c.flip)
-    wrote(writeDisplayImage(outputPath(req.flipMap, folderMode, name, ".png"),
-                            flipErrorMap(*c.flip)));
+    output("--flip-map", outputPath(req.flipMap, folderMode, name, ".png"),
+           [&](const fs::path& p) { return writeDisplayImage(p, flipErrorMap(*c.flip)); });
   if (!req.statisticalMap.empty() && c.statistical && c.statisticalReference &&
       c.statistical->outcome != CompareOutcome::NotComparable)
-    wrote(writeDisplayImage(outputPath(req.statisticalMap, folderMode, name, ".png"),
-                            statisticalFailureImage(*c.statistical, *c.statisticalReference)));
+    output("--stat-map", outputPath(req.statisticalMap, folderMode, name, ".png"),
+           [&](const fs::path& p) {
+             return writeDisplayImage(
+                 p, statisticalFailureImage(*c.statistical, *c.statisticalReference));
+           });
   return c;
 }
 
@@ -248,6 +254,14 @@ std::string loadComparisonImage(const fs::path& path, ChannelImage& out) {
   out = channelImageFromRgba(rgba, info.channels == 2 || info.channels >= 4);
   out.displayReferred = !info.floatPixels;
   return {};
+}
+
+std::string outputError(const std::string& flag, const fs::path& path, const std::string& error) {
+  // The writers say "cannot write <kind> <path>: <why>"; the why is what is kept.
+  const std::string named = path.string() + ": ";
+  const size_t at = error.find(named);
+  const std::string why = at == std::string::npos ? error : error.substr(at + named.size());
+  return fmt::format("cannot write {} {}: {}", flag, path.string(), why);
 }
 
 std::string outputOverwrites(const CompareFilesRequest& req,

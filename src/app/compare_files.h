@@ -35,6 +35,11 @@ struct OutputFlag {
 std::string outputOverwrites(const CompareFilesRequest& request,
                              const std::vector<OutputFlag>& reports);
 
+// A writer's error as the user named the output: "cannot write --diff d.png: <why>" from
+// "cannot write preview d.png: <why>" (a failed --flip-map is no "preview").
+std::string outputError(const std::string& flag, const std::filesystem::path& path,
+                        const std::string& error);
+
 // Every case (one for two files). A case that cannot be read or compared carries its outcome
 // and error; output files that cannot be written make the case Unreadable (exit code 4).
 std::vector<ImageComparison> compareFiles(const CompareFilesRequest& request);

@@ -233,7 +233,8 @@ CompareOutcome overallOutcome(const std::vector<ImageComparison>& cases) {
   return o;
 }
 
-std::string comparisonText(const ImageComparison& c, const ComparisonOptions& options) {
+std::string comparisonText(const ImageComparison& c, const ComparisonOptions& options,
+                           bool withError) {
   std::string s = fmt::format("Comparing \"{}\" and \"{}\"\n", c.referencePath, c.testPath);
   if (!c.secondReferencePath.empty())
     s += fmt::format("  second reference \"{}\"\n", c.secondReferencePath);
@@ -306,7 +307,7 @@ std::string comparisonText(const ImageComparison& c, const ComparisonOptions& op
     s += "    p-value histogram (per pixel and channel, tenths from 0 to 1): " + hist + "\n";
     s += "    " + st.message + "\n";
   }
-  if (!c.error.empty()) s += "  error: " + c.error + "\n";
+  if (withError && !c.error.empty()) s += "  error: " + c.error + "\n";
   s += std::string(outcomeName(c.outcome)) + "\n";
   return s;
 }

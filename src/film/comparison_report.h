@@ -11,8 +11,11 @@ namespace illum {
 
 // The human-readable report of one case, idiff's lines first ("Comparing ...", mean, RMS, PSNR,
 // max error with its pixel, channel and both pixels' values, the counts over the warn and fail
-// thresholds), then ꟻLIP and the statistical test, then the verdict.
-std::string comparisonText(const ImageComparison& c, const ComparisonOptions& options);
+// thresholds), then ꟻLIP and the statistical test, then the verdict. `withError` false leaves
+// out the case's error line, for a caller that prints the error on its own (illum compare, on
+// stderr).
+std::string comparisonText(const ImageComparison& c, const ComparisonOptions& options,
+                           bool withError = true);
 
 // {"version": 1, "outcome": ..., "exit_code": ..., "cases": [...]}: every number of every case.
 // Non-finite numbers are written as the strings "inf", "-inf" and "nan" (JSON has none).

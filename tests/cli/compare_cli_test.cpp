@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -476,6 +477,79 @@ TEST(CompareCli, AnOutputThatWouldReplaceAnInputOrAnotherOutputIsRefused) {
   EXPECT_EQ(illum("compare ref new -q --diff new/diffs --json new/report.json", dir.path()).code,
             2);
   EXPECT_TRUE(fs::exists(dir.path() / "new/diffs/x.exr"));
+}
+
+// stdout and stderr apart.
+struct SplitRun {
+  int code = -1;
+  std::string out, err;
+};
+
+SplitRun illumSplit(const std::string& args, const fs::path& cwd) {
+  const std::string cmd = "cd '" + cwd.string() + "' && '" + std::string(ILLUM_BINARY) + "' " +
+                          args + " >.stdout 2>.stderr";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readText(cwd / ".stdout"),
+          readText(cwd / ".stderr")};
+}
+
+size_t occurrences(const std::string& text, const std::string& part) {
+  size_t n = 0;
+  for (size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+TEST(CompareCli, EachErrorOnceOnStderrNamingTheOutputFlag) {
+  // Errors used to come twice, in the report on stdout and on stderr, there with the file named
+  // twice ("s.toml: s.toml: cannot read image"); a failed --flip-map was "cannot write preview".
+  TempDir dir;
+  write(dir.path() / "a.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "b.exr", constant(8, 8, 0.6f));
+  dir.write("s.toml", "not an image\n");
+  dir.write("file", "a file, not a folder\n");
+  write(dir.path() / "ref/x.exr", constant(8, 8, 0.5f));
+  fs::create_directory(dir.path() / "new");
+
+  const struct {
+    const char* args;
+    int code;
+    const char* error;  // the whole stderr line after "illum compare: error: "
+  } cases[] = {
+      {"s.toml s.toml", 4, "s.toml"},
+      {"a.exr missing.exr", 4, "cannot read missing.exr: no such file"},
+      {"a.exr b.exr --flip-map file/m.png", 4, "cannot write --flip-map file/m.png: "},
+      {"a.exr b.exr --diff file/d.png", 4, "cannot write --diff file/d.png: "},
+      {"a.exr b.exr --diff file/d.exr", 4, "cannot write --diff file/d.exr: "},
+      {"a.exr b.exr --json file/r.json", 4, "cannot write --json file/r.json: "},
+      {"a.exr b.exr --junit file/r.xml", 4, "cannot write --junit file/r.xml: "},
+      {"ref new", 4, "x.exr: missing in the test folder"},
+  };
+  for (const auto& c : cases) {
+    const SplitRun r = illumSplit(std::string("compare ") + c.args, dir.path());
+    EXPECT_EQ(r.code, c.code) << c.args << "\n" << r.out << r.err;
+    EXPECT_EQ(occurrences(r.err, "error:"), 1u) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind(std::string("illum compare: error: ") + c.error, 0), 0u) << c.args << "\n"
+                                                                                   << r.err;
+    EXPECT_EQ(r.err.find("preview"), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.out.find("error:"), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find("Comparing"), std::string::npos) << c.args << "\n" << r.out;
+  }
+  const SplitRun toml = illumSplit("compare s.toml s.toml", dir.path());
+  EXPECT_EQ(toml.err.find("s.toml: s.toml"), std::string::npos) << toml.err;
+
+  // --json - keeps its "error" on stdout; the report moves to stderr, the error once with it.
+  const SplitRun json = illumSplit("compare a.exr missing.exr --json -", dir.path());
+  EXPECT_EQ(json.code, 4);
+  EXPECT_EQ(json.out.rfind("{\"version\": 1", 0), 0u) << json.out;
+  EXPECT_NE(json.out.find("\"error\": \"cannot read missing.exr: no such file\""),
+            std::string::npos)
+      << json.out;
+  EXPECT_EQ(occurrences(json.err, "cannot read missing.exr"), 1u) << json.err;
+  EXPECT_NE(json.err.find("UNREADABLE"), std::string::npos) << json.err;
+  // JUnit keeps the error in the testcase, which is all a CI page shows.
+  ASSERT_EQ(illum("compare a.exr missing.exr -q --junit r.xml", dir.path()).code, 4);
+  EXPECT_NE(readText(dir.path() / "r.xml").find("error: cannot read missing.exr"),
+            std::string::npos);
 }
 
 TEST(CompareCli, HelpDocumentsEveryFlag) {
