@@ -37,10 +37,13 @@ bool overRelative(double d, float a, float b, double relative) {
 std::string matchChannels(const ChannelImage& ref, const ChannelImage& test,
                           std::vector<int>& testIndex) {
   testIndex.assign(ref.names.size(), -1);
-  std::string onlyRef, onlyTest;
+  std::string onlyRef, onlyTest, common;
   for (size_t c = 0; c < ref.names.size(); ++c) {
     testIndex[c] = test.find(ref.names[c]);
-    if (testIndex[c] < 0) onlyRef += (onlyRef.empty() ? "" : ", ") + ref.names[c];
+    if (testIndex[c] < 0)
+      onlyRef += (onlyRef.empty() ? "" : ", ") + ref.names[c];
+    else  // as --channels takes them
+      common += (common.empty() ? "" : ",") + ref.names[c];
   }
   for (const auto& name : test.names)
     if (ref.find(name) < 0) onlyTest += (onlyTest.empty() ? "" : ", ") + name;
@@ -49,7 +52,8 @@ std::string matchChannels(const ChannelImage& ref, const ChannelImage& test,
   if (!onlyRef.empty()) why += " only the reference has " + onlyRef + ";";
   if (!onlyTest.empty()) why += " only the test has " + onlyTest + ";";
   why.pop_back();
-  return why + " (--channels selects common ones)";
+  if (common.empty()) return why + " (no channel in common)";
+  return why + " (--channels " + common + " compares the ones both have)";
 }
 
 // idiff's verdict from the counts; any NaN/Inf pixel fails whatever the thresholds allow.

@@ -78,14 +78,12 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
     }
   }
 
-  // An image without alpha is opaque: A = 1 stands in for it when only the other image has A
-  // (a PNG preview without alpha against its EXR, as before layers were compared).
-  const auto opaqueAlpha = [](ChannelImage& image, const ChannelImage& other) {
-    if (image.find("A") < 0 && other.find("A") >= 0)
-      image.addChannel("A", std::vector<float>(image.pixels(), 1.0f));
-  };
-  opaqueAlpha(ref, tst);
-  opaqueAlpha(tst, ref);
+  // Alpha is a channel like any other: when only one image has A the two are not comparable,
+  // whatever the formats (an RGBA EXR against an RGB PNG or EXR). Inventing an opaque A for the
+  // other image passed a test that had lost its alpha, and dropping A quietly would too; a
+  // golden image's channel set is part of what is tested. --channels R,G,B compares the colour
+  // alone when that is what is meant.
+
   // In statistical mode the threshold numbers are a summary: a test without the reference's
   // variance layer is still comparable, over the channels both have.
   if (options.statistical && !options.thresholdsCount && options.channels.empty()) {

@@ -472,7 +472,9 @@ TEST(Cli, TexturesPreviewsAndOtherImagesLoadTheImagingModule) {
   CommandResult compare = runTraced("compare p.png p.png", dir.path());
   EXPECT_EQ(compare.code, 0) << compare.output;
   EXPECT_TRUE(loadedBy(compare).oiio) << compare.output;
-  EXPECT_EQ(run("compare p.png p.exr", dir.path()).code, 2);
+  // The preview has no alpha, the EXR has: not comparable until --channels picks the colour.
+  EXPECT_EQ(run("compare p.png p.exr", dir.path()).code, 3);
+  EXPECT_EQ(run("compare p.png p.exr --channels R,G,B", dir.path()).code, 2);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // `illum compare` as a user runs it: idiff's exit codes, ꟻLIP, the statistical test on real
 // renders, folders, --json and --junit (parsed with expat).
+#include <ImfRgbaFile.h>
 #include <expat.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -229,6 +230,52 @@ TEST(CompareCli, EveryLayerAndChannelsFlag) {
   EXPECT_NE(all.output.find("albedo.R"), std::string::npos) << all.output;
   EXPECT_EQ(illum("compare a.exr b.exr --channels R,G,B,A", dir.path()).code, 0);
   EXPECT_EQ(illum("compare a.exr b.exr --channels R,N.X", dir.path()).code, 3);
+}
+
+// An EXR with R, G and B only (illum's writer always adds A).
+void writeRgbExr(const fs::path& path, int w, int h, float value) {
+  const std::vector<Imf::Rgba> pixels(size_t(w) * size_t(h), Imf::Rgba(value, value, value, 1));
+  Imf::RgbaOutputFile out(path.c_str(), w, h, Imf::WRITE_RGB);
+  out.setFrameBuffer(pixels.data(), 1, size_t(w));
+  out.writePixels(h);
+}
+
+TEST(CompareCli, AlphaInOnlyOneImageIsNotComparableWhateverTheFormats) {
+  // An RGB PNG against an RGBA EXR used to be given an invented opaque A (and passed), while an
+  // EXR lacking any other channel was NOT COMPARABLE. Now alpha is a channel like the others.
+  TempDir dir;
+  write(dir.path() / "rgba.exr", constant(8, 8, 0.5f));
+  writeRgbExr(dir.path() / "rgb.exr", 8, 8, 0.5f);
+  PreviewRequest raw;
+  raw.view = "Raw";
+  raw.alpha = false;
+  ASSERT_EQ(writePreviewImage(dir.path() / "rgb.png", constant(8, 8, 0.5f), raw), "");
+  raw.alpha = true;
+  ASSERT_EQ(writePreviewImage(dir.path() / "rgba.png", constant(8, 8, 0.5f), raw), "");
+
+  for (const char* test : {"rgb.exr", "rgb.png"}) {
+    const CompareRun r =
+        illum(fmt::format("compare rgba.exr {} --json out.json", test), dir.path());
+    EXPECT_EQ(r.code, 3) << test << "\n" << r.output;
+    EXPECT_NE(r.output.find("channels differ: only the reference has A (--channels R,G,B "
+                            "compares the ones both have)"),
+              std::string::npos)
+        << test << "\n"
+        << r.output;
+    EXPECT_NE(readText(dir.path() / "out.json").find("\"outcome\": \"NOT COMPARABLE\""),
+              std::string::npos);
+    const CompareRun back = illum(fmt::format("compare {} rgba.exr", test), dir.path());
+    EXPECT_EQ(back.code, 3) << test << "\n" << back.output;
+    EXPECT_NE(back.output.find("only the test has A"), std::string::npos) << back.output;
+  }
+  // The colour alone, when that is what is meant (the PNG holds 128/255, not 0.5).
+  EXPECT_EQ(illum("compare rgba.exr rgb.exr --channels R,G,B", dir.path()).code, 0);
+  EXPECT_EQ(
+      illum("compare rgba.exr rgb.png --channels R,G,B --fail 0.01 --warn 0.01", dir.path()).code,
+      0);
+  // Both with alpha, or both without: compared as they are.
+  EXPECT_EQ(illum("compare rgba.exr rgba.png --fail 0.01 --warn 0.01", dir.path()).code, 0);
+  EXPECT_EQ(illum("compare rgb.exr rgb.png --fail 0.01 --warn 0.01", dir.path()).code, 0);
 }
 
 TEST(CompareCli, FlipOfAnImageWithItselfIsZeroAndRisesWithTheError) {

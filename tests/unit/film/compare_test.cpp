@@ -244,7 +244,17 @@ TEST(Compare, EveryChannelOfEveryLayer) {
   fewer.names.pop_back(), fewer.planes.pop_back();
   r = compareImages(a, fewer, {});
   EXPECT_EQ(r.outcome, CompareOutcome::NotComparable);
-  EXPECT_NE(r.message.find("Z"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("only the reference has Z (--channels R,G,B,A,albedo.R compares "
+                           "the ones both have)"),
+            std::string::npos)
+      << r.message;
+  // Alpha is one of them: no A is invented for the image without it.
+  ChannelImage noAlpha = channelImageFromRgba(constant(2, 2, 0.5f), false);
+  r = compareImages(channelImageFromRgba(constant(2, 2, 0.5f)), noAlpha, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::NotComparable);
+  EXPECT_NE(r.message.find("only the reference has A (--channels R,G,B compares"),
+            std::string::npos)
+      << r.message;
   // --channels narrows.
   ChannelImage na, nb;
   ASSERT_EQ(selectChannels(a, splitChannelList("R, G,B"), na), "");
