@@ -97,7 +97,10 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
   c.thresholdsCount = options.thresholdsCount;
   if (c.thresholds->outcome == CompareOutcome::NotComparable) {
     c.outcome = CompareOutcome::NotComparable;
-    c.error = c.thresholds->message;
+    // The reason alone: the outcome says NOT COMPARABLE already (the message begins with it).
+    const std::string verdict = std::string(outcomeName(c.outcome)) + ": ";
+    const std::string& message = c.thresholds->message;
+    c.error = message.rfind(verdict, 0) == 0 ? message.substr(verdict.size()) : message;
     return finish();
   }
   // Non-finite values fail whatever mode decides (a NaN or Inf in a render is always a bug).

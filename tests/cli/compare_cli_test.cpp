@@ -556,6 +556,7 @@ TEST(CompareCli, EachErrorOnceOnStderrNamingTheOutputFlag) {
   dir.write("file", "a file, not a folder\n");
   write(dir.path() / "ref/x.exr", constant(8, 8, 0.5f));
   fs::create_directory(dir.path() / "new");
+  write(dir.path() / "small.exr", constant(4, 8, 0.5f));
 
   const struct {
     const char* args;
@@ -570,6 +571,7 @@ TEST(CompareCli, EachErrorOnceOnStderrNamingTheOutputFlag) {
       {"a.exr b.exr --json file/r.json", 4, "cannot write --json file/r.json: "},
       {"a.exr b.exr --junit file/r.xml", 4, "cannot write --junit file/r.xml: "},
       {"ref new", 4, "x.exr: missing in the test folder"},
+      {"a.exr small.exr", 3, "images differ in size (8x8 vs 4x8)\n"},  // no NOT COMPARABLE: in it
   };
   for (const auto& c : cases) {
     const SplitRun r = illumSplit(std::string("compare ") + c.args, dir.path());
@@ -580,6 +582,9 @@ TEST(CompareCli, EachErrorOnceOnStderrNamingTheOutputFlag) {
     EXPECT_EQ(r.err.find("preview"), std::string::npos) << c.args << "\n" << r.err;
     EXPECT_EQ(r.out.find("error:"), std::string::npos) << c.args << "\n" << r.out;
     EXPECT_NE(r.out.find("Comparing"), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_EQ(occurrences(r.out + r.err, "NOT COMPARABLE"), c.code == 3 ? 1u : 0u)
+        << c.args << "\n"
+        << r.out << r.err;
   }
   const SplitRun toml = illumSplit("compare s.toml s.toml", dir.path());
   EXPECT_EQ(toml.err.find("s.toml: s.toml"), std::string::npos) << toml.err;
