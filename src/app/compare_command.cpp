@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
@@ -22,7 +24,9 @@ const char* kCompareFooter = R"(Modes (combined into one verdict, the worst of t
                FAILS when more than --failpercent % of the pixels fail or any difference
                exceeds --hardfail, unless --allowfailures N > 0 and no more than N pixels
                fail; else WARNS likewise with --warn, --warnrelative, --warnpercent,
-               --hardwarn. NaN/Inf in either image always fails.
+               --hardwarn. NaN, +Inf or -Inf in either image always fails, in every
+               mode, even where both images hold the same value (nonfinite_pixels counts
+               them; the statistical test's variance layers and --reference2 too).
   --flip       LDR-FLIP for PNG/JPEG (sRGB), HDR-FLIP for EXR (Andersson et al. 2020, 2021);
                prints mean, median, max; --flip-fail T fails when the mean exceeds T.
   --statistical
@@ -31,8 +35,12 @@ const char* kCompareFooter = R"(Modes (combined into one verdict, the worst of t
                --reference2, the mean and variance of two reference renders; alpha is the
                family-wise significance, Sidak-corrected over all tests. Thresholds count
                only when one is given explicitly.
-Every channel of every layer is compared (--channels narrows it). Two folders compare file by
-file by relative name; a folder as TEST alone means TEST/<name of REF>.
+Every channel of every layer is compared (--channels narrows it); alpha too, so an image with
+A against one without (an RGBA EXR against an RGB PNG or EXR) is not comparable: --channels
+R,G,B compares the colour alone. Two folders compare file by file by relative name; a folder
+as TEST alone means TEST/<name of REF>.
+An output (--diff, --flip-map, --stat-map, --json, --junit) that would replace an input image,
+or a file another output writes, is a usage error (exit 1) and nothing is written.
 Exit codes: 0 pass, 1 warn, 2 fail, 3 not comparable (size or channels), 4 unreadable input or
 output not written.)";
 
@@ -45,8 +53,18 @@ std::string writeTextFile(const std::string& path, const std::string& text) {
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.close();
-    return out ? std::string() : fmt::format("cannot write {}", path);
+    return out ? std::string() : std::string(std::strerror(errno));
   });
+}
+
+// A case's error for stderr. Of two folders, the error is led by the case's name unless it
+// names one of the case's files already: "cannot read ref/a.exr: ..." needs no "a.exr: ".
+// Two files on the command line are the only case and need no name.
+std::string caseError(const ImageComparison& c, bool folders) {
+  if (!folders) return c.error;
+  for (const std::string& named : {c.name, c.referencePath, c.testPath})
+    if (!named.empty() && c.error.find(named) != std::string::npos) return c.error;
+  return c.name + ": " + c.error;
 }
 
 }  // namespace
@@ -190,7 +208,7 @@ std::string finishCompareOptions(CompareOptions& o, CompareCliState& state) {
         "--warnrelative", "--warnpercent", "--hardwarn"})
     thresholdGiven = thresholdGiven || state.command->count(name) > 0;
   opt.thresholdsCount = !opt.statistical || thresholdGiven;
-  return {};
+  return outputOverwrites(o.request, {{"--json", o.json}, {"--junit", o.junit}});
 }
 
 int runCompare(const CompareOptions& o) {
@@ -198,10 +216,12 @@ int runCompare(const CompareOptions& o) {
   const ComparisonOptions& opt = o.request.options;
   // With --json -, the report goes to stderr so that stdout is the JSON alone.
   std::ostream& report = o.json == "-" ? std::cerr : std::cout;
+  // Each error once, on stderr; the report keeps the verdict (and --json its "error").
+  std::error_code ec;
+  const bool folders = std::filesystem::is_directory(o.request.reference, ec);
   for (const auto& c : cases) {
-    if (!o.quiet) report << comparisonText(c, opt);
-    if (!c.error.empty() && c.outcome >= CompareOutcome::NotComparable)
-      std::cerr << "illum compare: error: " << c.name << ": " << c.error << '\n';
+    if (!o.quiet) report << comparisonText(c, opt, /*withError=*/false);
+    if (!c.error.empty()) std::cerr << "illum compare: error: " << caseError(c, folders) << '\n';
   }
   const CompareOutcome overall = overallOutcome(cases);
   if (!o.quiet && cases.size() > 1) {
@@ -212,15 +232,15 @@ int runCompare(const CompareOptions& o) {
         cases.size(), counts[0], counts[1], counts[2], counts[3], counts[4], outcomeName(overall));
   }
   int code = int(overall);
-  const auto write = [&](const std::string& path, const std::string& text) {
+  const auto write = [&](const char* flag, const std::string& path, const std::string& text) {
     if (path.empty()) return;
     if (std::string err = writeTextFile(path, text); !err.empty()) {
-      std::cerr << "illum compare: error: " << err << '\n';
+      std::cerr << "illum compare: error: " << outputError(flag, path, err) << '\n';
       code = int(CompareOutcome::Unreadable);
     }
   };
-  write(o.json, comparisonJson(cases, opt));
-  write(o.junit, comparisonJunit(cases, opt, "illum compare"));
+  write("--json", o.json, comparisonJson(cases, opt));
+  write("--junit", o.junit, comparisonJunit(cases, opt, "illum compare"));
   return code;
 }
 

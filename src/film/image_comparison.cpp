@@ -4,6 +4,46 @@
 #include <chrono>
 
 namespace illum {
+namespace {
+
+// The images of one comparison as they were read (the second reference may be null).
+struct ComparisonImages {
+  const ChannelImage *reference, *secondReference, *test;
+};
+
+// Pixels where any of `planes` holds NaN or Inf; planes not of `pixels` values are skipped.
+size_t nonFinitePixels(const std::vector<const std::vector<float>*>& planes, size_t pixels) {
+  std::vector<char> bad(pixels, 0);
+  for (const std::vector<float>* plane : planes)
+    if (plane->size() == pixels)
+      for (size_t i = 0; i < pixels; ++i) bad[i] |= !std::isfinite((*plane)[i]);
+  return size_t(std::count(bad.begin(), bad.end(), 1));
+}
+
+// Every plane the statistical test reads, as stored in the files: the compared channels of both
+// images (`ref`, `test`), the variance layers of the tested channels in the reference and the
+// test, and those channels and layers of the second reference render.
+std::vector<const std::vector<float>*> statisticalInputs(const ChannelImage& ref,
+                                                         const ChannelImage& test,
+                                                         const StatisticalReference& sref,
+                                                         const ComparisonImages& files) {
+  std::vector<const std::vector<float>*> planes;
+  for (const auto& p : ref.planes) planes.push_back(&p);
+  for (const auto& p : test.planes) planes.push_back(&p);
+  const auto add = [&](const ChannelImage* image, const std::string& name) {
+    if (const int c = image ? image->find(name) : -1; c >= 0)
+      planes.push_back(&image->planes[size_t(c)]);
+  };
+  for (const auto& name : sref.channels) {
+    add(files.reference, "variance." + name);
+    add(files.test, "variance." + name);
+    add(files.secondReference, name);
+    add(files.secondReference, "variance." + name);
+  }
+  return planes;
+}
+
+}  // namespace
 
 ImageComparison failedComparison(std::string name, CompareOutcome outcome, std::string error) {
   ImageComparison c;
@@ -38,14 +78,12 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
     }
   }
 
-  // An image without alpha is opaque: A = 1 stands in for it when only the other image has A
-  // (a PNG preview without alpha against its EXR, as before layers were compared).
-  const auto opaqueAlpha = [](ChannelImage& image, const ChannelImage& other) {
-    if (image.find("A") < 0 && other.find("A") >= 0)
-      image.addChannel("A", std::vector<float>(image.pixels(), 1.0f));
-  };
-  opaqueAlpha(ref, tst);
-  opaqueAlpha(tst, ref);
+  // Alpha is a channel like any other: when only one image has A the two are not comparable,
+  // whatever the formats (an RGBA EXR against an RGB PNG or EXR). Inventing an opaque A for the
+  // other image passed a test that had lost its alpha, and dropping A quietly would too; a
+  // golden image's channel set is part of what is tested. --channels R,G,B compares the colour
+  // alone when that is what is meant.
+
   // In statistical mode the threshold numbers are a summary: a test without the reference's
   // variance layer is still comparable, over the channels both have.
   if (options.statistical && !options.thresholdsCount && options.channels.empty()) {
@@ -59,10 +97,13 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
   c.thresholdsCount = options.thresholdsCount;
   if (c.thresholds->outcome == CompareOutcome::NotComparable) {
     c.outcome = CompareOutcome::NotComparable;
-    c.error = c.thresholds->message;
+    // The reason alone: the outcome says NOT COMPARABLE already (the message begins with it).
+    const std::string verdict = std::string(outcomeName(c.outcome)) + ": ";
+    const std::string& message = c.thresholds->message;
+    c.error = message.rfind(verdict, 0) == 0 ? message.substr(verdict.size()) : message;
     return finish();
   }
-  // Non-finite values fail whatever mode decides (a NaN in a render is always a bug).
+  // Non-finite values fail whatever mode decides (a NaN or Inf in a render is always a bug).
   c.outcome = options.thresholdsCount || c.thresholds->nonFinitePixels > 0 ? c.thresholds->outcome
                                                                            : CompareOutcome::Pass;
 
@@ -108,6 +149,14 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
       c.error = "statistical test: " + err;
       return finish();
     }
+    // A NaN/Inf the thresholds did not see (in a variance layer or the second reference) fails
+    // as one in the compared channels does; the Welch test alone would let a few through.
+    addNonFinitePixels(
+        *c.thresholds,
+        nonFinitePixels(statisticalInputs(ref, tst, sref, {&reference, secondReference, &test}),
+                        ref.pixels()),
+        options.thresholds);
+    if (c.thresholds->nonFinitePixels > 0) c.outcome = worse(c.outcome, CompareOutcome::Fail);
     StatisticalResult s = statisticalCompare(sref, test, options.statisticalOptions);
     c.outcome = worse(c.outcome, s.outcome);
     if (s.outcome == CompareOutcome::NotComparable) c.error = "statistical test: " + s.message;

@@ -1,12 +1,15 @@
 // `illum compare` as a user runs it: idiff's exit codes, ꟻLIP, the statistical test on real
 // renders, folders, --json and --junit (parsed with expat).
+#include <ImfRgbaFile.h>
 #include <expat.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -154,6 +157,64 @@ TEST(CompareCli, IdiffThresholdsAndExitCodes) {
   EXPECT_FALSE(near(heat.at(5, 1), heat.at(3, 4)));
 }
 
+// An image with the variance layer --statistical tests against: 0.5 everywhere, variance 1e-4.
+FilmImage withVariance(int w, int h) {
+  FilmImage f;
+  f.region = {0, 0, w, h};
+  f.rgba = constant(w, h, 0.5f);
+  for (const char* name : {"variance.R", "variance.G", "variance.B"})
+    f.planes.push_back({name, std::vector<float>(size_t(w) * size_t(h), 1e-4f)});
+  return f;
+}
+
+TEST(CompareCli, InfinityFailsInEveryModeAndIsCounted) {
+  // +Inf in both images used to count as equal: PASS, exit 0, "nonfinite_pixels": 0.
+  TempDir dir;
+  const float inf = std::numeric_limits<float>::infinity();
+  ImageRGBA plus = constant(16, 16, 0.5f);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) plus.at(x, y)[0] = inf;  // oiiotool's constant:color=inf,0,0,1
+  write(dir.path() / "plus.exr", plus);
+  ImageRGBA minus = constant(16, 16, 0.5f);
+  minus.at(2, 3)[2] = -inf;
+  minus.at(7, 1)[3] = -inf;  // in alpha
+  write(dir.path() / "minus.exr", minus);
+  write(dir.path() / "plain.exr", constant(16, 16, 0.5f));
+  FilmImage variance = withVariance(16, 16);
+  ASSERT_EQ(writeExr(dir.path() / "var.exr", variance, 16, 16, {}), "");
+  variance.planes[1].values[5] = inf;  // only in the reference's variance.G
+  ASSERT_EQ(writeExr(dir.path() / "var-inf.exr", variance, 16, 16, {}), "");
+  write(dir.path() / "ref/sub/x.exr", plus);
+  write(dir.path() / "new/sub/x.exr", plus);
+
+  const struct {
+    const char* args;
+    double nonFinite;
+  } cases[] = {
+      {"plus.exr plus.exr", 256},
+      {"minus.exr minus.exr", 2},
+      {"plain.exr minus.exr", 2},
+      {"plus.exr plus.exr --fail 10 --failpercent 100 --warn 10 --warnpercent 100", 256},
+      {"plus.exr plus.exr --flip", 256},
+      {"plus.exr plus.exr --flip-fail 1", 256},
+      {"var.exr plus.exr --statistical", 256},
+      {"var-inf.exr plain.exr --statistical", 1},                     // the variance layer
+      {"var.exr plain.exr --statistical --reference2 minus.exr", 1},  // its B (its A is not read)
+      {"ref new", 256},                                               // folders
+  };
+  for (const auto& c : cases) {
+    const CompareRun r = illum(std::string("compare ") + c.args + " --json out.json", dir.path());
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
+    const std::string json = readText(dir.path() / "out.json");
+    EXPECT_EQ(jsonNumber(json, "nonfinite_pixels"), c.nonFinite) << c.args << "\n" << json;
+    EXPECT_NE(
+        r.output.find(fmt::format("{} pixels with NaN or Inf (always a failure)", c.nonFinite)),
+        std::string::npos)
+        << c.args << "\n"
+        << r.output;
+  }
+}
+
 TEST(CompareCli, EveryLayerAndChannelsFlag) {
   TempDir dir;
   FilmImage a;
@@ -169,6 +230,52 @@ TEST(CompareCli, EveryLayerAndChannelsFlag) {
   EXPECT_NE(all.output.find("albedo.R"), std::string::npos) << all.output;
   EXPECT_EQ(illum("compare a.exr b.exr --channels R,G,B,A", dir.path()).code, 0);
   EXPECT_EQ(illum("compare a.exr b.exr --channels R,N.X", dir.path()).code, 3);
+}
+
+// An EXR with R, G and B only (illum's writer always adds A).
+void writeRgbExr(const fs::path& path, int w, int h, float value) {
+  const std::vector<Imf::Rgba> pixels(size_t(w) * size_t(h), Imf::Rgba(value, value, value, 1));
+  Imf::RgbaOutputFile out(path.c_str(), w, h, Imf::WRITE_RGB);
+  out.setFrameBuffer(pixels.data(), 1, size_t(w));
+  out.writePixels(h);
+}
+
+TEST(CompareCli, AlphaInOnlyOneImageIsNotComparableWhateverTheFormats) {
+  // An RGB PNG against an RGBA EXR used to be given an invented opaque A (and passed), while an
+  // EXR lacking any other channel was NOT COMPARABLE. Now alpha is a channel like the others.
+  TempDir dir;
+  write(dir.path() / "rgba.exr", constant(8, 8, 0.5f));
+  writeRgbExr(dir.path() / "rgb.exr", 8, 8, 0.5f);
+  PreviewRequest raw;
+  raw.view = "Raw";
+  raw.alpha = false;
+  ASSERT_EQ(writePreviewImage(dir.path() / "rgb.png", constant(8, 8, 0.5f), raw), "");
+  raw.alpha = true;
+  ASSERT_EQ(writePreviewImage(dir.path() / "rgba.png", constant(8, 8, 0.5f), raw), "");
+
+  for (const char* test : {"rgb.exr", "rgb.png"}) {
+    const CompareRun r =
+        illum(fmt::format("compare rgba.exr {} --json out.json", test), dir.path());
+    EXPECT_EQ(r.code, 3) << test << "\n" << r.output;
+    EXPECT_NE(r.output.find("channels differ: only the reference has A (--channels R,G,B "
+                            "compares the ones both have)"),
+              std::string::npos)
+        << test << "\n"
+        << r.output;
+    EXPECT_NE(readText(dir.path() / "out.json").find("\"outcome\": \"NOT COMPARABLE\""),
+              std::string::npos);
+    const CompareRun back = illum(fmt::format("compare {} rgba.exr", test), dir.path());
+    EXPECT_EQ(back.code, 3) << test << "\n" << back.output;
+    EXPECT_NE(back.output.find("only the test has A"), std::string::npos) << back.output;
+  }
+  // The colour alone, when that is what is meant (the PNG holds 128/255, not 0.5).
+  EXPECT_EQ(illum("compare rgba.exr rgb.exr --channels R,G,B", dir.path()).code, 0);
+  EXPECT_EQ(
+      illum("compare rgba.exr rgb.png --channels R,G,B --fail 0.01 --warn 0.01", dir.path()).code,
+      0);
+  // Both with alpha, or both without: compared as they are.
+  EXPECT_EQ(illum("compare rgba.exr rgba.png --fail 0.01 --warn 0.01", dir.path()).code, 0);
+  EXPECT_EQ(illum("compare rgb.exr rgb.png --fail 0.01 --warn 0.01", dir.path()).code, 0);
 }
 
 TEST(CompareCli, FlipOfAnImageWithItselfIsZeroAndRisesWithTheError) {
@@ -338,6 +445,163 @@ TEST(CompareCli, FoldersFileByFileWithJunitAndJson) {
   while ((n = fread(buf, 1, sizeof buf, p)) > 0) stdoutText.append(buf, n);
   pclose(p);
   EXPECT_EQ(stdoutText.rfind("{\"version\": 1", 0), 0u) << stdoutText;
+}
+
+TEST(CompareCli, AnOutputThatWouldReplaceAnInputOrAnotherOutputIsRefused) {
+  // --diff a.exr used to write the difference over the reference.
+  TempDir dir;
+  write(dir.path() / "a.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "b.exr", constant(8, 8, 0.6f));
+  write(dir.path() / "var.exr", constant(8, 8, 0.5f));
+  fs::create_directory(dir.path() / "sub");
+  fs::create_symlink("a.exr", dir.path() / "link.exr");
+  fs::create_hard_link(dir.path() / "b.exr", dir.path() / "hard.exr");
+  write(dir.path() / "ref/x.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "ref/y.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "new/x.exr", constant(8, 8, 0.6f));
+  write(dir.path() / "new/y.exr", constant(8, 8, 0.5f));
+  const std::string before = readText(dir.path() / "a.exr") + readText(dir.path() / "b.exr") +
+                             readText(dir.path() / "ref/x.exr") +
+                             readText(dir.path() / "new/x.exr");
+
+  const struct {
+    const char* args;
+    const char* message;
+  } cases[] = {
+      {"a.exr b.exr --diff a.exr", "--diff a.exr is the reference image itself"},
+      {"a.exr b.exr --diff ./b.exr", "--diff ./b.exr is the test image itself"},
+      {"a.exr b.exr --json a.exr", "--json a.exr is the reference image itself"},
+      {"a.exr b.exr --junit sub/../b.exr", "--junit sub/../b.exr is the test image itself"},
+      {"a.exr b.exr --flip-map missing/../a.exr",
+       "--flip-map missing/../a.exr is the reference image itself"},
+      {"a.exr b.exr --diff link.exr", "--diff link.exr is the reference image itself"},
+      {"a.exr b.exr --diff hard.exr", "--diff hard.exr is the test image itself"},
+      {"a.exr b.exr --flip-map sub", nullptr},  // a folder: the writer fails, no overwrite
+      {"a.exr sub/.. --diff a.exr", "--diff a.exr is the reference image itself"},
+      {"var.exr b.exr --statistical --reference2 a.exr --stat-map a.exr",
+       "--stat-map a.exr is the --reference2 image itself"},
+      {"a.exr b.exr --diff x.png --flip-map ./x.png",
+       "--diff x.png and --flip-map ./x.png name the same file"},
+      {"a.exr b.exr --json r.txt --junit r.txt",
+       "--json r.txt and --junit r.txt name the same file"},
+      {"ref new --diff ref",
+       "--diff ref would write ref/x.exr, which is an image of the reference folder"},
+      {"ref new --diff ./new/", "which is an image of the test folder"},
+      {"ref new --json new/x.exr", "--json new/x.exr is an image of the test folder"},
+      {"ref new --diff out --json out/x.exr", "--diff out and --json out/x.exr would both write"},
+  };
+  for (const auto& c : cases) {
+    const CompareRun r = illum(std::string("compare ") + c.args, dir.path());
+    if (!c.message) {
+      EXPECT_NE(r.code, 1) << c.args << "\n" << r.output;
+      continue;
+    }
+    EXPECT_EQ(r.code, 1) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_EQ(r.output.find("Comparing"), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_EQ(readText(dir.path() / "a.exr") + readText(dir.path() / "b.exr") +
+                readText(dir.path() / "ref/x.exr") + readText(dir.path() / "new/x.exr"),
+            before);
+  EXPECT_FALSE(fs::exists(dir.path() / "out"));
+  EXPECT_FALSE(fs::exists(dir.path() / "r.txt"));
+  // y.exr and y.png (an EXR under that name, read by its content) would both give out/y.exr.
+  for (const char* folder : {"ref", "new"})
+    write(dir.path() / folder / "y.png", constant(8, 8, 0.5f));
+  const CompareRun twice = illum("compare ref new --diff out", dir.path());
+  EXPECT_EQ(twice.code, 1) << twice.output;
+  EXPECT_NE(twice.output.find("--diff out would write out/y.exr twice"), std::string::npos)
+      << twice.output;
+  for (const char* folder : {"ref", "new"}) fs::remove(dir.path() / folder / "y.png");
+
+  // Outputs of their own still work, into the compared folders too.
+  EXPECT_EQ(illum("compare a.exr b.exr -q --diff d.exr --flip-map d.png --json d.json --junit "
+                  "d.xml",
+                  dir.path())
+                .code,
+            2);
+  EXPECT_TRUE(fs::exists(dir.path() / "d.exr") && fs::exists(dir.path() / "d.png"));
+  EXPECT_EQ(illum("compare ref new -q --diff new/diffs --json new/report.json", dir.path()).code,
+            2);
+  EXPECT_TRUE(fs::exists(dir.path() / "new/diffs/x.exr"));
+}
+
+// stdout and stderr apart.
+struct SplitRun {
+  int code = -1;
+  std::string out, err;
+};
+
+SplitRun illumSplit(const std::string& args, const fs::path& cwd) {
+  const std::string cmd = "cd '" + cwd.string() + "' && '" + std::string(ILLUM_BINARY) + "' " +
+                          args + " >.stdout 2>.stderr";
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readText(cwd / ".stdout"),
+          readText(cwd / ".stderr")};
+}
+
+size_t occurrences(const std::string& text, const std::string& part) {
+  size_t n = 0;
+  for (size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+TEST(CompareCli, EachErrorOnceOnStderrNamingTheOutputFlag) {
+  // Errors used to come twice, in the report on stdout and on stderr, there with the file named
+  // twice ("s.toml: s.toml: cannot read image"); a failed --flip-map was "cannot write preview".
+  TempDir dir;
+  write(dir.path() / "a.exr", constant(8, 8, 0.5f));
+  write(dir.path() / "b.exr", constant(8, 8, 0.6f));
+  dir.write("s.toml", "not an image\n");
+  dir.write("file", "a file, not a folder\n");
+  write(dir.path() / "ref/x.exr", constant(8, 8, 0.5f));
+  fs::create_directory(dir.path() / "new");
+  write(dir.path() / "small.exr", constant(4, 8, 0.5f));
+
+  const struct {
+    const char* args;
+    int code;
+    const char* error;  // the whole stderr line after "illum compare: error: "
+  } cases[] = {
+      {"s.toml s.toml", 4, "s.toml"},
+      {"a.exr missing.exr", 4, "cannot read missing.exr: no such file"},
+      {"a.exr b.exr --flip-map file/m.png", 4, "cannot write --flip-map file/m.png: "},
+      {"a.exr b.exr --diff file/d.png", 4, "cannot write --diff file/d.png: "},
+      {"a.exr b.exr --diff file/d.exr", 4, "cannot write --diff file/d.exr: "},
+      {"a.exr b.exr --json file/r.json", 4, "cannot write --json file/r.json: "},
+      {"a.exr b.exr --junit file/r.xml", 4, "cannot write --junit file/r.xml: "},
+      {"ref new", 4, "x.exr: missing in the test folder"},
+      {"a.exr small.exr", 3, "images differ in size (8x8 vs 4x8)\n"},  // no NOT COMPARABLE: in it
+  };
+  for (const auto& c : cases) {
+    const SplitRun r = illumSplit(std::string("compare ") + c.args, dir.path());
+    EXPECT_EQ(r.code, c.code) << c.args << "\n" << r.out << r.err;
+    EXPECT_EQ(occurrences(r.err, "error:"), 1u) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind(std::string("illum compare: error: ") + c.error, 0), 0u) << c.args << "\n"
+                                                                                   << r.err;
+    EXPECT_EQ(r.err.find("preview"), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.out.find("error:"), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find("Comparing"), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_EQ(occurrences(r.out + r.err, "NOT COMPARABLE"), c.code == 3 ? 1u : 0u)
+        << c.args << "\n"
+        << r.out << r.err;
+  }
+  const SplitRun toml = illumSplit("compare s.toml s.toml", dir.path());
+  EXPECT_EQ(toml.err.find("s.toml: s.toml"), std::string::npos) << toml.err;
+
+  // --json - keeps its "error" on stdout; the report moves to stderr, the error once with it.
+  const SplitRun json = illumSplit("compare a.exr missing.exr --json -", dir.path());
+  EXPECT_EQ(json.code, 4);
+  EXPECT_EQ(json.out.rfind("{\"version\": 1", 0), 0u) << json.out;
+  EXPECT_NE(json.out.find("\"error\": \"cannot read missing.exr: no such file\""),
+            std::string::npos)
+      << json.out;
+  EXPECT_EQ(occurrences(json.err, "cannot read missing.exr"), 1u) << json.err;
+  EXPECT_NE(json.err.find("UNREADABLE"), std::string::npos) << json.err;
+  // JUnit keeps the error in the testcase, which is all a CI page shows.
+  ASSERT_EQ(illum("compare a.exr missing.exr -q --junit r.xml", dir.path()).code, 4);
+  EXPECT_NE(readText(dir.path() / "r.xml").find("error: cannot read missing.exr"),
+            std::string::npos);
 }
 
 TEST(CompareCli, HelpDocumentsEveryFlag) {
