@@ -530,6 +530,13 @@ int runInfo(const InfoOptions& opt) {
     return kExitLoad;
   }
   const OutputPlan outputs = planOutputs(opt.output, opt.preview, opt.noPreview, scene.description);
+  // The outputs that render would refuse are refused here, with its message and exit code.
+  if (const OutputProblem p = checkOutputs(outputs, scene.description, opt.allowOutside);
+      p.exitCode != kExitOk) {
+    printDiagnostics(diagnostics);
+    std::cerr << "illum: error: " << printable(p.message) << '\n';
+    return p.exitCode;
+  }
   const Json report = infoReport(scene, outputs, diagnostics);
   if (opt.json)
     std::cout << report.dump();

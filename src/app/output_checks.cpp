@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "app/cli.h"
 #include "scene/scene_description.h"
 
 namespace illum {
@@ -87,6 +88,34 @@ std::string outputsConflict(const fs::path& output, const fs::path& preview,
       "{} {} is the same file as {} {}: the preview would replace the render; choose another "
       "name",
       previewFrom, preview.string(), outputFrom, output.string());
+}
+
+OutputProblem checkOutputs(const OutputPlan& plan, const SceneDescription& d, bool allowOutside) {
+  const fs::path &output = plan.output, &preview = plan.preview;
+  // Outputs a scene file names stay inside its folder or the current directory (SECURITY); -o
+  // and --preview (and a preview moved next to -o) are the user's own word.
+  if (!allowOutside && !d.sceneFile.empty()) {
+    const fs::path sceneDir = d.sceneFile.parent_path();
+    const bool previewFromScene = plan.previewFrom == "output.preview" && plan.outputFrom != "-o";
+    for (const std::string& problem :
+         {plan.outputFrom == "output.file" ? sceneOutputOutside(output, sceneDir, "file")
+                                           : std::string(),
+          previewFromScene ? sceneOutputOutside(preview, sceneDir, "preview") : std::string()})
+      if (!problem.empty()) return {kExitWrite, problem};
+  }
+  for (const std::string& problem :
+       {outputsConflict(output, preview, plan.outputFrom, plan.previewFrom),
+        outputNotWritable(output), preview.empty() ? std::string() : outputNotWritable(preview)})
+    if (!problem.empty()) return {kExitWrite, problem};
+  if (std::string problem = previewFormatProblem(preview, plan.previewFrom); !problem.empty())
+    return {kExitUsage, problem};
+  if (!plan.exrOutput && !plan.displayOutput)
+    return {kExitUsage,
+            fmt::format("cannot write '{}': {} takes .exr (scene-linear float) or .png, .jpg, "
+                        ".tif (display-referred, through the OCIO view); for Radiance .hdr or "
+                        "float TIFF, convert the EXR (e.g. oiiotool out.exr -o out.hdr)",
+                        output.string(), plan.outputFrom == "default" ? "-o" : plan.outputFrom)};
+  return {};
 }
 
 bool pathInside(const fs::path& path, const fs::path& dir) {

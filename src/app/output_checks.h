@@ -61,6 +61,20 @@ bool pathInside(const std::filesystem::path& path, const std::filesystem::path& 
 std::string sceneOutputOutside(const std::filesystem::path& output,
                                const std::filesystem::path& sceneDir, const char* key);
 
+// What checkOutputs() found: the exit code a render gives for it (kExitOk: nothing) and why.
+struct OutputProblem {
+  int exitCode = 0;
+  std::string message;
+};
+
+// The checks a render makes of its outputs before any work is done, in order, and illum info
+// reports the same (it tells what that render will do): outputs a scene file names must stay
+// in its folder or the current directory unless `allowOutside` (exit 4); the preview must not
+// be the output, and both must be writable (exit 4); the preview must be a display image and -o
+// an EXR or one (exit 1).
+OutputProblem checkOutputs(const OutputPlan& plan, const SceneDescription& scene,
+                           bool allowOutside);
+
 // An advisory lock (flock) on the output's directory, held while the EXR and its preview are
 // written, so that concurrent renders to one path leave a pair from the same run (reliability
 // issue, defect 8). Renders to other directories never wait for each other.

@@ -120,37 +120,9 @@ int runRender(const RenderOptions& opt) {
   const OutputPlan outputs = planOutputs(opt.output, opt.preview, opt.noPreview, d);
   const std::filesystem::path output = outputs.output, preview = outputs.preview;
   const bool displayOutput = outputs.displayOutput;
-  // Outputs a scene file names stay inside its folder or the current directory (SECURITY).
-  if (!opt.allowOutside && !d.sceneFile.empty()) {
-    const auto sceneDir = d.sceneFile.parent_path();
-    const bool previewFromScene = opt.preview.empty() && opt.output.empty();
-    for (const std::string& problem :
-         {opt.output.empty() ? sceneOutputOutside(output, sceneDir, "file") : std::string(),
-          previewFromScene ? sceneOutputOutside(preview, sceneDir, "preview") : std::string()})
-      if (!problem.empty()) {
-        std::cerr << "illum: error: " << printable(problem) << '\n';
-        return kExitWrite;
-      }
-  }
-  // Output problems are found before any work is done (exit 4).
-  for (const std::string& problem :
-       {outputsConflict(output, preview, outputs.outputFrom, outputs.previewFrom),
-        outputNotWritable(output), preview.empty() ? std::string() : outputNotWritable(preview)})
-    if (!problem.empty()) {
-      std::cerr << "illum: error: " << printable(problem) << '\n';
-      return kExitWrite;
-    }
-  if (std::string problem = previewFormatProblem(preview, outputs.previewFrom); !problem.empty()) {
-    std::cerr << "illum: error: " << printable(problem) << '\n';
-    return kExitUsage;
-  }
-  if (!outputs.exrOutput && !displayOutput) {
-    std::cerr << fmt::format(
-        "illum: error: cannot write '{}': {} takes .exr (scene-linear float) or .png, .jpg, "
-        ".tif (display-referred, through the OCIO view); for Radiance .hdr or float TIFF, "
-        "convert the EXR (e.g. oiiotool out.exr -o out.hdr)\n",
-        printable(output.string()), outputs.outputFrom == "default" ? "-o" : outputs.outputFrom);
-    return kExitUsage;
+  if (const OutputProblem p = checkOutputs(outputs, d, opt.allowOutside); p.exitCode != kExitOk) {
+    std::cerr << "illum: error: " << printable(p.message) << '\n';
+    return p.exitCode;
   }
   RenderSettings settings;
   if (std::string error; !longRenderSettings(opt, d, settings, error)) {

@@ -347,6 +347,33 @@ TEST(Cli, InfoSaysWhatEachMaterialBecame) {
 // MTL values out of range warn where they are written and render as README says (`illum -0.4`
 // became a silent unlit illum 0); info shows illum as written, not as the double nearest its
 // float (`illum 2.9000000953674316`).
+// info tells what that render will do: the outputs render refuses, info refuses alike (the
+// same message and exit code), and an ordinary plan still reports.
+TEST(Cli, InfoRefusesTheOutputsRenderRefuses) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  dir.write("out.toml", "obj = \"box.obj\"\n[output]\nfile = \"../elsewhere/out.exr\"\n");
+  const struct {
+    const char* args;
+    int code;
+    const char* says;
+  } cases[] = {
+      {"box.obj -o x.hdr", 1, "-o takes .exr"},
+      {"box.obj -o x.exr --preview x.exr", 4, "is the same file as -o x.exr"},
+      {"box.obj -o x.exr --preview x.obj", 1, "a preview is a display-referred"},
+      {"out.toml", 4, "[output] file is ../elsewhere/out.exr, outside the scene"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult info = run(std::string("info ") + c.args, dir.path());
+    const CommandResult render =
+        run(std::string("render ") + c.args + " --res 8x8 --spp 1", dir.path());
+    EXPECT_EQ(info.code, c.code) << c.args << "\n" << info.output;
+    EXPECT_EQ(render.code, c.code) << c.args << "\n" << render.output;
+    EXPECT_NE(info.output.find(c.says), std::string::npos) << c.args << "\n" << info.output;
+  }
+  EXPECT_EQ(run("info box.obj -o x.exr --preview x.png", dir.path()).code, 0);
+}
+
 TEST(Cli, InfoWarnsAtOutOfRangeMtlValuesAndShowsThemAsWritten) {
   TempDir dir;
   dir.write("box.obj", kBox);
