@@ -64,7 +64,21 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
 
 std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diagnostics) {
   // Model::triangleCount counts the faces when no mesh was built (illum info).
-  if (scene.renderMesh().triangleCount() > 0 || scene.model.triangleCount > 0) return {};
+  if (scene.renderMesh().triangleCount() > 0 || scene.model.triangleCount > 0) {
+    // Faces on one point or one axis-parallel line have no area: the image would be empty, and
+    // the auto camera would frame nothing.
+    const Bounds3f& b = scene.model.bounds;
+    const Vec3f e = b.diagonal();
+    if (scene.displaced || b.empty() || (e.x > 0) + (e.y > 0) + (e.z > 0) >= 2) return {};
+    const std::string where =
+        e.x > 0 || e.y > 0 || e.z > 0
+            ? fmt::format("lie on one line along {}", e.x > 0   ? "x"
+                                                      : e.y > 0 ? "y"
+                                                                : "z")
+            : fmt::format("are one point, ({}, {}, {})", b.lo.x, b.lo.y, b.lo.z);
+    return fmt::format("{}: nothing to render: its faces have no area (the vertices they use {})",
+                       scene.description.objPath.string(), where);
+  }
   const ObjData& obj = scene.model.obj;
   size_t skipped = 0;
   for (const Diagnostic& d : diagnostics.all())

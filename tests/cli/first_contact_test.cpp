@@ -47,6 +47,8 @@ TEST(FirstContact, EmptyScenesAreAnErrorThatSaysWhy) {
   dir.write("nothing.obj", "# only a comment\nv 0 0 0\n");
   dir.write("curves.obj", "v 0 0 0\nv 1 0 0\ncstype bspline\ndeg 1\ncurv 0 1 1 2\nend\n");
   dir.write("empty.obj", "");
+  dir.write("point.obj", "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n");
+  dir.write("line.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
   const struct {
     const char* file;
     const char* says;
@@ -54,7 +56,9 @@ TEST(FirstContact, EmptyScenesAreAnErrorThatSaysWhy) {
                {"skipped.obj", "every face was skipped"},
                {"nothing.obj", "no faces"},
                {"curves.obj", "free-form"},
-               {"empty.obj", "no faces"}};
+               {"empty.obj", "no faces"},
+               {"point.obj", "no area (the vertices they use are one point, (1, 2, 3))"},
+               {"line.obj", "no area (the vertices they use lie on one line along x)"}};
   // `illum info` tells what the render will do: it refuses the scene the same way (it printed
   // a report and exited 0).
   for (const auto& c : cases)
