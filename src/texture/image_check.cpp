@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <fstream>
 #include <iterator>
@@ -23,11 +24,15 @@ std::string pngDamage(std::string_view b) {
     const uint32_t length = be32(b, i);
     const std::string_view type = b.substr(i + 4, 4);
     if (length > 0x7fffffffu) return fmt::format("a PNG chunk at byte {} has an invalid length", i);
+    // (A chunk type is four ASCII letters, PNG §5.3; anything else is not quoted.)
+    const bool letters = std::all_of(type.begin(), type.end(), [](char c) {
+      return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z');
+    });
     if (i + 12 + size_t(length) > b.size())
       return fmt::format(
-          "the PNG file is truncated: its '{}' chunk at byte {} needs {} bytes, "
-          "{} remain",
-          type == std::string_view("IDAT") ? "IDAT" : "data", i, 12 + size_t(length), b.size() - i);
+          "the PNG file is truncated: its {} chunk at byte {} needs {} bytes, {} remain",
+          letters ? "'" + std::string(type) + "'" : std::string("next"), i, 12 + size_t(length),
+          b.size() - i);
     if (type == "IDAT") sawData = true;
     if (type == "IEND") return sawData ? "" : "the PNG file has no image data (IDAT) before IEND";
     i += 12 + size_t(length);

@@ -236,16 +236,17 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
   const auto size = fs::file_size(sourcePath, ec);
   const auto mtime = fs::last_write_time(sourcePath, ec).time_since_epoch().count();
 
+  // A truncated or damaged PNG/JPEG is refused, never converted and cached (OIIO reads a JPEG
+  // cut short without an error), and before OpenImageIO opens it: libpng's own error handler,
+  // which OpenImageIO leaves in place while reading the header, prints to stderr.
+  if (std::string damage = imageFileDamage(sourcePath); !damage.empty())
+    return fail(fmt::format("{}: {}", sourcePath, damage));
   // Header first: it decides the colour space and rejects absurd sizes before any pixel is read.
   OIIO::ImageSpec readConfig;
   readConfig.attribute("oiio:UnassociatedAlpha", 1);  // keep raw colour under alpha (no premult)
   auto in = OIIO::ImageInput::open(sourcePath, &readConfig);
   if (!in)
     return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(OIIO::geterror())));
-  // A truncated or damaged PNG/JPEG is refused, never converted and cached (OIIO reads a JPEG
-  // cut short without an error).
-  if (std::string damage = imageFileDamage(sourcePath); !damage.empty())
-    return fail(fmt::format("{}: {}", sourcePath, damage));
   const OIIO::ImageSpec spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1 || spec.nchannels <= 0 ||
       spec.width > kMaxTextureSide || spec.height > kMaxTextureSide || spec.nchannels > 16 ||

@@ -348,11 +348,12 @@ TriangleMesh displace(const TextureSet* set, const TriangleMesh& mesh,
 }
 
 std::string readImage(const std::filesystem::path& path, ImageRGBA& image, ImageFileInfo* info) {
+  // (Damage first: libpng would print its own error to stderr while OpenImageIO opens it.)
+  if (std::string damage = imageFileDamage(path); !damage.empty())
+    return fmt::format("{}: {}", path.string(), damage);
   auto in = OIIO::ImageInput::open(path.string());
   if (!in)
     return fmt::format("{}: cannot read image: {}", path.string(), oneLine(OIIO::geterror()));
-  if (std::string damage = imageFileDamage(path); !damage.empty())
-    return fmt::format("{}: {}", path.string(), damage);
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
       int64_t(spec.width) * spec.height > (int64_t(1) << 28))

@@ -1,8 +1,11 @@
 // Truncated and corrupted PNG and JPEG textures (reliability issue #11, defect 8) are refused
 // with the map's file:line and never converted into the cache: OpenImageIO 2.4 reads a JPEG
 // cut short without an error, and a PNG's decoder errors used to span several lines.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 
@@ -116,6 +119,36 @@ TEST(DamagedImages, DamagedTexturesWarnAtTheirMapLineAndAreNotCached) {
   EXPECT_GE(tex.add(mapOf(dir.file("whole.jpg")), TextureRole::Color, d, {"scene.mtl"}), 0);
   EXPECT_EQ(d.warningCount(), 0u);
   EXPECT_EQ(cachedFiles(cacheDir), 2u);
+}
+
+// A PNG cut short in a chunk before its image data: refused with our message alone. OpenImageIO
+// reads the header with libpng's own error handler in place, which printed "libpng error: ..."
+// on stderr beside the warning (and broke --progress json).
+TEST(DamagedImages, ACutHeaderSaysNothingOnStderr) {
+  TempDir dir;
+  writeNoise(dir.file("whole.png"));
+  const std::string png = readAll(dir.file("whole.png"));
+  // Past the signature and IHDR (33 bytes), inside the next chunk's data.
+  writeAll(dir.file("header.png"), std::string_view(png).substr(0, 45));
+  ASSERT_NE(imageBytesDamage(std::string_view(png).substr(0, 45)), "");
+  const auto stderrFile = dir.path() / "stderr.txt";
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  const int fd = ::open(stderrFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  ASSERT_GE(fd, 0);
+  ::dup2(fd, 2);
+  TextureCache cache(dir.path() / "cache");
+  Textures tex(&cache);
+  Diagnostics d;
+  const int id = tex.add(mapOf(dir.file("header.png")), TextureRole::Color, d, {"scene.mtl"});
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  ::close(fd);
+  EXPECT_EQ(id, -1);
+  ASSERT_EQ(d.warningCount(), 1u);
+  EXPECT_NE(d.all()[0].message.find("truncated"), std::string::npos) << d.all()[0].message;
+  EXPECT_EQ(readAll(stderrFile.string()), "");
 }
 
 }  // namespace
