@@ -56,6 +56,10 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
     if (std::string error = parseSweep(s, axis); !error.empty()) return error;
     axes.push_back(std::move(axis));
   }
+  // Two sweeps of one statement: the second would replace the first's value in every cell.
+  if (axes.size() == 2 && lex::toLower(axes[0].name()) == lex::toLower(axes[1].name()))
+    return fmt::format("--sweep: two sweeps of {}; give its values in one (a grid needs two keys)",
+                       axes[0].name());
   const MtlMaterial& base = *chosen.front();
   const size_t index = size_t(&base - lib.library.materials.data());
   const std::string& block = lib.blocks[index];

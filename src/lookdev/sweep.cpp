@@ -33,6 +33,20 @@ std::vector<std::string> split(std::string_view s, char sep) {
   return out;
 }
 
+// The statements that name one map by two keywords (obj-mtl-spec.md §2.6: bump and map_Bump,
+// disp and map_disp, refl and map_refl) in one spelling, lower case.
+std::string canonicalKeyword(std::string_view key) {
+  std::string k = lower(key);
+  if (k == "map_bump" || k == "map_disp" || k == "map_refl") k.erase(0, 4);
+  return k;
+}
+
+// Texture statements whose options a sweep can set: map_* and the four without the prefix.
+bool isMapKeyword(std::string_view key) {
+  const std::string k = lower(key);
+  return k.rfind("map_", 0) == 0 || k == "bump" || k == "disp" || k == "decal" || k == "refl";
+}
+
 bool isColorKey(std::string_view key) {
   const std::string k = lower(key);
   return k == "ka" || k == "kd" || k == "ks" || k == "ke" || k == "tf";
@@ -73,7 +87,7 @@ std::string parseSweep(std::string_view spec, SweepAxis& out) {
   if (const size_t dot = key.find('.'); dot != std::string::npos) {
     axis.option = key.substr(dot + 1);
     key = key.substr(0, dot);
-    if (axis.option.size() < 2 || axis.option[0] != '-' || lower(key).rfind("map_", 0) != 0) {
+    if (axis.option.size() < 2 || axis.option[0] != '-' || !isMapKeyword(key)) {
       return fmt::format(
           "--sweep '{}': a texture option is written MAP.-OPTION, e.g. map_Kd.-s=1,2,4", spec);
     }
@@ -101,11 +115,11 @@ std::string applySweep(const std::string& block, const SweepAxis& axis, size_t i
                        std::string& result, int* line) {
   std::istringstream in(block);
   std::string text, out;
-  const std::string key = lower(axis.key);
+  const std::string key = canonicalKeyword(axis.key);
   int number = 0, at = 0;  // block lines, 1-based; the line the swept value is on
   while (std::getline(in, text)) {
     ++number;
-    const std::string k = lower(keywordOf(text));
+    const std::string k = canonicalKeyword(keywordOf(text));
     if (k == key && !axis.option.empty()) {
       out += withoutComment(text) + " " + axis.option + " " + mtlValue(axis.values[i]) + '\n';
       at = number;

@@ -139,6 +139,28 @@ TEST(LookdevCli, SweepValuesAreCheckedAndWarningsKeepTheirLines) {
   EXPECT_NE(at, std::string::npos) << fine.output;
   EXPECT_EQ(fine.output.find(warning, at + 1), std::string::npos) << fine.output;
   EXPECT_EQ(fine.output.find("lib.mtl:2: warning"), std::string::npos) << fine.output;
+
+  // Two sweeps of one key: the second replaced the first's values, labels kept both.
+  const cli_support::CommandResult twice = run(common + "--sweep Ns=1,2 --sweep Ns=3,4", dir);
+  EXPECT_EQ(twice.code, 1) << twice.output;
+  EXPECT_NE(twice.output.find("two sweeps of Ns"), std::string::npos) << twice.output;
+
+  // A bump map's options sweep under either keyword (bump and map_Bump are one map, §2.6); the
+  // sheet's own preview serves as the height map.
+  writeFile(dir / "bumpy.mtl", "newmtl bumpy\nKd 0.7 0.7 0.7\nbump -bm 0.5 heights.png\n");
+  ASSERT_EQ(run(common + "--sweep Ns=10,50 -o hsheet.exr --preview heights.png -q", dir).code, 0);
+  for (const char* key : {"bump", "map_Bump"}) {
+    const cli_support::CommandResult r =
+        run(std::string("lookdev bumpy.mtl --res 32x32 --spp 2 --no-labels --ball sphere -o b.exr "
+                        "--sweep ") +
+                key + ".-bm=0,2",
+            dir);
+    ASSERT_EQ(r.code, 0) << key << "\n" << r.output;
+    std::vector<ExrPart> parts;
+    ASSERT_EQ(readExrParts(dir / "b.exr", parts), "");
+    ASSERT_EQ(parts.size(), 3u);
+    EXPECT_GT(meanAbsDiff(parts[1].image, parts[2].image), 0.002f) << key;
+  }
 }
 
 // Highlight area: pixels above half the cell's bright end (its 99.5th percentile).
