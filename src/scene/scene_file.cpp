@@ -408,8 +408,17 @@ SceneDescription loadSceneDescription(const fs::path& path,
     if (auto b = t.get("closeup")) l.closeup = reader.boolean(*b, "lookdev.closeup");
     if (auto b = t.get("check")) l.check = reader.boolean(*b, "lookdev.check");
     if (root.get("obj")) reader.fail(n, "give either 'obj' or [lookdev], not both");
-    if (root.get("light"))
-      reader.fail(n, "[lookdev] scenes take no [[light]]: the environment lights them");
+    if (auto lights = root.get("light"))
+      reader.fail(lights, "[lookdev] scenes take no [[light]]: the environment lights them");
+    // The stage frames its ball itself (lookdev.closeup for the top): a camera would be ignored.
+    if (auto camera = root.get("camera"))
+      reader.fail(camera,
+                  "[lookdev] scenes take no [camera]: the stage frames the ball "
+                  "(lookdev.closeup frames its top)");
+    if (auto environment = root.get("environment"))
+      if (const toml::table* e = environment->as_table(); e && e->get("color"))
+        reader.fail(e->get("color"),
+                    "[lookdev] takes an [environment] map (or none: the studio), not a colour");
     desc.objPath = l.library;  // what is hashed and named as the input
   } else {
     auto objNode = root.get("obj");

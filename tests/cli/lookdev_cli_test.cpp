@@ -263,6 +263,23 @@ TEST(LookdevCli, SceneFileLookdevSection) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.output.find("gone.toml:2: cannot read material library"), std::string::npos)
       << r.output;
+  // What the stage would ignore is refused at its own line: a camera (it was ignored), a light,
+  // an environment colour.
+  const struct {
+    const char* text;
+    const char* says;
+  } refused[] = {
+      {"[camera]\nfov = 5.0\n", "ext.toml:4: [lookdev] scenes take no [camera]"},
+      {"[[light]]\ntype = \"point\"\n", "ext.toml:4: [lookdev] scenes take no [[light]]"},
+      {"[environment]\ncolor = [1.0, 0.0, 0.0]\n",
+       "ext.toml:5: [lookdev] takes an [environment] map"},
+  };
+  for (const auto& c : refused) {
+    writeFile(dir / "ext.toml", std::string("[lookdev]\nmaterial = \"lib.mtl:red\"\n\n") + c.text);
+    r = run("render ext.toml -o ext.exr -q", dir);
+    EXPECT_NE(r.code, 0) << c.text;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << r.output;
+  }
 }
 
 // A running `illum lookdev ...` with stderr in `log`.
