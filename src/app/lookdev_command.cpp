@@ -11,6 +11,7 @@
 #include "app/lookdev_session.h"
 #include "app/output_checks.h"
 #include "app/progress.h"
+#include "scene/mtl_parser.h"
 
 namespace illum {
 
@@ -59,6 +60,33 @@ int runLookdev(const LookdevOptions& opt) {
     load.allowedRoots.push_back(fs::absolute(fs::path(opt.library)).parent_path());
     load.allowedRoots.push_back(fs::current_path());
     for (const auto& p : opt.searchPaths) load.allowedRoots.push_back(fs::absolute(p));
+  }
+  // Outputs never replace an input: the library, its textures, the environment map (a preview
+  // named as a texture made --watch reload itself without end). The library is read once here
+  // for its maps; what is wrong with it is reported where it is loaded below.
+  {
+    std::vector<NamedInput> inputs{{opt.library, "the material library"},
+                                   {opt.env, "the environment map"}};
+    try {
+      Diagnostics ignored;
+      MaterialLibrary lib = loadMaterialLibrary(opt.library, load, ignored);
+      for (MtlMaterial m : lib.library.materials)
+        forEachTextureMap(m, [&](TextureMap& t) {
+          inputs.push_back(
+              {t.resolvedPath, fmt::format("a texture of material '{}'", excerpt(m.name))});
+        });
+    } catch (const LoadError&) {
+    }
+    std::vector<std::pair<std::string, fs::path>> outputs;
+    for (int frame = 0; frame < std::max(1, opt.turntable); ++frame) {
+      outputs.emplace_back("-o", opt.turntable > 0 ? frameFile(output, frame + 1) : output);
+      outputs.emplace_back("--preview",
+                           opt.turntable > 0 ? frameFile(preview, frame + 1) : preview);
+    }
+    if (std::string problem = outputOverInput(outputs, inputs); !problem.empty()) {
+      std::cerr << "illum lookdev: error: " << printable(problem) << '\n';
+      return kExitUsage;
+    }
   }
   if (opt.watch || opt.serve >= 0) return runLookdevLive(opt, stageOpt, load, output, preview);
 

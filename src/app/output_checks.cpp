@@ -90,6 +90,18 @@ std::string outputsConflict(const fs::path& output, const fs::path& preview,
       previewFrom, preview.string(), outputFrom, output.string());
 }
 
+std::string outputOverInput(const std::vector<std::pair<std::string, fs::path>>& outputs,
+                            const std::vector<NamedInput>& inputs) {
+  for (const auto& [flag, output] : outputs) {
+    if (output.empty()) continue;
+    for (const NamedInput& input : inputs)
+      if (!input.path.empty() && samePath(output, input.path))
+        return fmt::format("{} {} is {}, which it would replace; choose another name", flag,
+                           output.string(), input.what);
+  }
+  return "";
+}
+
 OutputProblem checkOutputs(const OutputPlan& plan, const SceneDescription& d, bool allowOutside) {
   const fs::path &output = plan.output, &preview = plan.preview;
   // Outputs a scene file names stay inside its folder or the current directory (SECURITY); -o

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace illum {
 
@@ -60,6 +62,19 @@ bool pathInside(const std::filesystem::path& path, const std::filesystem::path& 
 // are the user's own word and are not checked.
 std::string sceneOutputOutside(const std::filesystem::path& output,
                                const std::filesystem::path& sceneDir, const char* key);
+
+// A file a command reads, and what it is to the command ("the OBJ", "a texture of material 'a'").
+struct NamedInput {
+  std::filesystem::path path;
+  std::string what;
+};
+
+// Why one of `outputs` (the flag or key that named it, the path) would replace one of the
+// command's `inputs` (a preview written over a texture, an EXR over the environment map), or
+// "" when none would.
+std::string outputOverInput(
+    const std::vector<std::pair<std::string, std::filesystem::path>>& outputs,
+    const std::vector<NamedInput>& inputs);
 
 // What checkOutputs() found: the exit code a render gives for it (kExitOk: nothing) and why.
 struct OutputProblem {

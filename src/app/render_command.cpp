@@ -180,6 +180,17 @@ int runRender(const RenderOptions& opt) {
     std::cerr << "illum: error: cannot build the scene: " << printable(e.what()) << '\n';
     return kExitRender;
   }
+  // (Known only now: the libraries and textures the scene reads.)
+  if (std::string problem = outputOverInput(
+          {{outputs.outputFrom == "default" ? "the default output" : outputs.outputFrom, output},
+           {outputs.previewFrom, preview},
+           {"checkpoint", checkpointPath(output)}},
+          sceneInputs(scene));
+      !problem.empty()) {
+    printDiagnostics(diagnostics);
+    std::cerr << "illum: error: " << printable(problem) << '\n';
+    return kExitUsage;
+  }
   printDiagnostics(diagnostics);
   const size_t loadWarnings = diagnostics.warningCount();
   const size_t loadDiagnostics = diagnostics.all().size();

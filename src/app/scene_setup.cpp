@@ -9,6 +9,7 @@
 #include "app/cli.h"
 #include "app/studio.h"
 #include "scene/mesh_layout.h"
+#include "scene/mtl_parser.h"
 #include "scene/supported_range.h"
 
 namespace illum {
@@ -60,6 +61,21 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
                        fmt::format("material '{}': {}", excerpt(m.name), w), "material-model");
     scene.interpretations.push_back(std::move(interp));
   }
+}
+
+std::vector<NamedInput> sceneInputs(const PreparedScene& scene) {
+  const SceneDescription& d = scene.description;
+  std::vector<NamedInput> in;
+  if (!d.sceneFile.empty()) in.push_back({d.sceneFile, "the scene file"});
+  in.push_back({d.objPath, d.lookdev.given ? "the lookdev library" : "the OBJ"});
+  for (const MtlLibrary& lib : scene.model.libraries)
+    in.push_back({lib.path, "a material library"});
+  for (MtlMaterial m : scene.model.materials)
+    forEachTextureMap(m, [&](TextureMap& t) {
+      in.push_back({t.resolvedPath, fmt::format("a texture of material '{}'", excerpt(m.name))});
+    });
+  if (!d.environment.map.empty()) in.push_back({d.environment.map, "the environment map"});
+  return in;
 }
 
 std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diagnostics) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/output_checks.h"
 #include "core/diagnostics.h"
 #include "integrators/material_textures.h"
 #include "integrators/materials.h"
@@ -76,6 +77,10 @@ struct PreparedScene {
   const TriangleMesh& renderMesh() const { return displaced ? displacedMesh : model.mesh; }
   const RenderScene& render() const { return lookdev ? lookdev->scene() : *renderScene; }
 };
+
+// The files a render of `scene` reads (the scene file, the OBJ or lookdev library, the MTL
+// libraries, the texture maps, the environment map), for outputOverInput().
+std::vector<NamedInput> sceneInputs(const PreparedScene& scene);
 
 // The scene description of `scene` with the command line's --set overrides, or an exit code:
 // the scene file alone is read first (its mistakes are load errors, exit 2), then with the

@@ -374,6 +374,44 @@ TEST(Cli, InfoRefusesTheOutputsRenderRefuses) {
   EXPECT_EQ(run("info box.obj -o x.exr --preview x.png", dir.path()).code, 0);
 }
 
+// An output never replaces an input: a preview named as the texture, the EXR as the
+// environment map, either as the scene file or the MTL (usage errors, nothing written).
+TEST(Cli, OutputsNeverReplaceTheScenesInputs) {
+  TempDir dir;
+  dir.write("box.obj", kBox);
+  // A texture the MTL uses: the render's own preview of the box, as a PNG.
+  ASSERT_EQ(
+      run("render box.obj -o first.exr --preview tex.png --res 8x8 --spp 1 -q", dir.path()).code,
+      0);
+  dir.write("box.mtl", "newmtl red\nKd 0.8 0.1 0.1\nmap_Kd tex.png\n");
+  ASSERT_EQ(
+      run("render box.obj -o first.exr --preview env.png --res 8x8 --spp 1 -q", dir.path()).code,
+      0);
+  ASSERT_EQ(run("render box.obj -o env.exr --res 8x8 --spp 1 -q", dir.path()).code, 0);
+  dir.write("s.toml", "obj = \"box.obj\"\n[environment]\nmap = \"env.exr\"\n");
+  const auto texture = fs::last_write_time(dir.path() / "tex.png");
+  const auto environment = fs::last_write_time(dir.path() / "env.exr");
+  const struct {
+    const char* args;
+    const char* says;
+  } cases[] = {
+      {"render box.obj -o out.exr --preview ./tex.png", "--preview ./tex.png is a texture of"},
+      {"render s.toml -o env.exr", "-o env.exr is the environment map"},
+      {"render box.obj -o tex.png", "-o tex.png is a texture of material 'red'"},
+      {"lookdev box.mtl -o sheet.exr --preview tex.png", "--preview tex.png is a texture of"},
+      {"lookdev box.mtl -o env.exr --env env.exr", "-o env.exr is the environment map"},
+      {"lookdev box.mtl -o sheet.exr --preview tex.png --watch --max-updates 1",
+       "--preview tex.png is a texture of"},
+  };
+  for (const auto& c : cases) {
+    const CommandResult r = run(std::string(c.args) + " --res 8x8 --spp 1", dir.path());
+    EXPECT_EQ(r.code, 1) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.says), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_EQ(texture, fs::last_write_time(dir.path() / "tex.png"));
+  EXPECT_EQ(environment, fs::last_write_time(dir.path() / "env.exr"));
+}
+
 TEST(Cli, InfoWarnsAtOutOfRangeMtlValuesAndShowsThemAsWritten) {
   TempDir dir;
   dir.write("box.obj", kBox);
