@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "app/golden_report.h"
@@ -206,12 +207,23 @@ std::string writeText(const fs::path& path, const std::string& text) {
 
 }  // namespace
 
-std::string goldenPageName(const std::string& caseName) {
-  std::string n = caseName;
-  for (char& ch : n)
-    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '-' && ch != '_')
-      ch = '_';
-  return n + ".html";
+std::vector<std::string> goldenPageNames(const GoldenSuiteResult& suite) {
+  std::vector<std::string> names;
+  std::set<std::string> taken{"index"};  // lower case, without ".html"
+  for (const auto& c : suite.cases) {
+    std::string n = c.spec.name;
+    for (char& ch : n)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '-' && ch != '_')
+        ch = '_';
+    auto folded = [](std::string s) {
+      for (char& ch : s) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+      return s;
+    };
+    std::string unique = n;
+    for (int k = 2; !taken.insert(folded(unique)).second; ++k) unique = fmt::format("{}-{}", n, k);
+    names.push_back(unique + ".html");
+  }
+  return names;
 }
 
 std::string goldenCasePage(const GoldenCaseResult& r, std::string& html) {
@@ -301,7 +313,9 @@ std::string goldenIndexPage(const GoldenSuiteResult& suite) {
   h += "<table id=\"cases\">\n<tr><th>case</th><th>mode</th><th>verdict</th><th>max error</th>"
        "<th>pixels over fail</th><th>largest region change</th><th>ꟻLIP mean</th><th>time</th>"
        "<th>first reason</th></tr>\n";
-  for (const auto& c : suite.cases) {
+  const std::vector<std::string> pages = goldenPageNames(suite);
+  for (size_t i = 0; i < suite.cases.size(); ++i) {
+    const auto& c = suite.cases[i];
     const ImageComparison& cmp = c.verdict.comparison;
     std::string first = !c.error.empty()            ? c.error
                         : c.verdict.reasons.empty() ? std::string()
@@ -310,8 +324,8 @@ std::string goldenIndexPage(const GoldenSuiteResult& suite) {
         "<tr><td><a href=\"{}\">{}</a></td><td>{}</td><td><span class=\"verdict {}\">{}</span></td>"
         "<td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td "
         "class=\"num\">{}</td><td class=\"num\">{:.2f} s</td><td>{}</td></tr>\n",
-        markupEscape(goldenPageName(c.spec.name)), markupEscape(c.spec.name),
-        goldenModeName(c.spec.mode), verdictClass(c), markupEscape(goldenVerdictName(c)),
+        markupEscape(pages[i]), markupEscape(c.spec.name), goldenModeName(c.spec.mode),
+        verdictClass(c), markupEscape(goldenVerdictName(c)),
         cmp.thresholds ? fmt::format("{:.4g}", cmp.thresholds->maxError) : "-",
         cmp.thresholds ? fmt::format("{}", cmp.thresholds->failedPixels) : "-",
         c.verdict.regions.empty() ? "-" : fmt::format("{:.3f}%", 100 * c.verdict.worstRegionChange),
@@ -326,11 +340,11 @@ std::string writeHtmlReport(const fs::path& dir, const GoldenSuiteResult& suite)
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return fmt::format("cannot create {}: {}", dir.string(), ec.message());
-  for (const auto& c : suite.cases) {
+  const std::vector<std::string> pages = goldenPageNames(suite);
+  for (size_t i = 0; i < suite.cases.size(); ++i) {
     std::string html;
-    if (std::string err = goldenCasePage(c, html); !err.empty()) return err;
-    if (std::string err = writeText(dir / goldenPageName(c.spec.name), html); !err.empty())
-      return err;
+    if (std::string err = goldenCasePage(suite.cases[i], html); !err.empty()) return err;
+    if (std::string err = writeText(dir / pages[i], html); !err.empty()) return err;
   }
   return writeText(dir / "index.html", goldenIndexPage(suite));
 }

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "app/golden_suite.h"
 
@@ -19,9 +20,10 @@ std::string goldenCasePage(const GoldenCaseResult& r, std::string& html);
 // DIR/index.html covering the suite, linking each case's page.
 std::string goldenIndexPage(const GoldenSuiteResult& suite);
 
-// The file name of a case's page in DIR ("NAME.html", other characters than letters, digits,
-// '.', '-' and '_' replaced by '_').
-std::string goldenPageName(const std::string& caseName);
+// The file names of the cases' pages in DIR, in the suite's order: "NAME.html" with characters
+// other than letters, digits, '.', '-' and '_' replaced by '_', made unique (case-insensitively,
+// for file systems that fold case) by "-2", "-3", ..., and never "index.html" (the index's).
+std::vector<std::string> goldenPageNames(const GoldenSuiteResult& suite);
 
 // Writes every case page and the index into `dir` (created). "" or the first error.
 std::string writeHtmlReport(const std::filesystem::path& dir, const GoldenSuiteResult& suite);

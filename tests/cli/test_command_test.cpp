@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "cli_support.h"
@@ -181,6 +182,29 @@ TEST(TestCommand, AnMtlEditFailsItsCaseAndUpdateMakesBothPass) {
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_NE(r.output.find("--junit: cannot write file/out.xml"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("cases:"), std::string::npos) << "no case ran\n" << r.output;
+}
+
+// Every case gets its own page: names that map to one file name ("a b", "a_b", "A_B" on a
+// case-folding file system) or to the index's ("index") overwrote each other.
+TEST(TestReport, EachCaseHasItsOwnPage) {
+  TempDir dir;
+  const std::vector<std::string> names = {"a b", "a_b", "A_B", "index"};
+  for (const std::string& n : names) writeCase(dir, n, "0.8 0.2 0.2");
+  ASSERT_EQ(run("test suite --update -q", dir.path()).code, 0);
+  ASSERT_EQ(run("test suite --report rep -q", dir.path()).code, 0);
+  const std::string index = readText(dir.path() / "rep/index.html");
+  std::set<std::string> pages;
+  for (size_t at = 0; (at = index.find("<a href=\"", at)) != std::string::npos;) {
+    at += 9;
+    pages.insert(index.substr(at, index.find('"', at) - at));
+  }
+  EXPECT_EQ(pages.size(), names.size()) << index;
+  EXPECT_EQ(pages.count("index.html"), 0u);
+  for (const std::string& page : pages) {
+    const std::string html = readText(dir.path() / "rep" / page);
+    EXPECT_NE(html.find("<h1>"), std::string::npos) << page;
+    EXPECT_NE(html.find("All cases"), std::string::npos) << page << " is a case page";
+  }
 }
 
 // The report's pages name no file or URL outside themselves: every src and href is a data: URI,
