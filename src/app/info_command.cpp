@@ -508,22 +508,28 @@ int runInfo(const InfoOptions& opt) {
     // mesh too (their checks look at each triangle's vt; `disp` displaces it). Such models are
     // loaded again, in full.
     const bool autoView = !scene.description.camera.from || scene.description.sceneFile.empty();
-    load.buildMesh = false;
-    load.recordCountedTriangles = autoView;
-    loadPreparedScene(scene, load, diagnostics);
-    const ObjData& obj = scene.model.obj;
-    const bool countedSuffice = !autoView || (obj.faces.empty() && obj.counted.onlyPlainTriangles);
-    if (!countedSuffice || anyTextureMap(scene.model)) {
-      diagnostics = Diagnostics();
-      load.buildMesh = true;
+    if (scene.description.lookdev.given) {
+      // A [lookdev] scene: the stage, as render builds it (loadLookdevScene fills the plan).
+      loadLookdevScene(scene, load, diagnostics);
+    } else {
+      load.buildMesh = false;
+      load.recordCountedTriangles = autoView;
       loadPreparedScene(scene, load, diagnostics);
+      const ObjData& obj = scene.model.obj;
+      const bool countedSuffice =
+          !autoView || (obj.faces.empty() && obj.counted.onlyPlainTriangles);
+      if (!countedSuffice || anyTextureMap(scene.model)) {
+        diagnostics = Diagnostics();
+        load.buildMesh = true;
+        loadPreparedScene(scene, load, diagnostics);
+      }
+      // A scene render refuses is refused here with render's message and exit code (README:
+      // info tells what that render will do), rather than reported as if it would render.
+      if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty())
+        throw LoadError(empty);
+      planRender(scene, diagnostics, false);
+      checkSupportedRange(scene);
     }
-    // A scene render refuses is refused here with render's message and exit code (README:
-    // info tells what that render will do), rather than reported as if it would render.
-    if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty())
-      throw LoadError(empty);
-    planRender(scene, diagnostics, false);
-    checkSupportedRange(scene);
   } catch (const LoadError& e) {
     printDiagnostics(diagnostics);
     std::cerr << "illum: error: " << printable(e.what()) << '\n';

@@ -48,6 +48,15 @@ void loadLookdevScene(PreparedScene& scene, const LoadOptions& options, Diagnost
   scene.environmentSummary = scene.lookdev->environmentSummary();
   for (const MtlMaterial& m : scene.model.materials)
     scene.interpretations.push_back(interpretMtl(mtlInputsOf(m), s.policy));
+  // What illum info reports of the stage: its camera and its environment (it has no other
+  // lights, and planRender does not run for it).
+  ScenePlan& plan = scene.plan;
+  plan.camera = scene.lookdev->scene().camera;
+  plan.cameraWhy = "the lookdev stage's camera, framing the ball";
+  plan.framed = scene.model.bounds;
+  plan.environment.kind = EnvironmentPlan::Kind::Map;
+  plan.environment.summary = scene.environmentSummary;
+  plan.census.environment = scene.environmentSummary;
 }
 
 }  // namespace illum

@@ -250,6 +250,15 @@ TEST(LookdevCli, SceneFileLookdevSection) {
   ASSERT_EQ(readExrContents(dir / "ld.exr", c), "");
   EXPECT_NE(c.metadata["illum/environment"].find("studio"), std::string::npos);
   EXPECT_GT(meanRgb(c.rgba).y, meanRgb(c.rgba).x);
+  // illum info describes the same stage (it read the library as an OBJ and refused it).
+  r = run("info ld.toml", dir);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("green_shiny  lib.mtl:5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the lookdev stage's camera"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("studio"), std::string::npos) << r.output;
+  r = run("info ld.toml --json", dir);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"green_shiny\""), std::string::npos) << r.output;
   writeFile(dir / "bad.toml", "[lookdev]\nmaterial = \"lib.mtl:nope\"\n");
   r = run("render bad.toml -o bad.exr -q", dir);
   EXPECT_EQ(r.code, 2);
