@@ -268,11 +268,13 @@ int runCli(int argc, char** argv) {
   l->add_flag("--watch", lookdev.watch,
               "Keep rendering one material progressively, rewrite the images after every pass, "
               "restart when the MTL, its textures or the environment change");
-  l->add_option("--serve", lookdev.serve,
-                "Like --watch, and serve a live page on PORT (0: any free port)")
-      ->check(CLI::Range(0, 65535));
+  CLI::Option* serve =
+      l->add_option("--serve", lookdev.serve,
+                    "Like --watch, and serve a live page on PORT (0: any free port)")
+          ->check(CLI::Range(0, 65535));
   l->add_option("--bind", lookdev.bind,
-                "Address --serve listens on (default 127.0.0.1, loopback only)");
+                "Address --serve listens on (default 127.0.0.1, loopback only)")
+      ->needs(serve);
   l->add_option("--max-updates", lookdev.maxUpdates,
                 "--watch/--serve: stop after N complete renders (default: until interrupted)")
       ->check(CLI::Range(1, 1 << 30));

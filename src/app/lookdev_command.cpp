@@ -28,6 +28,10 @@ double since(std::chrono::steady_clock::time_point t0) {
 int runLookdev(const LookdevOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   StageOptions stageOpt;
+  if (opt.maxUpdates > 0 && !opt.watch && opt.serve < 0) {
+    std::cerr << "illum lookdev: error: --max-updates counts the renders of --watch or --serve\n";
+    return kExitUsage;
+  }
   if (std::string e = stageOptions(opt, stageOpt); !e.empty()) {
     std::cerr << "illum lookdev: error: " << e << '\n';
     return kExitUsage;
@@ -135,7 +139,7 @@ int runLookdev(const LookdevOptions& opt) {
       const auto tf = std::chrono::steady_clock::now();
       for (const LookdevCell& c : plan.cells) {
         Diagnostics cellDiagnostics;
-        stage->setMaterial(c.material, cellDiagnostics);
+        stage->setMaterial(c.material, cellDiagnostics, false, library.path.string());
         if (frame == 0)
           for (const Diagnostic& d : cellDiagnostics.all()) diagnostics.add(d);
         const FilmImage image = renderCell(*stage, settings, &progress);

@@ -41,7 +41,7 @@ void loadLookdevScene(PreparedScene& scene, const LoadOptions& options, Diagnost
   } catch (const StageError& e) {
     throw LoadError(e.what());
   }
-  scene.lookdev->setMaterial(*material, diagnostics);
+  scene.lookdev->setMaterial(*material, diagnostics, false, library.path.string());
   scene.policy = s.policy;
   scene.model = scene.lookdev->model();
   scene.model.libraries = {library.library};

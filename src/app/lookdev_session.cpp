@@ -96,8 +96,11 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
           return fmt::format("--sweep '{}': the cells would not differ ({})", axis.name(), unused);
         for (const Diagnostic& d : cellDiagnostics.all())
           if (d.file == lib.path.string() && d.line == lines[a] && !isKnown(known, d)) {
-            std::string_view why = d.message;  // (refused here, not "ignored")
+            // (Refused here: not "ignored", nor what a render would use instead.)
+            std::string_view why = d.message;
             if (why.ends_with("; ignored")) why.remove_suffix(9);
+            if (d.category == "mtl-range" && why.rfind(": ") != std::string_view::npos)
+              why = why.substr(0, why.rfind(": "));
             return fmt::format("--sweep '{}': {}", axis.label(a == 0 ? i : j), why);
           }
       }

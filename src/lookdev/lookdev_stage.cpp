@@ -149,12 +149,21 @@ void LookdevStage::refreshShading() {
 }
 
 void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnostics,
-                               bool reloadTextures) {
+                               bool reloadTextures, const std::string& libraryFile) {
   MtlMaterial m = material;
   model_.materials[kStageBallMaterial] = m;
+  // The library the ball's material is from, so that the maps' warnings name its lines.
+  model_.libraries.clear();
+  if (!libraryFile.empty()) {
+    MtlLibrary lib;
+    lib.path = libraryFile;
+    lib.materials = {m};
+    model_.libraries.push_back(std::move(lib));
+  }
   MaterialInterpretation interp = interpretMtl(mtlInputsOf(m), options_.policy);
   for (const auto& w : interp.warnings)
-    diagnostics.warn(fmt::format("material '{}': {}", excerpt(m.name), w), "material-model");
+    diagnostics.warn(libraryFile, libraryFile.empty() ? 0 : int(m.loc.line), 0,
+                     fmt::format("material '{}': {}", excerpt(m.name), w), "material-model");
   interpretations_[kStageBallMaterial] = std::move(interp);
 
   const std::string signature = textureSignature(m);

@@ -41,9 +41,10 @@ class LookdevStage {
 
   // Puts `material` (its texture paths already resolved) on the ball. Its maps are registered
   // again only if they differ from the current ones or `reloadTextures`; a `disp` map rebuilds
-  // the BVH (the displaced mesh). Warnings go to `diagnostics`.
+  // the BVH (the displaced mesh). Warnings go to `diagnostics`, at `libraryFile`'s lines (the
+  // MTL the material was read from).
   void setMaterial(const MtlMaterial& material, Diagnostics& diagnostics,
-                   bool reloadTextures = false);
+                   bool reloadTextures = false, const std::string& libraryFile = {});
   // Turns the environment to `degrees` (the light set only).
   void setEnvironmentRotation(float degrees);
 

@@ -130,6 +130,22 @@ TEST(LookdevCli, SweepValuesAreCheckedAndWarningsKeepTheirLines) {
   EXPECT_NE(scalar.output.find("--sweep 'Ns=x': 'Ns' expects a number"), std::string::npos)
       << scalar.output;
   EXPECT_EQ(run(common + "--sweep map_Kd.-s=1,a", dir).code, 1);
+  // An out-of-range value is refused, without the fallback a render would use.
+  const cli_support::CommandResult range = run(common + "--sweep d=0.5,2", dir);
+  EXPECT_EQ(range.code, 1);
+  EXPECT_NE(range.output.find("--sweep 'd=2': 'd' 2 is outside [0, 1]\n"), std::string::npos)
+      << range.output;
+  // Options of the live modes without them.
+  EXPECT_EQ(run(common + "--bind 0.0.0.0", dir).code, 1);
+  EXPECT_EQ(run(common + "--max-updates 2", dir).code, 1);
+  // A truncated texture is warned about at its map's line in the library.
+  writeFile(dir / "damaged.png", "\x89PNG\r\n\x1a\n");
+  writeFile(dir / "cut.mtl", "newmtl cut\nKd 1 1 1\nmap_Kd damaged.png\n");
+  const cli_support::CommandResult cut =
+      run("lookdev cut.mtl --res 16x16 --spp 1 --no-labels -o cut.exr", dir);
+  EXPECT_EQ(cut.code, 0) << cut.output;
+  EXPECT_NE(cut.output.find("cut.mtl:3: warning: map_Kd 'damaged.png'"), std::string::npos)
+      << cut.output;
 
   const cli_support::CommandResult fine =
       run(common + "--sweep Ns=10,50,200 --sweep 'Kd=1;0.5'", dir);
