@@ -65,6 +65,7 @@ struct FarmSlurmOptions {
   std::vector<std::string> renderArgs;  // the render options as given, for every part
   std::vector<std::string> mergeArgs;   // --half
   bool adaptive = false;                // --noise-threshold was given
+  RenderOptions render;                 // the render options, checked as render checks them
 };
 
 struct FarmStatusOptions {

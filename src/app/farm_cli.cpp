@@ -134,6 +134,15 @@ int runFarmCommand(FarmCli& f) {
   if (f.strict) args.push_back("--strict");
   if (f.half) o.mergeArgs.push_back("--half");
   o.adaptive = f.noiseThreshold > 0;
+  RenderOptions& render = o.render;
+  render.searchPaths = f.searchPaths;
+  render.aovs = f.aovs;
+  render.clampIndirect = float(f.clampIndirect);
+  render.noiseThreshold = f.noiseThreshold;
+  render.adaptiveMinSpp = f.adaptiveMinSpp;
+  render.passSpp = f.passSpp;
+  render.allowOutside = f.allowOutside;
+  render.strict = f.strict;
   o.sets = f.sets;
   if (std::string error; !appendShorthands(sh, o.sets, error)) {
     std::cerr << "illum farm slurm: error: " << error << '\n';

@@ -13,6 +13,7 @@
 #include "app/commands.h"
 #include "app/farm_plan.h"
 #include "app/farm_scripts.h"
+#include "app/read_roots.h"
 #include "app/scene_setup.h"
 #include "app/shell_quote.h"
 #include "app/slurm.h"
@@ -165,6 +166,13 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
   } catch (const std::exception& e) {
     return usage(fmt::format("in --set/shorthand options: {}", e.what()));
   }
+  // What every part's `illum render` would refuse is refused here, with its message and code,
+  // rather than by each task on the cluster.
+  if (std::string error; int code = checkRenderOptions(opt.render, d, error))
+    return failed(code, error);
+  if (!opt.render.allowOutside)
+    if (std::string problem = sceneObjOutside(d, opt.render.searchPaths); !problem.empty())
+      return failed(kExitLoad, problem);
   std::error_code ec;
   if (!fs::is_regular_file(d.objPath, ec))
     return failed(kExitLoad, fmt::format("the scene's OBJ {} is not readable", d.objPath.string()));

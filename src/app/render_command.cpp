@@ -108,6 +108,13 @@ std::string isoTime() {
 
 }  // namespace
 
+int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error) {
+  RenderSettings settings;
+  if (longRenderSettings(opt, d, settings, error)) return kExitOk;
+  return opt.aovs.empty() && error.find("output.aovs: ") != std::string::npos ? kExitLoad
+                                                                              : kExitUsage;
+}
+
 int runRender(const RenderOptions& opt) {
   PreparedScene scene;
   if (int rc = describeScene(opt.scene, opt.sets, scene.description)) return rc;

@@ -84,6 +84,14 @@ struct PreparedScene {
 int describeScene(const std::string& scene, const std::vector<std::string>& sets,
                   SceneDescription& out);
 
+struct RenderOptions;
+
+// What `illum render` refuses in its long-render options before it loads the model (--aov or
+// the scene's output.aovs, --tile, --samples, --adaptive-min-spp without --noise-threshold):
+// kExitOk, or the exit code render gives and its message in `error`. `illum farm slurm` checks
+// the options it gives every part with it.
+int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error);
+
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
 // when the OBJ itself cannot be read.
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);

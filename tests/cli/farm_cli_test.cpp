@@ -144,6 +144,44 @@ TEST(FarmCli, UsageAndLoadErrors) {
   EXPECT_NE(r.output.find("no farm.plan"), std::string::npos) << r.output;
 }
 
+// What every part's `illum render` would refuse is refused before anything is written or
+// submitted, with render's message and exit code (else each task fails on the cluster).
+TEST(FarmCli, RefusesTheRenderOptionsRenderWouldRefuse) {
+  TempDir dir;
+  writeScene(dir);
+  const CommandResult render = run("render room.toml -q -o x.exr --aov bogus", dir.path());
+  ASSERT_EQ(render.code, 1) << render.output;
+  CommandResult r = run("farm slurm room.toml -o o.exr --aov bogus --dry-run", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("illum farm slurm: error: --aov: unknown AOV \"bogus\" (known: "),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("####"), std::string::npos) << "no scripts: " << r.output;
+  EXPECT_EQ(run("farm slurm room.toml -o o.exr --aov albedo,depth --dry-run", dir.path()).code, 0);
+  // Not a dry run: nothing written.
+  r = run("farm slurm room.toml -o o.exr --aov albedo,bogus", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "o.exr.farm"));
+  // --adaptive-min-spp without --noise-threshold, as render says.
+  r = run("farm slurm room.toml -o o.exr --adaptive-min-spp 4 --dry-run", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("--adaptive-min-spp is the step of adaptive sampling"), std::string::npos)
+      << r.output;
+  // The scene file's own output.aovs: a load error (exit 2), as for render.
+  dir.write("bad.toml", readFile(dir.path() / "room.toml") + "[output]\naovs = [\"bogus\"]\n");
+  ASSERT_EQ(run("render bad.toml -q -o x.exr", dir.path()).code, 2);
+  r = run("farm slurm bad.toml -o o.exr --dry-run", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("output.aovs: unknown AOV \"bogus\""), std::string::npos) << r.output;
+  // An OBJ outside the scene's folders, unless --allow-outside.
+  dir.write("sub/out.toml", "obj = \"../room.obj\"\n[render]\nwidth = 8\nheight = 8\nspp = 2\n");
+  ASSERT_EQ(run("render out.toml -q -o x.exr", dir.path() / "sub").code, 2);
+  r = run("farm slurm out.toml -o o.exr --dry-run", dir.path() / "sub");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_EQ(run("farm slurm out.toml -o o.exr --allow-outside --dry-run", dir.path() / "sub").code,
+            0);
+}
+
 TEST(FarmCli, SubmissionFailuresAreExitThree) {
   TempDir dir;
   writeScene(dir);
