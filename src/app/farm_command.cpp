@@ -278,23 +278,42 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
     return kExitOk;
   }
 
+  // What this run creates, so that a run that submits nothing leaves nothing behind: a re-run
+  // of the same command (or a corrected one) must not find a work directory in its way.
+  std::vector<fs::path> created;
+  auto undo = [&]() {
+    const bool madeDir = !created.empty() && created.front() == plan.workDir;
+    std::error_code ignored;
+    for (auto it = created.rbegin(); it != created.rend(); ++it) fs::remove(*it, ignored);
+    return madeDir ? fmt::format("; removed the work directory {} this run created",
+                                 plan.workDir.string())
+                   : fmt::format("; removed what this run wrote into {}", plan.workDir.string());
+  };
   for (const fs::path& dir :
        {plan.workDir, plan.workDir / "parts", plan.logDir(), plan.scriptDir()}) {
-    fs::create_directories(dir, ec);
+    const bool made = fs::create_directories(dir, ec);
     if (ec)
-      return failed(kExitWrite, fmt::format("cannot create {}: {}", dir.string(), ec.message()));
+      return failed(kExitWrite,
+                    fmt::format("cannot create {}: {}{}", dir.string(), ec.message(), undo()));
+    if (made) created.push_back(dir);
   }
-  if (!exists)
-    if (std::string err = writePlanFile(plan); !err.empty()) return failed(kExitWrite, err);
+  if (!exists) {
+    if (std::string err = writePlanFile(plan); !err.empty())
+      return failed(kExitWrite, err + undo());
+    created.push_back(plan.planFile());
+  }
+  if (!todo.empty()) created.push_back(partsFile);
+  created.push_back(mergeFile);
   if ((!todo.empty() && !writeFile(partsFile, parts)) || !writeFile(mergeFile, merge))
-    return failed(kExitWrite,
-                  fmt::format("cannot write the scripts in {}", plan.scriptDir().string()));
+    return failed(kExitWrite, fmt::format("cannot write the scripts in {}{}",
+                                          plan.scriptDir().string(), undo()));
   // An earlier merge that still waits (on parts that failed) would merge into the output
   // while this submission's parts render: it goes.
   for (const FarmSubmission& s : stored.submissions) {
     const auto jobs = slurmJobs({s.mergeJob});
     if (auto it = jobs.find(s.mergeJob); it != jobs.end() && slurmActive(it->second.state)) {
-      if (std::string err = slurmCancel(s.mergeJob); !err.empty()) return failed(kExitRender, err);
+      if (std::string err = slurmCancel(s.mergeJob); !err.empty())
+        return failed(kExitRender, err + undo());
       std::cerr << fmt::format("illum farm: cancelled the earlier merge job {}\n", s.mergeJob);
     }
   }
@@ -304,13 +323,19 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
   if (!todo.empty())
     if (std::string err = sbatchSubmit(sbatchPartsCommand(partsFile.string()), sub.arrayJob);
         !err.empty())
-      return failed(kExitRender, err);
+      return failed(kExitRender, fmt::format("{}: nothing was submitted{}", err, undo()));
   if (std::string err =
           sbatchSubmit(sbatchMergeCommand(mergeFile.string(), sub.arrayJob), sub.mergeJob);
       !err.empty()) {
-    if (!sub.arrayJob.empty()) slurmCancel(sub.arrayJob);
-    return failed(kExitRender, fmt::format("{} (the parts job {} was cancelled again)", err,
-                                           sub.arrayJob.empty() ? "-" : sub.arrayJob));
+    // The parts without their merge are cancelled again; if that fails they may still run and
+    // write into the work directory, which then stays.
+    if (sub.arrayJob.empty())
+      return failed(kExitRender, fmt::format("{}: nothing was submitted{}", err, undo()));
+    if (std::string cancel = slurmCancel(sub.arrayJob); !cancel.empty())
+      return failed(kExitRender, fmt::format("{}; and the parts job {} could not be cancelled: {}",
+                                             err, sub.arrayJob, cancel));
+    return failed(kExitRender, fmt::format("{} (the parts job {} was cancelled again){}", err,
+                                           sub.arrayJob, undo()));
   }
   if (std::string err = appendSubmission(plan, sub); !err.empty())
     std::cerr << "illum farm slurm: warning: " << err << '\n';

@@ -189,10 +189,28 @@ TEST(FarmCli, SubmissionFailuresAreExitThree) {
   CommandResult r = runWith(withPath(bin), "farm slurm room.toml -o o.exr --tiles 2", dir.path());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("invalid partition specified: nope"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nothing was submitted; removed the work directory"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "o.exr.farm")) << "nothing submitted, nothing left";
   // No sbatch at all.
   r = runWith("PATH=/nonexistent", "farm slurm room.toml -o p.exr --tiles 2", dir.path());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("cannot run sbatch"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "p.exr.farm"));
+  // So a re-run, or one with another fixed setting, goes as if the first never happened.
+  const fs::path ok = fakeSlurm(dir);
+  r = runWith(withPath(ok), "farm slurm room.toml -o p.exr --tiles 2 --spp 4", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("parts job 101"), std::string::npos) << r.output;
+  // A work directory the user made beforehand stays, emptied of what the run wrote.
+  fs::create_directories(dir.path() / "mine");
+  dir.write("mine/keep.txt", "x");
+  r = runWith("PATH=/nonexistent", "farm slurm room.toml -o q.exr --work-dir mine", dir.path());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("removed what this run wrote into"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "mine/keep.txt"));
+  EXPECT_FALSE(fs::exists(dir.path() / "mine/farm.plan"));
+  EXPECT_FALSE(fs::exists(dir.path() / "mine/scripts"));
 }
 
 TEST(FarmCli, SubmitsTheArrayThenTheMergeAfterItAndResumesOnlyMissingParts) {
