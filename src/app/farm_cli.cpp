@@ -74,7 +74,8 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   s->add_option("--texture-cache", o.textureCache,
                 "ILLUM_TEXTURE_CACHE for the tasks: a directory on each node's local disk");
   s->add_option("--illum-binary", o.illum,
-                "The illum the tasks run (default: this one; the same path on every node)");
+                "The illum the tasks run (default: this one): a path on the cluster's nodes, the "
+                "same on every node, so it is not checked here");
   // The render options every part gets.
   Shorthands& sh = f->shorthand;
   s->add_option("--spp", sh.spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 24));
@@ -112,6 +113,16 @@ int runFarmCommand(FarmCli& f) {
   if (!f.farm->parsed()) return -1;
   if (f.status->parsed()) return runFarmStatus(f.statusOptions);
   FarmSlurmOptions& o = f.options;
+  // An empty value would silently mean the default (or an empty #SBATCH line): refused.
+  for (const char* name : {"--work-dir", "--partition", "--account", "--time", "--mem",
+                           "--job-name", "--texture-cache", "--illum-binary", "--sbatch-arg",
+                           "--res", "--aov", "--search-path", "--set"})
+    if (f.slurm->count(name))
+      for (const std::string& v : f.slurm->get_option(name)->results())
+        if (v.empty()) {
+          std::cerr << "illum farm slurm: error: " << name << " needs a value, not ''\n";
+          return kExitUsage;
+        }
   std::vector<std::string>& args = o.renderArgs;
   const Shorthands& sh = f.shorthand;
   if (sh.spp) args.insert(args.end(), {"--spp", std::to_string(sh.spp)});

@@ -3,6 +3,7 @@
 // farm_scripts.h; Slurm is asked through its own commands (slurm.h).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -17,6 +18,7 @@
 #include "app/scene_setup.h"
 #include "app/shell_quote.h"
 #include "app/slurm.h"
+#include "core/diagnostics.h"
 #include "film/exr_io.h"
 #include "integrators/renderer.h"
 
@@ -207,9 +209,29 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
           fmt::format("the path '{}' has a newline or backslash, which batch scripts "
                       "cannot carry; choose another --work-dir or output",
                       text));
-  for (const std::string& a : plan.renderArgs)
-    if (a.find_first_of("\n\r") != std::string::npos)
-      return usage("render options cannot contain newlines");
+  // Nor any other control character: sbatch would read an #SBATCH line's newline or tab as
+  // a word break, and the tasks would get another value than the one given.
+  auto control = [](const std::string& v) {
+    return std::any_of(v.begin(), v.end(),
+                       [](char c) { return (unsigned char)c < 0x20 || c == 0x7f; });
+  };
+  const SbatchSettings& sb = plan.sbatch;
+  std::vector<std::pair<std::string, std::string>> values = {
+      {"--partition", sb.partition},
+      {"--account", sb.account},
+      {"--time", sb.time},
+      {"--mem", sb.mem},
+      {"--job-name", sb.jobName},
+      {"--texture-cache", plan.textureCache},
+      {"--illum-binary", plan.illum.string()}};
+  for (const std::string& a : sb.extra) values.emplace_back("--sbatch-arg", a);
+  for (const std::string& a : plan.renderArgs) values.emplace_back("the render options", a);
+  for (const auto& [name, value] : values)
+    if (control(value))
+      return usage(
+          fmt::format("{} '{}' has a control character (a newline, tab, ...), which "
+                      "batch scripts cannot carry",
+                      name, printable(value)));
 
   // The work directory: new, or (--resume) this same render's.
   std::vector<int> todo;

@@ -182,6 +182,43 @@ TEST(FarmCli, RefusesTheRenderOptionsRenderWouldRefuse) {
             0);
 }
 
+// Values the batch scripts cannot carry as given, and empty values that would silently mean
+// the default, are usage errors.
+TEST(FarmCli, RefusesControlCharactersAndEmptyValues) {
+  TempDir dir;
+  writeScene(dir);
+  // (The test's shell is sh: printf makes the control characters.)
+  CommandResult r =
+      run("farm slurm room.toml -o o.exr --partition \"$(printf 'a\\nb')\" --dry-run", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("--partition 'a\\x0ab' has a control character"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("####"), std::string::npos) << r.output;
+  for (const char* option : {"--account \"$(printf 'x\\ty')\"", "--time \"$(printf '1:00\\r')\"",
+                             "--mem \"$(printf '8\\nG')\"", "--job-name \"$(printf 'a\\nb')\"",
+                             "--sbatch-arg=\"$(printf '%s\\n%s' --qos=a b)\"",
+                             "--texture-cache \"$(printf '/tmp/a\\nb')\""}) {
+    r = run(std::string("farm slurm room.toml -o o.exr --dry-run ") + option, dir.path());
+    EXPECT_EQ(r.code, 1) << option << r.output;
+    EXPECT_NE(r.output.find("has a control character"), std::string::npos) << option << r.output;
+  }
+  for (const char* option :
+       {"--work-dir", "--job-name", "--partition", "--illum-binary", "--sbatch-arg", "--aov"}) {
+    r = run(std::string("farm slurm room.toml -o o.exr --dry-run ") + option + " ''", dir.path());
+    EXPECT_EQ(r.code, 1) << option << r.output;
+    EXPECT_NE(r.output.find(std::string(option) + " needs a value, not ''"), std::string::npos)
+        << r.output;
+  }
+  // --illum-binary names a path on the nodes (README, What must be shared): not checked here,
+  // and --help says so.
+  r = run("farm slurm room.toml -o o.exr --illum-binary /opt/illum/bin/illum --dry-run",
+          dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("exec '/opt/illum/bin/illum' render"), std::string::npos) << r.output;
+  r = run("farm slurm --help", dir.path());
+  EXPECT_NE(r.output.find("a path on the cluster's nodes"), std::string::npos) << r.output;
+}
+
 TEST(FarmCli, SubmissionFailuresAreExitThree) {
   TempDir dir;
   writeScene(dir);
