@@ -25,11 +25,13 @@ struct FarmCli {
 
 namespace {
 
-const char* kFarmExitCodes =
-    "Exit codes: 0 submitted (with --wait: merged), 1 usage error, 2 scene load error or a work\n"
+// farm --help lists both subcommands' codes, in the words of their own --help.
+const char* kSlurmExitCodes =
+    "0 submitted (with --wait: merged), 1 usage error, 2 scene load error or a work\n"
     "directory of another render, 3 nothing submitted (sbatch missing or refused, or parts of\n"
     "an earlier submission still queued) or, with --wait, a part failed so the merge could\n"
     "not run; with --wait, else the merge's own exit code (2 parts refused, 4 write error).";
+const char* kStatusExitCodes = "0 shown, 1 usage error, 2 not a farm work directory.";
 
 }  // namespace
 
@@ -39,6 +41,8 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   f->farm = app.add_subcommand(
       "farm", "Render one image as parts on a cluster's scheduler and merge them exactly");
   f->farm->require_subcommand(1);
+  f->farm->footer(std::string("Exit codes of farm slurm: ") + kSlurmExitCodes +
+                  "\nExit codes of farm status: " + kStatusExitCodes);
   auto* s = f->slurm = f->farm->add_subcommand(
       "slurm", "Submit the parts as a Slurm job array and a merge job that depends on it");
   s->add_option("scene", o.scene, "Scene file (.toml) or bare .obj, on a shared filesystem")
@@ -100,12 +104,12 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   s->add_flag("--allow-outside", f->allowOutside, "As render --allow-outside");
   s->add_flag("--strict", f->strict, "As render --strict");
   s->add_flag("--half", f->half, "Merge into 16-bit half float RGBA");
-  s->footer(kFarmExitCodes);
+  s->footer(std::string("Exit codes: ") + kSlurmExitCodes);
 
   auto* st = f->status = f->farm->add_subcommand(
       "status", "Show each part of a farm render (from its files and Slurm) and the progress");
   st->add_option("work_dir", f->statusOptions.workDir, "The farm's work directory")->required();
-  st->footer("Exit codes: 0 shown, 1 usage error, 2 not a farm work directory.");
+  st->footer(std::string("Exit codes: ") + kStatusExitCodes);
   return f;
 }
 

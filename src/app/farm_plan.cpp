@@ -152,9 +152,25 @@ std::string planFromStored(const fs::path& workDir, const StoredFarm& stored, Fa
   };
   long long tiles = 0, chunks = 0, spp = 0;
   int w = 0, h = 0;
+  const std::string file = (workDir / "farm.plan").string();
   if (!toInt(get("tiles"), tiles) || !toInt(get("chunks"), chunks) || !toInt(get("spp"), spp) ||
       std::sscanf(get("resolution").c_str(), "%dx%d", &w, &h) != 2)
-    return fmt::format("{}: the plan file is damaged", (workDir / "farm.plan").string());
+    return fmt::format("{}: the plan file is damaged", file);
+  // The plan file's values, not the user's flags: what is wrong is said in its terms.
+  if (tiles < 1 || tiles > 100000 || chunks < 1 || chunks > (1 << 24) || spp < 1 ||
+      spp > (1 << 24) || w < 1 || h < 1)
+    return fmt::format(
+        "{}: the plan file is damaged: tiles={}, chunks={}, spp={}, resolution={}x{} (out of "
+        "range)",
+        file, tiles, chunks, spp, w, h);
+  if (chunks > spp)
+    return fmt::format(
+        "{}: the plan file is damaged: its chunks={} is more than its spp={} to split", file,
+        chunks, spp);
+  if (tiles * chunks > 100000)
+    return fmt::format(
+        "{}: the plan file is damaged: its tiles={} x chunks={} is more than 100000 parts", file,
+        tiles, chunks);
   plan = {};
   plan.workDir = fs::absolute(workDir);
   plan.scene = get("scene");
@@ -164,7 +180,12 @@ std::string planFromStored(const fs::path& workDir, const StoredFarm& stored, Fa
   plan.spp = int(spp);
   plan.width = w;
   plan.height = h;
-  return makeParts(plan);
+  if (std::string err = makeParts(plan); !err.empty())
+    return fmt::format(
+        "{}: the plan file is damaged: its tiles={} do not split its {}x{} "
+        "image ({})",
+        file, tiles, w, h, err);
+  return {};
 }
 
 std::string planMismatch(const StoredFarm& stored, const FarmPlan& plan) {

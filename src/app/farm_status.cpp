@@ -10,12 +10,20 @@
 #include "app/farm_plan.h"
 #include "app/slurm.h"
 
+namespace fs = std::filesystem;
+
 namespace illum {
 
 int runFarmStatus(const FarmStatusOptions& opt) {
   StoredFarm stored;
   FarmPlan plan;
-  std::string err = readPlanFile(opt.workDir, stored);
+  std::error_code ec;
+  std::string err;
+  if (!fs::exists(opt.workDir, ec))
+    err = fmt::format("{}: no such folder", opt.workDir);
+  else if (!fs::is_directory(opt.workDir, ec))
+    err = fmt::format("{} is not a folder: give the farm's work directory", opt.workDir);
+  if (err.empty()) err = readPlanFile(opt.workDir, stored);
   if (err.empty()) err = planFromStored(opt.workDir, stored, plan);
   if (!err.empty()) {
     std::cerr << "illum farm status: error: " << err << '\n';
@@ -76,7 +84,7 @@ int runFarmStatus(const FarmStatusOptions& opt) {
     std::cout << "merge: not submitted\n";
   }
   if (!slurmError.empty())
-    std::cout << fmt::format("(Slurm not asked: {}; the states above come from the files)\n",
+    std::cout << fmt::format("(no job states from Slurm: {}; the table comes from the files)\n",
                              slurmError);
   const double share = total ? double(done) / double(total) : 0;
   constexpr int kWidth = 40;

@@ -84,8 +84,9 @@ std::map<std::string, SlurmJob> slurmJobs(const std::vector<std::string>& jobIds
     }
   }
   if (error && q.exitCode != 0 && a.exitCode != 0)
-    *error = fmt::format("squeue: {}",
-                         q.exitCode == 127 ? std::string("not found") : firstLine(q.err + q.out));
+    *error = q.exitCode == 127 && q.out.empty()
+                 ? std::string("squeue not found")
+                 : fmt::format("squeue failed (exit {}): {}", q.exitCode, firstLine(q.err + q.out));
   return jobs;
 }
 

@@ -144,6 +144,70 @@ TEST(FarmCli, UsageAndLoadErrors) {
   EXPECT_NE(r.output.find("no farm.plan"), std::string::npos) << r.output;
 }
 
+TEST(FarmCli, StatusSaysWhatIsWrongInItsOwnTerms) {
+  TempDir dir;
+  writeScene(dir);
+  CommandResult r = run("farm status nowhere", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("illum farm status: error: nowhere: no such folder"), std::string::npos)
+      << r.output;
+  r = run("farm status room.toml", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("room.toml is not a folder"), std::string::npos) << r.output;
+  // A damaged plan: its values are named as the plan file's, not as flags the user gave.
+  const std::string head = "illum-farm-plan 1\nscene=/s.toml\noutput=/o.exr\nresolution=32x24\n";
+  dir.write("w/farm.plan", head + "spp=4\ntiles=1\nchunks=16777216\nrender=\n");
+  r = run("farm status w", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("w/farm.plan: the plan file is damaged: its chunks=16777216 is more "
+                          "than its spp=4"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("--sample-chunks"), std::string::npos) << r.output;
+  dir.write("w/farm.plan", head + "spp=4\ntiles=0\nchunks=1\nrender=\n");
+  r = run("farm status w", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("the plan file is damaged: tiles=0"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("--tiles"), std::string::npos) << r.output;
+
+  // squeue and sacct there but failing: the note says they failed, not that Slurm was not asked.
+  const fs::path bin = fakeSlurm(dir);
+  ASSERT_EQ(runWith(withPath(bin), "farm slurm room.toml -o out.exr --tiles 2", dir.path()).code,
+            0);
+  for (const char* tool : {"squeue", "sacct"}) {
+    std::ofstream(bin / tool) << "#!/bin/bash\necho 'slurm_load_jobs error: Unable to contact "
+                                 "slurm controller' >&2\nexit 1\n";
+    ::chmod((bin / tool).c_str(), 0755);
+  }
+  r = runWith(withPath(bin), "farm status out.exr.farm", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("(no job states from Slurm: squeue failed (exit 1): slurm_load_jobs "
+                          "error: Unable to contact slurm controller;"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("not asked"), std::string::npos) << r.output;
+}
+
+TEST(FarmCli, FarmHelpGivesEachSubcommandsExitCodes) {
+  const std::string farm = run("farm --help").output, slurm = run("farm slurm --help").output,
+                    status = run("farm status --help").output;
+  EXPECT_EQ(farm.find("3 render failure"), std::string::npos) << farm;
+  EXPECT_NE(farm.find("Exit codes of farm slurm: 0 submitted (with --wait: merged), 1 usage "
+                      "error"),
+            std::string::npos)
+      << farm;
+  EXPECT_NE(farm.find("Exit codes of farm status: 0 shown, 1 usage error, 2 not a farm work "
+                      "directory."),
+            std::string::npos)
+      << farm;
+  EXPECT_NE(slurm.find("Exit codes: 0 submitted (with --wait: merged), 1 usage error"),
+            std::string::npos)
+      << slurm;
+  EXPECT_NE(status.find("Exit codes: 0 shown, 1 usage error, 2 not a farm work directory."),
+            std::string::npos)
+      << status;
+}
+
 // What every part's `illum render` would refuse is refused before anything is written or
 // submitted, with render's message and exit code (else each task fails on the cluster).
 TEST(FarmCli, RefusesTheRenderOptionsRenderWouldRefuse) {
