@@ -25,11 +25,13 @@ struct FarmCli {
 
 namespace {
 
-const char* kFarmExitCodes =
-    "Exit codes: 0 submitted (with --wait: merged), 1 usage error, 2 scene load error or a work\n"
+// farm --help lists both subcommands' codes, in the words of their own --help.
+const char* kSlurmExitCodes =
+    "0 submitted (with --wait: merged), 1 usage error, 2 scene load error or a work\n"
     "directory of another render, 3 nothing submitted (sbatch missing or refused, or parts of\n"
     "an earlier submission still queued) or, with --wait, a part failed so the merge could\n"
     "not run; with --wait, else the merge's own exit code (2 parts refused, 4 write error).";
+const char* kStatusExitCodes = "0 shown, 1 usage error, 2 not a farm work directory.";
 
 }  // namespace
 
@@ -39,6 +41,8 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   f->farm = app.add_subcommand(
       "farm", "Render one image as parts on a cluster's scheduler and merge them exactly");
   f->farm->require_subcommand(1);
+  f->farm->footer(std::string("Exit codes of farm slurm: ") + kSlurmExitCodes +
+                  "\nExit codes of farm status: " + kStatusExitCodes);
   auto* s = f->slurm = f->farm->add_subcommand(
       "slurm", "Submit the parts as a Slurm job array and a merge job that depends on it");
   s->add_option("scene", o.scene, "Scene file (.toml) or bare .obj, on a shared filesystem")
@@ -74,7 +78,8 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   s->add_option("--texture-cache", o.textureCache,
                 "ILLUM_TEXTURE_CACHE for the tasks: a directory on each node's local disk");
   s->add_option("--illum-binary", o.illum,
-                "The illum the tasks run (default: this one; the same path on every node)");
+                "The illum the tasks run (default: this one): a path on the cluster's nodes, the "
+                "same on every node, so it is not checked here");
   // The render options every part gets.
   Shorthands& sh = f->shorthand;
   s->add_option("--spp", sh.spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 24));
@@ -99,12 +104,12 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
   s->add_flag("--allow-outside", f->allowOutside, "As render --allow-outside");
   s->add_flag("--strict", f->strict, "As render --strict");
   s->add_flag("--half", f->half, "Merge into 16-bit half float RGBA");
-  s->footer(kFarmExitCodes);
+  s->footer(std::string("Exit codes: ") + kSlurmExitCodes);
 
   auto* st = f->status = f->farm->add_subcommand(
       "status", "Show each part of a farm render (from its files and Slurm) and the progress");
   st->add_option("work_dir", f->statusOptions.workDir, "The farm's work directory")->required();
-  st->footer("Exit codes: 0 shown, 1 usage error, 2 not a farm work directory.");
+  st->footer(std::string("Exit codes: ") + kStatusExitCodes);
   return f;
 }
 
@@ -112,6 +117,16 @@ int runFarmCommand(FarmCli& f) {
   if (!f.farm->parsed()) return -1;
   if (f.status->parsed()) return runFarmStatus(f.statusOptions);
   FarmSlurmOptions& o = f.options;
+  // An empty value would silently mean the default (or an empty #SBATCH line): refused.
+  for (const char* name : {"--work-dir", "--partition", "--account", "--time", "--mem",
+                           "--job-name", "--texture-cache", "--illum-binary", "--sbatch-arg",
+                           "--res", "--aov", "--search-path", "--set"})
+    if (f.slurm->count(name))
+      for (const std::string& v : f.slurm->get_option(name)->results())
+        if (v.empty()) {
+          std::cerr << "illum farm slurm: error: " << name << " needs a value, not ''\n";
+          return kExitUsage;
+        }
   std::vector<std::string>& args = o.renderArgs;
   const Shorthands& sh = f.shorthand;
   if (sh.spp) args.insert(args.end(), {"--spp", std::to_string(sh.spp)});
@@ -134,6 +149,15 @@ int runFarmCommand(FarmCli& f) {
   if (f.strict) args.push_back("--strict");
   if (f.half) o.mergeArgs.push_back("--half");
   o.adaptive = f.noiseThreshold > 0;
+  RenderOptions& render = o.render;
+  render.searchPaths = f.searchPaths;
+  render.aovs = f.aovs;
+  render.clampIndirect = float(f.clampIndirect);
+  render.noiseThreshold = f.noiseThreshold;
+  render.adaptiveMinSpp = f.adaptiveMinSpp;
+  render.passSpp = f.passSpp;
+  render.allowOutside = f.allowOutside;
+  render.strict = f.strict;
   o.sets = f.sets;
   if (std::string error; !appendShorthands(sh, o.sets, error)) {
     std::cerr << "illum farm slurm: error: " << error << '\n';

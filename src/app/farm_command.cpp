@@ -3,6 +3,7 @@
 // farm_scripts.h; Slurm is asked through its own commands (slurm.h).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -13,9 +14,11 @@
 #include "app/commands.h"
 #include "app/farm_plan.h"
 #include "app/farm_scripts.h"
+#include "app/read_roots.h"
 #include "app/scene_setup.h"
 #include "app/shell_quote.h"
 #include "app/slurm.h"
+#include "core/diagnostics.h"
 #include "film/exr_io.h"
 #include "integrators/renderer.h"
 
@@ -165,6 +168,13 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
   } catch (const std::exception& e) {
     return usage(fmt::format("in --set/shorthand options: {}", e.what()));
   }
+  // What every part's `illum render` would refuse is refused here, with its message and code,
+  // rather than by each task on the cluster.
+  if (std::string error; int code = checkRenderOptions(opt.render, d, error))
+    return failed(code, error);
+  if (!opt.render.allowOutside)
+    if (std::string problem = sceneObjOutside(d, opt.render.searchPaths); !problem.empty())
+      return failed(kExitLoad, problem);
   std::error_code ec;
   if (!fs::is_regular_file(d.objPath, ec))
     return failed(kExitLoad, fmt::format("the scene's OBJ {} is not readable", d.objPath.string()));
@@ -199,9 +209,29 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
           fmt::format("the path '{}' has a newline or backslash, which batch scripts "
                       "cannot carry; choose another --work-dir or output",
                       text));
-  for (const std::string& a : plan.renderArgs)
-    if (a.find_first_of("\n\r") != std::string::npos)
-      return usage("render options cannot contain newlines");
+  // Nor any other control character: sbatch would read an #SBATCH line's newline or tab as
+  // a word break, and the tasks would get another value than the one given.
+  auto control = [](const std::string& v) {
+    return std::any_of(v.begin(), v.end(),
+                       [](char c) { return (unsigned char)c < 0x20 || c == 0x7f; });
+  };
+  const SbatchSettings& sb = plan.sbatch;
+  std::vector<std::pair<std::string, std::string>> values = {
+      {"--partition", sb.partition},
+      {"--account", sb.account},
+      {"--time", sb.time},
+      {"--mem", sb.mem},
+      {"--job-name", sb.jobName},
+      {"--texture-cache", plan.textureCache},
+      {"--illum-binary", plan.illum.string()}};
+  for (const std::string& a : sb.extra) values.emplace_back("--sbatch-arg", a);
+  for (const std::string& a : plan.renderArgs) values.emplace_back("the render options", a);
+  for (const auto& [name, value] : values)
+    if (control(value))
+      return usage(
+          fmt::format("{} '{}' has a control character (a newline, tab, ...), which "
+                      "batch scripts cannot carry",
+                      name, printable(value)));
 
   // The work directory: new, or (--resume) this same render's.
   std::vector<int> todo;
@@ -270,23 +300,42 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
     return kExitOk;
   }
 
+  // What this run creates, so that a run that submits nothing leaves nothing behind: a re-run
+  // of the same command (or a corrected one) must not find a work directory in its way.
+  std::vector<fs::path> created;
+  auto undo = [&]() {
+    const bool madeDir = !created.empty() && created.front() == plan.workDir;
+    std::error_code ignored;
+    for (auto it = created.rbegin(); it != created.rend(); ++it) fs::remove(*it, ignored);
+    return madeDir ? fmt::format("; removed the work directory {} this run created",
+                                 plan.workDir.string())
+                   : fmt::format("; removed what this run wrote into {}", plan.workDir.string());
+  };
   for (const fs::path& dir :
        {plan.workDir, plan.workDir / "parts", plan.logDir(), plan.scriptDir()}) {
-    fs::create_directories(dir, ec);
+    const bool made = fs::create_directories(dir, ec);
     if (ec)
-      return failed(kExitWrite, fmt::format("cannot create {}: {}", dir.string(), ec.message()));
+      return failed(kExitWrite,
+                    fmt::format("cannot create {}: {}{}", dir.string(), ec.message(), undo()));
+    if (made) created.push_back(dir);
   }
-  if (!exists)
-    if (std::string err = writePlanFile(plan); !err.empty()) return failed(kExitWrite, err);
+  if (!exists) {
+    if (std::string err = writePlanFile(plan); !err.empty())
+      return failed(kExitWrite, err + undo());
+    created.push_back(plan.planFile());
+  }
+  if (!todo.empty()) created.push_back(partsFile);
+  created.push_back(mergeFile);
   if ((!todo.empty() && !writeFile(partsFile, parts)) || !writeFile(mergeFile, merge))
-    return failed(kExitWrite,
-                  fmt::format("cannot write the scripts in {}", plan.scriptDir().string()));
+    return failed(kExitWrite, fmt::format("cannot write the scripts in {}{}",
+                                          plan.scriptDir().string(), undo()));
   // An earlier merge that still waits (on parts that failed) would merge into the output
   // while this submission's parts render: it goes.
   for (const FarmSubmission& s : stored.submissions) {
     const auto jobs = slurmJobs({s.mergeJob});
     if (auto it = jobs.find(s.mergeJob); it != jobs.end() && slurmActive(it->second.state)) {
-      if (std::string err = slurmCancel(s.mergeJob); !err.empty()) return failed(kExitRender, err);
+      if (std::string err = slurmCancel(s.mergeJob); !err.empty())
+        return failed(kExitRender, err + undo());
       std::cerr << fmt::format("illum farm: cancelled the earlier merge job {}\n", s.mergeJob);
     }
   }
@@ -296,13 +345,19 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
   if (!todo.empty())
     if (std::string err = sbatchSubmit(sbatchPartsCommand(partsFile.string()), sub.arrayJob);
         !err.empty())
-      return failed(kExitRender, err);
+      return failed(kExitRender, fmt::format("{}: nothing was submitted{}", err, undo()));
   if (std::string err =
           sbatchSubmit(sbatchMergeCommand(mergeFile.string(), sub.arrayJob), sub.mergeJob);
       !err.empty()) {
-    if (!sub.arrayJob.empty()) slurmCancel(sub.arrayJob);
-    return failed(kExitRender, fmt::format("{} (the parts job {} was cancelled again)", err,
-                                           sub.arrayJob.empty() ? "-" : sub.arrayJob));
+    // The parts without their merge are cancelled again; if that fails they may still run and
+    // write into the work directory, which then stays.
+    if (sub.arrayJob.empty())
+      return failed(kExitRender, fmt::format("{}: nothing was submitted{}", err, undo()));
+    if (std::string cancel = slurmCancel(sub.arrayJob); !cancel.empty())
+      return failed(kExitRender, fmt::format("{}; and the parts job {} could not be cancelled: {}",
+                                             err, sub.arrayJob, cancel));
+    return failed(kExitRender, fmt::format("{} (the parts job {} was cancelled again){}", err,
+                                           sub.arrayJob, undo()));
   }
   if (std::string err = appendSubmission(plan, sub); !err.empty())
     std::cerr << "illum farm slurm: warning: " << err << '\n';

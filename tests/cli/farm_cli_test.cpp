@@ -144,6 +144,145 @@ TEST(FarmCli, UsageAndLoadErrors) {
   EXPECT_NE(r.output.find("no farm.plan"), std::string::npos) << r.output;
 }
 
+TEST(FarmCli, StatusSaysWhatIsWrongInItsOwnTerms) {
+  TempDir dir;
+  writeScene(dir);
+  CommandResult r = run("farm status nowhere", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("illum farm status: error: nowhere: no such folder"), std::string::npos)
+      << r.output;
+  r = run("farm status room.toml", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("room.toml is not a folder"), std::string::npos) << r.output;
+  // A damaged plan: its values are named as the plan file's, not as flags the user gave.
+  const std::string head = "illum-farm-plan 1\nscene=/s.toml\noutput=/o.exr\nresolution=32x24\n";
+  dir.write("w/farm.plan", head + "spp=4\ntiles=1\nchunks=16777216\nrender=\n");
+  r = run("farm status w", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("w/farm.plan: the plan file is damaged: its chunks=16777216 is more "
+                          "than its spp=4"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("--sample-chunks"), std::string::npos) << r.output;
+  dir.write("w/farm.plan", head + "spp=4\ntiles=0\nchunks=1\nrender=\n");
+  r = run("farm status w", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("the plan file is damaged: tiles=0"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("--tiles"), std::string::npos) << r.output;
+
+  // squeue and sacct there but failing: the note says they failed, not that Slurm was not asked.
+  const fs::path bin = fakeSlurm(dir);
+  ASSERT_EQ(runWith(withPath(bin), "farm slurm room.toml -o out.exr --tiles 2", dir.path()).code,
+            0);
+  for (const char* tool : {"squeue", "sacct"}) {
+    std::ofstream(bin / tool) << "#!/bin/bash\necho 'slurm_load_jobs error: Unable to contact "
+                                 "slurm controller' >&2\nexit 1\n";
+    ::chmod((bin / tool).c_str(), 0755);
+  }
+  r = runWith(withPath(bin), "farm status out.exr.farm", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("(no job states from Slurm: squeue failed (exit 1): slurm_load_jobs "
+                          "error: Unable to contact slurm controller;"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("not asked"), std::string::npos) << r.output;
+}
+
+TEST(FarmCli, FarmHelpGivesEachSubcommandsExitCodes) {
+  const std::string farm = run("farm --help").output, slurm = run("farm slurm --help").output,
+                    status = run("farm status --help").output;
+  EXPECT_EQ(farm.find("3 render failure"), std::string::npos) << farm;
+  EXPECT_NE(farm.find("Exit codes of farm slurm: 0 submitted (with --wait: merged), 1 usage "
+                      "error"),
+            std::string::npos)
+      << farm;
+  EXPECT_NE(farm.find("Exit codes of farm status: 0 shown, 1 usage error, 2 not a farm work "
+                      "directory."),
+            std::string::npos)
+      << farm;
+  EXPECT_NE(slurm.find("Exit codes: 0 submitted (with --wait: merged), 1 usage error"),
+            std::string::npos)
+      << slurm;
+  EXPECT_NE(status.find("Exit codes: 0 shown, 1 usage error, 2 not a farm work directory."),
+            std::string::npos)
+      << status;
+}
+
+// What every part's `illum render` would refuse is refused before anything is written or
+// submitted, with render's message and exit code (else each task fails on the cluster).
+TEST(FarmCli, RefusesTheRenderOptionsRenderWouldRefuse) {
+  TempDir dir;
+  writeScene(dir);
+  const CommandResult render = run("render room.toml -q -o x.exr --aov bogus", dir.path());
+  ASSERT_EQ(render.code, 1) << render.output;
+  CommandResult r = run("farm slurm room.toml -o o.exr --aov bogus --dry-run", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("illum farm slurm: error: --aov: unknown AOV \"bogus\" (known: "),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("####"), std::string::npos) << "no scripts: " << r.output;
+  EXPECT_EQ(run("farm slurm room.toml -o o.exr --aov albedo,depth --dry-run", dir.path()).code, 0);
+  // Not a dry run: nothing written.
+  r = run("farm slurm room.toml -o o.exr --aov albedo,bogus", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "o.exr.farm"));
+  // --adaptive-min-spp without --noise-threshold, as render says.
+  r = run("farm slurm room.toml -o o.exr --adaptive-min-spp 4 --dry-run", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("--adaptive-min-spp is the step of adaptive sampling"), std::string::npos)
+      << r.output;
+  // The scene file's own output.aovs: a load error (exit 2), as for render.
+  dir.write("bad.toml", readFile(dir.path() / "room.toml") + "[output]\naovs = [\"bogus\"]\n");
+  ASSERT_EQ(run("render bad.toml -q -o x.exr", dir.path()).code, 2);
+  r = run("farm slurm bad.toml -o o.exr --dry-run", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("output.aovs: unknown AOV \"bogus\""), std::string::npos) << r.output;
+  // An OBJ outside the scene's folders, unless --allow-outside.
+  dir.write("sub/out.toml", "obj = \"../room.obj\"\n[render]\nwidth = 8\nheight = 8\nspp = 2\n");
+  ASSERT_EQ(run("render out.toml -q -o x.exr", dir.path() / "sub").code, 2);
+  r = run("farm slurm out.toml -o o.exr --dry-run", dir.path() / "sub");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_EQ(run("farm slurm out.toml -o o.exr --allow-outside --dry-run", dir.path() / "sub").code,
+            0);
+}
+
+// Values the batch scripts cannot carry as given, and empty values that would silently mean
+// the default, are usage errors.
+TEST(FarmCli, RefusesControlCharactersAndEmptyValues) {
+  TempDir dir;
+  writeScene(dir);
+  // (The test's shell is sh: printf makes the control characters.)
+  CommandResult r =
+      run("farm slurm room.toml -o o.exr --partition \"$(printf 'a\\nb')\" --dry-run", dir.path());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("--partition 'a\\x0ab' has a control character"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("####"), std::string::npos) << r.output;
+  for (const char* option : {"--account \"$(printf 'x\\ty')\"", "--time \"$(printf '1:00\\r')\"",
+                             "--mem \"$(printf '8\\nG')\"", "--job-name \"$(printf 'a\\nb')\"",
+                             "--sbatch-arg=\"$(printf '%s\\n%s' --qos=a b)\"",
+                             "--texture-cache \"$(printf '/tmp/a\\nb')\""}) {
+    r = run(std::string("farm slurm room.toml -o o.exr --dry-run ") + option, dir.path());
+    EXPECT_EQ(r.code, 1) << option << r.output;
+    EXPECT_NE(r.output.find("has a control character"), std::string::npos) << option << r.output;
+  }
+  for (const char* option :
+       {"--work-dir", "--job-name", "--partition", "--illum-binary", "--sbatch-arg", "--aov"}) {
+    r = run(std::string("farm slurm room.toml -o o.exr --dry-run ") + option + " ''", dir.path());
+    EXPECT_EQ(r.code, 1) << option << r.output;
+    EXPECT_NE(r.output.find(std::string(option) + " needs a value, not ''"), std::string::npos)
+        << r.output;
+  }
+  // --illum-binary names a path on the nodes (README, What must be shared): not checked here,
+  // and --help says so.
+  r = run("farm slurm room.toml -o o.exr --illum-binary /opt/illum/bin/illum --dry-run",
+          dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("exec '/opt/illum/bin/illum' render"), std::string::npos) << r.output;
+  r = run("farm slurm --help", dir.path());
+  EXPECT_NE(r.output.find("a path on the cluster's nodes"), std::string::npos) << r.output;
+}
+
 TEST(FarmCli, SubmissionFailuresAreExitThree) {
   TempDir dir;
   writeScene(dir);
@@ -151,10 +290,28 @@ TEST(FarmCli, SubmissionFailuresAreExitThree) {
   CommandResult r = runWith(withPath(bin), "farm slurm room.toml -o o.exr --tiles 2", dir.path());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("invalid partition specified: nope"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nothing was submitted; removed the work directory"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "o.exr.farm")) << "nothing submitted, nothing left";
   // No sbatch at all.
   r = runWith("PATH=/nonexistent", "farm slurm room.toml -o p.exr --tiles 2", dir.path());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("cannot run sbatch"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "p.exr.farm"));
+  // So a re-run, or one with another fixed setting, goes as if the first never happened.
+  const fs::path ok = fakeSlurm(dir);
+  r = runWith(withPath(ok), "farm slurm room.toml -o p.exr --tiles 2 --spp 4", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("parts job 101"), std::string::npos) << r.output;
+  // A work directory the user made beforehand stays, emptied of what the run wrote.
+  fs::create_directories(dir.path() / "mine");
+  dir.write("mine/keep.txt", "x");
+  r = runWith("PATH=/nonexistent", "farm slurm room.toml -o q.exr --work-dir mine", dir.path());
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("removed what this run wrote into"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "mine/keep.txt"));
+  EXPECT_FALSE(fs::exists(dir.path() / "mine/farm.plan"));
+  EXPECT_FALSE(fs::exists(dir.path() / "mine/scripts"));
 }
 
 TEST(FarmCli, SubmitsTheArrayThenTheMergeAfterItAndResumesOnlyMissingParts) {
