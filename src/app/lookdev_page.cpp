@@ -2,6 +2,35 @@
 
 namespace illum {
 
+namespace {
+
+// JSON inside a <script> element: "</script>" or "<!--" in a string (an MTL comment, a file
+// name) would end the script or change how it is read, and U+2028/U+2029 end a line in older
+// JavaScript. These characters only occur inside JSON strings, where the escapes are the same
+// string to JSON and JavaScript.
+std::string scriptSafeJson(const std::string& json) {
+  std::string out;
+  out.reserve(json.size());
+  for (size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (c == '<')
+      out += "\\u003c";
+    else if (c == '>')
+      out += "\\u003e";
+    else if (c == '&')
+      out += "\\u0026";
+    else if (json.compare(i, 3, "\xE2\x80\xA8") == 0 || json.compare(i, 3, "\xE2\x80\xA9") == 0) {
+      out += json[i + 2] == '\xA8' ? "\\u2028" : "\\u2029";
+      i += 2;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string lookdevPageHtml(const std::string& stateJson) {
   static const std::string page = R"HTML(<!doctype html>
 <html lang="en">
@@ -79,7 +108,7 @@ std::string lookdevPageHtml(const std::string& stateJson) {
 </html>
 )HTML";
   std::string out = page;
-  out.replace(out.find("__STATE__"), 9, stateJson);
+  out.replace(out.find("__STATE__"), 9, scriptSafeJson(stateJson));
   return out;
 }
 

@@ -7,7 +7,8 @@
 
 namespace illum {
 
-// The page with `stateJson` (the status the live mode serves at /state.json) filled in.
+// The page with `stateJson` (the status the live mode serves at /state.json) filled in, its
+// '<', '>', '&', U+2028 and U+2029 escaped: text from the files cannot end the script.
 std::string lookdevPageHtml(const std::string& stateJson);
 
 }  // namespace illum

@@ -1,17 +1,22 @@
 // illum lookdev as a user runs it (issue #10): a three-material sheet with labelled cells, an
 // Ns sweep whose highlights shrink, a turntable that cycles, [lookdev] scene files, --watch
 // surviving edits and a broken MTL, and the --serve page in headless Chromium.
+#include <arpa/inet.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "cli_support.h"
 #include "film/exr_io.h"
@@ -281,6 +286,95 @@ int stopAndWait(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// A connection to the --serve server on 127.0.0.1:`port` that has sent `GET path`; -1 when it
+// cannot connect. Reads time out after `timeoutSeconds`.
+int openRequest(int port, const std::string& path, int timeoutSeconds = 10) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(uint16_t(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval timeout{timeoutSeconds, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  const std::string request =
+      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) != ssize_t(request.size())) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// The whole answer (status line, headers, body) to `GET path`; "" on a failure or timeout.
+std::string httpGet(int port, const std::string& path) {
+  const int fd = openRequest(port, path);
+  if (fd < 0) return {};
+  std::string answer;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) answer.append(buf, size_t(n));
+  const bool complete = n == 0;
+  ::close(fd);
+  return complete ? answer : std::string();
+}
+
+// The port in the log's "serving http://127.0.0.1:PORT/" line; 0 when there is none.
+int servedPort(const fs::path& log) {
+  std::smatch m;
+  const std::string text = readFile(log);
+  if (!std::regex_search(text, m, std::regex("serving http://127\\.0\\.0\\.1:([0-9]+)/"))) return 0;
+  return std::stoi(m[1]);
+}
+
+// A code point of the Basic Multilingual Plane in UTF-8.
+std::string utf8(unsigned code) {
+  if (code < 0x80) return std::string(1, char(code));
+  if (code < 0x800) return {char(0xC0 | (code >> 6)), char(0x80 | (code & 0x3F))};
+  return {char(0xE0 | (code >> 12)), char(0x80 | ((code >> 6) & 0x3F)), char(0x80 | (code & 0x3F))};
+}
+
+// The JSON string value of "key" in `json` decoded (the escapes the live mode writes), or
+// nullopt when the key or the string's end is missing: a check that the JSON reads back.
+std::optional<std::string> jsonStringField(const std::string& json, const std::string& key) {
+  const std::string start = "\"" + key + "\":\"";
+  size_t i = json.find(start);
+  if (i == std::string::npos) return std::nullopt;
+  std::string value;
+  for (i += start.size(); i < json.size(); ++i) {
+    const char c = json[i];
+    if (c == '"') return value;
+    if (c != '\\') {
+      value += c;
+      continue;
+    }
+    if (++i >= json.size()) return std::nullopt;
+    const char e = json[i];
+    if (e == 'n')
+      value += '\n';
+    else if (e == 'u' && i + 4 < json.size()) {
+      const unsigned code = unsigned(std::stoul(json.substr(i + 1, 4), nullptr, 16));
+      value += utf8(code);
+      i += 4;
+    } else {
+      value += e;
+    }
+  }
+  return std::nullopt;
+}
+
+// A running lookdev that a test which stops early (a failed ASSERT) does not leave running.
+struct SpawnedLookdev {
+  pid_t pid;
+  ~SpawnedLookdev() {
+    if (pid > 0) stop();
+  }
+  int stop() { return stopAndWait(std::exchange(pid, 0)); }
+};
+
 TEST(LookdevCli, WatchReRendersKeepsTheBvhAndSurvivesABrokenMtl) {
   const fs::path dir = freshDir("watch");
   writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\nillum 1\n");
@@ -392,6 +486,45 @@ TEST(LookdevCli, ServedPageRefinesSwapsOnEditAndShowsErrors) {
   const std::string broken = dumpDom(browser, url, 3000);
   EXPECT_NE(broken.find("lib.mtl:3:"), std::string::npos) << broken;
   EXPECT_EQ(stopAndWait(pid), 0);
+}
+
+// An MTL comment is file text in the page's inline script: "</script>" in it must not end the
+// script (script injection), and the state must still read back as the same text.
+TEST(LookdevCli, ServedPageEscapesFileTextInItsScript) {
+  const fs::path dir = freshDir("serve_escape");
+  const std::string comment = "# </script><script>alert(1)</script> & <!-- \u2028";
+  writeFile(dir / "x.mtl", "newmtl a\n" + comment + "\nKd 0.8 0.2 0.2\n");
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log,
+      {"lookdev", "x.mtl", "--serve", "0", "-o", "x.exr", "--res", "16x16", "--spp", "1"})};
+  ASSERT_TRUE(waitFor(log, "wrote x.exr", 1)) << readFile(log);
+  const int port = servedPort(log);
+  ASSERT_GT(port, 0) << readFile(log);
+  const std::string page = httpGet(port, "/");
+  ASSERT_NE(page.find("200 OK"), std::string::npos) << page;
+  EXPECT_EQ(page.find("<script>alert"), std::string::npos) << page;
+  EXPECT_EQ(count(page, "</script>"), 1u) << "only the page's own script ends";
+  EXPECT_EQ(page.find("<!-- "), std::string::npos) << page;
+  EXPECT_EQ(page.find("\u2028"), std::string::npos) << page;
+  const size_t from = page.find("show({"), to = page.find(");  // the state when");
+  ASSERT_TRUE(from != std::string::npos && to != std::string::npos) << page;
+  const std::string state = page.substr(from + 5, to - from - 5);
+  EXPECT_EQ(state.find('<'), std::string::npos) << state;
+  const std::optional<std::string> parameters = jsonStringField(state, "parameters");
+  ASSERT_TRUE(parameters) << state;
+  EXPECT_NE(parameters->find(comment), std::string::npos) << *parameters;
+  EXPECT_EQ(jsonStringField(state, "material"), std::optional<std::string>("a")) << state;
+  // In a browser: the script ran (the material's name is shown) and the comment is text.
+  const std::string browser = chromium();
+  if (!browser.empty()) {
+    const std::string dom = dumpDom(browser, fmt::format("http://127.0.0.1:{}/", port), 3000);
+    if (!dom.empty()) {
+      EXPECT_NE(dom.find("<h1 id=\"material\">a</h1>"), std::string::npos) << dom;
+      EXPECT_NE(dom.find("&lt;/script&gt;&lt;script&gt;alert(1)"), std::string::npos) << dom;
+    }
+  }
+  EXPECT_EQ(lookdev.stop(), 0);
 }
 
 }  // namespace
