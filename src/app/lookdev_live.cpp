@@ -247,18 +247,21 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     // (Re)load the library. A broken one keeps the last good image and shows the errors.
     Diagnostics diagnostics;
     MaterialLibrary library;
-    std::string error;
+    std::string error;  // the library cannot be read or has no such material
     const MtlMaterial* material = nullptr;
     try {
       library = loadMaterialLibrary(opt.library, load, diagnostics);
-      if (materialName.empty() && !library.library.materials.empty())
-        materialName = library.library.materials.front().name;
-      material = library.find(materialName);
-      if (!material)
-        error = fmt::format("{}: no material '{}'", opt.library,
-                            materialName.empty() ? "(none defined)" : materialName);
+      material = findMaterial(library, materialName, &error);
+      if (material) materialName = material->name;
     } catch (const LoadError& e) {
-      error = e.what();
+      error = printable(e.what());
+    }
+    // Before the first image there is none to keep: the one-shot command's message and exit.
+    if (!error.empty() && firstLoad) {
+      diagnostics.print(std::cerr);
+      std::cerr << "illum lookdev: error: " << error << '\n';
+      rc = kExitLoad;
+      break;
     }
     for (const Diagnostic& d : diagnostics.all())
       if (brokenMtl(d)) error += (error.empty() ? "" : "\n") + Diagnostics::format(d);
@@ -284,8 +287,8 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       }
       firstLoad = false;
     } else {
-      std::cerr << "illum lookdev: error: the MTL is broken; keeping the last image:\n"
-                << error << '\n';
+      std::cerr << fmt::format("illum lookdev: error: the MTL is broken; {}:\n{}\n",
+                               firstLoad ? "no image yet" : "keeping the last image", error);
       std::lock_guard lock(state.mutex);
       state.status.error = error;
       ++state.status.version;

@@ -27,21 +27,33 @@ std::string unusedStatement(const Diagnostics& diagnostics, const std::string& k
 
 }  // namespace
 
+const MtlMaterial* findMaterial(const MaterialLibrary& lib, const std::string& name,
+                                std::string* error) {
+  if (lib.library.materials.empty()) {
+    *error = fmt::format("{} defines no material (newmtl)", lib.path.string());
+    return nullptr;
+  }
+  const MtlMaterial* m = name.empty() ? &lib.library.materials.front() : lib.find(name);
+  if (!m)
+    *error =
+        fmt::format("{} has no material '{}' (it has: {})", lib.path.string(), name, lib.names());
+  return m;
+}
+
 std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
                       Diagnostics& diagnostics, LookdevPlan& plan) {
   plan = {};
   std::vector<const MtlMaterial*> chosen;
   std::vector<size_t> blocks;
+  std::string missing;
   for (const std::string& name : opt.materials) {
-    const MtlMaterial* m = lib.find(name);
-    if (!m)
-      return fmt::format("{} has no material '{}' (it has: {})", lib.path.string(), name,
-                         lib.names());
+    const MtlMaterial* m = findMaterial(lib, name, &missing);
+    if (!m) return missing;
     chosen.push_back(m);
   }
   if (chosen.empty())
     for (const MtlMaterial& m : lib.library.materials) chosen.push_back(&m);
-  if (chosen.empty()) return fmt::format("{} defines no material (newmtl)", lib.path.string());
+  if (chosen.empty() && !findMaterial(lib, "", &missing)) return missing;
 
   if (opt.sweeps.empty()) {
     for (const MtlMaterial* m : chosen) plan.cells.push_back({m->name, *m});

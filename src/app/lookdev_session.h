@@ -33,6 +33,11 @@ struct LookdevPlan {
 std::string planCells(const LookdevOptions& options, const MaterialLibrary& library,
                       Diagnostics& diagnostics, LookdevPlan& plan);
 
+// The material `name` of `library` (its first when `name` is empty), or null with why in
+// `error`: the one-shot sheet's message, which the live modes give too.
+const MtlMaterial* findMaterial(const MaterialLibrary& library, const std::string& name,
+                                std::string* error);
+
 // The stage from the options; "" or a usage error.
 std::string stageOptions(const LookdevOptions& options, StageOptions& stage);
 RenderSettings lookdevSettings(const LookdevOptions& options);
