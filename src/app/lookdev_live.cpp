@@ -119,6 +119,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     return kExitUsage;
   }
   const auto started = Clock::now();
+  FileStamp envInUse = FileStamp::of(opt.env);  // the --env map the stage was given
   const std::unique_ptr<LookdevStage> stage = buildStage(stageOpt);
   if (!stage) return kExitLoad;
   const RenderSettings settings = lookdevSettings(opt);
@@ -235,6 +236,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
   Film film;  // kept from render to render (Renderer::resetFilm)
   int rc = kExitOk;
   while (true) {
+    FileStamp envSeen;
     {
       // Stamps before reading, so that an edit while it is read is seen.
       std::lock_guard stampLock(stampMutex);
@@ -243,6 +245,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       state.filesChanged = false;
       stop.store(false);
       stamps = stampsOf(nullptr);
+      if (!opt.env.empty()) envSeen = stamps[1];
     }
     // (Re)load the library. A broken one keeps the last good image and shows the errors.
     Diagnostics diagnostics;
@@ -265,6 +268,17 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     }
     for (const Diagnostic& d : diagnostics.all())
       if (brokenMtl(d)) error += (error.empty() ? "" : "\n") + Diagnostics::format(d);
+    // A changed --env map is read again; one that cannot be read keeps the last image (and is
+    // tried again at the next change).
+    const bool mtlBroken = !error.empty();
+    if (!mtlBroken && !opt.env.empty() && !(envSeen == envInUse)) {
+      error = stage->reloadEnvironment();
+      if (error.empty()) {
+        envInUse = envSeen;
+        if (!opt.quiet)
+          std::cerr << fmt::format("illum lookdev: reloaded the environment map {}\n", opt.env);
+      }
+    }
     if (material) {  // and the maps it reads
       const std::vector<FileStamp> maps = stampsOf(material);
       std::lock_guard lock(stampMutex);
@@ -287,7 +301,8 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       }
       firstLoad = false;
     } else {
-      std::cerr << fmt::format("illum lookdev: error: the MTL is broken; {}:\n{}\n",
+      std::cerr << fmt::format("illum lookdev: error: {}; {}:\n{}\n",
+                               mtlBroken ? "the MTL is broken" : "the environment map is broken",
                                firstLoad ? "no image yet" : "keeping the last image", error);
       std::lock_guard lock(state.mutex);
       state.status.error = error;

@@ -178,6 +178,19 @@ void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnos
     refreshShading();
 }
 
+std::string LookdevStage::reloadEnvironment() {
+  if (options_.env.empty()) return {};
+  Environment fresh;
+  const std::string error =
+      Environment::fromMap(options_.env, options_.envIntensity, options_.envRotation, fresh);
+  if (!fresh.active())
+    return error.empty() ? fmt::format("{}: an empty environment map", options_.env.string())
+                         : error;
+  environment_ = std::move(fresh);
+  refreshShading();
+  return {};
+}
+
 void LookdevStage::setEnvironmentRotation(float degrees) {
   options_.envRotation = degrees;
   environment_.setRotation(degrees);

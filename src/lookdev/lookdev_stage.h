@@ -44,6 +44,9 @@ class LookdevStage {
   // the BVH (the displaced mesh). Warnings go to `diagnostics`.
   void setMaterial(const MtlMaterial& material, Diagnostics& diagnostics,
                    bool reloadTextures = false);
+  // Reads the --env map again (it changed on disk): "" or the error, the environment in use
+  // then kept. Nothing to do for the studio.
+  std::string reloadEnvironment();
   // Turns the environment to `degrees` (the light set only).
   void setEnvironmentRotation(float degrees);
 

@@ -556,5 +556,57 @@ TEST(LookdevCli, LiveModesEndWhenTheFirstLoadFails) {
   EXPECT_FALSE(fs::exists(dir / "w.exr"));
 }
 
+// A constant grey lat-long map of `level`, saved as editors do (written beside, then renamed).
+void writeConstantMap(const fs::path& p, Vec3f level) {
+  ImageRGBA map(32, 16);
+  for (int y = 0; y < map.height; ++y)
+    for (int x = 0; x < map.width; ++x) {
+      float* px = map.at(x, y);
+      px[0] = level.x, px[1] = level.y, px[2] = level.z, px[3] = 1;
+    }
+  const fs::path tmp = p.parent_path() / ("tmp-" + p.filename().string());
+  ASSERT_EQ(writeExr(tmp, map, {}), "");
+  fs::rename(tmp, p);
+}
+
+// README: a change to the --env map restarts with the new map; one that cannot be read gives
+// the error (the file named) and keeps the last image. The map was read only at the start: the
+// log said reloaded, the image stayed the same.
+TEST(LookdevCli, WatchReloadsAChangedEnvironmentMap) {
+  const fs::path dir = freshDir("watch_env");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.8 0.8\nillum 1\n");
+  writeConstantMap(dir / "env.exr", Vec3f(0.5f));
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(dir, log,
+                                     {"lookdev", "lib.mtl", "--watch", "--env", "env.exr", "-o",
+                                      "w.exr", "--res", "16x16", "--spp", "4"})};
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  ImageRGBA dim, bright, kept, again;
+  ASSERT_EQ(readExr(dir / "w.exr", dim), "");
+
+  writeConstantMap(dir / "env.exr", Vec3f(2.0f));
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", bright), "");
+  EXPECT_GT(meanRgb(bright).y, 3.0f * meanRgb(dim).y);
+  EXPECT_NE(readFile(log).find("reloaded the environment map env.exr"), std::string::npos)
+      << readFile(log);
+
+  fs::remove(dir / "env.exr");
+  ASSERT_TRUE(waitFor(log, "the environment map is broken; keeping the last image", 1))
+      << readFile(log);
+  const std::string text = readFile(log);
+  EXPECT_TRUE(std::regex_search(
+      text, std::regex("the environment map is broken; keeping the last image:\n[^\n]*env\\.exr")))
+      << text;
+  ASSERT_EQ(readExr(dir / "w.exr", kept), "");
+  EXPECT_EQ(meanAbsDiff(kept, bright), 0.0f);
+
+  writeConstantMap(dir / "env.exr", Vec3f(0.5f));
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 3)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", again), "");
+  EXPECT_LT(meanAbsDiff(again, dim), 1e-4f);
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
 }  // namespace
 }  // namespace illum
