@@ -63,6 +63,16 @@ struct FileStamp {
   }
 };
 
+// Where a map that is not found would be found when it is saved again: its name relative to
+// the MTL's folder and to each search path (the asset search's first candidates).
+std::vector<fs::path> placesOfMissingMap(const TextureMap& map, const fs::path& library,
+                                         const LoadOptions& load) {
+  const fs::path folder = library.parent_path().empty() ? fs::path(".") : library.parent_path();
+  std::vector<fs::path> places{folder / map.file};
+  for (const fs::path& dir : load.searchPaths) places.push_back(dir / map.file);
+  return places;
+}
+
 // What the page and the log show; guarded by LiveState::mutex.
 struct LiveStatus {
   uint64_t version = 0;  // bumped at every written image and every error
@@ -137,7 +147,11 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     if (m) {
       MtlMaterial copy = *m;
       forEachTextureMap(copy, [&](TextureMap& t) {
-        if (!t.resolvedPath.empty()) s.push_back(FileStamp::of(t.resolvedPath));
+        if (!t.resolvedPath.empty())
+          s.push_back(FileStamp::of(t.resolvedPath));
+        else  // (watched too: the file saved again restarts the render with its map)
+          for (const fs::path& p : placesOfMissingMap(t, opt.library, load))
+            s.push_back(FileStamp::of(p));
       });
     }
     return s;

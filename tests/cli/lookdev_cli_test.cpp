@@ -608,5 +608,32 @@ TEST(LookdevCli, WatchReloadsAChangedEnvironmentMap) {
   EXPECT_EQ(lookdev.stop(), 0);
 }
 
+// A map deleted while watched renders without it (with the warning); saved again, it restarts
+// the render with the map. The missing file was no longer watched, so its return went unseen.
+TEST(LookdevCli, WatchSeesADeletedTextureComeBack) {
+  const fs::path dir = freshDir("watch_texture");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 1 1 1\nmap_Kd t.exr\nillum 1\n");
+  writeConstantMap(dir / "t.exr", Vec3f(0.8f, 0.05f, 0.05f));
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log, {"lookdev", "lib.mtl", "--watch", "-o", "w.exr", "--res", "16x16", "--spp", "4"})};
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  ImageRGBA red, white, back;
+  ASSERT_EQ(readExr(dir / "w.exr", red), "");
+  EXPECT_GT(meanRgb(red).x, 1.5f * meanRgb(red).y);
+
+  fs::remove(dir / "t.exr");
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
+  EXPECT_NE(readFile(log).find("texture 't.exr' not found"), std::string::npos) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", white), "");
+  EXPECT_LT(meanRgb(white).x, 1.2f * meanRgb(white).y);
+
+  writeConstantMap(dir / "t.exr", Vec3f(0.8f, 0.05f, 0.05f));
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 3)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", back), "");
+  EXPECT_LT(meanAbsDiff(back, red), 1e-4f);
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
 }  // namespace
 }  // namespace illum
