@@ -635,5 +635,65 @@ TEST(LookdevCli, WatchSeesADeletedTextureComeBack) {
   EXPECT_EQ(lookdev.stop(), 0);
 }
 
+// The answer's status line and headers on `fd` (up to the blank line); "" on a timeout.
+std::string readHead(int fd) {
+  std::string head;
+  char c;
+  while (head.find("\r\n\r\n") == std::string::npos && ::recv(fd, &c, 1, 0) == 1) head += c;
+  return head.find("\r\n\r\n") == std::string::npos ? std::string() : head;
+}
+
+// How many of `n` new /events streams are answered 200 and 503 (the others time out); the
+// streams stay open in `fds`.
+std::pair<int, int> openEventStreams(int port, int n, std::vector<int>& fds) {
+  int open = 0, refused = 0;
+  for (int i = 0; i < n; ++i) {
+    const int fd = openRequest(port, "/events", 3);
+    if (fd < 0) continue;
+    fds.push_back(fd);
+    const std::string head = readHead(fd);
+    open += head.rfind("HTTP/1.1 200", 0) == 0;
+    refused += head.rfind("HTTP/1.1 503", 0) == 0;
+  }
+  return {open, refused};
+}
+
+void closeAll(std::vector<int>& fds) {
+  for (int fd : fds) ::close(fd);
+  fds.clear();
+}
+
+// Every open /events stream holds one of cpp-httplib's worker threads (8 by default): with
+// eight open, the page was never answered. Now the streams past a cap are refused (503) at
+// once, the page is answered, and closed streams give their places back.
+TEST(LookdevCli, ServedPageStaysReachableWithManyEventStreams) {
+  const fs::path dir = freshDir("serve_streams");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\n");
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log,
+      {"lookdev", "lib.mtl", "--serve", "0", "-o", "s.exr", "--res", "16x16", "--spp", "1"})};
+  ASSERT_TRUE(waitFor(log, "wrote s.exr", 1)) << readFile(log);
+  const int port = servedPort(log);
+  ASSERT_GT(port, 0) << readFile(log);
+  std::vector<int> streams;
+  const auto [open, refused] = openEventStreams(port, 24, streams);
+  EXPECT_GT(open, 8);
+  EXPECT_GT(refused, 0);
+  EXPECT_EQ(open + refused, 24);
+  EXPECT_NE(httpGet(port, "/").find("<title>illum lookdev</title>"), std::string::npos);
+  EXPECT_NE(httpGet(port, "/state.json").find("\"version\":"), std::string::npos);
+
+  closeAll(streams);
+  bool released = false;  // (a closed client is noticed at the next keep-alive, 500 ms)
+  for (int attempt = 0; attempt < 15 && !released; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    released = openEventStreams(port, open, streams).first == open;
+    closeAll(streams);
+  }
+  EXPECT_TRUE(released);
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
 }  // namespace
 }  // namespace illum
