@@ -63,6 +63,16 @@ struct FileStamp {
   }
 };
 
+// Where a map that is not found would be found when it is saved again: its name relative to
+// the MTL's folder and to each search path (the asset search's first candidates).
+std::vector<fs::path> placesOfMissingMap(const TextureMap& map, const fs::path& library,
+                                         const LoadOptions& load) {
+  const fs::path folder = library.parent_path().empty() ? fs::path(".") : library.parent_path();
+  std::vector<fs::path> places{folder / map.file};
+  for (const fs::path& dir : load.searchPaths) places.push_back(dir / map.file);
+  return places;
+}
+
 // What the page and the log show; guarded by LiveState::mutex.
 struct LiveStatus {
   uint64_t version = 0;  // bumped at every written image and every error
@@ -119,6 +129,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     return kExitUsage;
   }
   const auto started = Clock::now();
+  FileStamp envInUse = FileStamp::of(opt.env);  // the --env map the stage was given
   const std::unique_ptr<LookdevStage> stage = buildStage(stageOpt);
   if (!stage) return kExitLoad;
   const RenderSettings settings = lookdevSettings(opt);
@@ -136,7 +147,11 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     if (m) {
       MtlMaterial copy = *m;
       forEachTextureMap(copy, [&](TextureMap& t) {
-        if (!t.resolvedPath.empty()) s.push_back(FileStamp::of(t.resolvedPath));
+        if (!t.resolvedPath.empty())
+          s.push_back(FileStamp::of(t.resolvedPath));
+        else  // (watched too: the file saved again restarts the render with its map)
+          for (const fs::path& p : placesOfMissingMap(t, opt.library, load))
+            s.push_back(FileStamp::of(p));
       });
     }
     return s;
@@ -235,6 +250,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
   Film film;  // kept from render to render (Renderer::resetFilm)
   int rc = kExitOk;
   while (true) {
+    FileStamp envSeen;
     {
       // Stamps before reading, so that an edit while it is read is seen.
       std::lock_guard stampLock(stampMutex);
@@ -243,25 +259,40 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       state.filesChanged = false;
       stop.store(false);
       stamps = stampsOf(nullptr);
+      if (!opt.env.empty()) envSeen = stamps[1];
     }
     // (Re)load the library. A broken one keeps the last good image and shows the errors.
     Diagnostics diagnostics;
     MaterialLibrary library;
-    std::string error;
+    std::string error;  // the library cannot be read or has no such material
     const MtlMaterial* material = nullptr;
     try {
       library = loadMaterialLibrary(opt.library, load, diagnostics);
-      if (materialName.empty() && !library.library.materials.empty())
-        materialName = library.library.materials.front().name;
-      material = library.find(materialName);
-      if (!material)
-        error = fmt::format("{}: no material '{}'", opt.library,
-                            materialName.empty() ? "(none defined)" : materialName);
+      material = findMaterial(library, materialName, &error);
+      if (material) materialName = material->name;
     } catch (const LoadError& e) {
-      error = e.what();
+      error = printable(e.what());
+    }
+    // Before the first image there is none to keep: the one-shot command's message and exit.
+    if (!error.empty() && firstLoad) {
+      diagnostics.print(std::cerr);
+      std::cerr << "illum lookdev: error: " << error << '\n';
+      rc = kExitLoad;
+      break;
     }
     for (const Diagnostic& d : diagnostics.all())
       if (brokenMtl(d)) error += (error.empty() ? "" : "\n") + Diagnostics::format(d);
+    // A changed --env map is read again; one that cannot be read keeps the last image (and is
+    // tried again at the next change).
+    const bool mtlBroken = !error.empty();
+    if (!mtlBroken && !opt.env.empty() && !(envSeen == envInUse)) {
+      error = stage->reloadEnvironment();
+      if (error.empty()) {
+        envInUse = envSeen;
+        if (!opt.quiet)
+          std::cerr << fmt::format("illum lookdev: reloaded the environment map {}\n", opt.env);
+      }
+    }
     if (material) {  // and the maps it reads
       const std::vector<FileStamp> maps = stampsOf(material);
       std::lock_guard lock(stampMutex);
@@ -271,7 +302,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     if (error.empty()) {
       const int bvhBefore = stage->bvhBuilds(), texturesBefore = stage->textureLoads();
       // A changed map file (same MTL text) registers the maps again.
-      stage->setMaterial(*material, diagnostics, !firstLoad);
+      stage->setMaterial(*material, diagnostics, !firstLoad, library.path.string());
       if (!opt.quiet) {
         diagnostics.print(std::cerr);
         std::cerr << fmt::format(
@@ -284,8 +315,9 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       }
       firstLoad = false;
     } else {
-      std::cerr << "illum lookdev: error: the MTL is broken; keeping the last image:\n"
-                << error << '\n';
+      std::cerr << fmt::format("illum lookdev: error: {}; {}:\n{}\n",
+                               mtlBroken ? "the MTL is broken" : "the environment map is broken",
+                               firstLoad ? "no image yet" : "keeping the last image", error);
       std::lock_guard lock(state.mutex);
       state.status.error = error;
       ++state.status.version;

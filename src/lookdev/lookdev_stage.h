@@ -45,6 +45,9 @@ class LookdevStage {
   // MTL the material was read from).
   void setMaterial(const MtlMaterial& material, Diagnostics& diagnostics,
                    bool reloadTextures = false, const std::string& libraryFile = {});
+  // Reads the --env map again (it changed on disk): "" or the error, the environment in use
+  // then kept. Nothing to do for the studio.
+  std::string reloadEnvironment();
   // Turns the environment to `degrees` (the light set only).
   void setEnvironmentRotation(float degrees);
 

@@ -1,17 +1,22 @@
 // illum lookdev as a user runs it (issue #10): a three-material sheet with labelled cells, an
 // Ns sweep whose highlights shrink, a turntable that cycles, [lookdev] scene files, --watch
 // surviving edits and a broken MTL, and the --serve page in headless Chromium.
+#include <arpa/inet.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include "cli_support.h"
 #include "film/exr_io.h"
@@ -345,6 +350,95 @@ int stopAndWait(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// A connection to the --serve server on 127.0.0.1:`port` that has sent `GET path`; -1 when it
+// cannot connect. Reads time out after `timeoutSeconds`.
+int openRequest(int port, const std::string& path, int timeoutSeconds = 10) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(uint16_t(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval timeout{timeoutSeconds, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  const std::string request =
+      "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) != ssize_t(request.size())) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// The whole answer (status line, headers, body) to `GET path`; "" on a failure or timeout.
+std::string httpGet(int port, const std::string& path) {
+  const int fd = openRequest(port, path);
+  if (fd < 0) return {};
+  std::string answer;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) answer.append(buf, size_t(n));
+  const bool complete = n == 0;
+  ::close(fd);
+  return complete ? answer : std::string();
+}
+
+// The port in the log's "serving http://127.0.0.1:PORT/" line; 0 when there is none.
+int servedPort(const fs::path& log) {
+  std::smatch m;
+  const std::string text = readFile(log);
+  if (!std::regex_search(text, m, std::regex("serving http://127\\.0\\.0\\.1:([0-9]+)/"))) return 0;
+  return std::stoi(m[1]);
+}
+
+// A code point of the Basic Multilingual Plane in UTF-8.
+std::string utf8(unsigned code) {
+  if (code < 0x80) return std::string(1, char(code));
+  if (code < 0x800) return {char(0xC0 | (code >> 6)), char(0x80 | (code & 0x3F))};
+  return {char(0xE0 | (code >> 12)), char(0x80 | ((code >> 6) & 0x3F)), char(0x80 | (code & 0x3F))};
+}
+
+// The JSON string value of "key" in `json` decoded (the escapes the live mode writes), or
+// nullopt when the key or the string's end is missing: a check that the JSON reads back.
+std::optional<std::string> jsonStringField(const std::string& json, const std::string& key) {
+  const std::string start = "\"" + key + "\":\"";
+  size_t i = json.find(start);
+  if (i == std::string::npos) return std::nullopt;
+  std::string value;
+  for (i += start.size(); i < json.size(); ++i) {
+    const char c = json[i];
+    if (c == '"') return value;
+    if (c != '\\') {
+      value += c;
+      continue;
+    }
+    if (++i >= json.size()) return std::nullopt;
+    const char e = json[i];
+    if (e == 'n')
+      value += '\n';
+    else if (e == 'u' && i + 4 < json.size()) {
+      const unsigned code = unsigned(std::stoul(json.substr(i + 1, 4), nullptr, 16));
+      value += utf8(code);
+      i += 4;
+    } else {
+      value += e;
+    }
+  }
+  return std::nullopt;
+}
+
+// A running lookdev that a test which stops early (a failed ASSERT) does not leave running.
+struct SpawnedLookdev {
+  pid_t pid;
+  ~SpawnedLookdev() {
+    if (pid > 0) stop();
+  }
+  int stop() { return stopAndWait(std::exchange(pid, 0)); }
+};
+
 TEST(LookdevCli, WatchReRendersKeepsTheBvhAndSurvivesABrokenMtl) {
   const fs::path dir = freshDir("watch");
   writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\nillum 1\n");
@@ -456,6 +550,213 @@ TEST(LookdevCli, ServedPageRefinesSwapsOnEditAndShowsErrors) {
   const std::string broken = dumpDom(browser, url, 3000);
   EXPECT_NE(broken.find("lib.mtl:3:"), std::string::npos) << broken;
   EXPECT_EQ(stopAndWait(pid), 0);
+}
+
+// An MTL comment is file text in the page's inline script: "</script>" in it must not end the
+// script (script injection), and the state must still read back as the same text.
+TEST(LookdevCli, ServedPageEscapesFileTextInItsScript) {
+  const fs::path dir = freshDir("serve_escape");
+  const std::string comment = "# </script><script>alert(1)</script> & <!-- \u2028";
+  writeFile(dir / "x.mtl", "newmtl a\n" + comment + "\nKd 0.8 0.2 0.2\n");
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log,
+      {"lookdev", "x.mtl", "--serve", "0", "-o", "x.exr", "--res", "16x16", "--spp", "1"})};
+  ASSERT_TRUE(waitFor(log, "wrote x.exr", 1)) << readFile(log);
+  const int port = servedPort(log);
+  ASSERT_GT(port, 0) << readFile(log);
+  const std::string page = httpGet(port, "/");
+  ASSERT_NE(page.find("200 OK"), std::string::npos) << page;
+  EXPECT_EQ(page.find("<script>alert"), std::string::npos) << page;
+  EXPECT_EQ(count(page, "</script>"), 1u) << "only the page's own script ends";
+  EXPECT_EQ(page.find("<!-- "), std::string::npos) << page;
+  EXPECT_EQ(page.find("\u2028"), std::string::npos) << page;
+  const size_t from = page.find("show({"), to = page.find(");  // the state when");
+  ASSERT_TRUE(from != std::string::npos && to != std::string::npos) << page;
+  const std::string state = page.substr(from + 5, to - from - 5);
+  EXPECT_EQ(state.find('<'), std::string::npos) << state;
+  const std::optional<std::string> parameters = jsonStringField(state, "parameters");
+  ASSERT_TRUE(parameters) << state;
+  EXPECT_NE(parameters->find(comment), std::string::npos) << *parameters;
+  EXPECT_EQ(jsonStringField(state, "material"), std::optional<std::string>("a")) << state;
+  // In a browser: the script ran (the material's name is shown) and the comment is text.
+  const std::string browser = chromium();
+  if (!browser.empty()) {
+    const std::string dom = dumpDom(browser, fmt::format("http://127.0.0.1:{}/", port), 3000);
+    if (!dom.empty()) {
+      EXPECT_NE(dom.find("<h1 id=\"material\">a</h1>"), std::string::npos) << dom;
+      EXPECT_NE(dom.find("&lt;/script&gt;&lt;script&gt;alert(1)"), std::string::npos) << dom;
+    }
+  }
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
+// Before the first image there is none to keep: a library that cannot be read or a material it
+// does not have ends --watch and --serve at once, with the one-shot command's message and exit
+// code (they waited forever, even with --max-updates 1).
+TEST(LookdevCli, LiveModesEndWhenTheFirstLoadFails) {
+  const fs::path dir = freshDir("live_first_load");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\n");
+  const std::string common = " --max-updates 1 -o w.exr --res 16x16 --spp 1";
+  const cli_support::CommandResult once = run("lookdev lib.mtl --material nope" + common, dir);
+  EXPECT_EQ(once.code, 2);
+  const std::string unknown = "illum lookdev: error: lib.mtl has no material 'nope' (it has: m)\n";
+  EXPECT_NE(once.output.find(unknown), std::string::npos) << once.output;
+  for (const std::string mode : {" --watch", " --serve 0"}) {
+    // (`timeout`: without the fix they never end.)
+    const cli_support::CommandResult missing =
+        cli_support::runWith("timeout 20", "lookdev missing.mtl" + mode + common, dir);
+    EXPECT_EQ(missing.code, 2) << mode << '\n' << missing.output;
+    EXPECT_NE(
+        missing.output.find("illum lookdev: error: cannot read material library 'missing.mtl'\n"),
+        std::string::npos)
+        << missing.output;
+    EXPECT_EQ(missing.output.find("keeping the last image"), std::string::npos) << missing.output;
+    const cli_support::CommandResult wrong =
+        cli_support::runWith("timeout 20", "lookdev lib.mtl --material nope" + mode + common, dir);
+    EXPECT_EQ(wrong.code, 2) << mode << '\n' << wrong.output;
+    EXPECT_NE(wrong.output.find(unknown), std::string::npos) << wrong.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "w.exr"));
+}
+
+// A constant grey lat-long map of `level`, saved as editors do (written beside, then renamed).
+void writeConstantMap(const fs::path& p, Vec3f level) {
+  ImageRGBA map(32, 16);
+  for (int y = 0; y < map.height; ++y)
+    for (int x = 0; x < map.width; ++x) {
+      float* px = map.at(x, y);
+      px[0] = level.x, px[1] = level.y, px[2] = level.z, px[3] = 1;
+    }
+  const fs::path tmp = p.parent_path() / ("tmp-" + p.filename().string());
+  ASSERT_EQ(writeExr(tmp, map, {}), "");
+  fs::rename(tmp, p);
+}
+
+// README: a change to the --env map restarts with the new map; one that cannot be read gives
+// the error (the file named) and keeps the last image. The map was read only at the start: the
+// log said reloaded, the image stayed the same.
+TEST(LookdevCli, WatchReloadsAChangedEnvironmentMap) {
+  const fs::path dir = freshDir("watch_env");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.8 0.8\nillum 1\n");
+  writeConstantMap(dir / "env.exr", Vec3f(0.5f));
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(dir, log,
+                                     {"lookdev", "lib.mtl", "--watch", "--env", "env.exr", "-o",
+                                      "w.exr", "--res", "16x16", "--spp", "4"})};
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  ImageRGBA dim, bright, kept, again;
+  ASSERT_EQ(readExr(dir / "w.exr", dim), "");
+
+  writeConstantMap(dir / "env.exr", Vec3f(2.0f));
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", bright), "");
+  EXPECT_GT(meanRgb(bright).y, 3.0f * meanRgb(dim).y);
+  EXPECT_NE(readFile(log).find("reloaded the environment map env.exr"), std::string::npos)
+      << readFile(log);
+
+  fs::remove(dir / "env.exr");
+  ASSERT_TRUE(waitFor(log, "the environment map is broken; keeping the last image", 1))
+      << readFile(log);
+  const std::string text = readFile(log);
+  EXPECT_TRUE(std::regex_search(
+      text, std::regex("the environment map is broken; keeping the last image:\n[^\n]*env\\.exr")))
+      << text;
+  ASSERT_EQ(readExr(dir / "w.exr", kept), "");
+  EXPECT_EQ(meanAbsDiff(kept, bright), 0.0f);
+
+  writeConstantMap(dir / "env.exr", Vec3f(0.5f));
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 3)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", again), "");
+  EXPECT_LT(meanAbsDiff(again, dim), 1e-4f);
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
+// A map deleted while watched renders without it (with the warning); saved again, it restarts
+// the render with the map. The missing file was no longer watched, so its return went unseen.
+TEST(LookdevCli, WatchSeesADeletedTextureComeBack) {
+  const fs::path dir = freshDir("watch_texture");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 1 1 1\nmap_Kd t.exr\nillum 1\n");
+  writeConstantMap(dir / "t.exr", Vec3f(0.8f, 0.05f, 0.05f));
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log, {"lookdev", "lib.mtl", "--watch", "-o", "w.exr", "--res", "16x16", "--spp", "4"})};
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  ImageRGBA red, white, back;
+  ASSERT_EQ(readExr(dir / "w.exr", red), "");
+  EXPECT_GT(meanRgb(red).x, 1.5f * meanRgb(red).y);
+
+  fs::remove(dir / "t.exr");
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
+  EXPECT_NE(readFile(log).find("texture 't.exr' not found"), std::string::npos) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", white), "");
+  EXPECT_LT(meanRgb(white).x, 1.2f * meanRgb(white).y);
+
+  writeConstantMap(dir / "t.exr", Vec3f(0.8f, 0.05f, 0.05f));
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 3)) << readFile(log);
+  ASSERT_EQ(readExr(dir / "w.exr", back), "");
+  EXPECT_LT(meanAbsDiff(back, red), 1e-4f);
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
+// The answer's status line and headers on `fd` (up to the blank line); "" on a timeout.
+std::string readHead(int fd) {
+  std::string head;
+  char c;
+  while (head.find("\r\n\r\n") == std::string::npos && ::recv(fd, &c, 1, 0) == 1) head += c;
+  return head.find("\r\n\r\n") == std::string::npos ? std::string() : head;
+}
+
+// How many of `n` new /events streams are answered 200 and 503 (the others time out); the
+// streams stay open in `fds`.
+std::pair<int, int> openEventStreams(int port, int n, std::vector<int>& fds) {
+  int open = 0, refused = 0;
+  for (int i = 0; i < n; ++i) {
+    const int fd = openRequest(port, "/events", 3);
+    if (fd < 0) continue;
+    fds.push_back(fd);
+    const std::string head = readHead(fd);
+    open += head.rfind("HTTP/1.1 200", 0) == 0;
+    refused += head.rfind("HTTP/1.1 503", 0) == 0;
+  }
+  return {open, refused};
+}
+
+void closeAll(std::vector<int>& fds) {
+  for (int fd : fds) ::close(fd);
+  fds.clear();
+}
+
+// Every open /events stream holds one of cpp-httplib's worker threads (8 by default): with
+// eight open, the page was never answered. Now the streams past a cap are refused (503) at
+// once, the page is answered, and closed streams give their places back.
+TEST(LookdevCli, ServedPageStaysReachableWithManyEventStreams) {
+  const fs::path dir = freshDir("serve_streams");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\n");
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log,
+      {"lookdev", "lib.mtl", "--serve", "0", "-o", "s.exr", "--res", "16x16", "--spp", "1"})};
+  ASSERT_TRUE(waitFor(log, "wrote s.exr", 1)) << readFile(log);
+  const int port = servedPort(log);
+  ASSERT_GT(port, 0) << readFile(log);
+  std::vector<int> streams;
+  const auto [open, refused] = openEventStreams(port, 24, streams);
+  EXPECT_GT(open, 8);
+  EXPECT_GT(refused, 0);
+  EXPECT_EQ(open + refused, 24);
+  EXPECT_NE(httpGet(port, "/").find("<title>illum lookdev</title>"), std::string::npos);
+  EXPECT_NE(httpGet(port, "/state.json").find("\"version\":"), std::string::npos);
+
+  closeAll(streams);
+  bool released = false;  // (a closed client is noticed at the next keep-alive, 500 ms)
+  for (int attempt = 0; attempt < 15 && !released; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    released = openEventStreams(port, open, streams).first == open;
+    closeAll(streams);
+  }
+  EXPECT_TRUE(released);
+  EXPECT_EQ(lookdev.stop(), 0);
 }
 
 }  // namespace
