@@ -597,23 +597,23 @@ TEST(LookdevCli, ServedPageEscapesFileTextInItsScript) {
 TEST(LookdevCli, LiveModesEndWhenTheFirstLoadFails) {
   const fs::path dir = freshDir("live_first_load");
   writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\n");
-  const std::string common = " --max-updates 1 -o w.exr --res 16x16 --spp 1";
+  const std::string common = " -o w.exr --res 16x16 --spp 1";
   const cli_support::CommandResult once = run("lookdev lib.mtl --material nope" + common, dir);
   EXPECT_EQ(once.code, 2);
   const std::string unknown = "illum lookdev: error: lib.mtl has no material 'nope' (it has: m)\n";
   EXPECT_NE(once.output.find(unknown), std::string::npos) << once.output;
   for (const std::string mode : {" --watch", " --serve 0"}) {
     // (`timeout`: without the fix they never end.)
-    const cli_support::CommandResult missing =
-        cli_support::runWith("timeout 20", "lookdev missing.mtl" + mode + common, dir);
+    const cli_support::CommandResult missing = cli_support::runWith(
+        "timeout 20", "lookdev missing.mtl" + mode + " --max-updates 1" + common, dir);
     EXPECT_EQ(missing.code, 2) << mode << '\n' << missing.output;
     EXPECT_NE(
         missing.output.find("illum lookdev: error: cannot read material library 'missing.mtl'\n"),
         std::string::npos)
         << missing.output;
     EXPECT_EQ(missing.output.find("keeping the last image"), std::string::npos) << missing.output;
-    const cli_support::CommandResult wrong =
-        cli_support::runWith("timeout 20", "lookdev lib.mtl --material nope" + mode + common, dir);
+    const cli_support::CommandResult wrong = cli_support::runWith(
+        "timeout 20", "lookdev lib.mtl --material nope" + mode + " --max-updates 1" + common, dir);
     EXPECT_EQ(wrong.code, 2) << mode << '\n' << wrong.output;
     EXPECT_NE(wrong.output.find(unknown), std::string::npos) << wrong.output;
   }
