@@ -38,6 +38,10 @@ const CLI::Validator kFileName(
 const char* kExitCodeHelp =
     "Exit codes: 0 success, 1 usage error, 2 scene/asset load error (unreadable main input;\n"
     "with --strict also any warning), 3 render failure, 4 output write error.";
+// (lookdev has no --strict.)
+const char* kLookdevExitCodeHelp =
+    "Exit codes: 0 success, 1 usage error, 2 load error (an unreadable library or environment\n"
+    "map, a material it lacks), 3 render failure, 4 output write error.";
 
 }  // namespace
 
@@ -274,7 +278,12 @@ int runCli(int argc, char** argv) {
           ->check(CLI::Range(0, 65535));
   l->add_option("--bind", lookdev.bind,
                 "Address --serve listens on (default 127.0.0.1, loopback only)")
-      ->needs(serve);
+      ->needs(serve)
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return v.empty() ? std::string("an empty address") : std::string();
+          },
+          "ADDRESS"));
   l->add_option("--max-updates", lookdev.maxUpdates,
                 "--watch/--serve: stop after N complete renders (default: until interrupted)")
       ->check(CLI::Range(1, 1 << 30));
@@ -284,7 +293,7 @@ int runCli(int argc, char** argv) {
   l->add_flag("-q,--quiet", lookdev.quiet, "No progress or summary on stderr");
   l->add_option("--progress", lookdevProgress, "Progress display: auto, bar, lines, json, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "json", "none"}));
-  l->footer(kExitCodeHelp);
+  l->footer(kLookdevExitCodeHelp);
 
   // compare (flags in app/compare_command.cpp)
   CompareOptions compare;

@@ -240,8 +240,10 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       std::cerr << "illum lookdev: error: --serve: " << error << '\n';
       return kExitUsage;
     }
-    std::cerr << fmt::format("illum lookdev: serving http://{}:{}/\n", opt.bind,
-                             api->liveServerPort(server));
+    // (An IPv6 address is written in brackets in a URL, RFC 3986 §3.2.2.)
+    const bool ipv6 = opt.bind.find(':') != std::string::npos;
+    std::cerr << fmt::format("illum lookdev: serving http://{}{}{}:{}/\n", ipv6 ? "[" : "",
+                             opt.bind, ipv6 ? "]" : "", api->liveServerPort(server));
   }
 
   std::string materialName = opt.materials.empty() ? std::string() : opt.materials.front();

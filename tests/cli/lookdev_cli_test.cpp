@@ -552,6 +552,35 @@ TEST(LookdevCli, ServedPageRefinesSwapsOnEditAndShowsErrors) {
   EXPECT_EQ(stopAndWait(pid), 0);
 }
 
+// --serve's address problems say what is wrong: a port in use says so, an empty --bind is a
+// usage error.
+TEST(LookdevCli, ServeSaysWhyItCannotListen) {
+  const fs::path dir = freshDir("serve_busy");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\n");
+  const int busy = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(busy, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  ASSERT_EQ(::bind(busy, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::listen(busy, 1), 0);
+  socklen_t length = sizeof a;
+  ASSERT_EQ(::getsockname(busy, reinterpret_cast<sockaddr*>(&a), &length), 0);
+  const int port = ntohs(a.sin_port);
+  const cli_support::CommandResult r = cli_support::runWith(
+      "timeout 20",
+      fmt::format("lookdev lib.mtl --serve {} -o s.exr --res 16x16 --spp 1 --max-updates 1", port),
+      dir);
+  ::close(busy);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(
+      r.output.find(fmt::format("cannot listen on 127.0.0.1:{}: Address already in use", port)),
+      std::string::npos)
+      << r.output;
+  EXPECT_EQ(run("lookdev lib.mtl --serve 0 --bind '' -o s.exr --res 16x16 --spp 1", dir).code, 1);
+}
+
 // An MTL comment is file text in the page's inline script: "</script>" in it must not end the
 // script (script injection), and the state must still read back as the same text.
 TEST(LookdevCli, ServedPageEscapesFileTextInItsScript) {

@@ -5,6 +5,8 @@
 #include <httplib.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <memory>
 #include <thread>
 
@@ -72,6 +74,7 @@ LiveServer* startLiveServer(const std::string& host, int port, const LiveServerH
     res.set_header("Cache-Control", "no-store");
     res.set_content(std::move(r.body), r.contentType.c_str());
   });
+  errno = 0;
   if (port == 0) {
     s->port = s->server.bind_to_any_port(host.c_str());
     if (s->port < 0) s->port = 0;
@@ -79,7 +82,10 @@ LiveServer* startLiveServer(const std::string& host, int port, const LiveServerH
     s->port = port;
   }
   if (s->port <= 0) {
-    *error = "cannot listen on " + host + ":" + std::to_string(port);
+    // (The failed bind's errno, "Address already in use" mostly; cpp-httplib keeps no reason.)
+    const int why = errno;
+    *error = "cannot listen on " + host + ":" + std::to_string(port) +
+             (why ? std::string(": ") + std::strerror(why) : std::string());
     return nullptr;
   }
   s->thread = std::thread([self] { self->server.listen_after_bind(); });
