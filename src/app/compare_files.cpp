@@ -8,6 +8,7 @@
 #include <iterator>
 #include <map>
 
+#include "app/output_checks.h"
 #include "film/exr_io.h"
 #include "imaging/imaging.h"
 
@@ -15,12 +16,6 @@ namespace fs = std::filesystem;
 
 namespace illum {
 namespace {
-
-std::string lowerExtension(const fs::path& p) {
-  std::string e = p.extension().string();
-  for (char& ch : e) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-  return e;
-}
 
 bool isImageFile(const fs::path& p) {
   static const char* kExtensions[] = {".exr",  ".png", ".jpg", ".jpeg", ".tif",
@@ -86,20 +81,6 @@ struct PlannedFile {
   std::string flag, flagPath;  // an output: its flag and the flag's value (a folder per case)
   std::string description;     // an input: "the reference image itself", ...
 };
-
-// What makes two paths one file: device and inode where the file exists (so ./a.exr, a.exr, a
-// symlink to it and a hard link agree), else the absolute path with symlinks resolved as far
-// as it exists. The rest is normalised as text, as the writer will create it: out/new/../a.exr
-// is out/a.exr once out/new exists.
-std::string fileKey(const fs::path& path) {
-  std::error_code ec;
-  fs::path resolved = fs::weakly_canonical(fs::absolute(path, ec), ec);
-  if (ec) resolved = fs::absolute(path, ec);
-  resolved = resolved.lexically_normal();
-  struct stat st;
-  if (::stat(resolved.c_str(), &st) == 0) return fmt::format("inode {}:{}", st.st_dev, st.st_ino);
-  return "path " + resolved.string();
-}
 
 // The images compareFiles() will read: the pair, or every image of the folders, and the second
 // reference render(s).
@@ -271,10 +252,10 @@ std::string outputOverwrites(const CompareFilesRequest& req,
   const bool testIsDir = fs::is_directory(req.test, ec);
   std::map<std::string, const PlannedFile*> files;
   const std::vector<PlannedFile> inputs = plannedInputs(req, refIsDir, testIsDir);
-  for (const PlannedFile& in : inputs) files.emplace(fileKey(in.path), &in);
+  for (const PlannedFile& in : inputs) files.emplace(fileIdentity(in.path), &in);
   const std::vector<PlannedFile> outputs = plannedOutputs(req, refIsDir, testIsDir, reports);
   for (const PlannedFile& out : outputs) {
-    const auto [it, isNew] = files.emplace(fileKey(out.path), &out);
+    const auto [it, isNew] = files.emplace(fileIdentity(out.path), &out);
     if (isNew) continue;
     const PlannedFile& earlier = *it->second;
     if (earlier.flag.empty()) return outputNamed(out) + " is " + earlier.description;

@@ -11,7 +11,7 @@
 #include "app/lookdev_session.h"
 #include "app/output_checks.h"
 #include "app/progress.h"
-#include "scene/mtl_parser.h"
+#include "app/scene_setup.h"
 
 namespace illum {
 
@@ -74,11 +74,7 @@ int runLookdev(const LookdevOptions& opt) {
     try {
       Diagnostics ignored;
       MaterialLibrary lib = loadMaterialLibrary(opt.library, load, ignored);
-      for (MtlMaterial m : lib.library.materials)
-        forEachTextureMap(m, [&](TextureMap& t) {
-          inputs.push_back(
-              {t.resolvedPath, fmt::format("a texture of material '{}'", excerpt(m.name))});
-        });
+      addTextureInputs(lib.library.materials, inputs);
     } catch (const LoadError&) {
     }
     std::vector<std::pair<std::string, fs::path>> outputs;

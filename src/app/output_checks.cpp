@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -53,12 +54,21 @@ std::string outputNotWritable(const fs::path& path) {
   return "";
 }
 
-bool samePath(const fs::path& a, const fs::path& b) {
-  std::error_code ec1, ec2;
-  const fs::path x = fs::weakly_canonical(fs::absolute(a), ec1);
-  const fs::path y = fs::weakly_canonical(fs::absolute(b), ec2);
-  return !ec1 && !ec2 && x == y;
+// What makes two paths one file: device and inode where the file exists (so ./a.exr, a.exr, a
+// symlink to it and a hard link agree), else the absolute path with symlinks resolved as far
+// as it exists. The rest is normalised as text, as the writer will create it: out/new/../a.exr
+// is out/a.exr once out/new exists.
+std::string fileIdentity(const fs::path& path) {
+  std::error_code ec;
+  fs::path resolved = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec) resolved = fs::absolute(path, ec);
+  resolved = resolved.lexically_normal();
+  struct stat st;
+  if (::stat(resolved.c_str(), &st) == 0) return fmt::format("inode {}:{}", st.st_dev, st.st_ino);
+  return "path " + resolved.string();
 }
+
+bool samePath(const fs::path& a, const fs::path& b) { return fileIdentity(a) == fileIdentity(b); }
 
 std::string lowerExtension(const fs::path& path) {
   std::string name = path.filename().string();

@@ -40,7 +40,10 @@ std::string outputsConflict(const std::filesystem::path& output,
                             std::string_view outputFrom = "-o",
                             std::string_view previewFrom = "--preview");
 
-// Whether two paths name one file, as far as they resolve (./a.exr and a.exr, symlinks).
+// What makes two paths one file: device and inode where it exists (./a.exr, a.exr, a symlink
+// and a hard link agree), else the absolute path, symlinks resolved as far as it exists.
+std::string fileIdentity(const std::filesystem::path& path);
+// Whether two paths name one file (their fileIdentity).
 bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
 
 // The extension in lower case; a file named ".exr" has the extension ".exr".

@@ -108,9 +108,10 @@ std::string isoTime() {
 
 }  // namespace
 
-int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error) {
+int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error,
+                       RenderSettings* out) {
   RenderSettings settings;
-  if (longRenderSettings(opt, d, settings, error)) return kExitOk;
+  if (longRenderSettings(opt, d, out ? *out : settings, error)) return kExitOk;
   return opt.aovs.empty() && error.find("output.aovs: ") != std::string::npos ? kExitLoad
                                                                               : kExitUsage;
 }
@@ -132,10 +133,9 @@ int runRender(const RenderOptions& opt) {
     return p.exitCode;
   }
   RenderSettings settings;
-  if (std::string error; !longRenderSettings(opt, d, settings, error)) {
+  if (std::string error; int rc = checkRenderOptions(opt, d, error, &settings)) {
     std::cerr << "illum: error: " << printable(error) << '\n';
-    return opt.aovs.empty() && error.find("output.aovs: ") != std::string::npos ? kExitLoad
-                                                                                : kExitUsage;
+    return rc;
   }
   if (std::string problem = checkColorConfig(displayOutput || !preview.empty()); !problem.empty()) {
     std::cerr << "illum: error: " << printable(problem) << '\n';

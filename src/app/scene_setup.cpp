@@ -70,12 +70,17 @@ std::vector<NamedInput> sceneInputs(const PreparedScene& scene) {
   in.push_back({d.objPath, d.lookdev.given ? "the lookdev library" : "the OBJ"});
   for (const MtlLibrary& lib : scene.model.libraries)
     in.push_back({lib.path, "a material library"});
-  for (MtlMaterial m : scene.model.materials)
-    forEachTextureMap(m, [&](TextureMap& t) {
-      in.push_back({t.resolvedPath, fmt::format("a texture of material '{}'", excerpt(m.name))});
-    });
+  addTextureInputs(scene.model.materials, in);
   if (!d.environment.map.empty()) in.push_back({d.environment.map, "the environment map"});
   return in;
+}
+
+void addTextureInputs(const std::vector<MtlMaterial>& materials, std::vector<NamedInput>& inputs) {
+  for (MtlMaterial m : materials)
+    forEachTextureMap(m, [&](TextureMap& t) {
+      inputs.push_back(
+          {t.resolvedPath, fmt::format("a texture of material '{}'", excerpt(m.name))});
+    });
 }
 
 std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diagnostics) {

@@ -81,6 +81,8 @@ struct PreparedScene {
 // The files a render of `scene` reads (the scene file, the OBJ or lookdev library, the MTL
 // libraries, the texture maps, the environment map), for outputOverInput().
 std::vector<NamedInput> sceneInputs(const PreparedScene& scene);
+// The resolved texture maps of `materials`, as inputs ("a texture of material 'a'").
+void addTextureInputs(const std::vector<MtlMaterial>& materials, std::vector<NamedInput>& inputs);
 
 // The scene description of `scene` with the command line's --set overrides, or an exit code:
 // the scene file alone is read first (its mistakes are load errors, exit 2), then with the
@@ -94,8 +96,9 @@ struct RenderOptions;
 // What `illum render` refuses in its long-render options before it loads the model (--aov or
 // the scene's output.aovs, --tile, --samples, --adaptive-min-spp without --noise-threshold):
 // kExitOk, or the exit code render gives and its message in `error`. `illum farm slurm` checks
-// the options it gives every part with it.
-int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error);
+// the options it gives every part with it; render takes the settings they give (`out`).
+int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error,
+                       RenderSettings* out = nullptr);
 
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
 // when the OBJ itself cannot be read.
