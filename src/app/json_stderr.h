@@ -1,7 +1,8 @@
 // `--progress json` (README, Progress): every line on stderr is one JSON object, so a farm
 // script or an editor can read the stream without parsing prose.
 // - Structured events: "warning" (one per diagnostic, with file, line, column and category),
-//   "start" (what is rendered), "progress" (app/progress.h), "summary" (what was written).
+//   "start" (what is rendered), "progress" (app/progress.h), "summary" (what was written);
+//   lookdev's live modes add "serving", "load", "pass" and "restart" (app/lookdev_live.cpp).
 // - Anything else written to std::cerr as text becomes {"event":"message","level":...,
 //   "text":...}: the level is "error" for "illum...: error: ..." lines, "warning" for
 //   diagnostics printed as text, else "info".

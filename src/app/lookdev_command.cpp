@@ -7,11 +7,13 @@
 
 #include "app/cli.h"
 #include "app/commands.h"
+#include "app/json_stderr.h"
 #include "app/lookdev_live.h"
 #include "app/lookdev_session.h"
 #include "app/output_checks.h"
 #include "app/progress.h"
 #include "app/scene_setup.h"
+#include "core/version.h"
 
 namespace illum {
 
@@ -96,12 +98,12 @@ int runLookdev(const LookdevOptions& opt) {
   try {
     library = loadMaterialLibrary(opt.library, load, diagnostics);
   } catch (const LoadError& e) {
-    diagnostics.print(std::cerr);
+    printDiagnostics(diagnostics);
     std::cerr << "illum lookdev: error: " << printable(e.what()) << '\n';
     return kExitLoad;
   }
   if (std::string e = planCells(opt, library, diagnostics, plan); !e.empty()) {
-    diagnostics.print(std::cerr);
+    printDiagnostics(diagnostics);
     std::cerr << "illum lookdev: error: " << e << '\n';
     return e.rfind("--sweep", 0) == 0 ? kExitUsage : kExitLoad;
   }
@@ -112,18 +114,42 @@ int runLookdev(const LookdevOptions& opt) {
   const int frames = std::max(1, opt.turntable);
   const SheetLayout layout =
       layoutSheet(plan.cells.size(), opt.width, opt.height, plan.columns, opt.noLabels ? 0 : 3);
-  if (!opt.quiet)
+  if (!opt.quiet && jsonStderr()) {
+    // (--progress json: render's "start" event, with what a sheet adds.)
+    Json e = Json::object();
+    e["event"] = "start";
+    e["command"] = "lookdev";
+    e["version"] = ILLUM_VERSION;
+    e["library"] = opt.library;
+    Json labels = Json::array();
+    for (const LookdevCell& c : plan.cells) labels.push(c.label);
+    e["cells"] = labels;
+    e["columns"] = layout.columns;
+    e["width"] = opt.width;
+    e["height"] = opt.height;
+    e["spp"] = opt.spp;
+    e["seed"] = uint64_t(settings.seed);
+    e["frames"] = frames;
+    e["ball"] = ballShapeName(stageOpt.geometry.shape);
+    e["environment"] = stage->environmentSummary();
+    e["setup_seconds"] = setupSeconds;
+    emitEvent(e);
+  } else if (!opt.quiet) {
     std::cerr << fmt::format(
         "illum lookdev: {} cell(s) of {}x{}, {} spp{}, {}; {}; setup {:.2f} s\n", plan.cells.size(),
         opt.width, opt.height, opt.spp,
         opt.turntable > 0 ? fmt::format(", {} turntable frames", frames) : "",
         ballShapeName(stageOpt.geometry.shape), stage->environmentSummary(), setupSeconds);
+  }
 
   RenderProgress progress;
   progress.samplesTotal = uint64_t(opt.width) * uint64_t(opt.height) * uint64_t(opt.spp) *
                           plan.cells.size() * uint64_t(frames);
   std::string textError;
   int rc = kExitOk;
+  int threads = 0;
+  std::vector<std::string> written;
+  double renderSeconds = 0;  // the cells' renders, without the writes
   {
     ProgressReporter reporter(opt.quiet ? ProgressMode::None : opt.progress, &progress.samplesDone,
                               progress.samplesTotal);
@@ -138,7 +164,9 @@ int runLookdev(const LookdevOptions& opt) {
         stage->setMaterial(c.material, cellDiagnostics, false, library.path.string());
         if (frame == 0)
           for (const Diagnostic& d : cellDiagnostics.all()) diagnostics.add(d);
-        const FilmImage image = renderCell(*stage, settings, &progress);
+        const auto tc = std::chrono::steady_clock::now();
+        const FilmImage image = renderCell(*stage, settings, &progress, nullptr, &threads);
+        renderSeconds += since(tc);
         SheetCell cell;
         cell.name = cellPartName(c.label, names);
         cell.lines = cellLabel(c, *stage);
@@ -149,20 +177,35 @@ int runLookdev(const LookdevOptions& opt) {
       const bool turntable = opt.turntable > 0;
       ExrMetadata meta = lookdevMetadata(opt, *stage, since(tf));
       if (turntable) meta.strings["illum/frame"] = fmt::format("{} of {}", frame + 1, frames);
-      if (std::string err = writeSheet(turntable ? frameFile(output, frame + 1) : output,
-                                       turntable ? frameFile(preview, frame + 1) : preview, cells,
-                                       layout, meta, &textError);
-          !err.empty()) {
+      const fs::path exr = turntable ? frameFile(output, frame + 1) : output;
+      const fs::path png = turntable ? frameFile(preview, frame + 1) : preview;
+      if (std::string err = writeSheet(exr, png, cells, layout, meta, &textError); !err.empty()) {
         std::cerr << "illum lookdev: error: " << err << '\n';
         rc = kExitWrite;
+      } else {
+        written.push_back(exr.string());
+        written.push_back(png.string());
       }
     }
     reporter.finish();
   }
-  diagnostics.print(std::cerr);
+  printDiagnostics(diagnostics);
   if (!textError.empty())
     std::cerr << "illum lookdev: warning: labels left blank: " << textError << '\n';
-  if (rc == kExitOk && !opt.quiet)
+  if (rc == kExitOk && !opt.quiet && jsonStderr()) {
+    Json e = Json::object();
+    e["event"] = "summary";
+    Json files = Json::array();
+    for (const std::string& f : written) files.push(f);
+    e["wrote"] = files;
+    e["render_seconds"] = renderSeconds;
+    const uint64_t samples = progress.samplesDone.load();
+    e["samples"] = samples;
+    e["samples_per_second"] = renderSeconds > 0 ? double(samples) / renderSeconds : 0.0;
+    e["threads"] = threads;
+    e["warnings"] = uint64_t(diagnostics.warningCount() + (textError.empty() ? 0 : 1));
+    emitEvent(e);
+  } else if (rc == kExitOk && !opt.quiet)
     std::cerr << fmt::format(
         "wrote {} and {}{}; {:.2f} s\n",
         opt.turntable > 0 ? frameFile(output, 1).string() + " ..." : output.string(),

@@ -14,9 +14,11 @@
 #include <thread>
 
 #include "app/cli.h"
+#include "app/json_stderr.h"
 #include "app/lookdev_page.h"
 #include "app/lookdev_session.h"
 #include "core/temp_files.h"
+#include "core/version.h"
 #include "imaging/imaging.h"
 #include "scene/mtl_parser.h"
 
@@ -242,14 +244,23 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     }
     // (An IPv6 address is written in brackets in a URL, RFC 3986 §3.2.2.)
     const bool ipv6 = opt.bind.find(':') != std::string::npos;
-    std::cerr << fmt::format("illum lookdev: serving http://{}{}{}:{}/\n", ipv6 ? "[" : "",
-                             opt.bind, ipv6 ? "]" : "", api->liveServerPort(server));
+    const std::string url = fmt::format("http://{}{}{}:{}/", ipv6 ? "[" : "", opt.bind,
+                                        ipv6 ? "]" : "", api->liveServerPort(server));
+    if (jsonStderr()) {
+      Json e = Json::object();
+      e["event"] = "serving";
+      e["url"] = url;
+      emitEvent(e);
+    } else {
+      std::cerr << "illum lookdev: serving " << url << '\n';
+    }
   }
 
   std::string materialName = opt.materials.empty() ? std::string() : opt.materials.front();
   int updates = 0;
   bool firstLoad = true;
-  Film film;  // kept from render to render (Renderer::resetFilm)
+  size_t warnings = 0;  // the material's, as last loaded
+  Film film;            // kept from render to render (Renderer::resetFilm)
   int rc = kExitOk;
   while (true) {
     FileStamp envSeen;
@@ -277,7 +288,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     }
     // Before the first image there is none to keep: the one-shot command's message and exit.
     if (!error.empty() && firstLoad) {
-      diagnostics.print(std::cerr);
+      printDiagnostics(diagnostics);
       std::cerr << "illum lookdev: error: " << error << '\n';
       rc = kExitLoad;
       break;
@@ -291,8 +302,14 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       error = stage->reloadEnvironment();
       if (error.empty()) {
         envInUse = envSeen;
-        if (!opt.quiet)
+        if (!opt.quiet && jsonStderr()) {
+          Json e = Json::object();
+          e["event"] = "load";
+          e["environment"] = opt.env;
+          emitEvent(e);
+        } else if (!opt.quiet) {
           std::cerr << fmt::format("illum lookdev: reloaded the environment map {}\n", opt.env);
+        }
       }
     }
     if (material) {  // and the maps it reads
@@ -306,16 +323,64 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       // A changed map file (same MTL text) registers the maps again.
       stage->setMaterial(*material, diagnostics, !firstLoad, library.path.string());
       if (!opt.quiet) {
-        diagnostics.print(std::cerr);
-        std::cerr << fmt::format(
-            "illum lookdev: {} '{}': BVH builds {} ({}), texture loads {} ({})\n",
-            firstLoad ? "loaded" : "reloaded", materialName, stage->bvhBuilds(),
-            firstLoad                         ? "built"
-            : stage->bvhBuilds() == bvhBefore ? "kept"
-                                              : "rebuilt",
-            stage->textureLoads(), stage->textureLoads() == texturesBefore ? "kept" : "reloaded");
+        printDiagnostics(diagnostics);
+        const char* bvh = firstLoad                         ? "built"
+                          : stage->bvhBuilds() == bvhBefore ? "kept"
+                                                            : "rebuilt";
+        const char* textures = stage->textureLoads() == texturesBefore ? "kept" : "reloaded";
+        if (jsonStderr() && firstLoad) {
+          // (What is rendered, as the one-shot command's "start" says it.)
+          Json e = Json::object();
+          e["event"] = "start";
+          e["command"] = "lookdev";
+          e["version"] = ILLUM_VERSION;
+          e["library"] = opt.library;
+          e["live"] = opt.serve >= 0 ? "serve" : "watch";
+          e["material"] = materialName;
+          e["width"] = opt.width;
+          e["height"] = opt.height;
+          e["spp"] = opt.spp;
+          e["seed"] = uint64_t(settings.seed);
+          e["ball"] = ballShapeName(stageOpt.geometry.shape);
+          e["environment"] = stage->environmentSummary();
+          emitEvent(e);
+        }
+        if (jsonStderr()) {
+          Json e = Json::object();
+          e["event"] = "load";
+          e["material"] = materialName;
+          e["reload"] = !firstLoad;
+          e["bvh_builds"] = stage->bvhBuilds();
+          e["bvh"] = bvh;
+          e["texture_loads"] = stage->textureLoads();
+          e["textures"] = textures;
+          emitEvent(e);
+        } else {
+          std::cerr << fmt::format(
+              "illum lookdev: {} '{}': BVH builds {} ({}), texture loads {} ({})\n",
+              firstLoad ? "loaded" : "reloaded", materialName, stage->bvhBuilds(), bvh,
+              stage->textureLoads(), textures);
+        }
       }
+      warnings = diagnostics.warningCount();
       firstLoad = false;
+    } else if (jsonStderr()) {
+      // (One event: the errors as a list, not one message per line.)
+      printDiagnostics(diagnostics);
+      Json e = Json::object();
+      e["event"] = "message";
+      e["level"] = "error";
+      e["text"] = fmt::format("illum lookdev: error: {}; {}",
+                              mtlBroken ? "the MTL is broken" : "the environment map is broken",
+                              firstLoad ? "no image yet" : "keeping the last image");
+      Json lines = Json::array();
+      for (size_t b = 0; b <= error.size();) {
+        const size_t nl = std::min(error.find('\n', b), error.size());
+        lines.push(error.substr(b, nl - b));
+        b = nl + 1;
+      }
+      e["errors"] = lines;
+      emitEvent(e);
     } else {
       std::cerr << fmt::format("illum lookdev: error: {}; {}:\n{}\n",
                                mtlBroken ? "the MTL is broken" : "the environment map is broken",
@@ -376,9 +441,22 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         s.pass = int(k) + 1;
         s.spp = ends[k];
         s.seconds = seconds;
+        if (!opt.quiet && jsonStderr()) {  // (text shows the first pass only)
+          Json e = Json::object();
+          e["event"] = "pass";
+          e["pass"] = int(k) + 1;
+          e["passes"] = int(ends.size());
+          e["spp"] = ends[k];
+          e["seconds"] = seconds;
+          Json files = Json::array();
+          files.push(output.string());
+          files.push(preview.string());
+          e["wrote"] = files;
+          emitEvent(e);
+        }
         if (k == 0) {
           s.firstPassSeconds = seconds;
-          if (!opt.quiet)
+          if (!opt.quiet && !jsonStderr())
             std::cerr << fmt::format(
                 "illum lookdev: pass 1 ({} spp) after {:.3f} s ({:.3f} s since start)\n", ends[0],
                 seconds, std::chrono::duration<double>(Clock::now() - started).count());
@@ -390,11 +468,30 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       if (rc != kExitOk) break;
       if (!restarted) {
         ++updates;
-        if (!opt.quiet)
+        const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        if (!opt.quiet && jsonStderr()) {
+          Json e = Json::object();
+          e["event"] = "summary";
+          Json files = Json::array();
+          files.push(output.string());
+          files.push(preview.string());
+          e["wrote"] = files;
+          e["spp"] = settings.spp;
+          e["seconds"] = seconds;
+          e["threads"] = renderer.threads();
+          e["warnings"] = uint64_t(warnings);
+          e["updates"] = updates;
+          emitEvent(e);
+        } else if (!opt.quiet) {
           std::cerr << fmt::format("illum lookdev: wrote {} and {}: {} spp in {:.2f} s\n",
-                                   output.string(), preview.string(), settings.spp,
-                                   std::chrono::duration<double>(Clock::now() - t0).count());
+                                   output.string(), preview.string(), settings.spp, seconds);
+        }
         if (opt.maxUpdates > 0 && updates >= opt.maxUpdates) break;
+      } else if (!opt.quiet && jsonStderr()) {
+        Json e = Json::object();
+        e["event"] = "restart";
+        e["reason"] = "a file changed";
+        emitEvent(e);
       } else if (!opt.quiet) {
         std::cerr << "illum lookdev: a file changed: restarting\n";
       }

@@ -175,8 +175,9 @@ RenderSettings lookdevSettings(const LookdevOptions& opt) {
 }
 
 FilmImage renderCell(const LookdevStage& stage, const RenderSettings& settings,
-                     RenderProgress* progress, const std::atomic<bool>* stop) {
+                     RenderProgress* progress, const std::atomic<bool>* stop, int* threads) {
   Renderer renderer(stage.scene(), settings);
+  if (threads) *threads = renderer.threads();
   Film film = renderer.makeFilm();
   for (int end : passEnds(settings)) {
     renderer.renderPass(film, end, progress, stop);

@@ -45,9 +45,11 @@ RenderSettings lookdevSettings(const LookdevOptions& options);
 std::unique_ptr<LookdevStage> buildStage(const StageOptions& stage);
 
 // One cell: the film resolved with the materialid plane (for displayComposite). `end`
-// limits the samples (0: all); stops early when `stop` is raised.
+// limits the samples (0: all); stops early when `stop` is raised. `threads`, when given, gets
+// the renderer's thread count.
 FilmImage renderCell(const LookdevStage& stage, const RenderSettings& settings,
-                     RenderProgress* progress, const std::atomic<bool>* stop = nullptr);
+                     RenderProgress* progress, const std::atomic<bool>* stop = nullptr,
+                     int* threads = nullptr);
 
 // The label lines of a cell: its name, the illum model (and the interpretation), key values.
 std::vector<std::string> cellLabel(const LookdevCell& cell, const LookdevStage& stage);

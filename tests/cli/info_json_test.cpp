@@ -12,12 +12,15 @@
 #include "core/diagnostics.h"
 #include "core/json.h"
 #include "core/utf8.h"
+#include "json_events.h"
 #include "test_scene.h"
 
 namespace illum {
 namespace {
 
 using namespace cli_support;
+using json_events::firstEvent;
+using json_events::jsonLines;
 using testing::TempDir;
 
 std::string readText(const fs::path& path) {
@@ -126,25 +129,6 @@ Json infoJson(const std::string& args, const fs::path& dir, int* code = nullptr)
   Json report;
   EXPECT_EQ(Json::parse(readText(dir / "info.json"), report), "") << args << "\n" << r.output;
   return report;
-}
-
-// Every line of `text` as a JSON object with an "event"; fails the test on any other line.
-std::vector<Json> jsonLines(const std::string& text) {
-  std::vector<Json> events;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    Json e;
-    EXPECT_EQ(Json::parse(line, e), "") << "not JSON: " << line;
-    EXPECT_TRUE(e.isObject() && e.find("event")) << "not an event: " << line;
-    events.push_back(e);
-  }
-  return events;
-}
-
-const Json* firstEvent(const std::vector<Json>& events, const std::string& name) {
-  for (const Json& e : events)
-    if (e.find("event") && e.find("event")->string() == name) return &e;
-  return nullptr;
 }
 
 // A scene with one light of each kind, an environment map that is missing, AOVs and outputs.

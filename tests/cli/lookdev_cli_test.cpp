@@ -19,8 +19,10 @@
 #include <utility>
 
 #include "cli_support.h"
+#include "core/json.h"
 #include "film/exr_io.h"
 #include "film/exr_parts.h"
+#include "json_events.h"
 
 namespace illum {
 namespace {
@@ -474,6 +476,75 @@ TEST(LookdevCli, WatchReRendersKeepsTheBvhAndSurvivesABrokenMtl) {
   EXPECT_GT(meanRgb(third).y, meanRgb(third).z);
   EXPECT_EQ(stopAndWait(pid), 0);
   EXPECT_EQ(count(readFile(log), "BVH builds 1 (kept)"), 2u) << readFile(log);
+}
+
+// --progress json works as in illum render (issue #10): every stderr line an event, the start,
+// each diagnostic as a warning with file and line, and the summary; --watch adds its loads,
+// passes and restarts, and a broken MTL is one error event listing the errors.
+TEST(LookdevCli, ProgressJsonGivesRendersEvents) {
+  using json_events::countEvents;
+  using json_events::firstEvent;
+  using json_events::jsonLines;
+  const fs::path dir = freshDir("progress_json");
+  writeFile(dir / "lib.mtl",
+            "newmtl a\nKd 0.8 0.1 0.1\nillum 1\n\nnewmtl b\nKd 0.5 0.5 0.5\nmap_Kd gone.png\n");
+  const cli_support::CommandResult once =
+      run("lookdev lib.mtl -o s.exr --res 16x16 --spp 2 --progress json", dir);
+  ASSERT_EQ(once.code, 0) << once.output;
+  std::vector<Json> events = jsonLines(once.output);
+  const Json* start = firstEvent(events, "start");
+  ASSERT_NE(start, nullptr) << once.output;
+  EXPECT_EQ(start->find("command")->string(), "lookdev");
+  EXPECT_EQ(start->find("cells")->compactDump(), R"(["a","b"])");
+  EXPECT_EQ(start->find("spp")->number(), 2);
+  bool sawMap = false;
+  for (const Json& e : events)
+    if (e.find("event")->string() == "warning" && e.find("line") && e.find("line")->number() == 7 &&
+        e.find("file")->string().find("lib.mtl") != std::string::npos)
+      sawMap = true;
+  EXPECT_TRUE(sawMap) << "the missing map's warning at lib.mtl:7\n" << once.output;
+  const Json* summary = firstEvent(events, "summary");
+  ASSERT_NE(summary, nullptr) << once.output;
+  EXPECT_NE(summary->find("wrote")->compactDump().find("s.exr"), std::string::npos);
+  EXPECT_NE(summary->find("wrote")->compactDump().find("s.png"), std::string::npos);
+  EXPECT_EQ(summary->find("samples")->number(), 2 * 16 * 16 * 2);
+  EXPECT_GE(summary->find("threads")->number(), 1);
+  EXPECT_GE(summary->find("warnings")->number(), 1);
+  EXPECT_EQ(countEvents(events, "message"), 0u) << once.output;
+
+  // --watch: its start, the load, one event per pass written, the render's summary; an edit
+  // that breaks the MTL, then its fix.
+  writeFile(dir / "one.mtl", "newmtl m\nKd 0.8 0.1 0.1\nillum 1\n");
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev live{spawnLogged(dir, log,
+                                  {"lookdev", "one.mtl", "--watch", "-o", "w.exr", "--res", "16x16",
+                                   "--spp", "4", "--progress", "json"})};
+  ASSERT_TRUE(waitFor(log, "\"event\":\"summary\"", 1)) << readFile(log);
+  writeFile(dir / "one.mtl", "newmtl m\nKd 0.1 0.1 0.8\nNs abc\nillum 1\n");
+  ASSERT_TRUE(waitFor(log, "the MTL is broken", 1)) << readFile(log);
+  writeFile(dir / "one.mtl", "newmtl m\nKd 0.1 0.8 0.1\nillum 1\n");
+  ASSERT_TRUE(waitFor(log, "\"event\":\"summary\"", 2)) << readFile(log);
+  EXPECT_EQ(live.stop(), 0);
+  events = jsonLines(readFile(log));
+  start = firstEvent(events, "start");
+  ASSERT_NE(start, nullptr) << readFile(log);
+  EXPECT_EQ(start->find("live")->string(), "watch");
+  EXPECT_EQ(start->find("material")->string(), "m");
+  EXPECT_EQ(countEvents(events, "start"), 1u);
+  EXPECT_EQ(countEvents(events, "load"), 2u) << readFile(log);
+  const Json* pass = firstEvent(events, "pass");
+  ASSERT_NE(pass, nullptr) << readFile(log);
+  const int passes = int(pass->find("passes")->number());
+  EXPECT_GE(passes, 2);
+  EXPECT_EQ(countEvents(events, "pass"), size_t(2 * passes)) << readFile(log);
+  const Json* broken = nullptr;
+  for (const Json& e : events)
+    if (e.find("level") && e.find("level")->string() == "error") broken = &e;
+  ASSERT_NE(broken, nullptr) << readFile(log);
+  EXPECT_NE(broken->find("text")->string().find("keeping the last image"), std::string::npos);
+  ASSERT_NE(broken->find("errors"), nullptr) << readFile(log);
+  EXPECT_NE(broken->find("errors")->compactDump().find("one.mtl:3:"), std::string::npos)
+      << readFile(log);
 }
 
 std::string chromium() {
