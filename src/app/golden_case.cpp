@@ -187,9 +187,33 @@ std::string readGoldenNote(GoldenCase& c) {
     if (!s->isString() || s->string().empty()) return bad("scene must be a path");
     c.scene = c.sceneRoot / s->string();
   }
+  // Lists of strings: a string or a number in their place was skipped, leaving the default in
+  // force unseen ("overrides": "render.spp=512" rendered the scene's own spp).
+  for (const char* key : {"overrides", "reference_overrides", "warnings"}) {
+    const Json* list = j.find(key);
+    if (!list) continue;
+    bool strings = list->isArray();
+    if (strings)
+      for (const Json& item : list->items()) strings &= item.isString();
+    if (!strings) return bad(fmt::format("{} must be a list of strings", key));
+  }
   c.overrides = j.strings("overrides");
   c.referenceOverrides = j.strings("reference_overrides");
   c.knownWarnings = j.strings("warnings");
+  if (const Json* gen = j.find("generated")) {
+    // (Written by --update; threshold mode renders the test with the same seed and spp.)
+    const Json* seed = gen->isObject() ? gen->find("seed") : nullptr;
+    const Json* spp = gen->isObject() ? gen->find("spp") : nullptr;
+    const auto whole = [](const Json* v, double lo, double hi) {
+      return v && v->isNumber() && v->number() >= lo && v->number() <= hi &&
+             v->number() == std::floor(v->number());
+    };
+    if (!gen->isObject() || (seed && !whole(seed, 0, 4294967295.0)) ||
+        (spp && !whole(spp, 1, 16777216.0)))
+      return bad("generated must be the object --update writes (seed and spp whole numbers)");
+    if (seed) c.referenceSeed = uint32_t(seed->number());
+    if (spp) c.referenceSpp = int(spp->number());
+  }
 
   c.compare = ComparisonOptions{};
   c.compare.flip = true;  // for the report's map, and the verdict in flip mode

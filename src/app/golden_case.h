@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,11 @@ struct GoldenCase {
   // region's mean in any of R, G, B. NaN: not checked.
   double regionTolerance = NAN;
   std::vector<std::string> knownWarnings;  // warnings the reference render gave too
-  std::string error;                       // why the case cannot run
+  // The seed and spp the reference was rendered with (the note's "generated", which --update
+  // writes): threshold mode renders the test with them. Unset for a hand-made note.
+  std::optional<uint32_t> referenceSeed;
+  std::optional<int> referenceSpp;
+  std::string error;  // why the case cannot run
 };
 
 // Tolerances written into a new note (and used for keys a note leaves out): since the test

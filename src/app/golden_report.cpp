@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "core/diagnostics.h"
 #include "film/comparison_report.h"
 
 namespace illum {
@@ -18,33 +19,6 @@ std::string number(double v, const char* format = "{:.3g}") {
 
 }  // namespace
 
-std::string markupEscape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char ch : s) {
-    switch (ch) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += ch;
-    }
-  }
-  return out;
-}
-
 std::string goldenVerdictName(const GoldenCaseResult& r) {
   if (!r.error.empty()) return "ERROR";
   if (r.updated) return r.verdict.outcome == CompareOutcome::Pass ? "UPDATED" : "UPDATED (SUSPECT)";
@@ -52,17 +26,17 @@ std::string goldenVerdictName(const GoldenCaseResult& r) {
 }
 
 std::string goldenCaseLine(const GoldenCaseResult& r, size_t done, size_t total) {
-  std::string line = fmt::format("[{}/{}] {}  {}  {:.2f} s", done, total, r.spec.name,
+  std::string line = fmt::format("[{}/{}] {}  {}  {:.2f} s", done, total, printable(r.spec.name),
                                  goldenVerdictName(r), r.render.seconds);
-  if (r.outcome() != CompareOutcome::Pass || r.updated) line += ": " + firstReason(r);
+  if (r.outcome() != CompareOutcome::Pass || r.updated) line += ": " + printable(firstReason(r));
   return line;
 }
 
 std::string goldenCaseText(const GoldenCaseResult& r) {
-  std::string t = fmt::format("{}: {} ({} mode)\n", r.spec.name, goldenVerdictName(r),
+  std::string t = fmt::format("{}: {} ({} mode)\n", printable(r.spec.name), goldenVerdictName(r),
                               goldenModeName(r.spec.mode));
-  if (!r.error.empty()) return t + "  " + r.error + "\n";
-  for (const std::string& reason : r.verdict.reasons) t += "  " + reason + "\n";
+  if (!r.error.empty()) return t + "  " + printable(r.error) + "\n";
+  for (const std::string& reason : r.verdict.reasons) t += "  " + printable(reason) + "\n";
   if (r.render.spp > 0)
     t += fmt::format("  rendered {} spp, seed {}, {} threads, {:.2f} s\n", r.render.spp,
                      r.render.seed, r.render.threads, r.render.seconds);
@@ -76,7 +50,7 @@ std::string goldenCaseText(const GoldenCaseResult& r) {
 
 std::string goldenSummaryTable(const GoldenSuiteResult& suite) {
   size_t width = 4;
-  for (const auto& c : suite.cases) width = std::max(width, c.spec.name.size());
+  for (const auto& c : suite.cases) width = std::max(width, printable(c.spec.name).size());
   std::string t =
       fmt::format("{:<{}}  {:<11}  {:<9}  {:>10}  {:>9}  {:>8}  {:>7}  {:>7}\n", "case", width,
                   "mode", "verdict", "max error", "fail px", "region", "FLIP", "time");
@@ -92,8 +66,8 @@ std::string goldenSummaryTable(const GoldenSuiteResult& suite) {
       region = fmt::format("{:.2f}%", 100 * c.verdict.worstRegionChange);
     if (cmp.flip) flip = fmt::format("{:.4f}", cmp.flip->mean);
     t += fmt::format("{:<{}}  {:<11}  {:<9}  {:>10}  {:>9}  {:>8}  {:>7}  {:>5.2f} s\n",
-                     c.spec.name, width, goldenModeName(c.spec.mode), goldenVerdictName(c),
-                     maxError, failPx, region, flip, c.render.seconds);
+                     printable(c.spec.name), width, goldenModeName(c.spec.mode),
+                     goldenVerdictName(c), maxError, failPx, region, flip, c.render.seconds);
     if (c.updated) ++updated;
     if (!c.error.empty())
       ++errors;
@@ -110,9 +84,9 @@ std::string goldenSummaryTable(const GoldenSuiteResult& suite) {
   t += fmt::format(" ({} jobs, {:.1f} s)\n", suite.jobs, suite.seconds);
   for (const auto& c : suite.cases) {
     if (c.outcome() < CompareOutcome::Fail) continue;
-    t += fmt::format("{} {}:\n", goldenVerdictName(c), c.spec.name);
-    if (!c.error.empty()) t += "  " + c.error + "\n";
-    for (const std::string& reason : c.verdict.reasons) t += "  " + reason + "\n";
+    t += fmt::format("{} {}:\n", goldenVerdictName(c), printable(c.spec.name));
+    if (!c.error.empty()) t += "  " + printable(c.error) + "\n";
+    for (const std::string& reason : c.verdict.reasons) t += "  " + printable(reason) + "\n";
   }
   return t;
 }

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "app/golden_suite.h"
+#include "core/markup.h"
 
 namespace illum {
 
@@ -25,8 +26,5 @@ std::string goldenSummaryTable(const GoldenSuiteResult& suite);
 // <testsuite name="illum.test">: a <testcase classname="illum.test" name=NAME> per case, with a
 // <failure> for a failing case and an <error> for one that could not run.
 std::string goldenJunit(const GoldenSuiteResult& suite);
-
-// &, <, >, " and ' as entities (for XML and HTML text and attributes).
-std::string markupEscape(std::string_view s);
 
 }  // namespace illum

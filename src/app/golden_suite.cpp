@@ -305,6 +305,15 @@ GoldenVerdict judgeGoldenCase(const GoldenCase& c, const ChannelImage& reference
   return v;
 }
 
+std::vector<std::string> goldenTestSets(const GoldenCase& c) {
+  std::vector<std::string> sets = c.overrides;
+  if (c.mode != GoldenMode::Threshold) return sets;
+  // (After the note's overrides: the reference's own settings win, README.)
+  if (c.referenceSeed) sets.push_back(fmt::format("render.seed={}", *c.referenceSeed));
+  if (c.referenceSpp) sets.push_back(fmt::format("render.spp={}", *c.referenceSpp));
+  return sets;
+}
+
 std::string goldenRenderCommand(const GoldenCase& c, const std::vector<std::string>& sets) {
   std::string cmd = "illum render " + shellQuote(relativeFile(c.scene.string(), c.folder));
   for (const std::string& s : sets) cmd += " --set " + shellQuote(s);
@@ -324,7 +333,7 @@ GoldenCaseResult runGoldenCase(const GoldenCase& c, bool update, int threads, bo
   } else if (std::string err = loadComparisonImage(c.reference, r.reference); !err.empty()) {
     r.error = err;
   } else {
-    r.render = renderGoldenScene(c.scene, c.overrides, testAovs(c), threads);
+    r.render = renderGoldenScene(c.scene, goldenTestSets(c), testAovs(c), threads);
     if (!r.render.error.empty())
       r.error = r.render.error;
     else

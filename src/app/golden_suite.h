@@ -98,6 +98,10 @@ GoldenSuiteResult runGoldenSuite(const GoldenSuiteOptions& options);
 // creates or updates the note.
 GoldenCaseResult runGoldenCase(const GoldenCase& c, bool update, int threads, bool keepImages);
 
+// The --set list of a case's test render: the note's overrides, then in threshold mode the
+// reference's own seed and spp (GoldenCase::referenceSeed, referenceSpp).
+std::vector<std::string> goldenTestSets(const GoldenCase& c);
+
 // The equivalent `illum render` command of a case's reference, relative to the note's folder.
 std::string goldenRenderCommand(const GoldenCase& c, const std::vector<std::string>& sets);
 

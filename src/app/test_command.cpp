@@ -14,6 +14,7 @@
 #include "app/golden_suite.h"
 #include "app/html_report.h"
 #include "app/output_checks.h"
+#include "core/diagnostics.h"
 #include "film/atomic_file.h"
 
 namespace illum {
@@ -89,6 +90,23 @@ int runTest(const TestOptions& o) {
   GoldenSuiteOptions options;
   options.layout.scenes = o.scenes;
   options.layout.references = o.references;
+  {
+    // The reports never replace a case's own files (--junit over a reference wrote XML into
+    // it, and the next run said "not an OpenEXR file").
+    std::vector<NamedInput> inputs;
+    for (const GoldenCase& c : discoverGoldenCases(options.layout, o.update))
+      for (const auto& [file, what] : {std::pair{c.reference, "reference"},
+                                       std::pair{c.note, "note"}, std::pair{c.scene, "scene"}})
+        if (!file.empty()) inputs.push_back({file, fmt::format("case {}'s {}", c.name, what)});
+    std::vector<std::pair<std::string, std::filesystem::path>> outputs;
+    if (!o.junit.empty()) outputs.emplace_back("--junit", o.junit);
+    if (!o.report.empty())
+      outputs.emplace_back("--report", std::filesystem::path(o.report) / "index.html");
+    if (std::string problem = outputOverInput(outputs, inputs); !problem.empty()) {
+      std::cerr << "illum test: error: " << printable(problem) << '\n';
+      return kExitUsage;
+    }
+  }
   options.filter = o.filter;
   options.update = o.update;
   options.jobs = o.jobs;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/json.h"
+#include "core/markup.h"
 
 namespace illum {
 namespace {
@@ -180,36 +181,6 @@ void writeStatistical(JsonWriter& j, const ImageComparison& c) {
 
 // --- XML
 
-std::string xmlEscape(const std::string& s) {
-  std::string out;
-  for (unsigned char ch : s) {
-    switch (ch) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        // XML 1.0 allows no control characters but tab, newline and carriage return.
-        if (ch < 0x20 && ch != '\t' && ch != '\n' && ch != '\r')
-          out += '?';
-        else
-          out += char(ch);
-    }
-  }
-  return out;
-}
-
 // One line saying why a case did not pass.
 std::string failureSummary(const ImageComparison& c) {
   if (!c.error.empty()) return c.error;
@@ -352,18 +323,18 @@ std::string comparisonJunit(const std::vector<ImageComparison>& cases,
   x += fmt::format(
       "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{}\" errors=\"{}\" skipped=\"0\" "
       "time=\"{:.3f}\">\n",
-      xmlEscape(suite), cases.size(), failures, errors, seconds);
+      markupEscape(suite), cases.size(), failures, errors, seconds);
   for (const auto& c : cases) {
     x += fmt::format("    <testcase classname=\"illum.compare\" name=\"{}\" time=\"{:.3f}\">\n",
-                     xmlEscape(c.name), c.seconds);
-    const std::string summary = xmlEscape(failureSummary(c));
+                     markupEscape(c.name), c.seconds);
+    const std::string summary = markupEscape(failureSummary(c));
     if (c.outcome == CompareOutcome::Fail)
       x += fmt::format("      <failure type=\"FAILURE\" message=\"{}\">{}</failure>\n", summary,
                        summary);
     else if (c.outcome >= CompareOutcome::NotComparable)
       x += fmt::format("      <error type=\"{}\" message=\"{}\">{}</error>\n",
                        outcomeName(c.outcome), summary, summary);
-    x += "      <system-out>" + xmlEscape(comparisonText(c, options)) + "</system-out>\n";
+    x += "      <system-out>" + markupEscape(comparisonText(c, options)) + "</system-out>\n";
     x += "    </testcase>\n";
   }
   x += "  </testsuite>\n</testsuites>\n";

@@ -184,6 +184,90 @@ TEST(TestCommand, AnMtlEditFailsItsCaseAndUpdateMakesBothPass) {
   EXPECT_EQ(r.output.find("cases:"), std::string::npos) << "no case ran\n" << r.output;
 }
 
+// README: threshold mode renders the test with the reference's own seed and spp, so a scene
+// whose spp or seed changed since --update still compares like with like (the note's
+// "generated" was written and never read). Note values of the wrong type are refused.
+TEST(TestCommand, ThresholdModeRendersAtTheReferencesSeedAndSpp) {
+  TempDir dir;
+  writeCase(dir, "box", "0.8 0.2 0.1");
+  ASSERT_EQ(run("test suite --update", dir.path()).code, 0);
+  const std::string scene = readText(dir.path() / "suite/box/box.toml");
+  const size_t at = scene.find("spp = 4");
+  ASSERT_NE(at, std::string::npos) << scene;
+  dir.write("suite/box/box.toml", scene.substr(0, at) + "seed = 5\nspp = 8" + scene.substr(at + 7));
+  auto r = run("test suite", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 cases: 1 passed, 0 warned"), std::string::npos) << r.output;
+  // The same scene rendered at its new settings is another image: the pin is what passed.
+  r = run("render suite/box/box.toml -o new.exr --no-preview", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("compare suite/box/box.exr new.exr", dir.path());
+  EXPECT_NE(r.code, 0) << r.output;
+
+  // Lists of strings and the generated record: another type is an error, not a default.
+  const std::string note = readText(dir.path() / "suite/box/box.json");
+  const auto withKey = [&](const std::string& member) {
+    return "{" + member + "," + note.substr(note.find('{') + 1);
+  };
+  for (const auto& [member, says] : std::vector<std::pair<std::string, std::string>>{
+           {"\"overrides\": \"render.width=32\"", "overrides must be a list of strings"},
+           {"\"reference_overrides\": [32]", "reference_overrides must be a list of strings"}}) {
+    dir.write("suite/box/box.json", withKey(member));
+    r = run("test suite", dir.path());
+    EXPECT_EQ(r.code, 2) << member << "\n" << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << r.output;
+  }
+  std::string badWarnings = note;
+  const size_t w = badWarnings.find("\"warnings\": []");
+  ASSERT_NE(w, std::string::npos) << note;
+  badWarnings.replace(w, 14, "\"warnings\": \"x\"");
+  dir.write("suite/box/box.json", badWarnings);
+  r = run("test suite", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("warnings must be a list of strings"), std::string::npos) << r.output;
+  std::string badSpp = note;
+  const size_t g = badSpp.find("\"spp\": 4");
+  ASSERT_NE(g, std::string::npos) << note;
+  badSpp.replace(g, 8, "\"spp\": \"4\"");
+  dir.write("suite/box/box.json", badSpp);
+  r = run("test suite", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("generated must be the object --update writes"), std::string::npos)
+      << r.output;
+}
+
+// The JUnit file declares UTF-8: a case folder named in Latin-1 ("caf\xe9") made it
+// ill-formed. And --junit never replaces a case's own files.
+TEST(TestCommand, JunitIsWellFormedAndNeverReplacesACaseFile) {
+  TempDir dir;
+  // (The scene file is UTF-8, as TOML requires: only the folder and file names are Latin-1.)
+  writeCase(dir, "latin", "0.8 0.2 0.1");
+  const std::string latin1 = "caf\xe9";
+  fs::create_directories(dir.path() / "suite" / latin1);
+  fs::rename(dir.path() / "suite/latin/latin.toml",
+             dir.path() / "suite" / latin1 / (latin1 + ".toml"));
+  for (const char* file : {"latin.obj", "latin.mtl"})
+    fs::rename(dir.path() / "suite/latin" / file, dir.path() / "suite" / latin1 / file);
+  fs::remove(dir.path() / "suite/latin");
+  writeCase(dir, "a&b", "0.1 0.3 0.8");
+  ASSERT_EQ(run("test suite --update", dir.path()).code, 0);
+  auto r = run("test suite --junit out.xml", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  const Junit j = parseJunit(dir.path() / "out.xml");
+  EXPECT_EQ(j.cases, 2);
+  EXPECT_EQ(j.verdict.count("caf\\xe9"), 1u);
+  EXPECT_EQ(j.verdict.count("a&b"), 1u);
+
+  const std::string reference = readText(dir.path() / "suite/a&b/a&b.exr");
+  for (const std::string target : {"'suite/a&b/a&b.exr'", "'suite/a&b/a&b.json'"}) {
+    r = run("test suite --junit " + target, dir.path());
+    EXPECT_EQ(r.code, 1) << target << "\n" << r.output;
+    EXPECT_NE(r.output.find("case a&b's"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(readText(dir.path() / "suite/a&b/a&b.exr"), reference);
+  EXPECT_EQ(run("test suite", dir.path()).code, 0);
+}
+
 // Every case gets its own page: names that map to one file name ("a b", "a_b", "A_B" on a
 // case-folding file system) or to the index's ("index") overwrote each other.
 TEST(TestReport, EachCaseHasItsOwnPage) {
