@@ -103,7 +103,9 @@ struct Tracer {
         const Vec2f u(sampler.hashed(draws, uint32_t(2 * j)),
                       sampler.hashed(draws, uint32_t(2 * j + 1)));
         LightSample ls;
-        if (!lights.sampleLight(j, 1.0f, s.p, u, ls) || !(ls.pdf > 0)) continue;
+        if (!lights.sampleLight(j, 1.0f, s.p, u, ls) || !(ls.pdf > 0) ||
+            !mapLightSample(scene, texThread, ls))
+          continue;
         const float nl = dot(N, ls.wi);
         if (nl <= 0) continue;  // a light behind the surface lights nothing of it
         const float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ls);

@@ -63,6 +63,8 @@ void chooseKernelMaterials(RenderScene& scene) {
     if (!supported) return;
     scene.kernelAreaLights |= l.kind == LightKind::Triangle;
   }
+  for (size_t m = 0; m < scene.materials.size(); ++m)
+    if (emissionVaries(scene, uint32_t(m))) return;  // (the lanes' lights are constant)
   scene.laneLights = true;
   if (!scene.mesh->vertexColors.empty()) return;
   scene.diffuseKernel.assign(scene.materials.size(), 0);

@@ -158,6 +158,31 @@ float lightSampleTransmittance(const RenderScene& scene, TextureThread* texThrea
   return shadowTransmittance(scene, texThread, r.origin, r.dir, r.tMax);
 }
 
+bool mapLightSample(const RenderScene& scene, TextureThread* texThread, LightSample& ls) {
+  if (ls.meshTriangle < 0) return true;
+  const uint32_t triangle = uint32_t(ls.meshTriangle);
+  const uint32_t material = scene.mesh->materialIds[triangle];
+  if (!emissionVaries(scene, material)) return true;
+  // What shadeSegment sees when a ray from the shading point hits the sampled point: the maps
+  // applied there (the finest footprint), one-sided emission, coverage chosen with
+  // probability d (expected emission Ke d), thin glass scaled by its d.
+  RayHit hit;
+  hit.status = RayHit::Status::Hit;
+  hit.geometry = scene.meshGeometry;
+  hit.primitive = triangle;
+  hit.u = ls.b1;
+  hit.v = ls.b2;
+  SurfaceInteraction s = surfaceAt(*scene.mesh, hit, -ls.wi);
+  if (!s.front) return false;
+  MaterialParams mapped;
+  const MaterialParams& m = materialAt(scene, texThread, s, ls.wi, 0.0f, nullptr, mapped);
+  const float coverage = m.thinGlass       ? m.d
+                         : m.hasCoverage() ? clamp01(m.dissolve(dot(s.ns, -ls.wi)))
+                                           : 1.0f;
+  ls.Li = m.ke * coverage;
+  return !isBlack(ls.Li);
+}
+
 namespace {
 
 // One light sample for next-event estimation (pbrt-v4's SampleLd): the light sample, the BSDF
@@ -171,11 +196,14 @@ struct LdSample {
   float misWeight = 1;
 };
 
-bool sampleLd(const LightSet& lights, const SurfaceInteraction& si, const Bsdf& bsdf, float uLight,
-              const Vec2f& uPosition, LdSample& out, const EnvironmentSample* envSample) {
+bool sampleLd(const RenderScene& scene, TextureThread* texThread, const SurfaceInteraction& si,
+              const Bsdf& bsdf, float uLight, const Vec2f& uPosition, LdSample& out,
+              const EnvironmentSample* envSample) {
+  const LightSet& lights = scene.lights;
   if (lights.empty()) return false;
   LightSample& ls = out.light;
   if (!lights.sample(si.p, uLight, uPosition, ls, envSample) || !(ls.pdf > 0)) return false;
+  if (!mapLightSample(scene, texThread, ls)) return false;
   const BsdfEval e = bsdf.evalAll(si.wo, ls.wi);
   out.f = ls.environment ? e.fEnv : e.f;
   if (isBlack(out.f)) return false;
@@ -343,7 +371,8 @@ void sampleMatteLight(const RenderScene& scene, PathBatch& b, uint32_t i, const 
   const float uMatteLight = sampler.next1();
   const Vec2f uMattePos = sampler.next2();
   LightSample ls;
-  if (lights.empty() || !lights.sample(p, uMatteLight, uMattePos, ls, envSample) || !(ls.pdf > 0))
+  if (lights.empty() || !lights.sample(p, uMatteLight, uMattePos, ls, envSample) || !(ls.pdf > 0) ||
+      !mapLightSample(scene, texThread, ls))
     return;
   float c = luminance(ls.Li) * std::max(0.0f, dot(ng, ls.wi)) / ls.pdf;
   if (!(c > 0 && std::isfinite(c))) return;
@@ -523,7 +552,7 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
   const Bsdf bsdf = buildBsdf(m, s);
 
   LdSample ld;
-  if (bsdf.hasNonDelta() && sampleLd(lights, s, bsdf, uLight, uLightPos, ld, envSample)) {
+  if (bsdf.hasNonDelta() && sampleLd(scene, texThread, s, bsdf, uLight, uLightPos, ld, envSample)) {
     if (scene.shadowsNeedTransmittance) {
       float T = lightSampleTransmittance(scene, texThread, s.p, s.ng, ld.light);
       if (T > 0)

@@ -52,6 +52,10 @@ const MaterialParams& materialAt(const RenderScene& scene, TextureThread* texThr
 // Transmittance of the shadow ray from p (geometric normal ng) to a light sample.
 float lightSampleTransmittance(const RenderScene& scene, TextureThread* texThread, const Vec3f& p,
                                const Vec3f& ng, const LightSample& ls);
+// A light sample on an emitter whose emission varies (emissionVaries(): map_Ke, map_d, -halo)
+// takes the emission a hit at its point sees instead of the light list's constant Ke d; false
+// when that is black or the point is seen from behind. Other samples are unchanged (true).
+bool mapLightSample(const RenderScene& scene, TextureThread* texThread, LightSample& ls);
 // dP/du of the hit's triangle, the tangent anisotropic lobes align with.
 Vec3f tangentAt(const TriangleMesh& mesh, const SurfaceInteraction& s);
 

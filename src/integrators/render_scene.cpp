@@ -18,6 +18,15 @@ void updateShadowModes(RenderScene& scene) {
   scene.shadowsNeedTransmittance = walk || (anyMatte && !scene.mattesSkippedInOcclusion);
 }
 
+bool emissionVaries(const RenderScene& scene, uint32_t material) {
+  const MaterialParams& m = scene.materials[material];
+  if (!m.emissive() || m.matte) return false;
+  if (m.halo && m.hasCoverage()) return true;
+  if (!scene.textures) return false;
+  const MaterialMaps& maps = scene.textures->maps(material);
+  return maps.ke >= 0 || (maps.d >= 0 && (m.hasCoverage() || m.thinGlass));
+}
+
 std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
                                               std::vector<MaterialParams> materials,
                                               const Bounds3f& bounds,

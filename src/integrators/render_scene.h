@@ -68,6 +68,12 @@ struct RenderScene {
 // change without a new BVH: lookdev's material edits).
 void updateShadowModes(RenderScene& scene);
 
+// Whether the emission of `material` varies over its surface: map_Ke, or coverage from map_d
+// or -halo. The light list holds each emissive triangle's constant Ke d (its power, for the
+// choice of light), so light samples on such an emitter take the emission a hit there sees
+// (path_tracer.cpp), and the SIMD kernels, whose lights are constant, are not used.
+bool emissionVaries(const RenderScene& scene, uint32_t material);
+
 // Builds the BVH (high quality) and the light set from the shading materials (materials.h).
 // `mesh` must outlive the RenderScene.
 std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,

@@ -45,6 +45,7 @@ LightSet::LightSet(LightSetInputs in) : environment_(std::move(in.environment)) 
       Light l = makeTriangle(P[I[3 * t]], P[I[3 * t + 1]], P[I[3 * t + 2]], Le, false);
       if (!(l.area > 0)) continue;  // degenerate: can't be hit nor sampled
       meshTriangleLight_[t] = int(lights_.size());
+      l.meshTriangle = int32_t(t);
       lights_.push_back(l);
       power.push_back(luminance(Le) * l.area * kPi);
     }
@@ -148,9 +149,11 @@ bool LightSet::sampleLight(size_t index, float pmf, const Vec3f& p, Vec2f u, Lig
                            const EnvironmentSample* pre) const {
   const Light& l = lights_[index];
   out.environment = l.kind == LightKind::Environment;
+  out.meshTriangle = l.meshTriangle;
   switch (l.kind) {
     case LightKind::Triangle: {
       Vec2f b = squareToTriangle(u);
+      out.b1 = b.x, out.b2 = b.y;
       Vec3f q = l.p0 + l.e1 * b.x + l.e2 * b.y;
       Vec3f d = q - p;
       float dist2 = lengthSquared(d);

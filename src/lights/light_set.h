@@ -26,6 +26,7 @@ struct Light {
   float radius = 0;                  // sphere
   Vec3f direction;                   // spot, directional: the way the light travels
   float cosOuter = 0, cosInner = 1;  // spot cone
+  int32_t meshTriangle = -1;         // an emissive mesh triangle's index in the mesh
 };
 
 struct LightSample {
@@ -37,6 +38,10 @@ struct LightSample {
   bool environment = false;  // from the environment (reachable by every BSDF lobe's rays)
   Vec3f lightPoint;          // sampled point (area lights), for offsetting the shadow ray end
   Vec3f lightNormal{0.0f};   // its normal; zero for point-like lights
+  // On an emissive mesh triangle: its index and the point's barycentrics of vertices 1 and 2
+  // (where map_Ke and map_d are looked up); else -1.
+  int32_t meshTriangle = -1;
+  float b1 = 0, b2 = 0;
 };
 
 struct LightSetInputs {

@@ -197,6 +197,41 @@ TEST_F(TextureScene, BumpMultiplierZeroEqualsNoBump) {
       << "a real bump changes the shading";
 }
 
+// map_Ke and map_d shape the light an emitter casts, not only how it looks: the light list
+// held the constant Ke d, so light samples ignored the maps while rays that hit the emitter
+// saw them, and MIS mixed the two (a black map_Ke emitter still lit the floor at a fifth of
+// its power). A 4x4 emitter 0.5 above a Kd 0.5 floor, seen from the side.
+TEST_F(TextureScene, EmissionMapsShapeTheLightAnEmitterCasts) {
+  writePng(dir_.path() / "halfblack.png", 4, 4, 3, [](int x, int, int) { return x < 2 ? 0 : 255; });
+  const auto floorUnder = [&](const std::string& emitter) {
+    dir_.write("e.mtl",
+               "newmtl floor\nKd 0.5 0.5 0.5\nillum 1\nnewmtl lamp\nKd 0 0 0\nKe 1 1 1\n"
+               "illum 1\n" +
+                   emitter + "\n");
+    dir_.write("e.obj",
+               "mtllib e.mtl\nv -10 -10 0\nv 10 -10 0\nv 10 10 0\nv -10 10 0\nvt 0 0\n"
+               "usemtl floor\nf 1/1 2/1 3/1 4/1\nv -2 -2 0.5\nv 2 -2 0.5\nv 2 2 0.5\nv -2 2 0.5\n"
+               "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl lamp\nf 5/2 8/5 7/4 6/3\n");
+    const auto scene =
+        dir_.write("e.toml",
+                   "obj = \"e.obj\"\n[camera]\nfrom = [3.0, 0.0, 0.25]\nto = [0.0, 0.0, 0.0]\n"
+                   "up = [0.0, 0.0, 1.0]\nfov = 5.0\n[render]\nwidth = 8\nheight = 8\nspp = 256\n"
+                   "[environment]\ncolor = [0.0, 0.0, 0.0]\n");
+    const ImageRGBA image = renderScene(scene).image;
+    double sum = 0;
+    for (int y = 3; y < 5; ++y)
+      for (int x = 3; x < 5; ++x) sum += image.at(x, y)[0];
+    return sum / 4;
+  };
+  const double plain = floorUnder("");
+  EXPECT_GT(plain, 0.3);
+  EXPECT_NEAR(floorUnder("map_Ke white.png") / plain, 1.0, 0.03);
+  EXPECT_EQ(floorUnder("map_Ke black.png"), 0.0);
+  EXPECT_EQ(floorUnder("map_d black.png"), 0.0);
+  // Half of the emitter dark: about half the light where the floor sees both halves alike.
+  EXPECT_NEAR(floorUnder("map_Ke halfblack.png") / plain, 0.5, 0.05);
+}
+
 TEST_F(TextureScene, ZeroTurbulenceEqualsNoTurbulence) {
   auto plain = render("Kd 1 1 1\nillum 0\nmap_Kd quadrants.png");
   auto zero = render("Kd 1 1 1\nillum 0\nmap_Kd -t 0 0 0 quadrants.png");
