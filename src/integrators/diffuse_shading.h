@@ -468,6 +468,16 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   ng = select(front, ng, -ng);
   ns = select(front, ns, -ns);
   ns = select(dot(ns, ng) <= 0.0f, ng, ns);
+  {
+    // validShadingNormal() for interpolated normals, as surfaceAt(): the test lane-parallel
+    // with the same arithmetic, the rare bend lane by lane with the scalar code.
+    const vf woNg = dot(wo, ng);
+    const vf margin = min(0.9f * woNg, splat(0.01f));
+    const vi bend = h.hasN & (2.0f * dot(ns, wo) * dot(ns, ng) - woNg < margin);
+    if (anyTrue(bend))
+      for (int k = 0; k < kWidth; ++k)
+        if (bend[k]) setLane(ns, k, validShadingNormal(lane(ng, k), lane(wo, k), lane(ns, k)));
+  }
   out.p = p;
 
   // Emission: one-sided, MIS against the light sample of the previous vertex.

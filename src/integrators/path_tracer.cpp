@@ -58,10 +58,11 @@ SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const 
   s.ns = s.ng;
   const int32_t n0 = mesh.normalIndices[3 * t], n1 = mesh.normalIndices[3 * t + 1],
                 n2 = mesh.normalIndices[3 * t + 2];
+  bool interpolated = false;
   if (n0 >= 0 && n1 >= 0 && n2 >= 0) {
     Vec3f n = normalize(mesh.normals[size_t(n0)] * b0 + mesh.normals[size_t(n1)] * b1 +
                         mesh.normals[size_t(n2)] * b2);
-    if (lengthSquared(n) > 0) s.ns = n;
+    if (lengthSquared(n) > 0) s.ns = n, interpolated = true;
   }
   if (!mesh.vertexColors.empty())
     s.kdScale =
@@ -74,6 +75,8 @@ SurfaceInteraction surfaceAt(const TriangleMesh& mesh, const RayHit& hit, const 
   }
   // A shading normal on the far side of the surface would make the BSDF see light from below.
   if (dot(s.ns, s.ng) <= 0) s.ns = s.ng;
+  // (Flat faces keep their own normal: the viewer is always above its horizon.)
+  if (interpolated) s.ns = validShadingNormal(s.ng, wo, s.ns);
   return s;
 }
 
@@ -490,10 +493,8 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
       material = &materialAt(scene, texThread, s, dir, footprint,
                              segment == 1 ? &cameraRay : nullptr, mapped);
     }
-    // A perturbed normal facing away from the viewer would make the surface black there:
-    // tilt it back until the viewer is just above its horizon.
-    const float c = dot(s.ns, wo);
-    if (c < 0.02f) s.ns = normalize(s.ns + wo * (0.02f - c));
+    // A perturbed normal facing away from the viewer would make the surface black there.
+    s.ns = validShadingNormal(s.ng, wo, s.ns);
   }
 
   const MaterialParams& m = *material;

@@ -80,6 +80,28 @@ TEST(WhiteFurnace, EachConservingModelReturnsOne) {
   }
 }
 
+// Smooth-shaded (vn) spheres, rims included: a lossless mirror and an Ni 1 glass return
+// exactly the environment in every pixel. Interpolated normals that face away from the viewer
+// or mirror it into the face ended paths at the rim (pixels at 0.81-0.88); they are bent as
+// validShadingNormal() says.
+TEST(WhiteFurnace, SmoothMirrorAndGlassRimsLoseNothing) {
+  for (const char* mtl : {"illum 3\nKd 0 0 0\nKs 1 1 1\nNs 1e7\n",
+                          "illum 7\nKd 0 0 0\nKs 1 1 1\nTf 1 1 1\nNi 1.0\n"}) {
+    TempDir dir;
+    dir.write("m.mtl", std::string("newmtl m\n") + mtl);
+    dir.write("s.obj", "mtllib m.mtl\n" + uvSphereObj(1.0f, 48, 24, false, "m"));
+    const auto scene = dir.write(
+        "s.toml",
+        "obj = \"s.obj\"\n[camera]\nfrom = [0, 0, 4]\nto = [0, 0, 0]\nfov = 40\n[render]\n"
+        "width = 64\nheight = 64\nspp = 16\nmax_depth = 64\n[environment]\ncolor = [1, 1, 1]\n");
+    const ImageRGBA img = renderScene(scene).image;
+    float lowest = 1;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) lowest = std::min(lowest, img.at(x, y)[0]);
+    EXPECT_NEAR(lowest, 1.0f, 1e-4f) << mtl;
+  }
+}
+
 TEST(WhiteFurnace, NoModelEverReflectsMoreThanItReceives) {
   for (int model = 0; model <= 10; ++model) {
     // Deliberately over-bright: Kd + Ks > 1, coloured Tf.
