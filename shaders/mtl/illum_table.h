@@ -418,6 +418,12 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in, Policy policy = 
 
   out.summary = describeModel(p);
   if (m == 1 && maxComponent(p.ks) > 0) out.notes.push_back("illum 1 has no specular: Ks unused");
+  // (The matte is invisible to every ray, obj-mtl-spec.md §2.3.5: its Ke lit nothing while the
+  // light count and the summary listed it.)
+  if (p.matte && p.emissive()) {
+    out.warnings.push_back("Ke is unused: illum 10 is a shadow matte and emits nothing");
+    p.ke = Vec3f(0.0f);
+  }
   // refl serves the specular lobes (obj-mtl-spec.md §5 item 31); models without one ignore it.
   if (in.hasRefl) {
     if (m == 0 || m == 1 || m == 10)

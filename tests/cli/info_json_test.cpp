@@ -298,6 +298,26 @@ TEST(InfoJson, ItTellsTheCameraSettingsLightsEnvironmentAndOutputs) {
   EXPECT_EQ(text.output.find("(default)"), std::string::npos) << text.output;
 }
 
+// A shadow matte is invisible to every ray (obj-mtl-spec.md §2.3.5), so its Ke lights nothing:
+// info and the render's summary counted its triangles as lights and listed its emission.
+TEST(InfoJson, AShadowMattesKeIsUnusedAndNoLight) {
+  TempDir dir;
+  dir.write("m.mtl",
+            "newmtl floor\nKd 0.5 0.5 0.5\nillum 1\nnewmtl lamp\nKd 0 0 0\nKe 10 10 10\n"
+            "illum 10\n");
+  dir.write("m.obj",
+            "mtllib m.mtl\nv -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\nusemtl floor\nf 1 4 3 2\n"
+            "v -0.5 1 -0.5\nv 0.5 1 -0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\nusemtl lamp\nf 5 6 7 8\n");
+  const CommandResult r = run("info m.obj", dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("m.mtl:4: warning: material 'lamp': Ke is unused: illum 10 is a "
+                          "shadow matte and emits nothing"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("emissive triangle"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("emission(Ke"), std::string::npos) << r.output;
+}
+
 TEST(InfoJson, InfoAndTheRenderSummaryCountLightsTheSameWay) {
   TempDir dir;
   writeLitScene(dir);
