@@ -110,10 +110,12 @@ void keepOrReplace(Diagnostics& out, const Diagnostics& local, bool wasKind, std
     for (Diagnostic& d : local.all()) out.add(std::move(d));
     return;
   }
-  out.warn(file, 0, 0,
-           fmt::format("{}; its content is not shown ({} line(s) not understood)", notKind,
-                       local.warningCount()),
-           category);
+  out.warn(file, 0, 0, notKindMessage(notKind, local.warningCount()), category);
+}
+
+std::string notKindMessage(std::string_view notKind, size_t notUnderstood) {
+  return fmt::format("{}; its content is not shown ({} line(s) not understood)", notKind,
+                     notUnderstood);
 }
 
 }  // namespace illum

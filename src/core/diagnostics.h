@@ -77,5 +77,7 @@ class Diagnostics {
 // file's text (README, Security: /etc/passwd named as an mtllib is never echoed).
 void keepOrReplace(Diagnostics& out, const Diagnostics& local, bool wasKind, std::string_view file,
                    const std::string& notKind, std::string_view category);
+// keepOrReplace's single warning: `notKind`, then how many lines were not understood.
+std::string notKindMessage(std::string_view notKind, size_t notUnderstood);
 
 }  // namespace illum

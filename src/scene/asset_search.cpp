@@ -1,8 +1,11 @@
 #include "scene/asset_search.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <system_error>
 
+#include "core/diagnostics.h"
 #include "scene/text_lexer.h"
 
 namespace illum {
@@ -93,6 +96,21 @@ bool AssetResolver::accept(const fs::path& p) {
     }
   if (lastOutside_.empty()) lastOutside_ = p.string();
   return false;
+}
+
+// Why a file that exists is not read (README, Security).
+constexpr const char* kOutsideWhy =
+    "lies outside the folders this scene may read (the scene file's, the OBJ's, the current "
+    "directory and --search-path directories; --allow-outside lifts this)";
+
+std::string AssetResolver::whyNotFound() const {
+  if (!lastOutside_.empty()) return kOutsideWhy;
+  if (!lastNotFile_.empty()) {
+    std::error_code ec;
+    return fmt::format("not found ({} is {}, not a file)", printable(lastNotFile_),
+                       fs::is_directory(lastNotFile_, ec) ? "a directory" : "a special file");
+  }
+  return "not found";
 }
 
 std::optional<fs::path> AssetResolver::find(std::string_view rawName,

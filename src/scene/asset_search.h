@@ -31,6 +31,9 @@ class AssetResolver {
   // The last find()'s first candidate that exists but is not a regular file (a directory, a
   // FIFO), "" when there was none: the warning then says so instead of "not found".
   const std::string& lastNotFile() const { return lastNotFile_; }
+  // Why the last find() found nothing, for warnings: outside the read roots, a directory (or
+  // other non-file) of that name, or nothing at all ("not found").
+  std::string whyNotFound() const;
 
  private:
   bool accept(const std::filesystem::path& p);

@@ -28,23 +28,6 @@ fs::path directoryOf(const fs::path& file) {
   return d.empty() ? fs::path(".") : d;
 }
 
-// Why a file that exists is not read (README, Security).
-constexpr const char* kOutsideWhy =
-    "lies outside the folders this scene may read (the scene file's, the OBJ's, the current "
-    "directory and --search-path directories; --allow-outside lifts this)";
-
-// Why the resolver's last find() found nothing: outside the read roots, a directory (or other
-// non-file) of that name, or nothing at all.
-std::string notFoundWhy(const AssetResolver& resolver) {
-  if (!resolver.lastOutside().empty()) return kOutsideWhy;
-  if (const std::string& p = resolver.lastNotFile(); !p.empty()) {
-    std::error_code ec;
-    return fmt::format("not found ({} is {}, not a file)", printable(p),
-                       std::filesystem::is_directory(p, ec) ? "a directory" : "a special file");
-  }
-  return "not found";
-}
-
 // Texture and spectral paths: MTL directory, OBJ directory, search paths (DESIGN.md §3).
 void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOptions& options,
                           AssetResolver& resolver, Diagnostics& diagnostics) {
@@ -56,7 +39,7 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
       t.resolvedPath = found ? found->string() : std::string();
       if (found || !reported.insert(t.file).second) return;
       std::string why = !resolver.lastOutside().empty() || !resolver.lastNotFile().empty()
-                            ? notFoundWhy(resolver)
+                            ? resolver.whyNotFound()
                         : isWavefrontTextureName(t.file)
                             ? "Wavefront texture files cannot be read and no image with the same "
                               "base name was found"
@@ -137,6 +120,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   parse.threads = options.threads;
   parse.storeFaces = options.buildMesh;
   parse.recordCountedTriangles = options.recordCountedTriangles;
+  parse.allowedRoots = options.allowedRoots;
   model.obj = parseObjFile(objPath, diagnostics, parse);
   const std::string objName = objPath.string();
   // README, Security: coordinates beyond the supported range are a load error, at their line.
@@ -191,7 +175,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
         diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
                          fmt::format("material library '{}' {}; its materials fall back "
                                      "to the default",
-                                     printable(refs[i].name), notFoundWhy(resolver)),
+                                     printable(refs[i].name), resolver.whyNotFound()),
                          "mtl-missing");
     }
   }

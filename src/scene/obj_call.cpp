@@ -23,7 +23,9 @@ size_t gRepeatedCallBytes = kMaxRepeatedCallBytes;  // setObjRepeatedCallLimitFo
 
 class CallExpander {
  public:
-  explicit CallExpander(CallExpansion& x) : x_(x) {}
+  CallExpander(CallExpansion& x, const std::vector<std::filesystem::path>& allowedRoots) : x_(x) {
+    resolver_.confineTo(allowedRoots);
+  }
 
   void run(std::string_view text, std::string_view fileName) {
     namespace fs = std::filesystem;
@@ -42,7 +44,8 @@ class CallExpander {
   std::unordered_map<std::string, uint32_t> fileIndex_;
   size_t repeatedBytes_ = 0;  // text of files included more than once (kMaxRepeatedCallBytes)
   bool repeatLimitWarned_ = false;
-  AssetResolver resolver_;  // finds the called files
+  AssetResolver resolver_;  // finds the called files, inside the allowed folders
+  std::unordered_map<std::string, bool> isObj_;  // by identity: isObjText of the file's text
 
   static std::string identity(const std::filesystem::path& p) {
     std::error_code ec;
@@ -144,7 +147,9 @@ class CallExpander {
     // Relative to the calling file's directory, then its base name there, then without regard
     // to case (§4.10).
     const std::optional<fs::path> where = resolver_.find(name, {dir});
-    if (!where) return fail(at, fmt::format("called file '{}' not found; statement skipped", name));
+    if (!where)
+      return fail(at, fmt::format("called file '{}' {}; statement skipped", printable(name),
+                                  resolver_.whyNotFound()));
     const fs::path found = where->lexically_normal();
     std::string id = identity(found);
     if (std::find(chain_.begin(), chain_.end(), id) != chain_.end())
@@ -164,12 +169,27 @@ class CallExpander {
     auto [it, inserted] = fileIndex_.try_emplace(id, uint32_t(x_.files.size()));
     if (inserted) x_.files.push_back(found.string());
     const uint32_t callee = it->second;
+    if (!isObjFile(id, called.text(), callee)) return;
     std::vector<std::string_view> argv(toks.begin() + ptrdiff_t(nameToks), toks.end());
     const std::string body = substitute(lex::stripBom(called.text()), argv, callee,
                                         fmt::format("{}:{}", x_.files[file], line));
     chain_.push_back(id);
     expand(body, callee, found.parent_path(), depth + 1);
     chain_.pop_back();
+  }
+
+  // README, Security: a called file with no OBJ statement (say a symlink to /etc/passwd) is not
+  // included; its first call gives the one warning that quotes none of it, as the top-level
+  // OBJ's does (parseObjText).
+  bool isObjFile(const std::string& id, std::string_view text, uint32_t callee) {
+    auto [it, first] = isObj_.try_emplace(id, true);
+    if (!first) return it->second;
+    Diagnostics local;
+    it->second = isObjText(lex::stripBom(text), x_.files[callee], local) || local.empty();
+    if (!it->second)
+      x_.diags.push_back(
+          {callee, 0, 0, notKindMessage(kNotObjMessage, local.warningCount()), "obj-not-obj"});
+    return it->second;
   }
 
   // Shell-style `$n` (n = 1, 2, ... a run of digits) -> the call's n-th argument, or nothing
@@ -212,9 +232,10 @@ class CallExpander {
 
 }  // namespace
 
-CallExpansion expandCalls(std::string_view text, std::string_view fileName) {
+CallExpansion expandCalls(std::string_view text, std::string_view fileName,
+                          const std::vector<std::filesystem::path>& allowedRoots) {
   CallExpansion calls;
-  CallExpander(calls).run(text, fileName);
+  CallExpander(calls, allowedRoots).run(text, fileName);
   return calls;
 }
 

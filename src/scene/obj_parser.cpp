@@ -173,12 +173,30 @@ ObjData parseObjTextQuoting(std::string_view input, std::string_view fileName,
 
 }  // namespace
 
+namespace objparse {
+
+const char* const kNotObjMessage = "not an OBJ file: none of its lines is an OBJ statement";
+
+bool isObjText(std::string_view text, std::string_view fileName, Diagnostics& local) {
+  ObjParseOptions counting;
+  counting.threads = 1;
+  counting.storeFaces = false;
+  bool needCalls = false, needStore = false;
+  const ObjData obj = parseBuffer(text, fileName, local, counting, nullptr, &needCalls, &needStore);
+  // A `call` statement, or a counted face beyond the file's own vertices, is OBJ too.
+  if (needCalls || needStore || anyObjStatement(obj)) return true;
+  for (const Diagnostic& d : local.all())
+    if (d.category == "obj-index") return true;
+  return false;
+}
+
+}  // namespace objparse
+
 ObjData parseObjText(std::string_view input, std::string_view fileName, Diagnostics& diagnostics,
                      const ObjParseOptions& options) {
   Diagnostics local;
   ObjData obj = parseObjTextQuoting(input, fileName, local, options);
-  keepOrReplace(diagnostics, local, anyObjStatement(obj), fileName,
-                "not an OBJ file: none of its lines is an OBJ statement", "obj-not-obj");
+  keepOrReplace(diagnostics, local, anyObjStatement(obj), fileName, kNotObjMessage, "obj-not-obj");
   return obj;
 }
 
@@ -196,7 +214,7 @@ ObjData parseObjTextQuoting(std::string_view input, std::string_view fileName,
   if (!needCalls) return obj;
   // §1.3: the text has `call` statements: expand them (single-threaded, files are read here)
   // and parse the expanded text. Warnings of the expansion come first.
-  CallExpansion calls = expandCalls(text, fileName);
+  CallExpansion calls = expandCalls(text, fileName, options.allowedRoots);
   for (auto& d : calls.diags)
     diagnostics.warn(calls.files[d.file], int(d.line), int(d.column), std::move(d.message),
                      d.category);

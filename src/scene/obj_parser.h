@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string_view>
+#include <vector>
 
 #include "core/diagnostics.h"
 #include "scene/obj_data.h"
@@ -24,6 +25,9 @@ struct ObjParseOptions {
   // process (MADV_DONTNEED; they read back from the file if touched again). Internal to
   // parseObjFile; never set it for text in ordinary memory.
   bool textIsFileMapping = false;
+  // `call`ed files are read only inside these folder trees, symlinks resolved (empty: anywhere;
+  // LoadOptions::allowedRoots, README's Security).
+  std::vector<std::filesystem::path> allowedRoots;
 };
 
 // Parses OBJ text. `fileName` is used in messages and stored as ObjData::files[0].

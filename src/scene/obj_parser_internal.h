@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/diagnostics.h"
 #include "scene/obj_data.h"
 
 namespace illum::objparse {
@@ -194,7 +196,16 @@ struct CallExpansion {
 };
 
 // Expands the calls of `text` (the file `fileName`, BOM stripped), reading the called files
-// relative to the calling file's directory (obj_call.cpp).
-CallExpansion expandCalls(std::string_view text, std::string_view fileName);
+// relative to the calling file's directory, only inside `allowedRoots` (empty: anywhere;
+// obj_call.cpp).
+CallExpansion expandCalls(std::string_view text, std::string_view fileName,
+                          const std::vector<std::filesystem::path>& allowedRoots);
+
+// The message of a file read as OBJ with no OBJ statement (its content is not shown).
+extern const char* const kNotObjMessage;
+// Whether a called file's text (BOM stripped) is an OBJ file, parsed on its own: it has an OBJ
+// statement, or an element whose indices reach outside it (into the calling file's vertices).
+// `local` receives the standalone parse's warnings (obj_parser.cpp).
+bool isObjText(std::string_view text, std::string_view fileName, Diagnostics& local);
 
 }  // namespace illum::objparse

@@ -876,6 +876,28 @@ TEST(Cli, ScenesReadOnlyInsideTheirFolders) {
       run("render s/scene.toml -o o.exr --spp 1 --res 8x8 -q --allow-outside", dir.path()).code, 0);
 }
 
+// README, Security: `call` reads only inside the scene's folders too (symlinks resolved), and a
+// called file that is not OBJ (here /etc/passwd, through --allow-outside) is never quoted.
+TEST(Cli, CalledFilesOnlyInsideTheirFoldersAndNeverQuoted) {
+  TempDir dir;
+  dir.write("outside.obj", "v 5 5 5\n");
+  dir.write("scene/u.obj",
+            "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\ncall pw.obj\ncall ../outside.obj\n");
+  fs::create_symlink("/etc/passwd", dir.path() / "scene" / "pw.obj");
+  CommandResult r = run("info u.obj", dir.path() / "scene");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find("root:"), std::string::npos) << "no line of /etc/passwd: " << r.output;
+  EXPECT_NE(r.output.find("u.obj:5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("u.obj:6"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("outside the folders this scene may read"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("vertices  3 v,"), std::string::npos) << r.output;
+  CommandResult allowed = run("info u.obj --allow-outside", dir.path() / "scene");
+  EXPECT_EQ(allowed.code, 0) << allowed.output;
+  EXPECT_EQ(allowed.output.find("root:"), std::string::npos) << allowed.output;
+  EXPECT_NE(allowed.output.find("not an OBJ file"), std::string::npos) << allowed.output;
+}
+
 // Regression (reliability issue, defect 8): concurrent renders to one path could leave an EXR
 // and a PNG from different runs. The write phase holds an advisory lock on the output's
 // directory: while another process holds it, the render writes nothing; once released, it

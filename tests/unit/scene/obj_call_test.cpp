@@ -143,6 +143,46 @@ TEST(ObjCall, MissingFileWarnsAtTheCallAndParsingContinues) {
   EXPECT_EQ(o.unrenderedStatements[0].keyword, "call");
 }
 
+// README, Security: a called file is read only inside the allowed folders, symlinks resolved,
+// with a warning saying why; one that is read but has no OBJ statement gets the single warning
+// that quotes none of it (as the top-level OBJ does), and is not included.
+TEST(ObjCall, CalledFilesStayInsideTheAllowedFoldersAndAreNeverQuoted) {
+  TempDir dir("call-confined");
+  dir.write("outside.obj", "v 5 5 5\n");
+  dir.write("private/notes.txt", "secret line one\nsecret line two\n");
+  std::filesystem::create_directories(dir.path() / "scene");
+  std::filesystem::create_symlink(dir.path() / "private" / "notes.txt",
+                                  dir.path() / "scene" / "pw.obj");
+  auto top = dir.write("scene/u.obj",
+                       "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\ncall pw.obj\ncall ../outside.obj\n");
+  ObjParseOptions confined;
+  confined.threads = 1;
+  confined.allowedRoots = {dir.path() / "scene"};
+  Diagnostics d;
+  ObjData o = parseObjFile(top, d, confined);
+  EXPECT_EQ(o.positions.size(), 3u);
+  EXPECT_EQ(warningsIn(d, "u.obj", 5, "outside the folders this scene may read"), 1)
+      << test::allWarnings(d);
+  EXPECT_EQ(warningsIn(d, "u.obj", 6, "outside the folders this scene may read"), 1)
+      << test::allWarnings(d);
+  EXPECT_EQ(warningsIn(d, "", 0, "secret"), 0) << test::allWarnings(d);
+  EXPECT_EQ(d.warningCount(), 2u) << test::allWarnings(d);
+
+  // Anywhere allowed: the outside OBJ is read; the symlinked text is not an OBJ file.
+  Diagnostics anywhere;
+  ObjParseOptions open;
+  open.threads = 1;
+  ObjData all = parseObjFile(top, anywhere, open);
+  EXPECT_EQ(all.positions.size(), 4u);
+  EXPECT_EQ(warningsIn(anywhere, "pw.obj", 0,
+                       "not an OBJ file: none of its lines is an OBJ statement; its content is "
+                       "not shown (2 line(s) not understood)"),
+            1)
+      << test::allWarnings(anywhere);
+  EXPECT_EQ(warningsIn(anywhere, "", 0, "secret"), 0) << test::allWarnings(anywhere);
+  EXPECT_EQ(anywhere.warningCount(), 1u) << test::allWarnings(anywhere);
+}
+
 TEST(ObjCall, BaseNameFallbackAndCalledFileListedOnce) {
   TempDir dir("call-base");
   dir.write("piece.obj", "v $1 0 0\n");
