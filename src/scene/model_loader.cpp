@@ -53,7 +53,7 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
       lib,
       [&](const std::string& f) {
         auto p = resolver.find(f, dirs);
-        return p ? p->string() : std::string();
+        return p ? SpectralFile{p->string()} : SpectralFile{{}, resolver.whyNotFound()};
       },
       diagnostics);
 }

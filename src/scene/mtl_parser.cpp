@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <unordered_set>
+#include <utility>
 
 #include "core/mapped_file.h"
 #include "scene/model.h"
@@ -477,16 +479,7 @@ MtlLibrary parseMtlFile(const std::filesystem::path& path, Diagnostics& diagnost
   MappedFile file;
   if (file.open(path) != MappedFile::Status::Ok)
     throw LoadError(fmt::format("cannot read MTL file '{}'", path.string()));
-  MtlLibrary lib = parseMtlText(file.text(), path.string(), diagnostics);
-  auto dir = path.parent_path();
-  resolveSpectralColors(
-      lib,
-      [&](const std::string& f) {
-        std::filesystem::path p = dir / f;
-        return std::filesystem::is_regular_file(p) ? p.string() : std::string();
-      },
-      diagnostics);
-  return lib;
+  return parseMtlText(file.text(), path.string(), diagnostics);
 }
 
 void forEachTextureMap(MtlMaterial& m, const std::function<void(TextureMap&)>& f) {
@@ -499,30 +492,43 @@ void forEachTextureMap(MtlMaterial& m, const std::function<void(TextureMap&)>& f
 }
 
 void resolveSpectralColors(MtlLibrary& library,
-                           const std::function<std::string(const std::string&)>& find,
+                           const std::function<SpectralFile(const std::string&)>& find,
                            Diagnostics& diagnostics) {
+  // By name as written: where it is and its curve (read once, however many colours use it).
+  struct Resolved {
+    SpectralFile where;
+    SpectralCurve curve;
+    bool warned = false;  // the grey fallback's warning was given
+  };
+  std::map<std::string, Resolved> files;
   for (MtlMaterial& m : library.materials) {
     for (std::optional<ColorValue>* c : {&m.Ka, &m.Kd, &m.Ks, &m.Tf, &m.Ke}) {
       if (!*c || (*c)->form != ColorValue::Form::Spectral) continue;
       ColorValue& v = **c;
-      v.spectralPath = find(v.spectralFile);
-      SpectralCurve curve;
-      if (!v.spectralPath.empty()) curve = parseRflFile(v.spectralPath, diagnostics);
-      if (curve.empty()) {
-        diagnostics.warn(library.path, int(v.loc.line), 0,
-                         fmt::format("spectral file '{}' not found or empty: grey {} used",
-                                     v.spectralFile, v.factor),
-                         "mtl-spectral-missing");
+      auto [it, first] = files.try_emplace(v.spectralFile);
+      Resolved& r = it->second;
+      if (first) {
+        r.where = find(v.spectralFile);
+        if (!r.where.path.empty()) r.curve = parseRflFile(r.where.path, diagnostics);
+      }
+      v.spectralPath = r.where.path;
+      if (r.curve.empty()) {
+        if (!std::exchange(r.warned, true))
+          diagnostics.warn(
+              library.path, int(v.loc.line), 0,
+              fmt::format("spectral file '{}' {}: grey {} used", printable(v.spectralFile),
+                          r.where.path.empty() ? r.where.why : "has no usable samples", v.factor),
+              "mtl-spectral-missing");
         v.rgb = Vec3f(std::max(v.factor, 0.0f));
         continue;
       }
-      Vec3f xyz = spectrumToXyz(curve, v.factor);
+      Vec3f xyz = spectrumToXyz(r.curve, v.factor);
       Vec3f rgb = xyzToLinearRec709(xyz);
       if (rgb.x < 0 || rgb.y < 0 || rgb.z < 0) {
         diagnostics.warn(library.path, int(v.loc.line), 0,
                          fmt::format("spectrum '{}' is outside the Rec.709 gamut: negative RGB "
                                      "clamped to 0",
-                                     v.spectralFile),
+                                     printable(v.spectralFile)),
                          "mtl-gamut");
         rgb = max(rgb, Vec3f(0.0f));
       }

@@ -19,15 +19,23 @@ namespace illum {
 MtlLibrary parseMtlText(std::string_view text, std::string_view fileName, Diagnostics& diagnostics,
                         uint32_t firstLine = 1);
 
-// Reads and parses a file, then resolves spectral files next to it. Throws LoadError
-// (scene/model.h) if the file cannot be read.
+// Reads and parses a file. Throws LoadError (scene/model.h) if the file cannot be read. Spectral
+// colours stay unresolved: resolveMtlAssets (scene/model.h) finds their files inside the allowed
+// folders (§4.10, README's Security).
 MtlLibrary parseMtlFile(const std::filesystem::path& path, Diagnostics& diagnostics);
 
-// For every `spectral` colour: find(file as written) returns the path to read (empty = not
-// found). Sets spectralPath and rgb (linear Rec.709, §3; negatives clamped with a warning).
-// A missing file gives grey = factor and a warning.
+// Where a spectral file was found: `path`, or empty with `why` it was not ("not found", outside
+// the allowed folders, ...).
+struct SpectralFile {
+  std::string path;
+  std::string why = "not found";
+};
+
+// For every `spectral` colour: find(file as written) says where it is. Sets spectralPath and rgb
+// (linear Rec.709, §3; negatives clamped with a warning). Each file is read once, its warnings
+// given once; a file that is missing or has no samples gives grey = factor and one warning.
 void resolveSpectralColors(MtlLibrary& library,
-                           const std::function<std::string(const std::string&)>& find,
+                           const std::function<SpectralFile(const std::string&)>& find,
                            Diagnostics& diagnostics);
 
 // Calls f for every texture map present in the material (classic, PBR, refl sphere and cube).

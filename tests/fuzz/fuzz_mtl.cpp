@@ -17,8 +17,8 @@ int fuzzMtl(const uint8_t* data, size_t size) {
       library,
       [&](const std::string& name) {
         for (const InputFile& f : files)
-          if (f.name == name) return (dir / f.name).string();
-        return std::string();
+          if (f.name == name) return SpectralFile{(dir / f.name).string()};
+        return SpectralFile{};
       },
       diagnostics);
   size_t maps = 0;

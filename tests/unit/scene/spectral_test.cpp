@@ -4,6 +4,7 @@
 
 #include <array>
 
+#include "scene/model.h"
 #include "scene/mtl_parser.h"
 #include "scene_test_util.h"
 
@@ -155,6 +156,7 @@ TEST(Spectral, MtlSpectralColoursResolvedFromFiles) {
                 "Ks spectral half.rfl\nTf spectral spike.rfl\nKe spectral missing.rfl 0.3\n");
   Diagnostics d;
   MtlLibrary lib = parseMtlFile(mtl, d);
+  resolveMtlAssets(lib, {}, d);
   const MtlMaterial& m = lib.materials.at(0);
   expectNear(m.Kd->rgb, Vec3f(1.0f), 1e-3f);
   expectNear(m.Ka->rgb, Vec3f(1.0f), 1e-3f);
@@ -165,6 +167,51 @@ TEST(Spectral, MtlSpectralColoursResolvedFromFiles) {
   EXPECT_TRUE(m.Ke->spectralPath.empty());
   expectNear(m.Ke->rgb, Vec3f(0.3f), 1e-6f);
   EXPECT_TRUE(test::hasWarning(d, 6, "not found"));
+}
+
+const MtlMaterial& materialNamed(const Model& m, const std::string& name) {
+  for (const MtlMaterial& mat : m.materials)
+    if (mat.name == name) return mat;
+  ADD_FAILURE() << "no material " << name;
+  return m.materials.at(0);
+}
+
+// README, Security and §4.10: spectral files are found by the asset search (the MTL's folder,
+// then the OBJ's) inside the allowed folders only, each read once, with one warning that says
+// what happened.
+TEST(Spectral, FilesAreReadOnceInsideTheAllowedFolders) {
+  testing::TempDir dir("rfl-confined");
+  const auto outside = dir.write("outside.rfl", "secret line\n400 1\n700 1\n");
+  dir.write("scene/half.rfl", "400 0.5\n700 0.5\n");
+  dir.write("scene/bad.rfl", "oops\n400 0.25\n700 0.25\n");
+  dir.write("scene/mtls/m.mtl",
+            "newmtl a\nKd spectral half.rfl\n"
+            "newmtl b\nKd spectral ../outside.rfl\n"
+            "newmtl c\nKd spectral bad.rfl\nKs spectral bad.rfl\n"
+            "newmtl d\nKd spectral missing.rfl\nKs spectral missing.rfl\n"
+            "newmtl e\nKd spectral " +
+                outside.string() + "\n");
+  const auto obj = dir.write("scene/s.obj",
+                             "mtllib mtls/m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\n"
+                             "usemtl a\nf 1 2 3\nusemtl b\nf 1 2 3\nusemtl c\nf 1 2 3\n"
+                             "usemtl d\nf 1 2 3\nusemtl e\nf 1 2 3\n");
+  LoadOptions options;
+  options.allowedRoots = {dir.path() / "scene"};
+  Diagnostics d;
+  Model model = loadModel(obj, options, d);
+  const std::string all = test::allWarnings(d);
+  expectNear(materialNamed(model, "a").Kd->rgb, Vec3f(0.5f), 1e-3f);
+  EXPECT_EQ(test::countWarnings(d, 0, "half.rfl"), 0) << all;
+  EXPECT_EQ(test::countWarnings(d, 0, "secret"), 0) << all;
+  EXPECT_EQ(test::countWarnings(d, 4, "'../outside.rfl' lies outside the folders"), 1) << all;
+  EXPECT_EQ(test::countWarnings(d, 12, "lies outside the folders"), 1) << all;
+  expectNear(materialNamed(model, "b").Kd->rgb, Vec3f(1.0f), 1e-6f);
+  EXPECT_EQ(test::countWarnings(d, 0, "unrecognised line"), 1) << all;
+  expectNear(materialNamed(model, "c").Ks->rgb, Vec3f(0.25f), 1e-3f);
+  EXPECT_EQ(test::countWarnings(d, 0, "missing.rfl"), 1) << all;
+  EXPECT_EQ(test::countWarnings(d, 9, "spectral file 'missing.rfl' not found: grey 1 used"), 1)
+      << all;
+  EXPECT_EQ(d.warningCount(), 4u) << all;
 }
 
 }  // namespace
