@@ -192,6 +192,18 @@ class ChunkParser {
     return true;
   }
 
+  // After a corner's position index at q: nothing, `/vt`, `//vn` or `/vt/vn` (positive indices).
+  // A '/' needs an index or the second '/' after it, also where the statement ends: `3/` is
+  // malformed with LF, CRLF or a trailing comment alike (§1.5 index forms, §6.1 item 12).
+  [[gnu::always_inline]] static bool slashIndices(const char*& q, const char* e, Corner& c) {
+    if (q == e || *q != '/') return true;
+    if (++q == e) return false;
+    if (*q != '/' && !plainIndex(q, e, c.vt)) return false;
+    if (q == e || *q != '/') return true;
+    ++q;
+    return plainIndex(q, e, c.vn);
+  }
+
   // `f` with at least 3 corners that all have the same form (v, v/vt, v//vn, v/vt/vn).
   const char* fastFace(const char* q, const char* e, uint32_t line) {
     const size_t first = c_.corners.size();
@@ -205,20 +217,8 @@ class ChunkParser {
       q = lex::skipInlineSpace(q, e);
       if (q == e || *q == '\r' || *q == '\n') break;
       Corner c;
-      int f = 0;
-      if (!plainIndex(q, e, c.v)) return decline();
-      if (q < e && *q == '/') {
-        ++q;
-        if (q < e && *q != '/') {
-          if (!plainIndex(q, e, c.vt)) return decline();
-          f |= 1;
-        }
-        if (q < e && *q == '/') {
-          ++q;
-          if (!plainIndex(q, e, c.vn)) return decline();
-          f |= 2;
-        }
-      }
+      if (!plainIndex(q, e, c.v) || !slashIndices(q, e, c)) return decline();
+      const int f = (c.vt != -1 ? 1 : 0) | (c.vn != -1 ? 2 : 0);
       if (!lex::atValueEnd(q, e) || (form >= 0 && f != form)) return decline();
       form = f;
       limit[0] = std::max(limit[0], uint32_t(c.v) + 1);
@@ -517,15 +517,7 @@ class ChunkParser {
   [[gnu::always_inline]] bool fastCorner(const char*& p, const char* e) {
     const char* q = p;
     Corner c;
-    if (!plainIndex(q, e, c.v)) return false;
-    if (q < e && *q == '/') {
-      ++q;
-      if (q < e && *q != '/' && !plainIndex(q, e, c.vt)) return false;
-      if (q < e && *q == '/') {
-        ++q;
-        if (!plainIndex(q, e, c.vn)) return false;
-      }
-    }
+    if (!plainIndex(q, e, c.v) || !slashIndices(q, e, c)) return false;
     if (q < e && !lex::isBlank(*q)) return false;
     withVt_ += c.vt != -1;
     withVn_ += c.vn != -1;

@@ -8,6 +8,7 @@
 
 #include "scene/obj_parser.h"
 #include "scene/text_lexer.h"
+#include "scene_test_util.h"
 
 namespace illum {
 namespace {
@@ -93,6 +94,29 @@ TEST(ObjFastPath, FacesMatchTheTokenPath) {
     EXPECT_EQ(w1[i].line, w2[i].line);
     EXPECT_EQ(w1[i].column + 1, w2[i].column) << i;  // every line was indented by one
     EXPECT_EQ(w1[i].message, w2[i].message);
+  }
+}
+
+// A '/' with no index after it (`3/`) is a malformed corner wherever the statement ends: LF,
+// CRLF (§6.1 item 12: the same as LF), a trailing comment or the end of the text; never a
+// corner `3` accepted silently, nor a "mixed forms" face.
+TEST(ObjFastPath, SlashWithoutIndexIsMalformedAtAnyStatementEnd) {
+  const std::string vertices = "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\n";
+  for (const char* face : {"f 1 2 3/", "f 1/1 2/1 3/"}) {
+    for (const char* end : {"\n", "\r\n", " # c\n", ""}) {
+      for (bool indent : {false, true}) {
+        std::string text = vertices + face + end;
+        if (indent) text = indented(text);
+        Diagnostics d;
+        ObjData o = parse(text, d);
+        const std::string where = std::string(face) + " ending " + excerpt(end);
+        EXPECT_EQ(o.faces.size(), 0u) << where;
+        EXPECT_EQ(test::countWarnings(d, 5, "malformed corner '3/' in 'f'; element skipped"), 1)
+            << where << "\n"
+            << test::allWarnings(d);
+        EXPECT_EQ(d.warningCount(), 1u) << where << "\n" << test::allWarnings(d);
+      }
+    }
   }
 }
 
