@@ -134,11 +134,12 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
 
   // Libraries in mtllib order; each file once (§1.10, §5.20).
   std::set<fs::path> loaded;
-  // The file an mtllib statement was written in (the OBJ, or a file it `call`s): its directory
-  // is searched first, and it is the file named in warnings.
-  auto sourceFile = [&](const ObjData::LibraryRef& ref) {
-    return ref.loc.file < model.obj.files.size() ? model.obj.files[ref.loc.file] : objName;
+  // The file a statement was written in (the OBJ, or a file it `call`s): the file named in its
+  // warnings; for an mtllib, its directory is searched first.
+  auto fileOf = [&](const SourceLoc& loc) {
+    return loc.file < model.obj.files.size() ? model.obj.files[loc.file] : objName;
   };
+  auto sourceFile = [&](const ObjData::LibraryRef& ref) { return fileOf(ref.loc); };
   auto dirsFor = [&](const ObjData::LibraryRef& ref) {
     if (ref.loc.file == 0 || ref.loc.file >= model.obj.files.size()) return mtlDirs;
     return withSearchPaths({directoryOf(model.obj.files[ref.loc.file]), objDir}, options);
@@ -209,7 +210,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       }
     }
     if (!found) {
-      diagnostics.warn(objName, int(loc.line), 0,
+      diagnostics.warn(fileOf(loc), int(loc.line), 0,
                        fmt::format("material '{}' is not defined in any library: default white "
                                    "material used",
                                    excerpt(name)),

@@ -32,5 +32,23 @@ TEST(ModelLoader, MtllibInACalledFileResolvesBesideIt) {
   EXPECT_TRUE(reported);
 }
 
+// A `usemtl` of an undefined material in a called file is reported at that file's own line, not
+// at the same line number of the calling file.
+TEST(ModelLoader, UndefinedMaterialInACalledFileNamesThatFile) {
+  testing::TempDir dir("model-call-usemtl");
+  dir.write("part.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nusemtl nowhere\nf -3 -2 -1\n");
+  dir.write("main.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\ncall part.obj\n");
+  Diagnostics d;
+  loadModel(dir.path() / "main.obj", {}, d);
+  int reported = 0;
+  for (const auto& w : d.all())
+    if (w.message.find("'nowhere' is not defined") != std::string::npos) {
+      ++reported;
+      EXPECT_TRUE(w.file.ends_with("part.obj")) << w.file;
+      EXPECT_EQ(w.line, 5);
+    }
+  EXPECT_EQ(reported, 1);
+}
+
 }  // namespace
 }  // namespace illum
