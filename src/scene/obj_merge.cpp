@@ -51,19 +51,17 @@ LocalDiag badIndexDiag(const char* textBegin, const char* stmt, const char* e, c
   LocalDiag d;
   d.line = pos.line;
   d.column = pos.column;
-  if (!tok.empty() && tok[0] == '-')
-    d.message = fmt::format(
-        "relative index {} in '{}' reaches before the first {}; element "
-        "skipped",
-        tok, r.kw, kind[r.comp]);
-  else if (r.attributeOnly)
-    d.message = fmt::format(
-        "index {} in '{}' is out of range ({} {} defined); the face keeps its positions "
-        "without {}",
-        tok, r.kw, r.count, kind[r.comp], r.comp == 1 ? "texture coordinates" : "normals");
-  else
-    d.message = fmt::format("index {} in '{}' is out of range ({} {} defined); element skipped",
-                            tok, r.kw, r.count, kind[r.comp]);
+  // What is wrong, then what is done: a bad vt or vn index costs the face only that attribute
+  // (repairFace), whether the index is absolute or relative.
+  const std::string wrong =
+      !tok.empty() && tok[0] == '-'
+          ? fmt::format("relative index {} in '{}' reaches before the first {}", tok, r.kw,
+                        kind[r.comp])
+          : fmt::format("index {} in '{}' is out of range ({} {} defined)", tok, r.kw, r.count,
+                        kind[r.comp]);
+  d.message = r.attributeOnly ? fmt::format("{}; the face keeps its positions without {}", wrong,
+                                            r.comp == 1 ? "texture coordinates" : "normals")
+                              : wrong + "; element skipped";
   d.category = "obj-index";
   return d;
 }

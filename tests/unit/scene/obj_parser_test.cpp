@@ -151,6 +151,32 @@ TEST(ObjParser, RelativeIndicesResolveAtTheirStatement) {
   EXPECT_TRUE(d.empty());
 }
 
+// A relative vt or vn index reaching before the first entry costs the face only that attribute,
+// as an absolute one out of range does, and the warning says so (not "element skipped").
+TEST(ObjParser, RelativeAttributeIndexBeforeTheFirstKeepsTheFace) {
+  Diagnostics d;
+  ObjData o = parse(
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
+      "f 1/1/1 2/1/1 3/1/-3\n"  // 6: vn before the first
+      "f 1/-2 2/1 3/1\n",       // 7: vt before the first
+      d);
+  ASSERT_EQ(o.faces.size(), 2u);
+  EXPECT_FALSE(o.faces[0].hasNormals);
+  EXPECT_TRUE(o.faces[0].hasTexcoords);
+  EXPECT_FALSE(o.faces[1].hasTexcoords);
+  EXPECT_EQ(countWarnings(d, 6,
+                          "relative index -3 in 'f' reaches before the first vn; the face keeps "
+                          "its positions without normals"),
+            1)
+      << test::allWarnings(d);
+  EXPECT_EQ(countWarnings(d, 7,
+                          "relative index -2 in 'f' reaches before the first vt; the face keeps "
+                          "its positions without texture coordinates"),
+            1)
+      << test::allWarnings(d);
+  EXPECT_EQ(countWarnings(d, 0, "skipped"), 0) << test::allWarnings(d);
+}
+
 TEST(ObjParser, InvalidIndicesSkipTheElementWithLineAndColumn) {
   Diagnostics d;
   ObjData o = parse(
