@@ -94,7 +94,9 @@ inline const char* logicalLineEnd(const char* b, const char* e, uint32_t& physic
 [[gnu::always_inline]] inline bool parseFloat(std::string_view t, float& out) {
   const char* b = t.data();
   const char* e = b + t.size();
-  if (b < e && *b == '+') ++b;  // strtod syntax allows a leading '+'
+  // strtod syntax allows one leading sign: '+' is skipped here, and a second sign after it
+  // ("+-1", which fast_float alone would read as -1) makes the token a bad number like "-+1".
+  if (b < e && *b == '+' && ++b < e && *b == '-') return false;
   if (b == e) return false;
   auto r = fast_float::from_chars(b, e, out);
   return r.ec == std::errc() && r.ptr == e;

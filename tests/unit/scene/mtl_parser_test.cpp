@@ -1,5 +1,6 @@
 #include "scene/mtl_parser.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "scene_test_util.h"
@@ -60,6 +61,18 @@ std::string warningAt(const Diagnostics& d, int line, int* column = nullptr) {
 // rounded, and either says so at the value (`illum -0.4` became a silent illum 0, `illum 2.5` a
 // silent 3). d, Tr and the PBR weights outside [0, 1], a negative Ns and Ni outside 0.001-10
 // warn with the value that is used. The record keeps what was written.
+// One sign only: "+-0.5" is a bad number as "-+0.5" is, never read as -0.5.
+TEST(MtlParser, TwoSignsAreABadNumber) {
+  for (const char* value : {"+-0.5", "-+0.5"}) {
+    Diagnostics d;
+    MtlLibrary lib = parse(std::string("newmtl m\nKd ") + value + " 0.5 0.5\n", d);
+    EXPECT_FALSE(only(lib).Kd.has_value()) << value;
+    EXPECT_TRUE(hasWarning(d, 2, fmt::format("bad number '{}' in colour; ignored", value)))
+        << test::allWarnings(d);
+    EXPECT_EQ(d.warningCount(), 1u) << test::allWarnings(d);
+  }
+}
+
 TEST(MtlParser, OutOfRangeValuesWarnWithWhatIsUsed) {
   Diagnostics d;
   MtlLibrary lib = parse(

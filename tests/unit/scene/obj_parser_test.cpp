@@ -177,6 +177,18 @@ TEST(ObjParser, RelativeAttributeIndexBeforeTheFirstKeepsTheFace) {
   EXPECT_EQ(countWarnings(d, 0, "skipped"), 0) << test::allWarnings(d);
 }
 
+// One sign only: "+-1" is a bad number as "-+1" is, never read as -1.
+TEST(ObjParser, TwoSignsAreABadNumber) {
+  for (const char* value : {"+-1", "-+1"}) {
+    Diagnostics d;
+    ObjData o = parse(std::string("v ") + value + " 2 3\n", d);
+    ASSERT_EQ(o.positions.size(), 1u) << value;
+    EXPECT_EQ(o.positions[0], Vec3f(0, 0, 0)) << value;
+    EXPECT_TRUE(hasWarning(d, 1, std::string("bad number '") + value + "'"))
+        << test::allWarnings(d);
+  }
+}
+
 TEST(ObjParser, InvalidIndicesSkipTheElementWithLineAndColumn) {
   Diagnostics d;
   ObjData o = parse(
