@@ -206,15 +206,11 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
   for (const auto& n : obj.objectNames) objects.push(n);
   o["objects"] = objects;
   Json libs = Json::array();
-  for (const auto& lib : obj.materialLibraries) {
+  for (const auto& use : model.libraryUses) {
     Json l = Json::object();
-    l["name"] = lib.name;
-    l["line"] = uint64_t(lib.loc.line);
-    l["path"] = Json();
-    for (const auto& loaded : model.libraries)
-      if (std::filesystem::path(loaded.path).filename() ==
-          std::filesystem::path(lib.name).filename())
-        l["path"] = loaded.path;
+    l["name"] = use.name;
+    l["line"] = uint64_t(use.loc.line);
+    l["path"] = use.path.empty() ? Json() : Json(use.path);
     libs.push(l);
   }
   o["mtllibs"] = libs;

@@ -62,6 +62,15 @@ struct Model {
   std::filesystem::path objPath;
   ObjData obj;
   std::vector<MtlLibrary> libraries;  // in mtllib order; a library that failed to load is absent
+  // Each library reference as the loader took it: an `mtllib` whose whole remainder names one
+  // file is one reference (obj-mtl-spec.md §4.10), else one per name. `path` is the library it
+  // loaded (MtlLibrary::path; "" when none was).
+  struct LibraryUse {
+    std::string name;  // as written
+    SourceLoc loc;
+    std::string path;
+  };
+  std::vector<LibraryUse> libraryUses;
   // Materials used by the mesh, index = TriangleMesh::materialIds. Index 0 is always the default
   // white material (faces before any usemtl, unknown names), named "(default)".
   std::vector<MtlMaterial> materials;

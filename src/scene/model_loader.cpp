@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <map>
 #include <set>
 #include <system_error>
 
@@ -133,7 +134,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   resolver.confineTo(options.allowedRoots);
 
   // Libraries in mtllib order; each file once (§1.10, §5.20).
-  std::set<fs::path> loaded;
+  std::map<fs::path, std::string> loaded;  // canonical path -> Model::libraries' path
   // The file a statement was written in (the OBJ, or a file it `call`s): the file named in its
   // warnings; for an mtllib, its directory is searched first.
   auto fileOf = [&](const SourceLoc& loc) {
@@ -144,17 +145,22 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
     if (ref.loc.file == 0 || ref.loc.file >= model.obj.files.size()) return mtlDirs;
     return withSearchPaths({directoryOf(model.obj.files[ref.loc.file]), objDir}, options);
   };
-  auto load = [&](const fs::path& path, const ObjData::LibraryRef& ref) {
+  // Loads the library at `path` unless it was already; returns the path of the library loaded
+  // from that file ("" when it could not be read).
+  auto load = [&](const fs::path& path, const ObjData::LibraryRef& ref) -> std::string {
     fs::path key = fs::weakly_canonical(path, ec);
     if (ec) key = path;
-    if (!loaded.insert(key).second) return;
+    auto [it, first] = loaded.try_emplace(key);
+    if (!first) return it->second;
     try {
       MtlLibrary lib = parseMtlFile(path, diagnostics);
       resolveLibraryAssets(lib, objDir, options, resolver, diagnostics);
+      it->second = lib.path;
       model.libraries.push_back(std::move(lib));
     } catch (const LoadError& e) {
       diagnostics.warn(sourceFile(ref), int(ref.loc.line), 0, e.what(), "mtl-missing");
     }
+    return it->second;
   };
   const auto& refs = model.obj.materialLibraries;
   for (size_t i = 0; i < refs.size();) {
@@ -164,15 +170,15 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
     const std::string& whole = refs[i].wholeRemainder;
     if (j - i > 1 || whole != refs[i].name) {
       if (auto p = resolver.find(whole, dirsFor(refs[i]))) {
-        load(*p, refs[i]);
+        model.libraryUses.push_back({whole, refs[i].loc, load(*p, refs[i])});
         i = j;
         continue;
       }
     }
     for (; i < j; ++i) {
-      if (auto p = resolver.find(refs[i].name, dirsFor(refs[i])))
-        load(*p, refs[i]);
-      else
+      auto p = resolver.find(refs[i].name, dirsFor(refs[i]));
+      model.libraryUses.push_back({refs[i].name, refs[i].loc, p ? load(*p, refs[i]) : ""});
+      if (!p)
         diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
                          fmt::format("material library '{}' {}; its materials fall back "
                                      "to the default",

@@ -200,6 +200,38 @@ std::string unsafeByte(const std::string& text) {
   return {};
 }
 
+// Each mtllib reference row names the file it loaded: libraries of one file name in two folders
+// are told apart, a name found without regard to case shows the file found, and a name with a
+// space that names one file (§4.10) is one row.
+TEST(InfoJson, LibraryRowsShowTheFileEachReferenceLoaded) {
+  TempDir dir;
+  dir.write("a/x.mtl", "newmtl a\nKd 1 0 0\n");
+  dir.write("b/x.mtl", "newmtl b\nKd 0 1 0\n");
+  dir.write("lower.mtl", "newmtl c\nKd 0 0 1\n");
+  dir.write("my lib.mtl", "newmtl d\nKd 1 1 0\n");
+  dir.write("s.obj",
+            "mtllib a/x.mtl\nmtllib b/x.mtl\nmtllib LOWER.MTL\nmtllib my lib.mtl\n"
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const Json report = infoJson("s.obj", dir.path());
+  const auto& rows = report.find("obj")->find("mtllibs")->items();
+  const std::vector<std::pair<std::string, std::string>> want = {{"a/x.mtl", "./a/x.mtl"},
+                                                                 {"b/x.mtl", "./b/x.mtl"},
+                                                                 {"LOWER.MTL", "./lower.mtl"},
+                                                                 {"my lib.mtl", "./my lib.mtl"}};
+  ASSERT_EQ(rows.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(rows[i].find("name")->string(), want[i].first) << i;
+    EXPECT_EQ(rows[i].find("line")->number(), double(i + 1)) << i;
+    ASSERT_FALSE(rows[i].find("path")->isNull()) << i;
+    EXPECT_EQ(rows[i].find("path")->string(), want[i].second) << i;
+  }
+  const CommandResult text = run("info s.obj", dir.path());
+  EXPECT_NE(text.output.find("mtllib    b/x.mtl (line 2) -> ./b/x.mtl\n"), std::string::npos)
+      << text.output;
+  EXPECT_NE(text.output.find("mtllib    my lib.mtl (line 4) -> ./my lib.mtl\n"), std::string::npos)
+      << text.output;
+}
+
 // Names from files (groups, usemtl, materials, mtllib and texture paths) and scene-file strings
 // with control characters and bytes that are not UTF-8 (README, Security): every warning, the
 // info text and the info JSON carry them escaped, and the JSON is valid UTF-8 that still
