@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <map>
 #include <set>
 #include <system_error>
 
@@ -28,23 +29,6 @@ fs::path directoryOf(const fs::path& file) {
   return d.empty() ? fs::path(".") : d;
 }
 
-// Why a file that exists is not read (README, Security).
-constexpr const char* kOutsideWhy =
-    "lies outside the folders this scene may read (the scene file's, the OBJ's, the current "
-    "directory and --search-path directories; --allow-outside lifts this)";
-
-// Why the resolver's last find() found nothing: outside the read roots, a directory (or other
-// non-file) of that name, or nothing at all.
-std::string notFoundWhy(const AssetResolver& resolver) {
-  if (!resolver.lastOutside().empty()) return kOutsideWhy;
-  if (const std::string& p = resolver.lastNotFile(); !p.empty()) {
-    std::error_code ec;
-    return fmt::format("not found ({} is {}, not a file)", printable(p),
-                       std::filesystem::is_directory(p, ec) ? "a directory" : "a special file");
-  }
-  return "not found";
-}
-
 // Texture and spectral paths: MTL directory, OBJ directory, search paths (DESIGN.md §3).
 void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOptions& options,
                           AssetResolver& resolver, Diagnostics& diagnostics) {
@@ -56,7 +40,7 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
       t.resolvedPath = found ? found->string() : std::string();
       if (found || !reported.insert(t.file).second) return;
       std::string why = !resolver.lastOutside().empty() || !resolver.lastNotFile().empty()
-                            ? notFoundWhy(resolver)
+                            ? resolver.whyNotFound()
                         : isWavefrontTextureName(t.file)
                             ? "Wavefront texture files cannot be read and no image with the same "
                               "base name was found"
@@ -70,7 +54,7 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
       lib,
       [&](const std::string& f) {
         auto p = resolver.find(f, dirs);
-        return p ? p->string() : std::string();
+        return p ? SpectralFile{p->string()} : SpectralFile{{}, resolver.whyNotFound()};
       },
       diagnostics);
 }
@@ -137,6 +121,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   parse.threads = options.threads;
   parse.storeFaces = options.buildMesh;
   parse.recordCountedTriangles = options.recordCountedTriangles;
+  parse.allowedRoots = options.allowedRoots;
   model.obj = parseObjFile(objPath, diagnostics, parse);
   const std::string objName = objPath.string();
   // README, Security: coordinates beyond the supported range are a load error, at their line.
@@ -149,27 +134,33 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   resolver.confineTo(options.allowedRoots);
 
   // Libraries in mtllib order; each file once (§1.10, §5.20).
-  std::set<fs::path> loaded;
-  // The file an mtllib statement was written in (the OBJ, or a file it `call`s): its directory
-  // is searched first, and it is the file named in warnings.
-  auto sourceFile = [&](const ObjData::LibraryRef& ref) {
-    return ref.loc.file < model.obj.files.size() ? model.obj.files[ref.loc.file] : objName;
+  std::map<fs::path, std::string> loaded;  // canonical path -> Model::libraries' path
+  // The file a statement was written in (the OBJ, or a file it `call`s): the file named in its
+  // warnings; for an mtllib, its directory is searched first.
+  auto fileOf = [&](const SourceLoc& loc) {
+    return loc.file < model.obj.files.size() ? model.obj.files[loc.file] : objName;
   };
+  auto sourceFile = [&](const ObjData::LibraryRef& ref) { return fileOf(ref.loc); };
   auto dirsFor = [&](const ObjData::LibraryRef& ref) {
     if (ref.loc.file == 0 || ref.loc.file >= model.obj.files.size()) return mtlDirs;
     return withSearchPaths({directoryOf(model.obj.files[ref.loc.file]), objDir}, options);
   };
-  auto load = [&](const fs::path& path, const ObjData::LibraryRef& ref) {
+  // Loads the library at `path` unless it was already; returns the path of the library loaded
+  // from that file ("" when it could not be read).
+  auto load = [&](const fs::path& path, const ObjData::LibraryRef& ref) -> std::string {
     fs::path key = fs::weakly_canonical(path, ec);
     if (ec) key = path;
-    if (!loaded.insert(key).second) return;
+    auto [it, first] = loaded.try_emplace(key);
+    if (!first) return it->second;
     try {
       MtlLibrary lib = parseMtlFile(path, diagnostics);
       resolveLibraryAssets(lib, objDir, options, resolver, diagnostics);
+      it->second = lib.path;
       model.libraries.push_back(std::move(lib));
     } catch (const LoadError& e) {
       diagnostics.warn(sourceFile(ref), int(ref.loc.line), 0, e.what(), "mtl-missing");
     }
+    return it->second;
   };
   const auto& refs = model.obj.materialLibraries;
   for (size_t i = 0; i < refs.size();) {
@@ -179,19 +170,19 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
     const std::string& whole = refs[i].wholeRemainder;
     if (j - i > 1 || whole != refs[i].name) {
       if (auto p = resolver.find(whole, dirsFor(refs[i]))) {
-        load(*p, refs[i]);
+        model.libraryUses.push_back({whole, refs[i].loc, load(*p, refs[i])});
         i = j;
         continue;
       }
     }
     for (; i < j; ++i) {
-      if (auto p = resolver.find(refs[i].name, dirsFor(refs[i])))
-        load(*p, refs[i]);
-      else
+      auto p = resolver.find(refs[i].name, dirsFor(refs[i]));
+      model.libraryUses.push_back({refs[i].name, refs[i].loc, p ? load(*p, refs[i]) : ""});
+      if (!p)
         diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
                          fmt::format("material library '{}' {}; its materials fall back "
                                      "to the default",
-                                     printable(refs[i].name), notFoundWhy(resolver)),
+                                     printable(refs[i].name), resolver.whyNotFound()),
                          "mtl-missing");
     }
   }
@@ -225,7 +216,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       }
     }
     if (!found) {
-      diagnostics.warn(objName, int(loc.line), 0,
+      diagnostics.warn(fileOf(loc), int(loc.line), 0,
                        fmt::format("material '{}' is not defined in any library: default white "
                                    "material used",
                                    excerpt(name)),
