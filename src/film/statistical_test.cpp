@@ -139,6 +139,7 @@ std::string statisticalReferenceFromPair(const ChannelImage& a, const ChannelIma
       }
       single = boxAverage(halfSquares, a.width, a.height, windowRadius, nullptr);
       for (size_t i = 0; i < n; ++i) variance[i] = 0.5f * single[i];
+      r.pairWindowRadius = windowRadius;
     }
     r.channels.push_back(name);
     r.mean.push_back(std::move(mean));
@@ -204,6 +205,25 @@ StatisticalResult statisticalCompare(const StatisticalReference& ref, const Chan
                                 sppRatio != 1.0 ? fmt::format(" (x{:.4g} for the spp)", sppRatio)
                                                 : std::string());
 
+  // A pair's estimate pooled with the test (statisticalReferenceFromPair): per channel the
+  // variance of one render's mean from the three values, windowed as the pair's.
+  const bool pooled = !ownVariance && ref.pairWindowRadius >= 0 && sppRatio == 1.0;
+  std::vector<std::vector<float>> pooledVariance;
+  if (pooled) {
+    res.testVariance = "pooled from the reference pair and the test";
+    for (int c = 0; c < channels; ++c) {
+      std::vector<float> thirdSquares(n);
+      const float* x = test.plane(testIndex[size_t(c)]);
+      for (size_t i = 0; i < n; ++i) {
+        const double d = double(x[i]) - ref.mean[size_t(c)][i];
+        thirdSquares[i] = float(d * d / 3);
+      }
+      std::vector<float> v = boxAverage(thirdSquares, w, h, ref.pairWindowRadius, nullptr);
+      for (size_t i = 0; i < n; ++i) v[i] += 0.5f * ref.singleRenderVariance[size_t(c)][i];
+      pooledVariance.push_back(std::move(v));
+    }
+  }
+
   std::vector<int> sizes = blockSizes(w, h);
   res.tests = n * size_t(channels);
   for (int s : sizes) res.tests += blocksAt(w, h, s) * size_t(channels);
@@ -226,12 +246,23 @@ StatisticalResult statisticalCompare(const StatisticalReference& ref, const Chan
     for (int c = 0; c < channels; ++c) {
       const double mu = ref.mean[size_t(c)][i];
       const double x = test.plane(testIndex[size_t(c)])[i];
-      const double vRef = std::max(0.0f, ref.variance[size_t(c)][i]);
+      double vRef = std::max(0.0f, ref.variance[size_t(c)][i]);
       double vTest, dofTerm;
       if (ownVariance) {
-        vTest = std::max(0.0f, test.plane(testVarianceIndex[size_t(c)])[i]);
+        // Under the hypothesis tested the test is drawn as the reference is, so its mean's
+        // variance is at least the reference's per-render one scaled by the spp: a few
+        // samples' own estimate is often far too small (16 samples that all missed a light
+        // say 0 where the light's contribution is rare), which failed unchanged scenes in
+        // dark corners (10 of 10 at 16 spp against a 256 spp reference).
+        vTest = std::max({0.0, double(test.plane(testVarianceIndex[size_t(c)])[i]),
+                          double(ref.singleRenderVariance[size_t(c)][i]) * sppRatio});
         dofTerm = (ref.varianceDof > 0 ? vRef * vRef / ref.varianceDof : 0.0) +
                   (testDof > 0 ? vTest * vTest / testDof : 0.0);
+      } else if (pooled) {
+        vTest = std::max(0.0f, pooledVariance[size_t(c)][i]);
+        vRef = 0.5 * vTest;  // (the reference is the mean of two)
+        const double v = vRef + vTest;
+        dofTerm = ref.varianceDof > 0 ? v * v / (2 * ref.varianceDof) : 0.0;
       } else {
         vTest = std::max(0.0f, ref.singleRenderVariance[size_t(c)][i]) * sppRatio;
         const double v = vRef + vTest;

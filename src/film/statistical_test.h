@@ -38,6 +38,10 @@ struct StatisticalReference {
   int singleRenderSpp = 0;
   // Degrees of freedom of the variance estimates (0 = treat as exact, i.e. normal statistics).
   double varianceDof = 0;
+  // Made from a pair without variance layers: the radius of the window their difference was
+  // averaged over; -1 otherwise. A test made as they were (same spp, no variance layer of its
+  // own) then joins the estimate (statisticalCompare).
+  int pairWindowRadius = -1;
   std::string source;  // how it was made, for the report
 };
 
@@ -51,6 +55,11 @@ std::string statisticalReferenceFromVariance(const ChannelImage& reference,
 // (a - b)^2 / 2 over a (2r+1)^2 window (`windowRadius`), one degree of freedom per pixel of the
 // window, since two values alone give a single, very noisy degree of freedom. (Variance layers of
 // the two files, when present, are used instead: their mean over 4 is the mean's variance.)
+// Under the hypothesis tested a third render (the test, at the same spp) is drawn as the two
+// are, so statisticalCompare pools it in: the windowed sample variance of the three values,
+// 0.5 (a - b)^2/2 + (x - m)^2/3 per pixel, two degrees of freedom per pixel. The pair alone
+// often says 0 where a rare bright path (a light seen through a gap) was drawn by neither, and
+// unchanged scenes failed: 5 of 10 at 16 spp.
 std::string statisticalReferenceFromPair(const ChannelImage& a, const ChannelImage& b,
                                          StatisticalReference& out, int windowRadius = 2);
 

@@ -374,6 +374,76 @@ TEST(CompareCli, StatisticalTestPassesANewSeedAndCatchesAThreePercentChange) {
   EXPECT_EQ(illum("compare ref2.exr fresh.exr --statistical -q", dir.path()).code, 3);
 }
 
+// At few samples per pixel a pixel's own variance estimate is often 0 where a rare bright path
+// was drawn by none of its samples (the Cornell box's dark corners at 16 spp): unchanged
+// scenes failed 10 of 10 against a 256 spp reference with variance layers, and about half
+// against a pair of 16 spp renders. The test's variance is now at least the reference's
+// (scaled by the spp), and a pair's estimate pools the test in; real changes still fail.
+TEST(CompareCli, StatisticalTestKeepsItsFalseFailureRateAtFewSamples) {
+  TempDir dir;
+  const std::string box = std::string(ILLUM_SOURCE_DIR) + "/scenes/cornell-box/";
+  for (const char* f : {"cornell-box.toml", "cornell-box.obj", "cornell-box.mtl"}) {
+    std::ifstream in(box + f);
+    std::stringstream text;
+    text << in.rdbuf();
+    dir.write(std::string("base/") + f, text.str());
+    std::string changed = text.str();
+    // The white walls, floor and ceiling 4 % darker.
+    const size_t at = changed.find("Kd 0.725 0.71 0.68");
+    if (at != std::string::npos) changed.replace(at, 18, "Kd 0.696 0.682 0.653");
+    dir.write(std::string("changed/") + f, changed);
+  }
+  const std::string common = " --res 48x48 -q --no-preview";
+  ASSERT_EQ(
+      illum("render base/cornell-box.toml -o ref.exr --spp 256 --seed 7 --aov variance" + common,
+            dir.path())
+          .code,
+      0);
+  for (int seed : {21, 22})
+    ASSERT_EQ(illum(fmt::format("render base/cornell-box.toml -o pair{}.exr --spp 16 --seed {}",
+                                seed, seed) +
+                        common,
+                    dir.path())
+                  .code,
+              0);
+  int layerFailures = 0, pairFailures = 0;
+  for (int seed = 11; seed < 17; ++seed) {
+    ASSERT_EQ(illum(fmt::format("render base/cornell-box.toml -o t.exr --spp 16 --seed {} --aov "
+                                "variance",
+                                seed) +
+                        common,
+                    dir.path())
+                  .code,
+              0);
+    layerFailures += illum("compare ref.exr t.exr --statistical -q", dir.path()).code != 0;
+    ASSERT_EQ(illum(fmt::format("render base/cornell-box.toml -o p.exr --spp 16 --seed {}", seed) +
+                        common,
+                    dir.path())
+                  .code,
+              0);
+    pairFailures +=
+        illum("compare pair21.exr p.exr --reference2 pair22.exr --statistical -q", dir.path())
+            .code != 0;
+  }
+  // (alpha 0.01 per comparison: one false failure in six is already unlikely.)
+  EXPECT_LE(layerFailures, 1);
+  EXPECT_LE(pairFailures, 1);
+
+  ASSERT_EQ(
+      illum("render changed/cornell-box.toml -o c.exr --spp 16 --seed 31 --aov variance" + common,
+            dir.path())
+          .code,
+      0);
+  EXPECT_EQ(illum("compare ref.exr c.exr --statistical -q", dir.path()).code, 2);
+  ASSERT_EQ(
+      illum("render changed/cornell-box.toml -o cp.exr --spp 16 --seed 32" + common, dir.path())
+          .code,
+      0);
+  EXPECT_EQ(
+      illum("compare pair21.exr cp.exr --reference2 pair22.exr --statistical -q", dir.path()).code,
+      2);
+}
+
 // expat handlers collecting testcases and where their failures/errors are.
 struct Junit {
   int suites = 0, cases = 0;

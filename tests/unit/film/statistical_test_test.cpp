@@ -97,7 +97,8 @@ TEST(StatisticalTest, PairOfReferencesGivesMeanAndVariance) {
   selectChannels(changed, {"R", "G", "B"}, changed3);
   StatisticalResult pass = statisticalCompare(sref, fresh3, {});
   EXPECT_EQ(pass.outcome, CompareOutcome::Pass) << pass.message;
-  EXPECT_EQ(pass.testVariance.rfind("assumed", 0), 0u) << pass.testVariance;
+  // (The test, made as the pair was, joins their variance estimate.)
+  EXPECT_EQ(pass.testVariance.rfind("pooled", 0), 0u) << pass.testVariance;
   EXPECT_EQ(statisticalCompare(sref, changed3, {}).outcome, CompareOutcome::Fail);
 }
 
