@@ -63,9 +63,14 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
       mm.ns = add(m.map_Ns, TextureRole::Scalar);
       mm.d = add(m.map_d, TextureRole::Scalar);
       mm.decal = add(m.decal, TextureRole::Decal);
-      mm.bump = add(m.bump, TextureRole::Bump);
-      mm.norm = add(m.norm, TextureRole::Normal);
-      if (m.norm) mm.normalStrength = m.norm->options.bumpMultiplier;
+      // -bm 0 is exactly no bump (README, Textures): the map is not used at all, so the
+      // material keeps the path (and the bits) it has without it.
+      const auto strength = [](const std::optional<TextureMap>& t) {
+        return t ? t->options.bumpMultiplier : 0.0f;
+      };
+      mm.bump = strength(m.bump) != 0 ? add(m.bump, TextureRole::Bump) : -1;
+      mm.norm = strength(m.norm) != 0 ? add(m.norm, TextureRole::Normal) : -1;
+      if (mm.norm >= 0) mm.normalStrength = m.norm->options.bumpMultiplier;
       if (policy == Policy::Physical) {
         mm.pr = add(m.map_Pr, TextureRole::Scalar);
         mm.pm = add(m.map_Pm, TextureRole::Scalar);

@@ -17,6 +17,7 @@ namespace {
 
 using testing::renderScene;
 using testing::TempDir;
+using testing::uvSphereObj;
 
 // Writes an 8-bit image; `pixel(x, y, c)` gives channel c of the texel at column x, row y (row 0
 // at the top of the image, i.e. v = 1).
@@ -230,6 +231,25 @@ TEST_F(TextureScene, EmissionMapsShapeTheLightAnEmitterCasts) {
   EXPECT_EQ(floorUnder("map_d black.png"), 0.0);
   // Half of the emitter dark: about half the light where the floor sees both halves alike.
   EXPECT_NEAR(floorUnder("map_Ke halfblack.png") / plain, 0.5, 0.05);
+}
+
+// The same on a smooth sphere, whose rims the general path and the SIMD kernel (which a
+// material without maps takes) reached with different arithmetic: 5% of the pixels differed.
+TEST_F(TextureScene, BumpMultiplierZeroEqualsNoBumpOnASmoothSphere) {
+  const auto sphere = [&](const std::string& mtl) {
+    dir_.write("s.mtl", "newmtl m\nKd 0.8 0.8 0.8\nillum 1\n" + mtl);
+    dir_.write("s.obj", "mtllib s.mtl\n" + uvSphereObj(1.0f, 32, 16, false, "m"));
+    const auto scene = dir_.write(
+        "s.toml",
+        "obj = \"s.obj\"\n[camera]\nfrom = [0.0, 0.0, 4.0]\nto = [0.0, 0.0, 0.0]\nfov = 40.0\n"
+        "[render]\nwidth = 48\nheight = 40\nspp = 8\n[environment]\ncolor = [0.5, 0.5, 0.5]\n"
+        "[[light]]\ntype = \"point\"\nposition = [2.0, 3.0, 4.0]\nintensity = 20\n");
+    return renderScene(scene).image;
+  };
+  const ImageRGBA plain = sphere(""), zero = sphere("bump -bm 0 bumps.png\n");
+  ASSERT_EQ(plain.pixels.size(), zero.pixels.size());
+  EXPECT_EQ(
+      0, std::memcmp(plain.pixels.data(), zero.pixels.data(), plain.pixels.size() * sizeof(float)));
 }
 
 TEST_F(TextureScene, ZeroTurbulenceEqualsNoTurbulence) {
