@@ -4,6 +4,7 @@
 #include <expat.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -217,23 +218,19 @@ TEST(TestCommand, ThresholdModeRendersAtTheReferencesSeedAndSpp) {
     EXPECT_EQ(r.code, 2) << member << "\n" << r.output;
     EXPECT_NE(r.output.find(says), std::string::npos) << r.output;
   }
-  std::string badWarnings = note;
-  const size_t w = badWarnings.find("\"warnings\": []");
-  ASSERT_NE(w, std::string::npos) << note;
-  badWarnings.replace(w, 14, "\"warnings\": \"x\"");
-  dir.write("suite/box/box.json", badWarnings);
-  r = run("test suite", dir.path());
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("warnings must be a list of strings"), std::string::npos) << r.output;
-  std::string badSpp = note;
-  const size_t g = badSpp.find("\"spp\": 4");
-  ASSERT_NE(g, std::string::npos) << note;
-  badSpp.replace(g, 8, "\"spp\": \"4\"");
-  dir.write("suite/box/box.json", badSpp);
-  r = run("test suite", dir.path());
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("generated must be the object --update writes"), std::string::npos)
-      << r.output;
+  // The same for values written in place of --update's own.
+  for (const auto& [from, to, says] : std::vector<std::array<std::string, 3>>{
+           {"\"warnings\": []", "\"warnings\": \"x\"", "warnings must be a list of strings"},
+           {"\"spp\": 4", "\"spp\": \"4\"", "generated must be the object --update writes"}}) {
+    std::string edited = note;
+    const size_t at = edited.find(from);
+    ASSERT_NE(at, std::string::npos) << from << "\n" << note;
+    edited.replace(at, from.size(), to);
+    dir.write("suite/box/box.json", edited);
+    r = run("test suite", dir.path());
+    EXPECT_EQ(r.code, 2) << to << "\n" << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << r.output;
+  }
 }
 
 // The JUnit file declares UTF-8: a case folder named in Latin-1 ("caf\xe9") made it
