@@ -468,7 +468,7 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   ng = select(front, ng, -ng);
   ns = select(front, ns, -ns);
   ns = select(dot(ns, ng) <= 0.0f, ng, ns);
-  {
+  if (anyTrue(h.hasN)) {
     // validShadingNormal() for interpolated normals, as surfaceAt(): the test lane-parallel
     // with the same arithmetic, the rare bend lane by lane with the scalar code.
     const vf woNg = dot(wo, ng);
