@@ -141,7 +141,7 @@ namespace {
 
 // Faces with very many corners (a single 10^5-corner concave star here) must triangulate
 // correctly and without quadratic blow-up (the ear search avoids fans around one pivot and
-// tests only reflex corners through a grid); the figure for 10^6 corners is in bench/.
+// tests only reflex corners through a 2-d tree); the figure for 10^6 corners is in bench/.
 TEST(Triangulate, HugeConcavePolygon) {
   const int n = 100000;
   std::vector<Vec3f> poly;
@@ -168,6 +168,73 @@ TEST(Triangulate, HugeConcavePolygon) {
     total += signedArea;
   }
   EXPECT_NEAR(total, area2(poly), 1e-4 * area2(poly));
+}
+
+}  // namespace
+}  // namespace illum
+
+namespace illum {
+namespace {
+
+// Exact cover, checked combinatorially: every triangle keeps the polygon's orientation (or is
+// flat), and the triangles' directed edges cancel pairwise except the polygon's own edges,
+// each once. The triangles' winding numbers then sum to the polygon's (1 inside, 0 outside),
+// so with no negative triangle every point is covered exactly once: no overlap, no gap.
+void checkExactCover(const std::vector<Vec3f>& poly, const Tris& tris) {
+  const uint32_t n = uint32_t(poly.size());
+  ASSERT_EQ(tris.size(), size_t(n - 2));
+  std::vector<std::pair<uint32_t, uint32_t>> open;  // directed edges without their reverse
+  for (const auto& t : tris) {
+    const Vec3f &a = poly[t[0]], &b = poly[t[1]], &c = poly[t[2]];
+    ASSERT_GE((double(b.x) - a.x) * (double(c.y) - a.y) - (double(b.y) - a.y) * (double(c.x) - a.x),
+              0)
+        << "triangle " << t[0] << " " << t[1] << " " << t[2] << " flips the orientation";
+    for (int k = 0; k < 3; ++k) open.push_back({t[k], t[(k + 1) % 3]});
+  }
+  std::sort(open.begin(), open.end());
+  auto has = [&](std::pair<uint32_t, uint32_t> e) {
+    return std::binary_search(open.begin(), open.end(), e);
+  };
+  size_t unmatched = 0;
+  for (const auto& [u, v] : open)
+    if (!has({v, u})) {
+      ++unmatched;
+      ASSERT_EQ((u + 1) % n, v) << "edge " << u << "-" << v << " is neither shared nor a side";
+    }
+  EXPECT_EQ(unmatched, size_t(n));
+  double total = 0;
+  for (const auto& t : tris)
+    total += 0.5 * cross(poly[t[1]] - poly[t[0]], poly[t[2]] - poly[t[0]]).z;
+  EXPECT_NEAR(total, area2(poly), 1e-6 * area2(poly));
+}
+
+// A 4 x 4 block with T slots 3 deep cut from its top edge (5 corners per tooth, one of them
+// flat on the tooth's top): the ears left once the teeth are gone are long thin triangles
+// fanning along the row of 2T reflex slot bottoms. The ear search used to walk the whole
+// polygon per ear and scan every reflex corner in the ears' bounding boxes: 250k corners took
+// 86 s (a 2-d tree over the reflex corners and re-testing only the clipped ear's neighbours:
+// 0.4 s).
+TEST(Triangulate, HugeCombIsAnExactCover) {
+  const int teeth = 50000;
+  const double w = 4.0 / teeth;
+  std::vector<Vec3f> poly = {{0, 0, 0}, {4, 0, 0}};
+  for (int i = 0; i < teeth; ++i) {
+    const double x = 4.0 - i * w;
+    for (auto [px, py] : {std::pair{x, 4.0},
+                          {x - w / 4, 4.0},
+                          {x - w / 4, 1.0},
+                          {x - 3 * w / 4, 1.0},
+                          {x - 3 * w / 4, 4.0}})
+      poly.push_back({float(px), float(py), 0});
+  }
+  poly.push_back({0, 4, 0});
+  Tris tris;
+  triangulatePolygon(poly, tris);
+  checkExactCover(poly, tris);
+  EXPECT_NEAR(area2(poly), 10.0, 1e-5);  // 16 minus the slots' 3 x w/2 each
+  Tris again;
+  triangulatePolygon(poly, again);
+  EXPECT_EQ(again, tris) << "deterministic";
 }
 
 }  // namespace
