@@ -2,11 +2,20 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
+
 namespace illum {
 
 namespace {
+// The shortest digits that read back as the same float, in %g style: {:g}'s six digits print
+// 1.0000001e12 as 1e+12, hiding why it is beyond the limit (and fmt's {} gives 1000000100000).
+std::string shortest(float v) {
+  char buffer[32];
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general);
+  return std::string(buffer, end.ptr);
+}
 std::string point(const Vec3f& p) {
-  return fmt::format("({:g}, {:g}, {:g})", double(p.x), double(p.y), double(p.z));
+  return fmt::format("({}, {}, {})", shortest(p.x), shortest(p.y), shortest(p.z));
 }
 const char* kRange = "illum supports coordinates within ±1e12 scene units";
 }  // namespace

@@ -106,3 +106,26 @@ TEST(ModelLoader, ADirectoryOfTheAssetsNameIsSaidToBeOne) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+// Just beyond the supported ±1e12: the message shows the digits that make it so (with six
+// significant digits it read "at (1e+12, 0, 0) is out of range ... within ±1e12").
+TEST(ModelLoader, OutOfRangeVertexShowsTheDigitsBeyondTheLimit) {
+  testing::TempDir dir("far-vertex");
+  auto obj = dir.write("s.obj", "v 0 0 0\nv 1.0000001e12 0 0\nv 0 1 0\nf 1 2 3\n");
+  Diagnostics d;
+  try {
+    loadModel(obj, {}, d);
+    FAIL() << "no LoadError";
+  } catch (const LoadError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(":2: vertex 2 at (1.0000001e+12, 0, 0) is out of range"),
+              std::string::npos)
+        << message;
+  }
+}
+
+}  // namespace
+}  // namespace illum
