@@ -399,9 +399,9 @@ class ChunkParser {
   // ---- vertex data -------------------------------------------------------------------------
 
   // Reads up to `cap` numbers; returns the count of tokens. `bad` points at the first token
-  // that is not a finite number.
-  int numbers(const char*& p, const char* e, float* out, int cap, const char*& bad,
-              bool& nonFinite) {
+  // that is not a finite number, `badIndex` is its position (0 = the first value).
+  int numbers(const char*& p, const char* e, float* out, int cap, const char*& bad, bool& nonFinite,
+              int* badIndex = nullptr) {
     int n = 0;
     bad = nullptr;
     nonFinite = false;
@@ -415,7 +415,10 @@ class ChunkParser {
           if (!bad) nonFinite = true;
           ok = false;
         }
-        if (!ok && !bad) bad = t.data();
+        if (!ok && !bad) {
+          bad = t.data();
+          if (badIndex) *badIndex = n;
+        }
         out[n] = ok ? v : 0.0f;
       }
       ++n;
@@ -423,22 +426,28 @@ class ChunkParser {
     return n;
   }
 
+  // The words for a value that is not a finite number, quoting a bad token.
+  std::string badValue(const char* bad, const char* e, bool nonFinite) {
+    if (nonFinite) return "NaN/Inf";
+    std::string_view token = lex::nextToken(bad, e);
+    return fmt::format("bad number '{}'", excerpt(token));
+  }
+
   void vertex(const char* p, const char* e, const char* stmt, uint32_t line) {
     float v[7] = {0, 0, 0, 0, 0, 0, 0};
     const char* bad;
     bool nonFinite;
-    int n = numbers(p, e, v, 7, bad, nonFinite);
+    int badIndex = 0;
+    int n = numbers(p, e, v, 7, bad, nonFinite, &badIndex);
     Vec3f pos{v[0], v[1], v[2]};
     float w = 1.0f;
     bool colored = false;
-    if (bad) {
+    const char* code = nonFinite ? "obj-nan" : "obj-syntax";
+    if (bad && badIndex < 3) {
       // Replacing keeps the numbering of every later vertex intact (§1.1 numbers).
-      const char* scan = bad;
-      std::string_view token = lex::nextToken(scan, e);
       warnAt(stmt, line, bad,
-             nonFinite ? "NaN/Inf coordinate: vertex replaced by (0,0,0)"
-                       : fmt::format("bad number '{}': vertex replaced by (0,0,0)", excerpt(token)),
-             nonFinite ? "obj-nan" : "obj-syntax");
+             fmt::format("{} coordinate: vertex replaced by (0,0,0)", badValue(bad, e, nonFinite)),
+             code);
       pos = Vec3f(0.0f);
     } else if (n < 3) {
       warnAt(stmt, line, stmt, fmt::format("'v' with {} coordinates (needs 3); missing = 0", n));
@@ -450,6 +459,24 @@ class ChunkParser {
       if (n > 6)
         warnAt(stmt, line, stmt,
                fmt::format("'v' with {} values: read as x y z r g b, the rest ignored (§4.7)", n));
+    }
+    // A bad weight or colour loses only that value: the position is sound. (Bad values past
+    // them are ignored, as the warnings above say.)
+    auto badPart = [&](std::string_view part) {
+      return nonFinite ? fmt::format("the {} is not finite (NaN/Inf)", part)
+                       : fmt::format("{} in the {}", badValue(bad, e, false), part);
+    };
+    if (bad && badIndex == 3 && n < 6) {
+      warnAt(stmt, line, bad, fmt::format("{}: 1 used; the position is kept", badPart("weight w")),
+             code);
+      w = 1.0f;
+    } else if (bad && badIndex >= 3 && badIndex < 6 && n >= 6) {
+      warnAt(stmt, line, bad,
+             fmt::format("{}: white (1, 1, 1) used, as for a vertex without one; the position is "
+                         "kept",
+                         badPart("vertex colour")),
+             code);
+      colored = false;
     }
     if (!c_.farVertex && !withinSupportedRange(pos)) {
       const auto at = lex::locate(textBegin_, stmt, line, stmt);

@@ -82,6 +82,36 @@ TEST(ObjParser, NanAndBadNumbersKeepNumbering) {
     }
 }
 
+// A bad colour or weight loses only that value: the position is sound and kept (it was
+// replaced by (0,0,0) with a "NaN/Inf coordinate" warning), and the warning names the value.
+TEST(ObjParser, BadColourOrWeightKeepsThePosition) {
+  Diagnostics d;
+  ObjData o = parse(
+      "v 2 2 2 inf 0 0\n"
+      "v 1 2 3 nan\n"
+      "v 3 3 3 0.5 abc 0.5\n"
+      "v 4 4 4 0.1 0.2 0.3\n",
+      d);
+  ASSERT_EQ(o.positions.size(), 4u);
+  EXPECT_EQ(o.positions[0], Vec3f(2.0f));
+  EXPECT_EQ(o.positions[1], Vec3f(1, 2, 3));
+  EXPECT_EQ(o.positions[2], Vec3f(3.0f));
+  EXPECT_EQ(o.weights[1], 1.0f);
+  ASSERT_EQ(o.vertexColors.size(), 4u);
+  EXPECT_EQ(o.hasVertexColor[0], 0);
+  EXPECT_EQ(o.vertexColors[0], Vec3f(1.0f));
+  EXPECT_EQ(o.vertexColors[2], Vec3f(1.0f));
+  EXPECT_EQ(o.vertexColors[3], Vec3f(0.1f, 0.2f, 0.3f));
+  EXPECT_TRUE(hasWarning(d, 1, "the vertex colour is not finite (NaN/Inf): white (1, 1, 1) used"))
+      << test::allWarnings(d);
+  EXPECT_TRUE(hasWarning(d, 2, "the weight w is not finite (NaN/Inf): 1 used"));
+  EXPECT_TRUE(hasWarning(d, 3, "bad number 'abc' in the vertex colour: white (1, 1, 1) used"));
+  EXPECT_EQ(countWarnings(d, 0, "coordinate"), 0);
+  EXPECT_EQ(d.warningCount(), 3u);
+  for (const auto& w : d.all())
+    if (w.line == 1) EXPECT_EQ(w.column, 9);  // at 'inf'
+}
+
 TEST(ObjParser, TexcoordsNormalsParams) {
   Diagnostics d;
   ObjData o = parse("vt 0.25\nvt 0.25 0.75\nvt 0.25 0.75 0.5\nvn 0 0 5\nvp 0.5\nvp 1 2 3\n", d);
