@@ -34,7 +34,7 @@ class CallExpander {
     std::string id = identity(top);
     fileIndex_.emplace(id, 0);
     chain_.push_back(id);
-    expand(text, 0, top.parent_path(), 0);
+    expand(text, 0, top.parent_path(), 0, {});
   }
 
  private:
@@ -44,6 +44,7 @@ class CallExpander {
   std::unordered_map<std::string, uint32_t> fileIndex_;
   size_t repeatedBytes_ = 0;  // text of files included more than once (kMaxRepeatedCallBytes)
   bool repeatLimitWarned_ = false;
+  const std::vector<Substitution>* subs_ = nullptr;  // those of the text being expanded
   AssetResolver resolver_;  // finds the called files, inside the allowed folders
   std::unordered_map<std::string, bool> isObj_;  // by identity: isObjText of the file's text
 
@@ -71,10 +72,35 @@ class CallExpander {
   void warn(uint32_t file, std::string_view text, const char* stmt, uint32_t line, const char* at,
             std::string message, std::string category = "obj-call") {
     auto pos = lex::locate(text.data(), stmt, line, at);
-    x_.diags.push_back({file, pos.line, pos.column, std::move(message), std::move(category)});
+    x_.diags.push_back({file, pos.line, writtenColumn(*subs_, pos.line, pos.column),
+                        std::move(message), std::move(category)});
   }
 
-  void expand(std::string_view text, uint32_t file, const std::filesystem::path& dir, int depth) {
+  // Appends the piece of the text being expanded that starts at its line `fileLine`, with the
+  // substitutions on its lines, renumbered to expanded lines.
+  void appendPiece(std::string_view s, uint32_t file, uint32_t fileLine) {
+    if (s.empty()) return;
+    const uint32_t outLine = outLine_;
+    append(s, file, fileLine);
+    auto first = std::lower_bound(subs_->begin(), subs_->end(), fileLine,
+                                  [](const Substitution& u, uint32_t l) { return u.line < l; });
+    for (auto it = first; it != subs_->end() && it->line <= fileLine + (outLine_ - outLine); ++it) {
+      Substitution shifted = *it;
+      shifted.line = outLine + (it->line - fileLine);
+      x_.substitutions.push_back(shifted);
+    }
+  }
+
+  void expand(std::string_view text, uint32_t file, const std::filesystem::path& dir, int depth,
+              const std::vector<Substitution>& subs) {
+    const std::vector<Substitution>* outer = subs_;
+    subs_ = &subs;
+    expandText(text, file, dir, depth);
+    subs_ = outer;
+  }
+
+  void expandText(std::string_view text, uint32_t file, const std::filesystem::path& dir,
+                  int depth) {
     const char* b = text.data();
     const char* e = b + text.size();
     const char* p = b;
@@ -92,14 +118,14 @@ class CallExpander {
         warn(file, text, p, line, le, "line continuation '\\' at end of file", "obj-syntax");
       }
       if (kw == "call") {
-        append({piece, size_t(next - piece)}, file, pieceLine);
+        appendPiece({piece, size_t(next - piece)}, file, pieceLine);
         if (next == e && (e == b || e[-1] != '\n')) newline();
         if (unterminated) newline();  // an empty line ends the continuation
         call(text, file, kw.data(), q, le, line, dir, depth);
         piece = next;
         pieceLine = line + physical;
       } else if (unterminated && depth > 0) {
-        append({piece, size_t(next - piece)}, file, pieceLine);
+        appendPiece({piece, size_t(next - piece)}, file, pieceLine);
         if (e[-1] != '\n') newline();
         newline();
         piece = next;
@@ -108,7 +134,7 @@ class CallExpander {
       line += physical;
       p = next;
     }
-    append({piece, size_t(e - piece)}, file, pieceLine);
+    appendPiece({piece, size_t(e - piece)}, file, pieceLine);
     if (depth > 0 && piece < e && e[-1] != '\n') newline();
   }
 
@@ -171,10 +197,11 @@ class CallExpander {
     const uint32_t callee = it->second;
     if (!isObjFile(id, called.text(), callee)) return;
     std::vector<std::string_view> argv(toks.begin() + ptrdiff_t(nameToks), toks.end());
+    std::vector<Substitution> subs;
     const std::string body = substitute(lex::stripBom(called.text()), argv, callee,
-                                        fmt::format("{}:{}", x_.files[file], line));
+                                        fmt::format("{}:{}", x_.files[file], line), subs);
     chain_.push_back(id);
-    expand(body, callee, found.parent_path(), depth + 1);
+    expand(body, callee, found.parent_path(), depth + 1, subs);
     chain_.pop_back();
   }
 
@@ -194,12 +221,25 @@ class CallExpander {
 
   // Shell-style `$n` (n = 1, 2, ... a run of digits) -> the call's n-th argument, or nothing
   // (warned once per call); `$0`, `$` before anything else stay as written (§1.3).
+  // `subs` receives where each replacement went (the columns of the file as written, for the
+  // warnings about the text: lines keep their numbers, arguments hold no line break).
   std::string substitute(std::string_view body, const std::vector<std::string_view>& argv,
-                         uint32_t file, const std::string& site) {
+                         uint32_t file, const std::string& site, std::vector<Substitution>& subs) {
     std::string out;
     out.reserve(body.size());
     bool warned = false;
     size_t i = 0;
+    uint32_t line = 1;
+    size_t lineStart = 0, outLineStart = 0;  // offsets of the current line in body and out
+    // Moves the line count on to body[i, to), appended to out as it is.
+    auto copy = [&](size_t to) {
+      for (size_t nl = body.find('\n', i); nl < to; nl = body.find('\n', nl + 1)) {
+        ++line;
+        lineStart = nl + 1;
+        outLineStart = out.size() + (nl + 1 - i);
+      }
+      out.append(body.substr(i, to - i));
+    };
     while (i < body.size()) {
       size_t dollar = body.find('$', i);
       if (dollar == std::string_view::npos) break;
@@ -207,11 +247,12 @@ class CallExpander {
       while (d < body.size() && d - dollar <= 9 && unsigned(body[d] - '0') <= 9)
         n = n * 10 + size_t(body[d++] - '0');
       if (d == dollar + 1 || n == 0) {
-        out.append(body.substr(i, d - i));
+        copy(d);
         i = d;
         continue;
       }
-      out.append(body.substr(i, dollar - i));
+      copy(dollar);
+      const size_t outStart = out.size();
       if (n <= argv.size()) {
         out.append(argv[n - 1]);
       } else if (!warned) {
@@ -223,6 +264,9 @@ class CallExpander {
                                         "replaced by nothing",
                                         body.substr(dollar, d - dollar), site, argv.size())});
       }
+      subs.push_back({line, uint32_t(outStart - outLineStart) + 1,
+                      uint32_t(out.size() - outLineStart) + 1, uint32_t(dollar - lineStart) + 1,
+                      uint32_t(d - lineStart) + 1});
       i = d;
     }
     out.append(body.substr(i));
@@ -231,6 +275,16 @@ class CallExpander {
 };
 
 }  // namespace
+
+uint32_t writtenColumn(const std::vector<Substitution>& subs, uint32_t line, uint32_t column) {
+  auto after = std::upper_bound(subs.begin(), subs.end(), std::pair{line, column},
+                                [](std::pair<uint32_t, uint32_t> at, const Substitution& u) {
+                                  return at < std::pair{u.line, u.outStart};
+                                });
+  if (after == subs.begin() || after[-1].line != line) return column;
+  const Substitution& u = after[-1];  // the last one starting at or before the column
+  return column < u.outEnd ? u.srcStart : u.srcEnd + (column - u.outEnd);
+}
 
 CallExpansion expandCalls(std::string_view text, std::string_view fileName,
                           const std::vector<std::filesystem::path>& allowedRoots) {

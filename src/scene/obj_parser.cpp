@@ -134,7 +134,8 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
         const uint32_t line = d.line + lineBases[i];
         if (map) {
           SourceLoc loc = (*map)(line);
-          diagnostics.warn(calls->files[loc.file], int(loc.line), int(d.column),
+          diagnostics.warn(calls->files[loc.file], int(loc.line),
+                           int(writtenColumn(calls->substitutions, line, d.column)),
                            std::move(d.message), d.category);
         } else {
           diagnostics.warn(file, int(line), int(d.column), std::move(d.message), d.category);

@@ -183,10 +183,20 @@ struct CallSegment {
   uint32_t fileLine;  // its line in that file
 };
 
+// One `$n` replaced by its argument: on `line`, the columns [outStart, outEnd) of the text as
+// substituted hold what the file has at [srcStart, srcEnd) (1-based byte columns).
+struct Substitution {
+  uint32_t line, outStart, outEnd, srcStart, srcEnd;
+};
+// The column, in the file as written, of `column` on `line` of substituted text (`subs` sorted
+// by line, then outStart): inside an argument, its `$n`; after one, shifted by its length.
+uint32_t writtenColumn(const std::vector<Substitution>& subs, uint32_t line, uint32_t column);
+
 struct CallExpansion {
   std::string text;
-  std::vector<CallSegment> segments;  // sorted by outLine
-  std::vector<std::string> files;     // becomes ObjData::files
+  std::vector<CallSegment> segments;        // sorted by outLine
+  std::vector<Substitution> substitutions;  // lines are expanded lines, sorted
+  std::vector<std::string> files;           // becomes ObjData::files
   struct Diag {
     uint32_t file, line, column;
     std::string message;

@@ -97,6 +97,30 @@ TEST(ObjCall, SubstitutionNumberingAndLocations) {
   EXPECT_EQ(o.materialNameLocs[1].line, 8u);
 }
 
+// Columns in a called file are those of the file as written, not of its text after `$n`
+// substitution (`v $1 zz 0` with $1 = 0.123456789 warned at column 15).
+TEST(ObjCall, ColumnsAreThoseOfTheFileAsWritten) {
+  TempDir dir("call-columns");
+  dir.write("sub.obj",
+            "v 0 0 0\n"
+            "v $1 zz 0\n"   // line 2: 'zz' at column 6
+            "v 1 $2 0\n"    // line 3: the bad argument: at its `$2`, column 5
+            "v $1 $1 yy\n"  // line 4: after two arguments, 'yy' at column 9
+            "v 1 1 qq\n");  // line 5: no substitution, column 7
+  auto top = dir.write("top.obj", "call sub.obj 0.123456789 abc\n");
+  Diagnostics d;
+  parseObjFile(top, d, 1);
+  auto columnAt = [&](int line) {
+    for (const auto& w : d.all())
+      if (w.file.ends_with("sub.obj") && w.line == line) return w.column;
+    return -1;
+  };
+  EXPECT_EQ(columnAt(2), 6) << test::allWarnings(d);
+  EXPECT_EQ(columnAt(3), 5);
+  EXPECT_EQ(columnAt(4), 9);
+  EXPECT_EQ(columnAt(5), 7);
+}
+
 TEST(ObjCall, DiagnosticsNameTheCalledFile) {
   TempDir dir("call-diag");
   dir.write("sub/part.obj",
