@@ -206,7 +206,9 @@ void triangulatePolygon(std::span<const Vec3f> points, std::vector<std::array<ui
     uint32_t a = prev[i], c = next[i];
     double area = cross2(q[a], q[i], q[c]);
     double flat = flatLimit(i);
-    if (area <= flat) return allowDegenerate && area > -flat;  // reflex (or flat)
+    // Reflex (or flat). >=: a corner with a side of length 0 (a repeated corner) has flat == 0;
+    // clipping it leaves the same polygon.
+    if (area <= flat) return allowDegenerate && area >= -flat;
     // Containment tolerance scaled by the triangle's longest edge.
     const double longest = std::max({edge(a, i), edge(i, c), edge(c, a)});
     const double eps = kFlatSine * longest * longest;

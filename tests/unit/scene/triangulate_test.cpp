@@ -239,3 +239,25 @@ TEST(Triangulate, HugeCombIsAnExactCover) {
 
 }  // namespace
 }  // namespace illum
+
+namespace illum {
+namespace {
+
+// A corner written twice in a row (a side of length 0) is flat with a zero tolerance, and was
+// never clipped, not even as a degenerate ear: a star whose every outer corner is doubled left
+// only such corners and reflex ones, and the fallback fan overlapped itself (triangles of
+// negative area). Clipping one of the pair leaves the same polygon.
+TEST(Triangulate, DoubledCornersOfAStarAreAnExactCover) {
+  std::vector<Vec3f> poly;
+  for (int i = 0; i < 12; ++i) {
+    const float a = 2 * kPi * float(i) / 12, radius = i % 2 ? 0.4f : 1.0f;
+    poly.push_back({radius * std::cos(a), radius * std::sin(a), 0});
+    if (i % 2 == 0) poly.push_back(poly.back());
+  }
+  Tris tris;
+  triangulatePolygon(poly, tris);
+  checkExactCover(poly, tris);
+}
+
+}  // namespace
+}  // namespace illum
