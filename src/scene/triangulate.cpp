@@ -230,9 +230,16 @@ void triangulatePolygon(std::span<const Vec3f> points, std::vector<std::array<ui
   // (a fan of ever longer triangles). Flat corners failing the strict test wait in `flats`
   // and are clipped (a zero-area triangle) only when no strict candidate is left. When both
   // are empty every corner is tested again (an ear can also appear when a corner inside its
-  // triangle is clipped); a full round that clips nothing means a hopeless polygon.
-  std::vector<uint32_t> pending(n), flats;
-  for (uint32_t i = 0; i < n; ++i) pending[i] = i;
+  // triangle is clipped); a full round that clips nothing means a hopeless polygon. A corner
+  // queued again is tested at its last place only: after an ear the walk goes on past its far
+  // neighbour, not round it.
+  std::vector<uint32_t> pending, flats, queuedAt(n);
+  pending.reserve(n);
+  auto enqueue = [&](uint32_t v) {
+    queuedAt[v] = uint32_t(pending.size());
+    pending.push_back(v);
+  };
+  for (uint32_t i = 0; i < n; ++i) enqueue(i);
   size_t head = 0, flatHead = 0;
   size_t remaining = n;
   uint32_t cur = 0;  // a live corner
@@ -250,15 +257,15 @@ void triangulatePolygon(std::span<const Vec3f> points, std::vector<std::array<ui
         reflex[v] = 0, --reflexCount;
         tree.remove(v);
       }
-    pending.push_back(a);
-    pending.push_back(c);
+    enqueue(a);
+    enqueue(c);
     cur = c;
     clippedSinceRound = true;
   };
   while (remaining > 3 && reflexCount > 0) {
     if (head < pending.size()) {
-      const uint32_t i = pending[head++];
-      if (removed[i]) continue;
+      const uint32_t i = pending[head];
+      if (removed[i] || queuedAt[i] != head++) continue;
       if (isEar(i, false))
         clip(i);
       else if (isFlat(i))
@@ -274,7 +281,7 @@ void triangulatePolygon(std::span<const Vec3f> points, std::vector<std::array<ui
     clippedSinceRound = false;
     pending.clear(), flats.clear(), head = flatHead = 0;
     uint32_t i = cur;
-    do pending.push_back(i), i = next[i];
+    do enqueue(i), i = next[i];
     while (i != cur);
   }
   // The rest (a triangle, a convex remainder, or a hopeless case) as a fan around cur.

@@ -213,7 +213,7 @@ void checkExactCover(const std::vector<Vec3f>& poly, const Tris& tris) {
 // fanning along the row of 2T reflex slot bottoms. The ear search used to walk the whole
 // polygon per ear and scan every reflex corner in the ears' bounding boxes: 250k corners took
 // 86 s (a 2-d tree over the reflex corners and re-testing only the clipped ear's neighbours:
-// 0.4 s).
+// 0.2 s).
 TEST(Triangulate, HugeCombIsAnExactCover) {
   const int teeth = 50000;
   const double w = 4.0 / teeth;
