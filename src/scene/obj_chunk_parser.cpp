@@ -298,6 +298,8 @@ class ChunkParser {
 
   void statement(const char* b, const char* e, uint32_t line) {
     const char* p = b;
+    if (const char* q = lex::skipBlank(b, e); e - q >= 5 && std::memcmp(q, "#MRGB", 5) == 0)
+      return mrgb(q, q + 5, e, line);
     std::string_view kw = lex::nextToken(p, e);
     if (kw.empty()) return;
     const char* stmt = kw.data();
@@ -385,6 +387,34 @@ class ChunkParser {
     }
     warnAt(stmt, line, stmt, fmt::format("unknown statement '{}' skipped", excerpt(k)),
            "obj-unknown:" + excerpt(k));
+  }
+
+  // A ZBrush `#MRGB` line: 8 hex digits per vertex, MMRRGGBB (mask, red, green, blue), one
+  // entry per vertex in order, often with no blank between entries (§4.7). The mask is unused.
+  void mrgb(const char* stmt, const char* p, const char* e, uint32_t line) {
+    const auto hex = [](char ch) {
+      return ch >= '0' && ch <= '9'   ? ch - '0'
+             : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10
+             : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10
+                                      : -1;
+    };
+    while (true) {
+      p = lex::skipBlank(p, e);
+      if (p == e) return;
+      int digits[8];
+      int n = 0;
+      while (n < 8 && p + n < e && (digits[n] = hex(p[n])) >= 0) ++n;
+      if (n < 8) {
+        warnAt(stmt, line, p,
+               fmt::format("'#MRGB' entry '{}' is not 8 hex digits (MMRRGGBB): the rest of the "
+                           "line is skipped",
+                           excerpt(std::string_view(p, size_t(std::min<ptrdiff_t>(e - p, 8))))));
+        return;
+      }
+      const auto byte = [&](int k) { return float(digits[k] * 16 + digits[k + 1]) / 255.0f; };
+      c_.mrgb.push_back({byte(2), byte(4), byte(6)});
+      p += 8;
+    }
   }
 
   void keepRaw(std::string_view kw, uint32_t line) {

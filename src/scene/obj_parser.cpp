@@ -60,6 +60,34 @@ class LineMapper {
   size_t cur_ = 0;
 };
 
+// The `#MRGB` colours (in vertex order) on the vertices that have no `v x y z r g b` colour of
+// their own, then one warning when only some vertices have a colour: the others are white
+// (obj-mtl-spec.md §4.7: tinyobjloader drops every colour then; either is defensible, so say it).
+void applyVertexColors(ObjData& obj, const std::vector<Vec3f>& mrgb, const std::string& file,
+                       Diagnostics& diagnostics) {
+  const size_t n = obj.positions.size();
+  if (n == 0 || obj.hasVertexColor.size() != n) return;
+  if (!mrgb.empty()) {
+    if (obj.vertexColors.size() != n) obj.vertexColors.assign(n, Vec3f(1.0f));
+    for (size_t i = 0; i < std::min(n, mrgb.size()); ++i)
+      if (!obj.hasVertexColor[i]) obj.vertexColors[i] = mrgb[i], obj.hasVertexColor[i] = 1;
+    if (mrgb.size() > n)
+      diagnostics.warn(file, 0, 0,
+                       fmt::format("{} '#MRGB' colours for {} vertices: the last {} are unused",
+                                   mrgb.size(), n, mrgb.size() - n),
+                       "obj-mrgb");
+  }
+  if (obj.vertexColors.empty()) return;
+  size_t without = 0;
+  for (uint8_t has : obj.hasVertexColor) without += has == 0;
+  if (without > 0)
+    diagnostics.warn(file, 0, 0,
+                     fmt::format("{} of {} vertices have no colour ('v x y z r g b' or '#MRGB' "
+                                 "on the others): they are white",
+                                 without, n),
+                     "obj-vertex-colour");
+}
+
 // Parses `text` (BOM stripped). Without `calls`, a `call` statement stops after the chunk parse
 // with *needCalls set and nothing reported; with `calls` (the expanded text), lines and
 // diagnostics are mapped back to the files they came from. In count mode
@@ -105,6 +133,8 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
   ObjData obj;
   obj.files.emplace_back(fileName);
   std::vector<uint32_t> lineBases;
+  std::vector<Vec3f> mrgb;  // (the chunks' lists go with the merge)
+  for (const Chunk& c : chunks) mrgb.insert(mrgb.end(), c.mrgb.begin(), c.mrgb.end());
   if (!mergeChunks(chunks, tb, threads, obj, lineBases)) {
     *needStore = true;
     return {};
@@ -143,6 +173,7 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
       }
     }
   }
+  applyVertexColors(obj, mrgb, file, diagnostics);
   return obj;
 }
 

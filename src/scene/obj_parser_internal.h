@@ -75,6 +75,9 @@ struct Chunk {
   std::vector<Vec3f> colors;  // filled only once a coloured vertex was seen
   std::vector<uint8_t> hasColor;
   bool anyColor = false;
+  // ZBrush `#MRGB` comment blocks: one colour per vertex in file order (obj-mtl-spec.md §4.7),
+  // applied to the vertices after the merge (applyMrgbColors).
+  std::vector<Vec3f> mrgb;
   std::vector<Vec3f> texcoords, normals, params;
 
   std::vector<Corner> corners;

@@ -1,5 +1,6 @@
 #include "scene/obj_parser.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -46,7 +47,45 @@ TEST(ObjParser, VertexForms) {
   EXPECT_EQ(o.vertexColors[0], Vec3f(1.0f));  // missing colour = white
   EXPECT_EQ(o.vertexColors[4], Vec3f(0.1f, 0.2f, 0.3f));
   EXPECT_TRUE(hasWarning(d, 5, "7 values"));
-  EXPECT_EQ(d.warningCount(), 1u);
+  // (Only some vertices have a colour: the others are white, and one warning says so.)
+  EXPECT_TRUE(hasWarning(d, 0, "3 of 5 vertices have no colour")) << test::allWarnings(d);
+  EXPECT_EQ(d.warningCount(), 2u);
+}
+
+// ZBrush's `#MRGB` blocks (obj-mtl-spec.md §4.7): 8 hex digits per vertex, MMRRGGBB, in vertex
+// order, with or without blanks between entries, over several lines and chunks; the same
+// colours as `v x y z r g b`. A bad entry warns at its column; extra entries are reported.
+TEST(ObjParser, MrgbBlocksGiveTheVertexColours) {
+  std::string withV, withMrgb, mrgb = "#MRGB ";
+  for (int i = 0; i < 300; ++i) {
+    const int r = (i * 37) % 256, g = (i * 91) % 256, b = (i * 13) % 256;
+    withV += fmt::format("v {} 0 0 {} {} {}\n", i, r / 255.0, g / 255.0, b / 255.0);
+    withMrgb += fmt::format("v {} 0 0\n", i);
+    mrgb += fmt::format("ff{:02x}{:02x}{:02x}{}", r, g, b, i % 3 == 0 ? " " : "");
+    if (i % 64 == 63) mrgb += "\n#MRGB ";
+  }
+  withMrgb += mrgb + "\nf 1 2 3\n";
+  withV += "f 1 2 3\n";
+  Diagnostics dv, dm;
+  const ObjData v = parse(withV, dv);
+  setObjChunkSizeForTesting(512);  // blocks and vertices in different chunks
+  const ObjData m = parse(withMrgb, dm, 4);
+  setObjChunkSizeForTesting(size_t(1) << 20);
+  ASSERT_EQ(m.vertexColors.size(), 300u) << test::allWarnings(dm);
+  EXPECT_EQ(dm.warningCount(), 0u) << test::allWarnings(dm);
+  for (size_t i = 0; i < 300; ++i) {
+    EXPECT_EQ(m.hasVertexColor[i], 1);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(m.vertexColors[i][c], v.vertexColors[i][c], 1e-6f) << i;
+  }
+
+  Diagnostics d;
+  parse("v 0 0 0\nv 1 0 0\n#MRGB ff000000 ffzz00\n#MRGB ff0000ffff00ff00ffffffff\n", d);
+  EXPECT_TRUE(hasWarning(d, 3, "'#MRGB' entry 'ffzz00' is not 8 hex digits"))
+      << test::allWarnings(d);
+  for (const auto& w : d.all())
+    if (w.line == 3) EXPECT_EQ(w.column, 16);  // at ffzz00
+  EXPECT_TRUE(hasWarning(d, 0, "4 '#MRGB' colours for 2 vertices: the last 2 are unused"))
+      << test::allWarnings(d);
 }
 
 TEST(ObjParser, NoColorsMeansEmptyColorList) {
@@ -107,7 +146,8 @@ TEST(ObjParser, BadColourOrWeightKeepsThePosition) {
   EXPECT_TRUE(hasWarning(d, 2, "the weight w is not finite (NaN/Inf): 1 used"));
   EXPECT_TRUE(hasWarning(d, 3, "bad number 'abc' in the vertex colour: white (1, 1, 1) used"));
   EXPECT_EQ(countWarnings(d, 0, "coordinate"), 0);
-  EXPECT_EQ(d.warningCount(), 3u);
+  EXPECT_TRUE(hasWarning(d, 0, "3 of 4 vertices have no colour"));
+  EXPECT_EQ(d.warningCount(), 4u);
   for (const auto& w : d.all())
     if (w.line == 1) EXPECT_EQ(w.column, 9);  // at 'inf'
 }
