@@ -37,12 +37,14 @@ const char* kCompareFooter = R"(Modes (combined into one verdict, the worst of t
                only when one is given explicitly.
 Every channel of every layer is compared (--channels narrows it); alpha too, so an image with
 A against one without (an RGBA EXR against an RGB PNG or EXR) is not comparable: --channels
-R,G,B compares the colour alone. Two folders compare file by file by relative name; a folder
-as TEST alone means TEST/<name of REF>.
+R,G,B compares the colour alone. An EXR's pixels lie where its data window puts them (a
+--crop or --tile render): every coordinate reported is the image's, and two images whose data
+windows differ (origin or size) are not comparable. Two folders compare file by file by
+relative name; a folder as TEST alone means TEST/<name of REF>.
 An output (--diff, --flip-map, --stat-map, --json, --junit) that would replace an input image,
 or a file another output writes, is a usage error (exit 1) and nothing is written.
-Exit codes: 0 pass, 1 warn, 2 fail, 3 not comparable (size or channels), 4 unreadable input or
-output not written.)";
+Exit codes: 0 pass, 1 warn, 2 fail, 3 not comparable (size, data window or channels), 4
+unreadable input or output not written.)";
 
 std::string writeTextFile(const std::string& path, const std::string& text) {
   if (path == "-") {

@@ -53,8 +53,14 @@ std::string writeDifference(const fs::path& path, const ChannelImage& diff,
   // A PNG or JPEG is a heat map (0 black, the largest difference at the top of magma); the EXR
   // holds the signed or absolute values themselves.
   if (lowerExtension(path) != ".exr") return writeDisplayImage(path, differenceHeatMap(diff));
+  // The compared pixels keep their place in the image: a crop's difference is that crop, its
+  // data window where the images' is (when that lies in a display window from 0, as illum's).
+  const bool placed = diff.x0 >= 0 && diff.y0 >= 0;
   FilmImage film;
-  film.region = {0, 0, diff.width, diff.height};
+  film.region = placed ? PixelRegion{diff.x0, diff.y0, diff.x0 + diff.width, diff.y0 + diff.height}
+                       : PixelRegion{0, 0, diff.width, diff.height};
+  const int fullWidth = placed ? std::max(diff.displayWidth, film.region.x1) : diff.width;
+  const int fullHeight = placed ? std::max(diff.displayHeight, film.region.y1) : diff.height;
   film.rgba = rgbaFromChannelImage(diff);
   for (int c = 0; c < diff.channels(); ++c) {
     const std::string& n = diff.names[size_t(c)];
@@ -63,7 +69,7 @@ std::string writeDifference(const fs::path& path, const ChannelImage& diff,
   }
   ExrMetadata meta;
   meta.strings["illum/diffOf"] = description;
-  return writeExr(path, film, diff.width, diff.height, meta);
+  return writeExr(path, film, fullWidth, fullHeight, meta);
 }
 
 // Where a per-case output goes: the path itself for one pair, else DIR/<case><extension>.

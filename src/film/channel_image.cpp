@@ -1,5 +1,7 @@
 #include "film/channel_image.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 #include "film/exr_io.h"
@@ -34,6 +36,10 @@ ChannelImage channelImageFromRgba(const ImageRGBA& rgba, bool withAlpha) {
 ChannelImage channelImageFromExr(const ExrContents& contents) {
   ChannelImage out = channelImageFromRgba(contents.rgba, contents.hasAlpha);
   out.samplesPerPixel = contents.samplesPerPixel;
+  out.x0 = contents.dataWindow.x0;
+  out.y0 = contents.dataWindow.y0;
+  out.displayWidth = contents.displayWidth;
+  out.displayHeight = contents.displayHeight;
   for (const auto& p : contents.planes) out.addChannel(p.name, p.values);
   return out;
 }
@@ -49,6 +55,11 @@ ImageRGBA rgbaFromChannelImage(const ChannelImage& image) {
   return out;
 }
 
+std::string dataWindowText(const ChannelImage& image) {
+  return fmt::format("[{}, {}) x [{}, {})", image.x0, image.x0 + image.width, image.y0,
+                     image.y0 + image.height);
+}
+
 std::string selectChannels(const ChannelImage& image, const std::vector<std::string>& names,
                            ChannelImage& out) {
   ChannelImage selected;
@@ -56,6 +67,8 @@ std::string selectChannels(const ChannelImage& image, const std::vector<std::str
   selected.height = image.height;
   selected.displayReferred = image.displayReferred;
   selected.samplesPerPixel = image.samplesPerPixel;
+  selected.x0 = image.x0, selected.y0 = image.y0;
+  selected.displayWidth = image.displayWidth, selected.displayHeight = image.displayHeight;
   std::string missing;
   for (const auto& name : names) {
     const int c = image.find(name);

@@ -14,6 +14,13 @@ struct ExrContents;
 
 struct ChannelImage {
   int width = 0, height = 0;
+  // Where the pixels lie in the image: an EXR's data window origin (a crop or tile of illum's
+  // starts at its region's corner), 0 for other formats. Pixel (x, y) of the planes is image
+  // pixel (x0 + x, y0 + y), and every coordinate `illum compare` reports is the latter.
+  int x0 = 0, y0 = 0;
+  // The display window's size when the file has one (an EXR), else 0: only where a --diff EXR
+  // puts its data window.
+  int displayWidth = 0, displayHeight = 0;
   std::vector<std::string> names;          // channel names, in file order (R, G, B, A first)
   std::vector<std::vector<float>> planes;  // planes[c][y * width + x]
   // Display-referred (a PNG/JPEG read as stored: sRGB-encoded values in [0, 1]) rather than
@@ -35,6 +42,13 @@ ChannelImage channelImageFromRgba(const ImageRGBA& rgba, bool withAlpha = true);
 ChannelImage channelImageFromExr(const ExrContents& contents);
 // RGBA back again (missing R/G/B are 0, a missing A is 1).
 ImageRGBA rgbaFromChannelImage(const ChannelImage& image);
+
+// The data window, "[x0, x1) x [y0, y1)" (exr_io's notation for regions).
+std::string dataWindowText(const ChannelImage& image);
+// Both images cover the same pixels of the image: same data window origin and size.
+inline bool sameDataWindow(const ChannelImage& a, const ChannelImage& b) {
+  return a.x0 == b.x0 && a.y0 == b.y0 && a.width == b.width && a.height == b.height;
+}
 
 // The channels of `image` named in `names`, in that order. Returns "" or which names are
 // missing.

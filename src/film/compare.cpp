@@ -105,11 +105,22 @@ CompareResult compareImages(const ChannelImage& reference, const ChannelImage& t
   CompareResult r;
   r.width = reference.width;
   r.height = reference.height;
-  if (!wellFormed(reference) || !wellFormed(test) || reference.width != test.width ||
-      reference.height != test.height) {
+  r.x0 = reference.x0, r.y0 = reference.y0;
+  const bool fromOrigin = reference.x0 == 0 && reference.y0 == 0 && test.x0 == 0 && test.y0 == 0;
+  if (!wellFormed(reference) || !wellFormed(test) ||
+      (fromOrigin && (reference.width != test.width || reference.height != test.height))) {
     r.outcome = CompareOutcome::NotComparable;
     r.message = fmt::format("{}: images differ in size ({}x{} vs {}x{})", outcomeName(r.outcome),
                             reference.width, reference.height, test.width, test.height);
+    return r;
+  }
+  // Pixels at different places of the image (a crop or tile of another region) are other
+  // pixels, however alike their sizes: as a size mismatch, with both data windows named.
+  if (!sameDataWindow(reference, test)) {
+    r.outcome = CompareOutcome::NotComparable;
+    r.message =
+        fmt::format("{}: images differ in data window (reference {}, test {})",
+                    outcomeName(r.outcome), dataWindowText(reference), dataWindowText(test));
     return r;
   }
   std::vector<int> testIndex;
@@ -131,6 +142,7 @@ CompareResult compareImages(const ChannelImage& reference, const ChannelImage& t
   std::vector<size_t> finitePerChannel(size_t(channels), 0);
   std::vector<double> sumPerChannel(size_t(channels), 0.0);
 
+  r.maxX = reference.x0, r.maxY = reference.y0;  // image coordinates (the data window's origin)
   r.totalPixels = reference.pixels();
   double sum = 0, sumSq = 0;
   size_t finiteValues = 0;
@@ -154,7 +166,7 @@ CompareResult compareImages(const ChannelImage& reference, const ChannelImage& t
         if (d > ce.maxError) ce.maxError = d;
         if (d > r.maxError) {  // strict: the first worst (or first non-finite) location is kept
           r.maxError = d;
-          r.maxX = x, r.maxY = y, r.maxChannel = c;
+          r.maxX = reference.x0 + x, r.maxY = reference.y0 + y, r.maxChannel = c;
           r.maxReference = va, r.maxTest = vb;
           maxIndex = i;
         }
@@ -221,11 +233,14 @@ ChannelImage differenceImage(const ChannelImage& reference, const ChannelImage& 
                              double scale) {
   std::vector<int> testIndex;
   if (!wellFormed(reference) || !wellFormed(test) || reference.width != test.width ||
-      reference.height != test.height || !matchChannels(reference, test, testIndex).empty())
+      reference.height != test.height || !sameDataWindow(reference, test) ||
+      !matchChannels(reference, test, testIndex).empty())
     return {};
   ChannelImage d;
   d.width = reference.width;
   d.height = reference.height;
+  d.x0 = reference.x0, d.y0 = reference.y0;
+  d.displayWidth = reference.displayWidth, d.displayHeight = reference.displayHeight;
   for (int c = 0; c < reference.channels(); ++c) {
     const float* a = reference.plane(c);
     const float* b = test.plane(testIndex[size_t(c)]);

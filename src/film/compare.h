@@ -6,8 +6,8 @@
 //   warned only when it is over warn, as in idiff);
 // - verdict: with allowFailures N > 0, no more than N failing pixels pass outright; otherwise
 //   Fail if failed% > failPercent or the largest difference > hardFail; else Warn if warned% >
-//   warnPercent or the largest difference > hardWarn; else Pass. Different sizes or channel
-//   sets -> NotComparable.
+//   warnPercent or the largest difference > hardWarn; else Pass. Different sizes, data windows
+//   (an EXR crop or tile elsewhere in the image) or channel sets -> NotComparable.
 // (idiff 2.4 also applies allowfailures at its default 0, which makes -warn unreachable when
 // nothing fails; we follow the documented meaning, where 0 turns the option off.)
 #pragma once
@@ -46,9 +46,12 @@ struct ChannelErrors {
 struct CompareResult {
   CompareOutcome outcome = CompareOutcome::Pass;
   int width = 0, height = 0;
+  int x0 = 0, y0 = 0;  // the data window's origin: where the compared pixels lie in the image
   double meanError = 0, rmsError = 0, psnr = 0, maxError = 0;
-  int maxX = 0, maxY = 0, maxChannel = 0;  // where maxError is (index into channelNames)
-  float maxReference = 0, maxTest = 0;     // the two values there
+  // Where maxError is: image coordinates (the data window's origin added), channel index into
+  // channelNames.
+  int maxX = 0, maxY = 0, maxChannel = 0;
+  float maxReference = 0, maxTest = 0;  // the two values there
   std::string maxChannelName;
   // Every channel of the pixel where maxError is, in each image (idiff's "values are ... vs").
   std::vector<float> maxPixelReference, maxPixelTest;
@@ -60,7 +63,8 @@ struct CompareResult {
 };
 
 // Compares the channels both images have under the same names, in the reference's order.
-// Different sizes or different channel sets -> NotComparable (message says which).
+// Different sizes, data windows or channel sets -> NotComparable (message says which).
+// Coordinates (maxX, maxY, the message) are the image's: the data window's origin added.
 // NaN/Inf: a non-finite value in either image at a channel (even the same infinity in both)
 // fails that pixel whatever the thresholds, makes maxError = +inf and the verdict Fail (even
 // with allowFailures or an infinite hardFail); such channels are left out of the mean/RMS/PSNR

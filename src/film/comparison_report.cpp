@@ -97,7 +97,7 @@ void writeThresholds(JsonWriter& j, const CompareResult& r, bool counts,
                      const CompareThresholds& t) {
   j.key("thresholds").beginObject();
   j.field("counts_in_verdict", counts).field("outcome", outcomeName(r.outcome));
-  j.field("width", r.width).field("height", r.height);
+  j.field("width", r.width).field("height", r.height).field("x0", r.x0).field("y0", r.y0);
   j.key("channels").beginArray();
   for (const auto& n : r.channelNames) j.value(n);
   j.endArray();
@@ -213,8 +213,11 @@ std::string comparisonText(const ImageComparison& c, const ComparisonOptions& op
     const CompareResult& r = *c.thresholds;
     std::string names;
     for (const auto& n : r.channelNames) append(names, n, " ");
-    s +=
-        fmt::format("  {}x{}, {} channels ({})\n", r.width, r.height, r.channelNames.size(), names);
+    // A crop or tile says where it lies: every coordinate below is the image's.
+    const std::string at =
+        r.x0 != 0 || r.y0 != 0 ? fmt::format(" at ({}, {})", r.x0, r.y0) : std::string();
+    s += fmt::format("  {}x{}{}, {} channels ({})\n", r.width, r.height, at, r.channelNames.size(),
+                     names);
     s += fmt::format("  Mean error = {}\n  RMS error = {}\n  Peak SNR = {}\n", number(r.meanError),
                      number(r.rmsError), number(r.psnr));
     s += fmt::format("  Max error  = {}", number(r.maxError));

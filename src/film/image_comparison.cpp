@@ -111,6 +111,7 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
     FlipResult flip;
     c.flipError = computeFlip(ref, tst, options.flipOptions, flip);
     if (c.flipError.empty()) {
+      flip.maxX += ref.x0, flip.maxY += ref.y0;  // image coordinates, as the thresholds'
       c.flipFail = options.flipFail;
       c.flipOutcome = !std::isnan(options.flipFail) && flip.mean > options.flipFail
                           ? CompareOutcome::Fail
@@ -125,9 +126,14 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
 
   if (options.statistical) {
     StatisticalReference sref;
-    std::string err = secondReference
-                          ? statisticalReferenceFromPair(reference, *secondReference, sref)
-                          : statisticalReferenceFromVariance(reference, sref);
+    std::string err;
+    if (secondReference && !sameDataWindow(reference, *secondReference) &&
+        reference.width == secondReference->width && reference.height == secondReference->height)
+      err = "the two reference renders differ in data window (" + dataWindowText(reference) +
+            " vs " + dataWindowText(*secondReference) + ")";
+    else
+      err = secondReference ? statisticalReferenceFromPair(reference, *secondReference, sref)
+                            : statisticalReferenceFromVariance(reference, sref);
     if (err.empty() && !options.channels.empty()) {
       StatisticalReference narrowed = sref;
       narrowed.channels.clear(), narrowed.mean.clear(), narrowed.variance.clear();
@@ -158,6 +164,8 @@ ImageComparison compareImageSet(const ChannelImage& reference, const ChannelImag
         options.thresholds);
     if (c.thresholds->nonFinitePixels > 0) c.outcome = worse(c.outcome, CompareOutcome::Fail);
     StatisticalResult s = statisticalCompare(sref, test, options.statisticalOptions);
+    for (StatisticalScale& scale : s.scales)  // image coordinates, as the thresholds'
+      scale.worstX += ref.x0, scale.worstY += ref.y0;
     c.outcome = worse(c.outcome, s.outcome);
     if (s.outcome == CompareOutcome::NotComparable) c.error = "statistical test: " + s.message;
     c.statistical = std::move(s);

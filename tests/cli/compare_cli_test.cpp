@@ -604,6 +604,99 @@ TEST(CompareCli, EachErrorOnceOnStderrNamingTheOutputFlag) {
             std::string::npos);
 }
 
+// `illum render --crop` / `--tile` write the region as the EXR's data window. compare reported
+// coordinates inside the window ("@ (24, 24, B)" for image pixel (40, 40), where idiff says
+// (40, 40)) and compared two windows of one size at different places pixel by pixel.
+TEST(CompareCli, CropsAndTilesReportImageCoordinatesAndOtherWindowsAreNotComparable) {
+  TempDir dir;
+  writeRoom(dir, "base", "0.6 0.6 0.6");
+  for (const char* cmd :
+       {"render base/room.toml -o full.exr --spp 4 -q",
+        "render base/room.toml -o crop.exr --spp 4 --crop 16 16 48 48 -q",
+        "render base/room.toml -o crop-again.exr --spp 4 --crop 16 16 48 48 -q",
+        "render base/room.toml -o top.exr --spp 4 --tile 0/2 -q",
+        "render base/room.toml -o bottom.exr --spp 4 --tile 1/2 -q",
+        "merge top.exr bottom.exr -o merged.exr -q",
+        "render base/room.toml -o stat-ref.exr --crop 16 16 48 48 --seed 1 --aov variance -q",
+        "render base/room.toml -o stat-test.exr --crop 16 16 48 48 --seed 2 --aov variance -q"})
+    ASSERT_EQ(illum(cmd, dir.path()).code, 0) << cmd;
+
+  // One pixel of the crop changed, as oiiotool --paste +40+40 would: image pixel (40, 40).
+  ExrContents crop;
+  ASSERT_EQ(readExrContents(dir.path() / "crop.exr", crop), "");
+  ASSERT_EQ(crop.dataWindow, (PixelRegion{16, 16, 48, 48}));
+  FilmImage changed{crop.dataWindow, crop.rgba, crop.planes};
+  changed.rgba.at(40 - 16, 40 - 16)[2] += 10.0f;
+  ASSERT_EQ(writeExr(dir.path() / "changed.exr", changed, 64, 64, {}), "");
+  // The same pixels at (0, 0) of the image.
+  FilmImage shifted = changed;
+  shifted.region = {0, 0, 32, 32};
+  ASSERT_EQ(writeExr(dir.path() / "shifted.exr", shifted, 64, 64, {}), "");
+
+  const CompareRun same = illum("compare crop.exr crop-again.exr", dir.path());
+  EXPECT_EQ(same.code, 0) << same.output;
+  EXPECT_NE(same.output.find("32x32 at (16, 16), 4 channels"), std::string::npos) << same.output;
+
+  const CompareRun failed = illum(
+      "compare crop.exr changed.exr --flip --json r.json --junit r.xml --diff d.exr", dir.path());
+  EXPECT_EQ(failed.code, 2) << failed.output;
+  EXPECT_NE(failed.output.find("@ (40, 40, B)"), std::string::npos) << failed.output;
+  EXPECT_TRUE(std::regex_search(failed.output, std::regex("FLIP .*max [0-9.e+-]+ @ \\(40, 40\\)")))
+      << failed.output;
+  const std::string json = readText(dir.path() / "r.json");
+  EXPECT_NE(json.find("\"x\": 40, \"y\": 40"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"x0\": 16, \"y0\": 16"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"max_x\": 40, \"max_y\": 40"), std::string::npos) << json;
+  const std::string junit = readText(dir.path() / "r.xml");
+  EXPECT_NE(junit.find("@ (40, 40, B)"), std::string::npos) << junit;
+  ExrContents diff;  // the difference keeps the crop's place
+  ASSERT_EQ(readExrContents(dir.path() / "d.exr", diff), "");
+  EXPECT_EQ(diff.dataWindow, (PixelRegion{16, 16, 48, 48}));
+  EXPECT_EQ(diff.displayWidth, 64);
+  EXPECT_FLOAT_EQ(diff.rgba.at(24, 24)[2], -10.0f);
+
+  // The statistical test's block coordinates are the image's too.
+  const CompareRun stat =
+      illum("compare stat-ref.exr stat-test.exr --statistical --json s.json", dir.path());
+  EXPECT_LE(stat.code, 2) << stat.output;
+  const std::string statJson = readText(dir.path() / "s.json");
+  const std::regex worst("\"worst_(x|y)\": (-?[0-9]+)");
+  size_t worstCount = 0;
+  for (auto it = std::sregex_iterator(statJson.begin(), statJson.end(), worst);
+       it != std::sregex_iterator(); ++it, ++worstCount) {
+    const int v = std::stoi((*it)[2]);
+    EXPECT_TRUE(v >= 16 && v < 48) << (*it)[0] << "\n" << statJson;
+  }
+  EXPECT_GT(worstCount, 0u) << statJson;
+
+  // Windows that do not line up: NOT COMPARABLE (exit 3) naming both, as a size mismatch.
+  const struct {
+    const char* args;
+    const char* error;
+  } cases[] = {
+      {"crop.exr shifted.exr",
+       "images differ in data window (reference [16, 48) x [16, 48), test [0, 32) x [0, 32))"},
+      {"top.exr bottom.exr",
+       "images differ in data window (reference [0, 64) x [0, 32), test [0, 64) x [32, 64))"},
+      {"crop.exr top.exr",
+       "images differ in data window (reference [16, 48) x [16, 48), test [0, 64) x [0, 32))"},
+      {"full.exr crop.exr",
+       "images differ in data window (reference [0, 64) x [0, 64), test [16, 48) x [16, 48))"},
+      {"full.exr top.exr", "images differ in size (64x64 vs 64x32)"},
+  };
+  for (const auto& c : cases) {
+    const SplitRun r = illumSplit(std::string("compare ") + c.args, dir.path());
+    EXPECT_EQ(r.code, 3) << c.args << "\n" << r.out << r.err;
+    EXPECT_EQ(r.err, std::string("illum compare: error: ") + c.error + "\n") << c.args;
+    EXPECT_EQ(occurrences(r.out + r.err, "NOT COMPARABLE"), 1u) << c.args << "\n" << r.out;
+  }
+
+  // merge's parts give the full frame back, which compares as any full render does.
+  const CompareRun merged = illum("compare full.exr merged.exr", dir.path());
+  EXPECT_EQ(merged.code, 0) << merged.output;
+  EXPECT_EQ(merged.output.find(" at ("), std::string::npos) << merged.output;
+}
+
 TEST(CompareCli, HelpDocumentsEveryFlag) {
   TempDir dir;
   const CompareRun help = illum("compare --help", dir.path());

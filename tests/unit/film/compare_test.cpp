@@ -118,6 +118,55 @@ TEST(Compare, SizeMismatchIsNotComparable) {
   EXPECT_TRUE(differenceImage(constant(2, 2, 0), constant(3, 2, 0)).pixels.empty());
 }
 
+// A crop or tile (an EXR's data window from (x0, y0)) reports the image's coordinates, as idiff
+// does, and only the same pixels of the image compare: they used to be compared as if both
+// windows started at (0, 0), with coordinates inside the window.
+TEST(Compare, DataWindowOriginGivesImageCoordinatesAndMustMatch) {
+  ChannelImage a = channelImageFromRgba(constant(4, 4, 0.5f));
+  a.x0 = 32, a.y0 = 40, a.displayWidth = 64, a.displayHeight = 64;
+  ChannelImage b = a;
+  b.planes[2][2 * 4 + 1] = 0.9f;  // data pixel (1, 2), channel B: image pixel (33, 42)
+  const CompareResult r = compareImages(a, b, {});
+  EXPECT_EQ(r.outcome, CompareOutcome::Fail);
+  EXPECT_EQ(r.maxX, 33);
+  EXPECT_EQ(r.maxY, 42);
+  EXPECT_EQ(r.maxChannelName, "B");
+  EXPECT_EQ(r.x0, 32);
+  EXPECT_EQ(r.y0, 40);
+  EXPECT_NE(r.message.find("at (33, 42) channel B"), std::string::npos) << r.message;
+  const ChannelImage d = differenceImage(a, b, false);
+  EXPECT_EQ(d.x0, 32);
+  EXPECT_EQ(d.y0, 40);
+  EXPECT_EQ(d.displayWidth, 64);
+
+  // The same size elsewhere in the image: other pixels, not comparable, both windows named.
+  const auto moved = [&](int x0, int y0) {
+    ChannelImage m = a;
+    m.x0 = x0, m.y0 = y0;
+    return m;
+  };
+  for (const ChannelImage& other : {moved(0, 0), moved(32, 41)}) {
+    const CompareResult n = compareImages(a, other, {});
+    EXPECT_EQ(n.outcome, CompareOutcome::NotComparable) << n.message;
+    EXPECT_NE(n.message.find("images differ in data window (reference [32, 36) x [40, 44), test " +
+                             dataWindowText(other) + ")"),
+              std::string::npos)
+        << n.message;
+    EXPECT_EQ(differenceImage(a, other, false).width, 0);
+  }
+  ChannelImage elsewhere = moved(0, 0);
+  EXPECT_EQ(dataWindowText(elsewhere), "[0, 4) x [0, 4)");
+  // Another size at another origin names the windows too; from (0, 0) it stays a size mismatch.
+  ChannelImage smaller = channelImageFromRgba(constant(4, 2, 0.5f));
+  smaller.x0 = 32, smaller.y0 = 40;
+  EXPECT_NE(compareImages(a, smaller, {}).message.find("test [32, 36) x [40, 42)"),
+            std::string::npos);
+  smaller.x0 = smaller.y0 = 0;
+  EXPECT_NE(
+      compareImages(elsewhere, smaller, {}).message.find("images differ in size (4x4 vs 4x2)"),
+      std::string::npos);
+}
+
 TEST(Compare, NanFailsThePixelWhateverTheThresholds) {
   ImageRGBA a = constant(2, 2, 0.5f), b = a;
   b.at(1, 0)[0] = std::numeric_limits<float>::quiet_NaN();
