@@ -259,8 +259,9 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
   std::string materialName = opt.materials.empty() ? std::string() : opt.materials.front();
   int updates = 0;
   bool firstLoad = true;
-  size_t warnings = 0;  // the material's, as last loaded
-  Film film;            // kept from render to render (Renderer::resetFilm)
+  size_t warnings = 0;               // the material's, as last loaded
+  std::vector<FileStamp> mapsInUse;  // its map files when the stage last read them
+  Film film;                         // kept from render to render (Renderer::resetFilm)
   int rc = kExitOk;
   while (true) {
     FileStamp envSeen;
@@ -312,16 +313,22 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         }
       }
     }
-    if (material) {  // and the maps it reads
-      const std::vector<FileStamp> maps = stampsOf(material);
+    std::vector<FileStamp> maps;  // the material's map files as they are now
+    if (material) {               // and the maps it reads
+      const std::vector<FileStamp> all = stampsOf(material);
       std::lock_guard lock(stampMutex);
-      stamps.insert(stamps.end(), maps.begin() + std::ptrdiff_t(stamps.size()), maps.end());
+      maps.assign(all.begin() + std::ptrdiff_t(stamps.size()), all.end());
+      stamps.insert(stamps.end(), maps.begin(), maps.end());
     }
     const auto t0 = Clock::now();
     if (error.empty()) {
       const int bvhBefore = stage->bvhBuilds(), texturesBefore = stage->textureLoads();
-      // A changed map file (same MTL text) registers the maps again.
-      stage->setMaterial(*material, diagnostics, !firstLoad, library.path.string());
+      // A changed map file (same MTL text) registers the maps again; an edit of the material
+      // alone keeps them (and a displaced ball's BVH): other map statements are seen by the
+      // stage itself (LookdevStage::setMaterial compares the maps' signature).
+      const bool mapFilesChanged = !firstLoad && maps != mapsInUse;
+      stage->setMaterial(*material, diagnostics, mapFilesChanged, library.path.string());
+      mapsInUse = maps;
       if (!opt.quiet) {
         printDiagnostics(diagnostics);
         const char* bvh = firstLoad                         ? "built"
@@ -385,6 +392,8 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
       std::cerr << fmt::format("illum lookdev: error: {}; {}:\n{}\n",
                                mtlBroken ? "the MTL is broken" : "the environment map is broken",
                                firstLoad ? "no image yet" : "keeping the last image", error);
+    }
+    if (!error.empty()) {  // (the page shows it, whatever stderr's form)
       std::lock_guard lock(state.mutex);
       state.status.error = error;
       ++state.status.version;

@@ -774,6 +774,61 @@ TEST(LookdevCli, WatchReloadsAChangedEnvironmentMap) {
 
 // A map deleted while watched renders without it (with the warning); saved again, it restarts
 // the render with the map. The missing file was no longer watched, so its return went unseen.
+// README (#10): a material-only edit keeps the BVH and unchanged textures, also for a
+// displaced ball; a map file saved again is read again. Every reload re-read the maps, and a
+// displaced material rebuilt its BVH at each Kd edit.
+TEST(LookdevCli, WatchKeepsTexturesAndTheDisplacedBvhOnAMaterialEdit) {
+  const fs::path dir = freshDir("watch_keep_maps");
+  writeConstantMap(dir / "t.exr", Vec3f(0.8f, 0.05f, 0.05f));
+  writeConstantMap(dir / "h.exr", Vec3f(0.5f));
+  const auto library = [&](const char* kd) {
+    writeFile(dir / "lib.mtl", fmt::format("newmtl m\nKd {}\nmap_Kd t.exr\nillum 1\n"
+                                           "disp -mm 0 0.05 h.exr\n",
+                                           kd));
+  };
+  library("1 1 1");
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log, {"lookdev", "lib.mtl", "--watch", "-o", "w.exr", "--res", "16x16", "--spp", "2"})};
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  library("0.5 0.5 0.5");
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
+  library("0.25 0.25 0.25");
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 3)) << readFile(log);
+  // (A displaced ball builds twice at the start: the stage, then the displaced mesh.)
+  EXPECT_EQ(count(readFile(log), "reloaded 'm': BVH builds 2 (kept), texture loads 1 (kept)"), 2u)
+      << readFile(log);
+  writeConstantMap(dir / "t.exr", Vec3f(0.05f, 0.8f, 0.05f));
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 4)) << readFile(log);
+  EXPECT_NE(readFile(log).find("texture loads 2 (reloaded)"), std::string::npos) << readFile(log);
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
+// With --progress json a broken MTL reaches the --serve page as it does without: the error
+// event went to stderr only, and the page's state kept "error": "".
+TEST(LookdevCli, ServedPageShowsABrokenMtlWithJsonProgress) {
+  const fs::path dir = freshDir("serve_json_error");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\nillum 1\n");
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(dir, log,
+                                     {"lookdev", "lib.mtl", "--serve", "0", "-o", "w.exr", "--res",
+                                      "16x16", "--spp", "2", "--progress", "json"})};
+  ASSERT_TRUE(waitFor(log, "\"event\":\"summary\"", 1)) << readFile(log);
+  std::smatch m;
+  const std::string text = readFile(log);
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("http://127\\.0\\.0\\.1:([0-9]+)/"))) << text;
+  const int port = std::stoi(m[1]);
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.1 0.1\nillum 1\n");
+  ASSERT_TRUE(waitFor(log, "the MTL is broken", 1)) << readFile(log);
+  std::string state;
+  for (int i = 0; i < 100 && state.find("lib.mtl:2") == std::string::npos; ++i) {
+    state = httpGet(port, "/state.json");
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_NE(state.find("lib.mtl:2"), std::string::npos) << state;
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
 TEST(LookdevCli, WatchSeesADeletedTextureComeBack) {
   const fs::path dir = freshDir("watch_texture");
   writeFile(dir / "lib.mtl", "newmtl m\nKd 1 1 1\nmap_Kd t.exr\nillum 1\n");
