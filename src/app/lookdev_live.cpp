@@ -17,6 +17,7 @@
 #include "app/json_stderr.h"
 #include "app/lookdev_page.h"
 #include "app/lookdev_session.h"
+#include "app/output_checks.h"
 #include "core/temp_files.h"
 #include "core/version.h"
 #include "imaging/imaging.h"
@@ -130,6 +131,15 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
                  "--material\n";
     return kExitUsage;
   }
+  // The page shows the --preview file: browsers show PNG and JPEG, not TIFF (it was sent as
+  // image/png and the page's image stayed broken).
+  const std::string previewType = lowerExtension(preview);
+  if (opt.serve >= 0 && previewType != ".png" && previewType != ".jpg" && previewType != ".jpeg") {
+    std::cerr << fmt::format(
+        "illum lookdev: error: --serve shows --preview {} in a browser: use .png or .jpg\n",
+        printable(preview.string()));
+    return kExitUsage;
+  }
   const auto started = Clock::now();
   FileStamp envInUse = FileStamp::of(opt.env);  // the --env map the stage was given
   const std::unique_ptr<LookdevStage> stage = buildStage(stageOpt);
@@ -208,8 +218,8 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
         std::lock_guard lock(state.mutex);
         r.contentType = "application/json";
         r.body = statusJson(state.status);
-      } else if (path == "/image.png") {
-        r.contentType = "image/png";
+      } else if (path == "/image.png") {  // (the route's name whatever the format)
+        r.contentType = previewType == ".png" ? "image/png" : "image/jpeg";
         r.body = readBytes(preview);
         if (r.body.empty()) r.status = 404;
       } else {

@@ -829,6 +829,30 @@ TEST(LookdevCli, ServedPageShowsABrokenMtlWithJsonProgress) {
   EXPECT_EQ(lookdev.stop(), 0);
 }
 
+// The page shows the --preview file: a JPEG is sent as image/jpeg (it was labelled image/png),
+// and a TIFF, which browsers do not show, is refused for --serve.
+TEST(LookdevCli, ServedImageHasItsOwnTypeAndTiffIsRefused) {
+  const fs::path dir = freshDir("serve_types");
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 0.8 0.1 0.1\nillum 1\n");
+  const cli_support::CommandResult tiff =
+      run("lookdev lib.mtl --serve 0 --preview p.tif -o w.exr --res 16x16 --spp 1", dir);
+  EXPECT_EQ(tiff.code, 1) << tiff.output;
+  EXPECT_NE(tiff.output.find("--serve shows --preview p.tif in a browser: use .png or .jpg"),
+            std::string::npos)
+      << tiff.output;
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(dir, log,
+                                     {"lookdev", "lib.mtl", "--serve", "0", "--preview", "p.jpg",
+                                      "-o", "w.exr", "--res", "16x16", "--spp", "2"})};
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  const int port = servedPort(log);
+  ASSERT_GT(port, 0) << readFile(log);
+  const std::string answer = httpGet(port, "/image.png");
+  EXPECT_NE(answer.find("Content-Type: image/jpeg"), std::string::npos) << answer.substr(0, 200);
+  EXPECT_NE(answer.find("\xff\xd8\xff"), std::string::npos) << "a JPEG body";
+  EXPECT_EQ(lookdev.stop(), 0);
+}
+
 TEST(LookdevCli, WatchSeesADeletedTextureComeBack) {
   const fs::path dir = freshDir("watch_texture");
   writeFile(dir / "lib.mtl", "newmtl m\nKd 1 1 1\nmap_Kd t.exr\nillum 1\n");
