@@ -2,6 +2,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -391,7 +392,18 @@ SceneDescription loadSceneDescription(const fs::path& path,
     auto m = t.get("material");
     if (!m) reader.fail(&t, "lookdev: missing 'material' (\"lib.mtl:name\")");
     const std::string spec = reader.string(*m, "lookdev.material");
-    const size_t colon = spec.rfind(':');
+    // The library ends at the first ".mtl:", so that material names may hold ':' (Maya's
+    // namespaces, "char:skin"); a library named otherwise ends at the last ':'.
+    size_t colon = std::string::npos;
+    for (size_t i = spec.find(':'); i != std::string::npos; i = spec.find(':', i + 1))
+      if (i >= 4 && std::equal(spec.begin() + std::ptrdiff_t(i - 4),
+                               spec.begin() + std::ptrdiff_t(i), ".mtl", [](char a, char b) {
+                                 return std::tolower(static_cast<unsigned char>(a)) == b;
+                               })) {
+        colon = i;
+        break;
+      }
+    if (colon == std::string::npos) colon = spec.rfind(':');
     if (colon == std::string::npos || colon == 0 || colon + 1 == spec.size())
       reader.fail(m, "lookdev.material must be \"lib.mtl:name\"");
     l.library = resolve(base, spec.substr(0, colon));

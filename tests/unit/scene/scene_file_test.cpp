@@ -112,6 +112,19 @@ TEST_F(SceneFile, ReadsEveryKey) {
   EXPECT_EQ(d.output.preview, dir_ / "frame.png");
 }
 
+// [lookdev] material = "lib.mtl:name": the library ends at the first ".mtl:", so names may hold
+// ':' (Maya namespaces); they were split at the last ':' ("cannot read 'ns.mtl:char'").
+TEST_F(SceneFile, LookdevMaterialNamesMayHoldColons) {
+  const SceneDescription d =
+      loadSceneDescription(write("[lookdev]\nmaterial = \"lib/ns.MTL:char:skin\"\n"), {});
+  EXPECT_EQ(d.lookdev.library.filename(), "ns.MTL");
+  EXPECT_EQ(d.lookdev.material, "char:skin");
+  const SceneDescription other =
+      loadSceneDescription(write("[lookdev]\nmaterial = \"lib/materials:red\"\n"), {});
+  EXPECT_EQ(other.lookdev.library.filename(), "materials");
+  EXPECT_EQ(other.lookdev.material, "red");
+}
+
 TEST_F(SceneFile, DefaultsWhenSectionsAreMissing) {
   SceneDescription d = loadSceneDescription(write("obj = \"m.obj\"\n"), {});
   EXPECT_EQ(d.camera.type, "perspective");
