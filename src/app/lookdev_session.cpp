@@ -69,7 +69,7 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
     axes.push_back(std::move(axis));
   }
   // Two sweeps of one statement: the second would replace the first's value in every cell.
-  if (axes.size() == 2 && lex::toLower(axes[0].name()) == lex::toLower(axes[1].name()))
+  if (axes.size() == 2 && axes[0].statement() == axes[1].statement())
     return fmt::format("--sweep: two sweeps of {}; give its values in one (a grid needs two keys)",
                        axes[0].name());
   const MtlMaterial& base = *chosen.front();

@@ -77,6 +77,11 @@ std::string mtlValue(const std::string& value) {
 
 }  // namespace
 
+std::string SweepAxis::statement() const {
+  const std::string k = canonicalKeyword(key);
+  return option.empty() ? k : k + "." + lower(option);
+}
+
 std::string parseSweep(std::string_view spec, SweepAxis& out) {
   const size_t eq = spec.find('=');
   if (eq == std::string_view::npos || eq == 0) {

@@ -23,6 +23,9 @@ struct SweepAxis {
   std::vector<std::string> values;  // each as written ("0.8,0.2,0.2")
 
   std::string name() const { return option.empty() ? key : key + "." + option; }
+  // The statement (and option) it sets, in one spelling whatever the case or alias
+  // ("map_Bump.-bm" and "bump.-bm" are one): two axes of one statement would overwrite.
+  std::string statement() const;
   // "Ns=200", "Kd=0.8,0.2,0.2", "map_Kd.-s=2".
   std::string label(size_t i) const { return name() + "=" + values[i]; }
 };

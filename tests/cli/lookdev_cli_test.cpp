@@ -167,6 +167,13 @@ TEST(LookdevCli, SweepValuesAreCheckedAndWarningsKeepTheirLines) {
   const cli_support::CommandResult twice = run(common + "--sweep Ns=1,2 --sweep Ns=3,4", dir);
   EXPECT_EQ(twice.code, 1) << twice.output;
   EXPECT_NE(twice.output.find("two sweeps of Ns"), std::string::npos) << twice.output;
+  // Also under the two keywords of one map (bump and map_Bump): one axis did nothing.
+  for (const char* pair : {"--sweep bump.-bm=0,2 --sweep map_Bump.-bm=0.5,1",
+                           "--sweep map_disp.-mm=0,1 --sweep DISP.-MM=1,2"}) {
+    const cli_support::CommandResult alias = run(common + pair, dir);
+    EXPECT_EQ(alias.code, 1) << pair << "\n" << alias.output;
+    EXPECT_NE(alias.output.find("two sweeps of"), std::string::npos) << alias.output;
+  }
 
   // A bump map's options sweep under either keyword (bump and map_Bump are one map, §2.6); the
   // sheet's own preview serves as the height map.
