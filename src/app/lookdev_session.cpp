@@ -95,7 +95,8 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
         text = std::move(both);
         label += " " + axes[1].label(j);
       }
-      if (!error.empty()) return fmt::format("material '{}': {}", base.name, error);
+      // (A usage error as every other --sweep problem: exit 1.)
+      if (!error.empty()) return fmt::format("{} (material '{}')", error, base.name);
       for (int& l : lines) l += firstLine - 1;
       Diagnostics cellDiagnostics;
       MtlMaterial m = lib.parseEdited(index, text, cellDiagnostics);
@@ -106,6 +107,12 @@ std::string planCells(const LookdevOptions& opt, const MaterialLibrary& lib,
         const SweepAxis& axis = axes[a];
         if (std::string unused = unusedStatement(cellDiagnostics, axis.key); !unused.empty())
           return fmt::format("--sweep '{}': the cells would not differ ({})", axis.name(), unused);
+        // d wins over Tr (obj-mtl-spec.md §4.2): a Tr sweep of a material with d changed nothing.
+        if (axis.option.empty() && lex::toLower(axis.key) == "tr" && m.d)
+          return fmt::format(
+              "--sweep '{}': the cells would not differ (the material's d wins over Tr); sweep "
+              "d instead",
+              axis.name());
         for (const Diagnostic& d : cellDiagnostics.all())
           if (d.file == lib.path.string() && d.line == lines[a] && !isKnown(known, d)) {
             // (Refused here: not "ignored", nor what a render would use instead.)

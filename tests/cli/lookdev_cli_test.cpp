@@ -167,6 +167,20 @@ TEST(LookdevCli, SweepValuesAreCheckedAndWarningsKeepTheirLines) {
   const cli_support::CommandResult twice = run(common + "--sweep Ns=1,2 --sweep Ns=3,4", dir);
   EXPECT_EQ(twice.code, 1) << twice.output;
   EXPECT_NE(twice.output.find("two sweeps of Ns"), std::string::npos) << twice.output;
+  // A Tr sweep of a material with d: d wins (§4.2), the cells were alike.
+  writeFile(dir / "tr.mtl", "newmtl t\nKd 0.8 0.2 0.2\nd 1\nillum 2\n");
+  const cli_support::CommandResult tr =
+      run("lookdev tr.mtl -o tr.exr --res 16x16 --spp 1 -q --sweep Tr=0,0.9", dir);
+  EXPECT_EQ(tr.code, 1) << tr.output;
+  EXPECT_NE(tr.output.find("the material's d wins over Tr"), std::string::npos) << tr.output;
+  // An option of a map the material lacks is a usage error as every other --sweep problem.
+  const cli_support::CommandResult lacks =
+      run("lookdev tr.mtl -o tr.exr --res 16x16 --spp 1 -q --sweep map_ao.-s=1,2", dir);
+  EXPECT_EQ(lacks.code, 1) << lacks.output;
+  EXPECT_NE(lacks.output.find("--sweep map_ao.-s: the material has no map_ao statement (material "
+                              "'t')"),
+            std::string::npos)
+      << lacks.output;
   // Also under the two keywords of one map (bump and map_Bump): one axis did nothing.
   for (const char* pair : {"--sweep bump.-bm=0,2 --sweep map_Bump.-bm=0.5,1",
                            "--sweep map_disp.-mm=0,1 --sweep DISP.-MM=1,2"}) {
