@@ -86,9 +86,13 @@ int runCli(int argc, char** argv) {
   r->add_option("--max-depth", maxDepth,
                 "Maximum path segments, camera ray included (render.max_depth)")
       ->check(CLI::Range(1, 1024));
+  // Repeatable options take one value per use, so that they may come before the scene (each
+  // took every word after it: `--set render.spp=1 scene.toml` said "scene is required").
   r->add_option("--set", render.sets, "Override a scene-file key: section.key=value (TOML value)")
-      ->take_all();
-  r->add_option("--search-path", render.searchPaths, "Extra directory to search for MTL/textures");
+      ->take_all()
+      ->allow_extra_args(false);
+  r->add_option("--search-path", render.searchPaths, "Extra directory to search for MTL/textures")
+      ->allow_extra_args(false);
   r->add_flag("--strict", render.strict, "Any warning makes the exit code 2");
   std::string& policy = shorthand.policy;
   r->add_option("--policy", policy,
@@ -187,8 +191,11 @@ int runCli(int argc, char** argv) {
   InfoOptions info;
   auto* i = app.add_subcommand("info", "Report what was read and what each material became");
   i->add_option("scene", info.scene, "Scene file (.toml) or bare .obj")->required();
-  i->add_option("--set", info.sets, "Override a scene-file key: section.key=value")->take_all();
-  i->add_option("--search-path", info.searchPaths, "Extra directory to search for MTL/textures");
+  i->add_option("--set", info.sets, "Override a scene-file key: section.key=value")
+      ->take_all()
+      ->allow_extra_args(false);
+  i->add_option("--search-path", info.searchPaths, "Extra directory to search for MTL/textures")
+      ->allow_extra_args(false);
   i->add_flag("--strict", info.strict, "Any warning makes the exit code 2");
   i->add_flag("--json", info.json,
               "Print the report as one JSON document (its schema: docs/info-schema.json)");
@@ -231,7 +238,8 @@ int runCli(int argc, char** argv) {
       "turntables, --watch and a live page");
   l->add_option("library", lookdev.library, "MTL library")->required();
   l->add_option("--material", lookdev.materials,
-                "Material to show (repeatable; default: every material of the library)");
+                "Material to show (repeatable; default: every material of the library)")
+      ->allow_extra_args(false);
   l->add_option("-o,--output", lookdev.output,
                 "Sheet EXR, one part per cell (default: <library>-lookdev.exr)")
       ->check(kFileName);
@@ -239,7 +247,8 @@ int runCli(int argc, char** argv) {
       ->check(kFileName);
   l->add_option("--sweep", lookdev.sweeps,
                 "One cell per value: KEY=V1,V2 (Ns=10,50,200, Kd=0.8,0.2,0.2;0.2,0.8,0.2, "
-                "illum=2,3,5, map_Kd.-s=1,2,4); two sweeps give a grid");
+                "illum=2,3,5, map_Kd.-s=1,2,4); two sweeps give a grid")
+      ->allow_extra_args(false);
   l->add_option("--turntable", lookdev.turntable,
                 "Render N frames with the environment turning once: OUT.0001.exr/.png ...")
       ->check(CLI::Range(1, 10000));
@@ -287,7 +296,8 @@ int runCli(int argc, char** argv) {
   l->add_option("--max-updates", lookdev.maxUpdates,
                 "--watch/--serve: stop after N complete renders (default: until interrupted)")
       ->check(CLI::Range(1, 1 << 30));
-  l->add_option("--search-path", lookdev.searchPaths, "Extra directory to search for textures");
+  l->add_option("--search-path", lookdev.searchPaths, "Extra directory to search for textures")
+      ->allow_extra_args(false);
   l->add_flag("--allow-outside", lookdev.allowOutside,
               "Let the library read files outside its folder and the current directory");
   l->add_flag("-q,--quiet", lookdev.quiet, "No progress or summary on stderr");

@@ -90,8 +90,11 @@ std::shared_ptr<FarmCli> addFarmCommands(CLI::App& app) {
       ->check(CLI::IsMember({"sobol", "independent"}));
   s->add_option("--policy", sh.policy, "physical, classic or blender (as render --policy)")
       ->check(CLI::IsMember({"physical", "classic", "blender"}));
-  s->add_option("--set", f->sets, "Override a scene-file key: section.key=value")->take_all();
-  s->add_option("--search-path", f->searchPaths, "Extra directory to search for MTL/textures");
+  s->add_option("--set", f->sets, "Override a scene-file key: section.key=value")
+      ->take_all()
+      ->allow_extra_args(false);
+  s->add_option("--search-path", f->searchPaths, "Extra directory to search for MTL/textures")
+      ->allow_extra_args(false);
   s->add_option("--aov", f->aovs, "Extra EXR channels (as render --aov)");
   s->add_option("--clamp-indirect", f->clampIndirect, "As render --clamp-indirect")
       ->check(finiteAtLeast(0));

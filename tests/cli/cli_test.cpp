@@ -70,6 +70,27 @@ TEST(Cli, HelpDocumentsEveryFlagAndExitCodes) {
   EXPECT_EQ(run("--version").code, 0);
 }
 
+// Repeatable options take one value per use, so they may come before the positional
+// argument: `render --set render.spp=1 scene.toml` said "scene is required" (the --set took
+// the scene's name too), as did `lookdev --material red lib.mtl`.
+TEST(Cli, RepeatableOptionsMayComeBeforeThePositional) {
+  TempDir dir;
+  dir.write("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  dir.write("lib.mtl", "newmtl red\nKd 0.8 0.1 0.1\n");
+  for (const char* args :
+       {"render --set render.spp=1 --set render.width=8 --set render.height=8 --search-path . "
+        "t.obj "
+        "-o a.exr -q --no-preview",
+        "info --search-path . --set render.spp=2 t.obj",
+        "lookdev --material red --search-path . lib.mtl -o l.exr --res 8x8 --spp 1 -q",
+        "lookdev --sweep Ns=1,2 lib.mtl -o s.exr --res 8x8 --spp 1 -q"}) {
+    const CommandResult r = run(args, dir.path());
+    EXPECT_EQ(r.code, 0) << args << "\n" << r.output;
+  }
+  // Two values after one --set are no longer both taken: the second is a stray argument.
+  EXPECT_EQ(run("render t.obj --set render.spp=1 render.width=8 -o b.exr -q", dir.path()).code, 1);
+}
+
 TEST(Cli, UsageErrorsExitWithOne) {
   EXPECT_EQ(run("").code, 1);
   EXPECT_EQ(run("render").code, 1);
