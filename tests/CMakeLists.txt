@@ -53,7 +53,8 @@ illum_tests(illum_shader_tests unit/shaders
 illum_tests(illum_app_tests unit/app
   SOURCES farm_scripts_test.cpp progress_test.cpp render_parts_test.cpp scene_setup_test.cpp
   LIBS illum_app_lib)
-illum_tests(illum_lookdev_tests unit/lookdev SOURCES shader_ball_test.cpp sweep_sheet_test.cpp
+illum_tests(illum_lookdev_tests unit/lookdev SOURCES shader_ball_test.cpp stage_camera_test.cpp
+  sweep_sheet_test.cpp
   LIBS illum_app_lib)
 illum_tests(illum_accel_tests unit/accel SOURCES hit_refinement_test.cpp triangle_corners_test.cpp ray_packets_test.cpp ray_recorder_test.cpp ray_scene_test.cpp
   LIBS illum_app_lib)

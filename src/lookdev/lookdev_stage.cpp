@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "integrators/diffuse_kernel.h"
 #include "integrators/materials.h"
 #include "lookdev/studio_environment.h"
@@ -54,11 +57,11 @@ std::string textureSignature(const MtlMaterial& material) {
   return s;
 }
 
-LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
+CameraDesc stageCameraDesc(const StageOptions& options) {
   // Full view: the ball, its shadow and (with --check) the reference pair; close-up: the top
   // half of the ball, where the inset and the dish are.
   CameraDesc cam;
-  const bool wide = options.geometry.check;
+  const bool check = options.geometry.check;
   if (options.closeup) {
     cam.from = Vec3f(0.0f, 2.6f, 3.9f);
     cam.to = Vec3f(0.0f, 1.25f, 0.0f);
@@ -66,8 +69,42 @@ LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
   } else {
     cam.from = Vec3f(0.0f, 2.3f, 5.0f);
     cam.to = Vec3f(0.0f, 0.88f, 0.0f);
-    cam.fov = wide ? 34.0f : 28.0f;
+    cam.fov = check ? 34.0f : 28.0f;
   }
+  const float aspect = float(std::max(options.width, 1)) / float(std::max(options.height, 1));
+  float tanY = std::tan(0.5f * cam.fov * kPi / 180.0f);
+  bool widened = false;
+  if (aspect < 1.0f) {  // a portrait cell: the square view's width
+    tanY /= aspect;
+    widened = true;
+  }
+  if (check) {
+    // Each sphere's image spans, across and up the image, the planes through the eye that touch
+    // it: its centre's angle off the axis, plus or minus asin(radius / distance) in that plane.
+    constexpr float kMargin = 1.1f;
+    const Vec3f from = *cam.from, forward = normalize(*cam.to - from);
+    const Vec3f right = normalize(cross(forward, cam.up)), up = cross(right, forward);
+    for (const float side : {-1.0f, 1.0f}) {
+      const Vec3f d = Vec3f(side * kCheckBallX, kCheckBallRadius, kCheckBallZ) - from;
+      const float z = dot(d, forward);
+      auto extent = [&](float offset) {
+        return std::tan(std::atan2(std::fabs(offset), z) +
+                        std::asin(kCheckBallRadius / std::hypot(offset, z)));
+      };
+      const float need = kMargin * std::max(extent(dot(d, up)), extent(dot(d, right)) / aspect);
+      if (need > tanY) {
+        tanY = need;
+        widened = true;
+      }
+    }
+  }
+  // Unchanged when nothing needs it: the square full view keeps exactly its 28 degrees.
+  if (widened) cam.fov = 2.0f * std::atan(tanY) * 180.0f / kPi;
+  return cam;
+}
+
+LookdevStage::LookdevStage(const StageOptions& options) : options_(options) {
+  const CameraDesc cam = cameraDesc_ = stageCameraDesc(options);
   // The ball gets the segments its size on the image needs: at 512x512, 56 instead of a fixed
   // 128 keep the outline within a quarter pixel, and the mesh (10k triangles instead of 23k)
   // then fits the L2 cache and the BVH is shallower (bench/README.md).

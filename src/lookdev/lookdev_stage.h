@@ -28,6 +28,13 @@ struct StageOptions {
   Policy policy = kDefaultPolicy;
 };
 
+// The stage's camera, as the stage renders (and illum info reports) it: from, to and the
+// vertical field of view. The view is the ball's (its top half with closeup), as a square image
+// shows it; a cell narrower than square keeps that view's width, and with check the field of
+// view widens, if it must, until both reference spheres are inside the image with a margin,
+// whatever the cell's aspect ratio (options.width x options.height).
+CameraDesc stageCameraDesc(const StageOptions& options);
+
 struct StageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -58,6 +65,7 @@ class LookdevStage {
   const MtlMaterial& ballMaterial() const { return model_.materials[kStageBallMaterial]; }
   const StageOptions& options() const { return options_; }
   const Model& model() const { return model_; }
+  const CameraDesc& cameraDesc() const { return cameraDesc_; }  // stageCameraDesc(options())
   std::string environmentSummary() const;
   // Counters for --watch's log and tests: BVH builds and texture registrations so far.
   int bvhBuilds() const { return bvhBuilds_; }
@@ -76,6 +84,7 @@ class LookdevStage {
   std::unique_ptr<SceneTextures> textures_;
   std::string textureSignature_;
   Environment environment_;
+  CameraDesc cameraDesc_;
   Camera camera_;
   std::unique_ptr<RenderScene> scene_;
   int bvhBuilds_ = 0, textureLoads_ = 0;

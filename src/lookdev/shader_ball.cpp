@@ -261,8 +261,10 @@ TriangleMesh buildStageMesh(const StageGeometry& g, Bounds3f* bounds) {
     }
   }
   if (g.check) {
-    revolve(out, sphereProfile(0.22f), Vec3f(-1.2f, 0, 0.8f), 48, kStageGreyCardMaterial);
-    revolve(out, sphereProfile(0.22f), Vec3f(1.2f, 0, 0.8f), 48, kStageChromeMaterial);
+    revolve(out, sphereProfile(kCheckBallRadius), Vec3f(-kCheckBallX, 0, kCheckBallZ), 48,
+            kStageGreyCardMaterial);
+    revolve(out, sphereProfile(kCheckBallRadius), Vec3f(kCheckBallX, 0, kCheckBallZ), 48,
+            kStageChromeMaterial);
   }
   Bounds3f b;
   for (const Vec3f& p : mesh.positions) b.extend(p);  // the ball (and checks), not the ground

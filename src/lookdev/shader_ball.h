@@ -41,6 +41,11 @@ inline constexpr int kDefaultBallSegments = 128;
 inline constexpr float kBallRadius = 0.8f;
 inline constexpr float kUvTile = 0.5f * kPi * kBallRadius;
 
+// --check's reference spheres stand on y = 0 at (-kCheckBallX, 0, kCheckBallZ) (the grey card)
+// and (kCheckBallX, 0, kCheckBallZ) (chrome), kCheckBallRadius in radius.
+inline constexpr float kCheckBallRadius = 0.22f;
+inline constexpr float kCheckBallX = 1.2f, kCheckBallZ = 0.8f;
+
 // The shader ball is a surface of revolution: a flat-topped base, a concave neck, a sphere
 // with an inset band (a recessed ring with flat step walls) above its equator and, on top, a
 // flat ring around a concave dish. Every triangle is wound anticlockwise seen from outside
