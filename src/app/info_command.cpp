@@ -295,11 +295,13 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
   r["render"] = render;
 
   const Camera& c = plan.camera;
+  // A [lookdev] scene renders through the stage's own camera, not the scene file's.
+  const CameraDesc& desc = scene.lookdev ? scene.lookdev->cameraDesc() : d.camera;
   Json cam = Json::object();
   cam["type"] = c.orthographic ? "orthographic" : "perspective";
-  cam["auto"] = !d.camera.from;
+  cam["auto"] = !desc.from;
   cam["position"] = vec3(c.origin);
-  cam["target"] = vec3(d.camera.to           ? *d.camera.to
+  cam["target"] = vec3(desc.to               ? *desc.to
                        : plan.framed.empty() ? Vec3f(0.0f)
                                              : plan.framed.center());
   cam["direction"] = vec3(c.forward);
@@ -307,7 +309,7 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
   if (c.orthographic)
     cam["height"] = double(2 * c.halfHeight);
   else
-    cam["fov"] = double(d.camera.fov);
+    cam["fov"] = double(desc.fov);
   cam["why"] = plan.cameraWhy;
   r["camera"] = cam;
 

@@ -23,6 +23,7 @@
 #include "film/exr_io.h"
 #include "film/exr_parts.h"
 #include "json_events.h"
+#include "lookdev/lookdev_stage.h"
 
 namespace illum {
 namespace {
@@ -312,6 +313,55 @@ TEST(LookdevCli, SceneFileLookdevSection) {
     EXPECT_NE(r.code, 0) << c.text;
     EXPECT_NE(r.output.find(c.says), std::string::npos) << r.output;
   }
+}
+
+// illum info on a [lookdev] scene reports the camera the stage renders through: its from, to
+// and field of view (stageCameraDesc), not the scene description's default fov and the
+// bounds' centre.
+TEST(LookdevCli, InfoReportsTheStageCamera) {
+  const fs::path dir = freshDir("info_camera");
+  writeFile(dir / "lib.mtl", kThree);
+  const struct {
+    const char* scene;
+    const char* says;
+  } views[] = {
+      {"closeup = true\n[render]\nwidth = 32\nheight = 32\n", "from (0, 2.6, 3.9) to (0, 1.25, 0)"},
+      {"[render]\nwidth = 32\nheight = 32\n", "from (0, 2.3, 5) to (0, 0.88, 0)"},
+  };
+  for (const auto& v : views) {
+    writeFile(dir / "ld.toml", std::string("[lookdev]\nmaterial = \"lib.mtl:red\"\n") + v.scene);
+    const auto r = run("info ld.toml", dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find(v.says), std::string::npos) << r.output;
+  }
+  EXPECT_NE(run("info ld.toml", dir).output.find(", fov 28 deg\n"), std::string::npos);
+  writeFile(dir / "ld.toml", "[lookdev]\nmaterial = \"lib.mtl:red\"\ncloseup = true\n");
+  EXPECT_NE(run("info ld.toml", dir).output.find(", fov 22 deg\n"), std::string::npos);
+  // A portrait cell with the reference balls: the field of view the stage widened to fit them.
+  writeFile(dir / "tall.toml",
+            "[lookdev]\nmaterial = \"lib.mtl:red\"\ncheck = true\n[render]\nwidth = 24\n"
+            "height = 32\n");
+  StageOptions o;
+  o.width = 24;
+  o.height = 32;
+  o.geometry.check = true;
+  const CameraDesc want = stageCameraDesc(o);
+  ASSERT_GT(want.fov, 34.0f);
+  const auto r = run("info tall.toml --json >tall.json", dir);
+  ASSERT_EQ(r.code, 0) << r.output;
+  Json report;
+  ASSERT_EQ(Json::parse(readFile(dir / "tall.json"), report), "");
+  const Json* cam = report.find("camera");
+  ASSERT_NE(cam, nullptr);
+  EXPECT_NEAR(cam->find("fov")->number(), want.fov, 1e-4);
+  EXPECT_FALSE(cam->find("auto")->boolean(true));
+  const auto& to = cam->find("target")->items();
+  ASSERT_EQ(to.size(), 3u);
+  EXPECT_NEAR(to[1].number(), want.to->y, 1e-6);
+  EXPECT_NEAR(to[2].number(), want.to->z, 1e-6);
+  const auto& from = cam->find("position")->items();
+  EXPECT_NEAR(from[1].number(), want.from->y, 1e-5);
+  EXPECT_NEAR(from[2].number(), want.from->z, 1e-5);
 }
 
 // A running `illum lookdev ...` with stderr in `log`.
