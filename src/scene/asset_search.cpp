@@ -42,8 +42,10 @@ std::string extensionLower(std::string_view name) {
 }  // namespace
 
 bool isWavefrontTextureName(std::string_view name) {
+  // Mip-mapped (.mp?) and compiled procedural (.cx?) textures (obj-mtl-spec.md §2.6).
   std::string ext = extensionLower(name);
-  return ext == "mpc" || ext == "mps" || ext == "mpb";
+  return ext == "mpc" || ext == "mps" || ext == "mpb" || ext == "cxc" || ext == "cxs" ||
+         ext == "cxb";
 }
 
 const std::vector<std::string>& AssetResolver::list(const fs::path& dir) {
@@ -154,7 +156,7 @@ std::optional<fs::path> AssetResolver::find(std::string_view rawName,
 std::optional<fs::path> AssetResolver::findTexture(std::string_view rawName,
                                                    const std::vector<fs::path>& dirs) {
   if (!isWavefrontTextureName(rawName)) return find(rawName, dirs);
-  // OIIO cannot read .mp? files: try an image with the same base name (§2.6 RI).
+  // OIIO cannot read .mp? and .cx? files: try an image with the same base name (§2.6 RI).
   std::string name = normalized(rawName);
   std::string stem = name.substr(0, name.find_last_of('.'));
   for (const char* ext : {"png", "jpg", "jpeg", "tga", "exr", "hdr", "tif", "tiff"})

@@ -45,6 +45,7 @@ class AssetResolver {
                                                         std::string_view component);
 };
 
+// A Wavefront texture file (.mpc .mps .mpb .cxc .cxs .cxb), which no image library reads.
 bool isWavefrontTextureName(std::string_view name);
 
 }  // namespace illum

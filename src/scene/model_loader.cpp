@@ -38,7 +38,14 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
     forEachTextureMap(m, [&](TextureMap& t) {
       auto found = resolver.findTexture(t.file, dirs);
       t.resolvedPath = found ? found->string() : std::string();
-      if (found || !reported.insert(t.file).second) return;
+      if (!reported.insert(t.file).second) return;
+      if (found && isWavefrontTextureName(t.file))  // (§2.6 RI: a convenience, said aloud)
+        diagnostics.warn(lib.path, int(t.loc.line), 0,
+                         fmt::format("texture '{}' is a Wavefront texture file, which cannot be "
+                                     "read: '{}' (same base name) is used instead",
+                                     printable(t.file), printable(found->filename().string())),
+                         "texture-substituted");
+      if (found) return;
       std::string why = !resolver.lastOutside().empty() || !resolver.lastNotFile().empty()
                             ? resolver.whyNotFound()
                         : isWavefrontTextureName(t.file)

@@ -86,6 +86,30 @@ TEST(ModelLoader, TexturePathsResolved) {
   EXPECT_EQ(mat.bump->resolvedPath, (dir.path() / "mtl/wood.png").string());
   EXPECT_TRUE(mat.map_d->resolvedPath.empty());
   EXPECT_EQ(test::countWarnings(d, 0, "'none.png'"), 1);  // one warning per file
+  // The image used for the Wavefront file is said at its line (§2.6 RI: with a warning).
+  EXPECT_TRUE(test::hasWarning(d, 3,
+                               "texture 'wood.mpc' is a Wavefront texture file, which cannot be "
+                               "read: 'wood.png' (same base name) is used instead"))
+      << test::allWarnings(d);
+}
+
+// Compiled procedural textures (.cxc .cxs .cxb) are Wavefront files too: a same-name image, or
+// a warning that says why the map is ignored (it said only "not found").
+TEST(ModelLoader, CompiledProceduralTexturesAreWavefrontFiles) {
+  testing::TempDir dir("cx");
+  dir.write("marble.tga", "x");
+  dir.write("m.mtl", "newmtl m\nmap_Kd marble.cxc\nmap_Ns grain.cxs\n");
+  auto obj = dir.write("s.obj", std::string("mtllib m.mtl\nusemtl m\n") + kTri + "f 1 2 3\n");
+  Diagnostics d;
+  Model m = loadModel(obj, {}, d);
+  ASSERT_EQ(m.materials.size(), 2u);
+  EXPECT_EQ(m.materials[1].map_Kd->resolvedPath, (dir.path() / "marble.tga").string());
+  EXPECT_TRUE(test::hasWarning(d, 2, "'marble.cxc' is a Wavefront texture file"))
+      << test::allWarnings(d);
+  EXPECT_TRUE(test::hasWarning(d, 3,
+                               "texture 'grain.cxs' Wavefront texture files cannot be read and no "
+                               "image with the same base name was found"))
+      << test::allWarnings(d);
 }
 
 // A directory where a texture or a library should be: the warning says so, not "not found".
