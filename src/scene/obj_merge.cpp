@@ -546,7 +546,9 @@ bool mergeChunks(std::vector<Chunk>& chunks, const char* textBegin, int threads,
       r.object.push_back(it->second);
     }
     for (auto& set : c.groups.sets) {
-      auto [it, ins] = groupIndex.try_emplace(set, int32_t(obj.groupSets.size()));
+      std::vector<std::string> key = set;  // (order-free, as GroupTable's)
+      std::sort(key.begin(), key.end());
+      auto [it, ins] = groupIndex.try_emplace(std::move(key), int32_t(obj.groupSets.size()));
       if (ins) obj.groupSets.push_back(set);
       r.group.push_back(it->second);
     }

@@ -56,9 +56,13 @@ struct NameTable {
 // already the final one.
 struct GroupTable {
   std::vector<std::vector<std::string>> sets{{"default"}};
+  // Keyed by the names sorted: `g` lists memberships, so `g front cube` and `g cube front` are
+  // one set (obj-mtl-spec.md §1.9), kept as first written.
   std::map<std::vector<std::string>, int32_t> index{{{"default"}, 0}};
   int32_t intern(const std::vector<std::string>& set) {
-    auto [it, inserted] = index.try_emplace(set, int32_t(sets.size()));
+    std::vector<std::string> key = set;
+    std::sort(key.begin(), key.end());
+    auto [it, inserted] = index.try_emplace(std::move(key), int32_t(sets.size()));
     if (inserted) sets.push_back(set);
     return it->second;
   }
@@ -76,7 +80,7 @@ struct Chunk {
   std::vector<uint8_t> hasColor;
   bool anyColor = false;
   // ZBrush `#MRGB` comment blocks: one colour per vertex in file order (obj-mtl-spec.md §4.7),
-  // applied to the vertices after the merge (applyMrgbColors).
+  // applied to the vertices after the merge (applyVertexColors, obj_parser.cpp).
   std::vector<Vec3f> mrgb;
   std::vector<Vec3f> texcoords, normals, params;
 

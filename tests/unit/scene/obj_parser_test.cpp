@@ -321,6 +321,25 @@ TEST(ObjParser, PointsAndLines) {
   EXPECT_TRUE(hasWarning(d, 10, "index 0"));
 }
 
+// `g` lists the groups an element belongs to: the same names in another order are the same set
+// (they made two sets and two object ids), in one chunk and across chunks.
+TEST(ObjParser, GroupSetsDoNotDependOnTheNamesOrder) {
+  for (size_t chunk : {size_t(1) << 20, size_t(24)}) {
+    setObjChunkSizeForTesting(chunk);
+    Diagnostics d;
+    const ObjData o = parse(
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\ng front cube\nf 1 2 3\ng cube front\nf 1 2 3\ng cube\nf 1 2 "
+        "3\n",
+        d, 2);
+    setObjChunkSizeForTesting(size_t(1) << 20);
+    ASSERT_EQ(o.faces.size(), 3u);
+    EXPECT_EQ(o.faces[0].state.groupSet, o.faces[1].state.groupSet) << chunk;
+    EXPECT_NE(o.faces[0].state.groupSet, o.faces[2].state.groupSet) << chunk;
+    EXPECT_EQ(o.groupSets[size_t(o.faces[0].state.groupSet)],
+              (std::vector<std::string>{"front", "cube"}));  // as first written
+  }
+}
+
 TEST(ObjParser, GroupsObjectsSmoothingMaterials) {
   Diagnostics d;
   ObjData o = parse(
@@ -371,8 +390,9 @@ TEST(ObjParser, GroupsObjectsSmoothingMaterials) {
   EXPECT_EQ(o.materialNameLocs[0].line, 7u);
   EXPECT_EQ(o.faces[4].state.material, s1.material);
   EXPECT_EQ(o.faces[4].state.smoothingGroup, 0);
-  // "cube front" is a different written set from "front cube"; both are kept
-  EXPECT_EQ(o.groupSets.size(), 4u);
+  // "cube front" is the set "front cube" is (§1.9: the groups an element belongs to)
+  EXPECT_EQ(o.groupSets.size(), 3u);
+  EXPECT_EQ(o.faces[4].state.groupSet, s1.groupSet);
   EXPECT_TRUE(d.empty()) << d.all().front().message;
 }
 
