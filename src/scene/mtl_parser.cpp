@@ -509,7 +509,12 @@ void resolveSpectralColors(MtlLibrary& library,
       Resolved& r = it->second;
       if (first) {
         r.where = find(v.spectralFile);
-        if (!r.where.path.empty()) r.curve = parseRflFile(r.where.path, diagnostics);
+        if (!r.where.path.empty()) {
+          if (std::optional<SpectralCurve> curve = parseRflFile(r.where.path, diagnostics))
+            r.curve = std::move(*curve);
+          else
+            r.where = {"", "cannot be read"};
+        }
       }
       v.spectralPath = r.where.path;
       if (r.curve.empty()) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "scene/text_lexer.h"
@@ -79,16 +80,12 @@ SpectralCurve parseRflText(std::string_view input, std::string_view fileName,
     curve.wavelengths.push_back(samples[k].first);
     curve.values.push_back(samples[k].second);
   }
-  if (curve.empty()) diagnostics.warn(file, 0, 0, "spectral file has no samples", "rfl-syntax");
-  return curve;
+  return curve;  // (an empty one is said once by its user, with the line that named it)
 }
 
-SpectralCurve parseRflFile(const std::string& path, Diagnostics& diagnostics) {
+std::optional<SpectralCurve> parseRflFile(const std::string& path, Diagnostics& diagnostics) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    diagnostics.warn(path, 0, 0, "cannot read spectral file", "rfl-missing");
-    return {};
-  }
+  if (!in) return std::nullopt;
   std::stringstream ss;
   ss << in.rdbuf();
   return parseRflText(ss.str(), path, diagnostics);

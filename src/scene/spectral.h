@@ -1,6 +1,7 @@
 // Spectral curve files (.rfl) and the XYZ -> working RGB conversion (obj-mtl-spec.md §3).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,8 +26,9 @@ struct SpectralCurve {
 // `n`/`k` lines. Duplicates and negative wavelengths are rejected with a warning.
 SpectralCurve parseRflText(std::string_view text, std::string_view fileName,
                            Diagnostics& diagnostics);
-// Returns an empty curve (and a warning) when the file cannot be read.
-SpectralCurve parseRflFile(const std::string& path, Diagnostics& diagnostics);
+// Nothing when the file cannot be read. An empty curve (no samples) is no warning here: the
+// MTL parser says either once, at the statement that named the file.
+std::optional<SpectralCurve> parseRflFile(const std::string& path, Diagnostics& diagnostics);
 
 // CIE 1931 2° XYZ relative to illuminant E, normalised so that R == 1 gives (1, 1, 1) (§3.3,
 // Wyman-Sloan-Shirley multi-lobe fit).

@@ -121,13 +121,20 @@ TEST(Determinism, TwoThreadsReallyShareTheWorkAndAgreeWithOne) {
     return testing::renderScene(scene, {"render.width=128", "render.height=128", "render.spp=64",
                                         "render.threads=" + std::to_string(threads)});
   };
-  const auto one = with(1), two = with(2);
+  const auto one = with(1);
   EXPECT_EQ(one.stats.threadsUsed, 1);
-  EXPECT_EQ(two.stats.threads, 2);
-  EXPECT_EQ(two.stats.threadsUsed, 2) << "the second thread rendered no tile";
-  ASSERT_EQ(one.image.pixels.size(), two.image.pixels.size());
-  EXPECT_EQ(0, std::memcmp(one.image.pixels.data(), two.image.pixels.data(),
-                           one.image.pixels.size() * sizeof(float)));
+  // On a loaded machine (ctest -j) the second worker can wake too late to take a tile of any
+  // pass: a few tries, each of which must agree with one thread, and one must use both.
+  int mostThreadsUsed = 0;
+  for (int attempt = 0; attempt < 5 && mostThreadsUsed < 2; ++attempt) {
+    const auto two = with(2);
+    EXPECT_EQ(two.stats.threads, 2);
+    mostThreadsUsed = std::max(mostThreadsUsed, two.stats.threadsUsed);
+    ASSERT_EQ(one.image.pixels.size(), two.image.pixels.size());
+    EXPECT_EQ(0, std::memcmp(one.image.pixels.data(), two.image.pixels.data(),
+                             one.image.pixels.size() * sizeof(float)));
+  }
+  EXPECT_EQ(mostThreadsUsed, 2) << "the second thread rendered no tile in five renders";
 }
 
 // Progressive passes: the image after N samples is the same bits however the samples were cut

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <filesystem>
 
 #include "scene/model.h"
 #include "scene/mtl_parser.h"
@@ -212,6 +213,28 @@ TEST(Spectral, FilesAreReadOnceInsideTheAllowedFolders) {
   EXPECT_EQ(test::countWarnings(d, 9, "spectral file 'missing.rfl' not found: grey 1 used"), 1)
       << all;
   EXPECT_EQ(d.warningCount(), 4u) << all;
+}
+
+// A spectral file that is empty, or a folder in its place, is one warning at the statement that
+// names it (an empty file also said "no samples" at the file itself).
+TEST(Spectral, AnEmptyOrUnreadableFileIsOneWarning) {
+  testing::TempDir dir("rfl-empty");
+  dir.write("empty.rfl", "# nothing\n");
+  std::filesystem::create_directories(dir.path() / "folder.rfl");
+  auto mtl = dir.write("m.mtl",
+                       "newmtl m\nKd spectral empty.rfl 0.5\nKs spectral folder.rfl\n"
+                       "newmtl n\nKd spectral empty.rfl\n");
+  Diagnostics d;
+  MtlLibrary lib = parseMtlFile(mtl, d);
+  resolveMtlAssets(lib, {}, d);
+  const std::string all = test::allWarnings(d);
+  EXPECT_EQ(test::countWarnings(d, 2, "spectral file 'empty.rfl' has no usable samples: grey 0.5"),
+            1)
+      << all;
+  EXPECT_EQ(test::countWarnings(d, 3, "is a directory, not a file): grey 1 used"), 1) << all;
+  EXPECT_EQ(d.warningCount(), 2u) << all;
+  expectNear(lib.materials.at(0).Kd->rgb, Vec3f(0.5f), 1e-6f);
+  expectNear(lib.materials.at(0).Ks->rgb, Vec3f(1.0f), 1e-6f);
 }
 
 }  // namespace
