@@ -52,6 +52,7 @@ illum_tests(illum_shader_tests unit/shaders
   LIBS illum_shaders)
 illum_tests(illum_app_tests unit/app
   SOURCES farm_scripts_test.cpp progress_test.cpp render_parts_test.cpp scene_setup_test.cpp
+    shell_quote_test.cpp
   LIBS illum_app_lib)
 illum_tests(illum_lookdev_tests unit/lookdev SOURCES shader_ball_test.cpp stage_camera_test.cpp
   sweep_sheet_test.cpp

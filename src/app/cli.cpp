@@ -3,14 +3,18 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
 #include <iostream>
 #include <optional>
+#include <string_view>
+#include <vector>
 
 #include "app/commands.h"
 #include "app/farm_cli.h"
 #include "app/json_stderr.h"
 #include "app/number_checks.h"
+#include "app/shell_quote.h"
 #include "app/shorthands.h"
 #include "core/version.h"
 
@@ -18,14 +22,55 @@ namespace illum {
 
 namespace {
 
-std::string joinCommandLine(int argc, char** argv) {
-  std::string s;
-  for (int i = 0; i < argc; ++i) {
-    std::string a = argv[i];
-    bool quote = a.find_first_of(" \t\"'") != std::string::npos || a.empty();
-    s += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+// Levenshtein distance, for "did you mean".
+size_t editDistance(std::string_view a, std::string_view b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+      diagonal = above;
+    }
   }
-  return s;
+  return row[b.size()];
+}
+
+// The first word must name a command: CLI11 said only "A subcommand is required" for
+// `illum rendr x.obj` or `illum -v`. Empty when it is one (or asks for help or the version).
+std::string unknownCommand(CLI::App& app, int argc, char** argv) {
+  if (argc < 2) return {};
+  const std::string_view word = argv[1];
+  if (word == "-h" || word == "--help" || word == "--version") return {};
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (sub->check_name(std::string(word))) return {};
+    names.push_back(sub->get_name());
+  }
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  if (word.starts_with("-"))
+    return fmt::format("unknown option '{}' before the command (one of {})", word, list);
+  std::string best;
+  size_t bestDistance = 3;  // at most two edits away
+  for (const std::string& n : names)
+    if (const size_t d = editDistance(word, n); d < bestDistance) best = n, bestDistance = d;
+  return fmt::format("unknown command '{}'{}; the commands are {}", word,
+                     best.empty() ? "" : fmt::format(" (did you mean '{}'?)", best), list);
+}
+
+// "--name=" with nothing after it: CLI11 would take the next word as the value (so
+// `--job-name= --dry-run` named the job "--dry-run" and submitted it). Returns the first such
+// word before a "--".
+const char* emptyEqualsValue(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    if (a == "--") break;
+    if (a.size() > 3 && a.starts_with("--") && a.find('=') == a.size() - 1) return argv[i];
+  }
+  return nullptr;
 }
 
 // A file name option given as "" would otherwise mean "not given" and fall back to a default.
@@ -315,6 +360,10 @@ int runCli(int argc, char** argv) {
   auto* t = addTestCommand(app, test);
 
   try {
+    if (std::string error = unknownCommand(app, argc, argv); !error.empty())
+      throw CLI::ExtrasError(error, CLI::ExitCodes::ExtrasError);
+    if (const char* word = emptyEqualsValue(argc, argv))
+      throw CLI::ArgumentMismatch(std::string(word) + " needs a value after '='");
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -330,7 +379,7 @@ int runCli(int argc, char** argv) {
 
   try {
     if (r->parsed()) {
-      render.commandLine = joinCommandLine(argc, argv);
+      render.commandLine = shellCommandLine(argc, argv);
       parseProgressMode(progress, &render.progress);
       if (std::string error; !appendShorthands(shorthand, render.sets, error)) {
         std::cerr << "illum render: error: " << error << '\n';
@@ -339,7 +388,7 @@ int runCli(int argc, char** argv) {
       return runRender(render);
     }
     if (l->parsed()) {
-      lookdev.commandLine = joinCommandLine(argc, argv);
+      lookdev.commandLine = shellCommandLine(argc, argv);
       parseProgressMode(lookdevProgress, &lookdev.progress);
       if (!lookdevRes.empty() && !parseResolution(lookdevRes, lookdev.width, lookdev.height)) {
         std::cerr << "illum lookdev: error: --res expects WxH with W and H in 1-32768, e.g. "
@@ -357,7 +406,7 @@ int runCli(int argc, char** argv) {
       return runInfo(info);
     }
     if (m->parsed()) {
-      merge.commandLine = joinCommandLine(argc, argv);
+      merge.commandLine = shellCommandLine(argc, argv);
       return runMerge(merge);
     }
     if (c->parsed()) {

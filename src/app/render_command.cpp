@@ -486,7 +486,7 @@ int runRender(const RenderOptions& opt) {
     if ((rc = writeOutputs(false, true)) != kExitOk) return rc;
     const double share = double(film.totalSamples()) / double(film.pixels() * uint64_t(total));
     std::string again = opt.commandLine;
-    if (again.find("--resume") == std::string::npos) again += " --resume";
+    if (!opt.resume) again += " --resume";
     // (Stopped mid-pass, pixels hold different counts: the range, as a resume will see it.)
     const uint32_t low = film.minCount(), high = film.maxCount();
     std::cerr << fmt::format(

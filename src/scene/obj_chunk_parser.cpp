@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 
@@ -463,17 +464,40 @@ class ChunkParser {
     return fmt::format("bad number '{}'", excerpt(token));
   }
 
+  // Whether the x y z tokens at p are numbers and at least one overflows float (1e39 reads as
+  // inf, while "inf" and "nan" themselves are not numbers here); then `pos` gets them, ±inf
+  // for those.
+  static bool overflowingCoordinates(const char* p, const char* e, Vec3f& pos) {
+    float xyz[3];
+    bool overflow = false;
+    for (float& v : xyz) {
+      const std::string_view t = lex::nextToken(p, e);
+      const bool letters = std::any_of(t.begin(), t.end(), [](char c) {
+        return std::isalpha(static_cast<unsigned char>(c)) && c != 'e' && c != 'E';
+      });
+      if (t.empty() || letters || !lex::parseFloat(t, v) || std::isnan(v)) return false;
+      overflow |= std::isinf(v);
+    }
+    if (overflow) pos = Vec3f(xyz[0], xyz[1], xyz[2]);
+    return overflow;
+  }
+
   void vertex(const char* p, const char* e, const char* stmt, uint32_t line) {
     float v[7] = {0, 0, 0, 0, 0, 0, 0};
     const char* bad;
     bool nonFinite;
     int badIndex = 0;
+    const char* values = p;
     int n = numbers(p, e, v, 7, bad, nonFinite, &badIndex);
     Vec3f pos{v[0], v[1], v[2]};
     float w = 1.0f;
     bool colored = false;
     const char* code = nonFinite ? "obj-nan" : "obj-syntax";
-    if (bad && badIndex < 3) {
+    if (bad && badIndex < 3 && nonFinite && overflowingCoordinates(values, e, pos)) {
+      // A finite number beyond float's range (1e39) is a coordinate far beyond the supported
+      // range, the load error below (README), not a NaN/Inf to replace.
+      bad = nullptr;
+    } else if (bad && badIndex < 3) {
       // Replacing keeps the numbering of every later vertex intact (§1.1 numbers).
       warnAt(stmt, line, bad,
              fmt::format("{} coordinate: vertex replaced by (0,0,0)", badValue(bad, e, nonFinite)),

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <cmath>
 
 namespace illum {
 
@@ -10,6 +11,7 @@ namespace {
 // The shortest digits that read back as the same float, in %g style: {:g}'s six digits print
 // 1.0000001e12 as 1e+12, hiding why it is beyond the limit (and fmt's {} gives 1000000100000).
 std::string shortest(float v) {
+  if (std::isinf(v)) return v > 0 ? "+inf (beyond float's range)" : "-inf (beyond float's range)";
   char buffer[32];
   const auto end = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general);
   return std::string(buffer, end.ptr);

@@ -179,6 +179,29 @@ TEST(FirstContact, InfoAndRenderGiveTheSameCodeForTheSameMistake) {
   }
 }
 
+// A mistyped command is named, with the closest one; `--name=` with nothing after it is a usage
+// error. Both said only "A subcommand is required", and CLI11 took the word after `--name=` as
+// its value: `farm slurm ... --job-name= --dry-run` submitted the jobs for real.
+TEST(FirstContact, MistypedCommandsAndEmptyValuesAreUsageErrors) {
+  TempDir dir;
+  dir.write("t.obj", kTriangle);
+  const CommandResult typo = run("rendr t.obj -o x.exr", dir.path());
+  EXPECT_EQ(typo.code, 1);
+  EXPECT_NE(typo.output.find("unknown command 'rendr' (did you mean 'render'?)"), std::string::npos)
+      << typo.output;
+  const CommandResult option = run("-v", dir.path());
+  EXPECT_EQ(option.code, 1);
+  EXPECT_NE(option.output.find("unknown option '-v'"), std::string::npos) << option.output;
+  for (const char* args : {"render t.obj --res= -o x.exr", "render t.obj --preview= x.png",
+                           "farm slurm t.obj -o f.exr --tiles 2 --job-name= --dry-run"}) {
+    const CommandResult r = run(args, dir.path());
+    EXPECT_EQ(r.code, 1) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("= needs a value after '='"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "x.exr"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "f.exr.farm"));
+}
+
 // The repository stands alone: every repository path that README.md, bench/README.md and
 // docs/ cite (in `code` or a link) exists.
 TEST(FirstContact, EveryPathTheDocumentsCiteExists) {

@@ -141,8 +141,9 @@ TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
   writeRoom(dir);
   // Through a shell so that stderr is captured: the render is signalled from a background job.
   const std::string cmd = "cd '" + dir.path().string() + "' && ('" + ILLUM_BINARY +
-                          "' render room.toml --spp 100000 --progress none -o out.exr 2>err.txt & "
-                          "pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > code.txt)";
+                          "' render room.toml --spp 100000 --progress none -o \"x--resume o.exr\" "
+                          "2>err.txt & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > "
+                          "code.txt)";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream err(dir.path() / "err.txt"), code(dir.path() / "code.txt");
   const std::string text((std::istreambuf_iterator<char>(err)), {});
@@ -150,7 +151,10 @@ TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
   code >> exitCode;
   EXPECT_EQ(exitCode, 130);
   EXPECT_NE(text.find("interrupted by SIGINT"), std::string::npos) << text;
-  EXPECT_NE(text.find("--resume"), std::string::npos) << text;
+  // The command to paste: the name quoted for a shell, and --resume added although the name
+  // holds that text (it was left off, and the name printed in quotes a shell splits wrongly).
+  EXPECT_NE(text.find("continue with: "), std::string::npos) << text;
+  EXPECT_NE(text.find(" -o 'x--resume o.exr' --resume\n"), std::string::npos) << text;
   // "kept L spp" or, stopped mid-pass, "kept L to H spp": the most a pixel holds is what a
   // resume that asks for fewer reports.
   std::smatch kept;
@@ -158,7 +162,7 @@ TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
       << text;
   const std::string most = kept[3].matched ? kept[3].str() : kept[1].str();
   const CommandResult fewer =
-      run("render room.toml --spp 1 --progress none -o out.exr --resume", dir.path());
+      run("render room.toml --spp 1 --progress none -o 'x--resume o.exr' --resume", dir.path());
   EXPECT_EQ(fewer.code, 2) << fewer.output;
   EXPECT_NE(fewer.output.find("hold up to " + most + " spp, more than the 1 asked for"),
             std::string::npos)

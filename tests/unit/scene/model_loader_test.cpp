@@ -151,5 +151,30 @@ TEST(ModelLoader, OutOfRangeVertexShowsTheDigitsBeyondTheLimit) {
   }
 }
 
+// A number too large for a float (1e39) is a coordinate beyond the supported range, the same
+// load error as 1e38; it was a "NaN/Inf coordinate" warning and the vertex became (0, 0, 0).
+// "inf" and "nan" written as such stay the warning.
+TEST(ModelLoader, CoordinatesBeyondFloatRangeAreOutOfRange) {
+  testing::TempDir dir("float-overflow");
+  for (const char* v : {"1e39 0 0", "0 -1e300 0"}) {
+    auto obj = dir.write("s.obj", std::string("v 0 0 0\nv ") + v + "\nv 0 1 0\nf 1 2 3\n");
+    Diagnostics d;
+    try {
+      loadModel(obj, {}, d);
+      ADD_FAILURE() << v << ": no LoadError; " << test::allWarnings(d);
+    } catch (const LoadError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find(":2: vertex 2 at ("), std::string::npos) << message;
+      EXPECT_NE(message.find("inf (beyond float's range)"), std::string::npos) << message;
+      EXPECT_NE(message.find("is out of range"), std::string::npos) << message;
+    }
+  }
+  auto obj = dir.write("s.obj", "v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n");
+  Diagnostics d;
+  loadModel(obj, {}, d);
+  EXPECT_TRUE(hasWarning(d, 2, "NaN/Inf coordinate: vertex replaced by (0,0,0)"))
+      << test::allWarnings(d);
+}
+
 }  // namespace
 }  // namespace illum
