@@ -30,7 +30,8 @@ const char* kSlurmExitCodes =
     "0 submitted (with --wait: merged), 1 usage error, 2 scene load error or a work\n"
     "directory of another render, 3 nothing submitted (sbatch missing or refused, or parts of\n"
     "an earlier submission still queued) or, with --wait, a part failed so the merge could\n"
-    "not run; with --wait, else the merge's own exit code (2 parts refused, 4 write error).";
+    "not run, 4 an output that cannot be written; with --wait, else the merge's own exit code\n"
+    "(2 parts refused, 4 write error).";
 const char* kStatusExitCodes = "0 shown, 1 usage error, 2 not a farm work directory.";
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "app/commands.h"
 #include "app/farm_plan.h"
 #include "app/farm_scripts.h"
+#include "app/output_checks.h"
 #include "app/read_roots.h"
 #include "app/scene_setup.h"
 #include "app/shell_quote.h"
@@ -172,12 +173,29 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
   // rather than by each task on the cluster.
   if (std::string error; int code = checkRenderOptions(opt.render, d, error))
     return failed(code, error);
-  if (!opt.render.allowOutside)
-    if (std::string problem = sceneObjOutside(d, opt.render.searchPaths); !problem.empty())
-      return failed(kExitLoad, problem);
+  // The merge job writes -o: an EXR (merge writes no other format), where render could write
+  // it (a writable place, not a folder).
+  if (lowerExtension(opt.output) != ".exr")
+    return usage(
+        fmt::format("-o {}: the farm's output is the merged EXR (merge writes only EXR); "
+                    "make a PNG from it afterwards",
+                    opt.output));
+  const OutputPlan outputs = planOutputs(opt.output, "", true, d);
+  if (const OutputProblem p = checkOutputs(outputs, d, opt.render.allowOutside);
+      p.exitCode != kExitOk)
+    return failed(p.exitCode, p.message);
+  // The scene is loaded once here, as every part would load it: its load errors, --strict and
+  // an output over one of its inputs (an EXR texture or environment map) are refused before
+  // anything is submitted, not by every task on the cluster.
+  {
+    PreparedScene scene;
+    scene.description = d;
+    Diagnostics diagnostics;
+    if (int rc =
+            loadSceneForRender(opt.render, outputs, false, "illum farm slurm", scene, diagnostics))
+      return rc;
+  }
   std::error_code ec;
-  if (!fs::is_regular_file(d.objPath, ec))
-    return failed(kExitLoad, fmt::format("the scene's OBJ {} is not readable", d.objPath.string()));
   const RenderSettings rs = renderSettings(d.render);
   plan.scene = fs::absolute(opt.scene);
   plan.output = fs::absolute(opt.output);

@@ -116,6 +116,70 @@ int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std:
                                                                               : kExitUsage;
 }
 
+int loadSceneForRender(const RenderOptions& opt, const OutputPlan& outputs, bool build,
+                       const char* who, PreparedScene& scene, Diagnostics& diagnostics) {
+  const SceneDescription& d = scene.description;
+  LoadOptions load;
+  for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
+  // Reads stay inside the scene's folders unless the user says otherwise (README, Security).
+  if (!opt.allowOutside) {
+    if (std::string problem = sceneObjOutside(d, opt.searchPaths); !problem.empty()) {
+      std::cerr << who << ": error: " << printable(problem) << '\n';
+      return kExitLoad;
+    }
+    load.allowedRoots = sceneReadRoots(d, opt.searchPaths);
+  }
+  load.threads = d.render.threads;
+  // Rendering needs only the triangle mesh: the OBJ's own copies of the bulk data (the per-face
+  // and per-corner records and the vertex lists) go while the mesh is built, before the BVH.
+  load.releaseObjBulkData = true;
+  try {
+    if (d.lookdev.given)
+      loadLookdevScene(scene, load, diagnostics);
+    else
+      loadPreparedScene(scene, load, diagnostics);
+  } catch (const LoadError& e) {
+    printDiagnostics(diagnostics);
+    std::cerr << who << ": error: " << printable(e.what()) << '\n';
+    return kExitLoad;
+  }
+  if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty()) {
+    printDiagnostics(diagnostics);
+    std::cerr << who << ": error: " << printable(empty) << '\n';
+    return kExitLoad;
+  }
+  try {
+    if (!scene.lookdev && build) buildRender(scene, diagnostics);
+  } catch (const LoadError& e) {
+    printDiagnostics(diagnostics);
+    std::cerr << who << ": error: " << printable(e.what()) << '\n';
+    return kExitLoad;
+  } catch (const std::exception& e) {
+    printDiagnostics(diagnostics);
+    std::cerr << "illum: error: cannot build the scene: " << printable(e.what()) << '\n';
+    return kExitRender;
+  }
+  // (Known only now: the libraries and textures the scene reads.)
+  if (std::string problem = outputOverInput(
+          {{outputs.outputFrom == "default" ? "the default output" : outputs.outputFrom,
+            outputs.output},
+           {outputs.previewFrom, outputs.preview},
+           {"checkpoint", checkpointPath(outputs.output)}},
+          sceneInputs(scene));
+      !problem.empty()) {
+    printDiagnostics(diagnostics);
+    std::cerr << who << ": error: " << printable(problem) << '\n';
+    return kExitUsage;
+  }
+  printDiagnostics(diagnostics);
+  if (opt.strict && diagnostics.warningCount() > 0) {
+    std::cerr << fmt::format("{}: error: {} warning(s) and --strict: not rendering\n", who,
+                             diagnostics.warningCount());
+    return kExitLoad;
+  }
+  return kExitOk;
+}
+
 int runRender(const RenderOptions& opt) {
   PreparedScene scene;
   if (int rc = describeScene(opt.scene, opt.sets, scene.description)) return rc;
@@ -147,65 +211,9 @@ int runRender(const RenderOptions& opt) {
   }
   scene.keepObjectIds = settings.aovMask & aovBit(Aov::ObjectId);
   Diagnostics diagnostics;
-  LoadOptions load;
-  for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
-  // Reads stay inside the scene's folders unless the user says otherwise (README, Security).
-  if (!opt.allowOutside) {
-    if (std::string problem = sceneObjOutside(d, opt.searchPaths); !problem.empty()) {
-      std::cerr << "illum: error: " << printable(problem) << '\n';
-      return kExitLoad;
-    }
-    load.allowedRoots = sceneReadRoots(d, opt.searchPaths);
-  }
-  load.threads = d.render.threads;
-  // Rendering needs only the triangle mesh: the OBJ's own copies of the bulk data (the per-face
-  // and per-corner records and the vertex lists) go while the mesh is built, before the BVH.
-  load.releaseObjBulkData = true;
-  try {
-    if (d.lookdev.given)
-      loadLookdevScene(scene, load, diagnostics);
-    else
-      loadPreparedScene(scene, load, diagnostics);
-  } catch (const LoadError& e) {
-    printDiagnostics(diagnostics);
-    std::cerr << "illum: error: " << printable(e.what()) << '\n';
-    return kExitLoad;
-  }
-  if (std::string empty = emptySceneReason(scene, diagnostics); !empty.empty()) {
-    printDiagnostics(diagnostics);
-    std::cerr << "illum: error: " << printable(empty) << '\n';
-    return kExitLoad;
-  }
-  try {
-    if (!scene.lookdev) buildRender(scene, diagnostics);
-  } catch (const LoadError& e) {
-    printDiagnostics(diagnostics);
-    std::cerr << "illum: error: " << printable(e.what()) << '\n';
-    return kExitLoad;
-  } catch (const std::exception& e) {
-    printDiagnostics(diagnostics);
-    std::cerr << "illum: error: cannot build the scene: " << printable(e.what()) << '\n';
-    return kExitRender;
-  }
-  // (Known only now: the libraries and textures the scene reads.)
-  if (std::string problem = outputOverInput(
-          {{outputs.outputFrom == "default" ? "the default output" : outputs.outputFrom, output},
-           {outputs.previewFrom, preview},
-           {"checkpoint", checkpointPath(output)}},
-          sceneInputs(scene));
-      !problem.empty()) {
-    printDiagnostics(diagnostics);
-    std::cerr << "illum: error: " << printable(problem) << '\n';
-    return kExitUsage;
-  }
-  printDiagnostics(diagnostics);
+  if (int rc = loadSceneForRender(opt, outputs, true, "illum", scene, diagnostics)) return rc;
   const size_t loadWarnings = diagnostics.warningCount();
   const size_t loadDiagnostics = diagnostics.all().size();
-  if (opt.strict && loadWarnings > 0) {
-    std::cerr << fmt::format("illum: error: {} warning(s) and --strict: not rendering\n",
-                             loadWarnings);
-    return kExitLoad;
-  }
 
   const RenderDesc& r = d.render;
   const PixelRegion region = settings.fullRegion();

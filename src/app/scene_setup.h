@@ -100,6 +100,17 @@ struct RenderOptions;
 int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error,
                        RenderSettings* out = nullptr);
 
+struct OutputPlan;
+
+// What `illum render` does between checking its options and rendering: loads the scene (the
+// reads confined unless --allow-outside), refuses an empty one, builds it for rendering when
+// `build`, refuses outputs that would replace an input, prints the warnings and applies
+// --strict. Messages go to stderr as "WHO: error: ..."; returns the exit code (kExitOk: go on).
+// `illum farm slurm` runs it once before submitting, without the build, so that what every
+// part would refuse is refused there.
+int loadSceneForRender(const RenderOptions& opt, const OutputPlan& outputs, bool build,
+                       const char* who, PreparedScene& scene, Diagnostics& diagnostics);
+
 // Loads the model and interprets its materials; warnings go to `diagnostics`. Throws LoadError
 // when the OBJ itself cannot be read.
 void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnostics& diagnostics);

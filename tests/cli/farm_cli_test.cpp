@@ -246,6 +246,45 @@ TEST(FarmCli, RefusesTheRenderOptionsRenderWouldRefuse) {
             0);
 }
 
+// What a part's render would refuse about the output and the scene itself is refused before
+// anything is submitted, with render's exit code: these all submitted, and the merge (or every
+// task) failed on the cluster, or the merge wrote over the scene's environment map.
+TEST(FarmCli, RefusesTheOutputsAndScenesRenderWouldRefuse) {
+  TempDir dir;
+  writeScene(dir);
+  ASSERT_EQ(run("render room.toml -q -o sky.exr", dir.path()).code, 0);
+  const std::string sky = readFile(dir.path() / "sky.exr");
+  dir.write("env.toml", readFile(dir.path() / "room.toml") + "[environment]\nmap = \"sky.exr\"\n");
+  fs::create_directories(dir.path() / "folder.exr");
+  dir.write("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  dir.write("warns.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nbogus 1\nf 1 2 3\n");
+  const struct {
+    const char* args;
+    int code;
+    const char* message;
+  } cases[] = {
+      {"env.toml -o sky.exr", 1, "-o sky.exr is the environment map"},
+      {"room.toml -o out/f.png", 1, "the farm's output is the merged EXR"},
+      {"room.toml -o folder.exr", 4, "cannot write folder.exr: it is a directory"},
+      {"room.toml -o /proc/x.exr --work-dir w", 4, "cannot write /proc/x.exr"},
+      {"nofaces.obj -o x.exr", 2, "nothing to render"},
+      {"warns.obj -o x.exr --strict", 2, "warning(s) and --strict"},
+  };
+  for (const auto& c : cases) {
+    for (const char* dry : {" --dry-run", ""}) {
+      const CommandResult r =
+          run(std::string("farm slurm ") + c.args + " --tiles 2" + dry, dir.path());
+      EXPECT_EQ(r.code, c.code) << c.args << dry << "\n" << r.output;
+      EXPECT_NE(r.output.find(c.message), std::string::npos) << c.args << "\n" << r.output;
+      EXPECT_EQ(r.output.find("####"), std::string::npos) << "no scripts: " << r.output;
+    }
+  }
+  EXPECT_EQ(readFile(dir.path() / "sky.exr"), sky);
+  for (const char* work : {"sky.exr.farm", "out/f.png.farm", "x.exr.farm", "w"})
+    EXPECT_FALSE(fs::exists(dir.path() / work)) << work;
+  EXPECT_EQ(run("farm slurm warns.obj -o x.exr --tiles 2 --dry-run", dir.path()).code, 0);
+}
+
 // Values the batch scripts cannot carry as given, and empty values that would silently mean
 // the default, are usage errors.
 TEST(FarmCli, RefusesControlCharactersAndEmptyValues) {
