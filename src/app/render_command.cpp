@@ -196,6 +196,12 @@ int runRender(const RenderOptions& opt) {
     std::cerr << "illum: error: " << printable(p.message) << '\n';
     return p.exitCode;
   }
+  // The checkpoint beside the EXR too: a part, --write-every, --time-limit or an interrupt
+  // writes it, and a finished part that could not write it was lost (exit 4 after the render).
+  if (const std::string why = outputNotWritable(checkpointPath(output)); !why.empty()) {
+    std::cerr << "illum: error: the checkpoint: " << printable(why) << '\n';
+    return kExitWrite;
+  }
   RenderSettings settings;
   if (std::string error; int rc = checkRenderOptions(opt, d, error, &settings)) {
     std::cerr << "illum: error: " << printable(error) << '\n';
@@ -461,10 +467,17 @@ int runRender(const RenderOptions& opt) {
           interrupted = true;
           break;
         }
-        // A --write-every deadline: the image so far, then on with the same pass.
+        // A --write-every deadline: the image so far, then on with the same pass. The next
+        // deadline counts from the end of the write: set before it, a write slower than the
+        // interval paused the next pass at once, and the render never went on.
+        const double due = nextWrite.exchange(INFINITY);
         pause.store(false);
-        nextWrite.store(elapsed() + opt.writeEvery);
+        if (elapsed() < due) {  // (the watcher paused on a deadline read before the last write)
+          nextWrite.store(due);
+          continue;
+        }
         if ((rc = writeOutputs(false, true)) != kExitOk) break;
+        nextWrite.store(elapsed() + opt.writeEvery);
       }
       if (interrupted || rc != kExitOk) break;
       reached = uint32_t(end);

@@ -169,6 +169,35 @@ TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
       << text << fewer.output;
 }
 
+// --write-every shorter than a write (all AOVs at 128x128 take milliseconds) still renders: the
+// next deadline counts from the end of the write. It was set before, so every pass paused at
+// once and the render never went on.
+TEST(RenderControl, WriteEveryShorterThanAWriteStillFinishes) {
+  TempDir dir;
+  writeRoom(dir);
+  const CommandResult r = runWith("timeout 120",
+                                  "render room.toml --res 128x128 --spp 64 --no-preview -o w.exr "
+                                  "--aov albedo,normal,depth,position,variance,spp "
+                                  "--write-every 0.0001 --progress none",
+                                  dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "w.exr"));
+}
+
+// A checkpoint that cannot be written is refused before the render, as the EXR is: a finished
+// part rendered to 100% and then lost everything (exit 4, no EXR).
+TEST(RenderControl, AnUnwritableCheckpointIsRefusedBeforeRendering) {
+  TempDir dir;
+  writeRoom(dir);
+  fs::create_directories(dir.path() / "p.exr.checkpoint");
+  const CommandResult r = run("render room.toml --tile 0/2 -o p.exr --progress none", dir.path());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("the checkpoint: cannot write p.exr.checkpoint"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("wrote"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "p.exr"));
+}
+
 TEST(RenderControl, SecondInterruptExitsAtOnceLeavingThePreviousOutput) {
   TempDir dir;
   writeRoom(dir);
