@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 #include <unordered_set>
 #include <utility>
 
@@ -19,10 +20,26 @@ namespace {
 // -texres caps the finest texture level at about this many texels across; any value above the
 // largest image side illum converts (2^15) changes nothing, so 2^24 is far enough.
 constexpr int kMaxTexres = 1 << 24;
+// -s and -t components beyond ±1e4 are clamped: 10^4 repeats (or texture widths of noise) are
+// far below a pixel already, and larger values overflow float in the lookup (s·uv times the
+// image width), which gave NaN pixels. -mm base and gain beyond ±1e6 likewise (base + gain·v
+// overflowed to Inf radiance).
+constexpr float kMaxTextureTransform = 1e4f;
+constexpr float kMaxMm = 1e6f;
 
 bool isNumber(std::string_view t) {
   float v;
   return lex::parseFloat(t, v);
+}
+
+// A number as written, even one float cannot hold (nan, inf, 1e99): what -o -s -t take.
+bool looksNumeric(std::string_view t) {
+  float v;
+  if (lex::parseFloat(t, v)) return true;
+  if (t.size() > 1 && t[0] == '+' && t[1] != '-') t.remove_prefix(1);
+  const auto r = fast_float::from_chars(t.data(), t.data() + t.size(), v);
+  return !t.empty() && t[0] != '+' && r.ptr == t.data() + t.size() &&
+         r.ec == std::errc::result_out_of_range;
 }
 
 int cubeFace(std::string_view type) {
@@ -100,7 +117,7 @@ class MtlParser {
     if (kw == "tr") return scalar(m.Tr, kwRaw, kUnit);
     if (kw == "ns") return scalar(m.Ns, kwRaw, kNonNegative);
     if (kw == "ni") return opticalDensity(m);
-    if (kw == "sharpness") return scalar(m.sharpness, kwRaw);
+    if (kw == "sharpness") return scalar(m.sharpness, kwRaw, kSharpness);
     if (kw == "pr" || kw == "roughness") return scalar(m.Pr, kwRaw, kUnit);
     if (kw == "pm" || kw == "metallic") return scalar(m.Pm, kwRaw, kUnit);
     if (kw == "ps") return scalar(m.Ps, kwRaw, kUnit);
@@ -185,6 +202,7 @@ class MtlParser {
   };
   static constexpr Range kUnit{0, 1};
   static constexpr Range kNonNegative{0, INFINITY};
+  static constexpr Range kSharpness{0, 1000};  // §2.5
 
   void scalar(std::optional<float>& out, std::string_view kw, std::optional<Range> range = {}) {
     readScalar(out, kw, range);
@@ -243,6 +261,7 @@ class MtlParser {
     float v = 0;
     if (i >= args_.size() || !lex::parseFloat(args_[i], v) || !std::isfinite(v))
       return warnAt(argPtr(i), "'d' expects [-halo] factor; ignored");
+    if (i + 1 < args_.size()) warnAt(args_[i + 1].data(), "extra arguments to 'd' ignored");
     m.d = v;
     m.dHalo = halo;
     warnOutside(v, kUnit, "d", args_[i].data());  // §2.4: 1 opaque, 0 transparent
@@ -308,10 +327,15 @@ class MtlParser {
     out = std::move(c);
   }
 
-  bool mapArgs(TextureMap& map, std::string_view kw) {
+  // `badType` is set when a -type was written with a value it cannot take.
+  bool mapArgs(TextureMap& map, std::string_view kw, bool* badType = nullptr) {
     map.keyword = std::string(kw);
     map.loc = loc();
     return parseTextureArgs(args_, map, [&](std::string_view at, std::string msg) {
+      if (badType && msg.starts_with("option -type ")) {
+        *badType = true;
+        msg += ": sphere assumed (§2.10)";
+      }
       warnAt(at.empty() ? stmt_ : at.data(), fmt::format("{}: {}", kw, msg), "mtl-texture");
     });
   }
@@ -327,10 +351,11 @@ class MtlParser {
 
   void reflection(MtlMaterial& m, std::string_view kw, bool requireType) {
     TextureMap map;
-    if (!mapArgs(map, kw)) return;
+    bool badType = false;  // warned already, with what is assumed
+    if (!mapArgs(map, kw, &badType)) return;
     const std::string& type = map.options.type;
     if (type.empty() || type == "sphere") {
-      if (type.empty() && requireType)
+      if (type.empty() && requireType && !badType)
         warnAt(stmt_, "'refl' without -type: sphere assumed (§2.10)", "mtl-texture");
       m.reflSphere = std::move(map);
     } else {
@@ -341,17 +366,35 @@ class MtlParser {
 
 }  // namespace
 
+// How many tokens an option takes is the option's own (spec §2.7 option table, §5 item 71):
+// one for -blendu -blendv -cc -clamp -bm -boost -texres -imfchan -type and -colorspace (§4.9),
+// two for -mm, and one to three for -o -s -t. A fixed-count option takes its tokens whatever
+// they are, so a bad value (`-clamp maybe`, `-bm nan`, `-type weird`) is warned about and
+// dropped with its option, never glued onto the file name. -o -s -t take the tokens that look
+// like numbers (nan, inf and 1e99 included), at most three; a fourth starts the file name, as
+// the spec's `-o u [v [w]] filename` reads, with a warning. Two things are never an option's
+// argument: a token that is itself an option (`-o -imfchan q`), and the statement's last token
+// while no file name has been read, since a texture statement must name its file
+// (`map_Kd -clamp tex.png`).
 bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map,
                       const std::function<void(std::string_view at, std::string msg)>& warn) {
   TextureOptions& o = map.options;
   std::vector<std::string_view> name;
   size_t n = args.size();
-  auto number = [&](size_t i, float& v) {
-    return i < n && lex::parseFloat(args[i], v) && std::isfinite(v);
+  auto isOption = [](std::string_view t) {
+    return t.size() >= 2 && t[0] == '-' && !looksNumeric(t);  // "-1e99" is a number
+  };
+  // Whether token i may be an option's argument (see above).
+  auto available = [&](size_t i) {
+    return i < n && !isOption(args[i]) && (i + 1 < n || !name.empty());
+  };
+  auto numberLike = [&](size_t i) { return available(i) && looksNumeric(args[i]); };
+  auto number = [&](std::string_view t, float& v) {
+    return lex::parseFloat(t, v) && std::isfinite(v);
   };
   for (size_t i = 0; i < n;) {
     std::string_view t = args[i];
-    if (t.size() < 2 || t[0] != '-' || isNumber(t)) {
+    if (!isOption(t)) {
       name.push_back(t);
       ++i;
       continue;
@@ -359,31 +402,41 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
     std::string opt = lex::toLower(t);
     ++i;
     auto given = [&] { o.given.emplace_back(t); };
+    // The option's argument, or {} when it has none (a warning says the option is ignored).
+    auto take = [&] { return available(i) ? args[i++] : std::string_view(); };
     if (opt == "-blendu" || opt == "-blendv" || opt == "-cc" || opt == "-clamp") {
-      std::string v = i < n ? lex::toLower(args[i]) : std::string();
+      const std::string_view a = take();
+      const std::string v = lex::toLower(a);
       if (v != "on" && v != "off") {
-        warn(t, fmt::format("option {} expects on|off; ignored", t));
+        warn(t, a.empty()
+                    ? fmt::format("option {} expects on|off; ignored", t)
+                    : fmt::format("option {} expects on|off, not '{}'; ignored", t, excerpt(a)));
         continue;
       }
       bool on = v == "on";
-      ++i;
       (opt == "-blendu"   ? o.blendu
        : opt == "-blendv" ? o.blendv
        : opt == "-cc"     ? o.colorCorrection
                           : o.clamp) = on;
       given();
     } else if (opt == "-bm" || opt == "-boost" || opt == "-texres") {
+      const std::string_view a = take();
       float v;
-      if (!number(i, v)) {
-        warn(t, fmt::format("option {} expects a number; ignored", t));
+      if (!number(a, v)) {
+        warn(t, a.empty()
+                    ? fmt::format("option {} expects a number; ignored", t)
+                    : fmt::format("option {} expects a number, not '{}'; ignored", t, excerpt(a)));
         continue;
       }
-      ++i;
       if (opt == "-bm")
         o.bumpMultiplier = v;
-      else if (opt == "-boost")
+      else if (opt == "-boost") {
+        if (v < 0) {  // §2.7: "value" >= 0
+          warn(a, fmt::format("option -boost {} is negative: 0 used", v));
+          v = 0;
+        }
         o.boost = v;
-      else if (v >= 1 && v <= float(kMaxTexres) && v == std::floor(v))
+      } else if (v >= 1 && v <= float(kMaxTexres) && v == std::floor(v))
         o.texres = int(v);  // in int's range (a larger value was undefined behaviour here)
       else {
         warn(t, fmt::format("option -texres expects a positive integer up to {}; ignored",
@@ -392,59 +445,81 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
       }
       given();
     } else if (opt == "-mm") {
+      const std::string_view a = take();
+      const std::string_view b = a.empty() ? std::string_view() : take();
       float base, gain;
-      if (!number(i, base)) {
+      if (!number(a, base) || !number(b, gain)) {
         warn(t, "option -mm expects base gain; ignored");
         continue;
       }
-      ++i;
-      if (!number(i, gain)) {
-        warn(t, "option -mm expects base gain; ignored");
-        continue;
-      }
-      ++i;
+      for (auto [v, at, what] : {std::tuple{&base, a, "base"}, std::tuple{&gain, b, "gain"}})
+        if (std::fabs(*v) > kMaxMm) {
+          const float used = std::copysign(kMaxMm, *v);
+          warn(at, fmt::format("option -mm {} {} is outside ±{}: {} used", what, *v, kMaxMm, used));
+          *v = used;
+        }
       o.mmBase = base;
       o.mmGain = gain;
       given();
     } else if (opt == "-o" || opt == "-s" || opt == "-t") {
-      // 1-3 numbers, consumed while they parse; missing ones take the default (§2.7, §5.42)
+      // 1-3 numbers, consumed while they look like numbers; missing ones take the default
+      // (§2.7, §5.42)
       Vec3f v = opt == "-s" ? Vec3f(1.0f) : Vec3f(0.0f);
       int k = 0;
-      float x;
-      while (k < 3 && number(i, x)) v[k++] = x, ++i;
-      if (k == 0) {
-        warn(t, fmt::format("option {} expects 1 to 3 numbers; ignored", t));
+      std::string_view bad;
+      for (; k < 3 && numberLike(i); ++i, ++k)
+        if (!number(args[i], v[k]) && bad.empty()) bad = args[i];
+      if (k == 3 && i < n && looksNumeric(args[i]))
+        warn(args[i], fmt::format("option {} takes at most 3 numbers: '{}' starts the file name", t,
+                                  excerpt(args[i])));
+      if (k == 0 || !bad.empty()) {
+        warn(t, bad.empty() ? fmt::format("option {} expects 1 to 3 numbers; ignored", t)
+                            : fmt::format("option {} expects 1 to 3 numbers, not '{}'; ignored", t,
+                                          excerpt(bad)));
         continue;
+      }
+      for (int c = 0; c < k; ++c) {
+        const std::string_view at = args[i - size_t(k - c)];
+        if (opt != "-o" && std::fabs(v[c]) > kMaxTextureTransform) {
+          // -o has no limit: a tiled map's offset is taken modulo 1 (textures.cpp), exactly
+          const float used = std::copysign(kMaxTextureTransform, v[c]);
+          warn(at, fmt::format("option {} {} is outside ±{}: {} used", t, v[c],
+                               kMaxTextureTransform, used));
+          v[c] = used;
+        } else if (opt == "-s" && c < 2 && v[c] == 0) {  // w is unused by images (spec ex. 15)
+          warn(at, fmt::format("option {} {} of 0 makes the map one value: 1 used", t,
+                               c == 0 ? "u" : "v"));
+          v[c] = 1;
+        }
       }
       (opt == "-o" ? o.offset : opt == "-s" ? o.scale : o.turbulence) = v;
       given();
     } else if (opt == "-imfchan") {
-      std::string_view v = i < n ? args[i] : std::string_view();
+      const std::string_view v = take();
       if (v.size() != 1 || std::string_view("rgbmlz").find(v[0]) == std::string_view::npos) {
-        warn(i < n ? args[i] : t, "option -imfchan expects r|g|b|m|l|z; ignored");
-        if (v.size() == 1) ++i;
+        warn(v.empty() ? t : v, "option -imfchan expects r|g|b|m|l|z; ignored");
         continue;
       }
       o.imfchan = v[0];
-      ++i;
       given();
     } else if (opt == "-type") {
-      std::string v = i < n ? lex::toLower(args[i]) : std::string();
+      const std::string_view a = take();
+      const std::string v = lex::toLower(a);
       if (v != "sphere" && cubeFace(v) < 0) {
-        warn(i < n ? args[i] : t,
+        warn(a.empty() ? t : a,
              "option -type expects sphere|cube_top|cube_bottom|cube_front|"
              "cube_back|cube_left|cube_right; ignored");
         continue;
       }
       o.type = v;
-      ++i;
       given();
     } else if (opt == "-colorspace") {
-      if (i >= n) {
+      const std::string_view a = take();
+      if (a.empty()) {
         warn(t, "option -colorspace expects a name; ignored");
         continue;
       }
-      o.colorspace = std::string(args[i++]);
+      o.colorspace = std::string(a);
       given();
     } else {
       warn(t, fmt::format("unknown texture option '{}' ignored", excerpt(t)));

@@ -259,11 +259,11 @@ TEST(MtlParser, BadOptionArgumentsWarnAndKeepTheMap) {
       "map_Ns\n",
       d);
   const MtlMaterial& m = only(lib);
-  EXPECT_EQ(m.map_Kd->file, "maybe tex.png");  // the bad argument is not consumed
+  EXPECT_EQ(m.map_Kd->file, "tex.png");  // the bad argument is -clamp's, dropped with it
   EXPECT_FALSE(m.map_Kd->options.clamp);
   EXPECT_EQ(m.map_Ka->file, "a.png");
   EXPECT_EQ(m.map_Ka->options.imfchan, 0);
-  EXPECT_EQ(m.map_Ks->file, "x s.png");
+  EXPECT_EQ(m.map_Ks->file, "s.png");
   EXPECT_FALSE(m.map_Ns.has_value());
   EXPECT_TRUE(hasWarning(d, 2, "-clamp expects on|off"));
   EXPECT_TRUE(hasWarning(d, 3, "-o expects 1 to 3 numbers"));
@@ -275,6 +275,158 @@ TEST(MtlParser, BadOptionArgumentsWarnAndKeepTheMap) {
     if (w.line == 2) {
       EXPECT_EQ(w.column, 8);
     }
+}
+
+// An option takes as many tokens as the spec gives it (§2.7, §5 item 71): a malformed value is
+// that option's argument, warned about at the option and dropped with it, and the map keeps
+// the rest of the line as its file name. `-o nan ramp.pfm` read the map 'nan ramp.pfm' (lost)
+// while the warning said only the option was ignored; `-o` with a fourth number said nothing;
+// `refl -type weird f` also warned "'refl' without -type". One warning per line.
+TEST(MtlParser, ABadOptionValueIsTheOptionsArgumentNotTheFileName) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "map_Kd -o nan ramp.pfm\n"         // 2
+      "map_Ka -s inf ramp.pfm\n"         // 3
+      "map_Ks -mm nan 1 ramp.pfm\n"      // 4
+      "map_Ns -clamp maybe ramp.pfm\n"   // 5
+      "map_d -t nan ramp.pfm\n"          // 6
+      "bump -bm nan ramp.pfm\n"          // 7
+      "norm -bm inf ramp.pfm\n"          // 8
+      "decal -o 0.5 0 0 0 f\n"           // 9: the spec's -o u v w, then the file name
+      "refl -type weird f\n"             // 10
+      "map_Ke -o 1e99 -1e99 ramp.pfm\n"  // 11: beyond float, still numbers
+      "map_Pr -clamp tex.png\n"          // 12: the file name is never an argument
+      "map_Pm 2.5\n"                     // 13: a file name that looks like a number
+      "map_Ps -o 1 2 3 4\n"              // 14
+      "map_ORM tex.png -imfchan rgb\n",  // 15: options after the name (§4.3)
+      d);
+  const MtlMaterial& m = only(lib);
+  int column = 0;
+  EXPECT_EQ(warningAt(d, 2, &column),
+            "map_Kd: option -o expects 1 to 3 numbers, not 'nan'; ignored");
+  EXPECT_EQ(column, 8);
+  EXPECT_EQ(warningAt(d, 3), "map_Ka: option -s expects 1 to 3 numbers, not 'inf'; ignored");
+  EXPECT_EQ(warningAt(d, 4), "map_Ks: option -mm expects base gain; ignored");
+  EXPECT_EQ(warningAt(d, 5, &column), "map_Ns: option -clamp expects on|off, not 'maybe'; ignored");
+  EXPECT_EQ(column, 8);
+  EXPECT_EQ(warningAt(d, 6), "map_d: option -t expects 1 to 3 numbers, not 'nan'; ignored");
+  EXPECT_EQ(warningAt(d, 7, &column), "bump: option -bm expects a number, not 'nan'; ignored");
+  EXPECT_EQ(column, 6);
+  EXPECT_EQ(warningAt(d, 8), "norm: option -bm expects a number, not 'inf'; ignored");
+  EXPECT_EQ(warningAt(d, 9, &column),
+            "decal: option -o takes at most 3 numbers: '0' starts the file name");
+  EXPECT_EQ(column, 18);
+  EXPECT_EQ(warningAt(d, 10, &column),
+            "refl: option -type expects sphere|cube_top|cube_bottom|cube_front|cube_back|"
+            "cube_left|cube_right; ignored: sphere assumed (§2.10)");
+  EXPECT_EQ(column, 12);
+  EXPECT_EQ(warningAt(d, 11), "map_Ke: option -o expects 1 to 3 numbers, not '1e99'; ignored");
+  EXPECT_EQ(warningAt(d, 12), "map_Pr: option -clamp expects on|off; ignored");
+  EXPECT_EQ(warningAt(d, 13), "");
+  EXPECT_EQ(warningAt(d, 14, &column),
+            "map_Ps: option -o takes at most 3 numbers: '4' starts the file name");
+  EXPECT_EQ(column, 17);
+  EXPECT_EQ(warningAt(d, 15, &column), "map_ORM: option -imfchan expects r|g|b|m|l|z; ignored");
+  EXPECT_EQ(column, 26);
+  EXPECT_EQ(d.warningCount(), 13u) << test::allWarnings(d);
+
+  for (const auto* map :
+       {&m.map_Kd, &m.map_Ka, &m.map_Ks, &m.map_Ns, &m.map_d, &m.bump, &m.norm, &m.map_Ke}) {
+    ASSERT_TRUE(map->has_value());
+    EXPECT_EQ((*map)->file, "ramp.pfm") << (*map)->keyword;
+    EXPECT_TRUE((*map)->options.given.empty()) << (*map)->keyword;
+  }
+  EXPECT_EQ(m.map_Kd->options.offset, Vec3f(0.0f));
+  EXPECT_EQ(m.map_Ka->options.scale, Vec3f(1.0f));
+  EXPECT_EQ(m.map_Ks->options.mmGain, 1.0f);
+  EXPECT_FALSE(m.map_Ns->options.clamp);
+  EXPECT_EQ(m.bump->options.bumpMultiplier, 1.0f);
+  EXPECT_EQ(m.decal->file, "0 f");
+  EXPECT_EQ(m.decal->options.offset, Vec3f(0.5f, 0, 0));
+  ASSERT_TRUE(m.reflSphere.has_value());
+  EXPECT_EQ(m.reflSphere->file, "f");
+  EXPECT_EQ(m.map_Pr->file, "tex.png");
+  EXPECT_EQ(m.map_Pm->file, "2.5");
+  EXPECT_EQ(m.map_Ps->file, "4");
+  EXPECT_EQ(m.map_Ps->options.offset, Vec3f(1, 2, 3));
+  EXPECT_EQ(m.map_ORM->file, "tex.png");
+}
+
+// Huge finite -s -t -mm values gave NaN or Inf pixels without a word: beyond ±1e4 (-s, -t) and
+// ±1e6 (-mm) they are clamped with a warning at the value. -o has no limit (a tiled map's
+// offset is taken modulo 1 when the map is built, a clamped map's is harmless): the record
+// keeps it as written.
+TEST(MtlParser, HugeTextureOptionValuesAreClampedWithAWarning) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "map_Kd -s 1e38 2 ramp.pfm\n"          // 2
+      "map_Ka -t 1 -1e38 ramp.pfm\n"         // 3
+      "map_Ks -mm 1e38 1 ramp.pfm\n"         // 4
+      "decal -mm 0 -1e38 ramp.pfm\n"         // 5
+      "map_Ns -o 3e38 3e38 ramp.pfm\n"       // 6
+      "map_d -o 1e30 -clamp on ramp.pfm\n",  // 7
+      d);
+  const MtlMaterial& m = only(lib);
+  int column = 0;
+  EXPECT_EQ(warningAt(d, 2, &column), "map_Kd: option -s 1e+38 is outside ±10000: 10000 used");
+  EXPECT_EQ(column, 11);
+  EXPECT_EQ(m.map_Kd->options.scale, Vec3f(1e4f, 2, 1));
+  EXPECT_EQ(warningAt(d, 3, &column), "map_Ka: option -t -1e+38 is outside ±10000: -10000 used");
+  EXPECT_EQ(column, 13);
+  EXPECT_EQ(m.map_Ka->options.turbulence, Vec3f(1, -1e4f, 0));
+  EXPECT_EQ(warningAt(d, 4, &column),
+            "map_Ks: option -mm base 1e+38 is outside ±1000000: 1000000 used");
+  EXPECT_EQ(column, 12);
+  EXPECT_EQ(m.map_Ks->options.mmBase, 1e6f);
+  EXPECT_EQ(m.map_Ks->options.mmGain, 1.0f);
+  EXPECT_EQ(warningAt(d, 5, &column),
+            "decal: option -mm gain -1e+38 is outside ±1000000: -1000000 used");
+  EXPECT_EQ(column, 13);
+  EXPECT_EQ(m.decal->options.mmGain, -1e6f);
+  EXPECT_EQ(warningAt(d, 6), "");
+  EXPECT_EQ(m.map_Ns->options.offset, Vec3f(3e38f, 3e38f, 0));
+  EXPECT_EQ(warningAt(d, 7), "");
+  EXPECT_EQ(d.warningCount(), 4u) << test::allWarnings(d);
+}
+
+// Values the spec bounds were taken silently: -boost (>= 0), sharpness (0-1000), a zero -s u or
+// v (the map became one value) and an extra value after `d -halo`. Each warns at the value with
+// what is used instead. A zero w is no mistake: images do not use it (spec example 15).
+TEST(MtlParser, OutOfRangeBoostSharpnessScaleAndHaloWarn) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "map_Kd -boost -3 ramp.pfm\n"     // 2
+      "sharpness -5\n"                  // 3
+      "map_Ka -s 0 2 ramp.pfm\n"        // 4
+      "map_Ks -s 1.2 1.2 0 ramp.pfm\n"  // 5
+      "d -halo 0.2 0.3\n"               // 6
+      "map_Ns -s 2 0 ramp.pfm\n"        // 7
+      "newmtl n\nsharpness 2000\n",     // 8-9
+      d);
+  ASSERT_EQ(lib.materials.size(), 2u);
+  const MtlMaterial& m = lib.materials[0];
+  int column = 0;
+  EXPECT_EQ(warningAt(d, 2, &column), "map_Kd: option -boost -3 is negative: 0 used");
+  EXPECT_EQ(column, 15);
+  EXPECT_EQ(m.map_Kd->options.boost, 0.0f);
+  EXPECT_EQ(warningAt(d, 3, &column), "'sharpness' -5 is outside [0, 1000]: 0 used");
+  EXPECT_EQ(column, 11);
+  EXPECT_EQ(warningAt(d, 4, &column), "map_Ka: option -s u of 0 makes the map one value: 1 used");
+  EXPECT_EQ(column, 11);
+  EXPECT_EQ(m.map_Ka->options.scale, Vec3f(1, 2, 1));
+  EXPECT_EQ(warningAt(d, 5), "");
+  EXPECT_EQ(m.map_Ks->options.scale, Vec3f(1.2f, 1.2f, 0));
+  EXPECT_EQ(warningAt(d, 6, &column), "extra arguments to 'd' ignored");
+  EXPECT_EQ(column, 13);
+  EXPECT_EQ(*m.d, 0.2f);
+  EXPECT_TRUE(m.dHalo);
+  EXPECT_EQ(warningAt(d, 7), "map_Ns: option -s v of 0 makes the map one value: 1 used");
+  EXPECT_EQ(m.map_Ns->options.scale, Vec3f(2, 1, 1));
+  EXPECT_EQ(warningAt(d, 9), "'sharpness' 2000 is outside [0, 1000]: 1000 used");
+  EXPECT_EQ(d.warningCount(), 6u) << test::allWarnings(d);
 }
 
 TEST(MtlParser, AliasesLandInCanonicalSlots) {
