@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "imaging/imaging.h"
@@ -88,7 +89,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
     anyDisplacement_ |= mm.disp >= 0;
 
     ReflectionMap r;
-    r.sharpness = m.sharpness.value_or(60.0f);
+    r.sharpness = std::clamp(m.sharpness.value_or(60.0f), 0.0f, 1000.0f);  // §2.5, as warned
     // (Under `blender` the sphere map is the metallic texture, and Blender has no cube maps.)
     r.sphere = blender ? -1 : add(m.reflSphere, TextureRole::Reflection);
     bool cube = false;

@@ -182,7 +182,12 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   e.info.imfchan = ch;
 
   e.scale = o.scale;
-  e.offset = o.offset;
+  // A tiled map repeats with period 1, so its offset is taken modulo 1: exact (fmod is), so a
+  // whole-number offset changes nothing, and a huge one (-o 1e30) no longer swamps the uv in
+  // float or overflows the lookup. A -clamp on map keeps its offset as written.
+  e.offset = o.clamp ? o.offset
+                     : Vec3f(std::fmod(o.offset.x, 1.0f), std::fmod(o.offset.y, 1.0f),
+                             std::fmod(o.offset.z, 1.0f));
   e.turb = o.turbulence;
   e.clamp = o.clamp;
   e.mmBase = o.mmBase;

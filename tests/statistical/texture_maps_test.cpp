@@ -118,6 +118,27 @@ TEST_F(TextureScene, OffsetHalfSwapsTheQuadrants) {
   expectColor(at(out.image, 0.8f, 0.8f), kRed, "upper right shows lower left");
 }
 
+// A tiled map repeats with period 1, so a whole-number offset, however large, changes nothing:
+// `-o 3e38 3e38` rendered black (NaN lookups dropped) and `-o 1e30` collapsed the map to one
+// colour, since s·uv + o lost the uv in float. The offset is taken modulo 1 (exactly).
+TEST_F(TextureScene, AWholeOrHugeOffsetLeavesATiledMapUnchanged) {
+  for (const char* offset : {"3e38 3e38", "1e30", "2 -3", "-1e20 7"}) {
+    auto out = render(std::string("Kd 1 1 1\nillum 0\nmap_Kd -o ") + offset + " quadrants.png");
+    expectColor(at(out.image, 0.2f, 0.2f), kRed, offset);
+    expectColor(at(out.image, 0.8f, 0.2f), kGreen, offset);
+    expectColor(at(out.image, 0.2f, 0.8f), kBlue, offset);
+    expectColor(at(out.image, 0.8f, 0.8f), kWhite, offset);
+  }
+  // A huge scale is clamped to 1e4 with a warning (it made the image black): 10^4 repeats in
+  // a pixel average to the texture's mean, 0.5 in each channel.
+  auto out = render("Kd 1 1 1\nillum 0\nmap_Kd -s 1e38 1e38 quadrants.png");
+  expectColor(at(out.image, 0.5f, 0.5f), Vec3f(0.5f), "-s 1e38 1e38", 0.1f);
+  size_t warned = 0;
+  for (const auto& d : out.diagnostics.all())
+    warned += d.message == "map_Kd: option -s 1e+38 is outside ±10000: 10000 used";
+  EXPECT_EQ(warned, 2u);
+}
+
 TEST_F(TextureScene, ScaleTwoRepeatsTwice) {
   auto out = render("Kd 1 1 1\nillum 0\nmap_Kd -s 2 2 quadrants.png");
   for (float u0 : {0.0f, 0.5f})
