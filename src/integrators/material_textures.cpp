@@ -8,6 +8,11 @@
 #include "imaging/imaging.h"
 
 namespace illum {
+namespace {
+// MtlMaterial::reflCube's order, as the statements name the faces (spec §2.10).
+const char* const kCubeFaces[6] = {"cube_top",  "cube_bottom", "cube_front",
+                                   "cube_back", "cube_left",   "cube_right"};
+}  // namespace
 
 size_t TextureList::cacheConversions() const { return api_ ? api_->textureConversions(set_) : 0; }
 size_t TextureList::cacheReuses() const { return api_ ? api_->textureReuses(set_) : 0; }
@@ -102,9 +107,9 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
         for (size_t f = 0; f < 6; ++f)
           if (r.cube[f] < 0)
             diagnostics.warn(lib, int(m.loc.line), 0,
-                             fmt::format("material '{}': refl cube face {} missing; that face "
+                             fmt::format("material '{}': no 'refl -type {}'; that face "
                                          "reflects black",
-                                         excerpt(m.name), f),
+                                         excerpt(m.name), kCubeFaces[f]),
                              "refl-cube");
       }
       reflectionOf_[i] = int(reflections_.size());

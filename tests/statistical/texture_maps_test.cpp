@@ -347,6 +347,23 @@ TEST_F(TextureScene, ReflectionMapsReplaceTheEnvironmentForSpecularRays) {
               "cube back face (+Z)", 2e-3f);
 }
 
+// A cube map with faces missing names each missing face by its statement; it said "refl cube
+// face 1 missing", a number the file never uses.
+TEST_F(TextureScene, MissingCubeFacesAreNamedByTheirStatement) {
+  auto out = render(
+      "Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 8\nrefl -type cube_top white.png\n"
+      "refl -type cube_left white.png",
+      true, 1);
+  std::vector<std::string> messages;
+  for (const auto& d : out.diagnostics.all())
+    if (d.category == "refl-cube") messages.push_back(d.message);
+  EXPECT_EQ(messages, (std::vector<std::string>{
+                          "material 'm': no 'refl -type cube_bottom'; that face reflects black",
+                          "material 'm': no 'refl -type cube_front'; that face reflects black",
+                          "material 'm': no 'refl -type cube_back'; that face reflects black",
+                          "material 'm': no 'refl -type cube_right'; that face reflects black"}));
+}
+
 }  // namespace
 }  // namespace illum
 
