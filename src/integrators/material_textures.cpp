@@ -2,11 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "imaging/imaging.h"
 
 namespace illum {
+namespace {
+// MtlMaterial::reflCube's order, as the statements name the faces (spec §2.10).
+const char* const kCubeFaces[6] = {"cube_top",  "cube_bottom", "cube_front",
+                                   "cube_back", "cube_left",   "cube_right"};
+}  // namespace
 
 size_t TextureList::cacheConversions() const { return api_ ? api_->textureConversions(set_) : 0; }
 size_t TextureList::cacheReuses() const { return api_ ? api_->textureReuses(set_) : 0; }
@@ -88,7 +94,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
     anyDisplacement_ |= mm.disp >= 0;
 
     ReflectionMap r;
-    r.sharpness = m.sharpness.value_or(60.0f);
+    r.sharpness = std::clamp(m.sharpness.value_or(60.0f), 0.0f, 1000.0f);  // §2.5, as warned
     // (Under `blender` the sphere map is the metallic texture, and Blender has no cube maps.)
     r.sphere = blender ? -1 : add(m.reflSphere, TextureRole::Reflection);
     bool cube = false;
@@ -101,9 +107,9 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
         for (size_t f = 0; f < 6; ++f)
           if (r.cube[f] < 0)
             diagnostics.warn(lib, int(m.loc.line), 0,
-                             fmt::format("material '{}': refl cube face {} missing; that face "
+                             fmt::format("material '{}': no 'refl -type {}'; that face "
                                          "reflects black",
-                                         excerpt(m.name), f),
+                                         excerpt(m.name), kCubeFaces[f]),
                              "refl-cube");
       }
       reflectionOf_[i] = int(reflections_.size());
