@@ -34,10 +34,17 @@ inline float lookupAvg(float r) {
   return t[size_t(j0)] * (1 - w) + t[size_t(j0 + 1)] * w;
 }
 
-// The roughness row of a GGX lobe: r = sqrt of the geometric mean of its widths (anisotropic
-// lobes are compensated as the isotropic lobe of the same area, an approximation).
+// The roughness row of a GGX lobe: r = sqrt(alpha). An anisotropic lobe is compensated as the
+// isotropic lobe of the same single-scattering albedo, whose alpha is close to the power mean
+// ((ax^p + ay^p) / 2)^(1/p) of its widths with p = 1.75: fitted to Monte Carlo albedos of GGX
+// with Smith height-correlated masking (azimuth-averaged views, mu 0.5-1, widths 0.03-1), it is
+// within a few percent of the matching alpha. The geometric mean (the lobe of the same area) left
+// a white metal of Pr 0.6 aniso 1 at 0.68 in a furnace, the root mean square at 1.03.
 inline float roughnessOf(float alphaX, float alphaY) {
-  return std::sqrt(std::sqrt(std::max(alphaX * alphaY, 0.0f)));
+  if (alphaX == alphaY) return std::sqrt(std::sqrt(std::max(alphaX * alphaY, 0.0f)));
+  constexpr float kP = 1.75f;
+  const float x = std::max(alphaX, 0.0f), y = std::max(alphaY, 0.0f);
+  return std::sqrt(std::pow(0.5f * (std::pow(x, kP) + std::pow(y, kP)), 1 / kP));
 }
 
 inline float albedo(float mu, float r) { return lookup(tables().E, mu, r); }

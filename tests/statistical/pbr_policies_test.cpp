@@ -60,6 +60,22 @@ TEST(PbrFurnace, WhiteMetalReturnsOneAtEveryRoughness) {
   }
 }
 
+// Anisotropic too: the compensation's roughness row is the isotropic lobe of the same
+// single-scattering albedo (energy::roughnessOf). With the geometric mean of the widths a white
+// metal of Pr 0.6 aniso 1 reflected 0.68, with their root mean square 1.03.
+TEST(PbrFurnace, WhiteAnisotropicMetalReturnsOne) {
+  for (float aniso : {0.5f, 1.0f})
+    for (float pr : {0.3f, 0.6f, 0.8f, 1.0f}) {
+      char mtl[128];
+      std::snprintf(mtl, sizeof mtl, "Kd 1 1 1\nPm 1\nPr %g\naniso %g\n", double(pr),
+                    double(aniso));
+      const Stats s = central(furnace(mtl), 1, 0.5f);
+      std::printf("[ furnace ] white metal Pr %.2f aniso %.1f: %.4f +- %.4f\n", double(pr),
+                  double(aniso), s.mean, s.se);
+      EXPECT_NEAR(s.mean, 1.0, 0.02) << mtl;
+    }
+}
+
 TEST(PbrFurnace, WhiteDielectricNeverExceedsOne) {
   for (const char* extra : {"", "Ps 1\n", "Pc 1\nPcr 0.3\n", "aniso 0.8\nanisor 0.25\n"}) {
     for (float pr : {0.1f, 0.5f, 1.0f}) {
