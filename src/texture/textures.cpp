@@ -192,9 +192,11 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
 
   // Per-map filter options (DESIGN.md §5, spec §2.7 option table).
   OIIO::TextureOpt& t = e.opt;
-  // -clamp on: black outside (so the filter never wraps around the edge) plus our coverage test
-  // in mapCoords; off: periodic tiling.
-  t.swrap = t.twrap = o.clamp ? OIIO::TextureOpt::WrapBlack : OIIO::TextureOpt::WrapPeriodic;
+  // -clamp on: the coverage test in mapCoords alone decides where the map applies (spec §2.7),
+  // and inside it the filter sees the edge texels repeated (so it never wraps around the edge,
+  // and never blends in a black outside: the last texels keep their value); off: periodic
+  // tiling.
+  t.swrap = t.twrap = o.clamp ? OIIO::TextureOpt::WrapClamp : OIIO::TextureOpt::WrapPeriodic;
   t.mipmode = OIIO::TextureOpt::MipModeAniso;
   // map_aat on → the higher-quality filter: bicubic magnification and more anisotropic probes.
   // Height maps are always bicubic: bilinear gives a piecewise-constant slope, which bump

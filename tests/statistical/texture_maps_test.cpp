@@ -138,6 +138,25 @@ TEST_F(TextureScene, ClampShowsOneCopyAndThePlainMaterialElsewhere) {
   expectColor(at(out.image, 0.8f, 0.8f), Vec3f(0.25f, 0.5f, 0.75f), "outside: plain Kd");
 }
 
+// -clamp on with the map covering the whole quad: every pixel, the border ones too, is the
+// texture's value (the filter blended the black outside into the last half texel: 0.437-0.440
+// at the border for 0.2159).
+TEST_F(TextureScene, ClampKeepsTheBorderPixelsTexelValues) {
+  auto out = render("Kd 1 1 1\nillum 0\nmap_Kd -clamp on grey128.png");
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      SCOPED_TRACE(::testing::Message() << "pixel " << x << " " << y);
+      expectColor(out.image.at(x, y), Vec3f(0.21586f), "grey 128 everywhere", 1e-3f);
+    }
+  // A decal under -clamp on: K = white·δ + black·(1 − δ) = δ up to the border.
+  auto decal = render("Kd 0 0 0\nillum 0\nmap_Kd white.png\ndecal -clamp on halfmask.png");
+  for (int y : {0, 8, 15})
+    for (int x : {0, 8, 15}) {
+      SCOPED_TRACE(::testing::Message() << "decal pixel " << x << " " << y);
+      expectColor(decal.image.at(x, y), Vec3f(128.0f / 255.0f), "delta", 1e-3f);
+    }
+}
+
 TEST_F(TextureScene, Srgb128BecomesLinear0_2158) {
   auto out = render("Kd 1 1 1\nillum 0\nmap_Kd grey128.png");
   // sRGB decode of 128/255: ((0.50196 + 0.055) / 1.055)^2.4 = 0.21586.

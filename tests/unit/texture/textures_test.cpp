@@ -336,6 +336,51 @@ TEST_F(Fixture, QuadrantsOffsetAndScale) {
   EXPECT_EQ(tex.lookup(thread(), cid, at(0.9f, 0.9f)).rgb, Vec3f(1.0f));
 }
 
+// -clamp on: the coverage test alone decides where the map applies (spec §2.7); the texels just
+// inside [0,1] keep their value (the filter repeats the edge, it used to blend in a black
+// outside: a constant 0.5 read 0.44 in the last half texel, a ramp's last texel 0.81 for 0.95).
+TEST_F(Fixture, ClampKeepsTheTexelsInsideUpToTheEdge) {
+  std::string grey = dir.file("grey128.png");
+  testing::writeGrey8(grey, 128, 4, 4);  // RGBA, alpha 128 too (for the decal's m)
+  // A ramp along u: texel x holds (x + 0.5)/16 (raw, data maps).
+  std::string ramp = dir.file("ramp.png");
+  testing::writeImage(ramp, 16, 16, 1, OIIO::TypeDesc::UINT8,
+                      [](int x, int, int) { return std::round(255.0f * (x + 0.5f) / 16.0f); });
+  const float half = 128.0f / 255.0f, last = std::round(255.0f * 15.5f / 16.0f) / 255.0f,
+              first = std::round(255.0f * 0.5f / 16.0f) / 255.0f;
+  auto clamped = [&](const std::string& f, const char* keyword) {
+    TextureMap m = makeMap(f, keyword);
+    m.options.clamp = true;
+    return m;
+  };
+  const int kd = tex.add(clamped(grey, "map_Kd"), TextureRole::Color, diag);
+  const int d = tex.add(clamped(grey, "map_d"), TextureRole::Scalar, diag);
+  const int decal = tex.add(clamped(grey, "decal"), TextureRole::Decal, diag);
+  const int r = tex.add(clamped(ramp, "map_d"), TextureRole::Scalar, diag);
+  ASSERT_TRUE(kd >= 0 && d >= 0 && decal >= 0 && r >= 0);
+  const float kdHalf = tex.lookup(thread(), kd, at(0.5f, 0.5f)).rgb.x;  // sRGB 128, linear
+  for (Vec2f uv : {Vec2f(0.999f, 0.5f), Vec2f(0.001f, 0.5f), Vec2f(0.5f, 0.999f),
+                   Vec2f(0.5f, 0.001f), Vec2f(0.0f, 0.0f), Vec2f(1.0f, 1.0f)}) {
+    SCOPED_TRACE(::testing::Message() << "uv " << uv.x << " " << uv.y);
+    expectRgb(tex.lookup(thread(), kd, at(uv.x, uv.y)), Vec3f(kdHalf), 1e-4f);
+    TexScalar sd = tex.lookupScalar(thread(), d, at(uv.x, uv.y));
+    EXPECT_TRUE(sd.applied);
+    EXPECT_NEAR(sd.value, half, 1e-4f);
+    TexScalar sdecal = tex.lookupScalar(thread(), decal, at(uv.x, uv.y));
+    EXPECT_TRUE(sdecal.applied);
+    EXPECT_NEAR(sdecal.value, half, 1e-4f);
+  }
+  // A footprint reaching past the edge (a filtered lookup) does not darken either.
+  TexCoord wide = at(0.99f, 0.5f);
+  wide.dudx = wide.dvdy = 0.1f;
+  expectRgb(tex.lookup(thread(), kd, wide), Vec3f(kdHalf), 1e-4f);
+  // The ramp's last and first texels keep their values up to the edges.
+  EXPECT_NEAR(tex.lookupScalar(thread(), r, at(0.999f, 0.5f)).value, last, 1e-4f);
+  EXPECT_NEAR(tex.lookupScalar(thread(), r, at(0.001f, 0.5f)).value, first, 1e-4f);
+  // Outside, the map still does not apply.
+  EXPECT_FALSE(tex.lookupScalar(thread(), r, at(1.001f, 0.5f)).applied);
+}
+
 TEST_F(Fixture, BlendOffStopsFilteringAlongThatAxisAndBoostNarrows) {
   std::string f = dir.file("quad.png");
   testing::writeQuadrants(f);
