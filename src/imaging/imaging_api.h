@@ -95,7 +95,7 @@ struct LiveServerHandlers {
 };
 struct LiveServer;  // opaque, defined by the module
 
-inline constexpr uint32_t kImagingAbiVersion = 5;
+inline constexpr uint32_t kImagingAbiVersion = 6;
 inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
 
 struct ImagingApi {
@@ -121,9 +121,11 @@ struct ImagingApi {
   void (*applyMapsBatch)(const TextureSet*, TextureThread*, const MaterialMaps& maps,
                          const MapHit* hits, size_t count, MaterialParams* const* params,
                          Vec3f* const* ns);
-  // Radiance of a material's `refl` map in direction `dir`, blurred by its sharpness.
+  // Radiance of a material's `refl` map in direction `dir`, blurred by its sharpness, its
+  // options applied. *covered (if given) is set to false where `-clamp on` keeps the map off
+  // that direction (and left alone elsewhere).
   Vec3f (*reflectionRadiance)(const TextureSet*, TextureThread*, const ReflectionMap&,
-                              const Vec3f& dir);
+                              const Vec3f& dir, bool* covered);
   // The mesh with every material's `disp` applied (perMaterial[i].disp;
   // src/texture/displacement.h).
   TriangleMesh (*displace)(const TextureSet*, const TriangleMesh&,

@@ -31,8 +31,11 @@ struct Tracer {
 
   // The reflection-map-or-environment radiance in direction dir (Ir without ray tracing).
   Vec3f mapped(const MaterialParams& m, const Vec3f& dir) const {
-    if (m.reflectionMap >= 0 && scene.textures)
-      return scene.textures->reflectionRadiance(texThread, m.reflectionMap, dir);
+    if (m.reflectionMap >= 0 && scene.textures) {
+      bool covered = true;  // `refl -clamp on` may leave dir uncovered: the background
+      const Vec3f L = scene.textures->reflectionRadiance(texThread, m.reflectionMap, dir, &covered);
+      if (covered) return L;
+    }
     return background(dir);
   }
 
@@ -54,8 +57,11 @@ struct Tracer {
     for (int pass = 0; pass < kMaxPassThroughs; ++pass) {
       RayHit h;
       if (!scene.rays.intersect(o, dir, INFINITY, h)) {
-        if (escapeMap >= 0 && scene.textures)
-          return scene.textures->reflectionRadiance(texThread, escapeMap, dir);
+        if (escapeMap >= 0 && scene.textures) {
+          bool covered = true;
+          const Vec3f L = scene.textures->reflectionRadiance(texThread, escapeMap, dir, &covered);
+          if (covered) return L;
+        }
         return background(dir);
       }
       if (h.geometry == scene.quadLightGeometry || h.geometry == scene.sphereLightGeometry) {

@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 
 #include <stdexcept>
+#include <utility>
 
 #include "imaging/imaging.h"
+#include "scene/text_lexer.h"
 
 namespace illum {
 
@@ -89,6 +91,24 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
 
     ReflectionMap r;
     r.sharpness = m.sharpness.value_or(60.0f);
+    // refl takes every option spec §2.7 lists for it (applied to the projection's uv), but
+    // -bm (bump only) and -imfchan (a scalar map's channel) mean nothing for an RGB
+    // environment: said once, at the statement.
+    auto unusedReflOptions = [&](const std::optional<TextureMap>& map) {
+      if (!map || blender) return;
+      bool said[2] = {false, false};  // -bm, -imfchan (each once, even if written twice)
+      for (const std::string& given : map->options.given) {
+        const std::string o = lex::toLower(given);
+        if ((o != "-bm" && o != "-imfchan") || std::exchange(said[o == "-bm" ? 0 : 1], true))
+          continue;
+        diagnostics.warn(lib, int(map->loc.line), 0,
+                         fmt::format("{}: option {} has no meaning for a reflection map; ignored",
+                                     map->keyword, o),
+                         "refl-option");
+      }
+    };
+    unusedReflOptions(m.reflSphere);
+    for (const auto& face : m.reflCube) unusedReflOptions(face);
     // (Under `blender` the sphere map is the metallic texture, and Blender has no cube maps.)
     r.sphere = blender ? -1 : add(m.reflSphere, TextureRole::Reflection);
     bool cube = false;

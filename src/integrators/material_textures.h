@@ -68,9 +68,13 @@ class SceneTextures {
   using OwnedThread = std::unique_ptr<TextureThread, ThreadDeleter>;
   OwnedThread newThread() const;
 
-  // Radiance of reflection map `index` in direction `dir`, blurred by its sharpness.
-  Vec3f reflectionRadiance(TextureThread* thread, int index, const Vec3f& dir) const {
-    return api_->reflectionRadiance(set_, thread, reflections_[size_t(index)], dir);
+  // Radiance of reflection map `index` in direction `dir`, blurred by its sharpness. *covered
+  // becomes false where the map does not apply (`-clamp on` and a uv' outside [0,1]): the ray
+  // sees what it would without the map (the environment).
+  Vec3f reflectionRadiance(TextureThread* thread, int index, const Vec3f& dir,
+                           bool* covered = nullptr) const {
+    if (covered) *covered = true;
+    return api_->reflectionRadiance(set_, thread, reflections_[size_t(index)], dir, covered);
   }
 
   // Displaces the mesh for materials with `disp` (src/texture/displacement.h): height = map

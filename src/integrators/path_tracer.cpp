@@ -227,8 +227,15 @@ Vec3f environmentSeen(const RenderScene& scene, const Vec3f& Le, float pdf, bool
 // environment light sampling with the pdf of the lobes that see the environment.
 Vec3f escaped(const RenderScene& scene, TextureThread* thread, const Vec3f& dir, int reflectionMap,
               bool prevDelta, float prevPdfEnv) {
-  if (reflectionMap >= 0) return scene.textures->reflectionRadiance(thread, reflectionMap, dir);
   const Environment& env = scene.lights.environment();
+  if (reflectionMap >= 0) {
+    bool covered = true;
+    const Vec3f L = scene.textures->reflectionRadiance(thread, reflectionMap, dir, &covered);
+    if (covered) return L;
+    // `refl -clamp on` does not cover dir: the environment, unweighted (light sampling never
+    // covers reflection-mapped lobes, their pdfEnv is 0).
+    return env.active() ? env.radiance(dir) : Vec3f(0.0f);
+  }
   if (!env.active()) return Vec3f(0.0f);
   if (prevDelta) return env.radiance(dir);
   float pdf = 0;

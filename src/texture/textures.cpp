@@ -308,6 +308,29 @@ TexColor Textures::lookupImage(Perthread* thread, int id, float s, float t, floa
   return r;
 }
 
+TexColor Textures::lookupReflection(Perthread* thread, int id, float s, float t, const Vec3f& dir,
+                                    float sblur, float tblur) const {
+  TexColor r;
+  if (id < 0 || size_t(id) >= entries_.size()) return r;
+  const Entry& e = entries_[size_t(id)];
+  TexCoord tc;
+  tc.uvw = {s, 1.0f - t, 0.0f};
+  tc.objectP = dir;
+  float st[6];
+  if (!mapCoords(e, tc, st)) return r;
+  OIIO::TextureOpt opt = e.opt;
+  // opt.swidth/twidth are 1/(1 + boost), or 0 with -blendu/-blendv off. At most the whole image.
+  opt.sblur = std::max(opt.sblur, std::min(1.0f, sblur * std::fabs(e.scale.x) * opt.swidth));
+  opt.tblur = std::max(opt.tblur, std::min(1.0f, tblur * std::fabs(e.scale.y) * opt.twidth));
+  int hi = std::max({e.chR, e.chG, e.chB, e.chA});
+  float px[16] = {};
+  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
+  r.rgb = mtl::remapValue(Vec3f(px[e.chR], px[e.chG], px[e.chB]), e.mmBase, e.mmGain);
+  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
+  r.applied = true;
+  return r;
+}
+
 TexScalar Textures::lookupScalar(Perthread* thread, int id, const TexCoord& tc,
                                  bool wantDerivatives) const {
   TexScalar r;

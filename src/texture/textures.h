@@ -87,11 +87,19 @@ class Textures {
   // Bump height h = bm·value (object-space units, spec §2.9) and dh/du, dh/dv (mesh uv). Feed
   // them to mtl::bumpedNormal. With `-bm 0` everything is exactly 0.
   TexScalar lookupHeight(Perthread* thread, int id, const TexCoord& tc) const;
-  // Direct image lookup at OIIO (s, t) (t down), no option mapping; used by reflection maps
-  // whose projection (shaders/mtl/reflection_map.h) already gives image coordinates. `blur` is
-  // OIIO's blur (a fraction of the image), e.g. from mtl::latLongBlur(sharpness).
+  // Direct image lookup at OIIO (s, t) (t down), no option mapping (reflection maps go through
+  // lookupReflection, which applies their options). `blur` is OIIO's blur (a fraction of the
+  // image), e.g. from mtl::latLongBlur(sharpness).
   TexColor lookupImage(Perthread* thread, int id, float s, float t, float dsdx, float dtdx,
                        float dsdy, float dtdy, float sblur = 0, float tblur = 0) const;
+  // A `refl` lookup at the image coordinates (s, t) (t down) its projection gives for direction
+  // `dir`, with the map's options as any map has them (spec §2.7): (s, 1 − t) is its uv, which
+  // -o -s -t map (the turbulence is that of `dir`); -clamp on rejects a uv' outside [0,1]
+  // (applied = false: the map does not cover that direction); the blur (from `sharpness`, a
+  // fraction of the image) scales with -s, -boost narrows it and -blendu/-blendv off drop it
+  // along that axis; -mm applies to the RGB.
+  TexColor lookupReflection(Perthread* thread, int id, float s, float t, const Vec3f& dir,
+                            float sblur = 0, float tblur = 0) const;
 
   size_t size() const { return entries_.size(); }
   const TextureInfo& info(int id) const { return entries_[size_t(id)].info; }

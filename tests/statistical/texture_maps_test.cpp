@@ -345,6 +345,59 @@ TEST_F(TextureScene, ReflectionMapsReplaceTheEnvironmentForSpecularRays) {
               "cube back face (+Z)", 2e-3f);
 }
 
+// `refl`'s options apply to the uv of its projection (spec §2.7, §2.10); they were read and
+// ignored. The mirror quad reflects +Z, lat-long (s, t) = (0, 0.5), i.e. uv (0, 0.5): a corner
+// of all four quadrants, so the options pick one.
+TEST_F(TextureScene, ReflectionMapOptionsMoveScaleRemapAndClampTheLookup) {
+  const std::string env = "[environment]\ncolor = [0.1, 0.2, 0.3]\n";
+  const std::string mirror = "Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\n";
+  auto sphere = [&](const std::string& options) {
+    auto out = render(mirror + "refl -type sphere " + options + " quadrants.png", true, 4, env);
+    return Vec3f(at(out.image, 0.5f, 0.5f)[0], at(out.image, 0.5f, 0.5f)[1],
+                 at(out.image, 0.5f, 0.5f)[2]);
+  };
+  auto expectNear = [](Vec3f got, Vec3f want, const char* what) {
+    EXPECT_NEAR(got.x, want.x, 2e-3f) << what;
+    EXPECT_NEAR(got.y, want.y, 2e-3f) << what;
+    EXPECT_NEAR(got.z, want.z, 2e-3f) << what;
+  };
+  expectNear(sphere("-o 0.25 0.25"), kBlue, "-o 0.25 0.25: uv (0.25, 0.75)");
+  expectNear(sphere("-o 0.75 0.25"), kWhite, "-o 0.75 0.25: uv (0.75, 0.75)");
+  expectNear(sphere("-s 1 0.5 -o 0.25"), kRed, "-s 1 0.5 -o 0.25: uv (0.25, 0.25)");
+  expectNear(sphere("-o 0.25 0.25 -mm 0 0.5"), Vec3f(0, 0, 0.5f), "-mm 0 0.5");
+  expectNear(sphere("-o 1.25 0.25"), kBlue, "-o 1.25 0.25 tiles");
+  expectNear(sphere("-o 1.25 0.25 -clamp on"), Vec3f(0.1f, 0.2f, 0.3f),
+             "-clamp on, outside: the environment");
+  // Cube faces: each face's uv; the mirror looks at the back face's centre, uv (0.5, 0.5).
+  auto back = [&](const std::string& options) {
+    auto out = render(mirror + "refl -type cube_back " + options + " quadrants.png", true, 4, env);
+    return Vec3f(at(out.image, 0.5f, 0.5f)[0], at(out.image, 0.5f, 0.5f)[1],
+                 at(out.image, 0.5f, 0.5f)[2]);
+  };
+  expectNear(back("-o 0.25 0.25"), kWhite, "cube -o 0.25 0.25");
+  expectNear(back("-o -0.25 -0.25"), kRed, "cube -o -0.25 -0.25");
+  expectNear(back("-o 0.25 -0.25 -mm 0.5 0.5"), Vec3f(0.5f, 1, 0.5f), "cube -mm 0.5 0.5, green");
+  expectNear(back("-o 0.75 0.75 -clamp on"), Vec3f(0.1f, 0.2f, 0.3f), "cube -clamp on, outside");
+}
+
+// -bm and -imfchan mean nothing for a reflection map: one warning each at the statement.
+TEST_F(TextureScene, ReflectionMapOptionsWithoutMeaningWarnAtTheStatement) {
+  auto out = render(
+      "Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\nrefl -type sphere -bm 0.5 -imfchan r "
+      "-o 0.25 0.25 quadrants.png");
+  int bm = 0, imfchan = 0;
+  for (const auto& d : out.diagnostics.all()) {
+    if (d.message.find("has no meaning for a reflection map") == std::string::npos) continue;
+    EXPECT_EQ(std::filesystem::path(d.file).filename().string(), "q.mtl");
+    EXPECT_EQ(d.line, 6);
+    bm += d.message.find("-bm") != std::string::npos;
+    imfchan += d.message.find("-imfchan") != std::string::npos;
+  }
+  EXPECT_EQ(bm, 1);
+  EXPECT_EQ(imfchan, 1);
+  expectColor(at(out.image, 0.5f, 0.5f), kBlue, "the other options still apply", 2e-3f);
+}
+
 }  // namespace
 }  // namespace illum
 

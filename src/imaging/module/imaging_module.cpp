@@ -310,20 +310,26 @@ void applyMapsBatch(const TextureSet* set, TextureThread* texThread, const Mater
 }
 
 Vec3f reflectionRadiance(const TextureSet* set, TextureThread* texThread, const ReflectionMap& r,
-                         const Vec3f& dir) {
+                         const Vec3f& dir, bool* covered) {
   const Textures& textures = set->textures;
   Textures::Perthread* thread = perthread(texThread);
+  // The projection gives the image coordinates; the map's options (-o -s -t -clamp -mm
+  // -blendu -blendv -boost) apply to them as to any map's uv (spec §2.7, §2.10).
+  TexColor c;
   if (r.sphere >= 0) {
     Vec2f st = mtl::latLongUv(dir);
     mtl::BlurST blur = mtl::latLongBlur(r.sharpness);
-    TexColor c = textures.lookupImage(thread, r.sphere, st.x, st.y, 0, 0, 0, 0, blur.s, blur.t);
-    return c.applied ? c.rgb : Vec3f(0.0f);
+    c = textures.lookupReflection(thread, r.sphere, st.x, st.y, dir, blur.s, blur.t);
+  } else {
+    mtl::CubeLookup cl = mtl::cubeLookup(dir);
+    int id = r.cube[size_t(cl.face)];
+    if (id < 0) return Vec3f(0.0f);  // a missing face reflects black
+    mtl::BlurST blur = mtl::cubeFaceBlur(r.sharpness);
+    c = textures.lookupReflection(thread, id, cl.uv.x, cl.uv.y, dir, blur.s, blur.t);
   }
-  mtl::CubeLookup cl = mtl::cubeLookup(dir);
-  int id = r.cube[size_t(cl.face)];
-  if (id < 0) return Vec3f(0.0f);
-  mtl::BlurST blur = mtl::cubeFaceBlur(r.sharpness);
-  TexColor c = textures.lookupImage(thread, id, cl.uv.x, cl.uv.y, 0, 0, 0, 0, blur.s, blur.t);
+  // Not applied: -clamp on and a uv' outside [0,1] (or a failed lookup): the map does not cover
+  // this direction, the caller shows what the ray would see without it.
+  if (!c.applied && covered) *covered = false;
   return c.applied ? c.rgb : Vec3f(0.0f);
 }
 

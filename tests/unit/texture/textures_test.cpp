@@ -605,6 +605,51 @@ TEST_F(Fixture, ReflectionImageLookupUsesImageCoordinates) {
   EXPECT_GT(blurred.rgb.x, 0.05f);
 }
 
+// `refl` lookups take the map's options (spec §2.7, §2.10): the projection's image coordinates
+// (s, t) are uv (s, 1 − t), which -o -s move and scale as any map's; -mm remaps the colour and
+// -clamp on leaves the map off outside [0,1]. (They were all ignored.)
+TEST_F(Fixture, ReflectionLookupAppliesTheMapsOptions) {
+  std::string f = dir.file("quad.png");
+  testing::writeQuadrants(f);
+  auto refl = [&](Vec3f o, Vec3f s = Vec3f(1.0f), float mmBase = 0, float mmGain = 1,
+                  bool clamp = false) {
+    TextureMap m = makeMap(f, "refl");
+    m.options.offset = o;
+    m.options.scale = s;
+    m.options.mmBase = mmBase;
+    m.options.mmGain = mmGain;
+    m.options.clamp = clamp;
+    return tex.add(m, TextureRole::Reflection, diag);
+  };
+  const Vec3f dir(0, 0, 1);
+  // (s, t) = (0.25, 0.75) is uv (0.25, 0.25): the lower-left red quadrant.
+  const int plain = refl(Vec3f(0.0f));
+  expectRgb(tex.lookupReflection(thread(), plain, 0.25f, 0.75f, dir), {1, 0, 0});
+  // -o 0.5 0.5: uv (0.75, 0.75), white; -o 0.5 0: (0.75, 0.25), green.
+  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0.5f, 0}), 0.25f, 0.75f, dir), {1, 1, 1});
+  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0, 0}), 0.25f, 0.75f, dir), {0, 1, 0});
+  // -s 1 3: uv (0.25, 0.75), blue.
+  expectRgb(tex.lookupReflection(thread(), refl(Vec3f(0.0f), {1, 3, 1}), 0.25f, 0.75f, dir),
+            {0, 0, 1});
+  // -mm 0.1 0.5 on the colour.
+  expectRgb(
+      tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0.1f, 0.5f), 0.25f, 0.75f, dir),
+      {0.6f, 0.1f, 0.1f});
+  // -o 1 tiles (the same red) unless -clamp on, which leaves the direction uncovered.
+  expectRgb(tex.lookupReflection(thread(), refl({1, 0, 0}), 0.25f, 0.75f, dir), {1, 0, 0});
+  const int clamped = refl({1, 0, 0}, Vec3f(1.0f), 0, 1, true);
+  EXPECT_FALSE(tex.lookupReflection(thread(), clamped, 0.25f, 0.75f, dir).applied);
+  expectRgb(
+      tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0, 1, true), 0.25f, 0.75f, dir),
+      {1, 0, 0});
+  // The sharpness blur mixes neighbours, unless -blendu/-blendv off.
+  EXPECT_GT(tex.lookupReflection(thread(), plain, 0.25f, 0.4f, dir, 0.5f, 0.5f).rgb.x, 0.05f);
+  TextureMap off = makeMap(f, "refl");
+  off.options.blendu = off.options.blendv = false;
+  const int sharp = tex.add(off, TextureRole::Reflection, diag);
+  expectRgb(tex.lookupReflection(thread(), sharp, 0.25f, 0.4f, dir, 0.5f, 0.5f), {0, 0, 1});
+}
+
 // Regression (reliability issue, defect 3): a 16000 x 16000 grey PNG of a few hundred KB took
 // 16 GB of memory to convert (a float copy, then a 3-channel copy, then make_texture's). Its
 // conversion would need more than the working-memory cap, so it is refused from its header,
