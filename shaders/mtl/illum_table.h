@@ -365,6 +365,9 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in, Policy policy = 
     out.notes.push_back("d " + formatFloat(in.d) + " and Tr " + formatFloat(in.Tr) +
                         " disagree (d = 1 - Tr): d wins");
   if (!in.hasD && in.hasTr) out.notes.push_back("d = 1 - Tr = " + formatFloat(p.d));
+  // map_Tr is a transparency map, read as Tr is (obj-mtl-spec.md §4.8): map_d wins over it.
+  if (in.hasMapD && in.hasMapTr) out.notes.push_back("map_d and map_Tr both given: map_d wins");
+  if (!in.hasMapD && in.hasMapTr) out.notes.push_back("map_Tr: d x (1 - map_Tr)");
 
   // Which model: missing -> 2 if Ks > 0 else 1; floats rounded; out of range -> 2 (spec §5.33).
   // The range is the written value's (README: values outside 0-10 render as 2), so -0.4 is 2,
@@ -562,6 +565,7 @@ inline void interpretBlender(const MtlInputs& in, MaterialInterpretation& out) {
     out.notes.push_back("Blender 3.4's importer reads no PBR keys: " + in.pbrKeys() + " ignored");
   if (in.hasMapNs) out.notes.push_back("map_Ns: the roughness texture");
   if (in.hasRefl) out.notes.push_back("refl: the metallic texture");
+  if (in.hasMapTr) out.notes.push_back("map_Tr ignored (Blender 3.4's importer reads map_d only)");
   if (in.hasBump) out.notes.push_back("bump: a tangent-space normal map, -bm = strength");
   clampBaseColor(out);
   finishPrincipledSummary(out);

@@ -18,6 +18,8 @@ struct MtlInputs {
   bool dHalo = false;
   bool hasMapKd = false;
   bool hasRefl = false;  // a `refl` sphere map or cube face
+  // map_d, map_Tr (map_Tr: d × (1 − map) when there is no map_d, obj-mtl-spec.md §4.8).
+  bool hasMapD = false, hasMapTr = false;
   // PBR extension (obj-mtl-spec.md §4.5, §4.8).
   bool hasPr = false, hasPm = false, hasPs = false, hasPc = false, hasPcr = false, hasAniso = false,
        hasAnisor = false;

@@ -261,6 +261,7 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
     add("map_Ke", m.map_Ke);
     add("map_Ns", m.map_Ns);
     add("map_d", m.map_d);
+    add("map_Tr", m.map_Tr);
     add("decal", m.decal);
     add("disp", m.disp);
     add("bump", m.bump);

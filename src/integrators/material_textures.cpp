@@ -64,6 +64,12 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
     } else {
       mm.ns = add(m.map_Ns, TextureRole::Scalar);
       mm.d = add(m.map_d, TextureRole::Scalar);
+      // map_Tr is read as Tr is, inverted (spec §4.8): d × (1 − value), only without map_d
+      // (which wins, as d wins over Tr; interpretMtl notes it).
+      if (!m.map_d && m.map_Tr) {
+        mm.d = add(m.map_Tr, TextureRole::Scalar);
+        mm.dFromTr = mm.d >= 0;
+      }
       mm.decal = add(m.decal, TextureRole::Decal);
       // -bm 0 is exactly no bump (README, Textures): the map is not used at all, so the
       // material keeps the path (and the bits) it has without it.

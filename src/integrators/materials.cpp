@@ -37,6 +37,8 @@ MtlInputs mtlInputsOf(const MtlMaterial& m) {
     in.Tr = *m.Tr;
   }
   in.hasMapKd = m.map_Kd.has_value();
+  in.hasMapD = m.map_d.has_value();
+  in.hasMapTr = m.map_Tr.has_value();
   auto scalar = [](const std::optional<float>& v, bool& has, float& out) {
     if (v) {
       has = true;

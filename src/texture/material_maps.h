@@ -15,6 +15,8 @@ struct MaterialMaps {
   int pr = -1, pm = -1, ps = -1, rma = -1, orm = -1;
   float normalStrength = 1;  // `-bm` on a normal map (obj-mtl-spec.md §4.4)
   bool any = false;          // any map that changes shading at hits
+  // `d` is map_Tr, a transparency map (obj-mtl-spec.md §4.8, no map_d): d × (1 − value).
+  bool dFromTr = false;
 };
 
 // A material's `refl`: one lat-long sphere map or six cube faces.

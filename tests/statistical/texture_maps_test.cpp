@@ -177,6 +177,29 @@ TEST_F(TextureScene, MmOnABlackDissolveMapGivesAlphaBase) {
   EXPECT_NEAR(mean, 0.2, 4 * std::sqrt(var / double(n)) + 1e-4);
 }
 
+// map_Tr is a transparency map read as Tr is (spec §4.8): d × (1 − value), only without map_d.
+// It was parsed and dropped (alpha 1, or 0.5 with Tr 0.5).
+TEST_F(TextureScene, MapTrIsAnInvertedDissolveMapThatMapDOverrides) {
+  writePng(dir_.path() / "grey64.png", 4, 4, 3, [](int, int, int) { return 64; });
+  const std::string env = "[environment]\ncolor = [1, 1, 1]\n";
+  auto meanAlpha = [&](const std::string& mtl) {
+    auto out = render("Kd 0.5 0.5 0.5\nillum 1\n" + mtl, true, 64, env);
+    double sum = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) sum += out.image.at(x, y)[3];
+    return sum / 256.0;
+  };
+  const double v = 64.0 / 255.0;  // a data map: raw
+  // 16384 coverage samples of a Bernoulli(d): a standard deviation below 0.004.
+  EXPECT_NEAR(meanAlpha("map_Tr grey64.png"), 1 - v, 0.02) << "d = 1 - map";
+  EXPECT_NEAR(meanAlpha("map_Tr black.png"), 1.0, 1e-6) << "black: opaque";
+  EXPECT_NEAR(meanAlpha("map_Tr white.png"), 0.0, 1e-6) << "white: transparent";
+  EXPECT_NEAR(meanAlpha("Tr 0.5\nmap_Tr grey64.png"), 0.5 * (1 - v), 0.02) << "(1 - Tr)(1 - map)";
+  EXPECT_NEAR(meanAlpha("map_Tr -mm 0.5 0.5 black.png"), 0.5, 0.02) << "-mm before inverting";
+  // With map_d too, map_d wins.
+  EXPECT_NEAR(meanAlpha("map_d grey64.png\nmap_Tr white.png"), v, 0.02) << "map_d wins";
+}
+
 // `-imfchan` picks each channel; read through a decal so the pixel is the channel value exactly
 // (K = white map x delta + black Kd x (1 - delta) = delta).
 TEST_F(TextureScene, ImfchanPicksEachChannel) {

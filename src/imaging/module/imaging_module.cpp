@@ -217,7 +217,8 @@ void applyLookups(const MaterialMaps& mm, const MapPoint& at, const Vec3f& ng,
   }
   if (mm.d >= 0) {
     const TexScalar& s = look[kD]->scalar;
-    if (s.applied) m.d = clamp01(m.d * s.value);
+    // map_Tr is a transparency: the coverage it gives is 1 − value.
+    if (s.applied) m.d = clamp01(m.d * (mm.dFromTr ? 1.0f - s.value : s.value));
   }
   // The metal/rough model's maps multiply their values.
   if (m.pbr.enabled) {

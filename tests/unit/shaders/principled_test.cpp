@@ -305,6 +305,30 @@ TEST(PrincipledFurnace, WhiteDielectricNeverExceedsOne) {
   }
 }
 
+// map_Tr (obj-mtl-spec.md §4.8): d × (1 − map) without map_d, which wins over it as d wins over
+// Tr; info's notes say which (map_Tr was parsed and dropped without a word). Blender's importer
+// reads no map_Tr.
+TEST(MtlInterpretation, MapTrNotesSayWhichDissolveMapIsUsed) {
+  auto notes = [](const MtlInputs& in, Policy policy) {
+    std::string all;
+    for (const std::string& n : interpretMtl(in, policy).notes) all += n + "; ";
+    return all;
+  };
+  MtlInputs in;
+  in.hasKd = in.hasIllum = true;
+  in.illum = 1;
+  in.hasMapTr = true;
+  EXPECT_NE(notes(in, Policy::Physical).find("map_Tr: d x (1 - map_Tr)"), std::string::npos)
+      << notes(in, Policy::Physical);
+  EXPECT_NE(notes(in, Policy::Blender).find("map_Tr ignored"), std::string::npos)
+      << notes(in, Policy::Blender);
+  in.hasMapD = true;
+  EXPECT_NE(notes(in, Policy::Physical).find("map_d and map_Tr both given: map_d wins"),
+            std::string::npos)
+      << notes(in, Policy::Physical);
+  EXPECT_EQ(notes(in, Policy::Physical).find("d x (1 - map_Tr)"), std::string::npos);
+}
+
 TEST(PrincipledModel, ParametersFromTheMtlKeys) {
   MtlInputs in;
   in.hasKd = true;
