@@ -313,11 +313,13 @@ TexColor Textures::lookupReflection(Perthread* thread, int id, float s, float t,
   TexColor r;
   if (id < 0 || size_t(id) >= entries_.size()) return r;
   const Entry& e = entries_[size_t(id)];
-  TexCoord tc;
-  tc.uvw = {s, 1.0f - t, 0.0f};
-  tc.objectP = dir;
-  float st[6];
-  if (!mapCoords(e, tc, st)) return r;
+  // uv' = s ⊙ (s, 1 − t) + o + turbulence, written in image space so that the defaults give
+  // (s, t) bit for bit: s' = sx·s + ox, t' = 1 − v' = sy·t + (1 − sy − oy).
+  const Vec3f turb = mtl::mapTexcoord(Vec3f(0.0f), Vec3f(1.0f), Vec3f(0.0f), e.turb, dir);
+  float st[6] = {};  // a point lookup: the footprint is the blur
+  st[0] = e.scale.x * s + e.offset.x + turb.x;
+  st[1] = e.scale.y * t + (1.0f - e.scale.y - e.offset.y) - turb.y;
+  if (e.clamp && !mtl::insideClampRegion(Vec3f(st[0], 1.0f - st[1], 0.0f))) return r;
   OIIO::TextureOpt opt = e.opt;
   // opt.swidth/twidth are 1/(1 + boost), or 0 with -blendu/-blendv off. At most the whole image.
   opt.sblur = std::max(opt.sblur, std::min(1.0f, sblur * std::fabs(e.scale.x) * opt.swidth));
