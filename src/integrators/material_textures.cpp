@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 #include "imaging/imaging.h"
+#include "scene/text_lexer.h"
 
 namespace illum {
 namespace {
@@ -68,6 +70,12 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
     } else {
       mm.ns = add(m.map_Ns, TextureRole::Scalar);
       mm.d = add(m.map_d, TextureRole::Scalar);
+      // map_Tr is read as Tr is, inverted (spec §4.8): d × (1 − value), only without map_d
+      // (which wins, as d wins over Tr; interpretMtl notes it).
+      if (!m.map_d && m.map_Tr) {
+        mm.d = add(m.map_Tr, TextureRole::Scalar);
+        mm.dFromTr = mm.d >= 0;
+      }
       mm.decal = add(m.decal, TextureRole::Decal);
       // -bm 0 is exactly no bump (README, Textures): the map is not used at all, so the
       // material keeps the path (and the bits) it has without it.
@@ -95,6 +103,24 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
 
     ReflectionMap r;
     r.sharpness = std::clamp(m.sharpness.value_or(60.0f), 0.0f, 1000.0f);  // §2.5, as warned
+    // refl takes every option spec §2.7 lists for it (applied to the projection's uv), but
+    // -bm (bump only) and -imfchan (a scalar map's channel) mean nothing for an RGB
+    // environment: said once, at the statement.
+    auto unusedReflOptions = [&](const std::optional<TextureMap>& map) {
+      if (!map || blender) return;
+      bool said[2] = {false, false};  // -bm, -imfchan (each once, even if written twice)
+      for (const std::string& given : map->options.given) {
+        const std::string o = lex::toLower(given);
+        if ((o != "-bm" && o != "-imfchan") || std::exchange(said[o == "-bm" ? 0 : 1], true))
+          continue;
+        diagnostics.warn(lib, int(map->loc.line), 0,
+                         fmt::format("{}: option {} has no meaning for a reflection map; ignored",
+                                     map->keyword, o),
+                         "refl-option");
+      }
+    };
+    unusedReflOptions(m.reflSphere);
+    for (const auto& face : m.reflCube) unusedReflOptions(face);
     // (Under `blender` the sphere map is the metallic texture, and Blender has no cube maps.)
     r.sphere = blender ? -1 : add(m.reflSphere, TextureRole::Reflection);
     bool cube = false;

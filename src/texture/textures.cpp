@@ -197,9 +197,11 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
 
   // Per-map filter options (DESIGN.md §5, spec §2.7 option table).
   OIIO::TextureOpt& t = e.opt;
-  // -clamp on: black outside (so the filter never wraps around the edge) plus our coverage test
-  // in mapCoords; off: periodic tiling.
-  t.swrap = t.twrap = o.clamp ? OIIO::TextureOpt::WrapBlack : OIIO::TextureOpt::WrapPeriodic;
+  // -clamp on: the coverage test in mapCoords alone decides where the map applies (spec §2.7),
+  // and inside it the filter sees the edge texels repeated (so it never wraps around the edge,
+  // and never blends in a black outside: the last texels keep their value); off: periodic
+  // tiling.
+  t.swrap = t.twrap = o.clamp ? OIIO::TextureOpt::WrapClamp : OIIO::TextureOpt::WrapPeriodic;
   t.mipmode = OIIO::TextureOpt::MipModeAniso;
   // map_aat on → the higher-quality filter: bicubic magnification and more anisotropic probes.
   // Height maps are always bicubic: bilinear gives a piecewise-constant slope, which bump
@@ -306,6 +308,31 @@ TexColor Textures::lookupImage(Perthread* thread, int id, float s, float t, floa
   float px[16] = {};
   if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
   r.rgb = Vec3f(px[e.chR], px[e.chG], px[e.chB]);
+  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
+  r.applied = true;
+  return r;
+}
+
+TexColor Textures::lookupReflection(Perthread* thread, int id, float s, float t, const Vec3f& dir,
+                                    float sblur, float tblur) const {
+  TexColor r;
+  if (id < 0 || size_t(id) >= entries_.size()) return r;
+  const Entry& e = entries_[size_t(id)];
+  // uv' = s ⊙ (s, 1 − t) + o + turbulence, written in image space so that the defaults give
+  // (s, t) bit for bit: s' = sx·s + ox, t' = 1 − v' = sy·t + (1 − sy − oy).
+  const Vec3f turb = mtl::mapTexcoord(Vec3f(0.0f), Vec3f(1.0f), Vec3f(0.0f), e.turb, dir);
+  float st[6] = {};  // a point lookup: the footprint is the blur
+  st[0] = e.scale.x * s + e.offset.x + turb.x;
+  st[1] = e.scale.y * t + (1.0f - e.scale.y - e.offset.y) - turb.y;
+  if (e.clamp && !mtl::insideClampRegion(Vec3f(st[0], 1.0f - st[1], 0.0f))) return r;
+  OIIO::TextureOpt opt = e.opt;
+  // opt.swidth/twidth are 1/(1 + boost), or 0 with -blendu/-blendv off. At most the whole image.
+  opt.sblur = std::max(opt.sblur, std::min(1.0f, sblur * std::fabs(e.scale.x) * opt.swidth));
+  opt.tblur = std::max(opt.tblur, std::min(1.0f, tblur * std::fabs(e.scale.y) * opt.twidth));
+  int hi = std::max({e.chR, e.chG, e.chB, e.chA});
+  float px[16] = {};
+  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
+  r.rgb = mtl::remapValue(Vec3f(px[e.chR], px[e.chG], px[e.chB]), e.mmBase, e.mmGain);
   r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
   r.applied = true;
   return r;

@@ -159,6 +159,25 @@ TEST_F(TextureScene, ClampShowsOneCopyAndThePlainMaterialElsewhere) {
   expectColor(at(out.image, 0.8f, 0.8f), Vec3f(0.25f, 0.5f, 0.75f), "outside: plain Kd");
 }
 
+// -clamp on with the map covering the whole quad: every pixel, the border ones too, is the
+// texture's value (the filter blended the black outside into the last half texel: 0.437-0.440
+// at the border for 0.2159).
+TEST_F(TextureScene, ClampKeepsTheBorderPixelsTexelValues) {
+  auto out = render("Kd 1 1 1\nillum 0\nmap_Kd -clamp on grey128.png");
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      SCOPED_TRACE(::testing::Message() << "pixel " << x << " " << y);
+      expectColor(out.image.at(x, y), Vec3f(0.21586f), "grey 128 everywhere", 1e-3f);
+    }
+  // A decal under -clamp on: K = white·δ + black·(1 − δ) = δ up to the border.
+  auto decal = render("Kd 0 0 0\nillum 0\nmap_Kd white.png\ndecal -clamp on halfmask.png");
+  for (int y : {0, 8, 15})
+    for (int x : {0, 8, 15}) {
+      SCOPED_TRACE(::testing::Message() << "decal pixel " << x << " " << y);
+      expectColor(decal.image.at(x, y), Vec3f(128.0f / 255.0f), "delta", 1e-3f);
+    }
+}
+
 TEST_F(TextureScene, Srgb128BecomesLinear0_2158) {
   auto out = render("Kd 1 1 1\nillum 0\nmap_Kd grey128.png");
   // sRGB decode of 128/255: ((0.50196 + 0.055) / 1.055)^2.4 = 0.21586.
@@ -177,6 +196,29 @@ TEST_F(TextureScene, MmOnABlackDissolveMapGivesAlphaBase) {
     }
   double mean = sum / double(n), var = sum2 / double(n) - mean * mean;
   EXPECT_NEAR(mean, 0.2, 4 * std::sqrt(var / double(n)) + 1e-4);
+}
+
+// map_Tr is a transparency map read as Tr is (spec §4.8): d × (1 − value), only without map_d.
+// It was parsed and dropped (alpha 1, or 0.5 with Tr 0.5).
+TEST_F(TextureScene, MapTrIsAnInvertedDissolveMapThatMapDOverrides) {
+  writePng(dir_.path() / "grey64.png", 4, 4, 3, [](int, int, int) { return 64; });
+  const std::string env = "[environment]\ncolor = [1, 1, 1]\n";
+  auto meanAlpha = [&](const std::string& mtl) {
+    auto out = render("Kd 0.5 0.5 0.5\nillum 1\n" + mtl, true, 64, env);
+    double sum = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) sum += out.image.at(x, y)[3];
+    return sum / 256.0;
+  };
+  const double v = 64.0 / 255.0;  // a data map: raw
+  // 16384 coverage samples of a Bernoulli(d): a standard deviation below 0.004.
+  EXPECT_NEAR(meanAlpha("map_Tr grey64.png"), 1 - v, 0.02) << "d = 1 - map";
+  EXPECT_NEAR(meanAlpha("map_Tr black.png"), 1.0, 1e-6) << "black: opaque";
+  EXPECT_NEAR(meanAlpha("map_Tr white.png"), 0.0, 1e-6) << "white: transparent";
+  EXPECT_NEAR(meanAlpha("Tr 0.5\nmap_Tr grey64.png"), 0.5 * (1 - v), 0.02) << "(1 - Tr)(1 - map)";
+  EXPECT_NEAR(meanAlpha("map_Tr -mm 0.5 0.5 black.png"), 0.5, 0.02) << "-mm before inverting";
+  // With map_d too, map_d wins.
+  EXPECT_NEAR(meanAlpha("map_d grey64.png\nmap_Tr white.png"), v, 0.02) << "map_d wins";
 }
 
 // `-imfchan` picks each channel; read through a decal so the pixel is the channel value exactly
@@ -362,6 +404,59 @@ TEST_F(TextureScene, MissingCubeFacesAreNamedByTheirStatement) {
                           "material 'm': no 'refl -type cube_front'; that face reflects black",
                           "material 'm': no 'refl -type cube_back'; that face reflects black",
                           "material 'm': no 'refl -type cube_right'; that face reflects black"}));
+}
+
+// `refl`'s options apply to the uv of its projection (spec §2.7, §2.10); they were read and
+// ignored. The mirror quad reflects +Z, lat-long (s, t) = (0, 0.5), i.e. uv (0, 0.5): a corner
+// of all four quadrants, so the options pick one.
+TEST_F(TextureScene, ReflectionMapOptionsMoveScaleRemapAndClampTheLookup) {
+  const std::string env = "[environment]\ncolor = [0.1, 0.2, 0.3]\n";
+  const std::string mirror = "Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\n";
+  auto sphere = [&](const std::string& options) {
+    auto out = render(mirror + "refl -type sphere " + options + " quadrants.png", true, 4, env);
+    return Vec3f(at(out.image, 0.5f, 0.5f)[0], at(out.image, 0.5f, 0.5f)[1],
+                 at(out.image, 0.5f, 0.5f)[2]);
+  };
+  auto expectNear = [](Vec3f got, Vec3f want, const char* what) {
+    EXPECT_NEAR(got.x, want.x, 2e-3f) << what;
+    EXPECT_NEAR(got.y, want.y, 2e-3f) << what;
+    EXPECT_NEAR(got.z, want.z, 2e-3f) << what;
+  };
+  expectNear(sphere("-o 0.25 0.25"), kBlue, "-o 0.25 0.25: uv (0.25, 0.75)");
+  expectNear(sphere("-o 0.75 0.25"), kWhite, "-o 0.75 0.25: uv (0.75, 0.75)");
+  expectNear(sphere("-s 1 0.5 -o 0.25"), kRed, "-s 1 0.5 -o 0.25: uv (0.25, 0.25)");
+  expectNear(sphere("-o 0.25 0.25 -mm 0 0.5"), Vec3f(0, 0, 0.5f), "-mm 0 0.5");
+  expectNear(sphere("-o 1.25 0.25"), kBlue, "-o 1.25 0.25 tiles");
+  expectNear(sphere("-o 1.25 0.25 -clamp on"), Vec3f(0.1f, 0.2f, 0.3f),
+             "-clamp on, outside: the environment");
+  // Cube faces: each face's uv; the mirror looks at the back face's centre, uv (0.5, 0.5).
+  auto back = [&](const std::string& options) {
+    auto out = render(mirror + "refl -type cube_back " + options + " quadrants.png", true, 4, env);
+    return Vec3f(at(out.image, 0.5f, 0.5f)[0], at(out.image, 0.5f, 0.5f)[1],
+                 at(out.image, 0.5f, 0.5f)[2]);
+  };
+  expectNear(back("-o 0.25 0.25"), kWhite, "cube -o 0.25 0.25");
+  expectNear(back("-o -0.25 -0.25"), kRed, "cube -o -0.25 -0.25");
+  expectNear(back("-o 0.25 -0.25 -mm 0.5 0.5"), Vec3f(0.5f, 1, 0.5f), "cube -mm 0.5 0.5, green");
+  expectNear(back("-o 0.75 0.75 -clamp on"), Vec3f(0.1f, 0.2f, 0.3f), "cube -clamp on, outside");
+}
+
+// -bm and -imfchan mean nothing for a reflection map: one warning each at the statement.
+TEST_F(TextureScene, ReflectionMapOptionsWithoutMeaningWarnAtTheStatement) {
+  auto out = render(
+      "Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\nrefl -type sphere -bm 0.5 -imfchan r "
+      "-o 0.25 0.25 quadrants.png");
+  int bm = 0, imfchan = 0;
+  for (const auto& d : out.diagnostics.all()) {
+    if (d.message.find("has no meaning for a reflection map") == std::string::npos) continue;
+    EXPECT_EQ(std::filesystem::path(d.file).filename().string(), "q.mtl");
+    EXPECT_EQ(d.line, 6);
+    bm += d.message.find("-bm") != std::string::npos;
+    imfchan += d.message.find("-imfchan") != std::string::npos;
+  }
+  EXPECT_EQ(bm, 1);
+  EXPECT_EQ(imfchan, 1);
+  expectColor(at(out.image, 0.5f, 0.5f), kBlue, "the other options still apply", 2e-3f);
 }
 
 }  // namespace

@@ -336,6 +336,51 @@ TEST_F(Fixture, QuadrantsOffsetAndScale) {
   EXPECT_EQ(tex.lookup(thread(), cid, at(0.9f, 0.9f)).rgb, Vec3f(1.0f));
 }
 
+// -clamp on: the coverage test alone decides where the map applies (spec §2.7); the texels just
+// inside [0,1] keep their value (the filter repeats the edge, it used to blend in a black
+// outside: a constant 0.5 read 0.44 in the last half texel, a ramp's last texel 0.81 for 0.95).
+TEST_F(Fixture, ClampKeepsTheTexelsInsideUpToTheEdge) {
+  std::string grey = dir.file("grey128.png");
+  testing::writeGrey8(grey, 128, 4, 4);  // RGBA, alpha 128 too (for the decal's m)
+  // A ramp along u: texel x holds (x + 0.5)/16 (raw, data maps).
+  std::string ramp = dir.file("ramp.png");
+  testing::writeImage(ramp, 16, 16, 1, OIIO::TypeDesc::UINT8,
+                      [](int x, int, int) { return std::round(255.0f * (x + 0.5f) / 16.0f); });
+  const float half = 128.0f / 255.0f, last = std::round(255.0f * 15.5f / 16.0f) / 255.0f,
+              first = std::round(255.0f * 0.5f / 16.0f) / 255.0f;
+  auto clamped = [&](const std::string& f, const char* keyword) {
+    TextureMap m = makeMap(f, keyword);
+    m.options.clamp = true;
+    return m;
+  };
+  const int kd = tex.add(clamped(grey, "map_Kd"), TextureRole::Color, diag);
+  const int d = tex.add(clamped(grey, "map_d"), TextureRole::Scalar, diag);
+  const int decal = tex.add(clamped(grey, "decal"), TextureRole::Decal, diag);
+  const int r = tex.add(clamped(ramp, "map_d"), TextureRole::Scalar, diag);
+  ASSERT_TRUE(kd >= 0 && d >= 0 && decal >= 0 && r >= 0);
+  const float kdHalf = tex.lookup(thread(), kd, at(0.5f, 0.5f)).rgb.x;  // sRGB 128, linear
+  for (Vec2f uv : {Vec2f(0.999f, 0.5f), Vec2f(0.001f, 0.5f), Vec2f(0.5f, 0.999f),
+                   Vec2f(0.5f, 0.001f), Vec2f(0.0f, 0.0f), Vec2f(1.0f, 1.0f)}) {
+    SCOPED_TRACE(::testing::Message() << "uv " << uv.x << " " << uv.y);
+    expectRgb(tex.lookup(thread(), kd, at(uv.x, uv.y)), Vec3f(kdHalf), 1e-4f);
+    TexScalar sd = tex.lookupScalar(thread(), d, at(uv.x, uv.y));
+    EXPECT_TRUE(sd.applied);
+    EXPECT_NEAR(sd.value, half, 1e-4f);
+    TexScalar sdecal = tex.lookupScalar(thread(), decal, at(uv.x, uv.y));
+    EXPECT_TRUE(sdecal.applied);
+    EXPECT_NEAR(sdecal.value, half, 1e-4f);
+  }
+  // A footprint reaching past the edge (a filtered lookup) does not darken either.
+  TexCoord wide = at(0.99f, 0.5f);
+  wide.dudx = wide.dvdy = 0.1f;
+  expectRgb(tex.lookup(thread(), kd, wide), Vec3f(kdHalf), 1e-4f);
+  // The ramp's last and first texels keep their values up to the edges.
+  EXPECT_NEAR(tex.lookupScalar(thread(), r, at(0.999f, 0.5f)).value, last, 1e-4f);
+  EXPECT_NEAR(tex.lookupScalar(thread(), r, at(0.001f, 0.5f)).value, first, 1e-4f);
+  // Outside, the map still does not apply.
+  EXPECT_FALSE(tex.lookupScalar(thread(), r, at(1.001f, 0.5f)).applied);
+}
+
 TEST_F(Fixture, BlendOffStopsFilteringAlongThatAxisAndBoostNarrows) {
   std::string f = dir.file("quad.png");
   testing::writeQuadrants(f);
@@ -558,6 +603,51 @@ TEST_F(Fixture, ReflectionImageLookupUsesImageCoordinates) {
   EXPECT_EQ(sharp.rgb.x, 0.0f);
   TexColor blurred = tex.lookupImage(thread(), id, 0.25f, 0.4f, 0, 0, 0, 0, 0.5f, 0.5f);
   EXPECT_GT(blurred.rgb.x, 0.05f);
+}
+
+// `refl` lookups take the map's options (spec §2.7, §2.10): the projection's image coordinates
+// (s, t) are uv (s, 1 − t), which -o -s move and scale as any map's; -mm remaps the colour and
+// -clamp on leaves the map off outside [0,1]. (They were all ignored.)
+TEST_F(Fixture, ReflectionLookupAppliesTheMapsOptions) {
+  std::string f = dir.file("quad.png");
+  testing::writeQuadrants(f);
+  auto refl = [&](Vec3f o, Vec3f s = Vec3f(1.0f), float mmBase = 0, float mmGain = 1,
+                  bool clamp = false) {
+    TextureMap m = makeMap(f, "refl");
+    m.options.offset = o;
+    m.options.scale = s;
+    m.options.mmBase = mmBase;
+    m.options.mmGain = mmGain;
+    m.options.clamp = clamp;
+    return tex.add(m, TextureRole::Reflection, diag);
+  };
+  const Vec3f dir(0, 0, 1);
+  // (s, t) = (0.25, 0.75) is uv (0.25, 0.25): the lower-left red quadrant.
+  const int plain = refl(Vec3f(0.0f));
+  expectRgb(tex.lookupReflection(thread(), plain, 0.25f, 0.75f, dir), {1, 0, 0});
+  // -o 0.5 0.5: uv (0.75, 0.75), white; -o 0.5 0: (0.75, 0.25), green.
+  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0.5f, 0}), 0.25f, 0.75f, dir), {1, 1, 1});
+  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0, 0}), 0.25f, 0.75f, dir), {0, 1, 0});
+  // -s 1 3: uv (0.25, 0.75), blue.
+  expectRgb(tex.lookupReflection(thread(), refl(Vec3f(0.0f), {1, 3, 1}), 0.25f, 0.75f, dir),
+            {0, 0, 1});
+  // -mm 0.1 0.5 on the colour.
+  expectRgb(
+      tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0.1f, 0.5f), 0.25f, 0.75f, dir),
+      {0.6f, 0.1f, 0.1f});
+  // -o 1 tiles (the same red) unless -clamp on, which leaves the direction uncovered.
+  expectRgb(tex.lookupReflection(thread(), refl({1, 0, 0}), 0.25f, 0.75f, dir), {1, 0, 0});
+  const int clamped = refl({1, 0, 0}, Vec3f(1.0f), 0, 1, true);
+  EXPECT_FALSE(tex.lookupReflection(thread(), clamped, 0.25f, 0.75f, dir).applied);
+  expectRgb(
+      tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0, 1, true), 0.25f, 0.75f, dir),
+      {1, 0, 0});
+  // The sharpness blur mixes neighbours, unless -blendu/-blendv off.
+  EXPECT_GT(tex.lookupReflection(thread(), plain, 0.25f, 0.4f, dir, 0.5f, 0.5f).rgb.x, 0.05f);
+  TextureMap off = makeMap(f, "refl");
+  off.options.blendu = off.options.blendv = false;
+  const int sharp = tex.add(off, TextureRole::Reflection, diag);
+  expectRgb(tex.lookupReflection(thread(), sharp, 0.25f, 0.4f, dir, 0.5f, 0.5f), {0, 0, 1});
 }
 
 // Regression (reliability issue, defect 3): a 16000 x 16000 grey PNG of a few hundred KB took
