@@ -3,6 +3,7 @@
 // single render (core/exact_sum.h).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <iostream>
 #include <sstream>
@@ -26,6 +27,7 @@ struct Part {
   Film film;
   CheckpointFields fields;
   uint32_t begin = 0, end = 0;  // samples [begin, end) of every pixel of the region
+  uint32_t requested = 0;       // the end its render asked for (end is less when a limit hit)
 };
 
 bool parseNumbers(const std::string& text, std::vector<long long>& out, size_t count) {
@@ -91,20 +93,23 @@ int runMerge(const MergeOptions& opt) {
     std::vector<long long> samples;
     long long reached = 0;
     const std::string& r = p.fields["reached"];
-    if (!parseNumbers(p.fields["samples"], samples, 2) ||
+    if (!parseNumbers(p.fields["samples"], samples, 2) || samples[1] <= samples[0] ||
         std::from_chars(r.data(), r.data() + r.size(), reached).ec != std::errc() ||
         reached <= samples[0])
       return refuse(fmt::format("part {}: its checkpoint has no usable sample range", name));
     p.begin = uint32_t(samples[0]);
     p.end = uint32_t(reached);
+    p.requested = uint32_t(std::max(samples[1], reached));
     parts.push_back(std::move(p));
   }
 
   // One render: everything but the part must match the first part.
   const Part& first = parts.front();
   for (size_t i = 1; i < parts.size(); ++i) {
-    if (std::string why = identityMismatch(parts[i].fields, first.fields, false); !why.empty())
-      return refuse(fmt::format("part {} is not from the same render as {}: {}",
+    if (std::string why =
+            identityMismatch(parts[i].fields, first.fields, false, "the first part's");
+        !why.empty())
+      return refuse(fmt::format("part {} is not from the same render as the first part, {}: {}",
                                 parts[i].exr.string(), first.exr.string(), why));
     if (!(parts[i].film.channels() == first.film.channels()))
       return refuse(fmt::format("parts {} and {} hold different channels", parts[i].exr.string(),
@@ -150,11 +155,36 @@ int runMerge(const MergeOptions& opt) {
         missing = {std::min(missing.x0, x), std::min(missing.y0, y), std::max(missing.x1, x + 1),
                    std::max(missing.y1, y + 1)};
       }
-  if (short_)
+  if (short_) {
+    // A part that ends before the others where pixels are short: name it, and the one that
+    // goes further, rather than suggest that something is missing.
+    const Part* longest = &parts.front();
+    for (const Part& p : parts)
+      if (p.end > longest->end) longest = &p;
+    for (const Part& p : parts) {
+      if (p.end >= total) continue;
+      const PixelRegion& r = p.film.region();
+      bool pShort = false;
+      for (int y = r.y0; y < r.y1 && !pShort; ++y)
+        for (int x = r.x0; x < r.x1 && !pShort; ++x)
+          pShort = coverage[size_t(y) * size_t(width) + size_t(x)] != total;
+      if (!pShort) continue;
+      if (p.end < p.requested)
+        return refuse(fmt::format(
+            "part {}: stopped at sample {} of the {} it asked for (a --time-limit?), while part "
+            "{} goes to {}: finish it with the same command, --resume and no limit",
+            p.exr.string(), p.end, p.requested, longest->exr.string(), total));
+      return refuse(fmt::format(
+          "part {}: holds samples [{}, {}) of pixels {}, but part {} goes to sample {} and no "
+          "part holds the rest there (parts of one render need the same spp, or --samples "
+          "ranges that add up to it)",
+          p.exr.string(), p.begin, p.end, describe(r), longest->exr.string(), total));
+    }
     return refuse(fmt::format(
         "the parts do not cover the image: {} pixel(s) within {} lack some of samples [0, {}) "
         "(missing tiles or sample ranges?)",
         short_, describe(missing), total));
+  }
 
   Film merged(PixelRegion{0, 0, width, height}, first.film.channels(), 0);
   for (const Part& p : parts) merged.merge(p.film);

@@ -340,8 +340,7 @@ int runRender(const RenderOptions& opt) {
     meta.strings["illum/sceneHash"] = identity.at("sceneHash");
     meta.strings["illum/region"] = identity.at("region");
     meta.strings["illum/samples"] = identity.at("samples");
-    meta.strings["illum/clampIndirect"] =
-        settings.clampIndirect > 0 ? fmt::format("{}", settings.clampIndirect) : "off";
+    meta.strings["illum/clampIndirect"] = identity.at("clampIndirect");
     meta.strings["illum/noiseThreshold"] = identity.at("noiseThreshold");
     if (settings.adaptive()) meta.strings["illum/adaptiveMinSpp"] = identity.at("adaptiveMinSpp");
     meta.strings["illum/aovs"] = identity.at("aovs");

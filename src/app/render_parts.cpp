@@ -5,9 +5,12 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
+#include <vector>
 
 #include "core/hash.h"
 #include "core/version.h"
+#include "scene/mtl_parser.h"
 
 namespace illum {
 
@@ -100,20 +103,65 @@ std::string sampleRange(const std::string& spec, uint32_t& begin, uint32_t& end)
   return {};
 }
 
+namespace {
+
+// The camera the render uses: the stage's for a lookdev scene, else the planned one (the auto
+// view chosen, or the scene file's), once the scene is built.
+const Camera& effectiveCamera(const PreparedScene& scene) {
+  if (scene.lookdev || scene.renderScene) return scene.render().camera;
+  return scene.plan.camera;
+}
+
+std::string cameraIdentity(const PreparedScene& scene) {
+  const Camera& c = effectiveCamera(scene);
+  auto v = [](const Vec3f& p) { return fmt::format("({}, {}, {})", p.x, p.y, p.z); };
+  return c.orthographic ? fmt::format("orthographic from {} forward {} up {} height {}",
+                                      v(c.origin), v(c.forward), v(c.up), 2 * c.halfHeight)
+                        : fmt::format("perspective from {} forward {} up {} tan(fov/2) {}",
+                                      v(c.origin), v(c.forward), v(c.up), c.tanHalfFovY);
+}
+
+std::string lookdevIdentity(const PreparedScene& scene) {
+  const LookdevDesc& l = scene.description.lookdev;
+  if (!l.given) return "off";
+  return fmt::format("material={} ball={} ground={} closeup={} check={}", l.material, l.ball,
+                     l.ground, l.closeup, l.check);
+}
+
+}  // namespace
+
 std::string sceneHash(const PreparedScene& scene) {
   const SceneDescription& d = scene.description;
   Hasher h;
+  // Every file read, by its bytes: the OBJ (or lookdev library) and the files it `call`s, the
+  // MTL libraries, the texture maps, the spectral files and the environment map. Texture
+  // contents rather than size and mtime: a copy of the scene (another farm node, a restored
+  // backup) keeps its identity, and an edit that keeps the size and the second is still seen;
+  // reading them again costs one pass over files the render has just loaded.
   h.h = hashFile(d.objPath.string(), h.h);
+  for (size_t i = 1; i < scene.model.obj.files.size(); ++i) {
+    h.add(std::string("call"));
+    h.h = hashFile(scene.model.obj.files[i], h.h);
+  }
   for (const MtlLibrary& lib : scene.model.libraries) h.h = hashFile(lib.path, h.h);
+  for (MtlMaterial m : scene.model.materials) {
+    h.add(m.name);
+    forEachTextureMap(m, [&](TextureMap& t) {
+      h.add(t.resolvedPath.empty() ? std::string("(missing)") : std::string("map"));
+      if (!t.resolvedPath.empty()) h.h = hashFile(t.resolvedPath, h.h);
+    });
+    for (const std::optional<ColorValue>* c : {&m.Ka, &m.Kd, &m.Ks, &m.Tf, &m.Ke})
+      if (*c && (*c)->form == ColorValue::Form::Spectral && !(*c)->spectralPath.empty())
+        h.h = hashFile((*c)->spectralPath, h.h);
+  }
   h.add(std::string(policyName(scene.policy)));
   h.add(d.render.ambient);
-  const CameraDesc& c = d.camera;
-  h.add(c.type);
-  h.add(c.from.value_or(Vec3f(NAN)));
-  h.add(c.to.value_or(Vec3f(NAN)));
-  h.add(c.up);
-  h.add(c.fov);
-  h.add(c.height.value_or(NAN));
+  // The camera as rendered (after the auto view, --view and --up; resolution apart).
+  h.add(cameraIdentity(scene));
+  const Camera& c = effectiveCamera(scene);
+  for (const Vec3f& v : {c.origin, c.forward, c.right, c.up}) h.add(v);
+  for (float v : {c.tanHalfFovY, c.halfHeight}) h.add(v);
+  h.add(lookdevIdentity(scene));
   const EnvironmentDesc& e = d.environment;
   h.add(int(e.given));
   h.add(e.color.value_or(Vec3f(NAN)));
@@ -138,7 +186,9 @@ CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings
   f["resolution"] = fmt::format("{}x{}", s.width, s.height);
   f["maxDepth"] = std::to_string(s.maxDepth);
   f["sampler"] = s.independentSamples ? "independent" : "sobol";
-  f["clampIndirect"] = fmt::format("{}", s.clampIndirect);
+  f["camera"] = cameraIdentity(scene);
+  f["lookdev"] = lookdevIdentity(scene);
+  f["clampIndirect"] = s.clampIndirect > 0 ? fmt::format("{}", s.clampIndirect) : "off";
   f["noiseThreshold"] = s.adaptive() ? fmt::format("{}", s.noiseThreshold) : "off";
   f["adaptiveMinSpp"] = s.adaptive() ? std::to_string(s.adaptiveMinSpp) : "off";
   bool matte = false;
@@ -158,8 +208,23 @@ CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings
 }
 
 std::string identityMismatch(const CheckpointFields& stored, const CheckpointFields& wanted,
-                             bool includeParts) {
-  for (const auto& [key, value] : wanted) {
+                             bool includeParts, const std::string& whose) {
+  // In map order, but the field the user changed before those it implies: lookdev first (the
+  // stage sets the camera), then adaptiveMinSpp (it means something only when both renders
+  // have a noise threshold) and channels (which follow from the AOVs, the noise threshold and
+  // the scene's materials) last.
+  std::vector<const std::pair<const std::string, std::string>*> order;
+  auto add = [&](const char* key) {
+    if (auto it = wanted.find(key); it != wanted.end()) order.push_back(&*it);
+  };
+  add("lookdev");
+  for (const auto& entry : wanted)
+    if (entry.first != "lookdev" && entry.first != "adaptiveMinSpp" && entry.first != "channels")
+      order.push_back(&entry);
+  add("adaptiveMinSpp");
+  add("channels");
+  for (const auto* entry : order) {
+    const auto& [key, value] = *entry;
     if (isPartKey(key) && (!includeParts || (key != "region" && key != "samples"))) continue;
     if (key == "samples") {
       // A resume may ask for more samples than the checkpoint's render did: only the first
@@ -167,14 +232,14 @@ std::string identityMismatch(const CheckpointFields& stored, const CheckpointFie
       auto first = [](const std::string& v) { return v.substr(0, v.find(' ')); };
       auto it = stored.find(key);
       if (it == stored.end() || first(it->second) != first(value))
-        return fmt::format("its sample range starts at {}, this render's at {}",
-                           it == stored.end() ? "?" : first(it->second), first(value));
+        return fmt::format("its sample range starts at {}, {} at {}",
+                           it == stored.end() ? "?" : first(it->second), whose, first(value));
       continue;
     }
     auto it = stored.find(key);
     if (it == stored.end()) return fmt::format("it has no {}", key);
     if (it->second != value)
-      return fmt::format("its {} is {}, this render's is {}", key, it->second, value);
+      return fmt::format("its {} is {}, {} is {}", key, it->second, whose, value);
   }
   return {};
 }

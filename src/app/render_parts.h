@@ -20,13 +20,17 @@ std::string cropRegion(const int (&bounds)[4], int width, int height, PixelRegio
 // "--samples A:B": sample indices A <= s < B, 0 <= A < B <= 2^24.
 std::string sampleRange(const std::string& spec, uint32_t& begin, uint32_t& end);
 
-// Hash of what the image depends on besides the render settings: the OBJ's and the MTL
-// libraries' bytes, the camera, lights and environment, the material policy.
+// Hash of what the image depends on besides the render settings: the bytes of every file read
+// (the OBJ and the files it calls, the MTL libraries, texture maps, spectral files and the
+// environment map), the camera as rendered, the lookdev stage, lights and environment, the
+// material policy. Call it once the scene is built (buildRender, or a lookdev stage).
 std::string sceneHash(const PreparedScene& scene);
 
 // The checkpoint fields that must match for a resume (all of them) or a merge (all but
-// region and samples): version, scene hash, seed, resolution, depth, clamp, adaptive settings,
-// channels and AOVs; then region ("x0 y0 x1 y1") and samples ("A B").
+// region and samples): version, scene hash, the camera as rendered, the lookdev stage ("off"
+// without one), seed, resolution, depth, sampler, clamp, adaptive settings, channels and AOVs;
+// then region ("x0 y0 x1 y1") and samples ("A B"). Settings read as the EXR metadata writes
+// them ("off" for no clamp).
 CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings& settings);
 // Keys that describe the part rather than the render: renderIdentity's region and samples,
 // and the state a checkpoint adds (complete, reached, sppRequested).
@@ -36,8 +40,10 @@ inline bool isPartKey(const std::string& key) {
 }
 
 // "" when `stored` (a checkpoint's fields) may be continued by a render of `wanted`; else why
-// not, naming the first field that differs.
+// not, naming the first field that differs: "its seed is 5, <whose> is 0" (whose: "this
+// render's" for a resume, "the first part's" for a merge). noiseThreshold is compared before
+// adaptiveMinSpp.
 std::string identityMismatch(const CheckpointFields& stored, const CheckpointFields& wanted,
-                             bool includeParts);
+                             bool includeParts, const std::string& whose = "this render's");
 
 }  // namespace illum

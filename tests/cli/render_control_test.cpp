@@ -366,6 +366,11 @@ TEST(RenderControl, MergeRefusesPartsThatAreNotOneRender) {
   setCheckpointField(dir.path() / "version.exr.checkpoint", "version", "0.0.1");
   ASSERT_EQ(run(args + "--tile 1/2 -o incomplete.exr", dir.path()).code, 0);
   setCheckpointField(dir.path() / "incomplete.exr.checkpoint", "complete", "false");
+  // A tile of fewer spp, and one stopped short of its spp (as --time-limit leaves it: complete,
+  // with fewer samples reached than asked for).
+  ASSERT_EQ(run(args + "--tile 1/2 --spp 8 -o spp8.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--tile 1/2 --spp 8 -o stopped.exr", dir.path()).code, 0);
+  setCheckpointField(dir.path() / "stopped.exr.checkpoint", "samples", "0 16");
   writeRoom(dir, "0.6 0.7 0.7");  // another scene: one material changed
   ASSERT_EQ(run(args + "--tile 1/2 -o scene.exr", dir.path()).code, 0);
   ASSERT_EQ(run("merge a.exr b.exr -o ok.exr -q", dir.path()).code, 0) << "the control";
@@ -375,7 +380,13 @@ TEST(RenderControl, MergeRefusesPartsThatAreNotOneRender) {
     const char* parts;
     const char* says;
   } cases[] = {
-      {"a.exr seed.exr", "seed is 5"},
+      {"a.exr seed.exr",
+       "part seed.exr is not from the same render as the first part, a.exr: "
+       "its seed is 5, the first part's is 0"},
+      {"a.exr spp8.exr",
+       "part spp8.exr: holds samples [0, 8) of pixels [0, 48) x [20, 40), but "
+       "part a.exr goes to sample 16"},
+      {"a.exr stopped.exr", "part stopped.exr: stopped at sample 8 of the 16 it asked for"},
       {"a.exr depth.exr", "maxDepth"},
       {"a.exr scene.exr", "sceneHash"},
       {"a.exr version.exr", "version is 0.0.1"},
@@ -428,6 +439,10 @@ TEST(RenderControl, ResumeRefusesACheckpointOfAnotherRender) {
   expectRefused("--spp 4", "more than the 4 asked for");
   expectRefused("--crop 0 0 8 8", "region");
   expectRefused("--aov albedo", "aovs");
+  // Settings as the EXR metadata writes them, and the one the user changed.
+  expectRefused("--clamp-indirect 2", "its clampIndirect is off, this render's is 2");
+  expectRefused("--spp 1024 --noise-threshold 0.1",
+                "its noiseThreshold is off, this render's is 0.1");
   setCheckpointField(dir.path() / "out.exr.checkpoint", "version", "0.0.1");
   expectRefused("", "version is 0.0.1");
   ASSERT_EQ(run(args + "--spp 8", dir.path()).code, 0);
@@ -452,6 +467,74 @@ TEST(RenderControl, ResumeRefusesACheckpointOfAnotherRender) {
   const CommandResult fresh = run("render room.toml --resume -o out.exr", dir.path());
   EXPECT_EQ(fresh.code, 0);
   EXPECT_NE(fresh.output.find("no checkpoint"), std::string::npos) << fresh.output;
+}
+
+// What changes the pixels besides the settings is in the identity: the camera as rendered (the
+// auto view), the lookdev stage, the files an OBJ calls and the texture maps (README, Long
+// renders). A resume or merge across any of them is refused naming what differs; the same
+// scene still resumes and merges.
+TEST(RenderControl, ResumeAndMergeRefuseAnotherViewStageCalledFileOrTexture) {
+  TempDir dir;
+  writeRoom(dir);
+  auto expectRefused = [&](const std::string& args, const char* says) {
+    const CommandResult r = run(args, dir.path());
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << args << "\n" << r.output;
+  };
+  // A bare OBJ: the auto camera's view.
+  const std::string bare = "render room.obj -q --res 24x20 --keep-checkpoint -o v.exr ";
+  ASSERT_EQ(run(bare + "--spp 4", dir.path()).code, 0);
+  expectRefused(bare + "--spp 8 --resume --view top", "its camera is perspective from");
+  ASSERT_EQ(run(bare + "--spp 8 --resume", dir.path()).code, 0) << "the same view resumes";
+  const std::string tiles = "render room.obj -q --res 24x20 --spp 4 ";
+  ASSERT_EQ(run(tiles + "--tile 0/2 --view top -o top0.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(tiles + "--tile 1/2 -o auto1.exr", dir.path()).code, 0);
+  expectRefused("merge top0.exr auto1.exr -o m.exr", "camera");
+
+  // A [lookdev] scene: the ball and the material.
+  dir.write("ld.toml",
+            "[lookdev]\nmaterial = \"room.mtl:red\"\nball = \"sphere\"\n"
+            "[render]\nwidth = 16\nheight = 16\nspp = 2\n");
+  const std::string ld = "render ld.toml -q --keep-checkpoint -o ld.exr ";
+  ASSERT_EQ(run(ld, dir.path()).code, 0);
+  expectRefused(ld + "--spp 4 --resume --set 'lookdev.ball=\"cube\"'", "its lookdev is");
+  expectRefused(ld + "--spp 4 --resume --set 'lookdev.material=\"room.mtl:wall\"'",
+                "its lookdev is material=red");
+  ASSERT_EQ(run(ld + "--spp 4 --resume", dir.path()).code, 0) << "the same stage resumes";
+
+  // A called OBJ edited between the runs (the lamp moved).
+  dir.write("main.obj", "call room.obj\n");
+  dir.write("main.toml",
+            "obj = \"main.obj\"\n[camera]\nfrom = [0, 0, 3.2]\nto = [0, 0, 0]\nfov = 45\n"
+            "[render]\nwidth = 24\nheight = 20\nspp = 4\n");
+  const std::string called = "render main.toml -q --keep-checkpoint -o c.exr ";
+  ASSERT_EQ(run(called, dir.path()).code, 0);
+  {
+    std::ifstream in(dir.path() / "room.obj");
+    std::string obj((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    obj.replace(obj.find("v -0.3 0.99 -0.3"), 16, "v -0.4 0.99 -0.3");
+    dir.write("room.obj", obj);
+  }
+  expectRefused(called + "--spp 8 --resume", "sceneHash");
+  writeRoom(dir);
+  ASSERT_EQ(run(called + "--spp 8 --resume", dir.path()).code, 0) << "the same files resume";
+
+  // A texture replaced by another of the same size.
+  dir.write("quad.obj",
+            "mtllib quad.mtl\nusemtl checker\n"
+            "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+            "f 1/1 2/2 3/3 4/4\n");
+  dir.write("quad.mtl", "newmtl checker\nKd 1 1 1\nmap_Kd checker.ppm\n");
+  dir.write("checker.ppm", "P3\n2 2\n255\n255 0 0  0 0 255\n0 0 255  255 0 0\n");
+  dir.write("quad.toml",
+            "obj = \"quad.obj\"\n[camera]\nfrom = [0.0, 0.0, 3.0]\nto = [0.0, 0.0, 0.0]\n"
+            "fov = 40.0\n[render]\nwidth = 16\nheight = 16\nspp = 2\n"
+            "[environment]\ncolor = [1.0, 1.0, 1.0]\n");
+  const std::string textured = "render quad.toml -q --tile 0/2 -o t0.exr";
+  ASSERT_EQ(run(textured, dir.path()).code, 0);
+  dir.write("checker.ppm", "P3\n2 2\n255\n0 0 255  255 0 0\n255 0 0  0 0 255\n");
+  ASSERT_EQ(run("render quad.toml -q --tile 1/2 -o t1.exr", dir.path()).code, 0);
+  expectRefused("merge t0.exr t1.exr -o t.exr", "sceneHash");
 }
 
 TEST(RenderControl, UsageErrorsOfTheLongRenderOptions) {
