@@ -218,6 +218,12 @@ int runMerge(const MergeOptions& opt) {
   }
   for (const auto& [k, v] : partMeta)
     if (k.rfind("illum/", 0) == 0 || k == "software") meta.strings[k] = v;
+  // What describes the whole render is also in the checkpoints (a merge of `.checkpoint` files
+  // whose EXRs are gone): the first part's, as its EXR would say.
+  const std::string prefix = kMetaPrefix;
+  for (const auto& [k, v] : first.fields)
+    if (k.rfind(prefix, 0) == 0) meta.strings[k.substr(prefix.size())] = v;
+  meta.strings["capDate"] = capDateNow();
   meta.strings["illum/commandLine"] = opt.commandLine;
   meta.strings["illum/mergedFrom"] = names;
   meta.strings["illum/parts"] = table;
@@ -226,6 +232,7 @@ int runMerge(const MergeOptions& opt) {
   if (!opt.jobId.empty()) meta.strings["illum/jobId"] = opt.jobId;
   meta.strings["illum/complete"] = "true";
   meta.strings["illum/spp"] = std::to_string(total);
+  meta.strings["illum/sppRequested"] = std::to_string(total);
   meta.strings["illum/samplesDone"] = std::to_string(merged.minCount());
   meta.strings["illum/samplesTotal"] = std::to_string(merged.totalSamples());
   meta.strings["illum/region"] = fmt::format("0 0 {} {}", width, height);

@@ -99,13 +99,6 @@ const char* signalName(int sig) {
   }
 }
 
-std::string isoTime() {
-  std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", std::gmtime(&t));
-  return buf;
-}
-
 }  // namespace
 
 int checkRenderOptions(const RenderOptions& opt, const SceneDescription& d, std::string& error,
@@ -322,7 +315,7 @@ int runRender(const RenderOptions& opt) {
     meta.renderTimeSeconds = float(elapsed());
     meta.samplesPerPixel = int(complete ? film.maxCount() : done);
     meta.strings["software"] = std::string("illum ") + ILLUM_VERSION;
-    meta.strings["capDate"] = isoTime();
+    meta.strings["capDate"] = capDateNow();
     meta.strings["illum/version"] = ILLUM_VERSION;
     meta.strings["illum/commandLine"] = opt.commandLine;
     meta.strings["illum/host"] = hostName();
@@ -340,6 +333,7 @@ int runRender(const RenderOptions& opt) {
     meta.strings["illum/sceneHash"] = identity.at("sceneHash");
     meta.strings["illum/region"] = identity.at("region");
     meta.strings["illum/samples"] = identity.at("samples");
+    meta.strings["illum/sampler"] = identity.at("sampler");
     meta.strings["illum/clampIndirect"] = identity.at("clampIndirect");
     meta.strings["illum/noiseThreshold"] = identity.at("noiseThreshold");
     if (settings.adaptive()) meta.strings["illum/adaptiveMinSpp"] = identity.at("adaptiveMinSpp");
@@ -374,6 +368,10 @@ int runRender(const RenderOptions& opt) {
       fields["sppRequested"] = std::to_string(total);
       // The sample index every pixel has reached (adaptive pixels that stopped count as there).
       fields["reached"] = std::to_string(settings.sampleBegin + reached);
+      // The render's metadata, for a merge of checkpoints without their EXRs (a value with a
+      // newline, which the header cannot hold, is left out).
+      for (const auto& [k, v] : meta.strings)
+        if (isRenderMetadata(k) && v.find('\n') == std::string::npos) fields[kMetaPrefix + k] = v;
       if (std::string err = writeCheckpoint(checkpoint, film, fields); !err.empty()) {
         std::cerr << "illum: error: " << err << '\n';
         return kExitWrite;

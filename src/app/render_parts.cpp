@@ -4,8 +4,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "core/hash.h"
@@ -205,6 +207,22 @@ CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings
   f["region"] = fmt::format("{} {} {} {}", r.x0, r.y0, r.x1, r.y1);
   f["samples"] = fmt::format("{} {}", s.sampleBegin, s.spp);
   return f;
+}
+
+bool isRenderMetadata(const std::string& key) {
+  static const std::set<std::string> perPart = {
+      "illum/commandLine",   "illum/host",        "illum/jobId",        "illum/spp",
+      "illum/sppRequested",  "illum/samplesDone", "illum/samplesTotal", "illum/threads",
+      "illum/region",        "illum/samples",     "illum/stoppedBy",    "illum/complete",
+      "illum/renderSeconds", "illum/parts",       "illum/mergedFrom"};
+  return key == "software" || (key.rfind("illum/", 0) == 0 && !perPart.count(key));
+}
+
+std::string capDateNow() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", std::gmtime(&t));
+  return buf;
 }
 
 std::string identityMismatch(const CheckpointFields& stored, const CheckpointFields& wanted,

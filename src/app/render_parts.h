@@ -33,11 +33,22 @@ std::string sceneHash(const PreparedScene& scene);
 // them ("off" for no clamp).
 CheckpointFields renderIdentity(const PreparedScene& scene, const RenderSettings& settings);
 // Keys that describe the part rather than the render: renderIdentity's region and samples,
-// and the state a checkpoint adds (complete, reached, sppRequested).
+// the state a checkpoint adds (complete, reached, sppRequested), and the EXR metadata it keeps
+// for merge (kMetaPrefix: paths as given, which may differ between parts of one render).
+inline constexpr const char* kMetaPrefix = "meta:";
 inline bool isPartKey(const std::string& key) {
   return key == "region" || key == "samples" || key == "complete" || key == "reached" ||
-         key == "sppRequested";
+         key == "sppRequested" || key.rfind(kMetaPrefix, 0) == 0;
 }
+
+// The EXR metadata keys that describe the render as a whole rather than this part or run
+// (software, illum/version, seed, scene hash, policy, settings, AOVs and id tables, colour
+// config, environment, ...): a checkpoint keeps them as kMetaPrefix + key, so that merge
+// writes them from the checkpoints alone.
+bool isRenderMetadata(const std::string& key);
+
+// OpenEXR's capDate ("YYYY:MM:DD HH:MM:SS"), now, in UTC: as render and merge write it.
+std::string capDateNow();
 
 // "" when `stored` (a checkpoint's fields) may be continued by a render of `wanted`; else why
 // not, naming the first field that differs: "its seed is 5, <whose> is 0" (whose: "this

@@ -1053,6 +1053,7 @@ TEST(Cli, EveryMetadataKeyOfARenderHasItsValue) {
       {"illum/ocioConfig", "illum-cg-config-v1"},
       {"illum/policy", "physical"},
       {"illum/region", "0 0 20 10"},
+      {"illum/sampler", "sobol"},
       {"illum/samples", "0 3"},
       {"illum/samplesDone", "3"},
       {"illum/samplesTotal", "600"},

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <thread>
 
 #include "cli_support.h"
@@ -339,6 +340,45 @@ TEST(RenderControl, MergeOfTilesAndSampleRangesIsBitIdentical) {
   ASSERT_EQ(run(args + "--tile 1/2 --samples 9:16 -o c.exr", dir.path()).code, 0);
   ASSERT_EQ(run("merge a.exr b.exr c.exr -o both.exr -q", dir.path()).code, 0);
   expectIdentical(readContents(dir.path() / "both.exr"), full, "tiles and ranges");
+}
+
+// The merged EXR's metadata is the whole render's, as the single render writes it, also when
+// only the parts' checkpoints are left (README, Output and Long renders).
+TEST(RenderControl, MergedMetadataIsTheWholeRendersEvenFromCheckpointsAlone) {
+  TempDir dir;
+  writeRoom(dir);
+  const std::string args = "render room.toml -q --sampler independent --aov objectid,materialid ";
+  ASSERT_EQ(run(args + "-o full.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--samples 0:5 -o a.exr", dir.path()).code, 0);
+  ASSERT_EQ(run(args + "--samples 5:16 -o b.exr", dir.path()).code, 0);
+  fs::create_directories(dir.path() / "ck");
+  for (const char* part : {"a", "b"})
+    fs::copy_file(dir.path() / (std::string(part) + ".exr.checkpoint"),
+                  dir.path() / "ck" / (std::string(part) + ".exr.checkpoint"));
+  ASSERT_EQ(run("merge a.exr b.exr -o m.exr -q", dir.path()).code, 0);
+  ASSERT_EQ(run("merge ck/a.exr.checkpoint ck/b.exr.checkpoint -o ck/m.exr -q", dir.path()).code,
+            0);
+  const ExrContents full = readContents(dir.path() / "full.exr");
+  // Keys of the run, not of the image.
+  const std::set<std::string> ofTheRun = {
+      "capDate",       "illum/commandLine", "illum/renderSeconds",
+      "illum/threads", "illum/host",        "renderTimeSeconds"};
+  for (const char* merged : {"m.exr", "ck/m.exr"}) {
+    ExrContents m = readContents(dir.path() / merged);
+    expectIdentical(m, full, merged);
+    for (const auto& [key, value] : full.metadata) {
+      if (ofTheRun.count(key)) continue;
+      ASSERT_TRUE(m.metadata.count(key)) << merged << " lacks " << key;
+      EXPECT_EQ(m.metadata.at(key), value) << merged << " " << key;
+    }
+    EXPECT_TRUE(
+        std::regex_match(m.metadata["capDate"], std::regex("20[0-9]{2}:[01][0-9]:[0-3][0-9] "
+                                                           "[0-2][0-9]:[0-5][0-9]:[0-5][0-9]")))
+        << merged << " " << m.metadata["capDate"];
+  }
+  EXPECT_EQ(full.metadata.at("illum/sppRequested"), "16");
+  EXPECT_EQ(full.metadata.at("illum/sampler"), "independent");
+  EXPECT_NE(full.metadata.at("illum/objectIds").find("room"), std::string::npos);
 }
 
 // Rewrites one field of a checkpoint (keeping it valid otherwise).
