@@ -116,8 +116,8 @@ int runCli(int argc, char** argv) {
   auto* r = app.add_subcommand("render", "Render an OBJ or a scene file (.toml) to EXR");
   r->add_option("scene", render.scene, "Scene file (.toml) or bare .obj")->required();
   r->add_option("-o,--output", render.output,
-                "Output EXR (default: the scene's output.file, "
-                "else <obj name>.exr)")
+                "Output image: .exr (scene-linear), or .png, .jpg, .tif through the OCIO view "
+                "(default: the scene's output.file, else <obj name>.exr)")
       ->check(kFileName);
   r->add_option("--preview", render.preview, "Also write a PNG/JPEG through the OCIO view")
       ->check(kFileName);

@@ -113,7 +113,14 @@ int loadSceneForRender(const RenderOptions& opt, const OutputPlan& outputs, bool
                        const char* who, PreparedScene& scene, Diagnostics& diagnostics) {
   const SceneDescription& d = scene.description;
   LoadOptions load;
-  for (const auto& p : opt.searchPaths) load.searchPaths.emplace_back(p);
+  for (const auto& p : opt.searchPaths) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(p, ec))
+      diagnostics.warn(
+          fmt::format("--search-path {}: no such folder; nothing is found there", printable(p)),
+          "search-path");
+    load.searchPaths.emplace_back(p);
+  }
   // Reads stay inside the scene's folders unless the user says otherwise (README, Security).
   if (!opt.allowOutside) {
     if (std::string problem = sceneObjOutside(d, opt.searchPaths); !problem.empty()) {
@@ -228,12 +235,17 @@ int runRender(const RenderOptions& opt) {
                         scene.textureSeconds, textureList->size(), textureList->cacheConversions(),
                         textureList->cacheReuses())
           : std::string();
+  // The model's own triangles and materials, as illum info counts them: the default studio's
+  // ground (two triangles, one material) is said apart.
+  const uint64_t modelTriangles = scene.model.mesh.triangleCount() - (scene.studio ? 2 : 0);
+  const uint64_t modelMaterials = listedMaterialCount(scene.model) - (scene.studio ? 1 : 0);
   if (!opt.quiet && jsonStderr()) {
     Json e = Json::object();
     e["event"] = "start";
     e["version"] = ILLUM_VERSION;
-    e["triangles"] = uint64_t(scene.model.mesh.triangleCount());
-    e["materials"] = uint64_t(listedMaterialCount(scene.model));
+    e["triangles"] = modelTriangles;
+    e["materials"] = modelMaterials;
+    e["studio_ground"] = scene.studio;
     e["lights"] =
         uint64_t(scene.lookdev ? scene.render().lights.size() : scene.plan.census.count());
     e["lights_text"] = lightsText;
@@ -266,11 +278,11 @@ int runRender(const RenderOptions& opt) {
     if (!opt.samples.empty())
       parts += fmt::format(", samples [{}, {})", settings.sampleBegin, settings.spp);
     std::cerr << fmt::format(
-        "illum {}: {} triangles, {} materials, {}; {}x{}{}, {} spp, max depth {}, seed {}; "
+        "illum {}: {} triangles, {} materials{}, {}; {}x{}{}, {} spp, max depth {}, seed {}; "
         "load {:.2f} s{}, build {:.2f} s\n",
-        ILLUM_VERSION, scene.model.mesh.triangleCount(), listedMaterialCount(scene.model),
-        lightsText, r.width, r.height, parts, total, r.maxDepth, r.seed, scene.loadSeconds,
-        texturesText, scene.buildSeconds);
+        ILLUM_VERSION, modelTriangles, modelMaterials,
+        scene.studio ? " (and the studio's ground)" : "", lightsText, r.width, r.height, parts,
+        total, r.maxDepth, r.seed, scene.loadSeconds, texturesText, scene.buildSeconds);
     if (!d.camera.from && !scene.lookdev)
       std::cerr << scene.plan.cameraWhy << " (--up, --view or [camera] change it)\n";
   }

@@ -188,12 +188,13 @@ AutoView chooseAutoView(const std::vector<TriangleList>& tris, const Bounds3f& b
   v.viewReason = view;
   // A model that opens towards the front (a room, a Cornell box: its back wall faces the
   // front with nothing facing back) is seen from the front, into the opening; from three
-  // quarters the camera would see a side wall's outside.
+  // quarters the camera would see a side wall's outside. (The corpus Cornell boxes: 0.18 for
+  // the empty ones, 0.14-0.15 with blocks, spheres or water inside; a closed model is near 0.)
   const bool axisFront = std::fabs(v.front.x) > 0.999f || std::fabs(v.front.y) > 0.999f ||
                          std::fabs(v.front.z) > 0.999f;
   const float frontFacing =
       axisFront ? faces.asymmetry(v.front) : facingAsymmetry(tris, bounds, v.front);
-  if (view == "three-quarter" && frontFacing > 0.15f) {
+  if (view == "three-quarter" && frontFacing > 0.12f) {
     v.toCamera = v.front;
     v.viewReason = "front (the model opens towards the front, like a room)";
   } else if (view == "three-quarter") {

@@ -179,6 +179,27 @@ TEST(FirstContact, InfoAndRenderGiveTheSameCodeForTheSameMistake) {
   }
 }
 
+// The render's first line counts the model as illum info does: the default studio's ground (two
+// triangles, one material) is said apart (the corpus teapot was "6322 triangles, 2 materials").
+TEST(FirstContact, TheStartLineCountsTheModelNotTheStudioGround) {
+  TempDir dir;
+  dir.write("t.obj", kTriangle);
+  const CommandResult r =
+      run("render t.obj -o x.exr --res 8x8 --spp 1 --progress none", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find(": 1 triangles, 1 materials (and the studio's ground), "),
+            std::string::npos)
+      << r.output;
+  const CommandResult info = run("info t.obj", dir.path());
+  EXPECT_NE(info.output.find("1 triangles"), std::string::npos) << info.output;
+  // A --search-path that does not exist is said (it was accepted silently).
+  const CommandResult search = run(
+      "render t.obj -o x.exr --res 8x8 --spp 1 --progress none --search-path nowhere", dir.path());
+  EXPECT_EQ(search.code, 0) << search.output;
+  EXPECT_NE(search.output.find("warning: --search-path nowhere: no such folder"), std::string::npos)
+      << search.output;
+}
+
 // A mistyped command is named, with the closest one; `--name=` with nothing after it is a usage
 // error. Both said only "A subcommand is required", and CLI11 took the word after `--name=` as
 // its value: `farm slurm ... --job-name= --dry-run` submitted the jobs for real.

@@ -56,6 +56,11 @@ TEST(AutoCamera, FindsTheUpAxis) {
   const AutoView r = viewOf(room);
   EXPECT_EQ(r.up, Vec3f(0, 1, 0));
   EXPECT_EQ(r.toCamera, Vec3f(0, 0, 1)) << r.viewReason;
+  // With a block inside, as in the corpus's CornellBox-Glossy and -Water: 14% more of the surface
+  // faces the front than the back (the room alone: 20%). They were seen from three quarters,
+  // from outside the side wall.
+  const AutoView furnished = viewOf(room + boxObj({-0.6f, -1, -0.6f}, {0.6f, 0.2f, 0.6f}, 9));
+  EXPECT_EQ(furnished.toCamera, Vec3f(0, 0, 1)) << furnished.viewReason;
   // Given: --up wins.
   EXPECT_EQ(viewOf(zUp, {"camera.up=\"y\""}).up, Vec3f(0, 1, 0));
   EXPECT_EQ(viewOf(zUp, {"camera.up=\"-x\""}).up, Vec3f(-1, 0, 0));
