@@ -279,6 +279,19 @@ bool Textures::fetch(const Entry& e, Perthread* thread, OIIO::TextureOpt& opt, c
   return ok;
 }
 
+TexColor Textures::colorAt(const Entry& e, Perthread* thread, OIIO::TextureOpt& opt,
+                           const float st[6], bool remap) const {
+  TexColor r;
+  const int hi = std::max({e.chR, e.chG, e.chB, e.chA});
+  float px[16] = {};
+  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
+  const Vec3f rgb(px[e.chR], px[e.chG], px[e.chB]);
+  r.rgb = remap ? mtl::remapValue(rgb, e.mmBase, e.mmGain) : rgb;
+  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
+  r.applied = true;
+  return r;
+}
+
 TexColor Textures::lookup(Perthread* thread, int id, const TexCoord& tc) const {
   TexColor r;
   if (id < 0 || size_t(id) >= entries_.size()) return r;
@@ -286,13 +299,7 @@ TexColor Textures::lookup(Perthread* thread, int id, const TexCoord& tc) const {
   float st[6];
   if (!mapCoords(e, tc, st)) return r;
   OIIO::TextureOpt opt = e.opt;
-  int hi = std::max({e.chR, e.chG, e.chB, e.chA});
-  float px[16] = {};
-  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
-  r.rgb = mtl::remapValue(Vec3f(px[e.chR], px[e.chG], px[e.chB]), e.mmBase, e.mmGain);
-  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
-  r.applied = true;
-  return r;
+  return colorAt(e, thread, opt, st, true);
 }
 
 TexColor Textures::lookupImage(Perthread* thread, int id, float s, float t, float dsdx, float dtdx,
@@ -304,13 +311,7 @@ TexColor Textures::lookupImage(Perthread* thread, int id, float s, float t, floa
   opt.sblur = std::max(opt.sblur, sblur);
   opt.tblur = std::max(opt.tblur, tblur);
   const float st[6] = {s, t, dsdx, dtdx, dsdy, dtdy};
-  int hi = std::max({e.chR, e.chG, e.chB, e.chA});
-  float px[16] = {};
-  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
-  r.rgb = Vec3f(px[e.chR], px[e.chG], px[e.chB]);
-  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
-  r.applied = true;
-  return r;
+  return colorAt(e, thread, opt, st, false);
 }
 
 TexColor Textures::lookupReflection(Perthread* thread, int id, float s, float t, const Vec3f& dir,
@@ -329,13 +330,7 @@ TexColor Textures::lookupReflection(Perthread* thread, int id, float s, float t,
   // opt.swidth/twidth are 1/(1 + boost), or 0 with -blendu/-blendv off. At most the whole image.
   opt.sblur = std::max(opt.sblur, std::min(1.0f, sblur * std::fabs(e.scale.x) * opt.swidth));
   opt.tblur = std::max(opt.tblur, std::min(1.0f, tblur * std::fabs(e.scale.y) * opt.twidth));
-  int hi = std::max({e.chR, e.chG, e.chB, e.chA});
-  float px[16] = {};
-  if (!fetch(e, thread, opt, st, 0, hi + 1, px, nullptr, nullptr)) return r;
-  r.rgb = mtl::remapValue(Vec3f(px[e.chR], px[e.chG], px[e.chB]), e.mmBase, e.mmGain);
-  r.alpha = e.chA >= 0 ? px[e.chA] : 1.0f;
-  r.applied = true;
-  return r;
+  return colorAt(e, thread, opt, st, true);
 }
 
 TexScalar Textures::lookupScalar(Perthread* thread, int id, const TexCoord& tc,

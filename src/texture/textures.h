@@ -124,6 +124,10 @@ class Textures {
   bool mapCoords(const Entry& e, const TexCoord& tc, float st[6]) const;
   bool fetch(const Entry& e, Perthread* thread, OIIO::TextureOpt& opt, const float st[6], int first,
              int n, float* out, float* dds, float* ddt) const;
+  // The colour and alpha of e's channels at st (-mm applied when `remap`); not applied when the
+  // lookup fails.
+  TexColor colorAt(const Entry& e, Perthread* thread, OIIO::TextureOpt& opt, const float st[6],
+                   bool remap) const;
 
   std::unique_ptr<TextureCache> ownedCache_;
   TextureCache* cache_ = nullptr;
