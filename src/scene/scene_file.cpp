@@ -374,8 +374,18 @@ SceneDescription loadSceneDescription(const fs::path& path,
     try {
       root = toml::parse_file(path.string());
     } catch (const toml::parse_error& e) {
-      throw SceneFileError(fmt::format("{}:{}:{}: {}", path.string(), e.source().begin.line,
-                                       e.source().begin.column, e.description()));
+      // Another kind of file given as the scene (an .mtl, a .ply) reads as broken TOML: say so.
+      const std::string hint = ext == ".toml"
+                                   ? std::string()
+                                   : fmt::format(
+                                         " (a '{}' file is neither a scene file (.toml) nor an OBJ "
+                                         "(.obj){})",
+                                         ext,
+                                         ext == ".mtl" ? "; `illum lookdev` shows an MTL "
+                                                         "library's materials"
+                                                       : "");
+      throw SceneFileError(fmt::format("{}:{}:{}: {}{}", path.string(), e.source().begin.line,
+                                       e.source().begin.column, e.description(), hint));
     }
     desc.sceneFile = path;
     base = path.parent_path();

@@ -192,6 +192,14 @@ TEST(FirstContact, TheStartLineCountsTheModelNotTheStudioGround) {
       << r.output;
   const CommandResult info = run("info t.obj", dir.path());
   EXPECT_NE(info.output.find("1 triangles"), std::string::npos) << info.output;
+  // An MTL given as the scene is read as TOML, and the syntax error says what it is not.
+  dir.write("m.mtl", "newmtl red\nKd 1 0 0\n");
+  const CommandResult mtl = run("render m.mtl -o x.exr --progress none", dir.path());
+  EXPECT_EQ(mtl.code, 2) << mtl.output;
+  EXPECT_NE(mtl.output.find("(a '.mtl' file is neither a scene file (.toml) nor an OBJ (.obj); "
+                            "`illum lookdev` shows an MTL library's materials)"),
+            std::string::npos)
+      << mtl.output;
   // A --search-path that does not exist is said (it was accepted silently).
   const CommandResult search = run(
       "render t.obj -o x.exr --res 8x8 --spp 1 --progress none --search-path nowhere", dir.path());
