@@ -511,6 +511,28 @@ int runRender(const RenderOptions& opt) {
         fmt::format("{} samples had NaN/Inf (or above 1e12) radiance and were dropped", invalid),
         "invalid-samples");
 
+  // The summary event of --progress json: the files written, the samples and their rate, the
+  // pixels' spp range, the warnings.
+  auto summaryEvent = [&](bool wroteCheckpoint) {
+    const double seconds = elapsed();
+    Json e = Json::object();
+    e["event"] = "summary";
+    Json files = Json::array();
+    files.push(output.string());
+    if (!preview.empty()) files.push(preview.string());
+    if (wroteCheckpoint) files.push(checkpoint.string());
+    e["wrote"] = files;
+    e["render_seconds"] = seconds;
+    e["samples"] = samplesThisRun;
+    e["samples_per_second"] = seconds > 0 ? double(samplesThisRun) / seconds : 0.0;
+    e["threads"] = renderer.threads();
+    e["spp_min"] = uint64_t(film.minCount());
+    e["spp_max"] = uint64_t(film.maxCount());
+    e["spp_mean"] = double(film.totalSamples()) / double(film.pixels());
+    if (!stoppedBy.empty()) e["stopped_by"] = stoppedBy;
+    e["warnings"] = uint64_t(diagnostics.warningCount());
+    return e;
+  };
   if (interrupted) {
     const int sig = interruptSignal;
     if ((rc = writeOutputs(false, true)) != kExitOk) return rc;
@@ -519,6 +541,15 @@ int runRender(const RenderOptions& opt) {
     if (!opt.resume) again += " --resume";
     // (Stopped mid-pass, pixels hold different counts: the range, as a resume will see it.)
     const uint32_t low = film.minCount(), high = film.maxCount();
+    if (jsonStderr()) {
+      // (Even under --quiet: the command to continue with is what the caller needs.)
+      Json e = summaryEvent(true);
+      e["interrupted_by"] = signalName(sig);
+      e["samples_share"] = share;
+      e["continue_with"] = again;
+      emitEvent(e);
+      return 128 + sig;
+    }
     std::cerr << fmt::format(
         "illum: interrupted by {}: kept {} spp ({:.0f}% of the samples) in {} and its checkpoint "
         "{}\n  continue with: {}\n",
@@ -531,23 +562,7 @@ int runRender(const RenderOptions& opt) {
   if ((rc = writeOutputs(true, keep)) != kExitOk) return rc;
   const double seconds = elapsed();
   if (!opt.quiet && jsonStderr()) {
-    Json e = Json::object();
-    e["event"] = "summary";
-    Json files = Json::array();
-    files.push(output.string());
-    if (!preview.empty()) files.push(preview.string());
-    if (keep) files.push(checkpoint.string());
-    e["wrote"] = files;
-    e["render_seconds"] = seconds;
-    e["samples"] = samplesThisRun;
-    e["samples_per_second"] = seconds > 0 ? double(samplesThisRun) / seconds : 0.0;
-    e["threads"] = renderer.threads();
-    e["spp_min"] = uint64_t(film.minCount());
-    e["spp_max"] = uint64_t(film.maxCount());
-    e["spp_mean"] = double(film.totalSamples()) / double(film.pixels());
-    if (!stoppedBy.empty()) e["stopped_by"] = stoppedBy;
-    e["warnings"] = uint64_t(diagnostics.warningCount());
-    emitEvent(e);
+    emitEvent(summaryEvent(keep));
   } else if (!opt.quiet) {
     std::string limits;
     if (stoppedBy == "time-limit")

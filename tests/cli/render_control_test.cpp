@@ -14,6 +14,7 @@
 #include "cli_support.h"
 #include "film/checkpoint.h"
 #include "film/exr_io.h"
+#include "json_events.h"
 #include "test_scene.h"
 
 namespace illum {
@@ -168,6 +169,38 @@ TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
   EXPECT_NE(fewer.output.find("hold up to " + most + " spp, more than the 1 asked for"),
             std::string::npos)
       << text << fewer.output;
+}
+
+// Under --progress json an interrupt ends with a summary event, as a finished render does, that
+// also names the signal and the command to continue with. It was a text line among the events.
+TEST(RenderControl, AnInterruptUnderProgressJsonEndsWithASummaryEvent) {
+  TempDir dir;
+  writeRoom(dir);
+  const std::string cmd = "cd '" + dir.path().string() + "' && ('" + ILLUM_BINARY +
+                          "' render room.toml --spp 100000 --progress json -o o.exr "
+                          "2>err.txt & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > "
+                          "code.txt)";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream err(dir.path() / "err.txt"), code(dir.path() / "code.txt");
+  const std::string text((std::istreambuf_iterator<char>(err)), {});
+  int exitCode = 0;
+  code >> exitCode;
+  EXPECT_EQ(exitCode, 130);
+  const std::vector<Json> events = json_events::jsonLines(text);
+  ASSERT_FALSE(events.empty()) << text;
+  const Json& last = events.back();
+  ASSERT_EQ(last.find("event")->string(), "summary") << text;
+  EXPECT_EQ(last.find("interrupted_by")->string(), "SIGINT") << text;
+  const std::string wrote = last.find("wrote")->compactDump();
+  EXPECT_NE(wrote.find("o.exr\""), std::string::npos) << text;
+  EXPECT_NE(wrote.find("o.exr.checkpoint"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(dir.path() / "o.exr.checkpoint"));
+  const std::string again = last.find("continue_with")->string();
+  EXPECT_NE(again.find("render room.toml"), std::string::npos) << text;
+  EXPECT_NE(again.find(" --resume"), std::string::npos) << text;
+  EXPECT_GE(last.find("spp_max")->number(), last.find("spp_min")->number());
+  const double share = last.find("samples_share")->number();
+  EXPECT_TRUE(share >= 0 && share < 1) << text;
 }
 
 // --write-every shorter than a write (all AOVs at 128x128 take milliseconds) still renders: the
