@@ -168,7 +168,8 @@ void gatherPathsScalar(const PathBatch& b, const uint32_t* lanes, diffuse::HitLa
 // eight paths is gathered from the batch, shaded and scattered back.
 template <bool kAvx2>
 ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, const uint32_t* ids,
-                                        int n, int maxDepth, std::vector<uint32_t>& live) {
+                                        int n, int maxDepth, float clampIndirect,
+                                        std::vector<uint32_t>& live) {
   using namespace diffuse;
   // (Raw pointers: the work lists' push_back would otherwise make the compiler reload every
   // array's pointer after each store.)
@@ -269,7 +270,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
     else
       gatherPathsScalar(b, paths, h);
     ShadeLanes s;
-    shadeHits<kAvx2>(scene, lightTable, h, maxDepth, s);
+    shadeHits<kAvx2>(scene, lightTable, h, maxDepth, clampIndirect, s);
 
     // Scatter back.
     for (int k = 0; k < count; ++k) {
@@ -308,21 +309,22 @@ namespace {
 // (tests/statistical/determinism_test.cpp runs both).
 __attribute__((target("avx2"))) void shadeDiffuseAvx2(const RenderScene& scene, PathBatch& b,
                                                       const uint32_t* ids, int n, int maxDepth,
+                                                      float clampIndirect,
                                                       std::vector<uint32_t>& live) {
-  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, live);
+  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live);
 }
 void shadeDiffuseBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
-                          int maxDepth, std::vector<uint32_t>& live) {
-  shadeDiffuseBody<false>(scene, b, ids, n, maxDepth, live);
+                          int maxDepth, float clampIndirect, std::vector<uint32_t>& live) {
+  shadeDiffuseBody<false>(scene, b, ids, n, maxDepth, clampIndirect, live);
 }
 }  // namespace
 
 void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
-                  std::vector<uint32_t>& live) {
+                  float clampIndirect, std::vector<uint32_t>& live) {
   if (kernelsUseAvx2())
-    shadeDiffuseAvx2(scene, b, ids, n, maxDepth, live);
+    shadeDiffuseAvx2(scene, b, ids, n, maxDepth, clampIndirect, live);
   else
-    shadeDiffuseBaseline(scene, b, ids, n, maxDepth, live);
+    shadeDiffuseBaseline(scene, b, ids, n, maxDepth, clampIndirect, live);
 }
 
 }  // namespace illum

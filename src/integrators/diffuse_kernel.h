@@ -31,8 +31,9 @@ namespace illum {
 void chooseKernelMaterials(RenderScene& scene);
 
 // Shades paths ids[0, n) (all hits on mesh triangles of kernel materials). Paths that go on
-// are appended to `live`; queued shadow rays to b.shadowIds.
+// are appended to `live`; queued shadow rays to b.shadowIds. clampIndirect: --clamp-indirect's
+// limit (0: off), applied as path_tracer.cpp's clampIndirect().
 void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
-                  std::vector<uint32_t>& live);
+                  float clampIndirect, std::vector<uint32_t>& live);
 
 }  // namespace illum

@@ -449,12 +449,22 @@ ILLUM_SIMD_INLINE ShadowRayLanes shadowRayLanes(const LightSampleLanes& ls, cons
   return r;
 }
 
+// --clamp-indirect on lanes: a contribution carried by a path of `segments` segments, scaled
+// down to `limit` (maximum component) when the light bounced at least twice; limit 0 leaves it
+// unchanged. The same arithmetic as clampIndirect() in path_tracer.cpp.
+ILLUM_SIMD_INLINE V3 clampIndirectLanes(const V3& c, vi segments, float limit) {
+  if (limit <= 0) return c;
+  const vf m = max(c.x, max(c.y, c.z));
+  return select((segments >= 3) & (m > limit), c * (limit / m), c);
+}
+
 // Shades the active lanes of `h` (segment <= maxDepth; emission is added at every hit, the
-// light sample and the next direction only below maxDepth).
+// light sample and the next direction only below maxDepth). clampIndirect: --clamp-indirect's
+// limit, 0 for none.
 // kAvx2: the AVX2 clone's version (AVX2 gathers).
 template <bool kAvx2>
 ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt, const HitLanes& h,
-                                 int maxDepth, ShadeLanes& out) {
+                                 int maxDepth, float clampIndirect, ShadeLanes& out) {
   const LightSet& lights = scene.lights;
   vi active = h.active;
 
@@ -490,7 +500,7 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
       w[k] = illum::powerHeuristic(
           h.prevPdf[k], lights.pdfArea(h.lightIndex[k], lane(h.prevP, k), lane(p, k), lane(ng, k)));
     }
-    const V3 add = h.beta * h.ke * w;
+    const V3 add = clampIndirectLanes(h.beta * h.ke * w, h.segment, clampIndirect);
     L = select(emits, L + add, L);
   }
   out.L = L;
@@ -537,7 +547,8 @@ ILLUM_SIMD_INLINE void shadeHits(const RenderScene& scene, const LightLanes& lt,
   }
   lightOk &= lobeSees & ((kd.x > 0.0f) | (kd.y > 0.0f) | (kd.z > 0.0f));
   const vf misW = simd::select(delta, splat(1.0f), powerHeuristic(lightPdf, lobePdf));
-  out.contribution = h.beta * f * Li * (misW / lightPdf);
+  out.contribution =
+      clampIndirectLanes(h.beta * f * Li * (misW / lightPdf), h.segment + 1, clampIndirect);
   const ShadowRayLanes shadowRay = shadowRayLanes(ls, p, ng);
   out.shadowO = shadowRay.o;
   out.shadowD = shadowRay.d;

@@ -719,8 +719,7 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
   std::vector<uint32_t>& bucketOf = b.materialBuckets;  // by material
   bucketOf.resize(materials);
   for (size_t m = 0; m < materials; ++m)
-    // (The kernel has no firefly clamp: clamped renders shade every hit in its material's.)
-    bucketOf[m] = m < scene.diffuseKernel.size() && scene.diffuseKernel[m] && t.clampIndirect <= 0
+    bucketOf[m] = m < scene.diffuseKernel.size() && scene.diffuseKernel[m]
                       ? kKernel
                       : kFirstMaterial + uint32_t(m);
   // Environment maps: the light samples' map searches of a bucket are made together.
@@ -799,7 +798,8 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
                   scene.kernelMaterials[si.material].kd + scene.kernelMaterials[si.material].ks,
                   si.ns);
           }
-        shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), t.maxDepth, b.next);
+        shadeDiffuse(scene, b, b.order.data() + begin, int(end - begin), t.maxDepth,
+                     t.clampIndirect, b.next);
         continue;
       }
       if (k == kMisses && escapesToMap) {

@@ -681,8 +681,12 @@ TEST(RenderControl, ClampIndirectDimsOnlyTheIndirectLightAndIsRecorded) {
   const ExrContents directClamped = readContents(dir.path() / "direct-clamped.exr");
   const ExrContents plain = readContents(dir.path() / "plain.exr");
   const ExrContents clamped = readContents(dir.path() / "clamped.exr");
-  // Two segments are direct light only: the clamp leaves it alone.
-  EXPECT_NEAR(meanOf(directClamped.rgba, 1), meanOf(direct.rgba, 1), 1e-6);
+  // Two segments are direct light only: the clamp leaves it alone, bit for bit (clamped renders
+  // left the SIMD kernel for the general path, whose last bits differ).
+  expectIdentical(directClamped, direct, "--max-depth 2 with and without the clamp");
+  // So does a limit that no sample reaches.
+  ASSERT_EQ(run("render room.toml -q --clamp-indirect 1e30 -o unreached.exr", dir.path()).code, 0);
+  expectIdentical(readContents(dir.path() / "unreached.exr"), plain, "--clamp-indirect 1e30");
   // With interreflection it takes energy off the indirect part only.
   EXPECT_LT(meanOf(clamped.rgba, 1), meanOf(plain.rgba, 1) * 0.98);
   EXPECT_GT(meanOf(clamped.rgba, 1), meanOf(direct.rgba, 1) * 0.999);

@@ -320,8 +320,16 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
   scenes.push_back(dir.file("mapped.toml"));
   scenes.push_back(dir.file("lit-by-map.toml"));
   scenes.push_back(dir.file("strip.obj"));
-  for (const std::string& scene : scenes) {
-    const std::string& name = scene;
+  // The Cornell box also with --clamp-indirect at a limit that clamps: the kernel applies it as
+  // the general path does (before, clamped renders left the kernel, and a limit no sample
+  // reaches changed the bits).
+  const std::string clampedScene = scenes.front();
+  scenes.push_back(clampedScene);
+  double unclampedSum = 0;
+  for (size_t s = 0; s < scenes.size(); ++s) {
+    const std::string& scene = scenes[s];
+    const float clamp = s + 1 == scenes.size() ? 0.05f : 0.0f;
+    const std::string name = scene + (clamp > 0 ? " clamped" : "");
     auto render = [&](bool kernel, size_t* kernelMaterials) {
       Diagnostics diagnostics;
       PreparedScene prepared;
@@ -331,7 +339,7 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
       buildRender(prepared, diagnostics);
       std::vector<uint8_t>& k = prepared.renderScene->diffuseKernel;
       *kernelMaterials = size_t(std::count(k.begin(), k.end(), uint8_t(1)));
-      if (scene == scenes.back()) {
+      if (scene == dir.file("strip.obj")) {
         EXPECT_GT(prepared.renderScene->lights.size(), 8u);
       }
       if (scene == dir.file("mapped.toml") || scene == dir.file("lit-by-map.toml")) {
@@ -344,8 +352,9 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
         EXPECT_EQ(gloss, 2u);
       }
       if (!kernel) k.clear();  // every hit takes the general path
-      return renderImage(*prepared.renderScene, renderSettings(prepared.description.render),
-                         nullptr, nullptr);
+      RenderSettings settings = renderSettings(prepared.description.render);
+      settings.clampIndirect = clamp;
+      return renderImage(*prepared.renderScene, settings, nullptr, nullptr);
     };
     size_t withKernel = 0, ignored = 0;
     const ImageRGBA a = render(true, &withKernel), b = render(false, &ignored);
@@ -364,6 +373,9 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
     EXPECT_GT(sum, 0.0) << name;
     EXPECT_LT(diff, 1e-5 * sum) << name << ": mean difference " << diff / double(values);
     EXPECT_LT(double(far), 0.01 * double(values)) << name << ": " << far << " of " << values;
+    // The clamp acts: it takes energy off the Cornell box's indirect light.
+    if (s == 0) unclampedSum = sum;
+    if (clamp > 0) EXPECT_LT(sum, 0.98 * unclampedSum) << name;
   }
 }
 
