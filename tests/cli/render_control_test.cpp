@@ -138,20 +138,27 @@ TEST(RenderControl, TermAndHupAlsoKeepThePartialImage) {
   }
 }
 
+// `illum ARGS` in `dir`, sent SIGINT after half a second: its stderr and exit code. (Through a
+// shell so that stderr is captured: the render is signalled from a background job.)
+CommandResult interruptedRun(const TempDir& dir, const std::string& args) {
+  const std::string cmd = "cd '" + dir.path().string() + "' && ('" + ILLUM_BINARY + "' " + args +
+                          " 2>err.txt & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > "
+                          "code.txt)";
+  CommandResult r;
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream err(dir.path() / "err.txt"), code(dir.path() / "code.txt");
+  r.output.assign(std::istreambuf_iterator<char>(err), {});
+  code >> r.code;
+  return r;
+}
+
 TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
   TempDir dir;
   writeRoom(dir);
-  // Through a shell so that stderr is captured: the render is signalled from a background job.
-  const std::string cmd = "cd '" + dir.path().string() + "' && ('" + ILLUM_BINARY +
-                          "' render room.toml --spp 100000 --progress none -o \"x--resume o.exr\" "
-                          "2>err.txt & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > "
-                          "code.txt)";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  std::ifstream err(dir.path() / "err.txt"), code(dir.path() / "code.txt");
-  const std::string text((std::istreambuf_iterator<char>(err)), {});
-  int exitCode = 0;
-  code >> exitCode;
-  EXPECT_EQ(exitCode, 130);
+  const CommandResult r =
+      interruptedRun(dir, "render room.toml --spp 100000 --progress none -o \"x--resume o.exr\"");
+  const std::string& text = r.output;
+  EXPECT_EQ(r.code, 130);
   EXPECT_NE(text.find("interrupted by SIGINT"), std::string::npos) << text;
   // The command to paste: the name quoted for a shell, and --resume added although the name
   // holds that text (it was left off, and the name printed in quotes a shell splits wrongly).
@@ -176,16 +183,10 @@ TEST(RenderControl, InterruptMessageSaysWhatWasKeptAndHowToResume) {
 TEST(RenderControl, AnInterruptUnderProgressJsonEndsWithASummaryEvent) {
   TempDir dir;
   writeRoom(dir);
-  const std::string cmd = "cd '" + dir.path().string() + "' && ('" + ILLUM_BINARY +
-                          "' render room.toml --spp 100000 --progress json -o o.exr "
-                          "2>err.txt & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > "
-                          "code.txt)";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  std::ifstream err(dir.path() / "err.txt"), code(dir.path() / "code.txt");
-  const std::string text((std::istreambuf_iterator<char>(err)), {});
-  int exitCode = 0;
-  code >> exitCode;
-  EXPECT_EQ(exitCode, 130);
+  const CommandResult r =
+      interruptedRun(dir, "render room.toml --spp 100000 --progress json -o o.exr");
+  const std::string& text = r.output;
+  EXPECT_EQ(r.code, 130);
   const std::vector<Json> events = json_events::jsonLines(text);
   ASSERT_FALSE(events.empty()) << text;
   const Json& last = events.back();
