@@ -131,14 +131,10 @@ int runFarmCommand(FarmCli& f) {
           std::cerr << "illum farm slurm: error: " << name << " needs a value, not ''\n";
           return kExitUsage;
         }
+  // (The shorthands --spp, --res, --seed, --max-depth, --sampler and --policy reach the parts
+  // as the values they give the scene: runFarmSlurm adds them.)
   std::vector<std::string>& args = o.renderArgs;
   const Shorthands& sh = f.shorthand;
-  if (sh.spp) args.insert(args.end(), {"--spp", std::to_string(sh.spp)});
-  if (!sh.res.empty()) args.insert(args.end(), {"--res", sh.res});
-  if (sh.seed >= 0) args.insert(args.end(), {"--seed", std::to_string(sh.seed)});
-  if (sh.maxDepth) args.insert(args.end(), {"--max-depth", std::to_string(sh.maxDepth)});
-  if (!sh.sampler.empty()) args.insert(args.end(), {"--sampler", sh.sampler});
-  if (!sh.policy.empty()) args.insert(args.end(), {"--policy", sh.policy});
   for (const std::string& v : f.sets) args.insert(args.end(), {"--set", v});
   for (const std::string& v : f.searchPaths) args.insert(args.end(), {"--search-path", v});
   if (!f.aovs.empty()) args.insert(args.end(), {"--aov", f.aovs});

@@ -207,7 +207,16 @@ int runFarmSlurm(const FarmSlurmOptions& opt) {
   plan.spp = rs.spp;
   plan.width = rs.width;
   plan.height = rs.height;
-  plan.renderArgs = opt.renderArgs;
+  // The settings the shorthands stand for, as this scene file and --set give them, whether or
+  // not they were on the command line: every part renders with the same, and a --resume that
+  // spells a default (--seed 0) is the same render, not another.
+  plan.renderArgs = {"--spp",       std::to_string(rs.spp),
+                     "--res",       fmt::format("{}x{}", rs.width, rs.height),
+                     "--seed",      std::to_string(d.render.seed),
+                     "--max-depth", std::to_string(d.render.maxDepth),
+                     "--sampler",   d.render.sampler,
+                     "--policy",    d.render.policy};
+  plan.renderArgs.insert(plan.renderArgs.end(), opt.renderArgs.begin(), opt.renderArgs.end());
   plan.mergeArgs = opt.mergeArgs;
   plan.writeEvery = opt.writeEvery;
   plan.textureCache = opt.textureCache;

@@ -118,8 +118,12 @@ TEST(FarmCli, DryRunPrintsTheScriptsAndSubmitsNothing) {
     EXPECT_NE(r.output.find(std::string("part=('--samples' '") + range + "')"), std::string::npos)
         << range << r.output;
   EXPECT_EQ(r.output.find("'--tile'"), std::string::npos);
-  EXPECT_NE(r.output.find("'--spp' '16' '--policy' 'classic'"), std::string::npos)
-      << "render options pass through";
+  // The render options pass through, the shorthands as the values they give the scene (the
+  // scene file's resolution, the defaults' seed, depth and sampler).
+  EXPECT_NE(r.output.find("'--spp' '16' '--res' '32x24' '--seed' '0' '--max-depth' '16' "
+                          "'--sampler' 'sobol' '--policy' 'classic'"),
+            std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("c.exr.farm/scripts/parts-1.sbatch"), std::string::npos)
       << "the work dir defaults to OUTPUT.farm";
 }
@@ -383,6 +387,15 @@ TEST(FarmCli, SubmitsTheArrayThenTheMergeAfterItAndResumesOnlyMissingParts) {
   r = runWith(withPath(bin), farm + " --spp 4 --resume", dir.path());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("its spp was 8, this command's is 4"), std::string::npos) << r.output;
+  r = runWith(withPath(bin), farm + " --seed 3 --resume --dry-run", dir.path());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("'--seed' '0'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("'--seed' '3'"), std::string::npos) << r.output;
+  // The same render spelled with its defaults (the seed, the depth, the scene file's spp) is
+  // the same render: it was refused for its text.
+  r = runWith(withPath(bin), farm + " --seed 0 --max-depth 16 --spp 8 --resume --dry-run",
+              dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
 
   // Parts 0 and 3 rendered (by hand, as the tasks would), then --resume submits 1 and 2.
   for (auto [i, part] : {std::pair{0, "--tile 0/2 --samples 0:4"}, {3, "--tile 1/2 --samples 4:8"}})
