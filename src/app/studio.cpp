@@ -65,6 +65,8 @@ void addStudioGround(PreparedScene& scene) {
   MtlLibrary lib = parseMtlText("newmtl (studio ground)\nKd 0.35 0.35 0.35\n", "(studio)", ignored);
   const uint32_t material = uint32_t(scene.model.materials.size());
   scene.model.materials.push_back(lib.materials.at(0));
+  if (scene.model.materialLibrary.size() + 1 == scene.model.materials.size())
+    scene.model.materialLibrary.push_back(-1);  // (read from no file of the model's)
   scene.interpretations.push_back(
       interpretMtl(mtlInputsOf(scene.model.materials.back()), scene.policy));
   for (int t = 0; t < 2; ++t) {

@@ -74,6 +74,9 @@ struct Model {
   // Materials used by the mesh, index = TriangleMesh::materialIds. Index 0 is always the default
   // white material (faces before any usemtl, unknown names), named "(default)".
   std::vector<MtlMaterial> materials;
+  // Per materials index, the MTL file it was read from (an index into `libraries`, -1 for the
+  // default material or none): libraryPathOf's answer without a search per material.
+  std::vector<int32_t> materialLibrary;
   TriangleMesh mesh;  // empty when loaded with LoadOptions::buildMesh = false
   Bounds3f bounds;    // of the positions referenced by faces
   // Faces and the triangles they become, in all and per Model::materials index (those without

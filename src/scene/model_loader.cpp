@@ -4,7 +4,9 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <string_view>
 #include <system_error>
+#include <unordered_map>
 
 #include "scene/asset_search.h"
 #include "scene/mesh_builder.h"
@@ -199,30 +201,28 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   MtlMaterial fallback;
   fallback.name = "(default)";
   model.materials.push_back(fallback);
+  model.materialLibrary.push_back(-1);
+  // Each name's first definition in every library that defines it, in library order: one
+  // table for all the used names (a search of every library per name was quadratic, 30,000
+  // materials took 9 s).
+  struct Definition {
+    uint32_t library, material;
+  };
+  std::unordered_map<std::string_view, std::vector<Definition>> definitions;
+  for (size_t l = 0; l < model.libraries.size(); ++l) {
+    const std::vector<MtlMaterial>& mats = model.libraries[l].materials;
+    for (size_t m = 0; m < mats.size(); ++m) {
+      std::vector<Definition>& d = definitions[mats[m].name];
+      if (d.empty() || d.back().library != l) d.push_back({uint32_t(l), uint32_t(m)});
+    }
+  }
   MeshBuildOptions build;
   for (size_t k = 0; k < model.obj.materialNames.size(); ++k) {
     const std::string& name = model.obj.materialNames[k];
     SourceLoc loc =
         k < model.obj.materialNameLocs.size() ? model.obj.materialNameLocs[k] : SourceLoc{};
-    const MtlMaterial* found = nullptr;
-    const MtlLibrary* foundIn = nullptr;
-    for (const MtlLibrary& lib : model.libraries) {
-      for (const MtlMaterial& m : lib.materials) {
-        if (m.name != name) continue;
-        if (!found) {
-          found = &m;
-          foundIn = &lib;
-        } else {
-          diagnostics.warn(lib.path, int(m.loc.line), 0,
-                           fmt::format("material '{}' is also defined in '{}', which comes first "
-                                       "and wins",
-                                       excerpt(name), printable(foundIn->path)),
-                           "mtl-duplicate");
-        }
-        break;
-      }
-    }
-    if (!found) {
+    const auto it = definitions.find(name);
+    if (it == definitions.end()) {
       diagnostics.warn(fileOf(loc), int(loc.line), 0,
                        fmt::format("material '{}' is not defined in any library: default white "
                                    "material used",
@@ -231,8 +231,19 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
       build.materialMap.push_back(0);
       continue;
     }
+    const Definition& first = it->second.front();
+    const MtlLibrary& foundIn = model.libraries[first.library];
+    for (size_t d = 1; d < it->second.size(); ++d) {
+      const MtlLibrary& lib = model.libraries[it->second[d].library];
+      diagnostics.warn(lib.path, int(lib.materials[it->second[d].material].loc.line), 0,
+                       fmt::format("material '{}' is also defined in '{}', which comes first "
+                                   "and wins",
+                                   excerpt(name), printable(foundIn.path)),
+                       "mtl-duplicate");
+    }
     build.materialMap.push_back(uint32_t(model.materials.size()));
-    model.materials.push_back(*found);
+    model.materials.push_back(foundIn.materials[first.material]);
+    model.materialLibrary.push_back(int32_t(first.library));
   }
 
   FaceTotals totals = countFaces(model.obj, build, model.materials.size(),
@@ -258,6 +269,14 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
 }
 
 std::string libraryPathOf(const Model& model, const MtlMaterial& material) {
+  // A material of model.materials: the library recorded when it was taken.
+  const MtlMaterial* data = model.materials.data();
+  if (&material >= data && &material < data + model.materials.size() &&
+      model.materialLibrary.size() == model.materials.size()) {
+    const int32_t l = model.materialLibrary[size_t(&material - data)];
+    return l >= 0 && size_t(l) < model.libraries.size() ? model.libraries[size_t(l)].path
+                                                        : std::string();
+  }
   for (const auto& lib : model.libraries)
     for (const auto& m : lib.materials)
       if (m.name == material.name) return lib.path;

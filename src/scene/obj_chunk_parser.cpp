@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <unordered_set>
 
 #include "core/diagnostics.h"
 #include "core/mapped_file.h"
@@ -792,9 +793,16 @@ class ChunkParser {
 
   void group(uint32_t line) {
     std::vector<std::string> names;
-    for (auto t : toks_) {
-      std::string s(t);
-      if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(std::move(s));
+    // Repeated names count once. A few names are compared directly; more go through a set,
+    // which keeps a line of 100,000 names linear (comparing each with all before took a
+    // minute).
+    if (toks_.size() <= 8) {
+      for (auto t : toks_)
+        if (std::find(names.begin(), names.end(), t) == names.end()) names.emplace_back(t);
+    } else {
+      std::unordered_set<std::string_view> seen;
+      for (auto t : toks_)
+        if (seen.insert(t).second) names.emplace_back(t);
     }
     if (names.empty()) names.push_back("default");  // §1.9
     c_.state.groupSet = c_.groups.intern(names);
@@ -834,9 +842,15 @@ class ChunkParser {
     // §4.10: `\ ` escapes and double quotes group words; otherwise blanks separate files.
     const std::vector<lex::FileName> names = lex::fileNames(remainder);
     uint32_t statement = c_.mtllibStatements++;
+    // The remainder only with the statement's first name (the loader reads no other): a copy
+    // with each of 200,000 names on one line took all the memory there was.
+    bool first = true;
     for (const lex::FileName& n : names)
-      if (!n.name.empty())
-        c_.libraries.push_back({n.name, SourceLoc{0, line}, statement, remainder});
+      if (!n.name.empty()) {
+        c_.libraries.push_back(
+            {n.name, SourceLoc{0, line}, statement, first ? remainder : std::string()});
+        first = false;
+      }
   }
 };
 

@@ -263,5 +263,19 @@ TEST(FirstContact, EveryPathTheDocumentsCiteExists) {
   EXPECT_GT(checked, 30);
 }
 
+// A hostile OBJ stays within bounded memory: one `mtllib` line naming 20,000 libraries (none
+// there) is read in linear memory and each is said to be missing. Every name carried a copy of
+// the whole line, so memory grew as the square of the names (20,000 names: 3.6 GB; 200,000
+// were killed by the OOM killer at 24 GB).
+TEST(FirstContact, ALineOfManyLibraryNamesTakesLinearMemory) {
+  TempDir dir;
+  std::string line = "mtllib";
+  for (int i = 0; i < 20000; ++i) line += " lib" + std::to_string(i) + ".mtl";
+  dir.write("many.obj", line + "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const CommandResult r = runWith("ulimit -v 1500000;", "info many.obj --json", dir.path());
+  ASSERT_EQ(r.code, 0) << r.output.substr(0, 2000);
+  EXPECT_NE(r.output.find("material library 'lib19999.mtl' not found"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace illum

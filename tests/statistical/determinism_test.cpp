@@ -375,7 +375,9 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
     EXPECT_LT(double(far), 0.01 * double(values)) << name << ": " << far << " of " << values;
     // The clamp acts: it takes energy off the Cornell box's indirect light.
     if (s == 0) unclampedSum = sum;
-    if (clamp > 0) EXPECT_LT(sum, 0.98 * unclampedSum) << name;
+    if (clamp > 0) {
+      EXPECT_LT(sum, 0.98 * unclampedSum) << name;
+    }
   }
 }
 

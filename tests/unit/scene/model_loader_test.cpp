@@ -33,6 +33,46 @@ TEST(ModelLoader, LibrarySearchOrderFirstDefinitionWins) {
   EXPECT_EQ(m.bounds.hi, Vec3f(1, 1, 0));
 }
 
+// Names resolve through one table of the libraries' definitions: each used name takes the
+// first library (in mtllib order) that defines it, the first definition within that library,
+// and every later library that defines it again gets one warning at its definition. The
+// library each material came from is what libraryPathOf says.
+TEST(ModelLoader, ManyLibrariesResolveEachNameToItsFirstDefinition) {
+  testing::TempDir dir("lib-table");
+  std::string a, b, c, obj = "mtllib a.mtl b.mtl\nmtllib c.mtl\n" + std::string(kTri);
+  for (int i = 0; i < 300; ++i) {
+    a += "newmtl m" + std::to_string(i) + "\nKd 0." + std::to_string(i % 10) + " 0 0\n";
+    if (i % 3 == 0) b += "newmtl m" + std::to_string(i) + "\nKd 0 1 0\n";
+  }
+  b += "newmtl onlyb\nKd 0 0.5 0\nnewmtl twice\nKd 0 0 0.25\nnewmtl twice\nKd 0 0 0.75\n";
+  c = "newmtl twice\nKd 1 1 1\nnewmtl m3\nKd 1 1 1\nnewmtl onlyc\nKd 0 0 0.5\n";
+  dir.write("a.mtl", a);
+  dir.write("b.mtl", b);
+  dir.write("c.mtl", c);
+  for (const char* name : {"m299", "onlyc", "twice", "m3", "onlyb", "nowhere", "m7"})
+    obj += std::string("usemtl ") + name + "\nf 1 2 3\n";
+  Diagnostics d;
+  Model m = loadModel(dir.write("s.obj", obj), {}, d);
+  ASSERT_EQ(m.materials.size(), 7u);  // the default and six found
+  const std::vector<std::string> names = {"(default)", "m299",  "onlyc", "twice",
+                                          "m3",        "onlyb", "m7"};
+  const std::vector<std::string> from = {"", "a.mtl", "c.mtl", "b.mtl", "a.mtl", "b.mtl", "a.mtl"};
+  for (size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(m.materials[i].name, names[i]);
+    const std::string lib = libraryPathOf(m, m.materials[i]);
+    EXPECT_EQ(lib.empty() ? "" : std::filesystem::path(lib).filename().string(), from[i])
+        << names[i];
+  }
+  EXPECT_EQ(m.materials[1].Kd->rgb, Vec3f(0.9f, 0, 0));
+  EXPECT_EQ(m.materials[3].Kd->rgb, Vec3f(0, 0, 0.25f));  // b's first of its two
+  EXPECT_EQ(m.mesh.materialIds, (std::vector<uint32_t>{1, 2, 3, 4, 5, 0, 6}));
+  EXPECT_TRUE(hasWarning(d, 0, "'nowhere' is not defined"));
+  // "twice" again in c (line 1) and m3 in b (line 3) and in c (line 3): one warning each.
+  EXPECT_EQ(test::countWarnings(d, 0, "is also defined in"), 3) << test::allWarnings(d);
+  EXPECT_EQ(test::countWarnings(d, 1, "'twice' is also defined in"), 1) << test::allWarnings(d);
+  EXPECT_EQ(test::countWarnings(d, 3, "'m3' is also defined in"), 2) << test::allWarnings(d);
+}
+
 TEST(ModelLoader, MissingLibraryWarnsAndRenderGoesOn) {
   testing::TempDir dir("lib-missing");
   auto obj = dir.write("s.obj", std::string("mtllib gone.mtl\nusemtl x\n") + kTri + "f 1 2 3\n");

@@ -417,6 +417,29 @@ TEST(ObjParser, MtllibForms) {
   EXPECT_EQ(l[5].name, "other lib.mtl");
   EXPECT_EQ(l[6].name, "c/d.mtl");
   EXPECT_EQ(l[6].loc.line, 3u);
+  // The statement's remainder is kept with its first name only: a copy with every name made
+  // one line of n names take n times its length (200,000 names took all the memory there was).
+  EXPECT_EQ(l[0].wholeRemainder, "a.mtl b.mtl");
+  EXPECT_EQ(l[1].wholeRemainder, "");
+  EXPECT_EQ(l[3].wholeRemainder, "");
+  EXPECT_EQ(l[4].wholeRemainder, "my\\ lib.mtl \"other lib.mtl\" c\\d.mtl");
+  EXPECT_EQ(l[5].wholeRemainder, "");
+}
+
+// A `g` line's repeated names count once, in first-use order, on the short path (up to eight
+// names compared directly) and on the long one (a set).
+TEST(ObjParser, GroupNamesCountOnceHoweverMany) {
+  Diagnostics d;
+  std::string many = "g";
+  std::vector<std::string> expected;
+  for (int i = 0; i < 40; ++i) {
+    many += " n" + std::to_string(i % 13);
+    if (i < 13) expected.push_back("n" + std::to_string(i));
+  }
+  ObjData o = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\ng b a b a\nf 1 2 3\n" + many + "\nf 1 2 3\n", d);
+  ASSERT_EQ(o.faces.size(), 2u);
+  EXPECT_EQ(o.groupSets[size_t(o.faces[0].state.groupSet)], (std::vector<std::string>{"b", "a"}));
+  EXPECT_EQ(o.groupSets[size_t(o.faces[1].state.groupSet)], expected);
 }
 
 TEST(ObjParser, RawAndUnsupportedStatements) {
