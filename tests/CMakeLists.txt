@@ -37,6 +37,7 @@ illum_tests(illum_scene_tests unit/scene
     triangulate_test.cpp
   LIBS illum_scene)
 illum_tests(illum_lights_tests unit/lights SOURCES distribution_test.cpp environment_test.cpp
+            light_selection_test.cpp
   LIBS illum_lights)
 illum_tests(illum_color_tests unit/color SOURCES ocio_config_test.cpp LIBS illum_color)
 illum_tests(illum_film_tests unit/film

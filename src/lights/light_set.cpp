@@ -123,6 +123,28 @@ LightSet::LightSet(LightSetInputs in) : environment_(std::move(in.environment)) 
     lights_.push_back(l);
     power.push_back(environment_.averageLuminance() * kPi * 4 * diskArea);
   }
+  // Light selection: lights at infinity (the environment, directional lights) against the
+  // finite ones. Their power grows with the scene's bounding disk, so one large surface (a
+  // ground plane, the default studio's ground) made the environment take nearly every light
+  // sample from a key light that lit everything the camera saw: direct light ten to twenty
+  // times noisier. As pbrt-v4's light sampler does, the finite lights together are weighed as
+  // one light at infinity: with k lights at infinity, each of them is chosen with probability
+  // 1 / (k + 1) on average (split among them by power, which is then independent of the
+  // bounds), and the finite lights share the remaining 1 / (k + 1) by power.
+  double finite = 0, infinite = 0;
+  size_t infiniteCount = 0;
+  for (size_t i = 0; i < lights_.size(); ++i) {
+    const bool atInfinity =
+        lights_[i].kind == LightKind::Environment || lights_[i].kind == LightKind::Directional;
+    (atInfinity ? infinite : finite) += double(power[i]);
+    infiniteCount += atInfinity;
+  }
+  if (finite > 0 && infinite > 0) {
+    const double scale = double(infiniteCount) * finite / infinite;
+    for (size_t i = 0; i < lights_.size(); ++i)
+      if (lights_[i].kind == LightKind::Environment || lights_[i].kind == LightKind::Directional)
+        power[i] = float(double(power[i]) * scale);
+  }
   distribution_.build(power);
 }
 
