@@ -32,6 +32,11 @@ inline char defaultImfchan(TextureRole r) {
   }
 }
 
+// An -imfchan no file can write: the image's alpha (`m`) where it has one, else its luminance
+// (`l`), without the warning an explicit `-imfchan m` on an image without alpha gets. The
+// loader asks for it for a map_d that names map_Kd's own file (spec §5 item 39).
+inline constexpr char kAlphaIfPresent = 'A';
+
 // uv' = s ⊙ uv + o, all three components (spec §5 item 41: the ecosystem form, not (uv − o)/s).
 inline Vec3f scaleOffset(const Vec3f& uvw, const Vec3f& scale, const Vec3f& offset) {
   return scale * uvw + offset;

@@ -68,24 +68,25 @@ Json vec3(const Vec3f& v) {
   return a;
 }
 
-Json textureJson(const char* slot, const TextureMap& map, const SceneTextures* textures) {
+Json textureJson(const char* slot, const TextureMap& map, const SceneTextures* textures,
+                 uint32_t material) {
   Json t = Json::object();
   t["slot"] = slot;
   t["file"] = map.file;
   t["resolved"] = map.resolvedPath.empty() ? Json() : Json(map.resolvedPath);
   t["options"] = optionsText(map.options);
-  // Its registration tells the colour space and the cached .tx.
-  if (textures && !map.resolvedPath.empty())
-    for (size_t i = 0; i < textures->textures().size(); ++i) {
-      const TextureInfo& ti = textures->textures().info(int(i));
-      if (ti.resolvedPath != map.resolvedPath || ti.keyword != map.keyword) continue;
-      t["width"] = ti.width;
-      t["height"] = ti.height;
-      t["channels"] = ti.channels;
-      t["colorspace"] = ti.colorspace.empty() ? std::string("raw (data)") : ti.colorspace;
-      if (ti.imfchan) t["channel"] = std::string(1, ti.imfchan);
-      t["cached"] = ti.txPath;
-    }
+  // The material's own registration of the map tells the colour space, the channel read and
+  // the cached .tx (another material may read the same file with other options).
+  const int id = textures && !map.resolvedPath.empty() ? textures->textureOf(material, map) : -1;
+  if (id >= 0) {
+    const TextureInfo& ti = textures->textures().info(id);
+    t["width"] = ti.width;
+    t["height"] = ti.height;
+    t["channels"] = ti.channels;
+    t["colorspace"] = ti.colorspace.empty() ? std::string("raw (data)") : ti.colorspace;
+    if (ti.imfchan) t["channel"] = std::string(1, ti.imfchan);
+    t["cached"] = ti.txPath;
+  }
   return t;
 }
 
@@ -253,7 +254,7 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
     j["warnings"] = warnings;
     Json maps = Json::array();
     auto add = [&](const char* slot, const std::optional<TextureMap>& map) {
-      if (map) maps.push(textureJson(slot, *map, scene.textures.get()));
+      if (map) maps.push(textureJson(slot, *map, scene.textures.get(), uint32_t(i)));
     };
     add("map_Ka", m.map_Ka);
     add("map_Kd", m.map_Kd);

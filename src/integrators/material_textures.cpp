@@ -27,6 +27,7 @@ SceneTextures::~SceneTextures() {
 void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy policy) {
   const bool blender = policy == Policy::Blender;
   maps_.assign(model.materials.size(), {});
+  registered_.assign(model.materials.size(), {});
   reflectionOf_.assign(model.materials.size(), -1);
   for (size_t i = 0; i < model.materials.size(); ++i) {
     const MtlMaterial& m = model.materials[i];
@@ -46,6 +47,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
       if (id >= 0) {
         if (size_t(id) != list_.infos_.size()) throw std::logic_error("texture ids out of order");
         list_.infos_.push_back(api_->textureInfo(set_, id));
+        registered_[i].emplace_back(map->keyword, id);
       }
       return id;
     };
@@ -69,7 +71,15 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
         mm.normalStrength = m.norm->options.bumpMultiplier;
     } else {
       mm.ns = add(m.map_Ns, TextureRole::Scalar);
-      mm.d = add(m.map_d, TextureRole::Scalar);
+      // map_d naming map_Kd's own file, without -imfchan: the image's alpha where it has one
+      // (obj-mtl-spec.md §5 item 39: a leaf or fence texture's cut-out is its alpha, and its
+      // luminance made the whole surface partly transparent), else its luminance, as for any
+      // map_d. An -imfchan written in the file wins.
+      std::optional<TextureMap> coverage = m.map_d;
+      if (coverage && !coverage->options.imfchan && m.map_Kd && !coverage->resolvedPath.empty() &&
+          coverage->resolvedPath == m.map_Kd->resolvedPath)
+        coverage->options.imfchan = mtl::kAlphaIfPresent;
+      mm.d = add(coverage, TextureRole::Scalar);
       // map_Tr is read as Tr is, inverted (spec §4.8): d × (1 − value), only without map_d
       // (which wins, as d wins over Tr; interpretMtl notes it).
       if (!m.map_d && m.map_Tr) {

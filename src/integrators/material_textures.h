@@ -9,6 +9,9 @@
 #pragma once
 
 #include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/diagnostics.h"
@@ -59,6 +62,14 @@ class SceneTextures {
   }
   bool anyDisplacement() const { return anyDisplacement_; }
   const TextureList& textures() const { return list_; }
+  // The texture the material registered for `map` (its keyword and file), or -1: one image
+  // file may be registered once per use, with other options or channels.
+  int textureOf(uint32_t material, const TextureMap& map) const {
+    if (material < registered_.size())
+      for (const auto& [keyword, id] : registered_[material])
+        if (keyword == map.keyword && list_.info(id).resolvedPath == map.resolvedPath) return id;
+    return -1;
+  }
 
   // One render thread's lookup state (null when no map was registered).
   struct ThreadDeleter {
@@ -90,6 +101,7 @@ class SceneTextures {
   TextureSet* set_ = nullptr;
   TextureList list_;
   std::vector<MaterialMaps> maps_;
+  std::vector<std::vector<std::pair<std::string, int>>> registered_;  // per material: keyword, id
   std::vector<int> reflectionOf_;
   std::vector<ReflectionMap> reflections_;
   bool anyMaps_ = false;

@@ -147,6 +147,7 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
     if (!ch) ch = 'l';
   }
   int zCh = findChannel(names, {"z", "depth"});
+  if (ch == mtl::kAlphaIfPresent) ch = e.chA >= 0 ? 'm' : 'l';
   if (ch == 'm' && e.chA < 0) {
     diagnostics.warn(fmt::format("{} '{}': -imfchan m but the image has no alpha; using l",
                                  map.keyword, map.file),

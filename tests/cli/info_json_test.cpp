@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -12,6 +13,7 @@
 #include "core/diagnostics.h"
 #include "core/json.h"
 #include "core/utf8.h"
+#include "film/exr_io.h"
 #include "json_events.h"
 #include "test_scene.h"
 
@@ -348,6 +350,35 @@ TEST(InfoJson, AShadowMattesKeIsUnusedAndNoLight) {
       << r.output;
   EXPECT_EQ(r.output.find("emissive triangle"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("emission(Ke"), std::string::npos) << r.output;
+}
+
+// Two materials read one image with different channels: each map's line tells its own (it
+// told the last registration's of the file), and map_d naming map_Kd's own RGBA file reads
+// the alpha (spec §5 item 39).
+TEST(InfoJson, EachMapTellsTheChannelItsMaterialReads) {
+  TempDir dir;
+  ImageRGBA rgba(4, 4);
+  for (float& v : rgba.pixels) v = 0.5f;
+  ASSERT_EQ(writeExr(dir.path() / "cut.exr", rgba, {}), "");
+  const std::string quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n";
+  for (const bool luminanceFirst : {true, false}) {
+    const std::string a = "newmtl a\nKd 1 0 0\nmap_d -imfchan m cut.exr\n";
+    const std::string b = "newmtl b\nKd 0 1 0\nmap_d cut.exr\n";
+    const std::string c = "newmtl c\nKd 0 0 1\nmap_Kd cut.exr\nmap_d cut.exr\n";
+    dir.write("s.mtl", luminanceFirst ? b + a + c : a + b + c);
+    dir.write("s.obj",
+              "mtllib s.mtl\n" + quad +
+                  "usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 3/3 4/4\nusemtl c\nf 1/1 2/2 4/4\n");
+    const Json report = infoJson("s.obj", dir.path());
+    std::map<std::string, std::string> channelOf;
+    for (const Json& m : report.find("materials")->items())
+      for (const Json& map : m.find("maps")->items())
+        if (map.find("slot")->string() == "map_d")
+          channelOf[m.find("name")->string()] = map.find("channel")->string();
+    EXPECT_EQ(channelOf["a"], "m") << luminanceFirst;
+    EXPECT_EQ(channelOf["b"], "l") << luminanceFirst;
+    EXPECT_EQ(channelOf["c"], "m") << luminanceFirst;
+  }
 }
 
 TEST(InfoJson, InfoAndTheRenderSummaryCountLightsTheSameWay) {

@@ -221,6 +221,40 @@ TEST_F(TextureScene, MapTrIsAnInvertedDissolveMapThatMapDOverrides) {
   EXPECT_NEAR(meanAlpha("map_d grey64.png\nmap_Tr white.png"), v, 0.02) << "map_d wins";
 }
 
+// map_d naming map_Kd's own RGBA file reads its alpha (spec §5 item 39): a leaf or fence
+// texture is cut out by its alpha. Its luminance (the default channel of map_d) made every
+// texel partly transparent: red texels had coverage 0.21. Without alpha the luminance is used,
+// with no word about an -imfchan m no one wrote; an -imfchan written wins; another file for
+// map_d keeps the default channel.
+TEST_F(TextureScene, MapDOfMapKdsOwnFileReadsItsAlpha) {
+  // Red everywhere; alpha 0 in the left half, 255 in the right.
+  writePng(dir_.path() / "leaf.png", 8, 8, 4, [](int x, int, int c) {
+    return c == 0 ? 255 : c == 3 ? (x < 4 ? 0 : 255) : 0;
+  });
+  writePng(dir_.path() / "red.png", 4, 4, 3, [](int, int, int c) { return c == 0 ? 255 : 0; });
+  const std::string env = "[environment]\ncolor = [1, 1, 1]\n";
+  auto alphaAt = [&](const std::string& mtl, float u, std::string* warnings = nullptr) {
+    auto out = render("Kd 1 1 1\nillum 1\n" + mtl, true, 64, env);
+    if (warnings)
+      for (const auto& w : out.diagnostics.all()) *warnings += w.message + "\n";
+    double sum = 0;
+    for (int y = 0; y < 16; ++y) sum += out.image.at(int(u * 16), y)[3];
+    return sum / 16.0;
+  };
+  EXPECT_NEAR(alphaAt("map_Kd leaf.png\nmap_d leaf.png", 0.2f), 0.0, 1e-6) << "a hole";
+  EXPECT_NEAR(alphaAt("map_Kd leaf.png\nmap_d leaf.png", 0.8f), 1.0, 1e-6) << "opaque";
+  const double redLuminance = 0.2126;
+  // Written -imfchan l: the luminance after all.
+  EXPECT_NEAR(alphaAt("map_Kd leaf.png\nmap_d -imfchan l leaf.png", 0.8f), redLuminance, 0.03);
+  // map_d alone, or with another map_Kd: the default channel, luminance.
+  EXPECT_NEAR(alphaAt("map_d leaf.png", 0.2f), redLuminance, 0.03);
+  EXPECT_NEAR(alphaAt("map_Kd red.png\nmap_d leaf.png", 0.2f), redLuminance, 0.03);
+  // The same file without alpha: luminance, silently.
+  std::string warnings;
+  EXPECT_NEAR(alphaAt("map_Kd red.png\nmap_d red.png", 0.5f, &warnings), redLuminance, 0.03);
+  EXPECT_EQ(warnings.find("imfchan"), std::string::npos) << warnings;
+}
+
 // `-imfchan` picks each channel; read through a decal so the pixel is the channel value exactly
 // (K = white map x delta + black Kd x (1 - delta) = delta).
 TEST_F(TextureScene, ImfchanPicksEachChannel) {
