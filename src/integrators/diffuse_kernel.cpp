@@ -287,7 +287,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       if (!s.goOn[k]) continue;
       if (keepMapState) {
         coneWidth[i] = coneWidth[i] + coneSpread[i] * hits[i].t;
-        coneSpread[i] += 0.1f;
+        coneSpread[i] += coneSpreadOfBounce(s.pdf[k]);
         reflectionMap[i] = -1;
       }
       prevDelta[i] = 0;

@@ -4,6 +4,8 @@
 // never per ray.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -14,6 +16,16 @@
 #include "lights/environment.h"
 
 namespace illum {
+
+// How much a bounce widens a ray cone (its spread, in radians), from the pdf of the direction
+// it sampled: the half-angle of a cone of solid angle 1 / pdf, at most 0.1. A Lambert bounce
+// (pdf <= 1/pi) widens by 0.1 as before; a near-mirror GGX lobe by about its own width, so the
+// textures it reflects are filtered as sharply as the reflection is (a fixed 0.1 after any
+// rough bounce halved a checker's contrast in a mirror of alpha 0.0014).
+inline float coneSpreadOfBounce(float pdf) {
+  constexpr float kMaxSpread = 0.1f;
+  return pdf > 0 ? std::min(kMaxSpread, 1.0f / std::sqrt(kPi * pdf)) : kMaxSpread;
+}
 
 struct PathBatch {
   explicit PathBatch(int capacity = 0) { resize(capacity); }

@@ -598,8 +598,8 @@ bool shadeSegment(const RenderScene& scene, PathBatch& b, uint32_t i, const Trac
   b.prevPdfTraced[i] = bs.pdfTraced;
   b.prevPx[i] = s.p.x, b.prevPy[i] = s.p.y, b.prevPz[i] = s.p.z;
   b.reflectionMap[i] = bs.isReflectionMapped() ? m.reflectionMap : -1;
-  // Rough bounces widen the footprint (filtering matters little after them).
-  if (!bs.isDelta()) b.coneSpread[i] += 0.1f;
+  // Bounces that are not delta widen the footprint, by the width of the lobe they sampled.
+  if (!bs.isDelta()) b.coneSpread[i] += coneSpreadOfBounce(bs.pdf);
 
   if (bs.isTraceOff()) {
     // Ray trace off (illum 8, 9): the reflection sees only `refl` or the environment. The

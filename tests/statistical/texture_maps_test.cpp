@@ -221,6 +221,47 @@ TEST_F(TextureScene, MapTrIsAnInvertedDissolveMapThatMapDOverrides) {
   EXPECT_NEAR(meanAlpha("map_d grey64.png\nmap_Tr white.png"), v, 0.02) << "map_d wins";
 }
 
+// A texture seen in a near-mirror (GGX of alpha 0.0014, Ns 10^6) is filtered about as sharply
+// as the reflection is: a ray cone widens by the width of the lobe it sampled. A fixed 0.1
+// after any bounce that was not delta halved a checker's contrast (0.20 against 0.45 seen
+// directly, and 0.45 for the same checker made of geometry).
+TEST_F(TextureScene, ANearMirrorReflectsATextureAsSharplyAsItSeesIt) {
+  writePng(dir_.path() / "checker.png", 64, 64, 3,
+           [](int x, int y, int) { return ((x / 8) + (y / 8)) % 2 ? 255 : 0; });
+  dir_.write("m.mtl",
+             "newmtl chk\nKd 0 0 0\nKe 1 1 1\nmap_Ke checker.png\n"
+             "newmtl mir\nillum 3\nKd 0 0 0\nKs 1 1 1\nNs 1000000\n");
+  const std::string checker = "mtllib m.mtl\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl chk\n";
+  // Seen directly: the checker at z = 0, 4 units from the camera.
+  dir_.write("direct.obj", checker + "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1/1 2/2 3/3 4/4\n");
+  // Seen in a mirror at 45 degrees, 2 + 2 units away.
+  dir_.write("mirror.obj", checker +
+                               "v -2 -1 1\nv -2 -1 -1\nv -2 1 -1\nv -2 1 1\nf 1/1 2/2 3/3 4/4\n"
+                               "usemtl mir\nv -1.5 -1.5 -1.5\nv 1.5 -1.5 1.5\nv 1.5 1.5 1.5\n"
+                               "v -1.5 1.5 -1.5\nf 5 6 7 8\n");
+  auto contrast = [&](const std::string& obj, const std::string& from) {
+    const auto scene =
+        dir_.write(obj + ".toml", "obj = \"" + obj + ".obj\"\n[camera]\nfrom = " + from +
+                                      "\nto = [0, 0, -1]\nfov = 20\n[render]\n"
+                                      "width = 64\nheight = 64\nspp = 16\n"
+                                      "[environment]\ncolor = [0, 0, 0]\n");
+    const auto out = renderScene(scene);
+    double sum = 0, squares = 0;
+    int n = 0;
+    for (int y = 16; y < 48; ++y)
+      for (int x = 16; x < 48; ++x) {
+        const double v = out.image.at(x, y)[0];
+        sum += v, squares += v * v, ++n;
+      }
+    const double mean = sum / n;
+    return std::sqrt(squares / n - mean * mean);
+  };
+  const double direct = contrast("direct", "[0, 0, 4]");
+  const double mirrored = contrast("mirror", "[0, 0, 2]");
+  EXPECT_GT(direct, 0.4);
+  EXPECT_GT(mirrored, 0.85 * direct) << "direct " << direct << ", in the mirror " << mirrored;
+}
+
 // map_d naming map_Kd's own RGBA file reads its alpha (spec §5 item 39): a leaf or fence
 // texture is cut out by its alpha. Its luminance (the default channel of map_d) made every
 // texel partly transparent: red texels had coverage 0.21. Without alpha the luminance is used,
