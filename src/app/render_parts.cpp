@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -26,6 +27,11 @@ bool parseInt(const std::string& s, size_t from, size_t to, long long& out) {
 }
 
 uint64_t hashFile(const std::string& path, uint64_t h) {
+  // Only a regular file's bytes: the loader refused anything else (a FIFO, a device), and
+  // opening it here blocked the render, or read /dev/zero for ever.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return hashBytes("(not a regular file)", 20, hashBytes(path.data(), path.size(), h));
   std::ifstream in(path, std::ios::binary);
   if (!in) return hashBytes("(unreadable)", 12, hashBytes(path.data(), path.size(), h));
   std::vector<char> buffer(1 << 20);

@@ -46,6 +46,12 @@ void addStudioGround(PreparedScene& scene) {
     lowest = std::min(lowest, dot(corner, up));
   }
   if (!std::isfinite(lowest)) lowest = 0;
+  // A hair below the model (a thousandth of its radius, a fraction of a pixel in a framed
+  // view): at its lowest point exactly, the ground was coplanar with the model's own floor or
+  // base (a Cornell box, a flat tile lying on the ground plane) and the two fought, the
+  // ground's grey showing through in speckles (a white quad rendered 0.32-0.84, a Cornell
+  // floor some 22% too dark).
+  lowest -= 1e-3f * modelRadius(b);
   const Vec3f centre = c - up * (dot(c, up) - lowest);
   const float half = withinRange(centre, abs(front) + abs(side), 12 * modelRadius(b));
   TriangleMesh& mesh = scene.model.mesh;

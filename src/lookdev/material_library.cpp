@@ -12,6 +12,13 @@ namespace illum {
 namespace {
 
 std::string readText(const std::filesystem::path& path) {
+  // Only regular files: a FIFO would block until someone writes to it, /dev/zero never ends,
+  // and a folder reads as empty (README, Security).
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw LoadError(
+        fmt::format("cannot read material library '{}': {}", path.string(),
+                    std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LoadError(fmt::format("cannot read material library '{}'", path.string()));
   std::ostringstream s;

@@ -689,6 +689,31 @@ TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
   }
 }
 
+// The default studio's ground lies a hair below the model, not in the plane of its lowest
+// faces: a flat white illum 0 quad seen from above is exactly 1 (the quad and the ground were
+// hit at random, 0.32-0.84), and so is one lying under a taller model.
+TEST(Cli, TheStudioGroundDoesNotFightTheModelsLowestFaces) {
+  TempDir dir;
+  dir.write("w.mtl", "newmtl white\nKd 1 1 1\nillum 0\n");
+  const std::string quad =
+      "mtllib w.mtl\nusemtl white\nv -2 -2 0\nv 2 -2 0\nv 2 2 0\nv -2 2 0\nf 1 2 3 4\n";
+  dir.write("flat.obj", quad);
+  dir.write("tall.obj", quad + "v 1.5 1.5 0\nv 1.9 1.5 0\nv 1.7 1.7 3\nf 5 6 7\n");
+  for (const char* model : {"flat.obj", "tall.obj"}) {
+    const CommandResult r = run(
+        std::string("render ") + model + " -o top.exr --res 64x64 --spp 16 --view top --up z -q",
+        dir.path());
+    ASSERT_EQ(r.code, 0) << r.output;
+    ImageRGBA img;
+    ASSERT_EQ(readExr(dir.path() / "top.exr", img), "");
+    int off = 0;
+    for (int y = 28; y < 36; ++y)
+      for (int x = 28; x < 36; ++x)
+        for (int c = 0; c < 3; ++c) off += img.at(x, y)[c] != 1.0f;
+    EXPECT_EQ(off, 0) << model << ": pixel values other than 1 in the quad's centre";
+  }
+}
+
 // Regression (reliability issue, defect 8): a FIFO given as a file blocked the load forever.
 // Non-regular files are refused: an MTL one is not found (a warning; the render goes on), a
 // scene file or OBJ one is a load error.
@@ -707,6 +732,24 @@ TEST(Cli, FifosAreRefusedNotWaitedOn) {
     CommandResult o = run(command, dir.path());
     EXPECT_EQ(o.code, 2) << command << ": " << o.output;
     EXPECT_NE(o.output.find("not a regular file"), std::string::npos) << o.output;
+  }
+  // A scene's environment map that is a FIFO: refused with a warning, and the render goes on
+  // (the scene hash opened it anyway and blocked). A lookdev library that is a FIFO, a device
+  // or a folder: a load error (it blocked, read /dev/zero until memory ran out, or said the
+  // folder defined no material).
+  ASSERT_EQ(::mkfifo((dir.path() / "sky.exr").c_str(), 0600), 0);
+  dir.write("sky.toml", "obj = \"box.obj\"\n[environment]\nmap = \"sky.exr\"\n");
+  r = runWith("timeout 60", "render sky.toml -o sky-out.exr --spp 1 --res 8x8 --progress none",
+              dir.path());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("cannot read sky.exr: not a regular file"), std::string::npos)
+      << r.output;
+  ASSERT_EQ(::mkfifo((dir.path() / "lib.mtl").c_str(), 0600), 0);
+  fs::create_directories(dir.path() / "folder.mtl");
+  for (const char* library : {"lib.mtl", "/dev/zero", "folder.mtl"}) {
+    r = runWith("timeout 60", std::string("lookdev ") + library + " -o l.exr -q", dir.path());
+    EXPECT_EQ(r.code, 2) << library << ": " << r.output;
+    EXPECT_NE(r.output.find("not a regular file"), std::string::npos) << library << r.output;
   }
 }
 

@@ -779,7 +779,8 @@ TEST(LookdevCli, LiveModesEndWhenTheFirstLoadFails) {
         "timeout 20", "lookdev missing.mtl" + mode + " --max-updates 1" + common, dir);
     EXPECT_EQ(missing.code, 2) << mode << '\n' << missing.output;
     EXPECT_NE(
-        missing.output.find("illum lookdev: error: cannot read material library 'missing.mtl'\n"),
+        missing.output.find(
+            "illum lookdev: error: cannot read material library 'missing.mtl': no such file\n"),
         std::string::npos)
         << missing.output;
     EXPECT_EQ(missing.output.find("keeping the last image"), std::string::npos) << missing.output;
