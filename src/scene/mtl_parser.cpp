@@ -12,6 +12,7 @@
 #include "core/mapped_file.h"
 #include "scene/model.h"
 #include "scene/spectral.h"
+#include "scene/supported_range.h"
 #include "scene/text_lexer.h"
 
 namespace illum {
@@ -268,6 +269,9 @@ class MtlParser {
   }
 
   // K r [g b] | K spectral file.rfl [factor] | K xyz x [y z] (§2.2)
+  // Components above kMaxColorComponent are clamped to it with a warning: a Ke of 1e20 gave
+  // samples beyond the film's limit (kRadianceLimit, 1.1e12) and, taking nearly every light
+  // sample from the other lights, blacked out the whole image without a word.
   void color(std::optional<ColorValue>& out) {
     if (args_.empty()) return warnAt(stmt_, "colour statement without values; ignored");
     ColorValue c;
@@ -276,10 +280,24 @@ class MtlParser {
     if (form == "spectral") {
       size_t last = args_.size();
       float factor = 1.0f;
-      if (last >= 3 && lex::parseFloat(args_[last - 1], factor))
+      if (last >= 3 && lex::parseFloat(args_[last - 1], factor)) {
         --last;
-      else
+        const char* at = args_[last].data();
+        if (!std::isfinite(factor))
+          return warnAt(at, fmt::format("bad spectral factor '{}'; ignored", excerpt(args_[last])));
+        if (factor < 0) {
+          warnAt(at, "negative spectral factor clamped to 0");
+          factor = 0;
+        }
+        if (factor > kMaxColorComponent) {
+          warnAt(at, fmt::format("spectral factor {} outside the supported range (at most {:g}); "
+                                 "clamped",
+                                 factor, kMaxColorComponent));
+          factor = kMaxColorComponent;
+        }
+      } else {
         factor = 1.0f;
+      }
       if (last < 2) return warnAt(stmt_, "'spectral' without a file name; ignored");
       c.form = ColorValue::Form::Spectral;
       const auto file = lex::fileNames(lex::join(args_, 1, last), true);  // one name, §4.10
@@ -314,13 +332,19 @@ class MtlParser {
       warnAt(argPtr(first), "negative colour component clamped to 0");
       in = max(in, Vec3f(0.0f));
     }
+    if (maxComponent(in) > kMaxColorComponent) {
+      warnAt(argPtr(first), fmt::format("colour component {} outside the supported range (at "
+                                        "most {:g}); clamped",
+                                        maxComponent(in), kMaxColorComponent));
+      in = min(in, Vec3f(kMaxColorComponent));
+    }
     if (c.form == ColorValue::Form::Xyz) {
       Vec3f rgb = xyzToLinearRec709(in);
       if (rgb.x < 0 || rgb.y < 0 || rgb.z < 0) {
         warnAt(argPtr(first), "xyz colour outside the Rec.709 gamut: negative RGB clamped to 0");
         rgb = max(rgb, Vec3f(0.0f));
       }
-      c.rgb = rgb;
+      c.rgb = min(rgb, Vec3f(kMaxColorComponent));  // (the matrix may lift a clamped value)
     } else {
       c.rgb = in;
     }
@@ -604,6 +628,16 @@ void resolveSpectralColors(MtlLibrary& library,
       }
       Vec3f xyz = spectrumToXyz(r.curve, v.factor);
       Vec3f rgb = xyzToLinearRec709(xyz);
+      if (!(std::isfinite(rgb.x) && std::isfinite(rgb.y) && std::isfinite(rgb.z)) ||
+          maxComponent(rgb) > kMaxColorComponent) {
+        diagnostics.warn(library.path, int(v.loc.line), 0,
+                         fmt::format("spectrum '{}' times {} is outside the supported range (at "
+                                     "most {:g} per component); clamped",
+                                     printable(v.spectralFile), v.factor, kMaxColorComponent),
+                         "mtl-colour-range");
+        for (int k = 0; k < 3; ++k)
+          rgb[k] = std::isnan(rgb[k]) ? 0.0f : std::min(rgb[k], kMaxColorComponent);
+      }
       if (rgb.x < 0 || rgb.y < 0 || rgb.z < 0) {
         diagnostics.warn(library.path, int(v.loc.line), 0,
                          fmt::format("spectrum '{}' is outside the Rec.709 gamut: negative RGB "

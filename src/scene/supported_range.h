@@ -19,6 +19,12 @@ namespace illum {
 
 inline constexpr float kMaxSceneCoordinate = 1e12f;
 
+// The largest colour component an MTL may give (Ka Kd Ks Ke Tf, after xyz or spectral
+// conversion); larger ones are clamped with a warning. An emitter's radiance above about 1e12
+// gives samples the film drops (film.h's kRadianceLimit); 1e10 leaves room for the light's
+// selection and MIS weights.
+inline constexpr float kMaxColorComponent = 1e10f;
+
 inline bool withinSupportedRange(const Vec3f& p) {
   // NaN compares false, so non-finite points are outside too.
   return std::fabs(p.x) <= kMaxSceneCoordinate && std::fabs(p.y) <= kMaxSceneCoordinate &&

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "scene/supported_range.h"
 #include "scene_test_util.h"
 
 namespace illum {
@@ -130,6 +131,36 @@ TEST(MtlParser, XyzOutOfGamutClamps) {
   EXPECT_GE(minComponent(c), 0.0f);
   EXPECT_GT(c.y, 1.0f);  // pure Y is far outside Rec.709: R and B clamped
   EXPECT_TRUE(hasWarning(d, 2, "gamut"));
+}
+
+// Colours stay finite and within the supported range, with a warning at the value: a Ke of
+// 1e20 blacked out a whole image (its samples and the other lights' were beyond the film's
+// limit), an xyz of 2e38 overflowed the matrix to inf and NaN, and a spectral factor of nan,
+// inf or 1e39 went through without a word.
+TEST(MtlParser, ColoursBeyondTheSupportedRangeAreClampedOrIgnoredWithAWarning) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\nKe 1e20 2 3\nKd xyz 2e38\nKs spectral flat.rfl nan\nTf spectral flat.rfl 1e39\n"
+      "Ka spectral flat.rfl -2\n",
+      d);
+  const MtlMaterial& m = only(lib);
+  EXPECT_EQ(m.Ke->rgb, Vec3f(kMaxColorComponent, 2, 3));
+  EXPECT_TRUE(hasWarning(d, 2,
+                         "colour component 1e+20 outside the supported range (at most "
+                         "1e+10); clamped"))
+      << test::allWarnings(d);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(std::isfinite(m.Kd->rgb[k]));
+    EXPECT_LE(m.Kd->rgb[k], kMaxColorComponent);
+  }
+  EXPECT_TRUE(hasWarning(d, 3, "outside the supported range"));
+  EXPECT_FALSE(m.Ks.has_value());
+  EXPECT_TRUE(hasWarning(d, 4, "bad spectral factor 'nan'; ignored")) << test::allWarnings(d);
+  EXPECT_FALSE(m.Tf.has_value());
+  EXPECT_TRUE(hasWarning(d, 5, "bad spectral factor '1e39'; ignored")) << test::allWarnings(d);
+  ASSERT_TRUE(m.Ka.has_value());
+  EXPECT_EQ(m.Ka->factor, 0.0f);
+  EXPECT_TRUE(hasWarning(d, 6, "negative spectral factor clamped to 0"));
 }
 
 TEST(MtlParser, ScalarsAndDissolve) {
