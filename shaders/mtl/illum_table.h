@@ -365,6 +365,12 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in, Policy policy = 
     out.notes.push_back("d " + formatFloat(in.d) + " and Tr " + formatFloat(in.Tr) +
                         " disagree (d = 1 - Tr): d wins");
   if (!in.hasD && in.hasTr) out.notes.push_back("d = 1 - Tr = " + formatFloat(p.d));
+  // Some exporters write Tr as opacity (spec §4.2): a material that Tr alone makes invisible
+  // is said at render time, not only by illum info.
+  if (!in.hasD && in.hasTr && p.d == 0)
+    out.warnings.push_back("Tr " + formatFloat(in.Tr) +
+                           " makes it invisible (d = 1 - Tr = 0); if its exporter wrote Tr as "
+                           "opacity, write d 1 instead");
   // map_Tr is a transparency map, read as Tr is (obj-mtl-spec.md §4.8): map_d wins over it.
   if (in.hasMapD && in.hasMapTr) out.notes.push_back("map_d and map_Tr both given: map_d wins");
   if (!in.hasMapD && in.hasMapTr) out.notes.push_back("map_Tr: d x (1 - map_Tr)");

@@ -329,6 +329,28 @@ TEST(MtlInterpretation, MapTrNotesSayWhichDissolveMapIsUsed) {
   EXPECT_EQ(notes(in, Policy::Physical).find("d x (1 - map_Tr)"), std::string::npos);
 }
 
+// Tr alone making a material invisible (d = 1 - Tr = 0) is a warning, which render prints:
+// exporters that write Tr as opacity (spec §4.2) made objects vanish with a note in illum info
+// only. A partial Tr, or a d given beside it, says nothing of the kind.
+TEST(MtlInterpretation, TrThatMakesAMaterialInvisibleIsAWarning) {
+  auto warnings = [](float tr, bool withD) {
+    MtlInputs in;
+    in.hasKd = in.hasIllum = true;
+    in.illum = 1;
+    in.hasTr = true;
+    in.Tr = tr;
+    in.hasD = withD;
+    std::string all;
+    for (const std::string& w : interpretMtl(in, Policy::Physical).warnings) all += w + "; ";
+    return all;
+  };
+  EXPECT_NE(warnings(1.0f, false).find("Tr 1 makes it invisible (d = 1 - Tr = 0)"),
+            std::string::npos)
+      << warnings(1.0f, false);
+  EXPECT_EQ(warnings(0.5f, false).find("invisible"), std::string::npos);
+  EXPECT_EQ(warnings(1.0f, true).find("invisible"), std::string::npos);
+}
+
 TEST(PrincipledModel, ParametersFromTheMtlKeys) {
   MtlInputs in;
   in.hasKd = true;
