@@ -316,7 +316,7 @@ TexColor Textures::lookupImage(Perthread* thread, int id, float s, float t, floa
 }
 
 TexColor Textures::lookupReflection(Perthread* thread, int id, float s, float t, const Vec3f& dir,
-                                    float sblur, float tblur) const {
+                                    bool latLong, float sblur, float tblur) const {
   TexColor r;
   if (id < 0 || size_t(id) >= entries_.size()) return r;
   const Entry& e = entries_[size_t(id)];
@@ -328,6 +328,13 @@ TexColor Textures::lookupReflection(Perthread* thread, int id, float s, float t,
   st[1] = e.scale.y * t + (1.0f - e.scale.y - e.offset.y) - turb.y;
   if (e.clamp && !mtl::insideClampRegion(Vec3f(st[0], 1.0f - st[1], 0.0f))) return r;
   OIIO::TextureOpt opt = e.opt;
+  // The poles (and a cube face's edges) are not periodic: a footprint crossing the top row of
+  // a lat-long map blended in its bottom row, a spot of the nadir's colour at the zenith. (An
+  // axis the options scale, move or perturb keeps tiling.)
+  const bool tiledS = e.scale.x != 1 || e.offset.x != 0 || e.turb.x != 0;
+  const bool tiledT = e.scale.y != 1 || e.offset.y != 0 || e.turb.y != 0;
+  if (!tiledT) opt.twrap = OIIO::TextureOpt::WrapClamp;
+  if (!latLong && !tiledS) opt.swrap = OIIO::TextureOpt::WrapClamp;
   // opt.swidth/twidth are 1/(1 + boost), or 0 with -blendu/-blendv off. At most the whole image.
   opt.sblur = std::max(opt.sblur, std::min(1.0f, sblur * std::fabs(e.scale.x) * opt.swidth));
   opt.tblur = std::max(opt.tblur, std::min(1.0f, tblur * std::fabs(e.scale.y) * opt.twidth));

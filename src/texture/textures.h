@@ -97,9 +97,11 @@ class Textures {
   // -o -s -t map (the turbulence is that of `dir`); -clamp on rejects a uv' outside [0,1]
   // (applied = false: the map does not cover that direction); the blur (from `sharpness`, a
   // fraction of the image) scales with -s, -boost narrows it and -blendu/-blendv off drop it
-  // along that axis; -mm applies to the RGB.
+  // along that axis; -mm applies to the RGB. The filter does not wrap where the projection
+  // does not: a lat-long map (`latLong`) wraps around in s only, its rows stop at the poles;
+  // a cube face wraps in neither (its neighbours are other faces).
   TexColor lookupReflection(Perthread* thread, int id, float s, float t, const Vec3f& dir,
-                            float sblur = 0, float tblur = 0) const;
+                            bool latLong, float sblur = 0, float tblur = 0) const;
 
   size_t size() const { return entries_.size(); }
   const TextureInfo& info(int id) const { return entries_[size_t(id)].info; }

@@ -320,13 +320,13 @@ Vec3f reflectionRadiance(const TextureSet* set, TextureThread* texThread, const 
   if (r.sphere >= 0) {
     Vec2f st = mtl::latLongUv(dir);
     mtl::BlurST blur = mtl::latLongBlur(r.sharpness);
-    c = textures.lookupReflection(thread, r.sphere, st.x, st.y, dir, blur.s, blur.t);
+    c = textures.lookupReflection(thread, r.sphere, st.x, st.y, dir, true, blur.s, blur.t);
   } else {
     mtl::CubeLookup cl = mtl::cubeLookup(dir);
     int id = r.cube[size_t(cl.face)];
     if (id < 0) return Vec3f(0.0f);  // a missing face reflects black
     mtl::BlurST blur = mtl::cubeFaceBlur(r.sharpness);
-    c = textures.lookupReflection(thread, id, cl.uv.x, cl.uv.y, dir, blur.s, blur.t);
+    c = textures.lookupReflection(thread, id, cl.uv.x, cl.uv.y, dir, false, blur.s, blur.t);
   }
   // Not applied: -clamp on and a uv' outside [0,1] (or a failed lookup): the map does not cover
   // this direction, the caller shows what the ray would see without it.

@@ -624,30 +624,48 @@ TEST_F(Fixture, ReflectionLookupAppliesTheMapsOptions) {
   const Vec3f dir(0, 0, 1);
   // (s, t) = (0.25, 0.75) is uv (0.25, 0.25): the lower-left red quadrant.
   const int plain = refl(Vec3f(0.0f));
-  expectRgb(tex.lookupReflection(thread(), plain, 0.25f, 0.75f, dir), {1, 0, 0});
+  expectRgb(tex.lookupReflection(thread(), plain, 0.25f, 0.75f, dir, true), {1, 0, 0});
   // -o 0.5 0.5: uv (0.75, 0.75), white; -o 0.5 0: (0.75, 0.25), green.
-  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0.5f, 0}), 0.25f, 0.75f, dir), {1, 1, 1});
-  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0, 0}), 0.25f, 0.75f, dir), {0, 1, 0});
+  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0.5f, 0}), 0.25f, 0.75f, dir, true),
+            {1, 1, 1});
+  expectRgb(tex.lookupReflection(thread(), refl({0.5f, 0, 0}), 0.25f, 0.75f, dir, true), {0, 1, 0});
   // -s 1 3: uv (0.25, 0.75), blue.
-  expectRgb(tex.lookupReflection(thread(), refl(Vec3f(0.0f), {1, 3, 1}), 0.25f, 0.75f, dir),
+  expectRgb(tex.lookupReflection(thread(), refl(Vec3f(0.0f), {1, 3, 1}), 0.25f, 0.75f, dir, true),
             {0, 0, 1});
   // -mm 0.1 0.5 on the colour.
-  expectRgb(
-      tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0.1f, 0.5f), 0.25f, 0.75f, dir),
-      {0.6f, 0.1f, 0.1f});
+  expectRgb(tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0.1f, 0.5f), 0.25f, 0.75f,
+                                 dir, true),
+            {0.6f, 0.1f, 0.1f});
   // -o 1 tiles (the same red) unless -clamp on, which leaves the direction uncovered.
-  expectRgb(tex.lookupReflection(thread(), refl({1, 0, 0}), 0.25f, 0.75f, dir), {1, 0, 0});
+  expectRgb(tex.lookupReflection(thread(), refl({1, 0, 0}), 0.25f, 0.75f, dir, true), {1, 0, 0});
   const int clamped = refl({1, 0, 0}, Vec3f(1.0f), 0, 1, true);
-  EXPECT_FALSE(tex.lookupReflection(thread(), clamped, 0.25f, 0.75f, dir).applied);
-  expectRgb(
-      tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0, 1, true), 0.25f, 0.75f, dir),
-      {1, 0, 0});
+  EXPECT_FALSE(tex.lookupReflection(thread(), clamped, 0.25f, 0.75f, dir, true).applied);
+  expectRgb(tex.lookupReflection(thread(), refl(Vec3f(0.0f), Vec3f(1.0f), 0, 1, true), 0.25f, 0.75f,
+                                 dir, true),
+            {1, 0, 0});
   // The sharpness blur mixes neighbours, unless -blendu/-blendv off.
-  EXPECT_GT(tex.lookupReflection(thread(), plain, 0.25f, 0.4f, dir, 0.5f, 0.5f).rgb.x, 0.05f);
+  EXPECT_GT(tex.lookupReflection(thread(), plain, 0.25f, 0.4f, dir, true, 0.5f, 0.5f).rgb.x, 0.05f);
   TextureMap off = makeMap(f, "refl");
   off.options.blendu = off.options.blendv = false;
   const int sharp = tex.add(off, TextureRole::Reflection, diag);
-  expectRgb(tex.lookupReflection(thread(), sharp, 0.25f, 0.4f, dir, 0.5f, 0.5f), {0, 0, 1});
+  expectRgb(tex.lookupReflection(thread(), sharp, 0.25f, 0.4f, dir, true, 0.5f, 0.5f), {0, 0, 1});
+}
+
+// A lat-long reflection map's rows stop at the poles, and a cube face's edges at its border:
+// a blurred lookup next to the top row sees the top rows only. The filter wrapped around in t
+// as well, so the zenith of a mirror showed a spot of the nadir's colour.
+TEST_F(Fixture, ReflectionLookupsDoNotWrapAcrossThePoles) {
+  std::string f = dir.file("caps.png");
+  testing::writeImage(f, 8, 8, 3, OIIO::TypeDesc::UINT8,
+                      [](int, int y, int) { return y < 4 ? 255.0f : 0.0f; });
+  const int id = tex.add(makeMap(f, "refl"), TextureRole::Reflection, diag);
+  const Vec3f up(0, 1, 0);
+  for (const bool latLong : {true, false}) {
+    EXPECT_GT(tex.lookupReflection(thread(), id, 0.5f, 0.01f, up, latLong, 0.2f, 0.2f).rgb.x, 0.99f)
+        << "near the top row, latLong " << latLong;
+    EXPECT_LT(tex.lookupReflection(thread(), id, 0.5f, 0.99f, up, latLong, 0.2f, 0.2f).rgb.x, 0.01f)
+        << "near the bottom row, latLong " << latLong;
+  }
 }
 
 // Regression (reliability issue, defect 3): a 16000 x 16000 grey PNG of a few hundred KB took
