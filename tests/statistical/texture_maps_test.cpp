@@ -262,6 +262,53 @@ TEST_F(TextureScene, ANearMirrorReflectsATextureAsSharplyAsItSeesIt) {
   EXPECT_GT(mirrored, 0.85 * direct) << "direct " << direct << ", in the mirror " << mirrored;
 }
 
+// Seen from behind, a bump is a dent: a back face's bumped (or normal-mapped) normal is the
+// front's, negated, as displacement of the same height gives it. Only the base normal was
+// turned, which mirrored the relief: a back face shaded exactly as the front one. Two quads
+// side by side with the same uv layout along x, A facing the camera and B away from it, under
+// a sun from the camera's side: B with a relief of height h shades as A with -h.
+TEST_F(TextureScene, BumpAndNormalMapsSeenFromBehindAreInverted) {
+  writePng(dir_.path() / "ramp.png", 32, 4, 1, [](int x, int, int) { return x * 255 / 31; });
+  writePng(dir_.path() / "tilt.png", 4, 4, 3,
+           [](int, int, int c) {  // tangent normal (0.45, 0, 0.89)
+             return c == 0 ? 185 : c == 1 ? 128 : 242;
+           });
+  const std::string obj =
+      "mtllib s.mtl\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+      "v 1.1 -0.5 0\nv 0.1 -0.5 0\nv 0.1 0.5 0\nv 1.1 0.5 0\nusemtl A\nf 1/1 2/2 3/3 4/4\n"
+      "v -0.1 -0.5 0\nv -1.1 -0.5 0\nv -1.1 0.5 0\nv -0.1 0.5 0\nusemtl B\nf 5/1 8/4 7/3 6/2\n";
+  dir_.write("s.obj", obj);
+  const auto scene = dir_.write(
+      "s.toml",
+      "obj = \"s.obj\"\n[camera]\ntype = \"orthographic\"\nfrom = [0, 0, -5]\nto = [0, 0, 0]\n"
+      "up = [0, 1, 0]\nheight = 2.4\n[render]\nwidth = 48\nheight = 48\nspp = 4\nmax_depth = 2\n"
+      "[environment]\ncolor = [0, 0, 0]\n[[light]]\ntype = \"directional\"\n"
+      "direction = [-1, 0, 1]\nintensity = 3.14159\n");
+  // The mean red of A (the left of the image: the camera looks along +z) and of B.
+  auto means = [&](const std::string& a, const std::string& b) {
+    dir_.write("s.mtl",
+               "newmtl A\nKd 0.8 0.8 0.8\n" + a + "\nnewmtl B\nKd 0.8 0.8 0.8\n" + b + "\n");
+    const auto out = renderScene(scene);
+    double sa = 0, sb = 0;
+    for (int y = 18; y < 30; ++y)
+      for (int x = 6; x < 18; ++x) sa += out.image.at(x, y)[0], sb += out.image.at(47 - x, y)[0];
+    return std::pair{sa / 144, sb / 144};
+  };
+  const auto [front, back] = means("bump -bm 0.5 ramp.png", "bump -bm 0.5 ramp.png");
+  const auto [inverted, unused] = means("bump -bm -0.5 ramp.png", "bump -bm 0.5 ramp.png");
+  EXPECT_GT(std::fabs(front - inverted), 0.1)
+      << "the relief shows: " << front << " " << inverted << " " << back;
+  EXPECT_NEAR(back, inverted, 0.01) << "front " << front << ", back " << back;
+  // A normal map: B shades as A with the tangent normal's x turned over (the relief negated).
+  writePng(dir_.path() / "tilt-back.png", 4, 4, 3, [](int, int, int c) {
+    return c == 0 ? 70 : c == 1 ? 128 : 242;
+  });
+  const auto [nFront, nBack] = means("norm tilt.png", "norm tilt.png");
+  const auto [nInverted, nUnused] = means("norm tilt-back.png", "norm tilt.png");
+  EXPECT_GT(std::fabs(nFront - nInverted), 0.1) << "the normal map shows";
+  EXPECT_NEAR(nBack, nInverted, 0.01) << "front " << nFront << ", back " << nBack;
+}
+
 // map_d naming map_Kd's own RGBA file reads its alpha (spec §5 item 39): a leaf or fence
 // texture is cut out by its alpha. Its luminance (the default channel of map_d) made every
 // texel partly transparent: red texels had coverage 0.21. Without alpha the luminance is used,

@@ -66,6 +66,7 @@ void destroyThread(const TextureSet* set, TextureThread* t) {
 struct MapPoint {
   TexCoord tc;
   mtl::TangentFrame frame;
+  bool backFacing = false;  // the ray meets the triangle's back (ng was turned to face it)
 };
 
 bool mapPoint(const MapHit& hit, MapPoint& out) {
@@ -87,6 +88,7 @@ bool mapPoint(const MapHit& hit, MapPoint& out) {
   const mtl::TangentFrame frame =
       mtl::triangleTangentFrame(p0, p1, p2, {uv0.x, uv0.y}, {uv1.x, uv1.y}, {uv2.x, uv2.y});
   out.frame = frame;
+  out.backFacing = dot(cross(p1 - p0, p2 - p0), ng) < 0.0f;
 
   TexCoord& tc = out.tc;
   tc = TexCoord();
@@ -244,22 +246,29 @@ void applyLookups(const MaterialMaps& mm, const MapPoint& at, const Vec3f& ng,
     if (q.specularFromKs && mm.ks >= 0) q.dielectricF0 = clamp01(0.08f * average(m.ks));
   }
   const mtl::TangentFrame& frame = at.frame;
+  // The relief belongs to the surface's front: seen from behind, a bump is a dent. So the
+  // perturbed normal is worked out from the front normal and then turned to the viewer's side,
+  // as displacement gives it (turning only the base normal mirrored the relief: bumps seen from
+  // behind shaded as bumps). `side` is exactly 1 on front faces.
+  const float side = at.backFacing ? -1.0f : 1.0f;
   if (mm.bump >= 0) {
     const TexScalar& h = look[kBump]->scalar;
     if (h.applied) {
       // Shading derivatives: the triangle's dP/du, dP/dv projected onto the plane of the
       // interpolated normal, so that the bumped normal stays smooth across triangles (their
       // cross product would otherwise be the facet normal).
-      Vec3f dPdu = frame.dPdu - ns * dot(ns, frame.dPdu);
-      Vec3f dPdv = frame.dPdv - ns * dot(ns, frame.dPdv);
-      ns = mtl::clampToHemisphere(mtl::bumpedNormal(ns, dPdu, dPdv, h.ddu, h.ddv), ng);
+      const Vec3f front = ns * side;
+      Vec3f dPdu = frame.dPdu - front * dot(front, frame.dPdu);
+      Vec3f dPdv = frame.dPdv - front * dot(front, frame.dPdv);
+      ns = mtl::clampToHemisphere(mtl::bumpedNormal(front, dPdu, dPdv, h.ddu, h.ddv) * side, ng);
     }
   }
   if (mm.norm >= 0) {
     const TexColor& c = look[kNorm]->color;
     if (c.applied) {
       Vec3f n = mtl::normalMapStrength(mtl::decodeNormalTexel(c.rgb), mm.normalStrength);
-      ns = mtl::clampToHemisphere(mtl::applyNormalMap(ns, frame.dPdu, frame.dPdv, n), ng);
+      const Vec3f front = ns * side;
+      ns = mtl::clampToHemisphere(mtl::applyNormalMap(front, frame.dPdu, frame.dPdv, n) * side, ng);
     }
   }
 }
