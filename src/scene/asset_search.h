@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 namespace illum {
@@ -39,8 +40,9 @@ class AssetResolver {
   bool accept(const std::filesystem::path& p);
   std::vector<std::filesystem::path> roots_;
   std::string lastOutside_, lastNotFile_;
-  std::map<std::filesystem::path, std::vector<std::string>> listings_;  // directory cache
-  const std::vector<std::string>& list(const std::filesystem::path& dir);
+  // Directory cache: per folder, lower-case name -> name.
+  std::map<std::filesystem::path, std::unordered_map<std::string, std::string>> listings_;
+  const std::unordered_map<std::string, std::string>& list(const std::filesystem::path& dir);
   std::optional<std::filesystem::path> matchInsensitive(const std::filesystem::path& dir,
                                                         std::string_view component);
 };

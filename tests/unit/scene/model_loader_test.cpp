@@ -105,6 +105,15 @@ TEST(ModelLoader, LibraryNamesWithSpacesSearchPathsAndCase) {
   ASSERT_EQ(m.libraries.size(), 3u);
   EXPECT_EQ(m.mesh.materialIds, (std::vector<uint32_t>{1, 2, 3}));
   EXPECT_EQ(d.warningCount(), 0u) << d.all().front().message;
+  // Two files that differ only in case: the case-insensitive fallback takes the first in
+  // sorted order, whatever order the folder lists them in (one index per folder and load).
+  dir.write("Pick.mtl", "newmtl p\nKd 1 0 0\n");
+  dir.write("PICK.mtl", "newmtl p\nKd 0 1 0\n");
+  Diagnostics d2;
+  Model picked = loadModel(
+      dir.write("p.obj", std::string("mtllib pick.mtl\n") + kTri + "usemtl p\nf 1 2 3\n"), {}, d2);
+  ASSERT_EQ(picked.libraries.size(), 1u);
+  EXPECT_EQ(std::filesystem::path(picked.libraries[0].path).filename(), "PICK.mtl");
 }
 
 TEST(ModelLoader, TexturePathsResolved) {
