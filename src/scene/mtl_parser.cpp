@@ -93,9 +93,26 @@ class MtlParser {
   MtlMaterial discard_;  // body of a duplicate/unnamed material: parsed, then dropped
   std::unordered_set<std::string> names_;
 
+  // Where the last warning of this statement was: the next one, further along, is located
+  // from there. lex::locate() from the statement's start for each made many warnings on one
+  // long line quadratic (40,000 bad options on a 280 KB line: 14 s).
+  struct Located {
+    const char* stmt = nullptr;
+    const char* at = nullptr;
+    const char* lineStart = nullptr;
+    uint32_t line = 0;
+  } located_;
+
   void warnAt(const char* at, std::string msg, std::string_view category = "mtl-syntax") {
-    auto pos = lex::locate(text_.data(), stmt_, line_, at ? at : stmt_);
-    diags_.warn(file_, int(pos.line), int(pos.column), std::move(msg), category);
+    if (!at) at = stmt_;
+    Located& c = located_;
+    if (c.stmt != stmt_ || at < c.at) {
+      const lex::TextPos pos = lex::locate(text_.data(), stmt_, line_, stmt_);
+      c = {stmt_, stmt_, stmt_ - (pos.column - 1), pos.line};
+    }
+    for (; c.at < at; ++c.at)
+      if (*c.at == '\n') ++c.line, c.lineStart = c.at + 1;
+    diags_.warn(file_, int(c.line), int(at - c.lineStart) + 1, std::move(msg), category);
   }
   const char* argPtr(size_t i) const { return i < args_.size() ? args_[i].data() : stmt_; }
   SourceLoc loc() const { return {0, line_}; }

@@ -163,6 +163,27 @@ TEST(MtlParser, ColoursBeyondTheSupportedRangeAreClampedOrIgnoredWithAWarning) {
   EXPECT_TRUE(hasWarning(d, 6, "negative spectral factor clamped to 0"));
 }
 
+// Many warnings on one line each get their own column (located from the last one, not from
+// the statement's start: 40,000 on one line took 14 s), and a warning after a continued line
+// its own line and column.
+TEST(MtlParser, ManyWarningsOnOneLineEachHaveTheirColumn) {
+  Diagnostics d;
+  std::string line = "map_Kd";
+  for (int i = 0; i < 3000; ++i) line += " -bogus";
+  parse("newmtl m\n" + line + " t.png\nKs 1 1 \\\n 1 1\n", d);
+  std::vector<int> columns;
+  for (const Diagnostic& w : d.all())
+    if (w.message.find("unknown texture option '-bogus'") != std::string::npos) {
+      EXPECT_EQ(w.line, 2);
+      columns.push_back(w.column);
+    }
+  ASSERT_EQ(columns.size(), 3000u);
+  for (size_t i = 0; i < columns.size(); ++i) EXPECT_EQ(columns[i], int(8 + 7 * i)) << i;
+  EXPECT_TRUE(hasWarning(d, 4, "extra colour values ignored")) << test::allWarnings(d);
+  for (const Diagnostic& w : d.all())
+    if (w.message.find("extra colour") != std::string::npos) EXPECT_EQ(w.column, 4);
+}
+
 TEST(MtlParser, ScalarsAndDissolve) {
   Diagnostics d;
   MtlLibrary lib = parse(
