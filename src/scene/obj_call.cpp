@@ -17,8 +17,12 @@ namespace {
 constexpr int kMaxCallDepth = 16;  // called files nested below the OBJ itself
 // A file's first inclusion costs what it holds on disk; every later one copies it again, and
 // nested repeats multiply (ten calls of a file that makes ten calls of another ...: a "call
-// bomb" of a few lines expands without bound). Repeated inclusions may add up to this much.
+// bomb" of a few lines expands without bound). Repeated inclusions may add up to this much,
+// each counted as its text plus kCallCost (the fixed cost of an inclusion: a bomb of 38-byte
+// files made millions of them, minutes and GBs before the bytes added up), and so may what
+// `$n` arguments add to the text (one 100 KB argument in a file of 20,000 `$1`s gave 2 GB).
 constexpr size_t kMaxRepeatedCallBytes = size_t(256) << 20;
+constexpr size_t kCallCost = 4096;
 size_t gRepeatedCallBytes = kMaxRepeatedCallBytes;  // setObjRepeatedCallLimitForTesting
 
 class CallExpander {
@@ -185,21 +189,31 @@ class CallExpander {
     MappedFile called;
     if (called.open(found) != MappedFile::Status::Ok)
       return fail(at, fmt::format("cannot read called file '{}'; skipped", found.string()));
-    if (fileIndex_.count(id) && (repeatedBytes_ += called.text().size()) > gRepeatedCallBytes) {
+    auto overBudget = [&] {
       if (repeatLimitWarned_) return;
       repeatLimitWarned_ = true;
-      return fail(at, fmt::format("'call {}': files called more than once add up to over {} "
-                                  "bytes of text; this and every later repeated call skipped",
-                                  name, gRepeatedCallBytes));
-    }
+      fail(at, fmt::format("'call {}': repeated calls and call arguments add up to over {} "
+                           "bytes of text; this and every later repeated call skipped",
+                           name, gRepeatedCallBytes));
+    };
+    if (fileIndex_.count(id) &&
+        (repeatedBytes_ > gRepeatedCallBytes ||
+         (repeatedBytes_ += called.text().size() + kCallCost) > gRepeatedCallBytes))
+      return overBudget();
     auto [it, inserted] = fileIndex_.try_emplace(id, uint32_t(x_.files.size()));
     if (inserted) x_.files.push_back(found.string());
     const uint32_t callee = it->second;
     if (!isObjFile(id, called.text(), callee)) return;
     std::vector<std::string_view> argv(toks.begin() + ptrdiff_t(nameToks), toks.end());
     std::vector<Substitution> subs;
-    const std::string body = substitute(lex::stripBom(called.text()), argv, callee,
-                                        fmt::format("{}:{}", x_.files[file], line), subs);
+    // What the arguments may add to the text: the rest of the budget.
+    const size_t growth = gRepeatedCallBytes - std::min(repeatedBytes_, gRepeatedCallBytes);
+    const std::string_view calledText = lex::stripBom(called.text());
+    std::string body;
+    if (!substitute(calledText, argv, callee, fmt::format("{}:{}", x_.files[file], line), subs,
+                    calledText.size() + growth, body))
+      return overBudget();
+    repeatedBytes_ += body.size() - std::min(body.size(), calledText.size());
     chain_.push_back(id);
     expand(body, callee, found.parent_path(), depth + 1, subs);
     chain_.pop_back();
@@ -223,9 +237,11 @@ class CallExpander {
   // (warned once per call); `$0`, `$` before anything else stay as written (§1.3).
   // `subs` receives where each replacement went (the columns of the file as written, for the
   // warnings about the text: lines keep their numbers, arguments hold no line break).
-  std::string substitute(std::string_view body, const std::vector<std::string_view>& argv,
-                         uint32_t file, const std::string& site, std::vector<Substitution>& subs) {
-    std::string out;
+  // False (out incomplete) when the text would grow beyond `limit` bytes.
+  bool substitute(std::string_view body, const std::vector<std::string_view>& argv, uint32_t file,
+                  const std::string& site, std::vector<Substitution>& subs, size_t limit,
+                  std::string& out) {
+    out.clear();
     out.reserve(body.size());
     bool warned = false;
     size_t i = 0;
@@ -254,6 +270,7 @@ class CallExpander {
       copy(dollar);
       const size_t outStart = out.size();
       if (n <= argv.size()) {
+        if (out.size() + argv[n - 1].size() + (body.size() - d) > limit) return false;
         out.append(argv[n - 1]);
       } else if (!warned) {
         warned = true;
@@ -270,7 +287,7 @@ class CallExpander {
       i = d;
     }
     out.append(body.substr(i));
-    return out;
+    return true;
   }
 };
 

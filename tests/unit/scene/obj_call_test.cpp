@@ -289,13 +289,49 @@ TEST(ObjCall, RepeatedCallsAreBounded) {
   Diagnostics d;
   ObjData o = parseObjFile(top, d, 1);
   setObjRepeatedCallLimitForTesting(0);
-  // The first inclusion of l0 is free; at most 64 repeats of it fit in 64 KiB (fewer, as the
-  // repeated calls of l1 ... l8 count too), and every inclusion is whole.
-  EXPECT_LE(o.positions.size(), 65u * 128u);
-  EXPECT_GE(o.positions.size(), 55u * 128u);
+  // The first inclusion of l0 is free; each repeat costs its 1 KiB plus 4 KiB for being an
+  // inclusion at all, so at most 13 repeats fit in 64 KiB (fewer, as the repeated calls of
+  // l1 ... l8 count too), and every inclusion is whole.
+  EXPECT_LE(o.positions.size(), 14u * 128u);
+  EXPECT_GE(o.positions.size(), 8u * 128u);
   EXPECT_EQ(o.positions.size() % 128u, 0u);
-  EXPECT_EQ(countWarnings(d, 0, "files called more than once add up to over 65536 bytes"), 1);
+  EXPECT_EQ(countWarnings(d, 0, "repeated calls and call arguments add up to over 65536 bytes"), 1);
   EXPECT_EQ(d.warningCount(), 1u);
+
+  // Ten calls of tiny files nine levels deep: the inclusions' own cost stops the bomb long
+  // before its bytes would (the leaf is one triangle), at 65536 / 4096 = 16 repeats at most.
+  dir.write("t0.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n");
+  for (int k = 1; k <= 9; ++k) {
+    std::string calls;
+    for (int i = 0; i < 10; ++i) calls += fmt::format("call t{}.obj\n", k - 1);
+    dir.write(fmt::format("t{}.obj", k), calls);
+  }
+  setObjRepeatedCallLimitForTesting(64 << 10);
+  Diagnostics tiny;
+  ObjData t = parseObjFile(dir.write("tiny.obj", "call t9.obj\n"), tiny, 1);
+  setObjRepeatedCallLimitForTesting(0);
+  EXPECT_LE(t.positions.size(), 17u * 3u);
+  EXPECT_GE(t.positions.size(), 3u);
+  EXPECT_EQ(tiny.warningCount(), 1u);
+
+  // One call whose argument replaces 2,000 `$1`s: what it adds to the text counts too (a
+  // 100 KB argument gave 2 GB of text without a word).
+  std::string amp;
+  for (int i = 0; i < 2000; ++i) amp += "g $1\n";
+  dir.write("amp.obj", amp + "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n");
+  setObjRepeatedCallLimitForTesting(64 << 10);
+  Diagnostics grown;
+  ObjData g =
+      parseObjFile(dir.write("grow.obj", "call amp.obj " + std::string(100, 'A') + "\n"), grown, 1);
+  setObjRepeatedCallLimitForTesting(0);
+  EXPECT_TRUE(g.positions.empty());
+  EXPECT_EQ(countWarnings(grown, 1, "repeated calls and call arguments add up to over"), 1)
+      << grown.all().size();
+  // A short argument is fine.
+  Diagnostics fine;
+  ObjData f = parseObjFile(dir.write("fine.obj", "call amp.obj A\n"), fine, 1);
+  EXPECT_EQ(f.positions.size(), 3u);
+  EXPECT_EQ(fine.warningCount(), 0u);
 }
 
 TEST(ObjCall, ModAndExtensionlessFilesAreSkipped) {
