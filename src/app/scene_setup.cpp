@@ -101,17 +101,23 @@ std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diag
                        scene.description.objPath.string(), where);
   }
   const ObjData& obj = scene.model.obj;
+  // Faces skipped for their indices or for having fewer than three corners (not `l` or `p`
+  // elements: a file of one bad `l` has no faces, and a 2-corner face was "no faces at all").
   size_t skipped = 0;
   for (const Diagnostic& d : diagnostics.all())
-    if (d.category == "obj-index" && d.message.find("element skipped") != std::string::npos)
+    if (d.category == "obj-index" && ((d.message.find("element skipped") != std::string::npos &&
+                                       d.message.find("in 'f'") != std::string::npos) ||
+                                      d.message.starts_with("face with ")))
       ++skipped;
   size_t freeForm = 0;
   for (const RawStatement& r : obj.unrenderedStatements)
     if (r.keyword == "curv" || r.keyword == "curv2" || r.keyword == "surf") ++freeForm;
   std::string why;
   if (skipped > 0)
-    why = fmt::format("every face was skipped ({} element(s) with bad indices: see the warnings)",
-                      skipped);
+    why = fmt::format(
+        "every face was skipped ({} face(s) with bad indices or too few corners: "
+        "see the warnings)",
+        skipped);
   else if (!obj.lines.empty() || !obj.points.empty())
     why = fmt::format(
         "it has only points and lines ({} `l`, {} `p` statements), which illum "

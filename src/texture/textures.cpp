@@ -76,12 +76,15 @@ void Textures::destroyThreadInfo(Perthread* p) const {
 int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnostics,
                   const TextureAddOptions& addOptions) {
   const std::string& path = map.resolvedPath;
-  auto warnOnce = [&](const std::string& key, const std::string& msg) {
-    if (!warnedFiles_.insert(key).second) return;
+  // At the map's statement where there is one (file:line), else without a place.
+  auto warnAtMap = [&](const std::string& msg, std::string_view category) {
     if (!addOptions.mtlFile.empty() && map.loc.line > 0)
-      diagnostics.warn(addOptions.mtlFile, int(map.loc.line), 0, msg, "texture");
+      diagnostics.warn(addOptions.mtlFile, int(map.loc.line), 0, msg, category);
     else
-      diagnostics.warn(msg, "texture");
+      diagnostics.warn(msg, category);
+  };
+  auto warnOnce = [&](const std::string& key, const std::string& msg) {
+    if (warnedFiles_.insert(key).second) warnAtMap(msg, "texture");
   };
   if (path.empty()) {
     warnOnce("missing:" + map.file,
@@ -149,15 +152,15 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   int zCh = findChannel(names, {"z", "depth"});
   if (ch == mtl::kAlphaIfPresent) ch = e.chA >= 0 ? 'm' : 'l';
   if (ch == 'm' && e.chA < 0) {
-    diagnostics.warn(fmt::format("{} '{}': -imfchan m but the image has no alpha; using l",
-                                 map.keyword, map.file),
-                     "texture-imfchan");
+    warnAtMap(fmt::format("{} '{}': -imfchan m but the image has no alpha; using l", map.keyword,
+                          map.file),
+              "texture-imfchan");
     ch = 'l';
   }
   if (ch == 'z' && zCh < 0) {
-    diagnostics.warn(fmt::format("{} '{}': -imfchan z but the image has no Z channel; using l",
-                                 map.keyword, map.file),
-                     "texture-imfchan");
+    warnAtMap(fmt::format("{} '{}': -imfchan z but the image has no Z channel; using l",
+                          map.keyword, map.file),
+              "texture-imfchan");
     ch = 'l';
   }
   switch (ch) {

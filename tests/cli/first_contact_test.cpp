@@ -49,6 +49,10 @@ TEST(FirstContact, EmptyScenesAreAnErrorThatSaysWhy) {
   dir.write("empty.obj", "");
   dir.write("point.obj", "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n");
   dir.write("line.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  // A face of two corners is a skipped face; a bad `l` alone leaves no face at all (the two
+  // reasons were swapped).
+  dir.write("short.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n");
+  dir.write("badline.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 99\n");
   const struct {
     const char* file;
     const char* says;
@@ -58,7 +62,9 @@ TEST(FirstContact, EmptyScenesAreAnErrorThatSaysWhy) {
                {"curves.obj", "free-form"},
                {"empty.obj", "no faces"},
                {"point.obj", "no area (the vertices they use are one point, (1, 2, 3))"},
-               {"line.obj", "no area (the vertices they use lie on one line along x)"}};
+               {"line.obj", "no area (the vertices they use lie on one line along x)"},
+               {"short.obj", "every face was skipped (1 face(s)"},
+               {"badline.obj", "no faces (`f` statements) at all"}};
   // `illum info` tells what the render will do: it refuses the scene the same way (it printed
   // a report and exited 0).
   for (const auto& c : cases)

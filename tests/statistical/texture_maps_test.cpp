@@ -362,6 +362,20 @@ TEST_F(TextureScene, ImfchanPicksEachChannel) {
   expectColor(at(def.image, 0.5f, 0.5f), Vec3f(0.8f), "decal default m", 1e-5f);
 }
 
+// An -imfchan the image cannot give is warned about at the map's statement (file:line), as
+// the other texture warnings are; it had no place.
+TEST_F(TextureScene, AnImfchanTheImageLacksIsWarnedAtItsStatement) {
+  auto out = render("Kd 0 0 0\nillum 0\nmap_Kd white.png\ndecal -imfchan m white.png");
+  int found = 0;
+  for (const Diagnostic& w : out.diagnostics.all())
+    if (w.message.find("-imfchan m but the image has no alpha; using l") != std::string::npos) {
+      ++found;
+      EXPECT_NE(w.file.find("q.mtl"), std::string::npos) << w.file;
+      EXPECT_EQ(w.line, 5);  // newmtl m, Kd, illum, map_Kd, decal
+    }
+  EXPECT_EQ(found, 1);
+}
+
 TEST_F(TextureScene, DecalWithAHalfTransparentMaskMixesExactly) {
   writePng(dir_.path() / "red.png", 4, 4, 3, [](int, int, int c) { return c == 0 ? 255 : 0; });
   auto out = render("Kd 0 0 1\nillum 0\nmap_Kd red.png\ndecal halfmask.png");
