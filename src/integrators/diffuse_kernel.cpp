@@ -193,10 +193,11 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
 
   const LightLanes lightTable = lightLanes(scene.lights);
   // What later segments read of the new vertex, kept only where something reads it: the ray
-  // cone and the refl map (reset: a kernel lobe has none) only for maps, which are all there
-  // is to read them; the vertex only for MIS at an area light (LightSet::pdfArea), the pdf of
-  // the lobes seeing the environment only under one (escaped()).
-  const bool keepMapState = scene.textures != nullptr;
+  // cone and the refl map (reset: a kernel lobe has none) only when a map is registered (maps
+  // are all there is to read them; a scene without one still has a SceneTextures); the vertex
+  // only for MIS at an area light (LightSet::pdfArea), the pdf of the lobes seeing the
+  // environment only under one (escaped()).
+  const bool keepMapState = scene.textures && scene.textures->textures().size() > 0;
   const bool keepEnvironmentPdf = scene.lights.environment().active();
   const bool keepPrevP = scene.kernelAreaLights;
   // 32-bit gather offsets reach every path's hit (gatherHitsAvx2 reads the triangles' corners
