@@ -358,16 +358,18 @@ inline MaterialInterpretation interpretMtl(const MtlInputs& in, Policy policy = 
   p.tf = in.hasTf ? clampColor(in.Tf, "Tf") : Vec3f(1.0f);
   p.ns = in.hasNs ? std::max(in.Ns, 0.0f) : 0.0f;
   p.alpha = alphaFromNs(p.ns);
-  p.d = in.hasD ? clamp01(in.d) : (in.hasTr ? clamp01(1 - in.Tr) : 1.0f);
+  // (Blender 3.4's importer does not read Tr: interpretBlender says so.)
+  const bool readsTr = in.hasTr && policy != Policy::Blender;
+  p.d = in.hasD ? clamp01(in.d) : (readsTr ? clamp01(1 - in.Tr) : 1.0f);
   p.halo = in.dHalo;
   // Exporters often write both; only a disagreement is worth a note (spec §5: d wins).
-  if (in.hasD && in.hasTr && std::fabs(clamp01(in.d) - clamp01(1 - in.Tr)) > 1e-6f)
+  if (in.hasD && readsTr && std::fabs(clamp01(in.d) - clamp01(1 - in.Tr)) > 1e-6f)
     out.notes.push_back("d " + formatFloat(in.d) + " and Tr " + formatFloat(in.Tr) +
                         " disagree (d = 1 - Tr): d wins");
-  if (!in.hasD && in.hasTr) out.notes.push_back("d = 1 - Tr = " + formatFloat(p.d));
+  if (!in.hasD && readsTr) out.notes.push_back("d = 1 - Tr = " + formatFloat(p.d));
   // Some exporters write Tr as opacity (spec §4.2): a material that Tr alone makes invisible
   // is said at render time, not only by illum info.
-  if (!in.hasD && in.hasTr && p.d == 0)
+  if (!in.hasD && readsTr && p.d == 0)
     out.warnings.push_back("Tr " + formatFloat(in.Tr) +
                            " makes it invisible (d = 1 - Tr = 0); if its exporter wrote Tr as "
                            "opacity, write d 1 instead");
@@ -528,9 +530,11 @@ inline void interpretPbrKeys(const MtlInputs& in, MaterialInterpretation& out) {
 //   roughness = 1 - sqrt(clamp(Ns, 0, 1000) / 1000) (absent: 0 with highlight, else 1);
 //   metallic = mean(Ka) with reflection (absent: 1), else 0;
 //   IOR = Ni (absent: 1.5 for glass, 1 for transparency); alpha = d; base colour = Kd;
-//   emission = Ke; no transmission (transparency only switches alpha blending);
+//   emission = Ke; Tr is not read; transmission = mean(Tf) (which illum does not render);
 //   map_Kd, map_Ks, map_Ns, map_refl, map_Ke, map_d replace Base Color, Specular, Roughness,
-//   Metallic, Emission and Alpha (the image's alpha channel); bump = normal map, -bm = strength.
+//   Metallic, Emission and Alpha (the image's alpha channel: 1 for an image without one);
+//   bump = normal map of strength max(0, -bm), whose default is -1 (so 0 without -bm); only
+//   the options -o -s -bm -type are read (SceneTextures::load).
 // Principled (3.4) reflects dielectric specular with F0 = 0.08 specular (IOR only refracts).
 inline void interpretBlender(const MtlInputs& in, MaterialInterpretation& out) {
   MaterialParams& p = out.params;
@@ -558,21 +562,29 @@ inline void interpretBlender(const MtlInputs& in, MaterialInterpretation& out) {
   if (in.hasMapNs) q.roughness = 1;
   if (in.hasRefl) q.metallic = 1;
   if (in.hasMapKe) p.ke = Vec3f(1.0f);
+  if (in.hasMapD) p.d = 1;  // Alpha is the image's alpha alone
   out.notes.push_back(
       "blender: Principled BSDF as Blender 3.4's importer builds it: specular " +
       formatFloat(specular) + " = mean(Ks), roughness " + formatFloat(q.roughness) +
       (in.hasNs ? " = 1 - sqrt(Ns/1000)" : "") + ", metallic " + formatFloat(q.metallic) +
       (reflection ? " = mean(Ka) (illum " + std::to_string(illum) + " reflects)" : "") + ", IOR " +
       formatFloat(p.ni));
-  if (transparency)
-    out.notes.push_back("illum " + std::to_string(illum) +
-                        ": alpha only, no transmission (as Blender 3.4)");
+  if (transparency) out.notes.push_back("illum " + std::to_string(illum) + ": alpha blending");
+  // Blender 3.4's importer sets Transmission = mean(Tf) for any illum; illum's Principled
+  // model has no transmission lobe, so the policy renders such a material opaque.
+  if (in.hasTf && maxComponent(in.Tf) > 0)
+    out.notes.push_back("Tf: Blender 3.4 makes it Transmission " + formatFloat(average(in.Tf)) +
+                        " (IOR Ni); not rendered: the blender policy has no transmission");
+  if (in.hasTr) out.notes.push_back("Tr ignored (Blender 3.4's importer does not read it)");
+  if (in.hasMapD)
+    out.notes.push_back("map_d: Alpha is the image's alpha (1 without one); d unused");
   if (!in.pbrKeys().empty())
     out.notes.push_back("Blender 3.4's importer reads no PBR keys: " + in.pbrKeys() + " ignored");
   if (in.hasMapNs) out.notes.push_back("map_Ns: the roughness texture");
   if (in.hasRefl) out.notes.push_back("refl: the metallic texture");
   if (in.hasMapTr) out.notes.push_back("map_Tr ignored (Blender 3.4's importer reads map_d only)");
-  if (in.hasBump) out.notes.push_back("bump: a tangent-space normal map, -bm = strength");
+  if (in.hasBump)
+    out.notes.push_back("bump: a tangent-space normal map of strength max(0, -bm), 0 without -bm");
   clampBaseColor(out);
   finishPrincipledSummary(out);
 }

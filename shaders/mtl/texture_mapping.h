@@ -36,6 +36,10 @@ inline char defaultImfchan(TextureRole r) {
 // (`l`), without the warning an explicit `-imfchan m` on an image without alpha gets. The
 // loader asks for it for a map_d that names map_Kd's own file (spec §5 item 39).
 inline constexpr char kAlphaIfPresent = 'A';
+// Another: the image's alpha, or no map at all (the value it replaces stays) for an image
+// without alpha, as Blender's Alpha socket reads an Image Texture's alpha output, which is 1
+// then. The `blender` policy asks for it for map_d.
+inline constexpr char kAlphaOrOne = 'O';
 
 // uv' = s ⊙ uv + o, all three components (spec §5 item 41: the ecosystem form, not (uv − o)/s).
 inline Vec3f scaleOffset(const Vec3f& uvw, const Vec3f& scale, const Vec3f& offset) {

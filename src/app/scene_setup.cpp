@@ -53,6 +53,11 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
 
   scene.interpretations.clear();
   scene.policy = parsePolicy(scene.description.render.policy).value_or(kDefaultPolicy);
+  // Blender 3.4's importer keeps vertex colours as an attribute that no material reads.
+  if (scene.policy == Policy::Blender) {
+    scene.model.mesh.vertexColors.clear();
+    scene.model.mesh.vertexColors.shrink_to_fit();
+  }
   for (size_t i = 0; i < scene.model.materials.size(); ++i) {
     const MtlMaterial& m = scene.model.materials[i];
     MaterialInterpretation interp = interpretMtl(mtlInputsOf(m), scene.policy);

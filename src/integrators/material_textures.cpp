@@ -52,23 +52,51 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
       return id;
     };
     MaterialMaps& mm = maps_[i];
-    mm.ka = add(m.map_Ka, TextureRole::Color);
-    mm.kd = add(m.map_Kd, TextureRole::Color);
-    mm.ks = add(m.map_Ks, TextureRole::Color);
-    mm.ke = add(m.map_Ke, TextureRole::Color);
+    // Blender 3.4's importer reads only -o, -s, -bm and -type (obj-mtl-spec.md §4.6): the
+    // other options (-clamp, -mm, -t, -imfchan, -blendu, ...) are dropped under `blender`.
+    // (-colorspace is illum's own and is kept.)
+    const auto asRead = [&](const std::optional<TextureMap>& map) {
+      if (!blender || !map) return map;
+      std::optional<TextureMap> kept = map;
+      TextureOptions o;
+      o.offset = map->options.offset;
+      o.scale = map->options.scale;
+      o.bumpMultiplier = map->options.bumpMultiplier;
+      o.type = map->options.type;
+      o.colorspace = map->options.colorspace;
+      for (const std::string& given : map->options.given) {
+        const std::string name = lex::toLower(given);
+        if (name == "-o" || name == "-s" || name == "-bm" || name == "-type" ||
+            name == "-colorspace")
+          o.given.push_back(given);
+      }
+      kept->options = std::move(o);
+      return kept;
+    };
+    mm.ka = add(asRead(m.map_Ka), TextureRole::Color);
+    mm.kd = add(asRead(m.map_Kd), TextureRole::Color);
+    mm.ks = add(asRead(m.map_Ks), TextureRole::Color);
+    mm.ke = add(asRead(m.map_Ke), TextureRole::Color);
     if (blender) {
-      // Blender 3.4's importer: map_Ns drives Roughness, refl Metallic, bump is a normal map
-      // of strength max(0, -bm), map_d the image's alpha.
-      mm.pr = add(m.map_Ns, TextureRole::Scalar);
-      mm.pm = add(m.reflSphere, TextureRole::Scalar);
-      std::optional<TextureMap> alpha = m.map_d;
-      if (alpha && !alpha->options.imfchan) alpha->options.imfchan = 'm';
+      // Blender 3.4's importer: map_Ns drives Roughness, refl Metallic, map_d Alpha from the
+      // image's alpha output (1 for an image without alpha: no cut-out), bump is a normal map
+      // of strength max(0, -bm), where an absent -bm is -1, so strength 0.
+      mm.pr = add(asRead(m.map_Ns), TextureRole::Scalar);
+      mm.pm = add(asRead(m.reflSphere), TextureRole::Scalar);
+      std::optional<TextureMap> alpha = asRead(m.map_d);
+      if (alpha) alpha->options.imfchan = mtl::kAlphaOrOne;
       mm.d = add(alpha, TextureRole::Scalar);
-      mm.norm = add(m.bump ? m.bump : m.norm, TextureRole::Normal);
+      const std::optional<TextureMap> normal = asRead(m.bump ? m.bump : m.norm);
+      mm.norm = add(normal, TextureRole::Normal);
+      const auto bmWritten = [](const TextureMap& t) {
+        return std::any_of(t.options.given.begin(), t.options.given.end(),
+                           [](const std::string& g) { return lex::toLower(g) == "-bm"; });
+      };
       if (m.bump)
-        mm.normalStrength = std::max(0.0f, m.bump->options.bumpMultiplier);
+        mm.normalStrength =
+            bmWritten(*normal) ? std::max(0.0f, normal->options.bumpMultiplier) : 0.0f;
       else if (m.norm)
-        mm.normalStrength = m.norm->options.bumpMultiplier;
+        mm.normalStrength = normal->options.bumpMultiplier;
     } else {
       mm.ns = add(m.map_Ns, TextureRole::Scalar);
       // map_d naming map_Kd's own file, without -imfchan: the image's alpha where it has one

@@ -151,6 +151,8 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   }
   int zCh = findChannel(names, {"z", "depth"});
   if (ch == mtl::kAlphaIfPresent) ch = e.chA >= 0 ? 'm' : 'l';
+  const bool noChannel = ch == mtl::kAlphaOrOne && e.chA < 0;  // (lookupScalar: not applied)
+  if (ch == mtl::kAlphaOrOne) ch = e.chA >= 0 ? 'm' : 0;
   if (ch == 'm' && e.chA < 0) {
     warnAtMap(fmt::format("{} '{}': -imfchan m but the image has no alpha; using l", map.keyword,
                           map.file),
@@ -183,6 +185,7 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
       e.scalarCh = (e.nch >= 3) ? -1 : 0;
       break;  // l; grey: its only colour channel
   }
+  if (noChannel) e.scalarCh = kNoChannel;
   e.info.imfchan = ch;
 
   e.scale = o.scale;
@@ -355,6 +358,7 @@ TexScalar Textures::lookupScalar(Perthread* thread, int id, const TexCoord& tc,
   OIIO::TextureOpt opt = e.opt;
   float px[16] = {}, ds[16] = {}, dt[16] = {};
   float v, dvds = 0, dvdt = 0;
+  if (e.scalarCh == kNoChannel) return r;
   if (e.scalarCh >= 0) {
     if (!fetch(e, thread, opt, st, e.scalarCh, 1, px, wantDerivatives ? ds : nullptr,
                wantDerivatives ? dt : nullptr))

@@ -109,6 +109,9 @@ class Textures {
   OIIO::TextureSystem* system() const { return ts_; }
 
  private:
+  // A scalar map with no channel to read (mtl::kAlphaOrOne on an image without alpha): its
+  // lookups are not applied, so the value it would replace stays.
+  static constexpr int kNoChannel = -2;
   struct Entry {
     TextureInfo info;
     OIIO::TextureSystem::TextureHandle* handle = nullptr;
@@ -118,7 +121,7 @@ class Textures {
     float mmBase = 0, mmGain = 1, bm = 1;
     int nch = 0;
     int chR = 0, chG = 0, chB = 0, chA = -1;  // channel indices (grey: all 0)
-    int scalarCh = -1;                        // -1 = luminance of R,G,B
+    int scalarCh = -1;                        // -1 = luminance of R,G,B; kNoChannel: none
     float notApplied = 1;                     // scalar value when not applied
   };
 

@@ -86,6 +86,25 @@ class TextureScene : public ::testing::Test {
     return renderScene(scene);
   }
 
+  // The quad's coverage (alpha) down the pixel column at u, for Kd 1 under a white sky; the
+  // render's warnings are added to *warnings.
+  double alphaColumn(const std::string& mtl, float u, int spp, const std::string& extra,
+                     std::string* warnings = nullptr) {
+    auto out = render("Kd 1 1 1\nillum 1\n" + mtl, true, spp, extra);
+    if (warnings)
+      for (const auto& w : out.diagnostics.all()) *warnings += w.message + "\n";
+    double sum = 0;
+    for (int y = 0; y < 16; ++y) sum += out.image.at(int(u * 16), y)[3];
+    return sum / 16.0;
+  }
+  // The leaf texture (red; alpha 0 in the left half, 1 in the right) and red without alpha.
+  void writeLeafAndRed() {
+    writePng(dir_.path() / "leaf.png", 8, 8, 4, [](int x, int, int c) {
+      return c == 0 ? 255 : c == 3 ? (x < 4 ? 0 : 255) : 0;
+    });
+    writePng(dir_.path() / "red.png", 4, 4, 3, [](int, int, int c) { return c == 0 ? 255 : 0; });
+  }
+
   // Pixel at texture coordinates (u, v) of the quad.
   static const float* at(const ImageRGBA& img, float u, float v) {
     return img.at(int(u * 16), int((1 - v) * 16));
@@ -315,19 +334,10 @@ TEST_F(TextureScene, BumpAndNormalMapsSeenFromBehindAreInverted) {
 // with no word about an -imfchan m no one wrote; an -imfchan written wins; another file for
 // map_d keeps the default channel.
 TEST_F(TextureScene, MapDOfMapKdsOwnFileReadsItsAlpha) {
-  // Red everywhere; alpha 0 in the left half, 255 in the right.
-  writePng(dir_.path() / "leaf.png", 8, 8, 4, [](int x, int, int c) {
-    return c == 0 ? 255 : c == 3 ? (x < 4 ? 0 : 255) : 0;
-  });
-  writePng(dir_.path() / "red.png", 4, 4, 3, [](int, int, int c) { return c == 0 ? 255 : 0; });
+  writeLeafAndRed();
   const std::string env = "[environment]\ncolor = [1, 1, 1]\n";
   auto alphaAt = [&](const std::string& mtl, float u, std::string* warnings = nullptr) {
-    auto out = render("Kd 1 1 1\nillum 1\n" + mtl, true, 64, env);
-    if (warnings)
-      for (const auto& w : out.diagnostics.all()) *warnings += w.message + "\n";
-    double sum = 0;
-    for (int y = 0; y < 16; ++y) sum += out.image.at(int(u * 16), y)[3];
-    return sum / 16.0;
+    return alphaColumn(mtl, u, 64, env, warnings);
   };
   EXPECT_NEAR(alphaAt("map_Kd leaf.png\nmap_d leaf.png", 0.2f), 0.0, 1e-6) << "a hole";
   EXPECT_NEAR(alphaAt("map_Kd leaf.png\nmap_d leaf.png", 0.8f), 1.0, 1e-6) << "opaque";
@@ -341,6 +351,63 @@ TEST_F(TextureScene, MapDOfMapKdsOwnFileReadsItsAlpha) {
   std::string warnings;
   EXPECT_NEAR(alphaAt("map_Kd red.png\nmap_d red.png", 0.5f, &warnings), redLuminance, 0.03);
   EXPECT_EQ(warnings.find("imfchan"), std::string::npos) << warnings;
+}
+
+// `--policy blender` reads maps as Blender 3.4's importer does (obj-mtl-spec.md §4.6, checked
+// against Blender 3.4.1 by a bug hunt): map_d feeds Alpha from the image's alpha alone (d and
+// -imfchan unused; no alpha: opaque), Tr is not read, only -o -s -bm -type are read (so -clamp
+// is dropped), an absent -bm is strength 0, and vertex colours tint nothing.
+TEST_F(TextureScene, TheBlenderPolicyReadsMapsAsBlender34sImporter) {
+  writeLeafAndRed();
+  const std::string env = "[environment]\ncolor = [1, 1, 1]\n";
+  const std::string blender = "policy = \"blender\"\n" + env;
+  auto alphaAt = [&](const std::string& mtl, float u, const std::string& extra,
+                     std::string* warnings = nullptr) {
+    return alphaColumn(mtl, u, 16, extra, warnings);
+  };
+  EXPECT_NEAR(alphaAt("map_d leaf.png", 0.2f, blender), 0.0, 1e-6) << "the image's alpha: a hole";
+  EXPECT_NEAR(alphaAt("d 0.5\nmap_d leaf.png", 0.8f, blender), 1.0, 1e-6) << "the map replaces d";
+  // (The default policy's coverage is stochastic: 256 samples, a standard deviation near 0.02.)
+  EXPECT_NEAR(alphaAt("d 0.5\nmap_d leaf.png", 0.8f, env), 0.5 * 0.2126, 0.06)
+      << "physical: d x the luminance";
+  EXPECT_NEAR(alphaAt("map_d -imfchan l leaf.png", 0.8f, blender), 1.0, 1e-6) << "-imfchan unread";
+  std::string warnings;
+  EXPECT_NEAR(alphaAt("map_d red.png", 0.5f, blender, &warnings), 1.0, 1e-6) << "no alpha: opaque";
+  EXPECT_EQ(warnings.find("imfchan"), std::string::npos) << warnings;
+  EXPECT_NEAR(alphaAt("Tr 0.3", 0.5f, blender), 1.0, 1e-6) << "Tr unread";
+  EXPECT_NEAR(alphaAt("Tr 0.3", 0.5f, env), 0.7, 0.06) << "physical: d = 1 - Tr";
+
+  auto pixels = [&](const std::string& mtl, const std::string& extra) {
+    return render(mtl, true, 8, extra).image.pixels;
+  };
+  const std::string lit = "Kd 0.25 0.5 0.75\nillum 2\nKs 0.2 0.2 0.2\nNs 100\n";
+  EXPECT_EQ(pixels(lit + "map_Kd -s 2 2 -clamp on quadrants.png", blender),
+            pixels(lit + "map_Kd -s 2 2 quadrants.png", blender))
+      << "-clamp is dropped";
+  EXPECT_NE(pixels(lit + "map_Kd -s 2 2 -clamp on quadrants.png", env),
+            pixels(lit + "map_Kd -s 2 2 quadrants.png", env));
+  EXPECT_EQ(pixels(lit + "map_Bump bumps.png", blender), pixels(lit, blender))
+      << "no -bm: strength 0";
+  EXPECT_NE(pixels(lit + "map_Bump -bm 1 bumps.png", blender), pixels(lit, blender));
+
+  // Vertex colours: a dark red tint under the default policy, none under blender.
+  dir_.write("c.mtl", "newmtl m\nKd 0.8 0.8 0.8\nillum 1\n");
+  dir_.write("c.obj",
+             "mtllib c.mtl\nusemtl m\nv 0 0 0 0.5 0 0\nv 1 0 0 0.5 0 0\nv 1 1 0 0.5 0 0\n"
+             "v 0 1 0 0.5 0 0\nf 1 2 3 4\n");
+  auto centre = [&](const std::string& extra) {
+    const auto scene =
+        dir_.write("c.toml",
+                   "obj = \"c.obj\"\n[camera]\ntype = \"orthographic\"\nfrom = [0.5, 0.5, 5]\n"
+                   "to = [0.5, 0.5, 0]\nheight = 1\n[render]\nwidth = 16\nheight = 16\nspp = 4\n" +
+                       extra);
+    const float* p = renderScene(scene).image.at(8, 8);
+    return Vec3f(p[0], p[1], p[2]);
+  };
+  const Vec3f tinted = centre(env), plain = centre(blender);
+  EXPECT_NEAR(tinted.y, 0.0f, 1e-6f) << "default policy: Kd x (0.5, 0, 0)";
+  EXPECT_GT(plain.y, 0.1f) << "blender: white";
+  EXPECT_NEAR(plain.x, plain.y, 1e-3f);
 }
 
 // `-imfchan` picks each channel; read through a decal so the pixel is the channel value exactly
