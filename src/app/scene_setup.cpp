@@ -48,11 +48,13 @@ void loadPreparedScene(PreparedScene& scene, const LoadOptions& options, Diagnos
   if (!d.objAt.file.empty() && !std::filesystem::exists(d.objPath, ec))
     throw LoadError(
         fmt::format("{}OBJ file '{}' does not exist", d.objAt.prefix(), d.objPath.string()));
-  scene.model = loadModel(d.objPath, options, diagnostics);
+  scene.policy = parsePolicy(scene.description.render.policy).value_or(kDefaultPolicy);
+  LoadOptions load = options;
+  load.implicitLibrary = scene.policy == Policy::Blender;
+  scene.model = loadModel(d.objPath, load, diagnostics);
   scene.loadSeconds = secondsSince(t0);
 
   scene.interpretations.clear();
-  scene.policy = parsePolicy(scene.description.render.policy).value_or(kDefaultPolicy);
   // Blender 3.4's importer keeps vertex colours as an attribute that no material reads.
   if (scene.policy == Policy::Blender) {
     scene.model.mesh.vertexColors.clear();

@@ -49,6 +49,10 @@ struct LoadOptions {
   // scene/mesh_builder.h); they are released while the mesh is built, which then never holds
   // them and the mesh both in full. For callers that need only the mesh (a render).
   bool releaseObjBulkData = false;
+  // Also load `<OBJ name without extension>.mtl` beside the OBJ when it exists, after the
+  // mtllib libraries, as Blender 3.4's importer does (the `blender` policy; obj-mtl-spec.md
+  // §4.6, not the spec).
+  bool implicitLibrary = false;
 };
 
 // Thrown only when the main OBJ itself cannot be read or has a vertex beyond the supported

@@ -196,6 +196,12 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
     }
   }
 
+  if (options.implicitLibrary) {
+    const std::string name = objPath.stem().string() + ".mtl";
+    if (auto p = resolver.find(name, {objDir}); p && fs::is_regular_file(*p, ec))
+      load(*p, ObjData::LibraryRef{});
+  }
+
   // Materials: index 0 is the default white one (§1.10); then the used ones, first library
   // in order that defines the name.
   MtlMaterial fallback;

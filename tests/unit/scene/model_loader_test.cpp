@@ -33,6 +33,41 @@ TEST(ModelLoader, LibrarySearchOrderFirstDefinitionWins) {
   EXPECT_EQ(m.bounds.hi, Vec3f(1, 1, 0));
 }
 
+// LoadOptions::implicitLibrary (the blender policy): `<OBJ stem>.mtl` beside the OBJ is a
+// library after the mtllib ones, as Blender 3.4's importer loads it; loaded once if mtllib
+// names it too, and never otherwise.
+TEST(ModelLoader, TheImplicitLibraryIsTheMtlNamedAfterTheObj) {
+  testing::TempDir dir("lib-implicit");
+  dir.write("thing.mtl", "newmtl red\nKd 1 0 0\n");
+  dir.write("other.mtl", "newmtl blue\nKd 0 0 1\n");
+  const auto obj = dir.write("thing.obj", std::string(kTri) + "usemtl red\nf 1 2 3\n");
+  LoadOptions implicit;
+  implicit.implicitLibrary = true;
+  {
+    Diagnostics d;
+    Model m = loadModel(obj, {}, d);
+    EXPECT_TRUE(m.libraries.empty());
+    EXPECT_EQ(m.mesh.materialIds, (std::vector<uint32_t>{0}));
+    EXPECT_TRUE(hasWarning(d, 4, "'red' is not defined"));
+  }
+  {
+    Diagnostics d;
+    Model m = loadModel(obj, implicit, d);
+    ASSERT_EQ(m.libraries.size(), 1u);
+    ASSERT_EQ(m.materials.size(), 2u);
+    EXPECT_EQ(m.materials[1].Kd->rgb, Vec3f(1, 0, 0));
+    EXPECT_EQ(m.mesh.materialIds, (std::vector<uint32_t>{1}));
+  }
+  {
+    // Named by mtllib as well (after another library): loaded once, in mtllib order.
+    Diagnostics d;
+    Model m = loadModel(dir.write("thing.obj", std::string("mtllib other.mtl thing.mtl\n") + kTri +
+                                                   "usemtl red\nf 1 2 3\n"),
+                        implicit, d);
+    EXPECT_EQ(m.libraries.size(), 2u);
+  }
+}
+
 // Names resolve through one table of the libraries' definitions: each used name takes the
 // first library (in mtllib order) that defines it, the first definition within that library,
 // and every later library that defines it again gets one warning at its definition. The
