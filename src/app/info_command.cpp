@@ -353,6 +353,10 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
   for (const Diagnostic& diag : diagnostics.all()) warnings.push(diagnosticEvent(diag));
   r["warnings"] = warnings;
   r["warning_count"] = uint64_t(diagnostics.warningCount());
+  // Past each category's first kKeptPerCategory, warnings are only counted (core/diagnostics.h).
+  Json folded = Json::object();
+  for (const auto& [category, count] : diagnostics.folded()) folded[category] = uint64_t(count);
+  r["warnings_not_listed"] = folded;
   return r;
 }
 

@@ -136,20 +136,28 @@ void printDiagnostics(const Diagnostics& diagnostics, size_t first, size_t perCa
     else
       std::cerr << Diagnostics::format(d) << '\n';
   }
+  // (What the diagnostics only counted, past kKeptPerCategory, is folded too; printed once,
+  // with the load's diagnostics, which start at 0.)
+  std::map<std::string, size_t> notKept;
+  if (first == 0) notKept = diagnostics.folded();
+  for (const auto& [category, count] : notKept) seen.try_emplace(category, 0);
   for (const auto& [category, count] : seen) {
-    if (count <= perCategory) continue;
+    const size_t hidden = (count > perCategory ? count - perCategory : 0) +
+                          (notKept.count(category) ? notKept.at(category) : 0);
+    if (hidden == 0) continue;
+    const std::string message =
+        category.empty() ? std::to_string(hidden) + " more warnings of other categories not shown"
+                         : std::to_string(hidden) + " more '" + category + "' warnings not shown";
     if (json) {
       Json e = Json::object();
       e["event"] = "warning";
       e["severity"] = "note";
       e["category"] = category;
-      e["folded"] = uint64_t(count - perCategory);
-      e["message"] =
-          std::to_string(count - perCategory) + " more '" + category + "' warnings not shown";
+      e["folded"] = uint64_t(hidden);
+      e["message"] = message;
       emitEvent(e);
     } else {
-      std::cerr << "note: " << (count - perCategory) << " more '" << category
-                << "' warnings not shown\n";
+      std::cerr << "note: " << message << '\n';
     }
   }
 }

@@ -162,8 +162,7 @@ int runLookdev(const LookdevOptions& opt) {
       for (const LookdevCell& c : plan.cells) {
         Diagnostics cellDiagnostics;
         stage->setMaterial(c.material, cellDiagnostics, false, library.path.string());
-        if (frame == 0)
-          for (const Diagnostic& d : cellDiagnostics.all()) diagnostics.add(d);
+        if (frame == 0) diagnostics.addAll(cellDiagnostics);
         const auto tc = std::chrono::steady_clock::now();
         const FilmImage image = renderCell(*stage, settings, &progress, nullptr, &threads);
         renderSeconds += since(tc);

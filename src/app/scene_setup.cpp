@@ -119,12 +119,15 @@ std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diag
   size_t freeForm = 0;
   for (const RawStatement& r : obj.unrenderedStatements)
     if (r.keyword == "curv" || r.keyword == "curv2" || r.keyword == "surf") ++freeForm;
+  // (Past kKeptPerCategory the index warnings are only counted: then "at least".)
+  const auto folded = diagnostics.folded();
+  const bool more = folded.count("obj-index") > 0;
   std::string why;
   if (skipped > 0)
     why = fmt::format(
-        "every face was skipped ({} face(s) with bad indices or too few corners: "
+        "every face was skipped ({}{} face(s) with bad indices or too few corners: "
         "see the warnings)",
-        skipped);
+        more ? "more than " : "", skipped);
   else if (!obj.lines.empty() || !obj.points.empty())
     why = fmt::format(
         "it has only points and lines ({} `l`, {} `p` statements), which illum "

@@ -38,6 +38,21 @@ std::string printable(std::string_view text) {
 }
 
 void Diagnostics::add(Diagnostic d) {
+  {
+    std::lock_guard lock(mutex_);
+    auto it = kept_.find(d.category);
+    const bool full = items_.size() >= kKeptTotal ||
+                      (!d.category.empty() && it != kept_.end() && it->second >= kKeptPerCategory);
+    if (full) {
+      // (Counted under its printable name; its file and message are never stored.)
+      foldLocked(printable(d.category), {1, d.severity == Severity::Warning ? 1u : 0u});
+      return;
+    }
+    if (!d.category.empty()) {
+      if (it == kept_.end()) it = kept_.emplace(d.category, 0).first;
+      ++it->second;
+    }
+  }
   d.file = printable(d.file);
   d.message = printable(d.message);
   d.category = printable(d.category);
@@ -51,21 +66,66 @@ void Diagnostics::warn(std::string_view file, int line, int column, std::string 
        std::string(category)});
 }
 
+void Diagnostics::foldLocked(const std::string& category, Folded add) {
+  auto f = folded_.find(category);
+  if (f == folded_.end() && folded_.size() >= kFoldedCategories) f = folded_.try_emplace("").first;
+  if (f == folded_.end()) f = folded_.try_emplace(category).first;
+  f->second.count += add.count;
+  f->second.warnings += add.warnings;
+}
+
+void Diagnostics::addFolded(const std::string& category, size_t count) {
+  if (count == 0) return;
+  std::lock_guard lock(mutex_);
+  auto it = kept_.find(category);
+  if (it == kept_.end()) it = kept_.emplace(category, 0).first;
+  it->second = std::max(it->second, kKeptPerCategory);
+  foldLocked(printable(category), {count, count});
+}
+
+void Diagnostics::addAll(const Diagnostics& other) {
+  if (&other == this) return;
+  std::vector<Diagnostic> items;
+  std::map<std::string, Folded> folded;
+  {
+    std::lock_guard lock(other.mutex_);
+    items = other.items_;
+    folded = other.folded_;
+  }
+  for (Diagnostic& d : items) add(std::move(d));
+  // (Each category's folded ones came after its kept ones, so they stay folded here.)
+  std::lock_guard lock(mutex_);
+  for (const auto& [category, f] : folded) {
+    auto it = kept_.find(category);
+    if (it == kept_.end()) it = kept_.emplace(category, 0).first;
+    it->second = std::max(it->second, kKeptPerCategory);
+    foldLocked(category, f);
+  }
+}
+
 std::vector<Diagnostic> Diagnostics::all() const {
   std::lock_guard lock(mutex_);
   return items_;
 }
 
+std::map<std::string, size_t> Diagnostics::folded() const {
+  std::lock_guard lock(mutex_);
+  std::map<std::string, size_t> out;
+  for (const auto& [category, f] : folded_) out[category] = f.count;
+  return out;
+}
+
 size_t Diagnostics::warningCount() const {
   std::lock_guard lock(mutex_);
   size_t n = 0;
+  for (const auto& [category, f] : folded_) n += f.warnings;
   for (auto& d : items_) n += d.severity == Severity::Warning;
   return n;
 }
 
 bool Diagnostics::empty() const {
   std::lock_guard lock(mutex_);
-  return items_.empty();
+  return items_.empty() && folded_.empty();
 }
 
 std::string Diagnostics::format(const Diagnostic& d) {
@@ -98,16 +158,23 @@ void Diagnostics::print(std::ostream& out, size_t perCategory) const {
     if (!d.category.empty() && ++seen[d.category] > perCategory) continue;
     out << format(d) << '\n';
   }
+  const std::map<std::string, size_t> notKept = folded();
+  for (const auto& [category, count] : notKept) seen.try_emplace(category, 0);
   for (const auto& [category, count] : seen) {
-    if (count > perCategory)
-      out << fmt::format("note: {} more '{}' warnings not shown\n", count - perCategory, category);
+    const size_t hidden = (count > perCategory ? count - perCategory : 0) +
+                          (notKept.count(category) ? notKept.at(category) : 0);
+    if (hidden == 0) continue;
+    if (category.empty())
+      out << fmt::format("note: {} more warnings of other categories not shown\n", hidden);
+    else
+      out << fmt::format("note: {} more '{}' warnings not shown\n", hidden, category);
   }
 }
 
 void keepOrReplace(Diagnostics& out, const Diagnostics& local, bool wasKind, std::string_view file,
                    const std::string& notKind, std::string_view category) {
   if (wasKind || local.empty()) {
-    for (Diagnostic& d : local.all()) out.add(std::move(d));
+    out.addAll(local);
     return;
   }
   out.warn(file, 0, 0, notKindMessage(notKind, local.warningCount()), category);

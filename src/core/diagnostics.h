@@ -35,15 +35,27 @@ struct Diagnostic {
   std::string category;  // groups repeated warnings for summaries, e.g. "unknown-keyword:foo"
 };
 
+// A file of millions of bad lines has millions of warnings: each category keeps its first
+// kKeptPerCategory (in the order they were added, which the parsers make the same for any
+// thread count) and only counts the rest, which print() and the reports fold into one line.
+// (2 million bad `vt` lines took 5.6 GB and 257 s in `illum info`.)
+inline constexpr size_t kKeptPerCategory = 1000;
+// At most this many categories are counted by name; further ones count under "".
+inline constexpr size_t kFoldedCategories = 1000;
+// And at most this many are kept in all: some categories name what a file wrote (an unknown
+// keyword's), so a file can make as many categories as it has lines.
+inline constexpr size_t kKeptTotal = 20000;
+
 class Diagnostics {
  public:
   Diagnostics() = default;
-  Diagnostics(const Diagnostics& other) : items_(other.all()) {}
+  Diagnostics(const Diagnostics& other) { *this = other; }
   Diagnostics& operator=(const Diagnostics& other) {
     if (this != &other) {
-      auto items = other.all();
-      std::lock_guard lock(mutex_);
-      items_ = std::move(items);
+      std::scoped_lock lock(mutex_, other.mutex_);
+      items_ = other.items_;
+      kept_ = other.kept_;
+      folded_ = other.folded_;
     }
     return *this;
   }
@@ -57,8 +69,17 @@ class Diagnostics {
   // diagnostic carries control characters or bytes that are not UTF-8.
   void add(Diagnostic d);
 
+  // Counts `count` warnings of `category` that were folded before they reached here (a
+  // parser's own cap): later ones of the category are folded too.
+  void addFolded(const std::string& category, size_t count);
+  // Adds everything `other` holds: its diagnostics in order, then what it folded.
+  void addAll(const Diagnostics& other);
+
+  // The diagnostics kept (each category's first kKeptPerCategory).
   std::vector<Diagnostic> all() const;
-  size_t warningCount() const;
+  // How many of each category were folded (counted, not kept).
+  std::map<std::string, size_t> folded() const;
+  size_t warningCount() const;  // folded ones included
   bool empty() const;
 
   // Prints every diagnostic as "file:line:col: warning: message"; for any category seen more
@@ -68,8 +89,16 @@ class Diagnostics {
   static std::string format(const Diagnostic& d);
 
  private:
+  struct Folded {
+    size_t count = 0, warnings = 0;  // diagnostics, and those of them that are warnings
+  };
+  // (Callers hold mutex_.)
+  void foldLocked(const std::string& category, Folded add);
+
   mutable std::mutex mutex_;
   std::vector<Diagnostic> items_;
+  std::map<std::string, size_t, std::less<>> kept_;  // per category (as given)
+  std::map<std::string, Folded> folded_;             // per category (printable)
 };
 
 // The diagnostics of a file read as one kind (OBJ, MTL): all of `local` when it was that kind

@@ -290,6 +290,13 @@ class ChunkParser {
   uint8_t anyRel_ = 0;
 
   void warn(uint32_t line, uint32_t col, std::string msg, std::string category) {
+    auto it = c_.diagsPerCategory.find(category);
+    if (it == c_.diagsPerCategory.end()) it = c_.diagsPerCategory.emplace(category, 0).first;
+    // (As Diagnostics::add: a chunk keeps a superset of what the merged diagnostics keep.)
+    if (++it->second > kKeptPerCategory || c_.diags.size() >= kKeptTotal) {
+      ++c_.foldedDiags[category];
+      return;
+    }
     c_.diags.push_back({line, col, std::move(msg), std::move(category)});
   }
   void warnAt(const char* stmt, uint32_t line, const char* ptr, std::string msg,

@@ -176,8 +176,13 @@ void resolveChunk(Chunk& c, const Bases& b, const size_t counts[3], const char* 
     uint32_t physical;
     bool unterminated;
     const char* le = lex::logicalLineEnd(p, c.end, physical, unterminated);
-    for (; j < bad.size() && bad[j].line == line; ++j)
+    for (; j < bad.size() && bad[j].line == line; ++j) {
+      if (c.mergeDiags.size() >= kKeptPerCategory) {  // (all "obj-index": the chunk's cap)
+        c.mergeFolded = bad.size() - j;
+        return;
+      }
       c.mergeDiags.push_back(badIndexDiag(textBegin, p, le, bad[j]));
+    }
     line += physical;
     p = le < c.end ? le + 1 : c.end;
   }

@@ -171,6 +171,11 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
           diagnostics.warn(file, int(line), int(d.column), std::move(d.message), d.category);
         }
       }
+      if (pass == 0)
+        for (const auto& [category, count] : chunks[i].foldedDiags)
+          diagnostics.addFolded(category, count);
+      else
+        diagnostics.addFolded("obj-index", chunks[i].mergeFolded);
     }
   }
   applyVertexColors(obj, mrgb, file, diagnostics);

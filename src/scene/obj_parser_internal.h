@@ -103,7 +103,12 @@ struct Chunk {
   std::vector<RawStatement> raws;
   std::optional<ObjData::FarVertex> farVertex;  // the chunk's first, numbered locally
   std::vector<LocalDiag> diags;
+  // Past kKeptPerCategory of a category (core/diagnostics.h) the chunk only counts them: the
+  // merge passes the counts on after the chunk's kept ones, which keeps the same ones for any
+  // chunk count.
+  std::map<std::string, size_t, std::less<>> diagsPerCategory, foldedDiags;
   std::vector<LocalDiag> mergeDiags;  // index validation, filled in the merge step
+  size_t mergeFolded = 0;             // the merge's "obj-index" ones past the cap
   ElementState state;                 // state at the end of the chunk (local encoding)
   bool sawCall = false;               // a `call` statement that was not expanded yet (§1.3)
 

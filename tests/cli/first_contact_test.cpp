@@ -270,7 +270,8 @@ TEST(FirstContact, EveryPathTheDocumentsCiteExists) {
 }
 
 // A hostile OBJ stays within bounded memory: one `mtllib` line naming 20,000 libraries (none
-// there) is read in linear memory and each is said to be missing. Every name carried a copy of
+// there) is read in linear memory and each is said to be missing (the first 1000 listed, the
+// rest counted: core/diagnostics.h's kKeptPerCategory). Every name carried a copy of
 // the whole line, so memory grew as the square of the names (20,000 names: 3.6 GB; 200,000
 // were killed by the OOM killer at 24 GB).
 TEST(FirstContact, ALineOfManyLibraryNamesTakesLinearMemory) {
@@ -280,7 +281,11 @@ TEST(FirstContact, ALineOfManyLibraryNamesTakesLinearMemory) {
   dir.write("many.obj", line + "\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const CommandResult r = runWith("ulimit -v 1500000;", "info many.obj --json", dir.path());
   ASSERT_EQ(r.code, 0) << r.output.substr(0, 2000);
-  EXPECT_NE(r.output.find("material library 'lib19999.mtl' not found"), std::string::npos);
+  EXPECT_NE(r.output.find("material library 'lib999.mtl' not found"), std::string::npos);
+  EXPECT_EQ(r.output.find("material library 'lib1000.mtl' not found"), std::string::npos);
+  EXPECT_NE(r.output.find("\"mtl-missing\": 19000"), std::string::npos);
+  EXPECT_NE(r.output.find("\"warning_count\": 20001"), std::string::npos)  // and the studio's
+      << r.output.substr(r.output.size() - 400);
 }
 
 }  // namespace

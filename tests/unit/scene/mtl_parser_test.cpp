@@ -177,8 +177,12 @@ TEST(MtlParser, ManyWarningsOnOneLineEachHaveTheirColumn) {
       EXPECT_EQ(w.line, 2);
       columns.push_back(w.column);
     }
-  ASSERT_EQ(columns.size(), 3000u);
+  // (The first kKeptPerCategory are kept, core/diagnostics.h; the rest counted.)
+  ASSERT_EQ(columns.size(), kKeptPerCategory);
   for (size_t i = 0; i < columns.size(); ++i) EXPECT_EQ(columns[i], int(8 + 7 * i)) << i;
+  size_t folded = 0;
+  for (const auto& [category, count] : d.folded()) folded += count;
+  EXPECT_EQ(folded, 3000 - kKeptPerCategory);
   EXPECT_TRUE(hasWarning(d, 4, "extra colour values ignored")) << test::allWarnings(d);
   for (const Diagnostic& w : d.all())
     if (w.message.find("extra colour") != std::string::npos) EXPECT_EQ(w.column, 4);

@@ -4,6 +4,7 @@
 // same diagnostics, on one chunk and on many.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <sstream>
 
 #include "core/hash.h"
@@ -80,6 +81,39 @@ TEST(ObjCountMode, CountsMatchTheStoredParse) {
   setObjChunkSizeForTesting(256);  // many chunks, material state inherited across them
   expectSameCounts(mixedText(400), true);
   setObjChunkSizeForTesting(size_t(1) << 20);
+}
+
+// A file of many bad lines keeps each category's first kKeptPerCategory warnings and counts
+// the rest, the same ones for any chunk count (each chunk keeps its own first ones; the merge
+// passes on its count after them); bad face indices too.
+TEST(ObjCountMode, ManyBadLinesKeepTheSameFirstWarningsForAnyChunkCount) {
+  std::ostringstream s;
+  s << "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  for (int i = 0; i < 3000; ++i) s << "vt x 0.5\nf 1 2 " << (i % 2 ? 3 : 99) << "\n";
+  const std::string text = s.str();
+  auto run = [&](int threads, size_t chunk) {
+    setObjChunkSizeForTesting(chunk);
+    Diagnostics d;
+    ObjParseOptions options;
+    options.threads = threads;
+    parseObjText(text, "t.obj", d, options);
+    setObjChunkSizeForTesting(size_t(1) << 20);
+    return d;
+  };
+  const Diagnostics one = run(1, size_t(1) << 20), many = run(4, 512);
+  const std::vector<Diagnostic> a = one.all(), b = many.all();
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.size(), 2 * kKeptPerCategory);  // obj-syntax (the vt lines) and obj-index
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].line, b[i].line) << i;
+    EXPECT_EQ(a[i].message, b[i].message) << i;
+  }
+  const std::map<std::string, size_t> folded = {{"obj-index", 1500 - kKeptPerCategory},
+                                                {"obj-syntax", 3000 - kKeptPerCategory}};
+  EXPECT_EQ(one.folded(), folded);
+  EXPECT_EQ(many.folded(), folded);
+  EXPECT_EQ(one.warningCount(), 4500u);
+  EXPECT_EQ(many.warningCount(), 4500u);
 }
 
 TEST(ObjCountMode, OutOfRangeIndexFallsBackToStoringAndDropsTheFace) {
