@@ -7,6 +7,8 @@ pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # PNG previews and label text, in the display module only (src/imaging/display_api.h).
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+# (zlib: image_check.cpp inflates a PNG's image data before OpenImageIO decodes it.)
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 find_package(embree 3.13 REQUIRED)
 find_package(OpenEXR 3 REQUIRED)

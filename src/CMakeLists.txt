@@ -96,7 +96,8 @@ illum_library(illum_texture texture/displacement.cpp texture/image_check.cpp
   texture/texture_cache.cpp texture/textures.cpp)  # module
 # (texture also reads scene's header-only types, mtl_data.h and model.h; illum_scene is not
 # position-independent and has nothing the module needs.)
-target_link_libraries(illum_texture PUBLIC illum_core illum_color illum_shaders PkgConfig::OIIO)
+target_link_libraries(illum_texture PUBLIC illum_core illum_color illum_shaders PkgConfig::OIIO
+  PkgConfig::ZLIB)
 if(ILLUM_SANITIZE)
   # OIIO 2.4's TextureSystem::destroy bug (tools/sanitizers/asan.supp, src/texture/textures.cpp).
   target_compile_definitions(illum_texture PRIVATE ILLUM_SANITIZED=1)

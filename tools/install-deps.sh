@@ -10,6 +10,7 @@ PACKAGES=(
   libfast-float-dev libexpat1-dev
   libcpp-httplib-dev fonts-dejavu-core
   libpng-dev libfreetype-dev  # the display module: PNG previews and label text
+  zlib1g-dev  # texture checks: a PNG's image data is inflated before it is decoded
   chromium  # headless, for the browser tests of `illum test --report` and `illum lookdev --serve`
   # illum farm slurm's client commands, and the one-node cluster of tools/slurm-local.sh that
   # the farm tests run against (Debian's slurmctld and slurmd services stay inactive without

@@ -12,11 +12,14 @@
 namespace illum {
 
 // Why the PNG or JPEG file at `path` is damaged ("" when its structure is whole, or when it is
-// neither format: the other readers report their own errors).
-std::string imageFileDamage(const std::filesystem::path& path);
+// neither format: the other readers report their own errors). `decoding`: the image is about
+// to be decoded, so a PNG's data is checked too: every chunk's CRC, and the image data
+// inflated to the size its header needs (libpng prints its errors for these to stderr before
+// OpenImageIO sees them, which broke `--progress json`'s one JSON object per line).
+std::string imageFileDamage(const std::filesystem::path& path, bool decoding = false);
 
 // The same for the bytes of a file.
-std::string imageBytesDamage(std::string_view bytes);
+std::string imageBytesDamage(std::string_view bytes, bool decoding = false);
 
 // An OpenImageIO error message on one line (its decoders report several lines).
 std::string oneLine(std::string message);

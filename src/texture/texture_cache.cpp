@@ -315,6 +315,9 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
     } catch (const std::bad_alloc&) {
       return fail(fmt::format("{}: image too large", sourcePath));
     }
+    // (A PNG's CRCs and image data first: libpng prints its errors to stderr.)
+    if (std::string damage = imageFileDamage(sourcePath, /*decoding=*/true); !damage.empty())
+      return fail(fmt::format("{}: {}", sourcePath, damage));
     // The decoders' errors fail the read even when read_image itself returns true.
     if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()) || in->has_error())
       return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(in->geterror())));

@@ -364,8 +364,9 @@ TriangleMesh displace(const TextureSet* set, const TriangleMesh& mesh,
 }
 
 std::string readImage(const std::filesystem::path& path, ImageRGBA& image, ImageFileInfo* info) {
-  // (Damage first: libpng would print its own error to stderr while OpenImageIO opens it.)
-  if (std::string damage = imageFileDamage(path); !damage.empty())
+  // (Damage first, the data too: libpng would print its own errors to stderr while
+  // OpenImageIO reads it.)
+  if (std::string damage = imageFileDamage(path, /*decoding=*/true); !damage.empty())
     return fmt::format("{}: {}", path.string(), damage);
   auto in = OIIO::ImageInput::open(path.string());
   if (!in)

@@ -4,10 +4,12 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <vector>
 
 #include "texture/image_check.h"
 #include "texture/texture_cache.h"
@@ -149,6 +151,94 @@ TEST(DamagedImages, ACutHeaderSaysNothingOnStderr) {
   ASSERT_EQ(d.warningCount(), 1u);
   EXPECT_NE(d.all()[0].message.find("truncated"), std::string::npos) << d.all()[0].message;
   EXPECT_EQ(readAll(stderrFile.string()), "");
+}
+
+// A PNG's chunks: (type, data), in order.
+std::vector<std::pair<std::string, std::string>> pngChunks(const std::string& png) {
+  std::vector<std::pair<std::string, std::string>> chunks;
+  for (size_t i = 8; i + 12 <= png.size();) {
+    const uint32_t n = uint32_t(uint8_t(png[i])) << 24 | uint32_t(uint8_t(png[i + 1])) << 16 |
+                       uint32_t(uint8_t(png[i + 2])) << 8 | uint32_t(uint8_t(png[i + 3]));
+    chunks.emplace_back(png.substr(i + 4, 4), png.substr(i + 8, n));
+    i += 12 + n;
+  }
+  return chunks;
+}
+// The PNG of those chunks, each with its right CRC unless `badCrc` names its type.
+std::string pngOf(const std::vector<std::pair<std::string, std::string>>& chunks,
+                  const std::string& badCrc = "") {
+  std::string out("\x89PNG\r\n\x1a\n", 8);
+  auto be = [&](uint32_t v) {
+    for (int s = 24; s >= 0; s -= 8) out.push_back(char((v >> s) & 0xff));
+  };
+  for (const auto& [type, data] : chunks) {
+    be(uint32_t(data.size()));
+    const std::string body = type + data;
+    out += body;
+    uLong crc = crc32(0L, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size()));
+    be(uint32_t(type == badCrc ? crc ^ 1u : crc));
+  }
+  return out;
+}
+
+// Damage inside a PNG's data (a chunk's CRC, its compressed stream, too little data for its
+// size) is found before the image is decoded, and refused with our one warning: libpng's own
+// error handler printed "libpng error: IDAT: CRC error" and the like on stderr, a line that
+// was not JSON under --progress json. The structure check alone (not decoding) passes them.
+TEST(DamagedImages, DamagedImageDataIsFoundBeforeDecodingAndSaysNothingOnStderr) {
+  TempDir dir;
+  writeNoise(dir.file("whole.png"));
+  const std::string png = readAll(dir.file("whole.png"));
+  auto chunks = pngChunks(png);
+  ASSERT_EQ(pngOf(chunks), png);
+  EXPECT_EQ(imageBytesDamage(png, true), "");
+  size_t idat = 0;
+  while (idat < chunks.size() && chunks[idat].first != "IDAT") ++idat;
+  ASSERT_LT(idat, chunks.size());
+
+  auto badStream = chunks;
+  badStream[idat].second[0] = char(0x7f);  // not a zlib header
+  auto little = chunks;
+  const std::string row(200, '\0');  // 200 bytes of the 128 x (1 + 384) the header needs
+  std::vector<Bytef> packed(compressBound(uLong(row.size())));
+  uLongf packedSize = uLongf(packed.size());
+  ASSERT_EQ(compress(packed.data(), &packedSize, reinterpret_cast<const Bytef*>(row.data()),
+                     uLong(row.size())),
+            Z_OK);
+  little[idat].second.assign(reinterpret_cast<const char*>(packed.data()), packedSize);
+  for (size_t k = idat + 1; k < little.size() && little[k].first == "IDAT";)
+    little.erase(little.begin() + k);
+  const struct {
+    const char* name;
+    std::string bytes;
+    const char* says;
+  } cases[] = {{"crc.png", pngOf(chunks, "IDAT"), "'IDAT' chunk at byte"},
+               {"stream.png", pngOf(badStream), "image data is damaged"},
+               {"little.png", pngOf(little), "too little image data (200 of the 49280 bytes"}};
+  for (const auto& c : cases) {
+    writeAll(dir.file(c.name), c.bytes);
+    EXPECT_EQ(imageBytesDamage(c.bytes), "") << c.name << ": the structure is whole";
+    EXPECT_NE(imageBytesDamage(c.bytes, true).find(c.says), std::string::npos)
+        << c.name << ": " << imageBytesDamage(c.bytes, true);
+    const auto stderrFile = dir.path() / "stderr.txt";
+    std::fflush(stderr);
+    const int saved = ::dup(2);
+    const int fd = ::open(stderrFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    ASSERT_GE(fd, 0);
+    ::dup2(fd, 2);
+    TextureCache cache(dir.path() / "cache");
+    Textures tex(&cache);
+    Diagnostics d;
+    const int id = tex.add(mapOf(dir.file(c.name)), TextureRole::Color, d, {"scene.mtl"});
+    std::fflush(stderr);
+    ::dup2(saved, 2);
+    ::close(saved);
+    ::close(fd);
+    EXPECT_EQ(id, -1) << c.name;
+    ASSERT_EQ(d.warningCount(), 1u) << c.name;
+    EXPECT_NE(d.all()[0].message.find(c.says), std::string::npos) << d.all()[0].message;
+    EXPECT_EQ(readAll(stderrFile.string()), "") << c.name;
+  }
 }
 
 }  // namespace
