@@ -54,6 +54,30 @@ size_t cachedFiles(const std::filesystem::path& dir) {
   return n;
 }
 
+// Adds `file` as a map_Kd with a fresh cache in `dir`; returns its id, with its diagnostics
+// in *d and what was written to stderr meanwhile in *err.
+int addCapturingStderr(const TempDir& dir, const std::string& file, Diagnostics* d,
+                       std::string* err) {
+  const auto stderrFile = dir.path() / "stderr.txt";
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  const int fd = ::open(stderrFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  if (fd < 0) return -2;
+  ::dup2(fd, 2);
+  int id;
+  {
+    TextureCache cache(dir.path() / "cache");
+    Textures tex(&cache);
+    id = tex.add(mapOf(file), TextureRole::Color, *d, {"scene.mtl"});
+  }
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  ::close(fd);
+  *err = readAll(stderrFile.string());
+  return id;
+}
+
 TEST(DamagedImages, WholeFilesPassTheStructureCheck) {
   TempDir dir;
   for (const char* name : {"a.png", "a.jpg"}) {
@@ -133,24 +157,12 @@ TEST(DamagedImages, ACutHeaderSaysNothingOnStderr) {
   // Past the signature and IHDR (33 bytes), inside the next chunk's data.
   writeAll(dir.file("header.png"), std::string_view(png).substr(0, 45));
   ASSERT_NE(imageBytesDamage(std::string_view(png).substr(0, 45)), "");
-  const auto stderrFile = dir.path() / "stderr.txt";
-  std::fflush(stderr);
-  const int saved = ::dup(2);
-  const int fd = ::open(stderrFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  ASSERT_GE(fd, 0);
-  ::dup2(fd, 2);
-  TextureCache cache(dir.path() / "cache");
-  Textures tex(&cache);
   Diagnostics d;
-  const int id = tex.add(mapOf(dir.file("header.png")), TextureRole::Color, d, {"scene.mtl"});
-  std::fflush(stderr);
-  ::dup2(saved, 2);
-  ::close(saved);
-  ::close(fd);
-  EXPECT_EQ(id, -1);
+  std::string err;
+  EXPECT_EQ(addCapturingStderr(dir, dir.file("header.png"), &d, &err), -1);
   ASSERT_EQ(d.warningCount(), 1u);
   EXPECT_NE(d.all()[0].message.find("truncated"), std::string::npos) << d.all()[0].message;
-  EXPECT_EQ(readAll(stderrFile.string()), "");
+  EXPECT_EQ(err, "");
 }
 
 // A PNG's chunks: (type, data), in order.
@@ -220,24 +232,12 @@ TEST(DamagedImages, DamagedImageDataIsFoundBeforeDecodingAndSaysNothingOnStderr)
     EXPECT_EQ(imageBytesDamage(c.bytes), "") << c.name << ": the structure is whole";
     EXPECT_NE(imageBytesDamage(c.bytes, true).find(c.says), std::string::npos)
         << c.name << ": " << imageBytesDamage(c.bytes, true);
-    const auto stderrFile = dir.path() / "stderr.txt";
-    std::fflush(stderr);
-    const int saved = ::dup(2);
-    const int fd = ::open(stderrFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    ASSERT_GE(fd, 0);
-    ::dup2(fd, 2);
-    TextureCache cache(dir.path() / "cache");
-    Textures tex(&cache);
     Diagnostics d;
-    const int id = tex.add(mapOf(dir.file(c.name)), TextureRole::Color, d, {"scene.mtl"});
-    std::fflush(stderr);
-    ::dup2(saved, 2);
-    ::close(saved);
-    ::close(fd);
-    EXPECT_EQ(id, -1) << c.name;
+    std::string err;
+    EXPECT_EQ(addCapturingStderr(dir, dir.file(c.name), &d, &err), -1) << c.name;
     ASSERT_EQ(d.warningCount(), 1u) << c.name;
     EXPECT_NE(d.all()[0].message.find(c.says), std::string::npos) << d.all()[0].message;
-    EXPECT_EQ(readAll(stderrFile.string()), "") << c.name;
+    EXPECT_EQ(err, "") << c.name;
   }
 }
 
