@@ -416,7 +416,7 @@ class MtlParser {
 // the spec's `-o u [v [w]] filename` reads, with a warning. Two things are never an option's
 // argument: a token that is itself an option (`-o -imfchan q`), and the statement's last token
 // while no file name has been read, since a texture statement must name its file
-// (`map_Kd -clamp tex.png`).
+// (`map_Kd -clamp tex.png`); that token is the file name even when it starts with '-'.
 bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map,
                       const std::function<void(std::string_view at, std::string msg)>& warn) {
   TextureOptions& o = map.options;
@@ -433,9 +433,18 @@ bool parseTextureArgs(const std::vector<std::string_view>& args, TextureMap& map
   auto number = [&](std::string_view t, float& v) {
     return lex::parseFloat(t, v) && std::isfinite(v);
   };
+  // The statement's last token, when no file name came before it, names the file even if it
+  // starts with '-' (`map_Kd -x.png`), unless it is an option's own name (`map_Kd -clamp`
+  // still has no file).
+  auto knownOption = [](const std::string& opt) {
+    static constexpr std::string_view kNames[] = {
+        "-blendu",  "-blendv", "-cc",         "-clamp", "-bm", "-boost", "-texres",
+        "-imfchan", "-type",   "-colorspace", "-mm",    "-o",  "-s",     "-t"};
+    return std::find(std::begin(kNames), std::end(kNames), opt) != std::end(kNames);
+  };
   for (size_t i = 0; i < n;) {
     std::string_view t = args[i];
-    if (!isOption(t)) {
+    if (!isOption(t) || (i + 1 == n && name.empty() && !knownOption(lex::toLower(t)))) {
       name.push_back(t);
       ++i;
       continue;

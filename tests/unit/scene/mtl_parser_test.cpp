@@ -413,6 +413,32 @@ TEST(MtlParser, ABadOptionValueIsTheOptionsArgumentNotTheFileName) {
 // ±1e6 (-mm) they are clamped with a warning at the value. -o has no limit (a tiled map's
 // offset is taken modulo 1 when the map is built, a clamped map's is harmless): the record
 // keeps it as written.
+// The statement's last token, with no file name before it, is the file name even when it
+// starts with '-' (spec §5 item 71: a texture statement names its file), unless it is an
+// option's own name; an unknown option before it is still one.
+TEST(MtlParser, ALastTokenStartingWithADashIsTheFileName) {
+  Diagnostics d;
+  MtlLibrary lib = parse(
+      "newmtl m\n"
+      "map_Kd -x.png\n"            // 2
+      "map_Ks -bogus -y.png\n"     // 3
+      "map_Ka -clamp\n"            // 4: no file
+      "map_d -s 2 2 -dash.png\n",  // 5
+      d);
+  const MtlMaterial& m = only(lib);
+  ASSERT_TRUE(m.map_Kd.has_value());
+  EXPECT_EQ(m.map_Kd->file, "-x.png");
+  ASSERT_TRUE(m.map_Ks.has_value());
+  EXPECT_EQ(m.map_Ks->file, "-y.png");
+  EXPECT_TRUE(hasWarning(d, 3, "unknown texture option '-bogus' ignored")) << test::allWarnings(d);
+  EXPECT_FALSE(m.map_Ka.has_value());
+  EXPECT_TRUE(hasWarning(d, 4, "without a file name")) << test::allWarnings(d);
+  ASSERT_TRUE(m.map_d.has_value());
+  EXPECT_EQ(m.map_d->file, "-dash.png");
+  EXPECT_EQ(m.map_d->options.scale, Vec3f(2, 2, 1));
+  EXPECT_FALSE(hasWarning(d, 2, "unknown")) << test::allWarnings(d);
+}
+
 TEST(MtlParser, HugeTextureOptionValuesAreClampedWithAWarning) {
   Diagnostics d;
   MtlLibrary lib = parse(
