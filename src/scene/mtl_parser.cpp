@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <tuple>
 #include <unordered_set>
@@ -229,7 +230,15 @@ class MtlParser {
   bool readScalar(std::optional<float>& out, std::string_view kw, std::optional<Range> range) {
     float v = 0;
     if (args_.empty() || !lex::parseFloat(args_[0], v) || !std::isfinite(v)) {
-      warnAt(argPtr(0), fmt::format("'{}' expects a number; ignored", kw));
+      // A number beyond float's range (1e39), inf or nan is a number, just not a usable one.
+      const std::string token = args_.empty() ? std::string() : std::string(args_[0]);
+      char* end = nullptr;
+      const bool numeric = !token.empty() && (std::strtod(token.c_str(), &end), *end == '\0');
+      warnAt(argPtr(0),
+             numeric ? fmt::format("'{}' expects a finite number within float's range (about "
+                                   "3.4e38), not '{}'; ignored",
+                                   kw, excerpt(token))
+                     : fmt::format("'{}' expects a number; ignored", kw));
       return false;
     }
     if (args_.size() > 1)

@@ -439,6 +439,23 @@ TEST(MtlParser, ALastTokenStartingWithADashIsTheFileName) {
   EXPECT_FALSE(hasWarning(d, 2, "unknown")) << test::allWarnings(d);
 }
 
+// A scalar beyond float's range, inf or nan is said to be an unusable number, not "not a
+// number" (hostile-input hunt, m5); a word is still not a number.
+TEST(MtlParser, AnUnusableNumberIsToldFromAWord) {
+  Diagnostics d;
+  MtlLibrary lib = parse("newmtl m\nNs 1e39\nNi inf\nPr nan\nNs abc\n", d);
+  const MtlMaterial& m = only(lib);
+  EXPECT_FALSE(m.Ns.has_value());
+  EXPECT_FALSE(m.Ni.has_value());
+  EXPECT_EQ(
+      warningAt(d, 2),
+      "'Ns' expects a finite number within float's range (about 3.4e38), not '1e39'; ignored");
+  EXPECT_EQ(warningAt(d, 3),
+            "'Ni' expects a finite number within float's range (about 3.4e38), not 'inf'; ignored");
+  EXPECT_NE(warningAt(d, 4).find("not 'nan'"), std::string::npos) << warningAt(d, 4);
+  EXPECT_EQ(warningAt(d, 5), "'Ns' expects a number; ignored");
+}
+
 TEST(MtlParser, HugeTextureOptionValuesAreClampedWithAWarning) {
   Diagnostics d;
   MtlLibrary lib = parse(
