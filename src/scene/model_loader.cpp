@@ -108,6 +108,19 @@ static std::string wideEncodingOf(const fs::path& path) {
   return {};
 }
 
+// Whether the file's lines end in CR alone (classic Mac OS): its first 64 KiB hold two CRs or
+// more and no LF. OBJ lines end in LF or CR LF (obj-mtl-spec.md §1.1); read as such, the file
+// is one line that names nothing.
+static bool crOnlyLineEnds(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  std::ifstream in(path, std::ios::binary);
+  std::string head(size_t(1) << 16, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  return head.find('\n') == std::string::npos && std::count(head.begin(), head.end(), '\r') >= 2;
+}
+
 Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics& diagnostics) {
   std::error_code ec;
   if (!fs::exists(objPath, ec))
@@ -124,6 +137,11 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
                     "e.g. iconv -f {} -t UTF-8",
                     objPath.string(), wide, iconvName));
   }
+  if (crOnlyLineEnds(objPath))
+    throw LoadError(
+        fmt::format("'{}' ends its lines with CR alone (classic Mac OS); OBJ lines end in LF or "
+                    "CR LF: convert it, e.g. tr '\\r' '\\n' < in.obj > out.obj",
+                    objPath.string()));
   Model model;
   model.objPath = objPath;
   ObjParseOptions parse;

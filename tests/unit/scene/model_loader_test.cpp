@@ -68,6 +68,28 @@ TEST(ModelLoader, TheImplicitLibraryIsTheMtlNamedAfterTheObj) {
   }
 }
 
+// A file whose lines end in CR alone (classic Mac OS) is a load error that says how to
+// convert it: read with LF line ends it was one line of 15 "vertex" values and no face
+// (hostile-input hunt, m6). CR LF files load as ever.
+TEST(ModelLoader, CrOnlyLineEndsAreALoadErrorThatSaysHowToConvert) {
+  testing::TempDir dir("cr-lines");
+  const auto cr = dir.write("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r");
+  Diagnostics d;
+  try {
+    loadModel(cr, {}, d);
+    ADD_FAILURE() << "no error";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("ends its lines with CR alone"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("tr '\\r' '\\n'"), std::string::npos) << e.what();
+  }
+  const auto crlf = dir.write("crlf.obj", "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n");
+  EXPECT_EQ(loadModel(crlf, {}, d).mesh.triangleCount(), 1u);
+  // One CR in a file of one line is not taken for a line end.
+  const auto one = dir.write("one.obj", "# a comment\r");
+  EXPECT_NO_THROW(loadModel(one, {}, d));
+}
+
 // Names resolve through one table of the libraries' definitions: each used name takes the
 // first library (in mtllib order) that defines it, the first definition within that library,
 // and every later library that defines it again gets one warning at its definition. The
