@@ -456,6 +456,18 @@ TEST(MtlParser, AnUnusableNumberIsToldFromAWord) {
   EXPECT_EQ(warningAt(d, 5), "'Ns' expects a number; ignored");
 }
 
+// As in OBJ files: a comment ending in '\' swallows the next line, and says so.
+TEST(MtlParser, ACommentEndingInABackslashSaysItSwallowsTheNextLine) {
+  Diagnostics d;
+  MtlLibrary lib = parse("newmtl m\n# C:\\tex\\\nKd 1 0 0\nKs 0.5 0.5 0.5\n", d);
+  const MtlMaterial& m = only(lib);
+  EXPECT_FALSE(m.Kd.has_value());
+  EXPECT_TRUE(m.Ks.has_value());
+  EXPECT_EQ(warningAt(d, 2),
+            "comment ends in '\\', so line 3 continues it and is not read "
+            "(obj-mtl-spec.md §1.1)");
+}
+
 TEST(MtlParser, HugeTextureOptionValuesAreClampedWithAWarning) {
   Diagnostics d;
   MtlLibrary lib = parse(
