@@ -502,7 +502,9 @@ inline void interpretPbrKeys(const MtlInputs& in, MaterialInterpretation& out) {
   p.model = 2;
   out.notes.insert(
       out.notes.begin(),
-      "PBR: " + in.pbrKeys() + " select the metal/rough model; it replaces the illum table" +
+      "PBR: " + in.pbrKeys() +
+          (in.pbrKeys().find(',') == std::string::npos ? " selects" : " select") +
+          " the metal/rough model; it replaces the illum table" +
           (written >= 0 ? std::string(" (illum ") + std::to_string(written) +
                               " only decides ray trace " + (p.traceOff ? "off)" : "on)")
                         : std::string()));

@@ -51,8 +51,8 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
       std::string why = !resolver.lastOutside().empty() || !resolver.lastNotFile().empty()
                             ? resolver.whyNotFound()
                         : isWavefrontTextureName(t.file)
-                            ? "Wavefront texture files cannot be read and no image with the same "
-                              "base name was found"
+                            ? "is a Wavefront texture file, which cannot be read, and no image "
+                              "with the same base name was found"
                             : "not found";
       diagnostics.warn(lib.path, int(t.loc.line), 0,
                        fmt::format("texture '{}' {}: map ignored", printable(t.file), why),

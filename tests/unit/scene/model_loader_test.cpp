@@ -213,8 +213,8 @@ TEST(ModelLoader, CompiledProceduralTexturesAreWavefrontFiles) {
   EXPECT_TRUE(test::hasWarning(d, 2, "'marble.cxc' is a Wavefront texture file"))
       << test::allWarnings(d);
   EXPECT_TRUE(test::hasWarning(d, 3,
-                               "texture 'grain.cxs' Wavefront texture files cannot be read and no "
-                               "image with the same base name was found"))
+                               "texture 'grain.cxs' is a Wavefront texture file, which cannot be "
+                               "read, and no image with the same base name was found: map ignored"))
       << test::allWarnings(d);
 }
 

@@ -365,6 +365,11 @@ TEST(PrincipledModel, ParametersFromTheMtlKeys) {
   EXPECT_FLOAT_EQ(i.params.pbr.roughness, 0.4f);
   EXPECT_TRUE(i.params.traceOff);
   EXPECT_NE(i.notes.front().find("Pr, Pm select the metal/rough model"), std::string::npos);
+  MtlInputs one = in;
+  one.hasPm = false;
+  EXPECT_NE(interpretMtl(one).notes.front().find("PBR: Pr selects the metal/rough model"),
+            std::string::npos)
+      << interpretMtl(one).notes.front();
   EXPECT_NE(i.summary.find("GGX specular"), std::string::npos) << i.summary;
   // No P* key: the illum table, as before.
   MtlInputs plain;
