@@ -64,7 +64,9 @@ std::string pngDataDamage(const std::vector<std::string_view>& idat, uint64_t ne
       z.avail_out = uInt(std::min<uint64_t>(out.size(), need - got));
       rc = inflate(&z, Z_NO_FLUSH);
       got += uint64_t(z.next_out - out.data());
-      if (rc == Z_BUF_ERROR) rc = Z_OK;  // (no progress possible: more input needed)
+      // Z_BUF_ERROR: no progress was possible. Without input left, more is needed (the next
+      // chunk); with input left it cannot happen, but it must never loop: damage then.
+      if (rc == Z_BUF_ERROR && z.avail_in == 0) rc = Z_OK;
       if (z.avail_in == 0 && z.avail_out > 0) break;
     }
   }
