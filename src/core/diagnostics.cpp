@@ -74,12 +74,16 @@ void Diagnostics::foldLocked(const std::string& category, Folded add) {
   f->second.warnings += add.warnings;
 }
 
-void Diagnostics::addFolded(const std::string& category, size_t count) {
-  if (count == 0) return;
-  std::lock_guard lock(mutex_);
+void Diagnostics::markFullLocked(const std::string& category) {
   auto it = kept_.find(category);
   if (it == kept_.end()) it = kept_.emplace(category, 0).first;
   it->second = std::max(it->second, kKeptPerCategory);
+}
+
+void Diagnostics::addFolded(const std::string& category, size_t count) {
+  if (count == 0) return;
+  std::lock_guard lock(mutex_);
+  markFullLocked(category);
   foldLocked(printable(category), {count, count});
 }
 
@@ -96,9 +100,7 @@ void Diagnostics::addAll(const Diagnostics& other) {
   // (Each category's folded ones came after its kept ones, so they stay folded here.)
   std::lock_guard lock(mutex_);
   for (const auto& [category, f] : folded) {
-    auto it = kept_.find(category);
-    if (it == kept_.end()) it = kept_.emplace(category, 0).first;
-    it->second = std::max(it->second, kKeptPerCategory);
+    markFullLocked(category);
     foldLocked(category, f);
   }
 }

@@ -92,8 +92,10 @@ class Diagnostics {
   struct Folded {
     size_t count = 0, warnings = 0;  // diagnostics, and those of them that are warnings
   };
-  // (Callers hold mutex_.)
+  // (Callers hold mutex_.) foldLocked counts `add` under `category`; markFullLocked makes
+  // later ones of `category` fold too (what was folded elsewhere came after what was kept).
   void foldLocked(const std::string& category, Folded add);
+  void markFullLocked(const std::string& category);
 
   mutable std::mutex mutex_;
   std::vector<Diagnostic> items_;

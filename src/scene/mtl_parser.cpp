@@ -71,15 +71,8 @@ class MtlParser {
       if (unterminated) warnAt(le, "line continuation '\\' at end of file", "mtl-syntax");
       const char* q = p;
       std::string_view kw = lex::nextToken(q, le);
-      // (As the OBJ parser says: a comment ending in '\\' takes the next line into it.)
-      const char* first = p;
-      while (first < le && (*first == ' ' || *first == '\t')) ++first;
-      if (physical > 1 && first < le && *first == '#')
-        warnAt(p,
-               fmt::format("comment ends in '\\', so line {} continues it and is not read "
-                           "(obj-mtl-spec.md §1.1)",
-                           line + 1),
-               "mtl-comment-continued");
+      if (std::string w = lex::continuedCommentWarning(p, le, physical, line); !w.empty())
+        warnAt(p, std::move(w), "mtl-comment-continued");
       if (!kw.empty()) {
         lex::tokenize(q, le, args_);
         statement(kw);

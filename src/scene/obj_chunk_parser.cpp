@@ -67,18 +67,8 @@ class ChunkParser {
         auto pos = lex::locate(textBegin_, p, line, le);
         warn(pos.line, pos.column, "line continuation '\\' at end of file", "obj-syntax");
       }
-      // A comment ending in '\' (a Windows folder, say) takes the next line into it, as any
-      // line continues (§1.1): said, since the statement it swallows is otherwise lost unseen.
-      if (physical > 1) {
-        const char* q = p;
-        while (q < le && (*q == ' ' || *q == '\t')) ++q;
-        if (q < le && *q == '#')
-          warn(line, 0,
-               fmt::format("comment ends in '\\', so line {} continues it and is not read "
-                           "(obj-mtl-spec.md §1.1)",
-                           line + 1),
-               "obj-comment-continued");
-      }
+      if (std::string w = lex::continuedCommentWarning(p, le, physical, line); !w.empty())
+        warn(line, 0, std::move(w), "obj-comment-continued");
       statement(p, le, line);
       line += physical;
       p = le < c_.end ? le + 1 : c_.end;

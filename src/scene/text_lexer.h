@@ -66,6 +66,19 @@ inline void tokenize(const char* p, const char* e, std::vector<std::string_view>
   }
 }
 
+// For a logical line [b, e) that spans `physicalLines` lines from line `line`: when it is a
+// comment that a final '\\' continued (a Windows folder, say), the warning that says which
+// line it swallowed (§1.1 continues every line; the statement lost is otherwise unseen); else
+// "". The OBJ and MTL parsers both give it.
+inline std::string continuedCommentWarning(const char* b, const char* e, uint32_t physicalLines,
+                                           uint32_t line) {
+  if (physicalLines < 2) return {};
+  while (b < e && (*b == ' ' || *b == '\t')) ++b;
+  if (b == e || *b != '#') return {};
+  return "comment ends in '\\', so line " + std::to_string(line + 1) +
+         " continues it and is not read (obj-mtl-spec.md §1.1)";
+}
+
 // Finds the end of the logical line that starts at `b` (exclusive, points at '\n' or `e`).
 // `physicalLines` counts the lines it spans; `unterminated` is set when the last physical line
 // asks for a continuation that never comes (end of buffer).
