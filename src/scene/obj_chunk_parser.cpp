@@ -67,8 +67,6 @@ class ChunkParser {
         auto pos = lex::locate(textBegin_, p, line, le);
         warn(pos.line, pos.column, "line continuation '\\' at end of file", "obj-syntax");
       }
-      if (std::string w = lex::continuedCommentWarning(p, le, physical, line); !w.empty())
-        warn(line, 0, std::move(w), "obj-comment-continued");
       statement(p, le, line);
       line += physical;
       p = le < c_.end ? le + 1 : c_.end;

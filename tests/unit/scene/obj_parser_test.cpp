@@ -520,19 +520,6 @@ TEST(ObjParser, UnterminatedContinuationAtEndOfFile) {
   EXPECT_TRUE(hasWarning(d2, 1, "continuation"));
 }
 
-// A comment ending in '\' continues onto the next line (§1.1), which it swallows: said at the
-// comment's line, naming the line lost (hostile-input hunt, m7). A comment without it, and a
-// statement continued on purpose, are not.
-TEST(ObjParser, ACommentEndingInABackslashSaysItSwallowsTheNextLine) {
-  Diagnostics d;
-  ObjData o = parse("v 0 0 0\n  # C:\\models\\\nv 1 0 0\nv 0 1 0 \\\n\n# plain\nf 1 2 3\n", d);
-  EXPECT_EQ(o.positions.size(), 2u);  // the second v is part of the comment
-  EXPECT_TRUE(hasWarning(d, 2, "comment ends in '\\', so line 3 continues it and is not read"))
-      << test::allWarnings(d);
-  for (const Diagnostic& w : d.all())
-    EXPECT_EQ(w.message.find("comment") != std::string::npos, w.line == 2) << w.message;
-}
-
 TEST(ObjParser, VeryLongLine) {
   std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
   for (int i = 0; i < 200000; ++i) text += i % 2 ? " 1" : " 2";
