@@ -69,7 +69,7 @@ inline void tokenize(const char* p, const char* e, std::vector<std::string_view>
 // For a logical line [b, e) that spans `physicalLines` lines from line `line`: when it is a
 // comment that a final '\\' continued (a Windows folder, say), the warning that says which
 // line it swallowed (§1.1 continues every line; the statement lost is otherwise unseen); else
-// "". The OBJ and MTL parsers both give it.
+// "". The MTL parser gives it (the OBJ parser's chunks could not give it alike).
 inline std::string continuedCommentWarning(const char* b, const char* e, uint32_t physicalLines,
                                            uint32_t line) {
   if (physicalLines < 2) return {};
