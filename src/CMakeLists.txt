@@ -64,7 +64,8 @@ target_include_directories(illum_shader_tables PRIVATE ${PROJECT_SOURCE_DIR}/sha
 illum_pic(illum_shader_tables)
 target_link_libraries(illum_shaders INTERFACE illum_shader_tables)
 
-illum_module(illum_scene scene/asset_search.cpp scene/auto_view.cpp scene/mesh_builder.cpp
+illum_module(illum_scene scene/asset_search.cpp scene/auto_view.cpp scene/freeform_basis.cpp
+  scene/freeform_surfaces.cpp scene/freeform_tessellation.cpp scene/mesh_builder.cpp
   scene/mesh_layout.cpp scene/model_loader.cpp scene/mtl_parser.cpp scene/obj_call.cpp
   scene/obj_chunk_parser.cpp scene/obj_merge.cpp scene/obj_parser.cpp scene/scene_file.cpp
   scene/spectral.cpp scene/supported_range.cpp scene/triangulate.cpp)

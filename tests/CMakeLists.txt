@@ -31,7 +31,7 @@ illum_tests(illum_core_tests unit/core
     warp_test.cpp
   LIBS illum_core)
 illum_tests(illum_scene_tests unit/scene
-  SOURCES mesh_builder_test.cpp mesh_layout_test.cpp model_call_test.cpp model_loader_test.cpp
+  SOURCES freeform_test.cpp mesh_builder_test.cpp mesh_layout_test.cpp model_call_test.cpp model_loader_test.cpp
     mtl_parser_test.cpp fuzz_findings_test.cpp obj_call_test.cpp obj_count_mode_test.cpp obj_fast_path_test.cpp
     obj_parser_test.cpp quoting_test.cpp scene_file_test.cpp spectral_test.cpp
     triangulate_test.cpp

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <set>
 
 #include "app/cli.h"
 #include "app/commands.h"
@@ -215,8 +216,19 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
     libs.push(l);
   }
   o["mtllibs"] = libs;
+  // The free-form statements the surface reader takes (scene/freeform_surfaces.h) are not
+  // listed: its warnings name what it could not use, and "free_form" counts the result.
+  static const std::set<std::string_view> kReadFreeForm = {
+      "cstype", "deg",  "bmat", "step", "ctech", "stech", "surf",
+      "curv2",  "parm", "trim", "hole", "sp",    "end"};
   std::map<std::string, std::vector<uint32_t>> byKeyword;
-  for (const auto& st : obj.unrenderedStatements) byKeyword[st.keyword].push_back(st.loc.line);
+  for (const auto& st : obj.unrenderedStatements)
+    if (!kReadFreeForm.count(st.keyword)) byKeyword[st.keyword].push_back(st.loc.line);
+  Json freeForm = Json::object();
+  freeForm["surfaces"] = uint64_t(model.freeForm.surfaces);
+  freeForm["triangles"] = uint64_t(model.freeForm.triangles);
+  freeForm["dropped"] = uint64_t(model.freeForm.dropped);
+  o["free_form"] = freeForm;
   Json unrendered = Json::array();
   for (const auto& [kw, lines] : byKeyword) {
     Json u = Json::object();
@@ -426,6 +438,11 @@ void printReport(std::ostream& out, const Json& r, const Diagnostics& diagnostic
   for (const Json& lib : o.find("mtllibs")->items())
     out << fmt::format("  mtllib    {} (line {}) -> {}\n", str(lib, "name"), num(lib, "line"),
                        lib.find("path")->isNull() ? "(not loaded)" : str(lib, "path"));
+  if (const Json& ff = *o.find("free_form"); num(ff, "surfaces") + num(ff, "dropped") > 0)
+    out << fmt::format(
+        "  free-form {} surface(s) -> {} triangles{}\n", num(ff, "surfaces"), num(ff, "triangles"),
+        num(ff, "dropped") ? fmt::format(", {} not rendered (see the warnings)", num(ff, "dropped"))
+                           : "");
   if (const Json& u = *o.find("not_rendered"); !u.items().empty()) {
     out << "  not rendered (kept):\n";
     for (const Json& k : u.items()) {

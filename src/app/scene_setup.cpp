@@ -116,9 +116,9 @@ std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diag
                                        d.message.find("in 'f'") != std::string::npos) ||
                                       d.message.starts_with("face with ")))
       ++skipped;
-  size_t freeForm = 0;
-  for (const RawStatement& r : obj.unrenderedStatements)
-    if (r.keyword == "curv" || r.keyword == "curv2" || r.keyword == "surf") ++freeForm;
+  size_t curves = 0;
+  for (const RawStatement& r : obj.unrenderedStatements) curves += r.keyword == "curv";
+  const size_t droppedSurfaces = scene.model.freeForm.dropped;
   // (Past kKeptPerCategory the index warnings are only counted: then "at least".)
   const auto folded = diagnostics.folded();
   const bool more = folded.count("obj-index") > 0;
@@ -133,11 +133,14 @@ std::string emptySceneReason(const PreparedScene& scene, const Diagnostics& diag
         "it has only points and lines ({} `l`, {} `p` statements), which illum "
         "does not render",
         obj.lines.size(), obj.points.size());
-  else if (freeForm > 0)
+  else if (droppedSurfaces > 0)
+    why = fmt::format("none of its {} free-form surface(s) could be used (see the warnings)",
+                      droppedSurfaces);
+  else if (curves > 0)
     why = fmt::format(
-        "it has only free-form geometry ({} curv/surf statements), which illum "
-        "does not render",
-        freeForm);
+        "it has only free-form space curves ({} curv statements), which are not rendered "
+        "(obj-mtl-spec.md §1.5)",
+        curves);
   else
     why = "it has no faces (`f` statements) at all";
   return fmt::format("{}: nothing to render: {}", scene.description.objPath.string(), why);

@@ -9,6 +9,7 @@
 
 #include "core/diagnostics.h"
 #include "core/math.h"
+#include "scene/freeform_surfaces.h"
 #include "scene/mtl_data.h"
 #include "scene/obj_data.h"
 
@@ -86,6 +87,7 @@ struct Model {
   // Faces and the triangles they become, in all and per Model::materials index (those without
   // vt too), whether or not the mesh was built.
   size_t faceCount = 0, triangleCount = 0;
+  FreeFormResult freeForm;  // the `surf` elements tessellated into faces (included above)
   std::vector<size_t> trianglesPerMaterial, untexturedTrianglesPerMaterial;
 };
 

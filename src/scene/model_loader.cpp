@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "scene/asset_search.h"
+#include "scene/freeform_surfaces.h"
 #include "scene/mesh_builder.h"
 #include "scene/model.h"
 #include "scene/mtl_parser.h"
@@ -155,6 +156,8 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
   if (const auto& far = model.obj.firstFarVertex)
     throw LoadError(fmt::format("{}:{}: {}", model.obj.files[far->loc.file], far->loc.line,
                                 vertexOutOfRange(far->index + 1, far->position)));
+  // Free-form surfaces become faces of their own state before anything counts the faces.
+  model.freeForm = tessellateSurfaces(model.obj, diagnostics);
   const fs::path objDir = directoryOf(objPath);
   const std::vector<fs::path> mtlDirs = withSearchPaths({objDir}, options);
   AssetResolver resolver;

@@ -372,9 +372,14 @@ class ChunkParser {
     }
     std::string k(kw);
     if (isFreeForm(kw)) {
-      warnAt(stmt, line, stmt,
-             fmt::format("free-form statement '{}' kept, not rendered yet", excerpt(k)),
-             "obj-unrendered:" + k);
+      // Read after the parse (scene/freeform_surfaces.h), which warns about what it cannot
+      // use; only the superseded 2.11 statements are not read at all (§1.12).
+      if (kw == "bsp" || kw == "bzp" || kw == "cdc" || kw == "cdp" || kw == "res")
+        warnAt(stmt, line, stmt,
+               fmt::format("'{}' is a superseded 2.11 statement (§1.12), not rendered: write it "
+                           "as a 3.0 cstype/surf element",
+                           excerpt(k)),
+               "obj-unrendered:" + k);
       return keepRaw(kw, line);
     }
     if (kw == "bevel" || kw == "c_interp" || kw == "d_interp" || kw == "maplib" || kw == "usemap" ||
@@ -432,6 +437,11 @@ class ChunkParser {
     r.args.reserve(toks_.size());
     for (auto t : toks_) r.args.emplace_back(t);
     r.loc.line = line;
+    r.state = c_.state;
+    r.before[0] = uint32_t(c_.positions.size());
+    r.before[1] = uint32_t(c_.texcoords.size());
+    r.before[2] = uint32_t(c_.normals.size());
+    r.before[3] = uint32_t(c_.params.size());
     c_.raws.push_back(std::move(r));
   }
 

@@ -63,6 +63,10 @@ struct RawStatement {
   std::string keyword;
   std::vector<std::string> args;
   SourceLoc loc;
+  // OBJ statements only: the element state where it was written, and how many v, vt, vn and vp
+  // came before it (relative indices of `surf`, `curv`, `curv2` and `sp` count back from there).
+  ElementState state;
+  uint32_t before[4] = {0, 0, 0, 0};
 };
 
 struct ObjData {

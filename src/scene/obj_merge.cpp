@@ -566,8 +566,13 @@ bool mergeChunks(std::vector<Chunk>& chunks, const char* textBegin, int threads,
     }
     mtllibBase += c.mtllibStatements;
     for (auto& raw : c.raws) {
+      raw.loc.line += bases[i].line;
+      raw.state = resolveState(raw.state, r);
+      raw.before[0] += uint32_t(bases[i].pos);
+      raw.before[1] += uint32_t(bases[i].vt);
+      raw.before[2] += uint32_t(bases[i].vn);
+      raw.before[3] += uint32_t(bases[i].vp);
       obj.unrenderedStatements.push_back(std::move(raw));
-      obj.unrenderedStatements.back().loc.line += bases[i].line;
     }
   }
   mergeCounted(obj, chunks, remaps, tot.pos);

@@ -496,8 +496,10 @@ TEST(ObjParser, LexicalVariantsEqualTheCleanFile) {
   Diagnostics d1, d2;
   ObjData a = parseObjText(clean, "t.obj", d1, 1);
   ObjData b = parseObjText(messy, "t.obj", d2, 1);
-  EXPECT_EQ(d1.warningCount(), 1u);  // bmat: free-form, kept but not rendered
-  EXPECT_EQ(d2.warningCount(), 1u);
+  // bmat is kept for the free-form reader (scene/freeform_surfaces.h), which warns only where
+  // an element cannot use it: the parse itself has nothing to say about either file.
+  EXPECT_EQ(d1.warningCount(), 0u);
+  EXPECT_EQ(d2.warningCount(), 0u);
   EXPECT_EQ(a.positions, b.positions);
   ASSERT_EQ(b.faces.size(), 1u);
   EXPECT_EQ(cornerV(a, 0), cornerV(b, 0));

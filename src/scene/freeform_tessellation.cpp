@@ -1,0 +1,508 @@
+#include "scene/freeform_tessellation.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace illum::freeform {
+
+namespace {
+
+// Pieces per segment and direction are capped, and so is a surface's grid, so that
+// `stech cparma 1e9 1` ends with a note instead of exhausting memory.
+constexpr int kMaxPieces = 256;
+constexpr size_t kMaxGridPoints = size_t(1) << 20;
+// Without a technique (§1.10 gives no default; the spec's RI): `curv` with a chord distance of
+// 1e-3 of the control points' extent and 5 degrees between normals, at most 64 pieces.
+constexpr double kDefaultRelativeDistance = 1e-3;
+constexpr double kDefaultAngleDegrees = 5.0;
+constexpr int kDefaultMaxPieces = 64;
+// A trimming boundary cell is cut into this many sub-cells each way.
+constexpr int kBoundarySplit = 8;
+
+struct D3 {
+  double x = 0, y = 0, z = 0;
+};
+D3 operator+(D3 a, D3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+D3 operator-(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+D3 operator*(D3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+double dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+D3 cross(D3 a, D3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double length(D3 a) { return std::sqrt(dot(a, a)); }
+Vec3f toF(D3 a) { return Vec3f(float(a.x), float(a.y), float(a.z)); }
+
+struct P2 {
+  double u = 0, v = 0;
+};
+
+struct Sample {
+  D3 p, du, dv;
+  D3 normal;  // the vn interpolation Q (§1.11.6), or du x dv
+  D3 texcoord;
+};
+
+class Evaluator {
+ public:
+  explicit Evaluator(const SurfaceSpec& s) : s_(s), countU_(s.basis[0].controlPoints()) {}
+
+  Sample at(double u, double v) const {
+    double Nu[kMaxDegree + 1], dNu[kMaxDegree + 1], Nv[kMaxDegree + 1], dNv[kMaxDegree + 1];
+    const int iu = s_.basis[0].evaluate(u, Nu, dNu), iv = s_.basis[1].evaluate(v, Nv, dNv);
+    const int du = s_.basis[0].degree, dv = s_.basis[1].degree;
+    // Homogeneous sums (§1.11.1): P = sum w d N, W = sum w N, and their partials.
+    D3 P, Pu, Pv, T, Q;
+    double W = 0, Wu = 0, Wv = 0;
+    for (int b = 0; b <= dv; ++b)
+      for (int a = 0; a <= du; ++a) {
+        const size_t idx = size_t(iu + a) + size_t(iv + b) * size_t(countU_);
+        const std::array<double, 4>& c = s_.points[idx];
+        const double w = s_.rational ? c[3] : 1.0;
+        const double n = Nu[a] * Nv[b], nu = dNu[a] * Nv[b], nv = Nu[a] * dNv[b];
+        const D3 d{c[0], c[1], c[2]};
+        P = P + d * (w * n), Pu = Pu + d * (w * nu), Pv = Pv + d * (w * nv);
+        W += w * n, Wu += w * nu, Wv += w * nv;
+        // Texture vertices and normals are never rational (§1.11.6).
+        if (!s_.texcoords.empty()) {
+          const Vec3f& t = s_.texcoords[idx];
+          T = T + D3{t.x, t.y, t.z} * n;
+        }
+        if (!s_.normals.empty()) {
+          const Vec3f& q = s_.normals[idx];
+          Q = Q + D3{q.x, q.y, q.z} * n;
+        }
+      }
+    Sample out;
+    if (s_.rational && W != 0) {
+      out.p = P * (1.0 / W);
+      out.du = (Pu - out.p * Wu) * (1.0 / W);
+      out.dv = (Pv - out.p * Wv) * (1.0 / W);
+    } else {
+      out.p = P, out.du = Pu, out.dv = Pv;
+    }
+    out.normal = s_.normals.empty() ? cross(out.du, out.dv) : Q;
+    // Without vt, the surface's own parameters (§1.11.6: the raw global u, v).
+    out.texcoord = s_.texcoords.empty() ? D3{u, v, 0} : T;
+    return out;
+  }
+
+ private:
+  const SurfaceSpec& s_;
+  int countU_;
+};
+
+double angleBetween(D3 a, D3 b) {
+  const double la = length(a), lb = length(b);
+  if (!(la > 0) || !(lb > 0)) return 0;
+  return std::acos(std::clamp(dot(a, b) / (la * lb), -1.0, 1.0)) * (180.0 / 3.14159265358979324);
+}
+
+// How finely a stretch of a curve must be cut for `technique`: `point(t)` gives the
+// object-space point and a normal (or tangent) at t in [0, 1] of the stretch. `res` is the
+// cparm-style resolution per degree (negative: not that kind).
+template <typename PointAt>
+int piecesOf(const Technique& t, int degree, double cparmRes, double size, PointAt point) {
+  if (t.kind == Technique::CParm || t.kind == Technique::CParmA || t.kind == Technique::CParmB)
+    return int(std::clamp(std::ceil(cparmRes * degree), 1.0, double(kMaxPieces)));
+  if (t.kind == Technique::CSpace) {
+    double len = 0;
+    D3 last = point(0.0).first;
+    for (int k = 1; k <= 16; ++k) {
+      const D3 p = point(k / 16.0).first;
+      len += length(p - last);
+      last = p;
+    }
+    return int(std::clamp(std::ceil(len / t.a), 1.0, double(kMaxPieces)));
+  }
+  const bool given = t.kind == Technique::Curv;
+  const double maxDist = given ? t.a : kDefaultRelativeDistance * size;
+  const double maxAngle = given ? t.b : kDefaultAngleDegrees;
+  const int cap = given ? kMaxPieces : kDefaultMaxPieces;
+  int n = 1;
+  for (; n < cap; n *= 2) {
+    bool ok = true;
+    for (int k = 0; k < n && ok; ++k) {
+      const auto a = point(double(k) / n), b = point(double(k + 1) / n);
+      const auto m = point((k + 0.5) / n);
+      const D3 chordMid = (a.first + b.first) * 0.5;
+      ok = length(m.first - chordMid) <= maxDist && angleBetween(a.second, b.second) <= maxAngle;
+    }
+    if (ok) break;
+  }
+  return std::min(n, cap);
+}
+
+// The breaks of a direction's samples: the range's ends and the segment boundaries inside it.
+std::vector<double> breaksOf(const Basis& b, double lo, double hi) {
+  std::vector<double> out{lo};
+  for (double x : b.breaksWithin(lo, hi)) out.push_back(x);
+  out.push_back(hi);
+  return out;
+}
+
+// Even-odd point-in-polygon (orientation free, §1.7).
+bool insideLoop(const std::vector<P2>& loop, P2 p) {
+  bool in = false;
+  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+    const P2 a = loop[i], b = loop[j];
+    if ((a.v > p.v) != (b.v > p.v) && p.u < (b.u - a.u) * (p.v - a.v) / (b.v - a.v) + a.u) in = !in;
+  }
+  return in;
+}
+
+struct Region {
+  std::vector<P2> outer;  // empty: the parameter rectangle
+  std::vector<std::vector<P2>> holes;
+};
+
+class Tessellator {
+ public:
+  explicit Tessellator(const SurfaceSpec& s) : s_(s), eval_(s) {
+    // The control points' extent, for the default chord distance.
+    D3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (const auto& c : s.points) {
+      lo = {std::min(lo.x, c[0]), std::min(lo.y, c[1]), std::min(lo.z, c[2])};
+      hi = {std::max(hi.x, c[0]), std::max(hi.y, c[1]), std::max(hi.z, c[2])};
+    }
+    size_ = s.points.empty() ? 1.0 : std::max(length(hi - lo), 1e-30);
+  }
+
+  Tessellation run() {
+    for (int d = 0; d < 2; ++d) {
+      lo_[d] = std::min(s_.range[d][0], s_.range[d][1]);
+      hi_[d] = std::max(s_.range[d][0], s_.range[d][1]);
+    }
+    buildRegions();
+    std::vector<double> grid[2];
+    samples(grid);
+    emitGrid(grid);
+    return std::move(out_);
+  }
+
+ private:
+  const SurfaceSpec& s_;
+  Evaluator eval_;
+  double size_ = 1;
+  double lo_[2] = {0, 0}, hi_[2] = {1, 1};
+  std::vector<Region> regions_;
+  std::vector<std::vector<P2>> loops_;  // every loop, for finding boundary cells
+  Tessellation out_;
+
+  // Surface point and normal at (u, v), for the techniques.
+  std::pair<D3, D3> pointAt(double u, double v) const {
+    const Sample s = eval_.at(u, v);
+    return {s.p, cross(s.du, s.dv)};
+  }
+
+  // ---- trimming loops (§1.7): polylines in parameter space ----
+  P2 curvePoint(const Curve2D& c, double t) const {
+    double N[kMaxDegree + 1], dN[kMaxDegree + 1];
+    const int first = c.basis.evaluate(t, N, dN);
+    double u = 0, v = 0, w = 0;
+    for (int m = 0; m <= c.basis.degree; ++m) {
+      const Vec3f& p = c.points[size_t(first + m)];
+      const double wm = c.rational ? p.z : 1.0;  // the vp's third value is its weight
+      u += wm * N[m] * p.x, v += wm * N[m] * p.y, w += wm * N[m];
+    }
+    if (c.rational && w != 0) u /= w, v /= w;
+    return {u, v};
+  }
+
+  void buildRegions() {
+    for (const TrimLoop& loop : s_.loops) {
+      std::vector<P2> poly;
+      for (const TrimLoop::Piece& piece : loop.pieces) {
+        const Curve2D& c = *piece.curve;
+        std::vector<double> br =
+            breaksOf(c.basis, std::min(piece.u0, piece.u1), std::max(piece.u0, piece.u1));
+        if (piece.u0 > piece.u1) std::reverse(br.begin(), br.end());  // traversed backwards
+        for (size_t k = 0; k + 1 < br.size(); ++k) {
+          const double a = br[k], b = br[k + 1];
+          auto at = [&](double t) {
+            const P2 q = curvePoint(c, a + (b - a) * t);
+            const Sample s =
+                eval_.at(std::clamp(q.u, lo_[0], hi_[0]), std::clamp(q.v, lo_[1], hi_[1]));
+            const P2 q2 = curvePoint(c, a + (b - a) * std::min(1.0, t + 1e-4));
+            return std::pair<D3, D3>{s.p, D3{q2.u - q.u, q2.v - q.v, 0}};
+          };
+          // A line in parameter space is exact as one piece without a technique.
+          const int n = s_.ctech.kind == Technique::None && c.basis.degree == 1 && !c.rational
+                            ? 1
+                            : piecesOf(s_.ctech, c.basis.degree, s_.ctech.a, size_, at);
+          for (int j = poly.empty() ? 0 : 1; j <= n; ++j) {
+            const P2 q = curvePoint(c, a + (b - a) * (double(j) / n));
+            if (!poly.empty() && j == 0) continue;
+            poly.push_back(q);
+          }
+        }
+      }
+      if (poly.size() < 3) {
+        out_.notes.push_back("a trimming loop with fewer than three points is ignored");
+        continue;
+      }
+      const P2 a = poly.front(), b = poly.back();
+      const double scale = std::max(hi_[0] - lo_[0], hi_[1] - lo_[1]);
+      if (std::hypot(a.u - b.u, a.v - b.v) > 1e-3 * scale)
+        out_.notes.push_back(fmt::format(
+            "a trimming loop does not close (its ends are {:.3g} apart in parameter space); "
+            "closed with a straight line",
+            std::hypot(a.u - b.u, a.v - b.v)));
+      loops_.push_back(poly);
+      // A trim starts a region, a hole belongs to the nearest trim before it (or, with none,
+      // to the whole parameter rectangle) (§1.7).
+      if (!loop.hole || regions_.empty()) regions_.emplace_back();
+      if (loop.hole)
+        regions_.back().holes.push_back(std::move(poly));
+      else
+        regions_.back().outer = std::move(poly);
+    }
+  }
+
+  bool trimmed() const { return !regions_.empty(); }
+
+  bool kept(P2 p) const {
+    for (const Region& r : regions_) {
+      if (!r.outer.empty() && !insideLoop(r.outer, p)) continue;
+      bool inHole = false;
+      for (const auto& h : r.holes) inHole = inHole || insideLoop(h, p);
+      if (!inHole) return true;
+    }
+    return false;
+  }
+
+  // ---- the sample grid ----
+  void samples(std::vector<double> grid[2]) {
+    std::vector<double> br[2] = {breaksOf(s_.basis[0], lo_[0], hi_[0]),
+                                 breaksOf(s_.basis[1], lo_[1], hi_[1])};
+    std::vector<int> pieces[2];
+    bool capped = false;
+    for (int d = 0; d < 2; ++d) {
+      const int other = 1 - d;
+      const double res =
+          s_.stech.kind == Technique::CParmA ? (d == 0 ? s_.stech.a : s_.stech.b) : s_.stech.a;
+      for (size_t k = 0; k + 1 < br[d].size(); ++k) {
+        const double a = br[d][k], b = br[d][k + 1];
+        int n = 1;
+        // The finest any iso-line across the other direction needs (its breaks and middles).
+        for (size_t j = 0; j < br[other].size(); ++j) {
+          const double probes[2] = {br[other][j], j + 1 < br[other].size()
+                                                      ? 0.5 * (br[other][j] + br[other][j + 1])
+                                                      : br[other][j]};
+          for (double c : probes) {
+            auto at = [&](double t) {
+              const double x = a + (b - a) * t;
+              return d == 0 ? pointAt(x, c) : pointAt(c, x);
+            };
+            n = std::max(n, piecesOf(s_.stech, s_.basis[d].degree, res, size_, at));
+          }
+          if (s_.stech.kind == Technique::CParmA || s_.stech.kind == Technique::CParmB) break;
+        }
+        if (n == kMaxPieces && !capped) {
+          capped = true;
+          out_.notes.push_back(
+              fmt::format("its technique asks for more than {} pieces per segment: {} used",
+                          kMaxPieces, kMaxPieces));
+        }
+        pieces[d].push_back(n);
+      }
+    }
+    auto count = [&](int d) {
+      size_t c = 1;
+      for (int n : pieces[d]) c += size_t(n);
+      return c;
+    };
+    if (count(0) * count(1) > kMaxGridPoints) {
+      const double f = std::sqrt(double(count(0) * count(1)) / double(kMaxGridPoints));
+      for (auto& p : pieces)
+        for (int& n : p) n = std::max(1, int(std::floor(n / f)));
+      out_.notes.push_back(
+          fmt::format("its technique asks for more than {} grid points: coarsened {:.3g} times",
+                      kMaxGridPoints, f));
+    }
+    for (int d = 0; d < 2; ++d) {
+      for (size_t k = 0; k + 1 < br[d].size(); ++k)
+        for (int j = 0; j < pieces[d][k]; ++j)
+          grid[d].push_back(br[d][k] + (br[d][k + 1] - br[d][k]) * (double(j) / pieces[d][k]));
+      grid[d].push_back(br[d].back());
+    }
+    if (trimmed()) refineForTrimming(grid);
+    // Special points become grid vertices (§1.7 sp, §1.11.8).
+    for (const Vec3f& sp : s_.specialPoints) {
+      const double c[2] = {sp.x, sp.y};
+      for (int d = 0; d < 2; ++d)
+        if (c[d] > lo_[d] && c[d] < hi_[d]) grid[d].push_back(c[d]);
+    }
+    for (int d = 0; d < 2; ++d) {
+      std::sort(grid[d].begin(), grid[d].end());
+      grid[d].erase(std::unique(grid[d].begin(), grid[d].end()), grid[d].end());
+    }
+  }
+
+  // A trimmed surface's grid has at least kTrimCells cells each way (the boundary cells are cut
+  // eightfold again), and the loops' own coordinates as grid lines when they have few of them:
+  // loops of straight lines along the parameter axes are then followed exactly.
+  void refineForTrimming(std::vector<double> grid[2]) const {
+    constexpr size_t kTrimCells = 32, kFewCoordinates = 64;
+    for (int d = 0; d < 2; ++d) {
+      std::vector<double> g = grid[d];
+      const size_t cells = g.size() - 1;
+      if (cells < kTrimCells) {
+        const size_t k = (kTrimCells + cells - 1) / cells;
+        g.clear();
+        for (size_t i = 0; i < cells; ++i)
+          for (size_t j = 0; j < k; ++j)
+            g.push_back(grid[d][i] + (grid[d][i + 1] - grid[d][i]) * (double(j) / double(k)));
+        g.push_back(grid[d].back());
+      }
+      std::vector<double> own;
+      for (const auto& loop : loops_)
+        for (const P2& p : loop) {
+          const double c = d == 0 ? p.u : p.v;
+          if (c > lo_[d] && c < hi_[d]) own.push_back(c);
+        }
+      std::sort(own.begin(), own.end());
+      own.erase(std::unique(own.begin(), own.end()), own.end());
+      if (own.size() <= kFewCoordinates) g.insert(g.end(), own.begin(), own.end());
+      grid[d] = std::move(g);
+    }
+  }
+
+  uint32_t addVertex(const Sample& s) {
+    out_.positions.push_back(toF(s.p));
+    out_.texcoords.push_back(toF(s.texcoord));
+    if (s_.smooth) {
+      const double l = length(s.normal);
+      out_.normals.push_back(l > 0 ? toF(s.normal * (1.0 / l)) : Vec3f(0.0f));
+    }
+    return uint32_t(out_.positions.size() - 1);
+  }
+
+  void triangle(uint32_t a, uint32_t b, uint32_t c) {
+    const Vec3f &pa = out_.positions[a], &pb = out_.positions[b], &pc = out_.positions[c];
+    if (pa == pb || pb == pc || pa == pc) return;  // collapsed (a pole, a degenerate edge)
+    out_.triangles.insert(out_.triangles.end(), {a, b, c});
+  }
+
+  void emitGrid(const std::vector<double> grid[2]) {
+    const size_t nu = grid[0].size(), nv = grid[1].size();
+    std::vector<Sample> samples(nu * nv);
+    std::vector<uint32_t> index(nu * nv);
+    std::vector<uint8_t> in(nu * nv, 1);
+    for (size_t j = 0; j < nv; ++j)
+      for (size_t i = 0; i < nu; ++i) {
+        Sample& s = samples[j * nu + i];
+        s = eval_.at(grid[0][i], grid[1][j]);
+        index[j * nu + i] = addVertex(s);
+        if (trimmed()) in[j * nu + i] = kept({grid[0][i], grid[1][j]});
+      }
+    // Degenerate normals (a pole of a sphere) take their neighbours' average.
+    if (s_.smooth)
+      for (size_t j = 0; j < nv; ++j)
+        for (size_t i = 0; i < nu; ++i) {
+          Vec3f& n = out_.normals[index[j * nu + i]];
+          if (n != Vec3f(0.0f)) continue;
+          Vec3f sum(0.0f);
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+              const long ii = long(i) + di, jj = long(j) + dj;
+              if (ii < 0 || jj < 0 || ii >= long(nu) || jj >= long(nv)) continue;
+              sum = sum + out_.normals[index[size_t(jj) * nu + size_t(ii)]];
+            }
+          const float l = illum::length(sum);
+          if (l > 0) n = sum * (1.0f / l);
+        }
+    // Cells that a loop passes through are cut finer (boundary cells).
+    std::vector<uint8_t> boundary;
+    if (trimmed()) {
+      boundary.assign((nu - 1) * (nv - 1), 0);
+      auto cellOf = [&](int d, double x) {
+        const auto& g = grid[d];
+        const long k = long(std::upper_bound(g.begin(), g.end(), x) - g.begin()) - 1;
+        return size_t(std::clamp(k, 0L, long(g.size()) - 2));
+      };
+      double minCell = 1e300;
+      for (int d = 0; d < 2; ++d)
+        for (size_t k = 0; k + 1 < grid[d].size(); ++k)
+          minCell = std::min(minCell, grid[d][k + 1] - grid[d][k]);
+      for (const auto& loop : loops_)
+        for (size_t k = 0; k < loop.size(); ++k) {
+          const P2 a = loop[k], b = loop[(k + 1) % loop.size()];
+          const double len = std::hypot(b.u - a.u, b.v - a.v);
+          const int steps = std::clamp(int(std::ceil(2 * len / minCell)), 1, 4096);
+          for (int s = 0; s <= steps; ++s) {
+            const double t = double(s) / steps;
+            const double u = a.u + (b.u - a.u) * t, v = a.v + (b.v - a.v) * t;
+            if (u < lo_[0] || u > hi_[0] || v < lo_[1] || v > hi_[1]) continue;
+            boundary[cellOf(1, v) * (nu - 1) + cellOf(0, u)] = 1;
+          }
+        }
+    }
+    for (size_t j = 0; j + 1 < nv; ++j)
+      for (size_t i = 0; i + 1 < nu; ++i) {
+        const size_t c00 = j * nu + i, c10 = c00 + 1, c01 = c00 + nu, c11 = c01 + 1;
+        if (trimmed()) {
+          if (boundary[j * (nu - 1) + i]) {
+            splitCell(grid, i, j, samples, index);
+            continue;
+          }
+          const P2 mid{0.5 * (grid[0][i] + grid[0][i + 1]), 0.5 * (grid[1][j] + grid[1][j + 1])};
+          if (!kept(mid)) continue;
+        }
+        // Counter-clockwise in (u, v): the front is du x dv (§1.11.1).
+        triangle(index[c00], index[c10], index[c11]);
+        triangle(index[c00], index[c11], index[c01]);
+      }
+  }
+
+  // A boundary cell as kBoundarySplit^2 sub-cells, bilinear between its corners (so that its
+  // edges stay the straight edges its neighbours have), each sub-triangle kept where its
+  // centroid is inside the trimmed region.
+  void splitCell(const std::vector<double> grid[2], size_t i, size_t j,
+                 const std::vector<Sample>& samples, const std::vector<uint32_t>& index) {
+    const size_t nu = grid[0].size();
+    const uint32_t corner[4] = {index[j * nu + i], index[j * nu + i + 1], index[(j + 1) * nu + i],
+                                index[(j + 1) * nu + i + 1]};
+    (void)samples;
+    constexpr int S = kBoundarySplit;
+    uint32_t local[S + 1][S + 1];
+    auto lerp = [](const Vec3f& a, const Vec3f& b, float t) { return a * (1.0f - t) + b * t; };
+    for (int b = 0; b <= S; ++b)
+      for (int a = 0; a <= S; ++a) {
+        if ((a == 0 || a == S) && (b == 0 || b == S)) {
+          local[b][a] = corner[(b == S ? 2 : 0) + (a == S ? 1 : 0)];
+          continue;
+        }
+        const float s = float(a) / S, t = float(b) / S;
+        auto bilinear = [&](const std::vector<Vec3f>& v) {
+          return lerp(lerp(v[corner[0]], v[corner[1]], s), lerp(v[corner[2]], v[corner[3]], s), t);
+        };
+        out_.positions.push_back(bilinear(out_.positions));
+        out_.texcoords.push_back(bilinear(out_.texcoords));
+        if (s_.smooth) {
+          const Vec3f n = bilinear(out_.normals);
+          const float l = illum::length(n);
+          out_.normals.push_back(l > 0 ? n * (1.0f / l) : n);
+        }
+        local[b][a] = uint32_t(out_.positions.size() - 1);
+      }
+    const double u0 = grid[0][i], u1 = grid[0][i + 1], v0 = grid[1][j], v1 = grid[1][j + 1];
+    auto param = [&](double a, double b) {
+      return P2{u0 + (u1 - u0) * a / S, v0 + (v1 - v0) * b / S};
+    };
+    for (int b = 0; b < S; ++b)
+      for (int a = 0; a < S; ++a) {
+        if (kept(param(a + 2.0 / 3.0, b + 1.0 / 3.0)))
+          triangle(local[b][a], local[b][a + 1], local[b + 1][a + 1]);
+        if (kept(param(a + 1.0 / 3.0, b + 2.0 / 3.0)))
+          triangle(local[b][a], local[b + 1][a + 1], local[b + 1][a]);
+      }
+  }
+};
+
+}  // namespace
+
+Tessellation tessellate(const SurfaceSpec& spec) { return Tessellator(spec).run(); }
+
+}  // namespace illum::freeform
