@@ -477,6 +477,7 @@ void Reader::finishSurface(const Body& b) {
     warn(r, "its special curves (scrv) are not made triangle edges (§1.7)", "obj-freeform-scrv");
 
   const freeform::Tessellation t = freeform::tessellate(spec);
+  if (!t.failed.empty()) return drop(t.failed);
   for (const std::string& note : t.notes) warn(r, fmt::format("surface: {}", note));
   // Appended as triangles of the surface's state, each corner with its own vt (and vn).
   const uint32_t v0 = uint32_t(obj_.positions.size()), t0 = uint32_t(obj_.texcoords.size()),

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 namespace illum::freeform {
 
@@ -20,6 +21,11 @@ constexpr double kDefaultAngleDegrees = 5.0;
 constexpr int kDefaultMaxPieces = 64;
 // A trimming boundary cell is cut into this many sub-cells each way.
 constexpr int kBoundarySplit = 8;
+// Trimming is bounded too: the loops' points, a trimmed grid's cells each way, and the steps
+// that find the cells a loop passes through.
+constexpr size_t kMaxLoopPoints = size_t(1) << 16;
+constexpr size_t kMaxTrimmedCells = 512;
+constexpr size_t kMaxBoundarySteps = size_t(1) << 24;
 
 struct D3 {
   double x = 0, y = 0, z = 0;
@@ -142,16 +148,6 @@ std::vector<double> breaksOf(const Basis& b, double lo, double hi) {
   return out;
 }
 
-// Even-odd point-in-polygon (orientation free, §1.7).
-bool insideLoop(const std::vector<P2>& loop, P2 p) {
-  bool in = false;
-  for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
-    const P2 a = loop[i], b = loop[j];
-    if ((a.v > p.v) != (b.v > p.v) && p.u < (b.u - a.u) * (p.v - a.v) / (b.v - a.v) + a.u) in = !in;
-  }
-  return in;
-}
-
 struct Region {
   std::vector<P2> outer;  // empty: the parameter rectangle
   std::vector<std::vector<P2>> holes;
@@ -175,6 +171,7 @@ class Tessellator {
       hi_[d] = std::max(s_.range[d][0], s_.range[d][1]);
     }
     buildRegions();
+    if (!out_.failed.empty()) return std::move(out_);
     std::vector<double> grid[2];
     samples(grid);
     emitGrid(grid);
@@ -188,6 +185,8 @@ class Tessellator {
   double lo_[2] = {0, 0}, hi_[2] = {1, 1};
   std::vector<Region> regions_;
   std::vector<std::vector<P2>> loops_;  // every loop, for finding boundary cells
+  mutable std::unordered_map<double, std::vector<std::vector<double>>> rows_;  // crossingsAt
+  size_t loopPoints_ = 0;
   Tessellation out_;
 
   // Surface point and normal at (u, v), for the techniques.
@@ -238,6 +237,13 @@ class Tessellator {
           }
         }
       }
+      loopPoints_ += poly.size();
+      if (loopPoints_ > kMaxLoopPoints) {
+        out_.failed = fmt::format(
+            "its trimming loops need more than {} points (a finer ctech than illum takes)",
+            kMaxLoopPoints);
+        return;
+      }
       if (poly.size() < 3) {
         out_.notes.push_back("a trimming loop with fewer than three points is ignored");
         continue;
@@ -262,20 +268,67 @@ class Tessellator {
 
   bool trimmed() const { return !regions_.empty(); }
 
+  // Whether p is kept: inside some region's outer loop and none of its holes. The even-odd
+  // test is made against the sorted crossings of the loops with p's row (v), worked out once
+  // per row: the grid asks for many points on few rows, and loops may have many points.
   bool kept(P2 p) const {
+    const std::vector<std::vector<double>>& row = crossingsAt(p.v);
+    auto inside = [&](size_t loop) {
+      const std::vector<double>& x = row[loop];
+      return (std::upper_bound(x.begin(), x.end(), p.u) - x.begin()) % 2 == 1;
+    };
+    size_t loop = 0;
     for (const Region& r : regions_) {
-      if (!r.outer.empty() && !insideLoop(r.outer, p)) continue;
+      const bool out = !r.outer.empty() && !inside(loop);
+      loop += r.outer.empty() ? 0 : 1;
       bool inHole = false;
-      for (const auto& h : r.holes) inHole = inHole || insideLoop(h, p);
-      if (!inHole) return true;
+      for (size_t h = 0; h < r.holes.size(); ++h) inHole = inHole || inside(loop + h);
+      loop += r.holes.size();
+      if (!out && !inHole) return true;
     }
     return false;
+  }
+
+  // Per loop (regions' outer loops and holes in order), the u of its edges' crossings with
+  // the row at v, sorted (each edge half-open in v, so that a vertex on the row counts once).
+  const std::vector<std::vector<double>>& crossingsAt(double v) const {
+    auto [it, fresh] = rows_.try_emplace(v);
+    if (!fresh) return it->second;
+    auto add = [&](const std::vector<P2>& loop) {
+      std::vector<double> x;
+      for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+        const P2 a = loop[i], b = loop[j];
+        if ((a.v > v) != (b.v > v)) x.push_back((b.u - a.u) * (v - a.v) / (b.v - a.v) + a.u);
+      }
+      std::sort(x.begin(), x.end());
+      it->second.push_back(std::move(x));
+    };
+    for (const Region& r : regions_) {
+      if (!r.outer.empty()) add(r.outer);
+      for (const auto& h : r.holes) add(h);
+    }
+    return it->second;
   }
 
   // ---- the sample grid ----
   void samples(std::vector<double> grid[2]) {
     std::vector<double> br[2] = {breaksOf(s_.basis[0], lo_[0], hi_[0]),
                                  breaksOf(s_.basis[1], lo_[1], hi_[1])};
+    // The iso-lines a direction's segments are measured along: the other direction's breaks
+    // and the middles between them, at most kProbes of them spread over the range (a surface
+    // of a thousand segments each way is not measured a million times).
+    constexpr size_t kProbes = 9;
+    std::vector<double> probes[2];
+    for (int d = 0; d < 2; ++d) {
+      std::vector<double> all;
+      for (size_t j = 0; j < br[d].size(); ++j) {
+        all.push_back(br[d][j]);
+        if (j + 1 < br[d].size()) all.push_back(0.5 * (br[d][j] + br[d][j + 1]));
+      }
+      for (size_t k = 0; k < std::min(kProbes, all.size()); ++k)
+        probes[d].push_back(all[k * (all.size() - 1) / std::max<size_t>(1, kProbes - 1)]);
+      if (all.size() <= kProbes) probes[d] = all;
+    }
     std::vector<int> pieces[2];
     bool capped = false;
     for (int d = 0; d < 2; ++d) {
@@ -286,17 +339,12 @@ class Tessellator {
         const double a = br[d][k], b = br[d][k + 1];
         int n = 1;
         // The finest any iso-line across the other direction needs (its breaks and middles).
-        for (size_t j = 0; j < br[other].size(); ++j) {
-          const double probes[2] = {br[other][j], j + 1 < br[other].size()
-                                                      ? 0.5 * (br[other][j] + br[other][j + 1])
-                                                      : br[other][j]};
-          for (double c : probes) {
-            auto at = [&](double t) {
-              const double x = a + (b - a) * t;
-              return d == 0 ? pointAt(x, c) : pointAt(c, x);
-            };
-            n = std::max(n, piecesOf(s_.stech, s_.basis[d].degree, res, size_, at));
-          }
+        for (double c : probes[other]) {
+          auto at = [&](double t) {
+            const double x = a + (b - a) * t;
+            return d == 0 ? pointAt(x, c) : pointAt(c, x);
+          };
+          n = std::max(n, piecesOf(s_.stech, s_.basis[d].degree, res, size_, at));
           if (s_.stech.kind == Technique::CParmA || s_.stech.kind == Technique::CParmB) break;
         }
         if (n == kMaxPieces && !capped) {
@@ -365,6 +413,15 @@ class Tessellator {
       std::sort(own.begin(), own.end());
       own.erase(std::unique(own.begin(), own.end()), own.end());
       if (own.size() <= kFewCoordinates) g.insert(g.end(), own.begin(), own.end());
+      std::sort(g.begin(), g.end());
+      g.erase(std::unique(g.begin(), g.end()), g.end());
+      if (g.size() - 1 > kMaxTrimmedCells) {  // every k-th line, the ends kept
+        const size_t k = (g.size() - 1 + kMaxTrimmedCells - 1) / kMaxTrimmedCells;
+        std::vector<double> fewer;
+        for (size_t i = 0; i < g.size() - 1; i += k) fewer.push_back(g[i]);
+        fewer.push_back(g.back());
+        g = std::move(fewer);
+      }
       grid[d] = std::move(g);
     }
   }
@@ -426,11 +483,14 @@ class Tessellator {
       for (int d = 0; d < 2; ++d)
         for (size_t k = 0; k + 1 < grid[d].size(); ++k)
           minCell = std::min(minCell, grid[d][k + 1] - grid[d][k]);
+      size_t budget = kMaxBoundarySteps;
       for (const auto& loop : loops_)
         for (size_t k = 0; k < loop.size(); ++k) {
           const P2 a = loop[k], b = loop[(k + 1) % loop.size()];
           const double len = std::hypot(b.u - a.u, b.v - a.v);
-          const int steps = std::clamp(int(std::ceil(2 * len / minCell)), 1, 4096);
+          int steps = int(std::clamp(std::ceil(2 * len / minCell), 1.0, 4096.0));
+          steps = int(std::min<size_t>(size_t(steps), std::max<size_t>(budget, 1)));
+          budget -= std::min(budget, size_t(steps));
           for (int s = 0; s <= steps; ++s) {
             const double t = double(s) / steps;
             const double u = a.u + (b.u - a.u) * t, v = a.v + (b.v - a.v) * t;

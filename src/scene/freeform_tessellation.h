@@ -56,6 +56,7 @@ struct Tessellation {
   std::vector<Vec3f> texcoords;  // per position
   std::vector<uint32_t> triangles;
   std::vector<std::string> notes;  // what was capped or approximated, for a warning each
+  std::string failed;              // why the surface cannot be tessellated ("" when it was)
 };
 
 Tessellation tessellate(const SurfaceSpec& spec);

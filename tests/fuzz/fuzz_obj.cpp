@@ -1,9 +1,11 @@
-// OBJ parser, `call` included: the input's first file is main.obj, the others (`@@ NAME`
-// lines, fuzz_support.h) are files it may call. Property: the result and the warnings do not
-// depend on how the text is cut into chunks and threads (obj_parser.h).
+// OBJ parser, `call` included, and the free-form surfaces' tessellation: the input's first
+// file is main.obj, the others (`@@ NAME` lines, fuzz_support.h) are files it may call.
+// Property: the result and the warnings do not depend on how the text is cut into chunks and
+// threads (obj_parser.h), and neither do the surfaces' triangles.
 #include <cstring>
 
 #include "fuzz_support.h"
+#include "scene/freeform_surfaces.h"
 #include "scene/obj_parser.h"
 
 namespace illum::fuzz {
@@ -52,6 +54,13 @@ int fuzzObj(const uint8_t* data, size_t size) {
         a.corners[i].vn != b.corners[i].vn)
       propertyFailed("the OBJ parse's corners depend on the chunking");
   if (messages(one) != messages(many)) propertyFailed("the OBJ warnings depend on the chunking");
+
+  // The surfaces read from the kept statements, from either parse.
+  const FreeFormResult ra = tessellateSurfaces(a, one), rb = tessellateSurfaces(b, many);
+  if (ra.surfaces != rb.surfaces || ra.dropped != rb.dropped || ra.triangles != rb.triangles ||
+      !sameBytes(a.positions, b.positions) || a.corners.size() != b.corners.size() ||
+      messages(one) != messages(many))
+    propertyFailed("the free-form surfaces depend on the chunking");
 
   // Count mode (illum info) over the same text.
   Diagnostics counted;
