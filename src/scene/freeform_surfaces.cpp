@@ -93,6 +93,7 @@ class Reader {
   std::vector<Curve2> curves2_;
   std::optional<Body> body_;
   FreeFormResult result_;
+  bool warnedMerging_ = false;
 
   std::string_view fileOf(const RawStatement& r) const {
     return r.loc.file < obj_.files.size() ? std::string_view(obj_.files[r.loc.file])
@@ -175,6 +176,10 @@ class Reader {
       return;
     }
     if (k == "curv" || k == "curv2" || k == "surf") return open(r);
+    if (k == "con") {
+      warn(r, "'con' is read, but surfaces are not joined along it (§1.8)", "obj-freeform-con");
+      return;
+    }
     if (k == "parm" || k == "trim" || k == "hole" || k == "scrv" || k == "sp") {
       if (!body_) {
         warn(r, fmt::format("'{}' outside a curv, curv2 or surf body: ignored (§1.7)", k));
@@ -472,6 +477,11 @@ void Reader::finishSurface(const Body& b) {
       loop.pieces.push_back({&c.curve, p.u0, p.u1});
     }
     spec.loops.push_back(std::move(loop));
+  }
+  if (r.state.mergingGroup != 0 && !warnedMerging_) {
+    warnedMerging_ = true;
+    warn(r, "merging groups ('mg') are read, but surfaces are not welded within them (§1.9)",
+         "obj-freeform-mg");
   }
   if (b.specialCurve)
     warn(r, "its special curves (scrv) are not made triangle edges (§1.7)", "obj-freeform-scrv");

@@ -126,18 +126,27 @@ int piecesOf(const Technique& t, int degree, double cparmRes, double size, Point
   const double maxDist = given ? t.a : kDefaultRelativeDistance * size;
   const double maxAngle = given ? t.b : kDefaultAngleDegrees;
   const int cap = given ? kMaxPieces : kDefaultMaxPieces;
-  int n = 1;
-  for (; n < cap; n *= 2) {
-    bool ok = true;
-    for (int k = 0; k < n && ok; ++k) {
+  auto fine = [&](int n) {
+    for (int k = 0; k < n; ++k) {
       const auto a = point(double(k) / n), b = point(double(k + 1) / n);
       const auto m = point((k + 0.5) / n);
       const D3 chordMid = (a.first + b.first) * 0.5;
-      ok = length(m.first - chordMid) <= maxDist && angleBetween(a.second, b.second) <= maxAngle;
+      if (length(m.first - chordMid) > maxDist || angleBetween(a.second, b.second) > maxAngle)
+        return false;
     }
-    if (ok) break;
+    return true;
+  };
+  // Doubling to the first count that is fine enough, then the fewest between it and the last
+  // that was not.
+  int n = 1;
+  while (n < cap && !fine(n)) n *= 2;
+  n = std::min(n, cap);
+  int lo = n / 2;  // not fine (or 0)
+  while (n - lo > 1) {
+    const int mid = (lo + n) / 2;
+    (fine(mid) ? n : lo) = mid;
   }
-  return std::min(n, cap);
+  return n;
 }
 
 // The breaks of a direction's samples: the range's ends and the segment boundaries inside it.
@@ -292,8 +301,9 @@ class Tessellator {
   // Per loop (regions' outer loops and holes in order), the u of its edges' crossings with
   // the row at v, sorted (each edge half-open in v, so that a vertex on the row counts once).
   const std::vector<std::vector<double>>& crossingsAt(double v) const {
-    auto [it, fresh] = rows_.try_emplace(v);
-    if (!fresh) return it->second;
+    const auto found = rows_.try_emplace(v);
+    std::vector<std::vector<double>>& row = found.first->second;
+    if (!found.second) return row;
     auto add = [&](const std::vector<P2>& loop) {
       std::vector<double> x;
       for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
@@ -301,13 +311,13 @@ class Tessellator {
         if ((a.v > v) != (b.v > v)) x.push_back((b.u - a.u) * (v - a.v) / (b.v - a.v) + a.u);
       }
       std::sort(x.begin(), x.end());
-      it->second.push_back(std::move(x));
+      row.push_back(std::move(x));
     };
     for (const Region& r : regions_) {
       if (!r.outer.empty()) add(r.outer);
       for (const auto& h : r.holes) add(h);
     }
-    return it->second;
+    return row;
   }
 
   // ---- the sample grid ----
@@ -389,8 +399,8 @@ class Tessellator {
   }
 
   // A trimmed surface's grid has at least kTrimCells cells each way (the boundary cells are cut
-  // eightfold again), and the loops' own coordinates as grid lines when they have few of them:
-  // loops of straight lines along the parameter axes are then followed exactly.
+  // eightfold again), and grid lines along the loops' edges that run along a parameter axis
+  // (when there are few): such loops are then followed exactly.
   void refineForTrimming(std::vector<double> grid[2]) const {
     constexpr size_t kTrimCells = 32, kFewCoordinates = 64;
     for (int d = 0; d < 2; ++d) {
@@ -404,11 +414,12 @@ class Tessellator {
             g.push_back(grid[d][i] + (grid[d][i + 1] - grid[d][i]) * (double(j) / double(k)));
         g.push_back(grid[d].back());
       }
-      std::vector<double> own;
+      std::vector<double> own;  // the coordinates of loop edges along the other axis
       for (const auto& loop : loops_)
-        for (const P2& p : loop) {
-          const double c = d == 0 ? p.u : p.v;
-          if (c > lo_[d] && c < hi_[d]) own.push_back(c);
+        for (size_t k = 0; k < loop.size(); ++k) {
+          const P2 a = loop[k], b = loop[(k + 1) % loop.size()];
+          const double c = d == 0 ? a.u : a.v;
+          if ((d == 0 ? a.u == b.u : a.v == b.v) && c > lo_[d] && c < hi_[d]) own.push_back(c);
         }
       std::sort(own.begin(), own.end());
       own.erase(std::unique(own.begin(), own.end()), own.end());
