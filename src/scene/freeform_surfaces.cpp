@@ -3,10 +3,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
+#include <deque>
+#include <map>
+#include <numeric>
 #include <optional>
 #include <string_view>
+#include <unordered_map>
 
 #include "scene/freeform_basis.h"
 #include "scene/freeform_tessellation.h"
@@ -83,6 +88,7 @@ class Reader {
                                       body_->start->keyword));
       finish();
     }
+    emitAll();
     return result_;
   }
 
@@ -90,10 +96,21 @@ class Reader {
   ObjData& obj_;
   Diagnostics& diag_;
   Attributes attr_;
-  std::vector<Curve2> curves2_;
+  std::deque<Curve2> curves2_;  // (stable: surfaces' loops point into it until the end)
   std::optional<Body> body_;
   FreeFormResult result_;
-  bool warnedMerging_ = false;
+  // Surfaces read and checked, tessellated once the file is read (emit()).
+  struct Pending {
+    freeform::SurfaceSpec spec;
+    const RawStatement* statement = nullptr;
+    std::vector<int32_t> border;  // the v indices of its control net's outer rows and columns
+  };
+  std::vector<Pending> pending_;
+  std::map<int32_t, double> mergeResolution_;  // mg group -> res, as the last mg gave it
+
+  void emitAll();
+  void emit(Pending& p, std::vector<uint32_t>* borderOut);
+  void weld(const std::vector<uint32_t>& vertices, double res);
 
   std::string_view fileOf(const RawStatement& r) const {
     return r.loc.file < obj_.files.size() ? std::string_view(obj_.files[r.loc.file])
@@ -176,6 +193,16 @@ class Reader {
       return;
     }
     if (k == "curv" || k == "curv2" || k == "surf") return open(r);
+    if (k == "mg") {  // (the parser keeps the group in each element's state)
+      int64_t group = 0;
+      double res = 0;
+      if (r.args.size() >= 2 && lex::parseInt(r.args[0], group) && group > 0 &&
+          toDouble(r.args[1], res) && res > 0)
+        mergeResolution_[int32_t(group)] = res;
+      else if (r.args.size() == 1 && r.args[0] != "off" && r.args[0] != "0")
+        warn(r, "'mg' with a group but no resolution: its surfaces are not welded (§1.9)");
+      return;
+    }
     if (k == "con") {
       warn(r, "'con' is read, but surfaces are not joined along it (§1.8)", "obj-freeform-con");
       return;
@@ -422,6 +449,7 @@ void Reader::finishSurface(const Body& b) {
   spec.rational = b.attributes.rational;
   // Control points v[/vt][/vn] (§1.5), resolved against the lists as they stood here.
   bool allT = true, allN = true;
+  std::vector<int32_t> controlIndex;
   std::vector<Vec3f> texcoords, normals;
   for (size_t k = 4; k < r.args.size(); ++k) {
     const std::string_view tok = r.args[k];
@@ -432,6 +460,7 @@ void Reader::finishSurface(const Body& b) {
     const int32_t v = resolveIndex(parts[0], r.before[0], obj_.positions.size());
     if (v < 0)
       return drop(fmt::format("control point '{}' names no vertex (v)", excerpt(std::string(tok))));
+    controlIndex.push_back(v);
     const float w = size_t(v) < obj_.weights.size() ? obj_.weights[size_t(v)] : 1.0f;
     const Vec3f& p = obj_.positions[size_t(v)];
     spec.points.push_back({p.x, p.y, p.z, w});
@@ -478,16 +507,28 @@ void Reader::finishSurface(const Body& b) {
     }
     spec.loops.push_back(std::move(loop));
   }
-  if (r.state.mergingGroup != 0 && !warnedMerging_) {
-    warnedMerging_ = true;
-    warn(r, "merging groups ('mg') are read, but surfaces are not welded within them (§1.9)",
-         "obj-freeform-mg");
-  }
   if (b.specialCurve)
     warn(r, "its special curves (scrv) are not made triangle edges (§1.7)", "obj-freeform-scrv");
 
+  Pending p;
+  p.spec = std::move(spec);
+  p.statement = &r;
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i)
+      if (i == 0 || j == 0 || i == nu - 1 || j == nv - 1)
+        p.border.push_back(controlIndex[size_t(j) * size_t(nu) + size_t(i)]);
+  pending_.push_back(std::move(p));
+}
+
+void Reader::emit(Pending& p, std::vector<uint32_t>* borderOut) {
+  const RawStatement& r = *p.statement;
+  const freeform::SurfaceSpec& spec = p.spec;
   const freeform::Tessellation t = freeform::tessellate(spec);
-  if (!t.failed.empty()) return drop(t.failed);
+  if (!t.failed.empty()) {
+    warn(r, fmt::format("surface not rendered: {}", t.failed));
+    ++result_.dropped;
+    return;
+  }
   for (const std::string& note : t.notes) warn(r, fmt::format("surface: {}", note));
   // Appended as triangles of the surface's state, each corner with its own vt (and vn).
   const uint32_t v0 = uint32_t(obj_.positions.size()), t0 = uint32_t(obj_.texcoords.size()),
@@ -513,8 +554,89 @@ void Reader::finishSurface(const Body& b) {
     }
     obj_.faces.push_back(f);
   }
+  if (borderOut)
+    for (uint32_t i : t.border) borderOut->push_back(v0 + i);
   ++result_.surfaces;
   result_.triangles += t.triangles.size() / 3;
+}
+
+void Reader::emitAll() {
+  // Surfaces without a technique of their own that share control points on their borders (the
+  // patches of one model) are cut alike, at the finest any of them needs: their shared edges
+  // then have the same vertices, and no cracks open between them.
+  const size_t n = pending_.size();
+  std::vector<size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), size_t(0));
+  auto root = [&](size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::unordered_map<int32_t, size_t> owner;
+  for (size_t i = 0; i < n; ++i) {
+    if (pending_[i].spec.stech.kind != Technique::None) continue;
+    for (int32_t v : pending_[i].border) {
+      const auto found = owner.try_emplace(v, i);
+      if (!found.second) parent[root(i)] = root(found.first->second);
+    }
+  }
+  std::vector<size_t> members(n, 0);
+  std::vector<int> finest(n, 0);
+  for (size_t i = 0; i < n; ++i)
+    if (pending_[i].spec.stech.kind == Technique::None) ++members[root(i)];
+  for (size_t i = 0; i < n; ++i)
+    if (pending_[i].spec.stech.kind == Technique::None && members[root(i)] > 1)
+      finest[root(i)] = std::max(finest[root(i)], freeform::finestPieces(pending_[i].spec));
+  for (size_t i = 0; i < n; ++i)
+    if (pending_[i].spec.stech.kind == Technique::None && members[root(i)] > 1)
+      pending_[i].spec.uniformPieces = finest[root(i)];
+
+  // Then welded within their merging groups (§1.9 mg): border vertices closer than the
+  // group's resolution take the first one's position.
+  std::map<int32_t, std::vector<uint32_t>> borders;
+  for (Pending& p : pending_) {
+    const int32_t group = p.statement->state.mergingGroup;
+    const bool merge = group > 0 && mergeResolution_.count(group);
+    emit(p, merge ? &borders[group] : nullptr);
+  }
+  for (const auto& [group, vertices] : borders) weld(vertices, mergeResolution_[group]);
+}
+
+void Reader::weld(const std::vector<uint32_t>& vertices, double res) {
+  struct KeyHash {
+    size_t operator()(const std::array<int64_t, 3>& k) const {
+      return size_t(k[0] * 73856093) ^ size_t(k[1] * 19349663) ^ size_t(k[2] * 83492791);
+    }
+  };
+  std::unordered_map<std::array<int64_t, 3>, std::vector<uint32_t>, KeyHash> cells;
+  auto cellOf = [&](const Vec3f& p, std::array<int64_t, 3>& k) {
+    for (int c = 0; c < 3; ++c) {
+      const double x = std::floor(double(p[c]) / res);
+      if (!(std::abs(x) < 1e15)) return false;
+      k[size_t(c)] = int64_t(x);
+    }
+    return true;
+  };
+  for (uint32_t v : vertices) {
+    Vec3f& p = obj_.positions[v];
+    std::array<int64_t, 3> k;
+    if (!cellOf(p, k)) continue;
+    const Vec3f* nearest = nullptr;
+    for (int dz = -1; dz <= 1 && !nearest; ++dz)
+      for (int dy = -1; dy <= 1 && !nearest; ++dy)
+        for (int dx = -1; dx <= 1 && !nearest; ++dx) {
+          const auto it = cells.find({k[0] + dx, k[1] + dy, k[2] + dz});
+          if (it == cells.end()) continue;
+          for (uint32_t w : it->second)
+            if (double(length(obj_.positions[w] - p)) <= res) {
+              nearest = &obj_.positions[w];
+              break;
+            }
+        }
+    if (nearest)
+      p = *nearest;
+    else
+      cells[k].push_back(v);
+  }
 }
 
 }  // namespace

@@ -174,11 +174,16 @@ class Tessellator {
     size_ = s.points.empty() ? 1.0 : std::max(length(hi - lo), 1e-30);
   }
 
+  // The most pieces any segment of either direction gets from the technique.
+  int finest() {
+    setRange();
+    std::vector<double> grid[2];
+    samples(grid);
+    return finest_;
+  }
+
   Tessellation run() {
-    for (int d = 0; d < 2; ++d) {
-      lo_[d] = std::min(s_.range[d][0], s_.range[d][1]);
-      hi_[d] = std::max(s_.range[d][0], s_.range[d][1]);
-    }
+    setRange();
     buildRegions();
     if (!out_.failed.empty()) return std::move(out_);
     std::vector<double> grid[2];
@@ -196,6 +201,14 @@ class Tessellator {
   std::vector<std::vector<P2>> loops_;  // every loop, for finding boundary cells
   mutable std::unordered_map<double, std::vector<std::vector<double>>> rows_;  // crossingsAt
   size_t loopPoints_ = 0;
+  int finest_ = 1;
+
+  void setRange() {
+    for (int d = 0; d < 2; ++d) {
+      lo_[d] = std::min(s_.range[d][0], s_.range[d][1]);
+      hi_[d] = std::max(s_.range[d][0], s_.range[d][1]);
+    }
+  }
   Tessellation out_;
 
   // Surface point and normal at (u, v), for the techniques.
@@ -357,6 +370,8 @@ class Tessellator {
           n = std::max(n, piecesOf(s_.stech, s_.basis[d].degree, res, size_, at));
           if (s_.stech.kind == Technique::CParmA || s_.stech.kind == Technique::CParmB) break;
         }
+        if (s_.uniformPieces > 0) n = std::min(s_.uniformPieces, kMaxPieces);
+        finest_ = std::max(finest_, n);
         if (n == kMaxPieces && !capped) {
           capped = true;
           out_.notes.push_back(
@@ -463,6 +478,8 @@ class Tessellator {
         Sample& s = samples[j * nu + i];
         s = eval_.at(grid[0][i], grid[1][j]);
         index[j * nu + i] = addVertex(s);
+        if (i == 0 || j == 0 || i + 1 == nu || j + 1 == nv)
+          out_.border.push_back(index[j * nu + i]);
         if (trimmed()) in[j * nu + i] = kept({grid[0][i], grid[1][j]});
       }
     // Degenerate normals (a pole of a sphere) take their neighbours' average.
@@ -575,5 +592,7 @@ class Tessellator {
 }  // namespace
 
 Tessellation tessellate(const SurfaceSpec& spec) { return Tessellator(spec).run(); }
+
+int finestPieces(const SurfaceSpec& spec) { return Tessellator(spec).finest(); }
 
 }  // namespace illum::freeform

@@ -48,6 +48,9 @@ struct SurfaceSpec {
   std::vector<TrimLoop> loops;       // in body order: a trim starts a region, holes follow it
   std::vector<Vec3f> specialPoints;  // sp: (u, v) parameter vertices
   bool smooth = true;                // smoothing group on: normals per vertex
+  // When above 0, every segment of both directions is cut into this many pieces, whatever the
+  // technique (the reader's: surfaces that share edges then sample them alike).
+  int uniformPieces = 0;
 };
 
 struct Tessellation {
@@ -55,10 +58,13 @@ struct Tessellation {
   std::vector<Vec3f> normals;    // per position, when spec.smooth
   std::vector<Vec3f> texcoords;  // per position
   std::vector<uint32_t> triangles;
+  std::vector<uint32_t> border;    // the vertices on the parameter rectangle's edges
   std::vector<std::string> notes;  // what was capped or approximated, for a warning each
   std::string failed;              // why the surface cannot be tessellated ("" when it was)
 };
 
 Tessellation tessellate(const SurfaceSpec& spec);
+// The most pieces the surface's technique gives any of its segments (without trimming).
+int finestPieces(const SurfaceSpec& spec);
 
 }  // namespace illum::freeform

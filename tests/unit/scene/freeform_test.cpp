@@ -265,6 +265,71 @@ TEST(FreeFormSurface, ACurvedTrimLoopKeepsTheDiscArea) {
   EXPECT_NEAR(area, 3.14159265 * 0.16, 0.003);
 }
 
+// Two bicubic Bezier patches that share the edge x = 3 (its four control points), the second
+// far more curved: without a stech each would choose its own pieces; sharing an edge, both
+// take the finer, so every vertex of that edge is a vertex of both (no crack).
+std::string twoPatches(double gap, const std::string& mg) {
+  std::ostringstream s;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) s << "v " << i << ' ' << j << " 0\n";  // 1-16: flat
+  for (int j = 0; j < 4; ++j)
+    for (int i = 1; i < 4; ++i)  // 17-28: the curved one's other three columns
+      s << "v " << 3 + i + (i == 1 ? 0 : gap) << ' ' << j << ' ' << (i == 2 ? 3 : 0) << '\n';
+  for (int j = 0; j < 4; ++j) s << "v " << 3 + gap << ' ' << j << " 0\n";  // 29-32: its edge
+  s << mg << "cstype bezier\ndeg 3 3\nsurf 0 1 0 1";
+  for (int k = 1; k <= 16; ++k) s << ' ' << k;
+  s << "\nparm u 0 1\nparm v 0 1\nend\nsurf 0 1 0 1";
+  for (int j = 0; j < 4; ++j) {
+    if (gap == 0)
+      s << ' ' << 4 * j + 4;  // the first patch's own edge points
+    else
+      s << ' ' << 29 + j;
+    for (int i = 0; i < 3; ++i) s << ' ' << 17 + 3 * j + i;
+  }
+  s << "\nparm u 0 1\nparm v 0 1\nend\n";
+  return s.str();
+}
+
+// Whether every vertex at x = 3 of triangles of material-free faces from surface `first`
+// (triangles [0, split)) is a vertex of the other surface's triangles.
+bool edgeShared(const TriangleMesh& mesh, size_t split) {
+  std::vector<Vec3f> a, b;
+  for (size_t t = 0; t < mesh.triangleCount(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3f p = mesh.positions[mesh.indices[3 * t + size_t(k)]];
+      if (std::abs(p.x - 3.0f) < 1e-3f) (t < split ? a : b).push_back(p);
+    }
+  if (a.empty() || b.empty()) return false;
+  for (const Vec3f& p : a)
+    if (std::find(b.begin(), b.end(), p) == b.end()) return false;
+  for (const Vec3f& p : b)
+    if (std::find(a.begin(), a.end(), p) == a.end()) return false;
+  return true;
+}
+
+TEST(FreeFormSurface, PatchesThatShareAnEdgeAreCutAlikeAndMergingGroupsWeld) {
+  testing::TempDir dir("ff-patches");
+  {
+    Diagnostics d;
+    const Model m = loadModel(dir.write("shared.obj", twoPatches(0, "")), {}, d);
+    ASSERT_EQ(m.freeForm.surfaces, 2u);
+    const size_t first = m.freeForm.triangles / 2;  // both cut alike: the same count each
+    EXPECT_EQ(m.mesh.triangleCount(), 2 * first);
+    EXPECT_GT(first, 2u * 8u * 8u);  // the curved one's needs, not the flat one's 2 triangles
+    EXPECT_TRUE(edgeShared(m.mesh, first));
+  }
+  {
+    // Edges 1e-4 apart, not sharing points: only the merging group joins them.
+    Diagnostics d;
+    const Model apart = loadModel(dir.write("apart.obj", twoPatches(1e-4, "")), {}, d);
+    EXPECT_FALSE(edgeShared(apart.mesh, 2));
+    const Model welded =
+        loadModel(dir.write("mg.obj", twoPatches(1e-4, "mg 1 0.01\nstech cparma 4 4\n")), {}, d);
+    ASSERT_EQ(welded.freeForm.surfaces, 2u);
+    EXPECT_TRUE(edgeShared(welded.mesh, welded.freeForm.triangles / 2));
+  }
+}
+
 TEST(FreeFormSurface, BadElementsAreDroppedWithTheirLineAndWhy) {
   const std::string obj =
       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
