@@ -220,7 +220,7 @@ Json infoReport(const PreparedScene& scene, const OutputPlan& outputs,
   // listed: its warnings name what it could not use, and "free_form" counts the result.
   static const std::set<std::string_view> kReadFreeForm = {
       "cstype", "deg",  "bmat", "step", "ctech", "stech", "surf",
-      "curv2",  "parm", "trim", "hole", "sp",    "end"};
+      "curv2",  "parm", "trim", "hole", "sp",    "end",  "bzp",  "cdp",  "res"};
   std::map<std::string, std::vector<uint32_t>> byKeyword;
   for (const auto& st : obj.unrenderedStatements)
     if (!kReadFreeForm.count(st.keyword)) byKeyword[st.keyword].push_back(st.loc.line);

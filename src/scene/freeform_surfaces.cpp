@@ -108,6 +108,46 @@ class Reader {
   std::vector<Pending> pending_;
   std::map<int32_t, double> mergeResolution_;  // mg group -> res, as the last mg gave it
 
+  Technique res211_;  // 2.11's `res`, as a cparma
+
+  // 2.11's 16-point Bezier (bzp) and Cardinal (cdp) patches as the 3.0 bicubic surfaces
+  // §1.12 gives: `cstype bezier` or `cardinal`, `deg 3 3`, `surf 0 1 0 1` with the points'
+  // rows in reverse order, `parm u 0 1`, `parm v 0 1`.
+  void patch211(const RawStatement& r) {
+    auto drop = [&](const std::string& why) {
+      warn(r, fmt::format("2.11 '{}' patch not rendered: {}", r.keyword, why));
+      ++result_.dropped;
+    };
+    if (r.args.size() != 16) return drop(fmt::format("it has {} vertices, not 16", r.args.size()));
+    freeform::SurfaceSpec spec;
+    for (int d = 0; d < 2; ++d) {
+      Basis& b = spec.basis[d];
+      b.type = r.keyword == "bzp" ? CurveType::Bezier : CurveType::Cardinal;
+      b.degree = 3;
+      b.parms = {0, 1};
+      b.setStandardMatrix();
+    }
+    std::vector<int32_t> index;
+    for (int row = 3; row >= 0; --row)
+      for (int col = 0; col < 4; ++col) {
+        const std::string& a = r.args[size_t(row * 4 + col)];
+        const int32_t v = resolveIndex(a, r.before[0], obj_.positions.size());
+        if (v < 0) return drop(fmt::format("'{}' names no vertex (v)", excerpt(a)));
+        const Vec3f& p = obj_.positions[size_t(v)];
+        spec.points.push_back({p.x, p.y, p.z, 1.0});
+        index.push_back(v);
+      }
+    spec.stech = res211_;
+    spec.smooth = r.state.smoothingGroup != 0;
+    Pending p;
+    p.spec = std::move(spec);
+    p.statement = &r;
+    for (int k = 0; k < 16; ++k)
+      if (k / 4 == 0 || k / 4 == 3 || k % 4 == 0 || k % 4 == 3)
+        p.border.push_back(index[size_t(k)]);
+    pending_.push_back(std::move(p));
+  }
+
   void emitAll();
   void emit(Pending& p, std::vector<uint32_t>* borderOut);
   void weld(const std::vector<uint32_t>& vertices, double res);
@@ -201,6 +241,19 @@ class Reader {
         mergeResolution_[int32_t(group)] = res;
       else if (r.args.size() == 1 && r.args[0] != "off" && r.args[0] != "0")
         warn(r, "'mg' with a group but no resolution: its surfaces are not welded (§1.9)");
+      return;
+    }
+    if (k == "bzp" || k == "cdp") return patch211(r);
+    if (k == "res") {
+      // 2.11's segments per patch for the bzp and cdp after it (each 3 to 120, §1.12).
+      std::vector<double> v;
+      if (!numbers(r, 0, v)) return;
+      if (v.size() != 2 || v[0] < 3 || v[0] > 120 || v[1] < 3 || v[1] > 120 ||
+          v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])) {
+        warn(r, "'res' expects useg vseg, whole numbers from 3 to 120 (§1.12): ignored");
+        return;
+      }
+      res211_ = {Technique::CParmA, v[0] / 3, v[1] / 3};  // cubic: res x degree pieces
       return;
     }
     if (k == "con") {
@@ -644,7 +697,8 @@ void Reader::weld(const std::vector<uint32_t>& vertices, double res) {
 FreeFormResult tessellateSurfaces(ObjData& obj, Diagnostics& diagnostics) {
   bool any = false;
   for (const RawStatement& r : obj.unrenderedStatements)
-    any = any || r.keyword == "surf" || r.keyword == "curv" || r.keyword == "curv2";
+    any = any || r.keyword == "surf" || r.keyword == "curv" || r.keyword == "curv2" ||
+          r.keyword == "bzp" || r.keyword == "cdp";
   if (!any) return {};
   return Reader(obj, diagnostics).run();
 }

@@ -373,8 +373,8 @@ class ChunkParser {
     std::string k(kw);
     if (isFreeForm(kw)) {
       // Read after the parse (scene/freeform_surfaces.h), which warns about what it cannot
-      // use; only the superseded 2.11 statements are not read at all (§1.12).
-      if (kw == "bsp" || kw == "bzp" || kw == "cdc" || kw == "cdp" || kw == "res")
+      // use, 2.11's bzp, cdp and res included; bsp and cdc are not read at all (§1.12).
+      if (kw == "bsp" || kw == "cdc")
         warnAt(stmt, line, stmt,
                fmt::format("'{}' is a superseded 2.11 statement (§1.12), not rendered: write it "
                            "as a 3.0 cstype/surf element",

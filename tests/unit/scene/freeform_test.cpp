@@ -102,9 +102,8 @@ TEST(FreeFormBasis, CardinalInterpolatesItsInnerPointsAndTaylorIsThePowerBasis) 
   EXPECT_NEAR(N[0] + N[2] + N[3], 0.0, 1e-12);
   const Basis t = basis(CurveType::Taylor, 4, {0, 2});  // §1.7 example 1: 5 coefficients
   EXPECT_EQ(t.controlPoints(), 5);
-  t.evaluate(0.5, N, dN);  // local t = 0.25
   double P[5], dP[5];
-  t.evaluate(0.5, P, dP);
+  t.evaluate(0.5, P, dP);  // local t = 0.25
   for (int i = 0; i < 5; ++i) EXPECT_NEAR(P[i], std::pow(0.25, i), 1e-12);
 }
 
@@ -328,6 +327,27 @@ TEST(FreeFormSurface, PatchesThatShareAnEdgeAreCutAlikeAndMergingGroupsWeld) {
     ASSERT_EQ(welded.freeForm.surfaces, 2u);
     EXPECT_TRUE(edgeShared(welded.mesh, welded.freeForm.triangles / 2));
   }
+}
+
+TEST(FreeFormSurface, A211BezierPatchIsTheSpecs30Surface) {
+  // §1.12: bzp v1 ... v16 is the bicubic Bezier surface of the points' rows in reverse order.
+  std::ostringstream pts;
+  for (int k = 0; k < 16; ++k)
+    pts << "v " << k % 4 << ' ' << k / 4 << ' ' << ((k * 7) % 5) * 0.2 << '\n';
+  const std::string old = pts.str() + "s 1\nres 6 6\nbzp 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16\n";
+  const std::string now = pts.str() +
+                          "s 1\ncstype bezier\ndeg 3 3\nstech cparma 2 2\nsurf 0 1 0 1 "
+                          "13 14 15 16 9 10 11 12 5 6 7 8 1 2 3 4\nparm u 0 1\nparm v 0 1\nend\n";
+  testing::TempDir dir("ff-211");
+  Diagnostics d1, d2;
+  const Model a = loadModel(dir.write("old.obj", old), {}, d1);
+  const Model b = loadModel(dir.write("new.obj", now), {}, d2);
+  EXPECT_EQ(d1.warningCount(), d2.warningCount());
+  ASSERT_EQ(a.freeForm.surfaces, 1u);
+  ASSERT_EQ(a.mesh.triangleCount(), 2u * 6u * 6u);  // res 6 6: six segments each way
+  ASSERT_EQ(a.mesh.indices.size(), b.mesh.indices.size());
+  for (size_t i = 0; i < a.mesh.indices.size(); ++i)
+    EXPECT_EQ(a.mesh.positions[a.mesh.indices[i]], b.mesh.positions[b.mesh.indices[i]]);
 }
 
 TEST(FreeFormSurface, BadElementsAreDroppedWithTheirLineAndWhy) {
