@@ -15,6 +15,7 @@
 
 #include "scene/freeform_basis.h"
 #include "scene/freeform_tessellation.h"
+#include "scene/supported_range.h"
 #include "scene/text_lexer.h"
 
 namespace illum {
@@ -577,6 +578,15 @@ void Reader::emit(Pending& p, std::vector<uint32_t>* borderOut) {
   const RawStatement& r = *p.statement;
   const freeform::SurfaceSpec& spec = p.spec;
   const freeform::Tessellation t = freeform::tessellate(spec);
+  // Taylor and basis-matrix surfaces need not stay within their control points' hull.
+  for (const Vec3f& q : t.positions)
+    if (!withinSupportedRange(q)) {
+      warn(r, fmt::format("surface not rendered: it reaches ({:g}, {:g}, {:g}), beyond the "
+                          "coordinates illum renders (±{:g}, README, Security)",
+                          q.x, q.y, q.z, kMaxSceneCoordinate));
+      ++result_.dropped;
+      return;
+    }
   if (!t.failed.empty()) {
     warn(r, fmt::format("surface not rendered: {}", t.failed));
     ++result_.dropped;

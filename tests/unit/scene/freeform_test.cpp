@@ -375,6 +375,21 @@ TEST(FreeFormSurface, BadElementsAreDroppedWithTheirLineAndWhy) {
   EXPECT_EQ(m.mesh.triangleCount(), 2u);
 }
 
+TEST(FreeFormSurface, ATaylorSurfaceThatLeavesTheSupportedRangeIsRefused) {
+  // Power-basis coefficients need not bound the surface: nine coefficients of 9e11, each
+  // within range, sum to 8.1e12 at (1, 1).
+  std::ostringstream s;
+  for (int k = 0; k < 9; ++k) s << "v 9e11 0 0\n";
+  s << "cstype taylor\ndeg 2 2\nsurf 0 1 0 1";
+  for (int k = 1; k <= 9; ++k) s << ' ' << k;
+  s << "\nparm u 0 1\nparm v 0 1\nend\n";
+  testing::TempDir dir("ff-far");
+  Diagnostics d;
+  const Model m = loadModel(dir.write("far.obj", s.str()), {}, d);
+  EXPECT_EQ(m.freeForm.dropped, 1u);
+  EXPECT_TRUE(hasWarning(d, 12, "beyond the coordinates illum renders"));
+}
+
 TEST(FreeFormSurface, AnAbsurdTechniqueIsCappedWithANote) {
   testing::TempDir dir("ff-huge");
   Diagnostics d;
