@@ -205,6 +205,17 @@ TEST(FreeFormSurface, ABezierPatchInterpolatesItsCornersAndTakesItsMaterialAndTe
   for (int32_t n : m.mesh.normalIndices) EXPECT_LT(n, 0);
 }
 
+double area(const TriangleMesh& mesh) {
+  double sum = 0;
+  for (size_t t = 0; t < mesh.triangleCount(); ++t) {
+    const Vec3f a = mesh.positions[mesh.indices[3 * t]],
+                b = mesh.positions[mesh.indices[3 * t + 1]],
+                c = mesh.positions[mesh.indices[3 * t + 2]];
+    sum += 0.5 * double(length(cross(b - a, c - a)));
+  }
+  return sum;
+}
+
 TEST(FreeFormSurface, TrimAndHoleLoopsCutTheSurfaceByArea) {
   // §1.7 example 7's shape: a flat degree-1 surface on [0, 2]^2, kept inside a square loop
   // 0.2..1.8 except for a hole 0.8..1.2. Area: 1.6^2 - 0.4^2 = 2.4.
@@ -221,14 +232,7 @@ TEST(FreeFormSurface, TrimAndHoleLoopsCutTheSurfaceByArea) {
   Diagnostics d;
   const Model m = loadModel(dir.write("t.obj", obj), {}, d);
   ASSERT_EQ(m.freeForm.surfaces, 1u) << d.all().size();
-  double area = 0;
-  for (size_t t = 0; t < m.mesh.triangleCount(); ++t) {
-    const Vec3f a = m.mesh.positions[m.mesh.indices[3 * t]],
-                b = m.mesh.positions[m.mesh.indices[3 * t + 1]],
-                c = m.mesh.positions[m.mesh.indices[3 * t + 2]];
-    area += 0.5 * double(length(cross(b - a, c - a)));
-  }
-  EXPECT_NEAR(area, 2.4, 1e-5);
+  EXPECT_NEAR(area(m.mesh), 2.4, 1e-5);
   // Nothing in the hole or outside the loop.
   for (size_t t = 0; t < m.mesh.triangleCount(); ++t) {
     Vec3f mid(0.0f);
@@ -254,14 +258,7 @@ TEST(FreeFormSurface, ACurvedTrimLoopKeepsTheDiscArea) {
   Diagnostics d;
   const Model m = loadModel(dir.write("d.obj", s.str()), {}, d);
   ASSERT_EQ(m.freeForm.surfaces, 1u);
-  double area = 0;
-  for (size_t t = 0; t < m.mesh.triangleCount(); ++t) {
-    const Vec3f a = m.mesh.positions[m.mesh.indices[3 * t]],
-                b = m.mesh.positions[m.mesh.indices[3 * t + 1]],
-                c2 = m.mesh.positions[m.mesh.indices[3 * t + 2]];
-    area += 0.5 * double(length(cross(b - a, c2 - a)));
-  }
-  EXPECT_NEAR(area, 3.14159265 * 0.16, 0.003);
+  EXPECT_NEAR(area(m.mesh), 3.14159265 * 0.16, 0.003);
 }
 
 // Two bicubic Bezier patches that share the edge x = 3 (its four control points), the second
