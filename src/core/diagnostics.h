@@ -25,6 +25,12 @@ inline constexpr size_t kMaxQuotedChars = 60;
 std::string excerpt(std::string_view text, size_t maxChars = kMaxQuotedChars);
 // The same escapes without the cap: a name shown whole (illum info's report, an error).
 std::string printable(std::string_view text);
+// A file name read from a file (mtllib, call, a map, a spectral file), quoted in a warning:
+// whole up to kMaxQuotedPathChars (paths are longer than other quotes, and the whole path is
+// what a user needs), then cut as excerpt() cuts, so that a name of megabytes does not become
+// a warning line of megabytes (hostile-input hunt, m4).
+inline constexpr size_t kMaxQuotedPathChars = 1024;
+inline std::string quotedPath(std::string_view text) { return excerpt(text, kMaxQuotedPathChars); }
 
 struct Diagnostic {
   Severity severity = Severity::Warning;

@@ -115,7 +115,7 @@ std::string AssetResolver::whyNotFound() const {
   if (!lastOutside_.empty()) return kOutsideWhy;
   if (!lastNotFile_.empty()) {
     std::error_code ec;
-    return fmt::format("not found ({} is {}, not a file)", printable(lastNotFile_),
+    return fmt::format("not found ({} is {}, not a file)", quotedPath(lastNotFile_),
                        fs::is_directory(lastNotFile_, ec) ? "a directory" : "a special file");
   }
   return "not found";

@@ -46,7 +46,7 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
         diagnostics.warn(lib.path, int(t.loc.line), 0,
                          fmt::format("texture '{}' is a Wavefront texture file, which cannot be "
                                      "read: '{}' (same base name) is used instead",
-                                     printable(t.file), printable(found->filename().string())),
+                                     quotedPath(t.file), quotedPath(found->filename().string())),
                          "texture-substituted");
       if (found) return;
       std::string why = !resolver.lastOutside().empty() || !resolver.lastNotFile().empty()
@@ -56,7 +56,7 @@ void resolveLibraryAssets(MtlLibrary& lib, const fs::path& objDir, const LoadOpt
                               "with the same base name was found"
                             : "not found";
       diagnostics.warn(lib.path, int(t.loc.line), 0,
-                       fmt::format("texture '{}' {}: map ignored", printable(t.file), why),
+                       fmt::format("texture '{}' {}: map ignored", quotedPath(t.file), why),
                        "texture-missing");
     });
   }
@@ -212,7 +212,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
         diagnostics.warn(sourceFile(refs[i]), int(refs[i].loc.line), 0,
                          fmt::format("material library '{}' {}; its materials fall back "
                                      "to the default",
-                                     printable(refs[i].name), resolver.whyNotFound()),
+                                     quotedPath(refs[i].name), resolver.whyNotFound()),
                          "mtl-missing");
     }
   }

@@ -657,7 +657,7 @@ void resolveSpectralColors(MtlLibrary& library,
         if (!std::exchange(r.warned, true))
           diagnostics.warn(
               library.path, int(v.loc.line), 0,
-              fmt::format("spectral file '{}' {}: grey {} used", printable(v.spectralFile),
+              fmt::format("spectral file '{}' {}: grey {} used", quotedPath(v.spectralFile),
                           r.where.path.empty() ? r.where.why : "has no usable samples", v.factor),
               "mtl-spectral-missing");
         v.rgb = Vec3f(std::max(v.factor, 0.0f));
@@ -670,7 +670,7 @@ void resolveSpectralColors(MtlLibrary& library,
         diagnostics.warn(library.path, int(v.loc.line), 0,
                          fmt::format("spectrum '{}' times {} is outside the supported range (at "
                                      "most {:g} per component); clamped",
-                                     printable(v.spectralFile), v.factor, kMaxColorComponent),
+                                     quotedPath(v.spectralFile), v.factor, kMaxColorComponent),
                          "mtl-colour-range");
         for (int k = 0; k < 3; ++k)
           rgb[k] = std::isnan(rgb[k]) ? 0.0f : std::min(rgb[k], kMaxColorComponent);
@@ -679,7 +679,7 @@ void resolveSpectralColors(MtlLibrary& library,
         diagnostics.warn(library.path, int(v.loc.line), 0,
                          fmt::format("spectrum '{}' is outside the Rec.709 gamut: negative RGB "
                                      "clamped to 0",
-                                     printable(v.spectralFile)),
+                                     quotedPath(v.spectralFile)),
                          "mtl-gamut");
         rgb = max(rgb, Vec3f(0.0f));
       }

@@ -178,7 +178,7 @@ class CallExpander {
     // to case (§4.10).
     const std::optional<fs::path> where = resolver_.find(name, {dir});
     if (!where)
-      return fail(at, fmt::format("called file '{}' {}; statement skipped", printable(name),
+      return fail(at, fmt::format("called file '{}' {}; statement skipped", quotedPath(name),
                                   resolver_.whyNotFound()));
     const fs::path found = where->lexically_normal();
     std::string id = identity(found);

@@ -282,5 +282,28 @@ TEST(ModelLoader, CoordinatesBeyondFloatRangeAreOutOfRange) {
       << test::allWarnings(d);
 }
 
+TEST(ModelLoader, HugeFileNamesAreCutInWarnings) {
+  // A 100 KB name in mtllib, call and map_Kd gives warnings of a bounded size that still start
+  // with the name (hostile-input hunt, m4); a path of ordinary length is quoted whole.
+  testing::TempDir dir("long-names");
+  const std::string huge(100000, 'n');
+  const std::string ordinary = "textures/" + std::string(200, 'p') + ".png";
+  dir.write("m.mtl",
+            "newmtl a\nKd 1 1 1\nmap_Kd " + huge + ".png\nnewmtl b\nmap_Kd " + ordinary + "\n");
+  Diagnostics d;
+  loadModel(dir.write("l.obj", "mtllib m.mtl\nmtllib " + huge + ".mtl\ncall " + huge + ".obj\n" +
+                                   kTri + "usemtl a\nf 1 2 3\nusemtl b\nf 1 2 3\n"),
+            {}, d);
+  int longOnes = 0;
+  bool ordinaryWhole = false;
+  for (const Diagnostic& w : d.all()) {
+    EXPECT_LT(w.message.size(), 3000u) << w.message.substr(0, 200);
+    if (w.message.find(std::string(1000, 'n')) != std::string::npos) ++longOnes;
+    ordinaryWhole = ordinaryWhole || w.message.find(ordinary) != std::string::npos;
+  }
+  EXPECT_GE(longOnes, 3);  // mtllib, call and map_Kd each name the start of the file
+  EXPECT_TRUE(ordinaryWhole);
+}
+
 }  // namespace
 }  // namespace illum
