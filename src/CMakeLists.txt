@@ -68,7 +68,7 @@ illum_module(illum_scene scene/asset_search.cpp scene/auto_view.cpp scene/freefo
   scene/freeform_surfaces.cpp scene/freeform_tessellation.cpp scene/mesh_builder.cpp
   scene/mesh_layout.cpp scene/model_loader.cpp scene/mtl_parser.cpp scene/obj_call.cpp
   scene/obj_chunk_parser.cpp scene/obj_merge.cpp scene/obj_parser.cpp scene/scene_file.cpp
-  scene/spectral.cpp scene/supported_range.cpp scene/triangulate.cpp)
+  scene/spectral.cpp scene/supported_range.cpp scene/text_encoding.cpp scene/triangulate.cpp)
 target_link_libraries(illum_scene PUBLIC illum_core illum_shaders tomlplusplus::tomlplusplus)
 
 # color: which config file (no OCIO; executable and module) and the OCIO side (module).

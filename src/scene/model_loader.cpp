@@ -15,6 +15,7 @@
 #include "scene/mtl_parser.h"
 #include "scene/obj_parser.h"
 #include "scene/supported_range.h"
+#include "scene/text_encoding.h"
 
 namespace illum {
 namespace fs = std::filesystem;
@@ -77,36 +78,13 @@ void resolveMtlAssets(MtlLibrary& library, const LoadOptions& options, Diagnosti
   resolveLibraryAssets(library, directoryOf(library.path), options, resolver, diagnostics);
 }
 
-// "UTF-16 little-endian" etc. when the file starts like text in a wide encoding (a byte-order
-// mark, or NUL bytes between ASCII characters), else "". OBJ is ASCII (obj-mtl-spec.md §1.1):
-// read as bytes, such a file has no statement the parser knows and would render nothing.
 static std::string wideEncodingOf(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return {};  // a FIFO would block; the parser refuses it
   std::ifstream in(path, std::ios::binary);
-  unsigned char b[64] = {};
-  in.read(reinterpret_cast<char*>(b), sizeof b);
-  const size_t n = size_t(in.gcount());
-  if (n >= 4 && b[0] == 0xff && b[1] == 0xfe && b[2] == 0 && b[3] == 0)
-    return "UTF-32 little-endian (with a byte-order mark)";
-  if (n >= 4 && b[0] == 0 && b[1] == 0 && b[2] == 0xfe && b[3] == 0xff)
-    return "UTF-32 big-endian (with a byte-order mark)";
-  if (n >= 2 && b[0] == 0xff && b[1] == 0xfe)
-    return "UTF-16 little-endian (with a byte-order mark)";
-  if (n >= 2 && b[0] == 0xfe && b[1] == 0xff) return "UTF-16 big-endian (with a byte-order mark)";
-  // Without a mark: count NULs by position modulo 4 over the first bytes.
-  size_t zeros[4] = {}, total = 0;
-  for (size_t i = 0; i < n; ++i)
-    if (b[i] == 0) ++zeros[i % 4], ++total;
-  if (n < 8 || total < n / 3) return {};
-  const size_t quarter = n / 4;
-  if (zeros[1] >= quarter && zeros[2] >= quarter && zeros[3] >= quarter && zeros[0] == 0)
-    return "UTF-32 little-endian";
-  if (zeros[0] >= quarter && zeros[1] >= quarter && zeros[2] >= quarter && zeros[3] == 0)
-    return "UTF-32 big-endian";
-  if (zeros[1] + zeros[3] >= n / 2 - 1 && zeros[0] + zeros[2] == 0) return "UTF-16 little-endian";
-  if (zeros[0] + zeros[2] >= n / 2 - 1 && zeros[1] + zeros[3] == 0) return "UTF-16 big-endian";
-  return {};
+  char b[64] = {};
+  in.read(b, sizeof b);
+  return wideEncodingOfText(std::string_view(b, size_t(in.gcount())));
 }
 
 // Whether the file's lines end in CR alone (classic Mac OS): its first 64 KiB hold two CRs or
@@ -131,12 +109,7 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
 
   if (const std::string wide = wideEncodingOf(objPath); !wide.empty()) {
     // "UTF-16 little-endian ..." -> iconv's name "UTF-16LE".
-    const std::string iconvName =
-        wide.substr(0, 6) + (wide.find("little") != std::string::npos ? "LE" : "BE");
-    throw LoadError(
-        fmt::format("'{}' is {} text; OBJ files are ASCII (or UTF-8): convert it, "
-                    "e.g. iconv -f {} -t UTF-8",
-                    objPath.string(), wide, iconvName));
+    throw LoadError(fmt::format("'{}' is {}", objPath.string(), wideEncodingAdvice(wide, "OBJ")));
   }
   if (crOnlyLineEnds(objPath))
     throw LoadError(
@@ -182,6 +155,14 @@ Model loadModel(const fs::path& objPath, const LoadOptions& options, Diagnostics
     if (ec) key = path;
     auto [it, first] = loaded.try_emplace(key);
     if (!first) return it->second;
+    if (const std::string wide = wideEncodingOf(path); !wide.empty()) {
+      diagnostics.warn(sourceFile(ref), int(ref.loc.line), 0,
+                       fmt::format("material library '{}' is {}; its materials fall back to "
+                                   "the default",
+                                   quotedPath(path.string()), wideEncodingAdvice(wide, "MTL")),
+                       "mtl-encoding");
+      return it->second;
+    }
     try {
       MtlLibrary lib = parseMtlFile(path, diagnostics);
       resolveLibraryAssets(lib, objDir, options, resolver, diagnostics);

@@ -9,6 +9,7 @@
 #include "core/mapped_file.h"
 #include "scene/asset_search.h"
 #include "scene/obj_parser_internal.h"
+#include "scene/text_encoding.h"
 #include "scene/text_lexer.h"
 
 namespace illum::objparse {
@@ -166,14 +167,14 @@ class CallExpander {
     if (ext == ".mod")
       return fail(at, fmt::format("'call {}': .mod files (binary, undocumented) cannot be read; "
                                   "skipped (§1.3)",
-                                  name));
+                                  quotedPath(name)));
     if (ext != ".obj")
       return fail(at, fmt::format("'call {}': the called file must be a .obj file (the extension "
                                   "is mandatory, §1.3); skipped",
-                                  name));
+                                  quotedPath(name)));
     if (depth >= kMaxCallDepth)
-      return fail(at, fmt::format("'call {}': calls nested deeper than {} files; skipped", name,
-                                  kMaxCallDepth));
+      return fail(at, fmt::format("'call {}': calls nested deeper than {} files; skipped",
+                                  quotedPath(name), kMaxCallDepth));
     // Relative to the calling file's directory, then its base name there, then without regard
     // to case (§4.10).
     const std::optional<fs::path> where = resolver_.find(name, {dir});
@@ -185,16 +186,20 @@ class CallExpander {
     if (std::find(chain_.begin(), chain_.end(), id) != chain_.end())
       return fail(at, fmt::format("'call {}': file is already being read (recursive call); "
                                   "skipped",
-                                  name));
+                                  quotedPath(name)));
     MappedFile called;
     if (called.open(found) != MappedFile::Status::Ok)
-      return fail(at, fmt::format("cannot read called file '{}'; skipped", found.string()));
+      return fail(at,
+                  fmt::format("cannot read called file '{}'; skipped", quotedPath(found.string())));
+    if (const std::string wide = wideEncodingOfText(called.text().substr(0, 64)); !wide.empty())
+      return fail(at, fmt::format("called file '{}' is {}; statement skipped",
+                                  quotedPath(found.string()), wideEncodingAdvice(wide, "OBJ")));
     auto overBudget = [&] {
       if (repeatLimitWarned_) return;
       repeatLimitWarned_ = true;
       fail(at, fmt::format("'call {}': repeated calls and call arguments add up to over {} "
                            "bytes of text; this and every later repeated call skipped",
-                           name, gRepeatedCallBytes));
+                           quotedPath(name), gRepeatedCallBytes));
     };
     if (fileIndex_.count(id) &&
         (repeatedBytes_ > gRepeatedCallBytes ||

@@ -305,5 +305,27 @@ TEST(ModelLoader, HugeFileNamesAreCutInWarnings) {
   EXPECT_TRUE(ordinaryWhole);
 }
 
+TEST(ModelLoader, WideEncodingsOfCalledFilesAndLibrariesAreNamed) {
+  // A UTF-16 library and a UTF-16 called OBJ are told apart from files that are not OBJ or
+  // MTL at all, with the iconv call that converts them, at the statement that named them
+  // (hostile-input hunt, m12).
+  testing::TempDir dir("wide");
+  auto utf16 = [](const std::string& text) {
+    std::string out = "\xff\xfe";
+    for (char c : text) out += c, out += '\0';
+    return out;
+  };
+  dir.write("u16.mtl", utf16("newmtl a\nKd 1 0 0\n"));
+  dir.write("u16.obj", utf16("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+  Diagnostics d;
+  const Model m = loadModel(dir.write("w.obj", std::string("mtllib u16.mtl\ncall u16.obj\n") +
+                                                   kTri + "usemtl a\nf 1 2 3\n"),
+                            {}, d);
+  EXPECT_TRUE(hasWarning(d, 1, "is UTF-16 little-endian (with a byte-order mark) text; MTL files"));
+  EXPECT_TRUE(hasWarning(d, 1, "iconv -f UTF-16LE -t UTF-8"));
+  EXPECT_TRUE(hasWarning(d, 2, "is UTF-16 little-endian (with a byte-order mark) text; OBJ files"));
+  EXPECT_EQ(m.mesh.triangleCount(), 1u);  // the called file's face is not read
+}
+
 }  // namespace
 }  // namespace illum
