@@ -45,7 +45,6 @@ struct Piece {  // of a trimming loop: curv2 number `curve` from u0 to u1
 struct LoopSpec {
   bool hole = false;
   std::vector<Piece> pieces;
-  uint32_t line = 0;
 };
 
 struct Curve2 {
@@ -377,7 +376,6 @@ class Reader {
     } else if (k == "trim" || k == "hole") {
       LoopSpec loop;
       loop.hole = k == "hole";
-      loop.line = r.loc.line;
       if (r.args.empty() || r.args.size() % 3 != 0) {
         warn(r, fmt::format("'{}' expects triples u0 u1 curv2d: ignored", k));
         return;

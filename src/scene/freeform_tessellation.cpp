@@ -470,13 +470,11 @@ class Tessellator {
 
   void emitGrid(const std::vector<double> grid[2]) {
     const size_t nu = grid[0].size(), nv = grid[1].size();
-    std::vector<Sample> samples(nu * nv);
     std::vector<uint32_t> index(nu * nv);
     std::vector<uint8_t> in(nu * nv, 1);
     for (size_t j = 0; j < nv; ++j)
       for (size_t i = 0; i < nu; ++i) {
-        Sample& s = samples[j * nu + i];
-        s = eval_.at(grid[0][i], grid[1][j]);
+        const Sample s = eval_.at(grid[0][i], grid[1][j]);
         index[j * nu + i] = addVertex(s);
         if (i == 0 || j == 0 || i + 1 == nu || j + 1 == nv)
           out_.border.push_back(index[j * nu + i]);
@@ -532,7 +530,7 @@ class Tessellator {
         const size_t c00 = j * nu + i, c10 = c00 + 1, c01 = c00 + nu, c11 = c01 + 1;
         if (trimmed()) {
           if (boundary[j * (nu - 1) + i]) {
-            splitCell(grid, i, j, samples, index);
+            splitCell(grid, i, j, index);
             continue;
           }
           const P2 mid{0.5 * (grid[0][i] + grid[0][i + 1]), 0.5 * (grid[1][j] + grid[1][j + 1])};
@@ -548,11 +546,10 @@ class Tessellator {
   // edges stay the straight edges its neighbours have), each sub-triangle kept where its
   // centroid is inside the trimmed region.
   void splitCell(const std::vector<double> grid[2], size_t i, size_t j,
-                 const std::vector<Sample>& samples, const std::vector<uint32_t>& index) {
+                 const std::vector<uint32_t>& index) {
     const size_t nu = grid[0].size();
     const uint32_t corner[4] = {index[j * nu + i], index[j * nu + i + 1], index[(j + 1) * nu + i],
                                 index[(j + 1) * nu + i + 1]};
-    (void)samples;
     constexpr int S = kBoundarySplit;
     uint32_t local[S + 1][S + 1];
     auto lerp = [](const Vec3f& a, const Vec3f& b, float t) { return a * (1.0f - t) + b * t; };
