@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "scene/mtl_parser.h"
+#include "scene/text_encoding.h"
 
 namespace illum {
 
@@ -76,6 +77,11 @@ MaterialLibrary loadMaterialLibrary(const std::filesystem::path& path, const Loa
   out.path = path;
   out.options = options;
   const std::string text = readText(path);
+  // Read as bytes, a UTF-16/32 library has no statement and would "define no material".
+  if (const std::string wide = wideEncodingOfText(std::string_view(text).substr(0, 64));
+      !wide.empty())
+    throw LoadError(
+        fmt::format("'{}' is {}", quotedPath(path.string()), wideEncodingAdvice(wide, "MTL")));
   out.library = parseMtlText(text, path.string(), diagnostics);
   out.library.path = path.string();
   resolveMtlAssets(out.library, options, diagnostics);

@@ -172,5 +172,25 @@ TEST(MaterialLibrary, BlocksAndLabels) {
   EXPECT_EQ(materialIllumLabel(*lib.find("b")), "illum (none), PBR");
 }
 
+// A UTF-16 library is refused with its encoding and the conversion, not as one that "defines
+// no material" (obj-mtl-spec.md §1.1: MTL files are ASCII).
+TEST(MaterialLibrary, WideEncodingIsNamed) {
+  const auto dir = std::filesystem::temp_directory_path() / "illum_library_test";
+  std::filesystem::create_directories(dir);
+  const std::string ascii = "newmtl red\nKd 0.7 0.1 0.1\n";
+  std::string utf16 = "\xff\xfe";
+  for (char c : ascii) utf16 += std::string{c, '\0'};
+  std::ofstream(dir / "u16.mtl", std::ios::binary) << utf16;
+  Diagnostics d;
+  try {
+    loadMaterialLibrary(dir / "u16.mtl", {}, d);
+    FAIL() << "a UTF-16 library loaded";
+  } catch (const LoadError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("UTF-16"), std::string::npos) << what;
+    EXPECT_NE(what.find("iconv"), std::string::npos) << what;
+  }
+}
+
 }  // namespace
 }  // namespace illum
