@@ -167,6 +167,14 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
       cube |= r.cube[f] >= 0;
     }
     if (r.sphere >= 0 || cube) {
+      // §2.10: a sphere or a set of six, not both; the sphere is the one the shading reads.
+      if (cube && r.sphere >= 0)
+        diagnostics.warn(lib, int(m.reflSphere->loc.line), 0,
+                         fmt::format("material '{}' has both 'refl -type sphere' and cube faces "
+                                     "(§2.10: one sphere or one set of six): the sphere is used, "
+                                     "the cube faces are ignored",
+                                     excerpt(m.name)),
+                         "refl-cube");
       if (cube && r.sphere < 0) {
         for (size_t f = 0; f < 6; ++f)
           if (r.cube[f] < 0)

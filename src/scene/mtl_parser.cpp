@@ -406,13 +406,21 @@ class MtlParser {
     bool badType = false;  // warned already, with what is assumed
     if (!mapArgs(map, kw, &badType)) return;
     const std::string& type = map.options.type;
-    if (type.empty() || type == "sphere") {
-      if (type.empty() && requireType && !badType)
-        warnAt(stmt_, "'refl' without -type: sphere assumed (§2.10)", "mtl-texture");
-      m.reflSphere = std::move(map);
-    } else {
-      m.reflCube[size_t(cubeFace(type))] = std::move(map);
-    }
+    const bool sphere = type.empty() || type == "sphere";
+    if (sphere && type.empty() && requireType && !badType)
+      warnAt(stmt_, "'refl' without -type: sphere assumed (§2.10)", "mtl-texture");
+    // One sphere or one set of six faces per material (§2.10): a repeated map replaces the
+    // earlier one, which is said (unless it names the same file), since the earlier file then
+    // shows nowhere.
+    std::optional<TextureMap>& slot = sphere ? m.reflSphere : m.reflCube[size_t(cubeFace(type))];
+    if (slot && slot->file != map.file)
+      warnAt(stmt_,
+             fmt::format("a second 'refl -type {}' in material '{}' replaces the one at line {} "
+                         "('{}'; §2.10: one map per sphere or cube face)",
+                         sphere ? "sphere" : type, excerpt(m.name), slot->loc.line,
+                         quotedPath(slot->file)),
+             "mtl-texture");
+    slot = std::move(map);
   }
 };
 

@@ -609,6 +609,34 @@ TEST_F(TextureScene, MissingCubeFacesAreNamedByTheirStatement) {
                           "material 'm': no 'refl -type cube_right'; that face reflects black"}));
 }
 
+// §2.10 allows one sphere or one set of six: with both, the sphere is shown and the cube faces
+// are said to be ignored; a second map for one face replaces the first, and is said too.
+TEST_F(TextureScene, SphereAndCubeTogetherAndRepeatedFacesAreWarned) {
+  const std::string env = "[environment]\ncolor = [0.1, 0.2, 0.3]\n";
+  auto out = render(
+      "Kd 0 0 0\nKs 1 1 1\nNs 1e8\nillum 3\nrefl -type cube_back -o 0.25 0.25 white.png\n"
+      "refl -type sphere -o 0.25 0.25 quadrants.png\nrefl -type cube_back quadrants.png",
+      true, 4, env);
+  expectColor(at(out.image, 0.5f, 0.5f), kBlue, "the sphere map's texel", 2e-3f);
+  int both = 0, replaced = 0;
+  std::string all;
+  for (const auto& d : out.diagnostics.all()) {
+    all += d.message + "\n";
+    if (d.message.find("has both 'refl -type sphere' and cube faces") != std::string::npos) {
+      ++both;
+      EXPECT_EQ(d.line, 7) << d.message;  // the sphere's statement
+    }
+    if (d.message.find("a second 'refl -type cube_back'") != std::string::npos) {
+      ++replaced;
+      EXPECT_EQ(d.line, 8) << d.message;
+      EXPECT_NE(d.message.find("line 6 ('white.png'"), std::string::npos) << d.message;
+    }
+    EXPECT_EQ(d.message.find("that face reflects black"), std::string::npos) << d.message;
+  }
+  EXPECT_EQ(both, 1) << all;
+  EXPECT_EQ(replaced, 1) << all;
+}
+
 // `refl`'s options apply to the uv of its projection (spec §2.7, §2.10); they were read and
 // ignored. The mirror quad reflects +Z, lat-long (s, t) = (0, 0.5), i.e. uv (0, 0.5): a corner
 // of all four quadrants, so the options pick one.

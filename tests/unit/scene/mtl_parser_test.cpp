@@ -586,7 +586,11 @@ TEST(MtlParser, MapReflWithoutTypeIsSphere) {
   MtlLibrary lib = parse("newmtl m\nmap_refl metal.png\nrefl env.png\n", d);
   EXPECT_EQ(only(lib).reflSphere->file, "env.png");
   EXPECT_TRUE(hasWarning(d, 3, "without -type"));
-  EXPECT_EQ(d.warningCount(), 1u);
+  // map_refl is refl's sphere too (an alias): the second replaces the first, which is said.
+  EXPECT_TRUE(hasWarning(d, 3,
+                         "a second 'refl -type sphere' in material 'm' replaces the one at "
+                         "line 2 ('metal.png'"));
+  EXPECT_EQ(d.warningCount(), 2u);
 }
 
 TEST(MtlParser, PcAndPcrAreDistinct) {
