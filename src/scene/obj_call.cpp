@@ -215,9 +215,26 @@ class CallExpander {
     const size_t growth = gRepeatedCallBytes - std::min(repeatedBytes_, gRepeatedCallBytes);
     const std::string_view calledText = lex::stripBom(called.text());
     std::string body;
+    std::vector<bool> used(argv.size(), false);
     if (!substitute(calledText, argv, callee, fmt::format("{}:{}", x_.files[file], line), subs,
-                    calledText.size() + growth, body))
+                    calledText.size() + growth, body, used))
       return overBudget();
+    // An argument the file never asks for ($n) is most likely a mistake in the call (§1.3).
+    std::string unused;
+    size_t unusedCount = 0, firstUnused = 0;
+    for (size_t k = used.size(); k-- > 0;) {
+      if (used[k]) continue;
+      firstUnused = k;
+      ++unusedCount;
+    }
+    for (size_t k = 0, listed = 0; k < used.size() && listed < 4; ++k)
+      if (!used[k]) unused += fmt::format("{}${}", listed++ ? ", " : "", k + 1);
+    if (unusedCount > 4) unused += fmt::format(" and {} more", unusedCount - 4);
+    if (unusedCount)
+      fail(argv[firstUnused].data(),
+           fmt::format("'call {}': {} of its {} argument(s) not used: the file has no {}; "
+                       "ignored",
+                       quotedPath(name), unusedCount, used.size(), unused));
     repeatedBytes_ += body.size() - std::min(body.size(), calledText.size());
     chain_.push_back(id);
     expand(body, callee, found.parent_path(), depth + 1, subs);
@@ -241,11 +258,12 @@ class CallExpander {
   // Shell-style `$n` (n = 1, 2, ... a run of digits) -> the call's n-th argument, or nothing
   // (warned once per call); `$0`, `$` before anything else stay as written (§1.3).
   // `subs` receives where each replacement went (the columns of the file as written, for the
-  // warnings about the text: lines keep their numbers, arguments hold no line break).
+  // warnings about the text: lines keep their numbers, arguments hold no line break), and
+  // `used` (one per argument) which arguments some `$n` asked for.
   // False (out incomplete) when the text would grow beyond `limit` bytes.
   bool substitute(std::string_view body, const std::vector<std::string_view>& argv, uint32_t file,
                   const std::string& site, std::vector<Substitution>& subs, size_t limit,
-                  std::string& out) {
+                  std::string& out, std::vector<bool>& used) {
     out.clear();
     out.reserve(body.size());
     bool warned = false;
@@ -275,6 +293,7 @@ class CallExpander {
       copy(dollar);
       const size_t outStart = out.size();
       if (n <= argv.size()) {
+        used[n - 1] = true;
         if (out.size() + argv[n - 1].size() + (body.size() - d) > limit) return false;
         out.append(argv[n - 1]);
       } else if (!warned) {

@@ -151,6 +151,37 @@ TEST(ObjCall, DiagnosticsNameTheCalledFile) {
   EXPECT_EQ(fileIndex(o, "part.obj"), 1u);
 }
 
+// An argument no `$n` of the called file asks for is warned at the call, at that argument.
+TEST(ObjCall, UnusedArgumentsAreWarnedAtTheCall) {
+  TempDir dir("call-unused");
+  dir.write("part.obj", "v $1 0 0\nv 1 $3 0\nv 1 1 0\nf 1 2 3\n");
+  auto top = dir.write("top.obj",
+                       "call part.obj 0 x 0 y z\n"
+                       "call part.obj 0 7 0\n");
+  Diagnostics d;
+  ObjData o = parseObjFile(top, d, 1);
+  EXPECT_EQ(o.faces.size(), 2u);
+  ASSERT_EQ(warningsIn(d, "top.obj", 0, "not used"), 2) << test::allWarnings(d);
+  for (const auto& w : d.all()) {
+    if (w.message.find("not used") == std::string::npos) continue;
+    EXPECT_EQ(w.column, 17) << w.message;  // the first unused argument: 'x', then '7'
+    EXPECT_NE(w.message.find(w.line == 1 ? "3 of its 5 argument(s) not used: the file has no "
+                                           "$2, $4, $5"
+                                         : "1 of its 3 argument(s) not used: the file has no $2;"),
+              std::string::npos)
+        << w.message;
+  }
+  // Once the file asks for $2 as well, the same call says nothing of its arguments.
+  Diagnostics before;
+  dir.write("all.obj", "call part.obj 0 1 0\n");
+  parseObjFile(dir.path() / "all.obj", before, 1);
+  EXPECT_EQ(warningsIn(before, "all.obj", 0, "not used"), 1);
+  dir.write("part.obj", "v $1 0 0\nv 1 $3 0\nv $2 1 0\nf 1 2 3\n");
+  Diagnostics none;
+  parseObjFile(dir.path() / "all.obj", none, 1);
+  EXPECT_TRUE(none.empty()) << test::allWarnings(none);
+}
+
 TEST(ObjCall, MissingFileWarnsAtTheCallAndParsingContinues) {
   TempDir dir("call-missing");
   auto top = dir.write("top.obj",
