@@ -74,11 +74,13 @@ class CallExpander {
     ++outLine_;
   }
 
+  // A warning at `at` (in the statement at `stmt`, line `line` of `file`), told where it falls
+  // in the expanded text (`outLine`, for the parser's line order of all warnings).
   void warn(uint32_t file, std::string_view text, const char* stmt, uint32_t line, const char* at,
-            std::string message, std::string category = "obj-call") {
+            uint32_t outLine, std::string message, std::string category = "obj-call") {
     auto pos = lex::locate(text.data(), stmt, line, at);
     x_.diags.push_back({file, pos.line, writtenColumn(*subs_, pos.line, pos.column),
-                        std::move(message), std::move(category)});
+                        std::move(message), std::move(category), outLine});
   }
 
   // Appends the piece of the text being expanded that starts at its line `fileLine`, with the
@@ -120,7 +122,8 @@ class CallExpander {
       std::string_view kw = lex::nextToken(q, le);
       if (unterminated && (kw == "call" || depth > 0)) {
         // The file's end closes the statement (the parser would join the next file's text).
-        warn(file, text, p, line, le, "line continuation '\\' at end of file", "obj-syntax");
+        warn(file, text, p, line, le, outLine_ + (line - pieceLine),
+             "line continuation '\\' at end of file", "obj-syntax");
       }
       if (kw == "call") {
         appendPiece({piece, size_t(next - piece)}, file, pieceLine);
@@ -149,8 +152,10 @@ class CallExpander {
     namespace fs = std::filesystem;
     std::vector<std::string_view> toks;
     lex::tokenize(args, le, toks);
+    // The call's warnings fall after its line, before the called file's text (at outLine_).
+    const uint32_t callLine = outLine_ - 1;
     auto fail = [&](const char* at, std::string message) {
-      warn(file, text, stmt, line, at, std::move(message));
+      warn(file, text, stmt, line, at, callLine, std::move(message));
     };
     if (toks.empty()) return fail(stmt, "'call' without a file name ignored");
     // §4.10 (lex::fileNames): the first file name is the called file; the tokens after the ones
@@ -208,7 +213,7 @@ class CallExpander {
     auto [it, inserted] = fileIndex_.try_emplace(id, uint32_t(x_.files.size()));
     if (inserted) x_.files.push_back(found.string());
     const uint32_t callee = it->second;
-    if (!isObjFile(id, called.text(), callee)) return;
+    if (!isObjFile(id, called.text(), callee, callLine)) return;
     std::vector<std::string_view> argv(toks.begin() + ptrdiff_t(nameToks), toks.end());
     std::vector<Substitution> subs;
     // What the arguments may add to the text: the rest of the budget.
@@ -244,14 +249,14 @@ class CallExpander {
   // README, Security: a called file with no OBJ statement (say a symlink to /etc/passwd) is not
   // included; its first call gives the one warning that quotes none of it, as the top-level
   // OBJ's does (parseObjText).
-  bool isObjFile(const std::string& id, std::string_view text, uint32_t callee) {
+  bool isObjFile(const std::string& id, std::string_view text, uint32_t callee, uint32_t callLine) {
     auto [it, first] = isObj_.try_emplace(id, true);
     if (!first) return it->second;
     Diagnostics local;
     it->second = isObjText(lex::stripBom(text), x_.files[callee], local) || local.empty();
     if (!it->second)
-      x_.diags.push_back(
-          {callee, 0, 0, notKindMessage(kNotObjMessage, local.warningCount()), "obj-not-obj"});
+      x_.diags.push_back({callee, 0, 0, notKindMessage(kNotObjMessage, local.warningCount()),
+                          "obj-not-obj", callLine});
     return it->second;
   }
 
@@ -300,10 +305,12 @@ class CallExpander {
         warned = true;
         const char* b = body.data();
         auto pos = lex::locate(b, b, 1, b + dollar);
+        // (The body is appended from outLine_ on, line for line.)
         x_.diags.push_back({file, pos.line, pos.column,
                             fmt::format("'{}' has no argument in the call at {} ({} given); "
                                         "replaced by nothing",
-                                        body.substr(dollar, d - dollar), site, argv.size())});
+                                        body.substr(dollar, d - dollar), site, argv.size()),
+                            "obj-call", outLine_ + pos.line - 1});
       }
       subs.push_back({line, uint32_t(outStart - outLineStart) + 1,
                       uint32_t(out.size() - outLineStart) + 1, uint32_t(dollar - lineStart) + 1,

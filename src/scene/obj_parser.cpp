@@ -154,29 +154,44 @@ ObjData parseBuffer(std::string_view text, std::string_view fileName, Diagnostic
     if (obj.firstFarVertex) fix(obj.firstFarVertex->loc);
   }
 
-  // Parse warnings of all chunks, then index warnings (same order for any chunk count).
+  // The warnings in reading order (hostile-input hunt, m8): by line of the (expanded) text,
+  // and on one line the call's, then the parse's, then the index checks' (stable, so the same
+  // order for any chunk count). The chunks' folded counts follow: each category keeps its first
+  // kKeptPerCategory in line order whichever chunks they come from.
+  struct Pending {
+    uint32_t line;  // in the text parsed
+    const CallExpansion::Diag* call;
+    LocalDiag* local;
+  };
+  std::vector<Pending> pending;
+  if (calls)
+    for (const CallExpansion::Diag& d : calls->diags) pending.push_back({d.outLine, &d, nullptr});
+  for (int pass = 0; pass < 2; ++pass)
+    for (size_t i = 0; i < nChunks; ++i)
+      for (LocalDiag& d : pass == 0 ? chunks[i].diags : chunks[i].mergeDiags)
+        pending.push_back({d.line + lineBases[i], nullptr, &d});
+  std::stable_sort(pending.begin(), pending.end(),
+                   [](const Pending& a, const Pending& b) { return a.line < b.line; });
   std::string file(fileName);
   std::optional<LineMapper> map;
   if (calls) map.emplace(calls->segments);
-  for (int pass = 0; pass < 2; ++pass) {
-    for (size_t i = 0; i < nChunks; ++i) {
-      for (auto& d : pass == 0 ? chunks[i].diags : chunks[i].mergeDiags) {
-        const uint32_t line = d.line + lineBases[i];
-        if (map) {
-          SourceLoc loc = (*map)(line);
-          diagnostics.warn(calls->files[loc.file], int(loc.line),
-                           int(writtenColumn(calls->substitutions, line, d.column)),
-                           std::move(d.message), d.category);
-        } else {
-          diagnostics.warn(file, int(line), int(d.column), std::move(d.message), d.category);
-        }
-      }
-      if (pass == 0)
-        for (const auto& [category, count] : chunks[i].foldedDiags)
-          diagnostics.addFolded(category, count);
-      else
-        diagnostics.addFolded("obj-index", chunks[i].mergeFolded);
+  for (const Pending& p : pending) {
+    if (p.call) {
+      const CallExpansion::Diag& d = *p.call;
+      diagnostics.warn(calls->files[d.file], int(d.line), int(d.column), d.message, d.category);
+    } else if (map) {
+      SourceLoc loc = (*map)(p.line);
+      diagnostics.warn(calls->files[loc.file], int(loc.line),
+                       int(writtenColumn(calls->substitutions, p.line, p.local->column)),
+                       std::move(p.local->message), p.local->category);
+    } else {
+      diagnostics.warn(file, int(p.line), int(p.local->column), std::move(p.local->message),
+                       p.local->category);
     }
+  }
+  for (const Chunk& c : chunks) {
+    for (const auto& [category, count] : c.foldedDiags) diagnostics.addFolded(category, count);
+    diagnostics.addFolded("obj-index", c.mergeFolded);
   }
   applyVertexColors(obj, mrgb, file, diagnostics);
   return obj;
@@ -250,11 +265,8 @@ ObjData parseObjTextQuoting(std::string_view input, std::string_view fileName,
     obj = parseBuffer(text, fileName, diagnostics, storing, nullptr, &needCalls, &needStore);
   if (!needCalls) return obj;
   // §1.3: the text has `call` statements: expand them (single-threaded, files are read here)
-  // and parse the expanded text. Warnings of the expansion come first.
+  // and parse the expanded text; the expansion's warnings go in line order with the parse's.
   CallExpansion calls = expandCalls(text, fileName, options.allowedRoots);
-  for (auto& d : calls.diags)
-    diagnostics.warn(calls.files[d.file], int(d.line), int(d.column), std::move(d.message),
-                     d.category);
   ObjParseOptions expanded = options;
   expanded.textIsFileMapping = false;  // the expanded text is ordinary memory
   storing.textIsFileMapping = false;

@@ -213,6 +213,7 @@ struct CallExpansion {
     uint32_t file, line, column;
     std::string message;
     std::string category = "obj-call";
+    uint32_t outLine = 0;  // where it falls in the expanded text (warnings go in line order)
   };
   std::vector<Diag> diags;
 };

@@ -412,6 +412,38 @@ TEST(ObjCall, ContinuationsAndMissingFinalNewline) {
 }
 
 // Same result for any thread count and chunking, including calls near chunk boundaries.
+// Warnings come in reading order, for any chunk count: a bad index at line 2 before a parse
+// warning at line 5, and the call's own warnings at the call, between the caller's lines
+// before and after it, with the called file's warnings at the call too (hostile-input hunt,
+// m8: index warnings came after every parse warning, the call's before everything).
+TEST(ObjCall, WarningsComeInReadingOrder) {
+  TempDir dir("call-order");
+  dir.write("part.obj", "v 0 0 0\nfoo\nv 1 $2 0\n");
+  std::string top = "v 0 0 0\nf 1 1 -9\nv 1 0 0\nv 0 1 0\nbar 1\ncall\ncall part.obj 1\n";
+  for (int i = 0; i < 100; ++i) top += "v 0 0 " + std::to_string(i) + "\n";
+  top += "f 1 2 999\nbaz\n";
+  auto path = dir.write("top.obj", top);
+  auto order = [](const Diagnostics& d) {
+    std::vector<std::string> where;
+    for (const auto& w : d.all())
+      where.push_back(std::filesystem::path(w.file).filename().string() + ":" +
+                      std::to_string(w.line));
+    return where;
+  };
+  const std::vector<std::string> expected = {
+      "top.obj:2",   "top.obj:5",  "top.obj:6",  "top.obj:7",  // $1 unused
+      "part.obj:2",  "part.obj:3", "part.obj:3",               // $2 missing, then 2 coordinates
+      "top.obj:108", "top.obj:109"};
+  Diagnostics one;
+  parseObjFile(path, one, 1);
+  EXPECT_EQ(order(one), expected) << test::allWarnings(one);
+  setObjChunkSizeForTesting(64);
+  Diagnostics many;
+  parseObjFile(path, many, 4);
+  setObjChunkSizeForTesting(size_t(1) << 20);
+  EXPECT_EQ(order(many), expected) << test::allWarnings(many);
+}
+
 TEST(ObjCall, ThreadCountIndependent) {
   TempDir dir("call-threads");
   std::string part;
