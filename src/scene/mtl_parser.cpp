@@ -71,8 +71,8 @@ class MtlParser {
       if (unterminated) warnAt(le, "line continuation '\\' at end of file", "mtl-syntax");
       const char* q = p;
       std::string_view kw = lex::nextToken(q, le);
-      if (std::string w = lex::continuedCommentWarning(p, le, physical, line); !w.empty())
-        warnAt(p, std::move(w), "mtl-comment-continued");
+      if (const char* swallowed = lex::continuedCommentLine(p, le, physical))
+        warnAt(swallowed, lex::kContinuedComment, "mtl-comment-continued");
       if (!kw.empty()) {
         lex::tokenize(q, le, args_);
         statement(kw);

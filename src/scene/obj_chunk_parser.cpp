@@ -67,6 +67,9 @@ class ChunkParser {
         auto pos = lex::locate(textBegin_, p, line, le);
         warn(pos.line, pos.column, "line continuation '\\' at end of file", "obj-syntax");
       }
+      if (const char* swallowed = lex::continuedCommentLine(p, le, physical))
+        warn(line + uint32_t(std::count(p, swallowed, '\n')), 1, lex::kContinuedComment,
+             "obj-comment-continued");
       statement(p, le, line);
       line += physical;
       p = le < c_.end ? le + 1 : c_.end;

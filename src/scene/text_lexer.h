@@ -66,18 +66,25 @@ inline void tokenize(const char* p, const char* e, std::vector<std::string_view>
   }
 }
 
-// For a logical line [b, e) that spans `physicalLines` lines from line `line`: when it is a
-// comment that a final '\\' continued (a Windows folder, say), the warning that says which
-// line it swallowed (§1.1 continues every line; the statement lost is otherwise unseen); else
-// "". The MTL parser gives it (the OBJ parser's chunks could not give it alike).
-inline std::string continuedCommentWarning(const char* b, const char* e, uint32_t physicalLines,
-                                           uint32_t line) {
-  if (physicalLines < 2) return {};
+// For a logical line [b, e) that spans `physicalLines` lines: when it is a comment that a final
+// '\\' continued (a Windows folder, say) into a line with something on it, the start of the
+// first such line, where the warning kContinuedComment goes (§1.1 continues every line; the
+// statement lost is otherwise unseen); else nullptr. Both parsers give it.
+inline const char* continuedCommentLine(const char* b, const char* e, uint32_t physicalLines) {
+  if (physicalLines < 2) return nullptr;
   while (b < e && (*b == ' ' || *b == '\t')) ++b;
-  if (b == e || *b != '#') return {};
-  return "comment ends in '\\', so line " + std::to_string(line + 1) +
-         " continues it and is not read (obj-mtl-spec.md §1.1)";
+  if (b == e || *b != '#') return nullptr;
+  for (const char* nl = static_cast<const char*>(std::memchr(b, '\n', size_t(e - b))); nl;
+       nl = static_cast<const char*>(std::memchr(nl + 1, '\n', size_t(e - nl - 1)))) {
+    const char* q = nl + 1;
+    while (q < e && (*q == ' ' || *q == '\t' || *q == '\r' || *q == '\\')) ++q;
+    if (q < e && *q != '\n') return nl + 1;
+  }
+  return nullptr;
 }
+inline constexpr const char* kContinuedComment =
+    "this line continues the comment before it, which ends in '\\', and is not read "
+    "(obj-mtl-spec.md §1.1)";
 
 // Finds the end of the logical line that starts at `b` (exclusive, points at '\n' or `e`).
 // `physicalLines` counts the lines it spans; `unterminated` is set when the last physical line

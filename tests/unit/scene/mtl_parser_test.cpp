@@ -463,9 +463,14 @@ TEST(MtlParser, ACommentEndingInABackslashSaysItSwallowsTheNextLine) {
   const MtlMaterial& m = only(lib);
   EXPECT_FALSE(m.Kd.has_value());
   EXPECT_TRUE(m.Ks.has_value());
-  EXPECT_EQ(warningAt(d, 2),
-            "comment ends in '\\', so line 3 continues it and is not read "
+  EXPECT_EQ(warningAt(d, 3),
+            "this line continues the comment before it, which ends in '\\', and is not read "
             "(obj-mtl-spec.md §1.1)");
+  EXPECT_EQ(d.warningCount(), 1u);
+  // A continuation into an empty line loses nothing, and says nothing.
+  Diagnostics quiet;
+  parse("newmtl m\n# C:\\tex\\\n\nKd 1 0 0\n", quiet);
+  EXPECT_TRUE(quiet.empty());
 }
 
 TEST(MtlParser, HugeTextureOptionValuesAreClampedWithAWarning) {

@@ -522,6 +522,26 @@ TEST(ObjParser, UnterminatedContinuationAtEndOfFile) {
   EXPECT_TRUE(hasWarning(d2, 1, "continuation"));
 }
 
+// §1.1 continues comments too: the statement a comment ending in '\' swallows is lost, and
+// the line that held it is warned (hostile-input hunt, m7), for any chunking; a continuation
+// into a blank line loses nothing and says nothing.
+TEST(ObjParser, ACommentEndingInABackslashSaysWhichLineItSwallows) {
+  std::string text = "v 0 0 0\nv 1 0 0\n# C:\\models\\ \n  v 0 1 0\nv 0 1 0\n";
+  for (int i = 0; i < 60; ++i) text += "f 1 2 3\n# a folder\\\n\n";
+  Diagnostics d;
+  ObjData o = parse(text, d);
+  EXPECT_EQ(o.positions.size(), 3u);
+  EXPECT_EQ(o.faces.size(), 60u);
+  EXPECT_TRUE(hasWarning(d, 4, "continues the comment before it"));
+  EXPECT_EQ(d.warningCount(), 1u) << test::allWarnings(d);
+  setObjChunkSizeForTesting(64);
+  Diagnostics many;
+  parseObjText(text, "t.obj", many, 4);
+  setObjChunkSizeForTesting(size_t(1) << 20);
+  EXPECT_EQ(many.warningCount(), 1u) << test::allWarnings(many);
+  EXPECT_TRUE(hasWarning(many, 4, "continues the comment before it"));
+}
+
 TEST(ObjParser, VeryLongLine) {
   std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
   for (int i = 0; i < 200000; ++i) text += i % 2 ? " 1" : " 2";
