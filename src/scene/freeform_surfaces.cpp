@@ -22,6 +22,8 @@ namespace illum {
 
 namespace {
 
+size_t gTriangleBudget = freeform::kMaxFreeFormTriangles;  // setFreeFormTriangleBudgetForTesting
+
 using freeform::Basis;
 using freeform::CurveType;
 using freeform::Technique;
@@ -574,7 +576,20 @@ void Reader::finishSurface(const Body& b) {
 
 void Reader::emit(Pending& p, std::vector<uint32_t>* borderOut) {
   const RawStatement& r = *p.statement;
-  const freeform::SurfaceSpec& spec = p.spec;
+  freeform::SurfaceSpec& spec = p.spec;
+  // The file's budget (kMaxFreeFormTriangles): what is left of it, as grid points (two
+  // triangles a cell); a surface that gets less than one cell is left out.
+  const size_t left = gTriangleBudget - std::min(result_.triangles, gTriangleBudget);
+  if (left / 2 < 4) {
+    warn(r,
+         fmt::format("surface not rendered: the file's free-form surfaces before it make "
+                     "{} triangles, the most illum allows them in all ({}; README, Security)",
+                     result_.triangles, gTriangleBudget),
+         "obj-freeform-budget");
+    ++result_.dropped;
+    return;
+  }
+  spec.maxGridPoints = left / 2;
   const freeform::Tessellation t = freeform::tessellate(spec);
   // Taylor and basis-matrix surfaces need not stay within their control points' hull.
   for (const Vec3f& q : t.positions)
@@ -701,6 +716,8 @@ void Reader::weld(const std::vector<uint32_t>& vertices, double res) {
 }
 
 }  // namespace
+
+void setFreeFormTriangleBudgetForTesting(size_t triangles) { gTriangleBudget = triangles; }
 
 FreeFormResult tessellateSurfaces(ObjData& obj, Diagnostics& diagnostics) {
   bool any = false;

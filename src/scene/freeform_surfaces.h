@@ -22,4 +22,7 @@ struct FreeFormResult {
 // each element it cannot use and for what it reads but does not honour.
 FreeFormResult tessellateSurfaces(ObjData& obj, Diagnostics& diagnostics);
 
+// Tests: the triangles all of a file's surfaces may make (default kMaxFreeFormTriangles).
+void setFreeFormTriangleBudgetForTesting(size_t triangles);
+
 }  // namespace illum

@@ -386,13 +386,19 @@ class Tessellator {
       for (int n : pieces[d]) c += size_t(n);
       return c;
     };
-    if (count(0) * count(1) > kMaxGridPoints) {
-      const double f = std::sqrt(double(count(0) * count(1)) / double(kMaxGridPoints));
+    const bool shared = s_.maxGridPoints > 0 && s_.maxGridPoints < kMaxGridPoints;
+    const size_t maxPoints = shared ? s_.maxGridPoints : kMaxGridPoints;
+    if (count(0) * count(1) > maxPoints) {
+      const double f = std::sqrt(double(count(0) * count(1)) / double(maxPoints));
       for (auto& p : pieces)
         for (int& n : p) n = std::max(1, int(std::floor(n / f)));
       out_.notes.push_back(
-          fmt::format("its technique asks for more than {} grid points: coarsened {:.3g} times",
-                      kMaxGridPoints, f));
+          shared ? fmt::format("coarsened {:.3g} times: the file's free-form surfaces reach "
+                               "the triangles illum allows them in all (README, Security)",
+                               f)
+                 : fmt::format("its technique asks for more than {} grid points: coarsened {:.3g} "
+                               "times",
+                               kMaxGridPoints, f));
     }
     for (int d = 0; d < 2; ++d) {
       for (size_t k = 0; k + 1 < br[d].size(); ++k)

@@ -51,7 +51,14 @@ struct SurfaceSpec {
   // When above 0, every segment of both directions is cut into this many pieces, whatever the
   // technique (the reader's: surfaces that share edges then sample them alike).
   int uniformPieces = 0;
+  // When above 0, at most this many grid points (the reader's share of the file's budget,
+  // kMaxFreeFormTriangles; below the per-surface cap it coarsens the grid the same way).
+  size_t maxGridPoints = 0;
 };
+
+// All the free-form surfaces of a file together make at most about this many triangles (as a
+// displacement's cap): a few lines of `stech cparma 100 100` no longer make gigabytes.
+inline constexpr size_t kMaxFreeFormTriangles = size_t(1) << 23;
 
 struct Tessellation {
   std::vector<Vec3f> positions;

@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "scene/freeform_basis.h"
+#include "scene/freeform_surfaces.h"
+#include "scene/freeform_tessellation.h"
 #include "scene/model.h"
 #include "scene/obj_parser.h"
 #include "scene_test_util.h"
@@ -399,6 +401,35 @@ TEST(FreeFormSurface, AnAbsurdTechniqueIsCappedWithANote) {
   EXPECT_TRUE(hasWarning(d, 8, "more than 256 pieces per segment"));
   EXPECT_LE(m.mesh.positions.size(), size_t(1) << 20);
   EXPECT_EQ(m.mesh.triangleCount(), 2u * 256u * 256u);  // kMaxPieces each way
+}
+
+// The file's surfaces share one triangle budget (kMaxFreeFormTriangles, here 200,000): a few
+// lines of fine techniques made gigabytes. Surfaces are cut as asked until it runs short, then
+// coarser, then left out, each with a warning at its line.
+TEST(FreeFormSurface, AFilesSurfacesShareOneTriangleBudget) {
+  testing::TempDir dir("ff-budget");
+  std::string text =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\ncstype bezier\ndeg 1 1\n"
+      "stech cparma 100 100\n";
+  for (int k = 0; k < 20; ++k) text += "surf 0 1 0 1 1 2 3 4\nparm u 0 1\nparm v 0 1\nend\n";
+  setFreeFormTriangleBudgetForTesting(200000);
+  Diagnostics d;
+  const Model m = loadModel(dir.write("b.obj", text), {}, d);
+  setFreeFormTriangleBudgetForTesting(freeform::kMaxFreeFormTriangles);
+  // 100 x 100 cells, 20,000 triangles a surface: nine whole ones, a coarser tenth, no more.
+  EXPECT_EQ(m.freeForm.surfaces + m.freeForm.dropped, 20u);
+  EXPECT_GE(m.freeForm.surfaces, 10u);
+  EXPECT_LE(m.mesh.triangleCount(), 200000u);
+  EXPECT_GT(m.mesh.triangleCount(), 180000u);
+  EXPECT_FALSE(hasWarning(d, 8, "coarsened"));  // the first: as asked
+  int coarsened = 0, left = 0;
+  for (const auto& w : d.all()) {
+    coarsened += w.message.find("coarsened") != std::string::npos;
+    left += w.message.find("the most illum allows them in all (200000") != std::string::npos;
+  }
+  EXPECT_GE(coarsened, 1) << test::allWarnings(d);
+  EXPECT_EQ(size_t(left), m.freeForm.dropped) << test::allWarnings(d);
+  EXPECT_GE(m.freeForm.dropped, 1u);
 }
 
 TEST(FreeFormSurface, RelativeIndicesAndStatesAreTheSameForAnyChunking) {
