@@ -23,6 +23,7 @@ namespace illum {
 namespace {
 
 size_t gTriangleBudget = freeform::kMaxFreeFormTriangles;  // setFreeFormTriangleBudgetForTesting
+size_t gTrimWorkBudget = freeform::kMaxTrimWork;           // setFreeFormTrimWorkForTesting
 
 using freeform::Basis;
 using freeform::CurveType;
@@ -101,6 +102,7 @@ class Reader {
   std::deque<Curve2> curves2_;  // (stable: surfaces' loops point into it until the end)
   std::optional<Body> body_;
   FreeFormResult result_;
+  size_t trimWork_ = 0;  // the trimming work of the surfaces so far (kMaxTrimWork)
   // Surfaces read and checked, tessellated once the file is read (emit()).
   struct Pending {
     freeform::SurfaceSpec spec;
@@ -590,7 +592,9 @@ void Reader::emit(Pending& p, std::vector<uint32_t>* borderOut) {
     return;
   }
   spec.maxGridPoints = left / 2;
+  spec.maxTrimWork = std::max<size_t>(1, gTrimWorkBudget - std::min(trimWork_, gTrimWorkBudget));
   const freeform::Tessellation t = freeform::tessellate(spec);
+  trimWork_ += t.trimWork;
   // Taylor and basis-matrix surfaces need not stay within their control points' hull.
   for (const Vec3f& q : t.positions)
     if (!withinSupportedRange(q)) {
@@ -718,6 +722,7 @@ void Reader::weld(const std::vector<uint32_t>& vertices, double res) {
 }  // namespace
 
 void setFreeFormTriangleBudgetForTesting(size_t triangles) { gTriangleBudget = triangles; }
+void setFreeFormTrimWorkForTesting(size_t work) { gTrimWorkBudget = work; }
 
 FreeFormResult tessellateSurfaces(ObjData& obj, Diagnostics& diagnostics) {
   bool any = false;

@@ -24,5 +24,7 @@ FreeFormResult tessellateSurfaces(ObjData& obj, Diagnostics& diagnostics);
 
 // Tests: the triangles all of a file's surfaces may make (default kMaxFreeFormTriangles).
 void setFreeFormTriangleBudgetForTesting(size_t triangles);
+// Tests: the trimming work all of a file's surfaces may take (default kMaxTrimWork).
+void setFreeFormTrimWorkForTesting(size_t work);
 
 }  // namespace illum

@@ -26,6 +26,9 @@ constexpr int kBoundarySplit = 8;
 constexpr size_t kMaxLoopPoints = size_t(1) << 16;
 constexpr size_t kMaxTrimmedCells = 512;
 constexpr size_t kMaxBoundarySteps = size_t(1) << 24;
+// The rows' index of loop edges (crossingsAt) holds at most this many entries: a loop that
+// zigzags across the whole surface thousands of times is refused, not followed for minutes.
+constexpr size_t kMaxRowIndexEntries = size_t(1) << 23;
 
 struct D3 {
   double x = 0, y = 0, z = 0;
@@ -185,10 +188,21 @@ class Tessellator {
   Tessellation run() {
     setRange();
     buildRegions();
+    if (trimmed() && out_.failed.empty()) indexRows();
+    out_.trimWork = trimWork_;
     if (!out_.failed.empty()) return std::move(out_);
     std::vector<double> grid[2];
     samples(grid);
     emitGrid(grid);
+    out_.trimWork = trimWork_;
+    if (overBudget_) {
+      Tessellation failed;
+      failed.trimWork = trimWork_;
+      failed.failed =
+          "its trimming loops cross its rows more often than the work illum allows "
+          "the file's trimming in all (README, Security)";
+      return failed;
+    }
     return std::move(out_);
   }
 
@@ -200,6 +214,19 @@ class Tessellator {
   std::vector<Region> regions_;
   std::vector<std::vector<P2>> loops_;  // every loop, for finding boundary cells
   mutable std::unordered_map<double, std::vector<std::vector<double>>> rows_;  // crossingsAt
+  // The loops' edges (each loop's i-th with its (i-1)-th point, in crossingsAt's loop order)
+  // by the rows they span: bucket k of rowStart_.size() - 1 holds the edges whose v range meets
+  // [rowV0_ + k / rowScale_, rowV0_ + (k + 1) / rowScale_), as indices into rowEdges_.
+  struct LoopEdge {
+    P2 a, b;
+    uint32_t loop;
+  };
+  std::vector<LoopEdge> rowEdges_;
+  std::vector<uint32_t> rowStart_, rowEntries_;
+  double rowV0_ = 0, rowScale_ = 0;
+  size_t loopCount_ = 0;
+  mutable size_t trimWork_ = 0;  // index entries made and visited (SurfaceSpec::maxTrimWork)
+  mutable bool overBudget_ = false;
   size_t loopPoints_ = 0;
   int finest_ = 1;
 
@@ -313,24 +340,80 @@ class Tessellator {
 
   // Per loop (regions' outer loops and holes in order), the u of its edges' crossings with
   // the row at v, sorted (each edge half-open in v, so that a vertex on the row counts once).
+  // Only the edges of v's bucket are tested (a row of a long but tame loop meets a few).
   const std::vector<std::vector<double>>& crossingsAt(double v) const {
     const auto found = rows_.try_emplace(v);
     std::vector<std::vector<double>>& row = found.first->second;
     if (!found.second) return row;
-    auto add = [&](const std::vector<P2>& loop) {
-      std::vector<double> x;
-      for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
-        const P2 a = loop[i], b = loop[j];
-        if ((a.v > v) != (b.v > v)) x.push_back((b.u - a.u) * (v - a.v) / (b.v - a.v) + a.u);
-      }
-      std::sort(x.begin(), x.end());
-      row.push_back(std::move(x));
-    };
-    for (const Region& r : regions_) {
-      if (!r.outer.empty()) add(r.outer);
-      for (const auto& h : r.holes) add(h);
+    row.resize(loopCount_);
+    if (overBudget_ || rowStart_.size() < 2) return row;
+    const size_t buckets = rowStart_.size() - 1;
+    const double at = std::floor((v - rowV0_) * rowScale_);
+    if (!(at >= 0) || at >= double(buckets)) return row;  // outside every edge's v range
+    const size_t k = size_t(at);
+    for (uint32_t e = rowStart_[k]; e < rowStart_[k + 1]; ++e) {
+      const LoopEdge& edge = rowEdges_[rowEntries_[e]];
+      const P2 a = edge.a, b = edge.b;
+      if ((a.v > v) != (b.v > v))
+        row[edge.loop].push_back((b.u - a.u) * (v - a.v) / (b.v - a.v) + a.u);
     }
+    trimWork_ += rowStart_[k + 1] - rowStart_[k];
+    if (trimWork_ > maxTrimWork()) overBudget_ = true;
+    for (auto& x : row) std::sort(x.begin(), x.end());
     return row;
+  }
+
+  size_t maxTrimWork() const { return s_.maxTrimWork > 0 ? s_.maxTrimWork : kMaxTrimWork; }
+
+  // Builds the rows' index of the loops' edges (a counting sort into buckets over v).
+  void indexRows() {
+    std::vector<const std::vector<P2>*> ordered;  // crossingsAt's loop order
+    for (const Region& r : regions_) {
+      if (!r.outer.empty()) ordered.push_back(&r.outer);
+      for (const auto& h : r.holes) ordered.push_back(&h);
+    }
+    loopCount_ = ordered.size();
+    double v0 = INFINITY, v1 = -INFINITY;
+    for (uint32_t l = 0; l < ordered.size(); ++l) {
+      const std::vector<P2>& loop = *ordered[l];
+      for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
+        if (loop[i].v == loop[j].v) continue;  // along the row: never crosses it
+        rowEdges_.push_back({loop[i], loop[j], l});
+        v0 = std::min({v0, loop[i].v, loop[j].v});
+        v1 = std::max({v1, loop[i].v, loop[j].v});
+      }
+    }
+    if (rowEdges_.empty()) return;
+    const size_t buckets = std::clamp<size_t>(rowEdges_.size(), 64, 4096);
+    rowV0_ = v0;
+    rowScale_ = double(buckets) / (v1 - v0);
+    if (!std::isfinite(rowScale_) || !(rowScale_ > 0)) rowScale_ = 0;
+    auto bucketOf = [&](double v) {
+      const double at = std::floor((v - rowV0_) * rowScale_);
+      return size_t(std::clamp(at, 0.0, double(buckets - 1)));
+    };
+    rowStart_.assign(buckets + 1, 0);
+    size_t entries = 0;
+    for (const LoopEdge& e : rowEdges_) {
+      const size_t b0 = bucketOf(std::min(e.a.v, e.b.v)), b1 = bucketOf(std::max(e.a.v, e.b.v));
+      entries += b1 - b0 + 1;
+      for (size_t b = b0; b <= b1 && entries <= kMaxRowIndexEntries; ++b) ++rowStart_[b + 1];
+    }
+    trimWork_ += entries;
+    if (entries > kMaxRowIndexEntries || trimWork_ > maxTrimWork()) {
+      out_.failed = fmt::format(
+          "its trimming loops cross its rows too often (over {} edge entries; README, Security)",
+          std::min(entries, kMaxRowIndexEntries));
+      return;
+    }
+    for (size_t b = 0; b < buckets; ++b) rowStart_[b + 1] += rowStart_[b];
+    rowEntries_.resize(entries);
+    std::vector<uint32_t> fill(rowStart_.begin(), rowStart_.end() - 1);
+    for (uint32_t i = 0; i < rowEdges_.size(); ++i) {
+      const LoopEdge& e = rowEdges_[i];
+      const size_t b0 = bucketOf(std::min(e.a.v, e.b.v)), b1 = bucketOf(std::max(e.a.v, e.b.v));
+      for (size_t b = b0; b <= b1; ++b) rowEntries_[fill[b]++] = i;
+    }
   }
 
   // ---- the sample grid ----

@@ -54,11 +54,17 @@ struct SurfaceSpec {
   // When above 0, at most this many grid points (the reader's share of the file's budget,
   // kMaxFreeFormTriangles; below the per-surface cap it coarsens the grid the same way).
   size_t maxGridPoints = 0;
+  // When above 0, at most this much trimming work (edge entries indexed and tested by rows;
+  // the reader's share of kMaxTrimWork): beyond it the surface fails.
+  size_t maxTrimWork = 0;
 };
 
 // All the free-form surfaces of a file together make at most about this many triangles (as a
 // displacement's cap): a few lines of `stech cparma 100 100` no longer make gigabytes.
 inline constexpr size_t kMaxFreeFormTriangles = size_t(1) << 23;
+// And their trimming at most this much work (about a second): a file of surfaces trimmed by
+// loops that zigzag over them no longer takes hours.
+inline constexpr size_t kMaxTrimWork = size_t(1) << 28;
 
 struct Tessellation {
   std::vector<Vec3f> positions;
@@ -68,6 +74,7 @@ struct Tessellation {
   std::vector<uint32_t> border;    // the vertices on the parameter rectangle's edges
   std::vector<std::string> notes;  // what was capped or approximated, for a warning each
   std::string failed;              // why the surface cannot be tessellated ("" when it was)
+  size_t trimWork = 0;             // the trimming's work (SurfaceSpec::maxTrimWork)
 };
 
 Tessellation tessellate(const SurfaceSpec& spec);

@@ -263,6 +263,46 @@ TEST(FreeFormSurface, ACurvedTrimLoopKeepsTheDiscArea) {
   EXPECT_NEAR(area(m.mesh), 3.14159265 * 0.16, 0.003);
 }
 
+// Trimming is bounded (README, Security): a loop of 4,000 points zigzagging over the whole
+// surface is refused at its surface in no time (it took minutes a surface), and the file's
+// trimming work is shared: past it, the trimmed surfaces fail while an untrimmed one renders.
+TEST(FreeFormSurface, TrimmingWorkIsBounded) {
+  std::ostringstream s;
+  s << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n";
+  const int n = 4000;
+  for (int k = 0; k < n; ++k) s << "vp " << (k + 0.5) / n << ' ' << (k % 2 ? 0.99 : 0.01) << '\n';
+  s << "vp 0.2 0.2\nvp 0.8 0.2\nvp 0.8 0.8\nvp 0.2 0.8\nvp 0.2 0.2\n";
+  s << "cstype bezier\ndeg 1\ncurv2";
+  for (int k = 1; k <= n; ++k) s << ' ' << k;
+  s << " 1\nparm u";
+  for (int k = 0; k <= n; ++k) s << ' ' << k;
+  s << "\nend\n";
+  s << "curv2 -5 -4 -3 -2 -1\nparm u 0 1 2 3 4\nend\n";  // a square, for the budget's part
+  const std::string surf = "surf 0 1 0 1 1 2 3 4\nparm u 0 1\nparm v 0 1\n";
+  s << "cstype bezier\ndeg 1 1\n" << surf << "trim 0 " << n << " 1\nend\n";  // zigzag
+  s << surf << "trim 0 4 2\nend\n" << surf << "end\n";  // a square trim; untrimmed
+  testing::TempDir dir("ff-trimwork");
+  {
+    Diagnostics d;
+    const Model m = loadModel(dir.write("z.obj", s.str()), {}, d);
+    EXPECT_EQ(m.freeForm.dropped, 1u) << test::allWarnings(d);
+    EXPECT_EQ(m.freeForm.surfaces, 2u);
+    bool refused = false;
+    for (const auto& w : d.all())
+      refused |= w.message.find("trimming loops cross its rows too often") != std::string::npos;
+    EXPECT_TRUE(refused) << test::allWarnings(d);
+  }
+  {
+    setFreeFormTrimWorkForTesting(1);
+    Diagnostics d;
+    const Model m = loadModel(dir.write("z.obj", s.str()), {}, d);
+    setFreeFormTrimWorkForTesting(freeform::kMaxTrimWork);
+    EXPECT_EQ(m.freeForm.dropped, 2u) << test::allWarnings(d);  // both trimmed ones
+    EXPECT_EQ(m.freeForm.surfaces, 1u);
+    EXPECT_NEAR(area(m.mesh), 1.0, 1e-5);  // the untrimmed unit square
+  }
+}
+
 // Two bicubic Bezier patches that share the edge x = 3 (its four control points), the second
 // far more curved: without a stech each would choose its own pieces; sharing an edge, both
 // take the finer, so every vertex of that edge is a vertex of both (no crack).
