@@ -598,7 +598,10 @@ class Tessellator {
       for (int d = 0; d < 2; ++d)
         for (size_t k = 0; k + 1 < grid[d].size(); ++k)
           minCell = std::min(minCell, grid[d][k + 1] - grid[d][k]);
-      size_t budget = kMaxBoundarySteps;
+      // (The steps count as trimming work: the file's budget bounds them over all surfaces.)
+      const size_t allowed =
+          std::min(kMaxBoundarySteps, maxTrimWork() - std::min(trimWork_, maxTrimWork()));
+      size_t budget = allowed;
       for (const auto& loop : loops_)
         for (size_t k = 0; k < loop.size(); ++k) {
           const P2 a = loop[k], b = loop[(k + 1) % loop.size()];
@@ -613,6 +616,8 @@ class Tessellator {
             boundary[cellOf(1, v) * (nu - 1) + cellOf(0, u)] = 1;
           }
         }
+      trimWork_ += allowed - budget;
+      if (budget == 0) overBudget_ = true;
     }
     for (size_t j = 0; j + 1 < nv; ++j)
       for (size_t i = 0; i + 1 < nu; ++i) {
