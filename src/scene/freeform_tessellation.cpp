@@ -25,6 +25,7 @@ constexpr int kBoundarySplit = 8;
 // that find the cells a loop passes through.
 constexpr size_t kMaxLoopPoints = size_t(1) << 16;
 constexpr size_t kMaxTrimmedCells = 512;
+constexpr size_t kMaxSpecialPoints = 256;
 constexpr size_t kMaxBoundarySteps = size_t(1) << 24;
 // The rows' index of loop edges (crossingsAt) holds at most this many entries: a loop that
 // zigzags across the whole surface thousands of times is refused, not followed for minutes.
@@ -490,12 +491,23 @@ class Tessellator {
       grid[d].push_back(br[d].back());
     }
     if (trimmed()) refineForTrimming(grid);
-    // Special points become grid vertices (§1.7 sp, §1.11.8).
+    // Special points become grid vertices (§1.7 sp, §1.11.8): each adds a grid line each way,
+    // so at most kMaxSpecialPoints of them, within the grid's cap (20,000 made 23 GB).
+    size_t madeVertices = 0;
     for (const Vec3f& sp : s_.specialPoints) {
+      if (madeVertices == kMaxSpecialPoints ||
+          (grid[0].size() + 1) * (grid[1].size() + 1) > maxPoints)
+        break;
+      ++madeVertices;
       const double c[2] = {sp.x, sp.y};
       for (int d = 0; d < 2; ++d)
         if (c[d] > lo_[d] && c[d] < hi_[d]) grid[d].push_back(c[d]);
     }
+    if (madeVertices < s_.specialPoints.size())
+      out_.notes.push_back(fmt::format(
+          "only {} of its {} special points (sp) are made vertices (at most {} a surface, "
+          "within its grid's limit)",
+          madeVertices, s_.specialPoints.size(), kMaxSpecialPoints));
     for (int d = 0; d < 2; ++d) {
       std::sort(grid[d].begin(), grid[d].end());
       grid[d].erase(std::unique(grid[d].begin(), grid[d].end()), grid[d].end());

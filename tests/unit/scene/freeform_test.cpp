@@ -263,6 +263,42 @@ TEST(FreeFormSurface, ACurvedTrimLoopKeepsTheDiscArea) {
   EXPECT_NEAR(area(m.mesh), 3.14159265 * 0.16, 0.003);
 }
 
+// Special points (§1.7 sp) are vertices of the tessellation; at most 256 a surface are (each
+// adds a grid line each way: 20,000 of them made 23 GB), with a note.
+TEST(FreeFormSurface, SpecialPointsAreVerticesUpToACap) {
+  auto load = [](int count, Diagnostics& d) {
+    std::ostringstream s;
+    s << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvp 0.3 0.7\nvp 0.55 0.2\n";
+    for (int k = 2; k < count; ++k) s << "vp " << (k + 0.5) / count << " 0.5\n";
+    s << "cstype bezier\ndeg 1 1\nstech cparma 1 1\nsurf 0 1 0 1 1 2 3 4\nparm u 0 1\n"
+         "parm v 0 1\nsp";
+    for (int k = 1; k <= count; ++k) s << ' ' << k;
+    s << "\nend\n";
+    testing::TempDir dir("ff-sp");
+    return loadModel(dir.write("sp.obj", s.str()), {}, d);
+  };
+  Diagnostics d;
+  const Model m = load(2, d);
+  ASSERT_EQ(m.freeForm.surfaces, 1u) << test::allWarnings(d);
+  auto hasVertex = [&](Vec3f p) {
+    for (const Vec3f& q : m.mesh.positions)
+      if (length(q - p) < 1e-6f) return true;
+    return false;
+  };
+  EXPECT_TRUE(hasVertex({0.3f, 0.7f, 0}));
+  EXPECT_TRUE(hasVertex({0.55f, 0.2f, 0}));
+  EXPECT_EQ(m.mesh.triangleCount(), 2u * 3u * 3u);  // one cell, cut by two lines each way
+  EXPECT_NEAR(area(m.mesh), 1.0, 1e-6);
+
+  Diagnostics many;
+  const Model capped = load(1000, many);
+  ASSERT_EQ(capped.freeForm.surfaces, 1u);
+  EXPECT_TRUE(hasWarning(many, 1008, "only 256 of its 1000 special points (sp) are made vertices"))
+      << test::allWarnings(many);
+  EXPECT_LE(capped.mesh.triangleCount(), 2u * 257u * 257u);
+  EXPECT_NEAR(area(capped.mesh), 1.0, 1e-5);
+}
+
 // Trimming is bounded (README, Security): a loop of 4,000 points zigzagging over the whole
 // surface is refused at its surface in no time (it took minutes a surface), and the file's
 // trimming work is shared: past it, the trimmed surfaces fail while an untrimmed one renders.
