@@ -107,6 +107,21 @@ int runLookdev(const LookdevOptions& opt) {
     std::cerr << "illum lookdev: error: " << e << '\n';
     return e.rfind("--sweep", 0) == 0 ? kExitUsage : kExitLoad;
   }
+  // A sheet keeps every cell's images until it is written (about 110 bytes a pixel in all): a
+  // 300 x 300 sweep of 16x16 cells took 15 GB and 3 minutes, for 90,000 EXR parts.
+  constexpr size_t kMaxSheetCells = 4096;
+  constexpr uint64_t kMaxSheetPixels = uint64_t(1) << 25;
+  const uint64_t sheetPixels =
+      uint64_t(plan.cells.size()) * uint64_t(opt.width) * uint64_t(opt.height);
+  if (plan.cells.size() > kMaxSheetCells || sheetPixels > kMaxSheetPixels) {
+    printDiagnostics(diagnostics);
+    std::cerr << fmt::format(
+        "illum lookdev: error: {} cell(s) of {}x{} ({} pixels) is more than a sheet holds (at most "
+        "{} cells and {} pixels): choose fewer with --material, split the --sweep values, or "
+        "lower --res\n",
+        plan.cells.size(), opt.width, opt.height, sheetPixels, kMaxSheetCells, kMaxSheetPixels);
+    return kExitUsage;
+  }
   const std::unique_ptr<LookdevStage> stage = buildStage(stageOpt);
   if (!stage) return kExitLoad;
   const double setupSeconds = since(t0);

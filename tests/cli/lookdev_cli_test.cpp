@@ -143,6 +143,21 @@ TEST(LookdevCli, SweepValuesAreCheckedAndWarningsKeepTheirLines) {
   EXPECT_EQ(range.code, 1);
   EXPECT_NE(range.output.find("--sweep 'd=2': 'd' 2 is outside [0, 1]\n"), std::string::npos)
       << range.output;
+  // A sheet too large to hold is refused before anything renders (a 300 x 300 sweep took 15 GB
+  // and 3 minutes): too many cells, or too many pixels in all.
+  std::string values = "Ns=1";
+  for (int k = 2; k <= 4097; ++k) values += "," + std::to_string(k);
+  const cli_support::CommandResult cells = run(common + "--sweep " + values, dir);
+  EXPECT_EQ(cells.code, 1);
+  EXPECT_NE(cells.output.find("4097 cell(s) of 16x16 (1048832 pixels) is more than a sheet holds"),
+            std::string::npos)
+      << cells.output;
+  const cli_support::CommandResult pixels = run(
+      "lookdev lib.mtl --material tex --spp 1 --no-labels --res 4096x4096 --sweep Ns=1,2,3", dir);
+  EXPECT_EQ(pixels.code, 1);
+  EXPECT_NE(pixels.output.find("(at most 4096 cells and 33554432 pixels)"), std::string::npos)
+      << pixels.output;
+  EXPECT_FALSE(fs::exists(dir / "lib-lookdev.exr"));
   // Options of the live modes without them.
   EXPECT_EQ(run(common + "--bind 0.0.0.0", dir).code, 1);
   EXPECT_EQ(run(common + "--max-updates 2", dir).code, 1);
