@@ -26,6 +26,8 @@ constexpr int kBoundarySplit = 8;
 constexpr size_t kMaxLoopPoints = size_t(1) << 16;
 constexpr size_t kMaxTrimmedCells = 512;
 constexpr size_t kMaxSpecialPoints = 256;
+// At most this many segments of a direction are measured for their pieces (samples()).
+constexpr size_t kMeasuredSegments = 1024;
 constexpr size_t kMaxBoundarySteps = size_t(1) << 24;
 // The rows' index of loop edges (crossingsAt) holds at most this many entries: a loop that
 // zigzags across the whole surface thousands of times is refused, not followed for minutes.
@@ -442,11 +444,18 @@ class Tessellator {
       const int other = 1 - d;
       const double res =
           s_.stech.kind == Technique::CParmA ? (d == 0 ? s_.stech.a : s_.stech.b) : s_.stech.a;
+      // A surface of very many segments has every kMeasured-th measured, the ones between
+      // taking the last measured count (600,000 segments measured one by one took minutes).
+      const size_t segments = br[d].size() - 1;
+      const size_t stride = (segments + kMeasuredSegments - 1) / kMeasuredSegments;
+      int measured = 1;
       for (size_t k = 0; k + 1 < br[d].size(); ++k) {
         const double a = br[d][k], b = br[d][k + 1];
-        int n = 1;
+        const bool measure = k % stride == 0;
+        int n = measure ? 1 : measured;
         // The finest any iso-line across the other direction needs (its breaks and middles).
-        for (double c : probes[other]) {
+        for (size_t p = 0; measure && p < probes[other].size(); ++p) {
+          const double c = probes[other][p];
           auto at = [&](double t) {
             const double x = a + (b - a) * t;
             return d == 0 ? pointAt(x, c) : pointAt(c, x);
@@ -454,6 +463,7 @@ class Tessellator {
           n = std::max(n, piecesOf(s_.stech, s_.basis[d].degree, res, size_, at));
           if (s_.stech.kind == Technique::CParmA || s_.stech.kind == Technique::CParmB) break;
         }
+        measured = n;
         if (s_.uniformPieces > 0) n = std::min(s_.uniformPieces, kMaxPieces);
         finest_ = std::max(finest_, n);
         if (n == kMaxPieces && !capped) {
@@ -489,6 +499,22 @@ class Tessellator {
         for (int j = 0; j < pieces[d][k]; ++j)
           grid[d].push_back(br[d][k] + (br[d][k + 1] - br[d][k]) * (double(j) / pieces[d][k]));
       grid[d].push_back(br[d].back());
+    }
+    // One piece a segment can still exceed the cap (a surface of a million knots): then only
+    // one grid line in k is kept along the longer direction (then the other), the ends
+    // included, and the surface is sampled between its knots there.
+    for (int pass = 0; pass < 2 && grid[0].size() * grid[1].size() > maxPoints; ++pass) {
+      const int d = grid[0].size() >= grid[1].size() ? 0 : 1;
+      const size_t k =
+          (grid[0].size() * grid[1].size() + maxPoints - 1) / maxPoints + (pass == 1 ? 1 : 0);
+      std::vector<double>& g = grid[d];
+      std::vector<double> fewer;
+      for (size_t i = 0; i + 1 < g.size(); i += k) fewer.push_back(g[i]);
+      fewer.push_back(g.back());
+      g = std::move(fewer);
+      out_.notes.push_back(fmt::format(
+          "its segments alone make more than {} grid points: one {} grid line in {} is kept",
+          maxPoints, d == 0 ? "u" : "v", k));
     }
     if (trimmed()) refineForTrimming(grid);
     // Special points become grid vertices (§1.7 sp, §1.11.8): each adds a grid line each way,

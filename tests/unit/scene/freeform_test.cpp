@@ -263,6 +263,37 @@ TEST(FreeFormSurface, ACurvedTrimLoopKeepsTheDiscArea) {
   EXPECT_NEAR(area(m.mesh), 3.14159265 * 0.16, 0.003);
 }
 
+// A surface of very many segments is measured at every few of them and, when one piece a
+// segment is already over its grid's share, sampled on one grid line in k (600,000 segments
+// took minutes and then exceeded every cap); it still spans its whole range.
+TEST(FreeFormSurface, VeryManySegmentsStayWithinTheGrid) {
+  const int n = 3001;
+  std::ostringstream s;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < n; ++i) s << "v " << i * 1e-3 << ' ' << j << ' ' << (i % 2) * 1e-4 << '\n';
+  s << "cstype bspline\ndeg 1 1\nsurf 0 " << n - 1 << " 0 1";
+  for (int k = 1; k <= 2 * n; ++k) s << ' ' << k;
+  s << "\nparm u 0";
+  for (int i = 0; i < n; ++i) s << ' ' << i;
+  s << ' ' << n - 1 << "\nparm v 0 0 1 1\nend\n";
+  testing::TempDir dir("ff-wide");
+  setFreeFormTriangleBudgetForTesting(10000);  // a share of 5,000 grid points
+  Diagnostics d;
+  const Model m = loadModel(dir.write("w.obj", s.str()), {}, d);
+  setFreeFormTriangleBudgetForTesting(freeform::kMaxFreeFormTriangles);
+  ASSERT_EQ(m.freeForm.surfaces, 1u) << test::allWarnings(d);
+  EXPECT_LE(m.mesh.triangleCount(), 10000u);
+  EXPECT_GT(m.mesh.triangleCount(), 2000u);
+  EXPECT_TRUE(hasWarning(d, 2 * n + 3,
+                         "its segments alone make more than 5000 grid points: one u "
+                         "grid line in"))
+      << test::allWarnings(d);
+  float lo = 1e30f, hi = -1e30f;
+  for (const Vec3f& p : m.mesh.positions) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
+  EXPECT_FLOAT_EQ(lo, 0.0f);
+  EXPECT_FLOAT_EQ(hi, float((n - 1) * 1e-3));
+}
+
 // Special points (§1.7 sp) are vertices of the tessellation; at most 256 a surface are (each
 // adds a grid line each way: 20,000 of them made 23 GB), with a note.
 TEST(FreeFormSurface, SpecialPointsAreVerticesUpToACap) {
