@@ -28,6 +28,8 @@ constexpr size_t kMaxTrimmedCells = 512;
 constexpr size_t kMaxSpecialPoints = 256;
 // At most this many segments of a direction are measured for their pieces (samples()).
 constexpr size_t kMeasuredSegments = 1024;
+// What measuring one trimming-curve segment counts as trimming work (SurfaceSpec::maxTrimWork).
+constexpr size_t kSegmentMeasureWork = 256;
 constexpr size_t kMaxBoundarySteps = size_t(1) << 24;
 // The rows' index of loop edges (crossingsAt) holds at most this many entries: a loop that
 // zigzags across the whole surface thousands of times is refused, not followed for minutes.
@@ -282,6 +284,15 @@ class Tessellator {
           const int n = s_.ctech.kind == Technique::None && c.basis.degree == 1 && !c.rational
                             ? 1
                             : piecesOf(s_.ctech, c.basis.degree, s_.ctech.a, size_, at);
+          // (Measuring a segment costs about this much trimming work: many surfaces trimmed
+          // by one curve of 200,000 segments took seconds each.)
+          trimWork_ += kSegmentMeasureWork + size_t(n);
+          if (trimWork_ > maxTrimWork()) {
+            out_.failed =
+                "its trimming curves need more work than illum allows the file's "
+                "trimming in all (README, Security)";
+            return;
+          }
           for (int j = poly.empty() ? 0 : 1; j <= n; ++j) {
             const P2 q = curvePoint(c, a + (b - a) * (double(j) / n));
             if (!poly.empty() && j == 0) continue;
