@@ -287,9 +287,11 @@ class CallExpander {
     while (i < body.size()) {
       size_t dollar = body.find('$', i);
       if (dollar == std::string_view::npos) break;
+      // The whole run of digits is the number; past nine digits it names no argument (and the
+      // token is replaced and quoted whole, not cut after nine digits).
       size_t d = dollar + 1, n = 0;
-      while (d < body.size() && d - dollar <= 9 && unsigned(body[d] - '0') <= 9)
-        n = n * 10 + size_t(body[d++] - '0');
+      for (; d < body.size() && unsigned(body[d] - '0') <= 9; ++d)
+        n = n > 99999999 ? SIZE_MAX : n * 10 + size_t(body[d] - '0');
       if (d == dollar + 1 || n == 0) {
         copy(d);
         i = d;
@@ -306,11 +308,12 @@ class CallExpander {
         const char* b = body.data();
         auto pos = lex::locate(b, b, 1, b + dollar);
         // (The body is appended from outLine_ on, line for line.)
-        x_.diags.push_back({file, pos.line, pos.column,
-                            fmt::format("'{}' has no argument in the call at {} ({} given); "
-                                        "replaced by nothing",
-                                        body.substr(dollar, d - dollar), site, argv.size()),
-                            "obj-call", outLine_ + pos.line - 1});
+        x_.diags.push_back(
+            {file, pos.line, pos.column,
+             fmt::format("'{}' has no argument in the call at {} ({} given); "
+                         "replaced by nothing",
+                         excerpt(body.substr(dollar, d - dollar)), site, argv.size()),
+             "obj-call", outLine_ + pos.line - 1});
       }
       subs.push_back({line, uint32_t(outStart - outLineStart) + 1,
                       uint32_t(out.size() - outLineStart) + 1, uint32_t(dollar - lineStart) + 1,

@@ -182,6 +182,22 @@ TEST(ObjCall, UnusedArgumentsAreWarnedAtTheCall) {
   EXPECT_TRUE(none.empty()) << test::allWarnings(none);
 }
 
+// A `$` followed by more digits than any argument count is one token naming no argument: it is
+// replaced whole and quoted whole (it was cut after nine digits, the rest left in the text).
+TEST(ObjCall, AnAbsurdArgumentNumberIsOneToken) {
+  TempDir dir("call-dollar");
+  dir.write("part.obj", "v 1 2 3$99999999999999999999\nv $1 0 0\nv 0 1 0\nf 1 2 3\n");
+  auto top = dir.write("top.obj", "call part.obj 5\n");
+  Diagnostics d;
+  ObjData o = parseObjFile(top, d, 1);
+  ASSERT_EQ(o.positions.size(), 3u) << test::allWarnings(d);
+  EXPECT_EQ(o.positions[0], Vec3f(1, 2, 3));
+  EXPECT_EQ(o.positions[1].x, 5.0f);
+  EXPECT_EQ(warningsIn(d, "part.obj", 1, "'$99999999999999999999' has no argument"), 1)
+      << test::allWarnings(d);
+  EXPECT_EQ(d.warningCount(), 1u) << test::allWarnings(d);
+}
+
 TEST(ObjCall, MissingFileWarnsAtTheCallAndParsingContinues) {
   TempDir dir("call-missing");
   auto top = dir.write("top.obj",
