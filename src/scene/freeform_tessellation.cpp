@@ -194,20 +194,18 @@ class Tessellator {
     setRange();
     buildRegions();
     if (trimmed() && out_.failed.empty()) indexRows();
-    out_.trimWork = trimWork_;
-    if (!out_.failed.empty()) return std::move(out_);
-    std::vector<double> grid[2];
-    samples(grid);
-    emitGrid(grid);
-    out_.trimWork = trimWork_;
-    if (overBudget_) {
-      Tessellation failed;
-      failed.trimWork = trimWork_;
-      failed.failed =
-          "its trimming loops cross its rows more often than the work illum allows "
-          "the file's trimming in all (README, Security)";
-      return failed;
+    if (out_.failed.empty()) {
+      std::vector<double> grid[2];
+      samples(grid);
+      emitGrid(grid);
+      if (overBudget_) {
+        out_ = {};
+        out_.failed =
+            "its trimming loops cross its rows more often than the work illum allows the file's "
+            "trimming in all (README, Security)";
+      }
     }
+    out_.trimWork = trimWork_;
     return std::move(out_);
   }
 
@@ -656,6 +654,7 @@ class Tessellator {
           const P2 a = loop[k], b = loop[(k + 1) % loop.size()];
           const double len = std::hypot(b.u - a.u, b.v - a.v);
           int steps = int(std::clamp(std::ceil(2 * len / minCell), 1.0, 4096.0));
+          if (size_t(steps) > budget) overBudget_ = true;  // cells would be missed: it fails
           steps = int(std::min<size_t>(size_t(steps), std::max<size_t>(budget, 1)));
           budget -= std::min(budget, size_t(steps));
           for (int s = 0; s <= steps; ++s) {
@@ -666,7 +665,6 @@ class Tessellator {
           }
         }
       trimWork_ += allowed - budget;
-      if (budget == 0) overBudget_ = true;
     }
     for (size_t j = 0; j + 1 < nv; ++j)
       for (size_t i = 0; i + 1 < nu; ++i) {

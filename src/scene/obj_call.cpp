@@ -225,15 +225,13 @@ class CallExpander {
                     calledText.size() + growth, body, used))
       return overBudget();
     // An argument the file never asks for ($n) is most likely a mistake in the call (§1.3).
-    std::string unused;
+    std::string unused;  // the first four, "$2, $4"
     size_t unusedCount = 0, firstUnused = 0;
-    for (size_t k = used.size(); k-- > 0;) {
+    for (size_t k = 0; k < used.size(); ++k) {
       if (used[k]) continue;
-      firstUnused = k;
-      ++unusedCount;
+      if (unusedCount == 0) firstUnused = k;
+      if (++unusedCount <= 4) unused += fmt::format("{}${}", unusedCount > 1 ? ", " : "", k + 1);
     }
-    for (size_t k = 0, listed = 0; k < used.size() && listed < 4; ++k)
-      if (!used[k]) unused += fmt::format("{}${}", listed++ ? ", " : "", k + 1);
     if (unusedCount > 4) unused += fmt::format(" and {} more", unusedCount - 4);
     if (unusedCount)
       fail(argv[firstUnused].data(),
