@@ -77,7 +77,11 @@ void throwIfEmbreeFailed() {
 }  // namespace
 
 RayScene::RayScene() : impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice("verbose=0");
+  // Embree's kernels stop at AVX2: its AVX-512 kernels choose other triangles than its AVX2
+  // ones where a ray passes a rounding error from an edge (the refinement recomputes t, u and v,
+  // not the triangle), so a golden image made on an AVX2 machine failed on an AVX-512 one (1.8%
+  // of the spec-materials sheet's pixels). On Zen 4 the two cost the same time (bench/README.md).
+  impl_->device = rtcNewDevice("verbose=0,max_isa=avx2");
   if (!impl_->device) throw std::runtime_error("cannot create an Embree device");
   rtcSetDeviceErrorFunction(impl_->device, embreeError, nullptr);
   impl_->scene = rtcNewScene(impl_->device);

@@ -77,7 +77,8 @@ TEST(RayPackets, EveryWidthGivesTheHitsOfSingleRays) {
   scene.addTriangles(s.positions, s.indices);
   scene.commit(true);
   const int native = scene.nativePacketWidth();
-  EXPECT_TRUE(native == 4 || native == 8 || native == 16);
+  // (16 only from Embree's AVX-512 kernels, which RayScene leaves out: docs/DESIGN.md §7.)
+  EXPECT_TRUE(native == 4 || native == 8) << native;
   EXPECT_EQ(scene.packetWidth(), native);
 
   const size_t n = 1000;
