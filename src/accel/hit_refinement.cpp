@@ -52,6 +52,7 @@ ILLUM_SIMD_INLINE void refineBody(TriangleHits& h, int n) {
 }
 
 __attribute__((target("avx2"))) void refineAvx2(TriangleHits& h, int n) { refineBody(h, n); }
+ILLUM_TARGET_AVX512 void refineAvx512(TriangleHits& h, int n) { refineBody(h, n); }
 void refineBaseline(TriangleHits& h, int n) { refineBody(h, n); }
 
 }  // namespace
@@ -65,10 +66,14 @@ void refineTriangleHits(TriangleHits& h, int n) {
     for (float* a : {h.ox, h.oy, h.oz, h.dx, h.dy, h.dz, h.p0x, h.p0y, h.p0z, h.p1x, h.p1y, h.p1z,
                      h.p2x, h.p2y, h.p2z})
       std::fill(a + n, a + padded, a[n - 1]);
-  if (simd::kernelsUseAvx2())
-    refineAvx2(h, n);
-  else
-    refineBaseline(h, n);
+  switch (simd::kernelIsa()) {
+    case simd::KernelIsa::Avx512:
+      return refineAvx512(h, n);
+    case simd::KernelIsa::Avx2:
+      return refineAvx2(h, n);
+    case simd::KernelIsa::Baseline:
+      return refineBaseline(h, n);
+  }
 }
 
 void refineSphereHit(const Vec3f& o, const Vec3f& d, const float* sphere, float& tHit) {

@@ -320,22 +320,25 @@ bool takeHit(RayHit& hit, const RayHitK& rh, const int* valid, int k) {
   return true;
 }
 
-// The corners of triangles primitive[0, 8) of `g` into lanes 0-7 of `h`.
+// The corners of triangles primitive[0, 8) of `g` into lanes lane-(lane + 7) of `h`.
 __attribute__((target("avx2"))) void loadCorners8Avx2(TriangleHits& h, const GeometryData& g,
-                                                      const uint32_t* primitive) {
-  float* const corners[3][3] = {
-      {h.p0x, h.p0y, h.p0z}, {h.p1x, h.p1y, h.p1z}, {h.p2x, h.p2y, h.p2z}};
-  loadTriangleCorners8(g.indices, g.positions, primitive, corners);
+                                                      const uint32_t* primitive, int lane) {
+  float* const corners[3][3] = {{h.p0x + lane, h.p0y + lane, h.p0z + lane},
+                                {h.p1x + lane, h.p1y + lane, h.p1z + lane},
+                                {h.p2x + lane, h.p2y + lane, h.p2z + lane}};
+  loadTriangleCorners8(g.indices, g.positions, primitive + lane, corners);
 }
 
-// The refinement of an eight-ray packet's triangle hits all on geometry `g` (the common case),
-// lane for lane: the rays are the packet's own lanes, the corners loaded together
+// The refinement of an 8- or 16-ray packet's triangle hits all on geometry `g` (the common
+// case), lane for lane: the rays are the packet's own lanes, the corners loaded eight at a time
 // (core/triangle_corners.h; Embree's and the shared vertex buffers have a spare element), lanes
 // without a hit repeat one with a hit. Writes each hit as intersectPackets' general loop
 // would; returns false, doing nothing, for packets with hits on several geometries or on
 // spheres (the general loop takes those).
-bool refinePacket8(const RTCRayHit8& rh, const int* valid,
-                   const std::vector<GeometryData>& geometries, RayHit* const* hitOf, int n) {
+template <int W, typename RayHitW>
+bool refinePacket(const RayHitW& rh, const int* valid, const std::vector<GeometryData>& geometries,
+                  RayHit* const* hitOf, int n) {
+  static_assert(W % 8 == 0 && W <= kRefineLanes);
   int first = -1;
   for (int k = 0; k < n; ++k) {
     if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
@@ -346,8 +349,8 @@ bool refinePacket8(const RTCRayHit8& rh, const int* valid,
   if (first >= 0) {
     const GeometryData& g = geometries[rh.hit.geomID[first]];
     if (!g.indices) return false;
-    alignas(32) uint32_t primitive[8];
-    for (int k = 0; k < 8; ++k) {
+    alignas(32) uint32_t primitive[W];
+    for (int k = 0; k < W; ++k) {
       const bool hit = k < n && valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
       primitive[k] = rh.hit.primID[hit ? k : first];
     }
@@ -357,8 +360,8 @@ bool refinePacket8(const RTCRayHit8& rh, const int* valid,
     std::memcpy(tri.dx, rh.ray.dir_x, sizeof rh.ray.dir_x);
     std::memcpy(tri.dy, rh.ray.dir_y, sizeof rh.ray.dir_y);
     std::memcpy(tri.dz, rh.ray.dir_z, sizeof rh.ray.dir_z);
-    loadCorners8Avx2(tri, g, primitive);
-    refineTriangleHits(tri, 8);
+    for (int lane = 0; lane < W; lane += 8) loadCorners8Avx2(tri, g, primitive, lane);
+    refineTriangleHits(tri, W);
   }
   for (int k = 0; k < n; ++k) {
     RayHit& hit = *hitOf[k];
@@ -388,11 +391,11 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
       }
       Packet<W>::intersect(valid, scene, &context, &rh);
     }
-    if constexpr (W == 8) {
+    if constexpr (W == 8 || W == 16) {
       if (simd::kernelsUseAvx2()) {
-        RayHit* hitOf[8];
+        RayHit* hitOf[W];
         for (int k = 0; k < n; ++k) hitOf[k] = &hits[chunk[k]];
-        if (refinePacket8(rh, valid, geometries, hitOf, n)) continue;
+        if (refinePacket<W>(rh, valid, geometries, hitOf, n)) continue;
       }
     }
     // The triangle hits' t, u and v, recomputed together.

@@ -15,15 +15,27 @@ namespace illum::simd {
 
 inline constexpr int kWidth = 8;
 
-// Whether the kernels run their AVX2 clones: the CPU has AVX2, and ILLUM_SIMD is not
-// "baseline" (which forces the baseline clones, for the cross-ISA identity tests).
-inline bool kernelsUseAvx2() {
-  static const bool use = __builtin_cpu_supports("avx2") && [] {
+// The clone of each kernel that runs: the best the CPU has, unless ILLUM_SIMD asks for a lower
+// one ("baseline" or "avx2", for the cross-ISA identity tests). The AVX-512 clone is the AVX2
+// clone's code compiled for AVX-512 (the same eight lanes, with its masks and 32 registers):
+// the lanes' operations are the same IEEE operations, so every clone gives the same bits.
+enum class KernelIsa { Baseline, Avx2, Avx512 };
+inline KernelIsa kernelIsa() {
+  static const KernelIsa isa = [] {
     const char* v = std::getenv("ILLUM_SIMD");
-    return !(v && std::string_view(v) == "baseline");
+    const std::string_view asked = v ? v : "";
+    if (asked == "baseline" || !__builtin_cpu_supports("avx2")) return KernelIsa::Baseline;
+    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
+    return avx512 && asked != "avx2" ? KernelIsa::Avx512 : KernelIsa::Avx2;
   }();
-  return use;
+  return isa;
 }
+// Whether the kernels run an AVX2 clone or better (the code paths that use AVX2 intrinsics).
+inline bool kernelsUseAvx2() { return kernelIsa() != KernelIsa::Baseline; }
+
+// The target of the AVX-512 clones.
+#define ILLUM_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512vl,avx512bw,avx512dq")))
 
 // Every function taking or returning vectors is forced inline: kernels are cloned per ISA
 // (target_clones), and a call across clones would pass vectors under two different ABIs.

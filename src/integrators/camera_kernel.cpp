@@ -49,6 +49,9 @@ ILLUM_SIMD_INLINE void cameraRaysBody(const Camera& cam, PathBatch& b, int count
 __attribute__((target("avx2"))) void cameraRaysAvx2(const Camera& cam, PathBatch& b, int count) {
   cameraRaysBody<true>(cam, b, count);
 }
+ILLUM_TARGET_AVX512 void cameraRaysAvx512(const Camera& cam, PathBatch& b, int count) {
+  cameraRaysBody<true>(cam, b, count);
+}
 void cameraRaysBaseline(const Camera& cam, PathBatch& b, int count) {
   cameraRaysBody<false>(cam, b, count);
 }
@@ -56,10 +59,17 @@ void cameraRaysBaseline(const Camera& cam, PathBatch& b, int count) {
 }  // namespace
 
 void startCameraPaths(const RenderScene& scene, PathBatch& b, int count, uint8_t aovs) {
-  if (kernelsUseAvx2())
-    cameraRaysAvx2(scene.camera, b, count);
-  else
-    cameraRaysBaseline(scene.camera, b, count);
+  switch (kernelIsa()) {
+    case KernelIsa::Avx512:
+      cameraRaysAvx512(scene.camera, b, count);
+      break;
+    case KernelIsa::Avx2:
+      cameraRaysAvx2(scene.camera, b, count);
+      break;
+    case KernelIsa::Baseline:
+      cameraRaysBaseline(scene.camera, b, count);
+      break;
+  }
   resetPaths(scene, b, 0, uint32_t(count), aovs);
 }
 

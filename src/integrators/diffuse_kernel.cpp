@@ -306,12 +306,17 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
 }
 
 namespace {
-// Lane-wise IEEE operations and no FMA contraction make the two versions agree bit for bit
+// Lane-wise IEEE operations and no FMA contraction make the three versions agree bit for bit
 // (tests/statistical/determinism_test.cpp runs both).
 __attribute__((target("avx2"))) void shadeDiffuseAvx2(const RenderScene& scene, PathBatch& b,
                                                       const uint32_t* ids, int n, int maxDepth,
                                                       float clampIndirect,
                                                       std::vector<uint32_t>& live) {
+  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live);
+}
+ILLUM_TARGET_AVX512 void shadeDiffuseAvx512(const RenderScene& scene, PathBatch& b,
+                                            const uint32_t* ids, int n, int maxDepth,
+                                            float clampIndirect, std::vector<uint32_t>& live) {
   shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live);
 }
 void shadeDiffuseBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
@@ -322,10 +327,14 @@ void shadeDiffuseBaseline(const RenderScene& scene, PathBatch& b, const uint32_t
 
 void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
                   float clampIndirect, std::vector<uint32_t>& live) {
-  if (kernelsUseAvx2())
-    shadeDiffuseAvx2(scene, b, ids, n, maxDepth, clampIndirect, live);
-  else
-    shadeDiffuseBaseline(scene, b, ids, n, maxDepth, clampIndirect, live);
+  switch (kernelIsa()) {
+    case KernelIsa::Avx512:
+      return shadeDiffuseAvx512(scene, b, ids, n, maxDepth, clampIndirect, live);
+    case KernelIsa::Avx2:
+      return shadeDiffuseAvx2(scene, b, ids, n, maxDepth, clampIndirect, live);
+    case KernelIsa::Baseline:
+      return shadeDiffuseBaseline(scene, b, ids, n, maxDepth, clampIndirect, live);
+  }
 }
 
 }  // namespace illum

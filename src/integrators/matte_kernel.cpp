@@ -157,6 +157,12 @@ __attribute__((target("avx2"))) void passMattesAvx2(const RenderScene& scene, Pa
                                                     MatteFallback fallback, void* context) {
   passMattesBody<true>(scene, b, ids, n, maxPassThroughs, next, fallback, context);
 }
+ILLUM_TARGET_AVX512 void passMattesAvx512(const RenderScene& scene, PathBatch& b,
+                                          const uint32_t* ids, int n, int maxPassThroughs,
+                                          std::vector<uint32_t>& next, MatteFallback fallback,
+                                          void* context) {
+  passMattesBody<true>(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+}
 void passMattesBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
                         int maxPassThroughs, std::vector<uint32_t>& next, MatteFallback fallback,
                         void* context) {
@@ -168,10 +174,14 @@ void passMattesBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* 
 void passMattes(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
                 int maxPassThroughs, std::vector<uint32_t>& next, MatteFallback fallback,
                 void* context) {
-  if (kernelsUseAvx2())
-    passMattesAvx2(scene, b, ids, n, maxPassThroughs, next, fallback, context);
-  else
-    passMattesBaseline(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+  switch (kernelIsa()) {
+    case KernelIsa::Avx512:
+      return passMattesAvx512(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+    case KernelIsa::Avx2:
+      return passMattesAvx2(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+    case KernelIsa::Baseline:
+      return passMattesBaseline(scene, b, ids, n, maxPassThroughs, next, fallback, context);
+  }
 }
 
 }  // namespace illum

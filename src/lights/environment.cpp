@@ -148,7 +148,7 @@ bool Environment::sample(Vec2f u, Vec3f* direction, Vec3f* L, float* pdfOut) con
 namespace {
 
 // Environment::sampleMany of a map, eight at a time (the tail's spare lanes repeat its first
-// u), in an AVX2 and a baseline clone (as the kernels, core/simd.h): the same bits. A chunk's
+// u), in AVX-512, AVX2 and baseline clones (as the kernels, core/simd.h): the same bits. A chunk's
 // groups go through each stage of the search together, with the next stage's reads prefetched
 // for all of them, so that their cache misses overlap.
 ILLUM_SIMD_INLINE void sampleMapBody(const Environment::MapTables& tables, const Vec2f* u, int n,
@@ -193,13 +193,17 @@ __attribute__((target("avx2"))) void sampleMapAvx2(const Environment::MapTables&
                                                    const Vec2f* u, int n, EnvironmentSample* out) {
   sampleMapBody(tables, u, n, out);
 }
+ILLUM_TARGET_AVX512 void sampleMapAvx512(const Environment::MapTables& tables, const Vec2f* u,
+                                         int n, EnvironmentSample* out) {
+  sampleMapBody(tables, u, n, out);
+}
 
 void sampleMapBaseline(const Environment::MapTables& tables, const Vec2f* u, int n,
                        EnvironmentSample* out) {
   sampleMapBody(tables, u, n, out);
 }
 
-// Environment::radianceMany of a map, in the same two clones: a chunk's map positions first,
+// Environment::radianceMany of a map, in the same three clones: a chunk's map positions first,
 // their texels and bins prefetched, then the lookups.
 ILLUM_SIMD_INLINE void radianceMapBody(const Environment::MapTables& tables, const Vec3f* dirs,
                                        int n, Vec3f* radiance, float* pdf) {
@@ -237,6 +241,10 @@ __attribute__((target("avx2"))) void radianceMapAvx2(const Environment::MapTable
                                                      float* pdf) {
   radianceMapBody(tables, dirs, n, radiance, pdf);
 }
+ILLUM_TARGET_AVX512 void radianceMapAvx512(const Environment::MapTables& tables, const Vec3f* dirs,
+                                           int n, Vec3f* radiance, float* pdf) {
+  radianceMapBody(tables, dirs, n, radiance, pdf);
+}
 
 void radianceMapBaseline(const Environment::MapTables& tables, const Vec3f* dirs, int n,
                          Vec3f* radiance, float* pdf) {
@@ -250,10 +258,14 @@ void Environment::radianceMany(const Vec3f* directions, int n, Vec3f* L, float* 
     for (int k = 0; k < n; ++k) L[k] = radiance(directions[k], &pdf[k]);
     return;
   }
-  if (simd::kernelsUseAvx2())
-    radianceMapAvx2(mapTables(), directions, n, L, pdf);
-  else
-    radianceMapBaseline(mapTables(), directions, n, L, pdf);
+  switch (simd::kernelIsa()) {
+    case simd::KernelIsa::Avx512:
+      return radianceMapAvx512(mapTables(), directions, n, L, pdf);
+    case simd::KernelIsa::Avx2:
+      return radianceMapAvx2(mapTables(), directions, n, L, pdf);
+    case simd::KernelIsa::Baseline:
+      return radianceMapBaseline(mapTables(), directions, n, L, pdf);
+  }
 }
 
 void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) const {
@@ -265,10 +277,14 @@ void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) cons
     return;
   }
   const MapTables tables = mapTables();
-  if (simd::kernelsUseAvx2())
-    sampleMapAvx2(tables, u, n, out);
-  else
-    sampleMapBaseline(tables, u, n, out);
+  switch (simd::kernelIsa()) {
+    case simd::KernelIsa::Avx512:
+      return sampleMapAvx512(tables, u, n, out);
+    case simd::KernelIsa::Avx2:
+      return sampleMapAvx2(tables, u, n, out);
+    case simd::KernelIsa::Baseline:
+      return sampleMapBaseline(tables, u, n, out);
+  }
 }
 
 bool Environment::finishSample(Vec2f uv, float mapPdf, Vec3f* direction, Vec3f* L,

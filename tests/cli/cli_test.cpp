@@ -659,11 +659,12 @@ namespace {
 
 // Every `build/bin/illum ...` command that README.md shows works exactly as written, from the
 // repository root (outputs go to out/, which git ignores).
-// The SIMD diffuse kernel runs as AVX2 where the CPU has it and as baseline SSE2 code elsewhere;
-// both must give the same bits (lane-wise IEEE operations, no FMA contraction). ILLUM_SIMD=
-// baseline forces the baseline version on this machine. Scenes: the Cornell box (emissive
-// triangles), a bare OBJ under the default white sky, and a lookdev sheet (a glossy and a matte
-// material under the studio map, on the shadow-matte ground: the map's lane-parallel sampling
+// The SIMD kernels run as AVX-512 or AVX2 where the CPU has it and as baseline SSE2 code
+// elsewhere; all must give the same bits (lane-wise IEEE operations, no FMA contraction).
+// ILLUM_SIMD=baseline and ILLUM_SIMD=avx2 force those clones on this machine (on a CPU without
+// AVX-512, avx2 is the native one and without AVX2 both are the baseline). Scenes: the Cornell box
+// (emissive triangles), a bare OBJ under the default white sky, and a lookdev sheet (a glossy and a
+// matte material under the studio map, on the shadow-matte ground: the map's lane-parallel sampling
 // and lookups, lights/environment_lanes.h, in the kernel and in the general path).
 TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
   TempDir dir;
@@ -677,15 +678,18 @@ TEST(Cli, SimdKernelGivesTheSameBitsOnEveryIsa) {
                                      std::string("lookdev lib.mtl --no-labels")}) {
     const std::string args = command + " --res 48x40 --spp 8 --seed 3 -q -o ";
     ASSERT_EQ(run(args + "native.exr", dir.path()).code, 0);
-    const std::string cmd = "cd '" + dir.path().string() + "' && ILLUM_SIMD=baseline '" +
-                            std::string(ILLUM_BINARY) + "' " + args + "baseline.exr";
-    ASSERT_EQ(std::system(cmd.c_str()), 0);
-    ImageRGBA a, b;
+    ImageRGBA a;
     ASSERT_EQ(readExr(dir.path() / "native.exr", a), "");
-    ASSERT_EQ(readExr(dir.path() / "baseline.exr", b), "");
-    ASSERT_EQ(a.pixels.size(), b.pixels.size());
-    EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
-        << command;
+    for (const std::string isa : {"baseline", "avx2"}) {
+      const std::string cmd = "cd '" + dir.path().string() + "' && ILLUM_SIMD=" + isa + " '" +
+                              std::string(ILLUM_BINARY) + "' " + args + isa + ".exr";
+      ASSERT_EQ(std::system(cmd.c_str()), 0);
+      ImageRGBA b;
+      ASSERT_EQ(readExr(dir.path() / (isa + ".exr"), b), "");
+      ASSERT_EQ(a.pixels.size(), b.pixels.size());
+      EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
+          << command << ", ILLUM_SIMD=" << isa;
+    }
   }
 }
 
