@@ -263,8 +263,8 @@ using embree::Packet;
 
 // Fills the lanes of a packet from rays ids[0, n). Every lane gets a well-formed ray: lanes past
 // n, and lanes whose ray Embree would reject, get an inactive one (tnear > tfar, valid[lane] =
-// 0). Embree does not always honour `valid`: a packet wider than the CPU's native width (16 on
-// a CPU without AVX-512) goes through its stream filter, which ignores the mask and traces
+// 0). Embree does not always honour `valid`: a packet wider than the native width (16 with
+// its kernels capped at AVX2) goes through its stream filter, which ignores the mask and traces
 // every lane whose tnear <= tfar, and asserts that such lanes are finite. Returns whether any
 // lane is valid.
 template <int W, typename RayK>

@@ -73,7 +73,8 @@ class RayScene {
   void occluded(const RayArrays& rays, const uint32_t* ids, int count, uint8_t* blocked) const;
 
   // The packet width of the batched queries: by default the widest this CPU's Embree traces
-  // natively (16 with AVX-512, 8 with AVX2, else 4); wider packets are split by Embree, and 1
+  // natively: 8 with AVX2 (its AVX-512 kernels are left out, ray_scene.cpp), else 4; wider
+  // packets are split by Embree, and 1
   // queries one ray at a time. Hits are the same for every width and CPU: only the primitive
   // comes from Embree, t and the barycentrics are recomputed (accel/hit_refinement.h).
   // ILLUM_RAY_PACKET=1|4|8|16 in the environment sets the default (the identity tests); any
