@@ -66,14 +66,7 @@ void refineTriangleHits(TriangleHits& h, int n) {
     for (float* a : {h.ox, h.oy, h.oz, h.dx, h.dy, h.dz, h.p0x, h.p0y, h.p0z, h.p1x, h.p1y, h.p1z,
                      h.p2x, h.p2y, h.p2z})
       std::fill(a + n, a + padded, a[n - 1]);
-  switch (simd::kernelIsa()) {
-    case simd::KernelIsa::Avx512:
-      return refineAvx512(h, n);
-    case simd::KernelIsa::Avx2:
-      return refineAvx2(h, n);
-    case simd::KernelIsa::Baseline:
-      return refineBaseline(h, n);
-  }
+  simd::kernelClone(refineAvx512, refineAvx2, refineBaseline)(h, n);
 }
 
 void refineSphereHit(const Vec3f& o, const Vec3f& d, const float* sphere, float& tHit) {

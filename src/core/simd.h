@@ -33,6 +33,19 @@ inline KernelIsa kernelIsa() {
 }
 // Whether the kernels run an AVX2 clone or better (the code paths that use AVX2 intrinsics).
 inline bool kernelsUseAvx2() { return kernelIsa() != KernelIsa::Baseline; }
+// The clone of a kernel that kernelIsa() chooses, given its three clones.
+template <typename F>
+F kernelClone(F avx512, F avx2, F baseline) {
+  switch (kernelIsa()) {
+    case KernelIsa::Avx512:
+      return avx512;
+    case KernelIsa::Avx2:
+      return avx2;
+    case KernelIsa::Baseline:
+      break;
+  }
+  return baseline;
+}
 
 // The target of the AVX-512 clones.
 #define ILLUM_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512vl,avx512bw,avx512dq")))

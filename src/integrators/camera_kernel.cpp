@@ -59,17 +59,7 @@ void cameraRaysBaseline(const Camera& cam, PathBatch& b, int count) {
 }  // namespace
 
 void startCameraPaths(const RenderScene& scene, PathBatch& b, int count, uint8_t aovs) {
-  switch (kernelIsa()) {
-    case KernelIsa::Avx512:
-      cameraRaysAvx512(scene.camera, b, count);
-      break;
-    case KernelIsa::Avx2:
-      cameraRaysAvx2(scene.camera, b, count);
-      break;
-    case KernelIsa::Baseline:
-      cameraRaysBaseline(scene.camera, b, count);
-      break;
-  }
+  kernelClone(cameraRaysAvx512, cameraRaysAvx2, cameraRaysBaseline)(scene.camera, b, count);
   resetPaths(scene, b, 0, uint32_t(count), aovs);
 }
 

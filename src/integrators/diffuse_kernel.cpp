@@ -327,14 +327,8 @@ void shadeDiffuseBaseline(const RenderScene& scene, PathBatch& b, const uint32_t
 
 void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
                   float clampIndirect, std::vector<uint32_t>& live) {
-  switch (kernelIsa()) {
-    case KernelIsa::Avx512:
-      return shadeDiffuseAvx512(scene, b, ids, n, maxDepth, clampIndirect, live);
-    case KernelIsa::Avx2:
-      return shadeDiffuseAvx2(scene, b, ids, n, maxDepth, clampIndirect, live);
-    case KernelIsa::Baseline:
-      return shadeDiffuseBaseline(scene, b, ids, n, maxDepth, clampIndirect, live);
-  }
+  kernelClone(shadeDiffuseAvx512, shadeDiffuseAvx2, shadeDiffuseBaseline)(
+      scene, b, ids, n, maxDepth, clampIndirect, live);
 }
 
 }  // namespace illum

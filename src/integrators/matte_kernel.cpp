@@ -174,14 +174,8 @@ void passMattesBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* 
 void passMattes(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
                 int maxPassThroughs, std::vector<uint32_t>& next, MatteFallback fallback,
                 void* context) {
-  switch (kernelIsa()) {
-    case KernelIsa::Avx512:
-      return passMattesAvx512(scene, b, ids, n, maxPassThroughs, next, fallback, context);
-    case KernelIsa::Avx2:
-      return passMattesAvx2(scene, b, ids, n, maxPassThroughs, next, fallback, context);
-    case KernelIsa::Baseline:
-      return passMattesBaseline(scene, b, ids, n, maxPassThroughs, next, fallback, context);
-  }
+  kernelClone(passMattesAvx512, passMattesAvx2, passMattesBaseline)(
+      scene, b, ids, n, maxPassThroughs, next, fallback, context);
 }
 
 }  // namespace illum

@@ -258,14 +258,8 @@ void Environment::radianceMany(const Vec3f* directions, int n, Vec3f* L, float* 
     for (int k = 0; k < n; ++k) L[k] = radiance(directions[k], &pdf[k]);
     return;
   }
-  switch (simd::kernelIsa()) {
-    case simd::KernelIsa::Avx512:
-      return radianceMapAvx512(mapTables(), directions, n, L, pdf);
-    case simd::KernelIsa::Avx2:
-      return radianceMapAvx2(mapTables(), directions, n, L, pdf);
-    case simd::KernelIsa::Baseline:
-      return radianceMapBaseline(mapTables(), directions, n, L, pdf);
-  }
+  simd::kernelClone(radianceMapAvx512, radianceMapAvx2, radianceMapBaseline)(mapTables(),
+                                                                             directions, n, L, pdf);
 }
 
 void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) const {
@@ -277,14 +271,7 @@ void Environment::sampleMany(const Vec2f* u, int n, EnvironmentSample* out) cons
     return;
   }
   const MapTables tables = mapTables();
-  switch (simd::kernelIsa()) {
-    case simd::KernelIsa::Avx512:
-      return sampleMapAvx512(tables, u, n, out);
-    case simd::KernelIsa::Avx2:
-      return sampleMapAvx2(tables, u, n, out);
-    case simd::KernelIsa::Baseline:
-      return sampleMapBaseline(tables, u, n, out);
-  }
+  simd::kernelClone(sampleMapAvx512, sampleMapAvx2, sampleMapBaseline)(tables, u, n, out);
 }
 
 bool Environment::finishSample(Vec2f uv, float mapPdf, Vec3f* direction, Vec3f* L,

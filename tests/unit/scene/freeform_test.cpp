@@ -28,6 +28,13 @@ Basis basis(CurveType type, int degree, std::vector<double> parms) {
   return b;
 }
 
+// Whether the mesh has a vertex within 1e-6 of q.
+bool hasVertex(const TriangleMesh& mesh, Vec3f q) {
+  for (const Vec3f& p : mesh.positions)
+    if (length(p - q) < 1e-6f) return true;
+  return false;
+}
+
 double bernstein(int n, int i, double t) {
   double c = 1;
   for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;
@@ -188,11 +195,7 @@ TEST(FreeFormSurface, ABezierPatchInterpolatesItsCornersAndTakesItsMaterialAndTe
   // cparma 2 2 on a bicubic patch: 6 pieces each way, two triangles per cell.
   EXPECT_EQ(m.mesh.triangleCount(), 2u * 6u * 6u);
   for (uint32_t id : m.mesh.materialIds) EXPECT_EQ(m.materials[id].name, "red");
-  auto has = [&](Vec3f q) {
-    for (const Vec3f& p : m.mesh.positions)
-      if (length(p - q) < 1e-6f) return true;
-    return false;
-  };
+  auto has = [&](Vec3f q) { return hasVertex(m.mesh, q); };
   EXPECT_TRUE(has({0, 0, 0}));
   EXPECT_TRUE(has({3, 0, 0}));
   EXPECT_TRUE(has({0, 3, 0}));
@@ -311,13 +314,8 @@ TEST(FreeFormSurface, SpecialPointsAreVerticesUpToACap) {
   Diagnostics d;
   const Model m = load(2, d);
   ASSERT_EQ(m.freeForm.surfaces, 1u) << test::allWarnings(d);
-  auto hasVertex = [&](Vec3f p) {
-    for (const Vec3f& q : m.mesh.positions)
-      if (length(q - p) < 1e-6f) return true;
-    return false;
-  };
-  EXPECT_TRUE(hasVertex({0.3f, 0.7f, 0}));
-  EXPECT_TRUE(hasVertex({0.55f, 0.2f, 0}));
+  EXPECT_TRUE(hasVertex(m.mesh, {0.3f, 0.7f, 0}));
+  EXPECT_TRUE(hasVertex(m.mesh, {0.55f, 0.2f, 0}));
   EXPECT_EQ(m.mesh.triangleCount(), 2u * 3u * 3u);  // one cell, cut by two lines each way
   EXPECT_NEAR(area(m.mesh), 1.0, 1e-6);
 
