@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/diagnostics.h"
@@ -95,7 +96,7 @@ struct LiveServerHandlers {
 };
 struct LiveServer;  // opaque, defined by the module
 
-inline constexpr uint32_t kImagingAbiVersion = 8;
+inline constexpr uint32_t kImagingAbiVersion = 9;
 inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
 
 struct ImagingApi {
@@ -105,6 +106,10 @@ struct ImagingApi {
   // --- Textures. A TextureSet is used by one scene; add() must not run during lookups.
   TextureSet* (*createTextureSet)();
   void (*destroyTextureSet)(TextureSet*);
+  // As Textures::prepare: the maps' images converted into the cache, several at once, before
+  // their addTexture calls (a scene's first render).
+  void (*prepareTextures)(TextureSet*,
+                          const std::vector<std::pair<const TextureMap*, TextureRole>>&);
   // As Textures::add: the id, or -1 (with one warning per unreadable file).
   int (*addTexture)(TextureSet*, const TextureMap&, TextureRole, Diagnostics&,
                     const TextureAddOptions&);

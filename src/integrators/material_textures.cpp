@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <deque>
 #include <stdexcept>
 #include <utility>
 
@@ -14,6 +15,53 @@ namespace {
 // MtlMaterial::reflCube's order, as the statements name the faces (spec §2.10).
 const char* const kCubeFaces[6] = {"cube_top",  "cube_bottom", "cube_front",
                                    "cube_back", "cube_left",   "cube_right"};
+
+// The maps load() registers and the roles it gives them, guessed before it runs, so that their
+// images can be converted together (a guess that misses only leaves that image to be converted
+// alone when load() adds it). Under `blender`, -cc is not read (load()'s asRead), so the maps
+// it would change are copied into `adjusted` without it.
+std::vector<std::pair<const TextureMap*, TextureRole>> mapsToConvert(
+    const Model& model, Policy policy, std::deque<TextureMap>& adjusted) {
+  const bool blender = policy == Policy::Blender;
+  std::vector<std::pair<const TextureMap*, TextureRole>> out;
+  auto want = [&](const std::optional<TextureMap>& map, TextureRole role) {
+    if (!map || map->resolvedPath.empty()) return;
+    const TextureMap* m = &*map;
+    if (blender && m->options.colorCorrection) {
+      adjusted.push_back(*m);
+      adjusted.back().options.colorCorrection = false;
+      m = &adjusted.back();
+    }
+    out.emplace_back(m, role);
+  };
+  const auto bumped = [](const std::optional<TextureMap>& t) {
+    return t && t->options.bumpMultiplier != 0;
+  };
+  for (const MtlMaterial& m : model.materials) {
+    for (const auto* map : {&m.map_Ka, &m.map_Kd, &m.map_Ks, &m.map_Ke})
+      want(*map, TextureRole::Color);
+    want(m.map_Ns, TextureRole::Scalar);
+    want(m.map_d, TextureRole::Scalar);
+    want(m.disp, TextureRole::Scalar);
+    if (blender) {
+      want(m.reflSphere, TextureRole::Scalar);
+      want(m.bump ? m.bump : m.norm, TextureRole::Normal);
+      continue;
+    }
+    if (!m.map_d) want(m.map_Tr, TextureRole::Scalar);
+    want(m.decal, TextureRole::Decal);
+    if (bumped(m.bump)) want(m.bump, TextureRole::Bump);
+    if (bumped(m.norm)) want(m.norm, TextureRole::Normal);
+    if (policy == Policy::Physical) {
+      for (const auto* map : {&m.map_Pr, &m.map_Pm, &m.map_Ps}) want(*map, TextureRole::Scalar);
+      want(m.map_RMA, TextureRole::Normal);
+      want(m.map_ORM, TextureRole::Normal);
+    }
+    want(m.reflSphere, TextureRole::Reflection);
+    for (const auto& face : m.reflCube) want(face, TextureRole::Reflection);
+  }
+  return out;
+}
 }  // namespace
 
 size_t TextureList::cacheConversions() const { return api_ ? api_->textureConversions(set_) : 0; }
@@ -29,6 +77,23 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
   maps_.assign(model.materials.size(), {});
   registered_.assign(model.materials.size(), {});
   reflectionOf_.assign(model.materials.size(), -1);
+  auto loadModule = [&] {  // at the first map: now the imaging module is needed
+    if (api_) return;
+    api_ = &imagingModule();
+    set_ = api_->createTextureSet();
+    list_.api_ = api_;
+    list_.set_ = set_;
+  };
+  // A scene's images converted several at once first (on a first render; a cached one is
+  // found at once), then registered one by one below.
+  {
+    std::deque<TextureMap> adjusted;
+    const auto wanted = mapsToConvert(model, policy, adjusted);
+    if (wanted.size() > 1) {
+      loadModule();
+      api_->prepareTextures(set_, wanted);
+    }
+  }
   for (size_t i = 0; i < model.materials.size(); ++i) {
     const MtlMaterial& m = model.materials[i];
     const std::string lib = libraryPathOf(model, m);
@@ -37,12 +102,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
     opt.highQuality = m.mapAat;
     auto add = [&](const std::optional<TextureMap>& map, TextureRole role) {
       if (!map || map->resolvedPath.empty()) return -1;
-      if (!api_) {  // the first map: now the imaging module is needed
-        api_ = &imagingModule();
-        set_ = api_->createTextureSet();
-        list_.api_ = api_;
-        list_.set_ = set_;
-      }
+      loadModule();
       const int id = api_->addTexture(set_, *map, role, diagnostics, opt);
       if (id >= 0) {
         if (size_t(id) != list_.infos_.size()) throw std::logic_error("texture ids out of order");

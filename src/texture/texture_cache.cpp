@@ -5,14 +5,18 @@
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 #include <sys/stat.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
+#include <set>
 #include <stdexcept>
 
 #include "color/ocio_config.h"
@@ -224,8 +228,48 @@ fs::path TextureCache::defaultDirectory() {
   return fs::temp_directory_path() / fmt::format("illum-tx-{}", ::getuid());
 }
 
+int64_t WorkingMemoryBudget::take(int64_t bytes) {
+  bytes = std::clamp<int64_t>(bytes, 0, total_);
+  std::unique_lock lock(mutex_);
+  freed_.wait(lock, [&] { return free_ >= bytes; });
+  free_ -= bytes;
+  return bytes;
+}
+
+void WorkingMemoryBudget::give(int64_t bytes) {
+  {
+    std::lock_guard lock(mutex_);
+    free_ += bytes;
+  }
+  freed_.notify_all();
+}
+
 std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
                                                const TextureRequest& request, std::string* error) {
+  return find(sourcePath, request, error, /*countReuse=*/true);
+}
+
+void TextureCache::prepare(const std::vector<std::pair<std::string, TextureRequest>>& items) {
+  // Each source and settings once (two maps may name one file), in the order given.
+  std::vector<const std::pair<std::string, TextureRequest>*> unique;
+  std::set<std::string> seen;
+  for (const auto& item : items) {
+    const TextureRequest& r = item.second;
+    if (seen.insert(fmt::format("{}|{}|{}|{}", item.first, r.colorData, r.colorspace, r.forceSrgb))
+            .second)
+      unique.push_back(&item);
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, unique.size(), 1),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t i = range.begin(); i != range.end(); ++i)
+                        (void)find(unique[i]->first, unique[i]->second, nullptr,
+                                   /*countReuse=*/false);
+                    });
+}
+
+std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
+                                                const TextureRequest& request, std::string* error,
+                                                bool countReuse) {
   auto fail = [&](std::string msg) -> std::optional<CachedTexture> {
     if (error) *error = std::move(msg);
     return std::nullopt;
@@ -289,9 +333,11 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
   {
     std::lock_guard lock(mutex_);
     if (auto it = memo_.find(memoKey); it != memo_.end() && fs::exists(it->second.txPath, ec)) {
-      ++reuses_;
       CachedTexture r = it->second;
-      r.reused = true;
+      // The first get() of an image prepare() converted is that conversion's, not a reuse.
+      const bool ahead = countReuse && convertedAhead_.erase(memoKey) > 0;
+      if (countReuse && !ahead) ++reuses_;
+      r.reused = !ahead;
       return r;
     }
   }
@@ -303,9 +349,24 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
   result.txPath = txPath;
 
   if (fs::is_regular_file(txPath, ec) && matchesSum(txPath)) {
-    ++reuses_;
+    if (countReuse) ++reuses_;
     result.reused = true;
   } else {
+    // This conversion's share of the working memory, held until it has written the .tx.
+    const int64_t held =
+        budget_->take(textureWorkingBytes(spec.width, spec.height, spec.nchannels));
+    struct Release {
+      WorkingMemoryBudget& budget;
+      int64_t bytes;
+      std::atomic<int>& running;
+      ~Release() {
+        --running;
+        budget.give(bytes);
+      }
+    } release{*budget_, held, concurrent_};
+    for (int now = ++concurrent_, most = mostConcurrent_.load();
+         now > most && !mostConcurrent_.compare_exchange_weak(most, now);) {
+    }
     // Read all channels as float, sanitise, convert colour, then mip-map.
     const size_t npix = size_t(spec.width) * size_t(spec.height);
     const int nc = spec.nchannels;
@@ -334,19 +395,24 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
       }
       if (!proc.isNoOp()) {
         // RGB = the first three channels; a grey (or grey + alpha) image converts its grey.
-        // Block by block through a small RGB buffer, so the conversion adds no image-sized copy.
+        // Block by block through a small RGB buffer, so the conversion adds no image-sized copy,
+        // and the blocks on all cores: each pixel's conversion depends on that pixel alone (a 4K
+        // texture's is about 0.7 s on one core).
         constexpr size_t kBlock = size_t(1) << 16;
-        std::vector<float> rgb(std::min(npix, kBlock) * 3);
-        for (size_t start = 0; start < npix; start += kBlock) {
-          const size_t n = std::min(kBlock, npix - start);
-          for (size_t i = 0; i < n; ++i)
-            for (int c = 0; c < 3; ++c)
-              rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
-          proc.apply(rgb.data(), n, 3);
-          for (size_t i = 0; i < n; ++i)
-            for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
-              pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
-        }
+        const size_t blocks = (npix + kBlock - 1) / kBlock;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
+          std::vector<float> rgb(std::min(npix, kBlock) * 3);
+          for (size_t block = range.begin(); block != range.end(); ++block) {
+            const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
+            for (size_t i = 0; i < n; ++i)
+              for (int c = 0; c < 3; ++c)
+                rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
+            proc.apply(rgb.data(), n, 3);
+            for (size_t i = 0; i < n; ++i)
+              for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
+                pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
+          }
+        });
       }
     }
 
@@ -362,7 +428,9 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
     config.tile_height = 64;
     config.tile_depth = 1;
     config.attribute("maketx:fileformatname", "tiff");
-    config.attribute("compression", "zip");
+    // Deflate at its fastest level: a third less time than the default level for a 4K texture
+    // (maketx: 3.0 against 4.4 s) in a file an eighth larger; reading is no slower.
+    config.attribute("compression", "zip:1");
     config.attribute("wrapmodes", "periodic,periodic");
     config.attribute("maketx:constant_color_detect", 0);
     config.attribute("maketx:monochrome_detect", 0);
@@ -395,6 +463,7 @@ std::optional<CachedTexture> TextureCache::get(const std::string& sourcePath,
   }
   std::lock_guard lock(mutex_);
   memo_[memoKey] = result;
+  if (!countReuse && !result.reused) convertedAhead_.insert(memoKey);
   return result;
 }
 

@@ -6,12 +6,16 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace illum {
@@ -57,6 +61,23 @@ struct CachedTexture {
   bool reused = false;                    // found in the cache (no conversion this time)
 };
 
+// Bytes that conversions running at once may take together: each holds its estimate
+// (textureWorkingBytes, at most the whole budget) while it converts, and waits until that much
+// is free. Thread-safe.
+class WorkingMemoryBudget {
+ public:
+  explicit WorkingMemoryBudget(int64_t bytes) : total_(bytes), free_(bytes) {}
+  // Takes min(bytes, the whole budget), waiting until it is free; returns what it took.
+  int64_t take(int64_t bytes);
+  void give(int64_t bytes);
+
+ private:
+  const int64_t total_;
+  int64_t free_;
+  std::mutex mutex_;
+  std::condition_variable freed_;
+};
+
 class TextureCache {
  public:
   // Empty `directory` = defaultDirectory(). If the directory cannot be created or written, a
@@ -71,6 +92,18 @@ class TextureCache {
   // unusable size, or the colour space is unknown. Thread-safe.
   std::optional<CachedTexture> get(const std::string& sourcePath, const TextureRequest& request,
                                    std::string* error);
+  // Converts the images of `items` that are not cached yet, several at once (one per core, and
+  // together within the working-memory budget), so that get() then finds each one at once: a
+  // scene's first render converts its maps in parallel. What cannot be converted is left for
+  // get() to report; nothing is counted as a reuse.
+  void prepare(const std::vector<std::pair<std::string, TextureRequest>>& items);
+  // For tests: the working memory that conversions running at once may take together
+  // (default kMaxTextureWorkingBytes, which a single conversion never exceeds either).
+  void setWorkingMemoryForTesting(int64_t bytes) {
+    budget_ = std::make_unique<WorkingMemoryBudget>(bytes);
+  }
+  // For tests: the most conversions that have run at once.
+  int mostConcurrentConversions() const { return mostConcurrent_.load(); }
 
   const std::filesystem::path& directory() const { return dir_; }
   // Why the requested directory was not used, and what was used instead ("" when it was).
@@ -81,11 +114,18 @@ class TextureCache {
  private:
   std::filesystem::path dir_;
   std::string warning_;
+  std::optional<CachedTexture> find(const std::string& sourcePath, const TextureRequest& request,
+                                    std::string* error, bool countReuse);
+
   std::atomic<size_t> conversions_{0}, reuses_{0};
+  std::atomic<int> concurrent_{0}, mostConcurrent_{0};
+  std::unique_ptr<WorkingMemoryBudget> budget_ =
+      std::make_unique<WorkingMemoryBudget>(kMaxTextureWorkingBytes);
   std::mutex mutex_;
   // In-process memo keyed by path + size + mtime + settings, so a file used by several maps is
   // hashed once per process.
   std::map<std::string, CachedTexture> memo_;
+  std::set<std::string> convertedAhead_;  // memo keys prepare() converted, not yet got
 };
 
 // 64-bit content hash of a file (our own multiply-xorshift mix over 8-byte words; a cache key,

@@ -73,6 +73,25 @@ void Textures::destroyThreadInfo(Perthread* p) const {
   if (p) ts_->destroy_thread_info(p);
 }
 
+namespace {
+// What the cache converts a map's image to: colour or data, and its colour space rules.
+TextureRequest requestFor(const TextureMap& map, TextureRole role) {
+  TextureRequest request;
+  request.colorData = mtl::isColorRole(role);
+  request.colorspace = map.options.colorspace;
+  request.forceSrgb = request.colorData && map.options.colorCorrection;
+  return request;
+}
+}  // namespace
+
+void Textures::prepare(const std::vector<std::pair<const TextureMap*, TextureRole>>& maps) {
+  std::vector<std::pair<std::string, TextureRequest>> items;
+  for (const auto& [map, role] : maps)
+    if (map && !map->resolvedPath.empty())
+      items.emplace_back(map->resolvedPath, requestFor(*map, role));
+  cache_->prepare(items);
+}
+
 int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnostics,
                   const TextureAddOptions& addOptions) {
   const std::string& path = map.resolvedPath;
@@ -93,10 +112,7 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   }
 
   const TextureOptions& o = map.options;
-  TextureRequest request;
-  request.colorData = mtl::isColorRole(role);
-  request.colorspace = o.colorspace;
-  request.forceSrgb = request.colorData && o.colorCorrection;
+  const TextureRequest request = requestFor(map, role);
   // An unusable cache directory is said once, not hidden (textures still convert elsewhere).
   if (!cache_->directoryWarning().empty() && warnedFiles_.insert("cache-directory").second)
     diagnostics.warn(cache_->directoryWarning(), "texture-cache");

@@ -62,6 +62,9 @@ class Textures {
   // one warning per file). `role` chooses colour vs raw data and the default `-imfchan`.
   int add(const TextureMap& map, TextureRole role, Diagnostics& diagnostics,
           const TextureAddOptions& addOptions = {});
+  // Converts the images of maps that add() will be given (TextureCache::prepare), several at
+  // once; the add() calls that follow then find them in the cache. Reports nothing.
+  void prepare(const std::vector<std::pair<const TextureMap*, TextureRole>>& maps);
 
   // This thread's lookup state; fetch once per thread (or tile) and pass it to lookups.
   Perthread* threadInfo() const;

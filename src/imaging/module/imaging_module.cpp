@@ -41,6 +41,11 @@ Vec2f uvStep(const Vec3f& dPdu, const Vec3f& dPdv, const Vec3f& d) {
 TextureSet* createTextureSet() { return new TextureSet(); }
 void destroyTextureSet(TextureSet* set) { delete set; }
 
+void prepareTextures(TextureSet* set,
+                     const std::vector<std::pair<const TextureMap*, TextureRole>>& maps) {
+  set->textures.prepare(maps);
+}
+
 int addTexture(TextureSet* set, const TextureMap& map, TextureRole role, Diagnostics& diagnostics,
                const TextureAddOptions& options) {
   return set->textures.add(map, role, diagnostics, options);
@@ -408,16 +413,13 @@ std::string writePreviewFile(const std::filesystem::path& path, const ImageRGBA&
 }
 
 const ImagingApi kApi = {
-    kImagingAbiVersion, imagingFingerprint(),
-    createTextureSet,   destroyTextureSet,
-    addTexture,         textureInfo,
-    textureConversions, textureReuses,
-    createThread,       destroyThread,
-    applyMaps,          applyMapsBatch,
-    reflectionRadiance, displace,
-    readImage,          writePreviewFile,
-    startLiveServer,    liveServerPort,
-    stopLiveServer,     useTemporaryFileRegistry,
+    kImagingAbiVersion, imagingFingerprint(), createTextureSet,
+    destroyTextureSet,  prepareTextures,      addTexture,
+    textureInfo,        textureConversions,   textureReuses,
+    createThread,       destroyThread,        applyMaps,
+    applyMapsBatch,     reflectionRadiance,   displace,
+    readImage,          writePreviewFile,     startLiveServer,
+    liveServerPort,     stopLiveServer,       useTemporaryFileRegistry,
 };
 
 }  // namespace

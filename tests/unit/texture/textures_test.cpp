@@ -208,6 +208,95 @@ TEST(TextureCacheTest, ConcurrentConversionsAreSafe) {
   EXPECT_EQ(other, 0);
 }
 
+// Every mip level's pixels of a .tx, as stored (two conversions of one image differ only in
+// the DateTime tag).
+std::string txPixels(const std::filesystem::path& path) {
+  auto in = OIIO::ImageInput::open(path.string());
+  if (!in) return "cannot open " + path.string();
+  std::string all;
+  for (int level = 0; in->seek_subimage(0, level); ++level) {
+    const OIIO::ImageSpec& spec = in->spec();
+    std::string pixels(spec.image_bytes(), '\0');
+    if (!in->read_image(0, level, 0, spec.nchannels, spec.format, pixels.data()))
+      return "cannot read " + path.string();
+    all += fmt::format("{}x{}x{} {}|", spec.width, spec.height, spec.nchannels, spec.format);
+    all += pixels;
+  }
+  return all;
+}
+
+// A scene's first render converts its images together (TextureCache::prepare): each once, to
+// the very file a conversion on its own writes, and the get() that follows is not a reuse.
+TEST(TextureCacheTest, PreparedImagesAreConvertedOnceToTheFilesAConversionAloneWrites) {
+  TempDir dir;
+  std::vector<std::string> files;
+  for (int i = 0; i < 4; ++i) {
+    files.push_back(dir.file("img" + std::to_string(i) + ".png"));
+    testing::writeGrey8(files.back(), 40 + 50 * i, 3, 256);
+  }
+  std::vector<std::pair<std::string, TextureRequest>> items;
+  for (const std::string& f : files) items.emplace_back(f, TextureRequest{});
+  items.emplace_back(files[0], TextureRequest{});  // the same image and settings twice
+  TextureRequest data;
+  data.colorData = false;
+  items.emplace_back(files[1], data);  // another setting: another entry
+
+  TextureCache together(dir.path() / "together");
+  together.prepare(items);
+  EXPECT_EQ(together.conversions(), 5u);
+  EXPECT_EQ(together.reuses(), 0u);
+  TextureCache alone(dir.path() / "alone");
+  for (size_t i = 0; i + 1 < items.size(); ++i) {
+    if (i == 4) continue;  // (the duplicate)
+    std::string error;
+    const auto a = together.get(items[i].first, items[i].second, &error);
+    ASSERT_TRUE(a) << error;
+    EXPECT_FALSE(a->reused) << "the first get() after prepare() is the conversion's own";
+    const auto b = alone.get(items[i].first, items[i].second, &error);
+    ASSERT_TRUE(b) << error;
+    EXPECT_EQ(a->txPath.filename(), b->txPath.filename());
+    const std::string pixels = txPixels(a->txPath);
+    EXPECT_GT(pixels.size(), size_t(256 * 256 * 3));
+    EXPECT_TRUE(pixels == txPixels(b->txPath)) << a->txPath;
+  }
+  std::string error;
+  ASSERT_TRUE(together.get(items.back().first, items.back().second, &error)) << error;
+  EXPECT_EQ(together.conversions(), 5u);
+  EXPECT_EQ(together.reuses(), 0u);
+  // Asked again, each is now a reuse.
+  ASSERT_TRUE(together.get(files[2], TextureRequest{}, &error)) << error;
+  EXPECT_EQ(together.reuses(), 1u);
+  // A later render's prepare() finds them on disk and converts nothing.
+  TextureCache later(dir.path() / "together");
+  later.prepare(items);
+  EXPECT_EQ(later.conversions(), 0u);
+  EXPECT_EQ(later.reuses(), 0u);
+  ASSERT_TRUE(later.get(files[3], TextureRequest{}, &error)) << error;
+  EXPECT_EQ(later.reuses(), 1u);
+}
+
+// Conversions running at once hold their working-memory estimates: with a budget that fits one
+// image's, they run one at a time, and every image is still converted (one larger than the
+// whole budget takes all of it).
+TEST(TextureCacheTest, ConversionsRunAtOnceOnlyWithinTheWorkingMemoryBudget) {
+  TempDir dir;
+  std::vector<std::pair<std::string, TextureRequest>> items;
+  for (int i = 0; i < 6; ++i) {
+    items.emplace_back(dir.file("img" + std::to_string(i) + ".png"), TextureRequest{});
+    testing::writeGrey8(items.back().first, 30 + 30 * i, 3, 384);
+  }
+  TextureCache cache(dir.path() / "cache");
+  cache.setWorkingMemoryForTesting(textureWorkingBytes(384, 384, 3) * 3 / 2);
+  cache.prepare(items);
+  EXPECT_EQ(cache.conversions(), 6u);
+  EXPECT_EQ(cache.mostConcurrentConversions(), 1);
+  TextureCache tight(dir.path() / "tight");
+  tight.setWorkingMemoryForTesting(1000);
+  tight.prepare(items);
+  EXPECT_EQ(tight.conversions(), 6u);
+  EXPECT_EQ(tight.mostConcurrentConversions(), 1);
+}
+
 // Regression (reliability issue, defect 4): a .tx truncated to 100 bytes, or another image's
 // .tx planted under the expected name, was reused silently. Both now fail the size and content
 // check recorded at conversion and are converted again; lookups see the real image.
