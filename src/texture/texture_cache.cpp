@@ -435,6 +435,9 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
     config.attribute("maketx:constant_color_detect", 0);
     config.attribute("maketx:monochrome_detect", 0);
     config.attribute("maketx:opaque_detect", 0);
+    // No SHA-1 of the pixels in the file (a tenth of a conversion): it serves OpenImageIO's
+    // duplicate detection, and our cache names each .tx by its source's content already.
+    config.attribute("maketx:hash", 0);
 
     // Atomic publish: a unique temporary name in the same directory, then rename. Two renders
     // converting the same image at once both succeed; the last rename wins with identical bytes.
