@@ -332,7 +332,8 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
     }
     const auto t0 = Clock::now();
     if (error.empty()) {
-      const int bvhBefore = stage->bvhBuilds(), texturesBefore = stage->textureLoads();
+      const int bvhBefore = stage->bvhBuilds(), texturesBefore = stage->textureLoads(),
+                removedBefore = stage->removedConversions();
       // A changed map file (same MTL text) registers the maps again; an edit of the material
       // alone keeps them (and a displaced ball's BVH): other map statements are seen by the
       // stage itself (LookdevStage::setMaterial compares the maps' signature).
@@ -345,6 +346,7 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
                           : stage->bvhBuilds() == bvhBefore ? "kept"
                                                             : "rebuilt";
         const char* textures = stage->textureLoads() == texturesBefore ? "kept" : "reloaded";
+        const int removed = stage->removedConversions() - removedBefore;
         if (jsonStderr() && firstLoad) {
           // (What is rendered, as the one-shot command's "start" says it.)
           Json e = Json::object();
@@ -371,12 +373,15 @@ int runLookdevLive(const LookdevOptions& opt, const StageOptions& stageOpt, cons
           e["bvh"] = bvh;
           e["texture_loads"] = stage->textureLoads();
           e["textures"] = textures;
+          e["tx_removed"] = removed;  // superseded conversions removed from the cache
           emitEvent(e);
         } else {
           std::cerr << fmt::format(
-              "illum lookdev: {} '{}': BVH builds {} ({}), texture loads {} ({})\n",
+              "illum lookdev: {} '{}': BVH builds {} ({}), texture loads {} ({}){}\n",
               firstLoad ? "loaded" : "reloaded", materialName, stage->bvhBuilds(), bvh,
-              stage->textureLoads(), textures);
+              stage->textureLoads(), textures,
+              removed > 0 ? fmt::format("; {} superseded .tx removed from the cache", removed)
+                          : std::string());
         }
       }
       warnings = diagnostics.warningCount();

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <set>
 
 #include "integrators/diffuse_kernel.h"
 #include "integrators/materials.h"
 #include "lookdev/studio_environment.h"
 #include "scene/mtl_parser.h"
+#include "texture/texture_cache.h"
 
 namespace illum {
 
@@ -211,6 +214,7 @@ void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnos
       textures_ = std::make_unique<SceneTextures>();
       textures_->load(model_, diagnostics, options_.policy);
       ++textureLoads_;
+      removeSupersededConversions();
     }
     textureSignature_ = signature;
     const bool displace = textures_ && textures_->anyDisplacement();
@@ -222,6 +226,33 @@ void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnos
     buildBvh();
   else
     refreshShading();
+}
+
+void LookdevStage::removeSupersededConversions() {
+  // A map file saved again is converted again, under a new name (the cache is keyed by content
+  // and has no size limit). The .tx this session converted for the file's previous content,
+  // which no map uses any more, is removed, so that saving a 4K texture a hundred times under
+  // --watch does not leave a hundred 16 MB files behind. Entries other renders made, and
+  // those of maps merely taken out of the MTL, are left alone.
+  const TextureList& list = textures_->textures();
+  std::set<std::string> inUse;
+  for (size_t id = 0; id < list.size(); ++id) inUse.insert(list.info(int(id)).txPath);
+  for (size_t id = 0; id < list.size(); ++id) {
+    const TextureInfo& info = list.info(int(id));
+    // (What the cache's name depends on besides the content: the file, its colour space.)
+    const std::string key = info.resolvedPath + '\n' + info.colorspace;
+    const auto it = convertedHere_.find(key);
+    if (it != convertedHere_.end() && it->second != info.txPath && !inUse.count(it->second)) {
+      std::error_code ec;
+      std::filesystem::remove(txSumPath(it->second), ec);
+      std::filesystem::remove(it->second, ec);
+      ++removedConversions_;
+    }
+    if (info.converted)
+      convertedHere_[key] = info.txPath;
+    else if (it != convertedHere_.end() && it->second != info.txPath)
+      convertedHere_.erase(it);
+  }
 }
 
 std::string LookdevStage::reloadEnvironment() {

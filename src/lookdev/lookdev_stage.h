@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -70,10 +71,14 @@ class LookdevStage {
   // Counters for --watch's log and tests: BVH builds and texture registrations so far.
   int bvhBuilds() const { return bvhBuilds_; }
   int textureLoads() const { return textureLoads_; }
+  // The .tx files removed because an edit of their map file superseded them (removeSuperseded-
+  // Conversions).
+  int removedConversions() const { return removedConversions_; }
 
  private:
   void buildBvh();
   void refreshShading();
+  void removeSupersededConversions();
 
   StageOptions options_;
   Model model_;             // the stage mesh and its five materials
@@ -87,7 +92,9 @@ class LookdevStage {
   CameraDesc cameraDesc_;
   Camera camera_;
   std::unique_ptr<RenderScene> scene_;
-  int bvhBuilds_ = 0, textureLoads_ = 0;
+  int bvhBuilds_ = 0, textureLoads_ = 0, removedConversions_ = 0;
+  // The .tx this session converted, by map file and colour space.
+  std::map<std::string, std::string> convertedHere_;
 };
 
 // The texture maps of a material and all their options, as one string: equal strings, same

@@ -76,7 +76,6 @@ std::string cacheDirectoryProblem(const fs::path& dir) {
 
 // The record written next to each .tx when it is made: its size and content hash. A cached
 // .tx is reused only if it still matches (a truncated or replaced file is converted again).
-fs::path sumPathOf(const fs::path& tx) { return fs::path(tx.string() + ".sum"); }
 
 bool matchesSum(const fs::path& tx);
 
@@ -85,7 +84,7 @@ bool writeSum(const fs::path& tx) {
   const auto size = fs::file_size(tx, ec);
   const auto hash = hashFileContent(tx);
   if (ec || !hash) return false;
-  const fs::path sum = sumPathOf(tx);
+  const fs::path sum = txSumPath(tx);
   // Unique per writer: threads and processes converting the same image race here.
   const fs::path tmp =
       fs::path(sum.string() + fmt::format(".{}-{}.tmp", ::getpid(), std::random_device{}()));
@@ -104,7 +103,7 @@ bool writeSum(const fs::path& tx) {
 }
 
 bool matchesSum(const fs::path& tx) {
-  std::ifstream f(sumPathOf(tx));
+  std::ifstream f(txSumPath(tx));
   std::string magic;
   int version = 0;
   uintmax_t size = 0;
@@ -461,7 +460,7 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
         return fail(fmt::format("{}: cannot write {}", sourcePath, txPath.string()));
     }
     if (!writeSum(txPath))
-      return fail(fmt::format("{}: cannot write {}", sourcePath, sumPathOf(txPath).string()));
+      return fail(fmt::format("{}: cannot write {}", sourcePath, txSumPath(txPath).string()));
     ++conversions_;
   }
   std::lock_guard lock(mutex_);

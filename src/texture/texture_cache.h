@@ -128,6 +128,11 @@ class TextureCache {
   std::set<std::string> convertedAhead_;  // memo keys prepare() converted, not yet got
 };
 
+// The record of a .tx's size and content hash, beside it (written at conversion).
+inline std::filesystem::path txSumPath(const std::filesystem::path& tx) {
+  return std::filesystem::path(tx.string() + ".sum");
+}
+
 // 64-bit content hash of a file (our own multiply-xorshift mix over 8-byte words; a cache key,
 // not a cryptographic hash). nullopt when the file cannot be read.
 std::optional<uint64_t> hashFileContent(const std::filesystem::path& path);

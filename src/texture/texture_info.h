@@ -27,6 +27,7 @@ struct TextureInfo {
   char imfchan = 0;  // effective channel for scalar roles (after fallbacks), 0 for RGB roles
   int width = 0, height = 0, channels = 0;
   TextureOptions options;
+  bool converted = false;  // this process wrote txPath (it was not in the cache before)
 };
 
 }  // namespace illum

@@ -129,6 +129,7 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   e.info.file = map.file;
   e.info.resolvedPath = path;
   e.info.txPath = cached->txPath.string();
+  e.info.converted = !cached->reused;
   e.info.colorspace = cached->colorspace.empty() ? std::string("Raw") : cached->colorspace;
   e.info.role = role;
   e.info.width = cached->width;

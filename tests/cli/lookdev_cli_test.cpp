@@ -940,6 +940,58 @@ TEST(LookdevCli, ServedImageHasItsOwnTypeAndTiffIsRefused) {
   EXPECT_EQ(lookdev.stop(), 0);
 }
 
+// How many .tx files `dir` holds.
+int txFiles(const fs::path& dir) {
+  int n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) n += e.path().extension() == ".tx";
+  return n;
+}
+
+// Each save of a watched map is converted to a new .tx (the cache is keyed by content): the
+// one this session made for the previous content is removed once the new one is in use, and
+// entries another render made are kept. A hundred saves left a hundred files.
+TEST(LookdevCli, WatchRemovesTheTxASavedMapSupersedes) {
+  const fs::path dir = freshDir("watch_tx_cleanup");
+  const fs::path cache = dir / "cache";
+  setenv("ILLUM_TEXTURE_CACHE", cache.c_str(), 1);
+  writeFile(dir / "lib.mtl", "newmtl m\nKd 1 1 1\nmap_Kd t.exr\nillum 1\n");
+  writeConstantMap(dir / "t.exr", Vec3f(0.8f, 0.05f, 0.05f));
+  // Another render's entry (red).
+  ASSERT_EQ(run("lookdev lib.mtl -o one.exr --res 16x16 --spp 1 -q", dir).code, 0);
+  EXPECT_EQ(txFiles(cache), 1);
+  writeConstantMap(dir / "t.exr", Vec3f(0.05f, 0.8f, 0.05f));  // green
+  const fs::path log = dir / "log.txt";
+  SpawnedLookdev lookdev{spawnLogged(
+      dir, log, {"lookdev", "lib.mtl", "--watch", "-o", "w.exr", "--res", "16x16", "--spp", "2"})};
+  unsetenv("ILLUM_TEXTURE_CACHE");
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
+  EXPECT_EQ(txFiles(cache), 2);
+  writeConstantMap(dir / "t.exr", Vec3f(0.05f, 0.05f, 0.8f));  // blue: green's is removed
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
+  EXPECT_EQ(txFiles(cache), 2);
+  EXPECT_NE(readFile(log).find("texture loads 2 (reloaded); 1 superseded .tx removed"),
+            std::string::npos)
+      << readFile(log);
+  ImageRGBA blue;
+  ASSERT_EQ(readExr(dir / "w.exr", blue), "");
+  EXPECT_GT(meanRgb(blue).z, 1.5f * meanRgb(blue).y);
+  writeConstantMap(dir / "t.exr", Vec3f(0.8f, 0.05f, 0.05f));  // red again: blue's is removed
+  ASSERT_TRUE(waitFor(log, "wrote w.exr", 3)) << readFile(log);
+  EXPECT_EQ(txFiles(cache), 1);
+  ImageRGBA red;
+  ASSERT_EQ(readExr(dir / "w.exr", red), "");
+  EXPECT_GT(meanRgb(red).x, 1.5f * meanRgb(red).y);
+  EXPECT_EQ(lookdev.stop(), 0);
+  // Red's .tx, kept, is still the one a render finds.
+  setenv("ILLUM_TEXTURE_CACHE", cache.c_str(), 1);
+  const cli_support::CommandResult again =
+      run("lookdev lib.mtl -o two.exr --res 16x16 --spp 1 --progress lines", dir);
+  unsetenv("ILLUM_TEXTURE_CACHE");
+  EXPECT_EQ(again.code, 0) << again.output;
+  EXPECT_EQ(txFiles(cache), 1);
+}
+
 TEST(LookdevCli, WatchSeesADeletedTextureComeBack) {
   const fs::path dir = freshDir("watch_texture");
   writeFile(dir / "lib.mtl", "newmtl m\nKd 1 1 1\nmap_Kd t.exr\nillum 1\n");
