@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -399,18 +400,23 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
         // texture's is about 0.7 s on one core).
         constexpr size_t kBlock = size_t(1) << 16;
         const size_t blocks = (npix + kBlock - 1) / kBlock;
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
-          std::vector<float> rgb(std::min(npix, kBlock) * 3);
-          for (size_t block = range.begin(); block != range.end(); ++block) {
-            const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
-            for (size_t i = 0; i < n; ++i)
-              for (int c = 0; c < 3; ++c)
-                rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
-            proc.apply(rgb.data(), n, 3);
-            for (size_t i = 0; i < n; ++i)
-              for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
-                pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
-          }
+        // (Isolated: a thread waiting here for the other blocks must not pick up another
+        // image's conversion from prepare(), which could wait for the working memory this one
+        // holds: a deadlock.)
+        tbb::this_task_arena::isolate([&] {
+          tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
+            std::vector<float> rgb(std::min(npix, kBlock) * 3);
+            for (size_t block = range.begin(); block != range.end(); ++block) {
+              const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
+              for (size_t i = 0; i < n; ++i)
+                for (int c = 0; c < 3; ++c)
+                  rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
+              proc.apply(rgb.data(), n, 3);
+              for (size_t i = 0; i < n; ++i)
+                for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
+                  pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
+            }
+          });
         });
       }
     }
