@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -197,6 +198,18 @@ void sweepStaleTemporaries(const fs::path& dir) {
 
 TextureCache::TextureCache(fs::path directory) {
   dir_ = directory.empty() ? defaultDirectory() : std::move(directory);
+  if (std::string v = envOrEmpty("ILLUM_TEXTURE_CACHE_MAX_MB"); !v.empty()) {
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long mb = std::strtoull(v.c_str(), &end, 10);
+    if (errno == 0 && end && *end == '\0' && v[0] != '-' && mb > 0 && mb < (uint64_t(1) << 40))
+      sizeLimit_ = uint64_t(mb) << 20;
+    else
+      limitWarning_ = fmt::format(
+          "ILLUM_TEXTURE_CACHE_MAX_MB='{}' is not a size in MiB (a whole number from 1): the "
+          "texture cache keeps its default limit of {} MiB",
+          v, kDefaultCacheLimit >> 20);
+  }
   std::string problem = cacheDirectoryProblem(dir_);
   if (problem.empty()) {
     sweepStaleTemporaries(dir_);
@@ -218,6 +231,53 @@ TextureCache::TextureCache(fs::path directory) {
     warning_ += fmt::format("; using the private directory {} for this run", dir_.string());
   } else {
     warning_ += "; textures cannot be converted";
+  }
+}
+
+void TextureCache::keepWithinSizeLimit() {
+  struct Entry {
+    fs::path tx;
+    uintmax_t bytes;
+    fs::file_time_type used;  // the .sum's time: written at conversion, touched at each reuse
+  };
+  std::vector<Entry> entries;
+  uintmax_t total = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path& p = it->path();
+    // Finished entries only: temporaries start with a dot.
+    if (p.extension() != ".tx" || p.filename().string().starts_with(".")) continue;
+    std::error_code e;
+    const uintmax_t bytes = fs::file_size(p, e) + fs::file_size(txSumPath(p), e);
+    if (e) continue;
+    auto used = fs::last_write_time(txSumPath(p), e);
+    if (e) continue;
+    entries.push_back({p, bytes, used});
+    total += bytes;
+  }
+  if (total <= sizeLimit_) return;
+  std::set<fs::path> serving;  // what this cache has handed out stays
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [key, texture] : memo_) serving.insert(texture.txPath);
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.used < b.used; });
+  const uintmax_t target = sizeLimit_ / 10 * 9;
+  // Another render may be reading an entry it found at its start (OpenImageIO reopens files it
+  // closed), so nothing used in the last day goes: the limit may then be passed for a while.
+  const auto dayAgo = fs::file_time_type::clock::now() - std::chrono::hours(24);
+  for (const Entry& e : entries) {
+    if (total <= target || e.used > dayAgo) break;  // (sorted: the rest are newer)
+    if (serving.count(e.tx)) continue;
+    std::error_code removeError;
+    // The record first: an entry without one is never reused, so a reader racing this sees a
+    // miss and converts again.
+    fs::remove(txSumPath(e.tx), removeError);
+    if (fs::remove(e.tx, removeError)) {
+      total -= e.bytes;
+      ++evictions_;
+    }
   }
 }
 
@@ -351,6 +411,8 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
   if (fs::is_regular_file(txPath, ec) && matchesSum(txPath)) {
     if (countReuse) ++reuses_;
     result.reused = true;
+    // Used now: the size limit removes the entries used least recently first.
+    fs::last_write_time(txSumPath(txPath), fs::file_time_type::clock::now(), ec);
   } else {
     // This conversion's share of the working memory, held until it has written the .tx.
     const int64_t held =
@@ -469,9 +531,12 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
       return fail(fmt::format("{}: cannot write {}", sourcePath, txSumPath(txPath).string()));
     ++conversions_;
   }
-  std::lock_guard lock(mutex_);
-  memo_[memoKey] = result;
-  if (!countReuse && !result.reused) convertedAhead_.insert(memoKey);
+  {
+    std::lock_guard lock(mutex_);
+    memo_[memoKey] = result;
+    if (!countReuse && !result.reused) convertedAhead_.insert(memoKey);
+  }
+  if (!result.reused) keepWithinSizeLimit();
   return result;
 }
 

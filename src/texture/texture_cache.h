@@ -86,6 +86,14 @@ class TextureCache {
 
   // $ILLUM_TEXTURE_CACHE, else $XDG_CACHE_HOME/illum/tx, else ~/.cache/illum/tx.
   static std::filesystem::path defaultDirectory();
+  // The most the cache's .tx files may take together: $ILLUM_TEXTURE_CACHE_MAX_MB (MiB), else
+  // kDefaultCacheLimit. After each conversion, the entries used least recently are removed
+  // until the rest take at most nine tenths of it, never one this cache has served or any
+  // used in the last day (another render may be reading it).
+  static constexpr uint64_t kDefaultCacheLimit = uint64_t(10) << 30;
+  uint64_t sizeLimit() const { return sizeLimit_; }
+  void setSizeLimitForTesting(uint64_t bytes) { sizeLimit_ = bytes; }
+  size_t evictions() const { return evictions_.load(); }  // .tx files removed for the limit
 
   // The cached texture for `sourcePath` with these settings: reused if present, converted
   // otherwise. Returns nullopt with `*error` set when the image is missing, unreadable, has an
@@ -108,15 +116,20 @@ class TextureCache {
   const std::filesystem::path& directory() const { return dir_; }
   // Why the requested directory was not used, and what was used instead ("" when it was).
   const std::string& directoryWarning() const { return warning_; }
+  // Why $ILLUM_TEXTURE_CACHE_MAX_MB was not used ("" when it was, or is unset).
+  const std::string& limitWarning() const { return limitWarning_; }
   size_t conversions() const { return conversions_.load(); }  // .tx files written by this cache
   size_t reuses() const { return reuses_.load(); }            // lookups served without writing
 
  private:
   std::filesystem::path dir_;
-  std::string warning_;
+  std::string warning_, limitWarning_;
   std::optional<CachedTexture> find(const std::string& sourcePath, const TextureRequest& request,
                                     std::string* error, bool countReuse);
+  void keepWithinSizeLimit();
 
+  uint64_t sizeLimit_ = kDefaultCacheLimit;
+  std::atomic<size_t> evictions_{0};
   std::atomic<size_t> conversions_{0}, reuses_{0};
   std::atomic<int> concurrent_{0}, mostConcurrent_{0};
   std::unique_ptr<WorkingMemoryBudget> budget_ =

@@ -116,6 +116,8 @@ int Textures::add(const TextureMap& map, TextureRole role, Diagnostics& diagnost
   // An unusable cache directory is said once, not hidden (textures still convert elsewhere).
   if (!cache_->directoryWarning().empty() && warnedFiles_.insert("cache-directory").second)
     diagnostics.warn(cache_->directoryWarning(), "texture-cache");
+  if (!cache_->limitWarning().empty() && warnedFiles_.insert("cache-limit").second)
+    diagnostics.warn(cache_->limitWarning(), "texture-cache");
   std::string error;
   auto cached = cache_->get(path, request, &error);
   if (!cached) {

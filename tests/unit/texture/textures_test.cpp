@@ -297,6 +297,64 @@ TEST(TextureCacheTest, ConversionsRunAtOnceOnlyWithinTheWorkingMemoryBudget) {
   EXPECT_EQ(tight.mostConcurrentConversions(), 1);
 }
 
+// The cache keeps its .tx files under its size limit: after a conversion, the entries used
+// least recently go first (a reuse counts as a use), never one the cache has served.
+TEST(TextureCacheTest, CacheStaysUnderItsSizeLimitDroppingTheLeastRecentlyUsed) {
+  TempDir dir;
+  const auto cacheDir = dir.path() / "cache";
+  std::vector<std::string> files;
+  for (int i = 0; i < 4; ++i) {
+    files.push_back(dir.file("img" + std::to_string(i) + ".png"));
+    testing::writeGrey8(files.back(), 20 + 60 * i, 3, 128);
+  }
+  auto convert = [&](const std::string& f, uint64_t limit) {
+    TextureCache cache(cacheDir);  // another render each time
+    if (limit) cache.setSizeLimitForTesting(limit);
+    std::string error;
+    const auto t = cache.get(f, TextureRequest{}, &error);
+    EXPECT_TRUE(t) << error;
+    return std::make_pair(t ? t->txPath : std::filesystem::path(), cache.evictions());
+  };
+  // Entries last used `days` ago (nothing used within the last day is removed).
+  const auto usedDaysAgo = [](const std::filesystem::path& tx, int days) {
+    std::filesystem::last_write_time(txSumPath(tx), std::filesystem::file_time_type::clock::now() -
+                                                        std::chrono::hours(24 * days));
+  };
+  const auto [a, none] = convert(files[0], 0);
+  const uint64_t entry = std::filesystem::file_size(a) + std::filesystem::file_size(txSumPath(a));
+  const uint64_t limit = entry * 3 - entry / 2;  // room for two and a half entries
+  const auto [b, none2] = convert(files[1], limit);
+  usedDaysAgo(a, 3);
+  usedDaysAgo(b, 2);
+  EXPECT_EQ(convert(files[0], limit).first, a);  // a reused: now more recent than b
+  const auto [c, evicted] = convert(files[2], limit);
+  EXPECT_EQ(evicted, 1u);
+  EXPECT_TRUE(std::filesystem::exists(a));
+  EXPECT_FALSE(std::filesystem::exists(b));
+  EXPECT_FALSE(std::filesystem::exists(txSumPath(b)));
+  EXPECT_TRUE(std::filesystem::exists(c));
+  // What one cache serves is never removed, even when it alone exceeds the limit, nor what was
+  // used within the day (c, just made).
+  usedDaysAgo(a, 2);
+  TextureCache small(cacheDir);
+  small.setSizeLimitForTesting(1);
+  std::string error;
+  const auto d = small.get(files[3], TextureRequest{}, &error);
+  ASSERT_TRUE(d) << error;
+  EXPECT_TRUE(std::filesystem::exists(d->txPath));
+  EXPECT_FALSE(std::filesystem::exists(a));
+  EXPECT_TRUE(std::filesystem::exists(c));
+  EXPECT_EQ(small.evictions(), 1u);
+  // The limit from the environment, and a bad value said.
+  setenv("ILLUM_TEXTURE_CACHE_MAX_MB", "64", 1);
+  EXPECT_EQ(TextureCache(cacheDir).sizeLimit(), uint64_t(64) << 20);
+  setenv("ILLUM_TEXTURE_CACHE_MAX_MB", "lots", 1);
+  const TextureCache bad(cacheDir);
+  EXPECT_EQ(bad.sizeLimit(), TextureCache::kDefaultCacheLimit);
+  EXPECT_NE(bad.limitWarning().find("ILLUM_TEXTURE_CACHE_MAX_MB='lots'"), std::string::npos);
+  unsetenv("ILLUM_TEXTURE_CACHE_MAX_MB");
+}
+
 // Regression (reliability issue, defect 4): a .tx truncated to 100 bytes, or another image's
 // .tx planted under the expected name, was reused silently. Both now fail the size and content
 // check recorded at conversion and are converted again; lookups see the real image.
