@@ -229,11 +229,12 @@ void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnos
 }
 
 void LookdevStage::removeSupersededConversions() {
-  // A map file saved again is converted again, under a new name (the cache is keyed by content
-  // and has no size limit). The .tx this session converted for the file's previous content,
-  // which no map uses any more, is removed, so that saving a 4K texture a hundred times under
-  // --watch does not leave a hundred 16 MB files behind. Entries other renders made, and
-  // those of maps merely taken out of the MTL, are left alone.
+  // A map file saved again is converted again, under a new name (the cache is keyed by
+  // content). The .tx this session converted for the file's previous content, which no map
+  // uses any more, is removed at once, so that saving a 4K texture a hundred times under
+  // --watch does not fill the cache with 16 MB files until its size limit (which keeps every
+  // entry used in the last day) catches up. Entries other renders made, and those of maps
+  // merely taken out of the MTL, are left alone.
   const TextureList& list = textures_->textures();
   std::set<std::string> inUse;
   for (size_t id = 0; id < list.size(); ++id) inUse.insert(list.info(int(id)).txPath);

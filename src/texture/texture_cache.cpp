@@ -76,9 +76,9 @@ std::string cacheDirectoryProblem(const fs::path& dir) {
   return "";
 }
 
-// The record written next to each .tx when it is made: its size and content hash. A cached
-// .tx is reused only if it still matches (a truncated or replaced file is converted again).
-
+// The record written next to each .tx when it is made (txSumPath): its size and content hash.
+// A cached .tx is reused only if it still matches (a truncated or replaced file is converted
+// again).
 bool matchesSum(const fs::path& tx);
 
 bool writeSum(const fs::path& tx) {

@@ -123,11 +123,12 @@ class TextureCache {
 
  private:
   std::filesystem::path dir_;
-  std::string warning_, limitWarning_;
+  // get() and prepare(): the latter counts no reuse.
   std::optional<CachedTexture> find(const std::string& sourcePath, const TextureRequest& request,
                                     std::string* error, bool countReuse);
   void keepWithinSizeLimit();
 
+  std::string warning_, limitWarning_;
   uint64_t sizeLimit_ = kDefaultCacheLimit;
   std::atomic<size_t> evictions_{0};
   std::atomic<size_t> conversions_{0}, reuses_{0};
