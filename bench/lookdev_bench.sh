@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fast first look of illum lookdev (issue #10): time to the first pass and to 64 spp of a 512x512
 # render of an untextured material, and the re-render latency after saving the MTL under
-# --watch (from the save to the first pass of the new render written). Never run by ctest.
+# --watch (from the save to the first pass of the new render written), and the same after saving
+# a 1024x1024 texture the material maps. Never run by ctest.
 #   bash bench/lookdev_bench.sh [build/bin/illum]
 set -euo pipefail
 ILLUM=$(realpath "${1:-build/bin/illum}")
@@ -40,4 +41,44 @@ for i in range(5):
     wait("log.txt", r"wrote w.exr", i + 2, ts)
 p.terminate(); p.wait()
 print("save -> first pass of the new render: " + ", ".join(f"{l:.3f}" for l in latencies) + " s")
+
+# A texture save: map_Kd of a 1024x1024 PNG, replaced five times by another picture (gradients
+# of other colours under grain, about as compressible as a photograph: new content, so each save
+# converts a new .tx, in a cache of its own).
+import random, struct, zlib
+def picture_png(path, n, a, b, seed):
+    r = random.Random(seed)
+    rows = []
+    for y in range(n):
+        t = y / (n - 1)
+        base = bytes(min(255, int(a[c] * (1 - t) + b[c] * t)) for c in range(3)) * n
+        grain = r.randbytes(3 * n)
+        rows.append(b"\0" + bytes(min(255, p + (g >> 3)) for p, g in zip(base, grain)))
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", n, n, 8, 2, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(b"".join(rows), 6)) + chunk(b"IEND", b"")
+    with open(path, "wb") as f:
+        f.write(png)
+picture_png("tex.png", 1024, (200, 40, 40), (230, 230, 230), 0)
+for i in range(5):
+    picture_png(f"tex{i}.png", 1024, (40, 40 + 40 * i, 200), (230, 200 - 30 * i, 90), i + 1)
+with open("tex.mtl", "w") as f:
+    f.write("newmtl tex\nKd 1 1 1\nmap_Kd tex.png\nillum 1\n")
+env = dict(os.environ, ILLUM_TEXTURE_CACHE=os.path.abspath("txcache"))
+log = open("tlog.txt", "w")
+t0 = time.time()
+p = subprocess.Popen([illum, "lookdev", "tex.mtl", "--watch", "-o", "t.exr", "--res", "512x512",
+                      "--spp", "8"], stderr=log, env=env)
+wait("tlog.txt", r"wrote t.exr", 1, t0)
+latencies = []
+for i in range(5):
+    time.sleep(0.3)
+    os.replace(f"tex{i}.png", "tex.png")
+    ts = time.time()
+    te = wait("tlog.txt", r"pass 1 \(", i + 2, ts)
+    latencies.append(te - ts)
+    wait("tlog.txt", r"wrote t.exr", i + 2, ts)
+p.terminate(); p.wait()
+print("texture save (1024x1024 PNG) -> first pass: " + ", ".join(f"{l:.3f}" for l in latencies) + " s")
 PY

@@ -90,7 +90,10 @@ int runLookdev(const LookdevOptions& opt) {
       return kExitUsage;
     }
   }
-  if (opt.watch || opt.serve >= 0) return runLookdevLive(opt, stageOpt, load, output, preview);
+  if (opt.watch || opt.serve >= 0) {
+    stageOpt.fastTextureConversion = true;  // each saved map is converted while the artist waits
+    return runLookdevLive(opt, stageOpt, load, output, preview);
+  }
 
   Diagnostics diagnostics;
   MaterialLibrary library;

@@ -96,7 +96,7 @@ struct LiveServerHandlers {
 };
 struct LiveServer;  // opaque, defined by the module
 
-inline constexpr uint32_t kImagingAbiVersion = 9;
+inline constexpr uint32_t kImagingAbiVersion = 10;
 inline constexpr const char* kImagingEntryPoint = "illum_imaging_module";
 
 struct ImagingApi {
@@ -104,7 +104,7 @@ struct ImagingApi {
   uint64_t fingerprint;  // imagingFingerprint() of the module's build
 
   // --- Textures. A TextureSet is used by one scene; add() must not run during lookups.
-  TextureSet* (*createTextureSet)();
+  TextureSet* (*createTextureSet)(const TextureSetOptions&);
   void (*destroyTextureSet)(TextureSet*);
   // As Textures::prepare: the maps' images converted into the cache, several at once, before
   // their addTexture calls (a scene's first render).
@@ -164,8 +164,9 @@ constexpr uint64_t imagingFingerprint() {
         uint64_t(sizeof(MaterialParams)), uint64_t(sizeof(MaterialMaps)),
         uint64_t(sizeof(ReflectionMap)), uint64_t(sizeof(TextureInfo)),
         uint64_t(sizeof(TextureMap)), uint64_t(sizeof(TextureOptions)),
-        uint64_t(sizeof(TriangleMesh)), uint64_t(sizeof(Diagnostics)), uint64_t(sizeof(ImageRGBA)),
-        uint64_t(sizeof(CameraRay)), uint64_t(sizeof(std::string)), uint64_t(sizeof(HttpReply)),
+        uint64_t(sizeof(TextureSetOptions)), uint64_t(sizeof(TriangleMesh)),
+        uint64_t(sizeof(Diagnostics)), uint64_t(sizeof(ImageRGBA)), uint64_t(sizeof(CameraRay)),
+        uint64_t(sizeof(std::string)), uint64_t(sizeof(HttpReply)),
         uint64_t(sizeof(LiveServerHandlers)), uint64_t(sizeof(TemporaryFileRegistry))})
     h = (h ^ v) * 0x100000001b3ull;
   return h;

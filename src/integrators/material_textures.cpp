@@ -72,7 +72,8 @@ SceneTextures::~SceneTextures() {
   if (api_) api_->destroyTextureSet(set_);
 }
 
-void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy policy) {
+void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy policy,
+                         const TextureSetOptions& options) {
   const bool blender = policy == Policy::Blender;
   maps_.assign(model.materials.size(), {});
   registered_.assign(model.materials.size(), {});
@@ -80,7 +81,7 @@ void SceneTextures::load(const Model& model, Diagnostics& diagnostics, Policy po
   auto loadModule = [&] {  // at the first map: now the imaging module is needed
     if (api_) return;
     api_ = &imagingModule();
-    set_ = api_->createTextureSet();
+    set_ = api_->createTextureSet(options);
     list_.api_ = api_;
     list_.set_ = set_;
   };

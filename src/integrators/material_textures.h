@@ -52,7 +52,9 @@ class SceneTextures {
   // std::runtime_error if it cannot be loaded).
   // The policy decides some slots: under `blender`, map_Ns is the roughness texture, refl the
   // metallic one, bump a normal map and map_d reads the image's alpha (mtl/illum_table.h).
-  void load(const Model& model, Diagnostics& diagnostics, Policy policy = kDefaultPolicy);
+  // `options` decide how images are converted into the .tx cache (not the pixels).
+  void load(const Model& model, Diagnostics& diagnostics, Policy policy = kDefaultPolicy,
+            const TextureSetOptions& options = {});
 
   bool anyMaps() const { return anyMaps_; }
   const MaterialMaps& maps(uint32_t material) const { return maps_[material]; }

@@ -212,7 +212,9 @@ void LookdevStage::setMaterial(const MtlMaterial& material, Diagnostics& diagnos
     textures_.reset();
     if (!signature.empty()) {
       textures_ = std::make_unique<SceneTextures>();
-      textures_->load(model_, diagnostics, options_.policy);
+      TextureSetOptions conversion;
+      conversion.fastConversion = options_.fastTextureConversion;
+      textures_->load(model_, diagnostics, options_.policy, conversion);
       ++textureLoads_;
       removeSupersededConversions();
     }

@@ -27,6 +27,9 @@ struct StageOptions {
   float envIntensity = 1;
   int width = 512, height = 512;
   Policy policy = kDefaultPolicy;
+  // Texture conversions for speed (TextureSetOptions::fastConversion): under --watch, where
+  // each saved map is converted while the artist waits.
+  bool fastTextureConversion = false;
 };
 
 // The stage's camera, as the stage renders (and illum info reports) it: from, to and the

@@ -135,6 +135,52 @@ std::string canonicalColorSpace(const std::string& name) {
   return cs->getName();
 }
 
+// The colour conversion of an 8- or 16-bit image through a table. Each channel value is one of
+// 2^bits codes, and a processor without channel crosstalk (a transfer curve such as sRGB's, no
+// matrix) turns each channel's code into the same float wherever it is: so the codes are
+// converted once, as grey pixels, and every pixel looks its channels up. The same floats as
+// converting pixel by pixel, without libm's powf per channel value (most of a 1024x1024
+// conversion's colour step).
+class CodeTable {
+ public:
+  // Empty (valid() false) unless `format` is 8- or 16-bit unsigned and `proc` keeps channels
+  // apart.
+  CodeTable(const OIIO::TypeDesc& format, const ColorProcessor& proc) {
+    if (format != OIIO::TypeDesc::UINT8 && format != OIIO::TypeDesc::UINT16) return;
+    if (!proc.cpu() || proc.cpu()->hasChannelCrosstalk()) return;
+    const size_t codes = format == OIIO::TypeDesc::UINT8 ? 256 : 65536;
+    maxCode_ = float(codes - 1);
+    // The codes as the reader turned them into floats (OpenImageIO's conversion).
+    std::vector<uint16_t> code16(codes);
+    std::vector<uint8_t> code8(codes);
+    for (size_t v = 0; v < codes; ++v) code16[v] = uint16_t(v), code8[v] = uint8_t(v);
+    input_.resize(codes);
+    const void* raw = format == OIIO::TypeDesc::UINT8 ? static_cast<const void*>(code8.data())
+                                                      : static_cast<const void*>(code16.data());
+    if (!OIIO::convert_pixel_values(format, raw, OIIO::TypeDesc::FLOAT, input_.data(), int(codes)))
+      return;
+    output_.resize(codes * 3);
+    for (size_t v = 0; v < codes; ++v)
+      for (int c = 0; c < 3; ++c) output_[v * 3 + size_t(c)] = input_[v];
+    proc.apply(output_.data(), codes, 3);
+  }
+  bool valid() const { return !output_.empty(); }
+  // Channel c (0-2) of a pixel whose value is `value`: false when `value` is not one of the
+  // codes' floats (the caller converts the pixels itself).
+  bool convert(float value, int c, float* out) const {
+    const float scaled = value * maxCode_ + 0.5f;
+    if (!(scaled >= 0.0f && scaled < maxCode_ + 1.0f)) return false;
+    const size_t code = size_t(scaled);
+    if (input_[code] != value) return false;
+    *out = output_[code * 3 + size_t(c)];
+    return true;
+  }
+
+ private:
+  float maxCode_ = 0;
+  std::vector<float> input_, output_;  // each code's float; its converted R, G, B
+};
+
 std::string srgbTextureSpace() {
   const ColorConfig& cfg = colorConfig();
   for (const char* n : {"sRGB - Texture", "srgb_tx", "sRGB", "texture_paint"})
@@ -462,6 +508,8 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
         // texture's is about 0.7 s on one core).
         constexpr size_t kBlock = size_t(1) << 16;
         const size_t blocks = (npix + kBlock - 1) / kBlock;
+        const CodeTable table(spec.format, proc);
+        const int converted = std::min(nc >= 3 ? 3 : 1, nc);
         // (Isolated: a thread waiting here for the other blocks must not pick up another
         // image's conversion from prepare(), which could wait for the working memory this one
         // holds: a deadlock.)
@@ -470,12 +518,27 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
             std::vector<float> rgb(std::min(npix, kBlock) * 3);
             for (size_t block = range.begin(); block != range.end(); ++block) {
               const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
+              if (table.valid()) {
+                // (Into the RGB buffer first: a value that is no code leaves the block to the
+                // processor, its pixels untouched.)
+                bool all = true;
+                for (size_t i = 0; i < n && all; ++i)
+                  for (int c = 0; c < converted; ++c)
+                    all &= table.convert(pixels[(start + i) * size_t(nc) + size_t(c)], c,
+                                         &rgb[i * 3 + size_t(c)]);
+                if (all) {
+                  for (size_t i = 0; i < n; ++i)
+                    for (int c = 0; c < converted; ++c)
+                      pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + size_t(c)];
+                  continue;
+                }
+              }
               for (size_t i = 0; i < n; ++i)
                 for (int c = 0; c < 3; ++c)
                   rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
               proc.apply(rgb.data(), n, 3);
               for (size_t i = 0; i < n; ++i)
-                for (int c = 0; c < std::min(nc >= 3 ? 3 : 1, nc); ++c)
+                for (int c = 0; c < converted; ++c)
                   pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
             }
           });
@@ -496,8 +559,10 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
     config.tile_depth = 1;
     config.attribute("maketx:fileformatname", "tiff");
     // Deflate at its fastest level: a third less time than the default level for a 4K texture
-    // (maketx: 3.0 against 4.4 s) in a file an eighth larger; reading is no slower.
-    config.attribute("compression", "zip:1");
+    // (maketx: 3.0 against 4.4 s) in a file an eighth larger; reading is no slower. None at all
+    // when asked (setUncompressed): a 1024x1024 RGB conversion's make_texture 45 instead of
+    // 200 ms; rendering from either file takes the same time.
+    config.attribute("compression", uncompressed_ ? "none" : "zip:1");
     config.attribute("wrapmodes", "periodic,periodic");
     config.attribute("maketx:constant_color_detect", 0);
     config.attribute("maketx:monochrome_detect", 0);

@@ -92,6 +92,8 @@ class TextureCache {
   // used in the last day (another render may be reading it).
   static constexpr uint64_t kDefaultCacheLimit = uint64_t(10) << 30;
   uint64_t sizeLimit() const { return sizeLimit_; }
+  // Conversions from now on write their .tx uncompressed (TextureSetOptions::fastConversion).
+  void setUncompressed(bool uncompressed) { uncompressed_ = uncompressed; }
   void setSizeLimitForTesting(uint64_t bytes) { sizeLimit_ = bytes; }
   size_t evictions() const { return evictions_.load(); }  // .tx files removed for the limit
 
@@ -130,6 +132,7 @@ class TextureCache {
 
   std::string warning_, limitWarning_;
   uint64_t sizeLimit_ = kDefaultCacheLimit;
+  std::atomic<bool> uncompressed_{false};
   std::atomic<size_t> evictions_{0};
   std::atomic<size_t> conversions_{0}, reuses_{0};
   std::atomic<int> concurrent_{0}, mostConcurrent_{0};

@@ -18,6 +18,15 @@ struct TextureAddOptions {
   bool highQuality = false;  // the material's `map_aat on`
 };
 
+// How one scene's maps are converted (the imaging module's createTextureSet).
+struct TextureSetOptions {
+  // Each .tx written uncompressed: its conversion takes about a third of the time (deflating
+  // float tiles, which libtiff does on one thread, is most of it) for a file about 1.4 to 2.2
+  // times as large. For `lookdev --watch`, where the artist waits for each saved texture. The
+  // pixels are the same either way, so either file serves any later render.
+  bool fastConversion = false;
+};
+
 // What `illum info` prints about a registered map.
 struct TextureInfo {
   std::string keyword, file, resolvedPath;

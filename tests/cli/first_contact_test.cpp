@@ -68,7 +68,7 @@ TEST(FirstContact, EmptyScenesAreAnErrorThatSaysWhy) {
   // `illum info` tells what the render will do: it refuses the scene the same way (it printed
   // a report and exited 0).
   for (const auto& c : cases)
-    for (const std::string command :
+    for (const std::string& command :
          {std::string("render ") + c.file + " -o out.exr --res 8x8 --spp 1",
           std::string("info ") + c.file, std::string("info --json ") + c.file}) {
       const CommandResult r = run(command, dir.path());

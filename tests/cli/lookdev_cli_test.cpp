@@ -948,9 +948,39 @@ int txFiles(const fs::path& dir) {
   return n;
 }
 
+// The .tx files `dir` holds.
+std::set<fs::path> txPaths(const fs::path& dir) {
+  std::set<fs::path> paths;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".tx") paths.insert(e.path());
+  return paths;
+}
+
+// The Compression tag (259) of a little-endian TIFF's first directory: 1 none, 8 deflate; -1
+// when the file is no such TIFF.
+int tiffCompression(const fs::path& path) {
+  const std::string b = readFile(path);
+  auto u16 = [&](size_t at) {
+    return at + 2 <= b.size() ? int(uint8_t(b[at]) | uint8_t(b[at + 1]) << 8) : -1;
+  };
+  auto u32 = [&](size_t at) {
+    return at + 4 <= b.size() ? uint32_t(u16(at)) | uint32_t(u16(at + 2)) << 16 : 0u;
+  };
+  if (b.compare(0, 4, std::string("II*\0", 4)) != 0) return -1;
+  const size_t ifd = u32(4);
+  const int entries = u16(ifd);
+  for (int i = 0; i < entries; ++i) {
+    const size_t e = ifd + 2 + 12 * size_t(i);
+    if (u16(e) == 259) return u16(e + 8);
+  }
+  return -1;
+}
+
 // Each save of a watched map is converted to a new .tx (the cache is keyed by content): the
 // one this session made for the previous content is removed once the new one is in use, and
-// entries another render made are kept. A hundred saves left a hundred files.
+// entries another render made are kept. A hundred saves left a hundred files. --watch writes
+// its .tx uncompressed (the conversion is faster); other renders deflate theirs.
 TEST(LookdevCli, WatchRemovesTheTxASavedMapSupersedes) {
   const fs::path dir = freshDir("watch_tx_cleanup");
   const fs::path cache = dir / "cache";
@@ -960,6 +990,9 @@ TEST(LookdevCli, WatchRemovesTheTxASavedMapSupersedes) {
   // Another render's entry (red).
   ASSERT_EQ(run("lookdev lib.mtl -o one.exr --res 16x16 --spp 1 -q", dir).code, 0);
   EXPECT_EQ(txFiles(cache), 1);
+  const std::set<fs::path> redTx = txPaths(cache);
+  ASSERT_EQ(redTx.size(), 1u);
+  EXPECT_EQ(tiffCompression(*redTx.begin()), 8);
   writeConstantMap(dir / "t.exr", Vec3f(0.05f, 0.8f, 0.05f));  // green
   const fs::path log = dir / "log.txt";
   SpawnedLookdev lookdev{spawnLogged(
@@ -967,6 +1000,8 @@ TEST(LookdevCli, WatchRemovesTheTxASavedMapSupersedes) {
   unsetenv("ILLUM_TEXTURE_CACHE");
   ASSERT_TRUE(waitFor(log, "wrote w.exr", 1)) << readFile(log);
   EXPECT_EQ(txFiles(cache), 2);
+  for (const fs::path& tx : txPaths(cache))
+    EXPECT_EQ(tiffCompression(tx), redTx.count(tx) ? 8 : 1) << tx;
   writeConstantMap(dir / "t.exr", Vec3f(0.05f, 0.05f, 0.8f));  // blue: green's is removed
   ASSERT_TRUE(waitFor(log, "wrote w.exr", 2)) << readFile(log);
   EXPECT_EQ(txFiles(cache), 2);

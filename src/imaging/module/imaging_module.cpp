@@ -38,7 +38,11 @@ Vec2f uvStep(const Vec3f& dPdu, const Vec3f& dPdv, const Vec3f& d) {
   return {(c * r0 - b * r1) / det, (a * r1 - b * r0) / det};
 }
 
-TextureSet* createTextureSet() { return new TextureSet(); }
+TextureSet* createTextureSet(const TextureSetOptions& options) {
+  auto* set = new TextureSet();
+  set->textures.cache().setUncompressed(options.fastConversion);
+  return set;
+}
 void destroyTextureSet(TextureSet* set) { delete set; }
 
 void prepareTextures(TextureSet* set,

@@ -275,6 +275,85 @@ TEST(TextureCacheTest, PreparedImagesAreConvertedOnceToTheFilesAConversionAloneW
   EXPECT_EQ(later.reuses(), 1u);
 }
 
+// The colour conversion of 8- and 16-bit images looks each channel's code up in a table: the
+// .tx's top level holds exactly what OCIO's processor gives pixel by pixel, for every code of
+// every channel (RGB, grey, grey + alpha with its alpha untouched), and a map written
+// uncompressed holds the same pixels as one deflated.
+TEST(TextureCacheTest, IntegerImagesConvertThroughTheirCodesToTheProcessorsValues) {
+  TempDir dir;
+  const ColorProcessor proc =
+      getProcessor(chooseSourceColorSpace(TextureRequest{}, false), colorConfig().workingSpace);
+  ASSERT_FALSE(proc.isNoOp());
+  struct Case {
+    const char* name;
+    OIIO::TypeDesc type;
+    int channels;
+  };
+  for (const Case& k :
+       {Case{"rgb8.png", OIIO::TypeDesc::UINT8, 3}, Case{"grey8.png", OIIO::TypeDesc::UINT8, 1},
+        Case{"greyalpha8.png", OIIO::TypeDesc::UINT8, 2},
+        Case{"rgba16.png", OIIO::TypeDesc::UINT16, 4}}) {
+    SCOPED_TRACE(k.name);
+    const int size = 256;
+    const float maxCode = k.type == OIIO::TypeDesc::UINT8 ? 255.0f : 65535.0f;
+    // Every 8-bit code in each channel (channels shifted against each other), and for 16 bits
+    // codes spread over the whole range.
+    std::mt19937 rng(7);
+    std::vector<float> source(size_t(size) * size * size_t(k.channels));
+    for (size_t i = 0; i < source.size(); ++i) {
+      const uint32_t code = k.type == OIIO::TypeDesc::UINT8
+                                ? uint32_t((i / size_t(k.channels) + 37 * (i % k.channels)) % 256)
+                                : uint32_t(rng() % 65536);
+      source[i] = float(code) / maxCode;
+    }
+    const std::string file = dir.file(k.name);
+    {
+      OIIO::ImageSpec spec(size, size, k.channels, k.type);
+      spec.attribute("oiio:UnassociatedAlpha", 1);  // the values as given, alpha or not
+      auto out = OIIO::ImageOutput::create(file);
+      ASSERT_TRUE(out && out->open(file, spec));
+      ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, source.data()));
+      out->close();
+    }
+    // What the reader gives, converted by the processor pixel by pixel.
+    std::vector<float> read(source.size());
+    {
+      OIIO::ImageSpec config;
+      config.attribute("oiio:UnassociatedAlpha", 1);  // (as the cache reads)
+      auto in = OIIO::ImageInput::open(file, &config);
+      ASSERT_TRUE(in);
+      ASSERT_TRUE(in->read_image(0, 0, 0, k.channels, OIIO::TypeDesc::FLOAT, read.data()));
+    }
+    std::vector<float> expected = read;
+    for (size_t p = 0; p < size_t(size) * size; ++p) {
+      float* px = &read[p * size_t(k.channels)];
+      float rgb[3] = {px[0], px[k.channels >= 3 ? 1 : 0], px[k.channels >= 3 ? 2 : 0]};
+      proc.applyRGB(rgb);
+      for (int c = 0; c < (k.channels >= 3 ? 3 : 1); ++c)
+        expected[p * size_t(k.channels) + size_t(c)] = rgb[c];
+    }
+    TextureCache deflated(dir.path() / "deflated"), uncompressed(dir.path() / "uncompressed");
+    uncompressed.setUncompressed(true);
+    std::string error;
+    const auto a = deflated.get(file, TextureRequest{}, &error);
+    ASSERT_TRUE(a) << error;
+    const auto b = uncompressed.get(file, TextureRequest{}, &error);
+    ASSERT_TRUE(b) << error;
+    auto in = OIIO::ImageInput::open(a->txPath.string());
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().get_string_attribute("compression"), "zip");
+    std::vector<float> top(source.size());
+    ASSERT_TRUE(in->read_image(0, 0, 0, k.channels, OIIO::TypeDesc::FLOAT, top.data()));
+    size_t differing = 0;
+    for (size_t i = 0; i < top.size(); ++i) differing += top[i] != expected[i];
+    EXPECT_EQ(differing, 0u);
+    auto inB = OIIO::ImageInput::open(b->txPath.string());
+    ASSERT_TRUE(inB);
+    EXPECT_EQ(inB->spec().get_string_attribute("compression"), "none");
+    EXPECT_TRUE(txPixels(a->txPath) == txPixels(b->txPath));
+  }
+}
+
 // Conversions running at once hold their working-memory estimates: with a budget that fits one
 // image's, they run one at a time, and every image is still converted (one larger than the
 // whole budget takes all of it).
