@@ -46,10 +46,19 @@ bool kernelLobes(const MaterialParams& p, KernelMaterial& out) {
   return true;
 }
 
+// Whether map_Kd is the one map of `mm` that a hit looks up (map_Ka plays no part in shading;
+// disp changes the mesh, not the hits).
+bool onlyDiffuseColourMap(const MaterialMaps& mm) {
+  return mm.kd >= 0 && mm.ks < 0 && mm.ke < 0 && mm.ns < 0 && mm.d < 0 && mm.decal < 0 &&
+         mm.bump < 0 && mm.norm < 0 && mm.pr < 0 && mm.pm < 0 && mm.ps < 0 && mm.rma < 0 &&
+         mm.orm < 0;
+}
+
 }  // namespace
 
 void chooseKernelMaterials(RenderScene& scene) {
   scene.diffuseKernel.clear();
+  scene.texturedKernel.clear();
   scene.kernelMaterials.clear();
   scene.laneLights = false;
   scene.kernelGloss = false;
@@ -68,10 +77,17 @@ void chooseKernelMaterials(RenderScene& scene) {
   scene.laneLights = true;
   if (!scene.mesh->vertexColors.empty()) return;
   scene.diffuseKernel.assign(scene.materials.size(), 0);
+  scene.texturedKernel.assign(scene.materials.size(), 0);
   scene.kernelMaterials.assign(scene.materials.size(), KernelMaterial{});
   for (size_t m = 0; m < scene.materials.size(); ++m) {
     const bool maps = scene.textures && scene.textures->maps(uint32_t(m)).any;
-    scene.diffuseKernel[m] = !maps && kernelLobes(scene.materials[m], scene.kernelMaterials[m]);
+    const bool lobes = kernelLobes(scene.materials[m], scene.kernelMaterials[m]);
+    scene.diffuseKernel[m] = !maps && lobes;
+    // map_Kd alone changes nothing but Kd at a hit (and the energy rule only matters to a
+    // second lobe, whose choice would then vary with it): Lambert only.
+    scene.texturedKernel[m] = maps && lobes && !scene.kernelMaterials[m].gloss &&
+                              onlyDiffuseColourMap(scene.textures->maps(uint32_t(m))) &&
+                              scene.textures->reflectionOf(uint32_t(m)) < 0;
     scene.kernelGloss |= scene.diffuseKernel[m] && scene.kernelMaterials[m].gloss;
   }
 }
@@ -169,7 +185,7 @@ void gatherPathsScalar(const PathBatch& b, const uint32_t* lanes, diffuse::HitLa
 template <bool kAvx2>
 ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, const uint32_t* ids,
                                         int n, int maxDepth, float clampIndirect,
-                                        std::vector<uint32_t>& live) {
+                                        std::vector<uint32_t>& live, const Vec3f* kdOf) {
   using namespace diffuse;
   // (Raw pointers: the work lists' push_back would otherwise make the compiler reload every
   // array's pointer after each store.)
@@ -266,6 +282,9 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
         gatherHit(scene, h, k, hit.primitive, hit.u, hit.v);
       }
     }
+    if (kdOf)
+      for (int k = 0; k < kWidth; ++k)
+        lanes::setLane(h.kd, k, kdOf[start + std::min(k, count - 1)]);
     if (kAvx2)
       gatherPathsAvx2(b, paths, h);
     else
@@ -311,24 +330,27 @@ namespace {
 __attribute__((target("avx2"))) void shadeDiffuseAvx2(const RenderScene& scene, PathBatch& b,
                                                       const uint32_t* ids, int n, int maxDepth,
                                                       float clampIndirect,
-                                                      std::vector<uint32_t>& live) {
-  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live);
+                                                      std::vector<uint32_t>& live,
+                                                      const Vec3f* kd) {
+  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live, kd);
 }
 ILLUM_TARGET_AVX512 void shadeDiffuseAvx512(const RenderScene& scene, PathBatch& b,
                                             const uint32_t* ids, int n, int maxDepth,
-                                            float clampIndirect, std::vector<uint32_t>& live) {
-  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live);
+                                            float clampIndirect, std::vector<uint32_t>& live,
+                                            const Vec3f* kd) {
+  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live, kd);
 }
 void shadeDiffuseBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
-                          int maxDepth, float clampIndirect, std::vector<uint32_t>& live) {
-  shadeDiffuseBody<false>(scene, b, ids, n, maxDepth, clampIndirect, live);
+                          int maxDepth, float clampIndirect, std::vector<uint32_t>& live,
+                          const Vec3f* kd) {
+  shadeDiffuseBody<false>(scene, b, ids, n, maxDepth, clampIndirect, live, kd);
 }
 }  // namespace
 
 void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
-                  float clampIndirect, std::vector<uint32_t>& live) {
+                  float clampIndirect, std::vector<uint32_t>& live, const Vec3f* kd) {
   kernelClone(shadeDiffuseAvx512, shadeDiffuseAvx2, shadeDiffuseBaseline)(
-      scene, b, ids, n, maxDepth, clampIndirect, live);
+      scene, b, ids, n, maxDepth, clampIndirect, live, kd);
 }
 
 }  // namespace illum

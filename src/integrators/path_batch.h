@@ -138,6 +138,9 @@ struct PathBatch {
   std::vector<uint32_t> bucketKeys;       // each live path's bucket (tracePaths)
   std::vector<uint32_t> bucketCounts;     // four interleaved histograms of them (tracePaths)
   MappedSurfaces mapped;                  // one textured bucket's hits (tracePaths)
+  // A textured kernel material's hits that take the kernel, and their Kd (tracePaths).
+  std::vector<uint32_t> kernelIds;
+  std::vector<Vec3f> kernelKd;
   // One bucket's environment light samples drawn ahead, their u, and each hit's sample in
   // them (-1: none) (tracePaths).
   std::vector<Vec2f> envU;

@@ -367,6 +367,46 @@ void prepareMappedSurfaces(const RenderScene& scene, PathBatch& b, size_t begin,
                          ms.paramsOf.data(), ms.normalOf.data());
 }
 
+// The hits of bucket order[begin, end) of a textured kernel material (RenderScene::
+// texturedKernel), their maps applied (prepareMappedSurfaces): those whose Kd fits the kernel
+// (kernelKdFits) are shaded there, with the AOVs shadeSegment would record for them; the
+// others are moved, with their mapped surfaces, to the front of the range, for shadeSegment.
+// Returns the end of those.
+size_t shadeMappedOnKernel(const RenderScene& scene, PathBatch& b, size_t begin, size_t end,
+                           const TraceSettings& t) {
+  MappedSurfaces& ms = b.mapped;
+  b.kernelIds.clear();
+  b.kernelKd.clear();
+  size_t kept = begin;
+  for (size_t j = begin; j < end; ++j) {
+    const uint32_t i = b.order[j];
+    const MaterialParams& m = ms.params[j - begin];
+    if (!kernelKdFits(m.kd)) {
+      if (kept != j) {
+        b.order[kept] = i;
+        ms.surfaces[kept - begin] = ms.surfaces[j - begin];
+        ms.params[kept - begin] = m;
+      }
+      ++kept;
+      continue;
+    }
+    b.kernelIds.push_back(i);
+    b.kernelKd.push_back(m.kd);
+    if (!b.aovPending[i]) continue;
+    SurfaceInteraction s = ms.surfaces[j - begin];
+    s.ns = validShadingNormal(s.ng, -b.direction(i), s.ns);  // (as shadeSegment)
+    if (b.aovPending[i] & PathBatch::kAovSurface)
+      recordSurface(scene, b, i, s.p, s.primitive, true);
+    if (b.aovPending[i] & PathBatch::kAovShading) {
+      const Bsdf first = buildBsdf(m, s);
+      if (first.hasNonDelta()) recordShading(b, i, nonDeltaAlbedo(first), s.ns);
+    }
+  }
+  shadeDiffuse(scene, b, b.kernelIds.data(), int(b.kernelIds.size()), t.maxDepth, t.clampIndirect,
+               b.next, b.kernelKd.data());
+  return kept;
+}
+
 // The illum 10 matte's light sample at the first matte its camera ray meets (path i, at p with
 // geometric normal ng facing the ray): its unshadowed and shadowed sums (obj-mtl-spec.md
 // §2.3.5), the shadowed one through the batch's shadow packets when the scene is opaque.
@@ -775,7 +815,7 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
     // Bucket k is order[end(k - 1), end(k)).
     b.next.clear();
     for (size_t k = 0, begin = 0; k + 1 < counts.size(); begin = counts[k], ++k) {
-      const size_t end = counts[k];
+      size_t end = counts[k];
       if (end == begin) continue;
       if (k == kKernel) {
         // Kernel materials are opaque, without maps, Lambert with or without a GGX lobe: the
@@ -815,6 +855,9 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
       const bool batchMaps = k >= kFirstMaterial && scene.textures && scene.textures->anyMaps() &&
                              scene.textures->maps(material).any;
       if (batchMaps) prepareMappedSurfaces(scene, b, begin, end, material, texThread);
+      // (What the kernel leaves is shaded below.)
+      if (batchMaps && material < scene.texturedKernel.size() && scene.texturedKernel[material])
+        end = shadeMappedOnKernel(scene, b, begin, end, t);
       const bool plainMatte = k >= kFirstMaterial && scene.materials[material].matte &&
                               !batchMaps && !scene.materials[material].pbr.enabled;
       if (plainMatte && scene.laneLights) {

@@ -48,6 +48,10 @@ struct RenderScene {
   // Per material: its hits take the SIMD diffuse kernel (integrators/diffuse_kernel.h), and
   // the lobes the kernel shades them with.
   std::vector<uint8_t> diffuseKernel;
+  // Per material: a Lambert material whose one map is map_Kd. Its hits keep their own bucket,
+  // where the maps are looked up for all of them, and those whose Kd then fits the kernel
+  // (kernelKdFits) take it with that Kd (tracePaths).
+  std::vector<uint8_t> texturedKernel;
   std::vector<KernelMaterial> kernelMaterials;
   bool kernelGloss = false;  // some kernel material has the GGX lobe
   // Some light of a kernel scene is an area light (emissive triangles): MIS at a hit on it

@@ -274,7 +274,9 @@ void writeSky(const std::string& path, Texel texel) {
 // The kernel reads a scene's lights as lanes when there are at most eight (the Cornell scenes),
 // and light by light otherwise: a floor under twelve emissive triangles and the default sky,
 // and the same under an importance-sampled environment map; and Lambert and GGX materials
-// (illum 2 and 3) lit by the map alone.
+// (illum 2 and 3) lit by the map alone. A floor whose Lambert material has a map_Kd takes the
+// kernel with each hit's mapped Kd, and the general path where that Kd is black or above 1
+// (texels of the map), also with the AOVs the general path records.
 TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
   testing::TempDir dir("kernel-lights");
   std::string obj =
@@ -312,6 +314,20 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
             "obj = \"gloss-floor.obj\"\n[camera]\ntype = \"perspective\"\n"
             "from = [0.5, 3.0, 4.5]\nto = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov = 60\n"
             "[environment]\nmap = \"sky.exr\"\nintensity = 2\n");
+  // The textured floor: a 16x16 map of colours in (0, 1) with black and over-bright texels.
+  writeSky(dir.file("floor-map.exr"), [](int x, int y) {
+    if ((x + 3 * y) % 13 == 0) return Vec3f(0.0f);
+    if ((2 * x + y) % 17 == 0) return Vec3f(1.6f, 1.2f, 0.9f);
+    return Vec3f(0.1f + 0.013f * float(x), 0.9f - 0.02f * float(y), 0.5f);
+  });
+  dir.write("textured.mtl", "newmtl tex\nKd 0.9 0.8 0.9\nmap_Kd floor-map.exr\nillum 1\n");
+  dir.write("textured-floor.obj",
+            "mtllib textured.mtl\nv -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\n"
+            "vt 0 0\nvt 3 0\nvt 3 3\nvt 0 3\nusemtl tex\nf 1/1 4/4 3/3 2/2\n");
+  dir.write("textured.toml",
+            "obj = \"textured-floor.obj\"\n[camera]\ntype = \"perspective\"\n"
+            "from = [0.5, 3.0, 4.5]\nto = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov = 60\n"
+            "[environment]\nmap = \"sky.exr\"\nintensity = 2\n");
   dir.write("mapped.toml",
             "obj = \"strip.obj\"\n[environment]\nmap = \"sky.exr\"\nrotation = 40\n");
   std::vector<std::string> scenes;
@@ -320,6 +336,7 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
   scenes.push_back(dir.file("mapped.toml"));
   scenes.push_back(dir.file("lit-by-map.toml"));
   scenes.push_back(dir.file("strip.obj"));
+  scenes.push_back(dir.file("textured.toml"));
   // The Cornell box also with --clamp-indirect at a limit that clamps: the kernel applies it as
   // the general path does (before, clamped renders left the kernel, and a limit no sample
   // reaches changed the bits).
@@ -330,6 +347,7 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
     const std::string& scene = scenes[s];
     const float clamp = s + 1 == scenes.size() ? 0.05f : 0.0f;
     const std::string name = scene + (clamp > 0 ? " clamped" : "");
+    const bool textured = scene == dir.file("textured.toml");
     auto render = [&](bool kernel, size_t* kernelMaterials) {
       Diagnostics diagnostics;
       PreparedScene prepared;
@@ -338,7 +356,12 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
       loadPreparedScene(prepared, {}, diagnostics);
       buildRender(prepared, diagnostics);
       std::vector<uint8_t>& k = prepared.renderScene->diffuseKernel;
-      *kernelMaterials = size_t(std::count(k.begin(), k.end(), uint8_t(1)));
+      std::vector<uint8_t>& tk = prepared.renderScene->texturedKernel;
+      *kernelMaterials = size_t(std::count(k.begin(), k.end(), uint8_t(1))) +
+                         size_t(std::count(tk.begin(), tk.end(), uint8_t(1)));
+      if (textured) {
+        EXPECT_EQ(std::count(tk.begin(), tk.end(), uint8_t(1)), 1) << "the map_Kd floor";
+      }
       if (scene == dir.file("strip.obj")) {
         EXPECT_GT(prepared.renderScene->lights.size(), 8u);
       }
@@ -351,13 +374,28 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
         for (size_t m = 0; m < k.size(); ++m) gloss += k[m] && rs.kernelMaterials[m].gloss;
         EXPECT_EQ(gloss, 2u);
       }
-      if (!kernel) k.clear();  // every hit takes the general path
+      if (!kernel) k.clear(), tk.clear();  // every hit takes the general path
       RenderSettings settings = renderSettings(prepared.description.render);
       settings.clampIndirect = clamp;
-      return renderImage(*prepared.renderScene, settings, nullptr, nullptr);
+      if (textured) settings.aovMask = aovBit(Aov::Albedo) | aovBit(Aov::Normal);
+      return renderFilm(*prepared.renderScene, settings, nullptr, nullptr)
+          .resolve(settings.aovMask);
     };
     size_t withKernel = 0, ignored = 0;
-    const ImageRGBA a = render(true, &withKernel), b = render(false, &ignored);
+    const FilmImage imageA = render(true, &withKernel), imageB = render(false, &ignored);
+    const ImageRGBA &a = imageA.rgba, &b = imageB.rgba;
+    // The AOVs the kernel's hits record are the general path's.
+    ASSERT_EQ(imageA.planes.size(), imageB.planes.size());
+    for (size_t p = 0; p < imageA.planes.size(); ++p) {
+      const std::vector<float>&x = imageA.planes[p].values, &y = imageB.planes[p].values;
+      ASSERT_EQ(x.size(), y.size());
+      size_t differ = 0;
+      for (size_t i = 0; i < x.size(); ++i) differ += std::fabs(x[i] - y[i]) > 1e-4f;
+      EXPECT_LT(double(differ), 0.01 * double(x.size())) << name << " " << imageA.planes[p].name;
+    }
+    if (textured) {
+      EXPECT_EQ(imageA.planes.size(), 6u) << "albedo and normal";
+    }
     ASSERT_GT(withKernel, 0u) << name << ": no material takes the kernel, nothing is compared";
     ASSERT_EQ(a.pixels.size(), b.pixels.size());
     double sum = 0, diff = 0;
