@@ -12,12 +12,6 @@ namespace illum {
 
 using namespace simd;
 
-namespace {
-
-// The kernel's lobes for material p, if it has exactly the kernel's: Lambert alone, or Lambert
-// and GGX reflection as illum 2 and 3 build them (no Fresnel factor, seen by traced rays and the
-// environment alike, not a mirror). Their weights and selection probabilities do not depend on
-// the angle, so the Bsdf built at normal incidence gives them for every hit.
 bool kernelLobes(const MaterialParams& p, KernelMaterial& out) {
   if (p.pbr.enabled || p.unlit || p.matte || p.hasCoverage()) return false;
   // Kd in (0, 1]: one lobe, and the energy rule never scales it.
@@ -46,12 +40,14 @@ bool kernelLobes(const MaterialParams& p, KernelMaterial& out) {
   return true;
 }
 
-// Whether map_Kd is the one map of `mm` that a hit looks up (map_Ka plays no part in shading;
-// disp changes the mesh, not the hits).
-bool onlyDiffuseColourMap(const MaterialMaps& mm) {
-  return mm.kd >= 0 && mm.ks < 0 && mm.ke < 0 && mm.ns < 0 && mm.d < 0 && mm.decal < 0 &&
-         mm.bump < 0 && mm.norm < 0 && mm.pr < 0 && mm.pm < 0 && mm.ps < 0 && mm.rma < 0 &&
-         mm.orm < 0;
+namespace {
+
+// Whether a hit's maps of `mm` change only Kd, Ks and Ns (map_Kd, map_Ks, map_Ns, decal), which
+// kernelLobes then reads from the mapped material. (map_Ka plays no part in shading; disp
+// changes the mesh, not the hits.) Not emission, coverage or the shading normal.
+bool onlyLobeMaps(const MaterialMaps& mm) {
+  return mm.ke < 0 && mm.d < 0 && mm.bump < 0 && mm.norm < 0 && mm.pr < 0 && mm.pm < 0 &&
+         mm.ps < 0 && mm.rma < 0 && mm.orm < 0;
 }
 
 }  // namespace
@@ -83,12 +79,11 @@ void chooseKernelMaterials(RenderScene& scene) {
     const bool maps = scene.textures && scene.textures->maps(uint32_t(m)).any;
     const bool lobes = kernelLobes(scene.materials[m], scene.kernelMaterials[m]);
     scene.diffuseKernel[m] = !maps && lobes;
-    // map_Kd alone changes nothing but Kd at a hit (and the energy rule only matters to a
-    // second lobe, whose choice would then vary with it): Lambert only.
-    scene.texturedKernel[m] = maps && lobes && !scene.kernelMaterials[m].gloss &&
-                              onlyDiffuseColourMap(scene.textures->maps(uint32_t(m))) &&
+    scene.texturedKernel[m] = maps && lobes && onlyLobeMaps(scene.textures->maps(uint32_t(m))) &&
                               scene.textures->reflectionOf(uint32_t(m)) < 0;
-    scene.kernelGloss |= scene.diffuseKernel[m] && scene.kernelMaterials[m].gloss;
+    // (A textured material's hits have the GGX lobe where its base has one.)
+    scene.kernelGloss |=
+        (scene.diffuseKernel[m] || scene.texturedKernel[m]) && scene.kernelMaterials[m].gloss;
   }
 }
 
@@ -185,7 +180,8 @@ void gatherPathsScalar(const PathBatch& b, const uint32_t* lanes, diffuse::HitLa
 template <bool kAvx2>
 ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, const uint32_t* ids,
                                         int n, int maxDepth, float clampIndirect,
-                                        std::vector<uint32_t>& live, const Vec3f* kdOf) {
+                                        std::vector<uint32_t>& live,
+                                        const KernelMaterial* lobesOf) {
   using namespace diffuse;
   // (Raw pointers: the work lists' push_back would otherwise make the compiler reload every
   // array's pointer after each store.)
@@ -282,9 +278,8 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
         gatherHit(scene, h, k, hit.primitive, hit.u, hit.v);
       }
     }
-    if (kdOf)
-      for (int k = 0; k < kWidth; ++k)
-        lanes::setLane(h.kd, k, kdOf[start + std::min(k, count - 1)]);
+    if (lobesOf)
+      for (int k = 0; k < kWidth; ++k) setLobes(h, k, lobesOf[start + std::min(k, count - 1)]);
     if (kAvx2)
       gatherPathsAvx2(b, paths, h);
     else
@@ -331,26 +326,26 @@ __attribute__((target("avx2"))) void shadeDiffuseAvx2(const RenderScene& scene, 
                                                       const uint32_t* ids, int n, int maxDepth,
                                                       float clampIndirect,
                                                       std::vector<uint32_t>& live,
-                                                      const Vec3f* kd) {
-  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live, kd);
+                                                      const KernelMaterial* lobes) {
+  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live, lobes);
 }
 ILLUM_TARGET_AVX512 void shadeDiffuseAvx512(const RenderScene& scene, PathBatch& b,
                                             const uint32_t* ids, int n, int maxDepth,
                                             float clampIndirect, std::vector<uint32_t>& live,
-                                            const Vec3f* kd) {
-  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live, kd);
+                                            const KernelMaterial* lobes) {
+  shadeDiffuseBody<true>(scene, b, ids, n, maxDepth, clampIndirect, live, lobes);
 }
 void shadeDiffuseBaseline(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n,
                           int maxDepth, float clampIndirect, std::vector<uint32_t>& live,
-                          const Vec3f* kd) {
-  shadeDiffuseBody<false>(scene, b, ids, n, maxDepth, clampIndirect, live, kd);
+                          const KernelMaterial* lobes) {
+  shadeDiffuseBody<false>(scene, b, ids, n, maxDepth, clampIndirect, live, lobes);
 }
 }  // namespace
 
 void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
-                  float clampIndirect, std::vector<uint32_t>& live, const Vec3f* kd) {
+                  float clampIndirect, std::vector<uint32_t>& live, const KernelMaterial* lobes) {
   kernelClone(shadeDiffuseAvx512, shadeDiffuseAvx2, shadeDiffuseBaseline)(
-      scene, b, ids, n, maxDepth, clampIndirect, live, kd);
+      scene, b, ids, n, maxDepth, clampIndirect, live, lobes);
 }
 
 }  // namespace illum

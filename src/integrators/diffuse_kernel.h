@@ -1,7 +1,7 @@
 // The SIMD shading kernel for the commonest hits: an opaque, untextured Lambert material (illum
 // 1, or 2/3/8 without Ks), or Lambert + GGX reflection (illum 2 and 3 with Ks, not a mirror, ray
-// trace on, no refl map), or a Lambert material whose one map is map_Kd (its Kd per hit), in a
-// scene whose lights are emissive triangles, point and directional
+// trace on, no refl map), also with map_Kd, map_Ks, map_Ns and decal (their lobes per hit), in
+// a scene whose lights are emissive triangles, point and directional
 // lights and the environment (uniform or a map). Eight paths at a time run the same steps as the
 // general shading code (emission with MIS, next-event estimation with MIS, BSDF sampling by lobe,
 // Russian roulette), on SIMD lanes: the sampler's dimension groups, light selection, light
@@ -18,7 +18,6 @@
 // images do not depend on batch size or thread count.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -32,19 +31,20 @@ namespace illum {
 // kernel shades them with; and scene.laneLights.
 void chooseKernelMaterials(RenderScene& scene);
 
-// Whether a Lambert material's Kd at a hit (its map applied) is one the kernel shades as the
-// general path does: one lobe, which the energy rule leaves alone.
-inline bool kernelKdFits(const Vec3f& kd) {
-  const float m = std::max(kd.x, std::max(kd.y, kd.z));
-  return m > 0 && m <= 1;
-}
+// The kernel's lobes for material p, if it has exactly the kernel's: Lambert alone (Kd in
+// (0, 1]), or Lambert and GGX reflection as illum 2 and 3 build them (no Fresnel factor, seen by
+// traced rays and the environment alike, not a mirror). Their weights and selection
+// probabilities do not depend on the angle, so the Bsdf built at normal incidence gives them
+// for every hit. Also what a textured kernel material's hit takes, its maps applied.
+bool kernelLobes(const MaterialParams& p, KernelMaterial& out);
 
 // Shades paths ids[0, n) (all hits on mesh triangles of kernel materials). Paths that go on
 // are appended to `live`; queued shadow rays to b.shadowIds. clampIndirect: --clamp-indirect's
-// limit (0: off), applied as path_tracer.cpp's clampIndirect(). `kd`, if given, is each hit's
-// Kd (ids' order) for a textured kernel material (RenderScene::texturedKernel), in place of
+// limit (0: off), applied as path_tracer.cpp's clampIndirect(). `lobes`, if given, are each
+// hit's (ids' order) for a textured kernel material (RenderScene::texturedKernel), in place of
 // the material's.
 void shadeDiffuse(const RenderScene& scene, PathBatch& b, const uint32_t* ids, int n, int maxDepth,
-                  float clampIndirect, std::vector<uint32_t>& live, const Vec3f* kd = nullptr);
+                  float clampIndirect, std::vector<uint32_t>& live,
+                  const KernelMaterial* lobes = nullptr);
 
 }  // namespace illum

@@ -86,6 +86,16 @@ struct ShadeLanes {
   vf pdf;
 };
 
+// Lane k's lobes.
+ILLUM_SIMD_INLINE void setLobes(HitLanes& h, int k, const KernelMaterial& lobes) {
+  setLane(h.kd, k, lobes.kd);
+  setLane(h.ks, k, lobes.ks);
+  h.alpha[k] = lobes.alpha;
+  h.pickDiffuse[k] = lobes.pickDiffuse;
+  h.pickGloss[k] = lobes.pickGloss;
+  h.gloss[k] = lobes.gloss ? -1 : 0;
+}
+
 // Lane k's material, light and shading normal for a hit on `triangle` at barycentrics (b1,
 // b2), which the lanes already hold.
 ILLUM_SIMD_INLINE void gatherSurface(const RenderScene& scene, HitLanes& h, int k,
@@ -93,13 +103,7 @@ ILLUM_SIMD_INLINE void gatherSurface(const RenderScene& scene, HitLanes& h, int 
   const TriangleMesh& mesh = *scene.mesh;
   const uint32_t material = mesh.materialIds[triangle];
   const MaterialParams& m = scene.materials[material];
-  const KernelMaterial& lobes = scene.kernelMaterials[material];
-  setLane(h.kd, k, lobes.kd);
-  setLane(h.ks, k, lobes.ks);
-  h.alpha[k] = lobes.alpha;
-  h.pickDiffuse[k] = lobes.pickDiffuse;
-  h.pickGloss[k] = lobes.pickGloss;
-  h.gloss[k] = lobes.gloss ? -1 : 0;
+  setLobes(h, k, scene.kernelMaterials[material]);
   setLane(h.ke, k, m.ke);
   h.emissive[k] = m.emissive() ? -1 : 0;
   h.lightIndex[k] = scene.lights.meshTriangleLight(triangle);

@@ -12,6 +12,7 @@
 #include "accel/ray_scene.h"
 #include "core/math.h"
 #include "core/sampler.h"
+#include "integrators/kernel_material.h"
 #include "integrators/mapped_surfaces.h"
 #include "lights/environment.h"
 
@@ -138,9 +139,9 @@ struct PathBatch {
   std::vector<uint32_t> bucketKeys;       // each live path's bucket (tracePaths)
   std::vector<uint32_t> bucketCounts;     // four interleaved histograms of them (tracePaths)
   MappedSurfaces mapped;                  // one textured bucket's hits (tracePaths)
-  // A textured kernel material's hits that take the kernel, and their Kd (tracePaths).
+  // A textured kernel material's hits that take the kernel, and their lobes (tracePaths).
   std::vector<uint32_t> kernelIds;
-  std::vector<Vec3f> kernelKd;
+  std::vector<KernelMaterial> kernelLobes;
   // One bucket's environment light samples drawn ahead, their u, and each hit's sample in
   // them (-1: none) (tracePaths).
   std::vector<Vec2f> envU;

@@ -368,20 +368,21 @@ void prepareMappedSurfaces(const RenderScene& scene, PathBatch& b, size_t begin,
 }
 
 // The hits of bucket order[begin, end) of a textured kernel material (RenderScene::
-// texturedKernel), their maps applied (prepareMappedSurfaces): those whose Kd fits the kernel
-// (kernelKdFits) are shaded there, with the AOVs shadeSegment would record for them; the
-// others are moved, with their mapped surfaces, to the front of the range, for shadeSegment.
-// Returns the end of those.
+// texturedKernel), their maps applied (prepareMappedSurfaces): those whose mapped material has
+// the kernel's lobes (kernelLobes) are shaded there, with the AOVs shadeSegment would record
+// for them; the others (a black or over-bright texel) are moved, with their mapped surfaces,
+// to the front of the range, for shadeSegment. Returns the end of those.
 size_t shadeMappedOnKernel(const RenderScene& scene, PathBatch& b, size_t begin, size_t end,
                            const TraceSettings& t) {
   MappedSurfaces& ms = b.mapped;
   b.kernelIds.clear();
-  b.kernelKd.clear();
+  b.kernelLobes.clear();
   size_t kept = begin;
+  KernelMaterial lobes;
   for (size_t j = begin; j < end; ++j) {
     const uint32_t i = b.order[j];
     const MaterialParams& m = ms.params[j - begin];
-    if (!kernelKdFits(m.kd)) {
+    if (!kernelLobes(m, lobes)) {
       if (kept != j) {
         b.order[kept] = i;
         ms.surfaces[kept - begin] = ms.surfaces[j - begin];
@@ -391,7 +392,7 @@ size_t shadeMappedOnKernel(const RenderScene& scene, PathBatch& b, size_t begin,
       continue;
     }
     b.kernelIds.push_back(i);
-    b.kernelKd.push_back(m.kd);
+    b.kernelLobes.push_back(lobes);
     if (!b.aovPending[i]) continue;
     SurfaceInteraction s = ms.surfaces[j - begin];
     s.ns = validShadingNormal(s.ng, -b.direction(i), s.ns);  // (as shadeSegment)
@@ -403,7 +404,7 @@ size_t shadeMappedOnKernel(const RenderScene& scene, PathBatch& b, size_t begin,
     }
   }
   shadeDiffuse(scene, b, b.kernelIds.data(), int(b.kernelIds.size()), t.maxDepth, t.clampIndirect,
-               b.next, b.kernelKd.data());
+               b.next, b.kernelLobes.data());
   return kept;
 }
 

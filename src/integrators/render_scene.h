@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "accel/ray_scene.h"
+#include "integrators/kernel_material.h"
 #include "integrators/material_textures.h"
 #include "lights/light_set.h"
 #include "mtl/illum_table.h"
@@ -15,15 +16,6 @@
 namespace illum {
 
 inline constexpr uint32_t kNoGeometry = 0xffffffffu;
-
-// A material as the SIMD kernel shades it: Lambert (weight kd), and for `gloss` a GGX
-// reflection lobe (weight ks, roughness alpha, no Fresnel factor), with the lobe selection
-// probabilities of the Bsdf the general path builds (its weights after the energy rule).
-struct KernelMaterial {
-  Vec3f kd{0.0f}, ks{0.0f};
-  float alpha = 1, pickDiffuse = 1, pickGloss = 0;
-  bool gloss = false;
-};
 
 struct RenderScene {
   const TriangleMesh* mesh = nullptr;
@@ -48,9 +40,10 @@ struct RenderScene {
   // Per material: its hits take the SIMD diffuse kernel (integrators/diffuse_kernel.h), and
   // the lobes the kernel shades them with.
   std::vector<uint8_t> diffuseKernel;
-  // Per material: a Lambert material whose one map is map_Kd. Its hits keep their own bucket,
-  // where the maps are looked up for all of them, and those whose Kd then fits the kernel
-  // (kernelKdFits) take it with that Kd (tracePaths).
+  // Per material: a kernel material whose maps change only its lobes (map_Kd, map_Ks, map_Ns,
+  // decal). Its hits keep their own bucket, where the maps are looked up for all of them, and
+  // those whose mapped material has the kernel's lobes (kernelLobes) take it with them
+  // (tracePaths).
   std::vector<uint8_t> texturedKernel;
   std::vector<KernelMaterial> kernelMaterials;
   bool kernelGloss = false;  // some kernel material has the GGX lobe

@@ -274,9 +274,10 @@ void writeSky(const std::string& path, Texel texel) {
 // The kernel reads a scene's lights as lanes when there are at most eight (the Cornell scenes),
 // and light by light otherwise: a floor under twelve emissive triangles and the default sky,
 // and the same under an importance-sampled environment map; and Lambert and GGX materials
-// (illum 2 and 3) lit by the map alone. A floor whose Lambert material has a map_Kd takes the
-// kernel with each hit's mapped Kd, and the general path where that Kd is black or above 1
-// (texels of the map), also with the AOVs the general path records.
+// (illum 2 and 3) lit by the map alone. A floor of textured materials (Lambert with map_Kd;
+// Lambert and GGX with map_Kd, map_Ks and map_Ns) takes the kernel with each hit's mapped
+// lobes, and the general path where a black texel leaves no Lambert lobe or an over-bright one
+// a Kd above 1, and the kernel's hits record the AOVs the general path does.
 TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
   testing::TempDir dir("kernel-lights");
   std::string obj =
@@ -320,10 +321,16 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
     if ((2 * x + y) % 17 == 0) return Vec3f(1.6f, 1.2f, 0.9f);
     return Vec3f(0.1f + 0.013f * float(x), 0.9f - 0.02f * float(y), 0.5f);
   });
-  dir.write("textured.mtl", "newmtl tex\nKd 0.9 0.8 0.9\nmap_Kd floor-map.exr\nillum 1\n");
+  // Lambert with map_Kd; Lambert and GGX with map_Kd, map_Ks and map_Ns (the energy rule
+  // scales the lobes where the over-bright texels push them above 1).
+  dir.write("textured.mtl",
+            "newmtl tex\nKd 0.9 0.8 0.9\nmap_Kd floor-map.exr\nillum 1\n"
+            "newmtl texgloss\nKd 0.8 0.8 0.8\nKs 0.4 0.4 0.4\nNs 80\nillum 2\n"
+            "map_Kd floor-map.exr\nmap_Ks -s 2 2 floor-map.exr\nmap_Ns -imfchan g floor-map.exr\n");
   dir.write("textured-floor.obj",
-            "mtllib textured.mtl\nv -4 0 -4\nv 4 0 -4\nv 4 0 4\nv -4 0 4\n"
-            "vt 0 0\nvt 3 0\nvt 3 3\nvt 0 3\nusemtl tex\nf 1/1 4/4 3/3 2/2\n");
+            "mtllib textured.mtl\nv -4 0 -4\nv 0 0 -4\nv 4 0 -4\nv -4 0 4\nv 0 0 4\nv 4 0 4\n"
+            "vt 0 0\nvt 1.5 0\nvt 3 0\nvt 0 3\nvt 1.5 3\nvt 3 3\n"
+            "usemtl tex\nf 1/1 4/4 5/5 2/2\nusemtl texgloss\nf 2/2 5/5 6/6 3/3\n");
   dir.write("textured.toml",
             "obj = \"textured-floor.obj\"\n[camera]\ntype = \"perspective\"\n"
             "from = [0.5, 3.0, 4.5]\nto = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov = 60\n"
@@ -360,7 +367,8 @@ TEST(Determinism, DiffuseKernelComputesTheGeneralPathsEstimator) {
       *kernelMaterials = size_t(std::count(k.begin(), k.end(), uint8_t(1))) +
                          size_t(std::count(tk.begin(), tk.end(), uint8_t(1)));
       if (textured) {
-        EXPECT_EQ(std::count(tk.begin(), tk.end(), uint8_t(1)), 1) << "the map_Kd floor";
+        EXPECT_EQ(std::count(tk.begin(), tk.end(), uint8_t(1)), 2) << "both textured floors";
+        EXPECT_TRUE(prepared.renderScene->kernelGloss);
       }
       if (scene == dir.file("strip.obj")) {
         EXPECT_GT(prepared.renderScene->lights.size(), 8u);
