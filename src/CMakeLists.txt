@@ -94,11 +94,11 @@ illum_library(illum_preview film/preview.cpp)  # imaging module
 target_link_libraries(illum_preview PUBLIC illum_png_preview PkgConfig::OIIO)
 
 illum_library(illum_texture texture/displacement.cpp texture/image_check.cpp
-  texture/texture_cache.cpp texture/textures.cpp)  # module
+  texture/png_decode.cpp texture/texture_cache.cpp texture/textures.cpp)  # module
 # (texture also reads scene's header-only types, mtl_data.h and model.h; illum_scene is not
 # position-independent and has nothing the module needs.)
 target_link_libraries(illum_texture PUBLIC illum_core illum_color illum_shaders PkgConfig::OIIO
-  PkgConfig::ZLIB)
+  PkgConfig::ZLIB PkgConfig::PNG)
 if(ILLUM_SANITIZE)
   # OIIO 2.4's TextureSystem::destroy bug (tools/sanitizers/asan.supp, src/texture/textures.cpp).
   target_compile_definitions(illum_texture PRIVATE ILLUM_SANITIZED=1)

@@ -20,10 +20,12 @@
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 
 #include "color/ocio_config.h"
 #include "core/temp_files.h"
 #include "texture/image_check.h"
+#include "texture/png_decode.h"
 
 namespace illum {
 
@@ -484,12 +486,18 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
     } catch (const std::bad_alloc&) {
       return fail(fmt::format("{}: image too large", sourcePath));
     }
-    // (A PNG's CRCs and image data first: libpng prints its errors to stderr.)
-    if (std::string damage = imageFileDamage(sourcePath, /*decoding=*/true); !damage.empty())
-      return fail(fmt::format("{}: {}", sourcePath, damage));
-    // The decoders' errors fail the read even when read_image itself returns true.
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()) || in->has_error())
-      return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(in->geterror())));
+    // A whole PNG of the common layouts in one pass of libpng (png_decode.h); others, and any
+    // it does not read cleanly, as follows.
+    const bool decoded = std::string_view(in->format_name()) == "png" &&
+                         decodePngPixels(sourcePath, spec.width, spec.height, nc, pixels);
+    if (!decoded) {
+      // (A PNG's CRCs and image data first: libpng prints its errors to stderr.)
+      if (std::string damage = imageFileDamage(sourcePath, /*decoding=*/true); !damage.empty())
+        return fail(fmt::format("{}: {}", sourcePath, damage));
+      // The decoders' errors fail the read even when read_image itself returns true.
+      if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()) || in->has_error())
+        return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(in->geterror())));
+    }
     in->close();
     for (float& v : pixels)
       if (!std::isfinite(v)) v = 0.0f;

@@ -196,7 +196,10 @@ std::string pngOf(const std::vector<std::pair<std::string, std::string>>& chunks
 // Damage inside a PNG's data (a chunk's CRC, its compressed stream, too little data for its
 // size) is found before the image is decoded, and refused with our one warning: libpng's own
 // error handler printed "libpng error: IDAT: CRC error" and the like on stderr, a line that
-// was not JSON under --progress json. The structure check alone (not decoding) passes them.
+// was not JSON under --progress json. The structure check alone (not decoding) passes them. (A
+// conversion first reads a PNG with libpng under handlers of our own, png_decode.h: that read
+// fails, silently, and the check then names the damage, also of a chunk libpng only warns about,
+// an ancillary chunk's CRC after the image data.)
 TEST(DamagedImages, DamagedImageDataIsFoundBeforeDecodingAndSaysNothingOnStderr) {
   TempDir dir;
   writeNoise(dir.file("whole.png"));
@@ -220,11 +223,14 @@ TEST(DamagedImages, DamagedImageDataIsFoundBeforeDecodingAndSaysNothingOnStderr)
   little[idat].second.assign(reinterpret_cast<const char*>(packed.data()), packedSize);
   for (size_t k = idat + 1; k < little.size() && little[k].first == "IDAT";)
     little.erase(little.begin() + k);
+  auto withText = chunks;
+  withText.insert(withText.end() - 1, {"tEXt", std::string("Comment\0damaged", 15)});
   const struct {
     const char* name;
     std::string bytes;
     const char* says;
   } cases[] = {{"crc.png", pngOf(chunks, "IDAT"), "'IDAT' chunk at byte"},
+               {"text.png", pngOf(withText, "tEXt"), "'tEXt' chunk at byte"},
                {"stream.png", pngOf(badStream), "image data is damaged"},
                {"little.png", pngOf(little), "too little image data (200 of the 49280 bytes"}};
   for (const auto& c : cases) {
