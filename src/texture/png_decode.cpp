@@ -1,6 +1,5 @@
 #include "texture/png_decode.h"
 
-#include <OpenImageIO/imageio.h>
 #include <png.h>
 
 #include <bit>
@@ -61,15 +60,15 @@ bool readRows(png_structp png, png_infop info, png_infop end, std::FILE* f, int 
 
 }  // namespace
 
-bool decodePngPixels(const std::filesystem::path& path, int width, int height, int channels,
-                     std::vector<float>& pixels) {
+bool decodePngCodes(const std::filesystem::path& path, int width, int height, int channels,
+                    std::vector<uint8_t>& codes, int* bits) {
   if (width <= 0 || height <= 0 || channels <= 0 || channels > 4) return false;
   const size_t values = size_t(width) * size_t(height) * size_t(channels);
   File file{std::fopen(path.c_str(), "rb")};
   if (!file.f) return false;
   // Room for 16 bits per value, and the row pointers, before the read: nothing is allocated
   // inside it.
-  std::vector<uint8_t> raw(values * 2);
+  codes.resize(values * 2);
   std::vector<png_bytep> rows(static_cast<size_t>(height));
   ReadState state;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, onError, onWarning);
@@ -78,13 +77,12 @@ bool decodePngPixels(const std::filesystem::path& path, int width, int height, i
   int depth = 0;
   const bool read =
       info && end &&
-      readRows(png, info, end, file.f, width, height, channels, raw.data(), rows.data(), &depth);
+      readRows(png, info, end, file.f, width, height, channels, codes.data(), rows.data(), &depth);
   png_destroy_read_struct(&png, info ? &info : nullptr, end ? &end : nullptr);
   if (!read || state.warned) return false;
-  pixels.resize(values);
-  // OpenImageIO's own conversion of the codes to floats, as its reader's.
-  return OIIO::convert_pixel_values(depth == 8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::UINT16,
-                                    raw.data(), OIIO::TypeDesc::FLOAT, pixels.data(), int(values));
+  codes.resize(values * size_t(depth / 8));
+  *bits = depth;
+  return true;
 }
 
 }  // namespace illum

@@ -4,19 +4,20 @@
 // The common layouts only; anything else is left to OpenImageIO.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
 namespace illum {
 
-// The pixels of the PNG at `path` as floats, as OpenImageIO's reader gives them with
-// "oiio:UnassociatedAlpha" (the stored values, code / (2^bits - 1), alpha never multiplied in),
-// when the file is an 8- or 16-bit grey, grey + alpha, RGB or RGBA image, not interlaced,
-// without a tRNS chunk, of width x height with `channels` channels, and libpng reads it from
-// signature to IEND without an error or a warning (a CRC, truncated or extra image data).
-// Returns false otherwise, `pixels` then undefined: the caller reads the file its usual way,
-// which reports any damage.
-bool decodePngPixels(const std::filesystem::path& path, int width, int height, int channels,
-                     std::vector<float>& pixels);
+// The stored codes of the PNG at `path` (interleaved channels, rows top first; alpha never
+// multiplied in, as OpenImageIO reads them with "oiio:UnassociatedAlpha"), in `codes` as
+// bytes, or for *bits 16 as native uint16 pairs, when the file is an 8- or 16-bit grey, grey +
+// alpha, RGB or RGBA image, not interlaced, without a tRNS or sBIT chunk, of width x height
+// with `channels` channels, and libpng reads it from signature to IEND without an error or a
+// warning (a CRC, truncated or extra image data). Returns false otherwise, `codes` then
+// undefined: the caller reads the file its usual way, which reports any damage.
+bool decodePngCodes(const std::filesystem::path& path, int width, int height, int channels,
+                    std::vector<uint8_t>& codes, int* bits);
 
 }  // namespace illum

@@ -145,11 +145,10 @@ std::string canonicalColorSpace(const std::string& name) {
 // conversion's colour step).
 class CodeTable {
  public:
-  // Empty (valid() false) unless `format` is 8- or 16-bit unsigned and `proc` keeps channels
-  // apart.
+  // Empty (valid() false) unless `format` is 8- or 16-bit unsigned; converts() only when `proc`
+  // keeps channels apart (and is not a no-op).
   CodeTable(const OIIO::TypeDesc& format, const ColorProcessor& proc) {
     if (format != OIIO::TypeDesc::UINT8 && format != OIIO::TypeDesc::UINT16) return;
-    if (!proc.cpu() || proc.cpu()->hasChannelCrosstalk()) return;
     const size_t codes = format == OIIO::TypeDesc::UINT8 ? 256 : 65536;
     maxCode_ = float(codes - 1);
     // The codes as the reader turned them into floats (OpenImageIO's conversion).
@@ -159,16 +158,24 @@ class CodeTable {
     input_.resize(codes);
     const void* raw = format == OIIO::TypeDesc::UINT8 ? static_cast<const void*>(code8.data())
                                                       : static_cast<const void*>(code16.data());
-    if (!OIIO::convert_pixel_values(format, raw, OIIO::TypeDesc::FLOAT, input_.data(), int(codes)))
+    if (!OIIO::convert_pixel_values(format, raw, OIIO::TypeDesc::FLOAT, input_.data(),
+                                    int(codes))) {
+      input_.clear();
       return;
+    }
+    if (proc.isNoOp() || proc.cpu()->hasChannelCrosstalk()) return;
     output_.resize(codes * 3);
     for (size_t v = 0; v < codes; ++v)
       for (int c = 0; c < 3; ++c) output_[v * 3 + size_t(c)] = input_[v];
     proc.apply(output_.data(), codes, 3);
   }
-  bool valid() const { return !output_.empty(); }
-  // Channel c (0-2) of a pixel whose value is `value`: false when `value` is not one of the
-  // codes' floats (the caller converts the pixels itself).
+  bool valid() const { return !input_.empty(); }
+  bool converts() const { return !output_.empty(); }
+  // The float a code reads as (OpenImageIO's conversion), and converted, as channel c (0-2).
+  float value(size_t code) const { return input_[code]; }
+  float converted(size_t code, int c) const { return output_[code * 3 + size_t(c)]; }
+  // Channel c (0-2) of a pixel whose value is `value`, converted: false when `value` is not one
+  // of the codes' floats (the caller converts the pixels itself). Needs converts().
   bool convert(float value, int c, float* out) const {
     const float scaled = value * maxCode_ + 0.5f;
     if (!(scaled >= 0.0f && scaled < maxCode_ + 1.0f)) return false;
@@ -486,72 +493,100 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
     } catch (const std::bad_alloc&) {
       return fail(fmt::format("{}: image too large", sourcePath));
     }
-    // A whole PNG of the common layouts in one pass of libpng (png_decode.h); others, and any
-    // it does not read cleanly, as follows.
+    ColorProcessor proc;
+    if (convert) {
+      try {
+        proc = getProcessor(result.colorspace, colorConfig().workingSpace);
+      } catch (const std::exception& e) {
+        return fail(fmt::format("{}: {}", sourcePath, e.what()));
+      }
+    }
+    const bool colour = convert && !proc.isNoOp();
+    // RGB = the first three channels; a grey (or grey + alpha) image converts its grey.
+    const int converted = std::min(nc >= 3 ? 3 : 1, nc);
+    // A whole PNG of the common layouts in one pass of libpng (png_decode.h), its codes turned
+    // into floats, and converted, through the table of codes in one step; others, and any it
+    // does not read cleanly, as follows.
+    std::vector<uint8_t> codes;
+    int bits = 0;
     const bool decoded = std::string_view(in->format_name()) == "png" &&
-                         decodePngPixels(sourcePath, spec.width, spec.height, nc, pixels);
-    if (!decoded) {
+                         decodePngCodes(sourcePath, spec.width, spec.height, nc, codes, &bits);
+    const CodeTable decodedTable(!decoded     ? OIIO::TypeDesc::FLOAT  // (none)
+                                 : bits == 16 ? OIIO::TypeDesc::UINT16
+                                              : OIIO::TypeDesc::UINT8,
+                                 colour ? proc : ColorProcessor());
+    bool colourDone = false;
+    if (decoded && decodedTable.valid()) {
+      const bool table = colour && decodedTable.converts();
+      const size_t rowValues = size_t(spec.width) * size_t(nc);
+      const auto* codes16 = reinterpret_cast<const uint16_t*>(codes.data());
+      // (Isolated, as the conversion below.)
+      tbb::this_task_arena::isolate([&] {
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, size_t(spec.height)), [&](const auto& rows) {
+              for (size_t y = rows.begin(); y != rows.end(); ++y)
+                for (size_t i = 0, at = y * rowValues; i < rowValues; ++i, ++at) {
+                  const size_t code = bits == 8 ? size_t(codes[at]) : size_t(codes16[at]);
+                  const int c = int(i % size_t(nc));
+                  pixels[at] = table && c < converted ? decodedTable.converted(code, c)
+                                                      : decodedTable.value(code);
+                }
+            });
+      });
+      colourDone = table;
+    } else {
       // (A PNG's CRCs and image data first: libpng prints its errors to stderr.)
       if (std::string damage = imageFileDamage(sourcePath, /*decoding=*/true); !damage.empty())
         return fail(fmt::format("{}: {}", sourcePath, damage));
       // The decoders' errors fail the read even when read_image itself returns true.
       if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()) || in->has_error())
         return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(in->geterror())));
+      for (float& v : pixels)
+        if (!std::isfinite(v)) v = 0.0f;
     }
     in->close();
-    for (float& v : pixels)
-      if (!std::isfinite(v)) v = 0.0f;
+    codes = {};
 
-    if (convert) {
-      ColorProcessor proc;
-      try {
-        proc = getProcessor(result.colorspace, colorConfig().workingSpace);
-      } catch (const std::exception& e) {
-        return fail(fmt::format("{}: {}", sourcePath, e.what()));
-      }
-      if (!proc.isNoOp()) {
-        // RGB = the first three channels; a grey (or grey + alpha) image converts its grey.
-        // Block by block through a small RGB buffer, so the conversion adds no image-sized copy,
-        // and the blocks on all cores: each pixel's conversion depends on that pixel alone (a 4K
-        // texture's is about 0.7 s on one core).
-        constexpr size_t kBlock = size_t(1) << 16;
-        const size_t blocks = (npix + kBlock - 1) / kBlock;
-        const CodeTable table(spec.format, proc);
-        const int converted = std::min(nc >= 3 ? 3 : 1, nc);
-        // (Isolated: a thread waiting here for the other blocks must not pick up another
-        // image's conversion from prepare(), which could wait for the working memory this one
-        // holds: a deadlock.)
-        tbb::this_task_arena::isolate([&] {
-          tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
-            std::vector<float> rgb(std::min(npix, kBlock) * 3);
-            for (size_t block = range.begin(); block != range.end(); ++block) {
-              const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
-              if (table.valid()) {
-                // (Into the RGB buffer first: a value that is no code leaves the block to the
-                // processor, its pixels untouched.)
-                bool all = true;
-                for (size_t i = 0; i < n && all; ++i)
-                  for (int c = 0; c < converted; ++c)
-                    all &= table.convert(pixels[(start + i) * size_t(nc) + size_t(c)], c,
-                                         &rgb[i * 3 + size_t(c)]);
-                if (all) {
-                  for (size_t i = 0; i < n; ++i)
-                    for (int c = 0; c < converted; ++c)
-                      pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + size_t(c)];
-                  continue;
-                }
-              }
-              for (size_t i = 0; i < n; ++i)
-                for (int c = 0; c < 3; ++c)
-                  rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
-              proc.apply(rgb.data(), n, 3);
-              for (size_t i = 0; i < n; ++i)
+    if (colour && !colourDone) {
+      // Block by block through a small RGB buffer, so the conversion adds no image-sized copy,
+      // and the blocks on all cores: each pixel's conversion depends on that pixel alone (a 4K
+      // texture's is about 0.7 s on one core).
+      constexpr size_t kBlock = size_t(1) << 16;
+      const size_t blocks = (npix + kBlock - 1) / kBlock;
+      const CodeTable table(spec.format, proc);
+      // (Isolated: a thread waiting here for the other blocks must not pick up another
+      // image's conversion from prepare(), which could wait for the working memory this one
+      // holds: a deadlock.)
+      tbb::this_task_arena::isolate([&] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
+          std::vector<float> rgb(std::min(npix, kBlock) * 3);
+          for (size_t block = range.begin(); block != range.end(); ++block) {
+            const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
+            if (table.converts()) {
+              // (Into the RGB buffer first: a value that is no code leaves the block to the
+              // processor, its pixels untouched.)
+              bool all = true;
+              for (size_t i = 0; i < n && all; ++i)
                 for (int c = 0; c < converted; ++c)
-                  pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
+                  all &= table.convert(pixels[(start + i) * size_t(nc) + size_t(c)], c,
+                                       &rgb[i * 3 + size_t(c)]);
+              if (all) {
+                for (size_t i = 0; i < n; ++i)
+                  for (int c = 0; c < converted; ++c)
+                    pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + size_t(c)];
+                continue;
+              }
             }
-          });
+            for (size_t i = 0; i < n; ++i)
+              for (int c = 0; c < 3; ++c)
+                rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
+            proc.apply(rgb.data(), n, 3);
+            for (size_t i = 0; i < n; ++i)
+              for (int c = 0; c < converted; ++c)
+                pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
+          }
         });
-      }
+      });
     }
 
     OIIO::ImageSpec bufSpec(spec.width, spec.height, nc, OIIO::TypeDesc::FLOAT);
