@@ -436,10 +436,12 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
   }
   const bool convert =
       !result.colorspace.empty() && result.colorspace != colorConfig().workingSpace;
-  // Converted integer images are stored as half (linear light needs more than 8 bits); raw data
-  // keeps the source format so e.g. 8-bit 128 stays exactly 128/255.
-  const OIIO::TypeDesc outFormat =
-      convert ? (floatPixels ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF) : spec.format;
+  // Converted images are stored as float (linear light needs more than 8 bits); raw data keeps
+  // the source format so e.g. 8-bit 128 stays exactly 128/255. (Integer images were asked for
+  // as half once: OpenImageIO's TIFF writer stored them as float all the same, after a pass of
+  // make_texture clamping every value to half's range, an eighth of a conversion for nothing.
+  // Asking for float writes the same pixels, under a new name: the key says fmt=float.)
+  const OIIO::TypeDesc outFormat = convert ? OIIO::TypeDesc::FLOAT : spec.format;
 
   const std::string settings = fmt::format(
       "v{}|{}|cs={}|fmt={}", kTextureCacheFormatVersion, request.colorData ? "color" : "data",

@@ -549,10 +549,12 @@ TEST_F(TextureScene, MissingTextureWarnsAndRendersThePlainMaterial) {
 TEST_F(TextureScene, TheCacheIsReusedOnASecondRender) {
   render("Kd 1 1 1\nillum 0\nmap_Kd quadrants.png");
   size_t before = 0;
+  std::filesystem::path tx;
   for (const auto& e : std::filesystem::directory_iterator(cache_))
-    before += e.path().extension() == ".tx";
+    if (e.path().extension() == ".tx") ++before, tx = e.path();
   EXPECT_EQ(before, 1u);
-  auto stamp = std::filesystem::last_write_time(*std::filesystem::directory_iterator(cache_));
+  // (The .tx itself: a reuse touches its .sum record, the size limit's record of use.)
+  const auto stamp = std::filesystem::last_write_time(tx);
   // A second, independent render (new texture system, new cache object).
   PreparedScene second;
   second.description = loadSceneDescription(dir_.path() / "q.toml", {});
@@ -561,7 +563,7 @@ TEST_F(TextureScene, TheCacheIsReusedOnASecondRender) {
   loadTextures(second, d);
   EXPECT_EQ(second.textures->textures().cacheConversions(), 0u);
   EXPECT_GE(second.textures->textures().cacheReuses(), 1u);
-  EXPECT_EQ(stamp, std::filesystem::last_write_time(*std::filesystem::directory_iterator(cache_)));
+  EXPECT_EQ(stamp, std::filesystem::last_write_time(tx)) << "not written again";
 }
 
 // Reflection maps: a mirror facing the camera reflects straight back (+Z); its escaping rays
