@@ -14,8 +14,9 @@
 // Kd exactly. Rendered with and without it, images agree to rounding (tests/statistical/
 // determinism_test.cpp). Its AVX2 and baseline builds give the same bits.
 //
-// Which hits take the kernel is fixed by the material and the scene, never by the batch, so
-// images do not depend on batch size or thread count.
+// Which hits take the kernel is fixed by the material and the scene (and for a textured
+// material by the hit's mapped values), never by the batch, so images do not depend on batch
+// size or thread count.
 #pragma once
 
 #include <cstdint>

@@ -6,6 +6,7 @@
 #include <csetjmp>
 #include <cstdint>
 #include <cstdio>
+#include <new>
 
 namespace illum {
 
@@ -29,32 +30,42 @@ struct File {
   }
 };
 
-// The read itself, between setjmp and the end: nothing here owns memory or has a destructor,
-// so a longjmp out of libpng leaves nothing behind (the caller frees libpng's structures).
-bool readRows(png_structp png, png_infop info, png_infop end, std::FILE* f, int width, int height,
-              int channels, uint8_t* raw, png_bytep* rows, int* depth) {
+// The two halves of the read, each between its own setjmp and its end: nothing here owns memory
+// or has a destructor, so a longjmp out of libpng leaves nothing behind (the caller frees
+// libpng's structures and the buffers, which it allocates between the two once the header has
+// given the depth).
+
+// The header: the image's bit depth (8 or 16) in *bits when it has a layout decodePngCodes
+// reads, width x height with `channels` channels; false otherwise.
+bool readHeader(png_structp png, png_infop info, std::FILE* f, int width, int height, int channels,
+                int* bits) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, f);
   png_read_info(png, info);
   png_uint_32 w = 0, h = 0;
-  int bits = 0, colorType = 0, interlace = 0;
-  png_get_IHDR(png, info, &w, &h, &bits, &colorType, &interlace, nullptr, nullptr);
+  int depth = 0, colorType = 0, interlace = 0;
+  png_get_IHDR(png, info, &w, &h, &depth, &colorType, &interlace, nullptr, nullptr);
   const bool layout = colorType == PNG_COLOR_TYPE_GRAY || colorType == PNG_COLOR_TYPE_GRAY_ALPHA ||
                       colorType == PNG_COLOR_TYPE_RGB || colorType == PNG_COLOR_TYPE_RGB_ALPHA;
   // (tRNS would add an alpha channel and sBIT might be read as a scale: left to OpenImageIO.)
-  if (!layout || (bits != 8 && bits != 16) || interlace != PNG_INTERLACE_NONE ||
+  if (!layout || (depth != 8 && depth != 16) || interlace != PNG_INTERLACE_NONE ||
       png_get_valid(png, info, PNG_INFO_tRNS) || png_get_valid(png, info, PNG_INFO_sBIT) ||
       w != png_uint_32(width) || h != png_uint_32(height) ||
       int(png_get_channels(png, info)) != channels)
     return false;
-  if (bits == 16 && std::endian::native == std::endian::little) png_set_swap(png);
+  if (depth == 16 && std::endian::native == std::endian::little) png_set_swap(png);
   png_read_update_info(png, info);
-  const size_t rowBytes = size_t(width) * size_t(channels) * size_t(bits / 8);
-  if (png_get_rowbytes(png, info) != rowBytes) return false;
-  for (int y = 0; y < height; ++y) rows[y] = raw + size_t(y) * rowBytes;
+  if (png_get_rowbytes(png, info) != size_t(width) * size_t(channels) * size_t(depth / 8))
+    return false;
+  *bits = depth;
+  return true;
+}
+
+// The rows, then the chunks after the image data and their CRCs, to IEND.
+bool readImage(png_structp png, png_infop end, png_bytep* rows) {
+  if (setjmp(png_jmpbuf(png))) return false;
   png_read_image(png, rows);
-  png_read_end(png, end);  // the chunks after the image data, and their CRCs, to IEND
-  *depth = bits;
+  png_read_end(png, end);
   return true;
 }
 
@@ -66,21 +77,28 @@ bool decodePngCodes(const std::filesystem::path& path, int width, int height, in
   const size_t values = size_t(width) * size_t(height) * size_t(channels);
   File file{std::fopen(path.c_str(), "rb")};
   if (!file.f) return false;
-  // Room for 16 bits per value, and the row pointers, before the read: nothing is allocated
-  // inside it.
-  codes.resize(values * 2);
-  std::vector<png_bytep> rows(static_cast<size_t>(height));
   ReadState state;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, onError, onWarning);
   if (!png) return false;
   png_infop info = png_create_info_struct(png), end = png_create_info_struct(png);
   int depth = 0;
-  const bool read =
-      info && end &&
-      readRows(png, info, end, file.f, width, height, channels, codes.data(), rows.data(), &depth);
+  bool read = info && end && readHeader(png, info, file.f, width, height, channels, &depth);
+  std::vector<png_bytep> rows;
+  if (read) {
+    const size_t rowBytes = size_t(width) * size_t(channels) * size_t(depth / 8);
+    try {
+      codes.resize(values * size_t(depth / 8));
+      rows.resize(size_t(height));
+    } catch (const std::bad_alloc&) {
+      read = false;  // (the usual read then reports the size)
+    }
+    if (read) {
+      for (int y = 0; y < height; ++y) rows[size_t(y)] = codes.data() + size_t(y) * rowBytes;
+      read = readImage(png, end, rows.data());
+    }
+  }
   png_destroy_read_struct(&png, info ? &info : nullptr, end ? &end : nullptr);
   if (!read || state.warned) return false;
-  codes.resize(values * size_t(depth / 8));
   *bits = depth;
   return true;
 }
