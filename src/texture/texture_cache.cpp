@@ -150,7 +150,6 @@ class CodeTable {
   CodeTable(const OIIO::TypeDesc& format, const ColorProcessor& proc) {
     if (format != OIIO::TypeDesc::UINT8 && format != OIIO::TypeDesc::UINT16) return;
     const size_t codes = format == OIIO::TypeDesc::UINT8 ? 256 : 65536;
-    maxCode_ = float(codes - 1);
     // The codes as the reader turned them into floats (OpenImageIO's conversion).
     std::vector<uint16_t> code16(codes);
     std::vector<uint8_t> code8(codes);
@@ -174,19 +173,8 @@ class CodeTable {
   // The float a code reads as (OpenImageIO's conversion), and converted, as channel c (0-2).
   float value(size_t code) const { return input_[code]; }
   float converted(size_t code, int c) const { return output_[code * 3 + size_t(c)]; }
-  // Channel c (0-2) of a pixel whose value is `value`, converted: false when `value` is not one
-  // of the codes' floats (the caller converts the pixels itself). Needs converts().
-  bool convert(float value, int c, float* out) const {
-    const float scaled = value * maxCode_ + 0.5f;
-    if (!(scaled >= 0.0f && scaled < maxCode_ + 1.0f)) return false;
-    const size_t code = size_t(scaled);
-    if (input_[code] != value) return false;
-    *out = output_[code * 3 + size_t(c)];
-    return true;
-  }
 
  private:
-  float maxCode_ = 0;
   std::vector<float> input_, output_;  // each code's float; its converted R, G, B
 };
 
@@ -506,88 +494,85 @@ std::optional<CachedTexture> TextureCache::find(const std::string& sourcePath,
     const bool colour = convert && !proc.isNoOp();
     // RGB = the first three channels; a grey (or grey + alpha) image converts its grey.
     const int converted = std::min(nc >= 3 ? 3 : 1, nc);
-    // A whole PNG of the common layouts in one pass of libpng (png_decode.h), its codes turned
-    // into floats, and converted, through the table of codes in one step; others, and any it
-    // does not read cleanly, as follows.
+    // 8- and 16-bit images go through their codes: a whole PNG of the common layouts in one
+    // pass of libpng (png_decode.h), any other as OpenImageIO reads it in its own format; then
+    // each code becomes its float, and where the table converts, its colour, in one lookup.
+    // Other formats, and a PNG libpng does not read cleanly, are read as floats.
+    const bool integer =
+        spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16;
     std::vector<uint8_t> codes;
     int bits = 0;
-    const bool decoded = std::string_view(in->format_name()) == "png" &&
-                         decodePngCodes(sourcePath, spec.width, spec.height, nc, codes, &bits);
-    const CodeTable decodedTable(!decoded     ? OIIO::TypeDesc::FLOAT  // (none)
-                                 : bits == 16 ? OIIO::TypeDesc::UINT16
-                                              : OIIO::TypeDesc::UINT8,
-                                 colour ? proc : ColorProcessor());
-    bool colourDone = false;
-    if (decoded && decodedTable.valid()) {
-      const bool table = colour && decodedTable.converts();
-      const size_t rowValues = size_t(spec.width) * size_t(nc);
-      const auto* codes16 = reinterpret_cast<const uint16_t*>(codes.data());
-      // (Isolated, as the conversion below.)
-      tbb::this_task_arena::isolate([&] {
-        tbb::parallel_for(
-            tbb::blocked_range<size_t>(0, size_t(spec.height)), [&](const auto& rows) {
-              for (size_t y = rows.begin(); y != rows.end(); ++y)
-                for (size_t i = 0, at = y * rowValues; i < rowValues; ++i, ++at) {
-                  const size_t code = bits == 8 ? size_t(codes[at]) : size_t(codes16[at]);
-                  const int c = int(i % size_t(nc));
-                  pixels[at] = table && c < converted ? decodedTable.converted(code, c)
-                                                      : decodedTable.value(code);
-                }
-            });
-      });
-      colourDone = table;
-    } else {
+    bool haveCodes = integer && std::string_view(in->format_name()) == "png" &&
+                     decodePngCodes(sourcePath, spec.width, spec.height, nc, codes, &bits);
+    if (!haveCodes) {
       // (A PNG's CRCs and image data first: libpng prints its errors to stderr.)
       if (std::string damage = imageFileDamage(sourcePath, /*decoding=*/true); !damage.empty())
         return fail(fmt::format("{}: {}", sourcePath, damage));
+      bool read = false;
+      if (integer) {
+        bits = int(spec.format.size()) * 8;
+        try {
+          codes.resize(npix * size_t(nc) * spec.format.size());
+        } catch (const std::bad_alloc&) {
+          return fail(fmt::format("{}: image too large", sourcePath));
+        }
+        read = in->read_image(0, 0, 0, nc, spec.format, codes.data());
+        haveCodes = true;
+      } else {
+        read = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data());
+      }
       // The decoders' errors fail the read even when read_image itself returns true.
-      if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, pixels.data()) || in->has_error())
+      if (!read || in->has_error())
         return fail(fmt::format("{}: cannot read image: {}", sourcePath, oneLine(in->geterror())));
+    }
+    in->close();
+    // (Isolated: a thread waiting here for the other rows or blocks must not pick up another
+    // image's conversion from prepare(), which could wait for the working memory this one
+    // holds: a deadlock.)
+    auto inParallel = [](size_t count, const auto& body) {
+      tbb::this_task_arena::isolate([&] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, count), [&](const auto& range) {
+          for (size_t k = range.begin(); k != range.end(); ++k) body(k);
+        });
+      });
+    };
+    bool colourDone = false;
+    if (haveCodes) {
+      const CodeTable table(bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8,
+                            colour ? proc : ColorProcessor());
+      if (!table.valid()) return fail(fmt::format("{}: cannot read image", sourcePath));
+      const bool lookUpColour = colour && table.converts();
+      const size_t rowValues = size_t(spec.width) * size_t(nc);
+      const auto* codes16 = reinterpret_cast<const uint16_t*>(codes.data());
+      inParallel(size_t(spec.height), [&](size_t y) {
+        for (size_t i = 0, at = y * rowValues; i < rowValues; ++i, ++at) {
+          const size_t code = bits == 8 ? size_t(codes[at]) : size_t(codes16[at]);
+          const int c = int(i % size_t(nc));
+          pixels[at] = lookUpColour && c < converted ? table.converted(code, c) : table.value(code);
+        }
+      });
+      colourDone = lookUpColour;
+      codes = {};
+    } else {
       for (float& v : pixels)
         if (!std::isfinite(v)) v = 0.0f;
     }
-    in->close();
-    codes = {};
 
     if (colour && !colourDone) {
       // Block by block through a small RGB buffer, so the conversion adds no image-sized copy,
       // and the blocks on all cores: each pixel's conversion depends on that pixel alone (a 4K
       // texture's is about 0.7 s on one core).
       constexpr size_t kBlock = size_t(1) << 16;
-      const size_t blocks = (npix + kBlock - 1) / kBlock;
-      const CodeTable table(spec.format, proc);
-      // (Isolated: a thread waiting here for the other blocks must not pick up another
-      // image's conversion from prepare(), which could wait for the working memory this one
-      // holds: a deadlock.)
-      tbb::this_task_arena::isolate([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const auto& range) {
-          std::vector<float> rgb(std::min(npix, kBlock) * 3);
-          for (size_t block = range.begin(); block != range.end(); ++block) {
-            const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
-            if (table.converts()) {
-              // (Into the RGB buffer first: a value that is no code leaves the block to the
-              // processor, its pixels untouched.)
-              bool all = true;
-              for (size_t i = 0; i < n && all; ++i)
-                for (int c = 0; c < converted; ++c)
-                  all &= table.convert(pixels[(start + i) * size_t(nc) + size_t(c)], c,
-                                       &rgb[i * 3 + size_t(c)]);
-              if (all) {
-                for (size_t i = 0; i < n; ++i)
-                  for (int c = 0; c < converted; ++c)
-                    pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + size_t(c)];
-                continue;
-              }
-            }
-            for (size_t i = 0; i < n; ++i)
-              for (int c = 0; c < 3; ++c)
-                rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
-            proc.apply(rgb.data(), n, 3);
-            for (size_t i = 0; i < n; ++i)
-              for (int c = 0; c < converted; ++c)
-                pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
-          }
-        });
+      inParallel((npix + kBlock - 1) / kBlock, [&](size_t block) {
+        std::vector<float> rgb(std::min(npix, kBlock) * 3);
+        const size_t start = block * kBlock, n = std::min(kBlock, npix - start);
+        for (size_t i = 0; i < n; ++i)
+          for (int c = 0; c < 3; ++c)
+            rgb[i * 3 + c] = pixels[(start + i) * size_t(nc) + size_t(nc >= 3 ? c : 0)];
+        proc.apply(rgb.data(), n, 3);
+        for (size_t i = 0; i < n; ++i)
+          for (int c = 0; c < converted; ++c)
+            pixels[(start + i) * size_t(nc) + size_t(c)] = rgb[i * 3 + c];
       });
     }
 

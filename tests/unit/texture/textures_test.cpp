@@ -277,8 +277,9 @@ TEST(TextureCacheTest, PreparedImagesAreConvertedOnceToTheFilesAConversionAloneW
 
 // The colour conversion of 8- and 16-bit images looks each channel's code up in a table: the
 // .tx's top level holds exactly what OCIO's processor gives pixel by pixel, for every code of
-// every channel (RGB, grey, grey + alpha with its alpha untouched), and a map written
-// uncompressed holds the same pixels as one deflated.
+// every channel (RGB, grey, grey + alpha with its alpha untouched; PNGs, which libpng decodes,
+// and a TGA, which OpenImageIO reads in its own format), and a map written uncompressed holds
+// the same pixels as one deflated.
 TEST(TextureCacheTest, IntegerImagesConvertThroughTheirCodesToTheProcessorsValues) {
   TempDir dir;
   const ColorProcessor proc =
@@ -292,7 +293,8 @@ TEST(TextureCacheTest, IntegerImagesConvertThroughTheirCodesToTheProcessorsValue
   for (const Case& k :
        {Case{"rgb8.png", OIIO::TypeDesc::UINT8, 3}, Case{"grey8.png", OIIO::TypeDesc::UINT8, 1},
         Case{"greyalpha8.png", OIIO::TypeDesc::UINT8, 2},
-        Case{"rgba16.png", OIIO::TypeDesc::UINT16, 4}}) {
+        Case{"rgba16.png", OIIO::TypeDesc::UINT16, 4},
+        Case{"rgb8.tga", OIIO::TypeDesc::UINT8, 3}}) {  // (read by OpenImageIO)
     SCOPED_TRACE(k.name);
     const int size = 256;
     const float maxCode = k.type == OIIO::TypeDesc::UINT8 ? 255.0f : 65535.0f;
