@@ -102,13 +102,18 @@ ILLUM_SIMD_INLINE void sampleRowLanes(const Environment::MapTables& m, vf ux, vf
   s->hi = simd::select(inside, gatherInts(t.guide + 1, guideAt), splati(width));
 }
 
-// What stage 2 searches first: the bins at the start and the middle of each lane's range.
+// What stage 2 searches: every cache line of each lane's guide range of bins (up to eight, and
+// its last). Prefetching only the range's first and middle bins left the search's second probe a
+// miss in most searches (a guide range of a flat row spans four lines): 5% of a lookdev render.
 ILLUM_SIMD_INLINE void prefetchRowSearch(const Environment::MapTables& m, const MapSampleLanes& s) {
   const int width = int(m.distribution.width);
   for (int k = 0; k < kWidth; ++k) {
     const float* row = m.distribution.bins + 2 * size_t(s.row[k]) * size_t(width);
-    __builtin_prefetch(row + 2 * s.lo[k]);
-    __builtin_prefetch(row + 2 * ((s.lo[k] + s.hi[k]) / 2));
+    const float* first = row + 2 * s.lo[k];
+    const float* last = row + 2 * std::max(s.hi[k] - 1, s.lo[k]);
+    for (int line = 0; line < 8 && first + 16 * line <= last; ++line)
+      __builtin_prefetch(first + 16 * line);
+    __builtin_prefetch(last);
   }
 }
 
