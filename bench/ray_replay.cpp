@@ -55,7 +55,7 @@ struct Replay {
       rh.ray.tnear = 0.0f;
       rh.ray.tfar = rec.tMax[i];
       rh.ray.time = 0.0f;
-      rh.ray.mask = 0xffffffffu;
+      rh.ray.mask = rec.mask[i];
       rh.ray.id = 0;
       rh.ray.flags = 0;
       if (b.flags & kBatchOcclusion) {
@@ -97,7 +97,7 @@ struct Replay {
         rh.ray.tnear[k] = 0.0f;
         rh.ray.tfar[k] = rec.tMax[i];
         rh.ray.time[k] = 0.0f;
-        rh.ray.mask[k] = 0xffffffffu;
+        rh.ray.mask[k] = rec.mask[i];
         rh.ray.id[k] = 0;
         rh.ray.flags[k] = 0;
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
@@ -176,7 +176,8 @@ struct Replay {
           bad.occlusion += blocked[i] != rec.geometry[i];
           continue;
         }
-        const RayHit& h = hits[i];
+        // (Bare Embree's hits on a mesh's hidden triangles, as RayScene reports them.)
+        const RayHit h = rayScene->reported(hits[i]);
         const uint32_t g = h.status == RayHit::Status::Hit    ? h.geometry
                            : h.status == RayHit::Status::Miss ? kNoHit
                                                               : kUntraceable;

@@ -20,9 +20,9 @@ constexpr size_t kHeaderBytes = 32;
 
 struct Record {
   float o[3], d[3], tMax, hitT;
-  uint32_t geometry, primitive;
+  uint32_t geometry, primitive, mask;
 };
-static_assert(sizeof(Record) == 40);
+static_assert(sizeof(Record) == 44);
 
 struct BatchHeader {
   uint32_t flags, count;
@@ -151,7 +151,7 @@ namespace {
 // Appends one batch; `result(id, record)` fills the result fields.
 template <typename Result>
 void appendBatch(std::vector<unsigned char>& data, const RayArrays& rays, const uint32_t* ids,
-                 int count, uint32_t flags, Result result) {
+                 int count, uint32_t flags, uint32_t commonMask, Result result) {
   const BatchHeader h{flags, uint32_t(count)};
   const size_t at = data.size();
   data.resize(at + sizeof h + size_t(count) * sizeof(Record));
@@ -164,7 +164,8 @@ void appendBatch(std::vector<unsigned char>& data, const RayArrays& rays, const 
              rays.tMax[i],
              0.0f,
              0,
-             0};
+             0,
+             (rays.mask ? rays.mask[i] : kRaySeesEverything) & commonMask};
     result(i, r);
     std::memcpy(out, &r, sizeof r);
   }
@@ -176,27 +177,28 @@ void RayRecorder::recordIntersect(const RayArrays& rays, const uint32_t* ids, in
   if (count <= 0) return;
   ThreadBuffer& b = localBuffer();
   std::lock_guard lock(b.mutex);
-  appendBatch(b.data, rays, ids, count, coherent ? kBatchCoherent : 0u, [&](uint32_t i, Record& r) {
-    const RayHit& h = hits[i];
-    if (h.status == RayHit::Status::Hit) {
-      r.hitT = h.t;
-      r.geometry = h.geometry;
-      r.primitive = h.primitive;
-    } else {
-      r.geometry = h.status == RayHit::Status::Miss ? kNoHit : kUntraceable;
-    }
-  });
+  appendBatch(b.data, rays, ids, count, coherent ? kBatchCoherent : 0u, kRaySeesEverything,
+              [&](uint32_t i, Record& r) {
+                const RayHit& h = hits[i];
+                if (h.status == RayHit::Status::Hit) {
+                  r.hitT = h.t;
+                  r.geometry = h.geometry;
+                  r.primitive = h.primitive;
+                } else {
+                  r.geometry = h.status == RayHit::Status::Miss ? kNoHit : kUntraceable;
+                }
+              });
   b.rays += uint64_t(count);
   ++b.batches;
   if (b.data.size() >= impl_->flushBytes) impl_->flush(b);
 }
 
 void RayRecorder::recordOccluded(const RayArrays& rays, const uint32_t* ids, int count,
-                                 const uint8_t* blocked) {
+                                 const uint8_t* blocked, uint32_t mask) {
   if (count <= 0) return;
   ThreadBuffer& b = localBuffer();
   std::lock_guard lock(b.mutex);
-  appendBatch(b.data, rays, ids, count, kBatchOcclusion,
+  appendBatch(b.data, rays, ids, count, kBatchOcclusion, mask,
               [&](uint32_t i, Record& r) { r.geometry = blocked[i] ? 1u : 0u; });
   b.rays += uint64_t(count);
   ++b.batches;
@@ -244,6 +246,7 @@ RecordedRays readRecordedRays(const std::filesystem::path& path) {
     v->resize(rayCount);
   out.geometry.resize(rayCount);
   out.primitive.resize(rayCount);
+  out.mask.resize(rayCount);
   out.batches.reserve(batchCount);
   std::vector<Record> records;
   uint64_t n = 0;
@@ -262,6 +265,7 @@ RecordedRays readRecordedRays(const std::filesystem::path& path) {
       out.hitT[n] = r.hitT;
       out.geometry[n] = r.geometry;
       out.primitive[n] = r.primitive;
+      out.mask[n] = r.mask;
       ++n;
     }
   }

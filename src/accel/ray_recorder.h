@@ -2,11 +2,11 @@
 // (bench/ray_replay.cpp). Set ILLUM_RECORD_RAYS=FILE to record a whole run (the file is written
 // when the process exits), or use RayRecorder::start()/stop() in-process.
 //
-// File format (little-endian), version 1:
-//   header   char magic[8] = "ILLUMRAY"; uint32 version; uint32 recordBytes (= 40);
+// File format (little-endian), version 2:
+//   header   char magic[8] = "ILLUMRAY"; uint32 version; uint32 recordBytes (= 44);
 //            uint64 rayCount; uint64 batchCount
 //   batches  uint32 flags (kBatchOcclusion | kBatchCoherent); uint32 count; then `count` records
-//   record   float origin[3], direction[3], tMax, hitT; uint32 geometry, primitive
+//   record   float origin[3], direction[3], tMax, hitT; uint32 geometry, primitive, mask
 // Intersections record their result: geometry = the hit's id, kNoHit or kUntraceable, with the
 // primitive and t of a hit. Occlusion queries record whether the ray was blocked in `geometry`
 // (1 or 0). A batch is one call of a batched query, so the replay reproduces the packets.
@@ -23,7 +23,7 @@
 
 namespace illum {
 
-inline constexpr uint32_t kRayFileVersion = 1;
+inline constexpr uint32_t kRayFileVersion = 2;  // 2: the ray's mask (accel/ray_scene.h)
 inline constexpr uint32_t kBatchOcclusion = 1u;
 inline constexpr uint32_t kBatchCoherent = 2u;
 inline constexpr uint32_t kNoHit = 0xffffffffu;
@@ -49,8 +49,9 @@ class RayRecorder {
 
   void recordIntersect(const RayArrays& rays, const uint32_t* ids, int count, const RayHit* hits,
                        bool coherent);
-  void recordOccluded(const RayArrays& rays, const uint32_t* ids, int count,
-                      const uint8_t* blocked);
+  // `mask`: the occlusion mask the rays were traced with (RayScene::occlusionMask).
+  void recordOccluded(const RayArrays& rays, const uint32_t* ids, int count, const uint8_t* blocked,
+                      uint32_t mask = kRaySeesEverything);
 
   ~RayRecorder();
 
@@ -73,12 +74,13 @@ struct RecordedRays {
   std::vector<float> ox, oy, oz, dx, dy, dz, tMax;
   std::vector<float> hitT;                    // intersections that hit
   std::vector<uint32_t> geometry, primitive;  // see the file format above
+  std::vector<uint32_t> mask;                 // each ray's (accel/ray_scene.h)
 
   size_t size() const { return ox.size(); }
   // Rays from index `first` on (ray ids of a batch are then 0 ... count - 1).
   RayArrays arrays(uint64_t first = 0) {
-    return {ox.data() + first, oy.data() + first, oz.data() + first,  dx.data() + first,
-            dy.data() + first, dz.data() + first, tMax.data() + first};
+    return {ox.data() + first, oy.data() + first, oz.data() + first,   dx.data() + first,
+            dy.data() + first, dz.data() + first, tMax.data() + first, mask.data() + first};
   }
 };
 

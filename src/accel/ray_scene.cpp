@@ -27,15 +27,29 @@ struct GeometryData {
   const Vec3f* positions = nullptr;
   const uint32_t* indices = nullptr;
   const float* spheres = nullptr;
+  // A mesh's hidden triangles (addTriangles with `hidden`): hits are reported as geometry
+  // reportAs, primitive primitiveIds[primitive].
+  const uint32_t* primitiveIds = nullptr;
+  uint32_t reportAs = 0;
 };
 
 struct RayScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  std::vector<GeometryData> geometries;  // by geometry id
+  std::vector<GeometryData> geometries;             // by geometry id
+  std::vector<std::vector<uint32_t>> primitiveIds;  // what GeometryData::primitiveIds point to
 };
 
 namespace {
+
+// A hit as the caller knows it: on a mesh's hidden triangles, the mesh's own geometry and
+// triangle (after the refinement, which reads the hidden geometry's own corners).
+inline void reportHit(const std::vector<GeometryData>& geometries, RayHit& hit) {
+  const GeometryData& g = geometries[hit.geometry];
+  if (!g.primitiveIds) return;
+  hit.primitive = g.primitiveIds[hit.primitive];
+  hit.geometry = g.reportAs;
+}
 
 // Lane `lane` of `h`: the ray and the corners of triangle `primitive` of geometry `g`.
 void gatherTriangle(TriangleHits& h, int lane, const GeometryData& g, uint32_t primitive,
@@ -109,31 +123,70 @@ RayScene::~RayScene() {
 
 uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
                                 const std::vector<uint32_t>& indices) {
+  return attachTriangles(positions, nullptr, indices.data(), indices.size() / 3, false,
+                         kRaySeesEverything, nullptr);
+}
+
+uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
+                                const std::vector<uint32_t>& indices,
+                                const std::vector<uint8_t>& hidden) {
+  const size_t triangles = indices.size() / 3;
+  std::vector<uint32_t> visible(indices.begin(), indices.begin() + 3 * triangles), apart, ids;
+  for (size_t t = 0; t < std::min(triangles, hidden.size()); ++t) {
+    if (!hidden[t]) continue;
+    apart.insert(apart.end(), &indices[3 * t], &indices[3 * t] + 3);
+    ids.push_back(uint32_t(t));
+    visible[3 * t + 1] = visible[3 * t + 2] = visible[3 * t];  // a point: never hit
+  }
+  if (ids.empty()) return addTriangles(positions, indices);
+  const uint32_t mesh = attachTriangles(positions, nullptr, visible.data(), triangles, true,
+                                        kRaySeesEverything, nullptr);
+  const Vec3f* meshPositions = impl_->geometries[mesh].positions;
+  impl_->primitiveIds.push_back(std::move(ids));
+  const std::vector<uint32_t>& kept = impl_->primitiveIds.back();
+  GeometryData report;
+  report.primitiveIds = kept.data();
+  report.reportAs = mesh;
+  attachTriangles(positions, meshPositions, apart.data(), kept.size(), true, kHiddenGeometryMask,
+                  &report);
+  anyHidden_ = true;
+  return mesh;
+}
+
+uint32_t RayScene::attachTriangles(const std::vector<Vec3f>& positions,
+                                   const Vec3f* embreePositions, const uint32_t* indices,
+                                   size_t triangles, bool copyIndices, uint32_t mask,
+                                   const GeometryData* report) {
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   if (!geom) throwIfEmbreeFailed();
-  const size_t triangles = indices.size() / 3;
   static_assert(sizeof(Vec3f) == 3 * sizeof(float));
   GeometryData data;
-  if (hasSpareElement(positions)) {
-    // Shared: Embree's 16-byte vertex loads stay inside the allocation (the spare element), so
-    // a large mesh is not held twice.
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions.data(),
-                               0, sizeof(Vec3f), positions.size());
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices.data(), 0,
-                               3 * sizeof(uint32_t), triangles);
-    data.positions = positions.data();
-    data.indices = indices.data();
+  if (report) data = *report;
+  if (embreePositions || hasSpareElement(positions)) {
+    // Shared: Embree's 16-byte vertex loads stay inside the allocation (the spare element, or
+    // the padding of another geometry's Embree-owned copy), so a large mesh is not held twice.
+    const Vec3f* p = embreePositions ? embreePositions : positions.data();
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, p, 0,
+                               sizeof(Vec3f), positions.size());
+    data.positions = p;
   } else {
     // Embree-owned buffers are padded as its SIMD loads require.
     void* vb = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                        sizeof(Vec3f), positions.size());
     if (vb) std::memcpy(vb, positions.data(), positions.size() * sizeof(Vec3f));
+    data.positions = static_cast<const Vec3f*>(vb);
+  }
+  if (!copyIndices && hasSpareElement(positions)) {
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices, 0,
+                               3 * sizeof(uint32_t), triangles);
+    data.indices = indices;
+  } else {
     void* ib = rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                        3 * sizeof(uint32_t), triangles);
-    if (ib) std::memcpy(ib, indices.data(), triangles * 3 * sizeof(uint32_t));
-    data.positions = static_cast<const Vec3f*>(vb);
+    if (ib) std::memcpy(ib, indices, triangles * 3 * sizeof(uint32_t));
     data.indices = static_cast<const uint32_t*>(ib);
   }
+  rtcSetGeometryMask(geom, mask);
   rtcCommitGeometry(geom);
   uint32_t id = rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
@@ -167,25 +220,13 @@ uint32_t RayScene::addSpheres(const std::vector<Vec3f>& centers, const std::vect
   return id;
 }
 
-namespace {
-// Rejects candidate hits on skipped triangles, so traversal looks further along the ray.
-void skipOccluders(const RTCFilterFunctionNArguments* args) {
-  const auto* skip = static_cast<const uint8_t*>(args->geometryUserPtr);
-  for (unsigned i = 0; i < args->N; ++i)
-    if (args->valid[i] == -1 && skip[RTCHitN_primID(args->hit, args->N, i)]) args->valid[i] = 0;
-}
-}  // namespace
-
-void RayScene::skipInOcclusion(uint32_t geometry, const uint8_t* skip) {
-  RTCGeometry geom = rtcGetGeometry(impl_->scene, geometry);
-  if (!geom) throwIfEmbreeFailed();
-  rtcSetGeometryUserData(geom, const_cast<uint8_t*>(skip));
-  rtcSetGeometryOccludedFilterFunction(geom, skipOccluders);
-  rtcCommitGeometry(geom);
-  throwIfEmbreeFailed();
-}
-
 void* RayScene::embreeScene() const { return impl_->scene; }
+
+RayHit RayScene::reported(RayHit hit) const {
+  if (hit.status == RayHit::Status::Hit && hit.geometry < impl_->geometries.size())
+    reportHit(impl_->geometries, hit);
+  return hit;
+}
 
 void RayScene::commit(bool highQuality) {
   rtcSetSceneBuildQuality(impl_->scene,
@@ -205,7 +246,8 @@ bool rayIsTraceable(const Vec3f& o, const Vec3f& d, float tMax) {
   return largest <= std::bit_cast<uint32_t>(kEmbreeLimit) && tMax >= 0;  // (false for NaN)
 }
 
-bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit) const {
+bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit,
+                         uint32_t mask) const {
   if (!rayIsTraceable(o, d, tMax)) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -219,7 +261,7 @@ bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit
   rh.ray.tnear = 0.0f;
   rh.ray.tfar = tMax;
   rh.ray.time = 0.0f;
-  rh.ray.mask = 0xffffffffu;
+  rh.ray.mask = mask;
   rh.ray.id = 0;
   rh.ray.flags = 0;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -233,6 +275,7 @@ bool RayScene::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit& hit
   hit.u = rh.hit.u;
   hit.v = rh.hit.v;
   refineHit(impl_->geometries[hit.geometry], o, d, hit);
+  if (anyHidden_) reportHit(impl_->geometries, hit);
   return true;
 }
 
@@ -250,7 +293,7 @@ bool RayScene::occluded(const Vec3f& o, const Vec3f& d, float tMax) const {
   ray.tnear = 0.0f;
   ray.tfar = tMax;
   ray.time = 0.0f;
-  ray.mask = 0xffffffffu;
+  ray.mask = occlusionMask_;
   ray.id = 0;
   ray.flags = 0;
   rtcOccluded1(impl_->scene, &context, &ray);
@@ -268,7 +311,8 @@ using embree::Packet;
 // every lane whose tnear <= tfar, and asserts that such lanes are finite. Returns whether any
 // lane is valid.
 template <int W, typename RayK>
-bool fillPacket(RayK& r, int* valid, const RayArrays& rays, const uint32_t* ids, int n) {
+bool fillPacket(RayK& r, int* valid, const RayArrays& rays, const uint32_t* ids, int n,
+                uint32_t commonMask) {
   bool any = false;
   for (int k = 0; k < W; ++k) {
     Vec3f o(0.0f), d(0.0f, 0.0f, 1.0f);
@@ -292,7 +336,7 @@ bool fillPacket(RayK& r, int* valid, const RayArrays& rays, const uint32_t* ids,
     r.tnear[k] = tNear;
     r.tfar[k] = tFar;
     r.time[k] = 0.0f;
-    r.mask[k] = 0xffffffffu;
+    r.mask[k] = k < n && rays.mask ? rays.mask[ids[k]] & commonMask : commonMask;
     r.id[k] = 0;
     r.flags[k] = 0;
   }
@@ -346,9 +390,11 @@ bool refinePacket(const RayHitW& rh, const int* valid, const std::vector<Geometr
     if (rh.hit.geomID[k] != rh.hit.geomID[first]) return false;
   }
   alignas(64) TriangleHits tri;
+  const GeometryData* hidden = nullptr;  // the packet's hits are on a mesh's hidden triangles
   if (first >= 0) {
     const GeometryData& g = geometries[rh.hit.geomID[first]];
     if (!g.indices) return false;
+    if (g.primitiveIds) hidden = &g;
     alignas(32) uint32_t primitive[W];
     for (int k = 0; k < W; ++k) {
       const bool hit = k < n && valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
@@ -365,8 +411,10 @@ bool refinePacket(const RayHitW& rh, const int* valid, const std::vector<Geometr
   }
   for (int k = 0; k < n; ++k) {
     RayHit& hit = *hitOf[k];
-    if (takeHit(hit, rh, valid, k) && tri.ok[k])
-      hit.t = tri.t[k], hit.u = tri.u[k], hit.v = tri.v[k];
+    if (!takeHit(hit, rh, valid, k)) continue;
+    if (tri.ok[k]) hit.t = tri.t[k], hit.u = tri.u[k], hit.v = tri.v[k];
+    if (hidden)
+      hit.primitive = hidden->primitiveIds[hit.primitive], hit.geometry = hidden->reportAs;
   }
   return true;
 }
@@ -374,7 +422,7 @@ bool refinePacket(const RayHitW& rh, const int* valid, const std::vector<Geometr
 template <int W>
 void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometries,
                       const RayArrays& rays, const uint32_t* ids, int count, RayHit* hits,
-                      bool coherent) {
+                      bool coherent, bool anyHidden) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags =
@@ -384,7 +432,7 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
   for (int start = 0; start < count; start += W) {
     const int n = std::min(W, count - start);
     const uint32_t* chunk = ids + start;
-    if (fillPacket<W>(rh.ray, valid, rays, chunk, n)) {
+    if (fillPacket<W>(rh.ray, valid, rays, chunk, n, kRaySeesEverything)) {
       for (int k = 0; k < W; ++k) {
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
@@ -420,12 +468,14 @@ void intersectPackets(RTCScene scene, const std::vector<GeometryData>& geometrie
     refineTriangleHits(tri, m);
     for (int j = 0; j < m; ++j)
       if (tri.ok[j]) refined[j]->t = tri.t[j], refined[j]->u = tri.u[j], refined[j]->v = tri.v[j];
+    if (anyHidden)
+      for (int j = 0; j < m; ++j) reportHit(geometries, *refined[j]);
   }
 }
 
 template <int W>
 void occludedPackets(RTCScene scene, const RayArrays& rays, const uint32_t* ids, int count,
-                     uint8_t* blocked) {
+                     uint8_t* blocked, uint32_t mask) {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
@@ -434,7 +484,8 @@ void occludedPackets(RTCScene scene, const RayArrays& rays, const uint32_t* ids,
   for (int start = 0; start < count; start += W) {
     const int n = std::min(W, count - start);
     const uint32_t* chunk = ids + start;
-    if (fillPacket<W>(r, valid, rays, chunk, n)) Packet<W>::occluded(valid, scene, &context, &r);
+    if (fillPacket<W>(r, valid, rays, chunk, n, mask))
+      Packet<W>::occluded(valid, scene, &context, &r);
     // Embree sets tfar = -inf on a hit; an untraceable ray carries no light, so it counts as
     // blocked.
     for (int k = 0; k < n; ++k) blocked[chunk[k]] = !valid[k] || r.tfar[k] < 0.0f;
@@ -459,21 +510,23 @@ void RayScene::intersect(const RayArrays& rays, const uint32_t* ids, int count, 
       RayHit& hit = hits[i];
       if (!rayIsTraceable(o, d, rays.tMax[i]))
         hit.status = RayHit::Status::Untraceable;
-      else if (!intersect(o, d, rays.tMax[i], hit))
+      else if (!intersect(o, d, rays.tMax[i], hit, rays.mask ? rays.mask[i] : kRaySeesEverything))
         hit.status = RayHit::Status::Miss;
     }
   } else if (packetWidth_ == 4) {
-    intersectPackets<4>(impl_->scene, g, rays, ids, count, hits, coherent);
+    intersectPackets<4>(impl_->scene, g, rays, ids, count, hits, coherent, anyHidden_);
   } else if (packetWidth_ == 8) {
-    intersectPackets<8>(impl_->scene, g, rays, ids, count, hits, coherent);
+    intersectPackets<8>(impl_->scene, g, rays, ids, count, hits, coherent, anyHidden_);
   } else {
-    intersectPackets<16>(impl_->scene, g, rays, ids, count, hits, coherent);
+    intersectPackets<16>(impl_->scene, g, rays, ids, count, hits, coherent, anyHidden_);
   }
   if (RayRecorder* r = RayRecorder::active()) r->recordIntersect(rays, ids, count, hits, coherent);
 }
 
-void RayScene::occluded(const RayArrays& rays, const uint32_t* ids, int count,
+void RayScene::occluded(const RayArrays& rayArrays, const uint32_t* ids, int count,
                         uint8_t* blocked) const {
+  RayArrays rays = rayArrays;
+  rays.mask = nullptr;  // (occlusion rays all take occlusionMask_)
   if (packetWidth_ == 1) {
     for (int k = 0; k < count; ++k) {
       const uint32_t i = ids[k];
@@ -481,13 +534,14 @@ void RayScene::occluded(const RayArrays& rays, const uint32_t* ids, int count,
       blocked[i] = !rayIsTraceable(o, d, rays.tMax[i]) || occluded(o, d, rays.tMax[i]);
     }
   } else if (packetWidth_ == 4) {
-    occludedPackets<4>(impl_->scene, rays, ids, count, blocked);
+    occludedPackets<4>(impl_->scene, rays, ids, count, blocked, occlusionMask_);
   } else if (packetWidth_ == 8) {
-    occludedPackets<8>(impl_->scene, rays, ids, count, blocked);
+    occludedPackets<8>(impl_->scene, rays, ids, count, blocked, occlusionMask_);
   } else {
-    occludedPackets<16>(impl_->scene, rays, ids, count, blocked);
+    occludedPackets<16>(impl_->scene, rays, ids, count, blocked, occlusionMask_);
   }
-  if (RayRecorder* rec = RayRecorder::active()) rec->recordOccluded(rays, ids, count, blocked);
+  if (RayRecorder* rec = RayRecorder::active())
+    rec->recordOccluded(rays, ids, count, blocked, occlusionMask_);
 }
 
 Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& n) {

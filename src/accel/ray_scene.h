@@ -24,12 +24,19 @@ struct RayHit {
 // integrators end such paths (scene/supported_range.h keeps valid scenes well inside).
 bool rayIsTraceable(const Vec3f& origin, const Vec3f& direction, float tMax);
 
+// Ray masks: a ray meets a geometry when their masks share a bit. Every geometry has mask
+// kRaySeesEverything but the one addTriangles() gives a mesh's hidden triangles.
+inline constexpr uint32_t kRaySeesEverything = 0xffffffffu;
+inline constexpr uint32_t kRaySkipsHidden = 1u;  // every geometry but the hidden triangles'
+inline constexpr uint32_t kHiddenGeometryMask = 2u;
+
 // Rays of a batch in structure-of-arrays form (the wavefront integrator's layout): element i of
 // each array belongs to ray i. Queries take a list of ray ids, so inactive rays need no copy.
 struct RayArrays {
   float *ox, *oy, *oz;  // origins
   float *dx, *dy, *dz;  // unit directions
   float* tMax;
+  const uint32_t* mask = nullptr;  // per ray, for intersections (null: kRaySeesEverything)
 };
 
 struct GeometryData;  // ray_scene.cpp
@@ -46,21 +53,32 @@ class RayScene {
   // vertex), so both vectors must then stay alive and unchanged while this RayScene exists;
   // without spare capacity the data is copied into Embree-owned buffers.
   uint32_t addTriangles(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& indices);
+  // The same with the triangles whose hidden[t] is non-zero in an Embree geometry of their own
+  // (mask kHiddenGeometryMask), which rays of mask kRaySkipsHidden pass through without a test
+  // (illum 10 mattes, which only a camera ray's first hit sees). Hits on them are reported as
+  // the mesh's: the returned geometry id, the triangle's index in `indices`. Both geometries'
+  // index arrays are copies (the mesh's keeps each hidden triangle as a degenerate one, which
+  // nothing hits, so that its primitive ids are the triangles' own).
+  uint32_t addTriangles(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& indices,
+                        const std::vector<uint8_t>& hidden);
   uint32_t addSpheres(const std::vector<Vec3f>& centers, const std::vector<float>& radii);
-  // Occlusion queries (shadow rays) pass through the triangles of triangle geometry `geometry`
-  // whose entry in skip[primitive] is non-zero (illum 10 shadow mattes, which let shadow rays
-  // through unchanged); an Embree occlusion filter reads the table at query time, so it must
-  // stay alive, and its entries may change between queries. Before commit().
-  void skipInOcclusion(uint32_t geometry, const uint8_t* skip);
   // highQuality: RTC_BUILD_QUALITY_HIGH for final renders. Under the robust flag, which commit()
   // always sets, Embree 3.13 builds its Pluecker triangles (bvh8.triangle4v) with the binned
   // SAH builder whatever the quality: the spatial-split builder serves only its fast mode.
   void commit(bool highQuality);
-  // The RTCScene, for bench/ray_replay.cpp only (recorded rays replayed through bare Embree).
+  // The mask of every occlusion query's rays (ANDed with a ray's own): kRaySkipsHidden lets
+  // shadow rays through the hidden triangles. kRaySeesEverything by default.
+  void setOcclusionMask(uint32_t mask) { occlusionMask_ = mask; }
+  uint32_t occlusionMask() const { return occlusionMask_; }
+  // The RTCScene, for bench/ray_replay.cpp only (recorded rays replayed through bare Embree),
+  // and a bare Embree hit as the queries below report it (on a mesh's hidden triangles: the
+  // mesh's geometry and triangle).
   void* embreeScene() const;
+  RayHit reported(RayHit embreeHit) const;
 
   // Both return false (no hit, not occluded) for a ray that fails rayIsTraceable().
-  bool intersect(const Vec3f& origin, const Vec3f& direction, float tMax, RayHit& hit) const;
+  bool intersect(const Vec3f& origin, const Vec3f& direction, float tMax, RayHit& hit,
+                 uint32_t mask = kRaySeesEverything) const;
   bool occluded(const Vec3f& origin, const Vec3f& direction, float tMax) const;
 
   // Batched queries in packets (Embree's hybrid packet traversal): for each id in
@@ -87,7 +105,15 @@ class RayScene {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int packetWidth_ = 16;
+  uint32_t occlusionMask_ = kRaySeesEverything;
+  bool anyHidden_ = false;  // some geometry reports its hits as another's
   void keepGeometry(uint32_t id, const GeometryData& data);
+  // A triangle geometry of mask `mask` over `positions` (or over embreePositions, another
+  // geometry's copy of them), its indices shared unless copyIndices; `report`: its hits'
+  // reporting (GeometryData::primitiveIds).
+  uint32_t attachTriangles(const std::vector<Vec3f>& positions, const Vec3f* embreePositions,
+                           const uint32_t* indices, size_t triangles, bool copyIndices,
+                           uint32_t mask, const GeometryData* report);
 };
 
 // Offsets a ray origin off a surface along the geometric normal (pointing to the side the ray

@@ -68,7 +68,7 @@ struct PathBatch {
                     &matteShadowed,
                     &aovDepth})
       v->assign(size_t(n), 0.0f);
-    for (auto* v : {&px, &py, &sample, &seed, &live, &next, &shadowIds, &order})
+    for (auto* v : {&px, &py, &sample, &seed, &rayMask, &live, &next, &shadowIds, &order})
       v->assign(size_t(n), 0);
     for (auto* v : {&segment, &passes, &reflectionMap}) v->assign(size_t(n), 0);
     for (auto* v : {&prevDelta, &matte, &blocked, &shadowMatte, &aovPending, &aovHas})
@@ -105,6 +105,9 @@ struct PathBatch {
   // The ray each live path traces next, and its hit.
   std::vector<float> ox, oy, oz, dx, dy, dz, tMax;
   std::vector<RayHit> hits;
+  // Which geometries the ray meets (accel/ray_scene.h), set by tracePaths when the scene's
+  // mattes are hidden from all but the camera's first (RenderScene::mattesHidden).
+  std::vector<uint32_t> rayMask;
   // Throughput and radiance gathered so far.
   std::vector<float> betaR, betaG, betaB, lR, lG, lB;
   // Segment (camera ray = 1) and surfaces passed straight through.

@@ -772,7 +772,15 @@ void tracePaths(const RenderScene& scene, PathBatch& b, const TraceSettings& t,
   bool coherent = true;  // camera rays
   while (!b.live.empty()) {
     const int n = int(b.live.size());
-    scene.rays.intersect(b.rays(), b.live.data(), n, b.hits.data(), coherent);
+    RayArrays rays = b.rays();
+    if (scene.mattesHidden && !coherent) {
+      // Only a camera path's first matte is seen (RenderScene::mattesHidden); the camera
+      // rays, all before theirs, see everything.
+      for (uint32_t i : b.live)
+        b.rayMask[i] = b.segment[i] == 1 && !b.matte[i] ? kRaySeesEverything : kRaySkipsHidden;
+      rays.mask = b.rayMask.data();
+    }
+    scene.rays.intersect(rays, b.live.data(), n, b.hits.data(), coherent);
     coherent = false;
 
     counts.assign(materials + kFirstMaterial + 1, 0);

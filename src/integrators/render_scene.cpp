@@ -10,12 +10,25 @@ void updateShadowModes(RenderScene& scene) {
     walk |= m.shadowTransparent() && !m.matte;
     anyMatte |= m.matte;
   }
-  if (scene.mattesSkippedInOcclusion) {
+  // Mattes outside the hidden triangles (made so by an edit) need the walk, as do hidden
+  // triangles that are no longer mattes (they must block shadow rays again, and be met).
+  bool visibleMatte = anyMatte, hiddenAllMattes = false;
+  if (!scene.hiddenTriangles.empty()) {
     const TriangleMesh& mesh = *scene.mesh;
-    for (size_t t = 0; t < scene.matteTriangles.size(); ++t)
-      scene.matteTriangles[t] = scene.materials[mesh.materialIds[t]].matte ? 1 : 0;
+    visibleMatte = false;
+    hiddenAllMattes = true;
+    for (size_t t = 0; t < scene.hiddenTriangles.size(); ++t) {
+      const bool matte = scene.materials[mesh.materialIds[t]].matte;
+      if (scene.hiddenTriangles[t])
+        hiddenAllMattes &= matte;
+      else
+        visibleMatte |= matte;
+    }
   }
-  scene.shadowsNeedTransmittance = walk || (anyMatte && !scene.mattesSkippedInOcclusion);
+  scene.mattesHidden = hiddenAllMattes;
+  scene.rays.setOcclusionMask(hiddenAllMattes ? kRaySkipsHidden : kRaySeesEverything);
+  scene.shadowsNeedTransmittance =
+      walk || visibleMatte || (!scene.hiddenTriangles.empty() && !hiddenAllMattes);
 }
 
 bool emissionVaries(const RenderScene& scene, uint32_t material) {
@@ -69,11 +82,14 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
   scene->lights = LightSet(std::move(in));
 
   if (triangles > 0) {
-    scene->meshGeometry = scene->rays.addTriangles(mesh.positions, mesh.indices);
     if (anyMatte) {
-      scene->matteTriangles.assign(triangles, 0);
-      scene->rays.skipInOcclusion(scene->meshGeometry, scene->matteTriangles.data());
-      scene->mattesSkippedInOcclusion = true;
+      scene->hiddenTriangles.resize(triangles);
+      for (size_t t = 0; t < triangles; ++t)
+        scene->hiddenTriangles[t] = scene->materials[mesh.materialIds[t]].matte ? 1 : 0;
+      scene->meshGeometry =
+          scene->rays.addTriangles(mesh.positions, mesh.indices, scene->hiddenTriangles);
+    } else {
+      scene->meshGeometry = scene->rays.addTriangles(mesh.positions, mesh.indices);
     }
   }
   if (!scene->lights.quadIndices().empty())

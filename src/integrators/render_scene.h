@@ -28,14 +28,17 @@ struct RenderScene {
   Camera camera;
   // Shadow rays walk through surfaces (shadowTransmittance in path_tracer.h) instead of a plain
   // occlusion query, because some material lets them through partly: dissolve, thin glass, or
-  // an illum 10 matte the occlusion filter below does not cover. See updateShadowModes().
+  // an illum 10 matte that is not hidden (below). See updateShadowModes().
   bool shadowsNeedTransmittance = false;
-  // Per mesh triangle, 1 where its material is an illum 10 shadow matte, which shadow rays pass
-  // unchanged (obj-mtl-spec.md §2.3.5): when the scene had a matte at build time, occlusion
-  // queries skip these triangles (RayScene::skipInOcclusion), so a scene whose only
-  // shadow-transparent surfaces are mattes (lookdev's ground) keeps batched shadow packets.
-  std::vector<uint8_t> matteTriangles;
-  bool mattesSkippedInOcclusion = false;
+  // Per mesh triangle, 1 where it was an illum 10 shadow matte when the BVH was built: those
+  // triangles are the mesh's hidden ones (RayScene::addTriangles with `hidden`). Empty: none.
+  std::vector<uint8_t> hiddenTriangles;
+  // Every hidden triangle is still a matte. A matte is seen only by the first hit of a camera
+  // path (its light sample and coverage, obj-mtl-spec.md §2.3.5); every later ray passes it
+  // straight through, and so do shadow rays. Such rays then skip the hidden triangles
+  // (kRaySkipsHidden) instead of stopping at each matte to go on from it: a lookdev render's
+  // bounces off the ball pass the ground this way, and its shadow rays keep plain packets.
+  bool mattesHidden = false;
   const SceneTextures* textures = nullptr;  // null: no maps of any kind
   // Per material: its hits take the SIMD diffuse kernel (integrators/diffuse_kernel.h), and
   // the lobes the kernel shades them with.
@@ -61,8 +64,8 @@ struct RenderScene {
   Vec3f ambient{0.0f};  // its Ia
 };
 
-// Recomputes shadowsNeedTransmittance and matteTriangles from the materials (after they
-// change without a new BVH: lookdev's material edits).
+// Recomputes shadowsNeedTransmittance, mattesHidden and the occlusion mask from the materials
+// (after they change without a new BVH: lookdev's material edits).
 void updateShadowModes(RenderScene& scene);
 
 // Whether the emission of `material` varies over its surface: map_Ke, or coverage from map_d

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
@@ -120,6 +121,67 @@ TEST(RayRecorder, RecordsEveryBatchedRayAndReplaysToTheSameResults) {
   EXPECT_GT(missCount, 0u);
   EXPECT_GT(blockedCount, 0u);
   EXPECT_LT(blockedCount, mix.shadow);
+}
+
+// An illum 10 ground under the sphere: only the camera rays meet it. Every later ray (the
+// camera rays' continuations through it and the sphere's bounces, some of them heading down
+// through the ground) skips the mattes, and so does every shadow ray; none hits the ground.
+// Before, each bounce that met the ground stopped there to go on from it, and could lose a
+// surface coplanar with it (the glass shader ball's base on the lookdev ground).
+TEST(RayRecorder, OnlyCameraRaysMeetTheMatteGround) {
+  TempDir dir;
+  dir.write("scene.mtl", "newmtl white\nKd 0.7 0.7 0.7\nillum 1\nnewmtl ground\nillum 10\n");
+  dir.write("scene.obj", "mtllib scene.mtl\n" + testing::uvSphereObj(0.5f, 16, 8, false, "white") +
+                             "usemtl ground\nv -3 -0.5 -3\nv 3 -0.5 -3\nv 3 -0.5 3\nv -3 -0.5 3\n"
+                             "f -4 -1 -2 -3\n");
+  const auto toml = dir.write("scene.toml",
+                              "obj = \"scene.obj\"\n"
+                              "[camera]\nfrom = [0.0, 0.5, 3.0]\nto = [0.0, 0.0, 0.0]\nfov = 40.0\n"
+                              "[render]\nwidth = 24\nheight = 16\nspp = 4\nmax_depth = 4\n"
+                              "[environment]\ncolor = [1.0, 1.0, 1.0]\n");
+  PreparedScene prepared;
+  Diagnostics diagnostics;
+  prepared.description = loadSceneDescription(toml, {});
+  loadPreparedScene(prepared, {}, diagnostics);
+  buildRender(prepared, diagnostics);
+  const RenderScene& scene = *prepared.renderScene;
+  ASSERT_TRUE(scene.mattesHidden);
+  const uint32_t groundFirst = uint32_t(scene.mesh->triangleCount() - 2);
+  RenderSettings settings = renderSettings(prepared.description.render);
+  settings.threads = 1;
+  const auto file = dir.path() / "rays.bin";
+  RayRecorder::start(file);
+  renderImage(scene, settings, nullptr, nullptr);
+  RayRecorder::stop();
+  const RecordedRays rec = readRecordedRays(file);
+
+  uint64_t cameraOnGround = 0, bounces = 0, downThroughGround = 0, shadows = 0;
+  for (const RecordedRays::Batch& b : rec.batches)
+    for (uint64_t i = b.first; i < b.first + b.count; ++i) {
+      const bool onGround =
+          rec.geometry[i] == scene.meshGeometry && rec.primitive[i] >= groundFirst;
+      if (b.flags & kBatchOcclusion) {
+        EXPECT_EQ(rec.mask[i], kRaySkipsHidden);
+        ++shadows;
+      } else if (b.flags & kBatchCoherent) {
+        EXPECT_EQ(rec.mask[i], kRaySeesEverything);
+        cameraOnGround += onGround;
+      } else {
+        ASSERT_EQ(rec.mask[i], kRaySkipsHidden) << "ray " << i;
+        ASSERT_FALSE(onGround) << "ray " << i;
+        ++bounces;
+        // Above the ground, heading down into the square, and seeing nothing: through it.
+        if (rec.oy[i] > -0.5f && rec.dy[i] < 0 && rec.geometry[i] == kNoHit) {
+          const float t = (-0.5f - rec.oy[i]) / rec.dy[i];
+          downThroughGround += std::abs(rec.ox[i] + t * rec.dx[i]) < 2.9f &&
+                               std::abs(rec.oz[i] + t * rec.dz[i]) < 2.9f;
+        }
+      }
+    }
+  EXPECT_GT(cameraOnGround, 0u);
+  EXPECT_GT(shadows, 0u);
+  EXPECT_GT(downThroughGround, 0u);
+  EXPECT_GT(bounces, downThroughGround);
 }
 
 TEST(RayRecorder, NothingRecordedWritesNoFile) {
