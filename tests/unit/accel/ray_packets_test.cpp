@@ -50,8 +50,9 @@ struct Rays {
   Vec3f direction(size_t i) const { return {dx[i], dy[i], dz[i]}; }
 };
 
-// Rays from a sphere around the scene towards it, every 13th one untraceable (NaN direction,
-// an origin beyond Embree's limit or a negative tMax), some short enough to stop before it.
+// Rays from a sphere around the scene towards it, five in every 13 untraceable (NaN or infinite
+// direction, an origin beyond Embree's limit, a negative or NaN tMax), some short enough to stop
+// before it.
 Rays randomRays(size_t n) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1, 1);
@@ -64,6 +65,8 @@ Rays randomRays(size_t n) {
     if (i % 13 == 3) d.x = NAN;
     if (i % 13 == 7) o.y = 1e30f;
     if (i % 13 == 11) tMax = -1;
+    if (i % 13 == 5) d.z = -INFINITY;
+    if (i % 13 == 9) tMax = NAN;
     r.ox.push_back(o.x), r.oy.push_back(o.y), r.oz.push_back(o.z);
     r.dx.push_back(d.x), r.dy.push_back(d.y), r.dz.push_back(d.z);
     r.tMax.push_back(tMax);
