@@ -1,7 +1,11 @@
 #include "integrators/matte_kernel.h"
 
-#include <algorithm>
+#include <immintrin.h>
 
+#include <algorithm>
+#include <cstddef>
+
+#include "core/triangle_corners.h"
 #include "integrators/diffuse_shading.h"
 
 namespace illum {
@@ -33,6 +37,47 @@ ILLUM_SIMD_INLINE vi firstMatteSamples(const PathBatch& b, const uint32_t* lanes
   return first;
 }
 
+// The hit half of a group's lanes, for paths lanes[0, 8): the triangle's corners, the hit's
+// barycentrics, the ray's direction and the footprint at the hit, each field gathered in one
+// AVX2 instruction (the corners loaded and transposed, core/triangle_corners.h). The lane loop
+// it replaces took about 90 instructions per lane, a fifth of the matte lanes'.
+struct MatteHitLanes {
+  V3 p0, p1, p2, dir;
+  vf b1, b2, footprint;
+};
+__attribute__((target("avx2"))) void gatherMatteHitsAvx2(const PathBatch& b,
+                                                         const TriangleMesh& mesh,
+                                                         const uint32_t* lanes, MatteHitLanes& h) {
+  static_assert(sizeof(RayHit) % 4 == 0 && sizeof(Vec3f) == 12);
+  const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lanes));
+  const float* hitWords = reinterpret_cast<const float*>(b.hits.data());
+  const __m256i hit = _mm256_mullo_epi32(i, _mm256_set1_epi32(int(sizeof(RayHit) / 4)));
+  const __m256i u = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, u) / 4)));
+  const __m256i v = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, v) / 4)));
+  const __m256i at = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, t) / 4)));
+  const __m256i primitive =
+      _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, primitive) / 4)));
+  h.b1 = vf(_mm256_i32gather_ps(hitWords, u, 4));
+  h.b2 = vf(_mm256_i32gather_ps(hitWords, v, 4));
+  const __m256 t = _mm256_i32gather_ps(hitWords, at, 4);
+  alignas(32) uint32_t triangles[kWidth];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(triangles),
+                     _mm256_i32gather_epi32(reinterpret_cast<const int*>(hitWords), primitive, 4));
+  alignas(32) float c[3][3][kWidth];
+  float* const out[3][3] = {
+      {c[0][0], c[0][1], c[0][2]}, {c[1][0], c[1][1], c[1][2]}, {c[2][0], c[2][1], c[2][2]}};
+  loadTriangleCorners8(mesh.indices.data(), mesh.positions.data(), triangles, out);
+  V3* corners[3] = {&h.p0, &h.p1, &h.p2};
+  for (int k = 0; k < 3; ++k)
+    *corners[k] = {vf(_mm256_load_ps(c[k][0])), vf(_mm256_load_ps(c[k][1])),
+                   vf(_mm256_load_ps(c[k][2]))};
+  h.dir = {vf(_mm256_i32gather_ps(b.dx.data(), i, 4)), vf(_mm256_i32gather_ps(b.dy.data(), i, 4)),
+           vf(_mm256_i32gather_ps(b.dz.data(), i, 4))};
+  // coneWidth + coneSpread * t, rounded twice as the scalar line is (no contraction).
+  h.footprint = vf(_mm256_add_ps(_mm256_i32gather_ps(b.coneWidth.data(), i, 4),
+                                 _mm256_mul_ps(_mm256_i32gather_ps(b.coneSpread.data(), i, 4), t)));
+}
+
 // The driver, compiled for AVX2 and for the baseline ISA below (as the diffuse kernel's).
 template <bool kAvx2>
 ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, const uint32_t* ids,
@@ -43,6 +88,9 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
   const Environment& environment = lights.environment();
   const bool uniformEnvironment = environment.isUniform();
   const TriangleMesh& mesh = *scene.mesh;
+  // (32-bit gather offsets reach every path's hit; the corners' loads need the spare element.)
+  const bool gather = kAvx2 && hasSpareElement(mesh.positions) &&
+                      b.hits.size() < size_t(INT32_MAX) / (sizeof(RayHit) / 4);
 
   // The first mattes' sample values, and for a map its samples for all of them at once
   // (Environment::sampleMany overlaps the searches' cache misses; a lane that then chooses
@@ -74,18 +122,28 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
     V3 p0, p1, p2, dir;
     vf b1, b2, footprint, uLight, uLightX, uLightY;
     vi firstMatte;
+    if (gather) {
+      alignas(32) uint32_t paths[kWidth];
+      for (int k = 0; k < kWidth; ++k) paths[k] = ids[start + std::min(k, count - 1)];
+      MatteHitLanes h;
+      gatherMatteHitsAvx2(b, mesh, paths, h);
+      p0 = h.p0, p1 = h.p1, p2 = h.p2, dir = h.dir;
+      b1 = h.b1, b2 = h.b2, footprint = h.footprint;
+    }
     for (int k = 0; k < kWidth; ++k) {
       const int j = start + std::min(k, count - 1);
-      const uint32_t i = ids[j];
-      const RayHit& hit = b.hits[i];
-      const uint32_t* corner = &mesh.indices[3 * size_t(hit.primitive)];
-      setLane(p0, k, mesh.positions[corner[0]]);
-      setLane(p1, k, mesh.positions[corner[1]]);
-      setLane(p2, k, mesh.positions[corner[2]]);
-      b1[k] = hit.u;
-      b2[k] = hit.v;
-      setLane(dir, k, b.direction(i));
-      footprint[k] = b.coneWidth[i] + b.coneSpread[i] * hit.t;
+      if (!gather) {
+        const uint32_t i = ids[j];
+        const RayHit& hit = b.hits[i];
+        const uint32_t* corner = &mesh.indices[3 * size_t(hit.primitive)];
+        setLane(p0, k, mesh.positions[corner[0]]);
+        setLane(p1, k, mesh.positions[corner[1]]);
+        setLane(p2, k, mesh.positions[corner[2]]);
+        b1[k] = hit.u;
+        b2[k] = hit.v;
+        setLane(dir, k, b.direction(i));
+        footprint[k] = b.coneWidth[i] + b.coneSpread[i] * hit.t;
+      }
       const int32_t slot = b.envSlot[size_t(j)];
       firstMatte[k] = k < count && slot >= 0 ? -1 : 0;
       uLight[k] = slot >= 0 ? b.lightU[size_t(j)] : 0.0f;
