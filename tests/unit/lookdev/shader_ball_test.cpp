@@ -162,5 +162,33 @@ TEST(StudioEnvironment, SoftBoxesHorizonAndFloor) {
   EXPECT_LT(env.averageLuminance(), 2.0f);
 }
 
+// Each texel is the mean of studioRadiance at its four sample directions, bit for bit (the
+// generator works the directions' trigonometry and the backdrop out once per row and column).
+TEST(StudioEnvironment, TexelsAreTheFunctionsMeanAtFourSamples) {
+  const int width = 96, height = 48;
+  const ImageRGBA image = makeStudioEnvironment(width);
+  ASSERT_EQ(image.height, height);
+  int bright = 0;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      Vec3f sum(0.0f);
+      for (int sy = 0; sy < 2; ++sy)
+        for (int sx = 0; sx < 2; ++sx) {
+          const float u = (float(x) + 0.25f + 0.5f * float(sx)) / float(width);
+          const float v = (float(y) + 0.25f + 0.5f * float(sy)) / float(height);
+          const float phi = (u - 0.5f) * 2 * kPi, theta = v * kPi;
+          sum += studioRadiance(Vec3f(std::sin(theta) * std::sin(phi), std::cos(theta),
+                                      -std::sin(theta) * std::cos(phi)));
+        }
+      const float* p = image.at(x, y);
+      ASSERT_EQ(p[0], 0.25f * sum.x) << x << ", " << y;
+      ASSERT_EQ(p[1], 0.25f * sum.y) << x << ", " << y;
+      ASSERT_EQ(p[2], 0.25f * sum.z) << x << ", " << y;
+      ASSERT_EQ(p[3], 1.0f);
+      bright += p[1] > 1.0f;  // the boxes are in it
+    }
+  EXPECT_GT(bright, 20);
+}
+
 }  // namespace
 }  // namespace illum
