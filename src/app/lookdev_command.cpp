@@ -128,7 +128,11 @@ int runLookdev(const LookdevOptions& opt) {
   const std::unique_ptr<LookdevStage> stage = buildStage(stageOpt);
   if (!stage) return kExitLoad;
   const double setupSeconds = since(t0);
-  const RenderSettings settings = lookdevSettings(opt);
+  // One pass per cell: nothing is written between passes here (--watch's passes are its
+  // refinements), and a pass of many samples per pixel fills its batches with a few pixels'
+  // samples, cheaper per sample than the progressive 1- and 8-spp passes. The same pixels.
+  RenderSettings settings = lookdevSettings(opt);
+  settings.passSpp = settings.spp;
   const int frames = std::max(1, opt.turntable);
   const SheetLayout layout =
       layoutSheet(plan.cells.size(), opt.width, opt.height, plan.columns, opt.noLabels ? 0 : 3);
