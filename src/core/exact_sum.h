@@ -62,6 +62,21 @@ inline ExactSum toExact(double x, int frac) {
   return ExactSum(r);
 }
 
+// toExact(double(x), frac) for a float x (the film's samples are floats): a float of magnitude
+// in [2^(23 - frac), 2^(62 - frac)) is m 2^e with a 24-bit m and e >= -frac, so x 2^frac is
+// already an integer below 2^62, which the conversion takes exactly; there is nothing to round.
+// One range test on the bits instead of toExact's rounding, for most samples.
+inline ExactSum toExactFloat(float x, int frac) {
+  const uint32_t magnitude = std::bit_cast<uint32_t>(x) & 0x7fffffffu;
+  // The bits of 2^(23 - frac) and 2^(62 - frac) (frac in [0, 149]: exponents 23 - frac >= -126).
+  const uint32_t lowest = uint32_t(127 + 23 - frac) << 23, above = uint32_t(127 + 62 - frac) << 23;
+  if (frac <= 149 && frac >= 0 && magnitude - lowest < above - lowest) [[likely]] {
+    const double scale = std::bit_cast<double>(uint64_t(1023 + frac) << 52);  // 2^frac
+    return ExactSum(int64_t(double(x) * scale));
+  }
+  return toExact(double(x), frac);
+}
+
 // The sum as a double (rounded to 53 bits once). Sums that fit 64 bits convert in one
 // instruction (the same correctly rounded value as the 128-bit conversion, a libgcc call), and
 // scaling by 2^-frac is exact for every sum of at least one unit, as ldexp is.

@@ -121,15 +121,15 @@ class Film {
                        std::abs(B) < kRadianceLimit;  // false for NaN too
     if (r.matte && channels_.matte) {
       ++c[matteCounter_];
-      s[matteSum_] += toExact(r.matteUnshadowed, kRadianceFrac);
-      s[matteSum_ + 1] += toExact(r.matteShadowed, kRadianceFrac);
+      s[matteSum_] += toExactFloat(r.matteUnshadowed, kRadianceFrac);
+      s[matteSum_ + 1] += toExactFloat(r.matteShadowed, kRadianceFrac);
     } else {
-      s[3] += toExact(r.alpha, kRadianceFrac);
+      s[3] += toExactFloat(r.alpha, kRadianceFrac);
     }
     if (valid) {
-      s[0] += toExact(R, kRadianceFrac);
-      s[1] += toExact(G, kRadianceFrac);
-      s[2] += toExact(B, kRadianceFrac);
+      s[0] += toExactFloat(r.radiance.x, kRadianceFrac);
+      s[1] += toExactFloat(r.radiance.y, kRadianceFrac);
+      s[2] += toExactFloat(r.radiance.z, kRadianceFrac);
       if (channels_.variance)
         for (int k = 0; k < 3; ++k) {
           const double v = std::min(std::abs(double(r.radiance[k])), kSquareInputLimit);

@@ -114,6 +114,8 @@ struct Renderer::Impl {
     b.count = count;
     startCameraPaths(scene, b, count, trace.aovs);
     tracePaths(scene, b, trace, state.texture.get());
+    // (Only the AOVs the film keeps are copied: a lookdev render keeps the ids alone.)
+    const FilmChannels& kept = film.channels();
     for (int k = 0; k < count; ++k) {
       const uint32_t i = uint32_t(k);
       SampleRecord r;
@@ -125,12 +127,10 @@ struct Renderer::Impl {
       if (trace.aovs) {
         r.hasShading = b.aovHas[i] & PathBatch::kAovShading;
         r.hasSurface = b.aovHas[i] & PathBatch::kAovSurface;
-        r.albedo = b.aovAlbedo[i];
-        r.normal = b.aovNormal[i];
-        r.position = b.aovPosition[i];
-        r.depth = b.aovDepth[i];
-        r.objectId = b.aovObject[i];
-        r.materialId = b.aovMaterial[i];
+        if (kept.albedo) r.albedo = b.aovAlbedo[i];
+        if (kept.normal) r.normal = b.aovNormal[i];
+        if (kept.surface) r.position = b.aovPosition[i], r.depth = b.aovDepth[i];
+        if (kept.ids) r.objectId = b.aovObject[i], r.materialId = b.aovMaterial[i];
       }
       if (!film.add(state.pixelOf[i], state.sampleOf[i], r)) ++result.invalidSamples;
     }

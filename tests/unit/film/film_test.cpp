@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cmath>
 #include <fstream>
 #include <random>
 
@@ -55,6 +57,29 @@ TEST(ExactSum, FastPathRoundsAsTheShiftOfTheBits) {
     for (double x : xs) {
       if (std::abs(x) * std::ldexp(1.0, frac) >= 0x1p126) continue;
       ASSERT_EQ(toExact(x, frac), detail::toExactByBits(x, frac)) << x << " frac " << frac;
+    }
+  }
+}
+
+// toExactFloat's shortcut for floats whose multiple of 2^-frac is already an integer gives
+// toExact's value: random floats of every exponent and both signs, the range's ends and their
+// neighbours, subnormals, zeros, infinities and NaN, for each fraction the film uses.
+TEST(ExactSum, FloatShortcutIsTheRoundedValue) {
+  std::mt19937 rng(3);
+  for (int frac : {kRadianceFrac, kSquareFrac, kDistanceFrac, 4, 0}) {
+    std::vector<float> xs = {0.0f, -0.0f, 0x1p-149f, 0x1p-126f, 1.0f, INFINITY, -INFINITY, NAN};
+    for (int k = 0; k < 200000; ++k) xs.push_back(std::bit_cast<float>(uint32_t(rng())));
+    for (int e : {23 - frac, 62 - frac, 22 - frac, 61 - frac})
+      if (e > -126 && e < 127) {
+        const float t = std::ldexp(1.0f, e);
+        for (float x : {t, std::nextafter(t, 0.0f), std::nextafter(t, INFINITY)}) {
+          xs.push_back(x);
+          xs.push_back(-x);
+        }
+      }
+    for (float x : xs) {
+      if (std::isfinite(x) && std::abs(double(x)) * std::ldexp(1.0, frac) >= 0x1p126) continue;
+      ASSERT_EQ(toExactFloat(x, frac), toExact(double(x), frac)) << x << " frac " << frac;
     }
   }
 }
