@@ -29,11 +29,18 @@ struct GeometryData {
   const Vec3f* positions = nullptr;
   const uint32_t* indices = nullptr;
   const float* spheres = nullptr;
-  // A mesh's hidden triangles (addTriangles with `hidden`): hits are reported as geometry
-  // reportAs, primitive primitiveIds[primitive].
+  // A part of a mesh (addTriangles with `hidden`): hits are reported as geometry reportAs,
+  // primitive primitiveIds[primitive], or primitive + primitiveOffset without a table.
+  bool reports = false;
   const uint32_t* primitiveIds = nullptr;
+  uint32_t primitiveOffset = 0;
   uint32_t reportAs = 0;
+  uint32_t meshPrimitive(uint32_t p) const {
+    return primitiveIds ? primitiveIds[p] : p + primitiveOffset;
+  }
 };
+
+constexpr uint32_t kNoReport = 0xffffffffu;
 
 struct RayScene::Impl {
   RTCDevice device = nullptr;
@@ -48,8 +55,8 @@ namespace {
 // triangle (after the refinement, which reads the hidden geometry's own corners).
 inline void reportHit(const std::vector<GeometryData>& geometries, RayHit& hit) {
   const GeometryData& g = geometries[hit.geometry];
-  if (!g.primitiveIds) return;
-  hit.primitive = g.primitiveIds[hit.primitive];
+  if (!g.reports) return;
+  hit.primitive = g.meshPrimitive(hit.primitive);
   hit.geometry = g.reportAs;
 }
 
@@ -133,6 +140,42 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
                                 const std::vector<uint32_t>& indices,
                                 const std::vector<uint8_t>& hidden) {
   const size_t triangles = indices.size() / 3;
+  // One run of hidden triangles [first, last) (a ground or shadow catcher is one object, often
+  // the last): the mesh's own index array is shared in up to three ranges, and hits on the
+  // later ones are reported with their offset. No copy.
+  size_t first = 0, last = 0, runs = 0;
+  for (size_t t = 0; t < std::min(triangles, hidden.size()); ++t)
+    if (hidden[t] && (t == 0 || !hidden[t - 1])) first = t, ++runs;
+  for (size_t t = first; t < std::min(triangles, hidden.size()) && hidden[t]; ++t) last = t + 1;
+  if (runs == 0) return addTriangles(positions, indices);
+  if (runs == 1 && hasSpareElement(positions)) {
+    auto range = [&](size_t begin, size_t end, uint32_t mask, uint32_t reportAs) {
+      GeometryData report;
+      report.reports = reportAs != kNoReport;
+      report.primitiveOffset = uint32_t(begin);
+      report.reportAs = reportAs;
+      return attachTriangles(positions, nullptr, indices.data() + 3 * begin, end - begin, false,
+                             mask, report.reports ? &report : nullptr);
+    };
+    // The mesh's id is its first range's; a range starting at 0 needs no offset.
+    uint32_t mesh = kNoReport;
+    if (first > 0) mesh = range(0, first, kRaySeesEverything, kNoReport);
+    if (last < triangles) {
+      const uint32_t id = range(last, triangles, kRaySeesEverything, mesh);
+      if (mesh == kNoReport) {  // it reports as itself
+        mesh = id;
+        GeometryData& g = impl_->geometries[id];
+        g.reports = true, g.reportAs = id, g.primitiveOffset = uint32_t(last);
+      }
+    }
+    const uint32_t apart = range(first, last, kHiddenGeometryMask, mesh);
+    if (mesh == kNoReport) {  // every triangle hidden
+      mesh = apart;
+      impl_->geometries[apart].reportAs = apart;
+    }
+    anyHidden_ = true;
+    return mesh;
+  }
   std::vector<uint32_t> visible(indices.begin(), indices.begin() + 3 * triangles), apart, ids;
   for (size_t t = 0; t < std::min(triangles, hidden.size()); ++t) {
     if (!hidden[t]) continue;
@@ -147,6 +190,7 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
   impl_->primitiveIds.push_back(std::move(ids));
   const std::vector<uint32_t>& kept = impl_->primitiveIds.back();
   GeometryData report;
+  report.reports = true;
   report.primitiveIds = kept.data();
   report.reportAs = mesh;
   attachTriangles(positions, meshPositions, apart.data(), kept.size(), true, kHiddenGeometryMask,
@@ -463,7 +507,7 @@ bool refinePacket(const RayHitW& rh, const int* valid, const std::vector<Geometr
   if (first >= 0) {
     const GeometryData& g = geometries[rh.hit.geomID[first]];
     if (!g.indices) return false;
-    if (g.primitiveIds) hidden = &g;
+    if (g.reports) hidden = &g;
     alignas(32) uint32_t primitive[W];
     for (int k = 0; k < W; ++k) {
       const bool hit = k < n && valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
@@ -483,7 +527,7 @@ bool refinePacket(const RayHitW& rh, const int* valid, const std::vector<Geometr
     if (!takeHit(hit, rh, valid, k)) continue;
     if (tri.ok[k]) hit.t = tri.t[k], hit.u = tri.u[k], hit.v = tri.v[k];
     if (hidden)
-      hit.primitive = hidden->primitiveIds[hit.primitive], hit.geometry = hidden->reportAs;
+      hit.primitive = hidden->meshPrimitive(hit.primitive), hit.geometry = hidden->reportAs;
   }
   return true;
 }

@@ -56,9 +56,11 @@ class RayScene {
   // The same with the triangles whose hidden[t] is non-zero in an Embree geometry of their own
   // (mask kHiddenGeometryMask), which rays of mask kRaySkipsHidden pass through without a test
   // (illum 10 mattes, which only a camera ray's first hit sees). Hits on them are reported as
-  // the mesh's: the returned geometry id, the triangle's index in `indices`. Both geometries'
-  // index arrays are copies (the mesh's keeps each hidden triangle as a degenerate one, which
-  // nothing hits, so that its primitive ids are the triangles' own).
+  // the mesh's: the returned geometry id, the triangle's index in `indices`. When the hidden
+  // triangles are one run and `positions` has its spare element, the geometries share ranges
+  // of `indices` (which must then stay alive and unchanged, as for addTriangles); otherwise
+  // both index arrays are copies (the mesh's keeps each hidden triangle as a degenerate one,
+  // which nothing hits, so that its primitive ids are the triangles' own).
   uint32_t addTriangles(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& indices,
                         const std::vector<uint8_t>& hidden);
   uint32_t addSpheres(const std::vector<Vec3f>& centers, const std::vector<float>& radii);
