@@ -6,6 +6,7 @@
 
 #include "core/triangle_corners.h"
 #include "integrators/diffuse_shading.h"
+#include "integrators/hit_gather.h"
 #include "mtl/illum_table.h"
 
 namespace illum {
@@ -105,32 +106,13 @@ __attribute__((target("avx2"), always_inline)) inline simd::vi gatherAvx2(const 
 // have their spare element, as the mesh builders leave them; else copied lane by lane.
 __attribute__((target("avx2"))) void gatherHitsAvx2(const RenderScene& scene, const PathBatch& b,
                                                     const uint32_t* lanes, diffuse::HitLanes& h) {
-  static_assert(sizeof(RayHit) % 4 == 0 && sizeof(Vec3f) == 12);
   const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lanes));
-  // RayHit's fields, as 32-bit words from the start of the array.
-  const float* hitWords = reinterpret_cast<const float*>(b.hits.data());
-  const __m256i hit = _mm256_mullo_epi32(i, _mm256_set1_epi32(int(sizeof(RayHit) / 4)));
-  const __m256i u = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, u) / 4)));
-  const __m256i v = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, v) / 4)));
-  const __m256i primitive =
-      _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, primitive) / 4)));
-  h.b1 = simd::vf(_mm256_i32gather_ps(hitWords, u, 4));
-  h.b2 = simd::vf(_mm256_i32gather_ps(hitWords, v, 4));
-  const __m256i t = _mm256_i32gather_epi32(reinterpret_cast<const int*>(hitWords), primitive, 4);
   alignas(32) uint32_t triangles[simd::kWidth];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(triangles), t);
+  gatherRayHitsAvx2(b.hits, i, &h.b1, &h.b2, nullptr, triangles);
   const TriangleMesh& mesh = *scene.mesh;
   lanes::V3* corners[3] = {&h.p0, &h.p1, &h.p2};
   if (hasSpareElement(mesh.positions)) {
-    alignas(32) float c[3][3][simd::kWidth];
-    float* const out[3][3] = {
-        {c[0][0], c[0][1], c[0][2]}, {c[1][0], c[1][1], c[1][2]}, {c[2][0], c[2][1], c[2][2]}};
-    loadTriangleCorners8(mesh.indices.data(), mesh.positions.data(), triangles, out);
-    for (int k = 0; k < 3; ++k) {
-      corners[k]->x = simd::vf(_mm256_load_ps(c[k][0]));
-      corners[k]->y = simd::vf(_mm256_load_ps(c[k][1]));
-      corners[k]->z = simd::vf(_mm256_load_ps(c[k][2]));
-    }
+    loadCornerLanesAvx2(mesh, triangles, corners);
   } else {
     for (int k = 0; k < simd::kWidth; ++k) {
       const uint32_t* index = &mesh.indices[3 * size_t(triangles[k])];
@@ -214,7 +196,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
   const bool keepPrevP = scene.kernelAreaLights;
   // 32-bit gather offsets reach every path's hit (gatherHitsAvx2 reads the triangles' corners
   // with 64-bit offsets).
-  const bool hitsGatherable = b.hits.size() < size_t(INT32_MAX) / (sizeof(RayHit) / 4);
+  const bool gatherable = hitsGatherable(b.hits);
   // Under an environment map, the bucket's first bounce group of every path first, and the
   // map's samples for them all at once (Environment::sampleMany overlaps the searches' cache
   // misses; a lane that then chooses another light leaves its sample unused).
@@ -270,7 +252,7 @@ ILLUM_SIMD_INLINE void shadeDiffuseBody(const RenderScene& scene, PathBatch& b, 
       h.drawnEnvironment = &drawnEnvironment;
     }
     // (kAvx2 is a constant: the baseline clone never calls the AVX2 functions.)
-    if (kAvx2 && hitsGatherable) {
+    if (kAvx2 && gatherable) {
       gatherHitsAvx2(scene, b, paths, h);
     } else {
       for (int k = 0; k < kWidth; ++k) {

@@ -7,6 +7,7 @@
 
 #include "core/triangle_corners.h"
 #include "integrators/diffuse_shading.h"
+#include "integrators/hit_gather.h"
 
 namespace illum {
 
@@ -48,34 +49,18 @@ struct MatteHitLanes {
 __attribute__((target("avx2"))) void gatherMatteHitsAvx2(const PathBatch& b,
                                                          const TriangleMesh& mesh,
                                                          const uint32_t* lanes, MatteHitLanes& h) {
-  static_assert(sizeof(RayHit) % 4 == 0 && sizeof(Vec3f) == 12);
   const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lanes));
-  const float* hitWords = reinterpret_cast<const float*>(b.hits.data());
-  const __m256i hit = _mm256_mullo_epi32(i, _mm256_set1_epi32(int(sizeof(RayHit) / 4)));
-  const __m256i u = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, u) / 4)));
-  const __m256i v = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, v) / 4)));
-  const __m256i at = _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, t) / 4)));
-  const __m256i primitive =
-      _mm256_add_epi32(hit, _mm256_set1_epi32(int(offsetof(RayHit, primitive) / 4)));
-  h.b1 = vf(_mm256_i32gather_ps(hitWords, u, 4));
-  h.b2 = vf(_mm256_i32gather_ps(hitWords, v, 4));
-  const __m256 t = _mm256_i32gather_ps(hitWords, at, 4);
+  vf t;
   alignas(32) uint32_t triangles[kWidth];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(triangles),
-                     _mm256_i32gather_epi32(reinterpret_cast<const int*>(hitWords), primitive, 4));
-  alignas(32) float c[3][3][kWidth];
-  float* const out[3][3] = {
-      {c[0][0], c[0][1], c[0][2]}, {c[1][0], c[1][1], c[1][2]}, {c[2][0], c[2][1], c[2][2]}};
-  loadTriangleCorners8(mesh.indices.data(), mesh.positions.data(), triangles, out);
+  gatherRayHitsAvx2(b.hits, i, &h.b1, &h.b2, &t, triangles);
   V3* corners[3] = {&h.p0, &h.p1, &h.p2};
-  for (int k = 0; k < 3; ++k)
-    *corners[k] = {vf(_mm256_load_ps(c[k][0])), vf(_mm256_load_ps(c[k][1])),
-                   vf(_mm256_load_ps(c[k][2]))};
+  loadCornerLanesAvx2(mesh, triangles, corners);
   h.dir = {vf(_mm256_i32gather_ps(b.dx.data(), i, 4)), vf(_mm256_i32gather_ps(b.dy.data(), i, 4)),
            vf(_mm256_i32gather_ps(b.dz.data(), i, 4))};
   // coneWidth + coneSpread * t, rounded twice as the scalar line is (no contraction).
-  h.footprint = vf(_mm256_add_ps(_mm256_i32gather_ps(b.coneWidth.data(), i, 4),
-                                 _mm256_mul_ps(_mm256_i32gather_ps(b.coneSpread.data(), i, 4), t)));
+  h.footprint =
+      vf(_mm256_add_ps(_mm256_i32gather_ps(b.coneWidth.data(), i, 4),
+                       _mm256_mul_ps(_mm256_i32gather_ps(b.coneSpread.data(), i, 4), __m256(t))));
 }
 
 // The driver, compiled for AVX2 and for the baseline ISA below (as the diffuse kernel's).
@@ -89,8 +74,7 @@ ILLUM_SIMD_INLINE void passMattesBody(const RenderScene& scene, PathBatch& b, co
   const bool uniformEnvironment = environment.isUniform();
   const TriangleMesh& mesh = *scene.mesh;
   // (32-bit gather offsets reach every path's hit; the corners' loads need the spare element.)
-  const bool gather = kAvx2 && hasSpareElement(mesh.positions) &&
-                      b.hits.size() < size_t(INT32_MAX) / (sizeof(RayHit) / 4);
+  const bool gather = kAvx2 && hasSpareElement(mesh.positions) && hitsGatherable(b.hits);
 
   // The first mattes' sample values, and for a map its samples for all of them at once
   // (Environment::sampleMany overlaps the searches' cache misses; a lane that then chooses
