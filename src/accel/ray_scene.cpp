@@ -141,38 +141,31 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
                                 const std::vector<uint8_t>& hidden) {
   const size_t triangles = indices.size() / 3;
   // One run of hidden triangles [first, last) (a ground or shadow catcher is one object, often
-  // the last): the mesh's own index array is shared in up to three ranges, and hits on the
-  // later ones are reported with their offset. No copy.
-  size_t first = 0, last = 0, runs = 0;
-  for (size_t t = 0; t < std::min(triangles, hidden.size()); ++t)
-    if (hidden[t] && (t == 0 || !hidden[t - 1])) first = t, ++runs;
-  for (size_t t = first; t < std::min(triangles, hidden.size()) && hidden[t]; ++t) last = t + 1;
+  // the last): the mesh's own index array is shared in up to three ranges, each attached as its
+  // own geometry; the first is the mesh's id, the others report their hits as it, with their
+  // offset. No copy.
+  size_t first = triangles, last = 0, runs = 0;
+  for (size_t t = 0; t < std::min(triangles, hidden.size()); ++t) {
+    if (!hidden[t]) continue;
+    if (t == 0 || !hidden[t - 1]) ++runs;
+    first = std::min(first, t);
+    last = t + 1;
+  }
   if (runs == 0) return addTriangles(positions, indices);
   if (runs == 1 && hasSpareElement(positions)) {
-    auto range = [&](size_t begin, size_t end, uint32_t mask, uint32_t reportAs) {
-      GeometryData report;
-      report.reports = reportAs != kNoReport;
-      report.primitiveOffset = uint32_t(begin);
-      report.reportAs = reportAs;
-      return attachTriangles(positions, nullptr, indices.data() + 3 * begin, end - begin, false,
-                             mask, report.reports ? &report : nullptr);
-    };
-    // The mesh's id is its first range's; a range starting at 0 needs no offset.
     uint32_t mesh = kNoReport;
-    if (first > 0) mesh = range(0, first, kRaySeesEverything, kNoReport);
-    if (last < triangles) {
-      const uint32_t id = range(last, triangles, kRaySeesEverything, mesh);
-      if (mesh == kNoReport) {  // it reports as itself
-        mesh = id;
-        GeometryData& g = impl_->geometries[id];
-        g.reports = true, g.reportAs = id, g.primitiveOffset = uint32_t(last);
-      }
-    }
-    const uint32_t apart = range(first, last, kHiddenGeometryMask, mesh);
-    if (mesh == kNoReport) {  // every triangle hidden
-      mesh = apart;
-      impl_->geometries[apart].reportAs = apart;
-    }
+    auto range = [&](size_t begin, size_t end, uint32_t mask) {
+      const uint32_t id = attachTriangles(positions, nullptr, indices.data() + 3 * begin,
+                                          end - begin, false, mask, nullptr);
+      if (mesh == kNoReport) mesh = id;
+      GeometryData& g = impl_->geometries[id];
+      g.reports = begin > 0 || id != mesh;
+      g.primitiveOffset = uint32_t(begin);
+      g.reportAs = mesh;
+    };
+    if (first > 0) range(0, first, kRaySeesEverything);
+    if (last < triangles) range(last, triangles, kRaySeesEverything);
+    range(first, last, kHiddenGeometryMask);
     anyHidden_ = true;
     return mesh;
   }
@@ -183,7 +176,6 @@ uint32_t RayScene::addTriangles(const std::vector<Vec3f>& positions,
     ids.push_back(uint32_t(t));
     visible[3 * t + 1] = visible[3 * t + 2] = visible[3 * t];  // a point: never hit
   }
-  if (ids.empty()) return addTriangles(positions, indices);
   const uint32_t mesh = attachTriangles(positions, nullptr, visible.data(), triangles, true,
                                         kRaySeesEverything, nullptr);
   const Vec3f* meshPositions = impl_->geometries[mesh].positions;
@@ -390,8 +382,8 @@ bool fillPacket(RayK& r, int* valid, const RayArrays& rays, const uint32_t* ids,
 
 // fillPacket<8> in AVX2: the rays' fields gathered eight at a time, rayIsTraceable's test on
 // the lanes (the same comparisons of the components' magnitude bits), the inactive lanes' ray
-// selected in. The same packet, in a tenth of the instructions (the scalar loop took about 70
-// per ray: 5% of a lookdev render's).
+// selected in. The same packet, in about a seventh of the instructions (the scalar loop took
+// about 70 per ray: 5% of a lookdev render's).
 __attribute__((target("avx2"))) bool fillPacket8Avx2(RTCRay8& r, int* valid, const RayArrays& rays,
                                                      const uint32_t* ids, int n,
                                                      uint32_t commonMask) {

@@ -1,5 +1,7 @@
 #include "integrators/render_scene.h"
 
+#include <algorithm>
+
 #include "integrators/diffuse_kernel.h"
 
 namespace illum {
@@ -12,14 +14,14 @@ void updateShadowModes(RenderScene& scene) {
   }
   // Mattes outside the hidden triangles (made so by an edit) need the walk, as do hidden
   // triangles that are no longer mattes (they must block shadow rays again, and be met).
-  bool visibleMatte = anyMatte, hiddenAllMattes = false;
-  if (!scene.hiddenTriangles.empty()) {
+  // (Triangle by triangle: a matte material that no triangle uses needs nothing.)
+  const bool anyHidden = !scene.hiddenTriangles.empty();
+  bool visibleMatte = false, hiddenAllMattes = anyHidden;
+  if ((anyMatte || anyHidden) && scene.mesh) {
     const TriangleMesh& mesh = *scene.mesh;
-    visibleMatte = false;
-    hiddenAllMattes = true;
-    for (size_t t = 0; t < scene.hiddenTriangles.size(); ++t) {
+    for (size_t t = 0; t < mesh.triangleCount(); ++t) {
       const bool matte = scene.materials[mesh.materialIds[t]].matte;
-      if (scene.hiddenTriangles[t])
+      if (anyHidden && scene.hiddenTriangles[t])
         hiddenAllMattes &= matte;
       else
         visibleMatte |= matte;
@@ -27,8 +29,7 @@ void updateShadowModes(RenderScene& scene) {
   }
   scene.mattesHidden = hiddenAllMattes;
   scene.rays.setOcclusionMask(hiddenAllMattes ? kRaySkipsHidden : kRaySeesEverything);
-  scene.shadowsNeedTransmittance =
-      walk || visibleMatte || (!scene.hiddenTriangles.empty() && !hiddenAllMattes);
+  scene.shadowsNeedTransmittance = walk || visibleMatte || (anyHidden && !hiddenAllMattes);
 }
 
 bool emissionVaries(const RenderScene& scene, uint32_t material) {
@@ -86,6 +87,10 @@ std::unique_ptr<RenderScene> buildRenderScene(const TriangleMesh& mesh,
       scene->hiddenTriangles.resize(triangles);
       for (size_t t = 0; t < triangles; ++t)
         scene->hiddenTriangles[t] = scene->materials[mesh.materialIds[t]].matte ? 1 : 0;
+      // (A matte material no triangle uses hides nothing.)
+      if (std::find(scene->hiddenTriangles.begin(), scene->hiddenTriangles.end(), 1) ==
+          scene->hiddenTriangles.end())
+        scene->hiddenTriangles.clear();
       scene->meshGeometry =
           scene->rays.addTriangles(mesh.positions, mesh.indices, scene->hiddenTriangles);
     } else {

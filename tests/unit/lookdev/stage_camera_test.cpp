@@ -99,5 +99,23 @@ TEST(StageCamera, SquareAndWideViewsKeepTheirFieldOfView) {
   EXPECT_EQ(stage.scene().camera.origin, *d.from);
 }
 
+// The stage without its ground keeps the ground's illum 10 material, which no triangle then
+// uses: it hides nothing and costs nothing (no hidden triangles, no ray masks, plain occlusion
+// for the shadows). With the ground, its triangles are the hidden ones.
+TEST(StageCamera, AGroundlessStageHidesNothing) {
+  for (const bool ground : {false, true}) {
+    SCOPED_TRACE(ground ? "ground" : "no ground");
+    StageOptions o = options(64, 64, false, false);
+    o.geometry.ground = ground;
+    const LookdevStage stage(o);
+    const RenderScene& scene = stage.scene();
+    ASSERT_GT(scene.materials.size(), size_t(kStageGroundMaterial));
+    EXPECT_TRUE(scene.materials[kStageGroundMaterial].matte);
+    EXPECT_EQ(scene.hiddenTriangles.empty(), !ground);
+    EXPECT_EQ(scene.mattesHidden, ground);
+    EXPECT_FALSE(scene.shadowsNeedTransmittance);
+  }
+}
+
 }  // namespace
 }  // namespace illum
